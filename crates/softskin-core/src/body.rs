@@ -1,0 +1,114 @@
+//! The host cylinder (seed 000 section 3.1.1) and its stiffnesses (eq. 17).
+
+use crate::error::ModelError;
+
+/// The soft host cylinder and its rigid end caps. SI units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Body {
+    /// Length of the deformable cylinder `l_cyl` (m).
+    pub length: f64,
+    /// Radius of the cylinder (m).
+    pub radius: f64,
+    /// Length of each rigid end cap `l_cap` (m), eq. 5.
+    pub cap_length: f64,
+    /// Mass of the whole segment (kg), eq. 15.
+    pub mass: f64,
+    /// Young's modulus of the host material (Pa).
+    pub youngs_modulus: f64,
+    /// Poisson ratio of the host material, in (-1, 0.5].
+    pub poisson_ratio: f64,
+    /// Optional override of the bending stiffness `K_b` (N m^2).
+    pub bending_stiffness: Option<f64>,
+    /// Optional override of the axial stiffness `K_a` (N).
+    pub axial_stiffness: Option<f64>,
+    /// Optional override of the torsional stiffness `K_t` (N m^2).
+    pub torsional_stiffness: Option<f64>,
+}
+
+/// The stiffnesses that map resultants to the state (eq. 17).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Stiffness {
+    /// Bending stiffness `K_b = E I` (N m^2).
+    pub bending: f64,
+    /// Axial stiffness `K_a = E A` (N).
+    pub axial: f64,
+    /// Torsional stiffness `K_t = G J = E I / (1 + nu)` (N m^2).
+    pub torsional: f64,
+}
+
+impl Body {
+    /// Second moment of area of the solid circular section, `I = pi r^4 / 4` (m^4).
+    pub fn second_moment(&self) -> f64 {
+        core::f64::consts::PI * libm::pow(self.radius, 4.0) / 4.0
+    }
+    /// Cross-section area `A = pi r^2` (m^2).
+    pub fn area(&self) -> f64 {
+        core::f64::consts::PI * self.radius * self.radius
+    }
+
+    /// The stiffnesses, from the overrides where given, else from the section.
+    ///
+    /// `K_t = G J` with `G = E / (2 (1 + nu))` and `J = 2 I`, so
+    /// `K_t = E I / (1 + nu)`. The paper prints `E I / (2 (1 + nu))`, half
+    /// of `G J` (spec section 5; the authors' sample code uses `G J`).
+    pub fn stiffness(&self) -> Stiffness {
+        let e = self.youngs_modulus;
+        let i = self.second_moment();
+        Stiffness {
+            bending: self.bending_stiffness.unwrap_or(e * i),
+            axial: self.axial_stiffness.unwrap_or(e * self.area()),
+            torsional: self
+                .torsional_stiffness
+                .unwrap_or(e * i / (1.0 + self.poisson_ratio)),
+        }
+    }
+
+    /// Checks every field: lengths, mass, modulus and stiffnesses positive and
+    /// finite, the Poisson ratio in (-1, 0.5].
+    pub fn validate(&self) -> Result<(), ModelError> {
+        positive("body.length", self.length)?;
+        positive("body.radius", self.radius)?;
+        positive("body.cap_length", self.cap_length)?;
+        positive("body.mass", self.mass)?;
+        positive("body.youngs_modulus", self.youngs_modulus)?;
+        finite("body.poisson_ratio", self.poisson_ratio)?;
+        if !(self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5) {
+            return Err(ModelError::OutOfRange {
+                what: "body.poisson_ratio",
+                range: "(-1, 0.5]",
+                value: self.poisson_ratio,
+            });
+        }
+        if let Some(k) = self.bending_stiffness {
+            positive("body.bending_stiffness", k)?;
+        }
+        if let Some(k) = self.axial_stiffness {
+            positive("body.axial_stiffness", k)?;
+        }
+        if let Some(k) = self.torsional_stiffness {
+            positive("body.torsional_stiffness", k)?;
+        }
+        Ok(())
+    }
+}
+
+/// `Ok` when `v` is finite.
+pub(crate) fn finite(what: &'static str, v: f64) -> Result<(), ModelError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(ModelError::NotFinite(what))
+    }
+}
+
+/// `Ok` when `v` is finite and `> 0`.
+pub(crate) fn positive(what: &'static str, v: f64) -> Result<(), ModelError> {
+    finite(what, v)?;
+    if v > 0.0 {
+        Ok(())
+    } else {
+        Err(ModelError::NotPositive { what, value: v })
+    }
+}

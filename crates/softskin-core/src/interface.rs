@@ -1,0 +1,135 @@
+//! The skin-structure interface: a linear spring in series with a path's
+//! components (seed 000 eqs. 6-7 and 14; spec section 4).
+
+/// How a path's length `l_k` splits between interface spring and components.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Split {
+    /// Component (actuator and/or sensor) length `l_x` (m).
+    pub component_length: f64,
+    /// Path tension `T = F_a + F_s` at `l_x` (N).
+    pub tension: f64,
+    /// `dT/dl_x` of the components (N/m).
+    pub stiffness: f64,
+    /// `dl_x/dl_k` (-): how the component length follows the path length.
+    pub dlx_dlk: f64,
+    /// `dT/dl_k` (N/m): the series stiffness seen by the body.
+    pub dt_dlk: f64,
+    /// Iterations of the scalar root finder.
+    pub iterations: u32,
+    /// False when the root finder did not reach its tolerance.
+    pub converged: bool,
+}
+
+/// Solves `l_k - l_x = T(l_x) / k_int` (eqs. 7, 14) for the component length,
+/// given a non-decreasing tension law `tension(l) -> (T, dT/dl)`.
+///
+/// With `k_int = None` (interface feature off) `l_x = l_k`. The root is
+/// unique when `T` is non-decreasing, and it is the largest `l_x <= l_k`
+/// (the physical one). Safeguarded Newton inside the bracket
+/// `[l_k - T(l_k)/k, l_k]`, on which `h(l_x) = l_k - l_x - T(l_x)/k` changes sign.
+pub fn split<F: Fn(f64) -> (f64, f64)>(path_length: f64, k_int: Option<f64>, tension: F) -> Split {
+    let (t_k, dt_k) = tension(path_length);
+    let k = match k_int {
+        Some(k) if t_k > 0.0 => k,
+        _ => {
+            return Split {
+                component_length: path_length,
+                tension: t_k,
+                stiffness: dt_k,
+                dlx_dlk: 1.0,
+                dt_dlk: dt_k,
+                iterations: 0,
+                converged: true,
+            }
+        }
+    };
+    let h = |x: f64, t: f64| path_length - x - t / k;
+    let mut hi = path_length; // h(hi) = -T(l_k)/k < 0
+    let mut lo = path_length - t_k / k; // h(lo) = (T(l_k) - T(lo))/k >= 0
+    let (t_lo, _) = tension(lo);
+    if h(lo, t_lo) <= 0.0 {
+        // T(lo) = T(l_k): the root is lo itself (flat law) up to rounding
+        let (t, dt) = tension(lo);
+        return finish(lo, t, dt, k, 0, true);
+    }
+    let mut x = lo;
+    let (mut t, mut dt) = (t_lo, 0.0);
+    let tol = 1e-15 * path_length.abs().max(1e-3);
+    for it in 1..=60u32 {
+        let (tx, dtx) = tension(x);
+        t = tx;
+        dt = dtx;
+        let hx = h(x, t);
+        if hx > 0.0 {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let dh = -1.0 - dt / k;
+        let mut next = x - hx / dh;
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        if (next - x).abs() <= tol || hi - lo <= tol {
+            let (tn, dtn) = tension(next);
+            return finish(next, tn, dtn, k, it, true);
+        }
+        x = next;
+    }
+    finish(x, t, dt, k, 60, false)
+}
+
+fn finish(x: f64, t: f64, dt: f64, k: f64, iterations: u32, converged: bool) -> Split {
+    let dlx = 1.0 / (1.0 + dt / k);
+    Split {
+        component_length: x,
+        tension: t,
+        stiffness: dt,
+        dlx_dlk: dlx,
+        dt_dlk: dt * dlx,
+        iterations,
+        converged,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn linear_law_has_closed_form() {
+        // T = c (l - l0): l_k - x = c (x - l0) / k  ->  x = (k l_k + c l0) / (k + c)
+        let (c, l0, k, lk) = (1500.0, 0.09, 900.0, 0.1);
+        let s = split(lk, Some(k), |l: f64| {
+            if l > l0 {
+                (c * (l - l0), c)
+            } else {
+                (0.0, 0.0)
+            }
+        });
+        let x = (k * lk + c * l0) / (k + c);
+        assert!(s.converged);
+        assert!((s.component_length - x).abs() < 1e-15);
+        assert!((s.dt_dlk - c * k / (c + k)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn slack_and_no_interface() {
+        let s = split(0.1, Some(1000.0), |_| (0.0, 0.0));
+        assert_eq!(s.component_length, 0.1);
+        let s = split(0.1, None, |l| (l * 10.0, 10.0));
+        assert_eq!(s.component_length, 0.1);
+        assert_eq!(s.tension, 1.0);
+    }
+
+    #[test]
+    fn nonlinear_law_root_is_exact() {
+        let law = |l: f64| {
+            let e = (l - 0.08).max(0.0);
+            (3e5 * e * e, 6e5 * e)
+        };
+        let s = split(0.1, Some(400.0), law);
+        let r = 0.1 - s.component_length - s.tension / 400.0;
+        assert!(s.converged && r.abs() < 1e-15, "{r}");
+    }
+}

@@ -1,0 +1,329 @@
+//! The mechanics module: pressures -> equilibrium state (seed 000 section
+//! 3.2.1; spec section 5).
+//!
+//! The equilibrium is the fixed point `q = g(q, P)` of the resultant map
+//! ([`crate::resultant`]). It is found by Newton's method on
+//! `r(q) = q - g(q, P) = 0` with the exact Jacobian, a bounded step (so that
+//! an iterate cannot leap past the physical branch of the actuator law) and
+//! a backtracking line search on `|r|^2 / 2`. The plain fixed-point iteration
+//! of the authors' code diverges without heavy relaxation: the actuators'
+//! force falls steeply as the segment bends toward them.
+
+use crate::error::ModelError;
+use crate::resultant::{evaluate, Evaluation, PathState};
+use crate::segment::{Segment, MAX_PATHS};
+use crate::sensor::SensorMemory;
+use crate::state::State;
+use nalgebra::Vector4;
+
+/// Settings of the equilibrium solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Converged when `max_i |q_i - g_i(q)| <= tolerance` (state units:
+    /// 1/m, -, rad).
+    pub tolerance: f64,
+    /// Newton iterations allowed.
+    pub max_iterations: u32,
+    /// Largest change of the bending angle at the top, `|dk| l_cyl`, per step (rad).
+    pub max_bend_step: f64,
+    /// Largest change of `lambda` per step (-).
+    pub max_stretch_step: f64,
+    /// Largest change of `alpha_max` per step (rad).
+    pub max_twist_step: f64,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            tolerance: 1e-12,
+            max_iterations: 60,
+            max_bend_step: 0.6,
+            max_stretch_step: 0.05,
+            max_twist_step: 0.5,
+        }
+    }
+}
+
+/// How a solve ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// The residual fell below the tolerance.
+    Converged,
+    /// The iteration budget ran out first.
+    MaxIterations,
+    /// No step along the Newton direction reduced the residual.
+    LineSearchFailed,
+    /// The Jacobian `I - dg/dq` could not be factorised.
+    SingularJacobian,
+    /// A non-finite value appeared.
+    NonFinite,
+    /// A path's interface split (eq. 14) did not converge at the final state.
+    InterfaceNotConverged,
+}
+
+/// The honest account of a solve.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Report {
+    /// How it ended.
+    pub status: Status,
+    /// Newton iterations taken.
+    pub iterations: u32,
+    /// Evaluations of `g` (with or without Jacobian).
+    pub evaluations: u32,
+    /// Final residual `max_i |q_i - g_i(q)|` (state units).
+    pub residual: f64,
+}
+
+impl Report {
+    /// True when the solve converged.
+    pub fn converged(&self) -> bool {
+        self.status == Status::Converged
+    }
+}
+
+/// Validity flags of an equilibrium: where a component left the range in
+/// which its law holds (bit `k` for path `k`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Validity {
+    /// Actuators whose length fell below the physical branch of eq. 10.
+    pub actuator_off_branch: u8,
+    /// Sensors stretched past the range eq. 12 was fitted on.
+    pub sensor_over_range: u8,
+    /// Actuators whose pressure lies outside `[0, P_max]`.
+    pub pressure_out_of_range: u8,
+}
+
+impl Validity {
+    /// True when no flag is set.
+    pub fn is_clean(&self) -> bool {
+        self.actuator_off_branch == 0 && self.sensor_over_range == 0 && self.pressure_out_of_range == 0
+    }
+}
+
+/// An equilibrium of the segment under given pressures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Equilibrium {
+    /// The equilibrium state.
+    pub state: State,
+    /// Per path: lengths (m) and tensions (N); entries past `n_paths` unused.
+    pub paths: [PathState; MAX_PATHS],
+    /// Number of paths in use.
+    pub n_paths: usize,
+    /// Where components left their valid range.
+    pub validity: Validity,
+    /// The solve's report.
+    pub report: Report,
+}
+
+impl Equilibrium {
+    /// Measured-equivalent sensor lengths (m), sensors in path order, into
+    /// `out`; returns how many were written.
+    pub fn sensor_lengths(&self, seg: &Segment, out: &mut [f64]) -> usize {
+        let mut j = 0;
+        for (k, p) in self.paths.iter().enumerate().take(self.n_paths) {
+            if seg.path(k).is_some_and(|p| p.sensor.is_some()) {
+                if let Some(o) = out.get_mut(j) {
+                    *o = p.component_length;
+                }
+                j += 1;
+            }
+        }
+        j
+    }
+
+    /// The sensor memory after committing this equilibrium as a sample:
+    /// `eps_max <- max(eps_max, current strain)`.
+    pub fn commit(&self, seg: &Segment, memory: &SensorMemory) -> SensorMemory {
+        let mut m = *memory;
+        for k in 0..self.n_paths {
+            if let Some(s) = seg.path(k).and_then(|p| p.sensor) {
+                let e = s.strain(self.paths[k].component_length);
+                if e > m.eps_max[k] {
+                    m.eps_max[k] = e;
+                }
+            }
+        }
+        m
+    }
+}
+
+/// Why a solve returned no equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum MechanicsError {
+    /// The inputs are unusable.
+    #[error(transparent)]
+    Input(#[from] ModelError),
+    /// The iteration did not converge; `last` is the final iterate, which is
+    /// not an equilibrium.
+    #[error("mechanics did not converge: {:?} after {} iterations, residual {:.3e}", report.status, report.iterations, report.residual)]
+    NotConverged {
+        /// The solve's report.
+        report: Report,
+        /// The final iterate (not an equilibrium).
+        last: State,
+    },
+}
+
+/// Checks a pressure vector against the segment: one finite value per actuator.
+pub fn check_pressures(seg: &Segment, pressures: &[f64]) -> Result<(), ModelError> {
+    if pressures.len() != seg.n_actuators() {
+        return Err(ModelError::PressureCount {
+            expected: seg.n_actuators(),
+            got: pressures.len(),
+        });
+    }
+    if let Some(i) = pressures.iter().position(|p| !p.is_finite()) {
+        return Err(ModelError::PressureNotFinite { index: i });
+    }
+    Ok(())
+}
+
+fn residual_norm(q: &Vector4<f64>, e: &Evaluation) -> f64 {
+    (q - e.g).amax()
+}
+
+/// Solves for the equilibrium under `pressures` (Pa, one per actuator in
+/// path order), from `warm` or the straight state, with the sensors'
+/// strain `memory` (which this does not move: see [`Equilibrium::commit`]).
+///
+/// Allocates nothing. Returns the equilibrium only when the residual is
+/// below `settings.tolerance`; otherwise [`MechanicsError::NotConverged`].
+pub fn solve(
+    seg: &Segment,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    warm: Option<&State>,
+    settings: &Settings,
+) -> Result<Equilibrium, MechanicsError> {
+    check_pressures(seg, pressures)?;
+    let f = seg.features();
+    let mut q = warm.copied().unwrap_or(State::STRAIGHT);
+    if !q.is_finite() || q.lambda <= 0.0 {
+        return Err(ModelError::BadState.into());
+    }
+    // Components a feature switches off are pinned.
+    if !f.compressibility {
+        q.lambda = 1.0;
+    }
+    if !f.twist {
+        q.alpha_max = 0.0;
+    }
+    let l = seg.body().length;
+    let mut qv = q.to_vector();
+    let mut ev = evaluate(seg, &q, pressures, memory, true);
+    let mut evaluations = 1;
+    let mut res = residual_norm(&qv, &ev);
+    let mut iterations = 0;
+    let mut status = Status::MaxIterations;
+    loop {
+        if !res.is_finite() {
+            status = Status::NonFinite;
+            break;
+        }
+        if res <= settings.tolerance {
+            status = Status::Converged;
+            break;
+        }
+        if iterations >= settings.max_iterations {
+            break;
+        }
+        iterations += 1;
+        let r = qv - ev.g;
+        let jac = nalgebra::Matrix4::identity() - ev.dg_dq;
+        let Some(step) = jac.lu().solve(&r) else {
+            status = Status::SingularJacobian;
+            break;
+        };
+        let mut dq = -step;
+        // Bound the step (a trust region in state units).
+        let bend = libm::hypot(dq[0], dq[1]) * l;
+        let mut scale: f64 = 1.0;
+        if bend > settings.max_bend_step {
+            scale = scale.min(settings.max_bend_step / bend);
+        }
+        if dq[2].abs() > settings.max_stretch_step {
+            scale = scale.min(settings.max_stretch_step / dq[2].abs());
+        }
+        if dq[3].abs() > settings.max_twist_step {
+            scale = scale.min(settings.max_twist_step / dq[3].abs());
+        }
+        dq *= scale;
+        // Backtracking on phi = |r|^2/2 (Armijo; Newton's direction has slope -|r|^2).
+        let phi0 = 0.5 * r.norm_squared();
+        let mut t = 1.0;
+        let mut accepted = false;
+        for _ in 0..30 {
+            let trial = qv + dq * t;
+            if trial[2] > 0.0 {
+                let ts = State::from_vector(&trial);
+                let e = evaluate(seg, &ts, pressures, memory, false);
+                evaluations += 1;
+                let rt = trial - e.g;
+                let phi = 0.5 * rt.norm_squared();
+                if phi.is_finite() && phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0)) {
+                    qv = trial;
+                    accepted = true;
+                    break;
+                }
+                // Near the solution rounding can stall Armijo; accept a
+                // non-increasing step once the residual is tiny.
+                if phi.is_finite() && phi <= phi0 && rt.amax() < 1e3 * settings.tolerance {
+                    qv = trial;
+                    accepted = true;
+                    break;
+                }
+            }
+            t *= 0.5;
+        }
+        if !accepted {
+            status = Status::LineSearchFailed;
+            break;
+        }
+        ev = evaluate(seg, &State::from_vector(&qv), pressures, memory, true);
+        evaluations += 1;
+        res = residual_norm(&qv, &ev);
+    }
+    let state = State::from_vector(&qv);
+    let report = Report {
+        status,
+        iterations,
+        evaluations,
+        residual: res,
+    };
+    if status != Status::Converged || !ev.splits_converged {
+        return Err(MechanicsError::NotConverged {
+            report: Report {
+                status: if status == Status::Converged {
+                    Status::InterfaceNotConverged
+                } else {
+                    status
+                },
+                ..report
+            },
+            last: state,
+        });
+    }
+    let mut validity = Validity::default();
+    for k in 0..seg.n_paths() {
+        let p = &ev.paths[k];
+        if !p.actuator_on_branch {
+            validity.actuator_off_branch |= 1 << k;
+        }
+        if !p.sensor_in_range {
+            validity.sensor_over_range |= 1 << k;
+        }
+        if let Some(i) = seg.cache(k).actuator_index {
+            let pk = pressures.get(i).copied().unwrap_or(0.0);
+            if !(0.0..=seg.max_pressure()).contains(&pk) {
+                validity.pressure_out_of_range |= 1 << k;
+            }
+        }
+    }
+    Ok(Equilibrium {
+        state,
+        paths: ev.paths,
+        n_paths: seg.n_paths(),
+        validity,
+        report,
+    })
+}

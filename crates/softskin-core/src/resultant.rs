@@ -1,0 +1,212 @@
+//! From a state to the forces the skin and gravity put on the body, and back
+//! to the state they demand: the map `g(q, P)` of eqs. 13-17 (spec sections
+//! 3-5), with its exact Jacobian.
+
+use crate::dual::Dual;
+use crate::frame::Node;
+use crate::quadrature::NODES;
+use crate::real::Real;
+use crate::segment::{cross, Segment, MAX_PATHS};
+use crate::sensor::SensorMemory;
+use crate::state::State;
+use crate::interface::split;
+use nalgebra::{Matrix4, Vector4};
+
+/// What one path does at a given state and pressure.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct PathState {
+    /// Deformed path length `l_k` (m), eq. 13a.
+    pub path_length: f64,
+    /// Component (actuator/sensor) length `l_x = l_k - l_int` (m), eq. 14;
+    /// the measured sensor length.
+    pub component_length: f64,
+    /// Path tension `T_k = F_a + F_s` (N), eq. 6.
+    pub tension: f64,
+    /// Actuator tension `F_a` (N), eq. 10.
+    pub actuator_tension: f64,
+    /// Sensor tension `F_s` (N), eq. 12 (0 without feature F).
+    pub sensor_tension: f64,
+    /// `dT_k / dl_k` through the interface (N/m).
+    pub dt_dlk: f64,
+    /// `dl_x / dl_k` (-).
+    pub dlx_dlk: f64,
+    /// `dT_k / dP_k` at fixed path length (N/Pa).
+    pub dt_dp: f64,
+    /// False when the actuator's length left the fitted law's physical branch.
+    pub actuator_on_branch: bool,
+    /// False when the sensor is stretched past the range its law was fitted on.
+    pub sensor_in_range: bool,
+}
+
+/// `g(q, P)`, the path states, and (optionally) `dg/dq` and `dl_k/dq`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evaluation {
+    /// The state demanded by the resultants, `g(q, P)` (eq. 17).
+    pub g: Vector4<f64>,
+    /// `dg/dq` (zero when not requested).
+    pub dg_dq: Matrix4<f64>,
+    /// Per path; entries past `n_paths` are default.
+    pub paths: [PathState; MAX_PATHS],
+    /// `dl_k/dq` per path (zero when not requested).
+    pub dl_dq: [[f64; 4]; MAX_PATHS],
+    /// The deformed centerline midpoint `p(l_cyl/2)` in frame 1 (m).
+    pub midpoint: [f64; 3],
+    /// True when every interface split converged.
+    pub splits_converged: bool,
+}
+
+/// Path lengths (eq. 13a, Gauss-Legendre) and the centerline midpoint for
+/// state `q`, generic over the scalar (values or duals).
+pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 3]) {
+    let l = seg.body().length;
+    let (nodes, weights) = seg.quadrature();
+    let mut lengths = [T::cst(0.0); MAX_PATHS];
+    for i in 0..NODES {
+        let node = Node::new(q, nodes[i], l);
+        for (k, len) in lengths.iter_mut().enumerate().take(seg.n_paths()) {
+            let c = seg.cache(k);
+            *len = *len + node.path_speed(c.rho[i], c.drho[i]) * weights[i];
+        }
+    }
+    let mid = Node::new(q, 0.5 * l, l).position();
+    (lengths, mid)
+}
+
+/// The tension law of path `k` at pressure `p` (Pa): `l -> (T, dT/dl)`.
+fn tension_law(seg: &Segment, k: usize, p: f64, memory: &SensorMemory) -> impl Fn(f64) -> (f64, f64) {
+    let path = seg.path(k).copied();
+    let f = seg.features();
+    let mem = memory.eps_max[k];
+    move |l: f64| {
+        let x = Dual::<1>::var(l, 0);
+        let mut t = Dual::<1>::cst(0.0);
+        if let Some(path) = path {
+            if let Some(a) = path.actuator {
+                t = t + a.tension(Dual::cst(p), x);
+            }
+            if let (Some(s), true) = (path.sensor, f.sensor_forces) {
+                t = t + s.tension(x, mem, f.sensor_plasticity);
+            }
+        }
+        (t.v, t.d[0])
+    }
+}
+
+/// The pressure of path `k`'s actuator, or 0.
+fn path_pressure(seg: &Segment, k: usize, pressures: &[f64]) -> f64 {
+    seg.cache(k)
+        .actuator_index
+        .and_then(|i| pressures.get(i).copied())
+        .unwrap_or(0.0)
+}
+
+/// Evaluates `g(q, P)` at state `q` for actuator pressures `pressures` (Pa,
+/// one per actuator, in path order) and sensor memory `memory`. With
+/// `jacobian`, also `dg/dq` exact to rounding (dual numbers through the path
+/// integrals, the chain rule through the interface splits).
+///
+/// The caller checks the inputs (see [`crate::mechanics::solve`]).
+pub fn evaluate(
+    seg: &Segment,
+    q: &State,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    jacobian: bool,
+) -> Evaluation {
+    let n = seg.n_paths();
+    let mut lk = [0.0; MAX_PATHS];
+    let mut dl_dq = [[0.0; 4]; MAX_PATHS];
+    let mut mid = [0.0; 3];
+    let mut dmid = [[0.0; 4]; 3];
+    if jacobian {
+        let qd = Dual::<4>::vars(q.to_array());
+        let (l, m) = path_lengths(seg, &qd);
+        for k in 0..n {
+            lk[k] = l[k].v;
+            dl_dq[k] = l[k].d;
+        }
+        for i in 0..3 {
+            mid[i] = m[i].v;
+            dmid[i] = m[i].d;
+        }
+    } else {
+        let (l, m) = path_lengths(seg, &q.to_array());
+        lk = l;
+        mid = m;
+    }
+
+    let f = seg.features();
+    let mut g = Vector4::new(0.0, 0.0, 1.0, 0.0);
+    let mut dg = Matrix4::zeros();
+    let mut paths = [PathState::default(); MAX_PATHS];
+    let mut all_converged = true;
+    for k in 0..n {
+        let Some(path) = seg.path(k) else { continue };
+        let p = path_pressure(seg, k, pressures);
+        let k_int = if f.interface {
+            path.interface_stiffness
+        } else {
+            None
+        };
+        let law = tension_law(seg, k, p, memory);
+        let sp = split(lk[k], k_int, &law);
+        all_converged &= sp.converged;
+        let lx = sp.component_length;
+        let (fa, dfa_dp, on_branch) = match path.actuator {
+            Some(a) => {
+                let t = a.tension(Dual::<1>::var(p, 0), Dual::cst(lx));
+                (t.v, t.d[0], p <= 0.0 || a.on_branch(p, lx))
+            }
+            None => (0.0, 0.0, true),
+        };
+        let fs = sp.tension - fa;
+        let in_range = path.sensor.is_none_or(|s| s.in_fitted_range(lx));
+        paths[k] = PathState {
+            path_length: lk[k],
+            component_length: lx,
+            tension: sp.tension,
+            actuator_tension: fa,
+            sensor_tension: fs,
+            dt_dlk: sp.dt_dlk,
+            dlx_dlk: sp.dlx_dlk,
+            dt_dp: dfa_dp * sp.dlx_dlk,
+            actuator_on_branch: on_branch,
+            sensor_in_range: in_range,
+        };
+        let s = seg.cache(k).per_tension;
+        for i in 0..4 {
+            g[i] += sp.tension * s[i];
+            if jacobian {
+                for j in 0..4 {
+                    dg[(i, j)] += s[i] * sp.dt_dlk * dl_dq[k][j];
+                }
+            }
+        }
+    }
+    if f.gravity {
+        // W = m g at the deformed midpoint, moment about frame 1's origin (eqs. 15-16)
+        let m = seg.body().mass;
+        let w = seg.gravity().map(|x| m * x);
+        let gm = seg.state_map(cross(mid, w), w);
+        for i in 0..4 {
+            g[i] += gm[i];
+        }
+        if jacobian {
+            for j in 0..4 {
+                let dm = cross([dmid[0][j], dmid[1][j], dmid[2][j]], w);
+                let col = seg.state_map(dm, [0.0; 3]);
+                for i in 0..4 {
+                    dg[(i, j)] += col[i];
+                }
+            }
+        }
+    }
+    Evaluation {
+        g,
+        dg_dq: dg,
+        paths,
+        dl_dq,
+        midpoint: mid,
+        splits_converged: all_converged,
+    }
+}

@@ -1,0 +1,283 @@
+//! A segment: host body, skin paths (1 to 8) and model features, with the
+//! quantities that do not depend on the state precomputed (fixed capacity,
+//! no heap, cheap to copy).
+
+use crate::body::{finite, positive, Body, Stiffness};
+use crate::error::ModelError;
+use crate::features::Features;
+use crate::path::Path;
+use crate::quadrature::{gauss_legendre, NODES};
+use crate::sensor::SensorMemory;
+
+/// Largest number of paths a segment may carry.
+pub const MAX_PATHS: usize = 8;
+
+/// Default gravity in frame 1 (m/s^2): the segment stands upright.
+pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// The paper's pressure limit, 25 psi (Pa).
+pub const PAPER_MAX_PRESSURE: f64 = 172_375.0;
+
+/// What a path contributes per newton of tension, and its quadrature data.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PathCache {
+    /// `d g / d T_k`: the state-map image (eq. 17) of a unit pull
+    /// `F = -t_k` at arm `a_k` (spec section 5).
+    pub per_tension: [f64; 4],
+    /// `rho(s_i)` at the quadrature nodes (m).
+    pub rho: [[f64; 2]; NODES],
+    /// `d rho / ds (s_i)` at the quadrature nodes (-).
+    pub drho: [[f64; 2]; NODES],
+    /// Index of this path's actuator among the segment's actuators.
+    pub actuator_index: Option<usize>,
+}
+
+const EMPTY_CACHE: PathCache = PathCache {
+    per_tension: [0.0; 4],
+    rho: [[0.0; 2]; NODES],
+    drho: [[0.0; 2]; NODES],
+    actuator_index: None,
+};
+
+/// A segment: the body, its skin paths and the switched-on features.
+///
+/// Build one with [`Segment::new`]; every value is checked, and the
+/// state-independent quantities (quadrature nodes, moment arms, stiffnesses)
+/// are computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    body: Body,
+    features: Features,
+    gravity: [f64; 3],
+    max_pressure: f64,
+    paths: [Option<Path>; MAX_PATHS],
+    n_paths: usize,
+    n_actuators: usize,
+    n_sensors: usize,
+    stiffness: Stiffness,
+    nodes: [f64; NODES],
+    weights: [f64; NODES],
+    cache: [PathCache; MAX_PATHS],
+}
+
+impl Segment {
+    /// A segment from its parts. `gravity` is in frame 1 (m/s^2) and
+    /// `max_pressure` (Pa) the actuators' limit `P_max`.
+    pub fn new(
+        body: Body,
+        paths: &[Path],
+        features: Features,
+        gravity: [f64; 3],
+        max_pressure: f64,
+    ) -> Result<Self, ModelError> {
+        body.validate()?;
+        if paths.is_empty() || paths.len() > MAX_PATHS {
+            return Err(ModelError::PathCount(paths.len()));
+        }
+        for (i, p) in paths.iter().enumerate() {
+            p.validate()?;
+            if p.actuator.is_none() && p.sensor.is_none() {
+                return Err(ModelError::EmptyPath(i));
+            }
+        }
+        for g in gravity {
+            finite("environment.gravity", g)?;
+        }
+        positive("limits.max_pressure", max_pressure)?;
+        let mut stored = [None; MAX_PATHS];
+        for (slot, p) in stored.iter_mut().zip(paths.iter()) {
+            *slot = Some(*p);
+        }
+        let (x, w) = gauss_legendre::<NODES>();
+        let half = 0.5 * body.length;
+        let mut seg = Segment {
+            body,
+            features,
+            gravity,
+            max_pressure,
+            paths: stored,
+            n_paths: paths.len(),
+            n_actuators: 0,
+            n_sensors: 0,
+            stiffness: body.stiffness(),
+            nodes: x.map(|x| half * (x + 1.0)),
+            weights: w.map(|w| half * w),
+            cache: [EMPTY_CACHE; MAX_PATHS],
+        };
+        seg.rebuild();
+        Ok(seg)
+    }
+
+    fn rebuild(&mut self) {
+        self.stiffness = self.body.stiffness();
+        let l = self.body.length;
+        let mut n_act = 0;
+        let mut n_sen = 0;
+        for k in 0..MAX_PATHS {
+            let Some(p) = self.paths[k] else {
+                self.cache[k] = EMPTY_CACHE;
+                continue;
+            };
+            let mut c = EMPTY_CACHE;
+            let t = p.top_tangent(l);
+            let a = p.moment_arm(l);
+            let f = [-t[0], -t[1], -t[2]];
+            let m = cross(a, f);
+            c.per_tension = self.state_map(m, f);
+            for i in 0..NODES {
+                let (r, d) = p.offset(self.nodes[i]);
+                c.rho[i] = r;
+                c.drho[i] = d;
+            }
+            if p.actuator.is_some() {
+                c.actuator_index = Some(n_act);
+                n_act += 1;
+            }
+            if p.sensor.is_some() {
+                n_sen += 1;
+            }
+            self.cache[k] = c;
+        }
+        self.n_actuators = n_act;
+        self.n_sensors = n_sen;
+    }
+
+    /// The linear part of the state map (eq. 17, signs of spec section 5):
+    /// `kx = M.e2/K_b`, `ky = -M.e1/K_b`, `lambda - 1 = F.e3/K_a` (C),
+    /// `alpha_max = l_cyl M.e3/K_t` (twist; the paper's eq. 17d is a rate).
+    pub fn state_map(&self, moment: [f64; 3], force: [f64; 3]) -> [f64; 4] {
+        let k = &self.stiffness;
+        [
+            moment[1] / k.bending,
+            -moment[0] / k.bending,
+            if self.features.compressibility {
+                force[2] / k.axial
+            } else {
+                0.0
+            },
+            if self.features.twist {
+                self.body.length * moment[2] / k.torsional
+            } else {
+                0.0
+            },
+        ]
+    }
+
+    /// The body.
+    pub fn body(&self) -> &Body {
+        &self.body
+    }
+    /// The switched-on features.
+    pub fn features(&self) -> Features {
+        self.features
+    }
+    /// Gravity in frame 1 (m/s^2).
+    pub fn gravity(&self) -> [f64; 3] {
+        self.gravity
+    }
+    /// Actuator pressure limit `P_max` (Pa).
+    pub fn max_pressure(&self) -> f64 {
+        self.max_pressure
+    }
+    /// The stiffnesses `K_b, K_a, K_t` in use.
+    pub fn stiffness(&self) -> Stiffness {
+        self.stiffness
+    }
+    /// Number of paths.
+    pub fn n_paths(&self) -> usize {
+        self.n_paths
+    }
+    /// Number of actuators (the length of a pressure vector).
+    pub fn n_actuators(&self) -> usize {
+        self.n_actuators
+    }
+    /// Number of sensors.
+    pub fn n_sensors(&self) -> usize {
+        self.n_sensors
+    }
+    /// Path `k`, if it exists.
+    pub fn path(&self, k: usize) -> Option<&Path> {
+        self.paths.get(k).and_then(|p| p.as_ref())
+    }
+    /// The paths, in order.
+    pub fn paths(&self) -> impl Iterator<Item = &Path> {
+        self.paths.iter().take(self.n_paths).flatten()
+    }
+    /// The path index of actuator `i`.
+    pub fn actuator_path(&self, i: usize) -> Option<usize> {
+        (0..self.n_paths).find(|&k| self.cache[k].actuator_index == Some(i))
+    }
+    /// The path index of sensor `j` (sensors numbered in path order).
+    pub fn sensor_path(&self, j: usize) -> Option<usize> {
+        (0..self.n_paths)
+            .filter(|&k| self.paths[k].is_some_and(|p| p.sensor.is_some()))
+            .nth(j)
+    }
+    pub(crate) fn cache(&self, k: usize) -> &PathCache {
+        &self.cache[k]
+    }
+    pub(crate) fn quadrature(&self) -> (&[f64; NODES], &[f64; NODES]) {
+        (&self.nodes, &self.weights)
+    }
+
+    /// The sensors' memory as a new skin starts it: each sensor's
+    /// `max_length` strain, or 0.
+    pub fn initial_memory(&self) -> SensorMemory {
+        let mut m = SensorMemory::ZERO;
+        for k in 0..self.n_paths {
+            if let Some(s) = self.paths[k].and_then(|p| p.sensor) {
+                m.eps_max[k] = s.initial_memory();
+            }
+        }
+        m
+    }
+
+    /// The same segment with other features.
+    pub fn with_features(mut self, features: Features) -> Self {
+        self.features = features;
+        self.rebuild();
+        self
+    }
+    /// The same segment with another body (checked).
+    pub fn with_body(mut self, body: Body) -> Result<Self, ModelError> {
+        body.validate()?;
+        self.body = body;
+        let (x, w) = gauss_legendre::<NODES>();
+        let half = 0.5 * body.length;
+        self.nodes = x.map(|x| half * (x + 1.0));
+        self.weights = w.map(|w| half * w);
+        self.rebuild();
+        Ok(self)
+    }
+    /// The same segment with path `k` replaced (checked).
+    pub fn with_path(mut self, k: usize, path: Path) -> Result<Self, ModelError> {
+        if k >= self.n_paths {
+            return Err(ModelError::PathCount(k + 1));
+        }
+        path.validate()?;
+        if path.actuator.is_none() && path.sensor.is_none() {
+            return Err(ModelError::EmptyPath(k));
+        }
+        self.paths[k] = Some(path);
+        self.rebuild();
+        Ok(self)
+    }
+    /// The same segment with other gravity (m/s^2, frame 1).
+    pub fn with_gravity(mut self, gravity: [f64; 3]) -> Result<Self, ModelError> {
+        for g in gravity {
+            finite("environment.gravity", g)?;
+        }
+        self.gravity = gravity;
+        Ok(self)
+    }
+}
+
+/// `a x b`.
+#[inline]
+pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}

@@ -1,0 +1,221 @@
+//! The stretchable strain sensor: Ogden-type tension with plastic
+//! pre-strain and strain memory (seed 000 eqs. 11-12; spec section 4).
+
+use crate::body::{finite, positive};
+use crate::error::ModelError;
+use crate::real::Real;
+
+/// Largest number of Ogden terms a sensor law may have.
+pub const MAX_OGDEN_TERMS: usize = 4;
+
+/// The largest stretch `l / l_s,init` over which the paper's Ogden fit was
+/// made (the sensor's maximum length 125 mm over its 90 mm initial length);
+/// beyond it the force law is an extrapolation and is flagged.
+pub const FITTED_MAX_STRETCH: f64 = 0.125 / 0.090;
+
+/// An elastomer-graphite strain sensor on a skin path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Sensor {
+    /// Width `w` (m).
+    pub width: f64,
+    /// Thickness `t` (m).
+    pub thickness: f64,
+    /// Initial (designed) length `l_s,init` (m).
+    pub initial_length: f64,
+    /// Largest length seen before use (m), the start of the plastic memory;
+    /// `None`: the sensor is new (memory starts at strain 0).
+    pub max_length: Option<f64>,
+    /// Ogden moduli `mu_i` (Pa), first `terms` entries used.
+    pub ogden_mu: [f64; MAX_OGDEN_TERMS],
+    /// Ogden exponents `gamma_i`, first `terms` entries used.
+    pub ogden_alpha: [f64; MAX_OGDEN_TERMS],
+    /// Number of Ogden terms in use (1 to 4).
+    pub terms: usize,
+    /// Poisson ratio of the sensor material `nu_s`.
+    pub poisson_ratio: f64,
+    /// Plastic fit slope `d0` (eq. 11b).
+    pub plastic_d0: f64,
+    /// Plastic fit offset `d1` (eq. 11b).
+    pub plastic_d1: f64,
+}
+
+impl Sensor {
+    /// The paper's sensor (seed 000 eq. 12 and sample-code values, see
+    /// `parameters.md`): 10 x 1.5 mm section, 90 mm long, stretched to 125 mm
+    /// before use.
+    pub const PAPER: Sensor = Sensor {
+        width: 0.010,
+        thickness: 0.0015,
+        initial_length: 0.090,
+        max_length: Some(0.125),
+        ogden_mu: [2961.0, 50215.0, 75698.0, 0.0],
+        ogden_alpha: [7.8766, 0.6886, 0.6886, 0.0],
+        terms: 3,
+        poisson_ratio: 0.5,
+        plastic_d0: 0.0679,
+        plastic_d1: -0.0093,
+    };
+
+    /// The strain memory a new copy of this sensor starts with:
+    /// `(max_length - l_init) / l_init`, or 0.
+    pub fn initial_memory(&self) -> f64 {
+        match self.max_length {
+            Some(m) => ((m - self.initial_length) / self.initial_length).max(0.0),
+            None => 0.0,
+        }
+    }
+
+    /// Strain `(l - l_init) / l_init` of a sensor of length `l` (m).
+    pub fn strain(&self, length: f64) -> f64 {
+        (length - self.initial_length) / self.initial_length
+    }
+
+    /// Plastic pre-strain of eq. 11b, `eps_pl = d0 eps_max + d1` when
+    /// `eps_max > -d1/d0`, else 0.
+    pub fn plastic_strain<T: Real>(&self, eps_max: T) -> T {
+        let e = eps_max * self.plastic_d0 + self.plastic_d1;
+        if e.value() > 0.0 {
+            e
+        } else {
+            T::cst(0.0)
+        }
+    }
+
+    /// Unstrained length `l_s0 = l_init (1 + eps_pl)` (eq. 12d) of a sensor at
+    /// length `length` whose memory holds strain `memory`. Within one solve
+    /// `eps_max = max(memory, current strain)`.
+    pub fn rest_length<T: Real>(&self, length: T, memory: f64, plasticity: bool) -> T {
+        if !plasticity {
+            return T::cst(self.initial_length);
+        }
+        let eps = (length - self.initial_length) / self.initial_length;
+        let eps_max = if eps.value() > memory {
+            eps
+        } else {
+            T::cst(memory)
+        };
+        (self.plastic_strain(eps_max) + 1.0) * self.initial_length
+    }
+
+    /// Tension (N) at length `length` (m), eq. 12a:
+    /// `F_s = w t lambda_s^(-2 nu_s) sum_i mu_i f(lambda_s, gamma_i)` for
+    /// `l >= l_s0`, else 0, with `f` of eq. 12b and `lambda_s = l / l_s0`.
+    pub fn tension<T: Real>(&self, length: T, memory: f64, plasticity: bool) -> T {
+        let l0 = self.rest_length(length, memory, plasticity);
+        let lam = length / l0;
+        if lam.value() <= 1.0 {
+            return T::cst(0.0);
+        }
+        let mut sum = T::cst(0.0);
+        for i in 0..self.terms.min(MAX_OGDEN_TERMS) {
+            let g = self.ogden_alpha[i];
+            // eq. 12b: f = lam^(g-1) - (2 lam^(-(1+g)/2) + lam^(1+g)) lam^-2 / 3
+            let f = lam.powf(g - 1.0)
+                - (lam.powf(-(1.0 + g) / 2.0) * 2.0 + lam.powf(1.0 + g)) * lam.powf(-2.0) / 3.0;
+            sum = sum + f * self.ogden_mu[i];
+        }
+        lam.powf(-2.0 * self.poisson_ratio) * sum * (self.width * self.thickness)
+    }
+
+    /// True when `length` lies in the stretch range the force law was fitted
+    /// on (`l / l_init <= FITTED_MAX_STRETCH`).
+    pub fn in_fitted_range(&self, length: f64) -> bool {
+        length / self.initial_length <= FITTED_MAX_STRETCH
+    }
+
+    /// Checks every field; `at` names the path for the error message.
+    pub fn validate(&self) -> Result<(), ModelError> {
+        positive("sensor.width", self.width)?;
+        positive("sensor.thickness", self.thickness)?;
+        positive("sensor.initial_length", self.initial_length)?;
+        if let Some(m) = self.max_length {
+            positive("sensor.max_length", m)?;
+        }
+        if self.terms == 0 || self.terms > MAX_OGDEN_TERMS {
+            return Err(ModelError::OutOfRange {
+                what: "sensor.ogden_mu",
+                range: "1 to 4 terms",
+                value: self.terms as f64,
+            });
+        }
+        for i in 0..self.terms {
+            finite("sensor.ogden_mu", self.ogden_mu[i])?;
+            finite("sensor.ogden_alpha", self.ogden_alpha[i])?;
+        }
+        finite("sensor.poisson_ratio", self.poisson_ratio)?;
+        if !(self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5) {
+            return Err(ModelError::OutOfRange {
+                what: "sensor.poisson_ratio",
+                range: "(-1, 0.5]",
+                value: self.poisson_ratio,
+            });
+        }
+        finite("sensor.plastic_d0", self.plastic_d0)?;
+        finite("sensor.plastic_d1", self.plastic_d1)?;
+        Ok(())
+    }
+}
+
+/// The strain memory `eps_max` of every sensor of a segment (one slot a
+/// path; slots without a sensor are unused). It is explicit state: the
+/// caller carries it from sample to sample and commits a sample to move it
+/// (spec section 4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct SensorMemory {
+    /// Largest strain each path's sensor has seen (-).
+    pub eps_max: [f64; crate::segment::MAX_PATHS],
+}
+
+impl SensorMemory {
+    /// Memory of a fresh sensor (strain 0 everywhere).
+    pub const ZERO: SensorMemory = SensorMemory {
+        eps_max: [0.0; crate::segment::MAX_PATHS],
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dual::Dual;
+
+    #[test]
+    fn zero_at_rest_and_positive_when_stretched() {
+        let s = Sensor::PAPER;
+        assert_eq!(s.tension(0.090, 0.0, false), 0.0);
+        assert_eq!(s.tension(0.085, 0.0, false), 0.0);
+        let t = s.tension(0.100, s.initial_memory(), true);
+        // hand calculation in the design notes: about 0.26 N at 100 mm
+        assert!(t > 0.2 && t < 0.32, "{t}");
+    }
+
+    #[test]
+    fn plastic_pre_strain_follows_eq_11() {
+        let s = Sensor::PAPER;
+        // below the threshold -d1/d0 there is no plastic strain
+        assert_eq!(s.plastic_strain(0.1), 0.0);
+        let e = 0.4;
+        assert!((s.plastic_strain(e) - (0.0679 * e - 0.0093)).abs() < 1e-15);
+        // memory lengthens the rest length, lowering the tension
+        let fresh = s.tension(0.11, 0.0, true);
+        let used = s.tension(0.11, 0.5, true);
+        assert!(used < fresh);
+    }
+
+    #[test]
+    fn monotone_in_length_with_and_without_memory() {
+        let s = Sensor::PAPER;
+        for &m in &[0.0, 0.2, 0.39] {
+            let mut prev = 0.0;
+            for i in 0..300 {
+                let l = 0.08 + i as f64 * 1e-4;
+                let t = s.tension(l, m, true);
+                assert!(t >= prev - 1e-15, "l = {l}, memory {m}");
+                let d = s.tension(Dual::<1>::var(l, 0), m, true).d[0];
+                assert!(d >= 0.0);
+                prev = t;
+            }
+        }
+    }
+}

@@ -3,8 +3,11 @@
 /// Number of Gauss-Legendre nodes used for path lengths (eq. 13a).
 ///
 /// The integrand `|dr_k/ds|` is analytic in `s`, so the rule converges
-/// exponentially; 16 nodes keep the relative error below 1e-12 over the
-/// presets' working range (tested in `path.rs` against a composite rule).
+/// exponentially; 16 nodes keep the relative error below 1e-9 over the
+/// presets' working range, curvature up to about 20 1/m (a bending angle of
+/// 2 rad on a 0.1 m segment) with twist up to 1.5 rad; well inside it the
+/// error is at rounding level (`tests/path_length.rs` checks against an
+/// extrapolated fine polyline). At a U-bend (kappa ~ 33 1/m) it is ~3e-9.
 pub const NODES: usize = 16;
 
 /// Nodes and weights of the `N`-point Gauss-Legendre rule on `[-1, 1]`,

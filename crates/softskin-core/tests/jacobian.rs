@@ -1,0 +1,92 @@
+//! The exact Jacobians (dual numbers through the path integrals, chain rule
+//! through the interface splits) against central differences, over many
+//! random states, including the straight state `kappa = 0`.
+
+mod common;
+
+use proptest::prelude::*;
+use softskin_core::resultant::{evaluate, path_lengths};
+use softskin_core::{Features, Segment, State};
+
+fn fd_check(seg: &Segment, q: State, p: [f64; 4]) {
+    let mem = seg.initial_memory();
+    let ev = evaluate(seg, &q, &p, &mem, true);
+    let base = q.to_array();
+    let steps = [1e-6, 1e-6, 1e-7, 1e-7];
+    for j in 0..4 {
+        let h = steps[j];
+        let mut a = base;
+        let mut b = base;
+        a[j] += h;
+        b[j] -= h;
+        let ga = evaluate(seg, &State::from_array(a), &p, &mem, false);
+        let gb = evaluate(seg, &State::from_array(b), &p, &mem, false);
+        // path lengths are smooth everywhere
+        let (la, _) = path_lengths(seg, &a);
+        let (lb, _) = path_lengths(seg, &b);
+        for k in 0..seg.n_paths() {
+            let fd = (la[k] - lb[k]) / (2.0 * h);
+            let ad = ev.dl_dq[k][j];
+            assert!((fd - ad).abs() <= 1e-7 * (1.0 + ad.abs()), "dl{k}/dq{j} at {q:?}: {fd} vs {ad}");
+        }
+        // g has kinks where an actuator goes slack: skip columns that cross one
+        let kink = (0..seg.n_paths()).any(|k| {
+            (ga.paths[k].tension == 0.0) != (gb.paths[k].tension == 0.0)
+                || (ga.paths[k].tension == 0.0) != (ev.paths[k].tension == 0.0)
+        });
+        if kink {
+            continue;
+        }
+        for i in 0..4 {
+            let fd = (ga.g[i] - gb.g[i]) / (2.0 * h);
+            let ad = ev.dg_dq[(i, j)];
+            assert!((fd - ad).abs() <= 1e-5 * (1.0 + ad.abs()), "dg{i}/dq{j} at {q:?} P {p:?}: {fd} vs {ad}");
+        }
+    }
+}
+
+fn segment(i: usize) -> Segment {
+    let mut v = common::all_presets(Features::ALL);
+    v.swap_remove(i % 5).1
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+    #[test]
+    fn jacobian_matches_central_differences(
+        which in 0usize..5,
+        kx in -25.0f64..25.0, ky in -25.0f64..25.0, lambda in 0.85f64..1.05, alpha in -1.2f64..1.2,
+        p0 in 0.0f64..172e3, p1 in 0.0f64..172e3, straight in proptest::bool::ANY,
+    ) {
+        let seg = segment(which);
+        let q = if straight { State::new(0.0, 0.0, lambda, alpha) } else { State::new(kx, ky, lambda, alpha) };
+        fd_check(&seg, q, [p0, p1, 0.0, 0.0]);
+    }
+
+    #[test]
+    fn jacobian_of_every_feature_combination(
+        which in 0usize..5, bits in 0u8..16,
+        kx in -20.0f64..20.0, ky in -20.0f64..20.0, lambda in 0.9f64..1.0, alpha in -1.0f64..1.0,
+        p0 in 0.0f64..172e3,
+    ) {
+        let f = Features::combination(bits & 1 != 0, bits & 2 != 0, bits & 4 != 0, bits & 8 != 0);
+        let seg = segment(which).with_features(f);
+        fd_check(&seg, State::new(kx, ky, lambda, alpha), [p0, 0.0, p0 / 2.0, 0.0]);
+    }
+}
+
+#[test]
+fn jacobian_is_continuous_across_straight() {
+    let seg = common::twisting(216e3, [1800.0; 4], Features::ALL);
+    let mem = seg.initial_memory();
+    let p = [120e3, 0.0, 0.0, 0.0];
+    let at = |kx: f64| evaluate(&seg, &State::new(kx, -kx, 0.97, 0.1), &p, &mem, true);
+    let (a, b, c) = (at(-1e-9), at(0.0), at(1e-9));
+    assert!((a.dg_dq - b.dg_dq).amax() < 1e-6);
+    assert!((c.dg_dq - b.dg_dq).amax() < 1e-6);
+    for k in 0..4 {
+        for j in 0..4 {
+            assert!((a.dl_dq[k][j] - c.dl_dq[k][j]).abs() < 1e-9);
+        }
+    }
+}

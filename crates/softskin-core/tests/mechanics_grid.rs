@@ -1,0 +1,135 @@
+//! The mechanics solve converges on every preset over the pressure box
+//! `[0, P_max]^n` (each actuator alone, adjacent pairs, all four), with a
+//! residual below 1e-10 at the returned state, checked independently.
+
+mod common;
+
+use softskin_core::mechanics::{solve, Settings};
+use softskin_core::resultant::evaluate;
+use softskin_core::{Features, Segment};
+
+/// Where an equilibrium may not exist: a helical skin on a soft segment
+/// with some features off passes a fold as pressure rises (the actuator's
+/// path stops shortening as bending and unwinding grow), beyond which the
+/// model has no equilibrium near the physical branch (a snap-through; e.g.
+/// about 114 kPa on EcoFlex 00-50 without C and G). The presets themselves
+/// (all features) must converge everywhere.
+fn may_fold(name: &str, seg: &Segment) -> bool {
+    name.starts_with("twisting") && seg.features() != Features::ALL
+}
+
+fn check(name: &str, seg: &Segment, p: &[f64; 4], warm: Option<&softskin_core::State>) -> Option<softskin_core::State> {
+    let mem = seg.initial_memory();
+    let e = match solve(seg, p, &mem, warm, &Settings::default()) {
+        Ok(e) => e,
+        Err(softskin_core::mechanics::MechanicsError::NotConverged { report, .. }) if may_fold(name, seg) => {
+            // honest failure: a clear residual, no state
+            assert!(report.residual > 1e-6, "{name} {p:?}: {report:?}");
+            return None;
+        }
+        Err(err) => panic!("{name} {p:?}: {err}"),
+    };
+    assert!(e.report.converged());
+    // residual recomputed from scratch at the returned state
+    let ev = evaluate(seg, &e.state, p, &mem, false);
+    let r = (e.state.to_vector() - ev.g).amax();
+    assert!(r < 1e-10, "{name} {p:?}: residual {r}");
+    assert!((r - e.report.residual).abs() < 1e-10);
+    assert!(e.validity.pressure_out_of_range == 0);
+    Some(e.state)
+}
+
+fn grid(levels: usize, pmax: f64) -> Vec<f64> {
+    (0..levels).map(|i| pmax * i as f64 / (levels - 1) as f64).collect()
+}
+
+fn sweep(features: Features, fine: usize, coarse: usize) {
+    for (name, seg) in common::all_presets(features) {
+        let pmax = seg.max_pressure();
+        let g = grid(fine, pmax);
+        for k in 0..4 {
+            let mut warm = None;
+            for &a in &g {
+                let mut p = [0.0; 4];
+                p[k] = a;
+                check(name, &seg, &p, None);
+                // and warm-started along the sweep, as a replay would
+                warm = check(name, &seg, &p, warm.as_ref());
+            }
+            for &a in &grid(coarse, pmax) {
+                for &b in &grid(coarse, pmax) {
+                    let mut p = [0.0; 4];
+                    p[k] = a;
+                    p[(k + 1) % 4] = b;
+                    check(name, &seg, &p, None);
+                }
+            }
+        }
+        let c = grid(coarse.min(5), pmax);
+        for &a in &c {
+            for &b in &c {
+                for &d in &c {
+                    for &e in &c {
+                        check(name, &seg, &[a, b, d, e], None);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn converges_over_the_pressure_box_all_features() {
+    sweep(Features::ALL, 25, 9);
+}
+
+#[test]
+fn converges_over_the_pressure_box_every_combination() {
+    for c in [false, true] {
+        for g in [false, true] {
+            for f in [false, true] {
+                for i in [false, true] {
+                    sweep(Features::combination(c, g, f, i), 7, 4);
+                }
+            }
+        }
+    }
+    sweep(Features::PREVIOUS, 7, 4);
+}
+
+#[test]
+fn bad_inputs_are_typed_errors() {
+    use softskin_core::mechanics::MechanicsError;
+    use softskin_core::ModelError;
+    let seg = common::ds10();
+    let mem = seg.initial_memory();
+    let s = Settings::default();
+    assert!(matches!(
+        solve(&seg, &[0.0; 3], &mem, None, &s),
+        Err(MechanicsError::Input(ModelError::PressureCount { expected: 4, got: 3 }))
+    ));
+    assert!(matches!(
+        solve(&seg, &[0.0, f64::NAN, 0.0, 0.0], &mem, None, &s),
+        Err(MechanicsError::Input(ModelError::PressureNotFinite { index: 1 }))
+    ));
+    let bad = softskin_core::State::new(f64::INFINITY, 0.0, 1.0, 0.0);
+    assert!(matches!(
+        solve(&seg, &[0.0; 4], &mem, Some(&bad), &s),
+        Err(MechanicsError::Input(ModelError::BadState))
+    ));
+    // pressures beyond the limit are solved but flagged
+    let e = solve(&seg, &[2.0 * seg.max_pressure(), 0.0, 0.0, 0.0], &mem, None, &s).unwrap();
+    assert_eq!(e.validity.pressure_out_of_range, 1);
+    // a budget too small to converge is reported, not returned as a state
+    let tight = Settings {
+        max_iterations: 1,
+        ..s
+    };
+    match solve(&seg, &[170e3, 0.0, 0.0, 0.0], &mem, None, &tight) {
+        Err(MechanicsError::NotConverged { report, .. }) => {
+            assert_eq!(report.iterations, 1);
+            assert!(report.residual > 1e-6);
+        }
+        other => panic!("expected NotConverged, got {other:?}"),
+    }
+}

@@ -1,0 +1,99 @@
+//! The hot paths allocate nothing: a counting global allocator watches the
+//! mechanics solve, the resultant evaluation and the kinematics, for 1 to 8
+//! paths chosen at run time.
+
+mod common;
+
+use nalgebra::Point3;
+use softskin_core::kinematics::{centerline_points, rim_marker, top_cap_pose, top_points, tracking_error};
+use softskin_core::mechanics::{solve, Settings};
+use softskin_core::path::Path;
+use softskin_core::resultant::evaluate;
+use softskin_core::segment::{Segment, PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
+use softskin_core::sensor::Sensor;
+use softskin_core::Features;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+thread_local! {
+    // per thread, so that tests running in parallel do not count each other
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn allocations() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new: usize) -> *mut u8 {
+        ALLOCS.with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn segment_with(n: usize) -> Segment {
+    let paths: Vec<Path> = (0..n)
+        .map(|k| Path {
+            beta0: if k % 2 == 0 { 0.0 } else { 10.0 },
+            beta1: 2.0 * std::f64::consts::PI * k as f64 / n as f64,
+            radius: 0.015,
+            interface_stiffness: Some(900.0),
+            actuator: if k % 3 == 2 { None } else { Some(common::ACT) },
+            sensor: if k % 3 == 1 { None } else { Some(Sensor::PAPER) },
+        })
+        .collect();
+    Segment::new(common::body(216e3), &paths, Features::ALL, STANDARD_GRAVITY, PAPER_MAX_PRESSURE).unwrap()
+}
+
+#[test]
+fn the_counter_counts() {
+    let before = allocations();
+    let v = std::hint::black_box(vec![1u8; 16]);
+    assert!(allocations() > before && v.len() == 16);
+}
+
+#[test]
+fn mechanics_and_kinematics_allocate_nothing() {
+    // 1 to 8 paths, decided at run time
+    let max = std::hint::black_box(8);
+    let counts: Vec<usize> = (1..=max).collect();
+    for n in counts {
+        let seg = segment_with(n);
+        let mem = seg.initial_memory();
+        let settings = Settings::default();
+        let pressures = [120e3, 60e3, 0.0, 150e3, 10e3, 80e3, 0.0, 30e3];
+        let p = &pressures[..seg.n_actuators()];
+        let refs: [[f64; 2]; 8] = core::array::from_fn(|i| rim_marker(&seg, i, 8));
+        let mut pts = [Point3::origin(); 8];
+        let mut line = [Point3::origin(); 16];
+        let mut sensors = [0.0; 8];
+
+        let before = allocations();
+        let e = solve(&seg, p, &mem, None, &settings).expect("converges");
+        let warm = solve(&seg, p, &mem, Some(&e.state), &settings).expect("converges");
+        let ev = evaluate(&seg, &warm.state, p, &mem, true);
+        let n_s = warm.sensor_lengths(&seg, &mut sensors);
+        let _mem2 = warm.commit(&seg, &mem);
+        let pose = top_cap_pose(&seg, &warm.state);
+        top_points(&seg, &warm.state, &refs, &mut pts);
+        centerline_points(&seg, &warm.state, &mut line);
+        let err = tracking_error(&pts, &pts, 0.067);
+        let after = allocations();
+
+        assert_eq!(after - before, 0, "{n} paths: {} allocations", after - before);
+        assert_eq!(n_s, seg.n_sensors());
+        assert!(ev.g.iter().all(|x| x.is_finite()) && pose.translation.vector.z > 0.0);
+        assert_eq!(err, Some(0.0));
+    }
+}

@@ -5,6 +5,9 @@
 //!
 //! - [`core`]: the `no_std`, allocation-free segment model (seed 000) and its
 //!   real-time solvers;
+//! - [`model`]: model files (TOML/JSON) with field-named validation, their
+//!   conversion to core segments, and the paper's presets;
 #![forbid(unsafe_code)]
 
 pub use softskin_core as core;
+pub use softskin_model as model;

@@ -15,35 +15,41 @@ use crate::real::Real;
 use crate::state::State;
 use nalgebra::{Isometry3, Matrix3, Matrix4, Rotation3, Translation3, UnitQuaternion, Vector3};
 
-/// `A(u) = sin(sqrt u)/sqrt u` and `dA/du` (u = th^2 >= 0).
+/// `A(u) = sin(sqrt u)/sqrt u`, `B(u) = (1 - cos sqrt u)/u` and their
+/// derivatives `dA/du`, `dB/du` (u = th^2 >= 0): `(A, dA, B, dB)`. Series
+/// below `u = 1e-2`, where the closed forms lose digits to cancellation.
 #[inline]
-pub fn sinc_a(u: f64) -> (f64, f64) {
+pub fn rodrigues_coefficients(u: f64) -> (f64, f64, f64, f64) {
     if u < 1e-2 {
         let a = 1.0 - u / 6.0 * (1.0 - u / 20.0 * (1.0 - u / 42.0 * (1.0 - u / 72.0)));
         let da = -1.0 / 6.0 + u / 60.0 - u * u / 1680.0 + u * u * u / 90720.0;
-        (a, da)
-    } else {
-        let th = libm::sqrt(u);
-        let (s, c) = (libm::sin(th), libm::cos(th));
-        (s / th, (th * c - s) / (2.0 * u * th))
-    }
-}
-
-/// `B(u) = (1 - cos sqrt u)/u` and `dB/du` (u = th^2 >= 0).
-#[inline]
-pub fn cosc_b(u: f64) -> (f64, f64) {
-    if u < 1e-2 {
         let b = 0.5 * (1.0 - u / 12.0 * (1.0 - u / 30.0 * (1.0 - u / 56.0 * (1.0 - u / 90.0))));
         let db = -1.0 / 24.0 + u / 360.0 - u * u / 13440.0 + u * u * u / 907200.0;
-        (b, db)
+        (a, da, b, db)
     } else {
         let th = libm::sqrt(u);
-        let (s, c) = (libm::sin(th), libm::cos(th));
+        let (s, c) = libm::sincos(th);
         (
+            s / th,
+            (th * c - s) / (2.0 * u * th),
             (1.0 - c) / u,
             (th * s - 2.0 * (1.0 - c)) / (2.0 * u * u),
         )
     }
+}
+
+/// `A(u) = sin(sqrt u)/sqrt u` and `dA/du`.
+#[inline]
+pub fn sinc_a(u: f64) -> (f64, f64) {
+    let (a, da, _, _) = rodrigues_coefficients(u);
+    (a, da)
+}
+
+/// `B(u) = (1 - cos sqrt u)/u` and `dB/du`.
+#[inline]
+pub fn cosc_b(u: f64) -> (f64, f64) {
+    let (_, _, b, db) = rodrigues_coefficients(u);
+    (b, db)
 }
 
 /// The pieces of the frame at material coordinate `s` that every path and
@@ -78,8 +84,7 @@ impl<T: Real> Node<T> {
         let omega = [-(ky * lambda), kx * lambda];
         let w = [omega[0] * s, omega[1] * s];
         let th2 = w[0] * w[0] + w[1] * w[1];
-        let (av, dav) = sinc_a(th2.value());
-        let (bv, dbv) = cosc_b(th2.value());
+        let (av, dav, bv, dbv) = rodrigues_coefficients(th2.value());
         let a = th2.chain(av, dav);
         let b = th2.chain(bv, dbv);
         let tangent = [a * w[1], -(a * w[0]), T::cst(1.0) - b * th2];

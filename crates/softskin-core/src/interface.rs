@@ -46,36 +46,33 @@ pub fn split<F: Fn(f64) -> (f64, f64)>(path_length: f64, k_int: Option<f64>, ten
     let h = |x: f64, t: f64| path_length - x - t / k;
     let mut hi = path_length; // h(hi) = -T(l_k)/k < 0
     let mut lo = path_length - t_k / k; // h(lo) = (T(l_k) - T(lo))/k >= 0
-    let (t_lo, _) = tension(lo);
-    if h(lo, t_lo) <= 0.0 {
-        // T(lo) = T(l_k): the root is lo itself (flat law) up to rounding
-        let (t, dt) = tension(lo);
-        return finish(lo, t, dt, k, 0, true);
-    }
-    let mut x = lo;
-    let (mut t, mut dt) = (t_lo, 0.0);
+    // First iterate: the Newton step from l_k (inside the bracket, as dT >= 0).
+    let mut x = path_length - t_k / (k + dt_k.max(0.0));
     let tol = 1e-15 * path_length.abs().max(1e-3);
+    let mut h_prev = f64::INFINITY;
     for it in 1..=60u32 {
-        let (tx, dtx) = tension(x);
-        t = tx;
-        dt = dtx;
+        let (t, dt) = tension(x);
         let hx = h(x, t);
         if hx > 0.0 {
             lo = x;
         } else {
             hi = x;
         }
-        let dh = -1.0 - dt / k;
-        let mut next = x - hx / dh;
-        if !(next > lo && next < hi) {
+        let step = hx / (1.0 + dt / k);
+        let mut next = x + step;
+        // Bisect when Newton leaves the bracket or stalls (at a kink of the
+        // law, where an actuator starts to pull, Newton can cycle).
+        if !(next >= lo && next <= hi) || hx.abs() > 0.5 * h_prev {
             next = 0.5 * (lo + hi);
         }
-        if (next - x).abs() <= tol || hi - lo <= tol {
-            let (tn, dtn) = tension(next);
-            return finish(next, tn, dtn, k, it, true);
+        h_prev = hx.abs();
+        if (next - x).abs() <= tol || hi - lo <= tol || hx == 0.0 {
+            // the last step is below rounding: report x with its own (t, dt)
+            return finish(x, t, dt, k, it, true);
         }
         x = next;
     }
+    let (t, dt) = tension(x);
     finish(x, t, dt, k, 60, false)
 }
 

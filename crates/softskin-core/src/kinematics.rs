@@ -75,7 +75,7 @@ pub fn centerline_points(seg: &Segment, state: &State, out: &mut [Point3<f64>]) 
 /// Returns `None` when there are no pairs or `l_max <= 0`.
 pub fn tracking_error(model: &[Point3<f64>], tracked: &[Point3<f64>], l_max: f64) -> Option<f64> {
     let n = model.len().min(tracked.len());
-    if n == 0 || !(l_max > 0.0) {
+    if n == 0 || l_max.is_nan() || l_max <= 0.0 {
         return None;
     }
     let sum: f64 = model

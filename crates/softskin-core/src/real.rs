@@ -45,6 +45,18 @@ pub trait Real:
         let x = self.value();
         self.chain(libm::cos(x), -libm::sin(x))
     }
+    /// Natural logarithm (`self > 0`).
+    #[inline]
+    fn ln(self) -> Self {
+        let x = self.value();
+        self.chain(libm::log(x), 1.0 / x)
+    }
+    /// Exponential.
+    #[inline]
+    fn exp(self) -> Self {
+        let e = libm::exp(self.value());
+        self.chain(e, e)
+    }
     /// `self^e` for `self > 0`.
     #[inline]
     fn powf(self, e: f64) -> Self {

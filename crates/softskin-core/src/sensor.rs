@@ -107,15 +107,28 @@ impl Sensor {
         if lam.value() <= 1.0 {
             return T::cst(0.0);
         }
+        // eq. 12b, f = lam^(g-1) - (2 lam^(-(1+g)/2) + lam^(1+g)) lam^-2 / 3,
+        // is (2/3)(lam^(g-1) - lam^(-(g+5)/2)) since lam^(1+g) lam^-2 = lam^(g-1);
+        // with the factor lam^(-2 nu) folded into the exponents this costs two
+        // exponentials per distinct Ogden exponent (terms sharing one are merged).
+        let ln = lam.ln();
+        let nu2 = 2.0 * self.poisson_ratio;
+        let n = self.terms.min(MAX_OGDEN_TERMS);
         let mut sum = T::cst(0.0);
-        for i in 0..self.terms.min(MAX_OGDEN_TERMS) {
+        for i in 0..n {
             let g = self.ogden_alpha[i];
-            // eq. 12b: f = lam^(g-1) - (2 lam^(-(1+g)/2) + lam^(1+g)) lam^-2 / 3
-            let f = lam.powf(g - 1.0)
-                - (lam.powf(-(1.0 + g) / 2.0) * 2.0 + lam.powf(1.0 + g)) * lam.powf(-2.0) / 3.0;
-            sum = sum + f * self.ogden_mu[i];
+            if self.ogden_alpha[..i].contains(&g) {
+                continue;
+            }
+            let mu: f64 = (i..n)
+                .filter(|&j| self.ogden_alpha[j] == g)
+                .map(|j| self.ogden_mu[j])
+                .sum();
+            let a = (ln * (g - 1.0 - nu2)).exp();
+            let b = (ln * (-(g + 5.0) / 2.0 - nu2)).exp();
+            sum = sum + (a - b) * mu;
         }
-        lam.powf(-2.0 * self.poisson_ratio) * sum * (self.width * self.thickness)
+        sum * (2.0 / 3.0 * self.width * self.thickness)
     }
 
     /// True when `length` lies in the stretch range the force law was fitted
@@ -188,6 +201,35 @@ mod tests {
         let t = s.tension(0.100, s.initial_memory(), true);
         // hand calculation in the design notes: about 0.26 N at 100 mm
         assert!(t > 0.2 && t < 0.32, "{t}");
+    }
+
+    /// eq. 12a-b exactly as printed, for comparison with the simplified form.
+    fn printed_eq12(s: &Sensor, l: f64, l0: f64) -> f64 {
+        let lam = l / l0;
+        if lam < 1.0 {
+            return 0.0;
+        }
+        let mut sum = 0.0;
+        for i in 0..s.terms {
+            let g = s.ogden_alpha[i];
+            let f = lam.powf(g - 1.0) - (2.0 * lam.powf(-(1.0 + g) / 2.0) + lam.powf(1.0 + g)) * lam.powf(-2.0) / 3.0;
+            sum += s.ogden_mu[i] * f;
+        }
+        s.width * s.thickness * lam.powf(-2.0 * s.poisson_ratio) * sum
+    }
+
+    #[test]
+    fn matches_eq12_as_printed() {
+        let mut s = Sensor::PAPER;
+        for &nu in &[0.5, 0.3] {
+            s.poisson_ratio = nu;
+            for i in 0..60 {
+                let l = 0.09 + i as f64 * 1e-3;
+                let ours = s.tension(l, 0.0, false);
+                let printed = printed_eq12(&s, l, s.initial_length);
+                assert!((ours - printed).abs() <= 1e-13 * (1.0 + printed), "{l}: {ours} vs {printed}");
+            }
+        }
     }
 
     #[test]

@@ -1,0 +1,61 @@
+//! `softskin`: the command line of the softskin library.
+//!
+//! Errors become one line on stderr and a non-zero exit: 2 for bad input
+//! (model, pressures, arguments), 1 for a solve that did not converge.
+
+mod mechanics;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Shape estimation and control of soft robots driven by robotic skins.
+#[derive(Parser, Debug)]
+#[command(name = "softskin", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Equilibrium of a segment under actuator pressures (seed 000 mechanics module).
+    Mechanics(mechanics::Args),
+}
+
+/// An error the command reports: its message and exit code.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// Bad input: model file, pressures, arguments.
+    #[error("{0}")]
+    Input(String),
+    /// The computation did not succeed (e.g. no convergence).
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl CliError {
+    fn code(&self) -> u8 {
+        match self {
+            CliError::Input(_) => 2,
+            CliError::Failed(_) => 1,
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Mechanics(args) => mechanics::run(&args),
+    };
+    match result {
+        Ok(text) => {
+            println!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            let line = e.to_string().replace('\n', " ");
+            eprintln!("softskin: error: {line}");
+            ExitCode::from(e.code())
+        }
+    }
+}

@@ -1,0 +1,224 @@
+//! Model file <-> core [`Segment`].
+
+use crate::error::ModelError;
+use crate::file::{
+    ActuatorFile, BodyFile, EnvironmentFile, FeaturesFile, LimitsFile, ModelFile, PathFile,
+    SensorFile,
+};
+use softskin_core::actuator::Actuator;
+use softskin_core::body::Body;
+use softskin_core::path::Path;
+use softskin_core::sensor::{Sensor, MAX_OGDEN_TERMS};
+use softskin_core::{Features, Segment};
+
+impl ModelFile {
+    /// The core segment this file describes, after [`ModelFile::validate`].
+    ///
+    /// A path without `radius` gets `body.radius`; Ogden lists shorter than
+    /// four terms are padded with zeros and `terms` set to their length.
+    pub fn to_segment(&self) -> Result<Segment, ModelError> {
+        self.validate()?;
+        let body = self.body.to_core();
+        let mut paths = Vec::with_capacity(self.paths.len());
+        for (i, p) in self.paths.iter().enumerate() {
+            paths.push(p.to_core(&format!("paths[{i}]"), body.radius)?);
+        }
+        let g = &self.environment.gravity;
+        let gravity = [g[0], g[1], g[2]];
+        Ok(Segment::new(
+            body,
+            &paths,
+            self.features.to_core(),
+            gravity,
+            self.limits.max_pressure,
+        )?)
+    }
+
+    /// The model file of a segment, e.g. for calibration to write back.
+    ///
+    /// Paths are named `"1"`, `"2"`, ... (a segment keeps no names; rename
+    /// them afterwards if needed). A path's `radius` is written only when it
+    /// differs from the body's, and the stiffness overrides only when the
+    /// body has them.
+    pub fn from_segment(
+        segment: &Segment,
+        name: impl Into<String>,
+        description: impl Into<String>,
+    ) -> ModelFile {
+        let body = BodyFile::from_core(segment.body());
+        let paths = segment
+            .paths()
+            .enumerate()
+            .map(|(k, p)| PathFile::from_core(&(k + 1).to_string(), p, body.radius))
+            .collect();
+        ModelFile {
+            name: name.into(),
+            description: description.into(),
+            body,
+            environment: EnvironmentFile {
+                gravity: segment.gravity().to_vec(),
+            },
+            features: FeaturesFile::from_core(segment.features()),
+            limits: LimitsFile {
+                max_pressure: segment.max_pressure(),
+            },
+            paths,
+        }
+    }
+}
+
+impl TryFrom<&ModelFile> for Segment {
+    type Error = ModelError;
+    fn try_from(file: &ModelFile) -> Result<Segment, ModelError> {
+        file.to_segment()
+    }
+}
+
+impl BodyFile {
+    fn to_core(&self) -> Body {
+        Body {
+            length: self.length,
+            radius: self.radius,
+            cap_length: self.cap_length,
+            mass: self.mass,
+            youngs_modulus: self.youngs_modulus,
+            poisson_ratio: self.poisson_ratio,
+            bending_stiffness: self.bending_stiffness,
+            axial_stiffness: self.axial_stiffness,
+            torsional_stiffness: self.torsional_stiffness,
+        }
+    }
+
+    fn from_core(b: &Body) -> BodyFile {
+        BodyFile {
+            length: b.length,
+            radius: b.radius,
+            cap_length: b.cap_length,
+            mass: b.mass,
+            youngs_modulus: b.youngs_modulus,
+            poisson_ratio: b.poisson_ratio,
+            bending_stiffness: b.bending_stiffness,
+            axial_stiffness: b.axial_stiffness,
+            torsional_stiffness: b.torsional_stiffness,
+        }
+    }
+}
+
+impl FeaturesFile {
+    /// The core's feature switches.
+    pub fn to_core(&self) -> Features {
+        Features {
+            compressibility: self.compressibility,
+            gravity: self.gravity,
+            sensor_forces: self.sensor_forces,
+            interface: self.interface,
+            sensor_plasticity: self.sensor_plasticity,
+            twist: self.twist,
+        }
+    }
+
+    /// The file form of the core's feature switches.
+    pub fn from_core(f: Features) -> FeaturesFile {
+        FeaturesFile {
+            compressibility: f.compressibility,
+            gravity: f.gravity,
+            sensor_forces: f.sensor_forces,
+            interface: f.interface,
+            sensor_plasticity: f.sensor_plasticity,
+            twist: f.twist,
+        }
+    }
+}
+
+impl PathFile {
+    fn to_core(&self, at: &str, body_radius: f64) -> Result<Path, ModelError> {
+        let actuator = match &self.actuator {
+            Some(a) => Some(a.to_core(at)?),
+            None => None,
+        };
+        let sensor = match &self.sensor {
+            Some(s) => Some(s.to_core(at)?),
+            None => None,
+        };
+        Ok(Path {
+            beta0: self.beta0,
+            beta1: self.beta1,
+            radius: self.radius.unwrap_or(body_radius),
+            interface_stiffness: self.interface_stiffness,
+            actuator,
+            sensor,
+        })
+    }
+
+    fn from_core(name: &str, p: &Path, body_radius: f64) -> PathFile {
+        PathFile {
+            name: name.to_string(),
+            beta0: p.beta0,
+            beta1: p.beta1,
+            radius: (p.radius != body_radius).then_some(p.radius),
+            interface_stiffness: p.interface_stiffness,
+            actuator: p.actuator.map(|a| ActuatorFile {
+                coefficients: a.coefficients.to_vec(),
+            }),
+            sensor: p.sensor.map(|s| SensorFile::from_core(&s)),
+        }
+    }
+}
+
+impl ActuatorFile {
+    fn to_core(&self, at: &str) -> Result<Actuator, ModelError> {
+        let coefficients: [f64; 5] = self.coefficients.as_slice().try_into().map_err(|_| {
+            ModelError::invalid(
+                format!("{at}.actuator.coefficients"),
+                format!(
+                    "must have exactly 5 entries, got {}",
+                    self.coefficients.len()
+                ),
+            )
+        })?;
+        Ok(Actuator { coefficients })
+    }
+}
+
+impl SensorFile {
+    fn to_core(&self, at: &str) -> Result<Sensor, ModelError> {
+        let terms = self.ogden_mu.len();
+        if terms == 0 || terms > MAX_OGDEN_TERMS || self.ogden_alpha.len() != terms {
+            return Err(ModelError::invalid(
+                format!("{at}.sensor.ogden_mu"),
+                "must have 1 to 4 terms, as many as ogden_alpha",
+            ));
+        }
+        let mut ogden_mu = [0.0; MAX_OGDEN_TERMS];
+        let mut ogden_alpha = [0.0; MAX_OGDEN_TERMS];
+        ogden_mu[..terms].copy_from_slice(&self.ogden_mu);
+        ogden_alpha[..terms].copy_from_slice(&self.ogden_alpha);
+        Ok(Sensor {
+            width: self.width,
+            thickness: self.thickness,
+            initial_length: self.initial_length,
+            max_length: self.max_length,
+            ogden_mu,
+            ogden_alpha,
+            terms,
+            poisson_ratio: self.poisson_ratio,
+            plastic_d0: self.plastic_d0,
+            plastic_d1: self.plastic_d1,
+        })
+    }
+
+    fn from_core(s: &Sensor) -> SensorFile {
+        let n = s.terms.min(MAX_OGDEN_TERMS);
+        SensorFile {
+            width: s.width,
+            thickness: s.thickness,
+            initial_length: s.initial_length,
+            max_length: s.max_length,
+            ogden_mu: s.ogden_mu[..n].to_vec(),
+            ogden_alpha: s.ogden_alpha[..n].to_vec(),
+            poisson_ratio: s.poisson_ratio,
+            plastic_d0: s.plastic_d0,
+            plastic_d1: s.plastic_d1,
+        }
+    }
+}

@@ -1,0 +1,210 @@
+//! The model file's structure (`shared/spec/model-file.md`): plain serde
+//! structs whose field names are the file's keys. Unknown keys are refused.
+//!
+//! These structs hold what the file says, unchecked; [`ModelFile::validate`]
+//! checks it and [`ModelFile::to_segment`] turns it into a core
+//! [`Segment`](softskin_core::Segment). Lists whose length matters
+//! (gravity, coefficients, Ogden terms) are `Vec`s so that a wrong length is
+//! reported by validation with the field's name, not by the parser.
+
+use serde::{Deserialize, Serialize};
+use softskin_core::segment::{PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
+
+/// One model file: a segment (host cylinder and skin) and its model
+/// features. SI units throughout.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelFile {
+    /// Short name of the model, e.g. `"parallel-dragonskin10"`.
+    pub name: String,
+    /// Free text: what the model is and where its values come from.
+    #[serde(default)]
+    pub description: String,
+    /// The host cylinder.
+    pub body: BodyFile,
+    /// The surroundings (gravity).
+    #[serde(default)]
+    pub environment: EnvironmentFile,
+    /// Which model effects are on.
+    #[serde(default)]
+    pub features: FeaturesFile,
+    /// Actuation limits.
+    #[serde(default)]
+    pub limits: LimitsFile,
+    /// The skin paths, 1 to 8, in order (actuator and sensor numbering
+    /// follow this order).
+    #[serde(default)]
+    pub paths: Vec<PathFile>,
+}
+
+/// `[body]`: the soft host cylinder and its rigid end caps.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodyFile {
+    /// Length of the deformable cylinder `l_cyl` (m).
+    pub length: f64,
+    /// Radius of the cylinder (m).
+    pub radius: f64,
+    /// Length of each rigid end cap `l_cap` (m).
+    pub cap_length: f64,
+    /// Mass of the whole segment (kg).
+    pub mass: f64,
+    /// Young's modulus of the host material (Pa).
+    pub youngs_modulus: f64,
+    /// Poisson ratio of the host material (-), in (-1, 0.5].
+    pub poisson_ratio: f64,
+    /// Bending stiffness `K_b` (N m^2); replaces `E I` when present.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bending_stiffness: Option<f64>,
+    /// Axial stiffness `K_a` (N); replaces `E A` when present.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub axial_stiffness: Option<f64>,
+    /// Torsional stiffness `K_t` (N m^2); replaces `G J` when present.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torsional_stiffness: Option<f64>,
+}
+
+/// `[environment]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnvironmentFile {
+    /// Gravity in frame 1 (m/s^2), three components; default
+    /// `[0, 0, -9.81]` (the segment stands upright).
+    #[serde(default = "standard_gravity")]
+    pub gravity: Vec<f64>,
+}
+
+impl Default for EnvironmentFile {
+    fn default() -> Self {
+        EnvironmentFile {
+            gravity: standard_gravity(),
+        }
+    }
+}
+
+/// `[features]`: the paper's C / G / F / I switches and the effects added
+/// since. Every switch defaults to `true`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FeaturesFile {
+    /// C: the centerline stretch is free.
+    #[serde(default = "yes")]
+    pub compressibility: bool,
+    /// G: the segment's weight acts on it.
+    #[serde(default = "yes")]
+    pub gravity: bool,
+    /// F: the sensors' elastic tension acts on the body.
+    #[serde(default = "yes")]
+    pub sensor_forces: bool,
+    /// I: an interface spring in series with each path's components.
+    #[serde(default = "yes")]
+    pub interface: bool,
+    /// The sensors' plastic pre-strain (part of the paper's F).
+    #[serde(default = "yes")]
+    pub sensor_plasticity: bool,
+    /// The twist of the top is free (this project's addition).
+    #[serde(default = "yes")]
+    pub twist: bool,
+}
+
+impl Default for FeaturesFile {
+    fn default() -> Self {
+        FeaturesFile {
+            compressibility: true,
+            gravity: true,
+            sensor_forces: true,
+            interface: true,
+            sensor_plasticity: true,
+            twist: true,
+        }
+    }
+}
+
+/// `[limits]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsFile {
+    /// Largest actuator gauge pressure `P_max` (Pa); default 172 375 Pa
+    /// (25 psi, the paper's limit).
+    #[serde(default = "paper_max_pressure")]
+    pub max_pressure: f64,
+}
+
+impl Default for LimitsFile {
+    fn default() -> Self {
+        LimitsFile {
+            max_pressure: PAPER_MAX_PRESSURE,
+        }
+    }
+}
+
+/// One `[[paths]]` entry: a helical path on the skin and what it carries.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PathFile {
+    /// Name of the path (unique in the file), e.g. `"1"`.
+    pub name: String,
+    /// Azimuth rate `beta0` (rad/m); 0 for a parallel skin.
+    pub beta0: f64,
+    /// Azimuth at the base `beta1` (rad).
+    pub beta1: f64,
+    /// Path radius (m); defaults to `body.radius`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius: Option<f64>,
+    /// Interface spring stiffness `k_int` (N/m); absent: rigid interface.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interface_stiffness: Option<f64>,
+    /// The actuator on this path, if any.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuator: Option<ActuatorFile>,
+    /// The sensor on this path, if any (under the actuator when both).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensor: Option<SensorFile>,
+}
+
+/// `[paths.actuator]`: a pneumatic actuator following eq. 10.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorFile {
+    /// `c0..c4` of `F = c0 + c1 P + c2 l + c3 P l + c4 l^2`, exactly five,
+    /// in N, N/Pa, N/m, N/(Pa m), N/m^2 (F in N, P in Pa, l in m).
+    pub coefficients: Vec<f64>,
+}
+
+/// `[paths.sensor]`: a stretchable strain sensor (eqs. 11-12).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorFile {
+    /// Width `w` (m).
+    pub width: f64,
+    /// Thickness `t` (m).
+    pub thickness: f64,
+    /// Initial (designed) length `l_s,init` (m).
+    pub initial_length: f64,
+    /// Largest length seen before use (m), where the plastic memory starts;
+    /// absent: a new sensor.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_length: Option<f64>,
+    /// Ogden moduli `mu_i` (Pa), 1 to 4 terms.
+    pub ogden_mu: Vec<f64>,
+    /// Ogden exponents `gamma_i` (-), as many as `ogden_mu`.
+    pub ogden_alpha: Vec<f64>,
+    /// Poisson ratio of the sensor material (-), in (-1, 0.5].
+    pub poisson_ratio: f64,
+    /// Plastic fit slope `d0` (-), eq. 11b.
+    pub plastic_d0: f64,
+    /// Plastic fit offset `d1` (-), eq. 11b.
+    pub plastic_d1: f64,
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn standard_gravity() -> Vec<f64> {
+    STANDARD_GRAVITY.to_vec()
+}
+
+fn paper_max_pressure() -> f64 {
+    PAPER_MAX_PRESSURE
+}

@@ -1,0 +1,41 @@
+//! # softskin-model
+//!
+//! Model files for softskin segments (`shared/spec/model-file.md`): one
+//! segment (host cylinder and robotic skin) and its model features, in TOML
+//! (the main form) or JSON with the same structure. SI units throughout.
+//!
+//! - [`file`](mod@file): the serde structs, whose field names are the file's keys
+//!   (unknown keys are refused);
+//! - [`validate`]: value checks whose errors name the field at fault, e.g.
+//!   `paths[2].sensor.width: must be > 0, got 0`;
+//! - [`convert`]: model file <-> core [`Segment`](softskin_core::Segment);
+//! - [`io`]: text and files ([`load`], [`load_file`], [`ModelFile::save`]);
+//! - [`presets`]: the paper's five experiments, embedded.
+//!
+//! ```
+//! let file = softskin_model::load("parallel-dragonskin10")?;
+//! let segment = file.to_segment()?;
+//! assert_eq!(segment.n_actuators(), 4);
+//! # Ok::<(), softskin_model::ModelError>(())
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+
+pub mod convert;
+pub mod error;
+pub mod file;
+pub mod io;
+pub mod presets;
+pub mod validate;
+
+pub use error::ModelError;
+pub use file::{
+    ActuatorFile, BodyFile, EnvironmentFile, FeaturesFile, LimitsFile, ModelFile, PathFile,
+    SensorFile,
+};
+pub use io::{load, load_file, Format};
+pub use presets::{preset, preset_names, preset_source};

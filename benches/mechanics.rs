@@ -22,13 +22,29 @@ fn mechanics(c: &mut Criterion) {
         b.iter(|| solve(black_box(&seg), black_box(&p), &mem, None, &s))
     });
     g.bench_function("warm", |b| {
-        b.iter(|| solve(black_box(&seg), black_box(&p), &mem, Some(black_box(&warm)), &s))
+        b.iter(|| {
+            solve(
+                black_box(&seg),
+                black_box(&p),
+                &mem,
+                Some(black_box(&warm)),
+                &s,
+            )
+        })
     });
     g.bench_function("residual", |b| {
         b.iter(|| evaluate(black_box(&seg), black_box(&warm), &p, &mem, false))
     });
     g.bench_function("residual+jacobian", |b| {
         b.iter(|| evaluate(black_box(&seg), black_box(&warm), &p, &mem, true))
+    });
+    let q = warm.to_array();
+    g.bench_function("path_lengths", |b| {
+        b.iter(|| softskin::core::resultant::path_lengths(black_box(&seg), black_box(&q)))
+    });
+    let qd = softskin::core::dual::Dual::<4>::vars(q);
+    g.bench_function("path_lengths_dual4", |b| {
+        b.iter(|| softskin::core::resultant::path_lengths(black_box(&seg), black_box(&qd)))
     });
     g.finish();
 }

@@ -69,12 +69,17 @@ fn parse_pressures(raw: &[String]) -> Result<Vec<f64>, CliError> {
     raw.iter()
         .enumerate()
         .map(|(i, s)| {
-            let v: f64 = s
-                .trim()
-                .parse()
-                .map_err(|_| CliError::Input(format!("--pressures: value {} is not a number: {s:?}", i + 1)))?;
+            let v: f64 = s.trim().parse().map_err(|_| {
+                CliError::Input(format!(
+                    "--pressures: value {} is not a number: {s:?}",
+                    i + 1
+                ))
+            })?;
             if !v.is_finite() {
-                return Err(CliError::Input(format!("--pressures: value {} is not finite: {s}", i + 1)));
+                return Err(CliError::Input(format!(
+                    "--pressures: value {} is not finite: {s}",
+                    i + 1
+                )));
             }
             Ok(v)
         })
@@ -83,7 +88,8 @@ fn parse_pressures(raw: &[String]) -> Result<Vec<f64>, CliError> {
 
 /// Loads a preset or model file into a segment, and its names of paths.
 pub fn load_segment(model: &str) -> Result<(Segment, Vec<String>), CliError> {
-    let file = softskin_model::load(model).map_err(|e| CliError::Input(format!("--model {model}: {e}")))?;
+    let file = softskin_model::load(model)
+        .map_err(|e| CliError::Input(format!("--model {model}: {e}")))?;
     let seg = file
         .to_segment()
         .map_err(|e| CliError::Input(format!("--model {model}: {e}")))?;
@@ -121,10 +127,14 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         }
         tensions.push(ps.tension);
         if eq.validity.actuator_off_branch & (1 << k) != 0 {
-            warnings.push(format!("path {name}: actuator length below the fitted law's physical branch"));
+            warnings.push(format!(
+                "path {name}: actuator length below the fitted law's physical branch"
+            ));
         }
         if eq.validity.sensor_over_range & (1 << k) != 0 {
-            warnings.push(format!("path {name}: sensor stretched past its fitted range"));
+            warnings.push(format!(
+                "path {name}: sensor stretched past its fitted range"
+            ));
         }
         if eq.validity.pressure_out_of_range & (1 << k) != 0 {
             warnings.push(format!(
@@ -171,7 +181,11 @@ fn text(o: &Output) -> String {
     let mut s = String::new();
     let [kx, ky, lam, al] = o.state;
     let _ = writeln!(s, "model      {}", o.model);
-    let p: Vec<String> = o.pressures.iter().map(|p| format!("{:.1}", p / 1e3)).collect();
+    let p: Vec<String> = o
+        .pressures
+        .iter()
+        .map(|p| format!("{:.1}", p / 1e3))
+        .collect();
     let _ = writeln!(s, "pressures  [{}] kPa", p.join(", "));
     let _ = writeln!(
         s,
@@ -188,7 +202,10 @@ fn text(o: &Output) -> String {
         "solve      converged in {} iterations, residual {:.2e}",
         o.iterations, o.residual
     );
-    let _ = writeln!(s, "path  path_len(mm)  comp_len(mm)  tension(N)  actuator(N)  sensor(N)");
+    let _ = writeln!(
+        s,
+        "path  path_len(mm)  comp_len(mm)  tension(N)  actuator(N)  sensor(N)"
+    );
     for p in &o.paths {
         let _ = writeln!(
             s,

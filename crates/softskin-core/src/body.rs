@@ -41,7 +41,7 @@ pub struct Stiffness {
 impl Body {
     /// Second moment of area of the solid circular section, `I = pi r^4 / 4` (m^4).
     pub fn second_moment(&self) -> f64 {
-        core::f64::consts::PI * libm::pow(self.radius, 4.0) / 4.0
+        core::f64::consts::PI * crate::math::pow(self.radius, 4.0) / 4.0
     }
     /// Cross-section area `A = pi r^2` (m^2).
     pub fn area(&self) -> f64 {

@@ -27,8 +27,8 @@ pub fn rodrigues_coefficients(u: f64) -> (f64, f64, f64, f64) {
         let db = -1.0 / 24.0 + u / 360.0 - u * u / 13440.0 + u * u * u / 907200.0;
         (a, da, b, db)
     } else {
-        let th = libm::sqrt(u);
-        let (s, c) = libm::sincos(th);
+        let th = crate::math::sqrt(u);
+        let (s, c) = crate::math::sin_cos(th);
         (
             s / th,
             (th * c - s) / (2.0 * u * th),
@@ -134,6 +134,37 @@ impl<T: Real> Node<T> {
         (vx * vx + vy * vy + vz * vz).sqrt()
     }
 
+    /// The affine map `(rho, drho) -> v` behind [`Node::path_speed`], shared by
+    /// every path at this node: `v = c + A rho + P drho`, where `P` holds the
+    /// first two columns of `R_pcc`, `A = a' [e3]x P + [omega]x P` and
+    /// `c = a' e3 x p_pcc + lambda R_pcc e3`.
+    #[inline]
+    pub fn path_map(&self) -> PathMap<T> {
+        let [w0, w1] = self.w;
+        let (a, b) = (self.a, self.b);
+        let bw01 = b * w0 * w1;
+        let p = [
+            [T::cst(1.0) - b * w1 * w1, bw01],
+            [bw01, T::cst(1.0) - b * w0 * w0],
+            [-(a * w1), a * w0],
+        ];
+        let tr = self.twist_rate;
+        let [o0, o1] = self.omega;
+        let mut am = [[T::cst(0.0); 2]; 3];
+        for j in 0..2 {
+            am[0][j] = o1 * p[2][j] - tr * p[1][j];
+            am[1][j] = tr * p[0][j] - o0 * p[2][j];
+            am[2][j] = o0 * p[1][j] - o1 * p[0][j];
+        }
+        let l = self.lambda;
+        let c = [
+            l * self.tangent[0] - tr * self.p[1],
+            l * self.tangent[1] + tr * self.p[0],
+            l * self.tangent[2],
+        ];
+        PathMap { c, a: am, p }
+    }
+
     /// The centerline point `p(s) = Rz(alpha(s)) p_pcc(s)` in frame 1 (m).
     #[inline]
     pub fn position(&self) -> [T; 3] {
@@ -143,6 +174,36 @@ impl<T: Real> Node<T> {
             s * self.p[0] + c * self.p[1],
             self.p[2],
         ]
+    }
+}
+
+/// The affine map from a path's in-plane offset and its rate to the path's
+/// velocity `dr/ds` (rotated back by `Rz(alpha(s))`), see [`Node::path_map`].
+#[derive(Clone, Copy, Debug)]
+pub struct PathMap<T> {
+    /// Constant part `c` (-).
+    pub c: [T; 3],
+    /// `A` (1/m), applied to `rho`.
+    pub a: [[T; 2]; 3],
+    /// `P` (-), applied to `drho`.
+    pub p: [[T; 2]; 3],
+}
+
+impl<T: Real> PathMap<T> {
+    /// `|dr/ds|` for offset `rho` (m) and rate `drho` (-); equal to
+    /// [`Node::path_speed`] up to rounding.
+    #[inline]
+    pub fn speed(&self, rho: [f64; 2], drho: [f64; 2]) -> T {
+        let mut v = self.c;
+        for (i, vi) in v.iter_mut().enumerate() {
+            *vi = *vi + self.a[i][0] * rho[0] + self.a[i][1] * rho[1];
+        }
+        if drho != [0.0, 0.0] {
+            for (i, vi) in v.iter_mut().enumerate() {
+                *vi = *vi + self.p[i][0] * drho[0] + self.p[i][1] * drho[1];
+            }
+        }
+        (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
     }
 }
 
@@ -230,6 +291,29 @@ mod tests {
                 let paper = paper_eq4(&q, s, l);
                 let d = (ours - paper).abs().max();
                 assert!(d < 1e-12, "{q:?} s={s}: {d}");
+            }
+        }
+    }
+
+    #[test]
+    fn path_map_equals_path_speed() {
+        for &(kx, ky, lam, al) in &[
+            (5.0, -3.0, 0.97, 0.4),
+            (0.0, 0.0, 1.0, 0.0),
+            (-12.0, 7.0, 0.9, -1.1),
+        ] {
+            let q = Dual::<4>::vars([kx, ky, lam, al]);
+            for &s in &[0.003, 0.05, 0.097] {
+                let n = Node::new(&q, s, 0.1);
+                let m = n.path_map();
+                for &(rho, drho) in &[([0.015, 0.0], [0.0, 0.0]), ([-0.01, 0.011], [0.3, -0.4])] {
+                    let a = n.path_speed(rho, drho);
+                    let b = m.speed(rho, drho);
+                    assert!((a.v - b.v).abs() < 1e-15);
+                    for j in 0..4 {
+                        assert!((a.d[j] - b.d[j]).abs() < 1e-14);
+                    }
+                }
             }
         }
     }

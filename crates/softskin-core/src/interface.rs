@@ -28,6 +28,42 @@ pub struct Split {
 /// (the physical one). Safeguarded Newton inside the bracket
 /// `[l_k - T(l_k)/k, l_k]`, on which `h(l_x) = l_k - l_x - T(l_x)/k` changes sign.
 pub fn split<F: Fn(f64) -> (f64, f64)>(path_length: f64, k_int: Option<f64>, tension: F) -> Split {
+    split_from(path_length, k_int, tension, None)
+}
+
+/// [`split`] started from a guess of the component length (e.g. the last
+/// solve's, moved along `dl_x/dl_k`); a guess outside the bracket is ignored.
+pub fn split_from<F: Fn(f64) -> (f64, f64)>(
+    path_length: f64,
+    k_int: Option<f64>,
+    tension: F,
+    guess: Option<f64>,
+) -> Split {
+    let tol = 1e-15 * path_length.abs().max(1e-3);
+    // Fast path: from a close guess, at most two Newton steps; accepted only
+    // when the last step is below rounding (the root is unique, as h is
+    // strictly decreasing), else the safeguarded iteration below runs.
+    if let (Some(k), Some(g)) = (k_int, guess) {
+        if g > 0.0 && g <= path_length {
+            let mut x = g;
+            for it in 1..=2u32 {
+                let (t, dt) = tension(x);
+                let step = (path_length - x - t / k) / (1.0 + dt / k);
+                if step.abs() <= tol {
+                    return finish(x, t, dt, k, it, true);
+                }
+                if step.abs() <= 1e-9 * path_length && t > 0.0 {
+                    // Newton's error after this step is ~ |T''| step^2 / (2 (k + T')),
+                    // below 1e-18 m for these laws: take it, with T moved to first order.
+                    return finish(x + step, t + dt * step, dt, k, it, true);
+                }
+                x += step;
+                if !(x > 0.0 && x <= path_length) {
+                    break;
+                }
+            }
+        }
+    }
     let (t_k, dt_k) = tension(path_length);
     let k = match k_int {
         Some(k) if t_k > 0.0 => k,
@@ -46,9 +82,12 @@ pub fn split<F: Fn(f64) -> (f64, f64)>(path_length: f64, k_int: Option<f64>, ten
     let h = |x: f64, t: f64| path_length - x - t / k;
     let mut hi = path_length; // h(hi) = -T(l_k)/k < 0
     let mut lo = path_length - t_k / k; // h(lo) = (T(l_k) - T(lo))/k >= 0
-    // First iterate: the Newton step from l_k (inside the bracket, as dT >= 0).
-    let mut x = path_length - t_k / (k + dt_k.max(0.0));
-    let tol = 1e-15 * path_length.abs().max(1e-3);
+                                        // First iterate: the guess, else the Newton step from l_k (inside the
+                                        // bracket, as dT >= 0).
+    let mut x = match guess {
+        Some(g) if g > lo && g < hi => g,
+        _ => path_length - t_k / (k + dt_k.max(0.0)),
+    };
     let mut h_prev = f64::INFINITY;
     for it in 1..=60u32 {
         let (t, dt) = tension(x);

@@ -46,7 +46,7 @@ pub fn body_point(seg: &Segment, state: &State, s: f64, xy: [f64; 2]) -> Point3<
 pub fn rim_marker(seg: &Segment, i: usize, n: usize) -> [f64; 2] {
     let a = 2.0 * core::f64::consts::PI * i as f64 / n.max(1) as f64;
     let r = seg.body().radius;
-    [r * libm::cos(a), r * libm::sin(a)]
+    [r * crate::math::cos(a), r * crate::math::sin(a)]
 }
 
 /// Writes the top points of the references `xy` into `out` (pairs up to the
@@ -64,7 +64,11 @@ pub fn centerline_points(seg: &Segment, state: &State, out: &mut [Point3<f64>]) 
     let n = out.len();
     let l = seg.body().length;
     for (i, o) in out.iter_mut().enumerate() {
-        let s = if n > 1 { l * i as f64 / (n - 1) as f64 } else { l };
+        let s = if n > 1 {
+            l * i as f64 / (n - 1) as f64
+        } else {
+            l
+        };
         *o = body_point(seg, state, s, [0.0, 0.0]);
     }
 }

@@ -28,6 +28,7 @@ pub mod features;
 pub mod frame;
 pub mod interface;
 pub mod kinematics;
+pub mod math;
 pub mod mechanics;
 pub mod path;
 pub mod quadrature;

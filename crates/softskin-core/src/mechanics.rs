@@ -10,7 +10,7 @@
 //! force falls steeply as the segment bends toward them.
 
 use crate::error::ModelError;
-use crate::resultant::{evaluate, Evaluation, PathState};
+use crate::resultant::{evaluate_near, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::state::State;
@@ -96,7 +96,9 @@ pub struct Validity {
 impl Validity {
     /// True when no flag is set.
     pub fn is_clean(&self) -> bool {
-        self.actuator_off_branch == 0 && self.sensor_over_range == 0 && self.pressure_out_of_range == 0
+        self.actuator_off_branch == 0
+            && self.sensor_over_range == 0
+            && self.pressure_out_of_range == 0
     }
 }
 
@@ -210,11 +212,15 @@ pub fn solve(
     }
     let l = seg.body().length;
     let mut qv = q.to_vector();
-    let mut ev = evaluate(seg, &q, pressures, memory, true);
+    let mut ev = evaluate_near(seg, &q, pressures, memory, true, None);
     let mut evaluations = 1;
     let mut res = residual_norm(&qv, &ev);
     let mut iterations = 0;
     let mut status = Status::MaxIterations;
+    // When the observed quadratic rate `res_k ~ C res_{k-1}^2` predicts that
+    // the next step lands within the tolerance, the trial is evaluated
+    // without its Jacobian; should it miss, the Jacobian follows.
+    let mut res_prev = f64::NAN;
     loop {
         if !res.is_finite() {
             status = Status::NonFinite;
@@ -236,7 +242,7 @@ pub fn solve(
         };
         let mut dq = -step;
         // Bound the step (a trust region in state units).
-        let bend = libm::hypot(dq[0], dq[1]) * l;
+        let bend = crate::math::hypot(dq[0], dq[1]) * l;
         let mut scale: f64 = 1.0;
         if bend > settings.max_bend_step {
             scale = scale.min(settings.max_bend_step / bend);
@@ -250,38 +256,51 @@ pub fn solve(
         dq *= scale;
         // Backtracking on phi = |r|^2/2 (Armijo; Newton's direction has slope -|r|^2).
         let phi0 = 0.5 * r.norm_squared();
+        let rate = res / (res_prev * res_prev);
+        // (NaN on the first iteration, where there is no rate yet: Jacobian)
+        let predicted = rate * res * res;
+        let with_jacobian = predicted.is_nan() || predicted >= 0.1 * settings.tolerance;
+        res_prev = res;
         let mut t = 1.0;
-        let mut accepted = false;
+        let mut accepted = None;
         for _ in 0..30 {
             let trial = qv + dq * t;
             if trial[2] > 0.0 {
                 let ts = State::from_vector(&trial);
-                let e = evaluate(seg, &ts, pressures, memory, false);
+                let e = evaluate_near(seg, &ts, pressures, memory, with_jacobian, Some(&ev));
                 evaluations += 1;
                 let rt = trial - e.g;
                 let phi = 0.5 * rt.norm_squared();
-                if phi.is_finite() && phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0)) {
-                    qv = trial;
-                    accepted = true;
-                    break;
-                }
+                let armijo = phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0));
                 // Near the solution rounding can stall Armijo; accept a
                 // non-increasing step once the residual is tiny.
-                if phi.is_finite() && phi <= phi0 && rt.amax() < 1e3 * settings.tolerance {
-                    qv = trial;
-                    accepted = true;
+                let tiny = phi <= phi0 && rt.amax() < 1e3 * settings.tolerance;
+                if phi.is_finite() && (armijo || tiny) {
+                    accepted = Some((trial, e));
                     break;
                 }
             }
             t *= 0.5;
         }
-        if !accepted {
+        let Some((trial, e)) = accepted else {
             status = Status::LineSearchFailed;
             break;
-        }
-        ev = evaluate(seg, &State::from_vector(&qv), pressures, memory, true);
-        evaluations += 1;
-        res = residual_norm(&qv, &ev);
+        };
+        qv = trial;
+        res = residual_norm(&qv, &e);
+        ev = if with_jacobian || res <= settings.tolerance {
+            e
+        } else {
+            evaluations += 1;
+            evaluate_near(
+                seg,
+                &State::from_vector(&qv),
+                pressures,
+                memory,
+                true,
+                Some(&e),
+            )
+        };
     }
     let state = State::from_vector(&qv);
     let report = Report {

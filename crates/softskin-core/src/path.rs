@@ -37,16 +37,19 @@ impl Path {
     /// derivative `d rho / ds` (-).
     pub fn offset(&self, s: f64) -> ([f64; 2], [f64; 2]) {
         let psi = self.azimuth(s);
-        let (sn, cs) = (libm::sin(psi), libm::cos(psi));
+        let (sn, cs) = (crate::math::sin(psi), crate::math::cos(psi));
         let r = self.radius;
-        ([r * cs, r * sn], [-r * self.beta0 * sn, r * self.beta0 * cs])
+        (
+            [r * cs, r * sn],
+            [-r * self.beta0 * sn, r * self.beta0 * cs],
+        )
     }
 
     /// Unit tangent `t = R'(l) / |R'(l)|` of the undeformed path at the top
     /// (eq. 9).
     pub fn top_tangent(&self, l_cyl: f64) -> [f64; 3] {
         let (_, d) = self.offset(l_cyl);
-        let n = libm::sqrt(d[0] * d[0] + d[1] * d[1] + 1.0);
+        let n = crate::math::sqrt(d[0] * d[0] + d[1] * d[1] + 1.0);
         [d[0] / n, d[1] / n, 1.0 / n]
     }
 
@@ -59,7 +62,7 @@ impl Path {
 
     /// Undeformed path length `l_cyl sqrt(1 + (r beta0)^2)` (m).
     pub fn rest_length(&self, l_cyl: f64) -> f64 {
-        l_cyl * libm::sqrt(1.0 + (self.radius * self.beta0) * (self.radius * self.beta0))
+        l_cyl * crate::math::sqrt(1.0 + (self.radius * self.beta0) * (self.radius * self.beta0))
     }
 
     /// Checks the path's own values (not the segment context).

@@ -18,7 +18,7 @@ pub fn gauss_legendre<const N: usize>() -> ([f64; N], [f64; N]) {
     let n = N as f64;
     for i in 0..N {
         // Tricomi's initial guess for the i-th root (descending order).
-        let mut z = libm::cos(core::f64::consts::PI * (i as f64 + 0.75) / (n + 0.5));
+        let mut z = crate::math::cos(core::f64::consts::PI * (i as f64 + 0.75) / (n + 0.5));
         let mut dp = 1.0;
         for _ in 0..100 {
             // Three-term recurrence for P_N(z) and its derivative.
@@ -29,7 +29,13 @@ pub fn gauss_legendre<const N: usize>() -> ([f64; N], [f64; N]) {
                 p0 = p1;
                 p1 = p2;
             }
-            let pn = if N == 0 { 1.0 } else if N == 1 { z } else { p1 };
+            let pn = if N == 0 {
+                1.0
+            } else if N == 1 {
+                z
+            } else {
+                p1
+            };
             let pnm1 = if N == 1 { 1.0 } else { p0 };
             dp = n * (z * pn - pnm1) / (z * z - 1.0);
             let dz = pn / dp;

@@ -30,38 +30,38 @@ pub trait Real:
     /// Square root (`x >= 0`; the derivative is infinite at 0).
     #[inline]
     fn sqrt(self) -> Self {
-        let s = libm::sqrt(self.value());
+        let s = crate::math::sqrt(self.value());
         self.chain(s, 0.5 / s)
     }
     /// Sine.
     #[inline]
     fn sin(self) -> Self {
         let x = self.value();
-        self.chain(libm::sin(x), libm::cos(x))
+        self.chain(crate::math::sin(x), crate::math::cos(x))
     }
     /// Cosine.
     #[inline]
     fn cos(self) -> Self {
         let x = self.value();
-        self.chain(libm::cos(x), -libm::sin(x))
+        self.chain(crate::math::cos(x), -crate::math::sin(x))
     }
     /// Natural logarithm (`self > 0`).
     #[inline]
     fn ln(self) -> Self {
         let x = self.value();
-        self.chain(libm::log(x), 1.0 / x)
+        self.chain(crate::math::ln(x), 1.0 / x)
     }
     /// Exponential.
     #[inline]
     fn exp(self) -> Self {
-        let e = libm::exp(self.value());
+        let e = crate::math::exp(self.value());
         self.chain(e, e)
     }
     /// `self^e` for `self > 0`.
     #[inline]
     fn powf(self, e: f64) -> Self {
         let x = self.value();
-        let p = libm::pow(x, e);
+        let p = crate::math::pow(x, e);
         self.chain(p, e * p / x)
     }
 }

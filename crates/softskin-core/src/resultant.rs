@@ -4,12 +4,12 @@
 
 use crate::dual::Dual;
 use crate::frame::Node;
+use crate::interface::split_from;
 use crate::quadrature::NODES;
 use crate::real::Real;
 use crate::segment::{cross, Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::state::State;
-use crate::interface::split;
 use nalgebra::{Matrix4, Vector4};
 
 /// What one path does at a given state and pressure.
@@ -62,10 +62,10 @@ pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 
     let (nodes, weights) = seg.quadrature();
     let mut lengths = [T::cst(0.0); MAX_PATHS];
     for i in 0..NODES {
-        let node = Node::new(q, nodes[i], l);
+        let map = Node::new(q, nodes[i], l).path_map();
         for (k, len) in lengths.iter_mut().enumerate().take(seg.n_paths()) {
             let c = seg.cache(k);
-            *len = *len + node.path_speed(c.rho[i], c.drho[i]) * weights[i];
+            *len = *len + map.speed(c.rho[i], c.drho[i]) * weights[i];
         }
     }
     let mid = Node::new(q, 0.5 * l, l).position();
@@ -73,7 +73,12 @@ pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 
 }
 
 /// The tension law of path `k` at pressure `p` (Pa): `l -> (T, dT/dl)`.
-fn tension_law(seg: &Segment, k: usize, p: f64, memory: &SensorMemory) -> impl Fn(f64) -> (f64, f64) {
+fn tension_law(
+    seg: &Segment,
+    k: usize,
+    p: f64,
+    memory: &SensorMemory,
+) -> impl Fn(f64) -> (f64, f64) {
     let path = seg.path(k).copied();
     let f = seg.features();
     let mem = memory.eps_max[k];
@@ -113,6 +118,21 @@ pub fn evaluate(
     memory: &SensorMemory,
     jacobian: bool,
 ) -> Evaluation {
+    evaluate_near(seg, q, pressures, memory, jacobian, None)
+}
+
+/// [`evaluate`], with the interface splits started from a nearby earlier
+/// evaluation's component lengths (same pressures), which saves most of
+/// their iterations inside a Newton solve. The result does not depend on
+/// `near` beyond rounding.
+pub fn evaluate_near(
+    seg: &Segment,
+    q: &State,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    jacobian: bool,
+    near: Option<&Evaluation>,
+) -> Evaluation {
     let n = seg.n_paths();
     let mut lk = [0.0; MAX_PATHS];
     let mut dl_dq = [[0.0; 4]; MAX_PATHS];
@@ -149,7 +169,11 @@ pub fn evaluate(
             None
         };
         let law = tension_law(seg, k, p, memory);
-        let sp = split(lk[k], k_int, &law);
+        let guess = near.map(|e| {
+            let p = &e.paths[k];
+            p.component_length + p.dlx_dlk * (lk[k] - p.path_length)
+        });
+        let sp = split_from(lk[k], k_int, &law, guess);
         all_converged &= sp.converged;
         let lx = sp.component_length;
         let (fa, dfa_dp, on_branch) = match path.actuator {

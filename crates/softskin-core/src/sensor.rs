@@ -212,7 +212,8 @@ mod tests {
         let mut sum = 0.0;
         for i in 0..s.terms {
             let g = s.ogden_alpha[i];
-            let f = lam.powf(g - 1.0) - (2.0 * lam.powf(-(1.0 + g) / 2.0) + lam.powf(1.0 + g)) * lam.powf(-2.0) / 3.0;
+            let f = lam.powf(g - 1.0)
+                - (2.0 * lam.powf(-(1.0 + g) / 2.0) + lam.powf(1.0 + g)) * lam.powf(-2.0) / 3.0;
             sum += s.ogden_mu[i] * f;
         }
         s.width * s.thickness * lam.powf(-2.0 * s.poisson_ratio) * sum
@@ -227,7 +228,10 @@ mod tests {
                 let l = 0.09 + i as f64 * 1e-3;
                 let ours = s.tension(l, 0.0, false);
                 let printed = printed_eq12(&s, l, s.initial_length);
-                assert!((ours - printed).abs() <= 1e-13 * (1.0 + printed), "{l}: {ours} vs {printed}");
+                assert!(
+                    (ours - printed).abs() <= 1e-13 * (1.0 + printed),
+                    "{l}: {ours} vs {printed}"
+                );
             }
         }
     }

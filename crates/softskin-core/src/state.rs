@@ -44,11 +44,11 @@ impl State {
     }
     /// Curvature magnitude `kappa` (1/m).
     pub fn curvature(&self) -> f64 {
-        libm::hypot(self.kx, self.ky)
+        crate::math::hypot(self.kx, self.ky)
     }
     /// Bending-plane angle `phi = atan2(ky, kx)` (rad); 0 when straight.
     pub fn bending_angle(&self) -> f64 {
-        libm::atan2(self.ky, self.kx)
+        crate::math::atan2(self.ky, self.kx)
     }
     /// As the array `[kx, ky, lambda, alpha_max]`.
     pub const fn to_array(&self) -> [f64; 4] {

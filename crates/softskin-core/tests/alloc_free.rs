@@ -2,10 +2,14 @@
 //! mechanics solve, the resultant evaluation and the kinematics, for 1 to 8
 //! paths chosen at run time.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use nalgebra::Point3;
-use softskin_core::kinematics::{centerline_points, rim_marker, top_cap_pose, top_points, tracking_error};
+use softskin_core::kinematics::{
+    centerline_points, rim_marker, top_cap_pose, top_points, tracking_error,
+};
 use softskin_core::mechanics::{solve, Settings};
 use softskin_core::path::Path;
 use softskin_core::resultant::evaluate;
@@ -50,10 +54,21 @@ fn segment_with(n: usize) -> Segment {
             radius: 0.015,
             interface_stiffness: Some(900.0),
             actuator: if k % 3 == 2 { None } else { Some(common::ACT) },
-            sensor: if k % 3 == 1 { None } else { Some(Sensor::PAPER) },
+            sensor: if k % 3 == 1 {
+                None
+            } else {
+                Some(Sensor::PAPER)
+            },
         })
         .collect();
-    Segment::new(common::body(216e3), &paths, Features::ALL, STANDARD_GRAVITY, PAPER_MAX_PRESSURE).unwrap()
+    Segment::new(
+        common::body(216e3),
+        &paths,
+        Features::ALL,
+        STANDARD_GRAVITY,
+        PAPER_MAX_PRESSURE,
+    )
+    .unwrap()
 }
 
 #[test]
@@ -91,7 +106,12 @@ fn mechanics_and_kinematics_allocate_nothing() {
         let err = tracking_error(&pts, &pts, 0.067);
         let after = allocations();
 
-        assert_eq!(after - before, 0, "{n} paths: {} allocations", after - before);
+        assert_eq!(
+            after - before,
+            0,
+            "{n} paths: {} allocations",
+            after - before
+        );
         assert_eq!(n_s, seg.n_sensors());
         assert!(ev.g.iter().all(|x| x.is_finite()) && pose.translation.vector.z > 0.0);
         assert_eq!(err, Some(0.0));

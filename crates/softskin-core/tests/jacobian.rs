@@ -2,6 +2,8 @@
 //! through the interface splits) against central differences, over many
 //! random states, including the straight state `kappa = 0`.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use proptest::prelude::*;
@@ -27,7 +29,10 @@ fn fd_check(seg: &Segment, q: State, p: [f64; 4]) {
         for k in 0..seg.n_paths() {
             let fd = (la[k] - lb[k]) / (2.0 * h);
             let ad = ev.dl_dq[k][j];
-            assert!((fd - ad).abs() <= 1e-7 * (1.0 + ad.abs()), "dl{k}/dq{j} at {q:?}: {fd} vs {ad}");
+            assert!(
+                (fd - ad).abs() <= 1e-7 * (1.0 + ad.abs()),
+                "dl{k}/dq{j} at {q:?}: {fd} vs {ad}"
+            );
         }
         // g has kinks where an actuator goes slack: skip columns that cross one
         let kink = (0..seg.n_paths()).any(|k| {
@@ -40,7 +45,10 @@ fn fd_check(seg: &Segment, q: State, p: [f64; 4]) {
         for i in 0..4 {
             let fd = (ga.g[i] - gb.g[i]) / (2.0 * h);
             let ad = ev.dg_dq[(i, j)];
-            assert!((fd - ad).abs() <= 1e-5 * (1.0 + ad.abs()), "dg{i}/dq{j} at {q:?} P {p:?}: {fd} vs {ad}");
+            assert!(
+                (fd - ad).abs() <= 1e-5 * (1.0 + ad.abs()),
+                "dg{i}/dq{j} at {q:?} P {p:?}: {fd} vs {ad}"
+            );
         }
     }
 }

@@ -2,6 +2,8 @@
 //! `[0, P_max]^n` (each actuator alone, adjacent pairs, all four), with a
 //! residual below 1e-10 at the returned state, checked independently.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use softskin_core::mechanics::{solve, Settings};
@@ -18,11 +20,18 @@ fn may_fold(name: &str, seg: &Segment) -> bool {
     name.starts_with("twisting") && seg.features() != Features::ALL
 }
 
-fn check(name: &str, seg: &Segment, p: &[f64; 4], warm: Option<&softskin_core::State>) -> Option<softskin_core::State> {
+fn check(
+    name: &str,
+    seg: &Segment,
+    p: &[f64; 4],
+    warm: Option<&softskin_core::State>,
+) -> Option<softskin_core::State> {
     let mem = seg.initial_memory();
     let e = match solve(seg, p, &mem, warm, &Settings::default()) {
         Ok(e) => e,
-        Err(softskin_core::mechanics::MechanicsError::NotConverged { report, .. }) if may_fold(name, seg) => {
+        Err(softskin_core::mechanics::MechanicsError::NotConverged { report, .. })
+            if may_fold(name, seg) =>
+        {
             // honest failure: a clear residual, no state
             assert!(report.residual > 1e-6, "{name} {p:?}: {report:?}");
             return None;
@@ -40,7 +49,9 @@ fn check(name: &str, seg: &Segment, p: &[f64; 4], warm: Option<&softskin_core::S
 }
 
 fn grid(levels: usize, pmax: f64) -> Vec<f64> {
-    (0..levels).map(|i| pmax * i as f64 / (levels - 1) as f64).collect()
+    (0..levels)
+        .map(|i| pmax * i as f64 / (levels - 1) as f64)
+        .collect()
 }
 
 fn sweep(features: Features, fine: usize, coarse: usize) {
@@ -106,11 +117,16 @@ fn bad_inputs_are_typed_errors() {
     let s = Settings::default();
     assert!(matches!(
         solve(&seg, &[0.0; 3], &mem, None, &s),
-        Err(MechanicsError::Input(ModelError::PressureCount { expected: 4, got: 3 }))
+        Err(MechanicsError::Input(ModelError::PressureCount {
+            expected: 4,
+            got: 3
+        }))
     ));
     assert!(matches!(
         solve(&seg, &[0.0, f64::NAN, 0.0, 0.0], &mem, None, &s),
-        Err(MechanicsError::Input(ModelError::PressureNotFinite { index: 1 }))
+        Err(MechanicsError::Input(ModelError::PressureNotFinite {
+            index: 1
+        }))
     ));
     let bad = softskin_core::State::new(f64::INFINITY, 0.0, 1.0, 0.0);
     assert!(matches!(
@@ -118,7 +134,14 @@ fn bad_inputs_are_typed_errors() {
         Err(MechanicsError::Input(ModelError::BadState))
     ));
     // pressures beyond the limit are solved but flagged
-    let e = solve(&seg, &[2.0 * seg.max_pressure(), 0.0, 0.0, 0.0], &mem, None, &s).unwrap();
+    let e = solve(
+        &seg,
+        &[2.0 * seg.max_pressure(), 0.0, 0.0, 0.0],
+        &mem,
+        None,
+        &s,
+    )
+    .unwrap();
     assert_eq!(e.validity.pressure_out_of_range, 1);
     // a budget too small to converge is reported, not returned as a state
     let tight = Settings {

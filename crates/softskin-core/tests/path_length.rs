@@ -3,13 +3,15 @@
 //! independent reference: a fine polyline through the deformed path points
 //! `r(s) = p(s) + R(s) rho(s)` from the full frame, Richardson-extrapolated.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
+use nalgebra::Point3;
 use proptest::prelude::*;
 use softskin_core::frame::centerline;
 use softskin_core::resultant::path_lengths;
 use softskin_core::{Features, Segment, State};
-use nalgebra::Point3;
 
 fn polyline(seg: &Segment, q: &State, k: usize, n: usize) -> f64 {
     let path = seg.path(k).unwrap();
@@ -40,7 +42,11 @@ fn check(seg: &Segment, q: &State) {
     for k in 0..seg.n_paths() {
         let r = reference(seg, q, k);
         let rel = (l[k] - r).abs() / r;
-        assert!(rel < 1e-9, "path {k} at {q:?}: {} vs {r} (rel {rel:e})", l[k]);
+        assert!(
+            rel < 1e-9,
+            "path {k} at {q:?}: {} vs {r} (rel {rel:e})",
+            l[k]
+        );
     }
 }
 

@@ -1,6 +1,8 @@
 //! The four physics checks of spec section 5, on every preset where they
 //! apply, and the direction in which each feature moves the state.
 
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use softskin_core::kinematics::{top_cap_pose, top_point};
@@ -50,11 +52,21 @@ fn check1_one_actuator_bends_toward_its_azimuth_and_compresses() {
             let e = eq(&seg, &single(k, pmax));
             assert!(e.state.curvature() > 0.5, "{name} actuator {k} bends");
             // the presets' per-actuator interface constants break the symmetry slightly
-            assert!(angle_diff(e.state.bending_angle(), psi) < 0.02, "{name} {k}: phi {}", e.state.bending_angle());
-            assert!(e.state.lambda < 1.0 && e.state.lambda < rest.state.lambda, "{name} {k} compresses");
+            assert!(
+                angle_diff(e.state.bending_angle(), psi) < 0.02,
+                "{name} {k}: phi {}",
+                e.state.bending_angle()
+            );
+            assert!(
+                e.state.lambda < 1.0 && e.state.lambda < rest.state.lambda,
+                "{name} {k} compresses"
+            );
             // with a symmetric skin, phi = psi to rounding
             let es = eq(&sym, &single(k, pmax));
-            assert!(angle_diff(es.state.bending_angle(), psi) < 1e-9, "{name} {k} sym");
+            assert!(
+                angle_diff(es.state.bending_angle(), psi) < 1e-9,
+                "{name} {k} sym"
+            );
             // and the top cap moves toward psi
             let c = top_cap_pose(&sym, &es.state).translation.vector;
             assert!(angle_diff(c.y.atan2(c.x), psi) < 1e-9);
@@ -71,11 +83,17 @@ fn check2_gravity_compresses_and_sags_a_bent_segment_further() {
         });
         let a = eq(&seg, &[0.0; 4]);
         let b = eq(&no_g, &[0.0; 4]);
-        assert!(a.state.lambda < b.state.lambda, "{name}: gravity compresses");
+        assert!(
+            a.state.lambda < b.state.lambda,
+            "{name}: gravity compresses"
+        );
         let p = single(0, 140e3);
         let a = eq(&seg, &p);
         let b = eq(&no_g, &p);
-        assert!(a.state.curvature() > b.state.curvature(), "{name}: gravity sags further");
+        assert!(
+            a.state.curvature() > b.state.curvature(),
+            "{name}: gravity sags further"
+        );
         // in the same direction (on a twisting skin the twist turns the
         // midpoint, and with it the weight's moment, out of the bending plane)
         if name.starts_with("parallel") {
@@ -96,7 +114,11 @@ fn check3_right_handed_helix_unwinds_and_shortens() {
             let rest = eq(&seg, &[0.0; 4]);
             let e = eq(&seg, &single(k, seg.max_pressure()));
             let sign = path.beta0.signum();
-            assert!(sign * e.state.alpha_max < -0.05, "{name} {k}: alpha {}", e.state.alpha_max);
+            assert!(
+                sign * e.state.alpha_max < -0.05,
+                "{name} {k}: alpha {}",
+                e.state.alpha_max
+            );
             assert!(e.paths[k].path_length < rest.paths[k].path_length);
             assert!(e.paths[k].path_length < path.rest_length(seg.body().length));
         }
@@ -109,8 +131,16 @@ fn check4_symmetric_inputs_give_symmetric_states() {
         let sym = symmetric(seg, 1000.0);
         for &p in &[0.0, 60e3, 120e3, seg.max_pressure()] {
             let e = eq(&sym, &[p; 4]);
-            assert!(e.state.curvature() < 1e-9, "{name} {p}: kappa {}", e.state.curvature());
-            assert!(e.state.alpha_max.abs() < 1e-9, "{name} {p}: alpha {}", e.state.alpha_max);
+            assert!(
+                e.state.curvature() < 1e-9,
+                "{name} {p}: kappa {}",
+                e.state.curvature()
+            );
+            assert!(
+                e.state.alpha_max.abs() < 1e-9,
+                "{name} {p}: alpha {}",
+                e.state.alpha_max
+            );
             assert!(e.state.lambda < 1.0);
             let t = e.paths[0].tension;
             for k in 1..4 {

@@ -41,7 +41,14 @@ pub fn parallel(e: f64, k_int: [f64; 4], features: Features) -> Segment {
             sensor: Some(Sensor::PAPER),
         })
         .collect();
-    Segment::new(body(e), &paths, features, STANDARD_GRAVITY, PAPER_MAX_PRESSURE).unwrap()
+    Segment::new(
+        body(e),
+        &paths,
+        features,
+        STANDARD_GRAVITY,
+        PAPER_MAX_PRESSURE,
+    )
+    .unwrap()
 }
 
 /// Twisting skin: half-turn helices of alternating hand.
@@ -63,7 +70,14 @@ pub fn twisting(e: f64, k_int: [f64; 4], features: Features) -> Segment {
             sensor: Some(sensor),
         })
         .collect();
-    Segment::new(body(e), &paths, features, STANDARD_GRAVITY, PAPER_MAX_PRESSURE).unwrap()
+    Segment::new(
+        body(e),
+        &paths,
+        features,
+        STANDARD_GRAVITY,
+        PAPER_MAX_PRESSURE,
+    )
+    .unwrap()
 }
 
 pub fn ds10() -> Segment {
@@ -73,10 +87,25 @@ pub fn ds10() -> Segment {
 /// Every preset of the paper's five experiments, with a name.
 pub fn all_presets(features: Features) -> Vec<(&'static str, Segment)> {
     vec![
-        ("parallel-ecoflex0050", parallel(87e3, [338.0, 620.0, 369.0, 764.0], features)),
-        ("parallel-dragonskin10", parallel(216e3, [389.0, 398.0, 819.0, 764.0], features)),
-        ("parallel-smoothsil936", parallel(1.2e6, [800.0, 1063.0, 777.0, 1232.0], features)),
-        ("twisting-ecoflex0050", twisting(87e3, [96.0, 96.0, 86.0, 86.0], features)),
-        ("twisting-dragonskin10", twisting(216e3, [193.0, 111.0, 215.0, 82.0], features)),
+        (
+            "parallel-ecoflex0050",
+            parallel(87e3, [338.0, 620.0, 369.0, 764.0], features),
+        ),
+        (
+            "parallel-dragonskin10",
+            parallel(216e3, [389.0, 398.0, 819.0, 764.0], features),
+        ),
+        (
+            "parallel-smoothsil936",
+            parallel(1.2e6, [800.0, 1063.0, 777.0, 1232.0], features),
+        ),
+        (
+            "twisting-ecoflex0050",
+            twisting(87e3, [96.0, 96.0, 86.0, 86.0], features),
+        ),
+        (
+            "twisting-dragonskin10",
+            twisting(216e3, [193.0, 111.0, 215.0, 82.0], features),
+        ),
     ]
 }

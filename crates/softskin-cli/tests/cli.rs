@@ -1,0 +1,123 @@
+//! The `softskin` binary: output, JSON contract, and one-line errors with a
+//! non-zero exit on bad input.
+
+use std::process::Command;
+
+fn softskin(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_softskin"))
+        .args(args)
+        .output()
+        .expect("runs");
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn mechanics_json_has_the_contract_fields() {
+    let (code, out, err) = softskin(&[
+        "mechanics",
+        "--model",
+        "parallel-dragonskin10",
+        "--pressures",
+        "100e3,0,0,0",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let state = v["state"].as_array().expect("state array");
+    assert_eq!(state.len(), 4);
+    let kx = state[0].as_f64().unwrap();
+    let lambda = state[2].as_f64().unwrap();
+    assert!(kx > 0.5, "actuator 1 at psi = 0 bends toward +e1");
+    assert!(lambda < 1.0);
+    assert_eq!(v["converged"], true);
+    assert_eq!(v["sensor_lengths"].as_array().unwrap().len(), 4);
+    assert_eq!(v["actuator_lengths"].as_array().unwrap().len(), 4);
+    assert_eq!(v["tensions"].as_array().unwrap().len(), 4);
+    let pos = v["top_cap"]["position"].as_array().unwrap();
+    assert!(pos[0].as_f64().unwrap() > 0.0 && pos[2].as_f64().unwrap() > 0.17);
+    assert!(v["residual"].as_f64().unwrap() < 1e-10);
+}
+
+#[test]
+fn mechanics_text_and_model_file() {
+    let dir = std::env::temp_dir().join(format!("softskin-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("m.toml");
+    let src = softskin_model_source();
+    std::fs::write(&path, src).unwrap();
+    let (code, out, err) = softskin(&[
+        "mechanics",
+        "--model",
+        path.to_str().unwrap(),
+        "--pressures",
+        "0,150e3,0,0",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("state") && out.contains("top cap"), "{out}");
+}
+
+fn softskin_model_source() -> String {
+    std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/presets/twisting-dragonskin10.toml"
+    ))
+    .unwrap()
+}
+
+#[test]
+fn bad_inputs_are_one_line_and_non_zero() {
+    for args in [
+        vec![
+            "mechanics",
+            "--model",
+            "no-such-preset",
+            "--pressures",
+            "0,0,0,0",
+        ],
+        vec![
+            "mechanics",
+            "--model",
+            "parallel-dragonskin10",
+            "--pressures",
+            "1,2,3",
+        ],
+        vec![
+            "mechanics",
+            "--model",
+            "parallel-dragonskin10",
+            "--pressures",
+            "1,x,3,4",
+        ],
+        vec![
+            "mechanics",
+            "--model",
+            "parallel-dragonskin10",
+            "--pressures",
+            "1,NaN,3,4",
+        ],
+        vec!["mechanics", "--model", "/nonexistent/model.toml"],
+    ] {
+        let (code, out, err) = softskin(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert!(out.is_empty());
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("softskin: error: "), "{err}");
+    }
+}
+
+#[test]
+fn a_bad_value_in_a_model_file_names_the_field() {
+    let dir = std::env::temp_dir().join(format!("softskin-cli-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("bad.toml");
+    let src = softskin_model_source().replacen("width = 0.010", "width = 0.0", 1);
+    assert!(src.contains("width = 0.0"), "fixture changed: {src}");
+    std::fs::write(&path, src).unwrap();
+    let (code, _, err) = softskin(&["mechanics", "--model", path.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("paths[0].sensor.width"), "{err}");
+}

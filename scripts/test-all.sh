@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Runs every test of the project: Rust (workspace tests in release, fmt,
+# clippy, the no_std build) and, when the Python package exists, Python
+# (a virtualenv with maturin, numpy and pytest, built from this checkout).
+# Installs what it needs by itself. Used by .ci/run.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export CARGO_TERM_COLOR=never
+
+step() { printf '\n==> %s\n' "$*"; }
+
+step "cargo fmt --check"
+cargo fmt --all -- --check
+
+step "cargo clippy -D warnings"
+cargo clippy --workspace --all-targets -q -- -D warnings
+
+step "no_std build of softskin-core"
+cargo build -q -p softskin-core --no-default-features
+if rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
+  step "softskin-core for thumbv7em-none-eabihf"
+  cargo build -q -p softskin-core --no-default-features --target thumbv7em-none-eabihf
+else
+  echo "(thumbv7em-none-eabihf not installed: embedded build check skipped)"
+fi
+
+step "cargo test (release: the grids and property tests are numerical)"
+cargo test --workspace --release
+
+if [ -f python/pyproject.toml ]; then
+  step "Python: virtualenv, wheel, pytest"
+  VENV=${SOFTSKIN_VENV:-.venv}
+  [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
+  "$VENV/bin/python" -m pip install -q --upgrade pip
+  "$VENV/bin/python" -m pip install -q "maturin>=1.9.4" numpy pytest
+  "$VENV/bin/python" -m pip install -q ./python
+  "$VENV/bin/python" -m pytest -q python/tests
+fi
+
+step "all tests passed"

@@ -1,0 +1,58 @@
+//! The bundled presets through the facade: each loads from its TOML file,
+//! converges under the paper's sweep protocol (each actuator alone,
+//! 0 -> P_max), and moves the tracked points of its top cap by an amount of
+//! the paper's order (seed 000: 49 to 78 mm of maximum travel).
+
+use softskin::core::kinematics::{rim_marker, top_point, PAPER_MARKERS};
+use softskin::core::mechanics::{solve, Settings};
+use softskin::core::State;
+
+/// Largest distance any of the eight rim markers travels over the sweep (m).
+fn max_travel(name: &str) -> f64 {
+    let seg = softskin::model::load(name).and_then(|f| f.to_segment()).expect("preset");
+    let mem = seg.initial_memory();
+    let refs: Vec<[f64; 2]> = (0..PAPER_MARKERS).map(|i| rim_marker(&seg, i, PAPER_MARKERS)).collect();
+    let rest = solve(&seg, &vec![0.0; seg.n_actuators()], &mem, None, &Settings::default()).expect("rest");
+    let start: Vec<_> = refs.iter().map(|r| top_point(&seg, &rest.state, *r)).collect();
+    let mut best: f64 = 0.0;
+    for a in 0..seg.n_actuators() {
+        let mut warm: Option<State> = None;
+        for step in 0..=10 {
+            let mut p = vec![0.0; seg.n_actuators()];
+            p[a] = seg.max_pressure() * step as f64 / 10.0;
+            let e = solve(&seg, &p, &mem, warm.as_ref(), &Settings::default()).expect("sweep converges");
+            warm = Some(e.state);
+            for (r, s) in refs.iter().zip(start.iter()) {
+                best = best.max((top_point(&seg, &e.state, *r) - s).norm());
+            }
+        }
+    }
+    best
+}
+
+#[test]
+fn every_preset_sweeps_and_moves_its_markers() {
+    // paper (seed 000 section 4.1.1 and Table 3's text): l_max per experiment
+    let paper = [
+        ("parallel-ecoflex0050", 0.078),
+        ("parallel-dragonskin10", 0.067),
+        ("parallel-smoothsil936", 0.049),
+        ("twisting-ecoflex0050", 0.074),
+        ("twisting-dragonskin10", 0.066),
+    ];
+    assert_eq!(softskin::model::preset_names().len(), paper.len());
+    for (name, l_max) in paper {
+        let t = max_travel(name);
+        println!("{name}: max travel {:.1} mm (paper {:.0} mm)", t * 1e3, l_max * 1e3);
+        // same order of magnitude as the paper; the figure itself is issue 5's comparison
+        assert!(t > 0.2 * l_max && t < 3.0 * l_max, "{name}: {t}");
+    }
+}
+
+#[test]
+fn softer_hosts_travel_further() {
+    let e = max_travel("parallel-ecoflex0050");
+    let d = max_travel("parallel-dragonskin10");
+    let s = max_travel("parallel-smoothsil936");
+    assert!(e > d && d > s, "{e} {d} {s}");
+}

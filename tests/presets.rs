@@ -9,18 +9,33 @@ use softskin::core::State;
 
 /// Largest distance any of the eight rim markers travels over the sweep (m).
 fn max_travel(name: &str) -> f64 {
-    let seg = softskin::model::load(name).and_then(|f| f.to_segment()).expect("preset");
+    let seg = softskin::model::load(name)
+        .and_then(|f| f.to_segment())
+        .expect("preset");
     let mem = seg.initial_memory();
-    let refs: Vec<[f64; 2]> = (0..PAPER_MARKERS).map(|i| rim_marker(&seg, i, PAPER_MARKERS)).collect();
-    let rest = solve(&seg, &vec![0.0; seg.n_actuators()], &mem, None, &Settings::default()).expect("rest");
-    let start: Vec<_> = refs.iter().map(|r| top_point(&seg, &rest.state, *r)).collect();
+    let refs: Vec<[f64; 2]> = (0..PAPER_MARKERS)
+        .map(|i| rim_marker(&seg, i, PAPER_MARKERS))
+        .collect();
+    let rest = solve(
+        &seg,
+        &vec![0.0; seg.n_actuators()],
+        &mem,
+        None,
+        &Settings::default(),
+    )
+    .expect("rest");
+    let start: Vec<_> = refs
+        .iter()
+        .map(|r| top_point(&seg, &rest.state, *r))
+        .collect();
     let mut best: f64 = 0.0;
     for a in 0..seg.n_actuators() {
         let mut warm: Option<State> = None;
         for step in 0..=10 {
             let mut p = vec![0.0; seg.n_actuators()];
             p[a] = seg.max_pressure() * step as f64 / 10.0;
-            let e = solve(&seg, &p, &mem, warm.as_ref(), &Settings::default()).expect("sweep converges");
+            let e = solve(&seg, &p, &mem, warm.as_ref(), &Settings::default())
+                .expect("sweep converges");
             warm = Some(e.state);
             for (r, s) in refs.iter().zip(start.iter()) {
                 best = best.max((top_point(&seg, &e.state, *r) - s).norm());
@@ -43,7 +58,11 @@ fn every_preset_sweeps_and_moves_its_markers() {
     assert_eq!(softskin::model::preset_names().len(), paper.len());
     for (name, l_max) in paper {
         let t = max_travel(name);
-        println!("{name}: max travel {:.1} mm (paper {:.0} mm)", t * 1e3, l_max * 1e3);
+        println!(
+            "{name}: max travel {:.1} mm (paper {:.0} mm)",
+            t * 1e3,
+            l_max * 1e3
+        );
         // same order of magnitude as the paper; the figure itself is issue 5's comparison
         assert!(t > 0.2 * l_max && t < 3.0 * l_max, "{name}: {t}");
     }

@@ -36,6 +36,7 @@ pub mod real;
 pub mod resultant;
 pub mod segment;
 pub mod sensor;
+pub mod solver;
 pub mod state;
 
 pub use error::ModelError;

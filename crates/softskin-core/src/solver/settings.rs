@@ -1,0 +1,191 @@
+//! Settings of the least-squares solver: method, loss, stopping tests and
+//! damping.
+
+use super::loss::Loss;
+
+/// How a step is computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub enum Method {
+    /// Levenberg-Marquardt: `(JᵀJ + mu D) h = -g` with the per-parameter
+    /// damping `D = diag(JᵀJ)` (clamped to
+    /// `[min_diagonal, max_diagonal]`), a gain-ratio test and Nielsen's
+    /// update of `mu`.
+    #[default]
+    LevenbergMarquardt,
+    /// Gauss-Newton: the undamped step `JᵀJ h = -g`, shortened by halving
+    /// until the projected Armijo condition holds. Fast on well-posed,
+    /// small-residual problems; stops with
+    /// [`Status::Singular`](super::Status::Singular) when `JᵀJ` (reduced to
+    /// the free parameters) is not positive definite.
+    GaussNewton,
+}
+
+/// Settings of [`LevenbergMarquardt`](super::LevenbergMarquardt).
+///
+/// The stopping tests, in the order they are checked:
+/// * `cost <= cost_threshold` ([`Status::CostThreshold`](super::Status::CostThreshold)),
+/// * `max_i |pg_i| <= gradient_tolerance`, `pg` the projected gradient of the
+///   robust cost ([`Status::GradientTolerance`](super::Status::GradientTolerance)),
+///   these two at the start and after every accepted step;
+/// * `|dx| <= step_tolerance (|x| + step_tolerance)` (Euclidean norms) for
+///   the proposed (projected) step, before it is evaluated
+///   ([`Status::StepTolerance`](super::Status::StepTolerance));
+/// * `|cost_old - cost_new| <= cost_change_tolerance * cost_old` after an
+///   accepted step ([`Status::CostChange`](super::Status::CostChange));
+/// * `max_iterations` steps tried, accepted or not
+///   ([`Status::MaxIterations`](super::Status::MaxIterations)).
+///
+/// A tolerance of 0 disables its test.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+pub struct Settings {
+    /// Levenberg-Marquardt or Gauss-Newton.
+    pub method: Method,
+    /// Robust loss applied to every residual.
+    pub loss: Loss,
+    /// Iteration budget (steps tried, accepted or rejected).
+    pub max_iterations: u32,
+    /// Absolute tolerance on the max-norm of the projected gradient (cost
+    /// units per parameter unit). `>= 0`.
+    pub gradient_tolerance: f64,
+    /// Relative tolerance on the step length. `>= 0`.
+    pub step_tolerance: f64,
+    /// Relative tolerance on the decrease of the cost. `>= 0`.
+    pub cost_change_tolerance: f64,
+    /// Converged as soon as the cost falls to this value (a perfect fit).
+    pub cost_threshold: f64,
+    /// Initial damping `mu` (Levenberg-Marquardt), relative to `diag(JᵀJ)`.
+    pub initial_mu: f64,
+    /// Floor of `mu` (`0 < min_mu <= initial_mu`).
+    pub min_mu: f64,
+    /// Ceiling of `mu`: when rejections push `mu` above it the solve stops
+    /// with [`Status::NoProgress`](super::Status::NoProgress).
+    pub max_mu: f64,
+    /// Floor of the damping diagonal, so that a parameter with a zero
+    /// column of `J` is still damped (`> 0`).
+    pub min_diagonal: f64,
+    /// Ceiling of the damping diagonal (`>= min_diagonal`).
+    pub max_diagonal: f64,
+    /// Gauss-Newton: step halvings tried before
+    /// [`Status::NoProgress`](super::Status::NoProgress).
+    pub max_backtracks: u32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            method: Method::LevenbergMarquardt,
+            loss: Loss::Trivial,
+            max_iterations: 100,
+            gradient_tolerance: 1e-10,
+            step_tolerance: 1e-10,
+            cost_change_tolerance: 1e-12,
+            cost_threshold: 1e-30,
+            initial_mu: 1e-4,
+            min_mu: 1e-20,
+            max_mu: 1e32,
+            min_diagonal: 1e-6,
+            max_diagonal: 1e32,
+            max_backtracks: 30,
+        }
+    }
+}
+
+impl Settings {
+    /// Settings with everything default but the loss.
+    #[inline]
+    pub fn with_loss(loss: Loss) -> Self {
+        Self {
+            loss,
+            ..Self::default()
+        }
+    }
+
+    /// Settings with everything default but the method.
+    #[inline]
+    pub fn with_method(method: Method) -> Self {
+        Self {
+            method,
+            ..Self::default()
+        }
+    }
+
+    /// True when every field is admissible (tolerances `>= 0`, threshold
+    /// not NaN, `0 < min_mu <= initial_mu <= max_mu` finite,
+    /// `0 < min_diagonal <= max_diagonal` finite, valid loss). A solve with
+    /// invalid settings returns
+    /// [`Status::InvalidSettings`](super::Status::InvalidSettings) at once.
+    pub fn is_valid(&self) -> bool {
+        let tol = |t: f64| t >= 0.0;
+        tol(self.gradient_tolerance)
+            && tol(self.step_tolerance)
+            && tol(self.cost_change_tolerance)
+            && !self.cost_threshold.is_nan()
+            && self.min_mu > 0.0
+            && self.min_mu <= self.initial_mu
+            && self.initial_mu <= self.max_mu
+            && self.max_mu.is_finite()
+            && self.min_diagonal > 0.0
+            && self.min_diagonal <= self.max_diagonal
+            && self.max_diagonal.is_finite()
+            && self.loss.is_valid()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn default_is_valid() {
+        assert!(Settings::default().is_valid());
+        assert!(Settings::with_loss(Loss::Huber(1.0)).is_valid());
+        assert!(Settings::with_method(Method::GaussNewton).is_valid());
+    }
+
+    #[test]
+    fn invalid_fields_are_caught() {
+        let d = Settings::default();
+        assert!(!Settings {
+            gradient_tolerance: -1.0,
+            ..d
+        }
+        .is_valid());
+        assert!(!Settings {
+            step_tolerance: f64::NAN,
+            ..d
+        }
+        .is_valid());
+        assert!(!Settings {
+            cost_threshold: f64::NAN,
+            ..d
+        }
+        .is_valid());
+        assert!(!Settings {
+            initial_mu: 0.0,
+            ..d
+        }
+        .is_valid());
+        assert!(!Settings {
+            initial_mu: 1e40,
+            ..d
+        }
+        .is_valid());
+        assert!(!Settings {
+            min_diagonal: 0.0,
+            ..d
+        }
+        .is_valid());
+        assert!(!Settings {
+            max_diagonal: f64::INFINITY,
+            ..d
+        }
+        .is_valid());
+        assert!(!Settings {
+            loss: Loss::Cauchy(0.0),
+            ..d
+        }
+        .is_valid());
+    }
+}

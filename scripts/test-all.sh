@@ -17,6 +17,7 @@ cargo clippy --workspace --all-targets -q -- -D warnings
 
 step "no_std build of softskin-core"
 cargo build -q -p softskin-core --no-default-features
+cargo build -q -p softskin-core --no-default-features --features serde
 if rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
   step "softskin-core for thumbv7em-none-eabihf"
   cargo build -q -p softskin-core --no-default-features --target thumbv7em-none-eabihf

@@ -89,3 +89,108 @@ pub fn tracking_error(model: &[Point3<f64>], tracked: &[Point3<f64>], l_max: f64
         .sum();
     Some(sum / (n as f64 * l_max))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::Actuator;
+    use crate::body::Body;
+    use crate::path::Path;
+    use crate::segment::{PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
+    use crate::Features;
+
+    fn seg() -> Segment {
+        let body = Body {
+            length: 0.1,
+            radius: 0.015,
+            cap_length: 0.043,
+            mass: 0.11,
+            youngs_modulus: 216e3,
+            poisson_ratio: 0.5,
+            bending_stiffness: None,
+            axial_stiffness: None,
+            torsional_stiffness: None,
+        };
+        let path = Path {
+            beta0: 0.0,
+            beta1: 0.0,
+            radius: 0.015,
+            interface_stiffness: None,
+            actuator: Some(Actuator {
+                coefficients: [0.0, 1e-4, 0.0, 0.0, 0.0],
+            }),
+            sensor: None,
+        };
+        Segment::new(
+            body,
+            &[path],
+            Features::ALL,
+            STANDARD_GRAVITY,
+            PAPER_MAX_PRESSURE,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn top_point_of_a_pure_bend_follows_the_arc_and_the_cap() {
+        // bend about e2 by theta = kappa lambda l: the top frame sits on the arc,
+        // the cap extends l_cap along its rotated e3 (eqs. 5 and 18)
+        let s = seg();
+        let (k, lam) = (6.0, 0.95);
+        let q = State::new(k, 0.0, lam, 0.0);
+        let th = k * lam * 0.1;
+        let c = top_point(&s, &q, [0.0, 0.0]);
+        let x = (1.0 - th.cos()) / k + 0.043 * th.sin();
+        let z = 0.043 + th.sin() / k + 0.043 * th.cos();
+        assert!((c.x - x).abs() < 1e-14 && c.y.abs() < 1e-14 && (c.z - z).abs() < 1e-14);
+        // a rim point on +e2 is not moved along e1 by a bend about e2
+        let p = top_point(&s, &q, [0.0, 0.015]);
+        assert!((p.x - x).abs() < 1e-14 && (p.y - 0.015).abs() < 1e-14);
+    }
+
+    #[test]
+    fn twist_turns_the_top_about_the_axis() {
+        let s = seg();
+        let q = State::new(0.0, 0.0, 1.0, 0.3);
+        let p = top_point(&s, &q, [0.015, 0.0]);
+        assert!((p.x - 0.015 * 0.3f64.cos()).abs() < 1e-15);
+        assert!((p.y - 0.015 * 0.3f64.sin()).abs() < 1e-15);
+        // half way up the cylinder the twist is half (eqs. 3, 19)
+        let m = body_point(&s, &q, 0.05, [0.015, 0.0]);
+        assert!((m.y - 0.015 * 0.15f64.sin()).abs() < 1e-15);
+        assert!((m.z - (0.043 + 0.05)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn body_point_at_the_top_is_the_cap_base() {
+        let s = seg();
+        let q = State::new(3.0, -2.0, 0.97, 0.2);
+        let a = body_point(&s, &q, 0.1, [0.01, 0.004]);
+        let pose = top_cap_pose(&s, &q);
+        let b = pose * Point3::new(0.01, 0.004, -0.043);
+        assert!((a - b).norm() < 1e-15);
+    }
+
+    #[test]
+    fn error_metric_of_eq20() {
+        let m = [Point3::new(0.0, 0.0, 0.0), Point3::new(1.0, 0.0, 0.0)];
+        let t = [Point3::new(0.0, 0.003, 0.004), Point3::new(1.0, 0.0, 0.0)];
+        // (0.005 + 0) / (2 * 0.05)
+        assert!((tracking_error(&m, &t, 0.05).unwrap() - 0.05).abs() < 1e-15);
+        assert_eq!(tracking_error(&m, &t, 0.0), None);
+        assert_eq!(tracking_error(&[], &t, 1.0), None);
+        assert_eq!(tracking_error(&m, &t, f64::NAN), None);
+    }
+
+    #[test]
+    fn markers_ring_the_rim() {
+        let s = seg();
+        for i in 0..8 {
+            let [x, y] = rim_marker(&s, i, 8);
+            assert!((x.hypot(y) - 0.015).abs() < 1e-15);
+        }
+        let mut line = [Point3::origin(); 5];
+        centerline_points(&s, &State::STRAIGHT, &mut line);
+        assert!((line[4].z - 0.143).abs() < 1e-15 && (line[0].z - 0.043).abs() < 1e-15);
+    }
+}

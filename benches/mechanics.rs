@@ -49,5 +49,65 @@ fn mechanics(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, mechanics);
+/// The estimator on the same preset (issue 3): one tick from the sensor
+/// lengths of the 100 kPa equilibrium, cold (no previous estimate) and warm
+/// (the previous tick at 95 kPa), with and without the pressures.
+fn estimate(c: &mut Criterion) {
+    use softskin::core::estimate::{Estimator, Measurement, Settings as EstSettings};
+    let seg = softskin::model::preset("parallel-dragonskin10")
+        .and_then(|f| f.to_segment())
+        .expect("preset loads");
+    let mem = seg.initial_memory();
+    let s = Settings::default();
+    let lengths = |p: [f64; 4]| {
+        let e = solve(&seg, &p, &mem, None, &s).expect("converges");
+        let mut l = [0.0; 4];
+        e.sensor_lengths(&seg, &mut l);
+        l
+    };
+    let (p95, p100) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0]);
+    let (l95, l100) = (lengths(p95), lengths(p100));
+    let mut g = c.benchmark_group("estimate/parallel-dragonskin10/100kPa");
+    for (label, with_p) in [("sensors", false), ("sensors+pressures", true)] {
+        let m95 = Measurement {
+            lengths: &l95,
+            valid: None,
+            pressures: with_p.then_some(&p95[..]),
+        };
+        let m100 = Measurement {
+            lengths: &l100,
+            valid: None,
+            pressures: with_p.then_some(&p100[..]),
+        };
+        let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+        g.bench_function(format!("cold/{label}"), |b| {
+            b.iter(|| {
+                est.reset();
+                est.estimate(black_box(&m100))
+            })
+        });
+        let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+        est.estimate(&m95).expect("tick");
+        let warm = est.clone();
+        g.bench_function(format!("warm/{label}"), |b| {
+            b.iter_batched(
+                || warm.clone(),
+                |mut e| {
+                    e.estimate(black_box(&m100))
+                        .map(|x| x.report.jacobian_evaluations)
+                },
+                criterion::BatchSize::SmallInput,
+            )
+        });
+        let mut e = warm.clone();
+        let r = e.estimate(&m100).expect("tick");
+        println!(
+            "warm/{label}: {:?}, {} residual+Jacobian evaluations",
+            r.report.status, r.report.jacobian_evaluations
+        );
+    }
+    g.finish();
+}
+
+criterion_group!(benches, mechanics, estimate);
 criterion_main!(benches);

@@ -24,6 +24,7 @@ pub mod actuator;
 pub mod body;
 pub mod dual;
 pub mod error;
+pub mod estimate;
 pub mod features;
 pub mod frame;
 pub mod interface;

@@ -184,6 +184,100 @@ fn residual_norm(q: &Vector4<f64>, e: &Evaluation) -> f64 {
     (q - e.g).amax()
 }
 
+/// The step `dq` scaled into the trust region of `settings` (state units;
+/// `l` the cylinder length), and the scale applied.
+fn bounded(mut dq: Vector4<f64>, settings: &Settings, l: f64) -> (Vector4<f64>, f64) {
+    let bend = crate::math::hypot(dq[0], dq[1]) * l;
+    let mut scale: f64 = 1.0;
+    if bend > settings.max_bend_step {
+        scale = scale.min(settings.max_bend_step / bend);
+    }
+    if dq[2].abs() > settings.max_stretch_step {
+        scale = scale.min(settings.max_stretch_step / dq[2].abs());
+    }
+    if dq[3].abs() > settings.max_twist_step {
+        scale = scale.min(settings.max_twist_step / dq[3].abs());
+    }
+    dq *= scale;
+    (dq, scale)
+}
+
+/// The semismooth fallback of a failed line search: the Newton step with
+/// every pressurised actuator's stiffness taken from the other side of its
+/// kink where the full Newton step changes its slack/taut state, then a
+/// backtracking line search along it. `None` when that fails too.
+#[allow(clippy::too_many_arguments)]
+fn kink_step(
+    seg: &Segment,
+    qv: &Vector4<f64>,
+    ev: &Evaluation,
+    r: &Vector4<f64>,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    settings: &Settings,
+    l: f64,
+    evaluations: &mut u32,
+) -> Option<(Vector4<f64>, Evaluation)> {
+    let jac = nalgebra::Matrix4::identity() - ev.dg_dq;
+    let full = qv - jac.lu().solve(r)?;
+    if full[2] <= 0.0 {
+        return None;
+    }
+    let at_full = evaluate_near(
+        seg,
+        &State::from_vector(&full),
+        pressures,
+        memory,
+        false,
+        Some(ev),
+    );
+    *evaluations += 1;
+    let mut alt = ev.dg_dq;
+    let mut crossed = false;
+    for k in 0..seg.n_paths() {
+        let (now, then) = (&ev.paths[k], &at_full.paths[k]);
+        let taut_now = now.actuator_tension > 0.0;
+        let taut_then = then.actuator_tension > 0.0;
+        if taut_now != taut_then && now.dt_dlk_other != now.dt_dlk {
+            crossed = true;
+            let s = seg.cache(k).per_tension;
+            let d = now.dt_dlk_other - now.dt_dlk;
+            for i in 0..4 {
+                for j in 0..4 {
+                    alt[(i, j)] += s[i] * d * ev.dl_dq[k][j];
+                }
+            }
+        }
+    }
+    if !crossed {
+        return None;
+    }
+    let jac = nalgebra::Matrix4::identity() - alt;
+    let (dq, _) = bounded(-jac.lu().solve(r)?, settings, l);
+    let phi0 = 0.5 * r.norm_squared();
+    let mut t = 1.0;
+    for _ in 0..30 {
+        let trial = qv + dq * t;
+        if trial[2] > 0.0 {
+            let e = evaluate_near(
+                seg,
+                &State::from_vector(&trial),
+                pressures,
+                memory,
+                true,
+                Some(ev),
+            );
+            *evaluations += 1;
+            let phi = 0.5 * (trial - e.g).norm_squared();
+            if phi.is_finite() && phi < phi0 * (1.0 - 1e-4 * t) {
+                return Some((trial, e));
+            }
+        }
+        t *= 0.5;
+    }
+    None
+}
+
 /// Solves for the equilibrium under `pressures` (Pa, one per actuator in
 /// path order), from `warm` or the straight state, with the sensors'
 /// strain `memory` (which this does not move: see [`Equilibrium::commit`]).
@@ -240,20 +334,8 @@ pub fn solve(
             status = Status::SingularJacobian;
             break;
         };
-        let mut dq = -step;
         // Bound the step (a trust region in state units).
-        let bend = crate::math::hypot(dq[0], dq[1]) * l;
-        let mut scale: f64 = 1.0;
-        if bend > settings.max_bend_step {
-            scale = scale.min(settings.max_bend_step / bend);
-        }
-        if dq[2].abs() > settings.max_stretch_step {
-            scale = scale.min(settings.max_stretch_step / dq[2].abs());
-        }
-        if dq[3].abs() > settings.max_twist_step {
-            scale = scale.min(settings.max_twist_step / dq[3].abs());
-        }
-        dq *= scale;
+        let (dq, scale) = bounded(-step, settings, l);
         // Backtracking on phi = |r|^2/2 (Armijo; Newton's direction has slope -|r|^2).
         let phi0 = 0.5 * r.norm_squared();
         let rate = res / (res_prev * res_prev);
@@ -282,6 +364,24 @@ pub fn solve(
             }
             t *= 0.5;
         }
+        let accepted = match accepted {
+            Some(a) => Some(a),
+            // A step that crosses an actuator's slack/taut kink (eq. 10's
+            // clamp at zero force) is mispredicted by the one-sided
+            // Jacobian: take the Newton step of the other side's Jacobian
+            // (a semismooth Newton step) for the paths that cross.
+            None => kink_step(
+                seg,
+                &qv,
+                &ev,
+                &r,
+                pressures,
+                memory,
+                settings,
+                l,
+                &mut evaluations,
+            ),
+        };
         let Some((trial, e)) = accepted else {
             status = Status::LineSearchFailed;
             break;

@@ -32,6 +32,12 @@ pub struct PathState {
     pub dlx_dlk: f64,
     /// `dT_k / dP_k` at fixed path length (N/Pa).
     pub dt_dp: f64,
+    /// `dT_k / dl_k` on the other side of the actuator's slack/taut kink
+    /// (the clamp at zero force of eq. 10): with the actuator's polynomial
+    /// slope added when it is slack, removed when it pulls. Equal to
+    /// `dt_dlk` for a path without a pressurised actuator. The mechanics
+    /// solve uses it where a Newton step crosses the kink.
+    pub dt_dlk_other: f64,
     /// False when the actuator's length left the fitted law's physical branch.
     pub actuator_on_branch: bool,
     /// False when the sensor is stretched past the range its law was fitted on.
@@ -183,6 +189,22 @@ pub fn evaluate_near(
             }
             None => (0.0, 0.0, true),
         };
+        let dt_dlk_other = match path.actuator {
+            Some(a) if p > 0.0 => {
+                let slope = a.polynomial(Dual::<1>::cst(p), Dual::var(lx, 0)).d[0].max(0.0);
+                let other = if fa > 0.0 {
+                    sp.stiffness - slope
+                } else {
+                    sp.stiffness + slope
+                }
+                .max(0.0);
+                match k_int {
+                    Some(k) => other / (1.0 + other / k),
+                    None => other,
+                }
+            }
+            _ => sp.dt_dlk,
+        };
         let fs = sp.tension - fa;
         let in_range = path.sensor.is_none_or(|s| s.in_fitted_range(lx));
         paths[k] = PathState {
@@ -194,6 +216,7 @@ pub fn evaluate_near(
             dt_dlk: sp.dt_dlk,
             dlx_dlk: sp.dlx_dlk,
             dt_dp: dfa_dp * sp.dlx_dlk,
+            dt_dlk_other,
             actuator_on_branch: on_branch,
             sensor_in_range: in_range,
         };

@@ -72,6 +72,34 @@ fn segment_with(n: usize) -> Segment {
 }
 
 #[test]
+fn estimate_allocates_nothing() {
+    use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
+    let seg = segment_with(4);
+    let mem = seg.initial_memory();
+    let p = [120e3, 60e3, 0.0];
+    let p = &p[..seg.n_actuators()];
+    let eq = solve(&seg, p, &mem, None, &Settings::default()).expect("converges");
+    let mut l = [0.0; 8];
+    let n = eq.sensor_lengths(&seg, &mut l);
+    let valid = [true, false, true, true, true, true, true, true];
+    let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+    let before = allocations();
+    let a = est.estimate(&Measurement {
+        lengths: &l[..n],
+        valid: None,
+        pressures: Some(p),
+    });
+    let b = est.estimate(&Measurement {
+        lengths: &l[..n],
+        valid: Some(&valid[..n]),
+        pressures: None,
+    });
+    let after = allocations();
+    assert_eq!(after - before, 0, "{} allocations", after - before);
+    assert!(a.is_ok() && b.is_ok());
+}
+
+#[test]
 fn the_counter_counts() {
     let before = allocations();
     let v = std::hint::black_box(vec![1u8; 16]);

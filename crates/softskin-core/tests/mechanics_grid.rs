@@ -91,7 +91,7 @@ fn sweep(features: Features, fine: usize, coarse: usize) {
 
 #[test]
 fn converges_over_the_pressure_box_all_features() {
-    sweep(Features::ALL, 25, 9);
+    sweep(Features::ALL, 41, 29);
 }
 
 #[test]
@@ -106,6 +106,21 @@ fn converges_over_the_pressure_box_every_combination() {
         }
     }
     sweep(Features::PREVIOUS, 7, 4);
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(2000))]
+    /// Anywhere in the box, on every preset, cold and warm from a neighbour.
+    #[test]
+    fn converges_anywhere_in_the_box(which in 0usize..5, p in proptest::array::uniform4(0.0f64..=1.0), d in proptest::array::uniform4(-0.1f64..0.1)) {
+        let (name, seg) = common::all_presets(Features::ALL).swap_remove(which);
+        let pmax = seg.max_pressure();
+        let p = p.map(|x| x * pmax);
+        let near = core::array::from_fn::<f64, 4, _>(|i| (p[i] + d[i] * pmax).clamp(0.0, pmax));
+        let warm = check(name, &seg, &near, None);
+        check(name, &seg, &p, None);
+        check(name, &seg, &p, warm.as_ref());
+    }
 }
 
 #[test]

@@ -30,15 +30,20 @@ pub fn symmetric_eigen<const N: usize>(
     }
     let target = (f64::EPSILON * scale) * (f64::EPSILON * scale);
     for _ in 0..MAX_SWEEPS {
-        let diagonal: f64 = m.diagonal().norm_squared();
-        let off = (m.norm_squared() - diagonal).max(0.0);
+        let off = off_diagonal(&m);
         if off <= target {
             return Some(sorted(&m, v));
         }
         for p in 0..N {
             for q in (p + 1)..N {
                 let apq = m[(p, q)];
-                if apq == 0.0 {
+                // Negligible against the diagonal (the Demmel-Veselic test,
+                // which keeps small eigenvalues relatively accurate): drop it,
+                // else rounding refills the off-diagonal forever.
+                let (app, aqq) = (m[(p, p)], m[(q, q)]);
+                if apq == 0.0 || apq.abs() <= f64::EPSILON * libm::sqrt((app * aqq).abs()) {
+                    m[(p, q)] = 0.0;
+                    m[(q, p)] = 0.0;
                     continue;
                 }
                 let tau = (m[(q, q)] - m[(p, p)]) / (2.0 * apq);
@@ -57,7 +62,27 @@ pub fn symmetric_eigen<const N: usize>(
             }
         }
     }
+    // Out of sweeps: accept a result whose off-diagonal is negligible.
+    if off_diagonal(&m) <= (1e-12 * scale) * (1e-12 * scale) {
+        return Some(sorted(&m, v));
+    }
     None
+}
+
+/// Sum of the squares of the off-diagonal entries (summed directly: the
+/// difference of the full and diagonal norms loses them to rounding when
+/// the diagonal is large).
+#[inline]
+fn off_diagonal<const N: usize>(m: &SMatrix<f64, N, N>) -> f64 {
+    let mut off = 0.0;
+    for p in 0..N {
+        for q in 0..N {
+            if p != q {
+                off += m[(p, q)] * m[(p, q)];
+            }
+        }
+    }
+    off
 }
 
 /// `A <- A J` for the rotation `J` with `J_pp = J_qq = c`, `J_pq = s`,

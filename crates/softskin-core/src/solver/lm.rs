@@ -47,6 +47,8 @@ pub struct LevenbergMarquardt<const N: usize, const M: usize> {
     candidate: SVector<f64, N>,
     /// Residuals at the trial point.
     candidate_residuals: SVector<f64, M>,
+    /// Jacobian at the trial point (with `eager_jacobian`).
+    candidate_jacobian: SMatrix<f64, M, N>,
     /// Parameters held fixed in the current step.
     active: [bool; N],
     /// Robust cost at `x`.
@@ -82,6 +84,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             step: SVector::zeros(),
             candidate: SVector::zeros(),
             candidate_residuals: SVector::zeros(),
+            candidate_jacobian: SMatrix::zeros(),
             active: [false; N],
             cost: f64::NAN,
             valid: false,
@@ -242,13 +245,18 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         let old_cost = self.cost;
         *x = self.candidate;
         report.accepted_steps += 1;
-        report.final_cost = self.settings.loss.cost(&self.candidate_residuals);
+        report.final_cost = old_cost - decrease;
         report.gradient_norm = f64::NAN;
         self.valid = false;
-        report.evaluations += 1;
-        report.jacobian_evaluations += 1;
-        if !problem.evaluate(x, &mut self.residuals, Some(&mut self.jacobian)) {
-            return Some(Status::EvaluationFailed);
+        if self.settings.eager_jacobian {
+            self.residuals.copy_from(&self.candidate_residuals);
+            self.jacobian.copy_from(&self.candidate_jacobian);
+        } else {
+            report.evaluations += 1;
+            report.jacobian_evaluations += 1;
+            if !problem.evaluate(x, &mut self.residuals, Some(&mut self.jacobian)) {
+                return Some(Status::EvaluationFailed);
+            }
         }
         if !self.linearize() {
             return Some(Status::NonFinite);
@@ -284,7 +292,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         if !all_finite(self.residuals.iter()) || !all_finite(self.jacobian.iter()) {
             return false;
         }
-        let loss = self.settings.loss;
+        let (loss, robust) = (self.settings.loss, self.settings.robust_residuals);
         let mut sum = 0.0;
         let rows = self
             .residuals
@@ -292,7 +300,12 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             .zip(self.weights.iter_mut())
             .zip(self.scaled_residuals.iter_mut());
         for (i, ((&r, w), sr)) in rows.enumerate() {
-            let (rho, weight) = loss.evaluate(r * r);
+            let l = if i < robust {
+                loss
+            } else {
+                super::Loss::Trivial
+            };
+            let (rho, weight) = l.evaluate(r * r);
             sum += rho;
             *w = weight;
             let scale = libm::sqrt(weight);
@@ -409,15 +422,34 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         P: LeastSquaresProblem<N, M> + ?Sized,
     {
         report.evaluations += 1;
-        if !problem.evaluate(&self.candidate, &mut self.candidate_residuals, None)
+        let jacobian = if self.settings.eager_jacobian {
+            report.jacobian_evaluations += 1;
+            Some(&mut self.candidate_jacobian)
+        } else {
+            None
+        };
+        if !problem.evaluate(&self.candidate, &mut self.candidate_residuals, jacobian)
             || !all_finite(self.candidate_residuals.iter())
         {
             return None;
         }
-        let loss = self.settings.loss;
         let pairs = self.residuals.iter().zip(self.candidate_residuals.iter());
-        let decrease = 0.5 * pairs.map(|(&r, &rn)| loss.decrease(r, rn)).sum::<f64>();
+        let decrease = 0.5
+            * pairs
+                .enumerate()
+                .map(|(i, (&r, &rn))| self.loss(i).decrease(r, rn))
+                .sum::<f64>();
         decrease.is_finite().then_some(decrease)
+    }
+
+    /// The loss of residual `i` (see [`Settings::robust_residuals`]).
+    #[inline]
+    fn loss(&self, i: usize) -> super::Loss {
+        if i < self.settings.robust_residuals {
+            self.settings.loss
+        } else {
+            super::Loss::Trivial
+        }
     }
 
     /// Max-norm of the projected gradient at `x`.

@@ -70,6 +70,14 @@ pub struct Settings {
     /// Gauss-Newton: step halvings tried before
     /// [`Status::NoProgress`](super::Status::NoProgress).
     pub max_backtracks: u32,
+    /// The loss applies to residuals `0..robust_residuals`; the others are
+    /// plain squares (e.g. the priors of an estimator, behind its robust
+    /// measurement rows). Default: all.
+    pub robust_residuals: usize,
+    /// Evaluate trial points with their Jacobian, so an accepted step needs
+    /// no second evaluation. Worth it when the Jacobian costs little more
+    /// than the residuals (dual numbers), not when it costs many times more.
+    pub eager_jacobian: bool,
 }
 
 impl Default for Settings {
@@ -88,6 +96,8 @@ impl Default for Settings {
             min_diagonal: 1e-6,
             max_diagonal: 1e32,
             max_backtracks: 30,
+            robust_residuals: usize::MAX,
+            eager_jacobian: false,
         }
     }
 }

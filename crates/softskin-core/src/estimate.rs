@@ -1,0 +1,597 @@
+//! The state estimator: measured sensor lengths (and, where known, the
+//! pressures) -> the state whose modelled sensor lengths match (seed 000
+//! section 3.2.3; spec section 7), every tick of a control loop.
+//!
+//! Each tick solves a maximum a posteriori problem over the state `q` with
+//! the fixed-size Levenberg-Marquardt solver ([`crate::solver`]):
+//!
+//! - sensor rows `(l_model,j(q) - l_meas,j) / sigma_s` for the valid
+//!   sensors, under a robust loss (Huber by default) so that an
+//!   unresponsive or faulty sensor is down-weighted and flagged;
+//! - a random-walk prior from the previous estimate, `q ~ N(q_prev, P_prev + Q)`
+//!   (an iterated extended Kalman filter in information form);
+//! - when the pressures are known, a prior from the mechanics prediction,
+//!   `q ~ N(q_mech(P), diag(sigma_mech^2))`, whose state also starts the
+//!   iteration.
+//!
+//! The modelled sensor length is the component length `l_x` of the sensor's
+//! path (eq. 14), which depends on the path's tension through the interface
+//! spring: with the pressures unknown, the last known pressures (or zero)
+//! stand in for the actuators' share. The sensors' plastic strain memory is
+//! carried from tick to tick (committed from the modelled lengths at each
+//! estimate).
+//!
+//! Nothing is allocated after [`Estimator::new`].
+
+use crate::mechanics::{self, MechanicsError};
+use crate::resultant::{evaluate_near, Evaluation};
+use crate::segment::{Segment, MAX_PATHS};
+use crate::sensor::SensorMemory;
+use crate::solver::{
+    covariance_analysis, Bounds, LeastSquaresProblem, LevenbergMarquardt, Loss, Report,
+    Settings as SolverSettings,
+};
+use crate::state::State;
+use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
+
+/// Residual rows: 8 sensors, 4 random-walk prior, 4 mechanics prior.
+const ROWS: usize = MAX_PATHS + 8;
+
+/// Settings of the estimator. Units: m for lengths, the state's units
+/// (1/m, -, rad) for state standard deviations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Standard deviation of a sensor length measurement (m).
+    pub sensor_noise: f64,
+    /// Robust loss on the normalised sensor residuals `r / sigma_s`. The
+    /// default, Huber at 3 sigma, is convex and leaves Gaussian residuals
+    /// unweighted (so the covariance stays honest), while a sensor tens of
+    /// sigma off gets a weight of a few per cent.
+    pub loss: Loss,
+    /// Per-tick standard deviation of the state's random walk
+    /// `(kx, ky, lambda, alpha_max)`; `None`: no prior from the previous
+    /// estimate (every tick stands alone).
+    pub process_noise: Option<[f64; 4]>,
+    /// Standard deviation of the mechanics prediction's error; `None`: the
+    /// pressures only set the actuators' share of the interface stretch.
+    pub mechanics_prior: Option<[f64; 4]>,
+    /// A sensor whose final robust weight falls below this is flagged.
+    pub flag_weight: f64,
+    /// Relative eigenvalue threshold under which a direction counts as not
+    /// pinned down by the data.
+    pub rank_tolerance: f64,
+    /// The least-squares solver's settings (loss and robust rows are set by
+    /// the estimator).
+    pub solver: SolverSettings,
+    /// The mechanics solve behind the mechanics prior.
+    pub mechanics: mechanics::Settings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            sensor_noise: 1e-4,
+            loss: Loss::Huber(3.0),
+            process_noise: Some([2.0, 2.0, 0.01, 0.05]),
+            mechanics_prior: Some([1.0, 1.0, 0.01, 0.05]),
+            flag_weight: 0.25,
+            rank_tolerance: 1e-9,
+            solver: SolverSettings {
+                max_iterations: 100,
+                gradient_tolerance: 1e-10,
+                // a minimum can sit on an actuator's slack/taut kink, where
+                // the gradient test cannot pass: the step test ends it
+                step_tolerance: 1e-10,
+                cost_change_tolerance: 1e-14,
+                cost_threshold: 1e-16,
+                initial_mu: 1e-8,
+                eager_jacobian: true,
+                ..SolverSettings::default()
+            },
+            mechanics: mechanics::Settings::default(),
+        }
+    }
+}
+
+/// One tick's measurement. Sensors are numbered in path order.
+#[derive(Clone, Copy, Debug)]
+pub struct Measurement<'a> {
+    /// Measured sensor lengths (m), one per sensor.
+    pub lengths: &'a [f64],
+    /// Which lengths are valid (missing samples are normal); `None`: all.
+    pub valid: Option<&'a [bool]>,
+    /// Actuator pressures (Pa), one per actuator, when known.
+    pub pressures: Option<&'a [f64]>,
+}
+
+/// Why a tick produced no estimate.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum EstimateError {
+    /// The number of lengths or flags is not the number of sensors.
+    #[error("expected {expected} sensor lengths, got {got}")]
+    SensorCount {
+        /// Sensors of the segment.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
+    /// A length marked valid is not finite or not positive.
+    #[error("sensor {index}: length must be finite and > 0, got {value}")]
+    BadLength {
+        /// Sensor index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The pressures are unusable.
+    #[error("pressures: {0}")]
+    Pressures(crate::error::ModelError),
+    /// The settings are unusable (non-positive noise, ...).
+    #[error("estimator settings: {0}")]
+    Settings(&'static str),
+    /// The least-squares solve did not converge; `last` is not an estimate.
+    #[error("estimate did not converge: {:?} after {} iterations", report.status, report.iterations)]
+    NotConverged {
+        /// The solver's report.
+        report: Report,
+        /// The final iterate.
+        last: State,
+    },
+}
+
+/// One tick's estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// The estimated state.
+    pub state: State,
+    /// Posterior covariance of the state (state units squared), priors
+    /// included; a pinned component (feature off) has zero variance.
+    pub covariance: Matrix4<f64>,
+    /// Information about the state from the sensors alone, `J^T W J`.
+    pub data_information: Matrix4<f64>,
+    /// Rank of `data_information`: below the number of free state
+    /// components, the sensors no longer pin some direction down (see
+    /// [`Estimate::unconstrained_directions`]).
+    pub data_rank: usize,
+    /// Eigenvalues of `data_information`, largest first.
+    pub data_eigenvalues: Vector4<f64>,
+    /// Its eigenvectors (columns, in the order of the eigenvalues).
+    pub data_eigenvectors: Matrix4<f64>,
+    /// Per sensor: measured minus modelled length (m); NaN where missing.
+    pub residuals: [f64; MAX_PATHS],
+    /// Per sensor: final robust weight (1 for an inlier, 0 where missing).
+    pub weights: [f64; MAX_PATHS],
+    /// Per sensor: the modelled length at the estimate (m).
+    pub modelled_lengths: [f64; MAX_PATHS],
+    /// Bit `j` set: sensor `j` was down-weighted below `flag_weight`.
+    pub flagged: u8,
+    /// Number of sensors.
+    pub n_sensors: usize,
+    /// The mechanics prediction used as prior, if any.
+    pub predicted: Option<State>,
+    /// The solver's report.
+    pub report: Report,
+    /// The sensor memory after committing this tick.
+    pub memory: SensorMemory,
+}
+
+impl Estimate {
+    /// The unit directions of state space (in state units) that the sensors
+    /// do not pin down: eigenvectors of the data information beyond its rank.
+    pub fn unconstrained_directions(&self) -> impl Iterator<Item = Vector4<f64>> + '_ {
+        (self.data_rank..4).map(|i| self.data_eigenvectors.column(i).into_owned())
+    }
+    /// True when sensor `j` is flagged as unresponsive or faulty.
+    pub fn is_flagged(&self, j: usize) -> bool {
+        j < 8 && self.flagged & (1 << j) != 0
+    }
+}
+
+/// The MAP problem of one tick.
+struct Tick<'a> {
+    seg: &'a Segment,
+    pressures: &'a [f64],
+    memory: &'a SensorMemory,
+    /// Path of each sensor.
+    sensor_path: [usize; MAX_PATHS],
+    n_sensors: usize,
+    lengths: [f64; MAX_PATHS],
+    valid: [bool; MAX_PATHS],
+    inv_sigma: f64,
+    /// Random-walk prior: mean and `L^T` with `L L^T` its information.
+    walk: Option<(Vector4<f64>, Matrix4<f64>)>,
+    /// Mechanics prior: mean and `1/sigma`.
+    mech: Option<(Vector4<f64>, Vector4<f64>)>,
+    /// Last evaluation (interface split guesses).
+    near: Option<Evaluation>,
+}
+
+impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
+    fn evaluate(
+        &mut self,
+        x: &SVector<f64, 4>,
+        r: &mut SVector<f64, ROWS>,
+        j: Option<&mut SMatrix<f64, ROWS, 4>>,
+    ) -> bool {
+        if x[2].is_nan() || x[2] <= 0.0 || !x.iter().all(|v| v.is_finite()) {
+            return false;
+        }
+        let q = State::from_vector(x);
+        let ev = evaluate_near(
+            self.seg,
+            &q,
+            self.pressures,
+            self.memory,
+            j.is_some(),
+            self.near.as_ref(),
+        );
+        r.fill(0.0);
+        for s in 0..self.n_sensors {
+            if self.valid[s] {
+                let p = &ev.paths[self.sensor_path[s]];
+                r[s] = (p.component_length - self.lengths[s]) * self.inv_sigma;
+            }
+        }
+        if let Some((m, lt)) = &self.walk {
+            let d = lt * (x - m);
+            for i in 0..4 {
+                r[MAX_PATHS + i] = d[i];
+            }
+        }
+        if let Some((m, inv)) = &self.mech {
+            for i in 0..4 {
+                r[MAX_PATHS + 4 + i] = (x[i] - m[i]) * inv[i];
+            }
+        }
+        if let Some(jac) = j {
+            jac.fill(0.0);
+            for s in 0..self.n_sensors {
+                if self.valid[s] {
+                    let k = self.sensor_path[s];
+                    let f = ev.paths[k].dlx_dlk * self.inv_sigma;
+                    for c in 0..4 {
+                        jac[(s, c)] = f * ev.dl_dq[k][c];
+                    }
+                }
+            }
+            if let Some((_, lt)) = &self.walk {
+                for a in 0..4 {
+                    for c in 0..4 {
+                        jac[(MAX_PATHS + a, c)] = lt[(a, c)];
+                    }
+                }
+            }
+            if let Some((_, inv)) = &self.mech {
+                for i in 0..4 {
+                    jac[(MAX_PATHS + 4 + i, i)] = inv[i];
+                }
+            }
+        }
+        self.near = Some(ev);
+        true
+    }
+}
+
+/// The state estimator: the model, its settings, the solver's workspace,
+/// the previous estimate and the sensors' memory.
+#[derive(Clone, Debug)]
+pub struct Estimator {
+    segment: Segment,
+    settings: Settings,
+    solver: LevenbergMarquardt<4, ROWS>,
+    last: Option<(State, Matrix4<f64>)>,
+    memory: SensorMemory,
+    last_pressures: [f64; MAX_PATHS],
+    warm_mechanics: Option<State>,
+}
+
+impl Estimator {
+    /// An estimator for `segment`; the sensor memory starts from the model's
+    /// `max_length`s.
+    pub fn new(segment: Segment, settings: Settings) -> Result<Self, EstimateError> {
+        if !(settings.sensor_noise > 0.0 && settings.sensor_noise.is_finite()) {
+            return Err(EstimateError::Settings(
+                "sensor_noise must be finite and > 0",
+            ));
+        }
+        let positive = |v: &[f64; 4]| v.iter().all(|x| *x > 0.0 && x.is_finite());
+        if settings.process_noise.is_some_and(|v| !positive(&v)) {
+            return Err(EstimateError::Settings(
+                "process_noise must be finite and > 0",
+            ));
+        }
+        if settings.mechanics_prior.is_some_and(|v| !positive(&v)) {
+            return Err(EstimateError::Settings(
+                "mechanics_prior must be finite and > 0",
+            ));
+        }
+        if !settings.loss.is_valid() || !settings.solver.is_valid() {
+            return Err(EstimateError::Settings("invalid loss or solver settings"));
+        }
+        let mut solver_settings = settings.solver;
+        solver_settings.loss = settings.loss;
+        solver_settings.robust_residuals = MAX_PATHS;
+        let f = segment.features();
+        let lo = Vector4::new(
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+            if f.compressibility { 1e-3 } else { 1.0 },
+            if f.twist { f64::NEG_INFINITY } else { 0.0 },
+        );
+        let hi = Vector4::new(
+            f64::INFINITY,
+            f64::INFINITY,
+            if f.compressibility {
+                f64::INFINITY
+            } else {
+                1.0
+            },
+            if f.twist { f64::INFINITY } else { 0.0 },
+        );
+        let bounds = Bounds::new(lo, hi).map_err(|_| EstimateError::Settings("bounds"))?;
+        Ok(Self {
+            memory: segment.initial_memory(),
+            segment,
+            settings,
+            solver: LevenbergMarquardt::with_bounds(solver_settings, bounds),
+            last: None,
+            last_pressures: [0.0; MAX_PATHS],
+            warm_mechanics: None,
+        })
+    }
+
+    /// The segment.
+    pub fn segment(&self) -> &Segment {
+        &self.segment
+    }
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+    /// The sensors' strain memory as carried now.
+    pub fn memory(&self) -> &SensorMemory {
+        &self.memory
+    }
+    /// Replaces the sensors' strain memory.
+    pub fn set_memory(&mut self, memory: SensorMemory) {
+        self.memory = memory;
+    }
+    /// The previous estimate's state and covariance, if any.
+    pub fn last(&self) -> Option<&(State, Matrix4<f64>)> {
+        self.last.as_ref()
+    }
+    /// Forgets the previous estimate (the next tick is a cold start); the
+    /// sensor memory is kept.
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.warm_mechanics = None;
+    }
+
+    /// Estimates the state of one tick; on success the estimate becomes the
+    /// prior of the next tick and the sensor memory moves.
+    pub fn estimate(&mut self, m: &Measurement) -> Result<Estimate, EstimateError> {
+        let seg = self.segment;
+        let n = seg.n_sensors();
+        if m.lengths.len() != n {
+            return Err(EstimateError::SensorCount {
+                expected: n,
+                got: m.lengths.len(),
+            });
+        }
+        let mut valid = [false; MAX_PATHS];
+        match m.valid {
+            Some(v) if v.len() != n => {
+                return Err(EstimateError::SensorCount {
+                    expected: n,
+                    got: v.len(),
+                })
+            }
+            Some(v) => valid[..n].copy_from_slice(v),
+            None => valid[..n].fill(true),
+        }
+        let mut lengths = [0.0; MAX_PATHS];
+        for (j, &l) in m.lengths.iter().enumerate() {
+            if valid[j] && !(l.is_finite() && l > 0.0) {
+                return Err(EstimateError::BadLength { index: j, value: l });
+            }
+            lengths[j] = l;
+        }
+        let mut sensor_path = [0; MAX_PATHS];
+        for (j, sp) in sensor_path.iter_mut().enumerate().take(n) {
+            *sp = seg.sensor_path(j).unwrap_or(0);
+        }
+        let na = seg.n_actuators();
+        if let Some(p) = m.pressures {
+            mechanics::check_pressures(&seg, p).map_err(EstimateError::Pressures)?;
+            self.last_pressures[..na].copy_from_slice(p);
+        }
+        let pressures = self.last_pressures;
+        let pressures = &pressures[..na];
+
+        // The mechanics prediction: prior and starting point.
+        let mut predicted = None;
+        let mut mech = None;
+        if let (Some(p), Some(sigma)) = (m.pressures, self.settings.mechanics_prior) {
+            match mechanics::solve(
+                &seg,
+                p,
+                &self.memory,
+                self.warm_mechanics.as_ref(),
+                &self.settings.mechanics,
+            ) {
+                Ok(eq) => {
+                    predicted = Some(eq.state);
+                    self.warm_mechanics = Some(eq.state);
+                    mech = Some((eq.state.to_vector(), Vector4::from(sigma.map(|s| 1.0 / s))));
+                }
+                Err(MechanicsError::Input(e)) => return Err(EstimateError::Pressures(e)),
+                // No equilibrium: estimate from the sensors and the walk alone.
+                Err(MechanicsError::NotConverged { .. }) => self.warm_mechanics = None,
+            }
+        }
+        let walk = match (self.last, self.settings.process_noise) {
+            (Some((q, p)), Some(sd)) => walk_prior(&q, &p, &sd).map(|lt| (q.to_vector(), lt)),
+            _ => None,
+        };
+        let start = predicted
+            .or(self.last.map(|l| l.0))
+            .unwrap_or(State::STRAIGHT);
+        let mut x = start.to_vector();
+        let memory = self.memory;
+        let mut tick = Tick {
+            seg: &seg,
+            pressures,
+            memory: &memory,
+            sensor_path,
+            n_sensors: n,
+            lengths,
+            valid,
+            inv_sigma: 1.0 / self.settings.sensor_noise,
+            walk,
+            mech,
+            near: None,
+        };
+        let report = self.solver.solve(&mut tick, &mut x);
+        let state = State::from_vector(&x);
+        if !report.converged() {
+            return Err(EstimateError::NotConverged {
+                report,
+                last: state,
+            });
+        }
+        let (Some(info), Some(w), Some(ev)) = (
+            self.solver.information().copied(),
+            self.solver.weights().copied(),
+            tick.near,
+        ) else {
+            return Err(EstimateError::NotConverged {
+                report,
+                last: state,
+            });
+        };
+        // Prior information (constant in q) and the pinned components.
+        let mut prior = Matrix4::zeros();
+        if let Some((_, lt)) = &walk {
+            prior += lt.transpose() * lt;
+        }
+        if let Some((_, inv)) = &mech {
+            for i in 0..4 {
+                prior[(i, i)] += inv[i] * inv[i];
+            }
+        }
+        let f = seg.features();
+        let pinned = [false, false, !f.compressibility, !f.twist];
+        let free = pinned.iter().filter(|p| !**p).count();
+        let mut data = info - prior;
+        let mut posterior = info;
+        for (i, &p) in pinned.iter().enumerate() {
+            if p {
+                for k in 0..4 {
+                    data[(i, k)] = 0.0;
+                    data[(k, i)] = 0.0;
+                    posterior[(i, k)] = 0.0;
+                    posterior[(k, i)] = 0.0;
+                }
+                posterior[(i, i)] = 1.0;
+            }
+        }
+        let data = 0.5 * (data + data.transpose());
+        let tol = self.settings.rank_tolerance;
+        let (data_rank, data_eigenvalues, data_eigenvectors) = match covariance_analysis(&data, tol)
+        {
+            Some(a) => (a.rank.min(free), a.eigenvalues, a.eigenvectors),
+            None => (0, Vector4::zeros(), Matrix4::identity()),
+        };
+        let mut covariance = match covariance_analysis(&posterior, tol) {
+            Some(a) if a.is_full_rank() => a.pseudo_inverse,
+            // Directions neither data nor priors pin: report them as unbounded.
+            Some(a) => unbounded(&a.eigenvalues, &a.eigenvectors, a.threshold),
+            None => Matrix4::from_element(f64::INFINITY),
+        };
+        for (i, &p) in pinned.iter().enumerate() {
+            if p {
+                for k in 0..4 {
+                    covariance[(i, k)] = 0.0;
+                    covariance[(k, i)] = 0.0;
+                }
+            }
+        }
+        let mut residuals = [f64::NAN; MAX_PATHS];
+        let mut weights = [0.0; MAX_PATHS];
+        let mut modelled = [0.0; MAX_PATHS];
+        let mut flagged = 0u8;
+        for j in 0..n {
+            let k = sensor_path[j];
+            modelled[j] = ev.paths[k].component_length;
+            if valid[j] {
+                residuals[j] = lengths[j] - modelled[j];
+                weights[j] = w[j];
+                if w[j] < self.settings.flag_weight {
+                    flagged |= 1 << j;
+                }
+            }
+        }
+        // Commit the tick: the sensors' memory moves with the modelled lengths.
+        let mut mem = self.memory;
+        for k in 0..seg.n_paths() {
+            if let Some(s) = seg.path(k).and_then(|p| p.sensor) {
+                let e = s.strain(ev.paths[k].component_length);
+                if e > mem.eps_max[k] {
+                    mem.eps_max[k] = e;
+                }
+            }
+        }
+        self.memory = mem;
+        self.last = Some((state, covariance));
+        Ok(Estimate {
+            state,
+            covariance,
+            data_information: data,
+            data_rank,
+            data_eigenvalues,
+            data_eigenvectors,
+            residuals,
+            weights,
+            modelled_lengths: modelled,
+            flagged,
+            n_sensors: n,
+            predicted,
+            report,
+            memory: mem,
+        })
+    }
+}
+
+/// Variance given to a direction nothing pins down (state units squared).
+const UNBOUNDED_VARIANCE: f64 = 1e12;
+
+/// A covariance from an information matrix's eigen-decomposition, with the
+/// directions below `threshold` given [`UNBOUNDED_VARIANCE`].
+fn unbounded(values: &Vector4<f64>, vectors: &Matrix4<f64>, threshold: f64) -> Matrix4<f64> {
+    let mut c = Matrix4::zeros();
+    for i in 0..4 {
+        let v = vectors.column(i);
+        let var = if values[i] > threshold {
+            1.0 / values[i]
+        } else {
+            UNBOUNDED_VARIANCE
+        };
+        c += v * v.transpose() * var;
+    }
+    c
+}
+
+/// `L^T` of the random-walk prior's information `(P + Q)^-1 = L L^T`.
+fn walk_prior(_q: &State, p: &Matrix4<f64>, sd: &[f64; 4]) -> Option<Matrix4<f64>> {
+    let mut pq = *p;
+    for i in 0..4 {
+        if !pq[(i, i)].is_finite() {
+            return None;
+        }
+        pq[(i, i)] += sd[i] * sd[i];
+    }
+    let pq = 0.5 * (pq + pq.transpose());
+    let info = pq.cholesky()?.inverse();
+    let info = 0.5 * (info + info.transpose());
+    Some(info.cholesky()?.l().transpose())
+}

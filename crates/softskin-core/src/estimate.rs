@@ -83,6 +83,7 @@ impl Default for Settings {
                 // the gradient test cannot pass: the step test ends it
                 step_tolerance: 1e-10,
                 cost_change_tolerance: 1e-14,
+                min_predicted_decrease: 1e-12,
                 cost_threshold: 1e-16,
                 initial_mu: 1e-8,
                 eager_jacobian: true,

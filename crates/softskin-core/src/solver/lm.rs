@@ -158,6 +158,11 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                     return Status::StepTolerance;
                 }
                 let predicted = self.predicted_decrease();
+                // The model itself promises less than the smallest decrease
+                // worth having (see `Settings::min_predicted_decrease`).
+                if s.min_predicted_decrease > 0.0 && predicted <= s.min_predicted_decrease {
+                    return Status::CostChange;
+                }
                 if let Some(d) = self.evaluate_candidate(problem, report) {
                     decrease = d;
                     if predicted > 0.0 {

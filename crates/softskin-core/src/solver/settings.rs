@@ -78,6 +78,12 @@ pub struct Settings {
     /// no second evaluation. Worth it when the Jacobian costs little more
     /// than the residuals (dual numbers), not when it costs many times more.
     pub eager_jacobian: bool,
+    /// Converged (as [`super::Status::CostChange`]) when the quadratic model
+    /// predicts a decrease of the cost below this (absolute, cost units)
+    /// for the next step. 0 (default): off. For a cost in units of the
+    /// measurement variance (an estimator), 1e-12 says that no step can
+    /// move the state by more than ~1e-6 of its uncertainty.
+    pub min_predicted_decrease: f64,
 }
 
 impl Default for Settings {
@@ -98,6 +104,7 @@ impl Default for Settings {
             max_backtracks: 30,
             robust_residuals: usize::MAX,
             eager_jacobian: false,
+            min_predicted_decrease: 0.0,
         }
     }
 }

@@ -6,23 +6,8 @@ use softskin_core::solver::{Bounds, LeastSquaresProblem, LevenbergMarquardt, Met
 
 const INF: f64 = f64::INFINITY;
 
-struct Rosenbrock;
-
-impl LeastSquaresProblem<2, 2> for Rosenbrock {
-    fn evaluate(
-        &mut self,
-        x: &Vector2<f64>,
-        r: &mut Vector2<f64>,
-        j: Option<&mut SMatrix<f64, 2, 2>>,
-    ) -> bool {
-        r[0] = 10.0 * (x[1] - x[0] * x[0]);
-        r[1] = 1.0 - x[0];
-        if let Some(j) = j {
-            *j = SMatrix::<f64, 2, 2>::new(-20.0 * x[0], 10.0, -1.0, 0.0);
-        }
-        true
-    }
-}
+mod solver_common;
+use solver_common::Rosenbrock;
 
 #[test]
 fn rosenbrock_with_the_minimum_outside_the_box() {

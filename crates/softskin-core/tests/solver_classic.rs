@@ -4,23 +4,8 @@
 use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector4};
 use softskin_core::solver::{LeastSquaresProblem, LevenbergMarquardt, Method, Settings, Status};
 
-struct Rosenbrock;
-
-impl LeastSquaresProblem<2, 2> for Rosenbrock {
-    fn evaluate(
-        &mut self,
-        x: &Vector2<f64>,
-        r: &mut Vector2<f64>,
-        j: Option<&mut SMatrix<f64, 2, 2>>,
-    ) -> bool {
-        r[0] = 10.0 * (x[1] - x[0] * x[0]);
-        r[1] = 1.0 - x[0];
-        if let Some(j) = j {
-            *j = SMatrix::<f64, 2, 2>::new(-20.0 * x[0], 10.0, -1.0, 0.0);
-        }
-        true
-    }
-}
+mod solver_common;
+use solver_common::Rosenbrock;
 
 #[test]
 fn rosenbrock_from_the_classic_start() {

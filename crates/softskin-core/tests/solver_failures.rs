@@ -125,23 +125,8 @@ fn invalid_settings_are_refused() {
     assert_eq!(x[0], 4.0);
 }
 
-struct Rosenbrock;
-
-impl LeastSquaresProblem<2, 2> for Rosenbrock {
-    fn evaluate(
-        &mut self,
-        x: &Vector2<f64>,
-        r: &mut Vector2<f64>,
-        j: Option<&mut SMatrix<f64, 2, 2>>,
-    ) -> bool {
-        r[0] = 10.0 * (x[1] - x[0] * x[0]);
-        r[1] = 1.0 - x[0];
-        if let Some(j) = j {
-            *j = SMatrix::<f64, 2, 2>::new(-20.0 * x[0], 10.0, -1.0, 0.0);
-        }
-        true
-    }
-}
+mod solver_common;
+use solver_common::Rosenbrock;
 
 #[test]
 fn budget_exhausted_returns_the_best_point_and_says_so() {

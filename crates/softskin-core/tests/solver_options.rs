@@ -5,25 +5,8 @@
 use nalgebra::{SMatrix, SVector, Vector2};
 use softskin_core::solver::{LevenbergMarquardt, Loss, Settings};
 
-struct Rosenbrock;
-impl softskin_core::solver::LeastSquaresProblem<2, 2> for Rosenbrock {
-    fn evaluate(
-        &mut self,
-        x: &Vector2<f64>,
-        r: &mut SVector<f64, 2>,
-        j: Option<&mut SMatrix<f64, 2, 2>>,
-    ) -> bool {
-        r[0] = 10.0 * (x[1] - x[0] * x[0]);
-        r[1] = 1.0 - x[0];
-        if let Some(j) = j {
-            j[(0, 0)] = -20.0 * x[0];
-            j[(0, 1)] = 10.0;
-            j[(1, 0)] = -1.0;
-            j[(1, 1)] = 0.0;
-        }
-        true
-    }
-}
+mod solver_common;
+use solver_common::Rosenbrock;
 
 #[test]
 fn eager_jacobian_reaches_the_same_minimum_with_fewer_evaluations() {

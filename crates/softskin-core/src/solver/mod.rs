@@ -80,16 +80,17 @@
 //!     }
 //!     true
 //! };
-//! let bounds = Bounds::new(Vector2::new(f64::NEG_INFINITY, 0.0), Vector2::new(f64::INFINITY, 1.9)).unwrap();
+//! let bounds = Bounds::new(Vector2::new(f64::NEG_INFINITY, 0.0), Vector2::new(f64::INFINITY, 1.9))?;
 //! let mut solver = LevenbergMarquardt::<2, 5>::with_bounds(Settings::with_loss(Loss::Cauchy(0.5)), bounds);
 //! let mut x = Vector2::zeros();
 //! let report = solver.solve(&mut line, &mut x);
 //! assert!(report.converged());
 //! assert_eq!(x[1], 1.9); // on its bound
-//! let weights = solver.weights().unwrap();
+//! let weights = solver.weights().ok_or("no weights")?;
 //! assert!(weights[3] < 0.01); // the outlier
-//! let covariance = solver.covariance().unwrap();
+//! let covariance = solver.covariance().ok_or("rank-deficient")?;
 //! # let _ = covariance;
+//! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
 pub mod bounds;

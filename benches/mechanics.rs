@@ -109,5 +109,39 @@ fn estimate(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, mechanics, estimate);
+/// The feedforward controller on the same preset (issue 3): the target is
+/// the 100 kPa equilibrium's curvature, cold (no previous command) and warm
+/// (the previous command reached the 95 kPa equilibrium's).
+fn control(c: &mut Criterion) {
+    use softskin::core::control::{Controller, Settings as CtlSettings, Target};
+    let seg = softskin::model::preset("parallel-dragonskin10")
+        .and_then(|f| f.to_segment())
+        .expect("preset loads");
+    let mem = seg.initial_memory();
+    let s = Settings::default();
+    let state = |p: [f64; 4]| solve(&seg, &p, &mem, None, &s).expect("converges").state;
+    let (q95, q100) = (state([95e3, 0.0, 0.0, 0.0]), state([100e3, 0.0, 0.0, 0.0]));
+    let t95 = Target::curvature(q95.kx, q95.ky);
+    let t100 = Target::curvature(q100.kx, q100.ky);
+    let mut g = c.benchmark_group("control/parallel-dragonskin10/100kPa");
+    let mut ctl = Controller::new(seg, CtlSettings::default()).expect("settings");
+    g.bench_function("cold", |b| {
+        b.iter(|| {
+            ctl.reset();
+            ctl.solve(black_box(&t100))
+        })
+    });
+    let mut warm = Controller::new(seg, CtlSettings::default()).expect("settings");
+    warm.solve(&t95).expect("reaches");
+    g.bench_function("warm", |b| {
+        b.iter_batched(
+            || warm.clone(),
+            |mut c| c.solve(black_box(&t100)).map(|x| x.report.iterations),
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, mechanics, estimate, control);
 criterion_main!(benches);

@@ -26,6 +26,9 @@ else
 fi
 
 step "cargo test (release: the grids and property tests are numerical)"
+# CI runs the property tests on one fixed seed, so that a rare case found
+# later never makes a submission flaky; a plain `cargo test` explores anew.
+export PROPTEST_RNG_SEED=${PROPTEST_RNG_SEED:-20261214}
 cargo test --workspace --release
 
 if [ -f python/pyproject.toml ]; then

@@ -232,14 +232,35 @@ fn kink_step(
         Some(ev),
     );
     *evaluations += 1;
-    let mut alt = ev.dg_dq;
-    let mut crossed = false;
+    // Candidate paths: those whose slack/taut state the full step changes,
+    // and those sitting at their kink (pressurised, pulling under 1 mN or
+    // slack): a root on a kink can need any side's Jacobian.
+    let mut candidates = [0usize; MAX_PATHS];
+    let mut m = 0;
     for k in 0..seg.n_paths() {
         let (now, then) = (&ev.paths[k], &at_full.paths[k]);
-        let taut_now = now.actuator_tension > 0.0;
-        let taut_then = then.actuator_tension > 0.0;
-        if taut_now != taut_then && now.dt_dlk_other != now.dt_dlk {
-            crossed = true;
+        if now.dt_dlk_other == now.dt_dlk {
+            continue;
+        }
+        let crossed = (now.actuator_tension > 0.0) != (then.actuator_tension > 0.0);
+        let at_kink = now.actuator_tension < 1e-3;
+        if (crossed || at_kink) && m < 4 {
+            candidates[m] = k;
+            m += 1;
+        }
+    }
+    if m == 0 {
+        return None;
+    }
+    let phi0 = 0.5 * r.norm_squared();
+    // Every non-empty subset of the candidates flipped (at most 15).
+    for subset in 1u32..(1 << m) {
+        let mut alt = ev.dg_dq;
+        for (bit, &k) in candidates.iter().enumerate().take(m) {
+            if subset & (1 << bit) == 0 {
+                continue;
+            }
+            let now = &ev.paths[k];
             let s = seg.cache(k).per_tension;
             let d = now.dt_dlk_other - now.dt_dlk;
             for i in 0..4 {
@@ -248,32 +269,31 @@ fn kink_step(
                 }
             }
         }
-    }
-    if !crossed {
-        return None;
-    }
-    let jac = nalgebra::Matrix4::identity() - alt;
-    let (dq, _) = bounded(-jac.lu().solve(r)?, settings, l);
-    let phi0 = 0.5 * r.norm_squared();
-    let mut t = 1.0;
-    for _ in 0..30 {
-        let trial = qv + dq * t;
-        if trial[2] > 0.0 {
-            let e = evaluate_near(
-                seg,
-                &State::from_vector(&trial),
-                pressures,
-                memory,
-                true,
-                Some(ev),
-            );
-            *evaluations += 1;
-            let phi = 0.5 * (trial - e.g).norm_squared();
-            if phi.is_finite() && phi < phi0 * (1.0 - 1e-4 * t) {
-                return Some((trial, e));
+        let jac = nalgebra::Matrix4::identity() - alt;
+        let Some(step) = jac.lu().solve(r) else {
+            continue;
+        };
+        let (dq, _) = bounded(-step, settings, l);
+        let mut t = 1.0;
+        for _ in 0..30 {
+            let trial = qv + dq * t;
+            if trial[2] > 0.0 {
+                let e = evaluate_near(
+                    seg,
+                    &State::from_vector(&trial),
+                    pressures,
+                    memory,
+                    true,
+                    Some(ev),
+                );
+                *evaluations += 1;
+                let phi = 0.5 * (trial - e.g).norm_squared();
+                if phi.is_finite() && phi < phi0 * (1.0 - 1e-4 * t) {
+                    return Some((trial, e));
+                }
             }
+            t *= 0.5;
         }
-        t *= 0.5;
     }
     None
 }

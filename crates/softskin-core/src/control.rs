@@ -1,0 +1,452 @@
+//! The feedforward controller: a desired state -> the pressures in
+//! `[0, P_max]` whose equilibrium comes closest to it (seed 000 section
+//! 3.2.2; spec section 7).
+//!
+//! Each call solves, with the fixed-size Levenberg-Marquardt solver and its
+//! box constraints ([`crate::solver`]),
+//!
+//! `min_u  sum_i (w_i (q_i(u P_max) - t_i))^2 + eps^2 |u - u_ref|^2`,  `0 <= u <= 1`,
+//!
+//! over the normalised pressures `u = P / P_max`, where `q(P)` is the
+//! mechanics equilibrium ([`crate::mechanics::solve`], warm-started from the
+//! previous evaluation's); the optional regularisation (off by default)
+//! pulls toward the previous command. A cold start begins at half the
+//! pressure limit, where every actuator pulls (below its threshold pressure
+//! an actuator is slack and the error does not depend on its pressure); a
+//! warm one at the previous command. The sensitivity `dq/dP` is the
+//! implicit function theorem's: with `r(q, P) = q - g(q, P) = 0`,
+//! `dq/dP = (I - dg/dq)^-1 dg/dP`, no nested finite differences.
+//!
+//! A target out of reach gives the closest reachable state (in the weighted
+//! norm), its pressures (typically on their bounds) and `reachable = false`.
+//! Nothing is allocated after [`Controller::new`].
+
+use crate::mechanics::{self, MechanicsError};
+use crate::resultant::evaluate_near;
+use crate::segment::{Segment, MAX_PATHS};
+use crate::sensor::SensorMemory;
+use crate::solver::{
+    Bounds, LeastSquaresProblem, LevenbergMarquardt, Report, Settings as SolverSettings,
+};
+use crate::state::State;
+use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
+
+/// Residual rows: 4 state components, one regularisation row per actuator.
+const ROWS: usize = 4 + MAX_PATHS;
+
+/// A desired state and how much each component matters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Target {
+    /// The desired state `(kx, ky, lambda, alpha_max)`.
+    pub state: State,
+    /// Weights in inverse state units (m, -, 1/rad): 0 = don't care.
+    pub weights: [f64; 4],
+}
+
+impl Target {
+    /// Every component, weighted 1 per state unit (1/m, -, rad).
+    pub fn state(state: State) -> Self {
+        Self {
+            state,
+            weights: [1.0; 4],
+        }
+    }
+    /// The curvature vector only (the tip direction and amount of bending).
+    pub fn curvature(kx: f64, ky: f64) -> Self {
+        Self {
+            state: State::new(kx, ky, 1.0, 0.0),
+            weights: [1.0, 1.0, 0.0, 0.0],
+        }
+    }
+}
+
+/// Settings of the controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Regularisation `eps` on the normalised pressures (-), toward the
+    /// previous command (zero when cold). Default 0: among commands that
+    /// reach the same state, the damped steps from the previous command
+    /// already pick a near one, and a non-zero `eps` biases reachable
+    /// targets by about `eps^2` while LM crawls along the equivalent
+    /// commands at a rate set by `eps^2`.
+    pub regularization: f64,
+    /// A target counts as reached when the weighted state error is at most
+    /// this (state units).
+    pub reach_tolerance: f64,
+    /// The least-squares solver's settings.
+    pub solver: SolverSettings,
+    /// The inner mechanics solves.
+    pub mechanics: mechanics::Settings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            regularization: 0.0,
+            reach_tolerance: 1e-8,
+            solver: SolverSettings {
+                max_iterations: 60,
+                gradient_tolerance: 1e-16,
+                step_tolerance: 1e-13,
+                cost_change_tolerance: 1e-12,
+                cost_threshold: 1e-26,
+                // along pressure combinations that reach the same state only
+                // the tiny regularisation acts, and LM's damping makes those
+                // steps crawl: stop once no step can change the weighted state
+                // error's square by 1e-22 (an error change of 1e-11)
+                min_predicted_decrease: 1e-22,
+                initial_mu: 1e-6,
+                // (Undamped Gauss-Newton would leap into the actuators' dead
+                // zone below their threshold pressure, where the gradient
+                // vanishes: LM's damped steps do not.)
+                eager_jacobian: true,
+                ..SolverSettings::default()
+            },
+            mechanics: mechanics::Settings::default(),
+        }
+    }
+}
+
+/// The controller's answer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Pressures (Pa), one per actuator in path order; entries past
+    /// `n_actuators` are 0.
+    pub pressures: [f64; MAX_PATHS],
+    /// Number of actuators.
+    pub n_actuators: usize,
+    /// The equilibrium state these pressures produce.
+    pub state: State,
+    /// Weighted state error `|w (q - t)|` (state units).
+    pub error: f64,
+    /// True when `error <= reach_tolerance`.
+    pub reachable: bool,
+    /// Bit `i`: actuator `i` sits on a bound (0 or `P_max`).
+    pub at_bounds: u8,
+    /// The solver's report.
+    pub report: Report,
+}
+
+impl Command {
+    /// The pressures as a slice, one per actuator (Pa).
+    pub fn pressures(&self) -> &[f64] {
+        &self.pressures[..self.n_actuators]
+    }
+}
+
+/// Why no command came back.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ControlError {
+    /// A target value or weight is not finite, or a weight is negative.
+    #[error("target: {0}")]
+    Target(&'static str),
+    /// The settings are unusable.
+    #[error("controller settings: {0}")]
+    Settings(&'static str),
+    /// The segment has no actuator.
+    #[error("the segment has no actuator")]
+    NoActuator,
+    /// No equilibrium at the starting pressures.
+    #[error("mechanics did not converge at the starting pressures")]
+    Mechanics,
+    /// The solve did not converge; its last iterate is not a command.
+    #[error("controller did not converge: {:?} after {} iterations", report.status, report.iterations)]
+    NotConverged {
+        /// The solver's report.
+        report: Report,
+    },
+}
+
+/// The least-squares problem of one call.
+struct Problem<'a> {
+    seg: &'a Segment,
+    memory: &'a SensorMemory,
+    settings: &'a Settings,
+    n: usize,
+    target: Target,
+    reference: [f64; MAX_PATHS],
+    /// Warm start of the next mechanics solve, and the last equilibrium.
+    warm: Option<State>,
+}
+
+impl Problem<'_> {
+    fn pressures(&self, x: &SVector<f64, MAX_PATHS>) -> [f64; MAX_PATHS] {
+        let pmax = self.seg.max_pressure();
+        let mut p = [0.0; MAX_PATHS];
+        for i in 0..self.n {
+            p[i] = x[i] * pmax;
+        }
+        p
+    }
+}
+
+impl LeastSquaresProblem<MAX_PATHS, ROWS> for Problem<'_> {
+    fn evaluate(
+        &mut self,
+        x: &SVector<f64, MAX_PATHS>,
+        r: &mut SVector<f64, ROWS>,
+        j: Option<&mut SMatrix<f64, ROWS, MAX_PATHS>>,
+    ) -> bool {
+        let p = self.pressures(x);
+        let p = &p[..self.n];
+        let eq = match mechanics::solve(
+            self.seg,
+            p,
+            self.memory,
+            self.warm.as_ref(),
+            &self.settings.mechanics,
+        ) {
+            Ok(eq) => eq,
+            Err(_) => return false,
+        };
+        self.warm = Some(eq.state);
+        let q = eq.state.to_vector();
+        let t = self.target.state.to_vector();
+        let w = self.target.weights;
+        let eps = self.settings.regularization;
+        r.fill(0.0);
+        for i in 0..4 {
+            r[i] = w[i] * (q[i] - t[i]);
+        }
+        for i in 0..self.n {
+            r[4 + i] = eps * (x[i] - self.reference[i]);
+        }
+        if let Some(jac) = j {
+            // Implicit function theorem at the equilibrium: dq/dP = A^-1 B.
+            let ev = evaluate_near(self.seg, &eq.state, p, self.memory, true, None);
+            let a = Matrix4::identity() - ev.dg_dq;
+            let Some(lu) = Some(a.lu()).filter(|lu| lu.is_invertible()) else {
+                return false;
+            };
+            jac.fill(0.0);
+            let pmax = self.seg.max_pressure();
+            for i in 0..self.n {
+                let Some(k) = self.seg.actuator_path(i) else {
+                    return false;
+                };
+                let s = self.seg.cache(k).per_tension;
+                let dt_dp = ev.paths[k].dt_dp;
+                let b = Vector4::from(s) * (dt_dp * pmax);
+                let Some(dq) = lu.solve(&b) else {
+                    return false;
+                };
+                for c in 0..4 {
+                    jac[(c, i)] = w[c] * dq[c];
+                }
+                jac[(4 + i, i)] = eps;
+            }
+        }
+        true
+    }
+}
+
+/// Bit `i` set: actuator `i` is slack (pulls nothing) at pressures `p`.
+fn slack_actuators(
+    seg: &Segment,
+    memory: &SensorMemory,
+    settings: &Settings,
+    p: &[f64; MAX_PATHS],
+    n: usize,
+    warm: State,
+) -> u8 {
+    let Ok(eq) = mechanics::solve(seg, &p[..n], memory, Some(&warm), &settings.mechanics) else {
+        return 0;
+    };
+    let mut mask = 0u8;
+    for i in 0..n {
+        if let Some(k) = seg.actuator_path(i) {
+            if eq.paths[k].actuator_tension <= 0.0 {
+                mask |= 1 << i;
+            }
+        }
+    }
+    mask
+}
+
+/// The feedforward controller: the model, its settings, the solver's
+/// workspace and the previous command.
+#[derive(Clone, Debug)]
+pub struct Controller {
+    segment: Segment,
+    settings: Settings,
+    solver: LevenbergMarquardt<MAX_PATHS, ROWS>,
+    last: Option<([f64; MAX_PATHS], State)>,
+    memory: SensorMemory,
+}
+
+impl Controller {
+    /// A controller for `segment` (sensor memory from the model's
+    /// `max_length`s).
+    pub fn new(segment: Segment, settings: Settings) -> Result<Self, ControlError> {
+        let n = segment.n_actuators();
+        if n == 0 {
+            return Err(ControlError::NoActuator);
+        }
+        if !(settings.regularization >= 0.0 && settings.regularization.is_finite()) {
+            return Err(ControlError::Settings(
+                "regularization must be finite and >= 0",
+            ));
+        }
+        if settings.reach_tolerance.is_nan()
+            || settings.reach_tolerance <= 0.0
+            || !settings.solver.is_valid()
+        {
+            return Err(ControlError::Settings(
+                "reach_tolerance must be > 0, solver settings valid",
+            ));
+        }
+        let mut lo = SVector::<f64, MAX_PATHS>::zeros();
+        let mut hi = SVector::<f64, MAX_PATHS>::zeros();
+        for i in 0..n {
+            lo[i] = 0.0;
+            hi[i] = 1.0;
+        }
+        let bounds = Bounds::new(lo, hi).map_err(|_| ControlError::Settings("bounds"))?;
+        Ok(Self {
+            memory: segment.initial_memory(),
+            solver: LevenbergMarquardt::with_bounds(settings.solver, bounds),
+            segment,
+            settings,
+            last: None,
+        })
+    }
+
+    /// The segment.
+    pub fn segment(&self) -> &Segment {
+        &self.segment
+    }
+    /// Replaces the sensors' strain memory used by the inner mechanics.
+    pub fn set_memory(&mut self, memory: SensorMemory) {
+        self.memory = memory;
+    }
+    /// Forgets the previous command (the next call is a cold start).
+    pub fn reset(&mut self) {
+        self.last = None;
+    }
+
+    /// The pressures that bring the equilibrium closest to `target`; warm
+    /// from the previous command when there is one.
+    pub fn solve(&mut self, target: &Target) -> Result<Command, ControlError> {
+        if !target.state.is_finite() {
+            return Err(ControlError::Target("state must be finite"));
+        }
+        if !target.weights.iter().all(|w| w.is_finite() && *w >= 0.0) {
+            return Err(ControlError::Target("weights must be finite and >= 0"));
+        }
+        let seg = self.segment;
+        let n = seg.n_actuators();
+        let pmax = seg.max_pressure();
+        // Cold: start mid-range (every actuator past its threshold, so that
+        // each has a sensitivity) and regularise toward zero pressure;
+        // warm: start at and regularise toward the previous command.
+        let (start, reference, warm) = match self.last {
+            Some((u, q)) => (u, u, Some(q)),
+            None => {
+                let mut u = [0.0; MAX_PATHS];
+                u[..n].fill(0.5);
+                (u, [0.0; MAX_PATHS], None)
+            }
+        };
+        let memory = self.memory;
+        let settings = self.settings;
+        let mut problem = Problem {
+            seg: &seg,
+            memory: &memory,
+            settings: &settings,
+            n,
+            target: *target,
+            reference,
+            warm,
+        };
+        // Below its threshold pressure an actuator is slack and the error
+        // does not depend on it, so a solve can stop short in that dead zone.
+        // When the target is not reached, try again from other starts (the
+        // result with every slack actuator raised to half the limit, then all
+        // at the limit, at a quarter, at three quarters) and keep the best.
+        let mut best: Option<(SVector<f64, MAX_PATHS>, Report, State)> = None;
+        const STARTS: usize = 5;
+        let mut starts = [SVector::<f64, MAX_PATHS>::from(start); STARTS];
+        for (k, level) in [(2, 1.0), (3, 0.25), (4, 0.75)] {
+            starts[k] = SVector::zeros();
+            starts[k].rows_mut(0, n).fill(level);
+        }
+        for attempt in 0..STARTS {
+            let mut x = starts[attempt];
+            problem.warm = warm;
+            let report = self.solver.solve(&mut problem, &mut x);
+            if !report.converged() {
+                if best.is_none() && attempt == STARTS - 1 {
+                    return Err(ControlError::NotConverged { report });
+                }
+                continue;
+            }
+            let Some(q) = problem.warm else { continue };
+            let cost = report.final_cost;
+            if best.as_ref().is_none_or(|(_, r, _)| cost < r.final_cost) {
+                best = Some((x, report, q));
+            }
+            let reached = best.as_ref().is_some_and(|(_, r, _)| {
+                libm::sqrt(2.0 * r.final_cost) <= settings.reach_tolerance
+            });
+            if reached || attempt == STARTS - 1 {
+                break;
+            }
+            let slack = slack_actuators(&seg, &memory, &settings, &problem.pressures(&x), n, q);
+            let mut raised = x;
+            for i in 0..n {
+                if slack & (1 << i) != 0 {
+                    raised[i] = raised[i].max(0.5);
+                }
+            }
+            if attempt == 0 {
+                starts[1] = raised;
+            }
+        }
+        let Some((x, report, q_last)) = best else {
+            return Err(ControlError::Mechanics);
+        };
+        problem.warm = Some(q_last);
+        let mut pressures = [0.0; MAX_PATHS];
+        let mut u = [0.0; MAX_PATHS];
+        let mut at_bounds = 0u8;
+        for i in 0..n {
+            u[i] = x[i];
+            pressures[i] = x[i] * pmax;
+            if x[i] <= 0.0 || x[i] >= 1.0 {
+                at_bounds |= 1 << i;
+            }
+        }
+        // The state at the final pressures, solved afresh (not a by-product
+        // of the last trial).
+        let eq = mechanics::solve(
+            &seg,
+            &pressures[..n],
+            &memory,
+            problem.warm.as_ref(),
+            &settings.mechanics,
+        )
+        .map_err(|e| match e {
+            MechanicsError::Input(_) | MechanicsError::NotConverged { .. } => {
+                ControlError::NotConverged { report }
+            }
+        })?;
+        let q = eq.state.to_vector();
+        let t = target.state.to_vector();
+        let mut err2 = 0.0;
+        for i in 0..4 {
+            let d = target.weights[i] * (q[i] - t[i]);
+            err2 += d * d;
+        }
+        let error = libm::sqrt(err2);
+        self.last = Some((u, eq.state));
+        Ok(Command {
+            pressures,
+            n_actuators: n,
+            state: eq.state,
+            error,
+            reachable: error <= settings.reach_tolerance,
+            at_bounds,
+            report,
+        })
+    }
+}

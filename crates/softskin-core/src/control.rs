@@ -22,14 +22,13 @@
 //! Nothing is allocated after [`Controller::new`].
 
 use crate::mechanics::{self, MechanicsError};
-use crate::resultant::evaluate_near;
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::solver::{
     Bounds, LeastSquaresProblem, LevenbergMarquardt, Report, Settings as SolverSettings,
 };
 use crate::state::State;
-use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
+use nalgebra::{SMatrix, SVector};
 
 /// Residual rows: 4 state components, one regularisation row per actuator.
 const ROWS: usize = 4 + MAX_PATHS;
@@ -213,25 +212,14 @@ impl LeastSquaresProblem<MAX_PATHS, ROWS> for Problem<'_> {
         }
         if let Some(jac) = j {
             // Implicit function theorem at the equilibrium: dq/dP = A^-1 B.
-            let ev = evaluate_near(self.seg, &eq.state, p, self.memory, true, None);
-            let a = Matrix4::identity() - ev.dg_dq;
-            let Some(lu) = Some(a.lu()).filter(|lu| lu.is_invertible()) else {
+            let Some(dq_dp) = mechanics::sensitivity(self.seg, &eq.state, p, self.memory) else {
                 return false;
             };
             jac.fill(0.0);
             let pmax = self.seg.max_pressure();
             for i in 0..self.n {
-                let Some(k) = self.seg.actuator_path(i) else {
-                    return false;
-                };
-                let s = self.seg.cache(k).per_tension;
-                let dt_dp = ev.paths[k].dt_dp;
-                let b = Vector4::from(s) * (dt_dp * pmax);
-                let Some(dq) = lu.solve(&b) else {
-                    return false;
-                };
                 for c in 0..4 {
-                    jac[(c, i)] = w[c] * dq[c];
+                    jac[(c, i)] = w[c] * dq_dp[(c, i)] * pmax;
                 }
                 jac[(4 + i, i)] = eps;
             }

@@ -466,3 +466,28 @@ pub fn solve(
         report,
     })
 }
+
+/// The sensitivity `dq/dP` (state units per Pa; column `i` for actuator
+/// `i`, columns past `n_actuators` zero) of the equilibrium `state` under
+/// `pressures`, by the implicit function theorem on `r(q, P) = q - g(q, P)`:
+/// `dq/dP = (I - dg/dq)^-1 dg/dP`, with `dg/dP_i = s_k dT_k/dP_i` for the
+/// path `k` of actuator `i` (spec section 5). A slack actuator has a zero
+/// column. `None` when `I - dg/dq` is singular or the inputs are unusable.
+pub fn sensitivity(
+    seg: &Segment,
+    state: &State,
+    pressures: &[f64],
+    memory: &SensorMemory,
+) -> Option<nalgebra::SMatrix<f64, 4, MAX_PATHS>> {
+    check_pressures(seg, pressures).ok()?;
+    let ev = evaluate_near(seg, state, pressures, memory, true, None);
+    let lu = (nalgebra::Matrix4::identity() - ev.dg_dq).lu();
+    let mut out = nalgebra::SMatrix::<f64, 4, MAX_PATHS>::zeros();
+    for i in 0..seg.n_actuators() {
+        let k = seg.actuator_path(i)?;
+        let b = Vector4::from(seg.cache(k).per_tension) * ev.paths[k].dt_dp;
+        let dq = lu.solve(&b)?;
+        out.set_column(i, &dq);
+    }
+    Some(out)
+}

@@ -214,3 +214,34 @@ fn a_target_on_the_edge_of_a_dead_zone_is_reported_not_faked() {
         assert!(err < 1e-8);
     }
 }
+
+#[test]
+fn ift_sensitivity_matches_finite_differences_of_the_equilibrium() {
+    use softskin_core::mechanics::sensitivity;
+    for (name, seg) in common::all_presets(Features::ALL) {
+        let mem = seg.initial_memory();
+        for p in [
+            [120e3, 0.0, 0.0, 90e3],
+            [150e3, 140e3, 0.0, 0.0],
+            [100e3, 100e3, 100e3, 100e3],
+        ] {
+            let q = equilibrium(&seg, &p);
+            let s = sensitivity(&seg, &q, &p, &mem).unwrap();
+            for i in 0..4 {
+                let h = 1.0; // Pa
+                let (mut a, mut b) = (p, p);
+                a[i] += h;
+                b[i] -= h;
+                let (qa, qb) = (equilibrium(&seg, &a), equilibrium(&seg, &b));
+                for c in 0..4 {
+                    let fd = (qa.to_array()[c] - qb.to_array()[c]) / (2.0 * h);
+                    let ad = s[(c, i)];
+                    assert!(
+                        (fd - ad).abs() <= 1e-6 * ad.abs() + 1e-12,
+                        "{name} {p:?} dq{c}/dP{i}: {fd:e} vs {ad:e}"
+                    );
+                }
+            }
+        }
+    }
+}

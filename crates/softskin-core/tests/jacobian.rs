@@ -98,3 +98,39 @@ fn jacobian_is_continuous_across_straight() {
         }
     }
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(200))]
+    /// The estimator's sensor rows: `d l_x / dq = (dl_x/dl_k) (dl_k/dq)`
+    /// through the interface split, against central differences of the
+    /// component lengths (away from an actuator's slack/taut kink).
+    #[test]
+    fn component_length_jacobian(
+        which in 0usize..5,
+        kx in -15.0f64..15.0, ky in -15.0f64..15.0, lambda in 0.9f64..1.02, alpha in -1.0f64..1.0,
+        p0 in 0.0f64..172e3, p2 in 0.0f64..172e3, straight in proptest::bool::ANY,
+    ) {
+        let seg = segment(which);
+        let mem = seg.initial_memory();
+        let q = if straight { State::new(0.0, 0.0, lambda, alpha) } else { State::new(kx, ky, lambda, alpha) };
+        let p = [p0, 0.0, p2, 0.0];
+        let ev = evaluate(&seg, &q, &p, &mem, true);
+        for j in 0..4 {
+            let h = if j < 2 { 1e-6 } else { 1e-7 };
+            let (mut a, mut b) = (q.to_array(), q.to_array());
+            a[j] += h;
+            b[j] -= h;
+            let ea = evaluate(&seg, &State::from_array(a), &p, &mem, false);
+            let eb = evaluate(&seg, &State::from_array(b), &p, &mem, false);
+            for k in 0..seg.n_paths() {
+                let kink = (ea.paths[k].actuator_tension > 0.0) != (eb.paths[k].actuator_tension > 0.0);
+                if kink {
+                    continue;
+                }
+                let fd = (ea.paths[k].component_length - eb.paths[k].component_length) / (2.0 * h);
+                let ad = ev.paths[k].dlx_dlk * ev.dl_dq[k][j];
+                prop_assert!((fd - ad).abs() <= 1e-6 * (1.0 + ad.abs()), "path {} dq{}: {} vs {}", k, j, fd, ad);
+            }
+        }
+    }
+}

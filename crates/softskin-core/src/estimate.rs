@@ -57,6 +57,11 @@ pub struct Settings {
     pub mechanics_prior: Option<[f64; 4]>,
     /// A sensor whose final robust weight falls below this is flagged.
     pub flag_weight: f64,
+    /// Solve again without the flagged sensors (from the first solution),
+    /// so that an outlier's bounded but non-zero pull under Huber's loss
+    /// does not bias the estimate, and the covariance carries no
+    /// information from it.
+    pub drop_flagged: bool,
     /// Relative eigenvalue threshold under which a direction counts as not
     /// pinned down by the data.
     pub rank_tolerance: f64,
@@ -75,6 +80,7 @@ impl Default for Settings {
             process_noise: Some([2.0, 2.0, 0.01, 0.05]),
             mechanics_prior: Some([1.0, 1.0, 0.01, 0.05]),
             flag_weight: 0.25,
+            drop_flagged: true,
             rank_tolerance: 1e-9,
             solver: SolverSettings {
                 max_iterations: 100,
@@ -160,7 +166,8 @@ pub struct Estimate {
     pub data_eigenvectors: Matrix4<f64>,
     /// Per sensor: measured minus modelled length (m); NaN where missing.
     pub residuals: [f64; MAX_PATHS],
-    /// Per sensor: final robust weight (1 for an inlier, 0 where missing).
+    /// Per sensor: final robust weight (1 for an inlier, 0 where missing or
+    /// dropped as flagged).
     pub weights: [f64; MAX_PATHS],
     /// Per sensor: the modelled length at the estimate (m).
     pub modelled_lengths: [f64; MAX_PATHS],
@@ -452,14 +459,48 @@ impl Estimator {
             mech,
             near: None,
         };
-        let report = self.solver.solve(&mut tick, &mut x);
-        let state = State::from_vector(&x);
+        let mut report = self.solver.solve(&mut tick, &mut x);
         if !report.converged() {
             return Err(EstimateError::NotConverged {
                 report,
-                last: state,
+                last: State::from_vector(&x),
             });
         }
+        // The sensors the robust loss flags; with `drop_flagged`, solve
+        // again without them.
+        let mut dropped = 0u8;
+        if let Some(w1) = self.solver.weights().copied() {
+            for j in 0..n {
+                if valid[j] && w1[j] < self.settings.flag_weight {
+                    dropped |= 1 << j;
+                }
+            }
+        }
+        if dropped != 0 && self.settings.drop_flagged {
+            for j in 0..n {
+                if dropped & (1 << j) != 0 {
+                    tick.valid[j] = false;
+                }
+            }
+            let second = self.solver.solve(&mut tick, &mut x);
+            if !second.converged() {
+                return Err(EstimateError::NotConverged {
+                    report: second,
+                    last: State::from_vector(&x),
+                });
+            }
+            report.iterations += second.iterations;
+            report.evaluations += second.evaluations;
+            report.jacobian_evaluations += second.jacobian_evaluations;
+            report.accepted_steps += second.accepted_steps;
+            report.final_cost = second.final_cost;
+            report.gradient_norm = second.gradient_norm;
+            report.mu = second.mu;
+            report.status = second.status;
+        } else {
+            dropped = 0;
+        }
+        let state = State::from_vector(&x);
         let (Some(info), Some(w), Some(ev)) = (
             self.solver.information().copied(),
             self.solver.weights().copied(),
@@ -526,9 +567,15 @@ impl Estimator {
             modelled[j] = ev.paths[k].component_length;
             if valid[j] {
                 residuals[j] = lengths[j] - modelled[j];
-                weights[j] = w[j];
-                if w[j] < self.settings.flag_weight {
+                if dropped & (1 << j) != 0 {
+                    // left out of the final solve
+                    weights[j] = 0.0;
                     flagged |= 1 << j;
+                } else {
+                    weights[j] = w[j];
+                    if w[j] < self.settings.flag_weight {
+                        flagged |= 1 << j;
+                    }
                 }
             }
         }

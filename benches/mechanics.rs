@@ -68,11 +68,13 @@ fn estimate(c: &mut Criterion) {
     let (p95, p100) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0]);
     let (l95, l100) = (lengths(p95), lengths(p100));
     let mut g = c.benchmark_group("estimate/parallel-dragonskin10/100kPa");
+    // "sensors": this tick's pressures unknown (the last known ones, from
+    // the 95 kPa tick, stand in); "sensors+pressures": known.
     for (label, with_p) in [("sensors", false), ("sensors+pressures", true)] {
         let m95 = Measurement {
             lengths: &l95,
             valid: None,
-            pressures: with_p.then_some(&p95[..]),
+            pressures: Some(&p95[..]),
         };
         let m100 = Measurement {
             lengths: &l100,

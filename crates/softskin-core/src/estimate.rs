@@ -34,6 +34,12 @@ use crate::solver::{
 use crate::state::State;
 use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
 
+/// Largest residual `max |q - g(q)|` (state units) of the last tick's
+/// equilibrium under this tick's pressures for which one Newton step stands
+/// in for the mechanics solve (its error is then about 1e-3 or less, against
+/// a prior sigma of order 1).
+const NEWTON_PREDICTION_RANGE: f64 = 0.5;
+
 /// Residual rows: 8 sensors, 4 random-walk prior, 4 mechanics prior.
 const ROWS: usize = MAX_PATHS + 8;
 
@@ -175,7 +181,9 @@ pub struct Estimate {
     pub flagged: u8,
     /// Number of sensors.
     pub n_sensors: usize,
-    /// The mechanics prediction used as prior, if any.
+    /// The mechanics prediction used as prior, if any: the equilibrium, or,
+    /// on a warm tick whose pressures moved little, one Newton step toward it
+    /// from the last tick's (see [`crate::mechanics::newton_predict`]).
     pub predicted: Option<State>,
     /// The solver's report.
     pub report: Report,
@@ -420,17 +428,31 @@ impl Estimator {
         let mut predicted = None;
         let mut mech = None;
         if let (Some(p), Some(sigma)) = (m.pressures, self.settings.mechanics_prior) {
-            match mechanics::solve(
-                &seg,
-                p,
-                &self.memory,
-                self.warm_mechanics.as_ref(),
-                &self.settings.mechanics,
-            ) {
-                Ok(eq) => {
-                    predicted = Some(eq.state);
-                    self.warm_mechanics = Some(eq.state);
-                    mech = Some((eq.state.to_vector(), Vector4::from(sigma.map(|s| 1.0 / s))));
+            // Warm and near: one Newton step from the last tick's
+            // equilibrium predicts this one to about the square of the change,
+            // far inside the prior's sigma; else a full solve.
+            let predicted_near = self.warm_mechanics.and_then(|w| {
+                mechanics::newton_predict(&seg, p, &self.memory, &w, &self.settings.mechanics)
+                    .ok()
+                    .filter(|(_, res)| *res < NEWTON_PREDICTION_RANGE)
+                    .map(|(q, _)| q)
+            });
+            let solved = match predicted_near {
+                Some(q) => Ok(q),
+                None => mechanics::solve(
+                    &seg,
+                    p,
+                    &self.memory,
+                    self.warm_mechanics.as_ref(),
+                    &self.settings.mechanics,
+                )
+                .map(|eq| eq.state),
+            };
+            match solved {
+                Ok(q) => {
+                    predicted = Some(q);
+                    self.warm_mechanics = Some(q);
+                    mech = Some((q.to_vector(), Vector4::from(sigma.map(|s| 1.0 / s))));
                 }
                 Err(MechanicsError::Input(e)) => return Err(EstimateError::Pressures(e)),
                 // No equilibrium: estimate from the sensors and the walk alone.
@@ -544,11 +566,16 @@ impl Estimator {
             Some(a) => (a.rank.min(free), a.eigenvalues, a.eigenvectors),
             None => (0, Vector4::zeros(), Matrix4::identity()),
         };
-        let mut covariance = match covariance_analysis(&posterior, tol) {
-            Some(a) if a.is_full_rank() => a.pseudo_inverse,
-            // Directions neither data nor priors pin: report them as unbounded.
-            Some(a) => unbounded(&a.eigenvalues, &a.eigenvectors, a.threshold),
-            None => Matrix4::from_element(f64::INFINITY),
+        let chol = posterior.cholesky().map(|c| c.inverse());
+        let mut covariance = match chol.filter(|c| c.iter().all(|x| x.is_finite())) {
+            // the usual case (priors on): positive definite, a Cholesky inverse
+            Some(c) => c,
+            None => match covariance_analysis(&posterior, tol) {
+                Some(a) if a.is_full_rank() => a.pseudo_inverse,
+                // Directions neither data nor priors pin: report them as unbounded.
+                Some(a) => unbounded(&a.eigenvalues, &a.eigenvectors, a.threshold),
+                None => Matrix4::from_element(f64::INFINITY),
+            },
         };
         for (i, &p) in pinned.iter().enumerate() {
             if p {

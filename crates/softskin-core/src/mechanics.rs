@@ -491,3 +491,47 @@ pub fn sensitivity(
     }
     Some(out)
 }
+
+/// One Newton step toward the equilibrium under `pressures` from a nearby
+/// state `from` (e.g. the previous tick's equilibrium), bounded like the
+/// solve's steps: a cheap prediction (one evaluation with its Jacobian)
+/// whose error is about the square of `from`'s. Returns the predicted state
+/// and the residual `max |q - g(q)|` at `from`; not an equilibrium: use
+/// [`solve`] where one is needed.
+pub fn newton_predict(
+    seg: &Segment,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    from: &State,
+    settings: &Settings,
+) -> Result<(State, f64), MechanicsError> {
+    check_pressures(seg, pressures)?;
+    if !from.is_finite() || from.lambda <= 0.0 {
+        return Err(ModelError::BadState.into());
+    }
+    let qv = from.to_vector();
+    let ev = evaluate_near(seg, from, pressures, memory, true, None);
+    let r = qv - ev.g;
+    let jac = nalgebra::Matrix4::identity() - ev.dg_dq;
+    let report = |status| Report {
+        status,
+        iterations: 1,
+        evaluations: 1,
+        residual: r.amax(),
+    };
+    let Some(step) = jac.lu().solve(&r) else {
+        return Err(MechanicsError::NotConverged {
+            report: report(Status::SingularJacobian),
+            last: *from,
+        });
+    };
+    let (dq, _) = bounded(-step, settings, seg.body().length);
+    let q = State::from_vector(&(qv + dq));
+    if !q.is_finite() || q.lambda <= 0.0 {
+        return Err(MechanicsError::NotConverged {
+            report: report(Status::NonFinite),
+            last: *from,
+        });
+    }
+    Ok((q, r.amax()))
+}

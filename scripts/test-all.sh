@@ -36,8 +36,12 @@ if [ -f python/pyproject.toml ]; then
   VENV=${SOFTSKIN_VENV:-.venv}
   [ -x "$VENV/bin/python" ] || python3 -m venv "$VENV"
   "$VENV/bin/python" -m pip install -q --upgrade pip
-  "$VENV/bin/python" -m pip install -q "maturin>=1.9.4" numpy pytest
-  "$VENV/bin/python" -m pip install -q ./python
+  # numpy (runtime), pytest, mypy (stubtest), matplotlib (the plot tests),
+  # mcap (reads the replay output in python/tests/test_replay_mcap.py)
+  "$VENV/bin/python" -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib mcap
+  # one release build (python/pyproject.toml's [tool.maturin] profile), by the
+  # venv's maturin, into the workspace's target/; always rebuilt and reinstalled
+  "$VENV/bin/python" -m pip install -q --no-build-isolation --no-deps --force-reinstall ./python
   "$VENV/bin/python" -m pytest -q python/tests
 fi
 

@@ -1,0 +1,49 @@
+//! # softskin-py
+//!
+//! The Python module `softskin._softskin` (pyo3, rust-numpy): thin wrappers
+//! of `softskin-model` and `softskin-core` on numpy arrays. The Python
+//! package `python/softskin` re-exports it and adds the papers' data and
+//! the plots; its stubs (`_softskin.pyi`) document every name here.
+//!
+//! Conventions: arrays in are anything `numpy.asarray` takes (copied, so
+//! views and non-contiguous arrays are fine), real dtypes only; arrays out
+//! are new float64 arrays. Compute runs with the GIL released
+//! (`Python::detach`), batch functions loop in Rust. Errors keep the Rust
+//! message: `ValueError` for bad values, `OSError` for files,
+//! `ConvergenceError` (a `RuntimeError`) for a solve that did not converge.
+#![forbid(unsafe_code)]
+
+mod arrays;
+mod control;
+mod errors;
+mod estimate;
+mod model;
+mod paper;
+
+use pyo3::prelude::*;
+
+/// The papers' tables, as `(file name, CSV text)` pairs.
+#[pyfunction]
+fn paper_files() -> Vec<(&'static str, &'static str)> {
+    paper::FILES.to_vec()
+}
+
+#[pymodule]
+fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add(
+        "ConvergenceError",
+        m.py().get_type::<errors::ConvergenceError>(),
+    )?;
+    m.add_class::<model::Model>()?;
+    m.add_class::<model::MechanicsResult>()?;
+    m.add_class::<estimate::Estimator>()?;
+    m.add_class::<estimate::Estimate>()?;
+    m.add_class::<control::Controller>()?;
+    m.add_class::<control::Command>()?;
+    m.add_function(wrap_pyfunction!(estimate::estimate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(model::presets, m)?)?;
+    m.add_function(wrap_pyfunction!(model::preset_source, m)?)?;
+    m.add_function(wrap_pyfunction!(paper_files, m)?)?;
+    Ok(())
+}

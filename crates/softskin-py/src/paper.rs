@@ -1,0 +1,74 @@
+//! The papers' data (`fixtures/paper/*.csv`), embedded: `softskin.paper`
+//! parses them.
+
+/// (file name, CSV text) of every table of `fixtures/paper`.
+pub const FILES: &[(&str, &str)] = &[
+    (
+        "seed000_max_travel.csv",
+        include_str!("../../../fixtures/paper/seed000_max_travel.csv"),
+    ),
+    (
+        "seed000_pressure_limit.csv",
+        include_str!("../../../fixtures/paper/seed000_pressure_limit.csv"),
+    ),
+    (
+        "seed000_reported.csv",
+        include_str!("../../../fixtures/paper/seed000_reported.csv"),
+    ),
+    (
+        "seed000_sensor_constants.csv",
+        include_str!("../../../fixtures/paper/seed000_sensor_constants.csv"),
+    ),
+    (
+        "seed000_table2_interface_parallel.csv",
+        include_str!("../../../fixtures/paper/seed000_table2_interface_parallel.csv"),
+    ),
+    (
+        "seed000_table3_interface_twisting.csv",
+        include_str!("../../../fixtures/paper/seed000_table3_interface_twisting.csv"),
+    ),
+    (
+        "seed001_reported.csv",
+        include_str!("../../../fixtures/paper/seed001_reported.csv"),
+    ),
+    (
+        "seed001_table1_actuator_geometry.csv",
+        include_str!("../../../fixtures/paper/seed001_table1_actuator_geometry.csv"),
+    ),
+    (
+        "seed001_table2_yeoh_constants.csv",
+        include_str!("../../../fixtures/paper/seed001_table2_yeoh_constants.csv"),
+    ),
+    (
+        "seed001_table3_mesh.csv",
+        include_str!("../../../fixtures/paper/seed001_table3_mesh.csv"),
+    ),
+    (
+        "seed001_table4_bending_stress.csv",
+        include_str!("../../../fixtures/paper/seed001_table4_bending_stress.csv"),
+    ),
+    (
+        "seed002_results.csv",
+        include_str!("../../../fixtures/paper/seed002_results.csv"),
+    ),
+    (
+        "seed002_table1_initial_characteristics.csv",
+        include_str!("../../../fixtures/paper/seed002_table1_initial_characteristics.csv"),
+    ),
+    (
+        "seed002_table2_design_workspace.csv",
+        include_str!("../../../fixtures/paper/seed002_table2_design_workspace.csv"),
+    ),
+    (
+        "seed002_table3_poses.csv",
+        include_str!("../../../fixtures/paper/seed002_table3_poses.csv"),
+    ),
+    (
+        "seed002_table4_pressures.csv",
+        include_str!("../../../fixtures/paper/seed002_table4_pressures.csv"),
+    ),
+    (
+        "seed002_table5_rotary_actuators.csv",
+        include_str!("../../../fixtures/paper/seed002_table5_rotary_actuators.csv"),
+    ),
+];

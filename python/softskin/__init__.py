@@ -1,0 +1,127 @@
+"""softskin: shape estimation and control of soft robots driven by robotic skins.
+
+The Rust models (``softskin._softskin``) on numpy arrays:
+
+- :class:`Model` -- a preset or model file; ``mechanics`` (pressures -> equilibrium),
+  ``mechanics_batch``, ``sensor_lengths``, ``top_points``;
+- :class:`Estimator` / :func:`estimate_batch` -- sensor lengths -> states;
+- :class:`Controller` -- a desired state -> pressures.
+
+Around them: :mod:`softskin.paper` (the seed papers' tables and
+:func:`softskin.paper.compare`), :mod:`softskin.plot` (their figures; needs
+matplotlib), and :func:`sweep` / :func:`tracking_error` (the paper's sweep
+protocol and its error metric, eq. 20).
+
+Units are SI: m, Pa, N, rad. A state is ``[kx, ky, lambda, alpha_max]``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Dict, Optional
+
+import numpy as np
+import numpy.typing as npt
+
+from ._softskin import (
+    Command,
+    Controller,
+    ConvergenceError,
+    Estimate,
+    Estimator,
+    MechanicsResult,
+    Model,
+    __version__,
+    estimate_batch,
+    preset_source,
+    presets,
+)
+from . import paper
+
+if TYPE_CHECKING:  # pragma: no cover
+    from . import plot as plot
+
+__all__ = [
+    "Command",
+    "Controller",
+    "ConvergenceError",
+    "Estimate",
+    "Estimator",
+    "MechanicsResult",
+    "Model",
+    "__version__",
+    "estimate_batch",
+    "paper",
+    "preset_source",
+    "presets",
+    "sweep",
+    "tracking_error",
+]
+
+
+def sweep(
+    model: Model,
+    actuator: int = 0,
+    steps: int = 10,
+    max_pressure: Optional[float] = None,
+    points: Optional[npt.ArrayLike] = None,
+) -> Dict[str, np.ndarray]:
+    """The paper's sweep protocol for one actuator: it alone, ``0 -> P_max``.
+
+    ``actuator`` is 0-based; ``steps + 1`` pressures evenly spaced from 0 to
+    ``max_pressure`` (default: the model's limit), each solve warm-started
+    from the previous one. Returns a dict of arrays: ``pressures``
+    ``(N, n_actuators)``, ``states`` ``(N, 4)``, ``points`` ``(N, k, 3)``
+    (the tracked points, default the eight rim markers), ``sensor_lengths``
+    ``(N, n_sensors)``, ``travel`` ``(N, k)`` (each point's distance from
+    its position at zero pressure, m).
+    """
+    na = model.n_actuators
+    if not 0 <= actuator < na:
+        raise ValueError(f"actuator: expected 0 to {na - 1}, got {actuator}")
+    if steps < 1:
+        raise ValueError(f"steps: expected >= 1, got {steps}")
+    pmax = model.max_pressure if max_pressure is None else float(max_pressure)
+    P = np.zeros((steps + 1, na))
+    P[:, actuator] = np.linspace(0.0, pmax, steps + 1)
+    S = model.mechanics_batch(P, strict=True)
+    X = model.top_points(S, points)
+    rest = model.top_points(model.mechanics(np.zeros(na)).state, points)
+    return {
+        "pressures": P,
+        "states": S,
+        "points": X,
+        "sensor_lengths": model.sensor_lengths(S, P),
+        "travel": np.linalg.norm(X - rest, axis=-1),
+    }
+
+
+def tracking_error(
+    model_points: npt.ArrayLike, tracked: npt.ArrayLike, l_max: float
+) -> np.ndarray:
+    """The normalised error of seed 000 eq. 20 per sample:
+    ``mean_i |p_model,i - p_track,i| / l_max`` over the last-but-one axis.
+
+    ``model_points`` and ``tracked`` are ``(..., k, 3)`` (or ``(..., k, 2)``
+    for top-down data); points where ``tracked`` is NaN (not visible) are
+    left out of that sample's mean. Returns an array of shape ``(...)``.
+    """
+    a = np.asarray(model_points, dtype=float)
+    b = np.asarray(tracked, dtype=float)
+    if a.shape != b.shape or a.ndim < 2:
+        raise ValueError(
+            f"model_points and tracked: expected equal shapes (..., k, d), got {a.shape} and {b.shape}"
+        )
+    if not l_max > 0:
+        raise ValueError(f"l_max: must be > 0, got {l_max}")
+    d = np.linalg.norm(a - b, axis=-1)
+    with np.errstate(invalid="ignore"):
+        return np.nanmean(d, axis=-1) / l_max
+
+
+def __getattr__(name: str) -> Any:
+    # softskin.plot needs matplotlib (the "plot" extra): imported on first use
+    if name == "plot":
+        import importlib
+
+        return importlib.import_module(".plot", __name__)
+    raise AttributeError(f"module 'softskin' has no attribute {name!r}")

@@ -1,0 +1,181 @@
+"""softskin.paper: the transcribed tables and the comparison with the models."""
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+import softskin
+from softskin import paper
+
+EXPECTED = {
+    "seed000_table2_interface_parallel",
+    "seed000_table3_interface_twisting",
+    "seed000_max_travel",
+    "seed000_sensor_constants",
+    "seed000_pressure_limit",
+    "seed000_reported",
+    "seed001_table1_actuator_geometry",
+    "seed001_table2_yeoh_constants",
+    "seed001_table3_mesh",
+    "seed001_table4_bending_stress",
+    "seed001_reported",
+    "seed002_table1_initial_characteristics",
+    "seed002_table2_design_workspace",
+    "seed002_table3_poses",
+    "seed002_table4_pressures",
+    "seed002_table5_rotary_actuators",
+    "seed002_results",
+}
+
+
+def test_every_table_is_there_with_its_header():
+    assert set(paper.names()) == EXPECTED
+    for name, t in paper.load_all().items():
+        assert t.name == name
+        assert t.seed.startswith("shared/seeds/00") and t.seed.endswith(".txt"), name
+        assert name[4:7] in t.seed, name  # seedNNN names its seed file
+        assert t.table and t.units, name
+        assert t.n_rows >= 1 and len(t.rows()) == t.n_rows
+
+
+def test_the_embedded_tables_are_the_fixtures(root):
+    # the wheel embeds fixtures/paper at build time: a stale build fails here
+    d = root / "fixtures" / "paper"
+    if not d.is_dir():
+        pytest.skip("not run from a checkout")
+    files = {p.stem: p.read_text() for p in d.glob("*.csv")}
+    assert set(files) == set(paper.names())
+    for name, body in files.items():
+        assert paper.text(name) == body, name
+
+
+def test_seed_files_exist(root):
+    shared = root.parent / "shared"
+    if not (shared / "seeds").is_dir():
+        pytest.skip("shared/seeds not beside the checkout")
+    for t in paper.load_all().values():
+        assert (root.parent / t.seed).is_file(), t.seed
+
+
+def test_seed000_tables():
+    t2 = paper.load("seed000_table2_interface_parallel")
+    assert list(t2) == ["material", "actuator", "C_I", "C_F_I", "C_G_I", "C_G_F_I"]
+    assert t2.n_rows == 12 and t2["actuator"].dtype == np.int64
+    ds = [i for i, m in enumerate(t2["material"]) if m == "Dragon Skin 10"]
+    np.testing.assert_array_equal(t2["C_G_F_I"][ds], [389, 398, 819, 764])
+    np.testing.assert_array_equal(t2["C_I"][ds], [545, 590, 1229, 1090])
+    assert t2["C_F_I"].max() == 1947 and t2["C_G_I"].min() == 58
+    t3 = paper.load("seed000_table3_interface_twisting")
+    assert t3.n_rows == 8
+    assert any("stray" in n for n in t3.notes)
+    row = t3.rows()[5]  # Dragon Skin 10, actuator 2: the row after the stray "5"
+    assert (row["material"], row["actuator"], row["C_I"], row["C_F_I"], row["C_G_I"], row["C_G_F_I"]) == (
+        "Dragon Skin 10", 2, 117, 352, 21, 111)
+    travel = dict(zip(paper.load("seed000_max_travel")["preset"], paper.load("seed000_max_travel")["max_travel"]))
+    assert travel == {
+        "parallel-ecoflex0050": 78,
+        "parallel-dragonskin10": 67,
+        "parallel-smoothsil936": 49,
+        "twisting-ecoflex0050": 74,
+        "twisting-dragonskin10": 66,
+    }
+    k = paper.quantities("seed000_sensor_constants")
+    assert (k["ogden_mu_1"], k["ogden_mu_2"], k["ogden_mu_3"]) == (2960, 50200, 75700)
+    assert (k["ogden_gamma_1"], k["ogden_gamma_2"], k["ogden_gamma_3"]) == (7.88, 0.689, 0.689)
+    assert (k["plastic_d0"], k["plastic_d1"], k["sensor_poisson_ratio"]) == (0.0679, -0.0093, 0.5)
+    assert paper.quantities("seed000_pressure_limit")["max_pressure"] == 172
+
+
+def test_presets_use_the_papers_interface_springs():
+    # the presets' interface stiffnesses are Table 2's / Table 3's C/G/F/I column
+    for table, skin in (("seed000_table2_interface_parallel", "parallel"), ("seed000_table3_interface_twisting", "twisting")):
+        t = paper.load(table)
+        for material, preset in (("EcoFlex 00-50", "ecoflex0050"), ("Dragon Skin 10", "dragonskin10"), ("Smooth-Sil 936", "smoothsil936")):
+            rows = [r for r in t.rows() if r["material"] == material]
+            if not rows:
+                continue
+            d = softskin.Model.load(f"{skin}-{preset}").to_dict()
+            assert [p["interface_stiffness"] for p in d["paths"]] == [r["C_G_F_I"] for r in rows]
+    # and the paper's pressure limit, 172 kPa, is their 25 psi
+    assert round(softskin.Model.load("parallel-dragonskin10").max_pressure / 1e3) == 172
+
+
+def test_seed001_tables():
+    t1 = paper.load("seed001_table1_actuator_geometry")
+    v = dict(zip(t1["parameter"], t1["value"]))
+    assert (v["length"], v["height"], v["air_pipe_length"], v["air_pipe_width"]) == (120, 19, 116, 2)
+    assert math.isnan(v["width"])  # not legible in the seed
+    y = paper.load("seed001_table2_yeoh_constants")
+    np.testing.assert_array_equal(y["C1"], [36, 114.88])
+    assert y["C3"][0] == 0.023 and math.isnan(y["C3"][1])
+    t4 = paper.load("seed001_table4_bending_stress")
+    assert any("CANNOT HOLD" in n for n in t4.notes)
+    np.testing.assert_array_equal(t4["max_deformation"], [0.161, 0.092])
+    np.testing.assert_array_equal(t4["max_von_mises"], [1.369e5, 1.371e5])
+    np.testing.assert_array_equal(t4["bending_angle"], [36, 24])
+    # why it cannot hold: a 120 mm arc bent 36 degrees moves its tip about 37 mm
+    L, th = 0.120, math.radians(36)
+    tip = math.hypot(L / th * (1 - math.cos(th)), L - L / th * math.sin(th))
+    assert 0.036 < tip < 0.038 < t4["max_deformation"][0]
+    r = paper.quantities("seed001_reported")
+    assert r["displacement_gain_ds10_over_ds30"] == 75 and round(0.161 / 0.092 - 1, 2) == 0.75
+    assert r["strain_gain_ds10_over_ds30"] == 177 and round(0.565 / 0.204 - 1, 2) == 1.77
+
+
+def test_seed002_tables():
+    t1 = paper.quantities("seed002_table1_initial_characteristics")
+    assert (t1["E_vw"], t1["E_tb"], t1["G_vw"], t1["G_tb"], t1["nu_vw"], t1["nu_tb"]) == (1830, 1, 704, 0.33, 0.3, 0.5)
+    assert (t1["t0"], t1["R0"], t1["L0"], t1["t_vw"], t1["w_vw"], t1["n"]) == (3, 12, 40, 1, 2.5, 12)
+    w = paper.load("seed002_table2_design_workspace")
+    assert dict(zip(w["parameter"], zip(w["min"], w["max"])))["theta0"] == (40, 85)
+    poses = paper.load("seed002_table3_poses")
+    assert list(poses["actuator"]) == ["C1", "C2", "C3", "V4", "V5", "V6", "V7"]
+    np.testing.assert_array_equal(poses["n"], [10, 18, 24, 14, 14, 12, 12])
+    np.testing.assert_array_equal(poses["theta0"], [70, 70, 70, 70, 75, 79, 73])
+    assert np.isnan(poses["condition_min_pressure"][3:]).all()
+    p = paper.load("seed002_table4_pressures")
+    np.testing.assert_array_equal(p["p_max"], [0.7, 1.0, 1.2, 0.8, 0.8, 1.5, 1.5])
+    np.testing.assert_array_equal(p["p_break"], [1.7, 1.4, 1.5, 1.7, 1.3, 3.0, 2.5])
+    assert p["p_break_bound"][5] == ">"
+    r5 = paper.load("seed002_table5_rotary_actuators")
+    np.testing.assert_array_equal(r5["p_max"], [0.9, 0.6, 0.6])
+    res = paper.quantities("seed002_results")
+    assert (res["E_tb_identified"], res["G_tb_identified"]) == (1.05, 0.47)
+    assert (res["translation_error_reduction"], res["rotation_error_reduction"]) == (58, 13)
+    assert (res["R2_rotation"], res["R2_translation"], res["R2_pressure"]) == (13, 0.33, 0.92)
+
+
+def test_lookup_errors():
+    with pytest.raises(KeyError, match="no paper table"):
+        paper.load("seed009_table1")
+    with pytest.raises(KeyError, match="not a quantity,value table"):
+        paper.quantities("seed000_table2_interface_parallel")
+
+
+def test_compare():
+    rows = paper.compare()
+    assert [r.case for r in rows] == list(paper.load("seed000_max_travel")["preset"])
+    for r in rows:
+        assert r.quantity == "max_travel" and r.units == "mm"
+        assert math.isclose(r.ratio, r.model / r.paper)
+        # the facade test's bounds (tests/presets.rs): the paper's order of magnitude
+        assert 0.2 < r.ratio < 3.0, r
+        assert "000_" in r.source
+        paper_value, model_value, ratio = r[2], r[3], r[4]
+        assert paper_value == r.paper and model_value == r.model and ratio == r.ratio
+    by = {r.case: r.model for r in rows}
+    assert by["parallel-ecoflex0050"] > by["parallel-dragonskin10"] > by["parallel-smoothsil936"]
+    one = paper.compare(["twisting-dragonskin10"])
+    assert len(one) == 1 and one[0].model == by["twisting-dragonskin10"]
+    with pytest.raises(ValueError, match="no paper number"):
+        paper.compare(["nope"])
+
+
+def test_max_travel_is_the_sweep_protocol(model):
+    t = paper.max_travel(model)
+    best = 0.0
+    for a in range(model.n_actuators):
+        best = max(best, softskin.sweep(model, a)["travel"].max())
+    assert t == best
+    assert paper.max_travel("parallel-dragonskin10") == t

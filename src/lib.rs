@@ -7,7 +7,10 @@
 //!   real-time solvers;
 //! - [`model`]: model files (TOML/JSON) with field-named validation, their
 //!   conversion to core segments, and the paper's presets;
+//! - [`replay`]: MCAP logs: schemas, reader, writer, simulate, replay through
+//!   the estimator;
 #![forbid(unsafe_code)]
 
 pub use softskin_core as core;
 pub use softskin_model as model;
+pub use softskin_replay as replay;

@@ -1,9 +1,14 @@
 //! `softskin`: the command line of the softskin library.
 //!
 //! Errors become one line on stderr and a non-zero exit: 2 for bad input
-//! (model, pressures, arguments), 1 for a solve that did not converge.
+//! (model, pressures, arguments, a log that is not MCAP or has no model), 1
+//! for a computation that did not succeed (a solve that did not converge, a
+//! replay whose input became unreadable part way: its output is finished).
 
+mod info;
 mod mechanics;
+mod replay;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -20,6 +25,12 @@ struct Cli {
 enum Command {
     /// Equilibrium of a segment under actuator pressures (seed 000 mechanics module).
     Mechanics(mechanics::Args),
+    /// Make an MCAP log from the model (sweep, spiral or square), with a known truth.
+    Simulate(simulate::Args),
+    /// Replay an MCAP sensor log through the estimator into a new MCAP file.
+    Replay(replay::Args),
+    /// What an MCAP log holds (channels, counts, attachments, damage).
+    Info(info::Args),
 }
 
 /// An error the command reports: its message and exit code.
@@ -46,6 +57,9 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Mechanics(args) => mechanics::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
+        Command::Replay(args) => replay::run(&args),
+        Command::Info(args) => info::run(&args),
     };
     match result {
         Ok(text) => {

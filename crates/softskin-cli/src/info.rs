@@ -1,0 +1,31 @@
+//! `softskin info`: what a log holds (like `mcap info`).
+
+use crate::simulate::input_error;
+use crate::CliError;
+use softskin_replay::input_summary;
+use std::path::PathBuf;
+
+/// Arguments of `softskin info`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The MCAP log.
+    pub input: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs the command; returns the text to print.
+pub fn run(args: &Args) -> Result<String, CliError> {
+    if !args.input.is_file() {
+        return Err(CliError::Input(format!(
+            "{}: no such file",
+            args.input.display()
+        )));
+    }
+    let s = input_summary(&args.input).map_err(input_error)?;
+    if args.json {
+        return serde_json::to_string_pretty(&s).map_err(|e| CliError::Failed(e.to_string()));
+    }
+    Ok(s.to_string())
+}

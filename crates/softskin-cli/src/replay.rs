@@ -1,0 +1,184 @@
+//! `softskin replay`: a log's samples through the estimator into a new MCAP file.
+
+use crate::simulate::input_error;
+use crate::CliError;
+use indicatif::{ProgressBar, ProgressStyle};
+use softskin_replay::replay::{default_output, replay, ReplayOptions};
+use softskin_replay::{input_summary, Compression, WriterOptions};
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+/// Arguments of `softskin replay`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The MCAP log.
+    pub input: PathBuf,
+    /// Output MCAP file (default: INPUT.replay.mcap beside the input).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    /// A preset name or model file that overrides the log's model attachment.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Input topics to read, comma-separated (default: all); others are neither used nor copied.
+    #[arg(long, value_delimiter = ',')]
+    pub topics: Option<Vec<String>>,
+    /// First log time to read, in s (inclusive).
+    #[arg(long)]
+    pub start: Option<f64>,
+    /// Last log time to read, in s (inclusive).
+    #[arg(long)]
+    pub end: Option<f64>,
+    /// Standard deviation of a sensor reading for the estimator, in mm (default 0.1).
+    #[arg(long)]
+    pub sensor_noise: Option<f64>,
+    /// Random-walk prior per sample, kx,ky,lambda,alpha_max (1/m, -, rad), or "off" (every sample alone).
+    #[arg(long)]
+    pub process_noise: Option<String>,
+    /// Mechanics prior, kx,ky,lambda,alpha_max (1/m, -, rad), or "off".
+    #[arg(long)]
+    pub mechanics_prior: Option<String>,
+    /// Rate of /softskin/body scene updates in Hz of log time; 0: every sample.
+    #[arg(long, default_value_t = 30.0)]
+    pub body_rate: f64,
+    /// Chunk compression of the output: zstd, lz4 or none.
+    #[arg(long, default_value = "zstd")]
+    pub compression: Compression,
+    /// Print the closing summary as one JSON object (with the input summary under "log").
+    #[arg(long)]
+    pub json: bool,
+    /// Bad records printed on stderr before the rest are only counted.
+    #[arg(long, default_value_t = 20)]
+    pub max_reports: u64,
+}
+
+fn seconds(name: &str, v: Option<f64>) -> Result<Option<u64>, CliError> {
+    match v {
+        None => Ok(None),
+        Some(s) if s.is_finite() && s >= 0.0 => Ok(Some((s * 1e9).round() as u64)),
+        Some(s) => Err(CliError::Input(format!(
+            "--{name}: must be >= 0 s, got {s}"
+        ))),
+    }
+}
+
+fn four(
+    name: &str,
+    v: &Option<String>,
+    default: Option<[f64; 4]>,
+) -> Result<Option<[f64; 4]>, CliError> {
+    let Some(v) = v else { return Ok(default) };
+    if v == "off" {
+        return Ok(None);
+    }
+    let parts: Vec<f64> = v
+        .split(',')
+        .map(|p| p.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| {
+            CliError::Input(format!(
+                "--{name}: expected 4 numbers or \"off\", got {v:?}"
+            ))
+        })?;
+    match <[f64; 4]>::try_from(parts) {
+        Ok(a) if a.iter().all(|x| x.is_finite() && *x > 0.0) => Ok(Some(a)),
+        _ => Err(CliError::Input(format!(
+            "--{name}: expected 4 positive numbers or \"off\", got {v:?}"
+        ))),
+    }
+}
+
+/// Runs the command; prints as it goes. `Ok` carries the final text.
+pub fn run(args: &Args) -> Result<String, CliError> {
+    let mut opts = ReplayOptions {
+        model: args.model.clone(),
+        topics: args.topics.clone(),
+        start: seconds("start", args.start)?,
+        end: seconds("end", args.end)?,
+        body_rate: args.body_rate,
+        writer: WriterOptions {
+            compression: args.compression,
+            ..WriterOptions::default()
+        },
+        ..ReplayOptions::default()
+    };
+    if let Some(mm) = args.sensor_noise {
+        if !(mm.is_finite() && mm > 0.0) {
+            return Err(CliError::Input(format!(
+                "--sensor-noise: must be > 0 mm, got {mm}"
+            )));
+        }
+        opts.estimator.sensor_noise = mm * 1e-3;
+    }
+    opts.estimator.process_noise = four(
+        "process-noise",
+        &args.process_noise,
+        opts.estimator.process_noise,
+    )?;
+    opts.estimator.mechanics_prior = four(
+        "mechanics-prior",
+        &args.mechanics_prior,
+        opts.estimator.mechanics_prior,
+    )?;
+    if !args.input.is_file() {
+        return Err(CliError::Input(format!(
+            "{}: no such file",
+            args.input.display()
+        )));
+    }
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| default_output(&args.input));
+    let log = input_summary(&args.input).map_err(input_error)?;
+    if !args.json {
+        println!("{log}\n");
+    }
+    let terminal = std::io::stderr().is_terminal();
+    let bar = if terminal {
+        let b = ProgressBar::new(log.size);
+        if let Ok(style) = ProgressStyle::with_template(
+            "{spinner} replay [{bar:40}] {bytes}/{total_bytes} ({eta})",
+        ) {
+            b.set_style(style.progress_chars("=> "));
+        }
+        b
+    } else {
+        ProgressBar::hidden()
+    };
+    let mut reported = 0u64;
+    let max = args.max_reports;
+    let result = replay(
+        &args.input,
+        &output,
+        &opts,
+        &mut |bytes| bar.set_position(bytes),
+        &mut |d| {
+            reported += 1;
+            if reported <= max {
+                bar.suspend(|| eprintln!("softskin: warning: {d}"));
+            }
+        },
+    );
+    bar.finish_and_clear();
+    if reported > max {
+        eprintln!(
+            "softskin: warning: {} more bad records not shown (all are /softskin/log lines in the output)",
+            reported - max
+        );
+    }
+    let summary = result.map_err(input_error)?;
+    let text = if args.json {
+        let mut v = serde_json::to_value(&summary).map_err(|e| CliError::Failed(e.to_string()))?;
+        if let (Some(o), Ok(l)) = (v.as_object_mut(), serde_json::to_value(&log)) {
+            o.insert("log".into(), l);
+        }
+        serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?
+    } else {
+        summary.to_string()
+    };
+    if let Some(e) = &summary.error {
+        println!("{text}");
+        return Err(CliError::Failed(e.clone()));
+    }
+    Ok(text)
+}

@@ -1,0 +1,82 @@
+//! `softskin simulate`: a log made from the model, with a known truth.
+
+use crate::CliError;
+use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
+use softskin_replay::{Compression, ReplayError, WriterOptions};
+use std::path::PathBuf;
+
+/// Arguments of `softskin simulate`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// A preset name (e.g. parallel-dragonskin10) or a model file (.toml/.json): the truth model.
+    #[arg(long, default_value = "parallel-dragonskin10")]
+    pub model: String,
+    /// sweep (each actuator alone, 0 -> P_max, eight rim markers), spiral or square (top-cap centre traces).
+    #[arg(long)]
+    pub protocol: Protocol,
+    /// Standard deviation of the sensor-length and marker noise, in mm.
+    #[arg(long, default_value_t = 0.0)]
+    pub noise: f64,
+    /// Seed of the noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Sample rate in Hz.
+    #[arg(long, default_value_t = 30.0)]
+    pub rate: f64,
+    /// sweep: pressure steps per actuator.
+    #[arg(long, default_value_t = 10)]
+    pub steps: usize,
+    /// spiral, square: number of samples.
+    #[arg(long, default_value_t = 300)]
+    pub samples: usize,
+    /// Chunk compression: zstd, lz4 or none.
+    #[arg(long, default_value = "zstd")]
+    pub compression: Compression,
+    /// Output MCAP file.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+pub(crate) fn input_error(e: ReplayError) -> CliError {
+    match e {
+        ReplayError::Io { .. } | ReplayError::Write { .. } | ReplayError::Setup(_) => {
+            CliError::Failed(e.to_string())
+        }
+        _ => CliError::Input(e.to_string()),
+    }
+}
+
+/// Runs the command; returns the text to print.
+pub fn run(args: &Args) -> Result<String, CliError> {
+    let model = softskin_model::load(&args.model)
+        .map_err(|e| CliError::Input(format!("--model {}: {e}", args.model)))?;
+    let opts = SimulateOptions {
+        protocol: args.protocol,
+        noise: args.noise * 1e-3,
+        seed: args.seed,
+        rate: args.rate,
+        steps: args.steps,
+        samples: args.samples,
+        writer: WriterOptions {
+            compression: args.compression,
+            chunk_size: 64 * 1024,
+        },
+    };
+    let s = simulate(&model, &args.model, &opts, &args.output).map_err(input_error)?;
+    let mut text = format!(
+        "wrote {} ({} samples, protocol {}, noise {} mm, seed {})",
+        args.output.display(),
+        s.samples,
+        args.protocol.name(),
+        args.noise,
+        args.seed
+    );
+    if args.protocol != Protocol::Sweep {
+        text.push_str(&format!(
+            "\ntip within {:.3} mm of the planned trace; {} targets out of reach",
+            s.max_tip_deviation * 1e3,
+            s.unreachable
+        ));
+    }
+    Ok(text)
+}

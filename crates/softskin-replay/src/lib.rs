@@ -1,0 +1,45 @@
+//! # softskin-replay
+//!
+//! MCAP logs of a skin-driven segment (`docs/log-format.md`): the JSON
+//! message [`schema`]s (Foxglove's `json` / `jsonschema` encodings; its
+//! `foxglove.PoseInFrame`, `foxglove.SceneUpdate`, `foxglove.FrameTransforms`
+//! and `foxglove.Log` for what Foxglove draws), a damage-tolerant streaming
+//! [`reader`], a [`writer`] that writes to a temporary file and renames at
+//! the end, [`simulate`] (logs from the model with a known truth) and
+//! [`replay`] (every sample through the estimator and the mechanics
+//! prediction, into a new MCAP file), with [`summary`]s of both.
+//!
+//! SI units throughout: m, Pa, rad, 1/m; log times in ns.
+//!
+//! ```no_run
+//! use softskin_replay::replay::{replay, ReplayOptions};
+//! let s = replay(
+//!     "fixtures/logs/parallel-dragonskin10-spiral.mcap".as_ref(),
+//!     "out.mcap".as_ref(),
+//!     &ReplayOptions::default(),
+//!     &mut |_bytes| {},
+//!     &mut |d| eprintln!("{d}"),
+//! )?;
+//! assert_eq!(s.samples.input, s.samples.output + s.samples.rejected);
+//! # Ok::<(), softskin_replay::ReplayError>(())
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+
+pub mod error;
+pub mod reader;
+pub mod replay;
+pub mod schema;
+pub mod simulate;
+pub mod summary;
+pub mod writer;
+
+pub use error::ReplayError;
+pub use replay::{replay, Diagnostic, DiagnosticKind, ReplayOptions};
+pub use simulate::{simulate, Protocol, SimulateOptions, SimulateSummary};
+pub use summary::{input_summary, InputSummary, ReplaySummary};
+pub use writer::{Compression, LogWriter, WriterOptions};

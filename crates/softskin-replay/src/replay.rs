@@ -1,0 +1,1283 @@
+//! Replay: a log's samples through the estimator (and the mechanics
+//! prediction from the logged pressures) into a new MCAP file.
+//!
+//! Samples: each `/skin/sensors` message is one sample. Messages are taken
+//! in file order and grouped by log time: the pressures (`/skin/pressures`)
+//! and markers (`/mocap/markers`) logged at the same time as a sample go
+//! with it; pressures are held until the next pressures message (zero-order
+//! hold); markers count only at the time they were logged.
+//!
+//! Bad records (bad JSON, wrong schema or encoding, wrong counts, NaN/inf or
+//! non-positive lengths, a sample earlier than the one before, a second
+//! sample at the same time, an estimate that did not converge) are reported
+//! through the `on_diagnostic` callback with their topic and log time,
+//! counted, written as `foxglove.Log` lines on `/softskin/log`, and the
+//! replay goes on. Samples always reconcile: `input = output + rejected`.
+//!
+//! A file that cannot be read further (truncated, a broken record frame)
+//! ends the run: the output is still finished (summary and footer) and
+//! renamed, holds every result up to that point, and the summary says
+//! `complete = false` with the reason.
+
+use crate::error::ReplayError;
+use crate::reader::{read_attachment, read_summary, ChannelInfo, Event, LogReader, RawMessage};
+use crate::schema::*;
+use crate::summary::{fmt_time, MarkerError, MarkerSummary, ReplaySummary, TruthSummary};
+use crate::writer::{ChannelId, LogWriter, WriterOptions};
+use nalgebra::Point3;
+use softskin_core::estimate::{EstimateError, Estimator, Measurement, Settings as EstSettings};
+use softskin_core::kinematics::{body_point, top_cap_pose, top_points};
+use softskin_core::mechanics::solve;
+use softskin_core::{Segment, State, MAX_PATHS};
+use softskin_model::ModelFile;
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of a replay.
+#[derive(Clone, Debug)]
+pub struct ReplayOptions {
+    /// A model (preset name or file) that overrides the log's.
+    pub model: Option<String>,
+    /// Input topics to read (`None`: all); others are skipped, not copied.
+    pub topics: Option<Vec<String>>,
+    /// First log time to read (ns, inclusive).
+    pub start: Option<u64>,
+    /// Last log time to read (ns, inclusive).
+    pub end: Option<u64>,
+    /// The estimator's settings. `process_noise = None` also makes every
+    /// sample stand alone: the estimator is reset before each (a cold start,
+    /// whose mechanics prior is a full equilibrium solve).
+    pub estimator: EstSettings,
+    /// Rate (Hz of log time) of `/softskin/body` scene updates; 0: every sample.
+    pub body_rate: f64,
+    /// Output compression and chunk size.
+    pub writer: WriterOptions,
+}
+
+impl Default for ReplayOptions {
+    fn default() -> Self {
+        Self {
+            model: None,
+            topics: None,
+            start: None,
+            end: None,
+            estimator: EstSettings::default(),
+            body_rate: 30.0,
+            writer: WriterOptions::default(),
+        }
+    }
+}
+
+/// What kind of bad record a diagnostic is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+pub enum DiagnosticKind {
+    /// Not valid JSON of the expected message.
+    BadMessage,
+    /// The channel's schema or encoding is not the format's.
+    WrongSchema,
+    /// A value out of range (NaN/inf, non-positive length, wrong count).
+    BadValue,
+    /// Earlier than a record read before it.
+    OutOfOrder,
+    /// A second sample at the same log time.
+    Duplicate,
+    /// Samples the sequence numbers say are missing.
+    Missing,
+    /// A topic the replay does not use.
+    UnknownTopic,
+    /// The estimator gave no estimate.
+    Estimator,
+    /// An undecodable chunk or record.
+    Damaged,
+}
+
+impl DiagnosticKind {
+    /// The reason's key in the summary.
+    pub fn key(self) -> &'static str {
+        match self {
+            DiagnosticKind::BadMessage => "bad message",
+            DiagnosticKind::WrongSchema => "wrong schema",
+            DiagnosticKind::BadValue => "bad value",
+            DiagnosticKind::OutOfOrder => "out of order",
+            DiagnosticKind::Duplicate => "duplicate",
+            DiagnosticKind::Missing => "missing",
+            DiagnosticKind::UnknownTopic => "unknown topic",
+            DiagnosticKind::Estimator => "not converged",
+            DiagnosticKind::Damaged => "damaged",
+        }
+    }
+}
+
+/// A bad record, reported with its topic and log time.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Diagnostic {
+    /// Topic ("" when unknown, e.g. a damaged chunk).
+    pub topic: String,
+    /// Log time (ns), when known.
+    pub log_time: Option<u64>,
+    /// The kind.
+    pub kind: DiagnosticKind,
+    /// What is wrong.
+    pub message: String,
+}
+
+impl std::fmt::Display for Diagnostic {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let t = self
+            .log_time
+            .map(|t| format!(" at {} s", fmt_time(t)))
+            .unwrap_or_default();
+        let topic = if self.topic.is_empty() {
+            "(file)"
+        } else {
+            &self.topic
+        };
+        write!(f, "{topic}{t}: {}: {}", self.kind.key(), self.message)
+    }
+}
+
+/// The model to replay with: from `--model`, or the log's attachment.
+fn model_from_options(name: &str) -> Result<ModelFile, ReplayError> {
+    softskin_model::load(name).map_err(|error| ReplayError::Model {
+        source_name: format!("--model {name}"),
+        error,
+    })
+}
+
+fn model_from_bytes(bytes: &[u8]) -> Result<ModelFile, ReplayError> {
+    let text = String::from_utf8_lossy(bytes);
+    ModelFile::from_toml_str(&text).map_err(|error| ReplayError::Model {
+        source_name: format!("attachment {ATTACHMENT_MODEL}"),
+        error,
+    })
+}
+
+/// The role of an input channel, checked once per channel.
+#[derive(Clone, Debug)]
+enum Role {
+    Sensors,
+    Pressures,
+    Markers,
+    Truth,
+    Unknown,
+    Wrong(String),
+}
+
+fn role(ch: &ChannelInfo) -> Role {
+    let Some(expected) = expected_input_schema(&ch.topic) else {
+        return Role::Unknown;
+    };
+    let schema = ch.schema.as_deref();
+    let ok = ch.message_encoding == MESSAGE_ENCODING
+        && schema.is_some_and(|s| s.name == expected && s.encoding == SCHEMA_ENCODING);
+    if !ok {
+        return Role::Wrong(format!(
+            "channel has schema {:?} ({}) and message encoding {:?}; expected {expected} ({SCHEMA_ENCODING}), {MESSAGE_ENCODING}",
+            ch.schema_name(),
+            schema.map(|s| s.encoding.as_str()).unwrap_or("none"),
+            ch.message_encoding
+        ));
+    }
+    match ch.topic.as_str() {
+        TOPIC_SENSORS => Role::Sensors,
+        TOPIC_PRESSURES => Role::Pressures,
+        TOPIC_MARKERS => Role::Markers,
+        TOPIC_TRUTH => Role::Truth,
+        _ => Role::Unknown,
+    }
+}
+
+/// A parse error of a JSON payload, saying so when the writer put NaN or
+/// Infinity in it (JSON has no such numbers: Python's `json` writes them).
+fn json_error(data: &[u8], e: serde_json::Error) -> (DiagnosticKind, String) {
+    let text = String::from_utf8_lossy(data);
+    if text.contains("NaN") || text.contains("Infinity") {
+        (
+            DiagnosticKind::BadValue,
+            "non-finite number (NaN or Infinity) in the message".into(),
+        )
+    } else {
+        (
+            DiagnosticKind::BadMessage,
+            format!("not a valid message: {e}"),
+        )
+    }
+}
+
+/// One log time's inputs.
+#[derive(Default)]
+struct Tick {
+    time: u64,
+    sensors: Option<(SensorsMsg, u64)>,
+    pressures: Option<Vec<f64>>,
+    markers: Option<MarkersMsg>,
+    truth: Option<State>,
+}
+
+/// Accumulates eq. 20 per group.
+#[derive(Default)]
+struct ErrAcc {
+    n: u64,
+    sum: f64,
+    groups: BTreeMap<String, (u64, f64)>,
+}
+
+impl ErrAcc {
+    fn add(&mut self, group: &str, d: f64) {
+        self.n += 1;
+        self.sum += d;
+        let g = self.groups.entry(group.to_string()).or_default();
+        g.0 += 1;
+        g.1 += d;
+    }
+    fn finish(&self, l_max: f64) -> MarkerError {
+        let norm = |n: u64, s: f64| {
+            if n > 0 && l_max > 0.0 {
+                Some(s / n as f64 / l_max)
+            } else {
+                None
+            }
+        };
+        MarkerError {
+            samples: self.n,
+            mean_distance: if self.n > 0 {
+                self.sum / self.n as f64
+            } else {
+                0.0
+            },
+            overall: norm(self.n, self.sum),
+            per_actuator: self
+                .groups
+                .iter()
+                .filter_map(|(k, (n, s))| norm(*n, *s).map(|v| (k.clone(), v)))
+                .collect(),
+        }
+    }
+}
+
+struct Outputs {
+    state: ChannelId,
+    predicted: ChannelId,
+    tip: ChannelId,
+    body: ChannelId,
+    tf: ChannelId,
+    log: ChannelId,
+}
+
+/// The running replay.
+struct Run<'a> {
+    opts: &'a ReplayOptions,
+    w: LogWriter,
+    out: Outputs,
+    copies: HashMap<u16, ChannelId>,
+    roles: HashMap<u16, Role>,
+    est: Option<(Estimator, Segment, Vec<String>)>,
+    model_source: String,
+    model: Option<ModelFile>,
+    held: Option<Vec<f64>>,
+    tick: Option<Tick>,
+    last_time: Option<u64>,
+    last_sample_time: Option<u64>,
+    last_seq: Option<u32>,
+    summary: ReplaySummary,
+    iter_sum: u64,
+    eval_sum: u64,
+    rest: HashMap<usize, Point3<f64>>,
+    l_max: f64,
+    err_est: ErrAcc,
+    err_pred: ErrAcc,
+    truth: Option<TruthSummary>,
+    next_body: u64,
+    warm_pred: Option<State>,
+    pred_memory: Option<softskin_core::sensor::SensorMemory>,
+    pts: Vec<Point3<f64>>,
+    on_diag: &'a mut dyn FnMut(&Diagnostic),
+    input: PathBuf,
+}
+
+impl Run<'_> {
+    fn diag(&mut self, topic: &str, log_time: Option<u64>, kind: DiagnosticKind, message: String) {
+        let d = Diagnostic {
+            topic: topic.into(),
+            log_time,
+            kind,
+            message,
+        };
+        (self.on_diag)(&d);
+        self.summary.diagnostics += 1;
+        let t = log_time.unwrap_or(0);
+        let _ = self.w.write_json(
+            self.out.log,
+            t,
+            &LogMsg {
+                timestamp: Time::from_ns(t),
+                level: 3,
+                message: d.to_string(),
+                name: "softskin replay".into(),
+                file: String::new(),
+                line: 0,
+            },
+        );
+    }
+
+    fn reject_sample(&mut self, t: u64, kind: DiagnosticKind, message: String) {
+        self.summary.samples.rejected += 1;
+        *self
+            .summary
+            .samples
+            .rejected_by_reason
+            .entry(kind.key().into())
+            .or_default() += 1;
+        self.diag(TOPIC_SENSORS, Some(t), kind, message);
+    }
+
+    fn selected(&self, m: &RawMessage) -> bool {
+        if let Some(s) = self.opts.start {
+            if m.log_time < s {
+                return false;
+            }
+        }
+        if let Some(e) = self.opts.end {
+            if m.log_time > e {
+                return false;
+            }
+        }
+        match &self.opts.topics {
+            Some(t) => t.iter().any(|t| *t == m.channel.topic),
+            None => true,
+        }
+    }
+
+    fn copy(&mut self, m: &RawMessage) -> Result<(), ReplayError> {
+        let id = match self.copies.get(&m.channel.id) {
+            Some(id) => *id,
+            None => {
+                let c = &m.channel;
+                let schema = c
+                    .schema
+                    .as_ref()
+                    .map(|s| (s.name.as_str(), s.encoding.as_str(), s.data.as_slice()));
+                let id = self
+                    .w
+                    .raw_channel(&c.topic, schema, &c.message_encoding, &c.metadata)?;
+                self.copies.insert(c.id, id);
+                id
+            }
+        };
+        self.w
+            .write_with_sequence(id, m.sequence, m.log_time, m.publish_time, &m.data)?;
+        self.summary.records.copied += 1;
+        Ok(())
+    }
+
+    fn ensure_estimator(&mut self) -> Result<(), ReplayError> {
+        if self.est.is_some() {
+            return Ok(());
+        }
+        let Some(model) = &self.model else {
+            return Err(ReplayError::NoModel {
+                path: self.input.clone(),
+                attachment: ATTACHMENT_MODEL,
+            });
+        };
+        let seg = model.to_segment().map_err(|error| ReplayError::Model {
+            source_name: self.model_source.clone(),
+            error,
+        })?;
+        let names: Vec<String> = model
+            .paths
+            .iter()
+            .filter(|p| p.actuator.is_some())
+            .map(|p| p.name.clone())
+            .collect();
+        let est = Estimator::new(seg, self.opts.estimator)
+            .map_err(|e| ReplayError::Setup(format!("estimator: {e}")))?;
+        self.pred_memory = Some(seg.initial_memory());
+        self.est = Some((est, seg, names));
+        Ok(())
+    }
+
+    fn message(&mut self, m: RawMessage) -> Result<(), ReplayError> {
+        self.summary.records.messages_read += 1;
+        if !self.selected(&m) {
+            self.summary.records.skipped += 1;
+            return Ok(());
+        }
+        self.copy(&m)?;
+        let role = match self.roles.get(&m.channel.id) {
+            Some(r) => r.clone(),
+            None => {
+                let r = role(&m.channel);
+                if let Role::Unknown = r {
+                    self.diag(
+                        &m.channel.topic,
+                        Some(m.log_time),
+                        DiagnosticKind::UnknownTopic,
+                        "topic not used by the replay (copied to the output as it is)".into(),
+                    );
+                }
+                self.roles.insert(m.channel.id, r.clone());
+                r
+            }
+        };
+        let topic = m.channel.topic.clone();
+        let t = m.log_time;
+        // count the record on its topic
+        match role {
+            Role::Sensors => self.summary.samples.input += 1,
+            Role::Pressures => self.summary.records.pressures.0 += 1,
+            Role::Markers => self.summary.records.markers.0 += 1,
+            Role::Truth => self.summary.records.truth.0 += 1,
+            Role::Unknown => {
+                *self
+                    .summary
+                    .records
+                    .unknown_topics
+                    .entry(topic.clone())
+                    .or_default() += 1;
+                return Ok(());
+            }
+            Role::Wrong(_) => {}
+        }
+        let reject_other = |run: &mut Self, kind: DiagnosticKind, msg: String| {
+            match expected_input_schema(&topic) {
+                Some(SCHEMA_PRESSURES) => run.summary.records.pressures.1 += 1,
+                Some(SCHEMA_MARKERS) => run.summary.records.markers.1 += 1,
+                Some(SCHEMA_TRUTH) => run.summary.records.truth.1 += 1,
+                _ => {}
+            }
+            run.diag(&topic, Some(t), kind, msg);
+        };
+        let is_sensors = topic == TOPIC_SENSORS;
+        if let Role::Wrong(why) = &role {
+            if is_sensors {
+                self.summary.samples.input += 1;
+                self.reject_sample(t, DiagnosticKind::WrongSchema, why.clone());
+            } else {
+                reject_other(self, DiagnosticKind::WrongSchema, why.clone());
+            }
+            return Ok(());
+        }
+        // order
+        if let Some(last) = self.last_time {
+            if t < last {
+                let msg = format!(
+                    "log time earlier than the record before ({} s)",
+                    fmt_time(last)
+                );
+                if is_sensors {
+                    self.reject_sample(t, DiagnosticKind::OutOfOrder, msg);
+                } else {
+                    reject_other(self, DiagnosticKind::OutOfOrder, msg);
+                }
+                return Ok(());
+            }
+        }
+        if self.tick.as_ref().is_some_and(|k| k.time != t) {
+            self.flush()?;
+        }
+        self.last_time = Some(t);
+        if self.tick.is_none() {
+            self.tick = Some(Tick {
+                time: t,
+                ..Tick::default()
+            });
+        }
+        match role {
+            Role::Sensors => {
+                if let Some(prev) = self.last_seq {
+                    if m.sequence > prev.wrapping_add(1) && prev < m.sequence {
+                        let gap = (m.sequence - prev - 1) as u64;
+                        self.summary.samples.missing += gap;
+                        // reported, not rejected: the sample itself is fine
+                        self.diag(
+                            &topic,
+                            Some(t),
+                            DiagnosticKind::Missing,
+                            format!(
+                                "{gap} samples missing before this one (sequence {prev} -> {})",
+                                m.sequence
+                            ),
+                        );
+                    }
+                }
+                self.last_seq = Some(m.sequence);
+                self.sensors_msg(m, t)
+            }
+            Role::Pressures => {
+                match serde_json::from_slice::<PressuresMsg>(&m.data) {
+                    Ok(p) => {
+                        if let Some(i) = p.pressures.iter().position(|x| !x.is_finite()) {
+                            reject_other(
+                                self,
+                                DiagnosticKind::BadValue,
+                                format!("pressure {} is not finite", i + 1),
+                            );
+                        } else if let Some(k) = self.tick.as_mut() {
+                            k.pressures = Some(p.pressures);
+                        }
+                    }
+                    Err(e) => {
+                        let (k, msg) = json_error(&m.data, e);
+                        reject_other(self, k, msg);
+                    }
+                }
+                Ok(())
+            }
+            Role::Markers => {
+                match serde_json::from_slice::<MarkersMsg>(&m.data) {
+                    Ok(mk) => {
+                        let finite = mk.reference.iter().flatten().all(|x| x.is_finite())
+                            && mk
+                                .positions
+                                .iter()
+                                .flatten()
+                                .flatten()
+                                .all(|x| x.is_finite());
+                        if mk.frame_id != FRAME_MOUNT {
+                            let msg = format!("frame_id {:?}, expected {FRAME_MOUNT}", mk.frame_id);
+                            reject_other(self, DiagnosticKind::BadValue, msg);
+                        } else if mk.reference.len() != mk.positions.len() {
+                            let msg = format!(
+                                "{} references but {} positions",
+                                mk.reference.len(),
+                                mk.positions.len()
+                            );
+                            reject_other(self, DiagnosticKind::BadValue, msg);
+                        } else if !finite {
+                            reject_other(
+                                self,
+                                DiagnosticKind::BadValue,
+                                "non-finite coordinate".into(),
+                            );
+                        } else if let Some(k) = self.tick.as_mut() {
+                            k.markers = Some(mk);
+                        }
+                    }
+                    Err(e) => {
+                        let (k, msg) = json_error(&m.data, e);
+                        reject_other(self, k, msg);
+                    }
+                }
+                Ok(())
+            }
+            Role::Truth => {
+                match serde_json::from_slice::<TruthMsg>(&m.data) {
+                    Ok(q) => {
+                        if let Some(k) = self.tick.as_mut() {
+                            k.truth = Some(q.state.into());
+                        }
+                    }
+                    Err(e) => {
+                        let (k, msg) = json_error(&m.data, e);
+                        reject_other(self, k, msg);
+                    }
+                }
+                Ok(())
+            }
+            Role::Unknown | Role::Wrong(_) => Ok(()),
+        }
+    }
+
+    fn sensors_msg(&mut self, m: RawMessage, t: u64) -> Result<(), ReplayError> {
+        let parsed = match serde_json::from_slice::<SensorsMsg>(&m.data) {
+            Ok(s) => s,
+            Err(e) => {
+                let (k, msg) = json_error(&m.data, e);
+                self.reject_sample(t, k, msg);
+                return Ok(());
+            }
+        };
+        if let Some(v) = &parsed.valid {
+            if v.len() != parsed.lengths.len() {
+                self.reject_sample(
+                    t,
+                    DiagnosticKind::BadValue,
+                    format!(
+                        "{} lengths but {} validity flags",
+                        parsed.lengths.len(),
+                        v.len()
+                    ),
+                );
+                return Ok(());
+            }
+        }
+        for (j, l) in parsed.lengths.iter().enumerate() {
+            let valid = parsed.valid.as_ref().map_or(true, |v| v[j]);
+            if let (Some(l), true) = (l, valid) {
+                if !(l.is_finite() && *l > 0.0) {
+                    self.reject_sample(
+                        t,
+                        DiagnosticKind::BadValue,
+                        format!("sensor {}: length {l} m is not finite and > 0", j + 1),
+                    );
+                    return Ok(());
+                }
+            }
+        }
+        let Some(tick) = self.tick.as_mut() else {
+            return Ok(());
+        };
+        if tick.sensors.is_some() {
+            self.reject_sample(
+                t,
+                DiagnosticKind::Duplicate,
+                "a second sample at the same log time".into(),
+            );
+            return Ok(());
+        }
+        tick.sensors = Some((parsed, t));
+        Ok(())
+    }
+
+    /// Estimates the pending tick, if it has a sample.
+    fn flush(&mut self) -> Result<(), ReplayError> {
+        let Some(tick) = self.tick.take() else {
+            return Ok(());
+        };
+        if let Some(p) = tick.pressures {
+            self.held = Some(p);
+        }
+        let Some((sensors, t)) = tick.sensors else {
+            return Ok(());
+        };
+        self.ensure_estimator()?;
+        let Some(seg) = self.est.as_ref().map(|e| e.1) else {
+            return Ok(());
+        };
+        let n = sensors.lengths.len();
+        let mut lengths = [0.0; MAX_PATHS];
+        let mut valid = [false; MAX_PATHS];
+        let mut invalid = 0;
+        if n <= MAX_PATHS {
+            for (j, l) in sensors.lengths.iter().enumerate() {
+                let v = l.is_some() && sensors.valid.as_ref().map_or(true, |f| f[j]);
+                valid[j] = v;
+                lengths[j] = if v { l.unwrap_or(0.0) } else { 0.0 };
+                if !v {
+                    invalid += 1;
+                }
+            }
+        }
+        if n != seg.n_sensors() {
+            let msg = format!("{n} sensor lengths, the model has {}", seg.n_sensors());
+            self.reject_sample(t, DiagnosticKind::BadValue, msg);
+            return Ok(());
+        }
+        let mut pressures = self.held.clone();
+        if pressures
+            .as_ref()
+            .is_some_and(|p| p.len() != seg.n_actuators())
+        {
+            let msg = format!(
+                "{} pressures, the model has {} actuators: estimating without pressures",
+                pressures.as_ref().map_or(0, |p| p.len()),
+                seg.n_actuators()
+            );
+            self.held = None;
+            pressures = None;
+            self.summary.records.pressures.1 += 1;
+            self.diag(TOPIC_PRESSURES, Some(t), DiagnosticKind::BadValue, msg);
+        }
+        let Some((est, _, _)) = self.est.as_mut() else {
+            return Ok(());
+        };
+        if self.opts.estimator.process_noise.is_none() {
+            // no random walk: every sample stands alone (a cold start, whose
+            // mechanics prior is a full equilibrium solve)
+            est.reset();
+        }
+        let m = Measurement {
+            lengths: &lengths[..n],
+            valid: Some(&valid[..n]),
+            pressures: pressures.as_deref(),
+        };
+        let e = match est.estimate(&m) {
+            Ok(e) => e,
+            Err(err) => {
+                if matches!(err, EstimateError::NotConverged { .. }) {
+                    self.summary.solver.non_converged += 1;
+                    // the next tick starts cold rather than from a failed one
+                    est.reset();
+                }
+                self.reject_sample(t, DiagnosticKind::Estimator, err.to_string());
+                return Ok(());
+            }
+        };
+        self.summary.samples.invalid_readings += invalid;
+        // The mechanics prediction: an open-loop equilibrium under the logged
+        // pressures, warm from the last one, with its own sensor memory
+        // (committed from its own equilibria). The estimator's prior is not
+        // used for it: on warm ticks that is one Newton step, not an equilibrium.
+        let mut predicted = None;
+        if let Some(p) = &pressures {
+            let mem = self.pred_memory.unwrap_or_else(|| seg.initial_memory());
+            match solve(
+                &seg,
+                p,
+                &mem,
+                self.warm_pred.as_ref(),
+                &self.opts.estimator.mechanics,
+            ) {
+                Ok(eq) => {
+                    self.pred_memory = Some(eq.commit(&seg, &mem));
+                    self.warm_pred = Some(eq.state);
+                    predicted = Some(eq.state);
+                }
+                Err(_) => self.warm_pred = None,
+            }
+        }
+        if pressures.is_some() && predicted.is_none() {
+            self.summary.solver.prediction_failed += 1;
+        }
+        self.summary.samples.output += 1;
+        self.iter_sum += e.report.iterations as u64;
+        self.eval_sum += e.report.evaluations as u64;
+        self.summary.solver.max_iterations =
+            self.summary.solver.max_iterations.max(e.report.iterations);
+
+        // markers: eq. 20
+        let group = match &pressures {
+            Some(p) => {
+                let (i, pm) = p
+                    .iter()
+                    .enumerate()
+                    .fold((0, 0.0), |a, (i, &x)| if x > a.1 { (i, x) } else { a });
+                if pm > 0.0 {
+                    let names = self.est.as_ref().map(|e| &e.2);
+                    names
+                        .and_then(|n| n.get(i).cloned())
+                        .unwrap_or_else(|| (i + 1).to_string())
+                } else {
+                    "rest".into()
+                }
+            }
+            None => "unknown".into(),
+        };
+        let mut err_e = None;
+        let mut err_p = None;
+        if let Some(mk) = &tick.markers {
+            let mut tracked = Vec::new();
+            let mut refs = Vec::new();
+            for (i, (r, p)) in mk.reference.iter().zip(mk.positions.iter()).enumerate() {
+                if let Some(p) = p {
+                    let p = Point3::new(p[0], p[1], p[2]);
+                    let rest = *self.rest.entry(i).or_insert(p);
+                    self.l_max = self.l_max.max((p - rest).norm());
+                    tracked.push(p);
+                    refs.push(*r);
+                }
+            }
+            if !tracked.is_empty() {
+                let mean = |q: &State, pts: &mut Vec<Point3<f64>>| {
+                    pts.resize(refs.len(), Point3::origin());
+                    top_points(&seg, q, &refs, pts);
+                    pts.iter()
+                        .zip(tracked.iter())
+                        .map(|(a, b)| (a - b).norm())
+                        .sum::<f64>()
+                        / tracked.len() as f64
+                };
+                let mut pts = std::mem::take(&mut self.pts);
+                let d = mean(&e.state, &mut pts);
+                self.err_est.add(&group, d);
+                err_e = Some(d);
+                if let Some(q) = &predicted {
+                    let d = mean(q, &mut pts);
+                    self.err_pred.add(&group, d);
+                    err_p = Some(d);
+                }
+                self.pts = pts;
+            }
+        }
+        if let Some(truth) = tick.truth {
+            let ts = self.truth.get_or_insert_with(TruthSummary::default);
+            ts.samples += 1;
+            let a = e.state.to_array();
+            let b = truth.to_array();
+            for i in 0..4 {
+                ts.estimate_max_abs_error[i] =
+                    ts.estimate_max_abs_error[i].max((a[i] - b[i]).abs());
+                if let Some(p) = &predicted {
+                    let p = p.to_array();
+                    ts.predicted_max_abs_error[i] =
+                        ts.predicted_max_abs_error[i].max((p[i] - b[i]).abs());
+                }
+            }
+        }
+
+        // outputs
+        let ts = Time::from_ns(t);
+        let ns = e.n_sensors;
+        let cov = e.covariance;
+        let finite = |x: f64| if x.is_finite() { Some(x) } else { None };
+        let std = [0, 1, 2, 3].map(|i| finite(cov[(i, i)].max(0.0).sqrt()));
+        let mut covariance = Vec::with_capacity(16);
+        for r in 0..4 {
+            for c in 0..4 {
+                covariance.push(finite(cov[(r, c)]));
+            }
+        }
+        let msg = EstimateMsg {
+            timestamp: ts,
+            state: e.state.into(),
+            std,
+            covariance,
+            data_rank: e.data_rank,
+            weights: e.weights[..ns].to_vec(),
+            flagged: (0..ns).map(|j| e.is_flagged(j)).collect(),
+            residuals: e.residuals[..ns].iter().map(|&r| finite(r)).collect(),
+            modelled_lengths: e.modelled_lengths[..ns].to_vec(),
+            solver: SolverMsg {
+                status: format!("{:?}", e.report.status),
+                converged: e.report.converged(),
+                iterations: e.report.iterations,
+                evaluations: e.report.evaluations,
+                final_cost: e.report.final_cost,
+            },
+            marker_error: err_e,
+        };
+        self.w.write_json(self.out.state, t, &msg)?;
+        let pose = top_cap_pose(&seg, &e.state);
+        let mut transforms = vec![FrameTransform {
+            timestamp: ts,
+            parent_frame_id: FRAME_MOUNT.into(),
+            child_frame_id: FRAME_TOP_CAP.into(),
+            translation: Pose::from_isometry(&pose).position,
+            rotation: Pose::from_isometry(&pose).orientation,
+        }];
+        if let (Some(q), Some(p)) = (&predicted, &pressures) {
+            self.w.write_json(
+                self.out.predicted,
+                t,
+                &PredictionMsg {
+                    timestamp: ts,
+                    state: (*q).into(),
+                    pressures: p.clone(),
+                    marker_error: err_p,
+                },
+            )?;
+            let pp = Pose::from_isometry(&top_cap_pose(&seg, q));
+            transforms.push(FrameTransform {
+                timestamp: ts,
+                parent_frame_id: FRAME_MOUNT.into(),
+                child_frame_id: FRAME_TOP_CAP_PREDICTED.into(),
+                translation: pp.position,
+                rotation: pp.orientation,
+            });
+        }
+        self.w.write_json(
+            self.out.tip,
+            t,
+            &PoseInFrame {
+                timestamp: ts,
+                frame_id: FRAME_MOUNT.into(),
+                pose: Pose::from_isometry(&pose),
+            },
+        )?;
+        self.w
+            .write_json(self.out.tf, t, &FrameTransforms { transforms })?;
+        if t >= self.next_body {
+            let scene = scene(
+                &seg,
+                ts,
+                &e.state,
+                predicted.as_ref(),
+                tick.markers.as_ref(),
+            );
+            self.w.write_json(self.out.body, t, &scene)?;
+            self.next_body = if self.opts.body_rate > 0.0 {
+                t + (1e9 / self.opts.body_rate) as u64
+            } else {
+                t
+            };
+        }
+        self.last_sample_time = Some(t);
+        Ok(())
+    }
+}
+
+const BODY_POINTS: usize = 11;
+
+fn line(points: Vec<Point3f>, color: Color, thickness: f64, kind: u8) -> LinePrimitive {
+    LinePrimitive {
+        kind,
+        pose: Pose::IDENTITY,
+        thickness,
+        scale_invariant: false,
+        points,
+        color,
+        colors: Vec::new(),
+        indices: Vec::new(),
+    }
+}
+
+fn v3(p: Point3<f64>) -> Point3f {
+    Point3f {
+        x: p.x as f32,
+        y: p.y as f32,
+        z: p.z as f32,
+    }
+}
+
+fn body_lines(seg: &Segment, q: &State, center: Color, skin: Color) -> Vec<LinePrimitive> {
+    let l = seg.body().length;
+    let s_at = |i: usize| l * i as f64 / (BODY_POINTS - 1) as f64;
+    let mut lines = Vec::with_capacity(1 + seg.n_paths() + 1);
+    let c: Vec<Point3f> = (0..BODY_POINTS)
+        .map(|i| v3(body_point(seg, q, s_at(i), [0.0, 0.0])))
+        .collect();
+    lines.push(line(c, center, 0.002, 0));
+    for p in seg.paths() {
+        let pts: Vec<Point3f> = (0..BODY_POINTS)
+            .map(|i| {
+                let s = s_at(i);
+                let a = p.azimuth(s);
+                v3(body_point(
+                    seg,
+                    q,
+                    s,
+                    [p.radius * a.cos(), p.radius * a.sin()],
+                ))
+            })
+            .collect();
+        lines.push(line(pts, skin, 0.001, 0));
+    }
+    // the top cap's rim
+    let pose = top_cap_pose(seg, q);
+    let r = seg.body().radius;
+    let rim: Vec<Point3f> = (0..16)
+        .map(|i| {
+            let a = 2.0 * std::f64::consts::PI * i as f64 / 16.0;
+            v3(pose * Point3::new(r * a.cos(), r * a.sin(), 0.0))
+        })
+        .collect();
+    lines.push(line(rim, center, 0.001, 1));
+    lines
+}
+
+fn entity(
+    ts: Time,
+    id: &str,
+    lines: Vec<LinePrimitive>,
+    spheres: Vec<SpherePrimitive>,
+) -> SceneEntity {
+    SceneEntity {
+        timestamp: ts,
+        frame_id: FRAME_MOUNT.into(),
+        id: id.into(),
+        lifetime: Duration::default(),
+        frame_locked: false,
+        metadata: Vec::new(),
+        arrows: Vec::new(),
+        cubes: Vec::new(),
+        spheres,
+        cylinders: Vec::new(),
+        lines,
+        triangles: Vec::new(),
+        texts: Vec::new(),
+        models: Vec::new(),
+    }
+}
+
+fn scene(
+    seg: &Segment,
+    ts: Time,
+    q: &State,
+    pred: Option<&State>,
+    markers: Option<&MarkersMsg>,
+) -> SceneUpdate {
+    let blue = Color {
+        r: 0.1,
+        g: 0.4,
+        b: 0.9,
+        a: 1.0,
+    };
+    let orange = Color {
+        r: 0.95,
+        g: 0.55,
+        b: 0.1,
+        a: 1.0,
+    };
+    let grey = Color {
+        r: 0.6,
+        g: 0.6,
+        b: 0.6,
+        a: 0.6,
+    };
+    let green = Color {
+        r: 0.1,
+        g: 0.8,
+        b: 0.2,
+        a: 1.0,
+    };
+    let mut entities = vec![entity(
+        ts,
+        "estimate",
+        body_lines(seg, q, blue, orange),
+        Vec::new(),
+    )];
+    if let Some(p) = pred {
+        entities.push(entity(
+            ts,
+            "predicted",
+            body_lines(seg, p, grey, grey),
+            Vec::new(),
+        ));
+    }
+    if let Some(m) = markers {
+        let spheres = m
+            .positions
+            .iter()
+            .flatten()
+            .map(|p| SpherePrimitive {
+                pose: Pose {
+                    position: Vec3 {
+                        x: p[0],
+                        y: p[1],
+                        z: p[2],
+                    },
+                    ..Pose::IDENTITY
+                },
+                size: Vec3 {
+                    x: 0.003,
+                    y: 0.003,
+                    z: 0.003,
+                },
+                color: green,
+            })
+            .collect();
+        entities.push(entity(ts, "tracked", Vec::new(), spheres));
+    }
+    SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
+/// Replays `input` into `output` (see the module docs). `on_progress` gets
+/// the bytes read so far now and then; `on_diagnostic` every bad record.
+///
+/// Returns the summary also when the input could not be read to its end
+/// (`complete = false`: the output is finished and holds everything up to
+/// there). Errors: the input cannot be opened or is not MCAP at all, no
+/// model, an invalid model, the output cannot be written.
+pub fn replay(
+    input: &Path,
+    output: &Path,
+    opts: &ReplayOptions,
+    on_progress: &mut dyn FnMut(u64),
+    on_diagnostic: &mut dyn FnMut(&Diagnostic),
+) -> Result<ReplaySummary, ReplayError> {
+    let started = Instant::now();
+    if let (Some(a), Some(b)) = (opts.start, opts.end) {
+        if b < a {
+            return Err(ReplayError::Options(format!(
+                "--end ({} s) is before --start ({} s)",
+                fmt_time(b),
+                fmt_time(a)
+            )));
+        }
+    }
+    if !(opts.body_rate >= 0.0 && opts.body_rate.is_finite()) {
+        return Err(ReplayError::Options("--body-rate must be >= 0".into()));
+    }
+    // the model: --model, else the summary's attachment, else the stream's
+    let (mut model, mut model_source) = (None, String::new());
+    if let Some(name) = &opts.model {
+        model = Some(model_from_options(name)?);
+        model_source = format!("--model {name}");
+    } else {
+        let mut f = File::open(input).map_err(ReplayError::io(input))?;
+        if let Ok(Some(sum)) = read_summary(&mut f) {
+            if let Some(ix) = sum
+                .attachment_indexes
+                .iter()
+                .find(|a| a.name == ATTACHMENT_MODEL)
+            {
+                if let Ok(bytes) = read_attachment(&mut f, ix) {
+                    model = Some(model_from_bytes(&bytes)?);
+                    model_source = format!("log attachment {ATTACHMENT_MODEL}");
+                }
+            }
+        }
+    }
+    let file = File::open(input).map_err(ReplayError::io(input))?;
+    let mut reader = LogReader::new(BufReader::with_capacity(1 << 16, file));
+    // not an MCAP file at all: fail before making an output
+    let first = match reader.next() {
+        Some(Ok(e)) => Some(e),
+        Some(Err(e)) => {
+            return Err(ReplayError::NotMcap {
+                path: input.into(),
+                source: e.source,
+            })
+        }
+        None => None,
+    };
+    let mut w = LogWriter::create(output, opts.writer)?;
+    let out = Outputs {
+        state: w.channel(TOPIC_STATE, SCHEMA_ESTIMATE)?,
+        predicted: w.channel(TOPIC_PREDICTED, SCHEMA_PREDICTION)?,
+        tip: w.channel(TOPIC_TIP, SCHEMA_POSE_IN_FRAME)?,
+        body: w.channel(TOPIC_BODY, SCHEMA_SCENE_UPDATE)?,
+        tf: w.channel(TOPIC_TF, SCHEMA_FRAME_TRANSFORMS)?,
+        log: w.channel(TOPIC_LOG, SCHEMA_LOG)?,
+    };
+    let mut run = Run {
+        opts,
+        w,
+        out,
+        copies: HashMap::new(),
+        roles: HashMap::new(),
+        est: None,
+        model_source,
+        model,
+        held: None,
+        tick: None,
+        last_time: None,
+        last_sample_time: None,
+        last_seq: None,
+        summary: ReplaySummary {
+            input: input.display().to_string(),
+            output: output.display().to_string(),
+            complete: true,
+            ..ReplaySummary::default()
+        },
+        iter_sum: 0,
+        eval_sum: 0,
+        rest: HashMap::new(),
+        l_max: 0.0,
+        err_est: ErrAcc::default(),
+        err_pred: ErrAcc::default(),
+        truth: None,
+        next_body: 0,
+        warm_pred: None,
+        pred_memory: None,
+        pts: Vec::new(),
+        on_diag: on_diagnostic,
+        input: input.into(),
+    };
+    let mut events = 0u64;
+    let mut pending = first;
+    loop {
+        let ev = match pending.take() {
+            Some(e) => Ok(e),
+            None => match reader.next() {
+                Some(e) => e,
+                None => break,
+            },
+        };
+        events += 1;
+        if events % 1024 == 0 {
+            on_progress(reader.offset());
+        }
+        match ev {
+            Ok(Event::Message(m)) => run.message(m)?,
+            Ok(Event::Attachment {
+                name,
+                media_type,
+                log_time,
+                data,
+            }) => {
+                if name == ATTACHMENT_MODEL && run.model.is_none() {
+                    run.model = Some(model_from_bytes(&data)?);
+                    run.model_source = format!("log attachment {ATTACHMENT_MODEL}");
+                }
+                run.w.attach(&name, &media_type, log_time, &data)?;
+            }
+            Ok(Event::Metadata { name, entries }) => run.w.metadata(&name, entries)?,
+            Ok(Event::Header { .. }) => {}
+            Ok(Event::BadChunk {
+                start_time,
+                end_time,
+                offset,
+                error,
+            }) => {
+                run.summary.records.bad_chunks += 1;
+                run.diag(
+                    "",
+                    Some(start_time),
+                    DiagnosticKind::Damaged,
+                    format!(
+                        "chunk at byte {offset} with the records of log time {} .. {} s skipped: {error}",
+                        fmt_time(start_time),
+                        fmt_time(end_time)
+                    ),
+                );
+            }
+            Ok(Event::BadRecord { log_time, error }) => {
+                run.summary.records.bad_records += 1;
+                run.diag("", log_time, DiagnosticKind::Damaged, error);
+            }
+            Err(e) => {
+                let after = run
+                    .last_time
+                    .map(|t| format!(" (last record read: log time {} s)", fmt_time(t)))
+                    .unwrap_or_default();
+                run.summary.complete = false;
+                run.summary.error = Some(format!(
+                    "input {}: {e}{after}; the output holds every result before it",
+                    input.display()
+                ));
+                break;
+            }
+        }
+    }
+    on_progress(reader.offset());
+    run.flush()?;
+    if run.model.is_none() && run.summary.samples.input == 0 {
+        // nothing to estimate; still say where a model would have come from
+        run.model_source = "none".into();
+    }
+    // close the summary
+    let out_n = run.summary.samples.output.max(1) as f64;
+    run.summary.solver.mean_iterations = run.iter_sum as f64 / out_n;
+    run.summary.solver.mean_evaluations = run.eval_sum as f64 / out_n;
+    if run.err_est.n > 0 {
+        run.summary.markers = Some(MarkerSummary {
+            l_max: run.l_max,
+            estimate: run.err_est.finish(run.l_max),
+            predicted: run.err_pred.finish(run.l_max),
+        });
+    }
+    run.summary.truth = run.truth.take();
+    run.summary.model = run.model_source.clone();
+    run.summary.wall_time = started.elapsed().as_secs_f64();
+    let mut meta = BTreeMap::new();
+    let s = &run.summary;
+    meta.insert("input".into(), s.input.clone());
+    meta.insert("model".into(), s.model.clone());
+    if let Some(m) = &run.model {
+        if let Ok(t) = m.to_toml_string() {
+            meta.insert("model_toml".into(), t);
+        }
+    }
+    meta.insert("complete".into(), s.complete.to_string());
+    meta.insert("samples_in".into(), s.samples.input.to_string());
+    meta.insert("samples_out".into(), s.samples.output.to_string());
+    meta.insert("samples_rejected".into(), s.samples.rejected.to_string());
+    if let Some(e) = &s.error {
+        meta.insert("error".into(), e.clone());
+    }
+    meta.insert(
+        "generator".into(),
+        format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
+    );
+    run.w.metadata(METADATA_REPLAY, meta)?;
+    let summary = run.summary.clone();
+    run.w.finish()?;
+    Ok(summary)
+}
+
+/// The default output path of a replay: `NAME.replay.mcap` beside the input.
+pub fn default_output(input: &Path) -> PathBuf {
+    let stem = input
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "log".into());
+    input.with_file_name(format!("{stem}.replay.mcap"))
+}

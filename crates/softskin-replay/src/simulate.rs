@@ -1,0 +1,512 @@
+//! Logs made from the model, with a known truth (`softskin simulate`).
+//!
+//! Each sample is a mechanics equilibrium of the truth model under the
+//! protocol's pressures, with the sensors' strain memory committed sample by
+//! sample (as a real skin would remember). A sample writes, all at the same
+//! log time: `/truth/state`, `/skin/pressures` (exact), `/skin/sensors`
+//! (the sensor lengths plus Gaussian noise) and `/mocap/markers` (the
+//! tracked points plus Gaussian noise on each coordinate).
+//!
+//! Protocols:
+//! - `sweep` (the paper's): each actuator alone, `0 -> P_max` in `steps`
+//!   equal steps, eight markers evenly around the top cap's rim;
+//! - `spiral` and `square` (the paper's webcam traces): a planar trajectory
+//!   of the top-cap centre (one marker), turned into target curvatures by a
+//!   2-D Newton on the centre's `(x, y)` ([`kinematics::top_cap_pose`] at
+//!   the last command's stretch and twist), then into pressures by the
+//!   feedforward [`Controller`]. The spiral grows from the centre to 70 % of
+//!   the reach (the smallest single-actuator tip displacement at `P_max`) in
+//!   three turns; the square has a half side of 50 % of the reach and is
+//!   entered from the centre.
+//!
+//! The log's model attachment is the truth model: no effect is left out of
+//! the estimating model yet (the `--set` effect parameters belong with the
+//! effect catalog, not written yet), and the `softskin.truth` metadata
+//! record says so.
+
+use crate::error::ReplayError;
+use crate::schema::*;
+use crate::writer::{Compression, LogWriter, WriterOptions};
+use softskin_core::control::{Controller, Settings as ControlSettings, Target};
+use softskin_core::kinematics::{rim_marker, top_cap_pose, top_points, PAPER_MARKERS};
+use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::{Segment, State, MAX_PATHS};
+use softskin_model::ModelFile;
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// A simulation protocol.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Protocol {
+    /// Each actuator alone, `0 -> P_max` in steps; eight rim markers.
+    Sweep,
+    /// The top-cap centre spirals out from the middle.
+    Spiral,
+    /// The top-cap centre traces a square.
+    Square,
+}
+
+impl std::str::FromStr for Protocol {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "sweep" => Ok(Protocol::Sweep),
+            "spiral" => Ok(Protocol::Spiral),
+            "square" => Ok(Protocol::Square),
+            _ => Err(format!("unknown protocol {s:?} (sweep, spiral, square)")),
+        }
+    }
+}
+
+impl Protocol {
+    /// Its name on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Protocol::Sweep => "sweep",
+            Protocol::Spiral => "spiral",
+            Protocol::Square => "square",
+        }
+    }
+}
+
+/// Options of a simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulateOptions {
+    /// The protocol.
+    pub protocol: Protocol,
+    /// Standard deviation of the sensor-length and marker noise (m).
+    pub noise: f64,
+    /// Seed of the noise.
+    pub seed: u64,
+    /// Sample rate (Hz).
+    pub rate: f64,
+    /// Sweep: pressure steps per actuator (the sweep has `steps + 1` samples each).
+    pub steps: usize,
+    /// Spiral / square: samples.
+    pub samples: usize,
+    /// Output chunk compression and size.
+    pub writer: WriterOptions,
+}
+
+impl Default for SimulateOptions {
+    fn default() -> Self {
+        Self {
+            protocol: Protocol::Sweep,
+            noise: 0.0,
+            seed: 1,
+            rate: 30.0,
+            steps: 10,
+            samples: 300,
+            writer: WriterOptions {
+                compression: Compression::Zstd,
+                chunk_size: 64 * 1024,
+            },
+        }
+    }
+}
+
+/// What a simulation wrote.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimulateSummary {
+    /// Samples written.
+    pub samples: usize,
+    /// Spiral / square: samples whose target the controller could not reach.
+    pub unreachable: usize,
+    /// Spiral / square: largest distance (m) between the planned and the
+    /// simulated top-cap centre.
+    pub max_tip_deviation: f64,
+}
+
+/// SplitMix64 with Box-Muller: deterministic Gaussian noise from a seed.
+#[derive(Clone, Debug)]
+pub struct Noise {
+    state: u64,
+    spare: Option<f64>,
+}
+
+impl Noise {
+    /// From a seed.
+    pub fn new(seed: u64) -> Self {
+        Self {
+            state: seed,
+            spare: None,
+        }
+    }
+    fn next_u64(&mut self) -> u64 {
+        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in (0, 1).
+    fn uniform(&mut self) -> f64 {
+        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    /// Standard normal.
+    pub fn gaussian(&mut self) -> f64 {
+        if let Some(s) = self.spare.take() {
+            return s;
+        }
+        let (u, v) = (self.uniform(), self.uniform());
+        let r = (-2.0 * u.ln()).sqrt();
+        let a = 2.0 * std::f64::consts::PI * v;
+        self.spare = Some(r * a.sin());
+        r * a.cos()
+    }
+}
+
+/// The planned pressures or tip positions of a protocol.
+enum Plan {
+    Pressures(Vec<Vec<f64>>),
+    Tip(Vec<[f64; 2]>),
+}
+
+fn setup(e: impl std::fmt::Display) -> ReplayError {
+    ReplayError::Setup(e.to_string())
+}
+
+/// The smallest top-cap centre displacement (m) over the actuators, each alone at `P_max`.
+fn reach(seg: &Segment) -> Result<f64, ReplayError> {
+    let na = seg.n_actuators();
+    let mem = seg.initial_memory();
+    let mut r = f64::INFINITY;
+    for i in 0..na {
+        let mut p = vec![0.0; na];
+        p[i] = seg.max_pressure();
+        let eq = solve(seg, &p, &mem, None, &MechSettings::default()).map_err(setup)?;
+        let t = top_cap_pose(seg, &eq.state).translation.vector;
+        r = r.min(t.x.hypot(t.y));
+    }
+    if !(r.is_finite() && r > 0.0) {
+        return Err(ReplayError::Setup(
+            "the model's actuators do not move the top cap".into(),
+        ));
+    }
+    Ok(r)
+}
+
+fn plan(seg: &Segment, o: &SimulateOptions) -> Result<Plan, ReplayError> {
+    let na = seg.n_actuators();
+    let pmax = seg.max_pressure();
+    match o.protocol {
+        Protocol::Sweep => {
+            let steps = o.steps.max(1);
+            let mut v = Vec::new();
+            for i in 0..na {
+                for k in 0..=steps {
+                    let mut p = vec![0.0; na];
+                    p[i] = pmax * k as f64 / steps as f64;
+                    v.push(p);
+                }
+            }
+            Ok(Plan::Pressures(v))
+        }
+        Protocol::Spiral => {
+            let r_max = 0.7 * reach(seg)?;
+            let n = o.samples.max(2);
+            let turns = 3.0;
+            Ok(Plan::Tip(
+                (0..n)
+                    .map(|i| {
+                        let s = i as f64 / (n - 1) as f64;
+                        let a = 2.0 * std::f64::consts::PI * turns * s;
+                        [r_max * s * a.cos(), r_max * s * a.sin()]
+                    })
+                    .collect(),
+            ))
+        }
+        Protocol::Square => {
+            let a = 0.5 * reach(seg)?;
+            // centre -> (a, 0), then the perimeter counter-clockwise back to (a, 0)
+            let corners = [
+                [0.0, 0.0],
+                [a, 0.0],
+                [a, a],
+                [-a, a],
+                [-a, -a],
+                [a, -a],
+                [a, 0.0],
+            ];
+            let seg_len: Vec<f64> = corners
+                .windows(2)
+                .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
+                .collect();
+            let total: f64 = seg_len.iter().sum();
+            let n = o.samples.max(2);
+            let mut v = Vec::with_capacity(n);
+            for i in 0..n {
+                let mut d = total * i as f64 / (n - 1) as f64;
+                let mut k = 0;
+                while k + 1 < seg_len.len() && d > seg_len[k] {
+                    d -= seg_len[k];
+                    k += 1;
+                }
+                let f = if seg_len[k] > 0.0 {
+                    (d / seg_len[k]).min(1.0)
+                } else {
+                    0.0
+                };
+                let (p, q) = (corners[k], corners[k + 1]);
+                v.push([p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1])]);
+            }
+            Ok(Plan::Tip(v))
+        }
+    }
+}
+
+/// Curvatures `(kx, ky)` whose top-cap centre lies at `xy` (m), at the
+/// stretch and twist of `q`: Newton with a finite-difference Jacobian.
+pub fn curvature_for_tip(seg: &Segment, q: &State, xy: [f64; 2]) -> [f64; 2] {
+    let tip = |k: [f64; 2]| {
+        let t = top_cap_pose(seg, &State::new(k[0], k[1], q.lambda, q.alpha_max))
+            .translation
+            .vector;
+        [t.x, t.y]
+    };
+    let mut k = [q.kx, q.ky];
+    let h = 1e-6;
+    for _ in 0..20 {
+        let f = tip(k);
+        let r = [f[0] - xy[0], f[1] - xy[1]];
+        if r[0].hypot(r[1]) < 1e-12 {
+            break;
+        }
+        let fx = tip([k[0] + h, k[1]]);
+        let fy = tip([k[0], k[1] + h]);
+        let j = [
+            [(fx[0] - f[0]) / h, (fy[0] - f[0]) / h],
+            [(fx[1] - f[1]) / h, (fy[1] - f[1]) / h],
+        ];
+        let det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if det.abs() < 1e-18 || !det.is_finite() {
+            break;
+        }
+        let dk0 = (j[1][1] * r[0] - j[0][1] * r[1]) / det;
+        let dk1 = (-j[1][0] * r[0] + j[0][0] * r[1]) / det;
+        k = [k[0] - dk0, k[1] - dk1];
+    }
+    k
+}
+
+/// Simulates `model` under `options` into the MCAP file `out` (written
+/// through a temporary file and renamed at the end).
+pub fn simulate(
+    model: &ModelFile,
+    model_name: &str,
+    options: &SimulateOptions,
+    out: &Path,
+) -> Result<SimulateSummary, ReplayError> {
+    if !(options.noise >= 0.0 && options.noise.is_finite()) {
+        return Err(ReplayError::Options(format!(
+            "--noise must be finite and >= 0, got {} mm",
+            options.noise * 1e3
+        )));
+    }
+    if !(options.rate > 0.0 && options.rate.is_finite()) {
+        return Err(ReplayError::Options(format!(
+            "--rate must be > 0 Hz, got {}",
+            options.rate
+        )));
+    }
+    let seg = model.to_segment().map_err(|error| ReplayError::Model {
+        source_name: model_name.into(),
+        error,
+    })?;
+    let toml = model.to_toml_string().map_err(|error| ReplayError::Model {
+        source_name: model_name.into(),
+        error,
+    })?;
+    let plan = plan(&seg, options)?;
+    let mut w = LogWriter::create(out, options.writer)?;
+    w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, toml.as_bytes())?;
+    let mut meta = BTreeMap::new();
+    meta.insert(
+        "generator".into(),
+        format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
+    );
+    meta.insert("model_name".into(), model_name.into());
+    meta.insert("model_toml".into(), toml.clone());
+    meta.insert("protocol".into(), options.protocol.name().into());
+    meta.insert("noise_m".into(), format!("{:e}", options.noise));
+    meta.insert("seed".into(), options.seed.to_string());
+    meta.insert("rate_hz".into(), options.rate.to_string());
+    meta.insert(
+        "effects".into(),
+        "none: the attached estimating model is the truth model".into(),
+    );
+    w.metadata(METADATA_TRUTH, meta)?;
+    let ch_truth = w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?;
+    let ch_p = w.channel(TOPIC_PRESSURES, SCHEMA_PRESSURES)?;
+    let ch_s = w.channel(TOPIC_SENSORS, SCHEMA_SENSORS)?;
+    let ch_m = w.channel(TOPIC_MARKERS, SCHEMA_MARKERS)?;
+
+    let markers: Vec<[f64; 2]> = match plan {
+        Plan::Pressures(_) => (0..PAPER_MARKERS)
+            .map(|i| rim_marker(&seg, i, PAPER_MARKERS))
+            .collect(),
+        Plan::Tip(_) => vec![[0.0, 0.0]],
+    };
+    let mut controller = match plan {
+        Plan::Tip(_) => Some(Controller::new(seg, ControlSettings::default()).map_err(setup)?),
+        Plan::Pressures(_) => None,
+    };
+    let n = match &plan {
+        Plan::Pressures(v) => v.len(),
+        Plan::Tip(v) => v.len(),
+    };
+    let mut noise = Novelty::new(options.seed, options.noise);
+    let mut memory = seg.initial_memory();
+    let mut warm: Option<State> = None;
+    let mut last_cmd = State::STRAIGHT;
+    let mut summary = SimulateSummary {
+        samples: 0,
+        unreachable: 0,
+        max_tip_deviation: 0.0,
+    };
+    let dt = 1e9 / options.rate;
+    let mut pts = vec![nalgebra::Point3::origin(); markers.len()];
+    let mut lengths = [0.0; MAX_PATHS];
+    for i in 0..n {
+        let t = (i as f64 * dt).round() as u64;
+        let (pressures, planned_tip) = match (&plan, controller.as_mut()) {
+            (Plan::Pressures(v), _) => (v[i].clone(), None),
+            (Plan::Tip(v), Some(c)) => {
+                c.set_memory(memory);
+                let mut k = curvature_for_tip(&seg, &last_cmd, v[i]);
+                let mut cmd = c.solve(&Target::curvature(k[0], k[1])).map_err(setup)?;
+                // one correction at the stretch and twist the command gave
+                let k2 = curvature_for_tip(&seg, &cmd.state, v[i]);
+                if (k2[0] - k[0]).hypot(k2[1] - k[1]) > 1e-9 {
+                    k = k2;
+                    cmd = c.solve(&Target::curvature(k[0], k[1])).map_err(setup)?;
+                }
+                if !cmd.reachable {
+                    summary.unreachable += 1;
+                }
+                last_cmd = cmd.state;
+                (cmd.pressures().to_vec(), Some(v[i]))
+            }
+            (Plan::Tip(_), None) => {
+                return Err(ReplayError::Setup("no controller".into()));
+            }
+        };
+        let eq = solve(
+            &seg,
+            &pressures,
+            &memory,
+            warm.as_ref(),
+            &MechSettings::default(),
+        )
+        .map_err(|e| ReplayError::Setup(format!("sample {i}: {e}")))?;
+        warm = Some(eq.state);
+        memory = eq.commit(&seg, &memory);
+        let ns = eq.sensor_lengths(&seg, &mut lengths);
+        top_points(&seg, &eq.state, &markers, &mut pts);
+        if let Some(xy) = planned_tip {
+            let d = (pts[0].x - xy[0]).hypot(pts[0].y - xy[1]);
+            summary.max_tip_deviation = summary.max_tip_deviation.max(d);
+        }
+        let ts = Time::from_ns(t);
+        w.write_json(
+            ch_truth,
+            t,
+            &TruthMsg {
+                timestamp: ts,
+                state: eq.state.into(),
+            },
+        )?;
+        w.write_json(
+            ch_p,
+            t,
+            &PressuresMsg {
+                timestamp: ts,
+                pressures,
+            },
+        )?;
+        w.write_json(
+            ch_s,
+            t,
+            &SensorsMsg {
+                timestamp: ts,
+                lengths: lengths[..ns]
+                    .iter()
+                    .map(|l| Some(l + noise.draw()))
+                    .collect(),
+                valid: None,
+            },
+        )?;
+        w.write_json(
+            ch_m,
+            t,
+            &MarkersMsg {
+                timestamp: ts,
+                frame_id: FRAME_MOUNT.into(),
+                reference: markers.clone(),
+                positions: pts
+                    .iter()
+                    .map(|p| Some([p.x + noise.draw(), p.y + noise.draw(), p.z + noise.draw()]))
+                    .collect(),
+            },
+        )?;
+        summary.samples += 1;
+    }
+    w.finish()?;
+    Ok(summary)
+}
+
+/// Scaled noise; exactly zero (no draw) when the scale is zero, so that a
+/// noise-free log is exact.
+struct Novelty {
+    noise: Noise,
+    sd: f64,
+}
+
+impl Novelty {
+    fn new(seed: u64, sd: f64) -> Self {
+        Self {
+            noise: Noise::new(seed),
+            sd,
+        }
+    }
+    fn draw(&mut self) -> f64 {
+        if self.sd == 0.0 {
+            0.0
+        } else {
+            self.sd * self.noise.gaussian()
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn noise_is_standard_normal_and_repeatable() {
+        let mut a = Noise::new(7);
+        let v: Vec<f64> = (0..20000).map(|_| a.gaussian()).collect();
+        let mean = v.iter().sum::<f64>() / v.len() as f64;
+        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
+        assert!(
+            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
+            "{mean} {var}"
+        );
+        let mut b = Noise::new(7);
+        assert_eq!(b.gaussian(), v[0]);
+    }
+
+    #[test]
+    fn newton_puts_the_tip_where_asked() {
+        let seg = softskin_model::load("parallel-dragonskin10")
+            .unwrap()
+            .to_segment()
+            .unwrap();
+        let q = State::new(0.0, 0.0, 0.98, 0.0);
+        let k = curvature_for_tip(&seg, &q, [0.01, -0.005]);
+        let t = top_cap_pose(&seg, &State::new(k[0], k[1], 0.98, 0.0))
+            .translation
+            .vector;
+        assert!((t.x - 0.01).abs() < 1e-10 && (t.y + 0.005).abs() < 1e-10);
+    }
+}

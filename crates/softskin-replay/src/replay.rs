@@ -606,7 +606,7 @@ impl Run<'_> {
             }
         }
         for (j, l) in parsed.lengths.iter().enumerate() {
-            let valid = parsed.valid.as_ref().map_or(true, |v| v[j]);
+            let valid = parsed.valid.as_ref().is_none_or(|v| v[j]);
             if let (Some(l), true) = (l, valid) {
                 if !(l.is_finite() && *l > 0.0) {
                     self.reject_sample(
@@ -654,7 +654,7 @@ impl Run<'_> {
         let mut invalid = 0;
         if n <= MAX_PATHS {
             for (j, l) in sensors.lengths.iter().enumerate() {
-                let v = l.is_some() && sensors.valid.as_ref().map_or(true, |f| f[j]);
+                let v = l.is_some() && sensors.valid.as_ref().is_none_or(|f| f[j]);
                 valid[j] = v;
                 lengths[j] = if v { l.unwrap_or(0.0) } else { 0.0 };
                 if !v {

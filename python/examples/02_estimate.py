@@ -1,36 +1,43 @@
-"""Estimate the state from sensor lengths and plot it against the markers.
+"""Estimate the state from a sensor log and plot it against the markers.
 
-The log is simulated here (issue 4's MCAP logs are not bundled yet): the
-model sweeps each actuator, its sensor lengths get 0.1 mm of noise and its
-rim markers 1 mm; the estimator turns the noisy lengths (and the pressures)
-back into states, whose markers are drawn against the "tracked" ones
-(Fig. 13 of seed 000) and scored by eq. 20.
+Reads a bundled MCAP log with ``softskin.read_log`` (default: the sweep of
+``fixtures/logs/parallel-dragonskin10-sweep.mcap``, made by ``softskin
+simulate`` with 0.1 mm of noise on the sensor lengths and the markers):
+the estimator turns the logged lengths (and pressures) into states, whose
+markers are drawn against the tracked ones (Fig. 13 of seed 000) and scored
+by eq. 20. The model is the log's own (its ``model.toml`` attachment).
 
-Run: python python/examples/02_estimate.py [output.png]
+Run: python python/examples/02_estimate.py [output.png] [log.mcap]
 """
 
 import sys
+from pathlib import Path
 
 import numpy as np
 
 import softskin
 
-model = softskin.Model.load("parallel-dragonskin10")
-rng = np.random.default_rng(7)
+default = Path(__file__).resolve().parents[2] / "fixtures" / "logs" / "parallel-dragonskin10-sweep.mcap"
+path = sys.argv[2] if len(sys.argv) > 2 else default
+log = softskin.read_log(path)
+for p in log["problems"]:
+    print("problem:", p)
+model = log["model"]
+if model is None:
+    sys.exit(f"{path}: the log has no model attachment")
 
-pressures, lengths, tracked = [], [], []
-for a in range(model.n_actuators):
-    run = softskin.sweep(model, a, steps=10)
-    pressures.append(run["pressures"])
-    lengths.append(run["sensor_lengths"] + rng.normal(0.0, 1e-4, run["sensor_lengths"].shape))
-    tracked.append(run["points"] + rng.normal(0.0, 1e-3, run["points"].shape))
-P = np.concatenate(pressures)
-L = np.concatenate(lengths)
-X = np.concatenate(tracked)
+sensors, markers = log["/skin/sensors"], log["/mocap/markers"]
+pressures = log["/skin/pressures"]
+# each sample takes the last pressures logged at or before it (zero-order hold)
+held = np.searchsorted(pressures["time_ns"], sensors["time_ns"], side="right") - 1
+P = pressures["pressures"][np.maximum(held, 0)]
+L, V = sensors["lengths"], sensors["valid"]
+X = markers["positions"]
+print(f"{path}: {len(L)} samples of {model.n_sensors} sensors, {X.shape[1]} markers ({model.name})")
 
-Q, C = softskin.estimate_batch(model, L, pressures=P)
+Q, C = softskin.estimate_batch(model, L, pressures=P, valid=V)
 ok = np.isfinite(Q).all(axis=1)
-points = model.top_points(Q[ok])
+points = model.top_points(Q[ok], markers["reference"])
 l_max = float(softskin.paper.load("seed000_max_travel")["max_travel"][1]) * 1e-3  # Dragon Skin 10, 67 mm
 err = softskin.tracking_error(points, X[ok], l_max)
 sd = np.sqrt(np.diagonal(C[ok], axis1=1, axis2=2))

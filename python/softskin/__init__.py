@@ -5,7 +5,9 @@ The Rust models (``softskin._softskin``) on numpy arrays:
 - :class:`Model` -- a preset or model file; ``mechanics`` (pressures -> equilibrium),
   ``mechanics_batch``, ``sensor_lengths``, ``top_points``;
 - :class:`Estimator` / :func:`estimate_batch` -- sensor lengths -> states;
-- :class:`Controller` -- a desired state -> pressures.
+- :class:`Controller` -- a desired state -> pressures;
+- :func:`read_log` -- an MCAP log (``docs/log-format.md``) as a dict of
+  numpy arrays per topic, with its model.
 
 Around them: :mod:`softskin.paper` (the seed papers' tables and
 :func:`softskin.paper.compare`), :mod:`softskin.plot` (their figures; needs
@@ -34,6 +36,7 @@ from ._softskin import (
     estimate_batch,
     preset_source,
     presets,
+    read_log,
 )
 from . import paper
 
@@ -53,6 +56,7 @@ __all__ = [
     "paper",
     "preset_source",
     "presets",
+    "read_log",
     "sweep",
     "tracking_error",
 ]

@@ -6,7 +6,7 @@ are new float64 arrays (bool arrays where noted).
 """
 
 import os
-from typing import Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
 
 import numpy as np
 import numpy.typing as npt
@@ -25,6 +25,7 @@ __all__ = [
     "paper_files",
     "preset_source",
     "presets",
+    "read_log",
 ]
 __version__: str
 
@@ -237,3 +238,28 @@ class Controller:
 def presets() -> List[str]: ...
 def preset_source(name: str) -> str: ...
 def paper_files() -> List[Tuple[str, str]]: ...
+
+def read_log(path: _Path) -> Dict[str, Any]:
+    """An MCAP log read whole, as a dict.
+
+    Per topic present (at least one message accepted), a dict of arrays with
+    ``time`` (s, float64, ``(N,)``) and ``time_ns`` (int64, ``(N,)``):
+
+    - ``"/skin/sensors"``: ``lengths`` ``(N, n_sensors)`` (NaN: no reading),
+      ``valid`` (bool, same shape);
+    - ``"/skin/pressures"``: ``pressures`` ``(N, n_actuators)`` (Pa);
+    - ``"/mocap/markers"``: ``positions`` ``(N, k, 3)`` (NaN: not seen),
+      ``reference`` ``(k, 2)``;
+    - ``"/truth/state"``: ``state`` ``(N, 4)``;
+    - ``"/softskin/state"`` (replay outputs): ``state`` ``(N, 4)``,
+      ``covariance`` ``(N, 4, 4)``, ``data_rank``, ``weights``, ``flagged``,
+      ``residuals``, ``modelled_lengths`` ``(N, n_sensors)``, ``converged``,
+      ``iterations``, ``cost``, ``marker_error`` ``(N,)``;
+    - ``"/softskin/predicted"``: ``state``, ``pressures``, ``marker_error``.
+
+    Also ``"model"`` (a :class:`Model` or None), ``"model_source"`` (str or
+    None), ``"problems"`` (list of str: bad records, left out), ``"complete"``
+    (False: the file could not be read to its end) and ``"metadata"``
+    (name -> dict of str). OSError when the file cannot be read, ValueError
+    when it is not MCAP.
+    """

@@ -6,37 +6,24 @@ Needs the `softskin` binary: $SOFTSKIN_BIN, or target/release/softskin
 """
 
 import json
-import os
-import shutil
 import subprocess
 from pathlib import Path
 
 import pytest
+from conftest import find_softskin_bin
 
 mcap_reader = pytest.importorskip("mcap.reader")
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def softskin_bin() -> str:
-    env = os.environ.get("SOFTSKIN_BIN")
-    if env:
-        return env
-    exe = ROOT / "target" / "release" / "softskin"
-    if not exe.exists():
-        if shutil.which("cargo") is None:
-            pytest.skip("no softskin binary and no cargo to build it")
-        subprocess.run(
-            ["cargo", "build", "-q", "--release", "-p", "softskin-cli"], cwd=ROOT, check=True
-        )
-    return str(exe)
 
 
 @pytest.fixture(scope="module")
 def replayed(tmp_path_factory):
     d = tmp_path_factory.mktemp("replay")
     log, out = d / "sweep.mcap", d / "out.mcap"
-    exe = softskin_bin()
+    exe = find_softskin_bin()
     subprocess.run(
         [exe, "simulate", "--model", "parallel-dragonskin10", "--protocol", "sweep",
          "--noise", "0.1", "-o", str(log)],

@@ -12,6 +12,7 @@ use softskin_core::control::ControlError;
 use softskin_core::estimate::EstimateError;
 use softskin_core::mechanics::MechanicsError;
 use softskin_model::ModelError;
+use softskin_replay::ReplayError;
 
 pyo3::create_exception!(
     _softskin,
@@ -23,15 +24,26 @@ pyo3::create_exception!(
 /// A model-file error as a Python exception.
 pub fn model(e: ModelError) -> PyErr {
     match &e {
-        ModelError::Io { source, .. } => {
-            let msg = e.to_string();
-            match source.kind() {
-                std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
-                std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(msg),
-                std::io::ErrorKind::IsADirectory => PyIsADirectoryError::new_err(msg),
-                _ => PyOSError::new_err(msg),
-            }
-        }
+        ModelError::Io { source, .. } => io_error(source.kind(), e.to_string()),
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+fn io_error(kind: std::io::ErrorKind, msg: String) -> PyErr {
+    match kind {
+        std::io::ErrorKind::NotFound => PyFileNotFoundError::new_err(msg),
+        std::io::ErrorKind::PermissionDenied => PyPermissionError::new_err(msg),
+        std::io::ErrorKind::IsADirectory => PyIsADirectoryError::new_err(msg),
+        _ => PyOSError::new_err(msg),
+    }
+}
+
+/// A log-reading error as a Python exception: `OSError` (and its
+/// subclasses) for a file that cannot be opened or read, `ValueError` for
+/// one that is not MCAP (or anything else).
+pub fn replay(e: ReplayError) -> PyErr {
+    match &e {
+        ReplayError::Io { source, .. } => io_error(source.kind(), e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }
 }

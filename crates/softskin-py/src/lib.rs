@@ -1,7 +1,8 @@
 //! # softskin-py
 //!
 //! The Python module `softskin._softskin` (pyo3, rust-numpy): thin wrappers
-//! of `softskin-model` and `softskin-core` on numpy arrays. The Python
+//! of `softskin-model`, `softskin-core` and `softskin-replay` (`read_log`)
+//! on numpy arrays. The Python
 //! package `python/softskin` re-exports it and adds the papers' data and
 //! the plots; its stubs (`_softskin.pyi`) document every name here.
 //!
@@ -17,6 +18,7 @@ mod arrays;
 mod control;
 mod errors;
 mod estimate;
+mod log;
 mod model;
 mod paper;
 
@@ -42,6 +44,7 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::Controller>()?;
     m.add_class::<control::Command>()?;
     m.add_function(wrap_pyfunction!(estimate::estimate_batch, m)?)?;
+    m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_source, m)?)?;
     m.add_function(wrap_pyfunction!(paper_files, m)?)?;

@@ -7,7 +7,8 @@
 //! [`reader`], a [`writer`] that writes to a temporary file and renames at
 //! the end, [`simulate`] (logs from the model with a known truth) and
 //! [`replay`] (every sample through the estimator and the mechanics
-//! prediction, into a new MCAP file), with [`summary`]s of both.
+//! prediction, into a new MCAP file), with [`summary`]s of both, and
+//! [`read_log`]: a whole log as columns per topic ([`log`]).
 //!
 //! SI units throughout: m, Pa, rad, 1/m; log times in ns.
 //!
@@ -31,6 +32,7 @@
 )]
 
 pub mod error;
+pub mod log;
 pub mod reader;
 pub mod replay;
 pub mod schema;
@@ -39,6 +41,7 @@ pub mod summary;
 pub mod writer;
 
 pub use error::ReplayError;
+pub use log::{read_log, Log};
 pub use replay::{replay, Diagnostic, DiagnosticKind, ReplayOptions};
 pub use simulate::{simulate, Protocol, SimulateOptions, SimulateSummary};
 pub use summary::{input_summary, InputSummary, ReplaySummary};

@@ -1,0 +1,134 @@
+//! `softskin.read_log`: an MCAP log as a dict of numpy arrays per topic
+//! (`softskin_replay::read_log`, run with the GIL released).
+
+use crate::arrays;
+use crate::errors;
+use crate::model::Model;
+use numpy::{ndarray::Array, IntoPyArray};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use softskin_replay::schema::*;
+use std::path::PathBuf;
+
+fn nd<'py, T: numpy::Element>(
+    py: Python<'py>,
+    shape: &[usize],
+    data: Vec<T>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let a = Array::from_shape_vec(shape.to_vec(), data)
+        .map_err(|e| PyValueError::new_err(format!("internal shape error: {e}")))?;
+    Ok(a.into_pyarray(py).into_any())
+}
+
+/// A dict with `time` (s, float64) and `time_ns` (int64).
+fn times<'py>(py: Python<'py>, t: &[u64]) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(
+        "time",
+        arrays::vector(py, t.iter().map(|&n| n as f64 * 1e-9).collect()),
+    )?;
+    let ns: Vec<i64> = t
+        .iter()
+        .map(|&n| i64::try_from(n).unwrap_or(i64::MAX))
+        .collect();
+    d.set_item("time_ns", ns.into_pyarray(py))?;
+    Ok(d)
+}
+
+/// Rows of equal width `w` as an `(N, w)` array.
+fn rows<'py, T: numpy::Element + Copy>(
+    py: Python<'py>,
+    rows: &[Vec<T>],
+    w: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let data: Vec<T> = rows.iter().flatten().copied().collect();
+    nd(py, &[rows.len(), w], data)
+}
+
+fn states<'py>(py: Python<'py>, s: &[[f64; 4]]) -> PyResult<Bound<'py, PyAny>> {
+    nd(py, &[s.len(), 4], s.iter().flatten().copied().collect())
+}
+
+/// Reads an MCAP log (`docs/log-format.md`) whole.
+#[pyfunction]
+pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
+    let os = py.import("os")?;
+    let path: PathBuf = os.call_method1("fspath", (path,))?.extract()?;
+    let log = py
+        .detach(|| softskin_replay::read_log(&path))
+        .map_err(errors::replay)?;
+    let out = PyDict::new(py);
+    let s = &log.sensors;
+    if !s.is_empty() {
+        let d = times(py, &s.time_ns)?;
+        d.set_item("lengths", rows(py, &s.lengths, s.width)?)?;
+        d.set_item("valid", rows(py, &s.valid, s.width)?)?;
+        out.set_item(TOPIC_SENSORS, d)?;
+    }
+    let p = &log.pressures;
+    if !p.is_empty() {
+        let d = times(py, &p.time_ns)?;
+        d.set_item("pressures", rows(py, &p.pressures, p.width)?)?;
+        out.set_item(TOPIC_PRESSURES, d)?;
+    }
+    let m = &log.markers;
+    if !m.is_empty() {
+        let k = m.reference.len();
+        let d = times(py, &m.time_ns)?;
+        let pos: Vec<f64> = m.positions.iter().flatten().flatten().copied().collect();
+        d.set_item("positions", nd(py, &[m.len(), k, 3], pos)?)?;
+        let r: Vec<f64> = m.reference.iter().flatten().copied().collect();
+        d.set_item("reference", nd(py, &[k, 2], r)?)?;
+        out.set_item(TOPIC_MARKERS, d)?;
+    }
+    if let Some(t) = &log.truth {
+        let d = times(py, &t.time_ns)?;
+        d.set_item("state", states(py, &t.state)?)?;
+        out.set_item(TOPIC_TRUTH, d)?;
+    }
+    if let Some(e) = &log.estimates {
+        let n = e.time_ns.len();
+        let d = times(py, &e.time_ns)?;
+        d.set_item("state", states(py, &e.state)?)?;
+        let cov: Vec<f64> = e.covariance.iter().flatten().flatten().copied().collect();
+        d.set_item("covariance", nd(py, &[n, 4, 4], cov)?)?;
+        let rank: Vec<i64> = e.data_rank.iter().map(|&r| r as i64).collect();
+        d.set_item("data_rank", rank.into_pyarray(py))?;
+        d.set_item("weights", rows(py, &e.weights, e.width)?)?;
+        d.set_item("flagged", rows(py, &e.flagged, e.width)?)?;
+        d.set_item("residuals", rows(py, &e.residuals, e.width)?)?;
+        d.set_item("modelled_lengths", rows(py, &e.modelled_lengths, e.width)?)?;
+        d.set_item("converged", e.converged.clone().into_pyarray(py))?;
+        let it: Vec<i64> = e.iterations.iter().map(|&i| i as i64).collect();
+        d.set_item("iterations", it.into_pyarray(py))?;
+        d.set_item("cost", arrays::vector(py, e.cost.clone()))?;
+        d.set_item("marker_error", arrays::vector(py, e.marker_error.clone()))?;
+        out.set_item(TOPIC_STATE, d)?;
+    }
+    if let Some(pr) = &log.predicted {
+        let d = times(py, &pr.time_ns)?;
+        d.set_item("state", states(py, &pr.state)?)?;
+        d.set_item("pressures", rows(py, &pr.pressures, pr.width)?)?;
+        d.set_item("marker_error", arrays::vector(py, pr.marker_error.clone()))?;
+        out.set_item(TOPIC_PREDICTED, d)?;
+    }
+    let model = match log.model {
+        Some(file) => Some(Model::from_file(file)?),
+        None => None,
+    };
+    out.set_item("model", model)?;
+    out.set_item("model_source", log.model_source)?;
+    out.set_item("problems", PyList::new(py, &log.problems)?)?;
+    out.set_item("complete", log.complete)?;
+    let meta = PyDict::new(py);
+    for (name, entries) in &log.metadata {
+        let e = PyDict::new(py);
+        for (k, v) in entries {
+            e.set_item(k, v)?;
+        }
+        meta.set_item(name, e)?;
+    }
+    out.set_item("metadata", meta)?;
+    Ok(out)
+}

@@ -321,7 +321,7 @@ impl Controller {
         if !target.weights.iter().all(|w| w.is_finite() && *w >= 0.0) {
             return Err(ControlError::Target("weights must be finite and >= 0"));
         }
-        let seg = self.segment;
+        let seg = &self.segment;
         let n = seg.n_actuators();
         let pmax = seg.max_pressure();
         // Cold: start mid-range (every actuator past its threshold, so that
@@ -338,7 +338,7 @@ impl Controller {
         let memory = self.memory;
         let settings = self.settings;
         let mut problem = Problem {
-            seg: &seg,
+            seg,
             memory: &memory,
             settings: &settings,
             n,
@@ -379,7 +379,7 @@ impl Controller {
             if reached || attempt == STARTS - 1 {
                 break;
             }
-            let slack = slack_actuators(&seg, &memory, &settings, &problem.pressures(&x), n, q);
+            let slack = slack_actuators(seg, &memory, &settings, &problem.pressures(&x), n, q);
             let mut raised = x;
             for i in 0..n {
                 if slack & (1 << i) != 0 {
@@ -407,7 +407,7 @@ impl Controller {
         // The state at the final pressures, solved afresh (not a by-product
         // of the last trial).
         let eq = mechanics::solve(
-            &seg,
+            seg,
             &pressures[..n],
             &memory,
             problem.warm.as_ref(),

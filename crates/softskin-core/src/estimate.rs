@@ -386,7 +386,7 @@ impl Estimator {
     /// Estimates the state of one tick; on success the estimate becomes the
     /// prior of the next tick and the sensor memory moves.
     pub fn estimate(&mut self, m: &Measurement) -> Result<Estimate, EstimateError> {
-        let seg = self.segment;
+        let seg = &self.segment;
         let n = seg.n_sensors();
         if m.lengths.len() != n {
             return Err(EstimateError::SensorCount {
@@ -418,7 +418,7 @@ impl Estimator {
         }
         let na = seg.n_actuators();
         if let Some(p) = m.pressures {
-            mechanics::check_pressures(&seg, p).map_err(EstimateError::Pressures)?;
+            mechanics::check_pressures(seg, p).map_err(EstimateError::Pressures)?;
             self.last_pressures[..na].copy_from_slice(p);
         }
         let pressures = self.last_pressures;
@@ -432,7 +432,7 @@ impl Estimator {
             // equilibrium predicts this one to about the square of the change,
             // far inside the prior's sigma; else a full solve.
             let predicted_near = self.warm_mechanics.and_then(|w| {
-                mechanics::newton_predict(&seg, p, &self.memory, &w, &self.settings.mechanics)
+                mechanics::newton_predict(seg, p, &self.memory, &w, &self.settings.mechanics)
                     .ok()
                     .filter(|(_, res)| *res < NEWTON_PREDICTION_RANGE)
                     .map(|(q, _)| q)
@@ -440,7 +440,7 @@ impl Estimator {
             let solved = match predicted_near {
                 Some(q) => Ok(q),
                 None => mechanics::solve(
-                    &seg,
+                    seg,
                     p,
                     &self.memory,
                     self.warm_mechanics.as_ref(),
@@ -469,7 +469,7 @@ impl Estimator {
         let mut x = start.to_vector();
         let memory = self.memory;
         let mut tick = Tick {
-            seg: &seg,
+            seg,
             pressures,
             memory: &memory,
             sensor_path,

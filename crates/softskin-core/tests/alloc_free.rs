@@ -1,6 +1,6 @@
 //! The hot paths allocate nothing: a counting global allocator watches the
-//! mechanics solve, the resultant evaluation and the kinematics, for 1 to 8
-//! paths chosen at run time.
+//! mechanics solve, the resultant evaluation and the kinematics (for 1 to 8
+//! paths chosen at run time), the estimator and the controller.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -97,6 +97,21 @@ fn estimate_allocates_nothing() {
     let after = allocations();
     assert_eq!(after - before, 0, "{} allocations", after - before);
     assert!(a.is_ok() && b.is_ok());
+}
+
+#[test]
+fn control_allocates_nothing() {
+    use softskin_core::control::{Controller, Settings as CtlSettings, Target};
+    let seg = common::ds10();
+    let mut ctl = Controller::new(seg, CtlSettings::default()).expect("settings");
+    let before = allocations();
+    let a = ctl.solve(&Target::curvature(2.0, 0.5));
+    let b = ctl.solve(&Target::curvature(2.1, 0.6));
+    let c = ctl.solve(&Target::curvature(40.0, 0.0)); // unreachable: every start
+    let after = allocations();
+    assert_eq!(after - before, 0, "{} allocations", after - before);
+    assert!(a.is_ok_and(|a| a.reachable) && b.is_ok_and(|b| b.reachable));
+    assert!(c.is_ok_and(|c| !c.reachable));
 }
 
 #[test]

@@ -30,6 +30,7 @@ pub mod features;
 pub mod frame;
 pub mod interface;
 pub mod kinematics;
+pub mod materials;
 pub mod math;
 pub mod mechanics;
 pub mod path;

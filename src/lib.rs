@@ -9,8 +9,11 @@
 //!   conversion to core segments, and the paper's presets;
 //! - [`replay`]: MCAP logs: schemas, reader, writer, simulate, replay through
 //!   the estimator;
+//! - [`wren`]: seed 002's Wren-reinforced rotary actuator: kinematics, the
+//!   homogenised orthotropic chamber and its finite-difference shell model;
 #![forbid(unsafe_code)]
 
 pub use softskin_core as core;
 pub use softskin_model as model;
 pub use softskin_replay as replay;
+pub use softskin_wren as wren;

@@ -1,0 +1,69 @@
+//! # softskin-wren
+//!
+//! Seed 002 (`shared/seeds/002_*.txt`, Gayral, Rubbert and Renaud, IROS
+//! 2019): a rotary soft actuator whose chamber is reinforced by a compliant
+//! Wren mechanism, modelled as a homogenised orthotropic cylindrical
+//! membrane and solved by an incremental finite-difference scheme.
+//!
+//! - [`kinematics`]: the unwrapped Wren mechanism, eqs. 1-4, Fig. 3;
+//! - [`chamber`]: the design and material parameters, the area ratios and
+//!   the mixture law (eq. 5), the rotated compliance (eq. 8);
+//! - [`shell`]: the incremental finite-difference model (eqs. 6-11), with
+//!   the readings chosen where the printed equations are garbled;
+//!
+//! Not yet here: the identification part of section IV (scaled singular
+//! values of the Jacobian w.r.t. `xi = (E_vw, E_tb, G_vw, G_tb, nu_vw, nu_tb)`).
+//!
+//! Everything is SI: m, Pa, rad. (The paper's tables are in mm, MPa, bar and
+//! degrees; [`chamber::Design::table1`] and [`chamber::Materials::TABLE1`]
+//! hold its Table I converted.)
+//!
+//! ```
+//! use softskin_wren::{chamber::{Design, Materials}, shell::{simulate, Settings}};
+//! let sim = simulate(&Design::table1(70f64.to_radians()), &Materials::TABLE1, &Settings::default())?;
+//! println!("1 bar: u_z = {:.3} mm, phi_z = {:.1} deg",
+//!          sim.final_u_z() * 1e3, sim.final_phi_z().to_degrees());
+//! # Ok::<(), softskin_wren::WrenError>(())
+//! ```
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod chamber;
+pub mod kinematics;
+pub mod shell;
+
+/// Errors of this crate: bad inputs (named by field) and failed runs.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum WrenError {
+    /// An input is out of its domain.
+    #[error("invalid {field} = {value}: {reason}")]
+    Invalid {
+        /// The offending field.
+        field: &'static str,
+        /// Its value (counts converted to f64).
+        value: f64,
+        /// What is required of it.
+        reason: &'static str,
+    },
+    /// Eq. 4 has no real solution: the rotation is past the end of the
+    /// output path's branch.
+    #[error("rotation {phi_z} rad is beyond the branch limit {limit} rad of eq. 4")]
+    BeyondBranch {
+        /// The requested rotation (rad).
+        phi_z: f64,
+        /// The branch's end (rad).
+        limit: f64,
+    },
+    /// The incremental scheme produced a non-finite or unphysical state
+    /// (too few load steps for the node count, or a pressure the membrane
+    /// model cannot carry).
+    #[error("finite-difference scheme diverged at load step {step}, node {node} ({pressure} Pa)")]
+    Diverged {
+        /// Load step `i` (1-based).
+        step: usize,
+        /// Node `j` (1-based).
+        node: usize,
+        /// Pressure at that step (Pa).
+        pressure: f64,
+    },
+}

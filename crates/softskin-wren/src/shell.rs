@@ -1,0 +1,387 @@
+//! The incremental finite-difference model of the pressurised orthotropic
+//! chamber (seed 002 section III.B, eqs. 6-11, after Orgill and Wilson).
+//!
+//! The wall is a membrane of revolution, nodes `j = 1..J` at
+//! `z = (j-1) L0/(J-1)` (undeformed), the base (`j = 1`) clamped, the top
+//! (`j = J`) a rigid disc: no radial displacement there, free to translate
+//! (`u_z`) and turn (`phi_z`). The pressure rises to `P` in `I` equal steps
+//! `dP = P/I`. Each step uses the geometry of the previous one (radius `R`,
+//! thickness `t`, segment lengths `dz`, fibre angle `theta`, meridian slope
+//! `alpha` and curvature radius `rho`) and then updates it (eq. 10).
+//!
+//! # Readings of the garbled equations (and why)
+//!
+//! **Eq. 6, stresses.** Read against membrane theory of shells of
+//! revolution: with second principal radius `r2 = R / cos(alpha)` (normal
+//! to the axis) and meridional curvature `kappa = u_r'' cos^3(alpha) = 1/rho`
+//! (`rho` as printed in eq. 10, `rho = (1 + tan^2 alpha)^{3/2} / u_r''`),
+//! axial equilibrium of the part above a section and the normal equilibrium
+//! `N_phi/r1 + N_theta/r2 = P` give
+//!
+//! ```text
+//! d_sigma_zz = dP r2 / (2 t)               = dP R / (2 t cos(alpha))
+//! d_sigma_tt = dP r2 / t (1 + r2/(2 rho))  = dP R / (t cos(alpha)) (1 + R/(2 rho cos(alpha)))
+//! ```
+//!
+//! The printed `1 - R/(2 rho)` has the wrong sign for the printed `rho`: a
+//! bulge (`u_r'' < 0`, `rho < 0`) must *relieve* the hoop stress (it is
+//! sphere-like), the printed sign raises it. That is anti-diffusion in the
+//! load "time" and the scheme blows up (before 1 bar for `theta0 >= 25 deg`,
+//! see `shared/spec/parameters.md`); the sign used here makes the curvature
+//! term a diffusion, stable under the explicit-step limit below. The printed
+//! `cos 2(alpha)` is read as the membrane value `1/cos(alpha)`; `cos^2` or
+//! `cos(2 alpha)` readings differ from it at order `alpha^2` only, and
+//! `cos(2 alpha)` has no membrane-theory meaning. At `alpha = 0` all
+//! readings coincide with the cylinder's `PR/t` and `PR/(2t)`.
+//!
+//! **Eq. 8, compliances.** The standard rotated compliance of an
+//! orthotropic lamina, see [`Orthotropic::compliance`]; this settles the
+//! grouping of `a12`, `a41`, `a42`.
+//!
+//! **Eq. 10, fibre angle.** A material fibre with components
+//! `(cos theta, sin theta)` (hoop, axial) maps under the increment to
+//! `((1 + e_tt) cos theta + gamma sin theta, (1 + e_zz) sin theta)`, so
+//! `tan theta_i = (1 + e_zz) / ((1 + e_tt) cot theta_{i-1} + gamma)`.
+//! The extraction printed the factors without their grouping; this exact
+//! kinematic form agrees with any first-order reading of it.
+//!
+//! **Eq. 10, radius.** `R_ij = R0 prod (1 + e_tt)` equals `R0 + u_r` at the
+//! interior nodes (`du_r = R de_tt`, eq. 9); at the end nodes, where eq. 9's
+//! boundary conditions force `du_r = 0`, the code uses `R0 + u_r = R0`.
+//!
+//! **End nodes.** Their hoop strain is zero (rigid base and top rings), so
+//! instead of eq. 6's hoop stress (which needs a curvature the end node
+//! does not have) they carry the hoop stress that keeps `d_e_tt = 0`:
+//! `d_sigma_tt = -a12/a11 d_sigma_zz`. Their slope `alpha` (for eq. 6's
+//! `cos alpha`) is the one-sided slope of the quadratic through the three
+//! end nodes.
+//!
+//! **Eq. 9, integration; eq. 11, derivatives.** The increments of `u_z` and
+//! `u_theta` over a segment use the mean of its two nodes' strains
+//! (trapezoid; the print uses node `j` alone, first order). The derivatives
+//! of eq. 11 are the three-point formulas exact for quadratics on the
+//! current (non-uniform) node positions; on a uniform grid the second
+//! derivative is eq. 11's and the first differs from it at order `dz`.
+//!
+//! # Stability
+//!
+//! Per step the interior radial displacement moves by
+//! `dP R^2 a11 / t (1 + R u_r''/2 + ...)`: an explicit Euler step of a
+//! diffusion with coefficient `D = R^3 a11 / (2 t)` per Pa. It is stable
+//! while `dP D 4/dz^2 <= 2`, i.e. `I >= 2 P D / dz^2`, which grows with
+//! `(J-1)^2`. [`Simulation::stability_number`] reports
+//! `max_j 2 dP D_j / dz_j^2` (must stay `<= 1`); the run stops with
+//! [`WrenError::Diverged`] when the state turns non-finite or unphysical.
+//!
+//! Units: Pa, m, rad.
+
+use crate::chamber::{Design, Materials, Orthotropic};
+use crate::WrenError;
+
+/// Settings of the incremental scheme (seed 002 section III.B: `I = 200`,
+/// `J = 21`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Number of load steps `I` (>= 1).
+    pub load_steps: usize,
+    /// Number of nodes `J` along the wall (>= 3).
+    pub nodes: usize,
+    /// Final gauge pressure `P` (Pa).
+    pub pressure: f64,
+    /// How a segment's meridional strain moves the nodes axially.
+    pub meridian: Meridian,
+    /// Sign of eq. 6's curvature term in the hoop stress.
+    pub hoop: HoopTerm,
+}
+
+/// Eq. 6's hoop stress `dP R/(t cos alpha) (1 + s R/(2 rho cos alpha))`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum HoopTerm {
+    /// `s = +1`, membrane theory with the printed `rho` (a bulge relieves
+    /// the hoop stress).
+    #[default]
+    Membrane,
+    /// `s = -1`, eq. 6 as printed; kept to reproduce its divergence.
+    Printed,
+}
+
+/// How the meridional strain of eq. 7 becomes axial displacement (eq. 9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Meridian {
+    /// Eq. 9 as printed: `du_z(j) - du_z(j-1) = dz e_zz` (the strain acts
+    /// on the axial projection; exact only for a straight wall). The
+    /// default: it reproduces Fig. 5's zero translation near 55 deg.
+    #[default]
+    Projected,
+    /// The strain stretches the segment's arc `sqrt(dz^2 + dr^2)`, the new
+    /// radial offsets fix the new arc's axial projection (geometrically
+    /// exact for the membrane; bulging shortens the chamber). With Table I
+    /// it moves the zero-translation angle to about 44 deg and gives up to
+    /// -3.6 mm at 1 bar for `theta0 = 85 deg` (printed reading: -0.01 mm).
+    ArcLength,
+}
+
+impl Default for Settings {
+    /// `I = 200`, `J = 21`, `P = 1 bar`.
+    fn default() -> Self {
+        Self {
+            load_steps: 200,
+            nodes: 21,
+            pressure: 1e5,
+            meridian: Meridian::default(),
+            hoop: HoopTerm::default(),
+        }
+    }
+}
+
+/// The wall's state at the end of the run, one entry per node `j = 1..J`.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Wall {
+    /// Undeformed axial position (m).
+    pub z0: Vec<f64>,
+    /// Radial displacement `u_r` (m).
+    pub u_r: Vec<f64>,
+    /// Axial displacement `u_z` (m).
+    pub u_z: Vec<f64>,
+    /// Circumferential displacement `u_theta` (m).
+    pub u_theta: Vec<f64>,
+    /// Rotation about the axis, `phi_z` (rad), eq. 10.
+    pub phi_z: Vec<f64>,
+    /// Mid-surface radius `R` (m).
+    pub radius: Vec<f64>,
+    /// Wall thickness `t` (m).
+    pub thickness: Vec<f64>,
+    /// Fibre (leg) angle `theta` from the circumferential direction (rad).
+    pub theta: Vec<f64>,
+}
+
+/// Result of [`simulate`]: the top's motion at every load step and the
+/// final wall.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Simulation {
+    /// Pressure after each step, `0, dP, ..., P` (Pa); `I + 1` entries.
+    pub pressure: Vec<f64>,
+    /// Axial displacement of the top (m), per entry of `pressure`.
+    pub u_z: Vec<f64>,
+    /// Rotation of the top (rad, right-handed about +z), per entry of `pressure`.
+    pub phi_z: Vec<f64>,
+    /// The wall at the final pressure.
+    pub wall: Wall,
+    /// The homogenised material used (eq. 5).
+    pub material: Orthotropic,
+    /// `max` over steps and nodes of `2 dP D / dz^2` (see the module docs):
+    /// the explicit scheme is stable while it stays `<= 1`.
+    pub stability_number: f64,
+}
+
+impl Simulation {
+    /// Top axial displacement at the final pressure (m).
+    pub fn final_u_z(&self) -> f64 {
+        self.u_z.last().copied().unwrap_or(0.0)
+    }
+    /// Top rotation at the final pressure (rad).
+    pub fn final_phi_z(&self) -> f64 {
+        self.phi_z.last().copied().unwrap_or(0.0)
+    }
+}
+
+/// Runs seed 002's incremental finite-difference model (eqs. 5-11) for one
+/// design, one material set and one pressure ramp.
+pub fn simulate(
+    design: &Design,
+    materials: &Materials,
+    settings: &Settings,
+) -> Result<Simulation, WrenError> {
+    let material = Orthotropic::homogenise(design, materials)?;
+    let (ni, nj) = (settings.load_steps, settings.nodes);
+    if ni < 1 {
+        return Err(WrenError::Invalid {
+            field: "load_steps",
+            value: ni as f64,
+            reason: "need at least one load step",
+        });
+    }
+    if nj < 3 {
+        return Err(WrenError::Invalid {
+            field: "nodes",
+            value: nj as f64,
+            reason: "need at least three nodes",
+        });
+    }
+    if !settings.pressure.is_finite() {
+        return Err(WrenError::Invalid {
+            field: "pressure",
+            value: settings.pressure,
+            reason: "must be finite",
+        });
+    }
+    let dp = settings.pressure / ni as f64;
+    let dz0 = design.l0 / (nj - 1) as f64;
+    let r0 = design.r0;
+    let hoop_sign = match settings.hoop {
+        HoopTerm::Membrane => 1.0,
+        HoopTerm::Printed => -1.0,
+    };
+
+    let z0: Vec<f64> = (0..nj).map(|j| j as f64 * dz0).collect();
+    let mut u_r = vec![0.0; nj];
+    let mut u_z = vec![0.0; nj];
+    let mut u_t = vec![0.0; nj];
+    let mut phi = vec![0.0; nj];
+    let mut radius = vec![r0; nj];
+    let mut thick = vec![design.t0; nj];
+    // fibre direction (cos theta, sin theta), kept as a unit vector
+    let mut fib_c = vec![design.theta0.cos(); nj];
+    let mut fib_s = vec![design.theta0.sin(); nj];
+    // per-step scratch: strain increments (hoop, axial, radial, shear)
+    let mut e_tt = vec![0.0; nj];
+    let mut e_zz = vec![0.0; nj];
+    let mut e_rr = vec![0.0; nj];
+    let mut g_tz = vec![0.0; nj];
+    let mut du_r = vec![0.0; nj];
+    let mut du_z = vec![0.0; nj];
+    let mut du_t = vec![0.0; nj];
+
+    let mut out = Simulation {
+        pressure: Vec::with_capacity(ni + 1),
+        u_z: Vec::with_capacity(ni + 1),
+        phi_z: Vec::with_capacity(ni + 1),
+        material,
+        ..Default::default()
+    };
+    out.pressure.push(0.0);
+    out.u_z.push(0.0);
+    out.phi_z.push(0.0);
+    let mut stability: f64 = 0.0;
+
+    for i in 1..=ni {
+        // --- stresses and strains from the geometry of step i-1 (eqs. 6-8, 11)
+        for j in 0..nj {
+            let a = material.compliance_cs(fib_c[j], fib_s[j]);
+            let (slope, curv) = derivatives(&z0, &u_z, &u_r, j);
+            let cos_a = 1.0 / (1.0 + slope * slope).sqrt();
+            let r2 = radius[j] / cos_a;
+            let s_zz = dp * r2 / (2.0 * thick[j]);
+            let s_tt = if j == 0 || j == nj - 1 {
+                // rigid end ring: the hoop stress that keeps d_e_tt = 0
+                -a.a12 / a.a11 * s_zz
+            } else {
+                // 1/rho = u_r'' cos^3(alpha); r2/rho = R u_r'' cos^2(alpha)
+                let r2_over_rho = radius[j] * curv * cos_a * cos_a;
+                let h0 = z0[j] + u_z[j] - z0[j - 1] - u_z[j - 1];
+                let h1 = z0[j + 1] + u_z[j + 1] - z0[j] - u_z[j];
+                let h = h0.min(h1);
+                // diffusion coefficient of u_r per Pa: R^2 a11 / t * R/2
+                let d = radius[j] * radius[j] * a.a11 / thick[j] * radius[j] / 2.0;
+                stability = stability.max(2.0 * dp.abs() * d / (h * h));
+                dp * r2 / thick[j] * (1.0 + hoop_sign * 0.5 * r2_over_rho)
+            };
+            e_tt[j] = a.a11 * s_tt + a.a12 * s_zz;
+            du_r[j] = if j == 0 || j == nj - 1 {
+                0.0
+            } else {
+                radius[j] * e_tt[j]
+            };
+            e_zz[j] = a.a12 * s_tt + a.a22 * s_zz;
+            e_rr[j] = a.a3 * (s_tt + s_zz);
+            g_tz[j] = a.a41 * s_tt + a.a42 * s_zz;
+        }
+        // --- displacement increments (eq. 9), on the geometry of step i-1
+        du_z[0] = 0.0;
+        du_t[0] = 0.0;
+        for j in 1..nj {
+            // segment length of step i-1 (eq. 10: dz0 + u_z(j+1) - u_z(j))
+            let dz = dz0 + u_z[j] - u_z[j - 1];
+            let e_mean = 0.5 * (e_zz[j - 1] + e_zz[j]);
+            let g_mean = 0.5 * (g_tz[j - 1] + g_tz[j]);
+            match settings.meridian {
+                Meridian::Projected => {
+                    du_z[j] = du_z[j - 1] + dz * e_mean;
+                    du_t[j] = du_t[j - 1] + dz * g_mean;
+                }
+                Meridian::ArcLength => {
+                    let dr = u_r[j] - u_r[j - 1];
+                    let arc = dz.hypot(dr);
+                    let arc_new = arc * (1.0 + e_mean);
+                    let dr_new = dr + du_r[j] - du_r[j - 1];
+                    let h2 = arc_new * arc_new - dr_new * dr_new;
+                    if h2.is_nan() || h2 <= 0.0 {
+                        return Err(WrenError::Diverged {
+                            step: i,
+                            node: j + 1,
+                            pressure: dp * i as f64,
+                        });
+                    }
+                    du_z[j] = du_z[j - 1] + h2.sqrt() - dz;
+                    du_t[j] = du_t[j - 1] + arc * g_mean;
+                }
+            }
+        }
+        // --- updates (eq. 10)
+        for j in 0..nj {
+            let du_r = du_r[j];
+            // rotation with the radius of step i-1
+            phi[j] += du_t[j] / radius[j];
+            u_t[j] += du_t[j];
+            u_z[j] += du_z[j];
+            u_r[j] += du_r;
+            radius[j] = r0 + u_r[j];
+            // fibre angle (exact fibre kinematics, see the module docs)
+            let (c, s) = (fib_c[j], fib_s[j]);
+            let (cn, sn) = (c * (1.0 + e_tt[j]) + g_tz[j] * s, s * (1.0 + e_zz[j]));
+            let norm = cn.hypot(sn);
+            fib_c[j] = cn / norm;
+            fib_s[j] = sn / norm;
+            thick[j] *= 1.0 + e_rr[j];
+            let bad = !(u_r[j].is_finite() && u_z[j].is_finite() && phi[j].is_finite())
+                || radius[j] <= 0.0
+                || radius[j] > 10.0 * r0
+                || thick[j] <= 0.0
+                || fib_s[j].is_nan()
+                || fib_s[j] <= 0.0;
+            if bad {
+                return Err(WrenError::Diverged {
+                    step: i,
+                    node: j + 1,
+                    pressure: dp * i as f64,
+                });
+            }
+        }
+        out.pressure.push(dp * i as f64);
+        out.u_z.push(u_z[nj - 1]);
+        out.phi_z.push(phi[nj - 1]);
+    }
+    out.stability_number = stability;
+    out.wall = Wall {
+        z0,
+        u_r,
+        u_z,
+        u_theta: u_t,
+        phi_z: phi,
+        radius,
+        thickness: thick,
+        theta: fib_s.iter().zip(&fib_c).map(|(s, c)| s.atan2(*c)).collect(),
+    };
+    Ok(out)
+}
+
+/// Slope and second derivative of `u_r(z)` at node `j` on the current node
+/// positions `z = z0 + u_z`: the quadratic through `j` and its neighbours
+/// (interior) or through the three end nodes (ends: slope at the end node,
+/// curvature unused).
+fn derivatives(z0: &[f64], u_z: &[f64], u_r: &[f64], j: usize) -> (f64, f64) {
+    let n = z0.len();
+    let c = j.clamp(1, n - 2);
+    let z = |k: usize| z0[k] + u_z[k];
+    let (za, zb, zc) = (z(c - 1), z(c), z(c + 1));
+    let (ua, ub, uc) = (u_r[c - 1], u_r[c], u_r[c + 1]);
+    let h0 = zb - za;
+    let h1 = zc - zb;
+    let second = 2.0 * (ua / (h0 * (h0 + h1)) - ub / (h0 * h1) + uc / (h1 * (h0 + h1)));
+    // first derivative of the quadratic at x = z(j)
+    let x = z(j);
+    let da = (2.0 * x - zb - zc) / ((za - zb) * (za - zc));
+    let db = (2.0 * x - za - zc) / ((zb - za) * (zb - zc));
+    let dc = (2.0 * x - za - zb) / ((zc - za) * (zc - zb));
+    (ua * da + ub * db + uc * dc, second)
+}

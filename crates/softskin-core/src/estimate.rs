@@ -40,6 +40,13 @@ use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
 /// a prior sigma of order 1).
 const NEWTON_PREDICTION_RANGE: f64 = 0.5;
 
+/// Largest pressure change, as a fraction of `P_max` (about 5 kPa), over
+/// which the last tick's linearised equilibrium stands in for a prediction
+/// (a control loop's tick-to-tick change). Its error grows with the square of
+/// the change and shows where the sensors see little (the prior then rules):
+/// larger changes take the Newton step or the full solve.
+const LINEAR_PREDICTION_RANGE: f64 = 0.03;
+
 /// Residual rows: 8 sensors, 4 random-walk prior, 4 mechanics prior.
 const ROWS: usize = MAX_PATHS + 8;
 
@@ -95,7 +102,9 @@ impl Default for Settings {
                 // the gradient test cannot pass: the step test ends it
                 step_tolerance: 1e-10,
                 cost_change_tolerance: 1e-14,
-                min_predicted_decrease: 1e-12,
+                // no step could move the state by more than ~1e-5 of its
+                // standard deviation
+                min_predicted_decrease: 1e-10,
                 cost_threshold: 1e-16,
                 initial_mu: 1e-8,
                 eager_jacobian: true,
@@ -218,8 +227,10 @@ struct Tick<'a> {
     walk: Option<(Vector4<f64>, Matrix4<f64>)>,
     /// Mechanics prior: mean and `1/sigma`.
     mech: Option<(Vector4<f64>, Vector4<f64>)>,
-    /// Last evaluation (interface split guesses).
+    /// Last evaluation (interface split guesses), its point, and whether it
+    /// carried its Jacobian.
     near: Option<Evaluation>,
+    near_x: Option<(SVector<f64, 4>, bool)>,
 }
 
 impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
@@ -284,6 +295,10 @@ impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
             }
         }
         self.near = Some(ev);
+        self.near_x = Some((
+            *x,
+            ev.dg_dq != Matrix4::zeros() || ev.dl_dq != [[0.0; 4]; MAX_PATHS],
+        ));
         true
     }
 }
@@ -299,6 +314,21 @@ pub struct Estimator {
     memory: SensorMemory,
     last_pressures: [f64; MAX_PATHS],
     warm_mechanics: Option<State>,
+    /// The mechanics equilibrium linearised at the last estimate (under the
+    /// last tick's pressures): `q*(P) ~ c + D (P - P_last)`, from that tick's
+    /// final evaluation; it predicts the next tick's mechanics prior without
+    /// an evaluation of its own.
+    linear: Option<LinearPrediction>,
+}
+
+/// `q*(P) ~ c + D (P - p)` (state units; `D` per Pa).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LinearPrediction {
+    c: Vector4<f64>,
+    d: SMatrix<f64, 4, MAX_PATHS>,
+    p: [f64; MAX_PATHS],
+    /// `|g(q) - q|` at the linearisation point (state units).
+    residual: f64,
 }
 
 impl Estimator {
@@ -353,6 +383,7 @@ impl Estimator {
             last: None,
             last_pressures: [0.0; MAX_PATHS],
             warm_mechanics: None,
+            linear: None,
         })
     }
 
@@ -381,6 +412,7 @@ impl Estimator {
     pub fn reset(&mut self) {
         self.last = None;
         self.warm_mechanics = None;
+        self.linear = None;
     }
 
     /// Estimates the state of one tick; on success the estimate becomes the
@@ -431,11 +463,25 @@ impl Estimator {
             // Warm and near: one Newton step from the last tick's
             // equilibrium predicts this one to about the square of the change,
             // far inside the prior's sigma; else a full solve.
-            let predicted_near = self.warm_mechanics.and_then(|w| {
-                mechanics::newton_predict(seg, p, &self.memory, &w, &self.settings.mechanics)
-                    .ok()
-                    .filter(|(_, res)| *res < NEWTON_PREDICTION_RANGE)
-                    .map(|(q, _)| q)
+            let linear = self.linear.and_then(|lp| {
+                let pmax = seg.max_pressure();
+                let mut dp = SVector::<f64, MAX_PATHS>::zeros();
+                for i in 0..na {
+                    dp[i] = p[i] - lp.p[i];
+                }
+                // near: a small pressure change from an estimate near its equilibrium
+                (dp.amax() <= LINEAR_PREDICTION_RANGE * pmax
+                    && lp.residual < NEWTON_PREDICTION_RANGE)
+                    .then(|| State::from_vector(&(lp.c + lp.d * dp)))
+                    .filter(|q| q.is_finite() && q.lambda > 0.0)
+            });
+            let predicted_near = linear.or_else(|| {
+                self.warm_mechanics.and_then(|w| {
+                    mechanics::newton_predict(seg, p, &self.memory, &w, &self.settings.mechanics)
+                        .ok()
+                        .filter(|(_, res)| *res < NEWTON_PREDICTION_RANGE)
+                        .map(|(q, _)| q)
+                })
             });
             let solved = match predicted_near {
                 Some(q) => Ok(q),
@@ -480,6 +526,7 @@ impl Estimator {
             walk,
             mech,
             near: None,
+            near_x: None,
         };
         let mut report = self.solver.solve(&mut tick, &mut x);
         if !report.converged() {
@@ -523,6 +570,7 @@ impl Estimator {
             dropped = 0;
         }
         let state = State::from_vector(&x);
+        let tick_near_x = tick.near_x;
         let (Some(info), Some(w), Some(ev)) = (
             self.solver.information().copied(),
             self.solver.weights().copied(),
@@ -618,6 +666,17 @@ impl Estimator {
         }
         self.memory = mem;
         self.last = Some((state, covariance));
+        // Linearise the equilibrium at the estimate from the final evaluation
+        // (when it is at the estimate and carries its Jacobian): the next
+        // tick's prior, a Newton step in q and first order in P.
+        self.linear = None;
+        if m.pressures.is_some() && mech.is_some() {
+            if let Some((xe, true)) = tick_near_x {
+                if xe == x {
+                    self.linear = linearise(seg, &ev, &x, pressures);
+                }
+            }
+        }
         Ok(Estimate {
             state,
             covariance,
@@ -635,6 +694,36 @@ impl Estimator {
             memory: mem,
         })
     }
+}
+
+/// The equilibrium near the state `x` of evaluation `ev` (taken under
+/// `pressures`), linearised: one Newton step in `q` and first order in `P`
+/// (seed 000 eq. 17 with the implicit function theorem, spec section 5).
+fn linearise(
+    seg: &Segment,
+    ev: &Evaluation,
+    x: &SVector<f64, 4>,
+    pressures: &[f64],
+) -> Option<LinearPrediction> {
+    let lu = (Matrix4::identity() - ev.dg_dq).lu();
+    let r = ev.g - x;
+    let c = x + lu.solve(&r)?;
+    let mut d = SMatrix::<f64, 4, MAX_PATHS>::zeros();
+    for i in 0..seg.n_actuators() {
+        let k = seg.actuator_path(i)?;
+        let b = Vector4::from(seg.cache(k).per_tension) * ev.paths[k].dt_dp;
+        d.set_column(i, &lu.solve(&b)?);
+    }
+    let mut p = [0.0; MAX_PATHS];
+    for (o, v) in p.iter_mut().zip(pressures.iter()) {
+        *o = *v;
+    }
+    Some(LinearPrediction {
+        c,
+        d,
+        p,
+        residual: r.amax(),
+    })
 }
 
 /// Variance given to a direction nothing pins down (state units squared).

@@ -73,8 +73,11 @@ fn noise_free_round_trip_from_the_sensors_alone() {
         process_noise: None,
         ..Settings::default()
     };
-    // along the all-but-flat direction of a parallel skin LM needs more steps
+    // along the all-but-flat direction of a parallel skin LM needs more steps;
+    // and this test asks for the lengths to 1e-10 m, a tighter solve than
+    // the default stop (a predicted decrease below 1e-10 sigma^2)
     settings.solver.max_iterations = 300;
+    settings.solver.min_predicted_decrease = 1e-16;
     let mut weak = 0;
     let mut total = 0;
     for (name, seg) in common::all_presets(Features::ALL) {

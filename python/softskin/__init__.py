@@ -9,7 +9,9 @@ The Rust models (``softskin._softskin``) on numpy arrays:
 - :func:`read_log` -- an MCAP log (``docs/log-format.md``) as a dict of
   numpy arrays per topic, with its model.
 
-Around them: :mod:`softskin.paper` (the seed papers' tables and
+Around them: :mod:`softskin.materials` (the host silicones' hyperelastic
+laws), :mod:`softskin.wren` (seed 002's rotary Wren actuator),
+:mod:`softskin.paper` (the seed papers' tables and
 :func:`softskin.paper.compare`), :mod:`softskin.plot` (their figures; needs
 matplotlib), and :func:`sweep` / :func:`tracking_error` (the paper's sweep
 protocol and its error metric, eq. 20).
@@ -38,7 +40,7 @@ from ._softskin import (
     presets,
     read_log,
 )
-from . import paper
+from . import materials, paper, wren
 
 if TYPE_CHECKING:  # pragma: no cover
     from . import plot as plot
@@ -53,12 +55,14 @@ __all__ = [
     "Model",
     "__version__",
     "estimate_batch",
+    "materials",
     "paper",
     "preset_source",
     "presets",
     "read_log",
     "sweep",
     "tracking_error",
+    "wren",
 ]
 
 

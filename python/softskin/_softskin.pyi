@@ -6,7 +6,7 @@ are new float64 arrays (bool arrays where noted).
 """
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -18,14 +18,19 @@ __all__ = [
     "ConvergenceError",
     "Estimate",
     "Estimator",
+    "Material",
     "MechanicsResult",
     "Model",
     "__version__",
     "estimate_batch",
+    "material_names",
+    "material_preset",
     "paper_files",
     "preset_source",
     "presets",
     "read_log",
+    "wren_fig3",
+    "wren_simulate",
 ]
 __version__: str
 
@@ -263,3 +268,62 @@ def read_log(path: _Path) -> Dict[str, Any]:
     (name -> dict of str). OSError when the file cannot be read, ValueError
     when it is not MCAP.
     """
+
+@final
+class Material:
+    """A preset host material: an incompressible hyperelastic law (Pa)."""
+
+    @property
+    def name(self) -> str: ...
+    @property
+    def law(self) -> str: ...
+    @property
+    def product(self) -> str: ...
+    @property
+    def source(self) -> str: ...
+    @property
+    def estimate(self) -> bool: ...
+    @property
+    def stretch_range(self) -> Tuple[float, float]: ...
+    @property
+    def mu0(self) -> float: ...
+    @property
+    def e0(self) -> float: ...
+    @overload
+    def uniaxial_stress(self, stretch: float) -> float: ...
+    @overload
+    def uniaxial_stress(self, stretch: npt.ArrayLike) -> Union[float, _Array]: ...
+    @overload
+    def biaxial_stress(self, stretch: float) -> float: ...
+    @overload
+    def biaxial_stress(self, stretch: npt.ArrayLike) -> Union[float, _Array]: ...
+    @overload
+    def planar_stress(self, stretch: float) -> float: ...
+    @overload
+    def planar_stress(self, stretch: npt.ArrayLike) -> Union[float, _Array]: ...
+    @overload
+    def stress(self, mode: str, stretch: float) -> float: ...
+    @overload
+    def stress(self, mode: str, stretch: npt.ArrayLike) -> Union[float, _Array]: ...
+    @overload
+    def tangent(self, mode: str, stretch: float) -> float: ...
+    @overload
+    def tangent(self, mode: str, stretch: npt.ArrayLike) -> Union[float, _Array]: ...
+    def energy(self, stretches: npt.ArrayLike) -> Union[float, _Array]: ...
+
+def material_preset(name: str) -> Material: ...
+def material_names() -> List[str]: ...
+def wren_simulate(
+    theta0_deg: float = 55.0,
+    pressure: float = 1e5,
+    load_steps: int = 200,
+    nodes: int = 21,
+    design: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]: ...
+def wren_fig3(
+    theta0_deg: Optional[Sequence[float]] = None,
+    length: float = 0.040,
+    radius: float = 0.012,
+    phi_end_deg: float = -40.0,
+    points: int = 41,
+) -> Dict[str, _Array]: ...

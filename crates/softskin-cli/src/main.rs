@@ -3,12 +3,14 @@
 //! Errors become one line on stderr and a non-zero exit: 2 for bad input
 //! (model, pressures, arguments, a log that is not MCAP or has no model), 1
 //! for a computation that did not succeed (a solve that did not converge, a
-//! replay whose input became unreadable part way: its output is finished).
+//! Wren finite-difference run that diverged, a replay whose input became
+//! unreadable part way: its output is finished).
 
 mod info;
 mod mechanics;
 mod replay;
 mod simulate;
+mod wren;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -31,6 +33,8 @@ enum Command {
     Replay(replay::Args),
     /// What an MCAP log holds (channels, counts, attachments, damage).
     Info(info::Args),
+    /// Seed 002: the rotary soft actuator reinforced by a Wren mechanism.
+    Wren(wren::Args),
 }
 
 /// An error the command reports: its message and exit code.
@@ -60,6 +64,7 @@ fn main() -> ExitCode {
         Command::Simulate(args) => simulate::run(&args),
         Command::Replay(args) => replay::run(&args),
         Command::Info(args) => info::run(&args),
+        Command::Wren(args) => wren::run(&args),
     };
     match result {
         Ok(text) => {

@@ -19,8 +19,10 @@ mod control;
 mod errors;
 mod estimate;
 mod log;
+mod materials;
 mod model;
 mod paper;
+mod wren;
 
 use pyo3::prelude::*;
 
@@ -48,5 +50,10 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_source, m)?)?;
     m.add_function(wrap_pyfunction!(paper_files, m)?)?;
+    m.add_class::<materials::HostMaterial>()?;
+    m.add_function(wrap_pyfunction!(materials::material_preset, m)?)?;
+    m.add_function(wrap_pyfunction!(materials::material_names, m)?)?;
+    m.add_function(wrap_pyfunction!(wren::wren_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(wren::wren_fig3, m)?)?;
     Ok(())
 }

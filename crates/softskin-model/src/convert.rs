@@ -14,11 +14,14 @@ use softskin_core::{Features, Segment};
 impl ModelFile {
     /// The core segment this file describes, after [`ModelFile::validate`].
     ///
-    /// A path without `radius` gets `body.radius`; Ogden lists shorter than
+    /// The body's Young's modulus is `youngs_modulus`, or the `material`
+    /// preset's `E0` when the modulus is absent (the explicit value wins;
+    /// the preset's nonlinear law is not used yet). A path without `radius`
+    /// gets `body.radius`; Ogden lists shorter than
     /// four terms are padded with zeros and `terms` set to their length.
     pub fn to_segment(&self) -> Result<Segment, ModelError> {
         self.validate()?;
-        let body = self.body.to_core();
+        let body = self.body.to_core()?;
         let mut paths = Vec::with_capacity(self.paths.len());
         for (i, p) in self.paths.iter().enumerate() {
             paths.push(p.to_core(&format!("paths[{i}]"), body.radius)?);
@@ -39,7 +42,8 @@ impl ModelFile {
     /// Paths are named `"1"`, `"2"`, ... (a segment keeps no names; rename
     /// them afterwards if needed). A path's `radius` is written only when it
     /// differs from the body's, and the stiffness overrides only when the
-    /// body has them.
+    /// body has them. `body.material` is left out (a segment holds only the
+    /// Young's modulus, which is written explicitly).
     pub fn from_segment(
         segment: &Segment,
         name: impl Into<String>,
@@ -75,18 +79,18 @@ impl TryFrom<&ModelFile> for Segment {
 }
 
 impl BodyFile {
-    fn to_core(&self) -> Body {
-        Body {
+    fn to_core(&self) -> Result<Body, ModelError> {
+        Ok(Body {
             length: self.length,
             radius: self.radius,
             cap_length: self.cap_length,
             mass: self.mass,
-            youngs_modulus: self.youngs_modulus,
+            youngs_modulus: self.resolved_youngs_modulus()?,
             poisson_ratio: self.poisson_ratio,
             bending_stiffness: self.bending_stiffness,
             axial_stiffness: self.axial_stiffness,
             torsional_stiffness: self.torsional_stiffness,
-        }
+        })
     }
 
     fn from_core(b: &Body) -> BodyFile {
@@ -95,7 +99,8 @@ impl BodyFile {
             radius: b.radius,
             cap_length: b.cap_length,
             mass: b.mass,
-            youngs_modulus: b.youngs_modulus,
+            material: None,
+            youngs_modulus: Some(b.youngs_modulus),
             poisson_ratio: b.poisson_ratio,
             bending_stiffness: b.bending_stiffness,
             axial_stiffness: b.axial_stiffness,

@@ -7,7 +7,9 @@
 //! (gravity, coefficients, Ogden terms) are `Vec`s so that a wrong length is
 //! reported by validation with the field's name, not by the parser.
 
+use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
+use softskin_core::materials::{Hyperelastic, Material, PRESETS};
 use softskin_core::segment::{PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
 
 /// One model file: a segment (host cylinder and skin) and its model
@@ -49,8 +51,29 @@ pub struct BodyFile {
     pub cap_length: f64,
     /// Mass of the whole segment (kg).
     pub mass: f64,
-    /// Young's modulus of the host material (Pa).
-    pub youngs_modulus: f64,
+    /// Host material: the name of a softskin-core preset
+    /// ([`softskin_core::materials::PRESETS`]: `ecoflex0050`, `dragonskin10`,
+    /// `dragonskin30`, `dragonskin30-sorotoki`, `smoothsil936`; ASCII case
+    /// ignored). Optional.
+    ///
+    /// When `youngs_modulus` is absent, the preset's small-strain modulus
+    /// `E0` is used (e.g. `dragonskin10`: `6 x 36 kPa = 216 kPa`). When both
+    /// are given, the explicit `youngs_modulus` wins and the preset only
+    /// names the material. An unknown name is a validation error
+    /// (`body.material: unknown material "x"; known: ...`).
+    ///
+    /// The preset's nonlinear (hyperelastic) law is not used by the
+    /// mechanics yet: the segment is linear elastic with modulus `E`, and the
+    /// strain-stiffening of the host is a later issue. The name is kept when
+    /// a file is written back (TOML and JSON round trips preserve it), but
+    /// [`ModelFile::from_segment`] cannot know it (a core segment holds only
+    /// `E`) and leaves it out.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<String>,
+    /// Young's modulus of the host material (Pa). Required unless `material`
+    /// is given; when both are given this value wins over the preset's `E0`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub youngs_modulus: Option<f64>,
     /// Poisson ratio of the host material (-), in (-1, 0.5].
     pub poisson_ratio: f64,
     /// Bending stiffness `K_b` (N m^2); replaces `E I` when present.
@@ -62,6 +85,44 @@ pub struct BodyFile {
     /// Torsional stiffness `K_t` (N m^2); replaces `G J` when present.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub torsional_stiffness: Option<f64>,
+}
+
+impl BodyFile {
+    /// The host material law named by `material`, if any.
+    ///
+    /// An unknown name is an error naming `body.material` and listing the
+    /// known presets. The law is not used by the mechanics yet (see
+    /// [`BodyFile::material`]).
+    pub fn material_law(&self) -> Result<Option<Material>, ModelError> {
+        match &self.material {
+            None => Ok(None),
+            Some(name) => Material::preset(name).map(Some).map_err(|_| {
+                let known: Vec<&str> = PRESETS.iter().map(|p| p.name).collect();
+                ModelError::invalid(
+                    "body.material",
+                    format!("unknown material {name:?}; known: {}", known.join(", ")),
+                )
+            }),
+        }
+    }
+
+    /// The Young's modulus (Pa) the segment uses: `youngs_modulus` when
+    /// given (it wins over the material), else the `E0` of the `material`
+    /// preset. Neither given is an error naming `body.youngs_modulus`.
+    ///
+    /// The value itself is not range-checked here; [`ModelFile::validate`]
+    /// does that.
+    pub fn resolved_youngs_modulus(&self) -> Result<f64, ModelError> {
+        let law = self.material_law()?;
+        match (self.youngs_modulus, law) {
+            (Some(e), _) => Ok(e),
+            (None, Some(law)) => Ok(law.e0()),
+            (None, None) => Err(ModelError::invalid(
+                "body.youngs_modulus",
+                "required unless body.material names a material preset",
+            )),
+        }
+    }
 }
 
 /// `[environment]`.

@@ -14,7 +14,8 @@ pub const ACTUATOR_COEFFICIENTS: usize = 5;
 impl ModelFile {
     /// Checks every value of the file.
     ///
-    /// Refused: non-finite numbers; lengths, radii, mass, modulus,
+    /// Refused: an unknown `body.material`; a `body` with neither
+    /// `youngs_modulus` nor `material`; non-finite numbers; lengths, radii, mass, modulus,
     /// stiffnesses, sensor width and thickness, and `max_pressure` that are
     /// not `> 0`; Poisson ratios outside (-1, 0.5]; a sensor `max_length`
     /// below its `initial_length`; gravity without exactly 3 components;
@@ -69,7 +70,9 @@ fn validate_body(b: &BodyFile) -> Result<(), ModelError> {
     positive("body.radius", b.radius)?;
     positive("body.cap_length", b.cap_length)?;
     positive("body.mass", b.mass)?;
-    positive("body.youngs_modulus", b.youngs_modulus)?;
+    // an unknown material, or neither material nor modulus, is an error
+    let e = b.resolved_youngs_modulus()?;
+    positive("body.youngs_modulus", e)?;
     poisson("body.poisson_ratio", b.poisson_ratio)?;
     optional_positive("body.bending_stiffness", b.bending_stiffness)?;
     optional_positive("body.axial_stiffness", b.axial_stiffness)?;

@@ -294,7 +294,6 @@ fn missing_required_fields_are_named() {
     for (at, key) in [
         ("name", "name"),
         ("body", "body"),
-        ("body.youngs_modulus", "youngs_modulus"),
         ("paths[0].beta1", "beta1"),
         ("paths[2].sensor.plastic_d0", "plastic_d0"),
         ("paths[1].actuator.coefficients", "coefficients"),
@@ -333,7 +332,7 @@ fn optional_sections_take_their_documented_defaults() {
     assert!(!m.features.gravity);
     assert!(m.features.compressibility && m.features.twist && m.features.interface);
     // integers are read as numbers
-    assert_eq!(m.body.youngs_modulus, 216e3);
+    assert_eq!(m.body.youngs_modulus, Some(216e3));
     let seg = m.to_segment().unwrap();
     assert_eq!(seg.path(0).unwrap().radius, 0.015);
     assert_eq!(seg.path(0).unwrap().interface_stiffness, None);

@@ -10,9 +10,9 @@
 //!   the mixture law (eq. 5), the rotated compliance (eq. 8);
 //! - [`shell`]: the incremental finite-difference model (eqs. 6-11), with
 //!   the readings chosen where the printed equations are garbled;
-//!
-//! Not yet here: the identification part of section IV (scaled singular
-//! values of the Jacobian w.r.t. `xi = (E_vw, E_tb, G_vw, G_tb, nu_vw, nu_tb)`).
+//! - [`identify`]: section IV, the identification Jacobian w.r.t.
+//!   `xi = (E_vw, E_tb, G_vw, G_tb, nu_vw, nu_tb)`, its scaled singular
+//!   values, the identifiable parameters and the observability index O1.
 //!
 //! Everything is SI: m, Pa, rad. (The paper's tables are in mm, MPa, bar and
 //! degrees; [`chamber::Design::table1`] and [`chamber::Materials::TABLE1`]
@@ -29,8 +29,11 @@
 #![warn(missing_docs)]
 
 pub mod chamber;
+pub mod identify;
 pub mod kinematics;
 pub mod shell;
+
+pub use identify::{identifiability, jacobian, Identifiability, Jacobian, Scaling};
 
 /// Errors of this crate: bad inputs (named by field) and failed runs.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -1,19 +1,8 @@
 //! The `softskin` binary: output, JSON contract, and one-line errors with a
 //! non-zero exit on bad input.
 
-use std::process::Command;
-
-fn softskin(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_softskin"))
-        .args(args)
-        .output()
-        .expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::softskin;
 
 #[test]
 fn mechanics_json_has_the_contract_fields() {

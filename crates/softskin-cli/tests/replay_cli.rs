@@ -2,19 +2,9 @@
 //! errors, and the fixture logs' regeneration.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn softskin(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_softskin"))
-        .args(args)
-        .output()
-        .expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::softskin;
 
 fn dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("softskin-cli-replay-{}-{name}", std::process::id()));

@@ -1,19 +1,8 @@
 //! `softskin wren simulate`: the text and JSON outputs, and a one-line
 //! error with exit 2 on bad input.
 
-use std::process::Command;
-
-fn softskin(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_softskin"))
-        .args(args)
-        .output()
-        .expect("runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+mod common;
+use common::softskin;
 
 #[test]
 fn json_has_the_final_motion_and_the_series() {

@@ -1,6 +1,7 @@
 //! The host cylinder (seed 000 section 3.1.1) and its stiffnesses (eq. 17).
 
 use crate::error::ModelError;
+use crate::materials::{Hyperelastic, Material, NeoHookean};
 
 /// The soft host cylinder and its rigid end caps. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -24,6 +25,11 @@ pub struct Body {
     pub axial_stiffness: Option<f64>,
     /// Optional override of the torsional stiffness `K_t` (N m^2).
     pub torsional_stiffness: Option<f64>,
+    /// The host's hyperelastic law, used with the `strain_stiffening`
+    /// feature ([`host`](crate::host)); only its shape matters, its
+    /// small-strain modulus is rescaled to `youngs_modulus`. `None`: the
+    /// neo-Hookean solid (the nonlinearity of large stretches alone).
+    pub host_law: Option<Material>,
 }
 
 /// The stiffnesses that map resultants to the state (eq. 17).
@@ -65,6 +71,14 @@ impl Body {
         }
     }
 
+    /// The host law the `strain_stiffening` feature uses: `host_law`, or the
+    /// neo-Hookean solid of this body's modulus.
+    pub fn resolved_host_law(&self) -> Material {
+        self.host_law.unwrap_or(Material::NeoHookean(NeoHookean {
+            mu: self.youngs_modulus / 3.0,
+        }))
+    }
+
     /// Checks every field: lengths, mass, modulus and stiffnesses positive and
     /// finite, the Poisson ratio in (-1, 0.5].
     pub fn validate(&self) -> Result<(), ModelError> {
@@ -89,6 +103,18 @@ impl Body {
         }
         if let Some(k) = self.torsional_stiffness {
             positive("body.torsional_stiffness", k)?;
+        }
+        if let Some(law) = &self.host_law {
+            if matches!(law, Material::SensorLaw(_)) {
+                return Err(ModelError::BadHostLaw(
+                    "the sensor law (uniaxial only) cannot be a host law",
+                ));
+            }
+            if law.validate().is_err() || !(law.e0() > 0.0 && law.e0().is_finite()) {
+                return Err(ModelError::BadHostLaw(
+                    "invalid constants (the law must validate with E0 > 0)",
+                ));
+            }
         }
         Ok(())
     }

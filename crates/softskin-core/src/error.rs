@@ -45,6 +45,10 @@ pub enum ModelError {
         /// Index of the actuator.
         index: usize,
     },
+    /// The host law cannot serve as one (invalid constants, or the sensor
+    /// law, which is uniaxial only).
+    #[error("body.host_law: {0}")]
+    BadHostLaw(&'static str),
     /// A state with a non-finite component or a non-positive stretch.
     #[error("state must be finite with lambda > 0")]
     BadState,

@@ -24,10 +24,15 @@ pub struct Features {
     /// The twist `alpha_max` is free (eq. 17d); off: `alpha_max = 0`, as in
     /// the previous model whose state was `(kx, ky)` only.
     pub twist: bool,
+    /// The host's bending and axial resultants follow its hyperelastic law
+    /// (strain stiffening, issue 8; [`host`](crate::host)); off: linear
+    /// elastic `K_b`, `K_a` (eq. 17). Not part of the paper's model.
+    pub strain_stiffening: bool,
 }
 
 impl Features {
-    /// Every feature on (the paper's C/G/F/I combination, with twist).
+    /// The paper's full model: C/G/F/I, sensor plasticity and twist on;
+    /// strain stiffening (not in the paper) off.
     pub const ALL: Features = Features {
         compressibility: true,
         gravity: true,
@@ -35,6 +40,7 @@ impl Features {
         interface: true,
         sensor_plasticity: true,
         twist: true,
+        strain_stiffening: false,
     };
     /// The paper's previous model: no C/G/F/I, state `(kx, ky)` only.
     pub const PREVIOUS: Features = Features {
@@ -44,6 +50,7 @@ impl Features {
         interface: false,
         sensor_plasticity: false,
         twist: false,
+        strain_stiffening: false,
     };
     /// Only C (with twist), the paper's "C feature".
     pub const C: Features = Features {
@@ -53,6 +60,7 @@ impl Features {
         interface: false,
         sensor_plasticity: false,
         twist: true,
+        strain_stiffening: false,
     };
 
     /// A C/G/F/I combination of the paper's factorial study, with twist on
@@ -65,6 +73,7 @@ impl Features {
             interface: i,
             sensor_plasticity: f,
             twist: true,
+            strain_stiffening: false,
         }
     }
 }

@@ -110,6 +110,7 @@ mod tests {
             bending_stiffness: None,
             axial_stiffness: None,
             torsional_stiffness: None,
+            host_law: None,
         };
         let path = Path {
             beta0: 0.0,

@@ -28,6 +28,7 @@ pub mod error;
 pub mod estimate;
 pub mod features;
 pub mod frame;
+pub mod host;
 pub mod interface;
 pub mod kinematics;
 pub mod materials;

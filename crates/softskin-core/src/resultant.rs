@@ -248,6 +248,18 @@ pub fn evaluate_near(
             }
         }
     }
+    if f.strain_stiffening {
+        // the host's law: q + Delta(q) = g(q), i.e. g_eff = g - Delta (host.rs)
+        let c = crate::host::correction(seg, q, jacobian);
+        for i in 0..4 {
+            g[i] -= c.delta[i];
+            if jacobian {
+                for j in 0..4 {
+                    dg[(i, j)] -= c.jacobian[i][j];
+                }
+            }
+        }
+    }
     Evaluation {
         g,
         dg_dq: dg,

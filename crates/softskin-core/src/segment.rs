@@ -5,6 +5,8 @@
 use crate::body::{finite, positive, Body, Stiffness};
 use crate::error::ModelError;
 use crate::features::Features;
+use crate::host::section_rule;
+use crate::materials::Material;
 use crate::path::Path;
 use crate::quadrature::{gauss_legendre, NODES};
 use crate::sensor::SensorMemory;
@@ -58,6 +60,8 @@ pub struct Segment {
     nodes: [f64; NODES],
     weights: [f64; NODES],
     cache: [PathCache; MAX_PATHS],
+    host_law: Material,
+    section_rule: [[f64; 2]; NODES],
 }
 
 impl Segment {
@@ -103,6 +107,8 @@ impl Segment {
             nodes: x.map(|x| half * (x + 1.0)),
             weights: w.map(|w| half * w),
             cache: [EMPTY_CACHE; MAX_PATHS],
+            host_law: body.resolved_host_law(),
+            section_rule: section_rule(&x, &w),
         };
         seg.rebuild();
         Ok(seg)
@@ -110,6 +116,7 @@ impl Segment {
 
     fn rebuild(&mut self) {
         self.stiffness = self.body.stiffness();
+        self.host_law = self.body.resolved_host_law();
         let l = self.body.length;
         let mut n_act = 0;
         let mut n_sen = 0;
@@ -161,6 +168,18 @@ impl Segment {
                 0.0
             },
         ]
+    }
+
+    /// The host law of the `strain_stiffening` feature
+    /// ([`Body::resolved_host_law`]).
+    pub fn host_law(&self) -> Material {
+        self.host_law
+    }
+
+    /// Nodes `sin(theta)` and weights of the section integral of
+    /// [`host`](crate::host).
+    pub(crate) fn section_rule(&self) -> &[[f64; 2]; NODES] {
+        &self.section_rule
     }
 
     /// The body.

@@ -7,6 +7,7 @@ use crate::file::{
 };
 use softskin_core::actuator::Actuator;
 use softskin_core::body::Body;
+use softskin_core::materials::Material;
 use softskin_core::path::Path;
 use softskin_core::sensor::{Sensor, MAX_OGDEN_TERMS};
 use softskin_core::{Features, Segment};
@@ -15,8 +16,8 @@ impl ModelFile {
     /// The core segment this file describes, after [`ModelFile::validate`].
     ///
     /// The body's Young's modulus is `youngs_modulus`, or the `material`
-    /// preset's `E0` when the modulus is absent (the explicit value wins;
-    /// the preset's nonlinear law is not used yet). A path without `radius`
+    /// preset's `E0` when the modulus is absent (the explicit value wins);
+    /// the host law (strain stiffening) is `yeoh`, else the `material`'s. A path without `radius`
     /// gets `body.radius`; Ogden lists shorter than
     /// four terms are padded with zeros and `terms` set to their length.
     pub fn to_segment(&self) -> Result<Segment, ModelError> {
@@ -90,6 +91,7 @@ impl BodyFile {
             bending_stiffness: self.bending_stiffness,
             axial_stiffness: self.axial_stiffness,
             torsional_stiffness: self.torsional_stiffness,
+            host_law: self.host_law()?,
         })
     }
 
@@ -100,6 +102,10 @@ impl BodyFile {
             cap_length: b.cap_length,
             mass: b.mass,
             material: None,
+            yeoh: match b.host_law {
+                Some(Material::Yeoh(y)) => Some([y.c1, y.c2, y.c3]),
+                _ => None,
+            },
             youngs_modulus: Some(b.youngs_modulus),
             poisson_ratio: b.poisson_ratio,
             bending_stiffness: b.bending_stiffness,
@@ -119,6 +125,7 @@ impl FeaturesFile {
             interface: self.interface,
             sensor_plasticity: self.sensor_plasticity,
             twist: self.twist,
+            strain_stiffening: self.strain_stiffening,
         }
     }
 
@@ -131,6 +138,7 @@ impl FeaturesFile {
             interface: f.interface,
             sensor_plasticity: f.sensor_plasticity,
             twist: f.twist,
+            strain_stiffening: f.strain_stiffening,
         }
     }
 }

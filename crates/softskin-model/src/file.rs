@@ -9,7 +9,7 @@
 
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
-use softskin_core::materials::{Hyperelastic, Material, PRESETS};
+use softskin_core::materials::{Hyperelastic, Material, Yeoh, PRESETS};
 use softskin_core::segment::{PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
 
 /// One model file: a segment (host cylinder and skin) and its model
@@ -62,14 +62,20 @@ pub struct BodyFile {
     /// names the material. An unknown name is a validation error
     /// (`body.material: unknown material "x"; known: ...`).
     ///
-    /// The preset's nonlinear (hyperelastic) law is not used by the
-    /// mechanics yet: the segment is linear elastic with modulus `E`, and the
-    /// strain-stiffening of the host is a later issue. The name is kept when
-    /// a file is written back (TOML and JSON round trips preserve it), but
-    /// [`ModelFile::from_segment`] cannot know it (a core segment holds only
-    /// `E`) and leaves it out.
+    /// The preset's nonlinear (hyperelastic) law is the host law of the
+    /// `features.strain_stiffening` effect (unless `yeoh` gives one). The
+    /// name is kept when a file is written back (TOML and JSON round trips
+    /// preserve it), but [`ModelFile::from_segment`] cannot know it (a core
+    /// segment holds the law, not its name) and writes a Yeoh law as `yeoh`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub material: Option<String>,
+    /// The host's Yeoh constants `[C1, C2, C3]` (Pa), seed 001 (the
+    /// `I1`-only form): the host law of `features.strain_stiffening`, in
+    /// place of `material`'s. Only the shape matters (`C2/C1`, `C3/C1`): the
+    /// law's small-strain modulus is rescaled to the body's `E`. Absent, and
+    /// no `material`: the neo-Hookean solid.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub yeoh: Option<[f64; 3]>,
     /// Young's modulus of the host material (Pa). Required unless `material`
     /// is given; when both are given this value wins over the preset's `E0`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -104,6 +110,16 @@ impl BodyFile {
                 )
             }),
         }
+    }
+
+    /// The host law the segment's `strain_stiffening` feature uses: `yeoh`
+    /// when given, else `material`'s law, else `None` (the core's
+    /// neo-Hookean default).
+    pub fn host_law(&self) -> Result<Option<Material>, ModelError> {
+        if let Some([c1, c2, c3]) = self.yeoh {
+            return Ok(Some(Material::Yeoh(Yeoh { c1, c2, c3 })));
+        }
+        self.material_law()
     }
 
     /// The Young's modulus (Pa) the segment uses: `youngs_modulus` when
@@ -166,6 +182,11 @@ pub struct FeaturesFile {
     /// The twist of the top is free (this project's addition).
     #[serde(default = "yes")]
     pub twist: bool,
+    /// The host's bending and axial resultants follow its hyperelastic law
+    /// (`body.yeoh` or `body.material`; issue 8). Default `false`: linear
+    /// elastic, as in the paper.
+    #[serde(default)]
+    pub strain_stiffening: bool,
 }
 
 impl Default for FeaturesFile {
@@ -177,6 +198,7 @@ impl Default for FeaturesFile {
             interface: true,
             sensor_plasticity: true,
             twist: true,
+            strain_stiffening: false,
         }
     }
 }

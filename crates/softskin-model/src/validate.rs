@@ -77,6 +77,11 @@ fn validate_body(b: &BodyFile) -> Result<(), ModelError> {
     optional_positive("body.bending_stiffness", b.bending_stiffness)?;
     optional_positive("body.axial_stiffness", b.axial_stiffness)?;
     optional_positive("body.torsional_stiffness", b.torsional_stiffness)?;
+    if let Some([c1, c2, c3]) = b.yeoh {
+        positive("body.yeoh[0] (C1)", c1)?;
+        finite("body.yeoh[1] (C2)", c2)?;
+        finite("body.yeoh[2] (C3)", c3)?;
+    }
     Ok(())
 }
 

@@ -30,14 +30,18 @@ fn material_alone_gives_the_preset_e0() {
     assert!(m.body.material_law().unwrap().is_some());
     let seg = m.to_segment().unwrap();
     assert_eq!(seg.body().youngs_modulus, 216e3);
-    // the base preset states E = 216 kPa explicitly: same segment
-    assert_eq!(
-        seg,
-        preset("parallel-dragonskin10")
-            .unwrap()
-            .to_segment()
-            .unwrap()
-    );
+    // the base preset states E = 216 kPa explicitly: the same segment,
+    // but for the host law the material names (used by strain stiffening)
+    let plain = preset("parallel-dragonskin10")
+        .unwrap()
+        .to_segment()
+        .unwrap();
+    assert_eq!(seg.body().host_law, m.body.material_law().unwrap());
+    let with_law = softskin_core::body::Body {
+        host_law: seg.body().host_law,
+        ..*plain.body()
+    };
+    assert_eq!(seg, plain.with_body(with_law).unwrap());
 }
 
 #[test]
@@ -123,4 +127,79 @@ fn files_without_material_do_not_write_it() {
     assert_eq!(m.body.material, None);
     assert!(!m.to_toml_string().unwrap().contains("material"));
     assert!(!m.to_json_string().unwrap().contains("\"material\""));
+}
+
+#[test]
+fn strain_stiffening_takes_the_host_law_from_yeoh_else_material() {
+    use softskin_core::materials::{Material, Yeoh};
+    // off by default, and a preset file says nothing of it
+    let m = preset("parallel-dragonskin10").unwrap();
+    assert!(!m.features.strain_stiffening);
+    assert!(!m.to_toml_string().unwrap().contains("yeoh"));
+    let seg = m.to_segment().unwrap();
+    assert!(!seg.features().strain_stiffening);
+    assert_eq!(seg.body().host_law, None);
+
+    // material names the law
+    let text = toml_with("features.strain_stiffening", Value::Boolean(true));
+    let root: toml::Table = toml::from_str(&text).unwrap();
+    let mut root = root;
+    root.get_mut("body")
+        .and_then(Value::as_table_mut)
+        .unwrap()
+        .insert("material".into(), name("dragonskin10"));
+    let m = ModelFile::from_toml_str(&toml::to_string(&root).unwrap()).unwrap();
+    let seg = m.to_segment().unwrap();
+    assert!(seg.features().strain_stiffening);
+    assert_eq!(
+        seg.host_law(),
+        Material::Yeoh(Yeoh {
+            c1: 36e3,
+            c2: 0.25e3,
+            c3: 0.023e3
+        })
+    );
+
+    // an explicit yeoh wins, and survives the round trips
+    root.get_mut("body")
+        .and_then(Value::as_table_mut)
+        .unwrap()
+        .insert(
+            "yeoh".into(),
+            Value::Array(vec![
+                Value::Float(20e3),
+                Value::Float(5e3),
+                Value::Float(0.0),
+            ]),
+        );
+    let m = ModelFile::from_toml_str(&toml::to_string(&root).unwrap()).unwrap();
+    let seg = m.to_segment().unwrap();
+    assert_eq!(
+        seg.host_law(),
+        Material::Yeoh(Yeoh {
+            c1: 20e3,
+            c2: 5e3,
+            c3: 0.0
+        })
+    );
+    let back = ModelFile::from_toml_str(&m.to_toml_string().unwrap()).unwrap();
+    assert_eq!(back, m);
+    let back = ModelFile::from_json_str(&m.to_json_string().unwrap()).unwrap();
+    assert_eq!(back, m);
+    let from_seg = ModelFile::from_segment(&seg, "x", "y");
+    assert_eq!(from_seg.body.yeoh, Some([20e3, 5e3, 0.0]));
+    assert_eq!(from_seg.to_segment().unwrap(), seg);
+}
+
+#[test]
+fn bad_yeoh_constants_name_the_field() {
+    let arr = |c: [f64; 3]| Value::Array(c.iter().map(|&x| Value::Float(x)).collect());
+    assert_invalid(
+        ModelFile::from_toml_str(&toml_with("body.yeoh", arr([0.0, 1.0, 0.0]))),
+        "body.yeoh[0] (C1)",
+    );
+    assert_invalid(
+        ModelFile::from_toml_str(&toml_with("body.yeoh", arr([1e3, f64::NAN, 0.0]))),
+        "body.yeoh[1] (C2)",
+    );
 }

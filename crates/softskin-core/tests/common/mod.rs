@@ -26,6 +26,7 @@ pub fn body(e: f64) -> Body {
         bending_stiffness: None,
         axial_stiffness: None,
         torsional_stiffness: None,
+        host_law: None,
     }
 }
 

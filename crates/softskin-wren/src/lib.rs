@@ -12,7 +12,14 @@
 //!   the readings chosen where the printed equations are garbled;
 //! - [`identify`]: section IV, the identification Jacobian w.r.t.
 //!   `xi = (E_vw, E_tb, G_vw, G_tb, nu_vw, nu_tb)`, its scaled singular
-//!   values, the identifiable parameters and the observability index O1.
+//!   values, the identifiable parameters and the observability index O1;
+//! - [`measure`]: poses `rho`, actuators (a design under a pressure ramp),
+//!   the paper's C1-C3 / V1-V7, the sensitivities `J_xi`, `J_rho`;
+//! - [`accuracy`]: conditions (14) and (15) over Table II's workspace, the
+//!   admissible `dE`, `dnu` (Fig. 6) and the worst-case corner;
+//! - [`calibrate`]: Levenberg-Marquardt calibration of the identifiable
+//!   parameters, their covariance, the verification errors;
+//! - [`design`]: the search for rotary designs (Table V's goal).
 //!
 //! Everything is SI: m, Pa, rad. (The paper's tables are in mm, MPa, bar and
 //! degrees; [`chamber::Design::table1`] and [`chamber::Materials::TABLE1`]
@@ -28,9 +35,13 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod accuracy;
+pub mod calibrate;
 pub mod chamber;
+pub mod design;
 pub mod identify;
 pub mod kinematics;
+pub mod measure;
 pub mod shell;
 
 pub use identify::{identifiability, jacobian, Identifiability, Jacobian, Scaling};

@@ -1,7 +1,12 @@
 //! `softskin wren`: seed 002's rotary Wren actuator (`softskin-wren`).
 
 use crate::CliError;
+use softskin_wren::accuracy::{condition14, condition15, dxi, Inaccuracies, Sampling, Workspace};
+use softskin_wren::calibrate::{calibrate, errors, synthesize, CalibrationSettings, Measured};
 use softskin_wren::chamber::{Design, Materials};
+use softskin_wren::design::{search, SearchSettings, CALIBRATED};
+use softskin_wren::identify::{identifiability, Scaling, DPHI_Z, DU_Z, XI_NAMES};
+use softskin_wren::measure::{paper_calibration, paper_verification, xi_jacobian, Actuator};
 use softskin_wren::shell::{simulate, Settings};
 use softskin_wren::WrenError;
 
@@ -17,6 +22,14 @@ pub struct Args {
 pub enum WrenCommand {
     /// Finite-difference model of the Table I actuator under a pressure ramp: the top's motion.
     Simulate(SimulateArgs),
+    /// Identifiability (scaled singular values, O1) and condition (15) on the calibration actuators C1-C3.
+    Identify(IdentifyArgs),
+    /// Condition (14) over Table II's workspace: admissible dE, dnu (Fig. 6) and the worst-case corner.
+    Accuracy(AccuracyArgs),
+    /// Levenberg-Marquardt calibration of the identifiable parameters (synthetic or CSV measurements).
+    Calibrate(CalibrateArgs),
+    /// Search the workspace for rotary designs (|phi_z| > 15 deg, |u_z| < 0.1 mm over 0-1 bar).
+    Design(DesignArgs),
 }
 
 /// Arguments of `softskin wren simulate`.
@@ -50,6 +63,10 @@ fn wren_error(e: WrenError) -> CliError {
 pub fn run(args: &Args) -> Result<String, CliError> {
     match &args.command {
         WrenCommand::Simulate(a) => run_simulate(a),
+        WrenCommand::Identify(a) => run_identify(a),
+        WrenCommand::Accuracy(a) => run_accuracy(a),
+        WrenCommand::Calibrate(a) => run_calibrate(a),
+        WrenCommand::Design(a) => run_design(a),
     }
 }
 
@@ -92,4 +109,476 @@ fn run_simulate(a: &SimulateArgs) -> Result<String, CliError> {
             a.theta0, a.pressure, a.steps, a.nodes, u_z_mm, phi_z_deg, sim.stability_number
         ))
     }
+}
+
+/// Arguments of `softskin wren identify`.
+#[derive(clap::Args, Debug)]
+pub struct IdentifyArgs {
+    /// Column scaling: `paper` (eq. 19's dxi, dE = 75 MPa, dnu = 0.1) or `nominal` (Table I values).
+    #[arg(long, default_value = "paper")]
+    pub scaling: String,
+    /// Identifiability threshold on the scaled singular values (1 for `paper`, 1/delta for `nominal`).
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub threshold: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `softskin wren accuracy`.
+#[derive(clap::Args, Debug)]
+pub struct AccuracyArgs {
+    /// Number of theta0 values over [40, 85] deg.
+    #[arg(long, default_value_t = 10)]
+    pub theta0_levels: usize,
+    /// Levels of t0, t_vw, w_vw, n (2 = Table II's corners).
+    #[arg(long, default_value_t = 2)]
+    pub levels: usize,
+    /// The dnu at which the worst corner and the reduced workspace's dE are given.
+    #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
+    pub dnu: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `softskin wren calibrate`.
+#[derive(clap::Args, Debug)]
+pub struct CalibrateArgs {
+    /// Measurements CSV: `actuator,t0_mm,theta0_deg,t_vw_mm,w_vw_mm,n,pressure_bar,u_z_mm,phi_z_deg`
+    /// (`#` comments and a header allowed). Without it: synthetic C1-C3 measurements.
+    #[arg(long)]
+    pub measurements: Option<std::path::PathBuf>,
+    /// Synthetic truth: E_tb in MPa.
+    #[arg(long, default_value_t = 1.05, allow_negative_numbers = true)]
+    pub true_e_tb: f64,
+    /// Synthetic truth: G_tb in MPa.
+    #[arg(long, default_value_t = 0.47, allow_negative_numbers = true)]
+    pub true_g_tb: f64,
+    /// Seed of the synthetic noise (20 um, 0.5 deg standard deviations).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Synthetic measurements without noise.
+    #[arg(long)]
+    pub noise_free: bool,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `softskin wren design`.
+#[derive(clap::Args, Debug)]
+pub struct DesignArgs {
+    /// Grid levels of t0, theta0, t_vw, w_vw, n (comma-separated).
+    #[arg(long, default_value = "3,10,3,3,8", value_delimiter = ',')]
+    pub levels: Vec<usize>,
+    /// How many of the best grid designs are refined.
+    #[arg(long, default_value_t = 5)]
+    pub refine: usize,
+    /// How many designs to print.
+    #[arg(long, default_value_t = 5)]
+    pub keep: usize,
+    /// E_tb in MPa (default: the paper's calibrated 1.05).
+    #[arg(long, default_value_t = 1.05, allow_negative_numbers = true)]
+    pub e_tb: f64,
+    /// G_tb in MPa (default: the paper's calibrated 0.47).
+    #[arg(long, default_value_t = 0.47, allow_negative_numbers = true)]
+    pub g_tb: f64,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn json_out(v: &serde_json::Value) -> Result<String, CliError> {
+    serde_json::to_string_pretty(v).map_err(|e| CliError::Failed(e.to_string()))
+}
+
+fn design_json(d: &Design) -> serde_json::Value {
+    serde_json::json!({
+        "t0_mm": d.t0 * 1e3, "theta0_deg": d.theta0.to_degrees(), "t_vw_mm": d.t_vw * 1e3,
+        "w_vw_mm": d.w_vw * 1e3, "n": d.n, "r0_mm": d.r0 * 1e3, "l0_mm": d.l0 * 1e3,
+    })
+}
+
+fn design_text(d: &Design) -> String {
+    format!(
+        "t0 = {:.2} mm, theta0 = {:.1} deg, t_vw = {:.2} mm, w_vw = {:.2} mm, n = {}",
+        d.t0 * 1e3,
+        d.theta0.to_degrees(),
+        d.t_vw * 1e3,
+        d.w_vw * 1e3,
+        d.n
+    )
+}
+
+fn run_identify(a: &IdentifyArgs) -> Result<String, CliError> {
+    let scaling = match a.scaling.as_str() {
+        "paper" => Scaling::paper(),
+        "nominal" => Scaling::nominal(&Materials::TABLE1),
+        other => {
+            return Err(CliError::Input(format!(
+                "--scaling {other}: expected `paper` or `nominal`"
+            )))
+        }
+    };
+    let m = Materials::TABLE1;
+    let s = Settings::default();
+    let cal = paper_calibration();
+    let mut jacs = Vec::new();
+    for act in &cal {
+        jacs.push(xi_jacobian(act, &m, &s).map_err(wren_error)?);
+    }
+    let all = identifiability(&jacs, &scaling, a.threshold).map_err(wren_error)?;
+    let mut per = Vec::new();
+    for (act, j) in cal.iter().zip(&jacs) {
+        let one =
+            identifiability(std::slice::from_ref(j), &scaling, a.threshold).map_err(wren_error)?;
+        let full = Actuator {
+            pressures: (1..=10).map(|k| k as f64 * 1e4).collect(),
+            ..act.clone()
+        };
+        let c15 = condition15(&full, &m, &dxi(75e6, 0.1), &Inaccuracies::default(), &s)
+            .map_err(wren_error)?;
+        let row_min = |k: usize| {
+            let mut p = None;
+            for r in c15.rows.iter().rev() {
+                if r.noise[k] < r.signal[k] {
+                    p = Some(r.pressure / 1e5);
+                } else {
+                    break;
+                }
+            }
+            p
+        };
+        per.push((
+            act.name.clone(),
+            one.observability_index_o1,
+            c15.min_pressure.map(|p| p / 1e5),
+            row_min(0),
+            row_min(1),
+        ));
+    }
+    let names: Vec<&str> = (0..6)
+        .filter(|&j| all.identifiable[j])
+        .map(|j| XI_NAMES[j])
+        .collect();
+    if a.json {
+        return json_out(&serde_json::json!({
+            "scaling": a.scaling, "threshold": a.threshold,
+            "singular_values": all.singular_values, "identifiable": names,
+            "observability_index_o1": all.observability_index_o1,
+            "actuators": per.iter().map(|(n, o1, p, pu, pp)| serde_json::json!({
+                "name": n, "o1": o1, "condition15_min_pressure_bar": p,
+                "condition15_u_z_min_pressure_bar": pu, "condition15_phi_z_min_pressure_bar": pp,
+            })).collect::<Vec<_>>(),
+        }));
+    }
+    let mut t = format!(
+        "identifiability on C1-C3 ({} measurements, {} scaling, threshold {}):\n  singular values: {}\n  identifiable: {}\n",
+        all.measurements,
+        a.scaling,
+        a.threshold,
+        all.singular_values.iter().map(|x| format!("{x:.3e}")).collect::<Vec<_>>().join(" "),
+        names.join(", ")
+    );
+    for (n, o1, p, pu, pp) in &per {
+        let f = |x: &Option<f64>| x.map_or("never".to_string(), |v| format!("{v:.1} bar"));
+        t.push_str(&format!(
+            "  {n}: O1 = {o1:.4e}; condition (15) (dE = 75 MPa, dnu = 0.1) holds from {} (u_z row {}, phi_z row {})\n",
+            f(p), f(pu), f(pp)
+        ));
+    }
+    Ok(t.trim_end().to_string())
+}
+
+fn run_accuracy(a: &AccuracyArgs) -> Result<String, CliError> {
+    if a.theta0_levels == 0 || a.levels == 0 {
+        return Err(CliError::Input(
+            "--theta0-levels and --levels must be at least 1".into(),
+        ));
+    }
+    let sampling = Sampling {
+        theta0_levels: a.theta0_levels,
+        levels: a.levels,
+        reference_dnu: a.dnu,
+        dnu: vec![0.0, a.dnu],
+        ..Sampling::default()
+    };
+    let c = condition14(
+        &Workspace::table2(),
+        &sampling,
+        &Materials::TABLE1,
+        &Inaccuracies::default(),
+        &Settings::default(),
+    )
+    .map_err(|e| match e {
+        WrenError::Invalid { field: "dnu", .. } => CliError::Input(format!("--dnu {}: {e}", a.dnu)),
+        e => wren_error(e),
+    })?;
+    let reduced = c.admissible_de_over(70f64.to_radians(), 85f64.to_radians());
+    let worst = c
+        .worst
+        .ok_or_else(|| CliError::Failed("no sample evaluated".into()))?;
+    if a.json {
+        return json_out(&serde_json::json!({
+            "dnu": a.dnu,
+            "theta0_deg": c.theta0.iter().map(|t| t.to_degrees()).collect::<Vec<_>>(),
+            "de_max_u_z_mpa": c.de_max[0].iter().map(|r| r[1] / 1e6).collect::<Vec<_>>(),
+            "de_max_phi_z_mpa": c.de_max[1].iter().map(|r| r[1] / 1e6).collect::<Vec<_>>(),
+            "worst_per_theta0": c.worst_per_theta0.iter().map(|w| serde_json::json!({
+                "pressure_bar": w.pressure / 1e5, "design": design_json(&w.design)})).collect::<Vec<_>>(),
+            "worst": {"pressure_bar": worst.pressure / 1e5, "design": design_json(&worst.design)},
+            "reduced_workspace_de_max_mpa": reduced / 1e6,
+            "evaluated": c.evaluated, "skipped": c.skipped,
+        }));
+    }
+    let mut t = format!(
+        "condition (14) over Table II ({} samples, {} skipped for overlapping legs), dnu = {}:\n",
+        c.evaluated, c.skipped, a.dnu
+    );
+    for (i, th) in c.theta0.iter().enumerate() {
+        let w = &c.worst_per_theta0[i];
+        t.push_str(&format!(
+            "  theta0 = {:5.1} deg: dE <= {:8.1} MPa (u_z), {:8.1} MPa (phi_z); worst at P = {:.2} bar, {}\n",
+            th.to_degrees(),
+            c.de_max[0][i][1] / 1e6,
+            c.de_max[1][i][1] / 1e6,
+            w.pressure / 1e5,
+            design_text(&w.design)
+        ));
+    }
+    t.push_str(&format!(
+        "  reduced workspace theta0 in [70, 85] deg: dE <= {:.1} MPa (paper sets 75 MPa)",
+        reduced / 1e6
+    ));
+    Ok(t)
+}
+
+/// Parses the measurements CSV of `softskin wren calibrate --measurements`.
+fn read_measurements(path: &std::path::Path) -> Result<Vec<Measured>, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::Input(format!("{}: {e}", path.display())))?;
+    let mut out: Vec<Measured> = Vec::new();
+    for (ln, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || line.starts_with('#') || line.starts_with("actuator") {
+            continue;
+        }
+        let f: Vec<&str> = line.split(',').map(str::trim).collect();
+        let bad = |what: &str| CliError::Input(format!("{}:{}: {what}", path.display(), ln + 1));
+        if f.len() != 9 {
+            return Err(bad("expected 9 fields: actuator,t0_mm,theta0_deg,t_vw_mm,w_vw_mm,n,pressure_bar,u_z_mm,phi_z_deg"));
+        }
+        let num = |i: usize| -> Result<f64, CliError> {
+            f[i].parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    bad(&format!(
+                        "field {} ({:?}) is not a finite number",
+                        i + 1,
+                        f[i]
+                    ))
+                })
+        };
+        let n: u32 = f[5]
+            .parse()
+            .map_err(|_| bad("n must be a non-negative integer"))?;
+        let act = Actuator::from_table(f[0], num(1)?, num(2)?, num(3)?, num(4)?, n, &[]);
+        let (p, u, phi) = (num(6)? * 1e5, num(7)? * 1e-3, num(8)?.to_radians());
+        match out.iter_mut().find(|m| m.actuator.name == f[0]) {
+            Some(m) if m.actuator.design == act.design => {
+                m.actuator.pressures.push(p);
+                m.values.extend([u, phi]);
+            }
+            Some(_) => return Err(bad("actuator's design differs from its earlier rows")),
+            None => out.push(Measured {
+                actuator: Actuator {
+                    pressures: vec![p],
+                    ..act
+                },
+                values: vec![u, phi],
+            }),
+        }
+    }
+    if out.is_empty() {
+        return Err(CliError::Input(format!(
+            "{}: no measurements",
+            path.display()
+        )));
+    }
+    Ok(out)
+}
+
+fn run_calibrate(a: &CalibrateArgs) -> Result<String, CliError> {
+    let s = Settings::default();
+    let (noise_u, noise_phi) = if a.noise_free {
+        (0.0, 0.0)
+    } else {
+        (DU_Z, DPHI_Z)
+    };
+    let truth = Materials {
+        e_tb: a.true_e_tb * 1e6,
+        g_tb: a.true_g_tb * 1e6,
+        ..Materials::TABLE1
+    };
+    let input = |e: WrenError| match e {
+        WrenError::Invalid { field: "e_tb", .. } => {
+            CliError::Input(format!("--true-e-tb {}: {e}", a.true_e_tb))
+        }
+        WrenError::Invalid { field: "g_tb", .. } => {
+            CliError::Input(format!("--true-g-tb {}: {e}", a.true_g_tb))
+        }
+        e => wren_error(e),
+    };
+    let (cal, ver, source) = match &a.measurements {
+        Some(path) => (
+            read_measurements(path)?,
+            Vec::new(),
+            path.display().to_string(),
+        ),
+        None => (
+            synthesize(&paper_calibration(), &truth, &s, noise_u, noise_phi, a.seed)
+                .map_err(input)?,
+            synthesize(
+                &paper_verification(),
+                &truth,
+                &s,
+                noise_u,
+                noise_phi,
+                a.seed.wrapping_add(1),
+            )
+            .map_err(input)?,
+            format!(
+                "synthetic C1-C3 (truth E_tb = {} MPa, G_tb = {} MPa, {}, seed {})",
+                a.true_e_tb,
+                a.true_g_tb,
+                if a.noise_free {
+                    "no noise"
+                } else {
+                    "noise 20 um / 0.5 deg"
+                },
+                a.seed
+            ),
+        ),
+    };
+    let c =
+        calibrate(&cal, &Materials::TABLE1, &CalibrationSettings::default()).map_err(wren_error)?;
+    let before = errors(&ver, &Materials::TABLE1, &s).map_err(wren_error)?;
+    let after = errors(&ver, &c.estimate, &s).map_err(wren_error)?;
+    let est = c.estimate.to_array();
+    let params: Vec<serde_json::Value> = (0..6)
+        .map(|j| {
+            serde_json::json!({
+                "name": XI_NAMES[j], "value": est[j], "fitted": c.fitted[j],
+                "std_dev": if c.fitted[j] { serde_json::json!(c.std_dev[j]) } else { serde_json::Value::Null },
+            })
+        })
+        .collect();
+    let status = format!("{:?}", c.report.status);
+    if a.json {
+        return json_out(&serde_json::json!({
+            "source": source, "status": status, "converged": c.converged(),
+            "iterations": c.report.iterations, "initial_cost": c.report.initial_cost,
+            "final_cost": c.report.final_cost, "reduced_chi2": c.reduced_chi2,
+            "residuals": c.residuals, "parameters": params,
+            "singular_values": c.identifiability.singular_values,
+            "verification": before.iter().zip(&after).map(|(b, f)| serde_json::json!({
+                "name": b.name, "max_u_z_mm_before": b.max_u_z * 1e3, "max_u_z_mm_after": f.max_u_z * 1e3,
+                "max_phi_z_deg_before": b.max_phi_z.to_degrees(), "max_phi_z_deg_after": f.max_phi_z.to_degrees(),
+            })).collect::<Vec<_>>(),
+        }));
+    }
+    let mut t = format!(
+        "calibration on {source}: {status} after {} iterations, cost {:.4} -> {:.4} ({} residuals, reduced chi2 {:.3})\n",
+        c.report.iterations, c.report.initial_cost, c.report.final_cost, c.residuals, c.reduced_chi2
+    );
+    for j in 0..6 {
+        if c.fitted[j] {
+            t.push_str(&format!(
+                "  {:6} = {:.4e} +- {:.2e} (fitted)\n",
+                XI_NAMES[j], est[j], c.std_dev[j]
+            ));
+        } else {
+            t.push_str(&format!(
+                "  {:6} = {:.4e} (not identifiable: held at Table I)\n",
+                XI_NAMES[j], est[j]
+            ));
+        }
+    }
+    for (b, f) in before.iter().zip(&after) {
+        t.push_str(&format!(
+            "  {}: max error u_z {:.3} -> {:.3} mm, phi_z {:.2} -> {:.2} deg\n",
+            b.name,
+            b.max_u_z * 1e3,
+            f.max_u_z * 1e3,
+            b.max_phi_z.to_degrees(),
+            f.max_phi_z.to_degrees()
+        ));
+    }
+    if !c.converged() {
+        return Err(CliError::Failed(format!(
+            "calibration did not converge ({status}):\n{}",
+            t.trim_end()
+        )));
+    }
+    Ok(t.trim_end().to_string())
+}
+
+fn run_design(a: &DesignArgs) -> Result<String, CliError> {
+    let levels: [usize; 5] = a.levels.as_slice().try_into().map_err(|_| {
+        CliError::Input(format!(
+            "--levels: expected 5 comma-separated counts (t0, theta0, t_vw, w_vw, n), got {}",
+            a.levels.len()
+        ))
+    })?;
+    let m = Materials {
+        e_tb: a.e_tb * 1e6,
+        g_tb: a.g_tb * 1e6,
+        ..CALIBRATED
+    };
+    let settings = SearchSettings {
+        levels,
+        refine: a.refine,
+        keep: a.keep,
+        ..SearchSettings::default()
+    };
+    let r = search(&m, &settings).map_err(|e| match e {
+        WrenError::Invalid { field: "e_tb", .. } => {
+            CliError::Input(format!("--e-tb {}: {e}", a.e_tb))
+        }
+        WrenError::Invalid { field: "g_tb", .. } => {
+            CliError::Input(format!("--g-tb {}: {e}", a.g_tb))
+        }
+        WrenError::Invalid {
+            field: "levels", ..
+        } => CliError::Input(format!("--levels: {e}")),
+        e => wren_error(e),
+    })?;
+    if a.json {
+        return json_out(&serde_json::json!({
+            "grid_evaluated": r.grid_evaluated, "grid_feasible": r.grid_feasible,
+            "skipped": r.skipped, "refine_evaluated": r.refine_evaluated, "diverged": r.diverged,
+            "best": r.best.iter().map(|b| serde_json::json!({
+                "design": design_json(&b.design), "max_abs_u_z_mm": b.max_abs_u_z * 1e3,
+                "max_abs_phi_z_deg": b.max_abs_phi_z.to_degrees(), "u_z_mm": b.u_z * 1e3,
+                "phi_z_deg": b.phi_z.to_degrees(), "score": b.score, "feasible": b.feasible,
+            })).collect::<Vec<_>>(),
+        }));
+    }
+    let mut t = format!(
+        "design search (E_tb = {} MPa, G_tb = {} MPa): {} grid designs ({} meet the goal, {} skipped), {} refinement runs\n",
+        a.e_tb, a.g_tb, r.grid_evaluated, r.grid_feasible, r.skipped, r.refine_evaluated
+    );
+    for b in &r.best {
+        t.push_str(&format!(
+            "  {}: max|u_z| = {:.3} mm, max|phi_z| = {:.1} deg, score {:.3}{}\n",
+            design_text(&b.design),
+            b.max_abs_u_z * 1e3,
+            b.max_abs_phi_z.to_degrees(),
+            b.score,
+            if b.feasible { " (meets the goal)" } else { "" }
+        ));
+    }
+    Ok(t.trim_end().to_string())
 }

@@ -1,0 +1,135 @@
+//! `softskin wren identify | accuracy | calibrate | design`: outputs, and a
+//! one-line error with a non-zero exit on bad input.
+
+mod common;
+use common::softskin;
+
+#[test]
+fn identify_finds_e_tb_and_g_tb() {
+    let (code, out, err) = softskin(&["wren", "identify", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(v["identifiable"], serde_json::json!(["E_tb", "G_tb"]));
+    let acts = v["actuators"].as_array().expect("actuators");
+    assert_eq!(acts.len(), 3);
+    assert_eq!(acts[0]["name"], "C1");
+    let (code, out, _) = softskin(&["wren", "identify"]);
+    assert_eq!(code, 0);
+    assert!(out.contains("identifiable: E_tb, G_tb"), "{out}");
+}
+
+#[test]
+fn accuracy_reports_the_worst_corner() {
+    let (code, out, err) = softskin(&["wren", "accuracy", "--theta0-levels", "2", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(v["theta0_deg"].as_array().expect("theta0").len(), 2);
+    // at 85 deg the worst corner is the paper's (P = 1 bar, n = 10, ...)
+    let w = &v["worst_per_theta0"][1];
+    assert_eq!(w["pressure_bar"], 1.0);
+    assert_eq!(w["design"]["n"], 10);
+    assert_eq!(w["design"]["t0_mm"], 3.0);
+    let de = v["de_max_u_z_mpa"].as_array().expect("de");
+    assert!(de[1].as_f64().expect("f64") > de[0].as_f64().expect("f64"));
+}
+
+#[test]
+fn calibrate_synthetic_recovers_the_truth() {
+    let (code, out, err) = softskin(&[
+        "wren",
+        "calibrate",
+        "--true-e-tb",
+        "1.3",
+        "--true-g-tb",
+        "0.4",
+        "--noise-free",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(v["converged"], true);
+    let p = v["parameters"].as_array().expect("parameters");
+    assert_eq!(p[1]["name"], "E_tb");
+    assert_eq!(p[1]["fitted"], true);
+    assert!((p[1]["value"].as_f64().expect("E_tb") / 1.3e6 - 1.0).abs() < 1e-3);
+    assert!((p[3]["value"].as_f64().expect("G_tb") / 0.4e6 - 1.0).abs() < 1e-3);
+    assert_eq!(p[0]["fitted"], false);
+    assert!(p[0]["std_dev"].is_null());
+    for row in v["verification"].as_array().expect("verification") {
+        let b = row["max_u_z_mm_before"].as_f64().expect("before");
+        let a = row["max_u_z_mm_after"].as_f64().expect("after");
+        assert!(a < 0.01 * b, "{row}");
+    }
+}
+
+#[test]
+fn calibrate_reads_a_csv() {
+    let dir = std::env::temp_dir().join(format!("softskin-wren-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("dir");
+    let path = dir.join("m.csv");
+    // C1 measured values (from the model with E_tb = 1.05, G_tb = 0.47 MPa,
+    // rounded): only their format matters here
+    std::fs::write(
+        &path,
+        "# test\nactuator,t0_mm,theta0_deg,t_vw_mm,w_vw_mm,n,pressure_bar,u_z_mm,phi_z_deg\n\
+         C1,3,70,1,2.5,10,0.5,0.10,-12.0\nC1,3,70,1,2.5,10,0.6,0.13,-14.3\nC1,3,70,1,2.5,10,0.7,0.16,-16.5\n",
+    )
+    .expect("write");
+    let (code, out, err) = softskin(&[
+        "wren",
+        "calibrate",
+        "--measurements",
+        path.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("E_tb") && out.contains("(fitted)"), "{out}");
+    std::fs::write(&path, "C1,3,70,1,2.5,10,0.5,abc,-12.0\n").expect("write");
+    let (code, _, err) = softskin(&[
+        "wren",
+        "calibrate",
+        "--measurements",
+        path.to_str().expect("utf8"),
+    ]);
+    assert_eq!(code, 2);
+    assert!(err.contains(":1:") && err.contains("field 8"), "{err}");
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn design_on_a_small_grid() {
+    let (code, out, err) = softskin(&[
+        "wren",
+        "design",
+        "--levels",
+        "1,3,1,1,2",
+        "--refine",
+        "1",
+        "--keep",
+        "2",
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    let best = v["best"].as_array().expect("best");
+    assert_eq!(best.len(), 2);
+    assert!(best[0]["score"].as_f64().expect("s") >= best[1]["score"].as_f64().expect("s"));
+    assert!(best[0]["max_abs_phi_z_deg"].as_f64().expect("phi") > 1.0);
+}
+
+#[test]
+fn bad_inputs_are_one_line_and_exit_2() {
+    for args in [
+        &["wren", "design", "--levels", "1,2,3"][..],
+        &["wren", "design", "--levels", "1,0,1,1,1"][..],
+        &["wren", "calibrate", "--true-e-tb", "-1"][..],
+        &["wren", "identify", "--scaling", "bogus"][..],
+        &["wren", "accuracy", "--dnu", "-0.1"][..],
+        &["wren", "calibrate", "--measurements", "/nonexistent/m.csv"][..],
+    ] {
+        let (code, _, err) = softskin(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("softskin: error:"), "{args:?}: {err}");
+    }
+}

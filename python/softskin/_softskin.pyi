@@ -29,7 +29,11 @@ __all__ = [
     "preset_source",
     "presets",
     "read_log",
+    "wren_accuracy",
+    "wren_calibrate",
+    "wren_design_search",
     "wren_fig3",
+    "wren_identify",
     "wren_simulate",
 ]
 __version__: str
@@ -319,6 +323,34 @@ def wren_simulate(
     load_steps: int = 200,
     nodes: int = 21,
     design: Optional[Dict[str, Any]] = None,
+    materials: Optional[Dict[str, Any]] = None,
+) -> Dict[str, Any]: ...
+def wren_identify(
+    scaling: str = "paper", threshold: float = 1.0, de: float = 75e6, dnu: float = 0.1
+) -> Dict[str, Any]: ...
+def wren_accuracy(
+    theta0_levels: int = 10,
+    levels: int = 2,
+    pressures: Optional[List[float]] = None,
+    dnu: Optional[List[float]] = None,
+    reference_dnu: float = 0.1,
+    theta0_min_deg: float = 40.0,
+    theta0_max_deg: float = 85.0,
+) -> Dict[str, Any]: ...
+def wren_calibrate(
+    measurements: Optional[List[Dict[str, Any]]] = None,
+    truth: Optional[Dict[str, Any]] = None,
+    noise: bool = True,
+    seed: int = 1,
+) -> Dict[str, Any]: ...
+def wren_design_search(
+    levels: Tuple[int, int, int, int, int] = (3, 10, 3, 3, 8),
+    refine: int = 5,
+    keep: int = 10,
+    materials: Optional[Dict[str, Any]] = None,
+    min_rotation_deg: float = 15.0,
+    max_translation: float = 1e-4,
+    pressure: float = 1e5,
 ) -> Dict[str, Any]: ...
 def wren_fig3(
     theta0_deg: Optional[Sequence[float]] = None,

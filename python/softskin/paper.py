@@ -208,14 +208,9 @@ class Comparison(NamedTuple):
     """Where the paper's value is (seed file and table)."""
 
 
-def compare(presets: Optional[Iterable[str]] = None, steps: int = 10) -> List[Comparison]:
-    """Each paper number a model of this project predicts, with the model's
-    value and the ratio model / paper.
-
-    Today: the maximum travel of the tracked points (seed 000, section 4.1.1
-    and 4.4) under the paper's sweep protocol, for each of the five presets
-    (or those in ``presets``).
-    """
+def _seed000_rows(presets: Optional[Iterable[str]], steps: int) -> List[Comparison]:
+    """Seed 000: the maximum travel of the tracked points (sections 4.1.1
+    and 4.4) under the paper's sweep protocol, per preset."""
     t = load("seed000_max_travel")
     wanted = None if presets is None else set(presets)
     out: List[Comparison] = []
@@ -239,4 +234,140 @@ def compare(presets: Optional[Iterable[str]] = None, steps: int = 10) -> List[Co
         unknown = wanted - {str(p) for p in t["preset"]}
         if unknown:
             raise ValueError(f"no paper number for {sorted(unknown)}; the cases are {list(t['preset'])}")
+    return out
+
+
+def _row(quantity: str, case: str, paper: float, model: float, units: str, source: str) -> Comparison:
+    ratio = model / paper if paper != 0 else float("nan")
+    return Comparison(quantity, case, float(paper), float(model), ratio, units, source)
+
+
+def _zero_crossing(x: np.ndarray, y: np.ndarray) -> float:
+    """The first x where y changes sign (linear interpolation); NaN if none."""
+    for i in range(len(x) - 1):
+        if y[i] == 0.0:
+            return float(x[i])
+        if y[i] * y[i + 1] < 0.0:
+            return float(x[i] - y[i] * (x[i + 1] - x[i]) / (y[i + 1] - y[i]))
+    return float("nan")
+
+
+def _seed002_rows() -> List[Comparison]:
+    """Seed 002 (the Wren rotary actuator): Fig. 5's features (Table I
+    model), the identifiable set and condition (15) on C1-C3, condition
+    (14)'s admissible dE and worst-case corner (Fig. 6), and R1-R3's motion
+    at 0.92 bar with the paper's calibrated moduli, against the text."""
+    from . import wren
+
+    res_t = load("seed002_results")
+    res = quantities("seed002_results")
+    src = f"{res_t.seed}: {res_t.table}"
+    out: List[Comparison] = []
+
+    # Fig. 5 (section III.C), Table I at 1 bar, theta0 = 40..85 deg
+    thetas = np.arange(40.0, 86.0, 5.0)
+    finals = [wren.simulate(float(t)) for t in thetas]
+    u1 = np.array([f["u_z"][-1] for f in finals]) * 1e3
+    phi1 = np.degrees(np.array([f["phi_z"][-1] for f in finals]))
+    out.append(_row("zero_translation_theta0", "Table I, 1 bar", res["pure_rotation_theta0"],
+                    _zero_crossing(thetas, u1), "deg", src))
+    out.append(_row("fig5_most_negative_translation", "Table I, 1 bar, theta0 40-85 deg",
+                    -res["fig5_translation_axis"], float(u1.min()), "mm", src + " (Fig. 5 axis extent)"))
+    out.append(_row("fig5_largest_rotation", "Table I, 1 bar, theta0 40-85 deg",
+                    res["fig5_rotation_axis"], float(np.abs(phi1).max()), "deg", src + " (Fig. 5 axis extent)"))
+
+    # identifiability and condition (15) on C1-C3 (section IV.B, Table III)
+    ident = wren.identify()
+    names = [n for n, ok in zip(ident["names"], ident["identifiable"]) if ok]
+    out.append(_row("identifiable_parameters", "C1-C3: " + ", ".join(names), res["identifiable_parameters"],
+                    float(len(names)), "-", src))
+    t3 = load("seed002_table3_poses")
+    t3_src = f"{t3.seed}: {t3.table}"
+    for a, name, pmin in zip(ident["actuators"], t3["actuator"], t3["condition_min_pressure"]):
+        p = a["condition15_min_pressure"]
+        out.append(_row("condition15_min_pressure", str(name), float(pmin),
+                        float("nan") if p is None else p / 1e5, "bar", t3_src))
+
+    # condition (14) over Table II (Fig. 6) and the worst-case corner
+    acc = wren.accuracy()
+    th = np.degrees(acc["theta0"])
+    k = int(np.argmin(np.abs(acc["dnu"] - 0.1)))
+    out.append(_row("fig6_zero_de_theta0", "u_z row, dnu = 0.1", res["fig6_zero_de_theta0"],
+                    _zero_crossing(th, acc["de_max_u_z"][:, k]), "deg", src))
+    out.append(_row("accuracy_modulus", "theta0 70-85 deg, dnu = 0.1", res["accuracy_modulus"],
+                    acc["reduced_de_max"] / 1e6, "MPa", src + " (the paper sets dE below the admissible value)"))
+    # the reduced workspace's worst sample: the theta0 >= 70 deg with the
+    # smallest joint admissible dE at dnu = 0.1
+    idx = [i for i, t in enumerate(th) if t >= 70.0 - 1e-9]
+    i_worst = min(idx, key=lambda i: float(acc["de_max_joint"][i, k]))
+    worst = acc["worst_per_theta0"][i_worst]
+    d = worst["design"]
+    corner = [
+        ("worst_corner_pressure", worst["pressure"] / 1e5, "bar"),
+        ("worst_corner_t0", d["t0"] * 1e3, "mm"),
+        ("worst_corner_t_vw", d["t_vw"] * 1e3, "mm"),
+        ("worst_corner_w_vw", d["w_vw"] * 1e3, "mm"),
+        ("worst_corner_n", float(d["n"]), "-"),
+    ]
+    for q, v, units in corner:
+        out.append(_row(q, f"theta0 {th[i_worst]:.0f} deg", res[q], v, units, src))
+
+    # R1-R3 with the calibrated moduli at 0.92 bar (section V; the text
+    # gives R2's numbers and says R1 and R3 are close)
+    t5 = load("seed002_table5_rotary_actuators")
+    p = res["R2_pressure"] * 1e5
+    for i, actuator in enumerate(t5["actuator"]):
+        design = {
+            "t0": float(t5["t0"][i]) * 1e-3,
+            "theta0": float(np.radians(float(t5["theta0"][i]))),
+            "t_vw": float(t5["t_vw"][i]) * 1e-3,
+            "w_vw": float(t5["w_vw"][i]) * 1e-3,
+            "n": int(t5["n"][i]),
+        }
+        sim = wren.simulate(pressure=p, design=design, materials=wren.CALIBRATED)
+        name = str(actuator)
+        note = "" if name == "R2" else " (R2's value; R1-R3 close)"
+        out.append(_row("rotation_0.92bar", name, res["R2_rotation"], float(np.degrees(abs(sim["phi_z"][-1]))),
+                        "deg", src + note))
+        out.append(_row("translation_0.92bar", name, res["R2_translation"], float(abs(sim["u_z"][-1]) * 1e3),
+                        "mm", src + note))
+    return out
+
+
+# The seeds compare() knows. Seed 001 (Yeoh silicones in PneuNets) will add
+# its rows here: a function returning a list of Comparison.
+_SEEDS = ("000", "002")
+
+
+def compare(
+    presets: Optional[Iterable[str]] = None,
+    steps: int = 10,
+    seeds: Iterable[str] = ("000",),
+) -> List[Comparison]:
+    """Each paper number a model of this project predicts, with the model's
+    value and the ratio model / paper.
+
+    ``seeds`` selects the papers (default seed 000 only):
+
+    - ``"000"``: the maximum travel of the tracked points (seed 000,
+      sections 4.1.1 and 4.4) under the paper's sweep protocol, for each of
+      the five presets (or those in ``presets``; ``steps`` per sweep);
+    - ``"002"``: the Wren actuator: Fig. 5's zero-translation angle, most
+      negative translation and largest rotation at 1 bar (Table I), the
+      identifiable set and condition (15)'s pressures on C1-C3, condition
+      (14)'s admissible dE and worst-case corner (Fig. 6), and R1-R3's
+      rotation and translation at 0.92 bar with the calibrated moduli
+      against the text's R2 numbers. Figure read-offs are approximate
+      (their source says so).
+    """
+    chosen = [str(s) for s in seeds]
+    unknown = [s for s in chosen if s not in _SEEDS]
+    if unknown:
+        raise ValueError(f"no comparison for seed(s) {unknown}; the seeds are {list(_SEEDS)}")
+    out: List[Comparison] = []
+    for seed in chosen:
+        if seed == "000":
+            out.extend(_seed000_rows(presets, steps))
+        elif seed == "002":
+            out.extend(_seed002_rows())
     return out

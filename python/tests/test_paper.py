@@ -179,3 +179,41 @@ def test_max_travel_is_the_sweep_protocol(model):
         best = max(best, softskin.sweep(model, a)["travel"].max())
     assert t == best
     assert paper.max_travel("parallel-dragonskin10") == t
+
+
+def test_compare_seed002():
+    rows = paper.compare(seeds=("002",))
+    by = {(r.quantity, r.case.split(":")[0]): r for r in rows}
+    for r in rows:
+        assert "002_" in r.source, r
+        if not math.isnan(r.model) and r.paper != 0:
+            assert math.isclose(r.ratio, r.model / r.paper)
+    # the identifiable set is the paper's
+    ident = by[("identifiable_parameters", "C1-C3")]
+    assert ident.case == "C1-C3: E_tb, G_tb" and ident.model == ident.paper == 2
+    # the worst-case corner is the paper's
+    for q in ("worst_corner_pressure", "worst_corner_t0", "worst_corner_t_vw", "worst_corner_w_vw", "worst_corner_n"):
+        (r,) = [x for x in rows if x.quantity == q]
+        assert r.model == pytest.approx(r.paper), r
+    # Fig. 5: a zero-translation angle inside the workspace, rotations of tens of degrees
+    z = by[("zero_translation_theta0", "Table I, 1 bar")]
+    assert 40 < z.model < 85
+    rot = [x for x in rows if x.quantity == "fig5_largest_rotation"][0]
+    assert 10 < rot.model < 90
+    # R1-R3 at 0.92 bar: rotations of the paper's order, translations below 1 mm
+    for name in ("R1", "R2", "R3"):
+        assert 0.5 < by[("rotation_0.92bar", name)].ratio < 2.0
+        assert by[("translation_0.92bar", name)].model < 1.0
+    both = paper.compare(["parallel-dragonskin10"], seeds=("000", "002"))
+    assert both[0].case == "parallel-dragonskin10" and len(both) == 1 + len(rows)
+    with pytest.raises(ValueError, match="no comparison for seed"):
+        paper.compare(seeds=("009",))
+
+
+def test_seed002_results_rows():
+    res = paper.quantities("seed002_results")
+    assert res["identifiable_parameters"] == 2
+    assert (res["worst_corner_pressure"], res["worst_corner_t0"], res["worst_corner_t_vw"],
+            res["worst_corner_w_vw"], res["worst_corner_n"]) == (1, 3, 1, 2.5, 10)
+    kinds = set(paper.load("seed002_results")["kind"])
+    assert kinds == {"result", "accuracy", "setting", "figure"}

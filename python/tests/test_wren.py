@@ -69,3 +69,95 @@ def test_fig3_family():
         w.fig3(points=1)
     with pytest.raises(ValueError, match="theta0"):
         w.fig3([180.0])
+
+
+def test_simulate_takes_materials():
+    base = w.simulate(70.0, load_steps=50, nodes=11)
+    cal = w.simulate(70.0, load_steps=50, nodes=11, materials=w.CALIBRATED)
+    # a stiffer TangoBlack shear modulus turns the top less... and the
+    # calibrated moduli flip the translation's sign (Fig. 10)
+    assert base["u_z"][-1] * cal["u_z"][-1] < 0
+    with pytest.raises(ValueError, match="unknown field"):
+        w.simulate(materials={"E": 1.0})
+    with pytest.raises(ValueError, match="g_tb"):
+        w.simulate(materials={"g_tb": -1.0})
+
+
+def test_identify_finds_e_tb_and_g_tb():
+    r = w.identify()
+    assert list(r["names"]) == ["E_vw", "E_tb", "G_vw", "G_tb", "nu_vw", "nu_tb"]
+    np.testing.assert_array_equal(r["identifiable"], [False, True, False, True, False, False])
+    assert np.all(np.diff(r["singular_values"]) <= 0)
+    assert [a["name"] for a in r["actuators"]] == ["C1", "C2", "C3"]
+    c1 = r["actuators"][0]
+    assert c1["condition15_min_pressure_u_z"] <= c1["condition15_min_pressure"]
+    with pytest.raises(ValueError, match="scaling"):
+        w.identify(scaling="bogus")
+
+
+def test_calibrate_synthetic_recovers_the_truth():
+    truth = {"e_tb": 1.3e6, "g_tb": 0.42e6}
+    r = w.calibrate(truth=truth, seed=3)
+    assert r["converged"], r["status"]
+    np.testing.assert_array_equal(r["fitted"], [False, True, False, True, False, False])
+    est = r["estimate"]
+    for j, key in ((1, "e_tb"), (3, "g_tb")):
+        assert abs(est[key] - truth[key]) < 3 * r["std_dev"][j], (key, est[key], r["std_dev"][j])
+    assert np.isnan(r["std_dev"][[0, 2, 4, 5]]).all()
+    assert est["e_vw"] == 1830e6 and est["nu_tb"] == 0.5
+    assert r["covariance"].shape == (6, 6)
+    assert r["final_cost"] < r["initial_cost"]
+    # without noise the verification errors (V1-V7) all but vanish
+    clean = w.calibrate(truth=truth, noise=False)
+    for v in clean["verification"]:
+        assert v["max_u_z_after"] < 0.05 * v["max_u_z_before"], v
+        assert v["max_phi_z_after"] < 0.05 * v["max_phi_z_before"], v
+
+
+def test_calibrate_given_measurements_round_trip():
+    # measurements made by the model itself (no noise) at known moduli
+    design = {"n": 10, "theta0": np.radians(70.0)}
+    truth = {"e_tb": 1.2e6, "g_tb": 0.4e6}
+    sim = w.simulate(pressure=0.7e5, load_steps=200, design=design, materials=truth)
+    pick = [int(k) for k in np.linspace(0, 200, 8)[1:]]
+    meas = [{
+        "name": "C1",
+        "design": design,
+        "pressure": sim["pressure"][pick],
+        "u_z": sim["u_z"][pick],
+        "phi_z": sim["phi_z"][pick],
+    }]
+    r = w.calibrate(meas)
+    assert r["converged"]
+    assert r["estimate"]["e_tb"] == pytest.approx(1.2e6, rel=2e-3)
+    assert r["estimate"]["g_tb"] == pytest.approx(0.4e6, rel=2e-3)
+    assert r["verification"] == []
+    with pytest.raises(ValueError, match="missing key"):
+        w.calibrate([{"name": "x"}])
+    with pytest.raises(ValueError, match="u_z"):
+        w.calibrate([dict(meas[0], u_z=[0.0])])
+
+
+def test_accuracy_worst_corner():
+    a = w.accuracy(theta0_levels=2, theta0_min_deg=70.0, pressures=[1e5], dnu=[0.0, 0.1])
+    assert a["de_max_u_z"].shape == (2, 2) and a["de_max_joint"].shape == (2, 2)
+    # larger leg angles admit larger modulus errors; dnu costs some
+    assert a["de_max_u_z"][1, 1] > a["de_max_u_z"][0, 1]
+    assert np.all(a["de_max_u_z"][:, 1] <= a["de_max_u_z"][:, 0])
+    d = a["worst"]["design"]
+    assert (a["worst"]["pressure"], d["n"], d["t0"], d["t_vw"], d["w_vw"]) == (1e5, 10, 3e-3, 1e-3, 2.5e-3)
+    assert a["reduced_de_max"] == pytest.approx(a["de_max_joint"][:, 1].min())
+    with pytest.raises(ValueError, match="pressures"):
+        w.accuracy(pressures=[-1.0])
+
+
+def test_design_search_small_grid():
+    r = w.design_search(levels=(1, 3, 1, 1, 2), refine=1, keep=3)
+    best = r["best"]
+    assert 1 <= len(best) <= 3
+    assert [b["score"] for b in best] == sorted((b["score"] for b in best), reverse=True)
+    assert all(b["feasible"] == (b["score"] > 1) for b in best)
+    loose = w.design_search(levels=(1, 3, 1, 1, 2), refine=0, keep=1, min_rotation_deg=5.0, max_translation=5e-4)
+    assert loose["best"][0]["feasible"] and loose["grid_feasible"] > 0
+    with pytest.raises(ValueError, match="levels"):
+        w.design_search(levels=(1, 2, 3))

@@ -55,5 +55,6 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(materials::material_names, m)?)?;
     m.add_function(wrap_pyfunction!(wren::wren_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(wren::wren_fig3, m)?)?;
+    wren::register(m)?;
     Ok(())
 }

@@ -11,9 +11,12 @@
 //!   the estimator;
 //! - [`wren`]: seed 002's Wren-reinforced rotary actuator: kinematics, the
 //!   homogenised orthotropic chamber and its finite-difference shell model;
+//! - [`spa`]: seed 001's PneuNet bending actuator: the reduced-order moment
+//!   balance of cavity pressure against a hyperelastic wall;
 #![forbid(unsafe_code)]
 
 pub use softskin_core as core;
 pub use softskin_model as model;
 pub use softskin_replay as replay;
+pub use softskin_spa as spa;
 pub use softskin_wren as wren;

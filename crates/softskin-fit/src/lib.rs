@@ -6,3 +6,5 @@
 //! material laws to stress-stretch data (issue 8).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+
+pub mod material_fit;

@@ -8,7 +8,7 @@ use std::path::PathBuf;
 /// Arguments of `softskin simulate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A preset name (e.g. parallel-dragonskin10) or a model file (.toml/.json): the truth model.
+    /// A preset name (e.g. parallel-dragonskin10) or a model file (.toml/.json): the estimating model, attached to the log (the truth too, unless --set changes it).
     #[arg(long, default_value = "parallel-dragonskin10")]
     pub model: String,
     /// sweep (each actuator alone, 0 -> P_max, eight rim markers), spiral or square (top-cap centre traces).
@@ -17,6 +17,16 @@ pub struct Args {
     /// Standard deviation of the sensor-length and marker noise, in mm.
     #[arg(long, default_value_t = 0.0)]
     pub noise: f64,
+    /// Sensor-length noise in mm, in place of --noise.
+    #[arg(long)]
+    pub sensor_noise: Option<f64>,
+    /// Marker noise per coordinate in mm, in place of --noise.
+    #[arg(long)]
+    pub marker_noise: Option<f64>,
+    /// An effect the estimating model lacks: key=value applied to the truth model only
+    /// (e.g. features.gravity=true, body.torsional_stiffness=2e-3, paths[*].interface_stiffness=300); repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -53,6 +63,9 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let opts = SimulateOptions {
         protocol: args.protocol,
         noise: args.noise * 1e-3,
+        sensor_noise: args.sensor_noise.map(|v| v * 1e-3),
+        marker_noise: args.marker_noise.map(|v| v * 1e-3),
+        set: args.set.clone(),
         seed: args.seed,
         rate: args.rate,
         steps: args.steps,
@@ -71,6 +84,12 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         args.noise,
         args.seed
     );
+    if !args.set.is_empty() {
+        text.push_str(&format!(
+            "\ntruth = model with {} (recorded in the log's softskin.truth metadata)",
+            args.set.join(", ")
+        ));
+    }
     if args.protocol != Protocol::Sweep {
         text.push_str(&format!(
             "\ntip within {:.3} mm of the planned trace; {} targets out of reach",

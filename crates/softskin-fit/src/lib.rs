@@ -7,4 +7,20 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
-pub mod material_fit;
+pub mod calibrate;
+pub mod dataset;
+pub mod diagnose;
+pub mod effects;
+pub mod error;
+pub mod identify;
+pub mod locate;
+pub mod params;
+pub mod predict;
+
+pub use calibrate::{calibrate, Calibration, CalibrationSettings, FitStatus, Fitted};
+pub use dataset::{Dataset, Noise, Sample};
+pub use diagnose::{assess, diagnose, Assessment, DiagnoseSettings, Diagnosis, Step};
+pub use effects::{catalog, Effect};
+pub use error::FitError;
+pub use params::Param;
+pub use predict::{predict, Prediction};

@@ -30,6 +30,7 @@ pub mod error;
 pub mod file;
 pub mod io;
 pub mod presets;
+pub mod set;
 pub mod validate;
 
 pub use error::ModelError;

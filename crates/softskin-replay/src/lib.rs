@@ -31,6 +31,7 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+pub mod dataset;
 pub mod error;
 pub mod log;
 pub mod reader;

@@ -19,10 +19,13 @@
 //!   three turns; the square has a half side of 50 % of the reach and is
 //!   entered from the centre.
 //!
-//! The log's model attachment is the truth model: no effect is left out of
-//! the estimating model yet (the `--set` effect parameters belong with the
-//! effect catalog, not written yet), and the `softskin.truth` metadata
-//! record says so.
+//! The log's model attachment is the *estimating* model, the model as
+//! given. [`SimulateOptions::set`] changes the *truth* only (`--set
+//! key=value`, [`ModelFile::with_set`]): an effect the estimating model
+//! lacks, e.g. `features.gravity=true` or `body.torsional_stiffness=2e-3`.
+//! The `softskin.truth` metadata record holds the truth model whole
+//! (`truth_toml`) and the assignments (`effects`); without any, the truth is
+//! the attached model and the record says so.
 
 use crate::error::ReplayError;
 use crate::schema::*;
@@ -76,6 +79,12 @@ pub struct SimulateOptions {
     pub protocol: Protocol,
     /// Standard deviation of the sensor-length and marker noise (m).
     pub noise: f64,
+    /// Sensor-length noise (m), in place of `noise` when given.
+    pub sensor_noise: Option<f64>,
+    /// Marker noise per coordinate (m), in place of `noise` when given.
+    pub marker_noise: Option<f64>,
+    /// Assignments `key=value` applied to the truth model only.
+    pub set: Vec<String>,
     /// Seed of the noise.
     pub seed: u64,
     /// Sample rate (Hz).
@@ -93,6 +102,9 @@ impl Default for SimulateOptions {
         Self {
             protocol: Protocol::Sweep,
             noise: 0.0,
+            sensor_noise: None,
+            marker_noise: None,
+            set: Vec::new(),
             seed: 1,
             rate: 30.0,
             steps: 10,
@@ -297,12 +309,35 @@ pub fn simulate(
     options: &SimulateOptions,
     out: &Path,
 ) -> Result<SimulateSummary, ReplayError> {
-    if !(options.noise >= 0.0 && options.noise.is_finite()) {
-        return Err(ReplayError::Options(format!(
-            "--noise must be finite and >= 0, got {} mm",
-            options.noise * 1e3
-        )));
+    let sensor_sd = options.sensor_noise.unwrap_or(options.noise);
+    let marker_sd = options.marker_noise.unwrap_or(options.noise);
+    for (flag, v) in [
+        ("--noise", options.noise),
+        ("--sensor-noise", sensor_sd),
+        ("--marker-noise", marker_sd),
+    ] {
+        if !(v >= 0.0 && v.is_finite()) {
+            return Err(ReplayError::Options(format!(
+                "{flag} must be finite and >= 0, got {} mm",
+                v * 1e3
+            )));
+        }
     }
+    let mut truth = model.clone();
+    for a in &options.set {
+        truth = truth.with_set(a).map_err(|error| ReplayError::Model {
+            source_name: format!("{model_name} with --set {a}"),
+            error,
+        })?;
+    }
+    let truth_seg = truth.to_segment().map_err(|error| ReplayError::Model {
+        source_name: format!("{model_name} (truth)"),
+        error,
+    })?;
+    let truth_toml = truth.to_toml_string().map_err(|error| ReplayError::Model {
+        source_name: model_name.into(),
+        error,
+    })?;
     if !(options.rate > 0.0 && options.rate.is_finite()) {
         return Err(ReplayError::Options(format!(
             "--rate must be > 0 Hz, got {}",
@@ -329,11 +364,18 @@ pub fn simulate(
     meta.insert("model_toml".into(), toml.clone());
     meta.insert("protocol".into(), options.protocol.name().into());
     meta.insert("noise_m".into(), format!("{:e}", options.noise));
+    meta.insert("sensor_noise_m".into(), format!("{sensor_sd:e}"));
+    meta.insert("marker_noise_m".into(), format!("{marker_sd:e}"));
+    meta.insert("truth_toml".into(), truth_toml);
     meta.insert("seed".into(), options.seed.to_string());
     meta.insert("rate_hz".into(), options.rate.to_string());
     meta.insert(
         "effects".into(),
-        "none: the attached estimating model is the truth model".into(),
+        if options.set.is_empty() {
+            "none: the attached estimating model is the truth model".into()
+        } else {
+            options.set.join("; ")
+        },
     );
     w.metadata(METADATA_TRUTH, meta)?;
     let ch_truth = w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?;
@@ -355,8 +397,9 @@ pub fn simulate(
         Plan::Pressures(v) => v.len(),
         Plan::Tip(v) => v.len(),
     };
-    let mut noise = Novelty::new(options.seed, options.noise);
-    let mut memory = seg.initial_memory();
+    let mut noise = Novelty::new(options.seed, sensor_sd);
+    let mut mnoise = Novelty::new(options.seed ^ 0x5EED_0F4A_2C3D, marker_sd);
+    let mut memory = truth_seg.initial_memory();
     let mut warm: Option<State> = None;
     let mut last_cmd = State::STRAIGHT;
     let mut summary = SimulateSummary {
@@ -392,7 +435,7 @@ pub fn simulate(
             }
         };
         let eq = solve(
-            &seg,
+            &truth_seg,
             &pressures,
             &memory,
             warm.as_ref(),
@@ -400,9 +443,9 @@ pub fn simulate(
         )
         .map_err(|e| ReplayError::Setup(format!("sample {i}: {e}")))?;
         warm = Some(eq.state);
-        memory = eq.commit(&seg, &memory);
-        let ns = eq.sensor_lengths(&seg, &mut lengths);
-        top_points(&seg, &eq.state, &markers, &mut pts);
+        memory = eq.commit(&truth_seg, &memory);
+        let ns = eq.sensor_lengths(&truth_seg, &mut lengths);
+        top_points(&truth_seg, &eq.state, &markers, &mut pts);
         if let Some(xy) = planned_tip {
             let d = (pts[0].x - xy[0]).hypot(pts[0].y - xy[1]);
             summary.max_tip_deviation = summary.max_tip_deviation.max(d);
@@ -445,7 +488,13 @@ pub fn simulate(
                 reference: markers.clone(),
                 positions: pts
                     .iter()
-                    .map(|p| Some([p.x + noise.draw(), p.y + noise.draw(), p.z + noise.draw()]))
+                    .map(|p| {
+                        Some([
+                            p.x + mnoise.draw(),
+                            p.y + mnoise.draw(),
+                            p.z + mnoise.draw(),
+                        ])
+                    })
                     .collect(),
             },
         )?;

@@ -1,0 +1,438 @@
+//! The diagnose loop (issue 6): where the model and the data disagree,
+//! which effect of the catalog the model is missing, the model with it
+//! added, and how much of the gap closed on data the fit did not see.
+//!
+//! 1. *Where.* The model's free parameters ([`model_params`]: the host
+//!    modulus and each present effect's, e.g. the interface stiffnesses)
+//!    are checked for identifiability ([`identify`](crate::identify)) and
+//!    the identifiable ones calibrated; the remaining error is located
+//!    ([`locate`](crate::locate)).
+//! 2. *Name.* Every catalog effect the model lacks is switched on, its
+//!    parameters checked and fitted with the model's own, and scored by
+//!    `k`-fold cross-validation over interleaved pressure steps
+//!    ([`Dataset::folds`]): `score = chi2_held + ln(rows) p` (held-out
+//!    whitened `chi2`, a BIC-like penalty per fitted parameter). The best
+//!    candidate wins if it lowers the score by more than
+//!    [`DiagnoseSettings::threshold`]: residuals are in units of the
+//!    measurement noise, so the default 25 is a 5-sigma improvement.
+//! 3. *Add.* The winner goes into the model with its fitted values; the
+//!    loop repeats until no candidate is significant (the report then says
+//!    that no effect of the catalog explains the rest) or none is left.
+//! 4. *Show.* A [`Diagnosis`] with one [`Step`] per model: the effect
+//!    added, fitted parameters with uncertainty, training and held-out
+//!    error (eq. 20, %), where the rest sits, and every candidate's score.
+
+use crate::calibrate::{calibrate, Calibration, CalibrationSettings, Fitted};
+use crate::dataset::Dataset;
+use crate::effects::{catalog, model_params, Effect};
+use crate::error::FitError;
+use crate::identify::{identifiability, Identifiability, TARGET_ACCURACY};
+use crate::locate::{locate, Location};
+use crate::params::{Coordinates, Param};
+use crate::predict::{residuals, rows_per_sample, Prediction};
+use rayon::prelude::*;
+use softskin_model::ModelFile;
+
+/// Settings of [`diagnose`].
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct DiagnoseSettings {
+    /// Cross-validation folds (interleaved samples), `>= 2`.
+    pub folds: usize,
+    /// Largest number of effects to add.
+    pub max_steps: usize,
+    /// Smallest score improvement (whitened `chi2` units) that names an
+    /// effect.
+    pub threshold: f64,
+    /// Relative target accuracy of the parameters, for identifiability.
+    pub relative_accuracy: f64,
+    /// Only these catalog effects are tried (all when empty).
+    pub effects: Vec<String>,
+    /// The calibrations' settings.
+    pub calibration: CalibrationSettings,
+}
+
+impl Default for DiagnoseSettings {
+    fn default() -> Self {
+        DiagnoseSettings {
+            folds: 3,
+            max_steps: 4,
+            threshold: 25.0,
+            relative_accuracy: TARGET_ACCURACY,
+            effects: Vec::new(),
+            calibration: CalibrationSettings::default(),
+        }
+    }
+}
+
+/// A model assessed on a dataset: calibrated, cross-validated, located.
+#[derive(Clone, Debug)]
+pub struct Assessment {
+    /// The calibration on all samples (identifiable parameters only).
+    pub calibration: Calibration,
+    /// Identifiability of the model's free parameters (at their start).
+    pub identifiability: Identifiability,
+    /// Parameters held at their start because the data cannot identify them.
+    pub held: Vec<String>,
+    /// Whitened `chi2` of the held-out folds, summed.
+    pub chi2_held: f64,
+    /// Fitted parameters (counted in the penalty).
+    pub n_fitted: usize,
+    /// `chi2_held + ln(rows) n_fitted`.
+    pub score: f64,
+    /// Eq. 20 on all samples at the calibration (%).
+    pub training_error: f64,
+    /// Eq. 20 on the held-out samples, each predicted by the fold's fit (%).
+    pub held_out_error: f64,
+    /// Where the calibrated model's error sits.
+    pub location: Location,
+}
+
+fn distance_sum(pred: &Prediction, data: &Dataset, mask: &[bool]) -> (f64, usize) {
+    let (mut s, mut n) = (0.0, 0);
+    for (i, smp) in data.samples.iter().enumerate() {
+        if !mask[i] {
+            continue;
+        }
+        for (m, p) in smp.markers.iter().enumerate() {
+            if p.iter().all(|x| x.is_finite()) {
+                let q = pred.markers[i][m];
+                s += ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
+                n += 1;
+            }
+        }
+    }
+    (s, n)
+}
+
+/// Calibrates, cross-validates and locates `model` on `data`.
+pub fn assess(
+    model: &ModelFile,
+    data: &Dataset,
+    settings: &DiagnoseSettings,
+) -> Result<Assessment, FitError> {
+    let folds = settings.folds.max(2);
+    let params = model_params(model);
+    // identifiability at the start values, from a Jacobian-only calibration
+    let probe = calibrate(
+        model,
+        &params,
+        data,
+        None,
+        &CalibrationSettings {
+            max_iterations: 0,
+            ..settings.calibration
+        },
+    )?;
+    let coords = Coordinates::new(model, &params)?;
+    let ident = identifiability(
+        &probe.jacobian,
+        &coords,
+        &vec![0.0; params.len()],
+        rows_per_sample(data),
+        settings.relative_accuracy,
+    );
+    let free: Vec<Param> = params
+        .iter()
+        .zip(ident.identifiable.iter())
+        .filter(|(_, &ok)| ok)
+        .map(|(p, _)| *p)
+        .collect();
+    let held: Vec<String> = params
+        .iter()
+        .zip(ident.identifiable.iter())
+        .filter(|(_, &ok)| !ok)
+        .map(|(p, _)| p.name())
+        .collect();
+    let all = calibrate(model, &free, data, None, &settings.calibration)?;
+    let fold_of = data.folds(folds);
+    let l_max = data.l_max();
+    let held_out: Vec<Result<(f64, f64, usize), FitError>> = (0..folds)
+        .into_par_iter()
+        .map(|f| {
+            let train: Vec<bool> = fold_of.iter().map(|&k| k != f).collect();
+            let test: Vec<bool> = fold_of.iter().map(|&k| k == f).collect();
+            let c = calibrate(&all.model, &free, data, Some(&train), &settings.calibration)?;
+            let r = residuals(&c.prediction, data, Some(&test));
+            let (s, n) = distance_sum(&c.prediction, data, &test);
+            Ok((r.iter().map(|x| x * x).sum::<f64>(), s, n))
+        })
+        .collect();
+    let (mut chi2_held, mut dsum, mut dn) = (0.0, 0.0, 0usize);
+    for h in held_out {
+        let (c, s, n) = h?;
+        chi2_held += c;
+        dsum += s;
+        dn += n;
+    }
+    let rows = all.rows.max(1) as f64;
+    let score = chi2_held + rows.ln() * free.len() as f64;
+    let all_mask = vec![true; data.len()];
+    let (ts, tn) = distance_sum(&all.prediction, data, &all_mask);
+    let pct = |s: f64, n: usize| {
+        if n > 0 && l_max > 0.0 {
+            100.0 * s / (n as f64 * l_max)
+        } else {
+            f64::NAN
+        }
+    };
+    let seg = all.model.to_segment()?;
+    let location = locate(&all.prediction, data, None, seg.max_pressure());
+    Ok(Assessment {
+        training_error: pct(ts, tn),
+        held_out_error: pct(dsum, dn),
+        n_fitted: free.len(),
+        calibration: all,
+        identifiability: ident,
+        held,
+        chi2_held,
+        score,
+        location,
+    })
+}
+
+/// One candidate effect tried at a step.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Candidate {
+    /// The effect's short name.
+    pub effect: String,
+    /// `score(current) - score(with the effect)`: positive is better.
+    pub improvement: f64,
+    /// Held-out eq. 20 error with it (%).
+    pub held_out_error: f64,
+    /// Whether it beat the threshold.
+    pub significant: bool,
+    /// Parameters held because the data cannot identify them, with advice.
+    pub advice: Vec<String>,
+    /// Why it could not be assessed, if it could not (e.g. no equilibrium).
+    pub failure: Option<String>,
+}
+
+/// One row of the report: a model and how it does.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Step {
+    /// The effect added at this step (catalog short name); `None` for the
+    /// starting model.
+    pub effect: Option<String>,
+    /// The fitted parameters with their uncertainty.
+    pub fitted: Vec<Fitted>,
+    /// Parameters held at their start (unidentifiable from this data).
+    pub held: Vec<String>,
+    /// Advice on the held parameters: which experiment would identify them.
+    pub advice: Vec<String>,
+    /// Eq. 20 on all samples (%).
+    pub training_error: f64,
+    /// Eq. 20 on held-out samples (%).
+    pub held_out_error: f64,
+    /// Whitened held-out `chi2` and the score.
+    pub chi2_held: f64,
+    /// `chi2_held + ln(rows) p`.
+    pub score: f64,
+    /// Where the remaining error sits.
+    pub location: Location,
+    /// The candidates tried *after* this step (empty on the last if none was left).
+    pub candidates: Vec<Candidate>,
+}
+
+/// The diagnose report.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
+pub struct Diagnosis {
+    /// One per model: the start, then one per effect added.
+    pub steps: Vec<Step>,
+    /// The effects named, in order.
+    pub named: Vec<String>,
+    /// The final model, with the effects and fitted values.
+    pub model: ModelFile,
+    /// The conclusion in words.
+    pub conclusion: String,
+    /// Dataset size: samples and residual rows.
+    pub samples: usize,
+    /// Residual rows (whitened).
+    pub rows: usize,
+    /// The settings used.
+    pub settings: DiagnoseSettings,
+}
+
+fn step_of(effect: Option<String>, a: &Assessment) -> Step {
+    Step {
+        effect,
+        fitted: a.calibration.fitted.clone(),
+        held: a.held.clone(),
+        advice: a.identifiability.advice.clone(),
+        training_error: a.training_error,
+        held_out_error: a.held_out_error,
+        chi2_held: a.chi2_held,
+        score: a.score,
+        location: a.location.clone(),
+        candidates: Vec::new(),
+    }
+}
+
+/// Runs the loop (module docs) from `model` on `data`.
+pub fn diagnose(
+    model: &ModelFile,
+    data: &Dataset,
+    settings: &DiagnoseSettings,
+) -> Result<Diagnosis, FitError> {
+    crate::predict::check_compatible(&model.to_segment()?, data)?;
+    let wanted: Vec<Box<dyn Effect>> = catalog()
+        .into_iter()
+        .filter(|e| {
+            settings.effects.is_empty()
+                || settings
+                    .effects
+                    .iter()
+                    .any(|w| w.eq_ignore_ascii_case(e.name()))
+        })
+        .collect();
+    for w in &settings.effects {
+        crate::effects::effect(w)?;
+    }
+    let mut current = assess(model, data, settings)?;
+    let mut steps = vec![step_of(None, &current)];
+    let mut named = Vec::new();
+    let conclusion;
+    loop {
+        let model_now = current.calibration.model.clone();
+        let todo: Vec<&Box<dyn Effect>> =
+            wanted.iter().filter(|e| !e.present(&model_now)).collect();
+        if todo.is_empty() {
+            conclusion = format!(
+                "every effect of the catalog tried is in the model; the rest: {}",
+                current.location.summary
+            );
+            break;
+        }
+        if named.len() >= settings.max_steps {
+            conclusion = format!("stopped after {} steps (max_steps)", named.len());
+            break;
+        }
+        let tried: Vec<(String, Result<Assessment, FitError>)> = todo
+            .par_iter()
+            .map(|e| {
+                (
+                    e.name().to_string(),
+                    assess(&e.add(&model_now), data, settings),
+                )
+            })
+            .collect();
+        let mut cands = Vec::new();
+        let mut best: Option<(usize, f64)> = None;
+        let mut assessments = Vec::new();
+        for (k, (name, r)) in tried.into_iter().enumerate() {
+            match r {
+                Ok(a) => {
+                    let imp = current.score - a.score;
+                    cands.push(Candidate {
+                        effect: name,
+                        improvement: imp,
+                        held_out_error: a.held_out_error,
+                        significant: imp > settings.threshold,
+                        advice: a.identifiability.advice.clone(),
+                        failure: None,
+                    });
+                    if best.is_none_or(|(_, b)| imp > b) {
+                        best = Some((k, imp));
+                    }
+                    assessments.push(Some(a));
+                }
+                Err(e) => {
+                    cands.push(Candidate {
+                        effect: name,
+                        improvement: f64::NEG_INFINITY,
+                        held_out_error: f64::NAN,
+                        significant: false,
+                        advice: Vec::new(),
+                        failure: Some(e.to_string()),
+                    });
+                    assessments.push(None);
+                }
+            }
+        }
+        cands.sort_by(|a, b| b.improvement.total_cmp(&a.improvement));
+        if let Some(last) = steps.last_mut() {
+            last.candidates = cands;
+        }
+        match best {
+            Some((k, imp)) if imp > settings.threshold => {
+                let Some(a) = assessments[k].take() else {
+                    conclusion = "internal: the best candidate has no assessment".into();
+                    break;
+                };
+                let name = todo[k].name().to_string();
+                steps.push(step_of(Some(name.clone()), &a));
+                named.push(name);
+                current = a;
+            }
+            _ => {
+                conclusion = format!(
+                    "no effect of the catalog explains the rest (none improves the held-out score by more \
+                     than {:.0}); the rest: {}",
+                    settings.threshold, current.location.summary
+                );
+                break;
+            }
+        }
+    }
+    Ok(Diagnosis {
+        steps,
+        named,
+        model: current.calibration.model.clone(),
+        conclusion,
+        samples: data.len(),
+        rows: current.calibration.rows,
+        settings: settings.clone(),
+    })
+}
+
+impl Diagnosis {
+    /// The report as text: one row per step, then the conclusion.
+    pub fn to_text(&self) -> String {
+        let mut s = format!(
+            "diagnose: {} samples, {} whitened residual rows, {}-fold cross-validation\n",
+            self.samples, self.rows, self.settings.folds
+        );
+        s.push_str("step  effect       train %  held-out %  score       fitted\n");
+        for (i, st) in self.steps.iter().enumerate() {
+            let fitted: Vec<String> = st
+                .fitted
+                .iter()
+                .map(|f| format!("{} = {:.4e} +- {:.1e} {}", f.name, f.value, f.std, f.units))
+                .collect();
+            s.push_str(&format!(
+                "{:<5} {:<12} {:>7.3}  {:>10.3}  {:<10.1}  {}\n",
+                i,
+                st.effect.as_deref().unwrap_or("(start)"),
+                st.training_error,
+                st.held_out_error,
+                st.score,
+                fitted.join("; ")
+            ));
+            for a in &st.advice {
+                s.push_str(&format!("      held: {a}\n"));
+            }
+            s.push_str(&format!("      where: {}\n", st.location.summary));
+            if !st.candidates.is_empty() {
+                let c: Vec<String> = st
+                    .candidates
+                    .iter()
+                    .map(|c| match &c.failure {
+                        Some(f) => format!("{} failed ({f})", c.effect),
+                        None => format!("{} {:+.1}", c.effect, c.improvement),
+                    })
+                    .collect();
+                s.push_str(&format!("      candidates: {}\n", c.join(", ")));
+            }
+        }
+        s.push_str(&format!(
+            "named: {}\n",
+            if self.named.is_empty() {
+                "nothing".into()
+            } else {
+                self.named.join(", ")
+            }
+        ));
+        s.push_str(&self.conclusion);
+        s.push('\n');
+        s
+    }
+}

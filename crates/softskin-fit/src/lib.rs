@@ -14,6 +14,7 @@ pub mod effects;
 pub mod error;
 pub mod identify;
 pub mod locate;
+pub mod material_fit;
 pub mod params;
 pub mod predict;
 

@@ -359,3 +359,18 @@ def wren_fig3(
     phi_end_deg: float = -40.0,
     points: int = 41,
 ) -> Dict[str, _Array]: ...
+
+# --- softskin.spa: seed 001's PneuNet reduced-order bending model (softskin-spa)
+
+__all__ += ["spa_bend", "spa_calibration"]
+
+
+def spa_calibration() -> Dict[str, float]: ...
+def spa_bend(
+    pressures: npt.ArrayLike,
+    material: str = "dragonskin10",
+    yeoh: Optional[Tuple[float, float, float]] = None,
+    geometry: Optional[Dict[str, Any]] = None,
+    pressure_factor: Optional[float] = None,
+    strain_factor: Optional[float] = None,
+) -> Dict[str, _Array]: ...

@@ -22,6 +22,7 @@ mod log;
 mod materials;
 mod model;
 mod paper;
+mod spa;
 mod wren;
 
 use pyo3::prelude::*;
@@ -53,6 +54,8 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<materials::HostMaterial>()?;
     m.add_function(wrap_pyfunction!(materials::material_preset, m)?)?;
     m.add_function(wrap_pyfunction!(materials::material_names, m)?)?;
+    m.add_function(wrap_pyfunction!(spa::spa_bend, m)?)?;
+    m.add_function(wrap_pyfunction!(spa::spa_calibration, m)?)?;
     m.add_function(wrap_pyfunction!(wren::wren_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(wren::wren_fig3, m)?)?;
     wren::register(m)?;

@@ -314,6 +314,28 @@ class Material:
     @overload
     def tangent(self, mode: str, stretch: npt.ArrayLike) -> Union[float, _Array]: ...
     def energy(self, stretches: npt.ArrayLike) -> Union[float, _Array]: ...
+    @staticmethod
+    def fit(
+        law: str,
+        curves: Sequence[Any],
+        terms: int = 1,
+        convention: str = "classic",
+        max_iters: int = 200,
+        ogden_starts: int = 4,
+    ) -> Dict[str, Any]:
+        """Fits ``law`` to ``curves`` ``[(mode, stretch, stress[, sigma])]``.
+
+        A dict with ``material`` (a :class:`Material` named ``"fit"``),
+        ``law``, ``convention`` (Ogden: ``"classic"``/``"abaqus"``, else None),
+        ``names``, ``units``, ``values``, ``std`` (arrays), ``covariance``
+        ``(p, p)``, ``points``, ``sigma_given``, ``residual_variance``, ``rms``
+        (Pa), ``r2``, ``solver`` (``method``, ``status``, ``converged``,
+        ``iterations``, ``cost``, ``final_step``, ``starts``), ``stable``,
+        ``drucker`` (``range``, ``points_per_mode``, ``unstable``: list of
+        ``(mode, stretch, tangent)``), ``ranges`` (mode -> ``(min, max)``),
+        ``inadmissible`` (str or None) and ``warnings`` (list of str). Use
+        ``softskin.materials.fit``.
+        """
 
 def material_preset(name: str) -> Material: ...
 def material_names() -> List[str]: ...

@@ -6,6 +6,8 @@
 //! Wren finite-difference run that diverged, a replay whose input became
 //! unreadable part way: its output is finished).
 
+mod diagnose;
+mod factorial;
 mod info;
 mod mechanics;
 mod replay;
@@ -35,6 +37,10 @@ enum Command {
     Info(info::Args),
     /// Seed 002: the rotary soft actuator reinforced by a Wren mechanism.
     Wren(wren::Args),
+    /// Issue 6: where a model and a log disagree, the missing effect named, added and scored.
+    Diagnose(diagnose::Args),
+    /// Seed 000 Table 1: every C/G/F/I combination of the model on a log, ranked.
+    Factorial(factorial::Args),
 }
 
 /// An error the command reports: its message and exit code.
@@ -65,6 +71,8 @@ fn main() -> ExitCode {
         Command::Replay(args) => replay::run(&args),
         Command::Info(args) => info::run(&args),
         Command::Wren(args) => wren::run(&args),
+        Command::Diagnose(args) => diagnose::run(&args),
+        Command::Factorial(args) => factorial::run(&args),
     };
     match result {
         Ok(text) => {

@@ -1,0 +1,300 @@
+//! `softskin diagnose`: where a model and a log disagree, which effect of
+//! the catalog the model is missing, the model with it added, and how much
+//! of the gap closed on held-out samples (issue 6, `softskin_fit::diagnose`).
+//!
+//! Noise flags are in mm, as in `softskin simulate`; the library and the
+//! JSON report are SI (m).
+
+use crate::simulate::input_error;
+use crate::CliError;
+use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise};
+use softskin_model::{Format, ModelFile};
+use softskin_replay::dataset::{recorded_noise, to_dataset};
+use std::path::{Path, PathBuf};
+
+/// Arguments of `softskin diagnose`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The MCAP log (pressures, sensor lengths, tracked markers).
+    pub log: PathBuf,
+    /// The starting model: a preset name or a model file (.toml/.json); default the log's attached model.
+    #[arg(long)]
+    pub model: Option<String>,
+    /// Write the report as JSON (pretty) to this file.
+    #[arg(long, value_name = "FILE")]
+    pub report: Option<PathBuf>,
+    /// Write the final model (the effects named, fitted values) to this file: JSON for .json, TOML otherwise.
+    #[arg(long, value_name = "FILE")]
+    pub write_model: Option<PathBuf>,
+    /// Only these catalog effects are tried, comma separated (C, G, F, I, plasticity, torsion, stiffening); default all.
+    #[arg(long, value_delimiter = ',')]
+    pub effects: Vec<String>,
+    /// Cross-validation folds (interleaved samples), >= 2.
+    #[arg(long, default_value_t = 3)]
+    pub folds: usize,
+    /// Smallest held-out score improvement (whitened chi2) that names an effect.
+    #[arg(long, default_value_t = 25.0)]
+    pub threshold: f64,
+    /// Marker noise per coordinate in mm (default: the log's recorded noise, else 0.2).
+    #[arg(long, value_name = "MM")]
+    pub marker_noise: Option<f64>,
+    /// Sensor-length noise in mm (default: the log's recorded noise, else 0.1).
+    #[arg(long, value_name = "MM")]
+    pub sensor_noise: Option<f64>,
+    /// Print the JSON report instead of text.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A log read as a dataset, with its starting model and where each came from.
+pub(crate) struct Inputs {
+    /// The starting model.
+    pub model: ModelFile,
+    /// Where the model came from, in words.
+    pub model_source: String,
+    /// The dataset.
+    pub data: Dataset,
+    /// Where the noise came from, in words.
+    pub noise_source: String,
+    /// Damage of the log worth a line (records left out, unreadable end).
+    pub warnings: Vec<String>,
+}
+
+/// A positive finite noise flag (mm) in m.
+fn noise_flag(v: Option<f64>, flag: &str) -> Result<Option<f64>, CliError> {
+    match v {
+        None => Ok(None),
+        Some(x) if x > 0.0 && x.is_finite() => Ok(Some(x * 1e-3)),
+        Some(x) => Err(CliError::Input(format!(
+            "{flag}: must be finite and > 0 (mm), got {x}"
+        ))),
+    }
+}
+
+/// Reads `log`, picks the model (`--model`, else the log's) and the noise
+/// (the flags, else the log's recorded noise, else the defaults).
+pub(crate) fn inputs(
+    log: &Path,
+    model: Option<&str>,
+    marker_noise: Option<f64>,
+    sensor_noise: Option<f64>,
+) -> Result<Inputs, CliError> {
+    let marker_flag = noise_flag(marker_noise, "--marker-noise")?;
+    let sensor_flag = noise_flag(sensor_noise, "--sensor-noise")?;
+    if !log.is_file() {
+        return Err(CliError::Input(format!("{}: no such file", log.display())));
+    }
+    let given = match model {
+        Some(m) => Some(
+            softskin_model::load(m).map_err(|e| CliError::Input(format!("--model {m}: {e}")))?,
+        ),
+        None => None,
+    };
+    let l = softskin_replay::read_log(log).map_err(input_error)?;
+    let (model, model_source) = match (given, model, &l.model) {
+        (Some(g), Some(name), _) => (g, format!("--model {name}")),
+        (_, _, Some(m)) => (
+            m.clone(),
+            format!(
+                "the log's ({})",
+                l.model_source.as_deref().unwrap_or("attached model")
+            ),
+        ),
+        _ => {
+            return Err(CliError::Input(format!(
+                "{}: the log has no (valid) attached model, and no --model was given: give one with --model",
+                log.display()
+            )))
+        }
+    };
+    let recorded = recorded_noise(&l);
+    let default = Noise::default();
+    let pick = |flag: Option<f64>, rec: Option<f64>, def: f64, name: &str| match (flag, rec) {
+        (Some(v), _) => (v, format!("--{name}-noise")),
+        (None, Some(v)) => (v, "recorded in the log".to_string()),
+        (None, None) => (def, "default".to_string()),
+    };
+    let (marker, ms) = pick(
+        marker_flag,
+        recorded.map(|n| n.marker),
+        default.marker,
+        "marker",
+    );
+    let (sensor, ss) = pick(
+        sensor_flag,
+        recorded.map(|n| n.sensor),
+        default.sensor,
+        "sensor",
+    );
+    let noise_source = format!(
+        "noise: markers {:.3} mm ({ms}), sensors {:.3} mm ({ss})",
+        marker * 1e3,
+        sensor * 1e3
+    );
+    let data = to_dataset(&l, Noise { marker, sensor })
+        .map_err(|e| CliError::Input(format!("{}: {e}", log.display())))?;
+    let mut warnings = Vec::new();
+    if !l.complete || l.rejected > 0 {
+        warnings.push(format!(
+            "warning: {}: {} records left out{}",
+            log.display(),
+            l.rejected,
+            if l.complete {
+                ""
+            } else {
+                "; the file is unreadable past a point (everything before is used)"
+            }
+        ));
+    }
+    Ok(Inputs {
+        model,
+        model_source,
+        data,
+        noise_source,
+        warnings,
+    })
+}
+
+/// The effect names checked against the catalog (case as the catalog spells them).
+pub(crate) fn effect_names(given: &[String]) -> Result<Vec<String>, CliError> {
+    let known = softskin_fit::effects::names();
+    given
+        .iter()
+        .map(|g| g.trim())
+        .filter(|g| !g.is_empty())
+        .map(|g| {
+            known
+                .iter()
+                .find(|k| k.eq_ignore_ascii_case(g))
+                .map(|k| k.to_string())
+                .ok_or_else(|| {
+                    CliError::Input(format!(
+                        "--effects: unknown effect {g:?} (the catalog has {})",
+                        known.join(", ")
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// `--folds` checked: at least 2, at most the number of samples.
+pub(crate) fn check_folds(folds: usize, samples: usize) -> Result<(), CliError> {
+    if folds < 2 || folds > samples {
+        return Err(CliError::Input(format!(
+            "--folds: must be between 2 and the number of samples ({samples}), got {folds}"
+        )));
+    }
+    Ok(())
+}
+
+/// A fit error: bad data, model or names are input (2); a mechanics or
+/// solver failure is a computation that did not succeed (1).
+pub(crate) fn fit_error(e: FitError) -> CliError {
+    match e {
+        FitError::Mechanics { .. } | FitError::Solver(_) => CliError::Failed(e.to_string()),
+        _ => CliError::Input(e.to_string()),
+    }
+}
+
+/// Writes `bytes` to `path` through a temporary file beside it, renamed
+/// onto it at the end (an existing file is replaced only when complete).
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8], what: &str) -> Result<(), CliError> {
+    let tmp = softskin_replay::writer::temp_path(path);
+    let fail = |e: std::io::Error| CliError::Failed(format!("{what} {}: {e}", path.display()));
+    if let Err(e) = std::fs::write(&tmp, bytes) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e));
+    }
+    if let Err(e) = std::fs::rename(&tmp, path) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(fail(e));
+    }
+    Ok(())
+}
+
+/// `value` (a serde report) with an `input` object: the log, where the
+/// model and the noise came from, the noise (m), the log's damage.
+pub(crate) fn with_input(
+    value: impl serde::Serialize,
+    log: &Path,
+    inputs: &Inputs,
+) -> Result<serde_json::Value, CliError> {
+    let mut v = serde_json::to_value(value).map_err(|e| CliError::Failed(e.to_string()))?;
+    if let serde_json::Value::Object(map) = &mut v {
+        map.insert(
+            "input".into(),
+            serde_json::json!({
+                "log": log.display().to_string(),
+                "model": inputs.model_source,
+                "noise": {
+                    "marker": inputs.data.noise.marker,
+                    "sensor": inputs.data.noise.sensor,
+                    "source": inputs.noise_source,
+                },
+                "warnings": inputs.warnings,
+            }),
+        );
+    }
+    Ok(v)
+}
+
+/// Runs the command; returns the text to print.
+pub fn run(args: &Args) -> Result<String, CliError> {
+    if !(args.threshold >= 0.0 && args.threshold.is_finite()) {
+        return Err(CliError::Input(format!(
+            "--threshold: must be finite and >= 0, got {}",
+            args.threshold
+        )));
+    }
+    let effects = effect_names(&args.effects)?;
+    let inp = inputs(
+        &args.log,
+        args.model.as_deref(),
+        args.marker_noise,
+        args.sensor_noise,
+    )?;
+    check_folds(args.folds, inp.data.len())?;
+    let settings = DiagnoseSettings {
+        folds: args.folds,
+        threshold: args.threshold,
+        effects,
+        ..DiagnoseSettings::default()
+    };
+    let d = softskin_fit::diagnose(&inp.model, &inp.data, &settings).map_err(fit_error)?;
+    let json = with_input(&d, &args.log, &inp)?;
+    let pretty =
+        serde_json::to_string_pretty(&json).map_err(|e| CliError::Failed(e.to_string()))?;
+    if let Some(p) = &args.report {
+        write_atomic(p, pretty.as_bytes(), "--report")?;
+    }
+    if let Some(p) = &args.write_model {
+        let format = Format::from_path(p).unwrap_or(Format::Toml);
+        let text = d
+            .model
+            .to_string_as(format)
+            .map_err(|e| CliError::Failed(format!("--write-model: the final model: {e}")))?;
+        write_atomic(p, text.as_bytes(), "--write-model")?;
+    }
+    if args.json {
+        return Ok(pretty);
+    }
+    let mut text = String::new();
+    for w in &inp.warnings {
+        text.push_str(w);
+        text.push('\n');
+    }
+    text.push_str(&format!(
+        "log {}; model: {}; {}\n",
+        args.log.display(),
+        inp.model_source,
+        inp.noise_source
+    ));
+    text.push_str(d.to_text().trim_end());
+    if let Some(p) = &args.report {
+        text.push_str(&format!("\nwrote the report to {}", p.display()));
+    }
+    if let Some(p) = &args.write_model {
+        text.push_str(&format!("\nwrote the final model to {}", p.display()));
+    }
+    Ok(text)
+}

@@ -94,11 +94,12 @@ __all__ = [
 #: preset unless :class:`FemSettings` says otherwise.
 DENSITY = 1070.0
 
-#: The reduced-order model's calibration factors, fitted by least squares
-#: against the FEM sweeps of ``docs/spa.md`` (gravity off, Dragon Skin 10 and
-#: 30, 0-30 kPa): ``pressure_factor`` scales the pressure moment,
-#: ``strain_factor`` the wall stretch per curvature (see
-#: :func:`reduced_order`).
+#: The reduced-order model's calibration factors (Rust
+#: ``Calibration::FEM``): ``pressure_factor`` (scales the pressure moment)
+#: fitted by least squares on the bending angles of the finer FEM sweeps of
+#: ``docs/spa.md`` (gravity off, Dragon Skin 10 and 30, 0-30 kPa) with
+#: ``strain_factor`` (the wall stretch per curvature) held at 1; RMS error
+#: 6.4 deg, largest 8.9 deg (see :func:`reduced_order`, :func:`fit_calibration`).
 CALIBRATION: Dict[str, float] = dict(_spa_calibration())
 
 

@@ -58,11 +58,14 @@ impl Calibration {
         strain_factor: 1.0,
     };
 
-    /// Fitted by least squares on the bending angle of the FElupe runs of
-    /// `docs/spa.md` (default geometry, gravity off, Dragon Skin 10 and 30,
-    /// 0-30 kPa); the same values are `softskin.spa.CALIBRATION`.
+    /// Fitted by least squares on the bending angle of the finer FElupe
+    /// runs of `docs/spa.md` (default geometry, 3 mm elements, 2 through
+    /// each wall, gravity off, Dragon Skin 10 and 30, 0-30 kPa in 5 kPa
+    /// steps), with `c_s` held at 1 (the two-factor fit runs to the linear
+    /// limit `c_s -> 0`, see `docs/spa.md`): RMS error 6.4 deg, largest
+    /// 8.9 deg. The same values are `softskin.spa.CALIBRATION`.
     pub const FEM: Calibration = Calibration {
-        pressure_factor: 1.0,
+        pressure_factor: 3.576,
         strain_factor: 1.0,
     };
 

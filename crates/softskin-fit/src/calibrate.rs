@@ -120,6 +120,12 @@ struct Problem<'a> {
     data: &'a Dataset,
     mask: Option<&'a [bool]>,
     step: f64,
+    /// Factor on every row handed to argmin: `100 / max(100, |r_start|)`.
+    /// argmin's Gauss-Newton line search takes `|r|` as the cost but
+    /// `Jᵀr` (the gradient of `|r|^2 / 2`) as its slope, which scales the
+    /// Armijo constant by `|r|`; capping `|r|` near 100 keeps that factor
+    /// (and the cost tolerance, in these units) in range.
+    scale: f64,
     cache: Mutex<Vec<(Vec<f64>, Vec<f64>)>>,
 }
 
@@ -158,6 +164,9 @@ impl Problem<'_> {
             .data_residuals(z)
             .unwrap_or_else(|| vec![FAILED_ROW; self.rows()]);
         r.extend(z.iter().map(|&zj| RIDGE * zj));
+        for x in &mut r {
+            *x *= self.scale;
+        }
         r
     }
 }
@@ -235,6 +244,7 @@ pub fn calibrate(
         data,
         mask,
         step: settings.step,
+        scale: 100.0 / chi2_start.sqrt().max(100.0),
         cache: Mutex::new(Vec::new()),
     };
     let armijo = ArmijoCondition::new(1e-4).map_err(|e| FitError::Solver(e.to_string()))?;
@@ -277,7 +287,7 @@ pub fn calibrate(
     let j_full = problem
         .jacobian(&z)
         .map_err(|e| FitError::Solver(e.to_string()))?;
-    let jacobian = j_full.rows(0, rows).into_owned();
+    let jacobian = j_full.rows(0, rows).into_owned() / problem.scale;
     let info = jacobian.transpose() * &jacobian;
     let dof = rows.saturating_sub(params.len()).max(1) as f64;
     let inflate = (chi2 / dof).max(1.0);

@@ -49,6 +49,10 @@ pub struct DiagnoseSettings {
     pub effects: Vec<String>,
     /// The calibrations' settings.
     pub calibration: CalibrationSettings,
+    /// The free parameters of [`assess`] in place of [`model_params`]
+    /// (the factorial study frees the interface stiffnesses only).
+    #[serde(skip)]
+    pub free: Option<Vec<Param>>,
 }
 
 impl Default for DiagnoseSettings {
@@ -60,6 +64,7 @@ impl Default for DiagnoseSettings {
             relative_accuracy: TARGET_ACCURACY,
             effects: Vec::new(),
             calibration: CalibrationSettings::default(),
+            free: None,
         }
     }
 }
@@ -111,7 +116,7 @@ pub fn assess(
     settings: &DiagnoseSettings,
 ) -> Result<Assessment, FitError> {
     let folds = settings.folds.max(2);
-    let params = model_params(model);
+    let params = settings.free.clone().unwrap_or_else(|| model_params(model));
     // identifiability at the start values, from a Jacobian-only calibration
     let probe = calibrate(
         model,
@@ -306,6 +311,10 @@ pub fn diagnose(
             conclusion = format!("stopped after {} steps (max_steps)", named.len());
             break;
         }
+        let settings = &DiagnoseSettings {
+            free: None,
+            ..settings.clone()
+        };
         let tried: Vec<(String, Result<Assessment, FitError>)> = todo
             .par_iter()
             .map(|e| {

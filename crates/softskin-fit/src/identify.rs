@@ -64,6 +64,9 @@ impl Identifiability {
 /// Singular values of `m`, largest first, and the right singular vector
 /// of the smallest.
 fn svd(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
+    if m.ncols() == 0 || m.nrows() == 0 {
+        return (Vec::new(), Vec::new());
+    }
     // through the small normal matrix: columns are few
     let g = m.transpose() * m;
     let eig = g.symmetric_eigen();

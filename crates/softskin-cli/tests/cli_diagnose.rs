@@ -1,0 +1,214 @@
+//! `softskin diagnose | factorial` on small simulated logs: the hidden
+//! effect named first and written into the model, nothing named on a log
+//! whose truth is the model, the factorial table, one-line errors.
+
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::softskin;
+
+const PRESET: &str = "parallel-ecoflex0050";
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "softskin-cli-diagnose-{}-{name}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// A small sweep log simulated from the full preset (the truth is the
+/// preset, which is attached), noise 0.1 mm sensors / 0.2 mm markers.
+fn full_log(d: &Path) -> PathBuf {
+    let log = d.join("full.mcap");
+    let (code, _, err) = softskin(&[
+        "simulate",
+        "--model",
+        PRESET,
+        "--protocol",
+        "sweep",
+        "--steps",
+        "8",
+        "--sensor-noise",
+        "0.1",
+        "--marker-noise",
+        "0.2",
+        "--seed",
+        "3",
+        "-o",
+        s(&log),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    log
+}
+
+/// The preset with `edit` applied, written as TOML into `d`.
+fn model_file(d: &Path, name: &str, edit: impl Fn(&mut softskin_model::ModelFile)) -> PathBuf {
+    let mut m = softskin_model::preset(PRESET).unwrap();
+    edit(&mut m);
+    let p = d.join(name);
+    std::fs::write(&p, m.to_toml_string().unwrap()).unwrap();
+    p
+}
+
+fn json(text: &str) -> serde_json::Value {
+    serde_json::from_str(text).unwrap_or_else(|e| panic!("{e}: {text}"))
+}
+
+fn one_line_error(code: i32, err: &str, expected_code: i32, needles: &[&str]) {
+    assert_eq!(code, expected_code, "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.starts_with("softskin: error: "), "{err}");
+    for n in needles {
+        assert!(err.contains(n), "{n:?} not in {err}");
+    }
+}
+
+#[test]
+fn hidden_gravity_is_named_first_and_the_written_model_has_it() {
+    let d = dir("gravity");
+    let log = full_log(&d);
+    let start = model_file(&d, "nograv.toml", |m| m.features.gravity = false);
+    let (report, better) = (d.join("r.json"), d.join("better.toml"));
+    let (code, text, err) = softskin(&[
+        "diagnose",
+        s(&log),
+        "--model",
+        s(&start),
+        "--report",
+        s(&report),
+        "--write-model",
+        s(&better),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("named: G"), "{text}");
+    assert!(
+        text.contains("markers 0.200 mm (recorded in the log)"),
+        "{text}"
+    );
+    assert!(text.contains(&format!("--model {}", s(&start))), "{text}");
+    let r = json(&std::fs::read_to_string(&report).unwrap());
+    let steps = r["steps"].as_array().unwrap();
+    assert!(steps[0]["effect"].is_null(), "{}", steps[0]);
+    assert_eq!(steps[1]["effect"], "G");
+    assert_eq!(r["named"][0], "G");
+    let (e0, e1) = (
+        steps[0]["held_out_error"].as_f64().unwrap(),
+        steps[1]["held_out_error"].as_f64().unwrap(),
+    );
+    assert!(e1 < 0.8 * e0, "held-out error {e0} % -> {e1} %");
+    assert!((r["input"]["noise"]["marker"].as_f64().unwrap() - 0.2e-3).abs() < 1e-12);
+    let m = softskin_model::load_file(&better).unwrap();
+    assert!(m.features.gravity, "the written model has no gravity");
+    assert!(!softskin_model::load_file(&start).unwrap().features.gravity);
+    // written through a temporary file: nothing else left beside
+    let mut names: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["better.toml", "full.mcap", "nograv.toml", "r.json"],
+        "{names:?}"
+    );
+}
+
+#[test]
+fn a_log_whose_truth_is_the_model_names_nothing() {
+    let d = dir("null");
+    let log = full_log(&d);
+    let (code, text, err) = softskin(&["diagnose", s(&log), "--json", "--marker-noise", "0.25"]);
+    assert_eq!(code, 0, "{err}");
+    let r = json(&text);
+    assert_eq!(
+        r["named"].as_array().unwrap().len(),
+        0,
+        "{}",
+        r["conclusion"]
+    );
+    assert_eq!(r["steps"].as_array().unwrap().len(), 1);
+    assert!(r["conclusion"]
+        .as_str()
+        .unwrap()
+        .contains("no effect of the catalog"));
+    assert!(r["input"]["model"]
+        .as_str()
+        .unwrap()
+        .starts_with("the log's"));
+    let src = r["input"]["noise"]["source"].as_str().unwrap();
+    assert!(src.contains("0.250 mm (--marker-noise)"), "{src}");
+    assert!(src.contains("0.100 mm (recorded in the log)"), "{src}");
+}
+
+#[test]
+fn bad_inputs_give_one_line_and_a_non_zero_exit() {
+    let d = dir("bad");
+    let log = full_log(&d);
+    let missing = d.join("missing.mcap");
+    let (code, _, err) = softskin(&["diagnose", s(&missing)]);
+    one_line_error(code, &err, 2, &["missing.mcap", "no such file"]);
+    let junk = d.join("junk.mcap");
+    std::fs::write(&junk, b"not an mcap file at all").unwrap();
+    let (code, _, err) = softskin(&["diagnose", s(&junk)]);
+    one_line_error(code, &err, 2, &["junk.mcap", "MCAP"]);
+    let (code, _, err) = softskin(&["factorial", s(&junk)]);
+    one_line_error(code, &err, 2, &["junk.mcap"]);
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--effects", "G,gravity"]);
+    one_line_error(code, &err, 2, &["--effects", "\"gravity\"", "stiffening"]);
+    let three = model_file(&d, "three.toml", |m| {
+        m.paths.pop();
+    });
+    for cmd in ["diagnose", "factorial"] {
+        let (code, _, err) = softskin(&[cmd, s(&log), "--model", s(&three)]);
+        one_line_error(code, &err, 2, &["actuator"]);
+    }
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--model", "no-such-preset"]);
+    one_line_error(code, &err, 2, &["--model no-such-preset"]);
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--folds", "1"]);
+    one_line_error(code, &err, 2, &["--folds"]);
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--sensor-noise=-1"]);
+    one_line_error(code, &err, 2, &["--sensor-noise"]);
+    // an output that cannot be written: exit 1, nothing left behind
+    let report = d.join("no-such-dir").join("r.json");
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--report", s(&report)]);
+    one_line_error(code, &err, 1, &["--report", "r.json"]);
+    assert!(!d.join("no-such-dir").exists());
+}
+
+#[test]
+fn factorial_prints_sixteen_rows_and_ranks_all_four_first() {
+    let d = dir("factorial");
+    let log = full_log(&d);
+    let (code, text, err) = softskin(&["factorial", s(&log)]);
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = text.lines().collect();
+    let header = lines
+        .iter()
+        .position(|l| l.starts_with("combination"))
+        .unwrap();
+    let rows = &lines[header + 1..];
+    assert_eq!(rows.len(), 16, "{text}");
+    assert!(rows[0].starts_with("C/G/F/I "), "{text}");
+    assert!(rows.iter().any(|r| r.starts_with("none ")), "{text}");
+    let (code, text, err) = softskin(&["factorial", s(&log), "--json", "--folds", "2"]);
+    assert_eq!(code, 0, "{err}");
+    let r = json(&text);
+    let c = r["combinations"].as_array().unwrap();
+    assert_eq!(c.len(), 16);
+    assert_eq!(c[0]["name"], "C/G/F/I");
+    assert_eq!(
+        c[0]["features"],
+        serde_json::json!([true, true, true, true])
+    );
+    let e: Vec<f64> = c
+        .iter()
+        .map(|x| x["held_out_error"].as_f64().unwrap())
+        .collect();
+    assert!(e.windows(2).all(|w| w[0] <= w[1]), "{e:?}");
+}

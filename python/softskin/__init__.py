@@ -7,7 +7,10 @@ The Rust models (``softskin._softskin``) on numpy arrays:
 - :class:`Estimator` / :func:`estimate_batch` -- sensor lengths -> states;
 - :class:`Controller` -- a desired state -> pressures;
 - :func:`read_log` -- an MCAP log (``docs/log-format.md``) as a dict of
-  numpy arrays per topic, with its model.
+  numpy arrays per topic, with its model;
+- :func:`diagnose` / :func:`factorial` -- where a model and data (a log or
+  arrays) disagree, the missing effect named, added and scored on held-out
+  samples; the C/G/F/I factorial study (plot: :func:`softskin.plot.diagnosis`).
 
 Around them: :mod:`softskin.materials` (the host silicones' hyperelastic
 laws), :mod:`softskin.wren` (seed 002's rotary Wren actuator),
@@ -35,7 +38,9 @@ from ._softskin import (
     MechanicsResult,
     Model,
     __version__,
+    diagnose,
     estimate_batch,
+    factorial,
     preset_source,
     presets,
     read_log,
@@ -54,7 +59,9 @@ __all__ = [
     "MechanicsResult",
     "Model",
     "__version__",
+    "diagnose",
     "estimate_batch",
+    "factorial",
     "materials",
     "paper",
     "preset_source",

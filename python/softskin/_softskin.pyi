@@ -396,3 +396,61 @@ def spa_bend(
     pressure_factor: Optional[float] = None,
     strain_factor: Optional[float] = None,
 ) -> Dict[str, _Array]: ...
+
+# --- softskin.diagnose / softskin.factorial: the missing effect named (softskin-fit, issue 6)
+
+__all__ += ["diagnose", "factorial"]
+
+
+def diagnose(
+    log: Optional[_Path] = None,
+    *,
+    model: Union[Model, _Path, None] = None,
+    pressures: Optional[npt.ArrayLike] = None,
+    sensors: Optional[npt.ArrayLike] = None,
+    markers: Optional[npt.ArrayLike] = None,
+    marker_refs: Optional[npt.ArrayLike] = None,
+    times: Optional[npt.ArrayLike] = None,
+    marker_noise: Optional[float] = None,
+    sensor_noise: Optional[float] = None,
+    effects: Union[str, Sequence[str], None] = None,
+    folds: int = 3,
+    threshold: float = 25.0,
+) -> Dict[str, Any]:
+    """Where ``model`` and the data disagree, the catalog effect it lacks
+    (``C``, ``G``, ``F``, ``I``, ``plasticity``, ``torsion``,
+    ``stiffening``), added with fitted values and scored on held-out
+    samples (issue 6).
+
+    The data: a log path, or arrays ``pressures`` ``(N, n_actuators)`` (Pa),
+    ``sensors`` ``(N, n_sensors)`` (m, NaN missing), ``markers``
+    ``(N, k, 3)`` (m, NaN not seen), ``marker_refs`` ``(k, 2)`` (m) and
+    optional ``times`` ``(N,)`` (s, non-decreasing; default the row
+    order). ``model``: a :class:`Model`, preset name or model file path
+    (default: the log's attached model; required with arrays). Noise (m):
+    the arguments, else the log's recorded noise, else 0.2 mm markers and
+    0.1 mm sensors. Returns the report as a dict: ``steps`` (``effect``:
+    catalog name, None for the start; ``fitted``; ``training_error``,
+    ``held_out_error`` in %; ``location``; ``candidates``), ``named``,
+    ``model`` (the final model file as a dict), ``conclusion``, ``input``.
+    """
+
+def factorial(
+    log: Optional[_Path] = None,
+    *,
+    model: Union[Model, _Path, None] = None,
+    pressures: Optional[npt.ArrayLike] = None,
+    sensors: Optional[npt.ArrayLike] = None,
+    markers: Optional[npt.ArrayLike] = None,
+    marker_refs: Optional[npt.ArrayLike] = None,
+    times: Optional[npt.ArrayLike] = None,
+    marker_noise: Optional[float] = None,
+    sensor_noise: Optional[float] = None,
+    folds: int = 3,
+) -> Dict[str, Any]:
+    """Seed 000's factorial study: every C/G/F/I combination of ``model`` on
+    the data (as :func:`diagnose`), the interface stiffnesses calibrated per
+    combination; returns ``{"combinations": [...16, best held-out error
+    first], "input": ...}``, each with ``name``, ``features``,
+    ``training_error``, ``held_out_error`` (%), ``fitted``, ``failure``.
+    """

@@ -13,11 +13,14 @@ errors in per cent, as the paper does.
 - :func:`error_histogram` -- distribution of the errors (Fig. 9c / 14c);
 - :func:`error_by_combination` -- error per feature combination (Fig. 9d / 14d);
 - :func:`traces` -- top-down traces of complex motions (Fig. 10);
-- :func:`controller_pressures` -- pressures along a trace, per actuator (Fig. 11).
+- :func:`controller_pressures` -- pressures along a trace, per actuator (Fig. 11);
+- :func:`diagnosis` -- error per step of a :func:`softskin.diagnose` report (issue 6).
 """
 
 from __future__ import annotations
 
+import json
+import os
 from typing import Dict, Mapping, Optional, Sequence, Union
 
 import numpy as np
@@ -34,6 +37,7 @@ except ImportError:  # pragma: no cover
 
 __all__ = [
     "controller_pressures",
+    "diagnosis",
     "error_by_combination",
     "error_histogram",
     "error_vs_pressure",
@@ -269,4 +273,52 @@ def controller_pressures(
     axes[-1].set_xlabel("sample" if along is None else "position along the trace")
     if title:
         fig.suptitle(title)
+    return fig
+
+
+def diagnosis(
+    report: Union[Mapping[str, object], str, "os.PathLike[str]"],
+    ax: Optional[Axes] = None,
+    *,
+    title: str = "",
+) -> Figure:
+    """The diagnose report (issue 6): training and held-out error (eq. 20,
+    %) per step, each step labelled by the effect it added (``"start"`` for
+    the starting model), the named effects' gap closing as in Fig. 9d.
+
+    ``report``: the dict of :func:`softskin.diagnose`, or the path of a
+    ``softskin diagnose --report`` JSON file.
+    """
+    if isinstance(report, (str, os.PathLike)):
+        with open(report, encoding="utf-8") as f:
+            report = json.load(f)
+    steps = report.get("steps") if isinstance(report, Mapping) else None
+    if not isinstance(steps, Sequence) or isinstance(steps, str) or not steps:
+        raise ValueError("report: expected a diagnose report with a non-empty 'steps' list")
+
+    def pct(step: object, key: str) -> float:
+        v = step.get(key) if isinstance(step, Mapping) else None
+        return np.nan if v is None else float(v)  # type: ignore[arg-type]
+
+    labels = []
+    for i, st in enumerate(steps):
+        if not isinstance(st, Mapping):
+            raise ValueError(f"report: steps[{i}] is not a dict")
+        effect = st.get("effect")
+        labels.append("start" if effect is None else str(effect))
+    train = [pct(st, "training_error") for st in steps]
+    held = [pct(st, "held_out_error") for st in steps]
+    fig, ax = _axes(ax, (max(4.0, 0.9 * len(steps) + 2), 3.5))
+    x = np.arange(len(steps))
+    ax.plot(x, train, "o-", color="C0", label="training")
+    ax.plot(x, held, "s--", color="C1", label="held-out")
+    ax.set_xticks(x)
+    ax.set_xticklabels(labels)
+    ax.set_xlim(-0.5, len(steps) - 0.5)
+    ax.set_ylim(bottom=0)
+    ax.set_xlabel("effect added")
+    ax.set_ylabel("error (%)")
+    if title:
+        ax.set_title(title)
+    ax.legend(loc="best", fontsize="small")
     return fig

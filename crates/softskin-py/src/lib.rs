@@ -18,6 +18,7 @@ mod arrays;
 mod control;
 mod errors;
 mod estimate;
+mod fit;
 mod log;
 mod materials;
 mod model;
@@ -59,5 +60,6 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(wren::wren_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(wren::wren_fig3, m)?)?;
     wren::register(m)?;
+    fit::register(m)?;
     Ok(())
 }

@@ -1,0 +1,489 @@
+//! `softskin.diagnose`, `softskin.factorial` (issue 6, `softskin-fit`):
+//! a log or arrays -> where the model and the data disagree, the missing
+//! effect named, added and scored on held-out samples; the seed 000
+//! factorial study. The reports are the Rust serde reports as dicts
+//! (through JSON: exact floats, NaN -> None), with an `input` entry saying
+//! where the model and the noise came from.
+
+use crate::arrays::reals;
+use crate::model::Model;
+use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise, Sample};
+use softskin_model::{ModelError, ModelFile};
+use softskin_replay::dataset::{recorded_noise, to_dataset};
+use std::path::PathBuf;
+
+/// A model-file error, the message prefixed with the argument's name.
+fn model_error(e: ModelError) -> PyErr {
+    let msg = format!("model: {e}");
+    match &e {
+        ModelError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            PyFileNotFoundError::new_err(format!(
+                "{msg} (and no preset of that name: the presets are {})",
+                softskin_model::preset_names().join(", ")
+            ))
+        }
+        ModelError::Io { .. } => PyOSError::new_err(msg),
+        _ => PyValueError::new_err(msg),
+    }
+}
+
+/// A fit error: bad data, model or names are `ValueError`; a mechanics or
+/// solver failure is `softskin.ConvergenceError`.
+fn fit_error(e: FitError) -> PyErr {
+    match e {
+        FitError::Mechanics { .. } | FitError::Solver(_) => {
+            crate::errors::ConvergenceError::new_err(e.to_string())
+        }
+        _ => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// The `model` argument: `None`, a `softskin.Model`, a preset name or a
+/// model file path.
+fn model_arg(
+    py: Python<'_>,
+    obj: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Option<(ModelFile, String)>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(None);
+    };
+    if let Ok(m) = obj.cast::<Model>() {
+        let m = m.get();
+        return Ok(Some((
+            m.file.clone(),
+            format!("softskin.Model {:?}", m.file.name),
+        )));
+    }
+    let path: String = py
+        .import("os")?
+        .call_method1("fspath", (obj,))
+        .and_then(|p| p.extract())
+        .map_err(|_| {
+            PyValueError::new_err(
+                "model: expected a softskin.Model, a preset name or a model file path",
+            )
+        })?;
+    let file = softskin_model::load(&path).map_err(model_error)?;
+    Ok(Some((file, format!("model {path}"))))
+}
+
+/// A noise argument (m): `None`, or finite and `> 0`.
+fn noise_arg(v: Option<f64>, name: &str) -> PyResult<Option<f64>> {
+    match v {
+        Some(x) if !(x > 0.0 && x.is_finite()) => Err(PyValueError::new_err(format!(
+            "{name}: must be finite and > 0 (m), got {x}"
+        ))),
+        v => Ok(v),
+    }
+}
+
+/// The `effects` argument: `None`, a comma-separated string or a sequence
+/// of strings, each a catalog name (any case).
+fn effects_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(Vec::new());
+    };
+    let given: Vec<String> = if let Ok(s) = obj.extract::<String>() {
+        s.split(',').map(|x| x.to_string()).collect()
+    } else {
+        obj.extract().map_err(|_| {
+            PyValueError::new_err(
+                "effects: expected a list of effect names (or a comma-separated string)",
+            )
+        })?
+    };
+    let known = softskin_fit::effects::names();
+    given
+        .iter()
+        .map(|g| g.trim())
+        .filter(|g| !g.is_empty())
+        .map(|g| {
+            known
+                .iter()
+                .find(|k| k.eq_ignore_ascii_case(g))
+                .map(|k| k.to_string())
+                .ok_or_else(|| {
+                    PyValueError::new_err(format!(
+                        "effects: unknown effect {g:?} (the catalog has {})",
+                        known.join(", ")
+                    ))
+                })
+        })
+        .collect()
+}
+
+/// The arrays of a dataset (none is `None` when any is given).
+struct ArrayArgs<'a, 'py> {
+    pressures: Option<&'a Bound<'py, PyAny>>,
+    sensors: Option<&'a Bound<'py, PyAny>>,
+    markers: Option<&'a Bound<'py, PyAny>>,
+    marker_refs: Option<&'a Bound<'py, PyAny>>,
+    times: Option<&'a Bound<'py, PyAny>>,
+}
+
+impl ArrayArgs<'_, '_> {
+    fn given(&self) -> Vec<&'static str> {
+        [
+            ("pressures", self.pressures),
+            ("sensors", self.sensors),
+            ("markers", self.markers),
+            ("marker_refs", self.marker_refs),
+            ("times", self.times),
+        ]
+        .into_iter()
+        .filter(|(_, v)| v.is_some_and(|v| !v.is_none()))
+        .map(|(n, _)| n)
+        .collect()
+    }
+}
+
+fn required<'a, 'py>(
+    v: Option<&'a Bound<'py, PyAny>>,
+    name: &str,
+) -> PyResult<&'a Bound<'py, PyAny>> {
+    v.filter(|o| !o.is_none()).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "{name}: required with arrays (pressures, sensors, markers and marker_refs)"
+        ))
+    })
+}
+
+/// The dataset of the arrays, checked against the model's sizes.
+fn dataset_of(a: &ArrayArgs<'_, '_>, model: &ModelFile, noise: Noise) -> PyResult<Dataset> {
+    let seg = model.to_segment().map_err(model_error)?;
+    let (na, ns) = (seg.n_actuators(), seg.n_sensors());
+    let (p, n) = reals(required(a.pressures, "pressures")?, "pressures")?.matrix(na)?;
+    let (s, n_s) = reals(required(a.sensors, "sensors")?, "sensors")?.matrix(ns)?;
+    if n_s != n {
+        return Err(PyValueError::new_err(format!(
+            "sensors: expected {n} rows (one per row of pressures), got {n_s}"
+        )));
+    }
+    let (r, k) = reals(required(a.marker_refs, "marker_refs")?, "marker_refs")?.matrix(2)?;
+    let m = reals(required(a.markers, "markers")?, "markers")?;
+    if m.shape != [n, k, 3] {
+        return Err(PyValueError::new_err(format!(
+            "markers: expected shape ({n}, {k}, 3) (rows of pressures, rows of marker_refs, xyz), got {:?}",
+            m.shape
+        )));
+    }
+    if n == 0 {
+        return Err(PyValueError::new_err("pressures: no rows"));
+    }
+    if let Some(i) = p.iter().position(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "pressures: row {} has a value that is not finite",
+            i / na.max(1)
+        )));
+    }
+    if let Some(i) = r.iter().position(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "marker_refs: row {} is not finite",
+            i / 2
+        )));
+    }
+    let times: Vec<u64> = match a.times.filter(|o| !o.is_none()) {
+        None => (0..n as u64).collect(),
+        Some(t) => {
+            let t = reals(t, "times")?.vector(n)?;
+            let mut out = Vec::with_capacity(n);
+            for (i, &x) in t.iter().enumerate() {
+                if !(x >= 0.0 && x.is_finite() && x < 1.8e10) {
+                    return Err(PyValueError::new_err(format!(
+                        "times: row {i} must be finite and >= 0 (s), got {x}"
+                    )));
+                }
+                if i > 0 && x < t[i - 1] {
+                    return Err(PyValueError::new_err(format!(
+                        "times: row {i} is earlier than the row before (samples must be in time order)"
+                    )));
+                }
+                out.push((x * 1e9).round() as u64);
+            }
+            out
+        }
+    };
+    let samples = (0..n)
+        .map(|i| Sample {
+            time_ns: times[i],
+            pressures: p[na * i..na * (i + 1)].to_vec(),
+            sensors: s[ns * i..ns * (i + 1)].to_vec(),
+            markers: (0..k)
+                .map(|j| {
+                    let o = 3 * (k * i + j);
+                    [m.data[o], m.data[o + 1], m.data[o + 2]]
+                })
+                .collect(),
+        })
+        .collect();
+    let refs = (0..k).map(|j| [r[2 * j], r[2 * j + 1]]).collect();
+    Dataset::new(refs, samples, noise).map_err(fit_error)
+}
+
+/// Model, dataset and where they came from, from a log or arrays.
+struct Inputs {
+    model: ModelFile,
+    data: Dataset,
+    input: serde_json::Value,
+}
+
+fn noise_text(v: f64, src: &str) -> String {
+    format!("{:.3} mm ({src})", v * 1e3)
+}
+
+fn inputs(
+    py: Python<'_>,
+    log: Option<&Bound<'_, PyAny>>,
+    model: Option<&Bound<'_, PyAny>>,
+    arrays: &ArrayArgs<'_, '_>,
+    marker_noise: Option<f64>,
+    sensor_noise: Option<f64>,
+) -> PyResult<Inputs> {
+    let marker_noise = noise_arg(marker_noise, "marker_noise")?;
+    let sensor_noise = noise_arg(sensor_noise, "sensor_noise")?;
+    let given_model = model_arg(py, model)?;
+    let log = log.filter(|o| !o.is_none());
+    let given = arrays.given();
+    let default = Noise::default();
+    let pick = |arg: Option<f64>, rec: Option<f64>, def: f64, name: &str| match (arg, rec) {
+        (Some(v), _) => (v, name.to_string()),
+        (None, Some(v)) => (v, "recorded in the log".to_string()),
+        (None, None) => (def, "default".to_string()),
+    };
+    match (log, given.is_empty()) {
+        (Some(_), false) => Err(PyValueError::new_err(format!(
+            "log: give a log or arrays, not both (arrays given: {})",
+            given.join(", ")
+        ))),
+        (None, true) => Err(PyValueError::new_err(
+            "log: give a log path, or the arrays pressures, sensors, markers and marker_refs",
+        )),
+        (Some(path), true) => {
+            let path: PathBuf = py
+                .import("os")?
+                .call_method1("fspath", (path,))
+                .and_then(|p| p.extract())
+                .map_err(|_| PyValueError::new_err("log: expected a path (str or os.PathLike)"))?;
+            if !path.is_file() {
+                return Err(PyFileNotFoundError::new_err(format!(
+                    "log: {}: no such file",
+                    path.display()
+                )));
+            }
+            let l = py
+                .detach(|| softskin_replay::read_log(&path))
+                .map_err(crate::errors::replay)?;
+            let (model, model_source) = match (given_model, &l.model) {
+                (Some(m), _) => m,
+                (None, Some(m)) => (
+                    m.clone(),
+                    format!(
+                        "the log's ({})",
+                        l.model_source.as_deref().unwrap_or("attached model")
+                    ),
+                ),
+                (None, None) => {
+                    return Err(PyValueError::new_err(format!(
+                        "model: {} has no (valid) attached model: give one with model=",
+                        path.display()
+                    )))
+                }
+            };
+            let rec = recorded_noise(&l);
+            let (marker, ms) = pick(
+                marker_noise,
+                rec.map(|n| n.marker),
+                default.marker,
+                "marker_noise",
+            );
+            let (sensor, ss) = pick(
+                sensor_noise,
+                rec.map(|n| n.sensor),
+                default.sensor,
+                "sensor_noise",
+            );
+            let data = to_dataset(&l, Noise { marker, sensor }).map_err(crate::errors::replay)?;
+            let mut warnings = Vec::new();
+            if !l.complete || l.rejected > 0 {
+                warnings.push(format!(
+                    "{}: {} records left out{}",
+                    path.display(),
+                    l.rejected,
+                    if l.complete {
+                        ""
+                    } else {
+                        "; unreadable past a point (everything before is used)"
+                    }
+                ));
+            }
+            Ok(Inputs {
+                model,
+                data,
+                input: serde_json::json!({
+                    "log": path.display().to_string(),
+                    "model": model_source,
+                    "noise": {
+                        "marker": marker,
+                        "sensor": sensor,
+                        "source": format!("noise: markers {}, sensors {}", noise_text(marker, &ms), noise_text(sensor, &ss)),
+                    },
+                    "warnings": warnings,
+                }),
+            })
+        }
+        (None, false) => {
+            let (model, model_source) = given_model.ok_or_else(|| {
+                PyValueError::new_err(
+                    "model: required with arrays (a softskin.Model, a preset name or a model file path)",
+                )
+            })?;
+            let (marker, ms) = pick(marker_noise, None, default.marker, "marker_noise");
+            let (sensor, ss) = pick(sensor_noise, None, default.sensor, "sensor_noise");
+            let data = dataset_of(arrays, &model, Noise { marker, sensor })?;
+            Ok(Inputs {
+                model,
+                data,
+                input: serde_json::json!({
+                    "log": null,
+                    "model": model_source,
+                    "noise": {
+                        "marker": marker,
+                        "sensor": sensor,
+                        "source": format!("noise: markers {}, sensors {}", noise_text(marker, &ms), noise_text(sensor, &ss)),
+                    },
+                    "warnings": Vec::<String>::new(),
+                }),
+            })
+        }
+    }
+}
+
+fn check_folds(folds: usize, samples: usize) -> PyResult<()> {
+    if folds < 2 || folds > samples {
+        return Err(PyValueError::new_err(format!(
+            "folds: must be between 2 and the number of samples ({samples}), got {folds}"
+        )));
+    }
+    Ok(())
+}
+
+/// `report` (as JSON) with `input` added, as a Python dict.
+fn to_dict<'py>(
+    py: Python<'py>,
+    report: serde_json::Result<serde_json::Value>,
+    input: serde_json::Value,
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut v =
+        report.map_err(|e| PyRuntimeError::new_err(format!("internal: report as JSON: {e}")))?;
+    if let serde_json::Value::Object(map) = &mut v {
+        map.insert("input".into(), input);
+    }
+    let text = serde_json::to_string(&v)
+        .map_err(|e| PyRuntimeError::new_err(format!("internal: report as JSON: {e}")))?;
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+/// Where `model` and the data disagree, which effect of the catalog it
+/// lacks, the model with it added, and how much of the gap closed on
+/// held-out samples; returns the report as a dict (`steps`, `named`,
+/// `model`, `conclusion`, ...; `input`).
+#[pyfunction]
+#[pyo3(signature = (
+    log=None, *, model=None, pressures=None, sensors=None, markers=None, marker_refs=None,
+    times=None, marker_noise=None, sensor_noise=None, effects=None, folds=3, threshold=25.0
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn diagnose<'py>(
+    py: Python<'py>,
+    log: Option<&Bound<'py, PyAny>>,
+    model: Option<&Bound<'py, PyAny>>,
+    pressures: Option<&Bound<'py, PyAny>>,
+    sensors: Option<&Bound<'py, PyAny>>,
+    markers: Option<&Bound<'py, PyAny>>,
+    marker_refs: Option<&Bound<'py, PyAny>>,
+    times: Option<&Bound<'py, PyAny>>,
+    marker_noise: Option<f64>,
+    sensor_noise: Option<f64>,
+    effects: Option<&Bound<'py, PyAny>>,
+    folds: usize,
+    threshold: f64,
+) -> PyResult<Bound<'py, PyAny>> {
+    if !(threshold >= 0.0 && threshold.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "threshold: must be finite and >= 0, got {threshold}"
+        )));
+    }
+    let effects = effects_arg(effects)?;
+    let arrays = ArrayArgs {
+        pressures,
+        sensors,
+        markers,
+        marker_refs,
+        times,
+    };
+    let inp = inputs(py, log, model, &arrays, marker_noise, sensor_noise)?;
+    check_folds(folds, inp.data.len())?;
+    let settings = DiagnoseSettings {
+        folds,
+        threshold,
+        effects,
+        ..DiagnoseSettings::default()
+    };
+    let (m, data) = (&inp.model, &inp.data);
+    let d = py
+        .detach(|| softskin_fit::diagnose(m, data, &settings))
+        .map_err(fit_error)?;
+    to_dict(py, serde_json::to_value(&d), inp.input)
+}
+
+/// The seed 000 factorial study: every C/G/F/I combination of `model` on
+/// the data, the interface stiffnesses calibrated per combination, ranked
+/// by held-out error; returns a dict (`combinations`: 16 dicts, best
+/// first; `input`).
+#[pyfunction]
+#[pyo3(signature = (
+    log=None, *, model=None, pressures=None, sensors=None, markers=None, marker_refs=None,
+    times=None, marker_noise=None, sensor_noise=None, folds=3
+))]
+#[allow(clippy::too_many_arguments)]
+pub fn factorial<'py>(
+    py: Python<'py>,
+    log: Option<&Bound<'py, PyAny>>,
+    model: Option<&Bound<'py, PyAny>>,
+    pressures: Option<&Bound<'py, PyAny>>,
+    sensors: Option<&Bound<'py, PyAny>>,
+    markers: Option<&Bound<'py, PyAny>>,
+    marker_refs: Option<&Bound<'py, PyAny>>,
+    times: Option<&Bound<'py, PyAny>>,
+    marker_noise: Option<f64>,
+    sensor_noise: Option<f64>,
+    folds: usize,
+) -> PyResult<Bound<'py, PyAny>> {
+    let arrays = ArrayArgs {
+        pressures,
+        sensors,
+        markers,
+        marker_refs,
+        times,
+    };
+    let inp = inputs(py, log, model, &arrays, marker_noise, sensor_noise)?;
+    check_folds(folds, inp.data.len())?;
+    let settings = DiagnoseSettings {
+        folds,
+        ..DiagnoseSettings::default()
+    };
+    let (m, data) = (&inp.model, &inp.data);
+    let f = py
+        .detach(|| softskin_fit::factorial(m, data, &settings))
+        .map_err(fit_error)?;
+    to_dict(py, serde_json::to_value(&f), inp.input)
+}
+
+/// Adds the functions to the module.
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(diagnose, m)?)?;
+    m.add_function(wrap_pyfunction!(factorial, m)?)?;
+    Ok(())
+}

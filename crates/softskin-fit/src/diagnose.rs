@@ -59,7 +59,7 @@ impl Default for DiagnoseSettings {
     fn default() -> Self {
         DiagnoseSettings {
             folds: 3,
-            max_steps: 4,
+            max_steps: 7,
             threshold: 25.0,
             relative_accuracy: TARGET_ACCURACY,
             effects: Vec::new(),

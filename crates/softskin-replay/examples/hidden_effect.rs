@@ -32,6 +32,13 @@ fn main() {
             truth.clone()
         }
         "none" => truth.clone(),
+        "previous" => {
+            let mut m = truth.clone();
+            for e in ["C", "G", "F", "I", "plasticity"] {
+                m = remove(&m, e).unwrap();
+            }
+            m
+        }
         h => {
             // truth has it; the attached (estimating) model lacks it
             remove(&truth, h).unwrap()

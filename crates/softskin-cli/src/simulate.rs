@@ -77,11 +77,12 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     };
     let s = simulate(&model, &args.model, &opts, &args.output).map_err(input_error)?;
     let mut text = format!(
-        "wrote {} ({} samples, protocol {}, noise {} mm, seed {})",
+        "wrote {} ({} samples, protocol {}, noise {} mm on the sensors and {} mm on the markers, seed {})",
         args.output.display(),
         s.samples,
         args.protocol.name(),
-        args.noise,
+        args.sensor_noise.unwrap_or(args.noise),
+        args.marker_noise.unwrap_or(args.noise),
         args.seed
     );
     if !args.set.is_empty() {

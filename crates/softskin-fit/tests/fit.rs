@@ -1,0 +1,241 @@
+//! Datasets, parameters, calibration, identifiability and error location
+//! on data made in code from a preset (noise-free or with seeded noise).
+
+use softskin_fit::identify::identifiability;
+use softskin_fit::locate::locate;
+use softskin_fit::params::Coordinates;
+use softskin_fit::{
+    calibrate, predict, CalibrationSettings, Dataset, FitStatus, Noise, Param, Sample,
+};
+use softskin_model::ModelFile;
+
+fn sweep(model: &ModelFile, steps: usize) -> Vec<Vec<f64>> {
+    let seg = model.to_segment().unwrap();
+    let na = seg.n_actuators();
+    let mut v = Vec::new();
+    for a in 0..na {
+        for k in 0..=steps {
+            let mut p = vec![0.0; na];
+            p[a] = seg.max_pressure() * k as f64 / steps as f64;
+            v.push(p);
+        }
+    }
+    v
+}
+
+/// Noise-free (or perturbed by `noise(i)`) measurements of `truth`.
+fn data_of(truth: &ModelFile, steps: usize, offset: [f64; 3]) -> Dataset {
+    let seg = truth.to_segment().unwrap();
+    let refs: Vec<[f64; 2]> = (0..8)
+        .map(|i| softskin_core::kinematics::rim_marker(&seg, i, 8))
+        .collect();
+    let samples: Vec<Sample> = sweep(truth, steps)
+        .into_iter()
+        .enumerate()
+        .map(|(i, p)| Sample {
+            time_ns: i as u64 * 1000,
+            pressures: p,
+            sensors: vec![0.0; seg.n_sensors()],
+            markers: vec![[0.0; 3]; 8],
+        })
+        .collect();
+    let mut d = Dataset::new(refs, samples, Noise::default()).unwrap();
+    let pred = predict(&seg, &d).unwrap();
+    for (i, s) in d.samples.iter_mut().enumerate() {
+        s.sensors = pred.sensors[i].clone();
+        s.markers = pred.markers[i]
+            .iter()
+            .map(|m| [m[0] + offset[0], m[1] + offset[1], m[2] + offset[2]])
+            .collect();
+    }
+    d
+}
+
+#[test]
+fn calibration_recovers_the_truth_from_exact_data() {
+    let truth = softskin_model::load("parallel-dragonskin10").unwrap();
+    let data = data_of(&truth, 6, [0.0; 3]);
+    let mut start = truth.clone();
+    Param::YoungsModulus.set(&mut start, 150e3).unwrap();
+    Param::InterfaceStiffness(2).set(&mut start, 500.0).unwrap();
+    let params = [Param::YoungsModulus, Param::InterfaceStiffness(2)];
+    let c = calibrate(
+        &start,
+        &params,
+        &data,
+        None,
+        &CalibrationSettings::default(),
+    )
+    .unwrap();
+    assert_eq!(c.status, FitStatus::Converged, "{}", c.reason);
+    assert!(
+        c.iterations > 0 && c.chi2 < 1e-6 * c.chi2_start,
+        "{} -> {}",
+        c.chi2_start,
+        c.chi2
+    );
+    let e = c.fitted[0].value;
+    let k = c.fitted[1].value;
+    assert!((e - 216e3).abs() < 1e-4 * 216e3, "{e}");
+    assert!((k - 819.0).abs() < 1e-3 * 819.0, "{k}");
+    assert_eq!(Param::YoungsModulus.get(&c.model).unwrap(), e);
+    // a fit stopped early says so
+    let short = calibrate(
+        &start,
+        &params,
+        &data,
+        None,
+        &CalibrationSettings {
+            max_iterations: 1,
+            ..CalibrationSettings::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(short.status, FitStatus::MaxIterations);
+    // nothing to fit: evaluated only
+    let none = calibrate(&truth, &[], &data, None, &CalibrationSettings::default()).unwrap();
+    assert_eq!(none.status, FitStatus::NothingToFit);
+    assert!(none.chi2 < 1e-12, "{}", none.chi2);
+}
+
+#[test]
+fn identifiability_finds_what_the_data_cannot_see() {
+    let truth = softskin_model::load("parallel-dragonskin10").unwrap();
+    let data = data_of(&truth, 4, [0.0; 3]);
+    // the parallel skin barely twists: K_t is invisible; E is plain to see
+    let params = [Param::YoungsModulus, Param::TorsionalStiffness];
+    let probe = calibrate(
+        &truth,
+        &params,
+        &data,
+        None,
+        &CalibrationSettings {
+            max_iterations: 0,
+            ..CalibrationSettings::default()
+        },
+    )
+    .unwrap();
+    let coords = Coordinates::new(&truth, &params).unwrap();
+    let rows = softskin_fit::predict::rows_per_sample(&data);
+    let id = identifiability(&probe.jacobian, &coords, &[0.0, 0.0], rows, 0.05);
+    assert_eq!(id.identifiable, [true, false], "{id:?}");
+    assert!(id.singular_values[0] > 10.0, "{:?}", id.singular_values);
+    assert!(
+        id.informative_samples[0] > 5 && id.informative_samples[1] == 0,
+        "{id:?}"
+    );
+    assert!(
+        id.advice[0].contains("body.torsional_stiffness"),
+        "{:?}",
+        id.advice
+    );
+    assert!(id.observability_o1 > 0.0);
+    // the twisting skin does see it
+    let tw = softskin_model::load("twisting-ecoflex0050").unwrap();
+    let data = data_of(&tw, 4, [0.0; 3]);
+    let probe = calibrate(
+        &tw,
+        &params,
+        &data,
+        None,
+        &CalibrationSettings {
+            max_iterations: 0,
+            ..CalibrationSettings::default()
+        },
+    )
+    .unwrap();
+    let coords = Coordinates::new(&tw, &params).unwrap();
+    let id = identifiability(&probe.jacobian, &coords, &[0.0, 0.0], rows, 0.05);
+    assert!(id.all_identifiable(), "{id:?}");
+}
+
+#[test]
+fn location_reads_a_pure_axial_offset_as_axial() {
+    let truth = softskin_model::load("parallel-ecoflex0050").unwrap();
+    let data = data_of(&truth, 4, [0.0, 0.0, 1e-3]);
+    let seg = truth.to_segment().unwrap();
+    let pred = predict(&seg, &data).unwrap();
+    let loc = locate(&pred, &data, None, seg.max_pressure());
+    // measured 1 mm above the model everywhere: straight caps point up,
+    // bent ones tilt, so most of the 1 mm is axial, none of it twist
+    assert!(
+        (loc.mean_distance - 1e-3).abs() < 1e-9,
+        "{}",
+        loc.mean_distance
+    );
+    assert!(loc.components.axial > 0.7e-3, "{:?}", loc.components);
+    assert!(loc.components.twist < 1e-9, "{:?}", loc.components);
+    assert!(loc.summary.contains("along the axis"), "{}", loc.summary);
+    assert_eq!(loc.per_actuator.len(), 5); // four actuators and rest
+    assert!(loc.sensor_rms.iter().all(|&r| r < 1e-12));
+}
+
+#[test]
+fn parameters_round_trip_through_their_names_and_the_model() {
+    let mut m = softskin_model::load("parallel-dragonskin10").unwrap();
+    for p in [
+        Param::YoungsModulus,
+        Param::InterfaceStiffness(3),
+        Param::TorsionalStiffness,
+        Param::YeohC2,
+        Param::YeohC3,
+        Param::Mass,
+    ] {
+        assert_eq!(Param::parse(&p.name()).unwrap(), p);
+        let v = p.get(&m).unwrap();
+        let w = if v == 0.0 { 123.0 } else { v * 1.5 };
+        p.set(&mut m, w).unwrap();
+        assert_eq!(p.get(&m).unwrap(), w, "{p}");
+        m.to_segment().unwrap();
+    }
+    assert!(Param::parse("body.nonsense").is_err());
+    assert!(Param::InterfaceStiffness(9).get(&m).is_err());
+}
+
+#[test]
+fn bad_datasets_name_the_field() {
+    let s = |p: Vec<f64>, t: u64| Sample {
+        time_ns: t,
+        pressures: p,
+        sensors: vec![0.1],
+        markers: vec![[0.0; 3]],
+    };
+    let refs = vec![[0.01, 0.0]];
+    let n = Noise::default();
+    let cases: Vec<(Vec<Sample>, Noise, &str)> = vec![
+        (vec![], n, "samples"),
+        (
+            vec![s(vec![0.0], 0), s(vec![0.0, 1.0], 1)],
+            n,
+            "samples[1].pressures",
+        ),
+        (vec![s(vec![f64::NAN], 0)], n, "samples[0].pressures"),
+        (
+            vec![s(vec![0.0], 5), s(vec![0.0], 1)],
+            n,
+            "samples[1].time_ns",
+        ),
+        (
+            vec![s(vec![0.0], 0)],
+            Noise {
+                marker: 0.0,
+                sensor: 1e-4,
+            },
+            "noise.marker",
+        ),
+    ];
+    for (samples, noise, field) in cases {
+        let e = Dataset::new(refs.clone(), samples, noise)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains(field), "{field}: {e}");
+    }
+    // a model with other counts cannot predict it
+    let d = Dataset::new(refs, vec![s(vec![0.0], 0)], n).unwrap();
+    let seg = softskin_model::load("parallel-dragonskin10")
+        .unwrap()
+        .to_segment()
+        .unwrap();
+    let e = predict(&seg, &d).unwrap_err().to_string();
+    assert!(e.contains("4 actuators"), "{e}");
+}

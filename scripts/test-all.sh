@@ -39,6 +39,9 @@ if [ -f python/pyproject.toml ]; then
   # numpy (runtime), pytest, mypy (stubtest), matplotlib (the plot tests),
   # mcap (reads the replay output in python/tests/test_replay_mcap.py)
   "$VENV/bin/python" -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib mcap
+  # felupe (and its scipy): the optional `spa` extra, the PneuNet FEM study
+  # of python/tests/test_spa.py (skipped where it cannot be installed)
+  "$VENV/bin/python" -m pip install -q "felupe>=11" || echo "(felupe not installed: the FEM tests will be skipped)"
   # one release build (python/pyproject.toml's [tool.maturin] profile), by the
   # venv's maturin, into the workspace's target/; always rebuilt and reinstalled
   "$VENV/bin/python" -m pip install -q --no-build-isolation --no-deps --force-reinstall ./python

@@ -334,9 +334,8 @@ def _seed002_rows() -> List[Comparison]:
     return out
 
 
-# The seeds compare() knows. Seed 001 (Yeoh silicones in PneuNets) will add
-# its rows here: a function returning a list of Comparison.
-_SEEDS = ("000", "002")
+# The seeds compare() knows.
+_SEEDS = ("000", "001", "002")
 
 
 def compare(
@@ -352,6 +351,12 @@ def compare(
     - ``"000"``: the maximum travel of the tracked points (seed 000,
       sections 4.1.1 and 4.4) under the paper's sweep protocol, for each of
       the five presets (or those in ``presets``; ``steps`` per sweep);
+    - ``"001"``: the PneuNet study: the reduced-order bending model's
+      angle at 30 kPa for Dragon Skin 10 and 30 against Table 4 (which
+      cannot hold as printed) and the two materials' displacement ratio
+      against the text (:func:`softskin.spa.paper_rows`; no FEM run, which
+      needs the optional ``felupe``: pass FEM results to
+      ``softskin.spa.paper_rows`` for those rows);
     - ``"002"``: the Wren actuator: Fig. 5's zero-translation angle, most
       negative translation and largest rotation at 1 bar (Table I), the
       identifiable set and condition (15)'s pressures on C1-C3, condition
@@ -368,6 +373,10 @@ def compare(
     for seed in chosen:
         if seed == "000":
             out.extend(_seed000_rows(presets, steps))
+        elif seed == "001":
+            from . import spa
+
+            out.extend(spa.paper_rows())
         elif seed == "002":
             out.extend(_seed002_rows())
     return out

@@ -217,3 +217,18 @@ def test_seed002_results_rows():
             res["worst_corner_w_vw"], res["worst_corner_n"]) == (1, 3, 1, 2.5, 10)
     kinds = set(paper.load("seed002_results")["kind"])
     assert kinds == {"result", "accuracy", "setting", "figure"}
+
+
+def test_compare_seed001():
+    rows = paper.compare(seeds=("001",))
+    assert rows, "seed 001 has rows"
+    for r in rows:
+        assert "001_" in r.source, r
+        assert math.isfinite(r.model) and r.model > 0, r
+        assert math.isclose(r.ratio, r.model / r.paper)
+    angles = {r.case: r.model for r in rows if r.quantity == "bending_angle_30kPa_reduced_order"}
+    # the softer silicone bends more at the same pressure
+    assert angles["dragonskin10"] > angles["dragonskin30"] > 0
+    # all three seeds at once
+    allrows = paper.compare(["parallel-dragonskin10"], seeds=("000", "001"))
+    assert len(allrows) == 1 + len(rows)

@@ -182,7 +182,8 @@ def test_round_trips(model, tmp_path):
 
 
 def test_with_features(model):
-    assert all(model.features.values())
+    f = model.features
+    assert not f.pop("strain_stiffening") and all(f.values())
     c = model.with_features(gravity=False, sensor_forces=False, interface=False, sensor_plasticity=False)
     assert c.features == {
         "compressibility": True,
@@ -191,6 +192,7 @@ def test_with_features(model):
         "interface": False,
         "sensor_plasticity": False,
         "twist": True,
+        "strain_stiffening": False,
     }
     assert model.features["gravity"]  # the original is unchanged
     assert not np.allclose(c.mechanics([1e5, 0, 0, 0]).state, model.mechanics([1e5, 0, 0, 0]).state)
@@ -198,6 +200,17 @@ def test_with_features(model):
     assert prev.mechanics([1e5, 0, 0, 0]).state[2] == 1.0
     with pytest.raises(ValueError, match='unknown feature "colour"'):
         model.with_features(colour=True)
+
+
+def test_with_set_strain_stiffening_bends_less(model):
+    stiff = model.with_set("features.strain_stiffening=true").with_set("body.yeoh=[36e3, 72e3, 0]")
+    assert stiff.features["strain_stiffening"]
+    k = lambda m: float(np.hypot(*m.mechanics([model.max_pressure, 0, 0, 0]).state[:2]))
+    assert k(stiff) < k(model)
+    with pytest.raises(ValueError, match="features.colour"):
+        model.with_set("features.colour=true")
+    with pytest.raises(ValueError, match="body.mass"):
+        model.with_set("body.mass=-1")
 
 
 def test_load_errors(tmp_path):

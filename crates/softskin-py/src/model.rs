@@ -286,7 +286,8 @@ impl Model {
     }
 
     /// A copy with some model features switched (keywords: compressibility,
-    /// gravity, sensor_forces, interface, sensor_plasticity, twist).
+    /// gravity, sensor_forces, interface, sensor_plasticity, twist,
+    /// strain_stiffening).
     #[pyo3(signature = (**features))]
     fn with_features(&self, features: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut file = self.file.clone();
@@ -304,10 +305,12 @@ impl Model {
                     "interface" => &mut f.interface,
                     "sensor_plasticity" => &mut f.sensor_plasticity,
                     "twist" => &mut f.twist,
+                    "strain_stiffening" => &mut f.strain_stiffening,
                     _ => {
                         return Err(PyValueError::new_err(format!(
                             "unknown feature {key:?}; the features are compressibility, \
-                             gravity, sensor_forces, interface, sensor_plasticity, twist"
+                             gravity, sensor_forces, interface, sensor_plasticity, twist, \
+                             strain_stiffening"
                         )))
                     }
                 };
@@ -328,7 +331,17 @@ impl Model {
         d.set_item("interface", f.interface)?;
         d.set_item("sensor_plasticity", f.sensor_plasticity)?;
         d.set_item("twist", f.twist)?;
+        d.set_item("strain_stiffening", f.strain_stiffening)?;
         Ok(d)
+    }
+
+    /// A copy with one model-file field set by its path, as `softskin
+    /// simulate --set` does: `"body.yeoh=[36e3, 72e3, 0]"`,
+    /// `"paths[*].interface_stiffness=300"`, `"features.gravity=false"`.
+    /// A bad key or value is a ValueError naming the key.
+    fn with_set(&self, assignment: &str) -> PyResult<Self> {
+        let file = self.file.with_set(assignment).map_err(errors::model)?;
+        Self::from_file(file)
     }
 
     /// The model's name.

@@ -9,8 +9,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use softskin::fit::effects::remove;
 use softskin::fit::{diagnose, DiagnoseSettings, Noise};
 use softskin::replay::dataset::to_dataset;
-use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
 use softskin::replay::read_log;
+use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
 use std::hint::black_box;
 
 fn dataset(truth: &softskin::model::ModelFile, tag: &str) -> softskin::fit::Dataset {

@@ -63,6 +63,47 @@
 //! current (non-uniform) node positions; on a uniform grid the second
 //! derivative is eq. 11's and the first differs from it at order `dz`.
 //!
+//! # The consistent reading (issue 7: Fig. 5)
+//!
+//! Orgill and Wilson's scheme is an updated-Lagrangian rate form: every
+//! increment is a small strain on the geometry of step `i-1`. Read that
+//! way, eq. 7's `d_e_zz` is the strain along the *current meridian*
+//! (it is conjugate to eq. 6's meridional stress `P r2/(2t)`), and
+//!
+//! - **eq. 9, meridian** ([`Meridian::ArcLength`]): a segment of arc
+//!   `ds^2 = dz^2 + dr^2` becomes `ds (1 + d_e_zz)`, its radial rise
+//!   becomes `dr + d(du_r)` (eq. 9's `du_r = R d_e_tt`), so its axial
+//!   projection is `dz' = sqrt(ds^2 (1 + d_e_zz)^2 - (dr + d(du_r))^2)`.
+//!   Linearised: `d(dz) = d_e_zz ds^2/dz - dr d(du_r)/dz`, i.e. eq. 9
+//!   as printed (`d_e_zz dz`, [`Meridian::Projected`]) drops two terms
+//!   that are first order in the increment as soon as the wall has a
+//!   slope. Summed over the ramp they are the shortening of a meridian
+//!   bent into a bulge, about `1/2 int u_r'^2 dz`;
+//! - **eq. 10, rotation** ([`Twist::Integrated`]): the shear strain of a
+//!   twisted tube is `gamma = R d(phi)/ds`, so the top turns by
+//!   `int d_gamma / R ds`, not by `u_theta / R0`;
+//! - **eq. 10, fibre angle**: the exact fibre kinematics above already
+//!   uses the full increment (`d_e_zz` along the meridian);
+//! - **eq. 6, stresses**: the membrane stresses are statically
+//!   determinate, so "stresses from the current geometry"
+//!   ([`StressUpdate::Current`]) adds `P d(r2/t)` to each increment. With
+//!   a linear compliance this is the inflation limit point of a linear
+//!   membrane under true stress (`ln(R/R0) = a11 P R/t` has no root past
+//!   `a11 P R0/t = 1/e`; Table I: 0.35 at 1 bar), and the scheme diverges
+//!   before 1 bar near the clamps for `theta0 >= 45 deg`. It is kept as a
+//!   setting, not used.
+//!
+//! [`Settings::consistent`] combines the first two. With Table I it gives
+//! `u_z(85 deg) = -3.57 mm` at 1 bar (Fig. 5: about -4 mm) and a
+//! zero-translation angle that barely moves with the pressure (44.6 deg
+//! at 0.2 bar, 42.5 deg at 1 bar), but not Fig. 5's ~55 deg: as
+//! `P -> 0` every reading gives the same linear model, whose zero is at
+//! 46.9 deg (Table I), and the readings only add `O(P^2)` terms to `u_z`.
+//! Fig. 5's 55 deg therefore needs a different *linear* model (eqs. 5-8),
+//! not a different geometric reading; e.g. `G_tb = 0.40 MPa` instead of
+//! 0.33 moves the linear zero to 58.6 deg. See docs/wren.md for the
+//! figures.
+//!
 //! # Stability
 //!
 //! Per step the interior radial displacement moves by
@@ -92,6 +133,45 @@ pub struct Settings {
     pub meridian: Meridian,
     /// Sign of eq. 6's curvature term in the hoop stress.
     pub hoop: HoopTerm,
+    /// How eq. 6's stress increments follow the geometry.
+    pub stress: StressUpdate,
+    /// How eq. 10's rotation is read off the shear.
+    pub twist: Twist,
+}
+
+/// How the stress increments of eq. 6 follow the changing geometry.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum StressUpdate {
+    /// Eq. 6 as printed (Orgill and Wilson): `dP` times the stress per
+    /// pascal of the frozen geometry of step `i-1`; the geometry change at
+    /// constant pressure adds no stress.
+    #[default]
+    Increment,
+    /// Stresses of the current geometry: the statically determinate
+    /// membrane parts `P r2/(2t)` and `P r2/t` are re-evaluated at the new
+    /// pressure on the geometry of step `i-1` and the increment is their
+    /// change since the previous step (`P d(r2/t)` included); the curvature
+    /// part of the hoop stress stays incremental (evaluated in total it
+    /// feeds back `P` times the curvature change, a step amplification of
+    /// `~P R^3 a11/(2 t) 4/dz^2 ~ 25` at 1 bar: unconditionally unstable).
+    /// With Table I it diverges before 1 bar for `theta0 >= 45 deg` (at
+    /// about 0.58 bar for 85 deg, converged in `I`): the linear material
+    /// under Cauchy stress reaches the inflation limit point.
+    Current,
+}
+
+/// How eq. 10's rotation is read off the shear strain.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Twist {
+    /// Eq. 10 as printed: `d_phi_z(j) = d_u_theta(j) / R(j)` with
+    /// `d_u_theta(j) = sum d_gamma dz` (the top divides by `R0`).
+    #[default]
+    Node,
+    /// The shear strain of a twisted tube is `gamma = R d(phi)/ds`, so
+    /// `d_phi_z(j) = sum over segments of ds mean(d_gamma / R)` (trapezoid,
+    /// `ds` the segment length used for `u_theta`): a bulged wall turns the
+    /// top less than the printed reading says (about 5 deg less at 55 deg).
+    Integrated,
 }
 
 /// Eq. 6's hoop stress `dP R/(t cos alpha) (1 + s R/(2 rho cos alpha))`.
@@ -110,14 +190,16 @@ pub enum HoopTerm {
 pub enum Meridian {
     /// Eq. 9 as printed: `du_z(j) - du_z(j-1) = dz e_zz` (the strain acts
     /// on the axial projection; exact only for a straight wall). The
-    /// default: it reproduces Fig. 5's zero translation near 55 deg.
+    /// default. With Table I its zero-translation angle drifts with the
+    /// pressure (49.8 deg at 0.2 bar, 63.8 deg at 1 bar) and `u_z` at
+    /// 85 deg is -0.01 mm.
     #[default]
     Projected,
     /// The strain stretches the segment's arc `sqrt(dz^2 + dr^2)`, the new
     /// radial offsets fix the new arc's axial projection (geometrically
-    /// exact for the membrane; bulging shortens the chamber). With Table I
-    /// it moves the zero-translation angle to about 44 deg and gives up to
-    /// -3.6 mm at 1 bar for `theta0 = 85 deg` (printed reading: -0.01 mm).
+    /// exact for the membrane; bulging shortens the chamber, see the module
+    /// docs). With Table I the zero-translation angle is 44.6 deg at 0.2 bar
+    /// and 42.5 deg at 1 bar, and `u_z` at 85 deg is -3.57 mm.
     ArcLength,
 }
 
@@ -130,6 +212,22 @@ impl Default for Settings {
             pressure: 1e5,
             meridian: Meridian::default(),
             hoop: HoopTerm::default(),
+            stress: StressUpdate::default(),
+            twist: Twist::default(),
+        }
+    }
+}
+
+impl Settings {
+    /// The consistent reading of the module docs ("Consistent reading"):
+    /// the strain along the deformed meridian ([`Meridian::ArcLength`]) and
+    /// the rotation integrated along it ([`Twist::Integrated`]), stresses
+    /// as eq. 6 ([`StressUpdate::Increment`]); `I = 200`, `J = 21`, 1 bar.
+    pub fn consistent() -> Self {
+        Self {
+            meridian: Meridian::ArcLength,
+            twist: Twist::Integrated,
+            ..Self::default()
         }
     }
 }
@@ -241,6 +339,11 @@ pub fn simulate(
     let mut du_r = vec![0.0; nj];
     let mut du_z = vec![0.0; nj];
     let mut du_t = vec![0.0; nj];
+    let mut dphi = vec![0.0; nj];
+    // StressUpdate::Current: the membrane stresses P r2/t, P r2/(2t) of the
+    // previous step
+    let mut m_tt = vec![0.0; nj];
+    let mut m_zz = vec![0.0; nj];
 
     let mut out = Simulation {
         pressure: Vec::with_capacity(ni + 1),
@@ -261,7 +364,19 @@ pub fn simulate(
             let (slope, curv) = derivatives(&z0, &u_z, &u_r, j);
             let cos_a = 1.0 / (1.0 + slope * slope).sqrt();
             let r2 = radius[j] / cos_a;
-            let s_zz = dp * r2 / (2.0 * thick[j]);
+            // s_geo: hoop stress from the geometry change at constant pressure
+            let (s_zz, s_geo) = match settings.stress {
+                StressUpdate::Increment => (dp * r2 / (2.0 * thick[j]), 0.0),
+                StressUpdate::Current => {
+                    let p_now = dp * i as f64;
+                    let tz = p_now * r2 / (2.0 * thick[j]);
+                    let tt = p_now * r2 / thick[j];
+                    let ds = (tz - m_zz[j], tt - m_tt[j] - dp * r2 / thick[j]);
+                    m_zz[j] = tz;
+                    m_tt[j] = tt;
+                    ds
+                }
+            };
             let s_tt = if j == 0 || j == nj - 1 {
                 // rigid end ring: the hoop stress that keeps d_e_tt = 0
                 -a.a12 / a.a11 * s_zz
@@ -274,7 +389,7 @@ pub fn simulate(
                 // diffusion coefficient of u_r per Pa: R^2 a11 / t * R/2
                 let d = radius[j] * radius[j] * a.a11 / thick[j] * radius[j] / 2.0;
                 stability = stability.max(2.0 * dp.abs() * d / (h * h));
-                dp * r2 / thick[j] * (1.0 + hoop_sign * 0.5 * r2_over_rho)
+                dp * r2 / thick[j] * (1.0 + hoop_sign * 0.5 * r2_over_rho) + s_geo
             };
             e_tt[j] = a.a11 * s_tt + a.a12 * s_zz;
             du_r[j] = if j == 0 || j == nj - 1 {
@@ -294,10 +409,11 @@ pub fn simulate(
             let dz = dz0 + u_z[j] - u_z[j - 1];
             let e_mean = 0.5 * (e_zz[j - 1] + e_zz[j]);
             let g_mean = 0.5 * (g_tz[j - 1] + g_tz[j]);
-            match settings.meridian {
+            // segment length the shear acts on (eq. 9: dz; arc reading: the arc)
+            let len = match settings.meridian {
                 Meridian::Projected => {
                     du_z[j] = du_z[j - 1] + dz * e_mean;
-                    du_t[j] = du_t[j - 1] + dz * g_mean;
+                    dz
                 }
                 Meridian::ArcLength => {
                     let dr = u_r[j] - u_r[j - 1];
@@ -313,15 +429,20 @@ pub fn simulate(
                         });
                     }
                     du_z[j] = du_z[j - 1] + h2.sqrt() - dz;
-                    du_t[j] = du_t[j - 1] + arc * g_mean;
+                    arc
                 }
-            }
+            };
+            du_t[j] = du_t[j - 1] + len * g_mean;
+            dphi[j] = dphi[j - 1] + len * 0.5 * (g_tz[j - 1] / radius[j - 1] + g_tz[j] / radius[j]);
         }
         // --- updates (eq. 10)
         for j in 0..nj {
             let du_r = du_r[j];
             // rotation with the radius of step i-1
-            phi[j] += du_t[j] / radius[j];
+            phi[j] += match settings.twist {
+                Twist::Node => du_t[j] / radius[j],
+                Twist::Integrated => dphi[j],
+            };
             u_t[j] += du_t[j];
             u_z[j] += du_z[j];
             u_r[j] += du_r;

@@ -26,7 +26,7 @@ use crate::summary::{fmt_time, MarkerError, MarkerSummary, ReplaySummary, TruthS
 use crate::writer::{ChannelId, LogWriter, WriterOptions};
 use nalgebra::Point3;
 use softskin_core::estimate::{EstimateError, Estimator, Measurement, Settings as EstSettings};
-use softskin_core::kinematics::{body_point, top_cap_pose, top_points};
+use softskin_core::kinematics::{body_frame, top_cap_pose, top_points};
 use softskin_core::mechanics::solve;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_model::ModelFile;
@@ -840,7 +840,7 @@ impl Run<'_> {
             },
             marker_error: err_e,
         };
-        self.w.write_json(self.out.state, t, &msg)?;
+        self.w.write_encoded(self.out.state, t, &msg)?;
         let pose = top_cap_pose(&seg, &e.state);
         let mut transforms = vec![FrameTransform {
             timestamp: ts,
@@ -850,7 +850,7 @@ impl Run<'_> {
             rotation: Pose::from_isometry(&pose).orientation,
         }];
         if let (Some(q), Some(p)) = (&predicted, &pressures) {
-            self.w.write_json(
+            self.w.write_encoded(
                 self.out.predicted,
                 t,
                 &PredictionMsg {
@@ -869,7 +869,7 @@ impl Run<'_> {
                 rotation: pp.orientation,
             });
         }
-        self.w.write_json(
+        self.w.write_encoded(
             self.out.tip,
             t,
             &PoseInFrame {
@@ -879,7 +879,7 @@ impl Run<'_> {
             },
         )?;
         self.w
-            .write_json(self.out.tf, t, &FrameTransforms { transforms })?;
+            .write_encoded(self.out.tf, t, &FrameTransforms { transforms })?;
         if t >= self.next_body {
             let scene = scene(
                 &seg,
@@ -888,7 +888,7 @@ impl Run<'_> {
                 predicted.as_ref(),
                 tick.markers.as_ref(),
             );
-            self.w.write_json(self.out.body, t, &scene)?;
+            self.w.write_encoded(self.out.body, t, &scene)?;
             self.next_body = if self.opts.body_rate > 0.0 {
                 t + (1e9 / self.opts.body_rate) as u64
             } else {
@@ -926,24 +926,24 @@ fn v3(p: Point3<f64>) -> Point3f {
 fn body_lines(seg: &Segment, q: &State, center: Color, skin: Color) -> Vec<LinePrimitive> {
     let l = seg.body().length;
     let s_at = |i: usize| l * i as f64 / (BODY_POINTS - 1) as f64;
-    let mut lines = Vec::with_capacity(1 + seg.n_paths() + 1);
-    let c: Vec<Point3f> = (0..BODY_POINTS)
-        .map(|i| v3(body_point(seg, q, s_at(i), [0.0, 0.0])))
-        .collect();
-    lines.push(line(c, center, 0.002, 0));
-    for p in seg.paths() {
-        let pts: Vec<Point3f> = (0..BODY_POINTS)
-            .map(|i| {
-                let s = s_at(i);
-                let a = p.azimuth(s);
-                v3(body_point(
-                    seg,
-                    q,
-                    s,
-                    [p.radius * a.cos(), p.radius * a.sin()],
-                ))
-            })
-            .collect();
+    let np = seg.n_paths();
+    let mut lines = Vec::with_capacity(1 + np + 1);
+    let mut center_pts = Vec::with_capacity(BODY_POINTS);
+    let mut skin_pts: [Vec<Point3f>; MAX_PATHS] = Default::default();
+    // one frame per station, shared by the centerline and every path: the
+    // points of `body_point` (eq. 19) without building the frame 1 + n times
+    for i in 0..BODY_POINTS {
+        let s = s_at(i);
+        let frame = body_frame(seg, q, s);
+        center_pts.push(v3(frame * Point3::origin()));
+        for (p, pts) in seg.paths().zip(skin_pts.iter_mut()) {
+            let a = p.azimuth(s);
+            let (sn, cs) = a.sin_cos();
+            pts.push(v3(frame * Point3::new(p.radius * cs, p.radius * sn, 0.0)));
+        }
+    }
+    lines.push(line(center_pts, center, 0.002, 0));
+    for pts in skin_pts.into_iter().take(np) {
         lines.push(line(pts, skin, 0.001, 0));
     }
     // the top cap's rim
@@ -1280,4 +1280,35 @@ pub fn default_output(input: &Path) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "log".into());
     input.with_file_name(format!("{stem}.replay.mcap"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use softskin_core::kinematics::body_point;
+
+    #[test]
+    fn body_lines_are_the_points_of_eq_19() {
+        let model = softskin_model::load("twisting-dragonskin10").unwrap();
+        let seg = model.to_segment().unwrap();
+        let q = State::new(7.0, -3.0, 0.97, 0.4);
+        let c = Color {
+            r: 0.0,
+            g: 0.0,
+            b: 0.0,
+            a: 1.0,
+        };
+        let lines = body_lines(&seg, &q, c, c);
+        assert_eq!(lines.len(), seg.n_paths() + 2);
+        let l = seg.body().length;
+        for i in 0..BODY_POINTS {
+            let s = l * i as f64 / (BODY_POINTS - 1) as f64;
+            assert_eq!(lines[0].points[i], v3(body_point(&seg, &q, s, [0.0, 0.0])));
+            for (k, p) in seg.paths().enumerate() {
+                let a = p.azimuth(s);
+                let xy = [p.radius * a.cos(), p.radius * a.sin()];
+                assert_eq!(lines[1 + k].points[i], v3(body_point(&seg, &q, s, xy)));
+            }
+        }
+    }
 }

@@ -467,6 +467,375 @@ pub struct LogMsg {
     pub line: u32,
 }
 
+/// JSON encoding written by hand for the replay's output messages: the same
+/// bytes as `serde_json::to_writer` of the derived `Serialize` (same key
+/// order, numbers by serde_json's own formatter, non-finite numbers as
+/// `null`), without its per-field machinery. A replay writes several such
+/// messages per sample; the tests check the bytes against serde_json.
+pub trait EncodeJson {
+    /// Appends the message's JSON to `out`.
+    fn encode_json(&self, out: &mut Vec<u8>);
+}
+
+/// The pieces of [`EncodeJson`].
+pub mod json {
+    use serde_json::ser::{CompactFormatter, Formatter};
+
+    /// Raw bytes (keys and punctuation).
+    #[inline]
+    pub fn raw(out: &mut Vec<u8>, s: &str) {
+        out.extend_from_slice(s.as_bytes());
+    }
+    /// A number as serde_json writes an `f64` (`null` when not finite).
+    #[inline]
+    pub fn f64(out: &mut Vec<u8>, v: f64) {
+        if v.is_finite() {
+            // writing into a Vec cannot fail
+            let _ = CompactFormatter.write_f64(out, v);
+        } else {
+            raw(out, "null");
+        }
+    }
+    /// A number as serde_json writes an `f32` (`null` when not finite).
+    #[inline]
+    pub fn f32(out: &mut Vec<u8>, v: f32) {
+        if v.is_finite() {
+            let _ = CompactFormatter.write_f32(out, v);
+        } else {
+            raw(out, "null");
+        }
+    }
+    /// An `Option<f64>`.
+    #[inline]
+    pub fn opt_f64(out: &mut Vec<u8>, v: Option<f64>) {
+        match v {
+            Some(v) => f64(out, v),
+            None => raw(out, "null"),
+        }
+    }
+    /// An unsigned integer.
+    #[inline]
+    pub fn uint(out: &mut Vec<u8>, v: u64) {
+        let _ = CompactFormatter.write_u64(out, v);
+    }
+    /// A signed integer.
+    #[inline]
+    pub fn int(out: &mut Vec<u8>, v: i64) {
+        let _ = CompactFormatter.write_i64(out, v);
+    }
+    /// A boolean.
+    #[inline]
+    pub fn boolean(out: &mut Vec<u8>, v: bool) {
+        raw(out, if v { "true" } else { "false" });
+    }
+    /// A string, escaped as serde_json escapes it.
+    #[inline]
+    pub fn string(out: &mut Vec<u8>, s: &str) {
+        if s.bytes().all(|b| b >= 0x20 && b != b'"' && b != b'\\') {
+            out.push(b'"');
+            raw(out, s);
+            out.push(b'"');
+        } else {
+            let _ = serde_json::to_writer(&mut *out, s);
+        }
+    }
+    /// A JSON array of the items, each written by `f`.
+    #[inline]
+    pub fn array<T>(out: &mut Vec<u8>, items: &[T], mut f: impl FnMut(&mut Vec<u8>, &T)) {
+        out.push(b'[');
+        for (i, x) in items.iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            f(out, x);
+        }
+        out.push(b']');
+    }
+    /// Any serialisable value through serde_json (rare fields).
+    pub fn serde<T: serde::Serialize + ?Sized>(out: &mut Vec<u8>, v: &T) {
+        let _ = serde_json::to_writer(&mut *out, v);
+    }
+}
+
+impl EncodeJson for Time {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"sec\":");
+        json::uint(out, self.sec as u64);
+        json::raw(out, ",\"nsec\":");
+        json::uint(out, self.nsec as u64);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for Duration {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"sec\":");
+        json::int(out, self.sec as i64);
+        json::raw(out, ",\"nsec\":");
+        json::uint(out, self.nsec as u64);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for StateMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"kx\":");
+        json::f64(out, self.kx);
+        json::raw(out, ",\"ky\":");
+        json::f64(out, self.ky);
+        json::raw(out, ",\"lambda\":");
+        json::f64(out, self.lambda);
+        json::raw(out, ",\"alpha_max\":");
+        json::f64(out, self.alpha_max);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for Vec3 {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"x\":");
+        json::f64(out, self.x);
+        json::raw(out, ",\"y\":");
+        json::f64(out, self.y);
+        json::raw(out, ",\"z\":");
+        json::f64(out, self.z);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for Point3f {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"x\":");
+        json::f32(out, self.x);
+        json::raw(out, ",\"y\":");
+        json::f32(out, self.y);
+        json::raw(out, ",\"z\":");
+        json::f32(out, self.z);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for Quat {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"x\":");
+        json::f64(out, self.x);
+        json::raw(out, ",\"y\":");
+        json::f64(out, self.y);
+        json::raw(out, ",\"z\":");
+        json::f64(out, self.z);
+        json::raw(out, ",\"w\":");
+        json::f64(out, self.w);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for Pose {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"position\":");
+        self.position.encode_json(out);
+        json::raw(out, ",\"orientation\":");
+        self.orientation.encode_json(out);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for Color {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"r\":");
+        json::f64(out, self.r);
+        json::raw(out, ",\"g\":");
+        json::f64(out, self.g);
+        json::raw(out, ",\"b\":");
+        json::f64(out, self.b);
+        json::raw(out, ",\"a\":");
+        json::f64(out, self.a);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for PoseInFrame {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"timestamp\":");
+        self.timestamp.encode_json(out);
+        json::raw(out, ",\"frame_id\":");
+        json::string(out, &self.frame_id);
+        json::raw(out, ",\"pose\":");
+        self.pose.encode_json(out);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for FrameTransform {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"timestamp\":");
+        self.timestamp.encode_json(out);
+        json::raw(out, ",\"parent_frame_id\":");
+        json::string(out, &self.parent_frame_id);
+        json::raw(out, ",\"child_frame_id\":");
+        json::string(out, &self.child_frame_id);
+        json::raw(out, ",\"translation\":");
+        self.translation.encode_json(out);
+        json::raw(out, ",\"rotation\":");
+        self.rotation.encode_json(out);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for FrameTransforms {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"transforms\":");
+        json::array(out, &self.transforms, |o, t| t.encode_json(o));
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for SolverMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"status\":");
+        json::string(out, &self.status);
+        json::raw(out, ",\"converged\":");
+        json::boolean(out, self.converged);
+        json::raw(out, ",\"iterations\":");
+        json::uint(out, self.iterations as u64);
+        json::raw(out, ",\"evaluations\":");
+        json::uint(out, self.evaluations as u64);
+        json::raw(out, ",\"final_cost\":");
+        json::f64(out, self.final_cost);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for EstimateMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"timestamp\":");
+        self.timestamp.encode_json(out);
+        json::raw(out, ",\"state\":");
+        self.state.encode_json(out);
+        json::raw(out, ",\"std\":");
+        json::array(out, &self.std, |o, v| json::opt_f64(o, *v));
+        json::raw(out, ",\"covariance\":");
+        json::array(out, &self.covariance, |o, v| json::opt_f64(o, *v));
+        json::raw(out, ",\"data_rank\":");
+        json::uint(out, self.data_rank as u64);
+        json::raw(out, ",\"weights\":");
+        json::array(out, &self.weights, |o, v| json::f64(o, *v));
+        json::raw(out, ",\"flagged\":");
+        json::array(out, &self.flagged, |o, v| json::boolean(o, *v));
+        json::raw(out, ",\"residuals\":");
+        json::array(out, &self.residuals, |o, v| json::opt_f64(o, *v));
+        json::raw(out, ",\"modelled_lengths\":");
+        json::array(out, &self.modelled_lengths, |o, v| json::f64(o, *v));
+        json::raw(out, ",\"solver\":");
+        self.solver.encode_json(out);
+        if let Some(e) = self.marker_error {
+            json::raw(out, ",\"marker_error\":");
+            json::f64(out, e);
+        }
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for PredictionMsg {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"timestamp\":");
+        self.timestamp.encode_json(out);
+        json::raw(out, ",\"state\":");
+        self.state.encode_json(out);
+        json::raw(out, ",\"pressures\":");
+        json::array(out, &self.pressures, |o, v| json::f64(o, *v));
+        if let Some(e) = self.marker_error {
+            json::raw(out, ",\"marker_error\":");
+            json::f64(out, e);
+        }
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for LinePrimitive {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"type\":");
+        json::uint(out, self.kind as u64);
+        json::raw(out, ",\"pose\":");
+        self.pose.encode_json(out);
+        json::raw(out, ",\"thickness\":");
+        json::f64(out, self.thickness);
+        json::raw(out, ",\"scale_invariant\":");
+        json::boolean(out, self.scale_invariant);
+        json::raw(out, ",\"points\":");
+        json::array(out, &self.points, |o, p| p.encode_json(o));
+        json::raw(out, ",\"color\":");
+        self.color.encode_json(out);
+        json::raw(out, ",\"colors\":");
+        json::array(out, &self.colors, |o, c| c.encode_json(o));
+        json::raw(out, ",\"indices\":");
+        json::array(out, &self.indices, |o, i| json::uint(o, *i as u64));
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for SpherePrimitive {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"pose\":");
+        self.pose.encode_json(out);
+        json::raw(out, ",\"size\":");
+        self.size.encode_json(out);
+        json::raw(out, ",\"color\":");
+        self.color.encode_json(out);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for SceneEntity {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        let values = |o: &mut Vec<u8>, v: &serde_json::Value| json::serde(o, v);
+        json::raw(out, "{\"timestamp\":");
+        self.timestamp.encode_json(out);
+        json::raw(out, ",\"frame_id\":");
+        json::string(out, &self.frame_id);
+        json::raw(out, ",\"id\":");
+        json::string(out, &self.id);
+        json::raw(out, ",\"lifetime\":");
+        self.lifetime.encode_json(out);
+        json::raw(out, ",\"frame_locked\":");
+        json::boolean(out, self.frame_locked);
+        json::raw(out, ",\"metadata\":");
+        json::array(out, &self.metadata, |o, kv| {
+            json::raw(o, "{\"key\":");
+            json::string(o, &kv.key);
+            json::raw(o, ",\"value\":");
+            json::string(o, &kv.value);
+            o.push(b'}');
+        });
+        json::raw(out, ",\"arrows\":");
+        json::array(out, &self.arrows, values);
+        json::raw(out, ",\"cubes\":");
+        json::array(out, &self.cubes, values);
+        json::raw(out, ",\"spheres\":");
+        json::array(out, &self.spheres, |o, s| s.encode_json(o));
+        json::raw(out, ",\"cylinders\":");
+        json::array(out, &self.cylinders, values);
+        json::raw(out, ",\"lines\":");
+        json::array(out, &self.lines, |o, l| l.encode_json(o));
+        json::raw(out, ",\"triangles\":");
+        json::array(out, &self.triangles, values);
+        json::raw(out, ",\"texts\":");
+        json::array(out, &self.texts, values);
+        json::raw(out, ",\"models\":");
+        json::array(out, &self.models, values);
+        out.push(b'}');
+    }
+}
+
+impl EncodeJson for SceneUpdate {
+    fn encode_json(&self, out: &mut Vec<u8>) {
+        json::raw(out, "{\"deletions\":");
+        json::array(out, &self.deletions, json::serde);
+        json::raw(out, ",\"entities\":");
+        json::array(out, &self.entities, |o, e| e.encode_json(o));
+        out.push(b'}');
+    }
+}
+
 const TIME: &str = r#"{"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}}"#;
 const STATE: &str = r#"{"type":"object","description":"q = (kx 1/m, ky 1/m, lambda -, alpha_max rad)","properties":{"kx":{"type":"number"},"ky":{"type":"number"},"lambda":{"type":"number"},"alpha_max":{"type":"number"}},"required":["kx","ky","lambda","alpha_max"]}"#;
 const VEC3: &str = r#"{"title":"foxglove.Vector3","type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}},"required":["x","y","z"]}"#;
@@ -563,6 +932,146 @@ mod tests {
             assert_eq!(v["title"], name);
         }
         assert!(json_schema("nope").is_none());
+    }
+
+    fn same_as_serde<T: EncodeJson + Serialize>(m: &T) {
+        let mut ours = Vec::new();
+        m.encode_json(&mut ours);
+        let theirs = serde_json::to_vec(m).unwrap();
+        assert_eq!(
+            String::from_utf8(ours).unwrap(),
+            String::from_utf8(theirs).unwrap()
+        );
+    }
+
+    #[test]
+    fn hand_written_json_is_serde_json_byte_for_byte() {
+        let ts = Time::from_ns(12_345_678_901);
+        let q = StateMsg {
+            kx: -3.25e-7,
+            ky: 12.5,
+            lambda: 0.987654321012345,
+            alpha_max: 0.0,
+        };
+        for marker_error in [None, Some(1.5e-4)] {
+            same_as_serde(&EstimateMsg {
+                timestamp: ts,
+                state: q,
+                std: [Some(0.1), None, Some(1e-300), Some(f64::NAN)],
+                covariance: (0..16)
+                    .map(|i| {
+                        if i == 3 {
+                            None
+                        } else {
+                            Some(i as f64 * 0.3 - 2.0)
+                        }
+                    })
+                    .collect(),
+                data_rank: 3,
+                weights: vec![1.0, 0.02, 0.0],
+                flagged: vec![false, true, false],
+                residuals: vec![Some(1e-5), None, Some(f64::INFINITY)],
+                modelled_lengths: vec![0.1, 0.10234, 1e21],
+                solver: SolverMsg {
+                    status: "Step\"Tolerance\n".into(),
+                    converged: true,
+                    iterations: 4,
+                    evaluations: 9,
+                    final_cost: 1.25e-3,
+                },
+                marker_error,
+            });
+            same_as_serde(&PredictionMsg {
+                timestamp: ts,
+                state: q,
+                pressures: vec![0.0, 12_345.5, 1e5],
+                marker_error,
+            });
+        }
+        let pose = Pose {
+            position: Vec3 {
+                x: 1.0,
+                y: -0.0,
+                z: 0.143,
+            },
+            orientation: Quat {
+                x: 0.1,
+                y: 0.2,
+                z: -0.3,
+                w: 0.9,
+            },
+        };
+        same_as_serde(&PoseInFrame {
+            timestamp: ts,
+            frame_id: FRAME_MOUNT.into(),
+            pose,
+        });
+        same_as_serde(&FrameTransforms {
+            transforms: vec![
+                FrameTransform {
+                    timestamp: ts,
+                    parent_frame_id: FRAME_MOUNT.into(),
+                    child_frame_id: FRAME_TOP_CAP.into(),
+                    translation: pose.position,
+                    rotation: pose.orientation,
+                };
+                2
+            ],
+        });
+        let color = Color {
+            r: 0.1,
+            g: 0.4,
+            b: 0.9,
+            a: 1.0,
+        };
+        let line = LinePrimitive {
+            kind: 1,
+            pose: Pose::IDENTITY,
+            thickness: 0.002,
+            scale_invariant: false,
+            points: vec![
+                Point3f {
+                    x: 0.015,
+                    y: -1.5e-9,
+                    z: 0.143_001,
+                };
+                3
+            ],
+            color,
+            colors: vec![color],
+            indices: vec![0, 7],
+        };
+        let entity = SceneEntity {
+            timestamp: ts,
+            frame_id: FRAME_MOUNT.into(),
+            id: "estimate".into(),
+            lifetime: Duration { sec: -1, nsec: 5 },
+            frame_locked: true,
+            metadata: vec![KeyValuePair {
+                key: "k".into(),
+                value: "v\\".into(),
+            }],
+            arrows: vec![serde_json::json!({"a": 1})],
+            cubes: Vec::new(),
+            spheres: vec![SpherePrimitive {
+                pose,
+                size: Vec3 {
+                    x: 0.003,
+                    y: 0.003,
+                    z: 0.003,
+                },
+                color,
+            }],
+            cylinders: Vec::new(),
+            lines: vec![line.clone(), line],
+            triangles: Vec::new(),
+            texts: Vec::new(),
+            models: Vec::new(),
+        };
+        same_as_serde(&SceneUpdate {
+            deletions: Vec::new(),
+            entities: vec![entity.clone(), entity],
+        });
     }
 
     #[test]

@@ -3,7 +3,7 @@
 //! so that a crash never leaves a file that looks complete.
 
 use crate::error::ReplayError;
-use crate::schema::{json_schema, MESSAGE_ENCODING, SCHEMA_ENCODING};
+use crate::schema::{json_schema, EncodeJson, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use mcap::records::MessageHeader;
 use serde::Serialize;
 use std::borrow::Cow;
@@ -198,6 +198,23 @@ impl LogWriter {
         let r = serde_json::to_writer(&mut buf, msg)
             .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))
             .and_then(|()| self.write_raw(ch, log_time, log_time, &buf));
+        self.buf = buf;
+        r
+    }
+
+    /// Writes `msg` on `ch` at `log_time` (ns; also the publish time) with its
+    /// hand-written JSON encoding: the bytes of [`write_json`](Self::write_json),
+    /// in a fraction of the time.
+    pub fn write_encoded<T: EncodeJson>(
+        &mut self,
+        ch: ChannelId,
+        log_time: u64,
+        msg: &T,
+    ) -> Result<(), ReplayError> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        msg.encode_json(&mut buf);
+        let r = self.write_raw(ch, log_time, log_time, &buf);
         self.buf = buf;
         r
     }

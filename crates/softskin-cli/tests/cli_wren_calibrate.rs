@@ -24,13 +24,22 @@ fn accuracy_reports_the_worst_corner() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).expect("json");
     assert_eq!(v["theta0_deg"].as_array().expect("theta0").len(), 2);
-    // at 85 deg the worst corner is the paper's (P = 1 bar, n = 10, ...)
+    // at 85 deg the worst corner is the paper's but for n (default reading:
+    // P = 1 bar, t0 = 3 mm, t_vw = 1 mm, w_vw = 2.5 mm, n = 24)
     let w = &v["worst_per_theta0"][1];
     assert_eq!(w["pressure_bar"], 1.0);
-    assert_eq!(w["design"]["n"], 10);
+    assert_eq!(w["design"]["n"], 24);
     assert_eq!(w["design"]["t0_mm"], 3.0);
-    let de = v["de_max_u_z_mpa"].as_array().expect("de");
-    assert!(de[1].as_f64().expect("f64") > de[0].as_f64().expect("f64"));
+    assert_eq!(w["design"]["t_vw_mm"], 1.0);
+    assert_eq!(w["design"]["w_vw_mm"], 2.5);
+    let f = |x: &serde_json::Value| x.as_f64().expect("f64");
+    // the rotation row grows with theta0 (Fig. 6); the translation row
+    // admits no dE at 85 deg (pressure and design noise exceed 0.3 mm)
+    let phi = v["de_max_phi_z_mpa"].as_array().expect("de phi");
+    assert!(f(&phi[1]) > f(&phi[0]));
+    let uz = v["de_max_u_z_mpa"].as_array().expect("de u_z");
+    assert!(f(&uz[1]) < 0.0 && f(&uz[0]) > 0.0);
+    assert_eq!(f(&v["reduced_workspace_de_max_mpa"]), f(&uz[1]));
 }
 
 #[test]

@@ -164,13 +164,15 @@ pub enum StressUpdate {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Twist {
     /// Eq. 10 as printed: `d_phi_z(j) = d_u_theta(j) / R(j)` with
-    /// `d_u_theta(j) = sum d_gamma dz` (the top divides by `R0`).
-    #[default]
+    /// `d_u_theta(j) = sum d_gamma dz` (the top divides by `R0`); part of
+    /// [`Settings::printed`].
     Node,
     /// The shear strain of a twisted tube is `gamma = R d(phi)/ds`, so
     /// `d_phi_z(j) = sum over segments of ds mean(d_gamma / R)` (trapezoid,
     /// `ds` the segment length used for `u_theta`): a bulged wall turns the
     /// top less than the printed reading says (about 5 deg less at 55 deg).
+    /// The default.
+    #[default]
     Integrated,
 }
 
@@ -189,22 +191,25 @@ pub enum HoopTerm {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum Meridian {
     /// Eq. 9 as printed: `du_z(j) - du_z(j-1) = dz e_zz` (the strain acts
-    /// on the axial projection; exact only for a straight wall). The
-    /// default. With Table I its zero-translation angle drifts with the
-    /// pressure (49.8 deg at 0.2 bar, 63.8 deg at 1 bar) and `u_z` at
-    /// 85 deg is -0.01 mm.
-    #[default]
+    /// on the axial projection; exact only for a straight wall); part of
+    /// [`Settings::printed`]. With Table I its zero-translation angle
+    /// drifts with the pressure (49.8 deg at 0.2 bar, 63.8 deg at 1 bar)
+    /// and `u_z` at 85 deg is -0.01 mm.
     Projected,
     /// The strain stretches the segment's arc `sqrt(dz^2 + dr^2)`, the new
     /// radial offsets fix the new arc's axial projection (geometrically
     /// exact for the membrane; bulging shortens the chamber, see the module
-    /// docs). With Table I the zero-translation angle is 44.6 deg at 0.2 bar
-    /// and 42.5 deg at 1 bar, and `u_z` at 85 deg is -3.57 mm.
+    /// docs). The default. With Table I the zero-translation angle is
+    /// 44.6 deg at 0.2 bar and 42.5 deg at 1 bar, and `u_z` at 85 deg is
+    /// -3.57 mm.
+    #[default]
     ArcLength,
 }
 
 impl Default for Settings {
-    /// `I = 200`, `J = 21`, `P = 1 bar`.
+    /// The consistent reading of the module docs: `I = 200`, `J = 21`,
+    /// `P = 1 bar`, [`Meridian::ArcLength`], [`HoopTerm::Membrane`],
+    /// [`StressUpdate::Increment`], [`Twist::Integrated`].
     fn default() -> Self {
         Self {
             load_steps: 200,
@@ -219,14 +224,29 @@ impl Default for Settings {
 }
 
 impl Settings {
-    /// The consistent reading of the module docs ("Consistent reading"):
-    /// the strain along the deformed meridian ([`Meridian::ArcLength`]) and
-    /// the rotation integrated along it ([`Twist::Integrated`]), stresses
-    /// as eq. 6 ([`StressUpdate::Increment`]); `I = 200`, `J = 21`, 1 bar.
+    /// The consistent reading of the module docs ("The consistent
+    /// reading"): the strain along the deformed meridian
+    /// ([`Meridian::ArcLength`]) and the rotation integrated along it
+    /// ([`Twist::Integrated`]), stresses as eq. 6
+    /// ([`StressUpdate::Increment`]); `I = 200`, `J = 21`, 1 bar. The same
+    /// as [`Settings::default`], named for the readers of the tests.
     pub fn consistent() -> Self {
         Self {
             meridian: Meridian::ArcLength,
             twist: Twist::Integrated,
+            ..Self::default()
+        }
+    }
+
+    /// Eqs. 9 and 10 as printed: the strain on the axial projection
+    /// ([`Meridian::Projected`]) and the top's rotation `u_theta / R0`
+    /// ([`Twist::Node`]), stresses as eq. 6; `I = 200`, `J = 21`, 1 bar.
+    /// The default before issue 7; kept for comparison (its zero-translation
+    /// angle drifts from 49.8 to 63.8 deg between 0.2 and 1 bar).
+    pub fn printed() -> Self {
+        Self {
+            meridian: Meridian::Projected,
+            twist: Twist::Node,
             ..Self::default()
         }
     }

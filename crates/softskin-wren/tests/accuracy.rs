@@ -1,6 +1,6 @@
 //! Seed 002 section IV.B: conditions (14) and (15).
 use softskin_wren::accuracy::{
-    condition14, condition15, dxi, Inaccuracies, Sampling, Workspace, DD, DP,
+    condition14, condition15, dxi, Inaccuracies, Sampling, Workspace, DD, DP, TARGET_U_Z,
 };
 use softskin_wren::chamber::{Design, Materials};
 use softskin_wren::measure::{bar_steps, paper_calibration, sensitivities, Actuator};
@@ -18,14 +18,17 @@ fn small() -> Sampling {
 /// about zero or negative near theta0 = 40 deg, and the worst case over
 /// the other parameters is the paper's corner (P = 1 bar, t0 = 3 mm,
 /// t_vw = 1 mm, w_vw = 2.5 mm, n = 10) in the reduced workspace.
+///
+/// This holds for eqs. 9-10 as printed ([`Settings::printed`]); the
+/// default reading is `condition14_default_reading` below.
 #[test]
-fn condition14_reproduces_fig6_features_and_worst_corner() {
+fn condition14_printed_reading_reproduces_fig6_features_and_worst_corner() {
     let c = condition14(
         &Workspace::table2(),
         &small(),
         &Materials::TABLE1,
         &Inaccuracies::default(),
-        &Settings::default(),
+        &Settings::printed(),
     )
     .unwrap();
     assert_eq!(c.theta0.len(), 4);
@@ -68,6 +71,51 @@ fn condition14_reproduces_fig6_features_and_worst_corner() {
     assert!(red > 10e6 && red < 200e6, "{red}");
 }
 
+/// The default (consistent) reading: translations of a few mm, quadratic
+/// in `P`, so the pressure inaccuracy alone moves `u_z` by more than the
+/// 0.3 mm target at large leg angles and the `u_z` row admits no `dE`
+/// there (negative from 55 deg on). The `phi_z` row keeps Fig. 6's shape:
+/// about zero at 40 deg, growing with theta0, ~300 MPa at 85 deg. The
+/// worst case is at 1 bar, t0 = 3 mm, t_vw = 1 mm, w_vw = 2.5 mm at every
+/// theta0; the paper's n = 10 at 55 deg, n = 24 at 70 and 85 deg.
+#[test]
+fn condition14_default_reading() {
+    let c = condition14(
+        &Workspace::table2(),
+        &small(),
+        &Materials::TABLE1,
+        &Inaccuracies::default(),
+        &Settings::default(),
+    )
+    .unwrap();
+    let l = 2; // dnu = 0.1
+    let uz: Vec<f64> = c.de_max[0].iter().map(|r| r[l]).collect();
+    let phi: Vec<f64> = c.de_max[1].iter().map(|r| r[l]).collect();
+    assert!(phi.windows(2).all(|w| w[1] > w[0]), "{phi:?}");
+    assert!(phi[0].abs() < 5e6, "{phi:?}");
+    assert!(phi[3] > 200e6 && phi[3] < 400e6, "{phi:?}");
+    assert!(uz.windows(2).all(|w| w[1] < w[0]), "{uz:?}");
+    assert!(uz[0] > 0.0 && uz[1..].iter().all(|&d| d < 0.0), "{uz:?}");
+    // the pressure inaccuracy alone exceeds the target at 85 deg, 1 bar
+    let d85 = Design::table1(85f64.to_radians());
+    let s = sensitivities(&d85, &Materials::TABLE1, &Settings::default(), &[1e5]).unwrap();
+    assert!(
+        s.d_rho[0][0].abs() * DP > TARGET_U_Z,
+        "{}",
+        s.d_rho[0][0] * DP
+    );
+    let ns: Vec<u32> = c.worst_per_theta0.iter().map(|w| w.design.n).collect();
+    assert_eq!(ns, [24, 10, 24, 24]);
+    for w in &c.worst_per_theta0 {
+        let d = w.design;
+        assert_eq!(w.pressure, 1e5);
+        assert_eq!((d.t0, d.t_vw, d.w_vw), (3e-3, 1e-3, 2.5e-3));
+    }
+    let red = c.admissible_de_over(70f64.to_radians(), 85f64.to_radians());
+    assert_eq!(red, c.de_max_joint[2][l].min(c.de_max_joint[3][l]));
+    assert!(red < 0.0, "{red}");
+}
+
 /// The worst sample's admissible dE makes condition (14) an equality,
 /// against an independent evaluation of its two sides.
 #[test]
@@ -99,11 +147,7 @@ fn condition14_equality_at_admissible_de() {
     }
 }
 
-/// Condition (15) for C1 with the paper's dE = 75 MPa, dnu = 0.1: the
-/// parameter signal grows with pressure, the translation row holds from
-/// low pressure, and there is a lowest pressure from which both hold.
-#[test]
-fn condition15_on_c1() {
+fn c1_condition15(settings: &Settings) -> softskin_wren::accuracy::Condition15 {
     let c1 = &paper_calibration()[0];
     let a = Actuator {
         pressures: bar_steps(0.1, 1.0).iter().map(|p| p * 1e5).collect(),
@@ -114,19 +158,47 @@ fn condition15_on_c1() {
         &Materials::TABLE1,
         &dxi(75e6, 0.1),
         &Inaccuracies::default(),
-        &Settings::default(),
+        settings,
     )
     .unwrap();
-    eprintln!("C1 min pressure (both rows) = {:?}", r.min_pressure);
     assert_eq!(r.rows.len(), 10);
+    // the parameter signal grows with pressure in both rows
     for k in 0..2 {
         assert!(r.rows.windows(2).all(|w| w[1].signal[k] > w[0].signal[k]));
     }
+    for row in &r.rows {
+        assert_eq!(row.holds, (0..2).all(|k| row.noise[k] < row.signal[k]));
+    }
+    r
+}
+
+/// Condition (15) for C1 with the paper's dE = 75 MPa, dnu = 0.1, eqs. 9-10
+/// as printed: the translation row holds from low pressure, and there is a
+/// lowest pressure from which both hold.
+#[test]
+fn condition15_on_c1_printed_reading() {
+    let r = c1_condition15(&Settings::printed());
     assert!(r.rows[3..].iter().all(|row| row.noise[0] < row.signal[0]));
     let p = r.min_pressure.unwrap();
     assert!(p > 0.3e5 && p <= 1e5, "{p}");
     for row in &r.rows {
         assert_eq!(row.holds, row.pressure >= p - 1.0, "{row:?}");
+    }
+}
+
+/// The default reading: the rotation row holds from 0.7 bar, but the
+/// translation row never does (its design and pressure noise, from a
+/// translation of a few mm, grows faster than the parameter signal), so
+/// (15) never holds for C1 on both rows.
+#[test]
+fn condition15_on_c1_default_reading() {
+    let r = c1_condition15(&Settings::default());
+    assert!(r.rows.iter().all(|row| row.noise[0] > row.signal[0]));
+    assert!(r.rows.windows(2).all(|w| w[1].noise[0] > w[0].noise[0]));
+    assert_eq!(r.min_pressure, None);
+    for row in &r.rows {
+        let phi_holds = row.noise[1] < row.signal[1];
+        assert_eq!(phi_holds, row.pressure >= 0.7e5 - 1.0, "{row:?}");
     }
 }
 

@@ -41,13 +41,14 @@ fn small_search_is_consistent() {
         assert!(m.design.theta0 >= 40f64.to_radians() - 1e-12);
         assert!(m.design.theta0 <= 85f64.to_radians() + 1e-12);
     }
-    // the best rotary compromise lies at large leg angles (Fig. 5: pure
-    // rotation needs the translation's zero crossing)
-    assert!(
-        r.best[0].design.theta0 > 60f64.to_radians(),
-        "{:?}",
-        r.best[0]
-    );
+    // pure rotation needs the translation's zero crossing (Fig. 5), which
+    // the default reading keeps at one theta0 for every pressure (about
+    // 49 deg at 1 bar with the calibrated moduli): the best design lies
+    // near it and meets the goal over the whole ramp
+    let t = r.best[0].design.theta0.to_degrees();
+    assert!(t > 45.0 && t < 60.0, "{:?}", r.best[0]);
+    assert!(r.best[0].feasible, "{:?}", r.best[0]);
+    assert_eq!(r.diverged, 0);
 }
 
 /// A looser goal is met by some designs; they are ranked first.
@@ -58,25 +59,41 @@ fn loose_goal_finds_feasible_designs() {
         max_translation: 0.5e-3,
         pressure: 1e5,
     };
-    let r = search(&CALIBRATED, &small(goal)).unwrap();
+    let mut s = small(goal);
+    s.levels[1] = 10; // theta0 every 5 deg
+    let r = search(&CALIBRATED, &s).unwrap();
     assert!(r.grid_feasible > 0);
     assert!(r.best[0].feasible);
     assert!(r.best[0].max_abs_phi_z > goal.min_rotation);
     assert!(r.best[0].max_abs_u_z < goal.max_translation);
 }
 
-/// The calibrated model turns R1-R3 the paper's way (negative phi_z, tens
-/// of degrees) and flips the sign of their translation against the initial
-/// model, as the paper observed for R1 (Fig. 10).
-#[test]
-fn r1_translation_flips_with_calibration() {
+fn r1_initial_and_calibrated(s: &Settings) -> (f64, f64) {
     let r1 = Actuator::from_table("R1", 4.0, 70.0, 1.0, 3.0, 12, &[1.0]);
     let g = Goal::default();
-    let s = Settings::default();
-    let cal = predict(&r1.design, &CALIBRATED, &s, &g).unwrap();
-    let ini = predict(&r1.design, &Materials::TABLE1, &s, &g).unwrap();
+    let cal = predict(&r1.design, &CALIBRATED, s, &g).unwrap();
+    let ini = predict(&r1.design, &Materials::TABLE1, s, &g).unwrap();
     assert!(cal.phi_z < -10f64.to_radians() && ini.phi_z < -10f64.to_radians());
-    assert!(cal.u_z * ini.u_z < 0.0, "{} {}", cal.u_z, ini.u_z);
+    (ini.u_z, cal.u_z)
+}
+
+/// Eqs. 9-10 as printed: the calibrated model turns R1 the paper's way
+/// (negative phi_z, tens of degrees) and flips the sign of its translation
+/// against the initial model, as the paper observed for R1 (Fig. 10).
+#[test]
+fn r1_translation_flips_with_calibration_printed_reading() {
+    let (ini, cal) = r1_initial_and_calibrated(&Settings::printed());
+    assert!(cal * ini < 0.0, "{cal} {ini}");
+}
+
+/// The default reading: R1 (70 deg) lies above the zero-translation angle
+/// for both material sets (43 deg Table I, 49 deg calibrated, at 1 bar),
+/// so calibration shrinks its shortening but does not flip it.
+#[test]
+fn r1_translation_shrinks_with_calibration() {
+    let (ini, cal) = r1_initial_and_calibrated(&Settings::default());
+    assert!(ini < 0.0 && cal < 0.0, "{cal} {ini}");
+    assert!(cal.abs() < 0.8 * ini.abs(), "{cal} {ini}");
 }
 
 #[test]

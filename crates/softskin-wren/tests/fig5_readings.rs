@@ -2,7 +2,7 @@
 //! each reading predicts with Table I, and why none puts the zero
 //! translation at Fig. 5's ~55 deg (docs/wren.md, "Fig. 5").
 use softskin_wren::chamber::{Design, Materials};
-use softskin_wren::shell::{simulate, Meridian, Settings, Simulation, StressUpdate};
+use softskin_wren::shell::{simulate, Settings, Simulation, StressUpdate, Twist};
 use softskin_wren::WrenError;
 
 fn sim(deg: f64, s: &Settings) -> Simulation {
@@ -34,7 +34,7 @@ fn the_small_pressure_zero_does_not_depend_on_the_geometric_reading() {
         pressure: 100.0,
         ..s
     };
-    let proj = zero_angle(&at(Settings::default()), 30.0, 70.0);
+    let proj = zero_angle(&at(Settings::printed()), 30.0, 70.0);
     let cons = zero_angle(&at(Settings::consistent()), 30.0, 70.0);
     assert!((proj - cons).abs() < 0.2, "{proj} {cons}");
     assert!(proj > 46.0 && proj < 48.0, "{proj}");
@@ -42,6 +42,8 @@ fn the_small_pressure_zero_does_not_depend_on_the_geometric_reading() {
 
 #[test]
 fn consistent_reading_with_table1() {
+    // the default since issue 7
+    assert_eq!(Settings::default(), Settings::consistent());
     let s = Settings::consistent();
     // the bulge shortens the chamber: a few mm at large leg angles,
     // negative at every pressure (Fig. 5: about -4 mm)
@@ -69,12 +71,15 @@ fn consistent_reading_with_table1() {
 
 #[test]
 fn printed_reading_with_table1() {
-    // the default (eq. 9 as printed): zero near 64 deg at 1 bar, and almost
-    // no translation at 85 deg (Fig. 5: about -4 mm)
-    let s = Settings::default();
+    // eqs. 9-10 as printed (the default before issue 7): zero near 64 deg
+    // at 1 bar, and almost no translation at 85 deg (Fig. 5: about -4 mm)
+    let s = Settings::printed();
     let z = zero_angle(&s, 60.0, 65.0);
     assert!(z > 63.0 && z < 65.0, "{z}");
     assert!(sim(85.0, &s).final_u_z().abs() < 0.1e-3);
+    // its zero drifts through 55 deg, where |u_z| stays below 0.4 mm
+    let max55 = sim(55.0, &s).u_z.iter().fold(0.0f64, |m, u| m.max(u.abs()));
+    assert!(max55 > 0.1e-3 && max55 < 0.4e-3, "{max55}");
 }
 
 fn final_of(deg: f64, s: Settings, i: usize, j: usize) -> (f64, f64) {
@@ -117,7 +122,7 @@ fn consistent_reading_converges_in_i_and_j() {
 #[test]
 fn integrated_twist_turns_a_bulged_wall_less() {
     let node = Settings {
-        meridian: Meridian::ArcLength,
+        twist: Twist::Node,
         ..Default::default()
     };
     let int = Settings::consistent();

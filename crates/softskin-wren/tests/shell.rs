@@ -33,17 +33,28 @@ fn converges_in_load_steps() {
 
 #[test]
 fn converges_in_nodes() {
-    // the explicit scheme needs I ~ J^2 (module docs): scale them together
+    // the explicit scheme needs I ~ J^2 (module docs): scale them together;
+    // the error against a fine run (I = 3200, J = 81) shrinks with J
     for deg in [35.0, 70.0] {
         let a = run(deg, 50, 11);
         let b = run(deg, 200, 21);
         let c = run(deg, 800, 41);
-        let (d1, d2) = ((a.1 - b.1).abs(), (b.1 - c.1).abs());
-        assert!(d2 < 0.7 * d1, "{deg}: phi diffs {d1} {d2}");
-        assert!((b.1 - c.1).abs() < 0.05 * c.1.abs(), "{deg}: {b:?} {c:?}");
+        let r = run(deg, 3200, 81);
+        for (k, what) in [(0, "u_z"), (1, "phi_z")] {
+            let e = |x: (f64, f64)| {
+                if k == 0 {
+                    (x.0 - r.0).abs()
+                } else {
+                    (x.1 - r.1).abs()
+                }
+            };
+            assert!(e(b) < 0.7 * e(a), "{deg} {what}: {a:?} {b:?} {r:?}");
+            assert!(e(c) < 0.7 * e(b), "{deg} {what}: {b:?} {c:?} {r:?}");
+        }
+        assert!((b.1 - r.1).abs() < 0.02 * r.1.abs(), "{deg}: {b:?} {r:?}");
         assert!(
-            (b.0 - c.0).abs() < 0.1 * c.0.abs() + 5e-5,
-            "{deg}: {b:?} {c:?}"
+            (b.0 - r.0).abs() < 0.05 * r.0.abs() + 5e-5,
+            "{deg}: {b:?} {r:?}"
         );
     }
 }
@@ -59,29 +70,37 @@ fn ramp(deg: f64) -> softskin_wren::shell::Simulation {
 
 #[test]
 fn fig5_features_with_table1() {
-    // near 55 deg the translation stays near zero at every pressure
-    let s55 = ramp(55.0);
-    assert_eq!(s55.pressure.len(), 201);
-    assert!((s55.pressure[200] - 1e5).abs() < 1e-9);
-    let max55 = s55.u_z.iter().fold(0.0f64, |m, u| m.max(u.abs()));
-    assert!(max55 < 0.4e-3, "{max55}");
-    // small leg angles extend by a few mm, an order more than at 55 deg
-    let s25 = ramp(25.0);
-    assert!(s25.final_u_z() > 2e-3 && s25.final_u_z() < 10e-3);
-    assert!(s25.final_u_z() > 8.0 * max55);
-    // large leg angles: negative translation at every pressure
-    for deg in [75.0, 85.0] {
+    // the default (consistent) reading, Table I, 1 bar in 200 steps
+    let s85 = ramp(85.0);
+    assert_eq!(s85.pressure.len(), 201);
+    assert!((s85.pressure[200] - 1e5).abs() < 1e-9);
+    // the zero translation lies in 40-48 deg at every pressure step: the
+    // translation is positive at and below 40 deg, negative from 48 deg up
+    // (docs/wren.md: 42.5-44.6 deg, not Fig. 5's ~55 deg)
+    for deg in [30.0, 35.0, 40.0] {
+        let s = ramp(deg);
+        assert!(s.u_z[1..].iter().all(|&u| u > 0.0), "{deg}");
+    }
+    for deg in [48.0, 50.0, 55.0, 60.0, 65.0, 70.0, 75.0, 80.0, 85.0] {
         let s = ramp(deg);
         assert!(s.u_z[1..].iter().all(|&u| u < 0.0), "{deg}");
     }
+    // large leg angles: the bulge shortens the chamber by a few mm at 1 bar
+    // (Fig. 5: about -4 mm at 85 deg)
+    let u85 = s85.final_u_z();
+    assert!(u85 < -2e-3 && u85 > -5e-3, "{u85}");
+    // small leg angles extend by a few mm
+    let s25 = ramp(25.0);
+    assert!(s25.final_u_z() > 2e-3 && s25.final_u_z() < 10e-3);
     // rotations of tens of degrees at 1 bar, one sign, growing with pressure
-    for deg in [25.0, 45.0, 65.0] {
+    for deg in [25.0, 40.0, 45.0, 50.0, 55.0, 60.0, 65.0, 70.0] {
         let s = ramp(deg);
         let phi = s.final_phi_z().to_degrees();
         assert!(phi < -10.0 && phi > -80.0, "{deg}: {phi}");
         assert!(s.phi_z.windows(2).all(|w| w[1] < w[0]), "{deg}");
     }
     // the wall bulges: positive radial displacement inside, none at the ends
+    let s55 = ramp(55.0);
     let w = &s55.wall;
     assert_eq!((w.u_r[0], w.u_r[20]), (0.0, 0.0));
     assert!(w.u_r[1..20].iter().all(|&u| u > 0.0));
@@ -110,7 +129,8 @@ fn small_pressures_are_linear_and_zero_is_rest() {
         (sim.final_u_z(), sim.final_phi_z())
     };
     assert_eq!(at(0.0), (0.0, 0.0));
-    let (a, b) = (at(100.0), at(200.0));
+    // the arc-length meridian adds O(P^2) (1.7 % of u_z at 100 Pa here)
+    let (a, b) = (at(10.0), at(20.0));
     assert!((b.0 / a.0 - 2.0).abs() < 1e-2 && (b.1 / a.1 - 2.0).abs() < 1e-2);
 }
 
@@ -141,14 +161,20 @@ fn too_few_load_steps_for_the_nodes_diverge() {
 
 #[test]
 fn arc_length_reading_shortens_more() {
+    // the default (arc-length meridian) against eq. 9 as printed
     let s = Settings {
-        meridian: Meridian::ArcLength,
+        meridian: Meridian::Projected,
         ..Default::default()
     };
     let d = Design::table1(85f64.to_radians());
-    let arc = simulate(&d, &Materials::TABLE1, &s).unwrap().final_u_z();
-    let proj = ramp(85.0).final_u_z();
+    let proj = simulate(&d, &Materials::TABLE1, &s).unwrap().final_u_z();
+    let arc = ramp(85.0).final_u_z();
     assert!(arc < proj - 1e-3, "{arc} {proj}");
+    let printed = simulate(&d, &Materials::TABLE1, &Settings::printed()).unwrap();
+    assert_eq!(
+        printed.u_z,
+        simulate(&d, &Materials::TABLE1, &s).unwrap().u_z
+    );
 }
 
 #[test]

@@ -292,8 +292,9 @@ def _seed002_rows() -> List[Comparison]:
     acc = wren.accuracy()
     th = np.degrees(acc["theta0"])
     k = int(np.argmin(np.abs(acc["dnu"] - 0.1)))
-    out.append(_row("fig6_zero_de_theta0", "u_z row, dnu = 0.1", res["fig6_zero_de_theta0"],
-                    _zero_crossing(th, acc["de_max_u_z"][:, k]), "deg", src))
+    for row, key in (("u_z", "de_max_u_z"), ("phi_z", "de_max_phi_z")):
+        out.append(_row("fig6_zero_de_theta0", f"{row} row, dnu = 0.1", res["fig6_zero_de_theta0"],
+                        _zero_crossing(th, acc[key][:, k]), "deg", src))
     out.append(_row("accuracy_modulus", "theta0 70-85 deg, dnu = 0.1", res["accuracy_modulus"],
                     acc["reduced_de_max"] / 1e6, "MPa", src + " (the paper sets dE below the admissible value)"))
     # the reduced workspace's worst sample: the theta0 >= 70 deg with the

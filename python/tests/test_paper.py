@@ -191,19 +191,28 @@ def test_compare_seed002():
     # the identifiable set is the paper's
     ident = by[("identifiable_parameters", "C1-C3")]
     assert ident.case == "C1-C3: E_tb, G_tb" and ident.model == ident.paper == 2
-    # the worst-case corner is the paper's
-    for q in ("worst_corner_pressure", "worst_corner_t0", "worst_corner_t_vw", "worst_corner_w_vw", "worst_corner_n"):
+    # the worst-case corner is the paper's but for n (default reading: 24,
+    # not 10, at theta0 >= 70 deg; docs/wren.md)
+    for q in ("worst_corner_pressure", "worst_corner_t0", "worst_corner_t_vw", "worst_corner_w_vw"):
         (r,) = [x for x in rows if x.quantity == q]
         assert r.model == pytest.approx(r.paper), r
-    # Fig. 5: a zero-translation angle inside the workspace, rotations of tens of degrees
+    (n,) = [x for x in rows if x.quantity == "worst_corner_n"]
+    assert n.model == 24 and n.paper == 10
+    # Fig. 5 (default, consistent reading): the zero translation at 42-45 deg
+    # (paper ~55), a few mm of shortening, rotations of tens of degrees
     z = by[("zero_translation_theta0", "Table I, 1 bar")]
-    assert 40 < z.model < 85
+    assert 40 < z.model < 48
+    neg = [x for x in rows if x.quantity == "fig5_most_negative_translation"][0]
+    assert -5 < neg.model < -2
     rot = [x for x in rows if x.quantity == "fig5_largest_rotation"][0]
     assert 10 < rot.model < 90
-    # R1-R3 at 0.92 bar: rotations of the paper's order, translations below 1 mm
+    # Fig. 6: the rotation row's admissible dE crosses zero near the paper's 40 deg
+    assert 38 < by[("fig6_zero_de_theta0", "phi_z row, dnu = 0.1")].model < 45
+    # R1-R3 at 0.92 bar: rotations of the paper's order; at 70 deg, 20 deg
+    # above the calibrated zero translation, they shorten by ~1.3 mm (paper 0.33)
     for name in ("R1", "R2", "R3"):
         assert 0.5 < by[("rotation_0.92bar", name)].ratio < 2.0
-        assert by[("translation_0.92bar", name)].model < 1.0
+        assert 0.5 < by[("translation_0.92bar", name)].model < 2.0
     both = paper.compare(["parallel-dragonskin10"], seeds=("000", "002"))
     assert both[0].case == "parallel-dragonskin10" and len(both) == 1 + len(rows)
     with pytest.raises(ValueError, match="no comparison for seed"):

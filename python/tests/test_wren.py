@@ -16,13 +16,19 @@ def test_simulate_shapes_and_units():
     assert softskin.wren is w
 
 
-def test_55_degrees_turns_without_translating():
+def test_default_reading_has_fig5_features():
+    # the consistent reading (the default): the zero translation stays at
+    # 42-45 deg at every pressure (Fig. 5: ~55 deg, see docs/wren.md)
+    assert np.all(w.simulate(40.0)["u_z"][1:] > 0)
+    assert np.all(w.simulate(48.0)["u_z"][1:] < 0)
     r = w.simulate()  # theta0 = 55 deg, 1 bar, I = 200, J = 21
-    assert np.all(np.abs(r["u_z"]) < 0.5e-3)
+    assert np.all(r["u_z"][1:] < 0) and -2.5e-3 < r["u_z"][-1] < -1.5e-3
     rot = np.degrees(abs(r["phi_z"][-1]))
     assert 10 < rot < 90, rot
     # rotation grows with the pressure
     assert np.all(np.diff(np.abs(r["phi_z"])) >= 0)
+    # large leg angles shorten by a few mm at 1 bar (Fig. 5: about -4 mm)
+    assert -5e-3 < w.simulate(85.0)["u_z"][-1] < -2e-3
 
 
 def test_design_dict_overrides_table1():
@@ -74,9 +80,12 @@ def test_fig3_family():
 def test_simulate_takes_materials():
     base = w.simulate(70.0, load_steps=50, nodes=11)
     cal = w.simulate(70.0, load_steps=50, nodes=11, materials=w.CALIBRATED)
-    # a stiffer TangoBlack shear modulus turns the top less... and the
-    # calibrated moduli flip the translation's sign (Fig. 10)
-    assert base["u_z"][-1] * cal["u_z"][-1] < 0
+    # the calibrated moduli move the zero translation up (43 -> 49 deg at
+    # 1 bar): 70 deg shortens less, 46 deg flips from shortening to extending
+    assert cal["u_z"][-1] < 0 and abs(cal["u_z"][-1]) < 0.8 * abs(base["u_z"][-1])
+    b46 = w.simulate(46.0, load_steps=50, nodes=11)
+    c46 = w.simulate(46.0, load_steps=50, nodes=11, materials=w.CALIBRATED)
+    assert b46["u_z"][-1] < 0 < c46["u_z"][-1]
     with pytest.raises(ValueError, match="unknown field"):
         w.simulate(materials={"E": 1.0})
     with pytest.raises(ValueError, match="g_tb"):
@@ -90,7 +99,10 @@ def test_identify_finds_e_tb_and_g_tb():
     assert np.all(np.diff(r["singular_values"]) <= 0)
     assert [a["name"] for a in r["actuators"]] == ["C1", "C2", "C3"]
     c1 = r["actuators"][0]
-    assert c1["condition15_min_pressure_u_z"] <= c1["condition15_min_pressure"]
+    # default reading: the rotation row of (15) holds from 0.7 bar, the
+    # translation row never (its pressure/design noise exceeds the signal)
+    assert c1["condition15_min_pressure_phi_z"] == pytest.approx(0.7e5)
+    assert c1["condition15_min_pressure_u_z"] is None and c1["condition15_min_pressure"] is None
     with pytest.raises(ValueError, match="scaling"):
         w.identify(scaling="bogus")
 
@@ -141,11 +153,13 @@ def test_calibrate_given_measurements_round_trip():
 def test_accuracy_worst_corner():
     a = w.accuracy(theta0_levels=2, theta0_min_deg=70.0, pressures=[1e5], dnu=[0.0, 0.1])
     assert a["de_max_u_z"].shape == (2, 2) and a["de_max_joint"].shape == (2, 2)
-    # larger leg angles admit larger modulus errors; dnu costs some
-    assert a["de_max_u_z"][1, 1] > a["de_max_u_z"][0, 1]
+    # the rotation row admits larger modulus errors at larger leg angles; the
+    # translation row (default reading, u_z of a few mm) admits none; dnu costs
+    assert a["de_max_phi_z"][1, 1] > a["de_max_phi_z"][0, 1]
+    assert np.all(a["de_max_u_z"] < 0)
     assert np.all(a["de_max_u_z"][:, 1] <= a["de_max_u_z"][:, 0])
     d = a["worst"]["design"]
-    assert (a["worst"]["pressure"], d["n"], d["t0"], d["t_vw"], d["w_vw"]) == (1e5, 10, 3e-3, 1e-3, 2.5e-3)
+    assert (a["worst"]["pressure"], d["n"], d["t0"], d["t_vw"], d["w_vw"]) == (1e5, 24, 3e-3, 1e-3, 2.5e-3)
     assert a["reduced_de_max"] == pytest.approx(a["de_max_joint"][:, 1].min())
     with pytest.raises(ValueError, match="pressures"):
         w.accuracy(pressures=[-1.0])
@@ -157,7 +171,9 @@ def test_design_search_small_grid():
     assert 1 <= len(best) <= 3
     assert [b["score"] for b in best] == sorted((b["score"] for b in best), reverse=True)
     assert all(b["feasible"] == (b["score"] > 1) for b in best)
-    loose = w.design_search(levels=(1, 3, 1, 1, 2), refine=0, keep=1, min_rotation_deg=5.0, max_translation=5e-4)
+    # the best design lies near the zero translation (~49 deg calibrated)
+    assert 45 < np.degrees(best[0]["design"]["theta0"]) < 60, best[0]
+    loose = w.design_search(levels=(1, 10, 1, 1, 2), refine=0, keep=1, min_rotation_deg=5.0, max_translation=5e-4)
     assert loose["best"][0]["feasible"] and loose["grid_feasible"] > 0
     with pytest.raises(ValueError, match="levels"):
         w.design_search(levels=(1, 2, 3))

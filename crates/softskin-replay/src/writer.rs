@@ -103,6 +103,9 @@ impl LogWriter {
             .chunk_size(Some(options.chunk_size))
             // zstd level 1: the default (3) spent a third of a replay compressing
             .compression_level(1)
+            // single-threaded zstd: the replay runs on one core (mcap spawns a
+            // worker per physical core otherwise)
+            .compression_threads(0)
             .profile("")
             .library(format!(
                 "softskin-replay/{} ({})",

@@ -73,6 +73,11 @@ def simulate(
     of Table I (e.g. :data:`CALIBRATED`). Returns ``pressure`` (Pa), ``u_z`` (m), ``phi_z`` (rad),
     each ``(load_steps + 1,)`` starting at zero pressure. A bad design or
     setting is a ``ValueError``; a diverged run a ``ConvergenceError``.
+
+    The model is the crate's default reading of eqs. 6-11 (the consistent,
+    updated-Lagrangian one: strain along the deformed meridian, rotation
+    integrated along it; docs/wren.md): with Table I the translation's zero
+    is at about 43 deg at every pressure, not Fig. 5's ~55 deg.
     """
     d = None if design is None else dict(design)
     m = None if materials is None else dict(materials)

@@ -567,8 +567,8 @@ fn run_design(a: &DesignArgs) -> Result<String, CliError> {
         }));
     }
     let mut t = format!(
-        "design search (E_tb = {} MPa, G_tb = {} MPa): {} grid designs ({} meet the goal, {} skipped), {} refinement runs\n",
-        a.e_tb, a.g_tb, r.grid_evaluated, r.grid_feasible, r.skipped, r.refine_evaluated
+        "design search (E_tb = {} MPa, G_tb = {} MPa): {} grid designs ({} meet the goal, {} skipped for overlapping legs, {} diverged and not ranked), {} refinement runs\n",
+        a.e_tb, a.g_tb, r.grid_evaluated, r.grid_feasible, r.skipped, r.diverged, r.refine_evaluated
     );
     for b in &r.best {
         t.push_str(&format!(

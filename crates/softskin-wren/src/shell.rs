@@ -93,16 +93,22 @@
 //!   before 1 bar near the clamps for `theta0 >= 45 deg`. It is kept as a
 //!   setting, not used.
 //!
-//! [`Settings::consistent`] combines the first two. With Table I it gives
-//! `u_z(85 deg) = -3.57 mm` at 1 bar (Fig. 5: about -4 mm) and a
-//! zero-translation angle that barely moves with the pressure (44.6 deg
-//! at 0.2 bar, 42.5 deg at 1 bar), but not Fig. 5's ~55 deg: as
-//! `P -> 0` every reading gives the same linear model, whose zero is at
-//! 46.9 deg (Table I), and the readings only add `O(P^2)` terms to `u_z`.
-//! Fig. 5's 55 deg therefore needs a different *linear* model (eqs. 5-8),
-//! not a different geometric reading; e.g. `G_tb = 0.40 MPa` instead of
+//! [`Settings::consistent`] combines the first two, and **it is the
+//! default** ([`Settings::default`]); eqs. 9-10 as printed remain available
+//! as [`Settings::printed`]. It is the nearer right model: it keeps the
+//! second-order shortening of the bulging meridian that printed eq. 9
+//! drops, and its zero-translation angle is (nearly) independent of the
+//! pressure, as in Fig. 5 (the printed reading's drifts from 49.8 deg at
+//! 0.2 bar to 63.8 deg at 1 bar). With Table I it gives
+//! `u_z(85 deg) = -3.57 mm` at 1 bar (Fig. 5: about -4 mm), rotations of
+//! tens of degrees, and a zero-translation angle of 44.6 deg at 0.2 bar,
+//! 42.5 deg at 1 bar: **43 deg, not Fig. 5's ~55 deg**. No geometric
+//! reading can put it there: as `P -> 0` every reading gives the same
+//! linear model, whose zero is at 46.9 deg (Table I), and the readings only
+//! add `O(P^2)` terms to `u_z`. Fig. 5's 55 deg therefore needs a
+//! different *linear* model (eqs. 5-8), e.g. `G_tb = 0.40 MPa` instead of
 //! 0.33 moves the linear zero to 58.6 deg. See docs/wren.md for the
-//! figures.
+//! figures and the downstream consequences (conditions (14)-(15), design).
 //!
 //! # Stability
 //!

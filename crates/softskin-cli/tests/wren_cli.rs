@@ -17,7 +17,8 @@ fn json_has_the_final_motion_and_the_series() {
     assert_eq!(v["nodes"], 11);
     let u_z = v["u_z_mm"].as_f64().expect("u_z_mm");
     let phi = v["phi_z_deg"].as_f64().expect("phi_z_deg");
-    assert!(u_z.abs() < 0.5, "55 deg barely translates: {u_z} mm");
+    // the consistent reading (the default) shortens 55 deg by ~2 mm at 1 bar
+    assert!(u_z < -1.0 && u_z > -3.0, "55 deg shortens ~2 mm: {u_z} mm");
     assert!(phi.abs() > 10.0, "but turns tens of degrees: {phi} deg");
     assert!(v["stability_number"].as_f64().expect("stability") <= 1.0);
     let series = &v["series"];

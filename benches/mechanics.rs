@@ -17,7 +17,22 @@ fn mechanics(c: &mut Criterion) {
     let warm = solve(&seg, &[95e3, 0.0, 0.0, 0.0], &mem, None, &s)
         .expect("converges")
         .state;
+    let stiff = seg.with_features(softskin::core::Features {
+        strain_stiffening: true,
+        ..seg.features()
+    });
     let mut g = c.benchmark_group("mechanics/parallel-dragonskin10/100kPa");
+    g.bench_function("warm/strain-stiffening", |b| {
+        b.iter(|| {
+            solve(
+                black_box(&stiff),
+                black_box(&p),
+                &mem,
+                Some(black_box(&warm)),
+                &s,
+            )
+        })
+    });
     g.bench_function("cold", |b| {
         b.iter(|| solve(black_box(&seg), black_box(&p), &mem, None, &s))
     });

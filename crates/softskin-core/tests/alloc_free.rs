@@ -126,8 +126,17 @@ fn mechanics_and_kinematics_allocate_nothing() {
     // 1 to 8 paths, decided at run time
     let max = std::hint::black_box(8);
     let counts: Vec<usize> = (1..=max).collect();
-    for n in counts {
+    for (n, stiff) in counts.iter().flat_map(|&n| [(n, false), (n, true)]) {
+        // and with the host's strain stiffening (host.rs) on
         let seg = segment_with(n);
+        let seg = if stiff {
+            seg.with_features(Features {
+                strain_stiffening: true,
+                ..Features::ALL
+            })
+        } else {
+            seg
+        };
         let mem = seg.initial_memory();
         let settings = Settings::default();
         let pressures = [120e3, 60e3, 0.0, 150e3, 10e3, 80e3, 0.0, 30e3];
@@ -152,7 +161,7 @@ fn mechanics_and_kinematics_allocate_nothing() {
         assert_eq!(
             after - before,
             0,
-            "{n} paths: {} allocations",
+            "{n} paths (stiffening {stiff}): {} allocations",
             after - before
         );
         assert_eq!(n_s, seg.n_sensors());

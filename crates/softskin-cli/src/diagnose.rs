@@ -157,24 +157,13 @@ pub(crate) fn inputs(
 
 /// The effect names checked against the catalog (case as the catalog spells them).
 pub(crate) fn effect_names(given: &[String]) -> Result<Vec<String>, CliError> {
-    let known = softskin_fit::effects::names();
-    given
-        .iter()
-        .map(|g| g.trim())
-        .filter(|g| !g.is_empty())
-        .map(|g| {
-            known
-                .iter()
-                .find(|k| k.eq_ignore_ascii_case(g))
-                .map(|k| k.to_string())
-                .ok_or_else(|| {
-                    CliError::Input(format!(
-                        "--effects: unknown effect {g:?} (the catalog has {})",
-                        known.join(", ")
-                    ))
-                })
-        })
-        .collect()
+    softskin_fit::effects::canonical_names(given).map_err(|e| match e {
+        FitError::Unknown { name, reason, .. } => CliError::Input(format!(
+            "--effects: unknown effect {name:?} (the catalog has {})",
+            reason.trim_start_matches("known: ")
+        )),
+        other => CliError::Input(format!("--effects: {other}")),
+    })
 }
 
 /// `--folds` checked: at least 2, at most the number of samples.

@@ -235,3 +235,15 @@ pub fn model_params(model: &ModelFile) -> Vec<Param> {
     }
     v
 }
+
+/// `given` names checked against the catalog (ASCII case ignored, blanks
+/// skipped), spelled as the catalog spells them; the first unknown name is
+/// an error listing the catalog.
+pub fn canonical_names(given: &[String]) -> Result<Vec<String>, FitError> {
+    given
+        .iter()
+        .map(|g| g.trim())
+        .filter(|g| !g.is_empty())
+        .map(|g| effect(g).map(|e| e.name().to_string()))
+        .collect()
+}

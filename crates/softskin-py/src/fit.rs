@@ -94,24 +94,13 @@ fn effects_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
             )
         })?
     };
-    let known = softskin_fit::effects::names();
-    given
-        .iter()
-        .map(|g| g.trim())
-        .filter(|g| !g.is_empty())
-        .map(|g| {
-            known
-                .iter()
-                .find(|k| k.eq_ignore_ascii_case(g))
-                .map(|k| k.to_string())
-                .ok_or_else(|| {
-                    PyValueError::new_err(format!(
-                        "effects: unknown effect {g:?} (the catalog has {})",
-                        known.join(", ")
-                    ))
-                })
-        })
-        .collect()
+    softskin_fit::effects::canonical_names(&given).map_err(|e| match e {
+        softskin_fit::FitError::Unknown { name, reason, .. } => PyValueError::new_err(format!(
+            "effects: unknown effect {name:?} (the catalog has {})",
+            reason.trim_start_matches("known: ")
+        )),
+        other => PyValueError::new_err(format!("effects: {other}")),
+    })
 }
 
 /// The arrays of a dataset (none is `None` when any is given).

@@ -79,8 +79,12 @@ pub struct Fitted {
     pub start: f64,
     /// Fitted value.
     pub value: f64,
-    /// Standard deviation (same units), from the covariance.
+    /// Standard deviation (same units), from the covariance (0 on a bound,
+    /// where the fit holds it).
     pub std: f64,
+    /// The fit ended on an edge of the parameter's bounds
+    /// ([`Param::bounds`]): the data push it out of its physical range.
+    pub at_bound: bool,
 }
 
 /// A calibration's result.
@@ -306,6 +310,7 @@ pub fn calibrate(
             start: coords.start[j],
             value: coords.value(j, z[j]),
             std: coords.derivative(j, z[j]).abs() * covariance_z[(j, j)].max(0.0).sqrt(),
+            at_bound: coords.at_bound(j, z[j]),
         })
         .collect();
     Ok(Calibration {

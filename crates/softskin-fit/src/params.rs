@@ -88,6 +88,24 @@ impl Param {
         !matches!(self, Param::YeohC2 | Param::YeohC3)
     }
 
+    /// The admissible range `[lower, upper]` of its value in `model`
+    /// (physical limits, wide: E 1 kPa-100 MPa, interface 1 N/m-1 MN/m,
+    /// K_t 1e-7-1 N m^2, mass 0.1 g-10 kg, the Yeoh C2, C3 from -C1/2 to
+    /// 100 C1). A fit holds a parameter inside it and says when it ends on
+    /// an edge.
+    pub fn bounds(&self, model: &ModelFile) -> Result<[f64; 2], FitError> {
+        Ok(match self {
+            Param::YoungsModulus => [1e3, 1e8],
+            Param::InterfaceStiffness(_) => [1.0, 1e6],
+            Param::TorsionalStiffness => [1e-7, 1.0],
+            Param::Mass => [1e-4, 10.0],
+            Param::YeohC2 | Param::YeohC3 => {
+                let c1 = self.linear_scale(model)?;
+                [-0.5 * c1, 100.0 * c1]
+            }
+        })
+    }
+
     /// What kind of experiment excites it: the advice given where a
     /// dataset cannot identify it.
     pub fn excited_by(&self) -> &'static str {
@@ -211,6 +229,8 @@ pub struct Coordinates {
     pub start: Vec<f64>,
     /// The unit of each linear coordinate (unused for logarithmic ones).
     pub scale: Vec<f64>,
+    /// Each parameter's admissible range ([`Param::bounds`]).
+    pub bounds: Vec<[f64; 2]>,
 }
 
 impl Coordinates {
@@ -218,8 +238,18 @@ impl Coordinates {
     pub fn new(model: &ModelFile, params: &[Param]) -> Result<Self, FitError> {
         let mut start = Vec::with_capacity(params.len());
         let mut scale = Vec::with_capacity(params.len());
+        let mut bounds = Vec::with_capacity(params.len());
         for p in params {
             let v = p.get(model)?;
+            let b = p.bounds(model)?;
+            if !(v >= b[0] && v <= b[1]) {
+                return Err(FitError::Unknown {
+                    what: "parameter",
+                    name: p.name(),
+                    reason: format!("start value {v} is outside its range [{}, {}]", b[0], b[1]),
+                });
+            }
+            bounds.push(b);
             if p.logarithmic() && !(v > 0.0 && v.is_finite()) {
                 return Err(FitError::Unknown {
                     what: "parameter",
@@ -234,11 +264,19 @@ impl Coordinates {
             params: params.to_vec(),
             start,
             scale,
+            bounds,
         })
     }
 
-    /// The value of parameter `j` at coordinate `z`.
+    /// The value of parameter `j` at coordinate `z`, held inside its
+    /// bounds (beyond them the value stays at the edge).
     pub fn value(&self, j: usize, z: f64) -> f64 {
+        let v = self.unbounded(j, z);
+        let [lo, hi] = self.bounds[j];
+        v.clamp(lo, hi)
+    }
+
+    fn unbounded(&self, j: usize, z: f64) -> f64 {
         if self.params[j].logarithmic() {
             self.start[j] * z.exp()
         } else {
@@ -246,9 +284,19 @@ impl Coordinates {
         }
     }
 
-    /// `d value / d z` of parameter `j` at coordinate `z`.
+    /// Whether coordinate `z` of parameter `j` puts it on (or past) an edge
+    /// of its bounds.
+    pub fn at_bound(&self, j: usize, z: f64) -> bool {
+        let v = self.unbounded(j, z);
+        let [lo, hi] = self.bounds[j];
+        v <= lo || v >= hi
+    }
+
+    /// `d value / d z` of parameter `j` at coordinate `z` (0 on an edge).
     pub fn derivative(&self, j: usize, z: f64) -> f64 {
-        if self.params[j].logarithmic() {
+        if self.at_bound(j, z) {
+            0.0
+        } else if self.params[j].logarithmic() {
             self.value(j, z)
         } else {
             self.scale[j]

@@ -239,3 +239,37 @@ fn bad_datasets_name_the_field() {
     let e = predict(&seg, &d).unwrap_err().to_string();
     assert!(e.contains("4 actuators"), "{e}");
 }
+
+#[test]
+fn a_fit_pushed_out_of_range_stops_on_the_bound_and_says_so() {
+    // the truth's interface on path 2 is a hundred times stiffer than the
+    // admissible 1 MN/m: the fit goes to the edge and reports it
+    let mut truth = softskin_model::load("parallel-ecoflex0050").unwrap();
+    Param::InterfaceStiffness(2).set(&mut truth, 1e8).unwrap();
+    let data = data_of(&truth, 6, [0.0; 3]);
+    let mut start = truth.clone();
+    Param::InterfaceStiffness(2).set(&mut start, 800.0).unwrap();
+    let p = [Param::InterfaceStiffness(2)];
+    let c = calibrate(&start, &p, &data, None, &CalibrationSettings::default()).unwrap();
+    assert!(c.fitted[0].at_bound, "{:?}", c.fitted[0]);
+    assert_eq!(c.fitted[0].value, 1e6);
+    assert!(c.chi2 < c.chi2_start);
+    // an in-range fit is not at a bound
+    let ok = calibrate(
+        &truth,
+        &[Param::YoungsModulus],
+        &data,
+        None,
+        &CalibrationSettings::default(),
+    )
+    .unwrap();
+    assert!(!ok.fitted[0].at_bound);
+    // a start outside the range is refused, naming the parameter
+    let e = calibrate(&truth, &p, &data, None, &CalibrationSettings::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("paths[2].interface_stiffness") && e.contains("outside its range"),
+        "{e}"
+    );
+}

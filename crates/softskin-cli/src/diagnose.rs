@@ -12,14 +12,44 @@ use softskin_model::{Format, ModelFile};
 use softskin_replay::dataset::{recorded_noise, to_dataset};
 use std::path::{Path, PathBuf};
 
-/// Arguments of `softskin diagnose`.
+/// The data arguments `softskin diagnose` and `softskin factorial` share.
 #[derive(clap::Args, Debug)]
-pub struct Args {
+pub struct DataArgs {
     /// The MCAP log (pressures, sensor lengths, tracked markers).
     pub log: PathBuf,
     /// The starting model: a preset name or a model file (.toml/.json); default the log's attached model.
     #[arg(long)]
     pub model: Option<String>,
+    /// Cross-validation folds (interleaved samples), >= 2.
+    #[arg(long, default_value_t = 3)]
+    pub folds: usize,
+    /// Marker noise per coordinate in mm (default: the log's recorded noise, else 0.2).
+    #[arg(long, value_name = "MM")]
+    pub marker_noise: Option<f64>,
+    /// Sensor-length noise in mm (default: the log's recorded noise, else 0.1).
+    #[arg(long, value_name = "MM")]
+    pub sensor_noise: Option<f64>,
+}
+
+impl DataArgs {
+    /// The log as a dataset with its model and noise ([`inputs`]), `--folds` checked.
+    pub(crate) fn load(&self) -> Result<Inputs, CliError> {
+        let inp = inputs(
+            &self.log,
+            self.model.as_deref(),
+            self.marker_noise,
+            self.sensor_noise,
+        )?;
+        check_folds(self.folds, inp.data.len())?;
+        Ok(inp)
+    }
+}
+
+/// Arguments of `softskin diagnose`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    #[command(flatten)]
+    pub data: DataArgs,
     /// Write the report as JSON (pretty) to this file.
     #[arg(long, value_name = "FILE")]
     pub report: Option<PathBuf>,
@@ -29,18 +59,9 @@ pub struct Args {
     /// Only these catalog effects are tried, comma separated (C, G, F, I, plasticity, torsion, stiffening); default all.
     #[arg(long, value_delimiter = ',')]
     pub effects: Vec<String>,
-    /// Cross-validation folds (interleaved samples), >= 2.
-    #[arg(long, default_value_t = 3)]
-    pub folds: usize,
     /// Smallest held-out score improvement (whitened chi2) that names an effect.
     #[arg(long, default_value_t = 25.0)]
     pub threshold: f64,
-    /// Marker noise per coordinate in mm (default: the log's recorded noise, else 0.2).
-    #[arg(long, value_name = "MM")]
-    pub marker_noise: Option<f64>,
-    /// Sensor-length noise in mm (default: the log's recorded noise, else 0.1).
-    #[arg(long, value_name = "MM")]
-    pub sensor_noise: Option<f64>,
     /// Print the JSON report instead of text.
     #[arg(long)]
     pub json: bool,
@@ -236,21 +257,15 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         )));
     }
     let effects = effect_names(&args.effects)?;
-    let inp = inputs(
-        &args.log,
-        args.model.as_deref(),
-        args.marker_noise,
-        args.sensor_noise,
-    )?;
-    check_folds(args.folds, inp.data.len())?;
+    let inp = args.data.load()?;
     let settings = DiagnoseSettings {
-        folds: args.folds,
+        folds: args.data.folds,
         threshold: args.threshold,
         effects,
         ..DiagnoseSettings::default()
     };
     let d = softskin_fit::diagnose(&inp.model, &inp.data, &settings).map_err(fit_error)?;
-    let json = with_input(&d, &args.log, &inp)?;
+    let json = with_input(&d, &args.data.log, &inp)?;
     let pretty =
         serde_json::to_string_pretty(&json).map_err(|e| CliError::Failed(e.to_string()))?;
     if let Some(p) = &args.report {
@@ -274,7 +289,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     }
     text.push_str(&format!(
         "log {}; model: {}; {}\n",
-        args.log.display(),
+        args.data.log.display(),
         inp.model_source,
         inp.noise_source
     ));

@@ -3,28 +3,15 @@
 //! interface stiffnesses calibrated per combination, ranked by held-out
 //! error (`softskin_fit::factorial`).
 
-use crate::diagnose::{check_folds, fit_error, inputs, with_input};
+use crate::diagnose::{fit_error, with_input, DataArgs};
 use crate::CliError;
 use softskin_fit::DiagnoseSettings;
-use std::path::PathBuf;
 
 /// Arguments of `softskin factorial`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The MCAP log (pressures, sensor lengths, tracked markers).
-    pub log: PathBuf,
-    /// The model whose features are switched: a preset name or a model file; default the log's attached model.
-    #[arg(long)]
-    pub model: Option<String>,
-    /// Cross-validation folds (interleaved samples), >= 2.
-    #[arg(long, default_value_t = 3)]
-    pub folds: usize,
-    /// Marker noise per coordinate in mm (default: the log's recorded noise, else 0.2).
-    #[arg(long, value_name = "MM")]
-    pub marker_noise: Option<f64>,
-    /// Sensor-length noise in mm (default: the log's recorded noise, else 0.1).
-    #[arg(long, value_name = "MM")]
-    pub sensor_noise: Option<f64>,
+    #[command(flatten)]
+    pub data: DataArgs,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -32,20 +19,14 @@ pub struct Args {
 
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
-    let inp = inputs(
-        &args.log,
-        args.model.as_deref(),
-        args.marker_noise,
-        args.sensor_noise,
-    )?;
-    check_folds(args.folds, inp.data.len())?;
+    let inp = args.data.load()?;
     let settings = DiagnoseSettings {
-        folds: args.folds,
+        folds: args.data.folds,
         ..DiagnoseSettings::default()
     };
     let f = softskin_fit::factorial(&inp.model, &inp.data, &settings).map_err(fit_error)?;
     if args.json {
-        let v = with_input(&f, &args.log, &inp)?;
+        let v = with_input(&f, &args.data.log, &inp)?;
         return serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()));
     }
     let mut text = String::new();
@@ -55,11 +36,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     }
     text.push_str(&format!(
         "log {}; model: {}; {}; {} samples, {}-fold cross-validation, best first\n",
-        args.log.display(),
+        args.data.log.display(),
         inp.model_source,
         inp.noise_source,
         inp.data.len(),
-        args.folds
+        args.data.folds
     ));
     text.push_str(f.to_text().trim_end());
     Ok(text)

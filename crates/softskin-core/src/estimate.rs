@@ -319,6 +319,25 @@ pub struct Estimator {
     /// final evaluation; it predicts the next tick's mechanics prior without
     /// an evaluation of its own.
     linear: Option<LinearPrediction>,
+    /// The sensor model linearised at the last estimate, from that tick's
+    /// final evaluation: it predicts the next tick's estimate, the start of
+    /// its iteration, without an evaluation of its own.
+    fit: Option<LinearFit>,
+}
+
+/// The modelled sensor lengths near the last estimate `x`:
+/// `l_j(q, P) ~ l_j + J_j (q - x) + dl_j/dP (P - p)` (m; per sensor).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct LinearFit {
+    x: Vector4<f64>,
+    lengths: [f64; MAX_PATHS],
+    jacobian: [[f64; 4]; MAX_PATHS],
+    /// `dl_x/dP` of the sensor's path at fixed path length, `-(dT/dP)/k_int`
+    /// (eq. 14), for the actuator on it, if any: (actuator, m/Pa).
+    dl_dp: [Option<(usize, f64)>; MAX_PATHS],
+    /// The final robust weights.
+    weights: [f64; MAX_PATHS],
+    p: [f64; MAX_PATHS],
 }
 
 /// `q*(P) ~ c + D (P - p)` (state units; `D` per Pa).
@@ -384,6 +403,7 @@ impl Estimator {
             last_pressures: [0.0; MAX_PATHS],
             warm_mechanics: None,
             linear: None,
+            fit: None,
         })
     }
 
@@ -413,6 +433,7 @@ impl Estimator {
         self.last = None;
         self.warm_mechanics = None;
         self.linear = None;
+        self.fit = None;
     }
 
     /// Estimates the state of one tick; on success the estimate becomes the
@@ -509,7 +530,25 @@ impl Estimator {
             (Some((q, p)), Some(sd)) => walk_prior(&q, &p, &sd).map(|lt| (q.to_vector(), lt)),
             _ => None,
         };
-        let start = predicted
+        // Start: on a warm tick, the MAP of the sensor model linearised at
+        // the last estimate (one Gauss-Newton step from it, no evaluation),
+        // else the prediction or the last estimate.
+        let linear_start = match (self.fit, self.last) {
+            (Some(fit), Some(_)) if walk.is_some() => predict_start(
+                seg,
+                &fit,
+                &lengths,
+                &valid,
+                n,
+                pressures,
+                &walk,
+                &mech,
+                self.settings.sensor_noise,
+            ),
+            _ => None,
+        };
+        let start = linear_start
+            .or(predicted)
             .or(self.last.map(|l| l.0))
             .unwrap_or(State::STRAIGHT);
         let mut x = start.to_vector();
@@ -670,11 +709,21 @@ impl Estimator {
         // (when it is at the estimate and carries its Jacobian): the next
         // tick's prior, a Newton step in q and first order in P.
         self.linear = None;
-        if m.pressures.is_some() && mech.is_some() {
-            if let Some((xe, true)) = tick_near_x {
-                if xe == x {
+        self.fit = None;
+        if let Some((xe, true)) = tick_near_x {
+            if xe == x {
+                if m.pressures.is_some() && mech.is_some() {
                     self.linear = linearise(seg, &ev, &x, pressures);
                 }
+                self.fit = Some(linear_fit(
+                    seg,
+                    &ev,
+                    &x,
+                    &sensor_path,
+                    n,
+                    &weights,
+                    pressures,
+                ));
             }
         }
         Ok(Estimate {
@@ -724,6 +773,111 @@ fn linearise(
         p,
         residual: r.amax(),
     })
+}
+
+/// The sensor model at the final evaluation `ev` (at `x`, with its
+/// Jacobian) of a tick under `pressures`.
+#[allow(clippy::needless_range_loop)]
+fn linear_fit(
+    seg: &Segment,
+    ev: &Evaluation,
+    x: &Vector4<f64>,
+    sensor_path: &[usize; MAX_PATHS],
+    n: usize,
+    weights: &[f64; MAX_PATHS],
+    pressures: &[f64],
+) -> LinearFit {
+    let mut fit = LinearFit {
+        x: *x,
+        lengths: [0.0; MAX_PATHS],
+        jacobian: [[0.0; 4]; MAX_PATHS],
+        dl_dp: [None; MAX_PATHS],
+        weights: *weights,
+        p: [0.0; MAX_PATHS],
+    };
+    let interface = seg.features().interface;
+    for j in 0..n {
+        let k = sensor_path[j];
+        let ps = &ev.paths[k];
+        fit.lengths[j] = ps.component_length;
+        for c in 0..4 {
+            fit.jacobian[j][c] = ps.dlx_dlk * ev.dl_dq[k][c];
+        }
+        // l_k - l_x = T / k_int at fixed l_k: dl_x/dP = -(dT/dP) / k_int
+        let k_int = seg.path(k).and_then(|p| p.interface_stiffness);
+        if let (Some(i), Some(ki), true) = (seg.cache(k).actuator_index, k_int, interface) {
+            fit.dl_dp[j] = Some((i, -ps.dt_dp / ki));
+        }
+    }
+    for (o, v) in fit.p.iter_mut().zip(pressures.iter()) {
+        *o = *v;
+    }
+    fit
+}
+
+/// The MAP of a tick under the linearised sensor model `fit` (the priors
+/// are linear already): `x0 = x + (J^T W J + prior)^-1 J^T W (y - l)`, with
+/// the last tick's robust weights. The components a feature pins stay put.
+/// `None` when the normal matrix is not positive definite or `x0` is not a
+/// usable state.
+#[allow(clippy::too_many_arguments)]
+fn predict_start(
+    seg: &Segment,
+    fit: &LinearFit,
+    lengths: &[f64; MAX_PATHS],
+    valid: &[bool; MAX_PATHS],
+    n: usize,
+    pressures: &[f64],
+    walk: &Option<(Vector4<f64>, Matrix4<f64>)>,
+    mech: &Option<(Vector4<f64>, Vector4<f64>)>,
+    sigma: f64,
+) -> Option<State> {
+    let x = fit.x;
+    let mut a = Matrix4::zeros();
+    let mut b = Vector4::zeros();
+    let w0 = 1.0 / (sigma * sigma);
+    for j in 0..n {
+        if !valid[j] {
+            continue;
+        }
+        let mut l = fit.lengths[j];
+        if let Some((i, d)) = fit.dl_dp[j] {
+            l += d * (pressures.get(i).copied().unwrap_or(0.0) - fit.p[i]);
+        }
+        let jr = Vector4::from(fit.jacobian[j]);
+        let w = w0 * fit.weights[j].clamp(0.0, 1.0);
+        a += jr * jr.transpose() * w;
+        b += jr * ((lengths[j] - l) * w);
+    }
+    if let Some((m, lt)) = walk {
+        let info = lt.transpose() * lt;
+        a += info;
+        b += info * (m - x);
+    }
+    if let Some((m, inv)) = mech {
+        for i in 0..4 {
+            let w = inv[i] * inv[i];
+            a[(i, i)] += w;
+            b[i] += w * (m[i] - x[i]);
+        }
+    }
+    let f = seg.features();
+    for (i, pinned) in [false, false, !f.compressibility, !f.twist]
+        .into_iter()
+        .enumerate()
+    {
+        if pinned {
+            for k in 0..4 {
+                a[(i, k)] = 0.0;
+                a[(k, i)] = 0.0;
+            }
+            a[(i, i)] = 1.0;
+            b[i] = 0.0;
+        }
+    }
+    let step = a.cholesky()?.solve(&b);
+    let q = State::from_vector(&(x + step));
+    (q.is_finite() && q.lambda > 1e-3).then_some(q)
 }
 
 /// Variance given to a direction nothing pins down (state units squared).

@@ -14,7 +14,7 @@ use crate::resultant::{evaluate_near, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::state::State;
-use nalgebra::Vector4;
+use nalgebra::{Matrix4, SMatrix, Vector4};
 
 /// Settings of the equilibrium solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -115,9 +115,41 @@ pub struct Equilibrium {
     pub validity: Validity,
     /// The solve's report.
     pub report: Report,
+    /// The pressures (Pa) it holds under, actuators in path order; entries
+    /// past `n_actuators` are 0.
+    pub pressures: [f64; MAX_PATHS],
+    /// Number of actuators (pressures) of the segment.
+    pub n_actuators: usize,
+    /// Its sensitivity `dq/dP` (state units per Pa, column `i` for actuator
+    /// `i`; zero past `n_actuators`), by the implicit function theorem as in
+    /// [`sensitivity`], from the solve's last Jacobian: the one at the final
+    /// state, or at the iterate one (converging) Newton step before it,
+    /// whose difference is of the order of that step. `None` when that
+    /// Jacobian could not be factorised.
+    pub sensitivity: Option<SMatrix<f64, 4, MAX_PATHS>>,
 }
 
 impl Equilibrium {
+    /// A first-order prediction of the equilibrium under other pressures,
+    /// `q + dq/dP (P' - P)` (spec section 5): a start for [`solve`] that
+    /// is off by about the square of the pressure change, where the last
+    /// equilibrium alone is off by the change itself (a control loop's or a
+    /// replay's next tick). `None` without a sensitivity, when the pressure
+    /// count is wrong, or when the prediction is not a usable state.
+    pub fn extrapolate(&self, pressures: &[f64]) -> Option<State> {
+        let d = self.sensitivity?;
+        if pressures.len() != self.n_actuators {
+            return None;
+        }
+        let mut q = self.state.to_vector();
+        for (i, p) in pressures.iter().enumerate() {
+            let dp = p - self.pressures.get(i)?;
+            q += d.column(i) * dp;
+        }
+        let q = State::from_vector(&q);
+        (q.is_finite() && q.lambda > 0.0).then_some(q)
+    }
+
     /// Measured-equivalent sensor lengths (m), sensors in path order, into
     /// `out`; returns how many were written.
     pub fn sensor_lengths(&self, seg: &Segment, out: &mut [f64]) -> usize {
@@ -335,6 +367,8 @@ pub fn solve(
     // the next step lands within the tolerance, the trial is evaluated
     // without its Jacobian; should it miss, the Jacobian follows.
     let mut res_prev = f64::NAN;
+    // `I - dg/dq` of the last evaluation that carried its Jacobian
+    let mut jacobian = Matrix4::identity() - ev.dg_dq;
     loop {
         if !res.is_finite() {
             status = Status::NonFinite;
@@ -349,7 +383,7 @@ pub fn solve(
         }
         iterations += 1;
         let r = qv - ev.g;
-        let jac = nalgebra::Matrix4::identity() - ev.dg_dq;
+        let jac = jacobian;
         let Some(step) = jac.lu().solve(&r) else {
             status = Status::SingularJacobian;
             break;
@@ -421,6 +455,9 @@ pub fn solve(
                 Some(&e),
             )
         };
+        if ev.dg_dq != Matrix4::zeros() {
+            jacobian = Matrix4::identity() - ev.dg_dq;
+        }
     }
     let state = State::from_vector(&qv);
     let report = Report {
@@ -458,12 +495,19 @@ pub fn solve(
             }
         }
     }
+    let mut held = [0.0; MAX_PATHS];
+    for (h, p) in held.iter_mut().zip(pressures.iter()) {
+        *h = *p;
+    }
     Ok(Equilibrium {
         state,
         paths: ev.paths,
         n_paths: seg.n_paths(),
         validity,
         report,
+        pressures: held,
+        n_actuators: seg.n_actuators(),
+        sensitivity: pressure_sensitivity(seg, &jacobian, &ev),
     })
 }
 
@@ -490,6 +534,23 @@ pub fn sensitivity(
         out.set_column(i, &dq);
     }
     Some(out)
+}
+
+/// `dq/dP = (I - dg/dq)^-1 dg/dP` from a factorisable `I - dg/dq` and the
+/// path states of `ev` (their `dT_k/dP_k`), spec section 5.
+fn pressure_sensitivity(
+    seg: &Segment,
+    jacobian: &Matrix4<f64>,
+    ev: &Evaluation,
+) -> Option<SMatrix<f64, 4, MAX_PATHS>> {
+    let lu = jacobian.lu();
+    let mut out = SMatrix::<f64, 4, MAX_PATHS>::zeros();
+    for i in 0..seg.n_actuators() {
+        let k = seg.actuator_path(i)?;
+        let b = Vector4::from(seg.cache(k).per_tension) * ev.paths[k].dt_dp;
+        out.set_column(i, &lu.solve(&b)?);
+    }
+    out.iter().all(|x| x.is_finite()).then_some(out)
 }
 
 /// One Newton step toward the equilibrium under `pressures` from a nearby

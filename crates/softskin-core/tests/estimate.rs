@@ -427,3 +427,54 @@ fn bad_measurements_are_typed_errors() {
         Err(EstimateError::Settings(_))
     ));
 }
+
+/// A warm tick starts from the linearised MAP of the last tick: small
+/// pressure changes (a fast loop's, ~0.6 % of P_max per tick) with fresh
+/// noise cost two evaluations on average, on every preset.
+#[test]
+fn warm_ticks_start_from_the_linearised_estimate() {
+    for (name, seg) in common::all_presets(Features::ALL) {
+        let pm = seg.max_pressure();
+        let mut est = Estimator::new(seg, Settings::default()).unwrap();
+        let (mut counts, ticks) = (Vec::new(), 200);
+        for i in 0..ticks {
+            let t = i as f64 / ticks as f64;
+            let p = [
+                (0.3 + 0.2 * (6.0 * t).sin()) * pm,
+                (0.3 + 0.2 * (6.0 * t).cos()) * pm,
+                0.1 * pm,
+                0.0,
+            ];
+            let (truth, mut l) = lengths(&seg, &p);
+            // +-0.1 mm of deterministic "noise"
+            for (j, x) in l.iter_mut().enumerate() {
+                *x += 1e-4 * ((i * 7 + j * 3) as f64).sin();
+            }
+            let m = Measurement {
+                lengths: &l,
+                valid: None,
+                pressures: Some(&p),
+            };
+            let e = est.estimate(&m).unwrap();
+            assert!(e.report.converged());
+            assert!(
+                err(&e.state, &truth) < 2.0,
+                "{name}: {:?} vs {truth:?}",
+                e.state
+            );
+            if i > 0 {
+                counts.push(e.report.evaluations);
+            }
+        }
+        counts.sort();
+        let mean = counts.iter().sum::<u32>() as f64 / counts.len() as f64;
+        let median = counts[counts.len() / 2];
+        // (3.0-3.5 from the mechanics prediction; a tick whose optimum sits
+        // on an actuator's slack/taut kink can take tens)
+        println!("{name}: {mean:.2} evaluations per warm tick, median {median}");
+        assert!(
+            mean <= 2.5 && median <= 2,
+            "{name}: {mean} (median {median})"
+        );
+    }
+}

@@ -224,3 +224,67 @@ fn top_point_of_straight_segment() {
     assert!((p.x - 0.015).abs() < 1e-15 && p.y.abs() < 1e-15);
     assert!((p.z - (0.043 + 0.1 + 0.043)).abs() < 1e-15);
 }
+
+/// The equilibrium's sensitivity agrees with the implicit-function-theorem
+/// one evaluated at the equilibrium itself, and its first-order prediction
+/// of a nearby equilibrium is off by about the square of the change.
+#[test]
+fn extrapolation_is_first_order_in_the_pressure_change() {
+    use softskin_core::mechanics::{sensitivity, solve, Settings};
+    let (mut plain_evals, mut pred_evals, mut smooth) = (0, 0, 0);
+    for (name, seg) in common::all_presets(Features::ALL) {
+        let pm = seg.max_pressure();
+        let p0 = [0.5 * pm, 0.3 * pm, 0.4 * pm, 0.35 * pm];
+        let mem = seg.initial_memory();
+        let e0 = solve(&seg, &p0, &mem, None, &Settings::default()).unwrap();
+        let exact = sensitivity(&seg, &e0.state, &p0, &mem).unwrap();
+        let d = e0.sensitivity.unwrap();
+        assert!(
+            (d - exact).amax() <= 1e-6 * exact.amax(),
+            "{name}: {d} vs {exact}"
+        );
+        assert_eq!(&e0.pressures[..4], &p0);
+        let mut errors = Vec::new();
+        for h in [0.02, 0.01, 0.005] {
+            let p1 = [p0[0] + h * pm, p0[1] - h * pm, p0[2] + h * pm, p0[3]];
+            let e1 = solve(&seg, &p1, &mem, None, &Settings::default()).unwrap();
+            let q = e0.extrapolate(&p1).unwrap();
+            let miss = (q.to_vector() - e1.state.to_vector()).amax();
+            // (across an actuator's slack/taut kink the sensitivity jumps:
+            // the prediction is first order only on one side of it)
+            let pulling = |e: &Equilibrium| e.paths.map(|p| p.actuator_tension > 0.0);
+            if pulling(&e0) != pulling(&e1) {
+                continue;
+            }
+            smooth += 1;
+            let plain = (e0.state.to_vector() - e1.state.to_vector()).amax();
+            assert!(miss < 0.05 * plain, "{name} h {h}: {miss} vs {plain}");
+            errors.push(miss);
+        }
+        // halving the change quarters the miss (within a margin)
+        assert!(errors.len() != 1, "{name}");
+        // (a quarter asymptotically; the softest host is not there yet at 2 %)
+        for w in errors.windows(2) {
+            assert!(w[1] < 0.45 * w[0], "{name}: {errors:?}");
+        }
+        if let [.., a, b] = errors[..] {
+            assert!(b < 0.3 * a, "{name}: {errors:?}");
+        }
+        // a warm solve from the prediction needs fewer evaluations
+        let p1 = [p0[0] + 0.01 * pm, p0[1], p0[2], p0[3]];
+        let from_last = solve(&seg, &p1, &mem, Some(&e0.state), &Settings::default()).unwrap();
+        let q = e0.extrapolate(&p1).unwrap();
+        let from_pred = solve(&seg, &p1, &mem, Some(&q), &Settings::default()).unwrap();
+        assert!(
+            from_pred.report.evaluations <= from_last.report.evaluations,
+            "{name}: {} vs {}",
+            from_pred.report.evaluations,
+            from_last.report.evaluations
+        );
+        pred_evals += from_pred.report.evaluations;
+        plain_evals += from_last.report.evaluations;
+        assert!(e0.extrapolate(&[0.0; 3]).is_none(), "wrong count");
+    }
+    assert!(pred_evals < plain_evals, "{pred_evals} vs {plain_evals}");
+    assert!(smooth >= 9, "{smooth} smooth cases");
+}

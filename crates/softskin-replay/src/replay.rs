@@ -285,13 +285,16 @@ struct Run<'a> {
     summary: ReplaySummary,
     iter_sum: u64,
     eval_sum: u64,
+    /// Evaluations and count of the mechanics predictions.
+    pred_eval_sum: (u64, u64),
     rest: HashMap<usize, Point3<f64>>,
     l_max: f64,
     err_est: ErrAcc,
     err_pred: ErrAcc,
     truth: Option<TruthSummary>,
     next_body: u64,
-    warm_pred: Option<State>,
+    /// The last prediction's equilibrium (its state and sensitivity start the next).
+    warm_pred: Option<softskin_core::mechanics::Equilibrium>,
     pred_memory: Option<softskin_core::sensor::SensorMemory>,
     pts: Vec<Point3<f64>>,
     on_diag: &'a mut dyn FnMut(&Diagnostic),
@@ -715,16 +718,26 @@ impl Run<'_> {
         let mut predicted = None;
         if let Some(p) = &pressures {
             let mem = self.pred_memory.unwrap_or_else(|| seg.initial_memory());
-            match solve(
-                &seg,
-                p,
-                &mem,
-                self.warm_pred.as_ref(),
-                &self.opts.estimator.mechanics,
-            ) {
+            // warm: the last equilibrium moved to first order in the
+            // pressure change (off by its square), or the last one itself
+            // after a large change
+            let warm = self.warm_pred.as_ref().map(|eq| {
+                let dp = p
+                    .iter()
+                    .zip(eq.pressures.iter())
+                    .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+                if dp <= EXTRAPOLATION_RANGE * seg.max_pressure() {
+                    eq.extrapolate(p).unwrap_or(eq.state)
+                } else {
+                    eq.state
+                }
+            });
+            match solve(&seg, p, &mem, warm.as_ref(), &self.opts.estimator.mechanics) {
                 Ok(eq) => {
+                    self.pred_eval_sum.0 += eq.report.evaluations as u64;
+                    self.pred_eval_sum.1 += 1;
                     self.pred_memory = Some(eq.commit(&seg, &mem));
-                    self.warm_pred = Some(eq.state);
+                    self.warm_pred = Some(eq);
                     predicted = Some(eq.state);
                 }
                 Err(_) => self.warm_pred = None,
@@ -901,6 +914,11 @@ impl Run<'_> {
 }
 
 const BODY_POINTS: usize = 11;
+
+/// Largest pressure change between samples, as a fraction of `P_max`, over
+/// which the prediction starts from the last equilibrium extrapolated to
+/// first order ([`softskin_core::mechanics::Equilibrium::extrapolate`]).
+const EXTRAPOLATION_RANGE: f64 = 0.1;
 
 fn line(points: Vec<Point3f>, color: Color, thickness: f64, kind: u8) -> LinePrimitive {
     LinePrimitive {
@@ -1149,6 +1167,7 @@ pub fn replay(
         },
         iter_sum: 0,
         eval_sum: 0,
+        pred_eval_sum: (0, 0),
         rest: HashMap::new(),
         l_max: 0.0,
         err_est: ErrAcc::default(),
@@ -1237,6 +1256,8 @@ pub fn replay(
     let out_n = run.summary.samples.output.max(1) as f64;
     run.summary.solver.mean_iterations = run.iter_sum as f64 / out_n;
     run.summary.solver.mean_evaluations = run.eval_sum as f64 / out_n;
+    run.summary.solver.prediction_mean_evaluations =
+        run.pred_eval_sum.0 as f64 / (run.pred_eval_sum.1 as f64).max(1.0);
     if run.err_est.n > 0 {
         run.summary.markers = Some(MarkerSummary {
             l_max: run.l_max,

@@ -351,6 +351,8 @@ pub struct SolverStats {
     pub non_converged: u64,
     /// Ticks whose mechanics prediction did not converge (no prediction written).
     pub prediction_failed: u64,
+    /// Mean evaluations of `g(q, P)` per mechanics prediction.
+    pub prediction_mean_evaluations: f64,
 }
 
 /// Errors of eq. 20 for one source (estimate or prediction).
@@ -467,8 +469,13 @@ impl std::fmt::Display for ReplaySummary {
         let v = &self.solver;
         let _ = writeln!(
             s,
-            "solver:      {:.2} iterations / {:.2} evaluations per estimate (max {}), {} not converged, {} predictions failed",
-            v.mean_iterations, v.mean_evaluations, v.max_iterations, v.non_converged, v.prediction_failed
+            "solver:      {:.2} iterations / {:.2} evaluations per estimate (max {}), {} not converged; {:.2} evaluations per prediction, {} failed",
+            v.mean_iterations,
+            v.mean_evaluations,
+            v.max_iterations,
+            v.non_converged,
+            v.prediction_mean_evaluations,
+            v.prediction_failed
         );
         if let Some(m) = &self.markers {
             let _ = writeln!(s, "markers:     l_max = {:.2} mm", m.l_max * 1e3);

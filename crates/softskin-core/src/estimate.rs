@@ -24,7 +24,7 @@
 //! Nothing is allocated after [`Estimator::new`].
 
 use crate::mechanics::{self, MechanicsError};
-use crate::resultant::{evaluate_near, Evaluation};
+use crate::resultant::{evaluate_guided, evaluate_near, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::solver::{
@@ -231,6 +231,8 @@ struct Tick<'a> {
     /// carried its Jacobian.
     near: Option<Evaluation>,
     near_x: Option<(SVector<f64, 4>, bool)>,
+    /// Before the first evaluation: the last tick's final path states.
+    guess: Option<[PathState; MAX_PATHS]>,
 }
 
 impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
@@ -244,14 +246,24 @@ impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
             return false;
         }
         let q = State::from_vector(x);
-        let ev = evaluate_near(
-            self.seg,
-            &q,
-            self.pressures,
-            self.memory,
-            j.is_some(),
-            self.near.as_ref(),
-        );
+        let ev = match &self.near {
+            Some(near) => evaluate_near(
+                self.seg,
+                &q,
+                self.pressures,
+                self.memory,
+                j.is_some(),
+                Some(near),
+            ),
+            None => evaluate_guided(
+                self.seg,
+                &q,
+                self.pressures,
+                self.memory,
+                j.is_some(),
+                self.guess.as_ref(),
+            ),
+        };
         r.fill(0.0);
         for s in 0..self.n_sensors {
             if self.valid[s] {
@@ -338,6 +350,8 @@ struct LinearFit {
     /// The final robust weights.
     weights: [f64; MAX_PATHS],
     p: [f64; MAX_PATHS],
+    /// The final evaluation's path states (guesses for the interface splits).
+    paths: [PathState; MAX_PATHS],
 }
 
 /// `q*(P) ~ c + D (P - p)` (state units; `D` per Pa).
@@ -566,6 +580,7 @@ impl Estimator {
             mech,
             near: None,
             near_x: None,
+            guess: self.fit.map(|f| f.paths),
         };
         let mut report = self.solver.solve(&mut tick, &mut x);
         if !report.converged() {
@@ -794,6 +809,7 @@ fn linear_fit(
         dl_dp: [None; MAX_PATHS],
         weights: *weights,
         p: [0.0; MAX_PATHS],
+        paths: ev.paths,
     };
     let interface = seg.features().interface;
     for j in 0..n {

@@ -52,9 +52,10 @@ pub fn split_from<F: Fn(f64) -> (f64, f64)>(
                 if step.abs() <= tol {
                     return finish(x, t, dt, k, it, true);
                 }
-                if step.abs() <= 1e-9 * path_length && t > 0.0 {
+                if step.abs() <= 1e-8 * path_length && t > 0.0 {
                     // Newton's error after this step is ~ |T''| step^2 / (2 (k + T')),
-                    // below 1e-18 m for these laws: take it, with T moved to first order.
+                    // about 1e-18 m for these laws (below the rounding of l_k): take it,
+                    // with T moved to first order.
                     return finish(x + step, t + dt * step, dt, k, it, true);
                 }
                 x += step;

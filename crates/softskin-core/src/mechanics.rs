@@ -10,7 +10,7 @@
 //! force falls steeply as the segment bends toward them.
 
 use crate::error::ModelError;
-use crate::resultant::{evaluate_near, Evaluation, PathState};
+use crate::resultant::{evaluate_guided, evaluate_near, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::state::State;
@@ -343,6 +343,21 @@ pub fn solve(
     warm: Option<&State>,
     settings: &Settings,
 ) -> Result<Equilibrium, MechanicsError> {
+    solve_near(seg, pressures, memory, warm, None, settings)
+}
+
+/// [`solve`], with the first evaluation's interface splits started from
+/// the path states of a nearby equilibrium (e.g. the last tick's, whose
+/// [`Equilibrium::extrapolate`] gives `warm`). The result does not depend
+/// on `near` beyond rounding.
+pub fn solve_near(
+    seg: &Segment,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    warm: Option<&State>,
+    near: Option<&[PathState; MAX_PATHS]>,
+    settings: &Settings,
+) -> Result<Equilibrium, MechanicsError> {
     check_pressures(seg, pressures)?;
     let f = seg.features();
     let mut q = warm.copied().unwrap_or(State::STRAIGHT);
@@ -358,7 +373,7 @@ pub fn solve(
     }
     let l = seg.body().length;
     let mut qv = q.to_vector();
-    let mut ev = evaluate_near(seg, &q, pressures, memory, true, None);
+    let mut ev = evaluate_guided(seg, &q, pressures, memory, true, near);
     let mut evaluations = 1;
     let mut res = residual_norm(&qv, &ev);
     let mut iterations = 0;

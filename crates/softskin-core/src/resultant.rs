@@ -38,6 +38,8 @@ pub struct PathState {
     /// `dt_dlk` for a path without a pressurised actuator. The mechanics
     /// solve uses it where a Newton step crosses the kink.
     pub dt_dlk_other: f64,
+    /// The pressure of the path's actuator (Pa), 0 without one.
+    pub pressure: f64,
     /// False when the actuator's length left the fitted law's physical branch.
     pub actuator_on_branch: bool,
     /// False when the sensor is stretched past the range its law was fitted on.
@@ -139,6 +141,22 @@ pub fn evaluate_near(
     jacobian: bool,
     near: Option<&Evaluation>,
 ) -> Evaluation {
+    evaluate_guided(seg, q, pressures, memory, jacobian, near.map(|e| &e.paths))
+}
+
+/// [`evaluate`], with the interface splits started from the path states of
+/// a nearby earlier evaluation or equilibrium (at this or other pressures:
+/// the guess moves with the path length only, and a guess that is off
+/// costs iterations, not accuracy). The result does not depend on `near`
+/// beyond rounding.
+pub fn evaluate_guided(
+    seg: &Segment,
+    q: &State,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    jacobian: bool,
+    near: Option<&[PathState; MAX_PATHS]>,
+) -> Evaluation {
     let n = seg.n_paths();
     let mut lk = [0.0; MAX_PATHS];
     let mut dl_dq = [[0.0; 4]; MAX_PATHS];
@@ -175,9 +193,15 @@ pub fn evaluate_near(
             None
         };
         let law = tension_law(seg, k, p, memory);
-        let guess = near.map(|e| {
-            let p = &e.paths[k];
-            p.component_length + p.dlx_dlk * (lk[k] - p.path_length)
+        // the near split moved to first order in the path length and, at
+        // fixed path length, in the pressure (l_k - l_x = T/k_int, eq. 14)
+        let guess = near.map(|paths| {
+            let n = &paths[k];
+            let dp = match k_int {
+                Some(ki) => -n.dt_dp / ki * (p - n.pressure),
+                None => 0.0,
+            };
+            n.component_length + n.dlx_dlk * (lk[k] - n.path_length) + dp
         });
         let sp = split_from(lk[k], k_int, &law, guess);
         all_converged &= sp.converged;
@@ -217,6 +241,7 @@ pub fn evaluate_near(
             dlx_dlk: sp.dlx_dlk,
             dt_dp: dfa_dp * sp.dlx_dlk,
             dt_dlk_other,
+            pressure: p,
             actuator_on_branch: on_branch,
             sensor_in_range: in_range,
         };

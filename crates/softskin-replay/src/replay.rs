@@ -27,7 +27,7 @@ use crate::writer::{ChannelId, LogWriter, WriterOptions};
 use nalgebra::Point3;
 use softskin_core::estimate::{EstimateError, Estimator, Measurement, Settings as EstSettings};
 use softskin_core::kinematics::{body_frame, top_cap_pose, top_points};
-use softskin_core::mechanics::solve;
+use softskin_core::mechanics::solve_near;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_model::ModelFile;
 use std::collections::{BTreeMap, HashMap};
@@ -732,7 +732,15 @@ impl Run<'_> {
                     eq.state
                 }
             });
-            match solve(&seg, p, &mem, warm.as_ref(), &self.opts.estimator.mechanics) {
+            let near = self.warm_pred.as_ref().map(|eq| &eq.paths);
+            match solve_near(
+                &seg,
+                p,
+                &mem,
+                warm.as_ref(),
+                near,
+                &self.opts.estimator.mechanics,
+            ) {
                 Ok(eq) => {
                     self.pred_eval_sum.0 += eq.report.evaluations as u64;
                     self.pred_eval_sum.1 += 1;

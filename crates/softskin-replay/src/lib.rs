@@ -8,7 +8,9 @@
 //! the end, [`simulate`] (logs from the model with a known truth) and
 //! [`replay`] (every sample through the estimator and the mechanics
 //! prediction, into a new MCAP file), with [`summary`]s of both, and
-//! [`read_log`]: a whole log as columns per topic ([`log`]).
+//! [`read_log`]: a whole log as columns per topic ([`log`]). The replay
+//! parses its inputs through a hand-written fast path ([`decode`]) and falls
+//! back to serde_json for anything it declines.
 //!
 //! SI units throughout: m, Pa, rad, 1/m; log times in ns.
 //!
@@ -32,6 +34,7 @@
 )]
 
 pub mod dataset;
+pub mod decode;
 pub mod error;
 pub mod log;
 pub mod reader;

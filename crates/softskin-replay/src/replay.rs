@@ -34,6 +34,7 @@ use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::BufReader;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// Options of a replay.
@@ -204,6 +205,18 @@ fn json_error(data: &[u8], e: serde_json::Error) -> (DiagnosticKind, String) {
             DiagnosticKind::BadMessage,
             format!("not a valid message: {e}"),
         )
+    }
+}
+
+/// A payload through the fast path ([`crate::decode`]), or serde_json when
+/// that declines it: same value, and serde_json's error for bad input.
+fn parse<T: serde::de::DeserializeOwned>(
+    data: &[u8],
+    fast: fn(&[u8]) -> Option<T>,
+) -> Result<T, serde_json::Error> {
+    match fast(data) {
+        Some(v) => Ok(v),
+        None => serde_json::from_slice(data),
     }
 }
 
@@ -423,7 +436,10 @@ impl Run<'_> {
                 r
             }
         };
-        let topic = m.channel.topic.clone();
+        // the channel outlives `m` (moved into `sensors_msg`): one reference
+        // count instead of a copy of the topic per message
+        let channel = Arc::clone(&m.channel);
+        let topic: &str = &channel.topic;
         let t = m.log_time;
         // count the record on its topic
         match role {
@@ -432,24 +448,26 @@ impl Run<'_> {
             Role::Markers => self.summary.records.markers.0 += 1,
             Role::Truth => self.summary.records.truth.0 += 1,
             Role::Unknown => {
-                *self
-                    .summary
-                    .records
-                    .unknown_topics
-                    .entry(topic.clone())
-                    .or_default() += 1;
+                // the topic is copied into the map once, not per message
+                let counts = &mut self.summary.records.unknown_topics;
+                match counts.get_mut(topic) {
+                    Some(n) => *n += 1,
+                    None => {
+                        counts.insert(topic.to_owned(), 1);
+                    }
+                }
                 return Ok(());
             }
             Role::Wrong(_) => {}
         }
         let reject_other = |run: &mut Self, kind: DiagnosticKind, msg: String| {
-            match expected_input_schema(&topic) {
+            match expected_input_schema(topic) {
                 Some(SCHEMA_PRESSURES) => run.summary.records.pressures.1 += 1,
                 Some(SCHEMA_MARKERS) => run.summary.records.markers.1 += 1,
                 Some(SCHEMA_TRUTH) => run.summary.records.truth.1 += 1,
                 _ => {}
             }
-            run.diag(&topic, Some(t), kind, msg);
+            run.diag(topic, Some(t), kind, msg);
         };
         let is_sensors = topic == TOPIC_SENSORS;
         if let Role::Wrong(why) = &role {
@@ -494,7 +512,7 @@ impl Run<'_> {
                         self.summary.samples.missing += gap;
                         // reported, not rejected: the sample itself is fine
                         self.diag(
-                            &topic,
+                            topic,
                             Some(t),
                             DiagnosticKind::Missing,
                             format!(
@@ -508,7 +526,7 @@ impl Run<'_> {
                 self.sensors_msg(m, t)
             }
             Role::Pressures => {
-                match serde_json::from_slice::<PressuresMsg>(&m.data) {
+                match parse(&m.data, crate::decode::pressures) {
                     Ok(p) => {
                         if let Some(i) = p.pressures.iter().position(|x| !x.is_finite()) {
                             reject_other(
@@ -528,7 +546,7 @@ impl Run<'_> {
                 Ok(())
             }
             Role::Markers => {
-                match serde_json::from_slice::<MarkersMsg>(&m.data) {
+                match parse(&m.data, crate::decode::markers) {
                     Ok(mk) => {
                         let finite = mk.reference.iter().flatten().all(|x| x.is_finite())
                             && mk
@@ -565,7 +583,7 @@ impl Run<'_> {
                 Ok(())
             }
             Role::Truth => {
-                match serde_json::from_slice::<TruthMsg>(&m.data) {
+                match parse(&m.data, crate::decode::truth) {
                     Ok(q) => {
                         if let Some(k) = self.tick.as_mut() {
                             k.truth = Some(q.state.into());
@@ -583,7 +601,7 @@ impl Run<'_> {
     }
 
     fn sensors_msg(&mut self, m: RawMessage, t: u64) -> Result<(), ReplayError> {
-        let parsed = match serde_json::from_slice::<SensorsMsg>(&m.data) {
+        let parsed = match parse(&m.data, crate::decode::sensors) {
             Ok(s) => s,
             Err(e) => {
                 let (k, msg) = json_error(&m.data, e);

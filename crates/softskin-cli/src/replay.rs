@@ -37,7 +37,7 @@ pub struct Args {
     /// Mechanics prior, kx,ky,lambda,alpha_max (1/m, -, rad), or "off".
     #[arg(long)]
     pub mechanics_prior: Option<String>,
-    /// Rate of /softskin/body scene updates in Hz of log time; 0: every sample.
+    /// Rate of the 3-D view (/softskin/body scene updates and /tf) in Hz of log time; 0: every sample.
     #[arg(long, default_value_t = 30.0)]
     pub body_rate: f64,
     /// Chunk compression of the output: zstd, lz4 or none.

@@ -52,7 +52,9 @@ pub struct ReplayOptions {
     /// sample stand alone: the estimator is reset before each (a cold start,
     /// whose mechanics prior is a full equilibrium solve).
     pub estimator: EstSettings,
-    /// Rate (Hz of log time) of `/softskin/body` scene updates; 0: every sample.
+    /// Rate (Hz of log time) of the 3-D view: `/softskin/body` scene
+    /// updates and `/tf` transforms (the state, prediction and tip pose are
+    /// written for every sample); 0: every sample.
     pub body_rate: f64,
     /// Output compression and chunk size.
     pub writer: WriterOptions,
@@ -881,13 +883,6 @@ impl Run<'_> {
         };
         self.w.write_encoded(self.out.state, t, &msg)?;
         let pose = top_cap_pose(&seg, &e.state);
-        let mut transforms = vec![FrameTransform {
-            timestamp: ts,
-            parent_frame_id: FRAME_MOUNT.into(),
-            child_frame_id: FRAME_TOP_CAP.into(),
-            translation: Pose::from_isometry(&pose).position,
-            rotation: Pose::from_isometry(&pose).orientation,
-        }];
         if let (Some(q), Some(p)) = (&predicted, &pressures) {
             self.w.write_encoded(
                 self.out.predicted,
@@ -899,14 +894,6 @@ impl Run<'_> {
                     marker_error: err_p,
                 },
             )?;
-            let pp = Pose::from_isometry(&top_cap_pose(&seg, q));
-            transforms.push(FrameTransform {
-                timestamp: ts,
-                parent_frame_id: FRAME_MOUNT.into(),
-                child_frame_id: FRAME_TOP_CAP_PREDICTED.into(),
-                translation: pp.position,
-                rotation: pp.orientation,
-            });
         }
         self.w.write_encoded(
             self.out.tip,
@@ -917,9 +904,27 @@ impl Run<'_> {
                 pose: Pose::from_isometry(&pose),
             },
         )?;
-        self.w
-            .write_encoded(self.out.tf, t, &FrameTransforms { transforms })?;
+        // the 3-D view (transforms and scene) at the view rate
         if t >= self.next_body {
+            let mut transforms = vec![FrameTransform {
+                timestamp: ts,
+                parent_frame_id: FRAME_MOUNT.into(),
+                child_frame_id: FRAME_TOP_CAP.into(),
+                translation: Pose::from_isometry(&pose).position,
+                rotation: Pose::from_isometry(&pose).orientation,
+            }];
+            if let Some(q) = &predicted {
+                let pp = Pose::from_isometry(&top_cap_pose(&seg, q));
+                transforms.push(FrameTransform {
+                    timestamp: ts,
+                    parent_frame_id: FRAME_MOUNT.into(),
+                    child_frame_id: FRAME_TOP_CAP_PREDICTED.into(),
+                    translation: pp.position,
+                    rotation: pp.orientation,
+                });
+            }
+            self.w
+                .write_encoded(self.out.tf, t, &FrameTransforms { transforms })?;
             let scene = scene(
                 &seg,
                 ts,

@@ -39,6 +39,8 @@ fn bench(c: &mut Criterion) {
         ..ReplayOptions::default()
     };
     bare.writer.compression = Compression::None;
+    let mut lz4 = ReplayOptions::default();
+    lz4.writer.compression = Compression::Lz4;
     // a webcam-rate log (a scene update every sample) and a 1 kHz sensor
     // log (scene updates at 30 Hz of log time)
     for rate in [30.0, 1000.0] {
@@ -47,6 +49,7 @@ fn bench(c: &mut Criterion) {
         for (name, opts) in [
             ("default", &ReplayOptions::default()),
             ("every-sample-alone", &alone),
+            ("lz4", &lz4),
             ("no-scene-no-compression", &bare),
         ] {
             g.bench_function(format!("{rate}Hz/{name}"), |b| {

@@ -81,13 +81,13 @@ pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 
 }
 
 /// The tension law of path `k` at pressure `p` (Pa): `l -> (T, dT/dl)`.
-fn tension_law(
-    seg: &Segment,
+fn tension_law<'a>(
+    seg: &'a Segment,
     k: usize,
     p: f64,
     memory: &SensorMemory,
-) -> impl Fn(f64) -> (f64, f64) {
-    let path = seg.path(k).copied();
+) -> impl Fn(f64) -> (f64, f64) + 'a {
+    let path = seg.path(k);
     let f = seg.features();
     let mem = memory.eps_max[k];
     move |l: f64| {

@@ -61,6 +61,11 @@ fn mechanics(c: &mut Criterion) {
     g.bench_function("path_lengths_dual4", |b| {
         b.iter(|| softskin::core::resultant::path_lengths(black_box(&seg), black_box(&qd)))
     });
+    g.bench_function("path_lengths_with_gradient", |b| {
+        b.iter(|| {
+            softskin::core::resultant::path_lengths_with_gradient(black_box(&seg), black_box(&q))
+        })
+    });
     g.finish();
 }
 

@@ -80,6 +80,118 @@ pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 
     (lengths, mid)
 }
 
+/// Path lengths (eq. 13a) and their gradients `dl_k/dq`, with the centerline
+/// midpoint and its gradient: the values and derivatives of
+/// [`path_lengths`] on `Dual<4>`, to rounding, at about half the cost.
+///
+/// The frame depends on the state through `omega = lambda (-ky, kx)`
+/// (rotation), `lambda` (stretch, at fixed `omega`) and `tau = alpha_max /
+/// l_cyl` (twist rate), spec section 2. Only the `omega` dependence is
+/// nonlinear: it runs on `Dual<2>`; the velocity `v` of a path point is
+/// affine in `lambda` at fixed `omega` (`dv/dlambda = R_pcc e3 + tau e3 x
+/// p_pcc / lambda`, the same for every path) and in `tau` (`dv/dtau = e3 x
+/// (p_pcc + R_pcc rho)`); `d|v| = v.dv / |v|`, then the chain rule back to
+/// `q`. Falls back to `Dual<4>` where `lambda <= 0`.
+#[allow(clippy::type_complexity)]
+pub fn path_lengths_with_gradient(
+    seg: &Segment,
+    q: &[f64; 4],
+) -> (
+    [f64; MAX_PATHS],
+    [[f64; 4]; MAX_PATHS],
+    [f64; 3],
+    [[f64; 4]; 3],
+) {
+    let [kx, ky, lambda, _] = *q;
+    let l = seg.body().length;
+    let mid = Node::new(&Dual::<4>::vars(*q), 0.5 * l, l).position();
+    let midpoint = [mid[0].v, mid[1].v, mid[2].v];
+    let dmid = [mid[0].d, mid[1].d, mid[2].d];
+    let mut lengths = [0.0; MAX_PATHS];
+    let mut grads = [[0.0; 4]; MAX_PATHS];
+    if !(lambda > 0.0 && lambda.is_finite()) {
+        let (lv, _) = path_lengths(seg, &Dual::<4>::vars(*q));
+        for k in 0..seg.n_paths() {
+            lengths[k] = lv[k].v;
+            grads[k] = lv[k].d;
+        }
+        return (lengths, grads, midpoint, dmid);
+    }
+    // seeds: d omega_0 / d(ky) = -lambda, d omega_1 / d(kx) = lambda, so
+    // that the duals below are d/d omega at fixed lambda and tau
+    let qd = [
+        Dual::<2> {
+            v: kx,
+            d: [0.0, 1.0 / lambda],
+        },
+        Dual::<2> {
+            v: ky,
+            d: [-1.0 / lambda, 0.0],
+        },
+        Dual::<2>::cst(lambda),
+        Dual::<2>::cst(q[3]),
+    ];
+    let (nodes, weights) = seg.quadrature();
+    // gradients in (omega_0, omega_1, lambda, tau)
+    let mut g = [[0.0; 4]; MAX_PATHS];
+    let n = seg.n_paths();
+    for i in 0..NODES {
+        let node = Node::new(&qd, nodes[i], l);
+        let map = node.path_map();
+        let tau = node.twist_rate.v;
+        let p = [node.p[0].v, node.p[1].v];
+        // d v / d lambda at fixed omega: R_pcc e3 + tau e3 x p_pcc / lambda
+        let v_lambda = [
+            node.tangent[0].v - tau * p[1] / lambda,
+            node.tangent[1].v + tau * p[0] / lambda,
+            node.tangent[2].v,
+        ];
+        let w = weights[i];
+        for k in 0..n {
+            let c = seg.cache(k);
+            let (rho, drho) = (c.rho[i], c.drho[i]);
+            let mut v = map.c;
+            for (m, vm) in v.iter_mut().enumerate() {
+                *vm = *vm + map.a[m][0] * rho[0] + map.a[m][1] * rho[1];
+                if drho != [0.0, 0.0] {
+                    *vm = *vm + map.p[m][0] * drho[0] + map.p[m][1] * drho[1];
+                }
+            }
+            let vv = [v[0].v, v[1].v, v[2].v];
+            let speed = (vv[0] * vv[0] + vv[1] * vv[1] + vv[2] * vv[2]).sqrt();
+            lengths[k] += speed * w;
+            if speed <= 0.0 {
+                continue;
+            }
+            let u = [vv[0] / speed, vv[1] / speed, vv[2] / speed];
+            // R_pcc rho: the first two columns of R_pcc (map.p) times rho
+            let rr = [
+                map.p[0][0].v * rho[0] + map.p[0][1].v * rho[1],
+                map.p[1][0].v * rho[0] + map.p[1][1].v * rho[1],
+            ];
+            // d v / d tau = e3 x (p_pcc + R_pcc rho)
+            let v_tau = [-(p[1] + rr[1]), p[0] + rr[0]];
+            let gk = &mut g[k];
+            for (j, gj) in gk.iter_mut().enumerate().take(2) {
+                *gj += w * (u[0] * v[0].d[j] + u[1] * v[1].d[j] + u[2] * v[2].d[j]);
+            }
+            gk[2] += w * (u[0] * v_lambda[0] + u[1] * v_lambda[1] + u[2] * v_lambda[2]);
+            gk[3] += w * (u[0] * v_tau[0] + u[1] * v_tau[1]);
+        }
+    }
+    // back to q = (kx, ky, lambda, alpha_max): omega = lambda (-ky, kx)
+    for k in 0..n {
+        let [go0, go1, gl, gt] = g[k];
+        grads[k] = [
+            lambda * go1,
+            -lambda * go0,
+            gl - ky * go0 + kx * go1,
+            gt / l,
+        ];
+    }
+    (lengths, grads, midpoint, dmid)
+}
+
 /// The tension law of path `k` at pressure `p` (Pa): `l -> (T, dT/dl)`.
 fn tension_law<'a>(
     seg: &'a Segment,
@@ -158,26 +270,12 @@ pub fn evaluate_guided(
     near: Option<&[PathState; MAX_PATHS]>,
 ) -> Evaluation {
     let n = seg.n_paths();
-    let mut lk = [0.0; MAX_PATHS];
-    let mut dl_dq = [[0.0; 4]; MAX_PATHS];
-    let mut mid = [0.0; 3];
-    let mut dmid = [[0.0; 4]; 3];
-    if jacobian {
-        let qd = Dual::<4>::vars(q.to_array());
-        let (l, m) = path_lengths(seg, &qd);
-        for k in 0..n {
-            lk[k] = l[k].v;
-            dl_dq[k] = l[k].d;
-        }
-        for i in 0..3 {
-            mid[i] = m[i].v;
-            dmid[i] = m[i].d;
-        }
+    let (lk, dl_dq, mid, dmid) = if jacobian {
+        path_lengths_with_gradient(seg, &q.to_array())
     } else {
         let (l, m) = path_lengths(seg, &q.to_array());
-        lk = l;
-        mid = m;
-    }
+        (l, [[0.0; 4]; MAX_PATHS], m, [[0.0; 4]; 3])
+    };
 
     let f = seg.features();
     let mut g = Vector4::new(0.0, 0.0, 1.0, 0.0);

@@ -134,3 +134,39 @@ proptest! {
         }
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+    /// The specialised path-length gradient equals the `Dual<4>` one to
+    /// rounding, on both skins, over the working range and through straight.
+    #[test]
+    fn path_length_gradient_matches_dual4(
+        kx in -20.0f64..20.0, ky in -20.0f64..20.0, lambda in 0.8f64..1.1,
+        alpha in -1.5f64..1.5, twisting in proptest::bool::ANY, straight in proptest::bool::ANY,
+    ) {
+        use softskin_core::dual::Dual;
+        use softskin_core::resultant::path_lengths_with_gradient;
+        let seg = if twisting {
+            common::twisting(216e3, [1800.0; 4], Features::ALL)
+        } else {
+            common::ds10()
+        };
+        let q = if straight { [0.0, 0.0, lambda, alpha] } else { [kx, ky, lambda, alpha] };
+        let (l, g, m, dm) = path_lengths_with_gradient(&seg, &q);
+        let (ld, md) = path_lengths(&seg, &Dual::<4>::vars(q));
+        for k in 0..seg.n_paths() {
+            proptest::prop_assert!((l[k] - ld[k].v).abs() <= 1e-15 * ld[k].v.abs().max(1.0));
+            for j in 0..4 {
+                let scale = ld[k].d.iter().fold(1e-3f64, |a, b| a.max(b.abs()));
+                proptest::prop_assert!(
+                    (g[k][j] - ld[k].d[j]).abs() <= 1e-12 * scale,
+                    "path {} d{}: {} vs {}", k, j, g[k][j], ld[k].d[j]
+                );
+            }
+        }
+        for i in 0..3 {
+            proptest::prop_assert_eq!(m[i], md[i].v);
+            proptest::prop_assert_eq!(dm[i], md[i].d);
+        }
+    }
+}

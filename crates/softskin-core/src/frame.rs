@@ -198,7 +198,7 @@ impl<T: Real> PathMap<T> {
         for (i, vi) in v.iter_mut().enumerate() {
             *vi = *vi + self.a[i][0] * rho[0] + self.a[i][1] * rho[1];
         }
-        if drho != [0.0, 0.0] {
+        if drho[0] != 0.0 || drho[1] != 0.0 {
             for (i, vi) in v.iter_mut().enumerate() {
                 *vi = *vi + self.p[i][0] * drho[0] + self.p[i][1] * drho[1];
             }

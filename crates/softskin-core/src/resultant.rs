@@ -147,36 +147,36 @@ pub fn path_lengths_with_gradient(
             node.tangent[2].v,
         ];
         let w = weights[i];
-        for k in 0..n {
+        // the map's rows, unpacked once per node
+        let (c0, c1, c2) = (map.c[0], map.c[1], map.c[2]);
+        let [a0, a1, a2] = map.a;
+        let [p0, p1, p2] = map.p;
+        for (k, gk) in g.iter_mut().enumerate().take(n) {
             let c = seg.cache(k);
             let (rho, drho) = (c.rho[i], c.drho[i]);
-            let mut v = map.c;
-            for (m, vm) in v.iter_mut().enumerate() {
-                *vm = *vm + map.a[m][0] * rho[0] + map.a[m][1] * rho[1];
-                if drho != [0.0, 0.0] {
-                    *vm = *vm + map.p[m][0] * drho[0] + map.p[m][1] * drho[1];
-                }
+            let mut v0 = c0 + a0[0] * rho[0] + a0[1] * rho[1];
+            let mut v1 = c1 + a1[0] * rho[0] + a1[1] * rho[1];
+            let mut v2 = c2 + a2[0] * rho[0] + a2[1] * rho[1];
+            if drho[0] != 0.0 || drho[1] != 0.0 {
+                v0 = v0 + p0[0] * drho[0] + p0[1] * drho[1];
+                v1 = v1 + p1[0] * drho[0] + p1[1] * drho[1];
+                v2 = v2 + p2[0] * drho[0] + p2[1] * drho[1];
             }
-            let vv = [v[0].v, v[1].v, v[2].v];
-            let speed = (vv[0] * vv[0] + vv[1] * vv[1] + vv[2] * vv[2]).sqrt();
+            let speed = (v0.v * v0.v + v1.v * v1.v + v2.v * v2.v).sqrt();
             lengths[k] += speed * w;
             if speed <= 0.0 {
                 continue;
             }
-            let u = [vv[0] / speed, vv[1] / speed, vv[2] / speed];
+            let ws = w / speed;
+            let u = [v0.v * ws, v1.v * ws, v2.v * ws];
             // R_pcc rho: the first two columns of R_pcc (map.p) times rho
-            let rr = [
-                map.p[0][0].v * rho[0] + map.p[0][1].v * rho[1],
-                map.p[1][0].v * rho[0] + map.p[1][1].v * rho[1],
-            ];
-            // d v / d tau = e3 x (p_pcc + R_pcc rho)
-            let v_tau = [-(p[1] + rr[1]), p[0] + rr[0]];
-            let gk = &mut g[k];
-            for (j, gj) in gk.iter_mut().enumerate().take(2) {
-                *gj += w * (u[0] * v[0].d[j] + u[1] * v[1].d[j] + u[2] * v[2].d[j]);
-            }
-            gk[2] += w * (u[0] * v_lambda[0] + u[1] * v_lambda[1] + u[2] * v_lambda[2]);
-            gk[3] += w * (u[0] * v_tau[0] + u[1] * v_tau[1]);
+            let rr0 = p0[0].v * rho[0] + p0[1].v * rho[1];
+            let rr1 = p1[0].v * rho[0] + p1[1].v * rho[1];
+            // d v / d omega (duals); d v / d lambda (shared); d v / d tau = e3 x (p_pcc + R_pcc rho)
+            gk[0] += u[0] * v0.d[0] + u[1] * v1.d[0] + u[2] * v2.d[0];
+            gk[1] += u[0] * v0.d[1] + u[1] * v1.d[1] + u[2] * v2.d[1];
+            gk[2] += u[0] * v_lambda[0] + u[1] * v_lambda[1] + u[2] * v_lambda[2];
+            gk[3] += u[1] * (p[0] + rr0) - u[0] * (p[1] + rr1);
         }
     }
     // back to q = (kx, ky, lambda, alpha_max): omega = lambda (-ky, kx)

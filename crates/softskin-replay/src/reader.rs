@@ -261,8 +261,28 @@ impl<R: Read> LogReader<R> {
     /// any of its records out: a bad chunk is skipped entire.
     fn chunk(&mut self, header: mcap::records::ChunkHeader, data: &[u8]) {
         let (start_time, end_time) = (header.message_start_time, header.message_end_time);
+        let plain = match chunk_records(&header, data) {
+            Ok(p) => p,
+            Err(error) => {
+                self.pending.push_back(Event::BadChunk {
+                    start_time,
+                    end_time,
+                    offset: self.record_offset,
+                    error,
+                });
+                return;
+            }
+        };
+        // decompressed and checked: mcap parses it as an uncompressed chunk
+        let header = mcap::records::ChunkHeader {
+            uncompressed_size: plain.len() as u64,
+            uncompressed_crc: 0,
+            compression: String::new(),
+            compressed_size: plain.len() as u64,
+            ..header
+        };
         let records: Result<Vec<Record<'_>>, mcap::McapError> =
-            match mcap::read::ChunkReader::new(header, data) {
+            match mcap::read::ChunkReader::new(header, &plain) {
                 Ok(r) => r.collect(),
                 Err(e) => Err(e),
             };
@@ -292,6 +312,72 @@ impl<R: Read> LogReader<R> {
             }),
         }
     }
+}
+
+/// Largest uncompressed chunk the reader accepts (bytes): writers use
+/// hundreds of KB to a few MB; a larger claim is a damaged header.
+pub const MAX_CHUNK_BYTES: u64 = 1 << 30;
+
+/// A chunk's records, decompressed (at most its declared uncompressed size)
+/// and checked: its CRC when the writer stored one, and that every record's
+/// length fits in what is left, so that mcap's record parser never meets a
+/// length it would try to reserve memory for. `Err` names what is wrong.
+pub fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
+    let size = header.uncompressed_size;
+    if size > MAX_CHUNK_BYTES {
+        return Err(format!(
+            "chunk declares {size} bytes uncompressed (more than {MAX_CHUNK_BYTES}): damaged header"
+        ));
+    }
+    let plain = match header.compression.as_str() {
+        "" => data.to_vec(),
+        "zstd" => zstd::bulk::decompress(data, size as usize)
+            .map_err(|e| format!("zstd chunk does not decompress: {e}"))?,
+        "lz4" => {
+            let mut out = Vec::with_capacity(size as usize);
+            lz4::Decoder::new(data)
+                .and_then(|d| d.take(size + 1).read_to_end(&mut out))
+                .map_err(|e| format!("lz4 chunk does not decompress: {e}"))?;
+            out
+        }
+        other => return Err(format!("unsupported chunk compression {other:?}")),
+    };
+    if plain.len() as u64 != size {
+        return Err(format!(
+            "chunk declares {size} bytes uncompressed, holds {}",
+            plain.len()
+        ));
+    }
+    if header.uncompressed_crc != 0 {
+        let crc = crc32fast::hash(&plain);
+        if crc != header.uncompressed_crc {
+            return Err(format!(
+                "chunk CRC mismatch (stored {:08x}, computed {crc:08x})",
+                header.uncompressed_crc
+            ));
+        }
+    }
+    // opcode (1 byte), length (u64 LE), body
+    let mut at = 0usize;
+    while at < plain.len() {
+        let len = plain
+            .get(at + 1..at + 9)
+            .and_then(|b| <[u8; 8]>::try_from(b).ok())
+            .map(u64::from_le_bytes)
+            .ok_or_else(|| format!("record header cut at byte {at} of the chunk"))?;
+        let end = (at as u64 + 9)
+            .checked_add(len)
+            .filter(|&e| e <= plain.len() as u64);
+        match end {
+            Some(e) => at = e as usize,
+            None => {
+                return Err(format!(
+                    "record at byte {at} of the chunk claims {len} bytes, past its end"
+                ))
+            }
+        }
+    }
+    Ok(plain)
 }
 
 impl<R: Read> Iterator for LogReader<R> {

@@ -502,3 +502,60 @@ fn topic_and_time_selection() {
     assert!(!msgs.contains_key(TOPIC_MARKERS));
     assert_eq!(msgs[TOPIC_SENSORS].len(), 10);
 }
+
+/// Damage anywhere in a chunk (its record length, its header fields, its
+/// compressed records) ends in a report, never an abort: the reader
+/// decompresses a chunk itself within its declared size and checks its CRC
+/// and record lengths before mcap parses it. Samples reconcile whenever the
+/// replay runs.
+#[test]
+fn damaged_chunks_are_reported_never_aborted() {
+    let d = dir("damaged");
+    let (log, bad, out) = (d.join("s.mcap"), d.join("bad.mcap"), d.join("out.mcap"));
+    sim(&log, Protocol::Spiral, 0.0, 300, 16 * 1024);
+    let mut f = File::open(&log).unwrap();
+    let sum = read_summary(&mut f).unwrap().unwrap();
+    let ci = &sum.chunk_indexes[1];
+    let bytes = std::fs::read(&log).unwrap();
+    let start = ci.chunk_start_offset as usize;
+    // opcode 1, length 8, start/end time 16, then uncompressed size 8
+    let size_at = start + 1 + 8 + 16;
+    let mut cases: Vec<(usize, Vec<u8>)> = vec![
+        (size_at, u64::MAX.to_le_bytes().to_vec()),
+        (
+            size_at,
+            (3_205_771_493_282_689_081u64).to_le_bytes().to_vec(),
+        ),
+        (size_at, 1u64.to_le_bytes().to_vec()),
+        (start + 1, (1u64 << 62).to_le_bytes().to_vec()),
+        (start + 1, 3u64.to_le_bytes().to_vec()),
+    ];
+    let len = ci.chunk_length as usize;
+    for at in (start + 9..start + len).step_by(len / 40) {
+        cases.push((at, vec![bytes[at] ^ 0x5a]));
+    }
+    let mut bad_chunks = 0;
+    for (at, patch) in &cases {
+        let mut b = bytes.clone();
+        b[*at..*at + patch.len()].copy_from_slice(patch);
+        std::fs::write(&bad, &b).unwrap();
+        let (s, _) = run(&bad, &out, &ReplayOptions::default());
+        if let Ok(s) = s {
+            reconciles(&s);
+            bad_chunks += s.records.bad_chunks;
+            assert!(s.samples.input <= 300);
+        }
+    }
+    assert!(bad_chunks >= 3, "{bad_chunks}");
+    // the declared size itself: reported as a damaged header
+    let mut b = bytes.clone();
+    b[size_at..size_at + 8].copy_from_slice(&u64::MAX.to_le_bytes());
+    std::fs::write(&bad, &b).unwrap();
+    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let s = s.unwrap();
+    assert_eq!(s.records.bad_chunks, 1);
+    assert!(
+        diags.iter().any(|d| d.message.contains("damaged header")),
+        "{diags:?}"
+    );
+}

@@ -24,6 +24,7 @@
 //! Nothing is allocated after [`Estimator::new`].
 
 use crate::mechanics::{self, MechanicsError};
+use crate::real::Real;
 use crate::resultant::{evaluate_guided, evaluate_near, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
@@ -233,6 +234,71 @@ struct Tick<'a> {
     near_x: Option<(SVector<f64, 4>, bool)>,
     /// Before the first evaluation: the last tick's final path states.
     guess: Option<[PathState; MAX_PATHS]>,
+    /// The actuators' kink data of the last evaluations with their
+    /// Jacobian (newest at `kinks_next - 1`), for [`LeastSquaresProblem::kink`].
+    kinks: [Option<Kinks>; KINK_MEMORY],
+    kinks_next: usize,
+    /// Evaluations made for the kink data alone (counted in the report).
+    extra_evaluations: u32,
+}
+
+/// How many evaluations' kink data a tick keeps.
+const KINK_MEMORY: usize = 4;
+
+/// Each pressurised actuator's distance from its slack/taut kink (eq. 10's
+/// clamp at zero force) at a point: `c_k = F_poly(P_k, l_x)` (N; > 0 taut),
+/// and its gradient in the state (N per state unit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Kinks {
+    x: SVector<f64, 4>,
+    c: [f64; MAX_PATHS],
+    grad: [[f64; 4]; MAX_PATHS],
+    /// Bit `k`: path `k` has a pressurised actuator (and so a kink).
+    active: u8,
+}
+
+impl Kinks {
+    /// The kink data of evaluation `ev` (with its Jacobian) at `x`.
+    fn of(seg: &Segment, pressures: &[f64], ev: &Evaluation, x: &SVector<f64, 4>) -> Self {
+        let mut k = Kinks {
+            x: *x,
+            c: [0.0; MAX_PATHS],
+            grad: [[0.0; 4]; MAX_PATHS],
+            active: 0,
+        };
+        for p in 0..seg.n_paths() {
+            let Some(a) = seg.path(p).and_then(|path| path.actuator) else {
+                continue;
+            };
+            let pk = seg
+                .cache(p)
+                .actuator_index
+                .and_then(|i| pressures.get(i).copied())
+                .unwrap_or(0.0);
+            if pk <= 0.0 {
+                continue;
+            }
+            let ps = &ev.paths[p];
+            let lx = ps.component_length;
+            // held at the vertex below the physical branch: no slope there
+            let (f, slope) = if lx < a.branch_start(pk) {
+                let v = a.polynomial(pk, a.branch_start(pk));
+                (v, 0.0)
+            } else {
+                let d = a.polynomial(
+                    crate::dual::Dual::<1>::cst(pk),
+                    crate::dual::Dual::<1>::var(lx, 0),
+                );
+                (d.v, d.d[0])
+            };
+            k.c[p] = f;
+            for j in 0..4 {
+                k.grad[p][j] = slope * ps.dlx_dlk * ev.dl_dq[p][j];
+            }
+            k.active |= 1 << p;
+        }
+        k
+    }
 }
 
 impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
@@ -245,6 +311,7 @@ impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
         if x[2].is_nan() || x[2] <= 0.0 || !x.iter().all(|v| v.is_finite()) {
             return false;
         }
+        let jac_given = j.is_some();
         let q = State::from_vector(x);
         let ev = match &self.near {
             Some(near) => evaluate_near(
@@ -306,12 +373,52 @@ impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
                 }
             }
         }
+        if jac_given {
+            self.kinks[self.kinks_next % KINK_MEMORY] =
+                Some(Kinks::of(self.seg, self.pressures, &ev, x));
+            self.kinks_next = self.kinks_next.wrapping_add(1);
+        }
         self.near = Some(ev);
         self.near_x = Some((
             *x,
             ev.dg_dq != Matrix4::zeros() || ev.dl_dq != [[0.0; 4]; MAX_PATHS],
         ));
         true
+    }
+
+    /// The first pressurised actuator that is taut at one of `x` and
+    /// `candidate` and slack at the other: its kink `F_poly(P, l_x(q)) = 0`
+    /// linearised at `x`.
+    fn kink(
+        &mut self,
+        x: &SVector<f64, 4>,
+        candidate: &SVector<f64, 4>,
+    ) -> Option<(f64, SVector<f64, 4>)> {
+        let find = |kinks: &[Option<Kinks>; KINK_MEMORY], at: &SVector<f64, 4>| {
+            kinks.iter().flatten().find(|k| k.x == *at).copied()
+        };
+        let cand = find(&self.kinks, candidate)?;
+        let at_x = match find(&self.kinks, x) {
+            Some(k) => k,
+            None => {
+                // (not kept: evaluate it again, and say so in the report)
+                let q = State::from_vector(x);
+                let ev = evaluate_near(self.seg, &q, self.pressures, self.memory, true, None);
+                self.extra_evaluations += 1;
+                Kinks::of(self.seg, self.pressures, &ev, x)
+            }
+        };
+        // crossing: the sides differ, or x sits on the kink compared with
+        // how far the step moves across it (the side of a point on the kink
+        // is a matter of rounding and of which side the split's slope came from)
+        (0..self.seg.n_paths())
+            .find(|&p| {
+                let (cx, cc) = (at_x.c[p], cand.c[p]);
+                at_x.active & cand.active & (1 << p) != 0
+                    && ((cx > 0.0) != (cc > 0.0) || cx.abs() <= 1e-3 * (cc - cx).abs())
+            })
+            .map(|p| (at_x.c[p], SVector::<f64, 4>::from(at_x.grad[p])))
+            .filter(|(_, g)| g.iter().any(|v| *v != 0.0))
     }
 }
 
@@ -581,8 +688,14 @@ impl Estimator {
             near: None,
             near_x: None,
             guess: self.fit.map(|f| f.paths),
+            kinks: [None; KINK_MEMORY],
+            kinks_next: 0,
+            extra_evaluations: 0,
         };
         let mut report = self.solver.solve(&mut tick, &mut x);
+        let extra = core::mem::take(&mut tick.extra_evaluations);
+        report.evaluations += extra;
+        report.jacobian_evaluations += extra;
         if !report.converged() {
             return Err(EstimateError::NotConverged {
                 report,
@@ -605,7 +718,10 @@ impl Estimator {
                     tick.valid[j] = false;
                 }
             }
-            let second = self.solver.solve(&mut tick, &mut x);
+            let mut second = self.solver.solve(&mut tick, &mut x);
+            let extra = core::mem::take(&mut tick.extra_evaluations);
+            second.evaluations += extra;
+            second.jacobian_evaluations += extra;
             if !second.converged() {
                 return Err(EstimateError::NotConverged {
                     report: second,

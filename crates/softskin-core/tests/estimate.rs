@@ -469,9 +469,12 @@ fn warm_ticks_start_from_the_linearised_estimate() {
         counts.sort();
         let mean = counts.iter().sum::<u32>() as f64 / counts.len() as f64;
         let median = counts[counts.len() / 2];
+        let worst = counts[counts.len() - 1];
         // (3.0-3.5 from the mechanics prediction; a tick whose optimum sits
-        // on an actuator's slack/taut kink can take tens)
-        println!("{name}: {mean:.2} evaluations per warm tick, median {median}");
+        // on an actuator's slack/taut kink took ~50 before the solver's kink
+        // steps)
+        println!("{name}: {mean:.2} evaluations per warm tick, median {median}, at most {worst}");
+        assert!(worst <= 8, "{name}: {worst} evaluations");
         assert!(
             mean <= 2.5 && median <= 2,
             "{name}: {mean} (median {median})"

@@ -152,7 +152,9 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             // Gain ratio of the step; -inf marks a step that cannot be taken.
             let mut gain = f64::NEG_INFINITY;
             let mut decrease = f64::NAN;
+            let mut kinked = false;
             if self.compute_step(x, Some(mu)) {
+                let direction = self.step;
                 self.project_step(x, 1.0);
                 if self.step_is_small(x) {
                     return Status::StepTolerance;
@@ -169,10 +171,45 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                         gain = d / predicted;
                     }
                 }
+                // A rejected step across a kink of the problem: try the
+                // step that stops on it (`LeastSquaresProblem::kink`). Its
+                // one-sided model may promise nothing (x is off the kink):
+                // it is taken on its measured decrease.
+                if gain <= 0.0 {
+                    if let Some((c, a)) = problem.kink(x, &self.candidate) {
+                        if self.kink_step(x, &direction, c, &a) {
+                            // x is on the kink and stationary along it
+                            if self.step_is_small(x) {
+                                return Status::StepTolerance;
+                            }
+                            let predicted = self.predicted_decrease();
+                            if let Some(d) = self.evaluate_candidate(problem, report) {
+                                if d > 0.0 {
+                                    decrease = d;
+                                    gain = if predicted > 0.0 { d / predicted } else { 1.0 };
+                                    kinked = true;
+                                } else if s.min_predicted_decrease > 0.0
+                                    && predicted <= s.min_predicted_decrease
+                                    && -d <= s.min_predicted_decrease
+                                {
+                                    // x is on the kink: the one-sided steps
+                                    // across it were rejected, and along it
+                                    // neither the model nor the cost moves
+                                    return Status::CostChange;
+                                }
+                            }
+                        }
+                    }
+                }
             }
             if gain > 0.0 {
                 if let Some(status) = self.accept(problem, x, decrease, report) {
                     return status;
+                }
+                // along the kink nothing worth having is left
+                if kinked && s.min_predicted_decrease > 0.0 && decrease <= s.min_predicted_decrease
+                {
+                    return Status::CostChange;
                 }
                 let t = 2.0 * gain - 1.0;
                 mu = (mu * (1.0 / 3.0_f64).max(1.0 - t * t * t)).max(s.min_mu);
@@ -392,6 +429,40 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 break;
             }
         }
+        true
+    }
+
+    /// The damped step `direction` (from [`Self::compute_step`], whose
+    /// reduced matrix is still in `lhs`) corrected to stop on the kink
+    /// `c + a.h = 0`: `h = d - H^-1 a (a.d + c) / (a.H^-1 a)`, the minimiser
+    /// of the damped model on that plane (held parameters stay put), then
+    /// projected into the box. False when `H^-1 a` is not usable.
+    fn kink_step(
+        &mut self,
+        x: &SVector<f64, N>,
+        direction: &SVector<f64, N>,
+        c: f64,
+        a: &SVector<f64, N>,
+    ) -> bool {
+        let mut a = *a;
+        for (ai, &held) in a.iter_mut().zip(self.active.iter()) {
+            if held {
+                *ai = 0.0;
+            }
+        }
+        let Some(chol) = Cholesky::new(self.lhs) else {
+            return false;
+        };
+        let y = chol.solve(&a);
+        let denom = a.dot(&y);
+        if !(denom > 0.0 && denom.is_finite() && c.is_finite()) {
+            return false;
+        }
+        self.step = direction - y * ((a.dot(direction) + c) / denom);
+        if !all_finite(self.step.iter()) {
+            return false;
+        }
+        self.project_step(x, 1.0);
         true
     }
 

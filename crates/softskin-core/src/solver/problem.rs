@@ -45,6 +45,22 @@ pub trait LeastSquaresProblem<const N: usize, const M: usize> {
         residuals: &mut SVector<f64, M>,
         jacobian: Option<&mut SMatrix<f64, M, N>>,
     ) -> bool;
+
+    /// For a piecewise-smooth problem, whose residuals are continuous but
+    /// whose Jacobian jumps across a surface `c(x) = 0` (a kink): when a
+    /// Levenberg-Marquardt step from `x` to `candidate` (both evaluated, `x`
+    /// with its Jacobian) was rejected and crosses such a surface, its
+    /// linearisation at `x`, `(c(x), grad c(x))`. The solver then tries the
+    /// step that stops on the surface, so that a minimum lying on a kink is
+    /// reached in a few steps instead of by ever smaller one-sided ones.
+    /// Default: no kinks.
+    fn kink(
+        &mut self,
+        _x: &SVector<f64, N>,
+        _candidate: &SVector<f64, N>,
+    ) -> Option<(f64, SVector<f64, N>)> {
+        None
+    }
 }
 
 impl<F, const N: usize, const M: usize> LeastSquaresProblem<N, M> for F

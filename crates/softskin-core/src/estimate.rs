@@ -24,7 +24,6 @@
 //! Nothing is allocated after [`Estimator::new`].
 
 use crate::mechanics::{self, MechanicsError};
-use crate::real::Real;
 use crate::resultant::{evaluate_guided, evaluate_near, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
@@ -258,8 +257,9 @@ struct Kinks {
 }
 
 impl Kinks {
-    /// The kink data of evaluation `ev` (with its Jacobian) at `x`.
-    fn of(seg: &Segment, pressures: &[f64], ev: &Evaluation, x: &SVector<f64, 4>) -> Self {
+    /// The kink data of evaluation `ev` (with its Jacobian) at `x`, from
+    /// its path states' force polynomials.
+    fn of(seg: &Segment, ev: &Evaluation, x: &SVector<f64, 4>) -> Self {
         let mut k = Kinks {
             x: *x,
             c: [0.0; MAX_PATHS],
@@ -267,33 +267,14 @@ impl Kinks {
             active: 0,
         };
         for p in 0..seg.n_paths() {
-            let Some(a) = seg.path(p).and_then(|path| path.actuator) else {
-                continue;
-            };
-            let pk = seg
-                .cache(p)
-                .actuator_index
-                .and_then(|i| pressures.get(i).copied())
-                .unwrap_or(0.0);
-            if pk <= 0.0 {
+            let ps = &ev.paths[p];
+            if ps.pressure <= 0.0 || seg.path(p).is_none_or(|path| path.actuator.is_none()) {
                 continue;
             }
-            let ps = &ev.paths[p];
-            let lx = ps.component_length;
-            // held at the vertex below the physical branch: no slope there
-            let (f, slope) = if lx < a.branch_start(pk) {
-                let v = a.polynomial(pk, a.branch_start(pk));
-                (v, 0.0)
-            } else {
-                let d = a.polynomial(
-                    crate::dual::Dual::<1>::cst(pk),
-                    crate::dual::Dual::<1>::var(lx, 0),
-                );
-                (d.v, d.d[0])
-            };
-            k.c[p] = f;
+            k.c[p] = ps.force_polynomial;
+            let f = ps.force_polynomial_slope * ps.dlx_dlk;
             for j in 0..4 {
-                k.grad[p][j] = slope * ps.dlx_dlk * ev.dl_dq[p][j];
+                k.grad[p][j] = f * ev.dl_dq[p][j];
             }
             k.active |= 1 << p;
         }
@@ -374,8 +355,7 @@ impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
             }
         }
         if jac_given {
-            self.kinks[self.kinks_next % KINK_MEMORY] =
-                Some(Kinks::of(self.seg, self.pressures, &ev, x));
+            self.kinks[self.kinks_next % KINK_MEMORY] = Some(Kinks::of(self.seg, &ev, x));
             self.kinks_next = self.kinks_next.wrapping_add(1);
         }
         self.near = Some(ev);
@@ -405,7 +385,7 @@ impl LeastSquaresProblem<4, ROWS> for Tick<'_> {
                 let q = State::from_vector(x);
                 let ev = evaluate_near(self.seg, &q, self.pressures, self.memory, true, None);
                 self.extra_evaluations += 1;
-                Kinks::of(self.seg, self.pressures, &ev, x)
+                Kinks::of(self.seg, &ev, x)
             }
         };
         // crossing: the sides differ, or x sits on the kink compared with
@@ -885,15 +865,10 @@ fn linearise(
     x: &SVector<f64, 4>,
     pressures: &[f64],
 ) -> Option<LinearPrediction> {
-    let lu = (Matrix4::identity() - ev.dg_dq).lu();
+    let jacobian = Matrix4::identity() - ev.dg_dq;
     let r = ev.g - x;
-    let c = x + lu.solve(&r)?;
-    let mut d = SMatrix::<f64, 4, MAX_PATHS>::zeros();
-    for i in 0..seg.n_actuators() {
-        let k = seg.actuator_path(i)?;
-        let b = Vector4::from(seg.cache(k).per_tension) * ev.paths[k].dt_dp;
-        d.set_column(i, &lu.solve(&b)?);
-    }
+    let c = x + jacobian.lu().solve(&r)?;
+    let d = mechanics::pressure_sensitivity(seg, &jacobian, ev)?;
     let mut p = [0.0; MAX_PATHS];
     for (o, v) in p.iter_mut().zip(pressures.iter()) {
         *o = *v;

@@ -540,20 +540,13 @@ pub fn sensitivity(
 ) -> Option<nalgebra::SMatrix<f64, 4, MAX_PATHS>> {
     check_pressures(seg, pressures).ok()?;
     let ev = evaluate_near(seg, state, pressures, memory, true, None);
-    let lu = (nalgebra::Matrix4::identity() - ev.dg_dq).lu();
-    let mut out = nalgebra::SMatrix::<f64, 4, MAX_PATHS>::zeros();
-    for i in 0..seg.n_actuators() {
-        let k = seg.actuator_path(i)?;
-        let b = Vector4::from(seg.cache(k).per_tension) * ev.paths[k].dt_dp;
-        let dq = lu.solve(&b)?;
-        out.set_column(i, &dq);
-    }
-    Some(out)
+    pressure_sensitivity(seg, &(Matrix4::identity() - ev.dg_dq), &ev)
 }
 
 /// `dq/dP = (I - dg/dq)^-1 dg/dP` from a factorisable `I - dg/dq` and the
-/// path states of `ev` (their `dT_k/dP_k`), spec section 5.
-fn pressure_sensitivity(
+/// path states of `ev` (their `dT_k/dP_k`), spec section 5; `None` when
+/// it is singular.
+pub(crate) fn pressure_sensitivity(
     seg: &Segment,
     jacobian: &Matrix4<f64>,
     ev: &Evaluation,

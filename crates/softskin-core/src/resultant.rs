@@ -38,6 +38,12 @@ pub struct PathState {
     /// `dt_dlk` for a path without a pressurised actuator. The mechanics
     /// solve uses it where a Newton step crosses the kink.
     pub dt_dlk_other: f64,
+    /// Eq. 10's force polynomial at the component length (N), held at the
+    /// vertex below the physical branch: the actuator pulls where it is
+    /// `> 0` (its slack/taut kink is at 0); 0 without a pressurised actuator.
+    pub force_polynomial: f64,
+    /// `d force_polynomial / dl_x` (N/m); 0 below the branch.
+    pub force_polynomial_slope: f64,
     /// The pressure of the path's actuator (Pa), 0 without one.
     pub pressure: f64,
     /// False when the actuator's length left the fitted law's physical branch.
@@ -311,9 +317,19 @@ pub fn evaluate_guided(
             }
             None => (0.0, 0.0, true),
         };
+        // eq. 10's polynomial at l_x and its slope: where the actuator's
+        // slack/taut kink lies (held at the vertex below the branch)
+        let mut force_polynomial = (0.0, 0.0);
         let dt_dlk_other = match path.actuator {
             Some(a) if p > 0.0 => {
-                let slope = a.polynomial(Dual::<1>::cst(p), Dual::var(lx, 0)).d[0].max(0.0);
+                let poly = a.polynomial(Dual::<1>::cst(p), Dual::var(lx, 0));
+                let start = a.branch_start(p);
+                force_polynomial = if lx < start {
+                    (a.polynomial(p, start), 0.0)
+                } else {
+                    (poly.v, poly.d[0])
+                };
+                let slope = poly.d[0].max(0.0);
                 let other = if fa > 0.0 {
                     sp.stiffness - slope
                 } else {
@@ -339,6 +355,8 @@ pub fn evaluate_guided(
             dlx_dlk: sp.dlx_dlk,
             dt_dp: dfa_dp * sp.dlx_dlk,
             dt_dlk_other,
+            force_polynomial: force_polynomial.0,
+            force_polynomial_slope: force_polynomial.1,
             pressure: p,
             actuator_on_branch: on_branch,
             sensor_in_range: in_range,

@@ -9,8 +9,8 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use softskin::fit::effects::remove;
 use softskin::fit::{diagnose, DiagnoseSettings, Noise};
 use softskin::replay::dataset::to_dataset;
-use softskin::replay::read_log;
 use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
+use softskin::replay::{read_log, Overwrite};
 use std::hint::black_box;
 
 fn dataset(truth: &softskin::model::ModelFile, tag: &str) -> softskin::fit::Dataset {
@@ -23,6 +23,7 @@ fn dataset(truth: &softskin::model::ModelFile, tag: &str) -> softskin::fit::Data
         sensor_noise: Some(0.1e-3),
         marker_noise: Some(0.2e-3),
         seed: 5,
+        overwrite: Overwrite::Replace,
         ..SimulateOptions::default()
     };
     simulate(truth, tag, &opts, &path).expect("simulates");

@@ -7,7 +7,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use softskin::replay::replay::{replay, ReplayOptions};
 use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
-use softskin::replay::Compression;
+use softskin::replay::{Compression, Overwrite};
 use std::path::PathBuf;
 
 const SAMPLES: usize = 3000;
@@ -22,6 +22,7 @@ fn log(rate: f64) -> PathBuf {
         noise: 1e-4,
         samples: SAMPLES,
         rate,
+        overwrite: Overwrite::Replace,
         ..SimulateOptions::default()
     };
     simulate(&model, "parallel-dragonskin10", &opts, &path).expect("simulates");
@@ -32,14 +33,19 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("replay/parallel-dragonskin10/spiral");
     g.sample_size(10);
     g.throughput(Throughput::Elements(SAMPLES as u64));
-    let mut alone = ReplayOptions::default();
+    // the benchmark replays onto the same output again and again
+    let default = ReplayOptions {
+        overwrite: Overwrite::Replace,
+        ..ReplayOptions::default()
+    };
+    let mut alone = default.clone();
     alone.estimator.process_noise = None;
     let mut bare = ReplayOptions {
         body_rate: 1.0,
-        ..ReplayOptions::default()
+        ..default.clone()
     };
     bare.writer.compression = Compression::None;
-    let mut lz4 = ReplayOptions::default();
+    let mut lz4 = default.clone();
     lz4.writer.compression = Compression::Lz4;
     // a webcam-rate log (a scene update every sample) and a 1 kHz sensor
     // log (scene updates at 30 Hz of log time)
@@ -47,7 +53,7 @@ fn bench(c: &mut Criterion) {
         let input = log(rate);
         let output = input.with_file_name("out.mcap");
         for (name, opts) in [
-            ("default", &ReplayOptions::default()),
+            ("default", &default),
             ("every-sample-alone", &alone),
             ("lz4", &lz4),
             ("no-scene-no-compression", &bare),

@@ -17,12 +17,7 @@ pub struct Args {
 
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
-    if !args.input.is_file() {
-        return Err(CliError::Input(format!(
-            "{}: no such file",
-            args.input.display()
-        )));
-    }
+    softskin_files::check_input(&args.input).map_err(|e| CliError::Input(e.to_string()))?;
     let s = input_summary(&args.input).map_err(input_error)?;
     if args.json {
         return serde_json::to_string_pretty(&s).map_err(|e| CliError::Failed(e.to_string()));

@@ -1,15 +1,20 @@
 //! `softskin`: the command line of the softskin library.
 //!
-//! Errors become one line on stderr and a non-zero exit: 2 for bad input
+//! Errors become one line on stderr (`softskin: error: ...`, usage errors
+//! too) and a non-zero exit: 2 for bad input
 //! (model, pressures, arguments, a log that is not MCAP or has no model), 1
 //! for a computation that did not succeed (a solve that did not converge, a
 //! Wren finite-difference run that diverged, a replay whose input became
-//! unreadable part way: its output is finished).
+//! unreadable part way: its output is finished), 141 when stdout was closed
+//! under it (`| head`), 128 + the signal when interrupted (the output being
+//! written is dropped, see `interrupt`).
 
 mod diagnose;
 mod factorial;
 mod info;
+mod interrupt;
 mod mechanics;
+mod out;
 mod replay;
 mod simulate;
 mod wren;
@@ -37,7 +42,7 @@ enum Command {
     Info(info::Args),
     /// Seed 002: the rotary soft actuator reinforced by a Wren mechanism.
     Wren(wren::Args),
-    /// Issue 6: where a model and a log disagree, the missing effect named, added and scored.
+    /// Where a model and a log disagree: the missing effect named, added and scored.
     Diagnose(diagnose::Args),
     /// Seed 000 Table 1: every C/G/F/I combination of the model on a log, ranked.
     Factorial(factorial::Args),
@@ -64,7 +69,11 @@ impl CliError {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_exit(e),
+    };
+    interrupt::install();
     let result = match cli.command {
         Command::Mechanics(args) => mechanics::run(&args),
         Command::Simulate(args) => simulate::run(&args),
@@ -74,15 +83,50 @@ fn main() -> ExitCode {
         Command::Diagnose(args) => diagnose::run(&args),
         Command::Factorial(args) => factorial::run(&args),
     };
-    match result {
+    let code = match result {
         Ok(text) => {
-            println!("{text}");
+            out::say(&text);
             ExitCode::SUCCESS
         }
         Err(e) => {
-            let line = e.to_string().replace('\n', " ");
-            eprintln!("softskin: error: {line}");
+            out::error(&e.to_string());
             ExitCode::from(e.code())
+        }
+    };
+    match out::closed_exit_code() {
+        Some(c) => ExitCode::from(c),
+        None => code,
+    }
+}
+
+/// Help and version go to stdout as clap prints them; a usage error
+/// becomes one `softskin: error:` line (the house style) and exit 2.
+fn clap_exit(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match e.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            out::say(e.to_string().trim_end());
+            ExitCode::from(out::closed_exit_code().unwrap_or(0))
+        }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            out::help_on_stderr(e.to_string().trim_end());
+            ExitCode::from(2)
+        }
+        _ => {
+            let text = e.to_string();
+            let first = text
+                .lines()
+                .find(|l| !l.trim().is_empty())
+                .unwrap_or("bad arguments")
+                .trim_start_matches("error: ")
+                .to_string();
+            let usage = text
+                .lines()
+                .find_map(|l| l.trim().strip_prefix("Usage: "))
+                .map(|u| format!(" (usage: {u}; --help for more)"))
+                .unwrap_or_default();
+            out::error(&format!("{first}{usage}"));
+            ExitCode::from(2)
         }
     }
 }

@@ -1,10 +1,10 @@
 //! `softskin replay`: a log's samples through the estimator into a new MCAP file.
 
 use crate::simulate::input_error;
-use crate::CliError;
+use crate::{out, CliError};
 use indicatif::{ProgressBar, ProgressStyle};
 use softskin_replay::replay::{default_output, replay, ReplayOptions};
-use softskin_replay::{input_summary, Compression, WriterOptions};
+use softskin_replay::{input_summary, Compression, Overwrite, WriterOptions};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -13,9 +13,12 @@ use std::path::PathBuf;
 pub struct Args {
     /// The MCAP log.
     pub input: PathBuf,
-    /// Output MCAP file (default: INPUT.replay.mcap beside the input).
+    /// Output MCAP file (default: INPUT.replay.mcap beside the input). Never the input itself.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
+    /// Replace the output if it exists (a regular file; never the input, a device or a folder).
+    #[arg(long)]
+    pub force: bool,
     /// A preset name or model file that overrides the log's model attachment.
     #[arg(long)]
     pub model: Option<String>,
@@ -23,13 +26,13 @@ pub struct Args {
     #[arg(long, value_delimiter = ',')]
     pub topics: Option<Vec<String>>,
     /// First log time to read, in s (inclusive).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub start: Option<f64>,
     /// Last log time to read, in s (inclusive).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub end: Option<f64>,
     /// Standard deviation of a sensor reading for the estimator, in mm (default 0.1).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub sensor_noise: Option<f64>,
     /// Random-walk prior per sample, kx,ky,lambda,alpha_max (1/m, -, rad), or "off" (every sample alone).
     #[arg(long)]
@@ -38,7 +41,7 @@ pub struct Args {
     #[arg(long)]
     pub mechanics_prior: Option<String>,
     /// Rate of the 3-D view (/softskin/body scene updates and /tf) in Hz of log time; 0: every sample.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub body_rate: f64,
     /// Chunk compression of the output: zstd, lz4 or none.
     #[arg(long, default_value = "zstd")]
@@ -99,6 +102,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             compression: args.compression,
             ..WriterOptions::default()
         },
+        overwrite: if args.force {
+            Overwrite::Replace
+        } else {
+            Overwrite::Refuse
+        },
         ..ReplayOptions::default()
     };
     if let Some(mm) = args.sensor_noise {
@@ -119,19 +127,27 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         &args.mechanics_prior,
         opts.estimator.mechanics_prior,
     )?;
-    if !args.input.is_file() {
-        return Err(CliError::Input(format!(
-            "{}: no such file",
-            args.input.display()
-        )));
-    }
+    softskin_files::check_input(&args.input).map_err(|e| CliError::Input(e.to_string()))?;
     let output = args
         .output
         .clone()
         .unwrap_or_else(|| default_output(&args.input));
+    // before reading anything: the output may not be written there
+    softskin_files::check_output(&output, &[&args.input], opts.overwrite)
+        .map_err(|e| CliError::Input(e.to_string()))?;
     let log = input_summary(&args.input).map_err(input_error)?;
+    if let Some(topics) = &args.topics {
+        let present: Vec<&str> = log.channels.iter().map(|c| c.topic.as_str()).collect();
+        if let Some(t) = topics.iter().find(|t| !present.contains(&t.as_str())) {
+            return Err(CliError::Input(format!(
+                "--topics: {t:?} is not a topic of {} (it has {})",
+                args.input.display(),
+                present.join(", ")
+            )));
+        }
+    }
     if !args.json {
-        println!("{log}\n");
+        out::say(&format!("{log}\n"));
     }
     let terminal = std::io::stderr().is_terminal();
     let bar = if terminal {
@@ -155,16 +171,16 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         &mut |d| {
             reported += 1;
             if reported <= max {
-                bar.suspend(|| eprintln!("softskin: warning: {d}"));
+                bar.suspend(|| out::warn(&d.to_string()));
             }
         },
     );
     bar.finish_and_clear();
     if reported > max {
-        eprintln!(
-            "softskin: warning: {} more bad records not shown (all are /softskin/log lines in the output)",
+        out::warn(&format!(
+            "{} more bad records not shown (all are /softskin/log lines in the output)",
             reported - max
-        );
+        ));
     }
     let summary = result.map_err(input_error)?;
     let text = if args.json {
@@ -177,7 +193,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         summary.to_string()
     };
     if let Some(e) = &summary.error {
-        println!("{text}");
+        out::say(&text);
         return Err(CliError::Failed(e.clone()));
     }
     Ok(text)

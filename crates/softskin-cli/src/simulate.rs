@@ -1,8 +1,9 @@
 //! `softskin simulate`: a log made from the model, with a known truth.
 
 use crate::CliError;
+use softskin_files::FileError;
 use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
-use softskin_replay::{Compression, ReplayError, WriterOptions};
+use softskin_replay::{Compression, Overwrite, ReplayError, WriterOptions};
 use std::path::PathBuf;
 
 /// Arguments of `softskin simulate`.
@@ -15,13 +16,13 @@ pub struct Args {
     #[arg(long)]
     pub protocol: Protocol,
     /// Standard deviation of the sensor-length and marker noise, in mm.
-    #[arg(long, default_value_t = 0.0)]
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
     pub noise: f64,
     /// Sensor-length noise in mm, in place of --noise.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub sensor_noise: Option<f64>,
     /// Marker noise per coordinate in mm, in place of --noise.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub marker_noise: Option<f64>,
     /// An effect the estimating model lacks: key=value applied to the truth model only
     /// (e.g. features.gravity=true, body.torsional_stiffness=2e-3, paths[*].interface_stiffness=300); repeatable.
@@ -31,27 +32,31 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// Sample rate in Hz.
-    #[arg(long, default_value_t = 30.0)]
+    #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub rate: f64,
-    /// sweep: pressure steps per actuator.
+    /// sweep: pressure steps per actuator (1 to 100 000).
     #[arg(long, default_value_t = 10)]
     pub steps: usize,
-    /// spiral, square: number of samples.
+    /// spiral, square: number of samples (2 to 1 000 000).
     #[arg(long, default_value_t = 300)]
     pub samples: usize,
     /// Chunk compression: zstd, lz4 or none.
     #[arg(long, default_value = "zstd")]
     pub compression: Compression,
-    /// Output MCAP file.
+    /// Output MCAP file (never the model file itself).
     #[arg(short, long)]
     pub output: PathBuf,
+    /// Replace the output if it exists (a regular file; never a device or a folder).
+    #[arg(long)]
+    pub force: bool,
 }
 
 pub(crate) fn input_error(e: ReplayError) -> CliError {
     match e {
-        ReplayError::Io { .. } | ReplayError::Write { .. } | ReplayError::Setup(_) => {
-            CliError::Failed(e.to_string())
-        }
+        ReplayError::Io { .. }
+        | ReplayError::Write { .. }
+        | ReplayError::Setup(_)
+        | ReplayError::Output(FileError::Io { .. }) => CliError::Failed(e.to_string()),
         _ => CliError::Input(e.to_string()),
     }
 }
@@ -73,6 +78,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         writer: WriterOptions {
             compression: args.compression,
             chunk_size: 64 * 1024,
+        },
+        overwrite: if args.force {
+            Overwrite::Replace
+        } else {
+            Overwrite::Refuse
         },
     };
     let s = simulate(&model, &args.model, &opts, &args.output).map_err(input_error)?;

@@ -217,8 +217,14 @@ fn fixtures_regenerate_exactly_and_replay() {
                 x.1
             );
         }
-        let (code, text, err) =
-            softskin(&["replay", s(&fixture), "-o", s(&d.join("o.mcap")), "--json"]);
+        let (code, text, err) = softskin(&[
+            "replay",
+            s(&fixture),
+            "-o",
+            s(&d.join("o.mcap")),
+            "--json",
+            "--force",
+        ]);
         assert_eq!(code, 0, "{err}");
         let v: serde_json::Value = serde_json::from_str(&text).unwrap();
         assert_eq!(v["samples"]["rejected"], 0, "{name}");

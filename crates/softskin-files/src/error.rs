@@ -35,6 +35,21 @@ pub enum FileError {
         /// Its folder.
         folder: PathBuf,
     },
+    /// An input does not exist.
+    #[error("{path}: no such file")]
+    NoInput {
+        /// The input path.
+        path: PathBuf,
+    },
+    /// An input exists but is not a regular file (a folder, a device such as
+    /// `/dev/zero` that never ends, a pipe).
+    #[error("{path}: is {kind}, not a regular file")]
+    InputNotFile {
+        /// The input path.
+        path: PathBuf,
+        /// What it is.
+        kind: &'static str,
+    },
     /// A file operation failed.
     #[error("{path}: {action}: {source}")]
     Io {

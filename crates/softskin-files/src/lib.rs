@@ -9,6 +9,8 @@
 //!   `/dev/null`, a folder, a pipe), when its folder does not exist, and,
 //!   unless the caller allows it ([`Overwrite::Replace`], the CLI's
 //!   `--force`), when it exists.
+//! - [`check_input`]: an input is a regular file (not a folder, not a
+//!   device such as `/dev/zero`), or an error saying what it is.
 //! - [`OutputFile`]: the bytes go to a temporary file `.NAME.tmp-PID` beside
 //!   the destination, which [`OutputFile::commit`] syncs, renames onto the
 //!   destination and follows with a sync of the folder; dropped without a
@@ -31,6 +33,6 @@ mod output_file;
 mod temp_registry;
 
 pub use error::FileError;
-pub use output_check::{check_output, Overwrite};
+pub use output_check::{check_input, check_output, Overwrite};
 pub use output_file::{temp_path, write_atomic, OutputFile};
 pub use temp_registry::{remove_temp_files, sweep_stale_temp_files};

@@ -1,4 +1,4 @@
-//! Which output paths may be written: never an input, never a non-regular
+//! Which inputs may be read (regular files) and which output paths may be written: never an input, never a non-regular
 //! file, an existing file only when the user said so.
 
 use crate::error::FileError;
@@ -34,6 +34,22 @@ fn kind(meta: &std::fs::Metadata) -> &'static str {
         }
     }
     "not a regular file"
+}
+
+/// Checks that `input` is a regular file (through links): an input that is
+/// missing, a folder or a device gets an error that says which.
+pub fn check_input(input: &Path) -> Result<(), FileError> {
+    match std::fs::metadata(input) {
+        Ok(m) if m.is_file() => Ok(()),
+        Ok(m) => Err(FileError::InputNotFile {
+            path: input.to_path_buf(),
+            kind: kind(&m),
+        }),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Err(FileError::NoInput {
+            path: input.to_path_buf(),
+        }),
+        Err(e) => Err(FileError::io(input, "opening")(e)),
+    }
 }
 
 /// The same file: device and inode on Unix, the canonical path elsewhere.

@@ -2,7 +2,8 @@
 //! existing file without --force; a temporary file never outlives its run.
 
 use softskin_files::{
-    check_output, sweep_stale_temp_files, temp_path, write_atomic, FileError, OutputFile, Overwrite,
+    check_input, check_output, sweep_stale_temp_files, temp_path, write_atomic, FileError,
+    OutputFile, Overwrite,
 };
 use std::path::{Path, PathBuf};
 
@@ -105,4 +106,18 @@ fn temporaries_of_dead_processes_are_swept_live_ones_kept() {
     assert_eq!(removed, vec![stale.clone()]);
     assert!(!stale.exists());
     assert!(mine.exists() && other.exists());
+}
+
+#[test]
+fn inputs_must_be_regular_files() {
+    let d = dir("input");
+    let e = check_input(&d.join("missing.mcap")).unwrap_err();
+    assert!(e.to_string().ends_with("no such file"), "{e}");
+    let e = check_input(&d).unwrap_err();
+    assert!(e.to_string().contains("is a folder"), "{e}");
+    let e = check_input(Path::new("/dev/zero")).unwrap_err();
+    assert!(e.to_string().contains("is a device"), "{e}");
+    let f = d.join("log.mcap");
+    std::fs::write(&f, b"x").unwrap();
+    check_input(&f).unwrap();
 }

@@ -5,7 +5,7 @@
 use softskin_fit::effects::remove;
 use softskin_fit::{diagnose, DiagnoseSettings, Noise};
 use softskin_replay::dataset::to_dataset;
-use softskin_replay::{read_log, simulate, Protocol, SimulateOptions};
+use softskin_replay::{read_log, simulate, Overwrite, Protocol, SimulateOptions};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -57,6 +57,7 @@ fn main() {
         marker_noise: Some(0.2e-3),
         set: sets,
         seed: 7,
+        overwrite: Overwrite::Replace,
         ..SimulateOptions::default()
     };
     simulate(&model_for_sim, &preset, &o, &out).unwrap();

@@ -13,6 +13,10 @@ pub enum ReplayError {
         /// The cause.
         source: std::io::Error,
     },
+    /// An output may not be written there, or writing it whole failed (the
+    /// destination is untouched).
+    #[error(transparent)]
+    Output(#[from] softskin_files::FileError),
     /// The MCAP library refused a record we wrote.
     #[error("writing {path}: {source}")]
     Write {
@@ -61,5 +65,15 @@ impl ReplayError {
     pub(crate) fn write(path: impl Into<PathBuf>) -> impl FnOnce(mcap::McapError) -> ReplayError {
         let path = path.into();
         move |source| ReplayError::Write { path, source }
+    }
+}
+
+/// A folder or a device (`/dev/zero`) given as an input log is refused
+/// before it is opened; a missing file is left to the opening (an
+/// [`ReplayError::Io`] of kind `NotFound`).
+pub(crate) fn refuse_non_file(path: &std::path::Path) -> Result<(), ReplayError> {
+    match softskin_files::check_input(path) {
+        Err(e @ softskin_files::FileError::InputNotFile { .. }) => Err(e.into()),
+        _ => Ok(()),
     }
 }

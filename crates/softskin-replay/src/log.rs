@@ -536,6 +536,7 @@ fn width(w: &mut usize, first: bool, n: usize, what: &str) -> Result<(), String>
 /// is not an MCAP file ([`ReplayError::NotMcap`]). Damage after the header
 /// is not an error: it is in [`Log::problems`].
 pub fn read_log(path: &Path) -> Result<Log, ReplayError> {
+    crate::error::refuse_non_file(path)?;
     let file = File::open(path).map_err(ReplayError::io(path))?;
     let reader = LogReader::new(BufReader::with_capacity(1 << 16, file));
     let mut r = Reading {

@@ -20,6 +20,7 @@
 //! `complete = false` with the reason.
 
 use crate::error::ReplayError;
+use crate::plausibility::{implausible_positions, implausible_pressures};
 use crate::reader::{read_attachment, read_summary, ChannelInfo, Event, LogReader, RawMessage};
 use crate::schema::*;
 use crate::summary::{fmt_time, MarkerError, MarkerSummary, ReplaySummary, TruthSummary};
@@ -29,6 +30,7 @@ use softskin_core::estimate::{EstimateError, Estimator, Measurement, Settings as
 use softskin_core::kinematics::{body_frame, top_cap_pose, top_points};
 use softskin_core::mechanics::solve_near;
 use softskin_core::{Segment, State, MAX_PATHS};
+use softskin_files::{check_output, Overwrite};
 use softskin_model::ModelFile;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -58,6 +60,10 @@ pub struct ReplayOptions {
     pub body_rate: f64,
     /// Output compression and chunk size.
     pub writer: WriterOptions,
+    /// Whether an existing output is replaced (the CLI's `--force`); the
+    /// input itself, a device or a folder is never replaced
+    /// ([`softskin_files::check_output`]).
+    pub overwrite: Overwrite,
 }
 
 impl Default for ReplayOptions {
@@ -70,6 +76,7 @@ impl Default for ReplayOptions {
             estimator: EstSettings::default(),
             body_rate: 30.0,
             writer: WriterOptions::default(),
+            overwrite: Overwrite::Refuse,
         }
     }
 }
@@ -95,6 +102,8 @@ pub enum DiagnosticKind {
     Estimator,
     /// An undecodable chunk or record.
     Damaged,
+    /// The model given in place of the log's describes another skin.
+    ModelMismatch,
 }
 
 impl DiagnosticKind {
@@ -110,6 +119,7 @@ impl DiagnosticKind {
             DiagnosticKind::UnknownTopic => "unknown topic",
             DiagnosticKind::Estimator => "not converged",
             DiagnosticKind::Damaged => "damaged",
+            DiagnosticKind::ModelMismatch => "model mismatch",
         }
     }
 }
@@ -148,6 +158,43 @@ fn model_from_options(name: &str) -> Result<ModelFile, ReplayError> {
         source_name: format!("--model {name}"),
         error,
     })
+}
+
+/// `foxglove.Log` levels used by the replay.
+const LOG_WARNING: u8 = 3;
+const LOG_ERROR: u8 = 4;
+
+/// How two models' skins differ in layout (number of paths, or where a path
+/// runs: its azimuth at the base and the top), `None` when they agree. A
+/// calibrated model of the same skin agrees; a twisting skin's model for a
+/// parallel skin's log does not.
+fn layout_mismatch(given: &ModelFile, log: &ModelFile) -> Option<String> {
+    let (Ok(a), Ok(b)) = (given.to_segment(), log.to_segment()) else {
+        return None;
+    };
+    if a.n_paths() != b.n_paths() {
+        return Some(format!("{} paths, the log's {}", a.n_paths(), b.n_paths()));
+    }
+    let (la, lb) = (a.body().length, b.body().length);
+    for (k, (pa, pb)) in a.paths().zip(b.paths()).enumerate() {
+        let ends_a = [pa.azimuth(0.0), pa.azimuth(la)];
+        let ends_b = [pb.azimuth(0.0), pb.azimuth(lb)];
+        if ends_a
+            .iter()
+            .zip(ends_b.iter())
+            .any(|(x, y)| (x - y).abs() > 1e-3)
+        {
+            return Some(format!(
+                "path {} runs from {:.1} to {:.1} deg, the log's from {:.1} to {:.1} deg",
+                k + 1,
+                ends_a[0].to_degrees(),
+                ends_a[1].to_degrees(),
+                ends_b[0].to_degrees(),
+                ends_b[1].to_degrees()
+            ));
+        }
+    }
+    None
 }
 
 fn model_from_bytes(bytes: &[u8]) -> Result<ModelFile, ReplayError> {
@@ -326,14 +373,18 @@ impl Run<'_> {
         };
         (self.on_diag)(&d);
         self.summary.diagnostics += 1;
-        let t = log_time.unwrap_or(0);
+        self.log_line(log_time.unwrap_or(0), LOG_WARNING, &d.to_string());
+    }
+
+    /// A `foxglove.Log` line on `/softskin/log` at log time `t` (ns).
+    fn log_line(&mut self, t: u64, level: u8, message: &str) {
         let _ = self.w.write_json(
             self.out.log,
             t,
             &LogMsg {
                 timestamp: Time::from_ns(t),
-                level: 3,
-                message: d.to_string(),
+                level,
+                message: message.into(),
                 name: "softskin replay".into(),
                 file: String::new(),
                 line: 0,
@@ -691,6 +742,16 @@ impl Run<'_> {
             return Ok(());
         }
         let mut pressures = self.held.clone();
+        if let Some(why) = pressures
+            .as_deref()
+            .and_then(|p| implausible_pressures(p, seg.max_pressure()))
+        {
+            self.held = None;
+            pressures = None;
+            self.summary.records.pressures.1 += 1;
+            let msg = format!("{why}: estimating without pressures");
+            self.diag(TOPIC_PRESSURES, Some(t), DiagnosticKind::BadValue, msg);
+        }
         if pressures
             .as_ref()
             .is_some_and(|p| p.len() != seg.n_actuators())
@@ -800,7 +861,16 @@ impl Run<'_> {
         };
         let mut err_e = None;
         let mut err_p = None;
-        if let Some(mk) = &tick.markers {
+        let mut markers = tick.markers;
+        if let Some(why) = markers
+            .as_ref()
+            .and_then(|mk| implausible_positions(&mk.positions, &seg))
+        {
+            markers = None;
+            self.summary.records.markers.1 += 1;
+            self.diag(TOPIC_MARKERS, Some(t), DiagnosticKind::BadValue, why);
+        }
+        if let Some(mk) = &markers {
             let mut tracked = Vec::new();
             let mut refs = Vec::new();
             for (i, (r, p)) in mk.reference.iter().zip(mk.positions.iter()).enumerate() {
@@ -925,13 +995,7 @@ impl Run<'_> {
             }
             self.w
                 .write_encoded(self.out.tf, t, &FrameTransforms { transforms })?;
-            let scene = scene(
-                &seg,
-                ts,
-                &e.state,
-                predicted.as_ref(),
-                tick.markers.as_ref(),
-            );
+            let scene = scene(&seg, ts, &e.state, predicted.as_ref(), markers.as_ref());
             self.w.write_encoded(self.out.body, t, &scene)?;
             self.next_body = if self.opts.body_rate > 0.0 {
                 t + (1e9 / self.opts.body_rate) as u64
@@ -1134,12 +1198,12 @@ pub fn replay(
     if !(opts.body_rate >= 0.0 && opts.body_rate.is_finite()) {
         return Err(ReplayError::Options("--body-rate must be >= 0".into()));
     }
+    crate::error::refuse_non_file(input)?;
+    check_output(output, &[input], opts.overwrite)?;
     // the model: --model, else the summary's attachment, else the stream's
     let (mut model, mut model_source) = (None, String::new());
-    if let Some(name) = &opts.model {
-        model = Some(model_from_options(name)?);
-        model_source = format!("--model {name}");
-    } else {
+    let mut attached = None;
+    {
         let mut f = File::open(input).map_err(ReplayError::io(input))?;
         if let Ok(Some(sum)) = read_summary(&mut f) {
             if let Some(ix) = sum
@@ -1148,11 +1212,28 @@ pub fn replay(
                 .find(|a| a.name == ATTACHMENT_MODEL)
             {
                 if let Ok(bytes) = read_attachment(&mut f, ix) {
-                    model = Some(model_from_bytes(&bytes)?);
-                    model_source = format!("log attachment {ATTACHMENT_MODEL}");
+                    attached = Some(model_from_bytes(&bytes));
                 }
             }
         }
+    }
+    let mut mismatch = None;
+    if let Some(name) = &opts.model {
+        let given = model_from_options(name)?;
+        if let Some(Ok(log_model)) = &attached {
+            mismatch = layout_mismatch(&given, log_model).map(|why| {
+                format!(
+                    "--model {name} describes another skin than the log's model {:?} ({why}): \
+                     the estimate is of a different robot",
+                    log_model.name
+                )
+            });
+        }
+        model = Some(given);
+        model_source = format!("--model {name}");
+    } else if let Some(m) = attached {
+        model = Some(m?);
+        model_source = format!("log attachment {ATTACHMENT_MODEL}");
     }
     let file = File::open(input).map_err(ReplayError::io(input))?;
     let mut reader = LogReader::new(BufReader::with_capacity(1 << 16, file));
@@ -1211,6 +1292,9 @@ pub fn replay(
         on_diag: on_diagnostic,
         input: input.into(),
     };
+    if let Some(why) = mismatch {
+        run.diag("", None, DiagnosticKind::ModelMismatch, why);
+    }
     let mut events = 0u64;
     let mut pending = first;
     loop {
@@ -1269,10 +1353,13 @@ pub fn replay(
                     .map(|t| format!(" (last record read: log time {} s)", fmt_time(t)))
                     .unwrap_or_default();
                 run.summary.complete = false;
-                run.summary.error = Some(format!(
+                let why = format!(
                     "input {}: {e}{after}; the output holds every result before it",
                     input.display()
-                ));
+                );
+                // said in the output too, so that Foxglove shows the cut
+                run.log_line(run.last_time.unwrap_or(0), LOG_ERROR, &why);
+                run.summary.error = Some(why);
                 break;
             }
         }

@@ -34,6 +34,7 @@ use softskin_core::control::{Controller, Settings as ControlSettings, Target};
 use softskin_core::kinematics::{rim_marker, top_cap_pose, top_points, PAPER_MARKERS};
 use softskin_core::mechanics::{solve, Settings as MechSettings};
 use softskin_core::{Segment, State, MAX_PATHS};
+use softskin_files::{check_output, Overwrite};
 use softskin_model::ModelFile;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -95,7 +96,19 @@ pub struct SimulateOptions {
     pub samples: usize,
     /// Output chunk compression and size.
     pub writer: WriterOptions,
+    /// Whether an existing output is replaced (the CLI's `--force`); the
+    /// model file, a device or a folder is never replaced.
+    pub overwrite: Overwrite,
 }
+
+/// Most samples a spiral or square simulation makes (`samples`): a million
+/// samples is about 1 GB of log before compression and a few minutes of
+/// solves; the plan itself holds 16 bytes a sample.
+pub const MAX_SAMPLES: usize = 1_000_000;
+
+/// Most pressure steps per actuator of a sweep (`steps`): with up to 8
+/// actuators, 800 000 samples (the bound of [`MAX_SAMPLES`]).
+pub const MAX_STEPS: usize = 100_000;
 
 impl Default for SimulateOptions {
     fn default() -> Self {
@@ -113,6 +126,7 @@ impl Default for SimulateOptions {
                 compression: Compression::Zstd,
                 chunk_size: 64 * 1024,
             },
+            overwrite: Overwrite::Refuse,
         }
     }
 }
@@ -203,7 +217,7 @@ fn plan(seg: &Segment, o: &SimulateOptions) -> Result<Plan, ReplayError> {
     let pmax = seg.max_pressure();
     match o.protocol {
         Protocol::Sweep => {
-            let steps = o.steps.max(1);
+            let steps = o.steps;
             let mut v = Vec::new();
             for i in 0..na {
                 for k in 0..=steps {
@@ -216,7 +230,7 @@ fn plan(seg: &Segment, o: &SimulateOptions) -> Result<Plan, ReplayError> {
         }
         Protocol::Spiral => {
             let r_max = 0.7 * reach(seg)?;
-            let n = o.samples.max(2);
+            let n = o.samples;
             let turns = 3.0;
             Ok(Plan::Tip(
                 (0..n)
@@ -245,7 +259,7 @@ fn plan(seg: &Segment, o: &SimulateOptions) -> Result<Plan, ReplayError> {
                 .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
                 .collect();
             let total: f64 = seg_len.iter().sum();
-            let n = o.samples.max(2);
+            let n = o.samples;
             let mut v = Vec::with_capacity(n);
             for i in 0..n {
                 let mut d = total * i as f64 / (n - 1) as f64;
@@ -309,6 +323,28 @@ pub fn simulate(
     options: &SimulateOptions,
     out: &Path,
 ) -> Result<SimulateSummary, ReplayError> {
+    match options.protocol {
+        Protocol::Sweep if !(1..=MAX_STEPS).contains(&options.steps) => {
+            return Err(ReplayError::Options(format!(
+                "--steps must be 1 .. {MAX_STEPS} pressure steps per actuator, got {}",
+                options.steps
+            )));
+        }
+        Protocol::Spiral | Protocol::Square if !(2..=MAX_SAMPLES).contains(&options.samples) => {
+            return Err(ReplayError::Options(format!(
+                "--samples must be 2 .. {MAX_SAMPLES} (a trace has a start and an end), got {}",
+                options.samples
+            )));
+        }
+        _ => {}
+    }
+    let model_path = Path::new(model_name);
+    let inputs: Vec<&Path> = if model_path.is_file() {
+        vec![model_path]
+    } else {
+        Vec::new()
+    };
+    check_output(out, &inputs, options.overwrite)?;
     let sensor_sd = options.sensor_noise.unwrap_or(options.noise);
     let marker_sd = options.marker_noise.unwrap_or(options.noise);
     for (flag, v) in [
@@ -325,10 +361,18 @@ pub fn simulate(
     }
     let mut truth = model.clone();
     for a in &options.set {
+        let before = truth.clone();
         truth = truth.with_set(a).map_err(|error| ReplayError::Model {
             source_name: format!("{model_name} with --set {a}"),
             error,
         })?;
+        if truth == before {
+            // the log would claim a hidden effect that is not there
+            return Err(ReplayError::Options(format!(
+                "--set {a}: changes nothing, {model_name} already has that value \
+                 (the truth would equal the model)"
+            )));
+        }
     }
     let truth_seg = truth.to_segment().map_err(|error| ReplayError::Model {
         source_name: format!("{model_name} (truth)"),

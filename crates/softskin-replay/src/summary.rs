@@ -72,6 +72,7 @@ pub struct InputSummary {
 /// Summarises a log: from its summary section when it has a readable one,
 /// otherwise by scanning it (and listing what damage the scan met).
 pub fn input_summary(path: &Path) -> Result<InputSummary, ReplayError> {
+    crate::error::refuse_non_file(path)?;
     let mut file = File::open(path).map_err(ReplayError::io(path))?;
     let size = file.metadata().map_err(ReplayError::io(path))?.len();
     let library = LogReader::new(BufReader::new(

@@ -1,16 +1,22 @@
 //! The MCAP writer: JSON channels with JSON Schemas, written to a temporary
-//! file beside the destination and renamed onto it only by [`LogWriter::finish`],
-//! so that a crash never leaves a file that looks complete.
+//! file beside the destination ([`softskin_files::OutputFile`]) and renamed
+//! onto it only by [`LogWriter::finish`], so that a crash never leaves a
+//! file that looks complete. Which destinations may be written at all is
+//! [`softskin_files::check_output`]'s rule, applied by the callers that
+//! know the inputs (replay, simulate).
 
 use crate::error::ReplayError;
 use crate::schema::{json_schema, EncodeJson, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use mcap::records::MessageHeader;
 use serde::Serialize;
+use softskin_files::OutputFile;
 use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
+
+pub use softskin_files::temp_path;
 
 /// Chunk compression of the output.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -61,7 +67,7 @@ pub struct ChannelId(u16);
 /// An MCAP file being written (to a temporary file until [`finish`](Self::finish)).
 pub struct LogWriter {
     writer: Option<mcap::Writer<BufWriter<File>>>,
-    tmp: PathBuf,
+    output: Option<OutputFile>,
     dest: PathBuf,
     schemas: HashMap<String, u16>,
     sequence: HashMap<u16, u32>,
@@ -71,28 +77,17 @@ pub struct LogWriter {
 impl std::fmt::Debug for LogWriter {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         f.debug_struct("LogWriter")
-            .field("tmp", &self.tmp)
+            .field("output", &self.output)
             .field("dest", &self.dest)
             .finish_non_exhaustive()
     }
-}
-
-/// The temporary name of an output: `.NAME.tmp-PID` in the same folder (so
-/// that the final rename stays on one file system).
-pub fn temp_path(dest: &Path) -> PathBuf {
-    let name = dest
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "out.mcap".into());
-    dest.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
 impl LogWriter {
     /// Starts writing `dest` (through its temporary file).
     pub fn create(dest: impl AsRef<Path>, options: WriterOptions) -> Result<Self, ReplayError> {
         let dest = dest.as_ref().to_path_buf();
-        let tmp = temp_path(&dest);
-        let file = File::create(&tmp).map_err(ReplayError::io(&tmp))?;
+        let (output, file) = OutputFile::create(&dest)?;
         let compression = match options.compression {
             Compression::None => None,
             Compression::Zstd => Some(mcap::Compression::Zstd),
@@ -112,16 +107,13 @@ impl LogWriter {
                 env!("CARGO_PKG_VERSION"),
                 mcap::LIBRARY_IDENTIFIER
             ));
-        let writer = match opts.create(BufWriter::with_capacity(1 << 16, file)) {
-            Ok(w) => w,
-            Err(e) => {
-                let _ = std::fs::remove_file(&tmp);
-                return Err(ReplayError::write(&dest)(e));
-            }
-        };
+        // on an error `output` is dropped here, which removes the temporary
+        let writer = opts
+            .create(BufWriter::with_capacity(1 << 16, file))
+            .map_err(ReplayError::write(&dest))?;
         Ok(Self {
             writer: Some(writer),
-            tmp,
+            output: Some(output),
             dest,
             schemas: HashMap::new(),
             sequence: HashMap::new(),
@@ -294,11 +286,12 @@ impl LogWriter {
             .map_err(ReplayError::write(dest))
     }
 
-    /// Finishes the MCAP file (summary, footer), syncs it and renames it onto
-    /// the destination. Returns the destination.
+    /// Finishes the MCAP file (summary, footer), syncs it, renames it onto
+    /// the destination and syncs the folder ([`OutputFile::commit`]).
+    /// Returns the destination.
     pub fn finish(mut self) -> Result<PathBuf, ReplayError> {
         let dest = self.dest.clone();
-        let Some(mut w) = self.writer.take() else {
+        let (Some(mut w), Some(output)) = (self.writer.take(), self.output.take()) else {
             return Err(ReplayError::write(&dest)(
                 mcap::McapError::AttemptedWriteAfterFailure,
             ));
@@ -307,20 +300,17 @@ impl LogWriter {
         let file = w
             .into_inner()
             .into_inner()
-            .map_err(|e| ReplayError::io(&self.tmp)(e.into_error()))?;
-        file.sync_all().map_err(ReplayError::io(&self.tmp))?;
-        drop(file);
-        std::fs::rename(&self.tmp, &dest).map_err(ReplayError::io(&dest))?;
-        Ok(dest)
+            .map_err(|e| ReplayError::io(&dest)(e.into_error()))?;
+        Ok(output.commit(file)?)
     }
 }
 
 impl Drop for LogWriter {
-    /// An unfinished writer removes its temporary file: only `finish` makes an output.
+    /// An unfinished writer removes its temporary file (the `OutputFile`
+    /// does, when dropped uncommitted): only `finish` makes an output.
     fn drop(&mut self) {
         if let Some(w) = self.writer.take() {
             drop(w.into_inner());
-            let _ = std::fs::remove_file(&self.tmp);
         }
     }
 }

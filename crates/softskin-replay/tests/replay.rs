@@ -535,11 +535,15 @@ fn damaged_chunks_are_reported_never_aborted() {
         cases.push((at, vec![bytes[at] ^ 0x5a]));
     }
     let mut bad_chunks = 0;
+    let again = ReplayOptions {
+        overwrite: softskin_replay::Overwrite::Replace,
+        ..ReplayOptions::default()
+    };
     for (at, patch) in &cases {
         let mut b = bytes.clone();
         b[*at..*at + patch.len()].copy_from_slice(patch);
         std::fs::write(&bad, &b).unwrap();
-        let (s, _) = run(&bad, &out, &ReplayOptions::default());
+        let (s, _) = run(&bad, &out, &again);
         if let Ok(s) = s {
             reconciles(&s);
             bad_chunks += s.records.bad_chunks;
@@ -551,11 +555,158 @@ fn damaged_chunks_are_reported_never_aborted() {
     let mut b = bytes.clone();
     b[size_at..size_at + 8].copy_from_slice(&u64::MAX.to_le_bytes());
     std::fs::write(&bad, &b).unwrap();
-    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let (s, diags) = run(&bad, &out, &again);
     let s = s.unwrap();
     assert_eq!(s.records.bad_chunks, 1);
     assert!(
         diags.iter().any(|d| d.message.contains("damaged header")),
         "{diags:?}"
     );
+}
+
+#[test]
+fn impossible_pressures_and_far_markers_are_flagged_and_counted() {
+    let d = dir("impossible");
+    let (log, bad, out) = (d.join("s.mcap"), d.join("bad.mcap"), d.join("out.mcap"));
+    sim(&log, Protocol::Sweep, 0.0, 0, 64 * 1024);
+    let (mut kp, mut km) = (0, 0);
+    rewrite(&log, &bad, |m| {
+        let mut v = keep(m);
+        if m.channel.topic == TOPIC_PRESSURES {
+            kp += 1;
+            // -100 kPa, then 10 MPa (58 x the limit)
+            let p = match kp {
+                3 => Some(-100e3),
+                9 => Some(10e6),
+                _ => None,
+            };
+            if let Some(p) = p {
+                let mut msg: PressuresMsg = serde_json::from_slice(&m.data).unwrap();
+                msg.pressures[0] = p;
+                v[0].2 = serde_json::to_vec(&msg).unwrap();
+            }
+        }
+        if m.channel.topic == TOPIC_MARKERS {
+            km += 1;
+            if km == 5 {
+                let mut msg: MarkersMsg = serde_json::from_slice(&m.data).unwrap();
+                msg.positions[1] = Some([1e300, 0.0, 0.0]);
+                v[0].2 = serde_json::to_vec(&msg).unwrap();
+            }
+        }
+        v
+    });
+    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let s = s.unwrap();
+    reconciles(&s);
+    // the samples are estimated (without the bad pressures), none rejected
+    assert_eq!((s.samples.output, s.samples.rejected), (44, 0));
+    assert_eq!(s.records.pressures.1, 2, "{:?}", s.records);
+    assert_eq!(s.records.markers.1, 1, "{:?}", s.records);
+    let text: Vec<String> = diags.iter().map(|d| d.to_string()).collect();
+    let pressure_lines: Vec<&String> = text.iter().filter(|t| t.contains("kPa")).collect();
+    assert_eq!(pressure_lines.len(), 2, "{text:?}");
+    assert!(pressure_lines[0].contains("-100.0 kPa"), "{text:?}");
+    assert!(pressure_lines[1].contains("10000.0 kPa"), "{text:?}");
+    assert!(
+        text.iter()
+            .any(|t| t.starts_with(TOPIC_MARKERS) && t.contains("marker 2")),
+        "{text:?}"
+    );
+    // every flag is a line on /softskin/log too
+    let logged = read_all(&out)[TOPIC_LOG].len() as u64;
+    assert_eq!(logged, s.diagnostics);
+    // and the eq. 20 error stays that of a good log (no 1e300 in the mean)
+    let m = s.markers.as_ref().expect("markers");
+    let e20 = m.estimate.overall.expect("scored");
+    assert!(e20.is_finite() && e20 < 0.05, "{m:?}");
+    assert_eq!(m.estimate.samples, 43, "{m:?}");
+}
+
+#[test]
+fn a_truncated_input_is_said_on_the_softskin_log_topic() {
+    let d = dir("truncated-log");
+    let (log, cut, out) = (d.join("s.mcap"), d.join("cut.mcap"), d.join("out.mcap"));
+    sim(&log, Protocol::Spiral, 0.0, 100, 16 * 1024);
+    let bytes = std::fs::read(&log).unwrap();
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    let (s, _) = run(&cut, &out, &every_sample_alone());
+    let s = s.unwrap();
+    assert!(!s.complete);
+    let lines: Vec<LogMsg> = read_all(&out)[TOPIC_LOG]
+        .iter()
+        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .collect();
+    let last = lines.last().expect("a log line");
+    assert_eq!(last.level, 4, "{last:?}");
+    assert!(last.message.contains("unreadable"), "{last:?}");
+    assert!(last.message.contains("cut.mcap"), "{last:?}");
+}
+
+#[test]
+fn the_input_and_existing_outputs_are_never_overwritten() {
+    let d = dir("outputs");
+    let (log, out) = (d.join("s.mcap"), d.join("out.mcap"));
+    sim(&log, Protocol::Spiral, 0.0, 20, 16 * 1024);
+    let before = std::fs::read(&log).unwrap();
+    let link = d.join("link.mcap");
+    let _ = std::fs::remove_file(&link);
+    std::os::unix::fs::symlink(&log, &link).unwrap();
+    for o in [&log, &link] {
+        for overwrite in [
+            softskin_replay::Overwrite::Refuse,
+            softskin_replay::Overwrite::Replace,
+        ] {
+            let opts = ReplayOptions {
+                overwrite,
+                ..ReplayOptions::default()
+            };
+            let (r, _) = run(&log, o, &opts);
+            let e = r.unwrap_err().to_string();
+            assert!(e.contains("is the input"), "{e}");
+        }
+    }
+    assert_eq!(std::fs::read(&log).unwrap(), before);
+    std::fs::write(&out, b"keep me").unwrap();
+    let (r, _) = run(&log, &out, &ReplayOptions::default());
+    assert!(r.unwrap_err().to_string().contains("exists"));
+    assert_eq!(std::fs::read(&out).unwrap(), b"keep me");
+    let opts = ReplayOptions {
+        overwrite: softskin_replay::Overwrite::Replace,
+        ..ReplayOptions::default()
+    };
+    let (r, _) = run(&log, &out, &opts);
+    assert_eq!(r.unwrap().samples.output, 20);
+    let (r, _) = run(&log, Path::new("/dev/null"), &opts);
+    assert!(r.unwrap_err().to_string().contains("device"));
+    no_temp_left(&d);
+}
+
+#[test]
+fn a_model_for_another_skin_is_named_as_a_mismatch() {
+    let d = dir("mismatch");
+    let (log, out) = (d.join("s.mcap"), d.join("out.mcap"));
+    sim(&log, Protocol::Spiral, 0.0, 20, 16 * 1024);
+    let opts = ReplayOptions {
+        model: Some("twisting-dragonskin10".into()),
+        ..ReplayOptions::default()
+    };
+    let (s, diags) = run(&log, &out, &opts);
+    s.unwrap();
+    let m: Vec<&Diagnostic> = diags
+        .iter()
+        .filter(|d| d.kind == DiagnosticKind::ModelMismatch)
+        .collect();
+    assert_eq!(m.len(), 1, "{diags:?}");
+    assert!(m[0].message.contains("parallel-dragonskin10"), "{}", m[0]);
+    // the same skin under another name (a calibrated copy) is no mismatch
+    let opts = ReplayOptions {
+        model: Some("parallel-dragonskin10".into()),
+        overwrite: softskin_replay::Overwrite::Replace,
+        ..ReplayOptions::default()
+    };
+    let (_, diags) = run(&log, &out, &opts);
+    assert!(diags
+        .iter()
+        .all(|d| d.kind != DiagnosticKind::ModelMismatch));
 }

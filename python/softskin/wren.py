@@ -14,8 +14,22 @@ by a compliant Wren mechanism.
 - :func:`design_search` -- the search for rotary designs (section V).
 
 Units are SI: Pa, m, rad (the leg angle arguments are in degrees, as in the
-paper). ``theta0`` is measured from the circumferential direction (90 deg =
-axial legs).
+paper, and must lie strictly between 0 and 180 deg). ``theta0`` is measured
+from the circumferential direction (90 deg = axial legs).
+
+Sizes that set the work of a call have documented caps (the ``MAX_*``
+constants of ``softskin-wren``, about 100 times the defaults, keeping memory
+well under 1 GiB and the time within minutes); a size above its cap is a
+``ValueError`` naming the argument, its value and the cap, raised before
+anything is computed:
+
+- :func:`simulate`: ``load_steps`` <= 20000, ``nodes`` <= 2100;
+- :func:`fig3`: ``points`` <= 4100, curves x points <= 36900;
+- :func:`accuracy`: ``theta0_levels`` <= 1000, ``levels`` <= 20,
+  ``theta0_levels * levels**4`` <= 16000 designs, <= 400 pressures,
+  <= 400 ``dnu`` values;
+- :func:`design_search`: each of ``levels`` <= 1000, their product <= 216000
+  designs, ``refine`` <= 500.
 """
 
 from __future__ import annotations
@@ -72,7 +86,9 @@ def simulate(
     ``theta0_deg``); ``materials`` replaces any of :data:`MATERIAL_FIELDS`
     of Table I (e.g. :data:`CALIBRATED`). Returns ``pressure`` (Pa), ``u_z`` (m), ``phi_z`` (rad),
     each ``(load_steps + 1,)`` starting at zero pressure. A bad design or
-    setting is a ``ValueError``; a diverged run a ``ConvergenceError``.
+    setting is a ``ValueError`` (``theta0_deg`` outside (0, 180) deg, and
+    ``load_steps`` above 20000 or ``nodes`` above 2100, included); a
+    diverged run a ``ConvergenceError``.
 
     The model is the crate's default reading of eqs. 6-11 (the consistent,
     updated-Lagrangian one: strain along the deformed meridian, rotation

@@ -177,3 +177,86 @@ def test_design_search_small_grid():
     assert loose["best"][0]["feasible"] and loose["grid_feasible"] > 0
     with pytest.raises(ValueError, match="levels"):
         w.design_search(levels=(1, 2, 3))
+
+
+def test_theta0_out_of_range_speaks_degrees():
+    # the argument is in degrees: the error names it, the value as given and
+    # the range in degrees (not the radians of the library)
+    for bad in (200.0, 180.0, 0.0, -30.0, float("nan")):
+        with pytest.raises(ValueError, match="theta0_deg") as e:
+            w.simulate(bad, load_steps=10, nodes=5)
+        msg = str(e.value)
+        assert "between 0 and 180 deg" in msg, msg
+        assert "rad" not in msg and "pi" not in msg, msg
+    with pytest.raises(ValueError, match=r"theta0_deg = 200\b"):
+        w.simulate(200.0)
+    with pytest.raises(ValueError, match="theta0_deg = 180.*between 0 and 180 deg"):
+        w.fig3([30.0, 180.0])
+    with pytest.raises(ValueError, match="theta0_max_deg = 190.*between 0 and 180 deg"):
+        w.accuracy(theta0_levels=1, theta0_max_deg=190.0)
+    # just inside the range still runs
+    assert w.simulate(179.0, load_steps=10, nodes=5)["u_z"].shape == (11,)
+
+
+def test_sizes_above_their_caps_are_refused_at_once():
+    import time
+
+    cases = [
+        (lambda: w.simulate(load_steps=10**9), r"load_steps = 1000000000 is above its cap of 20000"),
+        (lambda: w.simulate(nodes=10**7), r"nodes = 10000000 is above its cap of 2100"),
+        (lambda: w.fig3(points=10**9), r"points = 1000000000 is above its cap of 4100"),
+        (lambda: w.fig3(list(np.linspace(10, 80, 100)), points=4000), r"points \(all curves\) = 400000 is above its cap"),
+        (lambda: w.accuracy(theta0_levels=10**9), r"theta0_levels = 1000000000 is above its cap of 1000"),
+        (lambda: w.accuracy(levels=10**9), r"levels = 1000000000 is above its cap of 20"),
+        (lambda: w.accuracy(theta0_levels=1000, levels=20), r"designs .* = 160000000 is above its cap of 16000"),
+        (lambda: w.accuracy(pressures=[1e4] * 401), r"pressures = 401 is above its cap of 400"),
+        (lambda: w.accuracy(dnu=[0.1] * 401), r"dnu = 401 is above its cap of 400"),
+        (lambda: w.design_search(levels=(1, 10**9, 1, 1, 1)), r"levels.theta0 = 1000000000 is above its cap of 1000"),
+        (lambda: w.design_search(levels=(1000, 1000, 1, 1, 1)), r"levels \(grid designs\) = 1000000 is above its cap of 216000"),
+        (lambda: w.design_search(refine=10**9), r"refine = 1000000000 is above its cap of 500"),
+    ]
+    for call, message in cases:
+        t = time.perf_counter()
+        with pytest.raises(ValueError, match=message):
+            call()
+        assert time.perf_counter() - t < 2.0, message
+    # at the cap itself the size is accepted
+    r = w.simulate(load_steps=20000, nodes=21)
+    assert r["u_z"].shape == (20001,)
+
+
+def test_oversized_requests_under_a_1_gib_address_space_cap():
+    # in a child process whose address space is capped at 1 GiB (as on a
+    # small robot computer or under `ulimit -v`): a clear ValueError each,
+    # never an abort
+    import subprocess
+    import sys
+    import textwrap
+
+    pytest.importorskip("resource")  # POSIX only
+    code = textwrap.dedent(
+        """
+        import resource
+        import softskin.wren as w
+        resource.setrlimit(resource.RLIMIT_AS, (1 << 30, 1 << 30))
+        calls = [
+            lambda: w.simulate(load_steps=10**9),
+            lambda: w.simulate(nodes=10**9),
+            lambda: w.fig3(points=10**9),
+            lambda: w.accuracy(theta0_levels=10**9),
+            lambda: w.design_search(levels=(10**9, 1, 1, 1, 1)),
+        ]
+        for call in calls:
+            try:
+                call()
+                print("no error")
+            except ValueError as e:
+                print("ValueError:", e)
+        """
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    lines = out.stdout.splitlines()
+    assert len(lines) == 5, out.stdout + out.stderr
+    for line in lines:
+        assert line.startswith("ValueError:") and "is above its cap of" in line, line

@@ -1,12 +1,14 @@
 //! `softskin diagnose`: where a model and a log disagree, which effect of
 //! the catalog the model is missing, the model with it added, and how much
-//! of the gap closed on held-out samples (issue 6, `softskin_fit::diagnose`).
+//! of the gap closed on held-out samples (`softskin_fit::diagnose`).
 //!
 //! Noise flags are in mm, as in `softskin simulate`; the library and the
-//! JSON report are SI (m).
+//! JSON report are SI (m). A run takes seconds to tens of seconds: each
+//! model and candidate assessed is a progress line on stderr.
 
 use crate::simulate::input_error;
-use crate::CliError;
+use crate::{out, CliError};
+use softskin_fit::diagnose::{diagnose_with_progress, Progress};
 use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise};
 use softskin_model::{Format, ModelFile};
 use softskin_replay::dataset::{recorded_noise, to_dataset};
@@ -32,7 +34,9 @@ pub struct DataArgs {
 }
 
 impl DataArgs {
-    /// The log as a dataset with its model and noise ([`inputs`]), `--folds` checked.
+    /// The log as a dataset with its model and noise ([`inputs`]), `--folds`
+    /// checked and the model checked against the log (as many actuators and
+    /// sensors) before any work starts.
     pub(crate) fn load(&self) -> Result<Inputs, CliError> {
         let inp = inputs(
             &self.log,
@@ -41,6 +45,11 @@ impl DataArgs {
             self.sensor_noise,
         )?;
         check_folds(self.folds, inp.data.len())?;
+        let seg = inp
+            .model
+            .to_segment()
+            .map_err(|e| CliError::Input(format!("the model ({}): {e}", inp.model_source)))?;
+        softskin_fit::predict::check_compatible(&seg, &inp.data).map_err(fit_error)?;
         Ok(inp)
     }
 }
@@ -77,7 +86,8 @@ pub(crate) struct Inputs {
     pub data: Dataset,
     /// Where the noise came from, in words.
     pub noise_source: String,
-    /// Damage of the log worth a line (records left out, unreadable end).
+    /// Damage of the log worth a warning (records left out, unreadable
+    /// end), without the `warning:` prefix.
     pub warnings: Vec<String>,
 }
 
@@ -157,7 +167,7 @@ pub(crate) fn inputs(
     let mut warnings = Vec::new();
     if !l.complete || l.rejected > 0 {
         warnings.push(format!(
-            "warning: {}: {} records left out{}",
+            "{}: {} records left out{}",
             log.display(),
             l.rejected,
             if l.complete {
@@ -248,6 +258,24 @@ pub(crate) fn with_input(
     Ok(v)
 }
 
+/// Prints the inputs' warnings on stderr and a first progress line (the
+/// work starts with the starting model's assessment).
+pub(crate) fn announce(command: &str, inp: &Inputs, folds: usize) {
+    for w in &inp.warnings {
+        out::warn(w);
+    }
+    out::progress(&format!(
+        "{command}: {} samples, {folds}-fold cross-validation; model: {}",
+        inp.data.len(),
+        inp.model_source
+    ));
+}
+
+/// A progress event of the fit as a line on stderr, `{command}: {event}`.
+pub(crate) fn report(command: &str) -> impl FnMut(Progress) + '_ {
+    move |p| out::progress(&format!("{command}: {p}"))
+}
+
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
     if !(args.threshold >= 0.0 && args.threshold.is_finite()) {
@@ -264,7 +292,9 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         effects,
         ..DiagnoseSettings::default()
     };
-    let d = softskin_fit::diagnose(&inp.model, &inp.data, &settings).map_err(fit_error)?;
+    announce("diagnose", &inp, args.data.folds);
+    let d = diagnose_with_progress(&inp.model, &inp.data, &settings, &mut report("diagnose"))
+        .map_err(fit_error)?;
     let json = with_input(&d, &args.data.log, &inp)?;
     let pretty =
         serde_json::to_string_pretty(&json).map_err(|e| CliError::Failed(e.to_string()))?;
@@ -283,10 +313,6 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         return Ok(pretty);
     }
     let mut text = String::new();
-    for w in &inp.warnings {
-        text.push_str(w);
-        text.push('\n');
-    }
     text.push_str(&format!(
         "log {}; model: {}; {}\n",
         args.data.log.display(),

@@ -1,10 +1,12 @@
 //! `softskin factorial`: the paper's factorial study (seed 000 Table 1 and
 //! Tables 2-3) on a log: every C/G/F/I combination of the model, the
 //! interface stiffnesses calibrated per combination, ranked by held-out
-//! error (`softskin_fit::factorial`).
+//! error (`softskin_fit::factorial`). Each combination evaluated is a
+//! progress line on stderr.
 
-use crate::diagnose::{fit_error, with_input, DataArgs};
+use crate::diagnose::{announce, fit_error, report, with_input, DataArgs};
 use crate::CliError;
+use softskin_fit::factorial::factorial_with_progress;
 use softskin_fit::DiagnoseSettings;
 
 /// Arguments of `softskin factorial`.
@@ -24,16 +26,14 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         folds: args.data.folds,
         ..DiagnoseSettings::default()
     };
-    let f = softskin_fit::factorial(&inp.model, &inp.data, &settings).map_err(fit_error)?;
+    announce("factorial", &inp, args.data.folds);
+    let f = factorial_with_progress(&inp.model, &inp.data, &settings, &mut report("factorial"))
+        .map_err(fit_error)?;
     if args.json {
         let v = with_input(&f, &args.data.log, &inp)?;
         return serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()));
     }
     let mut text = String::new();
-    for w in &inp.warnings {
-        text.push_str(w);
-        text.push('\n');
-    }
     text.push_str(&format!(
         "log {}; model: {}; {}; {} samples, {}-fold cross-validation, best first\n",
         args.data.log.display(),

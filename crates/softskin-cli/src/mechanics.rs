@@ -5,6 +5,7 @@ use crate::CliError;
 use serde::Serialize;
 use softskin_core::kinematics::top_cap_pose;
 use softskin_core::mechanics::{solve, MechanicsError, Settings};
+use softskin_core::segment::PressureLimitError;
 use softskin_core::Segment;
 
 /// Arguments of `softskin mechanics`.
@@ -13,8 +14,13 @@ pub struct Args {
     /// A preset name (e.g. parallel-dragonskin10) or a model file (.toml/.json).
     #[arg(long, default_value = "parallel-dragonskin10")]
     pub model: String,
-    /// Actuator gauge pressures in Pa, comma-separated, one per actuator (e.g. 100e3,0,0,0).
-    #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+    /// Actuator gauge pressures in Pa, comma-separated, one per actuator (e.g. 100e3,0,0,0), each from 0 to the model's limit (limits.max_pressure; the presets' is 172375 Pa).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        allow_negative_numbers = true
+    )]
     pub pressures: Vec<String>,
     /// Print one JSON object instead of text.
     #[arg(long)]
@@ -86,6 +92,51 @@ fn parse_pressures(raw: &[String]) -> Result<Vec<f64>, CliError> {
         .collect()
 }
 
+/// The pressures (Pa) checked against the model's actuators
+/// ([`Segment::check_pressure_limits`]): one per actuator, each in
+/// `[0, P_max]`; an offending one is named by its actuator number (1-based,
+/// the order of `--pressures`) and its path.
+fn check_limits(seg: &Segment, names: &[String], pressures: &[f64]) -> Result<(), CliError> {
+    seg.check_pressure_limits(pressures).map_err(|e| match e {
+        PressureLimitError::Count { expected, got } => CliError::Input(format!(
+            "--pressures: expected {expected} values (one per actuator), got {got}"
+        )),
+        PressureLimitError::OutOfRange {
+            actuator,
+            path,
+            value,
+            limit,
+        } => {
+            let name = names
+                .get(path)
+                .cloned()
+                .unwrap_or_else(|| (path + 1).to_string());
+            let side = if value < 0.0 {
+                "below 0"
+            } else {
+                "above the model's limit"
+            };
+            CliError::Input(format!(
+                "--pressures: actuator {} (path {name}): {} Pa is {side}; the pressures must lie in [0, {}] Pa (0 to {:.1} kPa, limits.max_pressure of the model)",
+                actuator + 1,
+                short(value),
+                short(limit),
+                limit / 1e3
+            ))
+        }
+    })
+}
+
+/// A number as typed (`-1`, `200000`), in exponent form when very large or
+/// small (`1e300`, not 301 digits).
+fn short(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e12).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 /// Loads a preset or model file into a segment, and its names of paths.
 pub fn load_segment(model: &str) -> Result<(Segment, Vec<String>), CliError> {
     let file = softskin_model::load(model)
@@ -105,6 +156,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     } else {
         parse_pressures(&args.pressures)?
     };
+    check_limits(&seg, &names, &pressures)?;
     let memory = seg.initial_memory();
     let eq = match solve(&seg, &pressures, &memory, None, &Settings::default()) {
         Ok(eq) => eq,

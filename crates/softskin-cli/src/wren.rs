@@ -3,7 +3,7 @@
 use crate::CliError;
 use softskin_wren::accuracy::{condition14, condition15, dxi, Inaccuracies, Sampling, Workspace};
 use softskin_wren::calibrate::{calibrate, errors, synthesize, CalibrationSettings, Measured};
-use softskin_wren::chamber::{Design, Materials};
+use softskin_wren::chamber::{theta0_from_degrees, Design, Materials, THETA0_DEG_RANGE};
 use softskin_wren::design::{search, SearchSettings, CALIBRATED};
 use softskin_wren::identify::{identifiability, Scaling, DPHI_Z, DU_Z, XI_NAMES};
 use softskin_wren::measure::{paper_calibration, paper_verification, xi_jacobian, Actuator};
@@ -35,16 +35,16 @@ pub enum WrenCommand {
 /// Arguments of `softskin wren simulate`.
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
-    /// Leg angle from the circumferential direction, in degrees (90 = axial legs).
+    /// Leg angle from the circumferential direction, in degrees, strictly between 0 and 180 (90 = axial legs).
     #[arg(long, allow_negative_numbers = true)]
     pub theta0: f64,
     /// Final gauge pressure in Pa.
     #[arg(long, default_value_t = 1e5, allow_negative_numbers = true)]
     pub pressure: f64,
-    /// Number of load steps I.
+    /// Number of load steps I (1 to 20000).
     #[arg(long, default_value_t = 200)]
     pub steps: usize,
-    /// Number of nodes J along the wall.
+    /// Number of nodes J along the wall (3 to 2100).
     #[arg(long, default_value_t = 21)]
     pub nodes: usize,
     /// Print JSON (final values and the series) instead of text.
@@ -56,6 +56,47 @@ fn wren_error(e: WrenError) -> CliError {
     match e {
         WrenError::Diverged { .. } => CliError::Failed(e.to_string()),
         _ => CliError::Input(e.to_string()),
+    }
+}
+
+/// A wren error whose field a flag sets, prefixed with that flag and the
+/// value given: `flags` pairs a library field (or the start of one, e.g.
+/// `levels` for `levels.t0`) with its flag's `--name VALUE`.
+fn flagged(e: WrenError, flags: &[(&str, String)]) -> CliError {
+    let field = match &e {
+        WrenError::Invalid { field, .. } | WrenError::TooLarge { field, .. } => *field,
+        _ => return wren_error(e),
+    };
+    match flags.iter().find(|(f, _)| {
+        field == *f
+            || field
+                .strip_prefix(f)
+                .is_some_and(|r| r.starts_with([' ', '.']))
+    }) {
+        Some((_, flag)) => CliError::Input(format!("{flag}: {e}")),
+        None => wren_error(e),
+    }
+}
+
+/// `--theta0` (deg) checked against the leg angle's range, in degrees, and
+/// converted to rad.
+fn theta0_flag(theta0_deg: f64) -> Result<f64, CliError> {
+    theta0_from_degrees("theta0", theta0_deg).map_err(|_| {
+        let (lo, hi) = THETA0_DEG_RANGE;
+        let v = short(theta0_deg);
+        CliError::Input(format!(
+            "--theta0 {v}: out of range: the leg angle must lie strictly between {lo} and {hi} deg (90 = axial legs), got {v} deg"
+        ))
+    })
+}
+
+/// A number as typed (`200`, `-30`), in exponent form when very large or
+/// small (`1e300`, not 301 digits).
+fn short(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e9).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
     }
 }
 
@@ -71,19 +112,19 @@ pub fn run(args: &Args) -> Result<String, CliError> {
 }
 
 fn run_simulate(a: &SimulateArgs) -> Result<String, CliError> {
-    let design = Design::table1(a.theta0.to_radians());
+    let design = Design::table1(theta0_flag(a.theta0)?);
     let settings = Settings {
         load_steps: a.steps,
         nodes: a.nodes,
         pressure: a.pressure,
         ..Settings::default()
     };
-    let sim = simulate(&design, &Materials::TABLE1, &settings).map_err(|e| match e {
-        WrenError::Invalid {
-            field: "theta0", ..
-        } => CliError::Input(format!("--theta0 {}: {e}", a.theta0)),
-        e => wren_error(e),
-    })?;
+    let flags = [
+        ("load_steps", format!("--steps {}", a.steps)),
+        ("nodes", format!("--nodes {}", a.nodes)),
+        ("pressure", format!("--pressure {}", a.pressure)),
+    ];
+    let sim = simulate(&design, &Materials::TABLE1, &settings).map_err(|e| flagged(e, &flags))?;
     let u_z_mm = sim.final_u_z() * 1e3;
     let phi_z_deg = sim.final_phi_z().to_degrees();
     if a.json {
@@ -128,10 +169,10 @@ pub struct IdentifyArgs {
 /// Arguments of `softskin wren accuracy`.
 #[derive(clap::Args, Debug)]
 pub struct AccuracyArgs {
-    /// Number of theta0 values over [40, 85] deg.
+    /// Number of theta0 values over [40, 85] deg (1 to 1000).
     #[arg(long, default_value_t = 10)]
     pub theta0_levels: usize,
-    /// Levels of t0, t_vw, w_vw, n (2 = Table II's corners).
+    /// Levels of t0, t_vw, w_vw, n (2 = Table II's corners; 1 to 20, and theta0-levels x levels^4 at most 16000 designs).
     #[arg(long, default_value_t = 2)]
     pub levels: usize,
     /// The dnu at which the worst corner and the reduced workspace's dE are given.
@@ -169,10 +210,10 @@ pub struct CalibrateArgs {
 /// Arguments of `softskin wren design`.
 #[derive(clap::Args, Debug)]
 pub struct DesignArgs {
-    /// Grid levels of t0, theta0, t_vw, w_vw, n (comma-separated).
+    /// Grid levels of t0, theta0, t_vw, w_vw, n (comma-separated; each 1 to 1000, their product at most 216000 designs).
     #[arg(long, default_value = "3,10,3,3,8", value_delimiter = ',')]
     pub levels: Vec<usize>,
-    /// How many of the best grid designs are refined.
+    /// How many of the best grid designs are refined (at most 500).
     #[arg(long, default_value_t = 5)]
     pub refine: usize,
     /// How many designs to print.
@@ -292,11 +333,6 @@ fn run_identify(a: &IdentifyArgs) -> Result<String, CliError> {
 }
 
 fn run_accuracy(a: &AccuracyArgs) -> Result<String, CliError> {
-    if a.theta0_levels == 0 || a.levels == 0 {
-        return Err(CliError::Input(
-            "--theta0-levels and --levels must be at least 1".into(),
-        ));
-    }
     let sampling = Sampling {
         theta0_levels: a.theta0_levels,
         levels: a.levels,
@@ -304,6 +340,18 @@ fn run_accuracy(a: &AccuracyArgs) -> Result<String, CliError> {
         dnu: vec![0.0, a.dnu],
         ..Sampling::default()
     };
+    let flags = [
+        (
+            "theta0_levels",
+            format!("--theta0-levels {}", a.theta0_levels),
+        ),
+        ("levels", format!("--levels {}", a.levels)),
+        (
+            "designs",
+            format!("--theta0-levels {} --levels {}", a.theta0_levels, a.levels),
+        ),
+        ("dnu", format!("--dnu {}", a.dnu)),
+    ];
     let c = condition14(
         &Workspace::table2(),
         &sampling,
@@ -311,10 +359,7 @@ fn run_accuracy(a: &AccuracyArgs) -> Result<String, CliError> {
         &Inaccuracies::default(),
         &Settings::default(),
     )
-    .map_err(|e| match e {
-        WrenError::Invalid { field: "dnu", .. } => CliError::Input(format!("--dnu {}: {e}", a.dnu)),
-        e => wren_error(e),
-    })?;
+    .map_err(|e| flagged(e, &flags))?;
     let reduced = c.admissible_de_over(70f64.to_radians(), 85f64.to_radians());
     let worst = c
         .worst
@@ -543,18 +588,19 @@ fn run_design(a: &DesignArgs) -> Result<String, CliError> {
         keep: a.keep,
         ..SearchSettings::default()
     };
-    let r = search(&m, &settings).map_err(|e| match e {
-        WrenError::Invalid { field: "e_tb", .. } => {
-            CliError::Input(format!("--e-tb {}: {e}", a.e_tb))
-        }
-        WrenError::Invalid { field: "g_tb", .. } => {
-            CliError::Input(format!("--g-tb {}: {e}", a.g_tb))
-        }
-        WrenError::Invalid {
-            field: "levels", ..
-        } => CliError::Input(format!("--levels: {e}")),
-        e => wren_error(e),
-    })?;
+    let lv = a
+        .levels
+        .iter()
+        .map(usize::to_string)
+        .collect::<Vec<_>>()
+        .join(",");
+    let flags = [
+        ("e_tb", format!("--e-tb {}", a.e_tb)),
+        ("g_tb", format!("--g-tb {}", a.g_tb)),
+        ("levels", format!("--levels {lv}")),
+        ("refine", format!("--refine {}", a.refine)),
+    ];
+    let r = search(&m, &settings).map_err(|e| flagged(e, &flags))?;
     if a.json {
         return json_out(&serde_json::json!({
             "grid_evaluated": r.grid_evaluated, "grid_feasible": r.grid_feasible,

@@ -110,3 +110,71 @@ fn a_bad_value_in_a_model_file_names_the_field() {
     assert_eq!(code, 2);
     assert!(err.contains("paths[0].sensor.width"), "{err}");
 }
+
+/// `mechanics` with `pressures` on `model`: (exit code, stdout, stderr).
+fn mechanics(model: &str, pressures: &str) -> (i32, String, String) {
+    softskin(&["mechanics", "--model", model, "--pressures", pressures])
+}
+
+#[test]
+fn pressures_outside_the_models_limit_are_refused_naming_the_actuator() {
+    let model = "parallel-dragonskin10";
+    for (pressures, actuator, value, side) in [
+        ("1e9,0,0,0", 1, "1000000000", "above the model's limit"),
+        ("0,0,172376,0", 3, "172376", "above the model's limit"),
+        ("-1,0,0,0", 1, "-1", "below 0"),
+        ("0,0,0,-1e3", 4, "-1000", "below 0"),
+        ("1e300,0,0,0", 1, "1e300", "above the model's limit"),
+    ] {
+        let (code, out, err) = mechanics(model, pressures);
+        assert_eq!(code, 2, "{pressures}: {err}");
+        assert!(out.is_empty(), "nothing solved: {out}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        let want = format!(
+            "softskin: error: --pressures: actuator {actuator} (path {actuator}): {value} Pa is {side}; \
+             the pressures must lie in [0, 172375] Pa (0 to 172.4 kPa, limits.max_pressure of the model)"
+        );
+        assert_eq!(err.trim_end(), want, "{pressures}");
+    }
+    // a negative number alone parses as a number (and is out of range,
+    // after the count)
+    let (code, _, err) = softskin(&["mechanics", "--pressures", "-1"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("expected 4 values (one per actuator), got 1"),
+        "{err}"
+    );
+    let (code, _, err) = softskin(&["mechanics", "--pressures=-5,0,0,0"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("actuator 1 (path 1): -5 Pa is below 0"),
+        "{err}"
+    );
+    // the ends of the range are accepted
+    for ok in ["0,0,0,0", "172375,0,0,0", "0,172375,0,0"] {
+        let (code, out, err) = mechanics(model, ok);
+        assert_eq!(code, 0, "{ok}: {err}");
+        assert!(!out.contains("pressure outside"), "{out}");
+    }
+}
+
+#[test]
+fn the_limit_is_the_model_files_own() {
+    let dir = std::env::temp_dir().join(format!("softskin-cli-limit-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("low-limit.toml");
+    let src =
+        softskin_model_source().replacen("max_pressure = 172375.0", "max_pressure = 50000.0", 1);
+    assert!(src.contains("max_pressure = 50000.0"), "fixture changed");
+    std::fs::write(&path, src).unwrap();
+    let p = path.to_str().unwrap();
+    let (code, _, err) = mechanics(p, "0,60e3,0,0");
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("actuator 2 (path 2): 60000 Pa is above the model's limit")
+            && err.contains("[0, 50000] Pa (0 to 50.0 kPa"),
+        "{err}"
+    );
+    let (code, _, err) = mechanics(p, "0,50e3,0,0");
+    assert_eq!(code, 0, "{err}");
+}

@@ -69,6 +69,33 @@ fn one_line_error(code: i32, err: &str, expected_code: i32, needles: &[&str]) {
     }
 }
 
+/// An error after the work started: progress lines of `cmd`, then the one
+/// error line, last.
+fn error_after_progress(code: i32, err: &str, expected_code: i32, cmd: &str, needles: &[&str]) {
+    assert_eq!(code, expected_code, "{err}");
+    let lines: Vec<&str> = err.trim_end().lines().collect();
+    let (last, before) = lines.split_last().expect("a line");
+    one_line_error(code, last, expected_code, needles);
+    for l in before {
+        assert!(
+            l.starts_with(&format!("softskin: {cmd}: ")),
+            "{l:?} in {err}"
+        );
+    }
+}
+
+/// The progress lines of `cmd` on stderr (`softskin: {cmd}: ...`), without
+/// the prefix; every stderr line must be one.
+fn progress_lines<'a>(err: &'a str, cmd: &str) -> Vec<&'a str> {
+    let prefix = format!("softskin: {cmd}: ");
+    err.lines()
+        .map(|l| {
+            l.strip_prefix(&prefix)
+                .unwrap_or_else(|| panic!("not a progress line of {cmd}: {l:?}\n{err}"))
+        })
+        .collect()
+}
+
 #[test]
 fn hidden_gravity_is_named_first_and_the_written_model_has_it() {
     let d = dir("gravity");
@@ -87,6 +114,43 @@ fn hidden_gravity_is_named_first_and_the_written_model_has_it() {
     ]);
     assert_eq!(code, 0, "{err}");
     assert!(text.contains("named: G"), "{text}");
+    // progress on stderr: the inputs at once, the starting model, every
+    // candidate of every step as it finishes, each effect added
+    let p = progress_lines(&err, "diagnose");
+    assert!(
+        p[0].starts_with("36 samples, 3-fold cross-validation; model: --model "),
+        "{err}"
+    );
+    assert!(p[1].starts_with("starting model: train "), "{err}");
+    assert!(p[1].contains("held-out ") && p[1].contains(" %"), "{err}");
+    let step1: Vec<&&str> = p
+        .iter()
+        .filter(|l| l.starts_with("step 1: candidate "))
+        .collect();
+    // the preset lacks G, torsion and stiffening: three candidates at step 1
+    assert_eq!(step1.len(), 3, "{err}");
+    for (k, l) in step1.iter().enumerate() {
+        assert!(
+            l.starts_with(&format!("step 1: candidate {}/3 ", k + 1)),
+            "{l}"
+        );
+        assert!(
+            l.contains("held-out ") && l.contains("score improvement"),
+            "{l}"
+        );
+    }
+    assert!(
+        step1.iter().any(|l| l.contains(" G (gravity): held-out ")),
+        "{err}"
+    );
+    assert!(
+        p.iter().any(|l| l.starts_with("step 1: added G: train ")),
+        "{err}"
+    );
+    assert!(
+        !text.contains("candidate 1/"),
+        "progress stays off stdout: {text}"
+    );
     assert!(
         text.contains("markers 0.200 mm (recorded in the log)"),
         "{text}"
@@ -177,7 +241,7 @@ fn bad_inputs_give_one_line_and_a_non_zero_exit() {
     // an output that cannot be written: exit 1, nothing left behind
     let report = d.join("no-such-dir").join("r.json");
     let (code, _, err) = softskin(&["diagnose", s(&log), "--report", s(&report)]);
-    one_line_error(code, &err, 1, &["--report", "r.json"]);
+    error_after_progress(code, &err, 1, "diagnose", &["--report", "r.json"]);
     assert!(!d.join("no-such-dir").exists());
 }
 
@@ -187,6 +251,28 @@ fn factorial_prints_sixteen_rows_and_ranks_all_four_first() {
     let log = full_log(&d);
     let (code, text, err) = softskin(&["factorial", s(&log)]);
     assert_eq!(code, 0, "{err}");
+    // one progress line per combination, as each finishes, then nothing else
+    let p = progress_lines(&err, "factorial");
+    assert_eq!(p.len(), 17, "{err}");
+    assert!(
+        p[0].starts_with("36 samples, 3-fold cross-validation; model: the log's"),
+        "{err}"
+    );
+    let mut names: Vec<&str> = Vec::new();
+    for (k, l) in p[1..].iter().enumerate() {
+        let rest = l
+            .strip_prefix(&format!("combination {}/16 ", k + 1))
+            .unwrap_or_else(|| panic!("{l}"));
+        let (name, after) = rest.split_once(": ").unwrap_or_else(|| panic!("{l}"));
+        assert!(
+            after.starts_with("train ") && after.contains("held-out "),
+            "{l}"
+        );
+        names.push(name);
+    }
+    names.sort_unstable();
+    names.dedup();
+    assert_eq!(names.len(), 16, "every combination once: {names:?}");
     let lines: Vec<&str> = text.lines().collect();
     let header = lines
         .iter()

@@ -130,7 +130,7 @@ fn inputs_that_are_not_files_are_named_as_such() {
 /// Runs `softskin args` with its stdout a pipe whose reader has gone:
 /// (exit status, stderr).
 fn with_closed_stdout(args: &[&str]) -> (i32, String) {
-    let cmd = format!("(sleep 0.3; exec \"$0\" \"$@\") | true; exit ${{PIPESTATUS[0]}}");
+    let cmd = "(sleep 0.3; exec \"$0\" \"$@\") | true; exit ${PIPESTATUS[0]}";
     let out = Command::new("bash")
         .arg("-c")
         .arg(cmd)

@@ -52,3 +52,181 @@ fn bad_theta0_is_one_line_and_exit_2() {
     assert_eq!(code, 2);
     assert!(err.contains("nodes"), "{err}");
 }
+
+#[test]
+fn theta0_out_of_range_is_refused_in_degrees() {
+    for (bad, shown) in [
+        ("200", "200"),
+        ("180", "180"),
+        ("0", "0"),
+        ("-30", "-30"),
+        ("1e300", "1e300"),
+        ("nan", "NaN"),
+    ] {
+        let (code, out, err) = softskin(&["wren", "simulate", "--theta0", bad]);
+        assert_eq!(code, 2, "{bad}: {err}");
+        assert!(out.is_empty(), "{out}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        let line = err.trim_end();
+        assert!(
+            line.starts_with(&format!("softskin: error: --theta0 {shown}")),
+            "{line}"
+        );
+        assert!(
+            line.contains("strictly between 0 and 180 deg"),
+            "the range in degrees: {line}"
+        );
+        assert!(line.contains(&format!("got {shown} deg")), "{line}");
+        // nothing in radians: not the library's (0, pi) rad, not 3.49
+        assert!(!line.contains("rad") && !line.contains("pi"), "{line}");
+        assert!(!line.contains("3.49"), "{line}");
+    }
+    // just inside the range runs
+    let (code, out, err) = softskin(&[
+        "wren", "simulate", "--theta0", "179", "--steps", "20", "--nodes", "5",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("theta0 = 179 deg"), "{out}");
+}
+
+/// 1 GiB of address space, as on a small robot computer or under `ulimit -v`.
+const AS_CAP: &str = "--as=1073741824";
+
+/// Runs `softskin args...` under `prlimit --as=1GiB` when prlimit can cap
+/// a child here, else plainly: (exit code, stdout, stderr, whether capped).
+fn softskin_capped(args: &[&str]) -> (i32, String, String, bool) {
+    use std::process::Command;
+    let capped = Command::new("prlimit")
+        .args([AS_CAP, "--", "true"])
+        .status()
+        .map(|s| s.success())
+        .unwrap_or(false);
+    let out = if capped {
+        Command::new("prlimit")
+            .arg(AS_CAP)
+            .arg("--")
+            .arg(env!("CARGO_BIN_EXE_softskin"))
+            .args(args)
+            .env("RUST_BACKTRACE", "0")
+            .output()
+            .expect("runs prlimit")
+    } else {
+        Command::new(env!("CARGO_BIN_EXE_softskin"))
+            .args(args)
+            .output()
+            .expect("runs")
+    };
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        capped,
+    )
+}
+
+#[test]
+fn sizes_above_their_caps_are_refused_at_once_under_1_gib() {
+    use softskin_wren::accuracy::{MAX_DESIGNS, MAX_LEVELS, MAX_THETA0_LEVELS};
+    use softskin_wren::design::{MAX_GRID_DESIGNS, MAX_REFINE, MAX_SEARCH_LEVELS};
+    use softskin_wren::shell::{MAX_LOAD_STEPS, MAX_NODES};
+    let cases: Vec<(Vec<&str>, String)> = vec![
+        (
+            vec!["wren", "simulate", "--theta0", "55", "--steps", "1000000000"],
+            format!("--steps 1000000000: load_steps = 1000000000 is above its cap of {MAX_LOAD_STEPS}"),
+        ),
+        (
+            vec!["wren", "simulate", "--theta0", "55", "--nodes", "18446744073709551615"],
+            format!("--nodes 18446744073709551615: nodes = 18446744073709551615 is above its cap of {MAX_NODES}"),
+        ),
+        (
+            vec!["wren", "accuracy", "--levels", "1000000000"],
+            format!("--levels 1000000000: levels = 1000000000 is above its cap of {MAX_LEVELS}"),
+        ),
+        (
+            vec!["wren", "accuracy", "--theta0-levels", "1000000000"],
+            format!("--theta0-levels 1000000000: theta0_levels = 1000000000 is above its cap of {MAX_THETA0_LEVELS}"),
+        ),
+        (
+            vec!["wren", "accuracy", "--theta0-levels", "1000", "--levels", "20"],
+            format!(
+                "--theta0-levels 1000 --levels 20: designs (theta0_levels * levels^4) = 160000000 is above its cap of {MAX_DESIGNS}"
+            ),
+        ),
+        (
+            vec!["wren", "design", "--levels", "3,1000000000,3,3,8"],
+            format!(
+                "--levels 3,1000000000,3,3,8: levels.theta0 = 1000000000 is above its cap of {MAX_SEARCH_LEVELS}"
+            ),
+        ),
+        (
+            vec!["wren", "design", "--levels", "1000,1000,1,1,1"],
+            format!("--levels 1000,1000,1,1,1: levels (grid designs) = 1000000 is above its cap of {MAX_GRID_DESIGNS}"),
+        ),
+        (
+            vec!["wren", "design", "--refine", "1000000000"],
+            format!("--refine 1000000000: refine = 1000000000 is above its cap of {MAX_REFINE}"),
+        ),
+    ];
+    for (args, message) in cases {
+        let t = std::time::Instant::now();
+        let (code, out, err, capped) = softskin_capped(&args);
+        let took = t.elapsed();
+        assert_eq!(code, 2, "{args:?} (capped: {capped}): {err}");
+        assert!(out.is_empty(), "{out}");
+        assert_eq!(
+            err.trim_end(),
+            format!("softskin: error: {message}"),
+            "{args:?}"
+        );
+        assert!(
+            took < std::time::Duration::from_secs(5),
+            "{args:?}: {took:?}"
+        );
+    }
+    // zero is still named as such
+    let (code, _, err, _) = softskin_capped(&["wren", "accuracy", "--levels", "0"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.starts_with("softskin: error: --levels 0: invalid levels = 0"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_help_states_the_caps_the_library_enforces() {
+    use softskin_wren::accuracy::{MAX_DESIGNS, MAX_LEVELS, MAX_THETA0_LEVELS};
+    use softskin_wren::design::{MAX_GRID_DESIGNS, MAX_REFINE, MAX_SEARCH_LEVELS};
+    use softskin_wren::shell::{MAX_LOAD_STEPS, MAX_NODES};
+    let help = |cmd: &str| {
+        let (code, out, err) = softskin(&["wren", cmd, "--help"]);
+        assert_eq!(code, 0, "{err}");
+        out.split_whitespace().collect::<Vec<_>>().join(" ")
+    };
+    let sim = help("simulate");
+    assert!(sim.contains(&format!("(1 to {MAX_LOAD_STEPS})")), "{sim}");
+    assert!(sim.contains(&format!("(3 to {MAX_NODES})")), "{sim}");
+    assert!(
+        sim.contains("in degrees, strictly between 0 and 180"),
+        "{sim}"
+    );
+    let acc = help("accuracy");
+    assert!(
+        acc.contains(&format!("(1 to {MAX_THETA0_LEVELS})")),
+        "{acc}"
+    );
+    assert!(acc.contains(&format!("1 to {MAX_LEVELS},")), "{acc}");
+    assert!(
+        acc.contains(&format!("at most {MAX_DESIGNS} designs")),
+        "{acc}"
+    );
+    let des = help("design");
+    assert!(
+        des.contains(&format!("each 1 to {MAX_SEARCH_LEVELS}")),
+        "{des}"
+    );
+    assert!(
+        des.contains(&format!("at most {MAX_GRID_DESIGNS} designs")),
+        "{des}"
+    );
+    assert!(des.contains(&format!("(at most {MAX_REFINE})")), "{des}");
+}

@@ -20,6 +20,34 @@ pub const STANDARD_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 /// The paper's pressure limit, 25 psi (Pa).
 pub const PAPER_MAX_PRESSURE: f64 = 172_375.0;
 
+/// A pressure vector that does not fit a segment's actuators
+/// ([`Segment::check_pressure_limits`]). Indices are 0-based.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum PressureLimitError {
+    /// The vector's length is not the number of actuators.
+    #[error("expected {expected} pressures (one per actuator), got {got}")]
+    Count {
+        /// Number of actuators.
+        expected: usize,
+        /// Number of pressures given.
+        got: usize,
+    },
+    /// A pressure (Pa) below 0, above the limit `P_max`, or not a number.
+    #[error(
+        "actuator index {actuator} (path index {path}): pressure {value} Pa is outside [0, {limit}] Pa"
+    )]
+    OutOfRange {
+        /// Index of the actuator (its entry in the pressure vector).
+        actuator: usize,
+        /// Index of the path that carries it.
+        path: usize,
+        /// The pressure given (Pa).
+        value: f64,
+        /// The segment's limit `P_max` (Pa).
+        limit: f64,
+    },
+}
+
 /// What a path contributes per newton of tension, and its quadrature data.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct PathCache {
@@ -198,6 +226,35 @@ impl Segment {
     pub fn max_pressure(&self) -> f64 {
         self.max_pressure
     }
+    /// Checks a pressure vector (Pa) against the actuators' limits: one
+    /// pressure per actuator, each within `[0, P_max]`
+    /// ([`Segment::max_pressure`]; NaN and infinities are outside). The
+    /// first offending actuator is named, with its path, the value and the
+    /// limit. Pure, no allocation; the mechanics itself accepts any finite
+    /// pressure (and flags it in its validity), this is the check for
+    /// inputs that must be physical.
+    pub fn check_pressure_limits(&self, pressures: &[f64]) -> Result<(), PressureLimitError> {
+        if pressures.len() != self.n_actuators {
+            return Err(PressureLimitError::Count {
+                expected: self.n_actuators,
+                got: pressures.len(),
+            });
+        }
+        let limit = self.max_pressure;
+        match pressures
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(0.0..=limit).contains(*p))
+        {
+            None => Ok(()),
+            Some((i, &value)) => Err(PressureLimitError::OutOfRange {
+                actuator: i,
+                path: self.actuator_path(i).unwrap_or(i),
+                value,
+                limit,
+            }),
+        }
+    }
     /// The stiffnesses `K_b, K_a, K_t` in use.
     pub fn stiffness(&self) -> Stiffness {
         self.stiffness
@@ -299,4 +356,109 @@ pub(crate) fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
         a[2] * b[0] - a[0] * b[2],
         a[0] * b[1] - a[1] * b[0],
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::Actuator;
+    use crate::sensor::Sensor;
+
+    /// Three paths: an actuator, a sensor only, an actuator (so actuator 1
+    /// sits on path 2), with a 100 kPa limit.
+    fn seg() -> Segment {
+        let body = Body {
+            length: 0.1,
+            radius: 0.015,
+            cap_length: 0.043,
+            mass: 0.11,
+            youngs_modulus: 216e3,
+            poisson_ratio: 0.5,
+            bending_stiffness: None,
+            axial_stiffness: None,
+            torsional_stiffness: None,
+            host_law: None,
+        };
+        let act = Some(Actuator {
+            coefficients: [204.0, -6.97e-4, -4.25e3, 8.19e-3, 2.15e4],
+        });
+        let path = |beta1: f64, actuator: Option<Actuator>, sensor: Option<Sensor>| Path {
+            beta0: 0.0,
+            beta1,
+            radius: 0.015,
+            interface_stiffness: None,
+            actuator,
+            sensor,
+        };
+        let paths = [
+            path(0.0, act, None),
+            path(2.0, None, Some(Sensor::PAPER)),
+            path(4.0, act, None),
+        ];
+        Segment::new(body, &paths, Features::ALL, STANDARD_GRAVITY, 100e3).unwrap()
+    }
+
+    #[test]
+    fn pressures_within_the_limits_pass() {
+        let s = seg();
+        assert_eq!(s.check_pressure_limits(&[0.0, 100e3]), Ok(()));
+        assert_eq!(s.check_pressure_limits(&[50e3, 0.0]), Ok(()));
+    }
+
+    #[test]
+    fn a_pressure_outside_the_limits_is_named_with_its_path_value_and_limit() {
+        let s = seg();
+        let out = |actuator, path, value| {
+            Err(PressureLimitError::OutOfRange {
+                actuator,
+                path,
+                value,
+                limit: 100e3,
+            })
+        };
+        assert_eq!(s.check_pressure_limits(&[-1.0, 0.0]), out(0, 0, -1.0));
+        assert_eq!(s.check_pressure_limits(&[0.0, 1e9]), out(1, 2, 1e9));
+        assert_eq!(
+            s.check_pressure_limits(&[100e3 + 1.0, -5.0]),
+            out(0, 0, 100e3 + 1.0)
+        );
+        assert_eq!(
+            s.check_pressure_limits(&[0.0, f64::INFINITY]),
+            out(1, 2, f64::INFINITY)
+        );
+        match s.check_pressure_limits(&[f64::NAN, 0.0]) {
+            Err(PressureLimitError::OutOfRange {
+                actuator: 0, value, ..
+            }) => assert!(value.is_nan()),
+            other => panic!("{other:?}"),
+        }
+        let msg = std::format!("{}", s.check_pressure_limits(&[0.0, 1e9]).unwrap_err());
+        assert!(
+            msg.contains("actuator index 1") && msg.contains("path index 2"),
+            "{msg}"
+        );
+        assert!(
+            msg.contains("1000000000 Pa") && msg.contains("[0, 100000] Pa"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn a_vector_of_the_wrong_length_is_refused() {
+        let s = seg();
+        assert_eq!(
+            s.check_pressure_limits(&[0.0]),
+            Err(PressureLimitError::Count {
+                expected: 2,
+                got: 1
+            })
+        );
+        assert_eq!(
+            s.check_pressure_limits(&[0.0; 3]),
+            Err(PressureLimitError::Count {
+                expected: 2,
+                got: 3
+            })
+        );
+    }
 }

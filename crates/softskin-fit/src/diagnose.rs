@@ -1,4 +1,4 @@
-//! The diagnose loop (issue 6): where the model and the data disagree,
+//! The diagnose loop: where the model and the data disagree,
 //! which effect of the catalog the model is missing, the model with it
 //! added, and how much of the gap closed on data the fit did not see.
 //!
@@ -21,6 +21,11 @@
 //! 4. *Show.* A [`Diagnosis`] with one [`Step`] per model: the effect
 //!    added, fitted parameters with uncertainty, training and held-out
 //!    error (eq. 20, %), where the rest sits, and every candidate's score.
+//!
+//! A run takes seconds to tens of seconds; [`diagnose_with_progress`] (and
+//! [`factorial_with_progress`](crate::factorial::factorial_with_progress))
+//! report each model and candidate as it is assessed ([`Progress`]), on the
+//! calling thread, while the candidates run in parallel.
 
 use crate::calibrate::{calibrate, Calibration, CalibrationSettings, Fitted};
 use crate::dataset::Dataset;
@@ -32,6 +37,174 @@ use crate::params::{Coordinates, Param};
 use crate::predict::{residuals, rows_per_sample, Prediction};
 use rayon::prelude::*;
 use softskin_model::ModelFile;
+
+/// What [`diagnose_with_progress`] and
+/// [`factorial_with_progress`](crate::factorial::factorial_with_progress)
+/// report as they go, one event per model assessed. Errors are eq. 20's
+/// (%), scores whitened `chi2` units (module docs). Its `Display` is one
+/// line of text, e.g. `step 1: candidate 3/6 G (gravity): held-out 0.520 %,
+/// score improvement +31.2`.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Progress {
+    /// A model of the loop assessed: the start (`step` 0, no effect) or
+    /// the model with `effect` added at `step`.
+    Model {
+        /// 0 for the start, then the number of effects added.
+        step: usize,
+        /// The effect added (catalog short name); `None` for the start.
+        effect: Option<String>,
+        /// Eq. 20 on all samples (%).
+        training_error: f64,
+        /// Eq. 20 on the held-out samples (%).
+        held_out_error: f64,
+        /// The score (`chi2_held + ln(rows) p`).
+        score: f64,
+    },
+    /// A candidate effect assessed, the `index`-th of the `total` of this
+    /// step to finish (1-based; they run in parallel).
+    Candidate {
+        /// The step the candidate is tried for (1 for the first effect).
+        step: usize,
+        /// How many of this step's candidates have finished, this one
+        /// included.
+        index: usize,
+        /// The step's candidates.
+        total: usize,
+        /// The effect (catalog short name).
+        effect: String,
+        /// The effect's physics in a few words (e.g. `gravity`).
+        label: String,
+        /// Held-out eq. 20 error with it (%); NaN if it failed.
+        held_out_error: f64,
+        /// `score(current) - score(with it)`; positive is better.
+        improvement: f64,
+        /// Why it could not be assessed, if so.
+        failure: Option<String>,
+    },
+    /// A combination of the factorial study evaluated, the `index`-th of
+    /// `total` to finish (1-based).
+    Combination {
+        /// How many combinations have finished, this one included.
+        index: usize,
+        /// The combinations (16).
+        total: usize,
+        /// Its name (`C/G/F/I`, ..., `none`).
+        name: String,
+        /// Eq. 20 over all samples (%); NaN if it failed.
+        training_error: f64,
+        /// Eq. 20 on the held-out samples (%); NaN if it failed.
+        held_out_error: f64,
+        /// Why it could not be evaluated, if so.
+        failure: Option<String>,
+    },
+}
+
+impl std::fmt::Display for Progress {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Progress::Model {
+                step: 0,
+                training_error,
+                held_out_error,
+                score,
+                ..
+            } => write!(
+                f,
+                "starting model: train {training_error:.3} %, held-out {held_out_error:.3} %, score {score:.1}"
+            ),
+            Progress::Model {
+                step,
+                effect,
+                training_error,
+                held_out_error,
+                score,
+            } => write!(
+                f,
+                "step {step}: added {}: train {training_error:.3} %, held-out {held_out_error:.3} %, score {score:.1}",
+                effect.as_deref().unwrap_or("?")
+            ),
+            Progress::Candidate {
+                step,
+                index,
+                total,
+                effect,
+                label,
+                held_out_error,
+                improvement,
+                failure,
+            } => {
+                write!(f, "step {step}: candidate {index}/{total} {effect} ({label}): ")?;
+                match failure {
+                    Some(why) => write!(f, "failed ({why})"),
+                    None => write!(
+                        f,
+                        "held-out {held_out_error:.3} %, score improvement {improvement:+.1}"
+                    ),
+                }
+            }
+            Progress::Combination {
+                index,
+                total,
+                name,
+                training_error,
+                held_out_error,
+                failure,
+            } => {
+                write!(f, "combination {index}/{total} {name}: ")?;
+                match failure {
+                    Some(why) => write!(f, "failed ({why})"),
+                    None => write!(
+                        f,
+                        "train {training_error:.3} %, held-out {held_out_error:.3} %"
+                    ),
+                }
+            }
+        }
+    }
+}
+
+/// An effect's physics in a few words: its description up to the first
+/// `:` or `,` (`gravity`, `interface springs`, ...).
+fn label_of(effect: &dyn Effect) -> String {
+    let p = effect.physics();
+    p.split([':', ',']).next().unwrap_or(p).trim().to_string()
+}
+
+/// `work` on every item in parallel (rayon), results in the items' order;
+/// `done(k, &result)` is called on the calling thread as item `k`
+/// finishes, in the order they finish. A panic in `work` propagates.
+pub(crate) fn par_map_reporting<T, R, F>(
+    items: &[T],
+    work: F,
+    done: &mut dyn FnMut(usize, &R),
+) -> Vec<R>
+where
+    T: Sync,
+    R: Send,
+    F: Fn(&T) -> R + Sync,
+{
+    let (tx, rx) = std::sync::mpsc::channel::<(usize, R)>();
+    let mut slots: Vec<Option<R>> = (0..items.len()).map(|_| None).collect();
+    std::thread::scope(|scope| {
+        let work = &work;
+        scope.spawn(move || {
+            items
+                .par_iter()
+                .enumerate()
+                .for_each_with(tx, |tx, (k, item)| {
+                    // the receiver lives until every sender is gone
+                    let _ = tx.send((k, work(item)));
+                });
+        });
+        for (k, r) in rx {
+            done(k, &r);
+            if let Some(slot) = slots.get_mut(k) {
+                *slot = Some(r);
+            }
+        }
+    });
+    slots.into_iter().flatten().collect()
+}
 
 /// Settings of [`diagnose`].
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -272,11 +445,24 @@ fn step_of(effect: Option<String>, a: &Assessment) -> Step {
     }
 }
 
-/// Runs the loop (module docs) from `model` on `data`.
+/// Runs the loop (module docs) from `model` on `data`
+/// ([`diagnose_with_progress`] without the reports).
 pub fn diagnose(
     model: &ModelFile,
     data: &Dataset,
     settings: &DiagnoseSettings,
+) -> Result<Diagnosis, FitError> {
+    diagnose_with_progress(model, data, settings, &mut |_| {})
+}
+
+/// [`diagnose`], calling `progress` on the calling thread after each model
+/// and each candidate is assessed ([`Progress::Model`],
+/// [`Progress::Candidate`]). The result is the same as [`diagnose`]'s.
+pub fn diagnose_with_progress(
+    model: &ModelFile,
+    data: &Dataset,
+    settings: &DiagnoseSettings,
+    progress: &mut dyn FnMut(Progress),
 ) -> Result<Diagnosis, FitError> {
     crate::predict::check_compatible(&model.to_segment()?, data)?;
     let wanted: Vec<Box<dyn Effect>> = catalog()
@@ -293,6 +479,13 @@ pub fn diagnose(
         crate::effects::effect(w)?;
     }
     let mut current = assess(model, data, settings)?;
+    progress(Progress::Model {
+        step: 0,
+        effect: None,
+        training_error: current.training_error,
+        held_out_error: current.held_out_error,
+        score: current.score,
+    });
     let mut steps = vec![step_of(None, &current)];
     let mut named = Vec::new();
     let conclusion;
@@ -315,15 +508,39 @@ pub fn diagnose(
             free: None,
             ..settings.clone()
         };
-        let tried: Vec<(String, Result<Assessment, FitError>)> = todo
-            .par_iter()
-            .map(|e| {
+        let step = named.len() + 1;
+        let total = todo.len();
+        let score_now = current.score;
+        let mut finished = 0;
+        let tried: Vec<(String, Result<Assessment, FitError>)> = par_map_reporting(
+            &todo,
+            |e| {
                 (
                     e.name().to_string(),
                     assess(&e.add(&model_now), data, settings),
                 )
-            })
-            .collect();
+            },
+            &mut |k, (name, r)| {
+                finished += 1;
+                let (held_out_error, improvement, failure) = match r {
+                    Ok(a) => (a.held_out_error, score_now - a.score, None),
+                    Err(e) => (f64::NAN, f64::NEG_INFINITY, Some(e.to_string())),
+                };
+                progress(Progress::Candidate {
+                    step,
+                    index: finished,
+                    total,
+                    effect: name.clone(),
+                    label: todo
+                        .get(k)
+                        .map(|e| label_of(e.as_ref()))
+                        .unwrap_or_default(),
+                    held_out_error,
+                    improvement,
+                    failure,
+                });
+            },
+        );
         let mut cands = Vec::new();
         let mut best: Option<(usize, f64)> = None;
         let mut assessments = Vec::new();
@@ -368,6 +585,13 @@ pub fn diagnose(
                     break;
                 };
                 let name = todo[k].name().to_string();
+                progress(Progress::Model {
+                    step,
+                    effect: Some(name.clone()),
+                    training_error: a.training_error,
+                    held_out_error: a.held_out_error,
+                    score: a.score,
+                });
                 steps.push(step_of(Some(name.clone()), &a));
                 named.push(name);
                 current = a;
@@ -443,5 +667,90 @@ impl Diagnosis {
         s.push_str(&self.conclusion);
         s.push('\n');
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::effects::effect;
+
+    #[test]
+    fn par_map_reporting_keeps_the_order_and_reports_each_item_once_on_this_thread() {
+        let items: Vec<u64> = (0..40).collect();
+        let me = std::thread::current().id();
+        let mut seen = Vec::new();
+        let out = par_map_reporting(
+            &items,
+            |&x| {
+                // uneven work, so that the items finish out of order
+                std::thread::sleep(std::time::Duration::from_micros((40 - x) * 50));
+                x * x
+            },
+            &mut |k, r| {
+                assert_eq!(std::thread::current().id(), me);
+                assert_eq!(*r, (k as u64) * (k as u64));
+                seen.push(k);
+            },
+        );
+        assert_eq!(out, items.iter().map(|x| x * x).collect::<Vec<_>>());
+        seen.sort_unstable();
+        assert_eq!(seen, (0..40).collect::<Vec<_>>());
+        let none: Vec<u8> = par_map_reporting(&[] as &[u8], |&x| x, &mut |_, _| panic!("no item"));
+        assert!(none.is_empty());
+    }
+
+    #[test]
+    fn progress_lines_read_as_text() {
+        let start = Progress::Model {
+            step: 0,
+            effect: None,
+            training_error: 1.23456,
+            held_out_error: 2.5,
+            score: 987.54,
+        };
+        assert_eq!(
+            start.to_string(),
+            "starting model: train 1.235 %, held-out 2.500 %, score 987.5"
+        );
+        let c = Progress::Candidate {
+            step: 1,
+            index: 3,
+            total: 6,
+            effect: "G".into(),
+            label: label_of(effect("G").unwrap().as_ref()),
+            held_out_error: 0.52,
+            improvement: 31.24,
+            failure: None,
+        };
+        assert_eq!(
+            c.to_string(),
+            "step 1: candidate 3/6 G (gravity): held-out 0.520 %, score improvement +31.2"
+        );
+        let f = Progress::Combination {
+            index: 2,
+            total: 16,
+            name: "C/G".into(),
+            training_error: f64::NAN,
+            held_out_error: f64::NAN,
+            failure: Some("no equilibrium".into()),
+        };
+        assert_eq!(
+            f.to_string(),
+            "combination 2/16 C/G: failed (no equilibrium)"
+        );
+        let labels: Vec<String> = catalog().iter().map(|e| label_of(e.as_ref())).collect();
+        assert_eq!(
+            labels,
+            [
+                "compressibility",
+                "gravity",
+                "sensor forces",
+                "interface springs",
+                "sensor plastic memory",
+                "torsional stiffness of its own",
+                "strain stiffening of the host"
+            ]
+        );
     }
 }

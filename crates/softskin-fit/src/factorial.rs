@@ -9,11 +9,10 @@
 
 use crate::calibrate::Fitted;
 use crate::dataset::Dataset;
-use crate::diagnose::{assess, DiagnoseSettings};
+use crate::diagnose::{assess, par_map_reporting, DiagnoseSettings, Progress};
 use crate::effects::INTERFACE_START;
 use crate::error::FitError;
 use crate::params::Param;
-use rayon::prelude::*;
 use softskin_model::ModelFile;
 
 /// One combination's result.
@@ -55,19 +54,34 @@ fn name_of(f: [bool; 4]) -> String {
     }
 }
 
-/// Evaluates the 16 C/G/F/I combinations of `model` on `data` (in parallel).
+/// Evaluates the 16 C/G/F/I combinations of `model` on `data` (in
+/// parallel; [`factorial_with_progress`] without the reports).
 pub fn factorial(
     model: &ModelFile,
     data: &Dataset,
     settings: &DiagnoseSettings,
 ) -> Result<Factorial, FitError> {
+    factorial_with_progress(model, data, settings, &mut |_| {})
+}
+
+/// [`factorial`], calling `progress` on the calling thread as each
+/// combination is evaluated ([`Progress::Combination`], in the order they
+/// finish). The result is the same as [`factorial`]'s.
+pub fn factorial_with_progress(
+    model: &ModelFile,
+    data: &Dataset,
+    settings: &DiagnoseSettings,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Factorial, FitError> {
     crate::predict::check_compatible(&model.to_segment()?, data)?;
     let combos: Vec<[bool; 4]> = (0..16u8)
         .map(|b| [b & 8 != 0, b & 4 != 0, b & 2 != 0, b & 1 != 0])
         .collect();
-    let mut out: Vec<Combination> = combos
-        .par_iter()
-        .map(|&f| {
+    let total = combos.len();
+    let mut finished = 0;
+    let mut out: Vec<Combination> = par_map_reporting(
+        &combos,
+        |&f| {
             let mut m = model.clone();
             m.features.compressibility = f[0];
             m.features.gravity = f[1];
@@ -104,8 +118,19 @@ pub fn factorial(
                     failure: Some(e.to_string()),
                 },
             }
-        })
-        .collect();
+        },
+        &mut |_, c: &Combination| {
+            finished += 1;
+            progress(Progress::Combination {
+                index: finished,
+                total,
+                name: c.name.clone(),
+                training_error: c.training_error,
+                held_out_error: c.held_out_error,
+                failure: c.failure.clone(),
+            });
+        },
+    );
     out.sort_by(|a, b| {
         let key = |c: &Combination| {
             if c.held_out_error.is_nan() {

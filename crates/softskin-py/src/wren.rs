@@ -9,7 +9,7 @@ use pyo3::types::PyDict;
 use pyo3::types::PyList;
 use softskin_wren::accuracy::{condition14, condition15, dxi, Inaccuracies, Sampling, Workspace};
 use softskin_wren::calibrate::{calibrate, errors, synthesize, CalibrationSettings, Measured};
-use softskin_wren::chamber::{Design, Materials};
+use softskin_wren::chamber::{theta0_from_degrees, Design, Materials};
 use softskin_wren::design::{search, Goal, SearchSettings, CALIBRATED};
 use softskin_wren::identify::{identifiability, Scaling, DPHI_Z, DU_Z, XI_NAMES};
 use softskin_wren::kinematics::{fig3_family, Fig3Settings};
@@ -70,7 +70,10 @@ fn design_of(theta0: f64, design: Option<&Bound<'_, PyDict>>) -> PyResult<Design
 /// fields replacing them) from 0 to
 /// `pressure` (Pa) in `load_steps` steps on `nodes` nodes; returns a dict
 /// of `(load_steps + 1,)` arrays `pressure` (Pa), `u_z` (m), `phi_z` (rad)
-/// of the top, and the float `stability_number`.
+/// of the top, and the float `stability_number`. `theta0_deg` must lie
+/// strictly between 0 and 180 deg; `load_steps` and `nodes` are capped
+/// (`softskin_wren::shell::MAX_LOAD_STEPS`, `MAX_NODES`): a `ValueError`
+/// names the argument, its value and the cap.
 #[pyfunction]
 #[pyo3(signature = (theta0_deg=55.0, pressure=1e5, load_steps=200, nodes=21, design=None, materials=None))]
 pub fn wren_simulate<'py>(
@@ -82,7 +85,8 @@ pub fn wren_simulate<'py>(
     design: Option<&Bound<'py, PyDict>>,
     materials: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let d = design_of(theta0_deg.to_radians(), design)?;
+    let theta0 = theta0_from_degrees("theta0_deg", theta0_deg).map_err(wren_error)?;
+    let d = design_of(theta0, design)?;
     let m = materials_of(Materials::TABLE1, materials)?;
     let settings = Settings {
         load_steps,
@@ -125,7 +129,11 @@ pub fn wren_fig3<'py>(
         ..Fig3Settings::default()
     };
     if let Some(t) = theta0_deg {
-        s.theta0 = t.iter().map(|x| x.to_radians()).collect();
+        s.theta0 = t
+            .iter()
+            .map(|&x| theta0_from_degrees("theta0_deg", x))
+            .collect::<Result<_, _>>()
+            .map_err(wren_error)?;
     }
     let curves = fig3_family(&s).map_err(wren_error)?;
     let k = curves.len();
@@ -322,8 +330,8 @@ pub fn wren_accuracy<'py>(
         sampling.dnu = d;
     }
     let mut ws = Workspace::table2();
-    ws.theta0.min = theta0_min_deg.to_radians();
-    ws.theta0.max = theta0_max_deg.to_radians();
+    ws.theta0.min = theta0_from_degrees("theta0_min_deg", theta0_min_deg).map_err(wren_error)?;
+    ws.theta0.max = theta0_from_degrees("theta0_max_deg", theta0_max_deg).map_err(wren_error)?;
     let c = py
         .detach(|| {
             condition14(

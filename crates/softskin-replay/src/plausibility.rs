@@ -46,7 +46,8 @@ pub fn implausible_positions(positions: &[Option<[f64; 3]>], seg: &Segment) -> O
     positions.iter().enumerate().find_map(|(i, p)| {
         let p = (*p)?;
         let r = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
-        (!(r <= bound)).then(|| {
+        // NaN is no position either
+        (r.is_nan() || r > bound).then(|| {
             format!(
                 "marker {} at {r:.3e} m from the mount: farther than the robot can reach ({bound:.3} m = {POSITION_BOUND} x (length + radius))",
                 i + 1

@@ -55,7 +55,7 @@
 use crate::chamber::{Design, Materials};
 use crate::identify::{DPHI_Z, DU_Z, NXI};
 use crate::measure::{sensitivities, Actuator, Sensitivity, NRHO};
-use crate::shell::Settings;
+use crate::shell::{check_cap, Settings};
 use crate::WrenError;
 use std::f64::consts::PI;
 
@@ -231,16 +231,45 @@ impl Workspace {
     }
 }
 
+/// Largest [`Sampling::theta0_levels`] (a count): 100 times the default 10.
+pub const MAX_THETA0_LEVELS: usize = 1_000;
+
+/// Largest [`Sampling::levels`] (a count): 10 times the default 2 (the
+/// corners); each of `t0, t_vw, w_vw, n` takes that many values, so a
+/// `theta0` costs up to `levels^4` designs.
+pub const MAX_LEVELS: usize = 20;
+
+/// Largest number of designs condition (14) evaluates,
+/// `theta0_levels * levels^4` (a count): 100 times the default 160. Each
+/// design costs one sensitivity analysis (about 15 ramps, ~8 ms with the
+/// default [`Settings`]): about 2 minutes at the cap.
+pub const MAX_DESIGNS: usize = 16_000;
+
+/// Largest number of [`Sampling::pressures`] (a count): 100 times the
+/// default 4.
+pub const MAX_PRESSURES: usize = 400;
+
+/// Largest number of [`Sampling::dnu`] values (a count): 100 times
+/// Fig. 6's 9 is 900; capped at 400 so that the map's cells (`designs *
+/// pressures * dnu`) stay within seconds to a minute at the caps.
+pub const MAX_DNU: usize = 400;
+
 /// How the workspace is sampled for condition (14) (module docs).
+/// [`Sampling::validate`] checks it, the counts against the `MAX_*` caps
+/// of this module; [`condition14`] calls it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Sampling {
-    /// Number of `theta0` values (uniform over the workspace's range).
+    /// Number of `theta0` values (uniform over the workspace's range), 1 to
+    /// [`MAX_THETA0_LEVELS`].
     pub theta0_levels: usize,
-    /// The pressures (Pa), each in `(0, P_max]`.
+    /// The pressures (Pa), each in `(0, P_max]`; 1 to [`MAX_PRESSURES`] of
+    /// them.
     pub pressures: Vec<f64>,
-    /// Levels of each of `t0`, `t_vw`, `w_vw`, `n` (2 = corners).
+    /// Levels of each of `t0`, `t_vw`, `w_vw`, `n` (2 = corners), 1 to
+    /// [`MAX_LEVELS`]; with `theta0_levels` at most [`MAX_DESIGNS`]
+    /// designs.
     pub levels: usize,
-    /// `dnu` values for the map (-).
+    /// `dnu` values for the map (-), at most [`MAX_DNU`].
     pub dnu: Vec<f64>,
     /// The `dnu` at which the worst-case corner is sought (-).
     pub reference_dnu: f64,
@@ -258,6 +287,66 @@ impl Default for Sampling {
             dnu: (0..=8).map(|k| 0.05 * k as f64).collect(),
             reference_dnu: 0.1,
         }
+    }
+}
+
+impl Sampling {
+    /// Checks the sampling: `theta0_levels` and `levels` at least 1 and at
+    /// most [`MAX_THETA0_LEVELS`], [`MAX_LEVELS`], their designs
+    /// `theta0_levels * levels^4` at most [`MAX_DESIGNS`], 1 to
+    /// [`MAX_PRESSURES`] positive finite pressures, at most [`MAX_DNU`]
+    /// `dnu` values, every `dnu` (and the reference) finite and `>= 0`.
+    /// The first offending field is named ([`WrenError::Invalid`], or
+    /// [`WrenError::TooLarge`] with the cap).
+    pub fn validate(&self) -> Result<(), WrenError> {
+        if self.theta0_levels == 0 {
+            return Err(WrenError::Invalid {
+                field: "theta0_levels",
+                value: 0.0,
+                reason: "need at least one theta0",
+            });
+        }
+        check_cap("theta0_levels", self.theta0_levels, MAX_THETA0_LEVELS)?;
+        if self.levels == 0 {
+            return Err(WrenError::Invalid {
+                field: "levels",
+                value: 0.0,
+                reason: "need at least one level",
+            });
+        }
+        check_cap("levels", self.levels, MAX_LEVELS)?;
+        let designs = self
+            .theta0_levels
+            .saturating_mul(self.levels.saturating_pow(4));
+        check_cap("designs (theta0_levels * levels^4)", designs, MAX_DESIGNS)?;
+        if self.pressures.is_empty() {
+            return Err(WrenError::Invalid {
+                field: "pressures",
+                value: 0.0,
+                reason: "need at least one pressure",
+            });
+        }
+        check_cap("pressures", self.pressures.len(), MAX_PRESSURES)?;
+        for &p in &self.pressures {
+            if !(p.is_finite() && p > 0.0) {
+                return Err(WrenError::Invalid {
+                    field: "pressures",
+                    value: p,
+                    reason: "pressures must be positive and finite",
+                });
+            }
+        }
+        check_cap("dnu", self.dnu.len(), MAX_DNU)?;
+        for &v in self.dnu.iter().chain([&self.reference_dnu]) {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(WrenError::Invalid {
+                    field: "dnu",
+                    value: v,
+                    reason: "dnu must be finite and >= 0",
+                });
+            }
+        }
+        Ok(())
     }
 }
 
@@ -356,6 +445,11 @@ fn coefficients(
 }
 
 /// Condition (14) over the sampled workspace (module docs).
+///
+/// Errors: invalid inaccuracies, materials, sampling
+/// ([`Sampling::validate`], the caps included) or settings
+/// ([`Settings::validate`]), a workspace without a manufacturable design,
+/// and the simulations' errors.
 pub fn condition14(
     workspace: &Workspace,
     sampling: &Sampling,
@@ -365,40 +459,16 @@ pub fn condition14(
 ) -> Result<Condition14, WrenError> {
     inaccuracies.validate()?;
     materials.validate()?;
-    if sampling.theta0_levels == 0 {
-        return Err(WrenError::Invalid {
-            field: "theta0_levels",
-            value: 0.0,
-            reason: "need at least one theta0",
-        });
+    sampling.validate()?;
+    // the ramps run to the highest sampled pressure (settings' own ignored)
+    let top = sampling.pressures.iter().fold(0.0_f64, |a, &p| a.max(p));
+    Settings {
+        pressure: top,
+        ..*settings
     }
-    if sampling.pressures.is_empty() {
-        return Err(WrenError::Invalid {
-            field: "pressures",
-            value: 0.0,
-            reason: "need at least one pressure",
-        });
-    }
-    for &p in &sampling.pressures {
-        if !(p.is_finite() && p > 0.0) {
-            return Err(WrenError::Invalid {
-                field: "pressures",
-                value: p,
-                reason: "pressures must be positive and finite",
-            });
-        }
-    }
-    for &v in sampling.dnu.iter().chain([&sampling.reference_dnu]) {
-        if !(v.is_finite() && v >= 0.0) {
-            return Err(WrenError::Invalid {
-                field: "dnu",
-                value: v,
-                reason: "dnu must be finite and >= 0",
-            });
-        }
-    }
+    .validate()?;
     let thetas = workspace.theta0.grid(sampling.theta0_levels);
-    let lv = sampling.levels.max(1);
+    let lv = sampling.levels;
     let (t0s, tvws, wvws, ns) = (
         workspace.t0.grid(lv),
         workspace.t_vw.grid(lv),

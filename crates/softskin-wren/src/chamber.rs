@@ -112,6 +112,34 @@ impl Design {
     }
 }
 
+/// The open range of the leg angle in degrees, `(0, 180)` deg, both ends
+/// excluded (90 deg = axial legs): the interfaces that take `theta0` in
+/// degrees (the CLI's `--theta0`, Python's `theta0_deg`) are checked
+/// against it by [`theta0_from_degrees`]. It is [`Design::validate`]'s
+/// `(0, pi)` rad.
+pub const THETA0_DEG_RANGE: (f64, f64) = (0.0, 180.0);
+
+/// A leg angle given in degrees, checked and converted to rad.
+///
+/// `theta0_deg` must be finite and lie strictly inside
+/// [`THETA0_DEG_RANGE`]; otherwise [`WrenError::Invalid`] names `field`
+/// (the caller's name for the angle, e.g. `"theta0_deg"`) with the value
+/// in degrees, as given.
+pub fn theta0_from_degrees(field: &'static str, theta0_deg: f64) -> Result<f64, WrenError> {
+    let (lo, hi) = THETA0_DEG_RANGE;
+    let rad = theta0_deg.to_radians();
+    // the second test catches a value just below 180 deg that rounds to pi
+    if theta0_deg.is_finite() && theta0_deg > lo && theta0_deg < hi && rad > 0.0 && rad < PI {
+        Ok(rad)
+    } else {
+        Err(WrenError::Invalid {
+            field,
+            value: theta0_deg,
+            reason: "the leg angle must lie strictly between 0 and 180 deg",
+        })
+    }
+}
+
 /// The constituents' elastic constants, the identification parameters `xi`
 /// of seed 002 section IV (Pa, -).
 #[derive(Clone, Copy, Debug, PartialEq)]

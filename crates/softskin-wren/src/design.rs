@@ -28,7 +28,7 @@
 use crate::accuracy::Workspace;
 use crate::chamber::{Design, Materials};
 use crate::measure::Ramp;
-use crate::shell::Settings;
+use crate::shell::{check_cap, Settings};
 use crate::WrenError;
 
 /// The paper's identified TangoBlackPlus moduli (section IV.C): `E_tb =
@@ -124,18 +124,42 @@ fn validate_goal(goal: &Goal) -> Result<(), WrenError> {
     Ok(())
 }
 
-/// Settings of [`search`].
+/// Largest coarse-grid level count of any one of `t0, theta0, t_vw, w_vw,
+/// n` in [`SearchSettings::levels`] (a count): 100 times the default 10 of
+/// `theta0`.
+pub const MAX_SEARCH_LEVELS: usize = 1_000;
+
+/// Largest coarse grid, the product of [`SearchSettings::levels`] (a count
+/// of designs): 100 times the default `3 x 10 x 3 x 3 x 8 = 2160`. Each
+/// grid design is one simulation (~0.3 ms with the default [`Settings`])
+/// and is kept for the ranking (~100 bytes): about a minute and 20 MB at
+/// the cap.
+pub const MAX_GRID_DESIGNS: usize = 216_000;
+
+/// Largest [`SearchSettings::refine`] (a count of compass searches): 100
+/// times the default 5; each is some 70 simulations with the defaults.
+pub const MAX_REFINE: usize = 500;
+
+/// Largest [`SearchSettings::refine_halvings`] (a count): 5 times the
+/// default 4; 20 halvings shrink the compass step to a millionth of the
+/// grid spacing, far below the printing accuracy.
+pub const MAX_REFINE_HALVINGS: usize = 20;
+
+/// Settings of [`search`]. [`SearchSettings::validate`] checks them, the
+/// counts against the `MAX_*` caps of this module; [`search`] calls it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SearchSettings {
     /// The workspace (its pressure range is ignored: the goal's is used).
     pub workspace: Workspace,
     /// The goal.
     pub goal: Goal,
-    /// Coarse-grid levels of `t0, theta0, t_vw, w_vw, n`.
+    /// Coarse-grid levels of `t0, theta0, t_vw, w_vw, n`: each 1 to
+    /// [`MAX_SEARCH_LEVELS`], their product at most [`MAX_GRID_DESIGNS`].
     pub levels: [usize; 5],
-    /// How many of the best distinct grid designs are refined.
+    /// How many of the best distinct grid designs are refined (at most
+    /// [`MAX_REFINE`]).
     pub refine: usize,
-    /// Halvings of the compass step.
+    /// Halvings of the compass step (at most [`MAX_REFINE_HALVINGS`]).
     pub refine_halvings: usize,
     /// How many designs to report.
     pub keep: usize,
@@ -156,6 +180,48 @@ impl Default for SearchSettings {
             keep: 10,
             shell: Settings::default(),
         }
+    }
+}
+
+/// The names of [`SearchSettings::levels`]' entries, in order.
+const LEVEL_FIELDS: [&str; 5] = [
+    "levels.t0",
+    "levels.theta0",
+    "levels.t_vw",
+    "levels.w_vw",
+    "levels.n",
+];
+
+impl SearchSettings {
+    /// Checks the settings: the goal (positive finite values), every
+    /// entry of `levels` 1 to [`MAX_SEARCH_LEVELS`] (named
+    /// `levels.t0`, ..., `levels.n`), their product at most
+    /// [`MAX_GRID_DESIGNS`], `refine` at most [`MAX_REFINE`],
+    /// `refine_halvings` at most [`MAX_REFINE_HALVINGS`], and the shell
+    /// settings ([`Settings::validate`], at the goal's pressure). The first
+    /// offending field is named ([`WrenError::Invalid`], or
+    /// [`WrenError::TooLarge`] with the cap).
+    pub fn validate(&self) -> Result<(), WrenError> {
+        validate_goal(&self.goal)?;
+        for (&l, field) in self.levels.iter().zip(LEVEL_FIELDS) {
+            if l == 0 {
+                return Err(WrenError::Invalid {
+                    field,
+                    value: 0.0,
+                    reason: "every grid needs at least one level",
+                });
+            }
+            check_cap(field, l, MAX_SEARCH_LEVELS)?;
+        }
+        let grid = self.levels.iter().fold(1usize, |a, &l| a.saturating_mul(l));
+        check_cap("levels (grid designs)", grid, MAX_GRID_DESIGNS)?;
+        check_cap("refine", self.refine, MAX_REFINE)?;
+        check_cap("refine_halvings", self.refine_halvings, MAX_REFINE_HALVINGS)?;
+        Settings {
+            pressure: self.goal.pressure,
+            ..self.shell
+        }
+        .validate()
     }
 }
 
@@ -185,16 +251,13 @@ fn same(a: &Design, b: &Design) -> bool {
 }
 
 /// Searches the workspace (module docs).
+///
+/// Errors: invalid materials, settings that fail
+/// [`SearchSettings::validate`] (the caps included), and the simulations'
+/// errors other than divergence (a diverged design is counted, not ranked).
 pub fn search(materials: &Materials, settings: &SearchSettings) -> Result<Search, WrenError> {
     materials.validate()?;
-    validate_goal(&settings.goal)?;
-    if settings.levels.contains(&0) {
-        return Err(WrenError::Invalid {
-            field: "levels",
-            value: 0.0,
-            reason: "every grid needs at least one level",
-        });
-    }
+    settings.validate()?;
     let w = &settings.workspace;
     let [l_t0, l_th, l_tvw, l_wvw, l_n] = settings.levels;
     let mut out = Search {

@@ -33,6 +33,7 @@
 //!
 //! Units: m and rad.
 
+use crate::shell::check_cap;
 use crate::WrenError;
 use std::f64::consts::PI;
 
@@ -119,6 +120,15 @@ pub struct Fig3Curve {
     pub points: Vec<OutputMotion>,
 }
 
+/// Largest [`Fig3Settings::points`] per curve (a count): 100 times the
+/// default 41.
+pub const MAX_FIG3_POINTS: usize = 4_100;
+
+/// Largest number of points of a whole family, curves times points (a
+/// count): 100 times the default `9 x 41`, about 12 MB of
+/// [`OutputMotion`].
+pub const MAX_FIG3_TOTAL: usize = 36_900;
+
 /// Settings of [`fig3_family`]: the figure's defaults are
 /// `L = 40 mm`, `R = 12 mm`, `theta0 = 5, 15, ..., 85` degrees,
 /// `phi_z` from 0 to -40 degrees.
@@ -132,7 +142,8 @@ pub struct Fig3Settings {
     pub theta0: Vec<f64>,
     /// Last rotation of each curve (rad; Fig. 3: -40 degrees).
     pub phi_end: f64,
-    /// Points per curve (>= 2).
+    /// Points per curve (2 to [`MAX_FIG3_POINTS`]; curves times points at
+    /// most [`MAX_FIG3_TOTAL`]).
     pub points: usize,
 }
 
@@ -153,6 +164,10 @@ impl Default for Fig3Settings {
 /// The family of output paths of Fig. 3 as data (seed 002 eq. 4 with
 /// `L_B = L / sin(theta0)`). A curve stops early if the branch ends before
 /// `phi_end` (only possible for `phi_end` of the sign of `cos theta0`).
+///
+/// Errors: a bad length or leg angle, fewer than 2 points, more than
+/// [`MAX_FIG3_POINTS`] points or [`MAX_FIG3_TOTAL`] in all
+/// ([`WrenError::TooLarge`]).
 pub fn fig3_family(settings: &Fig3Settings) -> Result<Vec<Fig3Curve>, WrenError> {
     check_positive("length", settings.length)?;
     if settings.points < 2 {
@@ -162,6 +177,12 @@ pub fn fig3_family(settings: &Fig3Settings) -> Result<Vec<Fig3Curve>, WrenError>
             reason: "must be at least 2",
         });
     }
+    check_cap("points", settings.points, MAX_FIG3_POINTS)?;
+    check_cap(
+        "points (all curves)",
+        settings.points.saturating_mul(settings.theta0.len()),
+        MAX_FIG3_TOTAL,
+    )?;
     let mut out = Vec::with_capacity(settings.theta0.len());
     for &theta0 in &settings.theta0 {
         check_angle(theta0)?;

@@ -23,7 +23,15 @@
 //!
 //! Everything is SI: m, Pa, rad. (The paper's tables are in mm, MPa, bar and
 //! degrees; [`chamber::Design::table1`] and [`chamber::Materials::TABLE1`]
-//! hold its Table I converted.)
+//! hold its Table I converted; [`chamber::theta0_from_degrees`] checks and
+//! converts a leg angle given in degrees, as the CLI and Python take it.)
+//!
+//! Sizes that set the work of a run (load steps and nodes of [`shell`],
+//! the sampling of [`accuracy`], the grid and refinement of [`design`], the
+//! points of [`kinematics::fig3_family`]) have documented caps, the `MAX_*`
+//! constants next to the settings; the settings' `validate` methods check
+//! them before anything is allocated ([`WrenError::TooLarge`] names the
+//! field, its value and the cap).
 //!
 //! ```
 //! use softskin_wren::{chamber::{Design, Materials}, shell::{simulate, Settings}};
@@ -58,6 +66,19 @@ pub enum WrenError {
         value: f64,
         /// What is required of it.
         reason: &'static str,
+    },
+    /// A size (a count of load steps, nodes, grid levels, samples or
+    /// points) above its documented cap: the `MAX_*` constants of
+    /// [`shell`], [`accuracy`], [`design`] and [`kinematics`]. The caps keep
+    /// every run's memory well under 1 GiB and its time within minutes.
+    #[error("{field} = {value} is above its cap of {cap}")]
+    TooLarge {
+        /// The offending field (or product of fields).
+        field: &'static str,
+        /// Its value (a count; a product saturates at `usize::MAX`).
+        value: usize,
+        /// The cap (the same count's unit).
+        cap: usize,
     },
     /// Eq. 4 has no real solution: the rotation is past the end of the
     /// output path's branch.

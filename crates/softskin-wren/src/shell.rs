@@ -63,7 +63,7 @@
 //! current (non-uniform) node positions; on a uniform grid the second
 //! derivative is eq. 11's and the first differs from it at order `dz`.
 //!
-//! # The consistent reading (issue 7: Fig. 5)
+//! # The consistent reading (Fig. 5)
 //!
 //! Orgill and Wilson's scheme is an updated-Lagrangian rate form: every
 //! increment is a small strain on the geometry of step `i-1`. Read that
@@ -125,13 +125,25 @@
 use crate::chamber::{Design, Materials, Orthotropic};
 use crate::WrenError;
 
+/// Largest number of load steps `I` a run accepts (a count): 100 times the
+/// paper's `I = 200`. A run's series hold `3 (I + 1)` f64 (0.5 MB at the
+/// cap); with `J = 21` nodes a run at the cap takes about 0.1 s.
+pub const MAX_LOAD_STEPS: usize = 20_000;
+
+/// Largest number of nodes `J` along the wall a run accepts (a count): 100
+/// times the paper's `J = 21`. The wall's state is about 20 `J` f64 (0.3 MB
+/// at the cap); a run costs `I J` node updates, about 4e7 (seconds) at
+/// both caps.
+pub const MAX_NODES: usize = 2_100;
+
 /// Settings of the incremental scheme (seed 002 section III.B: `I = 200`,
-/// `J = 21`).
+/// `J = 21`). [`Settings::validate`] checks them (also against
+/// [`MAX_LOAD_STEPS`] and [`MAX_NODES`]); [`simulate`] calls it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
-    /// Number of load steps `I` (>= 1).
+    /// Number of load steps `I` (1 to [`MAX_LOAD_STEPS`]).
     pub load_steps: usize,
-    /// Number of nodes `J` along the wall (>= 3).
+    /// Number of nodes `J` along the wall (3 to [`MAX_NODES`]).
     pub nodes: usize,
     /// Final gauge pressure `P` (Pa).
     pub pressure: f64,
@@ -230,6 +242,37 @@ impl Default for Settings {
 }
 
 impl Settings {
+    /// Checks the counts and the pressure: `1 <= load_steps <=`
+    /// [`MAX_LOAD_STEPS`], `3 <= nodes <=` [`MAX_NODES`] and a finite
+    /// `pressure`; the first offending field is named
+    /// ([`WrenError::Invalid`], or [`WrenError::TooLarge`] with the cap).
+    pub fn validate(&self) -> Result<(), WrenError> {
+        if self.load_steps < 1 {
+            return Err(WrenError::Invalid {
+                field: "load_steps",
+                value: self.load_steps as f64,
+                reason: "need at least one load step",
+            });
+        }
+        check_cap("load_steps", self.load_steps, MAX_LOAD_STEPS)?;
+        if self.nodes < 3 {
+            return Err(WrenError::Invalid {
+                field: "nodes",
+                value: self.nodes as f64,
+                reason: "need at least three nodes",
+            });
+        }
+        check_cap("nodes", self.nodes, MAX_NODES)?;
+        if !self.pressure.is_finite() {
+            return Err(WrenError::Invalid {
+                field: "pressure",
+                value: self.pressure,
+                reason: "must be finite",
+            });
+        }
+        Ok(())
+    }
+
     /// The consistent reading of the module docs ("The consistent
     /// reading"): the strain along the deformed meridian
     /// ([`Meridian::ArcLength`]) and the rotation integrated along it
@@ -247,7 +290,7 @@ impl Settings {
     /// Eqs. 9 and 10 as printed: the strain on the axial projection
     /// ([`Meridian::Projected`]) and the top's rotation `u_theta / R0`
     /// ([`Twist::Node`]), stresses as eq. 6; `I = 200`, `J = 21`, 1 bar.
-    /// The default before issue 7; kept for comparison (its zero-translation
+    /// The default of earlier versions; kept for comparison (its zero-translation
     /// angle drifts from 49.8 to 63.8 deg between 0.2 and 1 bar).
     pub fn printed() -> Self {
         Self {
@@ -311,34 +354,18 @@ impl Simulation {
 
 /// Runs seed 002's incremental finite-difference model (eqs. 5-11) for one
 /// design, one material set and one pressure ramp.
+///
+/// Errors: an invalid design or material set, settings that fail
+/// [`Settings::validate`] (counts beyond their caps included), and
+/// [`WrenError::Diverged`].
 pub fn simulate(
     design: &Design,
     materials: &Materials,
     settings: &Settings,
 ) -> Result<Simulation, WrenError> {
     let material = Orthotropic::homogenise(design, materials)?;
+    settings.validate()?;
     let (ni, nj) = (settings.load_steps, settings.nodes);
-    if ni < 1 {
-        return Err(WrenError::Invalid {
-            field: "load_steps",
-            value: ni as f64,
-            reason: "need at least one load step",
-        });
-    }
-    if nj < 3 {
-        return Err(WrenError::Invalid {
-            field: "nodes",
-            value: nj as f64,
-            reason: "need at least three nodes",
-        });
-    }
-    if !settings.pressure.is_finite() {
-        return Err(WrenError::Invalid {
-            field: "pressure",
-            value: settings.pressure,
-            reason: "must be finite",
-        });
-    }
     let dp = settings.pressure / ni as f64;
     let dz0 = design.l0 / (nj - 1) as f64;
     let r0 = design.r0;
@@ -510,6 +537,15 @@ pub fn simulate(
         theta: fib_s.iter().zip(&fib_c).map(|(s, c)| s.atan2(*c)).collect(),
     };
     Ok(out)
+}
+
+/// `value <= cap`, else [`WrenError::TooLarge`] naming `field`.
+pub(crate) fn check_cap(field: &'static str, value: usize, cap: usize) -> Result<(), WrenError> {
+    if value <= cap {
+        Ok(())
+    } else {
+        Err(WrenError::TooLarge { field, value, cap })
+    }
 }
 
 /// Slope and second derivative of `u_r(z)` at node `j` on the current node

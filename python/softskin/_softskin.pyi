@@ -3,6 +3,13 @@
 Array arguments accept anything ``numpy.asarray`` accepts with a real
 dtype (copied: views and non-contiguous arrays are fine); arrays returned
 are new float64 arrays (bool arrays where noted).
+
+Sizes: a count given as an argument has a documented cap (``MAX_RIM_MARKERS``,
+``MAX_CENTERLINE_POINTS``), over which the call raises ``ValueError`` naming
+the argument, its value and the cap. Buffers sized by array arguments (their
+copies, and one result row per input row) are allocated fallibly: when the
+system will not give one (e.g. under ``ulimit -v``), the call raises
+``MemoryError`` naming the argument and the bytes asked for; it never aborts.
 """
 
 import os
@@ -18,6 +25,8 @@ __all__ = [
     "ConvergenceError",
     "Estimate",
     "Estimator",
+    "MAX_CENTERLINE_POINTS",
+    "MAX_RIM_MARKERS",
     "Material",
     "MechanicsResult",
     "Model",
@@ -37,6 +46,10 @@ __all__ = [
     "wren_simulate",
 ]
 __version__: str
+MAX_RIM_MARKERS: int
+"""Most markers ``Model.rim_markers(n)`` places: 2**20 (a 16 MiB result)."""
+MAX_CENTERLINE_POINTS: int
+"""Most points ``Model.centerline(state, n)`` computes: 2**20 (a 24 MiB result)."""
 
 _Array = npt.NDArray[np.float64]
 _Bools = npt.NDArray[np.bool_]
@@ -83,7 +96,10 @@ class Model:
     """A segment model: a validated model file and its core segment."""
 
     @staticmethod
-    def load(name_or_path: _Path) -> "Model": ...
+    def load(name_or_path: _Path) -> "Model":
+        """A preset by name, or a model file (TOML; JSON for ``.json``).
+        Neither a preset nor an existing file: ``FileNotFoundError`` naming
+        the argument and listing the presets."""
     @staticmethod
     def from_dict(d: Dict[str, object]) -> "Model": ...
     @staticmethod
@@ -126,15 +142,22 @@ class Model:
     ) -> MechanicsResult: ...
     def mechanics_batch(
         self, pressures: npt.ArrayLike, warm_start: bool = True, strict: bool = False
-    ) -> _Array: ...
+    ) -> _Array:
+        """States ``(N, 4)`` for pressure rows ``(N, n_actuators)``; the copy
+        of ``pressures`` and the result (32 B a row) are allocated
+        fallibly (``MemoryError`` naming ``pressures``)."""
     def sensor_lengths(
         self, state: npt.ArrayLike, pressures: Optional[npt.ArrayLike] = None
     ) -> _Array: ...
     def top_points(
         self, state: npt.ArrayLike, points: Optional[npt.ArrayLike] = None
     ) -> _Array: ...
-    def rim_markers(self, n: int = 8) -> _Array: ...
-    def centerline(self, state: npt.ArrayLike, n: int = 21) -> _Array: ...
+    def rim_markers(self, n: int = 8) -> _Array:
+        """``(n, 2)`` rim marker references (m); ``n <= MAX_RIM_MARKERS``
+        (else ``ValueError``)."""
+    def centerline(self, state: npt.ArrayLike, n: int = 21) -> _Array:
+        """``(n, 3)`` centerline points (m); ``n <= MAX_CENTERLINE_POINTS``
+        (else ``ValueError``)."""
     def sensitivity(self, state: npt.ArrayLike, pressures: npt.ArrayLike) -> _Array: ...
 
 @final

@@ -96,3 +96,26 @@ def test_errors(model, run):
         softskin.estimate_batch(model, L, pressures=P[:3])
     with pytest.raises(ValueError, match=r"expected shape \(N, 4\)"):
         softskin.estimate_batch(model, L[0])
+
+
+@pytest.mark.parametrize("log", ["parallel-dragonskin10-sweep", "twisting-dragonskin10-sweep"])
+def test_identical_rows_give_equal_finite_estimates(root, log):
+    # issue 13: one row of a fixture log repeated 12 times gave NaN for 6 of
+    # them (every warm tick), with and without the pressures
+    data = softskin.read_log(root / "fixtures" / "logs" / f"{log}.mcap")
+    model = data["model"] or softskin.Model.load(log.rsplit("-", 1)[0])
+    lengths = data["/skin/sensors"]["lengths"]
+    pressures = data["/skin/pressures"]["pressures"]
+    for i in [0, len(lengths) // 2]:
+        L = np.repeat(lengths[i : i + 1], 12, axis=0)
+        P = np.repeat(pressures[i : i + 1], 12, axis=0)
+        for kw in [{}, {"pressures": P}]:
+            Q, C = softskin.estimate_batch(model, L, **kw)
+            assert np.isfinite(Q).all(), (log, i, kw.keys(), np.isnan(Q).any(axis=1))
+            # the same data and a prior centred on the last estimate: the same MAP
+            sd = np.sqrt(np.diagonal(C, axis1=-2, axis2=-1))
+            assert np.all(np.abs(Q - Q[0]) <= 1e-2 * sd + 1e-9), (log, i, Q - Q[0], sd)
+    # a tick-by-tick Estimator agrees
+    est = softskin.Estimator(model)
+    states = [est.estimate(lengths[0]).state for _ in range(12)]
+    np.testing.assert_allclose(states, np.repeat(states[:1], 12, axis=0), atol=1e-6)

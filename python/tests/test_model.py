@@ -214,7 +214,7 @@ def test_with_set_strain_stiffening_bends_less(model):
 
 
 def test_load_errors(tmp_path):
-    with pytest.raises(FileNotFoundError, match="no preset of that name.*parallel-dragonskin10"):
+    with pytest.raises(FileNotFoundError, match="neither a preset nor.*parallel-dragonskin10"):
         softskin.Model.load("parallel-dragonskin1")
     with pytest.raises(OSError):
         softskin.Model.load(tmp_path)  # a directory
@@ -222,6 +222,46 @@ def test_load_errors(tmp_path):
     bad.write_text("name = ")
     with pytest.raises(ValueError, match="invalid TOML model file"):
         softskin.Model.load(bad)
+
+
+def test_a_name_that_is_neither_a_preset_nor_a_file_lists_the_presets(tmp_path):
+    # issue 13: a typo in a preset name said only "No such file or directory"
+    for arg in ["parallel-dragonskn10", str(tmp_path / "missing.toml")]:
+        with pytest.raises(FileNotFoundError) as e:
+            softskin.Model.load(arg)
+        msg = str(e.value)
+        assert msg.startswith(f'"{arg}" is neither a preset nor an existing model file; the presets are '), msg
+        assert all(name in msg for name in softskin.presets()), msg
+        assert "os error" not in msg
+    # diagnose's model= says the same, with the argument's name (one rule, in softskin-model)
+    with pytest.raises(FileNotFoundError, match=r'model: "parallel-dragonskn10" is neither a preset nor an existing model file.*twisting-ecoflex0050'):
+        softskin.diagnose(pressures=np.zeros((3, 4)), sensors=np.full((3, 4), 0.09),
+                          markers=np.zeros((3, 1, 3)), marker_refs=np.zeros((1, 2)),
+                          model="parallel-dragonskn10")
+
+
+def test_physically_meaningless_models_name_the_field(model):
+    # issue 13: accepted without a word before
+    d = model.to_dict()
+    for p in d["paths"]:
+        p["sensor"]["ogden_mu"] = [-v for v in p["sensor"]["ogden_mu"]]
+    with pytest.raises(ValueError, match=r"paths\[0\]\.sensor\.ogden_mu: the sensor law is not stable.*E0"):
+        softskin.Model.from_dict(d)
+    d = model.to_dict()
+    d["paths"][1]["sensor"]["ogden_alpha"] = [0.0, 0.0, 0.0]
+    with pytest.raises(ValueError, match=r"paths\[1\]\.sensor\.ogden_alpha: must not all be 0"):
+        softskin.Model.from_dict(d)
+    d = model.to_dict()
+    d["paths"][3]["actuator"]["coefficients"] = [0.0] * 5
+    with pytest.raises(ValueError, match=r"paths\[3\]\.actuator\.coefficients: must not all be 0.*no force"):
+        softskin.Model.from_dict(d)
+    # the same through with_set and TOML text
+    with pytest.raises(ValueError, match=r"paths\[2\]\.actuator\.coefficients"):
+        model.with_set("paths[2].actuator.coefficients=[0, 0, 0, 0, 0]")
+    text = model.to_toml().replace("ogden_alpha = [7.8766, 0.6886, 0.6886]", "ogden_alpha = [0.0, 0.0, 0.0]", 1)
+    assert text != model.to_toml()
+    with pytest.raises(ValueError, match=r"paths\[0\]\.sensor\.ogden_alpha"):
+        softskin.Model.from_toml(text)
 
 
 def test_invalid_values_name_the_field(model):

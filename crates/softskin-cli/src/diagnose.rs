@@ -74,6 +74,9 @@ pub struct Args {
     /// Print the JSON report instead of text.
     #[arg(long)]
     pub json: bool,
+    /// Replace --report / --write-model files that exist (never the log or the model file).
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// A log read as a dataset, with its starting model and where each came from.
@@ -116,9 +119,7 @@ pub(crate) fn inputs(
         return Err(CliError::Input(format!("{}: no such file", log.display())));
     }
     let given = match model {
-        Some(m) => Some(
-            softskin_model::load(m).map_err(|e| CliError::Input(format!("--model {m}: {e}")))?,
-        ),
+        Some(m) => Some(crate::simulate::load_model(m)?),
         None => None,
     };
     let l = softskin_replay::read_log(log).map_err(input_error)?;
@@ -216,20 +217,47 @@ pub(crate) fn fit_error(e: FitError) -> CliError {
     }
 }
 
-/// Writes `bytes` to `path` through a temporary file beside it, renamed
-/// onto it at the end (an existing file is replaced only when complete).
-pub(crate) fn write_atomic(path: &Path, bytes: &[u8], what: &str) -> Result<(), CliError> {
-    let tmp = softskin_replay::writer::temp_path(path);
-    let fail = |e: std::io::Error| CliError::Failed(format!("{what} {}: {e}", path.display()));
-    if let Err(e) = std::fs::write(&tmp, bytes) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(fail(e));
+/// Checks, before the run, that the outputs may be written: neither is the
+/// log or the model file, nor each other, nor a device or a folder, and an
+/// existing one only with `--force` ([`softskin_files::check_output`]).
+fn check_outputs(args: &Args) -> Result<(), CliError> {
+    let mut inputs: Vec<&Path> = vec![&args.data.log];
+    if let Some(m) = args.data.model.as_deref().map(Path::new) {
+        if m.is_file() {
+            inputs.push(m);
+        }
     }
-    if let Err(e) = std::fs::rename(&tmp, path) {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(fail(e));
+    let overwrite = if args.force {
+        softskin_files::Overwrite::Replace
+    } else {
+        softskin_files::Overwrite::Refuse
+    };
+    let outputs = [
+        ("--report", &args.report),
+        ("--write-model", &args.write_model),
+    ];
+    for (flag, p) in outputs {
+        if let Some(p) = p {
+            softskin_files::check_output(p, &inputs, overwrite)
+                .map_err(|e| CliError::Input(format!("{flag} {e}")))?;
+        }
+    }
+    if let (Some(a), Some(b)) = (&args.report, &args.write_model) {
+        if a == b {
+            return Err(CliError::Input(format!(
+                "--report and --write-model are the same file {}",
+                a.display()
+            )));
+        }
     }
     Ok(())
+}
+
+/// Writes `bytes` to `path` whole or not at all ([`softskin_files::write_atomic`]).
+pub(crate) fn write_atomic(path: &Path, bytes: &[u8], what: &str) -> Result<(), CliError> {
+    softskin_files::write_atomic(path, bytes)
+        .map(|_| ())
+        .map_err(|e| CliError::Failed(format!("{what} {e}")))
 }
 
 /// `value` (a serde report) with an `input` object: the log, where the
@@ -285,6 +313,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         )));
     }
     let effects = effect_names(&args.effects)?;
+    check_outputs(args)?;
     let inp = args.data.load()?;
     let settings = DiagnoseSettings {
         folds: args.data.folds,

@@ -139,8 +139,7 @@ fn short(x: f64) -> String {
 
 /// Loads a preset or model file into a segment, and its names of paths.
 pub fn load_segment(model: &str) -> Result<(Segment, Vec<String>), CliError> {
-    let file = softskin_model::load(model)
-        .map_err(|e| CliError::Input(format!("--model {model}: {e}")))?;
+    let file = crate::simulate::load_model(model)?;
     let seg = file
         .to_segment()
         .map_err(|e| CliError::Input(format!("--model {model}: {e}")))?;

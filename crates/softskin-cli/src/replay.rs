@@ -128,6 +128,10 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         opts.estimator.mechanics_prior,
     )?;
     softskin_files::check_input(&args.input).map_err(|e| CliError::Input(e.to_string()))?;
+    if let Some(m) = &args.model {
+        // before anything is printed: a bad --model is the whole answer
+        crate::simulate::load_model(m)?;
+    }
     let output = args
         .output
         .clone()

@@ -61,10 +61,18 @@ pub(crate) fn input_error(e: ReplayError) -> CliError {
     }
 }
 
+/// `--model NAME` loaded (a preset or a model file); the error names the flag
+/// once (a name that is neither lists the presets).
+pub(crate) fn load_model(name: &str) -> Result<softskin_model::ModelFile, CliError> {
+    softskin_model::load(name).map_err(|e| match e {
+        softskin_model::ModelError::NoSuchModel { .. } => CliError::Input(format!("--model {e}")),
+        _ => CliError::Input(format!("--model {name}: {e}")),
+    })
+}
+
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
-    let model = softskin_model::load(&args.model)
-        .map_err(|e| CliError::Input(format!("--model {}: {e}", args.model)))?;
+    let model = load_model(&args.model)?;
     let opts = SimulateOptions {
         protocol: args.protocol,
         noise: args.noise * 1e-3,

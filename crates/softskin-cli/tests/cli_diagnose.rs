@@ -233,15 +233,15 @@ fn bad_inputs_give_one_line_and_a_non_zero_exit() {
         one_line_error(code, &err, 2, &["actuator"]);
     }
     let (code, _, err) = softskin(&["diagnose", s(&log), "--model", "no-such-preset"]);
-    one_line_error(code, &err, 2, &["--model no-such-preset"]);
+    one_line_error(code, &err, 2, &["--model \"no-such-preset\"", "the presets are"]);
     let (code, _, err) = softskin(&["diagnose", s(&log), "--folds", "1"]);
     one_line_error(code, &err, 2, &["--folds"]);
     let (code, _, err) = softskin(&["diagnose", s(&log), "--sensor-noise=-1"]);
     one_line_error(code, &err, 2, &["--sensor-noise"]);
-    // an output that cannot be written: exit 1, nothing left behind
+    // an output that cannot be written: refused before the run, nothing left behind
     let report = d.join("no-such-dir").join("r.json");
     let (code, _, err) = softskin(&["diagnose", s(&log), "--report", s(&report)]);
-    error_after_progress(code, &err, 1, "diagnose", &["--report", "r.json"]);
+    one_line_error(code, &err, 2, &["--report", "r.json", "does not exist"]);
     assert!(!d.join("no-such-dir").exists());
 }
 

@@ -392,3 +392,55 @@ fn a_model_of_another_skin_is_warned_about() {
         "{err}"
     );
 }
+
+#[test]
+fn diagnose_outputs_are_checked_before_the_run() {
+    let d = dir("diagnose");
+    let log = log_in(&d);
+    let before = std::fs::read(&log).unwrap();
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--report", s(&log)]);
+    one_error_line(code, &err, "--report");
+    assert!(err.contains("is the input"), "{err}");
+    assert_eq!(std::fs::read(&log).unwrap(), before);
+    let old = d.join("model.toml");
+    std::fs::write(&old, b"an earlier calibration").unwrap();
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--write-model", s(&old)]);
+    one_error_line(code, &err, "exists (--force to overwrite it)");
+    assert_eq!(std::fs::read(&old).unwrap(), b"an earlier calibration");
+    let r = d.join("r.json");
+    let (code, _, err) = softskin(&[
+        "diagnose",
+        s(&log),
+        "--report",
+        s(&r),
+        "--write-model",
+        s(&r),
+    ]);
+    one_error_line(code, &err, "the same file");
+}
+
+#[test]
+fn a_preset_typo_lists_the_presets_once() {
+    for cmd in [
+        vec![
+            "mechanics",
+            "--model",
+            "parallel-dragonskn10",
+            "--pressures",
+            "0,0,0,0",
+        ],
+        vec![
+            "simulate",
+            "--model",
+            "parallel-dragonskn10",
+            "--protocol",
+            "sweep",
+            "-o",
+            "/tmp/never.mcap",
+        ],
+    ] {
+        let (code, _, err) = softskin(&cmd);
+        one_error_line(code, &err, "parallel-dragonskin10, parallel-smoothsil936");
+        assert_eq!(err.matches("parallel-dragonskn10").count(), 1, "{err}");
+    }
+}

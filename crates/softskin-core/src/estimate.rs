@@ -76,7 +76,9 @@ pub struct Settings {
     /// information from it.
     pub drop_flagged: bool,
     /// Relative eigenvalue threshold under which a direction counts as not
-    /// pinned down by the data.
+    /// pinned down: by the data (the estimate's `data_rank`), and, for a
+    /// warm tick's linearised start, by the data and the priors (the start
+    /// does not move along such a direction).
     pub rank_tolerance: f64,
     /// The least-squares solver's settings (loss and robust rows are set by
     /// the estimator).
@@ -645,6 +647,7 @@ impl Estimator {
                 &walk,
                 &mech,
                 self.settings.sensor_noise,
+                self.settings.rank_tolerance,
             ),
             _ => None,
         };
@@ -924,9 +927,15 @@ fn linear_fit(
 
 /// The MAP of a tick under the linearised sensor model `fit` (the priors
 /// are linear already): `x0 = x + (J^T W J + prior)^-1 J^T W (y - l)`, with
-/// the last tick's robust weights. The components a feature pins stay put.
-/// `None` when the normal matrix is not positive definite or `x0` is not a
-/// usable state.
+/// the last tick's robust weights. The components a feature pins stay put,
+/// and so do the directions the normal matrix does not pin (an eigenvalue at
+/// most `rank_tolerance` times the largest: the inverse is the
+/// pseudo-inverse). Such a direction is one the sensors do not see and the
+/// walk prior does not hold (after a tick with no prior: its covariance is
+/// unbounded there); along it both the gradient and the curvature are
+/// rounding, and their ratio (identical samples: 0/0) would throw the start
+/// anywhere (issue 13). `None` when the matrix is not finite or `x0` is not
+/// a usable state.
 #[allow(clippy::too_many_arguments)]
 fn predict_start(
     seg: &Segment,
@@ -938,6 +947,7 @@ fn predict_start(
     walk: &Option<(Vector4<f64>, Matrix4<f64>)>,
     mech: &Option<(Vector4<f64>, Vector4<f64>)>,
     sigma: f64,
+    rank_tolerance: f64,
 ) -> Option<State> {
     let x = fit.x;
     let mut a = Matrix4::zeros();
@@ -982,7 +992,8 @@ fn predict_start(
             b[i] = 0.0;
         }
     }
-    let step = a.cholesky()?.solve(&b);
+    // not a Cholesky solve: it "succeeds" on a numerically singular matrix
+    let step = covariance_analysis(&a, rank_tolerance)?.pseudo_inverse * b;
     let q = State::from_vector(&(x + step));
     (q.is_finite() && q.lambda > 1e-3).then_some(q)
 }

@@ -481,3 +481,77 @@ fn warm_ticks_start_from_the_linearised_estimate() {
         );
     }
 }
+
+/// Issue 13: a series of identical samples (a robot at rest) gave an
+/// estimate on every other tick only. A tick without pressures on a cold
+/// start has no prior, and a parallel skin's sensors do not see the twist:
+/// its covariance is unbounded along that direction, so the next tick's
+/// random-walk prior pins it by ~1e-12. The warm start, one Gauss-Newton
+/// step of the linearised sensor model, then divided a gradient that is
+/// rounding along that direction by a curvature that is rounding too
+/// (identical samples: 0/0), jumped thousands of state units away, and the
+/// solve ran out of iterations; the batch restarted cold, and so on.
+#[test]
+fn identical_consecutive_samples_give_equal_finite_estimates() {
+    // a measurement noise pattern of about 1 sigma, the same every tick
+    const NOISE: [f64; 8] = [0.3, -0.7, 0.5, 1.1, -0.2, 0.9, 0.1, -0.4];
+    let mut warm_ticks = 0;
+    let mut unknown_pressure_cases = 0;
+    for (name, seg) in common::all_presets(Features::ALL) {
+        for p in grid(seg.max_pressure()) {
+            let (_, mut l) = lengths(&seg, &p);
+            for (v, e) in l.iter_mut().zip(NOISE) {
+                *v += 1e-4 * e;
+            }
+            let at_rest = p.iter().all(|&x| x == 0.0);
+            for known in [true, false] {
+                let mut est = Estimator::new(seg, Settings::default()).unwrap();
+                let tick = |est: &mut Estimator| {
+                    est.estimate(&Measurement {
+                        lengths: &l,
+                        valid: None,
+                        pressures: known.then_some(&p[..]),
+                    })
+                };
+                // Without the pressures a pressurised skin may not be fitted
+                // at all (the model takes them as zero): the cold tick says
+                // so, and then every tick does. At rest it must be fitted.
+                let first = match tick(&mut est) {
+                    Ok(e) => e,
+                    Err(e) if !known && !at_rest => {
+                        assert!(matches!(e, EstimateError::NotConverged { .. }));
+                        continue;
+                    }
+                    Err(e) => panic!("{name} {p:?} pressures known {known}: tick 0: {e}"),
+                };
+                if !known {
+                    unknown_pressure_cases += 1;
+                }
+                for i in 1..12 {
+                    let e = tick(&mut est).unwrap_or_else(|e| {
+                        panic!("{name} {p:?} pressures known {known}: tick {i}: {e}")
+                    });
+                    warm_ticks += 1;
+                    assert!(e.state.is_finite(), "{name} {p:?}: tick {i}");
+                    // the same data and a prior centred on the last estimate:
+                    // the same MAP, to the solver's stop (1e-5 of a sigma or so)
+                    let (a, b) = (e.state.to_vector(), first.state.to_vector());
+                    for k in 0..4 {
+                        let sd = e.covariance[(k, k)].sqrt();
+                        assert!(
+                            (a[k] - b[k]).abs() <= 1e-2 * sd + 1e-9,
+                            "{name} {p:?} pressures known {known}: tick {i} state[{k}] \
+                             {} vs {} (sd {sd})",
+                            a[k],
+                            b[k]
+                        );
+                    }
+                }
+            }
+        }
+    }
+    // the test is not vacuous: at rest, and some pressurised cases, without
+    // the pressures (the case of the issue), on every preset
+    assert!(unknown_pressure_cases >= 2 * common::all_presets(Features::ALL).len());
+    assert!(warm_ticks >= 11 * 200, "{warm_ticks}");
+}

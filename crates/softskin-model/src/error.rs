@@ -45,9 +45,23 @@ pub enum ModelError {
     /// No preset of this name (see [`crate::preset_names`]).
     #[error(
         "unknown preset {0:?}; the presets are {names}",
-        names = crate::presets::preset_names().join(", ")
+        names = crate::presets::preset_list()
     )]
     UnknownPreset(String),
+    /// [`crate::load`]'s argument is neither a preset's name nor the path of
+    /// an existing file (a typo in a preset name, or a missing file): the
+    /// message names the argument and lists the presets.
+    #[error(
+        "{name:?} is neither a preset nor an existing model file; the presets are {names}",
+        names = crate::presets::preset_list()
+    )]
+    NoSuchModel {
+        /// The argument, as given.
+        name: String,
+        /// The operating system's error on opening it as a file (not found).
+        #[source]
+        source: std::io::Error,
+    },
     /// The core refused the model (not expected after validation).
     #[error(transparent)]
     Core(#[from] softskin_core::ModelError),

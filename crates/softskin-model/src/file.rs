@@ -250,7 +250,9 @@ pub struct PathFile {
 #[serde(deny_unknown_fields)]
 pub struct ActuatorFile {
     /// `c0..c4` of `F = c0 + c1 P + c2 l + c3 P l + c4 l^2`, exactly five,
-    /// in N, N/Pa, N/m, N/(Pa m), N/m^2 (F in N, P in Pa, l in m).
+    /// in N, N/Pa, N/m, N/(Pa m), N/m^2 (F in N, P in Pa, l in m). The
+    /// pressure terms `c1`, `c3` must not both be 0 (the force would not
+    /// depend on the pressure).
     pub coefficients: Vec<f64>,
 }
 
@@ -268,9 +270,11 @@ pub struct SensorFile {
     /// absent: a new sensor.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub max_length: Option<f64>,
-    /// Ogden moduli `mu_i` (Pa), 1 to 4 terms.
+    /// Ogden moduli `mu_i` (Pa), 1 to 4 terms. With the exponents they
+    /// must make a stable law: a small-strain modulus
+    /// `E0 = sum(mu_i (gamma_i + 1)) > 0` (eq. 12; the paper's: 239 kPa).
     pub ogden_mu: Vec<f64>,
-    /// Ogden exponents `gamma_i` (-), as many as `ogden_mu`.
+    /// Ogden exponents `gamma_i` (-), as many as `ogden_mu`, not all 0.
     pub ogden_alpha: Vec<f64>,
     /// Poisson ratio of the sensor material (-), in (-1, 0.5].
     pub poisson_ratio: f64,

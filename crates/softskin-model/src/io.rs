@@ -99,11 +99,23 @@ impl ModelFile {
 
 /// A model by preset name (see [`presets::preset_names`]) or, if no preset
 /// has that name, from the file at that path (see [`load_file`]).
+///
+/// When it is neither (no preset of that name and no file at that path), the
+/// error is [`ModelError::NoSuchModel`], which names the argument and lists
+/// the presets.
 pub fn load(name_or_path: &str) -> Result<ModelFile, ModelError> {
     if presets::preset_names().contains(&name_or_path) {
         return presets::preset(name_or_path);
     }
-    load_file(name_or_path)
+    load_file(name_or_path).map_err(|e| match e {
+        ModelError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+            ModelError::NoSuchModel {
+                name: name_or_path.to_string(),
+                source,
+            }
+        }
+        e => e,
+    })
 }
 
 /// A model from a file: TOML for `.toml`, JSON for `.json`; for any other

@@ -39,4 +39,4 @@ pub use file::{
     SensorFile,
 };
 pub use io::{load, load_file, Format};
-pub use presets::{preset, preset_names, preset_source};
+pub use presets::{preset, preset_list, preset_names, preset_source};

@@ -43,6 +43,11 @@ pub fn preset_names() -> &'static [&'static str] {
     &NAMES
 }
 
+/// The presets' names as one list for messages: `"a, b, c"`.
+pub fn preset_list() -> String {
+    NAMES.join(", ")
+}
+
 /// The TOML text of a preset, comments included.
 pub fn preset_source(name: &str) -> Result<&'static str, ModelError> {
     PRESETS

@@ -5,6 +5,7 @@
 
 use crate::error::ModelError;
 use crate::file::{ActuatorFile, BodyFile, ModelFile, PathFile, SensorFile};
+use softskin_core::materials::{Hyperelastic, MaterialError, SensorLaw};
 use softskin_core::sensor::MAX_OGDEN_TERMS;
 use softskin_core::MAX_PATHS;
 
@@ -22,8 +23,13 @@ impl ModelFile {
     /// 0 or more than 8 paths; empty or duplicate path names; a path with
     /// neither actuator nor sensor; actuator coefficients that are not
     /// exactly 5; Ogden lists of 0 or more than 4 terms, or of unequal
-    /// lengths. The error names the field, e.g.
-    /// `paths[2].sensor.width: must be > 0, got 0`.
+    /// lengths. Refused too, as physically meaningless: an actuator whose
+    /// force does not depend on its pressure (`c1 = c3 = 0`, among them all
+    /// coefficients 0: no force at all); Ogden exponents that are all 0; a
+    /// sensor law that is not stable, whose small-strain modulus
+    /// `E0 = sum(mu_i (alpha_i + 1))` (eq. 12) is not `> 0` (a stretched
+    /// sensor would push; e.g. all `mu_i` negative). The error names the
+    /// field, e.g. `paths[2].sensor.width: must be > 0, got 0`.
     pub fn validate(&self) -> Result<(), ModelError> {
         if self.name.trim().is_empty() {
             return Err(ModelError::invalid("name", "must not be empty"));
@@ -125,7 +131,38 @@ fn validate_actuator(at: &str, a: &ActuatorFile) -> Result<(), ModelError> {
     for (i, &c) in a.coefficients.iter().enumerate() {
         finite(&format!("{field}[{i}]"), c)?;
     }
+    // F = c0 + c1 P + c2 l + c3 P l + c4 l^2: the pressure acts through c1, c3
+    if a.coefficients.iter().all(|&c| c == 0.0) {
+        return Err(ModelError::invalid(
+            field,
+            "must not all be 0: the actuator would produce no force (eq. 10)",
+        ));
+    }
+    if a.coefficients[1] == 0.0 && a.coefficients[3] == 0.0 {
+        return Err(ModelError::invalid(
+            field,
+            "c1 and c3, the pressure terms of eq. 10, must not both be 0: the actuator's \
+             force would not depend on its pressure",
+        ));
+    }
     Ok(())
+}
+
+/// The sensor law of eq. 12 with the file's Ogden constants (their lists
+/// already checked: 1 to 4 terms, as many exponents as moduli).
+fn sensor_law(s: &SensorFile) -> SensorLaw {
+    let mut law = SensorLaw {
+        mu: [0.0; MAX_OGDEN_TERMS],
+        gamma: [0.0; MAX_OGDEN_TERMS],
+        terms: s.ogden_mu.len().min(MAX_OGDEN_TERMS),
+    };
+    for (o, v) in law.mu.iter_mut().zip(&s.ogden_mu) {
+        *o = *v;
+    }
+    for (o, v) in law.gamma.iter_mut().zip(&s.ogden_alpha) {
+        *o = *v;
+    }
+    law
 }
 
 fn validate_sensor(at: &str, s: &SensorFile) -> Result<(), ModelError> {
@@ -163,6 +200,27 @@ fn validate_sensor(at: &str, s: &SensorFile) -> Result<(), ModelError> {
     }
     for (i, &v) in s.ogden_alpha.iter().enumerate() {
         finite(&format!("{at}.ogden_alpha[{i}]"), v)?;
+    }
+    if s.ogden_alpha.iter().all(|&g| g == 0.0) {
+        return Err(ModelError::invalid(
+            format!("{at}.ogden_alpha"),
+            "must not all be 0: an Ogden term of exponent 0 stores no strain energy \
+             (Ogden's initial shear modulus sum(mu_i alpha_i)/2 would be 0), so these \
+             are not the constants of a fitted law",
+        ));
+    }
+    // The stability rule is the core's (`SensorLaw::validate`): E0 > 0.
+    let law = sensor_law(s);
+    if let Err(e) = law.validate() {
+        let message = match e {
+            MaterialError::NotPositive { value, .. } => format!(
+                "the sensor law is not stable: its small-strain modulus \
+                 E0 = sum(mu_i (alpha_i + 1)) (eq. 12) must be > 0 (a stretched sensor \
+                 must pull), got {value} Pa"
+            ),
+            e => e.to_string(),
+        };
+        return Err(ModelError::invalid(format!("{at}.ogden_mu"), message));
     }
     poisson(&format!("{at}.poisson_ratio"), s.poisson_ratio)?;
     finite(&format!("{at}.plastic_d0"), s.plastic_d0)?;

@@ -1,6 +1,6 @@
 //! `load`: preset names first, then files by extension.
 
-use softskin_model::{load, load_file, preset, preset_names, ModelError, ModelFile};
+use softskin_model::{load, load_file, preset, preset_list, preset_names, ModelError, ModelFile};
 use std::path::PathBuf;
 
 /// A fresh file path under the system's temp directory.
@@ -90,14 +90,58 @@ fn other_extensions_try_toml_then_json() {
 #[test]
 fn a_missing_file_is_an_io_error_naming_it() {
     let p = temp("does-not-exist.toml");
-    match load(p.to_str().unwrap()) {
+    match load_file(&p) {
         Err(ModelError::Io { path, source }) => {
             assert_eq!(path, p.display().to_string());
             assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
         }
         other => panic!("{other:?}"),
     }
-    assert!(matches!(load("no-such-model"), Err(ModelError::Io { .. })));
+}
+
+/// Issue 13: `softskin simulate --model parallel-dragonskn10` said only
+/// "No such file or directory (os error 2)".
+#[test]
+fn neither_a_preset_nor_a_file_names_the_argument_and_lists_the_presets() {
+    let missing = temp("does-not-exist.toml");
+    for arg in [
+        "parallel-dragonskn10",
+        "no-such-model",
+        missing.to_str().unwrap(),
+    ] {
+        let e = load(arg).unwrap_err();
+        let msg = e.to_string();
+        match &e {
+            ModelError::NoSuchModel { name, source } => {
+                assert_eq!(name, arg);
+                assert_eq!(source.kind(), std::io::ErrorKind::NotFound);
+            }
+            other => panic!("{arg}: {other:?}"),
+        }
+        assert!(
+            msg.starts_with(&format!(
+                "{arg:?} is neither a preset nor an existing model file; the presets are "
+            )),
+            "{msg}"
+        );
+        for name in preset_names() {
+            assert!(msg.contains(name), "{name} not in {msg}");
+        }
+        assert!(!msg.contains("os error"), "{msg}");
+    }
+    // one list, written once: the same in every message that lists them
+    assert_eq!(preset_list(), preset_names().join(", "));
+    assert!(preset("x")
+        .unwrap_err()
+        .to_string()
+        .ends_with(&preset_list()));
+    // a file that exists but cannot be read as a model is not "no such model"
+    let dir = temp("a-directory");
+    std::fs::create_dir_all(&dir).unwrap();
+    assert!(matches!(
+        load(dir.to_str().unwrap()),
+        Err(ModelError::Io { .. })
+    ));
 }
 
 #[test]

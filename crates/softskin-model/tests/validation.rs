@@ -363,3 +363,106 @@ fn edits_in_code_are_checked_again_before_use_or_writing() {
         Some("paths[0].actuator.coefficients")
     );
 }
+
+/// The whole message of the error for `text`, which must be an `Invalid`
+/// naming `field`; the field is also in the displayed message.
+#[track_caller]
+fn refused_text(text: &str, field: &str) -> String {
+    let e = parse(text).unwrap_err();
+    assert_eq!(e.field(), Some(field), "{e}");
+    let shown = e.to_string();
+    assert!(shown.starts_with(&format!("{field}: ")), "{shown}");
+    shown
+}
+
+#[test]
+fn a_sensor_law_that_is_not_stable_is_refused() {
+    // issue 13: all Ogden moduli negative (the paper's, sign flipped)
+    let text = toml_with(
+        "paths[2].sensor.ogden_mu",
+        floats(&[-2961.0, -50215.0, -75698.0]),
+    );
+    let m = refused_text(&text, "paths[2].sensor.ogden_mu");
+    assert!(m.contains("not stable") && m.contains("E0"), "{m}");
+    // E0 = sum mu_i (alpha_i + 1) with the paper's exponents
+    let e0 = -(2961.0 * 8.8766 + (50215.0 + 75698.0) * 1.6886);
+    let got: f64 = m
+        .rsplit("got ")
+        .next()
+        .and_then(|v| v.strip_suffix(" Pa"))
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("no value in {m}"));
+    assert!((got - e0).abs() <= 1e-9 * e0.abs(), "{got} vs {e0}");
+    // the rule is the law's stiffness, not the signs: one negative term in
+    // a stiff law is a valid fit, two that outweigh the rest are not
+    assert!(parse(&toml_with(
+        "paths[2].sensor.ogden_mu",
+        floats(&[-2961.0, 50215.0, 75698.0]),
+    ))
+    .is_ok());
+    refused(
+        "paths[2].sensor.ogden_mu",
+        floats(&[-2961.0, 50215.0, -75698.0]),
+    );
+    // exponents of -1 make eq. 12's f vanish identically: E0 = 0
+    let text = toml_with("paths[0].sensor.ogden_alpha", floats(&[-1.0; 3]));
+    let m = refused_text(&text, "paths[0].sensor.ogden_mu");
+    assert!(m.contains("got 0 Pa"), "{m}");
+}
+
+#[test]
+fn ogden_exponents_that_are_all_zero_are_refused() {
+    let text = toml_with("paths[1].sensor.ogden_alpha", floats(&[0.0; 3]));
+    let m = refused_text(&text, "paths[1].sensor.ogden_alpha");
+    assert!(m.contains("must not all be 0"), "{m}");
+    // one zero exponent among others is a term that adds nothing, not an error
+    assert!(parse(&toml_with(
+        "paths[1].sensor.ogden_alpha",
+        floats(&[7.8766, 0.0, 0.6886]),
+    ))
+    .is_ok());
+}
+
+#[test]
+fn an_actuator_that_cannot_produce_a_pressure_driven_force_is_refused() {
+    let field = "paths[3].actuator.coefficients";
+    let m = refused_text(&toml_with(field, floats(&[0.0; 5])), field);
+    assert!(m.contains("no force"), "{m}");
+    // c1 = c3 = 0: a force that does not depend on the pressure
+    let m = refused_text(
+        &toml_with(field, floats(&[204.0, 0.0, -4.25e3, 0.0, 2.15e4])),
+        field,
+    );
+    assert!(m.contains("c1 and c3") && m.contains("pressure"), "{m}");
+    // either pressure term alone drives it
+    for c in [
+        [204.0, 0.0, -4.25e3, 8.19e-3, 2.15e4],
+        [204.0, -6.97e-4, -4.25e3, 0.0, 2.15e4],
+        [0.0, 1e-3, 0.0, 0.0, 0.0],
+    ] {
+        assert!(parse(&toml_with(field, floats(&c))).is_ok(), "{c:?}");
+    }
+}
+
+#[test]
+fn every_preset_passes_the_physical_checks() {
+    for name in softskin_model::preset_names() {
+        let m = softskin_model::preset(name).unwrap();
+        m.validate().unwrap();
+        // and each edit above is refused on every path, not only the one tested
+        for i in 0..m.paths.len() {
+            let mut bad = m.clone();
+            if let Some(a) = bad.paths[i].actuator.as_mut() {
+                a.coefficients = vec![0.0; 5];
+                let field = format!("paths[{i}].actuator.coefficients");
+                assert_eq!(bad.validate().unwrap_err().field(), Some(field.as_str()));
+            }
+            let mut bad = m.clone();
+            if let Some(s) = bad.paths[i].sensor.as_mut() {
+                s.ogden_mu.iter_mut().for_each(|v| *v = -*v);
+                let field = format!("paths[{i}].sensor.ogden_mu");
+                assert_eq!(bad.validate().unwrap_err().field(), Some(field.as_str()));
+            }
+        }
+    }
+}

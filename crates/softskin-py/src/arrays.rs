@@ -3,8 +3,12 @@
 //! scalars, non-contiguous views: copied), refuse non-real dtypes with a
 //! `TypeError` naming the argument, and leave shape checks to the caller
 //! ([`Reals::vector`], [`Reals::rows`]), whose `ValueError`s name the
-//! argument and the expected shape.
+//! argument and the expected shape. The copy is allocated fallibly
+//! ([`crate::sizes::buffer`]): a view too large to copy (a broadcast array
+//! of 10**9 rows takes no memory until copied) is a `MemoryError` naming
+//! the argument, not an abort.
 
+use crate::sizes;
 use numpy::{
     ndarray::Array, IntoPyArray, PyArrayDescrMethods, PyReadonlyArrayDyn, PyUntypedArray,
     PyUntypedArrayMethods,
@@ -72,7 +76,7 @@ pub fn reals(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<Reals> {
     Ok(Reals {
         name,
         shape: view.shape().to_vec(),
-        data: view.iter().copied().collect(),
+        data: sizes::collect(name, view.len(), view.iter().copied())?,
     })
 }
 
@@ -90,7 +94,8 @@ pub fn flags(obj: &Bound<'_, PyAny>, name: &'static str) -> PyResult<(Vec<usize>
     }
     let ro: PyReadonlyArrayDyn<'_, bool> = arr.into_any().extract()?;
     let view = ro.as_array();
-    Ok((view.shape().to_vec(), view.iter().copied().collect()))
+    let data = sizes::collect(name, view.len(), view.iter().copied())?;
+    Ok((view.shape().to_vec(), data))
 }
 
 impl Reals {

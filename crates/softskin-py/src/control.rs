@@ -4,6 +4,7 @@
 use crate::arrays::{self, reals};
 use crate::errors;
 use crate::model::{state_of, Model};
+use crate::sizes;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use softskin_core::control::{self, Settings, Target};
@@ -141,10 +142,13 @@ impl Controller {
         };
         let na = self.n_actuators;
         let inner = &mut self.inner;
-        let out = py.detach(|| {
-            let mut p = Vec::with_capacity(na * n);
-            let mut q = Vec::with_capacity(4 * n);
-            let mut ok = Vec::with_capacity(n);
+        let mut p = sizes::buffer(
+            "targets (the pressures out)",
+            sizes::product("targets", n, na)?,
+        )?;
+        let mut q = sizes::buffer("targets (the states out)", sizes::product("targets", n, 4)?)?;
+        let mut ok = sizes::buffer("targets (the flags out)", n)?;
+        let out = py.detach(move || {
             for i in 0..n {
                 let target = Target {
                     state: state_of(&t[4 * i..4 * i + 4]),

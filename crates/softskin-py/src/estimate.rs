@@ -4,6 +4,7 @@
 use crate::arrays::{self, flags, reals};
 use crate::errors;
 use crate::model::Model;
+use crate::sizes;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use softskin_core::estimate::{self, EstimateError, Measurement, Settings};
@@ -358,9 +359,12 @@ pub fn estimate_batch<'py>(
         _ => None,
     };
     let mut est = estimate::Estimator::new(seg, s).map_err(errors::estimate)?;
-    let out = py.detach(|| {
-        let mut q = Vec::with_capacity(4 * n);
-        let mut c = Vec::with_capacity(16 * n);
+    let mut q = sizes::buffer("lengths (the states out)", sizes::product("lengths", n, 4)?)?;
+    let mut c = sizes::buffer(
+        "lengths (the covariances out)",
+        sizes::product("lengths", n, 16)?,
+    )?;
+    let out = py.detach(move || {
         for i in 0..n {
             let tick = Tick {
                 lengths: l[ns * i..ns * (i + 1)].to_vec(),

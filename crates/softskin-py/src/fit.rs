@@ -7,26 +7,18 @@
 
 use crate::arrays::reals;
 use crate::model::Model;
-use pyo3::exceptions::{PyFileNotFoundError, PyOSError, PyRuntimeError, PyValueError};
+use crate::sizes;
+use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise, Sample};
 use softskin_model::{ModelError, ModelFile};
 use softskin_replay::dataset::{recorded_noise, to_dataset};
 use std::path::PathBuf;
 
-/// A model-file error, the message prefixed with the argument's name.
+/// A model-file error, the message prefixed with the argument's name (a
+/// name that is neither a preset nor a file lists the presets).
 fn model_error(e: ModelError) -> PyErr {
-    let msg = format!("model: {e}");
-    match &e {
-        ModelError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
-            PyFileNotFoundError::new_err(format!(
-                "{msg} (and no preset of that name: the presets are {})",
-                softskin_model::preset_names().join(", ")
-            ))
-        }
-        ModelError::Io { .. } => PyOSError::new_err(msg),
-        _ => PyValueError::new_err(msg),
-    }
+    crate::errors::model_for(e, Some("model"))
 }
 
 /// A fit error: bad data, model or names are `ValueError`; a mechanics or
@@ -174,10 +166,10 @@ fn dataset_of(a: &ArrayArgs<'_, '_>, model: &ModelFile, noise: Noise) -> PyResul
         )));
     }
     let times: Vec<u64> = match a.times.filter(|o| !o.is_none()) {
-        None => (0..n as u64).collect(),
+        None => sizes::collect("pressures (the times)", n, 0..n as u64)?,
         Some(t) => {
             let t = reals(t, "times")?.vector(n)?;
-            let mut out = Vec::with_capacity(n);
+            let mut out = sizes::buffer("times", n)?;
             for (i, &x) in t.iter().enumerate() {
                 if !(x >= 0.0 && x.is_finite() && x < 1.8e10) {
                     return Err(PyValueError::new_err(format!(
@@ -194,20 +186,23 @@ fn dataset_of(a: &ArrayArgs<'_, '_>, model: &ModelFile, noise: Noise) -> PyResul
             out
         }
     };
-    let samples = (0..n)
-        .map(|i| Sample {
+    let mut samples = sizes::buffer("pressures (the samples)", n)?;
+    for i in 0..n {
+        let at = 3 * k * i;
+        samples.push(Sample {
             time_ns: times[i],
-            pressures: p[na * i..na * (i + 1)].to_vec(),
-            sensors: s[ns * i..ns * (i + 1)].to_vec(),
-            markers: (0..k)
-                .map(|j| {
-                    let o = 3 * (k * i + j);
-                    [m.data[o], m.data[o + 1], m.data[o + 2]]
-                })
-                .collect(),
-        })
-        .collect();
-    let refs = (0..k).map(|j| [r[2 * j], r[2 * j + 1]]).collect();
+            pressures: sizes::copy_of("pressures", &p[na * i..na * (i + 1)])?,
+            sensors: sizes::copy_of("sensors", &s[ns * i..ns * (i + 1)])?,
+            markers: sizes::collect(
+                "markers",
+                k,
+                m.data[at..at + 3 * k]
+                    .chunks_exact(3)
+                    .map(|c| [c[0], c[1], c[2]]),
+            )?,
+        });
+    }
+    let refs = sizes::collect("marker_refs", k, r.chunks_exact(2).map(|c| [c[0], c[1]]))?;
     Dataset::new(refs, samples, noise).map_err(fit_error)
 }
 

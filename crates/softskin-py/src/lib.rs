@@ -12,6 +12,9 @@
 //! (`Python::detach`), batch functions loop in Rust. Errors keep the Rust
 //! message: `ValueError` for bad values, `OSError` for files,
 //! `ConvergenceError` (a `RuntimeError`) for a solve that did not converge.
+//! Sizes are checked before anything is allocated (`sizes`): a count over
+//! its documented cap is a `ValueError`, a buffer the system will not give
+//! a `MemoryError`, never an abort.
 #![forbid(unsafe_code)]
 
 mod arrays;
@@ -23,6 +26,7 @@ mod log;
 mod materials;
 mod model;
 mod paper;
+mod sizes;
 mod spa;
 mod wren;
 
@@ -37,6 +41,8 @@ fn paper_files() -> Vec<(&'static str, &'static str)> {
 #[pymodule]
 fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MAX_RIM_MARKERS", sizes::MAX_RIM_MARKERS)?;
+    m.add("MAX_CENTERLINE_POINTS", sizes::MAX_CENTERLINE_POINTS)?;
     m.add(
         "ConvergenceError",
         m.py().get_type::<errors::ConvergenceError>(),

@@ -4,6 +4,7 @@
 use crate::arrays;
 use crate::errors;
 use crate::model::Model;
+use crate::sizes;
 use numpy::{ndarray::Array, IntoPyArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -24,14 +25,13 @@ fn nd<'py, T: numpy::Element>(
 /// A dict with `time` (s, float64) and `time_ns` (int64).
 fn times<'py>(py: Python<'py>, t: &[u64]) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item(
-        "time",
-        arrays::vector(py, t.iter().map(|&n| n as f64 * 1e-9).collect()),
+    let s = sizes::collect("time", t.len(), t.iter().map(|&n| n as f64 * 1e-9))?;
+    d.set_item("time", arrays::vector(py, s))?;
+    let ns: Vec<i64> = sizes::collect(
+        "time_ns",
+        t.len(),
+        t.iter().map(|&n| i64::try_from(n).unwrap_or(i64::MAX)),
     )?;
-    let ns: Vec<i64> = t
-        .iter()
-        .map(|&n| i64::try_from(n).unwrap_or(i64::MAX))
-        .collect();
     d.set_item("time_ns", ns.into_pyarray(py))?;
     Ok(d)
 }
@@ -42,12 +42,18 @@ fn rows<'py, T: numpy::Element + Copy>(
     rows: &[Vec<T>],
     w: usize,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let data: Vec<T> = rows.iter().flatten().copied().collect();
+    let count = sizes::product("rows", rows.len(), w)?;
+    let data: Vec<T> = sizes::collect("rows", count, rows.iter().flatten().copied())?;
     nd(py, &[rows.len(), w], data)
 }
 
 fn states<'py>(py: Python<'py>, s: &[[f64; 4]]) -> PyResult<Bound<'py, PyAny>> {
-    nd(py, &[s.len(), 4], s.iter().flatten().copied().collect())
+    let count = sizes::product("state", s.len(), 4)?;
+    nd(
+        py,
+        &[s.len(), 4],
+        sizes::collect("state", count, s.iter().flatten().copied())?,
+    )
 }
 
 /// Reads an MCAP log (`docs/log-format.md`) whole.
@@ -55,7 +61,7 @@ fn states<'py>(py: Python<'py>, s: &[[f64; 4]]) -> PyResult<Bound<'py, PyAny>> {
 pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
     let os = py.import("os")?;
     let path: PathBuf = os.call_method1("fspath", (path,))?.extract()?;
-    let log = py
+    let mut log = py
         .detach(|| softskin_replay::read_log(&path))
         .map_err(errors::replay)?;
     let out = PyDict::new(py);
@@ -76,9 +82,15 @@ pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Boun
     if !m.is_empty() {
         let k = m.reference.len();
         let d = times(py, &m.time_ns)?;
-        let pos: Vec<f64> = m.positions.iter().flatten().flatten().copied().collect();
+        let count = sizes::product("positions", sizes::product("positions", m.len(), k)?, 3)?;
+        let pos: Vec<f64> = sizes::collect(
+            "positions",
+            count,
+            m.positions.iter().flatten().flatten().copied(),
+        )?;
         d.set_item("positions", nd(py, &[m.len(), k, 3], pos)?)?;
-        let r: Vec<f64> = m.reference.iter().flatten().copied().collect();
+        let r: Vec<f64> =
+            sizes::collect("reference", 2 * k, m.reference.iter().flatten().copied())?;
         d.set_item("reference", nd(py, &[k, 2], r)?)?;
         out.set_item(TOPIC_MARKERS, d)?;
     }
@@ -87,30 +99,40 @@ pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Boun
         d.set_item("state", states(py, &t.state)?)?;
         out.set_item(TOPIC_TRUTH, d)?;
     }
-    if let Some(e) = &log.estimates {
+    // moved out, not copied: the log is ours
+    if let Some(e) = log.estimates.take() {
         let n = e.time_ns.len();
         let d = times(py, &e.time_ns)?;
         d.set_item("state", states(py, &e.state)?)?;
-        let cov: Vec<f64> = e.covariance.iter().flatten().flatten().copied().collect();
+        let count = sizes::product("covariance", n, 16)?;
+        let cov: Vec<f64> = sizes::collect(
+            "covariance",
+            count,
+            e.covariance.iter().flatten().flatten().copied(),
+        )?;
         d.set_item("covariance", nd(py, &[n, 4, 4], cov)?)?;
-        let rank: Vec<i64> = e.data_rank.iter().map(|&r| r as i64).collect();
+        let rank: Vec<i64> = sizes::collect("data_rank", n, e.data_rank.iter().map(|&r| r as i64))?;
         d.set_item("data_rank", rank.into_pyarray(py))?;
         d.set_item("weights", rows(py, &e.weights, e.width)?)?;
         d.set_item("flagged", rows(py, &e.flagged, e.width)?)?;
         d.set_item("residuals", rows(py, &e.residuals, e.width)?)?;
         d.set_item("modelled_lengths", rows(py, &e.modelled_lengths, e.width)?)?;
-        d.set_item("converged", e.converged.clone().into_pyarray(py))?;
-        let it: Vec<i64> = e.iterations.iter().map(|&i| i as i64).collect();
+        d.set_item("converged", e.converged.into_pyarray(py))?;
+        let it: Vec<i64> = sizes::collect(
+            "iterations",
+            e.iterations.len(),
+            e.iterations.iter().map(|&i| i as i64),
+        )?;
         d.set_item("iterations", it.into_pyarray(py))?;
-        d.set_item("cost", arrays::vector(py, e.cost.clone()))?;
-        d.set_item("marker_error", arrays::vector(py, e.marker_error.clone()))?;
+        d.set_item("cost", arrays::vector(py, e.cost))?;
+        d.set_item("marker_error", arrays::vector(py, e.marker_error))?;
         out.set_item(TOPIC_STATE, d)?;
     }
-    if let Some(pr) = &log.predicted {
+    if let Some(pr) = log.predicted.take() {
         let d = times(py, &pr.time_ns)?;
         d.set_item("state", states(py, &pr.state)?)?;
         d.set_item("pressures", rows(py, &pr.pressures, pr.width)?)?;
-        d.set_item("marker_error", arrays::vector(py, pr.marker_error.clone()))?;
+        d.set_item("marker_error", arrays::vector(py, pr.marker_error))?;
         out.set_item(TOPIC_PREDICTED, d)?;
     }
     let model = match log.model {

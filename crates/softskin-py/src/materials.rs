@@ -49,14 +49,15 @@ impl HostMaterial {
     ) -> PyResult<Bound<'py, PyAny>> {
         let r = reals(stretch, "stretch")?;
         let m = self.material;
-        let data = r.data;
-        let out = py
-            .detach(|| {
-                data.iter()
-                    .map(|&l| f(&m, l))
-                    .collect::<Result<Vec<_>, _>>()
+        let mut out = r.data;
+        // in place: the copy of the argument is the result (no second buffer)
+        py.detach(|| {
+            out.iter_mut().try_for_each(|l| {
+                *l = f(&m, *l)?;
+                Ok(())
             })
-            .map_err(material_error)?;
+        })
+        .map_err(material_error)?;
         if r.shape.is_empty() {
             Ok(PyFloat::new(py, out.first().copied().unwrap_or(f64::NAN)).into_any())
         } else {
@@ -158,15 +159,18 @@ impl HostMaterial {
         py: Python<'py>,
         stretches: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (data, n, single) = reals(stretches, "stretches")?.rows(3)?;
+        let (mut out, n, single) = reals(stretches, "stretches")?.rows(3)?;
         let m = self.material;
-        let out = py
-            .detach(|| {
-                data.chunks_exact(3)
-                    .map(|s| m.energy([s[0], s[1], s[2]]))
-                    .collect::<Result<Vec<_>, _>>()
-            })
-            .map_err(material_error)?;
+        // in place: row i's energy goes to slot i of the copy (i <= 3 i)
+        py.detach(|| {
+            for i in 0..n {
+                let s = [out[3 * i], out[3 * i + 1], out[3 * i + 2]];
+                out[i] = m.energy(s)?;
+            }
+            out.truncate(n);
+            Ok(())
+        })
+        .map_err(material_error)?;
         if single {
             Ok(PyFloat::new(py, out.first().copied().unwrap_or(f64::NAN)).into_any())
         } else {

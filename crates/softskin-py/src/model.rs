@@ -4,15 +4,17 @@
 
 use crate::arrays::{self, reals};
 use crate::errors;
+use crate::sizes::{self, MAX_CENTERLINE_POINTS, MAX_RIM_MARKERS};
 use nalgebra::Point3;
-use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
+use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use softskin_core::kinematics::{centerline_points, rim_marker, top_cap_pose, PAPER_MARKERS};
 use softskin_core::mechanics::{self, Equilibrium, MechanicsError, Settings, Validity};
 use softskin_core::resultant::{evaluate, PathState};
 use softskin_core::{Segment, State};
-use softskin_model::{ModelError, ModelFile};
+use softskin_model::ModelFile;
+use std::mem::size_of;
 
 /// A segment model (host cylinder + robotic skin + model features), loaded
 /// from a preset or a model file. Immutable; `with_features` makes a copy.
@@ -218,21 +220,13 @@ fn json_dumps(obj: &Bound<'_, PyAny>) -> PyResult<String> {
 #[pymethods]
 impl Model {
     /// A model by preset name (see `softskin.presets()`) or from a model
-    /// file (TOML, or JSON for a `.json` path).
+    /// file (TOML, or JSON for a `.json` path). Neither a preset nor a file
+    /// is a `FileNotFoundError` that lists the presets.
     #[staticmethod]
     fn load(py: Python<'_>, name_or_path: &Bound<'_, PyAny>) -> PyResult<Self> {
         let os = py.import("os")?;
         let path: String = os.call_method1("fspath", (name_or_path,))?.extract()?;
-        match softskin_model::load(&path) {
-            Ok(file) => Self::from_file(file),
-            Err(ModelError::Io { source, .. }) if source.kind() == std::io::ErrorKind::NotFound => {
-                Err(PyFileNotFoundError::new_err(format!(
-                    "{path}: no such model file, and no preset of that name (the presets are {})",
-                    softskin_model::preset_names().join(", ")
-                )))
-            }
-            Err(e) => Err(errors::model(e)),
-        }
+        Self::from_file(softskin_model::load(&path).map_err(errors::model)?)
     }
 
     /// A model from a dict with the structure of a model file
@@ -456,8 +450,11 @@ impl Model {
         let seg = self.seg;
         let na = seg.n_actuators();
         let (p, n) = reals(pressures, "pressures")?.matrix(na)?;
-        let out = py.detach(|| {
-            let mut states = Vec::with_capacity(4 * n);
+        let mut states = sizes::buffer(
+            "pressures (the states out)",
+            sizes::product("pressures", n, 4)?,
+        )?;
+        let out = py.detach(move || {
             let mut warm: Option<State> = None;
             for (i, row) in p.chunks(na.max(1)).take(n).enumerate() {
                 match solve_row(&seg, row, warm.as_ref()) {
@@ -510,7 +507,12 @@ impl Model {
             Some(p) if !p.is_none() => {
                 let (p, m, _) = reals(p, "pressures")?.rows(na)?;
                 if m == 1 {
-                    p.repeat(n)
+                    let count = sizes::product("pressures (one row per state)", n, na)?;
+                    sizes::collect(
+                        "pressures (one row per state)",
+                        count,
+                        p.iter().copied().cycle(),
+                    )?
                 } else if m == n {
                     p
                 } else {
@@ -519,7 +521,14 @@ impl Model {
                     )));
                 }
             }
-            _ => vec![0.0; na * n],
+            _ => {
+                let count = sizes::product("pressures (zeros, one row per state)", n, na)?;
+                sizes::collect(
+                    "pressures (zeros, one row per state)",
+                    count,
+                    std::iter::repeat(0.0),
+                )?
+            }
         };
         for i in 0..n {
             let s = state_of(&q[4 * i..4 * i + 4]);
@@ -537,8 +546,8 @@ impl Model {
                 .map_err(|e| PyValueError::new_err(e.to_string()))?;
         }
         let mem = seg.initial_memory();
-        let out = py.detach(|| {
-            let mut out = Vec::with_capacity(ns * n);
+        let mut out = sizes::buffer("state (the lengths out)", sizes::product("state", n, ns)?)?;
+        let out = py.detach(move || {
             for i in 0..n {
                 let s = state_of(&q[4 * i..4 * i + 4]);
                 let e = evaluate(&seg, &s, &p[na * i..na * (i + 1)], &mem, false);
@@ -571,15 +580,18 @@ impl Model {
         let refs: Vec<[f64; 2]> = match points {
             Some(p) if !p.is_none() => {
                 let (p, k, _) = reals(p, "points")?.rows(2)?;
-                (0..k).map(|i| [p[2 * i], p[2 * i + 1]]).collect()
+                sizes::collect("points", k, p.chunks_exact(2).map(|c| [c[0], c[1]]))?
             }
             _ => (0..PAPER_MARKERS)
                 .map(|i| rim_marker(&seg, i, PAPER_MARKERS))
                 .collect(),
         };
         let k = refs.len();
-        let out = py.detach(|| {
-            let mut out = Vec::with_capacity(3 * k * n);
+        // (N, k, 3): the product of two arguments' lengths
+        let what = "state x points (the points out)";
+        let count = sizes::product(what, sizes::product(what, n, k)?, 3)?;
+        let mut out = sizes::buffer(what, count)?;
+        let out = py.detach(move || {
             for i in 0..n {
                 let pose = top_cap_pose(&seg, &state_of(&q[4 * i..4 * i + 4]));
                 for r in &refs {
@@ -597,10 +609,12 @@ impl Model {
     }
 
     /// The reference `(x, y)` (m) of `n` markers evenly spaced around the
-    /// top cap's rim, starting on +e1 -> `(n, 2)`.
+    /// top cap's rim, starting on +e1 -> `(n, 2)`. `n` is at most
+    /// `MAX_RIM_MARKERS` (2^20, a 16 MiB result): more is a `ValueError`.
     #[pyo3(signature = (n=8))]
     fn rim_markers<'py>(&self, py: Python<'py>, n: usize) -> PyResult<Bound<'py, PyAny>> {
-        let mut out = Vec::with_capacity(2 * n);
+        sizes::check_cap("n", n, MAX_RIM_MARKERS, size_of::<[f64; 2]>())?;
+        let mut out = sizes::buffer("n", 2 * n)?;
         for i in 0..n {
             out.extend_from_slice(&rim_marker(&self.seg, i, n));
         }
@@ -608,7 +622,9 @@ impl Model {
     }
 
     /// `n` points of the deformed centerline from the base to the top of
-    /// the cylinder (m, frame 0) -> `(n, 3)`.
+    /// the cylinder (m, frame 0) -> `(n, 3)`. `n` is at most
+    /// `MAX_CENTERLINE_POINTS` (2^20, a 24 MiB result): more is a
+    /// `ValueError`.
     #[pyo3(signature = (state, n=21))]
     fn centerline<'py>(
         &self,
@@ -616,10 +632,11 @@ impl Model {
         state: &Bound<'py, PyAny>,
         n: usize,
     ) -> PyResult<Bound<'py, PyAny>> {
+        sizes::check_cap("n", n, MAX_CENTERLINE_POINTS, size_of::<[f64; 3]>())?;
         let q = state_of(&reals(state, "state")?.vector(4)?);
-        let mut pts = vec![nalgebra_point(0.0, 0.0); n];
+        let mut pts = sizes::collect("n", n, std::iter::repeat(nalgebra_point(0.0, 0.0)))?;
         centerline_points(&self.seg, &q, &mut pts);
-        let out = pts.iter().flat_map(|p| [p.x, p.y, p.z]).collect();
+        let out = sizes::collect("n", 3 * n, pts.iter().flat_map(|p| [p.x, p.y, p.z]))?;
         arrays::array(py, &[n, 3], out)
     }
 

@@ -3,6 +3,7 @@
 
 use crate::arrays;
 use crate::errors::ConvergenceError;
+use crate::sizes;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -104,45 +105,42 @@ pub fn spa_bend<'py>(
         strain_factor: strain_factor.unwrap_or(Calibration::FEM.strain_factor),
     };
     let data = p.data;
-    let out = py
-        .detach(|| {
-            data.iter()
-                .map(|&pr| {
-                    let b = bend(&g, &m, pr, &cal, &Settings::default())?;
-                    Ok((b, linear_angle(&g, &m, pr, &cal)?))
-                })
-                .collect::<Result<Vec<_>, SpaError>>()
-        })
-        .map_err(spa_error)?;
-    let n = out.len();
-    let col = |f: &dyn Fn(&softskin_spa::Bending) -> f64| -> Vec<f64> {
-        out.iter().map(|(b, _)| f(b)).collect()
+    let n = data.len();
+    let mut out = sizes::buffer("pressures (the bendings)", n)?;
+    py.detach(|| {
+        for &pr in &data {
+            let b = bend(&g, &m, pr, &cal, &Settings::default())?;
+            out.push((b, linear_angle(&g, &m, pr, &cal)?));
+        }
+        Ok::<(), SpaError>(())
+    })
+    .map_err(spa_error)?;
+    let col = |f: &dyn Fn(&softskin_spa::Bending) -> f64| -> PyResult<Vec<f64>> {
+        sizes::collect("pressures", n, out.iter().map(|(b, _)| f(b)))
     };
     let d = PyDict::new(py);
-    d.set_item("pressure", arrays::vector(py, col(&|b| b.pressure)))?;
-    d.set_item("angle", arrays::vector(py, col(&|b| b.angle)))?;
-    d.set_item("curvature", arrays::vector(py, col(&|b| b.curvature)))?;
-    let tip: Vec<f64> = out.iter().flat_map(|(b, _)| b.tip).collect();
+    d.set_item("pressure", arrays::vector(py, col(&|b| b.pressure)?))?;
+    d.set_item("angle", arrays::vector(py, col(&|b| b.angle)?))?;
+    d.set_item("curvature", arrays::vector(py, col(&|b| b.curvature)?))?;
+    let tip = sizes::collect("pressures", 2 * n, out.iter().flat_map(|(b, _)| b.tip))?;
     d.set_item("tip", arrays::array(py, &[n, 2], tip)?)?;
     d.set_item(
         "tip_displacement",
-        arrays::vector(py, col(&|b| b.tip_displacement)),
+        arrays::vector(py, col(&|b| b.tip_displacement)?),
     )?;
-    d.set_item("top_strain", arrays::vector(py, col(&|b| b.top_strain)))?;
-    d.set_item("top_stress", arrays::vector(py, col(&|b| b.top_stress)))?;
+    d.set_item("top_strain", arrays::vector(py, col(&|b| b.top_strain)?))?;
+    d.set_item("top_stress", arrays::vector(py, col(&|b| b.top_stress)?))?;
     d.set_item(
         "pressure_moment",
-        arrays::vector(py, col(&|b| b.pressure_moment)),
+        arrays::vector(py, col(&|b| b.pressure_moment)?),
     )?;
-    d.set_item("wall_moment", arrays::vector(py, col(&|b| b.wall_moment)))?;
-    d.set_item(
-        "linear_angle",
-        arrays::vector(py, out.iter().map(|(_, l)| *l).collect()),
-    )?;
+    d.set_item("wall_moment", arrays::vector(py, col(&|b| b.wall_moment)?))?;
+    let linear = sizes::collect("pressures", n, out.iter().map(|(_, l)| *l))?;
+    d.set_item("linear_angle", arrays::vector(py, linear))?;
     d.set_item(
         "iterations",
-        arrays::vector(py, col(&|b| b.iterations as f64)),
+        arrays::vector(py, col(&|b| b.iterations as f64)?),
     )?;
-    d.set_item("residual", arrays::vector(py, col(&|b| b.residual)))?;
+    d.set_item("residual", arrays::vector(py, col(&|b| b.residual)?))?;
     Ok(d)
 }

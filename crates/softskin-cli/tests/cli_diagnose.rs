@@ -69,21 +69,6 @@ fn one_line_error(code: i32, err: &str, expected_code: i32, needles: &[&str]) {
     }
 }
 
-/// An error after the work started: progress lines of `cmd`, then the one
-/// error line, last.
-fn error_after_progress(code: i32, err: &str, expected_code: i32, cmd: &str, needles: &[&str]) {
-    assert_eq!(code, expected_code, "{err}");
-    let lines: Vec<&str> = err.trim_end().lines().collect();
-    let (last, before) = lines.split_last().expect("a line");
-    one_line_error(code, last, expected_code, needles);
-    for l in before {
-        assert!(
-            l.starts_with(&format!("softskin: {cmd}: ")),
-            "{l:?} in {err}"
-        );
-    }
-}
-
 /// The progress lines of `cmd` on stderr (`softskin: {cmd}: ...`), without
 /// the prefix; every stderr line must be one.
 fn progress_lines<'a>(err: &'a str, cmd: &str) -> Vec<&'a str> {

@@ -85,15 +85,28 @@ impl ModelFile {
     }
 
     /// Writes the model to `path`, as JSON for a `.json` extension and as
-    /// TOML otherwise (validated first).
+    /// TOML otherwise (validated first), whole or not at all
+    /// ([`softskin_files::write_atomic`]: a temporary file beside it, synced
+    /// and renamed). An existing regular file is replaced; a folder or a
+    /// device is not.
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), ModelError> {
         let path = path.as_ref();
         let format = Format::from_path(path).unwrap_or(Format::Toml);
         let text = self.to_string_as(format)?;
-        std::fs::write(path, text).map_err(|source| ModelError::Io {
+        let io = |source| ModelError::Io {
             path: path.display().to_string(),
             source,
-        })
+        };
+        match softskin_files::check_output(path, &[], softskin_files::Overwrite::Replace) {
+            Ok(()) => {}
+            Err(softskin_files::FileError::Io { source, .. }) => return Err(io(source)),
+            Err(e) => return Err(io(std::io::Error::other(e.to_string()))),
+        }
+        match softskin_files::write_atomic(path, text.as_bytes()) {
+            Ok(_) => Ok(()),
+            Err(softskin_files::FileError::Io { source, .. }) => Err(io(source)),
+            Err(e) => Err(io(std::io::Error::other(e.to_string()))),
+        }
     }
 }
 

@@ -152,3 +152,23 @@ fn saving_an_invalid_model_writes_nothing() {
     assert_eq!(m.save(&p).unwrap_err().field(), Some("body.radius"));
     assert!(!p.exists());
 }
+
+#[test]
+fn save_replaces_whole_and_never_a_folder_or_device() {
+    let m = preset("parallel-dragonskin10").unwrap();
+    let t = temp("replaced.toml");
+    std::fs::write(&t, "an older model").unwrap();
+    m.save(&t).unwrap();
+    assert_eq!(load_file(&t).unwrap(), m);
+    let folder = temp("a-folder.toml");
+    std::fs::create_dir_all(&folder).unwrap();
+    let e = m.save(&folder).unwrap_err().to_string();
+    assert!(e.contains("is a folder"), "{e}");
+    let e = m.save("/dev/null").unwrap_err().to_string();
+    assert!(e.contains("is a device"), "{e}");
+    let dir = t.parent().unwrap();
+    for f in std::fs::read_dir(dir).unwrap() {
+        let n = f.unwrap().file_name().to_string_lossy().into_owned();
+        assert!(!n.contains(".tmp-"), "temporary file left: {n}");
+    }
+}

@@ -39,6 +39,7 @@ pub mod error;
 pub mod log;
 pub mod plausibility;
 pub mod reader;
+pub mod record_bounds;
 pub mod replay;
 pub mod schema;
 pub mod simulate;

@@ -8,11 +8,22 @@
 //!   ([`Event::BadChunk`], with its time range) and reading goes on with the
 //!   next record, since the chunk's length field framed it;
 //! - a message on a channel never defined is an [`Event::BadRecord`];
+//! - every record's lengths are checked against what remains of it before
+//!   mcap parses it ([`crate::record_bounds`]: mcap reserves a string's
+//!   claimed length first, so a 4 GiB claim in a 75-byte file would abort
+//!   the process): a record that fails is an [`Event::BadRecord`], a chunk
+//!   holding one an [`Event::BadChunk`], and reading goes on;
+//! - a record with an opcode the MCAP spec reserves but does not define
+//!   (0x00, 0x10-0x7F) is an [`Event::BadRecord`] (a damaged opcode: its
+//!   content is lost, and said so); private records (0x80-0xFF) are
+//!   skipped, as the spec allows; inside a chunk, anything but a Schema,
+//!   Channel or Message record is an [`Event::BadRecord`];
 //! - anything that breaks the framing (a truncated file, a bad length, a
 //!   missing footer) ends the stream with one [`ReadError`] after every
 //!   record before it.
 
-use mcap::records::Record;
+use crate::record_bounds::{check_record, record_name};
+use mcap::records::{op, Record};
 use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOptions};
 use std::collections::{BTreeMap, HashMap, VecDeque};
 use std::io::{Read, Seek, SeekFrom};
@@ -21,6 +32,11 @@ use std::sync::Arc;
 /// Largest record (chunk or attachment) the reader accepts (bytes): a
 /// corrupt length field must not make it allocate gigabytes.
 pub const RECORD_LENGTH_LIMIT: usize = 256 << 20;
+
+/// Most bytes the reader hands mcap's record reader at a time: its buffer
+/// then grows with the bytes really read, not with a record's claimed
+/// length.
+const READ_PIECE: usize = 1 << 20;
 
 /// A schema as read.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -300,7 +316,13 @@ impl<R: Read> LogReader<R> {
                             let e = self.message(header, &data);
                             self.pending.push_back(e);
                         }
-                        _ => {}
+                        // MCAP spec, "Chunk": its records are Schema,
+                        // Channel and Message records; anything else is
+                        // damage (e.g. a message whose opcode byte changed)
+                        other => self.pending.push_back(Event::BadRecord {
+                            log_time: None,
+                            error: misplaced_in_chunk(&other, self.record_offset),
+                        }),
                     }
                 }
             }
@@ -308,20 +330,95 @@ impl<R: Read> LogReader<R> {
                 start_time,
                 end_time,
                 offset: self.record_offset,
-                error: e.to_string(),
+                error: error_text(&e),
             }),
         }
     }
 }
 
-/// Largest uncompressed chunk the reader accepts (bytes): writers use
-/// hundreds of KB to a few MB; a larger claim is a damaged header.
-pub const MAX_CHUNK_BYTES: u64 = 1 << 30;
+/// Says what a record that is not a Schema, Channel or Message record (the
+/// only ones the MCAP spec allows in a chunk) is doing in the chunk at file
+/// offset `chunk`.
+fn misplaced_in_chunk(r: &Record<'_>, chunk: u64) -> String {
+    match r {
+        Record::Unknown { opcode, data } => format!(
+            "record with unknown opcode {opcode:#04x} ({} bytes) in the chunk at byte {chunk}: skipped, its content is lost",
+            data.len()
+        ),
+        r => format!(
+            "{} record in the chunk at byte {chunk}: a chunk holds only Schema, Channel and Message records (MCAP spec); skipped",
+            record_name(r.opcode()).unwrap_or("unknown")
+        ),
+    }
+}
+
+/// Largest uncompressed chunk the reader accepts (bytes), the same as any
+/// record ([`RECORD_LENGTH_LIMIT`]): writers use hundreds of KB to a few MB
+/// (mcap's default is 768 KiB, Foxglove's 4 MiB); a larger claim is a
+/// damaged header.
+pub const MAX_CHUNK_BYTES: u64 = RECORD_LENGTH_LIMIT as u64;
+
+/// Bytes a decompressed chunk's buffer starts with: it then grows as the
+/// data really arrives, so a header that lies about the size costs nothing.
+const CHUNK_START_BYTES: usize = 64 << 10;
+
+/// Reads all of `source` into a buffer that grows with what arrives (each
+/// step fallibly: no abort where memory is capped), to at most `size`
+/// bytes: more than that is an error.
+fn read_at_most(mut source: impl Read, size: u64, hint: usize) -> Result<Vec<u8>, String> {
+    let limit = usize::try_from(size)
+        .map_err(|_| format!("chunk of {size} bytes uncompressed does not fit in memory"))?;
+    let grow = |out: &mut Vec<u8>, by: usize| {
+        out.try_reserve_exact(by)
+            .map_err(|_| format!("chunk of {size} bytes uncompressed does not fit in memory"))
+    };
+    let mut out = Vec::new();
+    grow(&mut out, hint.max(4096).min(limit))?;
+    loop {
+        let len = out.len();
+        if len >= limit {
+            // full: anything more is more than the header declared
+            let mut probe = [0u8; 1];
+            return match read_retrying(&mut source, &mut probe) {
+                Ok(0) => Ok(out),
+                Ok(_) => Err(format!(
+                    "chunk declares {size} bytes uncompressed, holds more"
+                )),
+                Err(e) => Err(e.to_string()),
+            };
+        }
+        if len == out.capacity() {
+            // double, up to the declared size
+            grow(&mut out, len.max(CHUNK_START_BYTES).min(limit - len))?;
+        }
+        let end = out.capacity().min(limit);
+        out.resize(end, 0); // within the capacity: no reallocation
+        let n = match out.get_mut(len..) {
+            Some(buf) => read_retrying(&mut source, buf).map_err(|e| e.to_string())?,
+            None => 0,
+        };
+        out.truncate(len + n);
+        if n == 0 {
+            return Ok(out);
+        }
+    }
+}
+
+/// `source.read(buf)`, again after an interruption.
+fn read_retrying(source: &mut impl Read, buf: &mut [u8]) -> std::io::Result<usize> {
+    loop {
+        match source.read(buf) {
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            r => return r,
+        }
+    }
+}
 
 /// A chunk's records, decompressed (at most its declared uncompressed size)
 /// and checked: its CRC when the writer stored one, and that every record's
-/// length fits in what is left, so that mcap's record parser never meets a
-/// length it would try to reserve memory for. `Err` names what is wrong.
+/// length fits in what is left, and every length inside each record too
+/// ([`check_record`]), so that mcap's record parser never meets a length it
+/// would try to reserve memory for. `Err` names what is wrong.
 pub fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result<Vec<u8>, String> {
     let size = header.uncompressed_size;
     if size > MAX_CHUNK_BYTES {
@@ -329,17 +426,28 @@ pub fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result
             "chunk declares {size} bytes uncompressed (more than {MAX_CHUNK_BYTES}): damaged header"
         ));
     }
+    // the buffer grows with the data that really decompresses (a damaged or
+    // hostile size must give a bad chunk, not a reservation of the claim),
+    // starting from a few times the compressed size
+    let hint = data.len().saturating_mul(4);
     let plain = match header.compression.as_str() {
-        "" => data.to_vec(),
-        "zstd" => zstd::bulk::decompress(data, size as usize)
-            .map_err(|e| format!("zstd chunk does not decompress: {e}"))?,
-        "lz4" => {
-            let mut out = Vec::with_capacity(size as usize);
-            lz4::Decoder::new(data)
-                .and_then(|d| d.take(size + 1).read_to_end(&mut out))
-                .map_err(|e| format!("lz4 chunk does not decompress: {e}"))?;
-            out
+        "" => {
+            if data.len() as u64 != size {
+                return Err(format!(
+                    "chunk declares {size} bytes uncompressed, holds {}",
+                    data.len()
+                ));
+            }
+            read_at_most(data, size, data.len())?
         }
+        "zstd" => zstd::stream::read::Decoder::with_buffer(data)
+            .map_err(|e| e.to_string())
+            .and_then(|d| read_at_most(d, size, hint))
+            .map_err(|e| format!("zstd chunk does not decompress: {e}"))?,
+        "lz4" => lz4::Decoder::new(data)
+            .map_err(|e| e.to_string())
+            .and_then(|d| read_at_most(d, size, hint))
+            .map_err(|e| format!("lz4 chunk does not decompress: {e}"))?,
         other => return Err(format!("unsupported chunk compression {other:?}")),
     };
     if plain.len() as u64 != size {
@@ -357,19 +465,29 @@ pub fn chunk_records(header: &mcap::records::ChunkHeader, data: &[u8]) -> Result
             ));
         }
     }
-    // opcode (1 byte), length (u64 LE), body
+    // MCAP spec, "Chunk" and "Records": opcode (1 byte), length (u64 LE),
+    // body; every body's own lengths are checked too (crate::record_bounds)
     let mut at = 0usize;
     while at < plain.len() {
-        let len = plain
-            .get(at + 1..at + 9)
-            .and_then(|b| <[u8; 8]>::try_from(b).ok())
-            .map(u64::from_le_bytes)
-            .ok_or_else(|| format!("record header cut at byte {at} of the chunk"))?;
-        let end = (at as u64 + 9)
-            .checked_add(len)
-            .filter(|&e| e <= plain.len() as u64);
-        match end {
-            Some(e) => at = e as usize,
+        let (opcode, len) = match (
+            plain.get(at),
+            plain
+                .get(at + 1..at + 9)
+                .and_then(|b| <[u8; 8]>::try_from(b).ok()),
+        ) {
+            (Some(&op), Some(len)) => (op, u64::from_le_bytes(len)),
+            _ => return Err(format!("record header cut at byte {at} of the chunk")),
+        };
+        let body = usize::try_from(len)
+            .ok()
+            .and_then(|n| n.checked_add(at + 9))
+            .and_then(|end| Some((end, plain.get(at + 9..end)?)));
+        match body {
+            Some((end, body)) => {
+                check_record(opcode, body)
+                    .map_err(|e| format!("record at byte {at} of the chunk: {e}"))?;
+                at = end;
+            }
             None => {
                 return Err(format!(
                     "record at byte {at} of the chunk claims {len} bytes, past its end"
@@ -401,7 +519,11 @@ impl<R: Read> Iterator for LogReader<R> {
             };
             match event {
                 Ok(LinearReadEvent::ReadRequest(need)) => {
-                    let buf = self.reader.insert(need);
+                    // in pieces: mcap's reader sizes (and zero-fills) its
+                    // buffer to what it is given, so asking for a record's
+                    // whole claimed length at once would reserve up to
+                    // RECORD_LENGTH_LIMIT for a 4-byte lie at the file's end
+                    let buf = self.reader.insert(need.min(READ_PIECE));
                     let read = loop {
                         match self.source.read(buf) {
                             Ok(n) => break n,
@@ -419,20 +541,43 @@ impl<R: Read> Iterator for LogReader<R> {
                     self.offset += read as u64;
                 }
                 Ok(LinearReadEvent::Record { data, opcode }) => {
-                    match mcap::parse_record(opcode, data) {
-                        Ok(r) => {
-                            let r = r.into_owned();
-                            self.record(r);
-                        }
-                        Err(e) => {
-                            // the record is framed but its body is bad: skip it
-                            self.pending.push_back(Event::BadRecord {
-                                log_time: None,
-                                error: format!("record (opcode {opcode:#04x}): {e}"),
-                            });
-                        }
+                    // the reader asks for exactly the bytes it needs, so the
+                    // record (opcode, u64 length, body) ends at `offset`
+                    let at = self.offset.saturating_sub(9 + data.len() as u64);
+                    self.record_offset = at;
+                    let bad = match check_record(opcode, data) {
+                        Err(e) => Some(format!("record at byte {at}: {e}; skipped")),
+                        // MCAP spec, "Opcodes": 0x01-0x7F are the format's
+                        // own; one it does not define is a damaged opcode
+                        Ok(()) if opcode < 0x80 && record_name(opcode).is_none() => Some(format!(
+                            "record at byte {at} has the reserved opcode {opcode:#04x}, \
+                             which the MCAP spec does not define: its {} bytes are skipped",
+                            data.len()
+                        )),
+                        Ok(()) => None,
+                    };
+                    match bad {
+                        Some(error) => self.pending.push_back(Event::BadRecord {
+                            log_time: None,
+                            error,
+                        }),
+                        None => match mcap::parse_record(opcode, data) {
+                            Ok(r) => {
+                                let r = r.into_owned();
+                                self.record(r);
+                            }
+                            Err(e) => {
+                                // the record is framed but its body is bad: skip it
+                                self.pending.push_back(Event::BadRecord {
+                                    log_time: None,
+                                    error: format!(
+                                        "record at byte {at} (opcode {opcode:#04x}): {}",
+                                        error_text(&e)
+                                    ),
+                                });
+                            }
+                        },
                     }
-                    self.record_offset = self.offset;
                 }
                 Err(e) => {
                     self.done = true;
@@ -446,13 +591,174 @@ impl<R: Read> Iterator for LogReader<R> {
     }
 }
 
+/// An error that carries its own text, as mcap's error type has no variant
+/// for one: a parse failure at byte `pos` of the file.
+fn parse_error(pos: u64, message: String) -> mcap::McapError {
+    mcap::McapError::Parse(binrw::Error::AssertFail { pos, message })
+}
+
+/// An mcap error with its cause ("Record parse failed: ...").
+fn error_text(e: &mcap::McapError) -> String {
+    match std::error::Error::source(e) {
+        Some(cause) => format!("{e}: {cause}"),
+        None => e.to_string(),
+    }
+}
+
+/// Bytes of the footer record (opcode, u64 length, 20-byte body) and the end
+/// magic that close every MCAP file (MCAP spec, "Footer" and "File
+/// Structure").
+const FOOTER_AND_END_MAGIC: u64 = 1 + 8 + 20 + 8;
+
+/// The MCAP spec's place for each record: the summary section holds Schema,
+/// Channel, Chunk Index, Attachment Index, Metadata Index and Statistics
+/// records, and the summary offset section after it Summary Offset records
+/// (MCAP spec, "Summary Section"). Opcodes it does not define (private
+/// records) may be anywhere.
+fn allowed_in_summary(opcode: u8) -> bool {
+    record_name(opcode).is_none()
+        || matches!(
+            opcode,
+            op::SCHEMA
+                | op::CHANNEL
+                | op::CHUNK_INDEX
+                | op::ATTACHMENT_INDEX
+                | op::STATISTICS
+                | op::METADATA_INDEX
+                | op::SUMMARY_OFFSET
+        )
+}
+
+/// Checks the summary section of `source` before mcap's summary reader
+/// parses it (that reader reserves any string length it meets):
+/// `Ok(None)` when the footer says there is no summary, else `Ok(Some(at))`
+/// with the section's first byte, once every record between it and the
+/// footer has been framed and checked with [`check_record`].
+///
+/// The footer record and end magic are the file's last 37 bytes; the
+/// section lies between the footer's `summary_start` and the footer, and is
+/// at most [`RECORD_LENGTH_LIMIT`] bytes (a summary of a quarter GiB is some
+/// two million chunk indexes; a larger one is a damaged offset).
+fn check_summary<R: Read + Seek>(source: &mut R) -> Result<Option<u64>, mcap::McapError> {
+    let size = source.seek(SeekFrom::End(0))?;
+    let magic = mcap::MAGIC.len() as u64;
+    // start magic, the footer record, end magic
+    let footer_at = size
+        .checked_sub(FOOTER_AND_END_MAGIC)
+        .filter(|&f| f >= magic)
+        .ok_or(mcap::McapError::UnexpectedEof)?;
+    source.seek(SeekFrom::Start(footer_at))?;
+    let mut tail = [0u8; FOOTER_AND_END_MAGIC as usize];
+    source.read_exact(&mut tail)?;
+    let field = |at: usize| {
+        tail.get(at..at + 8)
+            .and_then(|b| <[u8; 8]>::try_from(b).ok())
+            .map(u64::from_le_bytes)
+            .unwrap_or_default()
+    };
+    if tail.get(FOOTER_AND_END_MAGIC as usize - 8..) != Some(mcap::MAGIC) {
+        return Err(mcap::McapError::BadMagic);
+    }
+    if tail.first() != Some(&op::FOOTER) {
+        return Err(mcap::McapError::BadFooter);
+    }
+    let footer_len = field(1);
+    if footer_len != 20 {
+        return Err(parse_error(
+            footer_at,
+            format!("footer record claims {footer_len} bytes; a footer is 20 bytes at the end of the file"),
+        ));
+    }
+    let summary_start = field(9);
+    if summary_start == 0 {
+        return Ok(None);
+    }
+    if !(magic..=footer_at).contains(&summary_start) {
+        return Err(parse_error(
+            footer_at,
+            format!(
+                "footer: summary_start {summary_start} is not between the start magic and the footer (at byte {footer_at})"
+            ),
+        ));
+    }
+    let len = footer_at - summary_start;
+    if len > RECORD_LENGTH_LIMIT as u64 {
+        return Err(parse_error(
+            summary_start,
+            format!("summary section of {len} bytes (more than {RECORD_LENGTH_LIMIT}): a damaged summary_start"),
+        ));
+    }
+    let mut section = Vec::new();
+    section.try_reserve_exact(len as usize).map_err(|_| {
+        parse_error(
+            summary_start,
+            format!("summary section of {len} bytes does not fit in memory"),
+        )
+    })?;
+    source.seek(SeekFrom::Start(summary_start))?;
+    source.by_ref().take(len).read_to_end(&mut section)?;
+    if section.len() as u64 != len {
+        return Err(mcap::McapError::UnexpectedEof);
+    }
+    // MCAP spec, "Records": opcode u8, length u64, body; back to back up to
+    // the footer
+    let mut at = 0usize;
+    while at < section.len() {
+        let pos = summary_start + at as u64;
+        let (opcode, rec_len) = match (
+            section.get(at),
+            section
+                .get(at + 1..at + 9)
+                .and_then(|b| <[u8; 8]>::try_from(b).ok()),
+        ) {
+            (Some(&op), Some(l)) => (op, u64::from_le_bytes(l)),
+            _ => {
+                return Err(parse_error(
+                    pos,
+                    format!("summary section: record header at byte {pos} cut by the footer"),
+                ))
+            }
+        };
+        let name = record_name(opcode).unwrap_or("unknown");
+        let body = usize::try_from(rec_len)
+            .ok()
+            .and_then(|n| n.checked_add(at + 9))
+            .and_then(|end| Some((end, section.get(at + 9..end)?)));
+        let Some((end, body)) = body else {
+            return Err(parse_error(
+                pos,
+                format!(
+                    "summary section: {name} record (opcode {opcode:#04x}) at byte {pos} claims {rec_len} bytes, {} remain before the footer",
+                    section.len() - (at + 9).min(section.len())
+                ),
+            ));
+        };
+        if !allowed_in_summary(opcode) {
+            return Err(parse_error(
+                pos,
+                format!("summary section: a {name} record at byte {pos} does not belong there (MCAP spec)"),
+            ));
+        }
+        check_record(opcode, body)
+            .map_err(|e| parse_error(pos, format!("summary section, record at byte {pos}: {e}")))?;
+        at = end;
+    }
+    Ok(Some(summary_start))
+}
+
 /// Reads the summary section (schemas, channels, statistics, indexes) of a
 /// seekable file; `Ok(None)` when the file has none, `Err` when it cannot be
-/// read (e.g. a truncated file has no footer).
+/// read (e.g. a truncated file has no footer) or any of its records claims
+/// more bytes than it holds (checked before mcap parses anything: see
+/// [`crate::record_bounds`]; the error's source says which record and
+/// field).
 pub fn read_summary<R: Read + Seek>(
     source: &mut R,
 ) -> Result<Option<mcap::Summary>, mcap::McapError> {
     use mcap::sans_io::summary_reader::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
+    if check_summary(source)?.is_none() {
+        return Ok(None);
+    }
     let size = source.seek(SeekFrom::End(0))?;
     let mut reader = SummaryReader::new_with_options(
         SummaryReaderOptions::default()
@@ -474,7 +780,10 @@ pub fn read_summary<R: Read + Seek>(
     Ok(reader.finish())
 }
 
-/// Reads the attachment an index points to.
+/// Reads the attachment an index points to: the record at `index.offset`
+/// must be an Attachment record of `index.length` bytes (opcode and length
+/// prefix included, MCAP spec "Attachment Index") whose lengths fit in it
+/// ([`check_record`]).
 pub fn read_attachment<R: Read + Seek>(
     source: &mut R,
     index: &mcap::records::AttachmentIndex,
@@ -483,10 +792,40 @@ pub fn read_attachment<R: Read + Seek>(
     if !(9..=RECORD_LENGTH_LIMIT).contains(&len) {
         return Err(mcap::McapError::BadIndex);
     }
+    // the record must lie inside the file: no reservation for bytes that
+    // are not there
+    let size = source.seek(SeekFrom::End(0))?;
+    if index
+        .offset
+        .checked_add(index.length)
+        .is_none_or(|end| end > size)
+    {
+        return Err(mcap::McapError::BadIndex);
+    }
+    let mut buf = Vec::new();
+    buf.try_reserve_exact(len).map_err(|_| {
+        parse_error(
+            index.offset,
+            format!("attachment of {len} bytes does not fit in memory"),
+        )
+    })?;
     source.seek(SeekFrom::Start(index.offset))?;
-    let mut buf = vec![0u8; len];
-    source.read_exact(&mut buf)?;
-    match mcap::parse_record(buf[0], &buf[9..])? {
+    source.by_ref().take(len as u64).read_to_end(&mut buf)?;
+    if buf.len() != len {
+        return Err(mcap::McapError::UnexpectedEof);
+    }
+    let claimed = buf
+        .get(1..9)
+        .and_then(|b| <[u8; 8]>::try_from(b).ok())
+        .map(u64::from_le_bytes);
+    let (Some(&op::ATTACHMENT), Some(body)) = (buf.first(), buf.get(9..)) else {
+        return Err(mcap::McapError::BadIndex);
+    };
+    if claimed != Some(body.len() as u64) {
+        return Err(mcap::McapError::BadIndex);
+    }
+    check_record(op::ATTACHMENT, body).map_err(|e| parse_error(index.offset, e))?;
+    match mcap::parse_record(op::ATTACHMENT, body)? {
         Record::Attachment { data, .. } => Ok(data.into_owned()),
         _ => Err(mcap::McapError::BadIndex),
     }

@@ -218,7 +218,12 @@ fn bad_inputs_give_one_line_and_a_non_zero_exit() {
         one_line_error(code, &err, 2, &["actuator"]);
     }
     let (code, _, err) = softskin(&["diagnose", s(&log), "--model", "no-such-preset"]);
-    one_line_error(code, &err, 2, &["--model \"no-such-preset\"", "the presets are"]);
+    one_line_error(
+        code,
+        &err,
+        2,
+        &["--model \"no-such-preset\"", "the presets are"],
+    );
     let (code, _, err) = softskin(&["diagnose", s(&log), "--folds", "1"]);
     one_line_error(code, &err, 2, &["--folds"]);
     let (code, _, err) = softskin(&["diagnose", s(&log), "--sensor-noise=-1"]);

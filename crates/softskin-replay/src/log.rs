@@ -591,13 +591,12 @@ pub fn read_log(path: &Path) -> Result<Log, ReplayError> {
                 start_time,
                 end_time,
                 offset,
+                messages,
                 error,
             } => {
                 r.log.rejected += 1;
-                r.problem(format!(
-                    "chunk at byte {offset} with the records of log time {} .. {} s skipped: {error}",
-                    fmt_time(start_time),
-                    fmt_time(end_time)
+                r.problem(crate::reader::bad_chunk_text(
+                    offset, start_time, end_time, messages, &error,
                 ));
             }
             Event::BadRecord { log_time, error } => {

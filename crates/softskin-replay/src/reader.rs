@@ -124,6 +124,10 @@ pub enum Event {
         end_time: u64,
         /// Byte offset of the chunk record in the file.
         offset: u64,
+        /// The messages it held, from the Message Index records that follow
+        /// it in the data section (MCAP spec, "Message Index"); `None` when
+        /// the writer wrote none.
+        messages: Option<u64>,
         /// Why.
         error: String,
     },
@@ -134,6 +138,49 @@ pub enum Event {
         /// Why.
         error: String,
     },
+}
+
+/// Lets a held bad chunk out (before the events of the next record).
+fn release_bad_chunk(held: &mut Option<Event>, pending: &mut VecDeque<Event>) {
+    if let Some(e) = held.take() {
+        pending.push_back(e);
+    }
+}
+
+/// Counts a Message Index record's entries (16 bytes each: log time,
+/// offset) towards the held bad chunk. The body was checked
+/// (`check_record`): u16 channel id, u32 byte length, entries.
+fn count_index(held: &mut Option<Event>, body: &[u8]) {
+    let Some(Event::BadChunk { messages, .. }) = held.as_mut() else {
+        return;
+    };
+    let n = body
+        .get(2..6)
+        .and_then(|b| <[u8; 4]>::try_from(b).ok())
+        .map(|b| u64::from(u32::from_le_bytes(b)) / 16)
+        .unwrap_or(0);
+    *messages = Some(messages.unwrap_or(0) + n);
+}
+
+/// What a skipped chunk took with it, for a report: "chunk at byte 1234
+/// (12 messages, log time 0.5 .. 0.9 s) skipped: why". One wording for the
+/// replay, `info` and `read_log`.
+pub fn bad_chunk_text(
+    offset: u64,
+    start_time: u64,
+    end_time: u64,
+    messages: Option<u64>,
+    error: &str,
+) -> String {
+    let held = match messages {
+        Some(n) => format!("{n} messages, "),
+        None => String::new(),
+    };
+    format!(
+        "chunk at byte {offset} ({held}log time {} .. {} s) skipped: {error}",
+        crate::summary::fmt_time(start_time),
+        crate::summary::fmt_time(end_time)
+    )
 }
 
 /// The file cannot be read past `offset`.
@@ -156,6 +203,11 @@ pub struct LogReader<R> {
     done: bool,
     offset: u64,
     record_offset: u64,
+    /// A bad chunk held back until the Message Index records after it have
+    /// told how many messages it took with it.
+    held: Option<Event>,
+    /// The error that ended the stream, returned after the held events.
+    end: Option<ReadError>,
 }
 
 impl<R: Read> LogReader<R> {
@@ -173,6 +225,8 @@ impl<R: Read> LogReader<R> {
             done: false,
             offset: 0,
             record_offset: 0,
+            held: None,
+            end: None,
         }
     }
 
@@ -241,6 +295,14 @@ impl<R: Read> LogReader<R> {
         }
     }
 
+    /// Holds a bad chunk back: the Message Index records a writer puts right
+    /// after a chunk (MCAP spec, "Data section") say how many messages it
+    /// held, and the event carries that count.
+    fn hold_bad_chunk(&mut self, e: Event) {
+        release_bad_chunk(&mut self.held, &mut self.pending);
+        self.held = Some(e);
+    }
+
     /// Handles one top-level record; events go to `pending`.
     fn record(&mut self, record: Record<'_>) {
         match record {
@@ -280,10 +342,11 @@ impl<R: Read> LogReader<R> {
         let plain = match chunk_records(&header, data) {
             Ok(p) => p,
             Err(error) => {
-                self.pending.push_back(Event::BadChunk {
+                self.hold_bad_chunk(Event::BadChunk {
                     start_time,
                     end_time,
                     offset: self.record_offset,
+                    messages: None,
                     error,
                 });
                 return;
@@ -326,10 +389,11 @@ impl<R: Read> LogReader<R> {
                     }
                 }
             }
-            Err(e) => self.pending.push_back(Event::BadChunk {
+            Err(e) => self.hold_bad_chunk(Event::BadChunk {
                 start_time,
                 end_time,
                 offset: self.record_offset,
+                messages: None,
                 error: error_text(&e),
             }),
         }
@@ -507,13 +571,17 @@ impl<R: Read> Iterator for LogReader<R> {
                 return Some(Ok(e));
             }
             if self.done {
-                return None;
+                if let Some(e) = self.held.take() {
+                    return Some(Ok(e));
+                }
+                return self.end.take().map(Err);
             }
             let before = self.offset;
             let event = match self.reader.next_event() {
                 None => {
+                    // a held bad chunk and the ending error come out above
                     self.done = true;
-                    return None;
+                    continue;
                 }
                 Some(e) => e,
             };
@@ -530,10 +598,11 @@ impl<R: Read> Iterator for LogReader<R> {
                             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
                             Err(e) => {
                                 self.done = true;
-                                return Some(Err(ReadError {
+                                self.end = Some(ReadError {
                                     offset: before,
                                     source: e.into(),
-                                }));
+                                });
+                                break 0;
                             }
                         }
                     };
@@ -545,7 +614,15 @@ impl<R: Read> Iterator for LogReader<R> {
                     // record (opcode, u64 length, body) ends at `offset`
                     let at = self.offset.saturating_sub(9 + data.len() as u64);
                     self.record_offset = at;
-                    let bad = match check_record(opcode, data) {
+                    // a held bad chunk takes the Message Index records
+                    // that follow it; any other record lets it out first
+                    let checked = check_record(opcode, data);
+                    if opcode == mcap::records::op::MESSAGE_INDEX && checked.is_ok() {
+                        count_index(&mut self.held, data);
+                    } else {
+                        release_bad_chunk(&mut self.held, &mut self.pending);
+                    }
+                    let bad = match checked {
                         Err(e) => Some(format!("record at byte {at}: {e}; skipped")),
                         // MCAP spec, "Opcodes": 0x01-0x7F are the format's
                         // own; one it does not define is a damaged opcode
@@ -581,10 +658,10 @@ impl<R: Read> Iterator for LogReader<R> {
                 }
                 Err(e) => {
                     self.done = true;
-                    return Some(Err(ReadError {
+                    self.end = Some(ReadError {
                         offset: self.offset,
                         source: e,
-                    }));
+                    });
                 }
             }
         }

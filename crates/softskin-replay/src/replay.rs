@@ -21,7 +21,9 @@
 
 use crate::error::ReplayError;
 use crate::plausibility::{implausible_positions, implausible_pressures};
-use crate::reader::{read_attachment, read_summary, ChannelInfo, Event, LogReader, RawMessage};
+use crate::reader::{
+    bad_chunk_text, read_attachment, read_summary, ChannelInfo, Event, LogReader, RawMessage,
+};
 use crate::schema::*;
 use crate::summary::{fmt_time, MarkerError, MarkerSummary, ReplaySummary, TruthSummary};
 use crate::writer::{ChannelId, LogWriter, WriterOptions};
@@ -1329,19 +1331,12 @@ pub fn replay(
                 start_time,
                 end_time,
                 offset,
+                messages,
                 error,
             }) => {
                 run.summary.records.bad_chunks += 1;
-                run.diag(
-                    "",
-                    Some(start_time),
-                    DiagnosticKind::Damaged,
-                    format!(
-                        "chunk at byte {offset} with the records of log time {} .. {} s skipped: {error}",
-                        fmt_time(start_time),
-                        fmt_time(end_time)
-                    ),
-                );
+                let text = bad_chunk_text(offset, start_time, end_time, messages, &error);
+                run.diag("", Some(start_time), DiagnosticKind::Damaged, text);
             }
             Ok(Event::BadRecord { log_time, error }) => {
                 run.summary.records.bad_records += 1;

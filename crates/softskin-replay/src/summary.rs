@@ -2,7 +2,7 @@
 //! replay (counts, solver statistics, errors of eq. 20), as text and JSON.
 
 use crate::error::ReplayError;
-use crate::reader::{read_summary, Event, LogReader};
+use crate::reader::{bad_chunk_text, read_summary, Event, LogReader};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -186,11 +186,10 @@ pub fn input_summary(path: &Path) -> Result<InputSummary, ReplayError> {
                 start_time,
                 end_time,
                 offset,
+                messages,
                 error,
-            }) => s.problems.push(format!(
-                "chunk at byte {offset} (log time {} .. {}) skipped: {error}",
-                fmt_time(start_time),
-                fmt_time(end_time)
+            }) => s.problems.push(bad_chunk_text(
+                offset, start_time, end_time, messages, &error,
             )),
             Ok(Event::BadRecord { log_time, error }) => s.problems.push(match log_time {
                 Some(t) => format!("record at log time {}: {error}", fmt_time(t)),

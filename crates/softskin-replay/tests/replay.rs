@@ -266,6 +266,16 @@ fn corrupt_chunk_is_reported_and_skipped() {
     assert_eq!(d0.log_time, Some(ci.message_start_time));
     reconciles(&s);
     assert!(s.samples.input < 300 && s.samples.input > 100);
+    // the report says what the chunk took with it: every message not read
+    let lost = 4 * 300 - s.records.messages_read;
+    assert!(
+        d0.message.contains(&format!(
+            "at byte {} ({lost} messages,",
+            ci.chunk_start_offset
+        )),
+        "{} (lost {lost})",
+        d0.message
+    );
     read_all(&out);
 }
 

@@ -6,11 +6,10 @@
 //! (0, 1 or 2), never a signal, and every line on stderr is one of the
 //! program's own (`softskin: ...`).
 
+mod common;
+use common::{prlimit, softskin_capped, AS_CAP};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-/// 1 GiB of address space.
-const CAP: &str = "--as=1073741824";
 
 /// What `info` must say about each hand-made input (fixtures/crash/README.md):
 /// the record and the field whose size lies. Inputs not listed here (e.g.
@@ -68,42 +67,6 @@ const EXPECT: &[(&str, &str)] = &[
 
 fn crash_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/crash")
-}
-
-/// `prlimit` (util-linux), when it is here and can cap this process's
-/// children.
-fn prlimit() -> Option<PathBuf> {
-    let candidates = std::env::var_os("PATH")
-        .map(|p| std::env::split_paths(&p).collect::<Vec<_>>())
-        .unwrap_or_default()
-        .into_iter()
-        .map(|d| d.join("prlimit"))
-        .chain([PathBuf::from("/usr/bin/prlimit")]);
-    for p in candidates {
-        if p.is_file() {
-            let ok = Command::new(&p)
-                .args([CAP, "--", "true"])
-                .status()
-                .map(|s| s.success())
-                .unwrap_or(false);
-            if ok {
-                return Some(p);
-            }
-        }
-    }
-    None
-}
-
-/// Runs `softskin args...` under the cap.
-fn capped(prlimit: &Path, args: &[&str]) -> Output {
-    Command::new(prlimit)
-        .arg(CAP)
-        .arg("--")
-        .arg(env!("CARGO_BIN_EXE_softskin"))
-        .args(args)
-        .env("RUST_BACKTRACE", "0")
-        .output()
-        .expect("runs prlimit")
 }
 
 /// The checks every run must pass; the run's stdout and stderr.
@@ -175,9 +138,9 @@ fn crash_inputs_under_an_address_space_cap() {
         let _ = std::fs::remove_file(&out);
         let out_s = out.to_str().expect("a UTF-8 path");
 
-        let info = capped(&prlimit, &["info", log_s]);
+        let info = softskin_capped(&prlimit, &["info", log_s]);
         let (text, err) = no_abort(&format!("info {name}"), &info);
-        let replay = capped(&prlimit, &["replay", log_s, "-o", out_s]);
+        let replay = softskin_capped(&prlimit, &["replay", log_s, "-o", out_s]);
         let (rtext, rerr) = no_abort(&format!("replay {name}"), &replay);
 
         if let Some((_, expect)) = EXPECT.iter().find(|(n, _)| *n == name) {
@@ -217,7 +180,7 @@ fn the_cap_is_real() {
         return;
     };
     let out = Command::new(&prlimit)
-        .args([CAP, "--", "sh", "-c", "ulimit -v"])
+        .args([AS_CAP, "--", "sh", "-c", "ulimit -v"])
         .output()
         .expect("runs prlimit");
     let text = String::from_utf8_lossy(&out.stdout);

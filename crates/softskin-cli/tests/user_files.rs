@@ -333,10 +333,10 @@ fn bad_arguments_name_their_flag() {
 
 #[test]
 fn oversized_requests_fail_cleanly_under_a_1_gib_address_space() {
-    if Command::new("prlimit").arg("--version").output().is_err() {
+    let Some(prlimit) = common::prlimit() else {
         eprintln!("prlimit not installed: skipped");
         return;
-    }
+    };
     let d = dir("caps");
     let o = d.join("o.mcap");
     for args in [
@@ -359,13 +359,7 @@ fn oversized_requests_fail_cleanly_under_a_1_gib_address_space() {
             s(&o),
         ],
     ] {
-        let out = Command::new("prlimit")
-            .arg("--as=1073741824")
-            .arg("--")
-            .arg(env!("CARGO_BIN_EXE_softskin"))
-            .args(&args)
-            .output()
-            .unwrap();
+        let out = common::softskin_capped(&prlimit, &args);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(!err.contains("memory allocation"), "{err}");

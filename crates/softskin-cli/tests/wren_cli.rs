@@ -89,39 +89,24 @@ fn theta0_out_of_range_is_refused_in_degrees() {
     assert!(out.contains("theta0 = 179 deg"), "{out}");
 }
 
-/// 1 GiB of address space, as on a small robot computer or under `ulimit -v`.
-const AS_CAP: &str = "--as=1073741824";
-
-/// Runs `softskin args...` under `prlimit --as=1GiB` when prlimit can cap
-/// a child here, else plainly: (exit code, stdout, stderr, whether capped).
+/// Runs `softskin args...` under the 1 GiB cap when prlimit can cap a
+/// child here, else plainly: (exit code, stdout, stderr, whether capped).
 fn softskin_capped(args: &[&str]) -> (i32, String, String, bool) {
-    use std::process::Command;
-    let capped = Command::new("prlimit")
-        .args([AS_CAP, "--", "true"])
-        .status()
-        .map(|s| s.success())
-        .unwrap_or(false);
-    let out = if capped {
-        Command::new("prlimit")
-            .arg(AS_CAP)
-            .arg("--")
-            .arg(env!("CARGO_BIN_EXE_softskin"))
-            .args(args)
-            .env("RUST_BACKTRACE", "0")
-            .output()
-            .expect("runs prlimit")
-    } else {
-        Command::new(env!("CARGO_BIN_EXE_softskin"))
-            .args(args)
-            .output()
-            .expect("runs")
-    };
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-        capped,
-    )
+    match common::prlimit() {
+        Some(p) => {
+            let out = common::softskin_capped(&p, args);
+            (
+                out.status.code().unwrap_or(-1),
+                String::from_utf8_lossy(&out.stdout).into_owned(),
+                String::from_utf8_lossy(&out.stderr).into_owned(),
+                true,
+            )
+        }
+        None => {
+            let (code, out, err) = softskin(args);
+            (code, out, err, false)
+        }
+    }
 }
 
 #[test]

@@ -1,0 +1,231 @@
+//! The estimator's test matrix (issue 14), measured: on simulated logs where
+//! the model is wrong, a sensor is faulty or the pressures are unknown, the
+//! eq. 20 error of the estimate beside that of the open-loop mechanics
+//! prediction it carries.
+//!
+//! Cells: presets parallel-dragonskin10 and twisting-dragonskin10, protocols
+//! sweep (30 steps per actuator) and spiral (300 samples), sensor noise 0.1
+//! and 0.03 mm (markers 0.2 mm), and the cases below. Each log is made by
+//! [`simulate`] (the truth is the estimating model with `--set` applied),
+//! damaged where the case says so, and replayed with the default settings.
+//!
+//! Run: `cargo run --release -p softskin-replay --example estimator_matrix`
+//! (prints a Markdown table; about a minute on 2 cores).
+
+use softskin_replay::reader::{Event, LogReader};
+use softskin_replay::schema::TOPIC_SENSORS;
+use softskin_replay::schema::{json_schema, SensorsMsg, MESSAGE_ENCODING, SCHEMA_ENCODING};
+use softskin_replay::{
+    replay, simulate, LogWriter, Overwrite, Protocol, ReplayOptions, ReplaySummary,
+    SimulateOptions, WriterOptions,
+};
+use std::collections::HashMap;
+use std::fs::File;
+use std::io::BufReader;
+use std::path::{Path, PathBuf};
+
+/// How a log departs from the estimating model.
+#[derive(Clone, Copy, Debug)]
+enum Case {
+    Exact,
+    Hidden(&'static str),
+    Modulus(f64),
+    StuckSensor,
+    DeadSensor,
+    SensorsOnly,
+}
+
+impl Case {
+    fn name(self) -> String {
+        match self {
+            Case::Exact => "truth = model".into(),
+            Case::Hidden(f) => format!("{f} hidden"),
+            Case::Modulus(k) => format!("host modulus {:+.0} %", (k - 1.0) * 100.0),
+            Case::StuckSensor => "sensor 1 stuck from 1/3 on".into(),
+            Case::DeadSensor => "sensor 1 dead".into(),
+            Case::SensorsOnly => "sensors only".into(),
+        }
+    }
+}
+
+const CASES: [Case; 9] = [
+    Case::Exact,
+    Case::Hidden("gravity"),
+    Case::Hidden("sensor_forces"),
+    Case::Hidden("interface"),
+    Case::Modulus(1.2),
+    Case::Modulus(0.8),
+    Case::StuckSensor,
+    Case::DeadSensor,
+    Case::SensorsOnly,
+];
+
+/// Rewrites `src` into `dst` with each sensor message passed through `f`
+/// (its index among the sensor messages, the message).
+fn rewrite_sensors(src: &Path, dst: &Path, mut f: impl FnMut(usize, &mut SensorsMsg)) {
+    let opts = WriterOptions::default();
+    let mut w = LogWriter::create(dst, opts).expect("creates the damaged log");
+    let mut chans = HashMap::new();
+    let mut k = 0;
+    let file = File::open(src).expect("opens the log");
+    for e in LogReader::new(BufReader::new(file)) {
+        match e.expect("a log we wrote ourselves") {
+            Event::Message(m) => {
+                let topic = m.channel.topic.clone();
+                let schema = m.channel.schema_name().to_string();
+                let mut data = m.data.clone();
+                if topic == TOPIC_SENSORS {
+                    let mut s: SensorsMsg = serde_json::from_slice(&data).expect("sensors");
+                    f(k, &mut s);
+                    k += 1;
+                    data = serde_json::to_vec(&s).expect("encodes");
+                }
+                let ch = *chans
+                    .entry((topic.clone(), schema.clone()))
+                    .or_insert_with(|| {
+                        let text = json_schema(&schema).unwrap_or_else(|| "{}".into());
+                        w.raw_channel(
+                            &topic,
+                            Some((&schema, SCHEMA_ENCODING, text.as_bytes())),
+                            MESSAGE_ENCODING,
+                            &Default::default(),
+                        )
+                        .expect("channel")
+                    });
+                w.write_with_sequence(ch, m.sequence, m.log_time, m.publish_time, &data)
+                    .expect("writes");
+            }
+            Event::Attachment {
+                name,
+                media_type,
+                log_time,
+                data,
+            } => w
+                .attach(&name, &media_type, log_time, &data)
+                .expect("attaches"),
+            _ => {}
+        }
+    }
+    w.finish().expect("finishes");
+}
+
+/// One cell: (estimate, prediction) eq. 20 errors and the failed ticks.
+fn cell(
+    dir: &Path,
+    preset: &str,
+    protocol: Protocol,
+    sensor_mm: f64,
+    case: Case,
+) -> (Option<f64>, Option<f64>, u64, u64) {
+    let mut model = softskin_model::load(preset).expect("preset");
+    let mut set = Vec::new();
+    match case {
+        Case::Hidden(f) => {
+            match f {
+                "gravity" => model.features.gravity = false,
+                "sensor_forces" => model.features.sensor_forces = false,
+                "interface" => model.features.interface = false,
+                _ => unreachable!("the cases above"),
+            }
+            set.push(format!("features.{f}=true"));
+        }
+        Case::Modulus(k) => {
+            let e = model.body.youngs_modulus.expect("the presets give E0");
+            set.push(format!("body.youngs_modulus={}", e * k));
+        }
+        _ => {}
+    }
+    let tag = format!(
+        "{preset}-{}-{sensor_mm}-{}",
+        protocol.name(),
+        case.name().replace([' ', '/', '=', '%', '+'], "_")
+    );
+    let log = dir.join(format!("{tag}.mcap"));
+    let opts = SimulateOptions {
+        protocol,
+        steps: 30,
+        samples: 300,
+        sensor_noise: Some(sensor_mm * 1e-3),
+        marker_noise: Some(0.2e-3),
+        set,
+        seed: 11,
+        overwrite: Overwrite::Replace,
+        ..SimulateOptions::default()
+    };
+    simulate(&model, preset, &opts, &log).expect("simulates");
+    let input: PathBuf = match case {
+        Case::StuckSensor | Case::DeadSensor => {
+            let bad = dir.join(format!("{tag}.damaged.mcap"));
+            let _ = std::fs::remove_file(&bad);
+            let n = match protocol {
+                Protocol::Sweep => 4 * 31,
+                _ => 300,
+            };
+            let mut stuck = None;
+            rewrite_sensors(&log, &bad, |k, s| match case {
+                Case::StuckSensor if k >= n / 3 => {
+                    let v = *stuck.get_or_insert(s.lengths[0]);
+                    s.lengths[0] = v;
+                }
+                Case::DeadSensor => s.lengths[0] = None,
+                _ => {}
+            });
+            bad
+        }
+        _ => log,
+    };
+    let mut ro = ReplayOptions {
+        overwrite: Overwrite::Replace,
+        ..ReplayOptions::default()
+    };
+    ro.estimator.sensor_noise = sensor_mm * 1e-3;
+    if let Case::SensorsOnly = case {
+        ro.topics = Some(
+            ["/skin/sensors", "/mocap/markers", "/truth/state"]
+                .map(String::from)
+                .to_vec(),
+        );
+    }
+    let out = dir.join(format!("{tag}.replay.mcap"));
+    let s: ReplaySummary = replay(&input, &out, &ro, &mut |_| {}, &mut |_| {}).expect("replays");
+    let m = s.markers.as_ref();
+    (
+        m.and_then(|m| m.estimate.overall),
+        m.and_then(|m| m.predicted.overall),
+        s.samples.rejected,
+        s.samples.input,
+    )
+}
+
+fn pct(x: Option<f64>) -> String {
+    x.map(|v| format!("{:.2} %", v * 100.0))
+        .unwrap_or_else(|| "-".into())
+}
+
+fn main() {
+    let dir = std::env::temp_dir().join(format!("softskin-matrix-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for preset in ["parallel-dragonskin10", "twisting-dragonskin10"] {
+        for protocol in [Protocol::Sweep, Protocol::Spiral] {
+            for sensor_mm in [0.1, 0.03] {
+                for case in CASES {
+                    let (est, pred, failed, n) = cell(&dir, preset, protocol, sensor_mm, case);
+                    let ratio = match (est, pred) {
+                        (Some(e), Some(p)) if p > 0.0 => format!("{:.2}", e / p),
+                        _ => "-".into(),
+                    };
+                    println!(
+                        "| {preset} | {} | {sensor_mm} mm | {} | {} | {} | {ratio} | {failed}/{n} |",
+                        protocol.name(),
+                        case.name(),
+                        pct(pred),
+                        pct(est),
+                    );
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -9,7 +9,11 @@
 //!   sensors, under a robust loss (Huber by default) so that an
 //!   unresponsive or faulty sensor is down-weighted and flagged;
 //! - a random-walk prior from the previous estimate, `q ~ N(q_prev, P_prev + Q)`
-//!   (an iterated extended Kalman filter in information form);
+//!   (an iterated extended Kalman filter in information form); when this
+//!   tick and the last have a mechanics prediction, the walk is on the
+//!   model's error `q - q_mech(P)`: its mean is `q_prev + q_mech(P) -
+//!   q_mech(P_prev)`, so that the estimate does not lag a pressure change
+//!   (issue 14);
 //! - when the pressures are known, a prior from the mechanics prediction,
 //!   `q ~ N(q_mech(P), diag(sigma_mech^2))`, whose state also starts the
 //!   iteration.
@@ -62,7 +66,8 @@ pub struct Settings {
     /// sigma off gets a weight of a few per cent.
     pub loss: Loss,
     /// Per-tick standard deviation of the state's random walk
-    /// `(kx, ky, lambda, alpha_max)`; `None`: no prior from the previous
+    /// `(kx, ky, lambda, alpha_max)` (of the model's error `q - q_mech(P)`
+    /// while the pressures are known); `None`: no prior from the previous
     /// estimate (every tick stands alone).
     pub process_noise: Option<[f64; 4]>,
     /// Standard deviation of the mechanics prediction's error; `None`: the
@@ -424,6 +429,10 @@ pub struct Estimator {
     /// final evaluation: it predicts the next tick's estimate, the start of
     /// its iteration, without an evaluation of its own.
     fit: Option<LinearFit>,
+    /// The last tick's mechanics prediction, when it had one: the random
+    /// walk is on the model's error `q - q_mech(P)`, so its mean moves with
+    /// the prediction from one tick to the next.
+    last_predicted: Option<State>,
 }
 
 /// The modelled sensor lengths near the last estimate `x`:
@@ -505,6 +514,7 @@ impl Estimator {
             last: None,
             last_pressures: [0.0; MAX_PATHS],
             warm_mechanics: None,
+            last_predicted: None,
             linear: None,
             fit: None,
         })
@@ -534,6 +544,7 @@ impl Estimator {
     /// sensor memory is kept.
     pub fn reset(&mut self) {
         self.last = None;
+        self.last_predicted = None;
         self.warm_mechanics = None;
         self.linear = None;
         self.fit = None;
@@ -629,10 +640,24 @@ impl Estimator {
                 Err(MechanicsError::NotConverged { .. }) => self.warm_mechanics = None,
             }
         }
+        // The walk is on the model's error (issue 14): with a prediction
+        // now and at the last tick, the prior's mean is the last estimate
+        // moved by the prediction's change, `q_prev + q_mech(P) -
+        // q_mech(P_prev)`, so that a pressure change does not lag behind by
+        // the walk; without, it is the last estimate.
         let walk = match (self.last, self.settings.process_noise) {
-            (Some((q, p)), Some(sd)) => walk_prior(&q, &p, &sd).map(|lt| (q.to_vector(), lt)),
+            (Some((q, p)), Some(sd)) => {
+                let mean = match (predicted, self.last_predicted) {
+                    (Some(now), Some(before)) => {
+                        q.to_vector() + now.to_vector() - before.to_vector()
+                    }
+                    _ => q.to_vector(),
+                };
+                walk_prior(&q, &p, &sd).map(|lt| (mean, lt))
+            }
             _ => None,
         };
+        self.last_predicted = predicted;
         // Start: on a warm tick, the MAP of the sensor model linearised at
         // the last estimate (one Gauss-Newton step from it, no evaluation),
         // else the prediction or the last estimate.

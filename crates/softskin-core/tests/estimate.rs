@@ -555,3 +555,45 @@ fn identical_consecutive_samples_give_equal_finite_estimates() {
     assert!(unknown_pressure_cases >= 2 * common::all_presets(Features::ALL).len());
     assert!(warm_ticks >= 11 * 200, "{warm_ticks}");
 }
+
+/// Issue 14's "no lag": noise-free sensors of a robot the model describes
+/// exactly, pressures known; after each pressure jump the estimate is the
+/// truth on that very tick (the random walk is on the model's error, so its
+/// mean moves with the prediction instead of holding the last state back).
+#[test]
+fn no_lag_after_a_pressure_jump() {
+    for (name, seg) in common::all_presets(Features::ALL) {
+        let pmax = seg.max_pressure();
+        let na = seg.n_actuators();
+        let mut est = Estimator::new(seg, Settings::default()).unwrap();
+        let mut mem = seg.initial_memory();
+        let steps: [[f64; 4]; 5] = [
+            [0.0; 4],
+            [0.2 * pmax, 0.0, 0.0, 0.0],
+            [0.9 * pmax, 0.0, 0.0, 0.0],
+            [0.9 * pmax, 0.6 * pmax, 0.0, 0.0],
+            [0.1 * pmax; 4],
+        ];
+        for (k, p) in steps.iter().enumerate() {
+            let p = &p[..na];
+            let eq = solve(&seg, p, &mem, None, &MechSettings::default()).expect("mechanics");
+            let mut l = vec![0.0; seg.n_sensors()];
+            eq.sensor_lengths(&seg, &mut l);
+            mem = eq.commit(&seg, &mem);
+            let e = est
+                .estimate(&Measurement {
+                    lengths: &l,
+                    valid: None,
+                    pressures: Some(p),
+                })
+                .unwrap_or_else(|e| panic!("{name} tick {k}: {e}"));
+            let scale = eq.state.to_vector().amax().max(1.0);
+            assert!(
+                err(&e.state, &eq.state) <= 1e-6 * scale,
+                "{name} tick {k} ({p:?}): {:?} vs the truth {:?}",
+                e.state,
+                eq.state
+            );
+        }
+    }
+}

@@ -9,8 +9,11 @@
 //! [`simulate`] (the truth is the estimating model with `--set` applied),
 //! damaged where the case says so, and replayed with the default settings.
 //!
-//! Run: `cargo run --release -p softskin-replay --example estimator_matrix`
-//! (prints a Markdown table; about a minute on 2 cores).
+//! Run: `cargo run --release -p softskin-replay --example estimator_matrix
+//! [-- --process-noise kx,ky,lambda,alpha --mechanics-prior kx,ky,lambda,alpha]`
+//! (prints a Markdown table; about a minute on 2 cores). The two options
+//! replace the estimator's defaults (1/m, -, rad per tick), to tune them on
+//! the matrix.
 
 use softskin_replay::reader::{Event, LogReader};
 use softskin_replay::schema::TOPIC_SENSORS;
@@ -111,6 +114,7 @@ fn rewrite_sensors(src: &Path, dst: &Path, mut f: impl FnMut(usize, &mut Sensors
 
 /// One cell: (estimate, prediction) eq. 20 errors and the failed ticks.
 fn cell(
+    tuning: &Tuning,
     dir: &Path,
     preset: &str,
     protocol: Protocol,
@@ -179,6 +183,12 @@ fn cell(
         ..ReplayOptions::default()
     };
     ro.estimator.sensor_noise = sensor_mm * 1e-3;
+    if let Some(p) = tuning.process_noise {
+        ro.estimator.process_noise = Some(p);
+    }
+    if let Some(p) = tuning.mechanics_prior {
+        ro.estimator.mechanics_prior = Some(p);
+    }
     if let Case::SensorsOnly = case {
         ro.topics = Some(
             ["/skin/sensors", "/mocap/markers", "/truth/state"]
@@ -197,12 +207,41 @@ fn cell(
     )
 }
 
+/// Estimator settings given on the command line in place of the defaults.
+#[derive(Default)]
+struct Tuning {
+    process_noise: Option<[f64; 4]>,
+    mechanics_prior: Option<[f64; 4]>,
+}
+
+fn four(v: &str) -> [f64; 4] {
+    let x: Vec<f64> = v
+        .split(',')
+        .map(|p| p.trim().parse().expect("a number"))
+        .collect();
+    x.try_into().expect("four numbers")
+}
+
+fn tuning() -> Tuning {
+    let mut t = Tuning::default();
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    for w in args.windows(2) {
+        match w[0].as_str() {
+            "--process-noise" => t.process_noise = Some(four(&w[1])),
+            "--mechanics-prior" => t.mechanics_prior = Some(four(&w[1])),
+            _ => {}
+        }
+    }
+    t
+}
+
 fn pct(x: Option<f64>) -> String {
     x.map(|v| format!("{:.2} %", v * 100.0))
         .unwrap_or_else(|| "-".into())
 }
 
 fn main() {
+    let tuning = tuning();
     let dir = std::env::temp_dir().join(format!("softskin-matrix-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks |");
@@ -211,7 +250,8 @@ fn main() {
         for protocol in [Protocol::Sweep, Protocol::Spiral] {
             for sensor_mm in [0.1, 0.03] {
                 for case in CASES {
-                    let (est, pred, failed, n) = cell(&dir, preset, protocol, sensor_mm, case);
+                    let (est, pred, failed, n) =
+                        cell(&tuning, &dir, preset, protocol, sensor_mm, case);
                     let ratio = match (est, pred) {
                         (Some(e), Some(p)) if p > 0.0 => format!("{:.2}", e / p),
                         _ => "-".into(),

@@ -288,3 +288,46 @@ fn factorial_prints_sixteen_rows_and_ranks_all_four_first() {
         .collect();
     assert!(e.windows(2).all(|w| w[0] <= w[1]), "{e:?}");
 }
+
+/// Issue 15's crash: compressibility and gravity both hidden on the EcoFlex
+/// parallel preset (sweep) ended the run with "solver: Non-invertible
+/// matrix": a finite-difference step into a pressure range the model could
+/// not solve made a derivative of 1e9 and Gauss-Newton's normal matrix
+/// singular. The run now finishes (what it names is issue 15's to settle).
+#[test]
+fn hidden_compressibility_and_gravity_on_ecoflex_do_not_end_the_run() {
+    let d = dir("cg-ecoflex");
+    let mut m = softskin_model::preset("parallel-ecoflex0050").unwrap();
+    m.features.compressibility = false;
+    m.features.gravity = false;
+    let model = d.join("eco.toml");
+    std::fs::write(&model, m.to_toml_string().unwrap()).unwrap();
+    let log = d.join("cg.mcap");
+    let (code, _, err) = softskin(&[
+        "simulate",
+        "--model",
+        s(&model),
+        "--protocol",
+        "sweep",
+        "--steps",
+        "30",
+        "--sensor-noise",
+        "0.1",
+        "--marker-noise",
+        "0.2",
+        "--set",
+        "features.compressibility=true",
+        "--set",
+        "features.gravity=true",
+        "-o",
+        s(&log),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = softskin(&["diagnose", s(&log), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v = json(&out);
+    assert!(
+        v["steps"].as_array().is_some_and(|s| !s.is_empty()),
+        "{out}"
+    );
+}

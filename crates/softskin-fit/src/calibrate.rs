@@ -167,6 +167,14 @@ impl Problem<'_> {
         let mut r = self
             .data_residuals(z)
             .unwrap_or_else(|| vec![FAILED_ROW; self.rows()]);
+        // a prediction that came out non-finite (a model pushed past where
+        // its numbers hold) is a failed row too, so that Gauss-Newton's
+        // normal matrix stays finite and the line search backs off
+        for x in &mut r {
+            if !x.is_finite() {
+                *x = FAILED_ROW;
+            }
+        }
         r.extend(z.iter().map(|&zj| RIDGE * zj));
         for x in &mut r {
             *x *= self.scale;
@@ -192,11 +200,29 @@ impl Jacobian for Problem<'_> {
         let cols: Vec<Vec<f64>> = (0..z0.len())
             .into_par_iter()
             .map(|j| {
-                let mut zj = z0.clone();
-                zj[j] += self.step;
-                let rj = self.full(&zj);
-                rj.iter()
-                    .zip(r0.iter())
+                // forward difference; where the model has no solution one
+                // step ahead (its rows would jump to FAILED_ROW and make a
+                // derivative of 1e9, and Gauss-Newton's normal matrix
+                // singular: issue 15), the backward one; where neither side
+                // solves, no data derivative at all (the ridge row keeps
+                // the column invertible)
+                let mut ahead = z0.clone();
+                ahead[j] += self.step;
+                let mut behind = z0.clone();
+                behind[j] -= self.step;
+                let (a, b) = if self.data_residuals(&ahead).is_some() {
+                    (self.full(&ahead), r0.clone())
+                } else if self.data_residuals(&behind).is_some() {
+                    (r0.clone(), self.full(&behind))
+                } else {
+                    let mut col = vec![0.0; r0.len()];
+                    if let Some(x) = col.get_mut(self.rows() + j) {
+                        *x = RIDGE * self.scale;
+                    }
+                    return col;
+                };
+                a.iter()
+                    .zip(b.iter())
                     .map(|(a, b)| (a - b) / self.step)
                     .collect()
             })

@@ -139,7 +139,22 @@ pub(crate) fn inputs(
             )))
         }
     };
-    let recorded = recorded_noise(&l);
+    let mut warnings = Vec::new();
+    // a noise-free simulation records 0: whitening by it is impossible, so
+    // the default stands in, and says so (issue 15)
+    let recorded = recorded_noise(&l).map(|n| {
+        let zero = |x: f64| (x > 0.0).then_some(x);
+        (zero(n.marker), zero(n.sensor))
+    });
+    if recorded.is_some_and(|(m, s)| m.is_none() || s.is_none()) {
+        let d = Noise::default();
+        warnings.push(format!(
+            "{}: the log records zero noise (a noise-free simulation): its residuals are weighted by the default noise instead (markers {:.3} mm, sensors {:.3} mm; --marker-noise / --sensor-noise set them)",
+            log.display(),
+            d.marker * 1e3,
+            d.sensor * 1e3
+        ));
+    }
     let default = Noise::default();
     let pick = |flag: Option<f64>, rec: Option<f64>, def: f64, name: &str| match (flag, rec) {
         (Some(v), _) => (v, format!("--{name}-noise")),
@@ -148,13 +163,13 @@ pub(crate) fn inputs(
     };
     let (marker, ms) = pick(
         marker_flag,
-        recorded.map(|n| n.marker),
+        recorded.and_then(|n| n.0),
         default.marker,
         "marker",
     );
     let (sensor, ss) = pick(
         sensor_flag,
-        recorded.map(|n| n.sensor),
+        recorded.and_then(|n| n.1),
         default.sensor,
         "sensor",
     );
@@ -165,7 +180,6 @@ pub(crate) fn inputs(
     );
     let data = to_dataset(&l, Noise { marker, sensor })
         .map_err(|e| CliError::Input(format!("{}: {e}", log.display())))?;
-    let mut warnings = Vec::new();
     if !l.complete || l.rejected > 0 {
         warnings.push(format!(
             "{}: {} records left out{}",

@@ -331,3 +331,31 @@ fn hidden_compressibility_and_gravity_on_ecoflex_do_not_end_the_run() {
         "{out}"
     );
 }
+
+/// Issue 15: a noise-free log (`simulate` without noise records 0) could
+/// not be diagnosed ("noise.marker: must be finite and > 0, got 0"); the
+/// default noise now weighs its residuals, with a warning that says so.
+#[test]
+fn a_noise_free_log_is_diagnosed_with_the_default_noise_and_a_warning() {
+    let d = dir("noise-free");
+    let log = d.join("clean.mcap");
+    let (code, _, err) = softskin(&[
+        "simulate",
+        "--protocol",
+        "sweep",
+        "--steps",
+        "10",
+        "-o",
+        s(&log),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = softskin(&["diagnose", s(&log), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        err.lines()
+            .any(|l| l.starts_with("softskin: warning:") && l.contains("zero noise")),
+        "{err}"
+    );
+    let v = json(&out);
+    assert!(v["named"].as_array().is_some_and(|n| n.is_empty()), "{out}");
+}

@@ -138,3 +138,23 @@ pub(crate) fn positive(what: &'static str, v: f64) -> Result<(), ModelError> {
         Err(ModelError::NotPositive { what, value: v })
     }
 }
+
+#[cfg(test)]
+impl Body {
+    /// The body of the crate's unit tests: 100 mm long, 15 mm radius,
+    /// Dragon Skin 10 (E0 = 216 kPa), 110 g, 43 mm caps.
+    pub(crate) fn for_tests() -> Self {
+        Body {
+            length: 0.1,
+            radius: 0.015,
+            cap_length: 0.043,
+            mass: 0.11,
+            youngs_modulus: 216e3,
+            poisson_ratio: 0.5,
+            bending_stiffness: None,
+            axial_stiffness: None,
+            torsional_stiffness: None,
+            host_law: None,
+        }
+    }
+}

@@ -100,18 +100,7 @@ mod tests {
     use crate::Features;
 
     fn seg() -> Segment {
-        let body = Body {
-            length: 0.1,
-            radius: 0.015,
-            cap_length: 0.043,
-            mass: 0.11,
-            youngs_modulus: 216e3,
-            poisson_ratio: 0.5,
-            bending_stiffness: None,
-            axial_stiffness: None,
-            torsional_stiffness: None,
-            host_law: None,
-        };
+        let body = Body::for_tests();
         let path = Path {
             beta0: 0.0,
             beta1: 0.0,

@@ -367,18 +367,7 @@ mod tests {
     /// Three paths: an actuator, a sensor only, an actuator (so actuator 1
     /// sits on path 2), with a 100 kPa limit.
     fn seg() -> Segment {
-        let body = Body {
-            length: 0.1,
-            radius: 0.015,
-            cap_length: 0.043,
-            mass: 0.11,
-            youngs_modulus: 216e3,
-            poisson_ratio: 0.5,
-            bending_stiffness: None,
-            axial_stiffness: None,
-            torsional_stiffness: None,
-            host_law: None,
-        };
+        let body = Body::for_tests();
         let act = Some(Actuator {
             coefficients: [204.0, -6.97e-4, -4.25e3, 8.19e-3, 2.15e4],
         });

@@ -33,6 +33,6 @@ mod output_file;
 mod temp_registry;
 
 pub use error::FileError;
-pub use output_check::{check_input, check_output, Overwrite};
+pub use output_check::{check_input, check_output, Overwrite, FOLDER};
 pub use output_file::{temp_path, write_atomic, OutputFile};
 pub use temp_registry::{remove_temp_files, sweep_stale_temp_files};

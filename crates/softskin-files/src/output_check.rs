@@ -14,11 +14,15 @@ pub enum Overwrite {
     Replace,
 }
 
+/// The `kind` of a folder in [`FileError::NotRegular`] and
+/// [`FileError::InputNotFile`].
+pub const FOLDER: &str = "a folder";
+
 /// What a file that is not regular is, for the message.
 fn kind(meta: &std::fs::Metadata) -> &'static str {
     let t = meta.file_type();
     if t.is_dir() {
-        return "a folder";
+        return FOLDER;
     }
     #[cfg(unix)]
     {
@@ -81,18 +85,25 @@ pub(crate) fn folder_of(dest: &Path) -> PathBuf {
     }
 }
 
+/// The folder of `dest`, which must exist ([`FileError::NoFolder`]).
+pub(crate) fn existing_folder(dest: &Path) -> Result<PathBuf, FileError> {
+    let folder = folder_of(dest);
+    if folder.is_dir() {
+        Ok(folder)
+    } else {
+        Err(FileError::NoFolder {
+            path: dest.to_path_buf(),
+            folder,
+        })
+    }
+}
+
 /// Checks that `dest` may be written as an output of a run that reads
 /// `inputs` (see the crate docs): not an input (followed through links),
 /// not something other than a regular file, in a folder that exists, and
 /// not existing unless `overwrite` is [`Overwrite::Replace`].
 pub fn check_output(dest: &Path, inputs: &[&Path], overwrite: Overwrite) -> Result<(), FileError> {
-    let folder = folder_of(dest);
-    if !folder.is_dir() {
-        return Err(FileError::NoFolder {
-            path: dest.to_path_buf(),
-            folder,
-        });
-    }
+    existing_folder(dest)?;
     // through links: a link to the input is the input
     let meta = match std::fs::metadata(dest) {
         Ok(m) => m,

@@ -1,7 +1,7 @@
 //! An output written whole or not at all.
 
 use crate::error::FileError;
-use crate::output_check::folder_of;
+use crate::output_check::{existing_folder, folder_of};
 use crate::temp_registry::{register, sweep_stale_temp_files, unregister};
 use std::fs::File;
 use std::io::Write;
@@ -35,10 +35,7 @@ impl OutputFile {
     /// caller checks the path first with [`check_output`](crate::check_output).
     pub fn create(dest: impl AsRef<Path>) -> Result<(Self, File), FileError> {
         let dest = dest.as_ref().to_path_buf();
-        let folder = folder_of(&dest);
-        if !folder.is_dir() {
-            return Err(FileError::NoFolder { path: dest, folder });
-        }
+        existing_folder(&dest)?;
         sweep_stale_temp_files(&dest);
         let tmp = temp_path(&dest);
         let file = File::create(&tmp).map_err(FileError::io(&dest, "creating"))?;

@@ -93,20 +93,18 @@ impl ModelFile {
         let path = path.as_ref();
         let format = Format::from_path(path).unwrap_or(Format::Toml);
         let text = self.to_string_as(format)?;
-        let io = |source| ModelError::Io {
+        // the file rules speak of the path; the model error carries them as I/O
+        let io = |e: softskin_files::FileError| ModelError::Io {
             path: path.display().to_string(),
-            source,
+            source: match e {
+                softskin_files::FileError::Io { source, .. } => source,
+                e => std::io::Error::other(e.to_string()),
+            },
         };
-        match softskin_files::check_output(path, &[], softskin_files::Overwrite::Replace) {
-            Ok(()) => {}
-            Err(softskin_files::FileError::Io { source, .. }) => return Err(io(source)),
-            Err(e) => return Err(io(std::io::Error::other(e.to_string()))),
-        }
-        match softskin_files::write_atomic(path, text.as_bytes()) {
-            Ok(_) => Ok(()),
-            Err(softskin_files::FileError::Io { source, .. }) => Err(io(source)),
-            Err(e) => Err(io(std::io::Error::other(e.to_string()))),
-        }
+        softskin_files::check_output(path, &[], softskin_files::Overwrite::Replace).map_err(io)?;
+        softskin_files::write_atomic(path, text.as_bytes())
+            .map(|_| ())
+            .map_err(io)
     }
 }
 

@@ -93,7 +93,7 @@ pub fn replay(e: ReplayError) -> PyErr {
         ReplayError::Output(f) => match f {
             FileError::Io { source, .. } => io_error(source.kind(), e.to_string()),
             FileError::NoInput { .. } => io_error(std::io::ErrorKind::NotFound, e.to_string()),
-            FileError::InputNotFile { kind, .. } if *kind == "a folder" => {
+            FileError::InputNotFile { kind, .. } if *kind == softskin_files::FOLDER => {
                 io_error(std::io::ErrorKind::IsADirectory, e.to_string())
             }
             FileError::InputNotFile { .. } => PyOSError::new_err(e.to_string()),

@@ -39,7 +39,7 @@ fn bench(c: &mut Criterion) {
         ..ReplayOptions::default()
     };
     let mut alone = default.clone();
-    alone.estimator.process_noise = None;
+    alone.estimator.tracking = false;
     let mut bare = ReplayOptions {
         body_rate: 1.0,
         ..default.clone()

@@ -13,7 +13,7 @@ system will not give one (e.g. under ``ulimit -v``), the call raises
 """
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final, overload
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -162,12 +162,27 @@ class Model:
 
 @final
 class Estimate:
-    """One tick's estimate."""
+    """One tick's estimate: the state, the actuators' pressures and the
+    model's error, with the sensors' standing and the model's fit."""
 
     @property
     def state(self) -> _Array: ...
     @property
     def covariance(self) -> _Array: ...
+    @property
+    def pressures(self) -> _Array:
+        """``(n_actuators,)`` estimated pressures (Pa): the given ones fused
+        with the sensors, or, unknown, from the sensors (in ``[0, P_max]``)."""
+    @property
+    def pressure_std(self) -> _Array:
+        """``(n_actuators,)`` posterior standard deviations of ``pressures`` (Pa)."""
+    @property
+    def model_error(self) -> _Array:
+        """``(4,)`` the model's error ``e = q - g(q, p)`` at the estimate
+        (1/m, 1/m, -, rad)."""
+    @property
+    def model_error_std(self) -> _Array:
+        """``(4,)`` posterior standard deviations of ``model_error``."""
     @property
     def data_information(self) -> _Array: ...
     @property
@@ -179,17 +194,32 @@ class Estimate:
     @property
     def residuals(self) -> _Array: ...
     @property
+    def standardised(self) -> _Array:
+        """``(n_sensors,)`` standardised residuals ``z`` of the innovation
+        test (about N(0, 1) under the model); NaN where missing."""
+    @property
     def weights(self) -> _Array: ...
     @property
     def modelled_lengths(self) -> _Array: ...
     @property
-    def flagged(self) -> _Bools: ...
+    def flagged(self) -> _Bools:
+        """``(n_sensors,)`` flagged faulty by the innovation test and left out."""
     @property
-    def predicted(self) -> Optional[_Array]: ...
+    def sensor_status(self) -> List[str]:
+        """Per sensor: ``"used"``, ``"missing"`` or ``"faulty"``."""
+    @property
+    def consistency(self) -> Dict[str, Any]:
+        """The model's fit: ``chi2`` (float), ``rows`` (int), ``window_mean``
+        (float, about 1 under the model) and ``fits`` (bool)."""
+    @property
+    def predicted(self) -> Optional[_Array]:
+        """The model's own equilibrium under the estimated pressures (one
+        Newton step from the estimate), or None."""
     @property
     def converged(self) -> bool: ...
     @property
-    def status(self) -> str: ...
+    def status(self) -> str:
+        """How the solve ended (the solver's status, e.g. ``"Converged"``)."""
     @property
     def iterations(self) -> int: ...
     @property
@@ -199,17 +229,27 @@ class Estimate:
 
 @final
 class Estimator:
-    """A state estimator: one ``estimate`` call per tick."""
+    """A state estimator: one ``estimate`` call per tick. Every keyword
+    left None takes the Rust default (see ``settings``)."""
 
     def __new__(
         cls,
         model: Model,
         *,
-        sensor_noise: float = 1e-4,
-        process_noise: Optional[Sequence[float]] = ...,
-        mechanics_prior: Optional[Sequence[float]] = ...,
-        loss: str = "huber",
-        loss_scale: float = 3.0,
+        sensor_noise: Optional[float] = None,
+        model_error: Optional[Sequence[float]] = None,
+        model_error_ticks: Optional[float] = None,
+        model_error_pressure: Optional[float] = None,
+        pressure_noise: Optional[float] = None,
+        pressure_walk: Optional[float] = None,
+        tracking: Optional[bool] = None,
+        fault_window: Optional[int] = None,
+        fault_chi2: Optional[float] = None,
+        drift_chi2: Optional[float] = None,
+        readmit_chi2: Optional[float] = None,
+        consistency_limit: Optional[float] = None,
+        loss: Optional[str] = None,
+        loss_scale: Optional[float] = None,
     ) -> Self: ...
     def estimate(
         self,
@@ -220,19 +260,56 @@ class Estimator:
     def reset(self) -> None: ...
     @property
     def last_state(self) -> Optional[_Array]: ...
+    @property
+    def settings(self) -> Dict[str, Any]:
+        """The settings in use, keyed by the keyword arguments."""
 
+@overload
 def estimate_batch(
     model: Model,
     lengths: npt.ArrayLike,
     pressures: Optional[npt.ArrayLike] = None,
     valid: Optional[npt.ArrayLike] = None,
     *,
-    sensor_noise: float = 1e-4,
-    process_noise: Optional[Sequence[float]] = ...,
-    mechanics_prior: Optional[Sequence[float]] = ...,
-    loss: str = "huber",
-    loss_scale: float = 3.0,
+    sensor_noise: Optional[float] = None,
+    model_error: Optional[Sequence[float]] = None,
+    model_error_ticks: Optional[float] = None,
+    model_error_pressure: Optional[float] = None,
+    pressure_noise: Optional[float] = None,
+    pressure_walk: Optional[float] = None,
+    tracking: Optional[bool] = None,
+    fault_window: Optional[int] = None,
+    fault_chi2: Optional[float] = None,
+    drift_chi2: Optional[float] = None,
+    readmit_chi2: Optional[float] = None,
+    consistency_limit: Optional[float] = None,
+    loss: Optional[str] = None,
+    loss_scale: Optional[float] = None,
+    return_pressures: Literal[False] = False,
 ) -> Tuple[_Array, _Array]: ...
+@overload
+def estimate_batch(
+    model: Model,
+    lengths: npt.ArrayLike,
+    pressures: Optional[npt.ArrayLike] = None,
+    valid: Optional[npt.ArrayLike] = None,
+    *,
+    sensor_noise: Optional[float] = None,
+    model_error: Optional[Sequence[float]] = None,
+    model_error_ticks: Optional[float] = None,
+    model_error_pressure: Optional[float] = None,
+    pressure_noise: Optional[float] = None,
+    pressure_walk: Optional[float] = None,
+    tracking: Optional[bool] = None,
+    fault_window: Optional[int] = None,
+    fault_chi2: Optional[float] = None,
+    drift_chi2: Optional[float] = None,
+    readmit_chi2: Optional[float] = None,
+    consistency_limit: Optional[float] = None,
+    loss: Optional[str] = None,
+    loss_scale: Optional[float] = None,
+    return_pressures: Literal[True],
+) -> Tuple[_Array, _Array, _Array]: ...
 
 @final
 class Command:

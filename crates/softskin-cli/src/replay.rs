@@ -3,6 +3,7 @@
 use crate::simulate::input_error;
 use crate::{out, CliError};
 use indicatif::{ProgressBar, ProgressStyle};
+use softskin_core::estimate::Settings as EstSettings;
 use softskin_replay::replay::{default_output, replay, ReplayOptions};
 use softskin_replay::{input_summary, Compression, Overwrite, WriterOptions};
 use std::io::IsTerminal;
@@ -34,12 +35,24 @@ pub struct Args {
     /// Standard deviation of a sensor reading for the estimator, in mm (default 0.1).
     #[arg(long, allow_negative_numbers = true)]
     pub sensor_noise: Option<f64>,
-    /// Random-walk prior per sample, kx,ky,lambda,alpha_max (1/m, -, rad), or "off" (every sample alone).
+    /// Stationary spread of the model's error e = q - g(q, p), KX,KY,LAMBDA,ALPHA (1/m, 1/m, -, rad).
+    #[arg(long, value_name = "KX,KY,LAMBDA,ALPHA", default_value_t = fours(&EstSettings::default().model_error))]
+    pub model_error: String,
+    /// Correlation time of the model's error, in samples (ticks).
+    #[arg(long, value_name = "N", default_value_t = EstSettings::default().model_error_ticks, allow_negative_numbers = true)]
+    pub model_error_ticks: f64,
+    /// Correlation length of the model's error in pressure, in Pa.
+    #[arg(long, value_name = "PA", default_value_t = EstSettings::default().model_error_pressure, allow_negative_numbers = true)]
+    pub model_error_pressure: f64,
+    /// Standard deviation of a logged pressure, in Pa.
+    #[arg(long, value_name = "PA", default_value_t = EstSettings::default().pressure_noise, allow_negative_numbers = true)]
+    pub pressure_noise: f64,
+    /// Random walk of pressures that are not logged, in Pa per sample.
+    #[arg(long, value_name = "PA", default_value_t = EstSettings::default().pressure_walk, allow_negative_numbers = true)]
+    pub pressure_walk: f64,
+    /// Every sample alone: no estimate carried from one sample to the next (each starts cold).
     #[arg(long)]
-    pub process_noise: Option<String>,
-    /// Mechanics prior, kx,ky,lambda,alpha_max (1/m, -, rad), or "off".
-    #[arg(long)]
-    pub mechanics_prior: Option<String>,
+    pub no_tracking: bool,
     /// Rate of the 3-D view (/softskin/body scene updates and /tf) in Hz of log time; 0: every sample.
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub body_rate: f64,
@@ -64,29 +77,37 @@ fn seconds(name: &str, v: Option<f64>) -> Result<Option<u64>, CliError> {
     }
 }
 
-fn four(
-    name: &str,
-    v: &Option<String>,
-    default: Option<[f64; 4]>,
-) -> Result<Option<[f64; 4]>, CliError> {
-    let Some(v) = v else { return Ok(default) };
-    if v == "off" {
-        return Ok(None);
-    }
+/// `v` as text for `--model-error` (its default in `--help`).
+fn fours(v: &[f64; 4]) -> String {
+    v.map(|x| x.to_string()).join(",")
+}
+
+/// `--NAME KX,KY,LAMBDA,ALPHA`: four finite numbers > 0.
+fn four(name: &str, v: &str) -> Result<[f64; 4], CliError> {
+    let bad = || {
+        CliError::Input(format!(
+            "--{name}: expected 4 numbers > 0, KX,KY,LAMBDA,ALPHA (1/m, 1/m, -, rad), got {v:?}"
+        ))
+    };
     let parts: Vec<f64> = v
         .split(',')
         .map(|p| p.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|_| {
-            CliError::Input(format!(
-                "--{name}: expected 4 numbers or \"off\", got {v:?}"
-            ))
-        })?;
+        .map_err(|_| bad())?;
     match <[f64; 4]>::try_from(parts) {
-        Ok(a) if a.iter().all(|x| x.is_finite() && *x > 0.0) => Ok(Some(a)),
-        _ => Err(CliError::Input(format!(
-            "--{name}: expected 4 positive numbers or \"off\", got {v:?}"
-        ))),
+        Ok(a) if a.iter().all(|x| x.is_finite() && *x > 0.0) => Ok(a),
+        _ => Err(bad()),
+    }
+}
+
+/// `--NAME VALUE`: a finite number > 0 (in `unit`).
+fn positive(name: &str, v: f64, unit: &str) -> Result<f64, CliError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(CliError::Input(format!(
+            "--{name}: must be finite and > 0{unit}, got {v}"
+        )))
     }
 }
 
@@ -117,16 +138,16 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         }
         opts.estimator.sensor_noise = mm * 1e-3;
     }
-    opts.estimator.process_noise = four(
-        "process-noise",
-        &args.process_noise,
-        opts.estimator.process_noise,
-    )?;
-    opts.estimator.mechanics_prior = four(
-        "mechanics-prior",
-        &args.mechanics_prior,
-        opts.estimator.mechanics_prior,
-    )?;
+    let e = &mut opts.estimator;
+    e.model_error = four("model-error", &args.model_error)?;
+    e.model_error_ticks = positive("model-error-ticks", args.model_error_ticks, " samples")?;
+    e.model_error_pressure = positive("model-error-pressure", args.model_error_pressure, " Pa")?;
+    e.pressure_noise = positive("pressure-noise", args.pressure_noise, " Pa")?;
+    e.pressure_walk = positive("pressure-walk", args.pressure_walk, " Pa")?;
+    e.tracking = !args.no_tracking;
+    // what the flags above do not check (the estimator's own rules)
+    e.validate()
+        .map_err(|err| CliError::Input(err.to_string()))?;
     softskin_files::check_input(&args.input).map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(m) = &args.model {
         // before anything is printed: a bad --model is the whole answer

@@ -58,6 +58,30 @@ fn simulate_replay_info_and_json_summary() {
         "{text}"
     );
     assert!(d.join("sweep.replay.mcap").exists());
+    // the estimator's settings as flags; every sample alone
+    let alone = d.join("alone.mcap");
+    let (code, text, err) = softskin(&[
+        "replay",
+        s(&log),
+        "-o",
+        s(&alone),
+        "--json",
+        "--no-tracking",
+        "--model-error",
+        "1,1,0.01,0.05",
+        "--model-error-ticks",
+        "20",
+        "--model-error-pressure",
+        "30000",
+        "--pressure-noise",
+        "1000",
+        "--pressure-walk",
+        "10000",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["samples"]["output"], 44);
+    assert!(v["markers"]["estimate"]["overall"].as_f64().unwrap() < 0.05);
 }
 
 #[test]
@@ -112,7 +136,27 @@ fn bad_input_exits_2_with_one_line() {
         s(&d.join("x.mcap")),
     ]);
     assert_eq!(code, 2, "{err}");
-    let (code, _, err) = softskin(&["replay", s(&junk), "--process-noise", "1,2"]);
+    // the estimator's flags are checked before the input is read: one line
+    // naming the flag
+    for (flag, value) in [
+        ("--model-error", "1,2"),
+        ("--model-error", "1,1,0.01,-1"),
+        ("--model-error", "1,1,0.01,x"),
+        ("--model-error-ticks", "0"),
+        ("--model-error-pressure", "-5"),
+        ("--pressure-noise", "nan"),
+        ("--pressure-walk", "-1"),
+    ] {
+        let (code, _, err) = softskin(&["replay", s(&junk), flag, value]);
+        assert_eq!(code, 2, "{flag} {value}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(
+            err.starts_with("softskin: error: ") && err.contains(&format!("{flag}:")),
+            "{flag} {value}: {err}"
+        );
+    }
+    // the flags that are gone are usage errors
+    let (code, _, err) = softskin(&["replay", s(&junk), "--process-noise", "off"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--process-noise"), "{err}");
 }

@@ -166,9 +166,12 @@ fn save_replaces_whole_and_never_a_folder_or_device() {
     assert!(e.contains("is a folder"), "{e}");
     let e = m.save("/dev/null").unwrap_err().to_string();
     assert!(e.contains("is a device"), "{e}");
+    // (only this test's own temporaries: the other tests of this binary
+    // save beside it at the same time)
     let dir = t.parent().unwrap();
     for f in std::fs::read_dir(dir).unwrap() {
         let n = f.unwrap().file_name().to_string_lossy().into_owned();
-        assert!(!n.contains(".tmp-"), "temporary file left: {n}");
+        let mine = n.starts_with(".replaced.toml.tmp-") || n.starts_with(".a-folder.toml.tmp-");
+        assert!(!mine, "temporary file left: {n}");
     }
 }

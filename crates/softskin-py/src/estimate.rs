@@ -7,47 +7,117 @@ use crate::model::Model;
 use crate::sizes;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use softskin_core::estimate::{self, EstimateError, Measurement, Settings};
+use pyo3::types::{PyDict, PyTuple};
+use softskin_core::estimate::{self, EstimateError, Measurement, SensorStatus, Settings};
 use softskin_core::solver::Loss;
 
-const DEFAULT_PROCESS_NOISE: [f64; 4] = [2.0, 2.0, 0.01, 0.05];
-const DEFAULT_MECHANICS_PRIOR: [f64; 4] = [1.0, 1.0, 0.01, 0.05];
+/// The estimator's keyword arguments; `None` takes the Rust default
+/// (`softskin_core::estimate::Settings::default()`, the one place for each).
+struct Keywords<'a> {
+    sensor_noise: Option<f64>,
+    model_error: Option<Vec<f64>>,
+    model_error_ticks: Option<f64>,
+    model_error_pressure: Option<f64>,
+    pressure_noise: Option<f64>,
+    pressure_walk: Option<f64>,
+    tracking: Option<bool>,
+    fault_window: Option<i64>,
+    fault_chi2: Option<f64>,
+    drift_chi2: Option<f64>,
+    readmit_chi2: Option<f64>,
+    consistency_limit: Option<f64>,
+    loss: Option<&'a str>,
+    loss_scale: Option<f64>,
+}
 
-fn four(v: Option<Vec<f64>>, name: &str) -> PyResult<Option<[f64; 4]>> {
-    match v {
-        None => Ok(None),
-        Some(v) => <[f64; 4]>::try_from(v.as_slice()).map(Some).map_err(|_| {
-            PyValueError::new_err(format!("{name}: expected 4 values, got {}", v.len()))
-        }),
+fn loss_name(l: &Loss) -> &'static str {
+    match l {
+        Loss::Huber(_) => "huber",
+        Loss::Cauchy(_) => "cauchy",
+        Loss::Trivial => "linear",
     }
 }
 
-/// The estimator's settings from keyword arguments (the Rust defaults
-/// where none is given).
-fn settings(
-    sensor_noise: f64,
-    process_noise: Option<Vec<f64>>,
-    mechanics_prior: Option<Vec<f64>>,
-    loss: &str,
-    loss_scale: f64,
-) -> PyResult<Settings> {
-    let loss = match loss {
-        "huber" => Loss::Huber(loss_scale),
-        "cauchy" => Loss::Cauchy(loss_scale),
-        "linear" | "none" => Loss::Trivial,
-        _ => {
-            return Err(PyValueError::new_err(format!(
-                "loss: expected 'huber', 'cauchy' or 'linear', got {loss:?}"
-            )))
-        }
+fn loss_of(name: Option<&str>, scale: Option<f64>, default: Loss) -> PyResult<Loss> {
+    let default_scale = match default {
+        Loss::Huber(a) | Loss::Cauchy(a) => Some(a),
+        Loss::Trivial => None,
     };
-    Ok(Settings {
-        sensor_noise,
-        loss,
-        process_noise: four(process_noise, "process_noise")?,
-        mechanics_prior: four(mechanics_prior, "mechanics_prior")?,
-        ..Settings::default()
-    })
+    let name = name.unwrap_or(loss_name(&default));
+    let scale = || {
+        scale
+            .or(default_scale)
+            .ok_or_else(|| PyValueError::new_err(format!("loss_scale: needed for loss {name:?}")))
+    };
+    match name {
+        "huber" => Ok(Loss::Huber(scale()?)),
+        "cauchy" => Ok(Loss::Cauchy(scale()?)),
+        "linear" | "none" => Ok(Loss::Trivial),
+        _ => Err(PyValueError::new_err(format!(
+            "loss: expected 'huber', 'cauchy' or 'linear', got {name:?}"
+        ))),
+    }
+}
+
+impl Keywords<'_> {
+    /// The estimator's settings: the Rust defaults where none is given,
+    /// checked (a `ValueError` naming the field).
+    fn settings(self) -> PyResult<Settings> {
+        let d = Settings::default();
+        let model_error = match self.model_error {
+            None => d.model_error,
+            Some(v) => <[f64; 4]>::try_from(v.as_slice()).map_err(|_| {
+                PyValueError::new_err(format!(
+                    "model_error: expected 4 values (kx, ky, lambda, alpha_max), got {}",
+                    v.len()
+                ))
+            })?,
+        };
+        let s = Settings {
+            sensor_noise: self.sensor_noise.unwrap_or(d.sensor_noise),
+            loss: loss_of(self.loss, self.loss_scale, d.loss)?,
+            model_error,
+            model_error_ticks: self.model_error_ticks.unwrap_or(d.model_error_ticks),
+            model_error_pressure: self.model_error_pressure.unwrap_or(d.model_error_pressure),
+            pressure_noise: self.pressure_noise.unwrap_or(d.pressure_noise),
+            pressure_walk: self.pressure_walk.unwrap_or(d.pressure_walk),
+            tracking: self.tracking.unwrap_or(d.tracking),
+            // a negative window is out of range like 0 (validate names it)
+            fault_window: self
+                .fault_window
+                .map_or(d.fault_window, |w| usize::try_from(w).unwrap_or(0)),
+            fault_chi2: self.fault_chi2.unwrap_or(d.fault_chi2),
+            drift_chi2: self.drift_chi2.unwrap_or(d.drift_chi2),
+            readmit_chi2: self.readmit_chi2.unwrap_or(d.readmit_chi2),
+            consistency_limit: self.consistency_limit.unwrap_or(d.consistency_limit),
+            ..d
+        };
+        s.validate().map_err(errors::estimate)?;
+        Ok(s)
+    }
+}
+
+/// The settings as a dict of the keyword arguments.
+fn settings_dict<'py>(py: Python<'py>, s: &Settings) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("sensor_noise", s.sensor_noise)?;
+    d.set_item("model_error", s.model_error.to_vec())?;
+    d.set_item("model_error_ticks", s.model_error_ticks)?;
+    d.set_item("model_error_pressure", s.model_error_pressure)?;
+    d.set_item("pressure_noise", s.pressure_noise)?;
+    d.set_item("pressure_walk", s.pressure_walk)?;
+    d.set_item("tracking", s.tracking)?;
+    d.set_item("fault_window", s.fault_window)?;
+    d.set_item("fault_chi2", s.fault_chi2)?;
+    d.set_item("drift_chi2", s.drift_chi2)?;
+    d.set_item("readmit_chi2", s.readmit_chi2)?;
+    d.set_item("consistency_limit", s.consistency_limit)?;
+    d.set_item("loss", loss_name(&s.loss))?;
+    match s.loss {
+        Loss::Huber(a) | Loss::Cauchy(a) => d.set_item("loss_scale", a)?,
+        Loss::Trivial => d.set_item("loss_scale", py.None())?,
+    }
+    Ok(d)
 }
 
 /// One tick's estimate.
@@ -60,10 +130,17 @@ pub struct Estimate {
     data_rank: usize,
     eigenvalues: [f64; 4],
     eigenvectors: [f64; 16],
+    pressures: Vec<f64>,
+    pressure_std: Vec<f64>,
+    model_error: [f64; 4],
+    model_error_std: [f64; 4],
     residuals: Vec<f64>,
+    standardised: Vec<f64>,
     weights: Vec<f64>,
     modelled_lengths: Vec<f64>,
     flagged: Vec<bool>,
+    sensor_status: Vec<&'static str>,
+    consistency: estimate::Consistency,
     predicted: Option<[f64; 4]>,
     #[pyo3(get)]
     status: String,
@@ -85,8 +162,17 @@ fn row_major(m: &nalgebra::Matrix4<f64>) -> [f64; 16] {
     out
 }
 
+fn status_name(s: SensorStatus) -> &'static str {
+    match s {
+        SensorStatus::Used => "used",
+        SensorStatus::Missing => "missing",
+        SensorStatus::Faulty => "faulty",
+    }
+}
+
 impl Estimate {
-    fn new(e: &estimate::Estimate) -> Self {
+    /// The estimate of a segment with `na` actuators.
+    fn new(e: &estimate::Estimate, na: usize) -> Self {
         let n = e.n_sensors;
         Estimate {
             state: e.state.to_array(),
@@ -100,10 +186,17 @@ impl Estimate {
                 e.data_eigenvalues[3],
             ],
             eigenvectors: row_major(&e.data_eigenvectors),
+            pressures: e.pressures[..na].to_vec(),
+            pressure_std: e.pressure_std[..na].to_vec(),
+            model_error: e.model_error.into(),
+            model_error_std: e.model_error_std.into(),
             residuals: e.residuals[..n].to_vec(),
+            standardised: e.standardised[..n].to_vec(),
             weights: e.weights[..n].to_vec(),
             modelled_lengths: e.modelled_lengths[..n].to_vec(),
             flagged: (0..n).map(|j| e.is_flagged(j)).collect(),
+            sensor_status: e.status[..n].iter().map(|&s| status_name(s)).collect(),
+            consistency: e.consistency,
             predicted: e.predicted.map(|s| s.to_array()),
             status: format!("{:?}", e.report.status),
             iterations: e.report.iterations,
@@ -148,12 +241,41 @@ impl Estimate {
         }
         arrays::array(py, &[k, 4], out)
     }
+    /// The estimated actuator pressures (Pa) `(n_actuators,)`: the given
+    /// ones fused with the sensors, or, unknown, from the sensors.
+    #[getter]
+    fn pressures<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        arrays::vector(py, self.pressures.clone())
+    }
+    /// Posterior standard deviations of `pressures` (Pa).
+    #[getter]
+    fn pressure_std<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        arrays::vector(py, self.pressure_std.clone())
+    }
+    /// The model's error at the estimate, `e = q - g(q, p)` `(4,)` (state
+    /// units: 1/m, 1/m, -, rad).
+    #[getter]
+    fn model_error<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        arrays::vector(py, self.model_error.to_vec())
+    }
+    /// Posterior standard deviations of `model_error` `(4,)`.
+    #[getter]
+    fn model_error_std<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        arrays::vector(py, self.model_error_std.to_vec())
+    }
     /// Measured minus modelled length per sensor (m); NaN where missing.
     #[getter]
     fn residuals<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         arrays::vector(py, self.residuals.clone())
     }
-    /// Final robust weight per sensor (1 for an inlier, 0 where missing).
+    /// Per sensor: the standardised residual `z` of the innovation test
+    /// (about N(0, 1) under the model); NaN where missing.
+    #[getter]
+    fn standardised<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        arrays::vector(py, self.standardised.clone())
+    }
+    /// Final robust weight per sensor (1 for an inlier, 0 where missing or
+    /// left out as faulty).
     #[getter]
     fn weights<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         arrays::vector(py, self.weights.clone())
@@ -163,12 +285,33 @@ impl Estimate {
     fn modelled_lengths<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         arrays::vector(py, self.modelled_lengths.clone())
     }
-    /// Per sensor: down-weighted as unresponsive or faulty.
+    /// Per sensor: flagged faulty by the innovation test and left out.
     #[getter]
     fn flagged<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         arrays::bools(py, self.flagged.clone())
     }
-    /// The mechanics prediction used as prior, if the pressures were given.
+    /// Per sensor: `"used"`, `"missing"` (no valid reading) or `"faulty"`
+    /// (left out). (`status` is the solver's.)
+    #[getter]
+    fn sensor_status(&self) -> Vec<&'static str> {
+        self.sensor_status.clone()
+    }
+    /// The model's fit over the last ticks: a dict with `chi2` (this tick's
+    /// sum of `z^2` over the sensors used), `rows` (their number),
+    /// `window_mean` (mean `z^2` per sensor row over the fault window, about
+    /// 1 under the model) and `fits` (`window_mean <= consistency_limit`).
+    #[getter]
+    fn consistency<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let c = &self.consistency;
+        let d = PyDict::new(py);
+        d.set_item("chi2", c.chi2)?;
+        d.set_item("rows", c.rows)?;
+        d.set_item("window_mean", c.window_mean)?;
+        d.set_item("fits", c.fits)?;
+        Ok(d)
+    }
+    /// The model's own equilibrium under the estimated pressures (one
+    /// Newton step from the estimate, without the model's error), or None.
     #[getter]
     fn predicted<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyAny>> {
         self.predicted.map(|p| arrays::vector(py, p.to_vec()))
@@ -187,8 +330,25 @@ impl Estimate {
     }
 }
 
-/// A state estimator for a model: one call per tick; each estimate is the
-/// prior of the next (random walk), and the sensors' strain memory moves.
+/// A state estimator for a model: one call per tick. Each tick solves for
+/// the state, the actuators' pressures (given ones are measurements, unknown
+/// ones are estimated from the sensors) and the model's error; the estimate
+/// carries to the next tick as its prior (`tracking`), faulty sensors are
+/// left out by innovation tests, and the sensors' strain memory moves.
+///
+/// Keyword arguments (None, the default: the Rust default, see `settings`):
+/// `sensor_noise` (m, std of a sensor length), `model_error` (4 values, the
+/// stationary std of the model's error `e = q - g(q, p)`: 1/m, 1/m, -,
+/// rad), `model_error_ticks` (its correlation time, ticks),
+/// `model_error_pressure` (its correlation length in pressure, Pa),
+/// `pressure_noise` (Pa, std of a given pressure), `pressure_walk` (Pa per
+/// tick, random walk of unknown pressures), `tracking` (False: every tick
+/// starts cold), `fault_window` (ticks, 1 to 16), `fault_chi2` (window sum
+/// of `z^2` above which a sensor is faulty), `drift_chi2` (the same over
+/// the last 16 ticks: a persistent bias), `readmit_chi2` (below which it
+/// is taken back), `consistency_limit` (mean `z^2` up to which the model
+/// fits), `loss` ('huber', 'cauchy' or 'linear') and `loss_scale` (in units
+/// of `sensor_noise`). A bad value is a `ValueError` naming the field.
 #[pyclass(module = "softskin._softskin")]
 pub struct Estimator {
     inner: estimate::Estimator,
@@ -229,26 +389,46 @@ fn valid_of(v: Option<&Bound<'_, PyAny>>, n: usize) -> PyResult<Option<Vec<bool>
 impl Estimator {
     #[new]
     #[pyo3(signature = (
-        model, *, sensor_noise=1e-4,
-        process_noise=Some(DEFAULT_PROCESS_NOISE.to_vec()),
-        mechanics_prior=Some(DEFAULT_MECHANICS_PRIOR.to_vec()),
-        loss="huber", loss_scale=3.0
+        model, *, sensor_noise=None, model_error=None, model_error_ticks=None,
+        model_error_pressure=None, pressure_noise=None, pressure_walk=None,
+        tracking=None, fault_window=None, fault_chi2=None, drift_chi2=None, readmit_chi2=None,
+        consistency_limit=None, loss=None, loss_scale=None
     ))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         model: &Model,
-        sensor_noise: f64,
-        process_noise: Option<Vec<f64>>,
-        mechanics_prior: Option<Vec<f64>>,
-        loss: &str,
-        loss_scale: f64,
+        sensor_noise: Option<f64>,
+        model_error: Option<Vec<f64>>,
+        model_error_ticks: Option<f64>,
+        model_error_pressure: Option<f64>,
+        pressure_noise: Option<f64>,
+        pressure_walk: Option<f64>,
+        tracking: Option<bool>,
+        fault_window: Option<i64>,
+        fault_chi2: Option<f64>,
+        drift_chi2: Option<f64>,
+        readmit_chi2: Option<f64>,
+        consistency_limit: Option<f64>,
+        loss: Option<&str>,
+        loss_scale: Option<f64>,
     ) -> PyResult<Self> {
-        let s = settings(
+        let s = Keywords {
             sensor_noise,
-            process_noise,
-            mechanics_prior,
+            model_error,
+            model_error_ticks,
+            model_error_pressure,
+            pressure_noise,
+            pressure_walk,
+            tracking,
+            fault_window,
+            fault_chi2,
+            drift_chi2,
+            readmit_chi2,
+            consistency_limit,
             loss,
             loss_scale,
-        )?;
+        }
+        .settings()?;
         let inner = estimate::Estimator::new(model.seg, s).map_err(errors::estimate)?;
         Ok(Self {
             inner,
@@ -257,11 +437,18 @@ impl Estimator {
         })
     }
 
+    /// The settings in use, as a dict of the keyword arguments (the
+    /// defaults filled in).
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        settings_dict(py, self.inner.settings())
+    }
+
     /// Estimates the state from measured sensor `lengths` (m,
     /// `(n_sensors,)`), with `valid` flags (bool, default all) and the
-    /// actuator `pressures` (Pa) when known. Raises `ConvergenceError` when
-    /// the solve does not converge (the estimator keeps its previous
-    /// estimate then).
+    /// actuator `pressures` (Pa) when known (None: estimated too, see
+    /// `Estimate.pressures`). Raises `ConvergenceError` when the solve does
+    /// not converge (the estimator keeps its previous estimate then).
     #[pyo3(signature = (lengths, valid=None, pressures=None))]
     fn estimate(
         &mut self,
@@ -280,11 +467,11 @@ impl Estimator {
         };
         let inner = &mut self.inner;
         let e = py.detach(|| run(inner, &tick)).map_err(errors::estimate)?;
-        Ok(Estimate::new(&e))
+        Ok(Estimate::new(&e, self.n_actuators))
     }
 
-    /// Forgets the previous estimate (the next tick is a cold start); the
-    /// sensors' strain memory is kept.
+    /// Forgets the previous estimate and the fault tests' windows (the next
+    /// tick is a cold start); the sensors' strain memory is kept.
     fn reset(&mut self) {
         self.inner.reset();
     }
@@ -300,16 +487,19 @@ impl Estimator {
 
 /// Estimates a sequence of ticks: `lengths` `(N, n_sensors)`, optional
 /// `pressures` `(N, n_actuators)` and `valid` `(N, n_sensors)` ->
-/// states `(N, 4)` and covariances `(N, 4, 4)`, in Rust with the GIL
-/// released. The ticks form one time series (each estimate is the next
-/// one's prior); a tick that does not converge is NaN and the next starts
-/// cold. The settings are the `Estimator`'s keywords.
+/// states `(N, 4)` and covariances `(N, 4, 4)`, and with
+/// `return_pressures=True` also the estimated pressures `(N, n_actuators)`
+/// (Pa), in Rust with the GIL released. The ticks form one time series
+/// (each estimate is the next one's prior, unless `tracking=False`); a tick
+/// that does not converge is NaN and the next starts cold. The settings are
+/// the `Estimator`'s keywords.
 #[pyfunction]
 #[pyo3(signature = (
-    model, lengths, pressures=None, valid=None, *, sensor_noise=1e-4,
-    process_noise=Some(DEFAULT_PROCESS_NOISE.to_vec()),
-    mechanics_prior=Some(DEFAULT_MECHANICS_PRIOR.to_vec()),
-    loss="huber", loss_scale=3.0
+    model, lengths, pressures=None, valid=None, *, sensor_noise=None,
+    model_error=None, model_error_ticks=None, model_error_pressure=None,
+    pressure_noise=None, pressure_walk=None, tracking=None, fault_window=None,
+    fault_chi2=None, drift_chi2=None, readmit_chi2=None, consistency_limit=None, loss=None,
+    loss_scale=None, return_pressures=false
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn estimate_batch<'py>(
@@ -318,21 +508,41 @@ pub fn estimate_batch<'py>(
     lengths: &Bound<'py, PyAny>,
     pressures: Option<&Bound<'py, PyAny>>,
     valid: Option<&Bound<'py, PyAny>>,
-    sensor_noise: f64,
-    process_noise: Option<Vec<f64>>,
-    mechanics_prior: Option<Vec<f64>>,
-    loss: &str,
-    loss_scale: f64,
-) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    sensor_noise: Option<f64>,
+    model_error: Option<Vec<f64>>,
+    model_error_ticks: Option<f64>,
+    model_error_pressure: Option<f64>,
+    pressure_noise: Option<f64>,
+    pressure_walk: Option<f64>,
+    tracking: Option<bool>,
+    fault_window: Option<i64>,
+    fault_chi2: Option<f64>,
+    drift_chi2: Option<f64>,
+    readmit_chi2: Option<f64>,
+    consistency_limit: Option<f64>,
+    loss: Option<&str>,
+    loss_scale: Option<f64>,
+    return_pressures: bool,
+) -> PyResult<Bound<'py, PyTuple>> {
     let seg = model.seg;
     let (ns, na) = (seg.n_sensors(), seg.n_actuators());
-    let s = settings(
+    let s = Keywords {
         sensor_noise,
-        process_noise,
-        mechanics_prior,
+        model_error,
+        model_error_ticks,
+        model_error_pressure,
+        pressure_noise,
+        pressure_walk,
+        tracking,
+        fault_window,
+        fault_chi2,
+        drift_chi2,
+        readmit_chi2,
+        consistency_limit,
         loss,
         loss_scale,
-    )?;
+    }
+    .settings()?;
     let (l, n) = reals(lengths, "lengths")?.matrix(ns)?;
     let p = match pressures {
         Some(p) if !p.is_none() => {
@@ -364,6 +574,14 @@ pub fn estimate_batch<'py>(
         "lengths (the covariances out)",
         sizes::product("lengths", n, 16)?,
     )?;
+    let mut pr = if return_pressures {
+        sizes::buffer(
+            "lengths (the pressures out)",
+            sizes::product("lengths", n, na)?,
+        )?
+    } else {
+        Vec::new()
+    };
     let out = py.detach(move || {
         for i in 0..n {
             let tick = Tick {
@@ -375,22 +593,33 @@ pub fn estimate_batch<'py>(
                 Ok(e) => {
                     q.extend_from_slice(&e.state.to_array());
                     c.extend_from_slice(&row_major(&e.covariance));
+                    if return_pressures {
+                        pr.extend_from_slice(&e.pressures[..na]);
+                    }
                 }
                 Err(EstimateError::NotConverged { .. }) => {
                     q.extend_from_slice(&[f64::NAN; 4]);
                     c.extend_from_slice(&[f64::NAN; 16]);
+                    if return_pressures {
+                        pr.extend(std::iter::repeat_n(f64::NAN, na));
+                    }
                     est.reset();
                 }
                 Err(e) => return Err((i, e)),
             }
         }
-        Ok((q, c))
+        Ok((q, c, pr))
     });
     match out {
-        Ok((q, c)) => Ok((
-            arrays::array(py, &[n, 4], q)?,
-            arrays::array(py, &[n, 4, 4], c)?,
-        )),
+        Ok((q, c, pr)) => {
+            let q = arrays::array(py, &[n, 4], q)?;
+            let c = arrays::array(py, &[n, 4, 4], c)?;
+            if return_pressures {
+                PyTuple::new(py, [q, c, arrays::array(py, &[n, na], pr)?])
+            } else {
+                PyTuple::new(py, [q, c])
+            }
+        }
         Err((i, e)) => Err(PyValueError::new_err(format!("row {i}: {e}"))),
     }
 }

@@ -183,11 +183,20 @@ fn cell(
         ..ReplayOptions::default()
     };
     ro.estimator.sensor_noise = sensor_mm * 1e-3;
-    if let Some(p) = tuning.process_noise {
-        ro.estimator.process_noise = Some(p);
+    if let Some(v) = tuning.model_error {
+        ro.estimator.model_error = v;
     }
-    if let Some(p) = tuning.mechanics_prior {
-        ro.estimator.mechanics_prior = Some(p);
+    if let Some(v) = tuning.model_error_ticks {
+        ro.estimator.model_error_ticks = v;
+    }
+    if let Some(v) = tuning.pressure_noise {
+        ro.estimator.pressure_noise = v;
+    }
+    if let Some(v) = tuning.model_error_pressure {
+        ro.estimator.model_error_pressure = v;
+    }
+    if let Some(v) = tuning.pressure_walk {
+        ro.estimator.pressure_walk = v;
     }
     if let Case::SensorsOnly = case {
         ro.topics = Some(
@@ -198,6 +207,9 @@ fn cell(
     }
     let out = dir.join(format!("{tag}.replay.mcap"));
     let s: ReplaySummary = replay(&input, &out, &ro, &mut |_| {}, &mut |_| {}).expect("replays");
+    if s.samples.rejected > 0 {
+        eprintln!("{tag}: rejected {:?}", s.samples.rejected_by_reason);
+    }
     let m = s.markers.as_ref();
     (
         m.and_then(|m| m.estimate.overall),
@@ -210,8 +222,12 @@ fn cell(
 /// Estimator settings given on the command line in place of the defaults.
 #[derive(Default)]
 struct Tuning {
-    process_noise: Option<[f64; 4]>,
-    mechanics_prior: Option<[f64; 4]>,
+    model_error: Option<[f64; 4]>,
+    model_error_ticks: Option<f64>,
+    pressure_walk: Option<f64>,
+    pressure_noise: Option<f64>,
+    model_error_pressure: Option<f64>,
+    only: Option<String>,
 }
 
 fn four(v: &str) -> [f64; 4] {
@@ -227,8 +243,14 @@ fn tuning() -> Tuning {
     let args: Vec<String> = std::env::args().skip(1).collect();
     for w in args.windows(2) {
         match w[0].as_str() {
-            "--process-noise" => t.process_noise = Some(four(&w[1])),
-            "--mechanics-prior" => t.mechanics_prior = Some(four(&w[1])),
+            "--model-error" => t.model_error = Some(four(&w[1])),
+            "--model-error-ticks" => t.model_error_ticks = Some(w[1].parse().expect("a number")),
+            "--pressure-walk" => t.pressure_walk = Some(w[1].parse().expect("a number")),
+            "--pressure-noise" => t.pressure_noise = Some(w[1].parse().expect("a number")),
+            "--model-error-pressure" => {
+                t.model_error_pressure = Some(w[1].parse().expect("a number"))
+            }
+            "--only" => t.only = Some(w[1].clone()),
             _ => {}
         }
     }
@@ -250,6 +272,14 @@ fn main() {
         for protocol in [Protocol::Sweep, Protocol::Spiral] {
             for sensor_mm in [0.1, 0.03] {
                 for case in CASES {
+                    let label = format!("{preset} {} {sensor_mm} {}", protocol.name(), case.name());
+                    if tuning
+                        .only
+                        .as_ref()
+                        .is_some_and(|o| !label.contains(o.as_str()))
+                    {
+                        continue;
+                    }
                     let (est, pred, failed, n) =
                         cell(&tuning, &dir, preset, protocol, sensor_mm, case);
                     let ratio = match (est, pred) {

@@ -52,9 +52,8 @@ pub struct ReplayOptions {
     pub start: Option<u64>,
     /// Last log time to read (ns, inclusive).
     pub end: Option<u64>,
-    /// The estimator's settings. `process_noise = None` also makes every
-    /// sample stand alone: the estimator is reset before each (a cold start,
-    /// whose mechanics prior is a full equilibrium solve).
+    /// The estimator's settings (`tracking = false` makes every sample stand
+    /// alone, a cold start).
     pub estimator: EstSettings,
     /// Rate (Hz of log time) of the 3-D view: `/softskin/body` scene
     /// updates and `/tf` transforms (the state, prediction and tip pose are
@@ -771,11 +770,6 @@ impl Run<'_> {
         let Some((est, _, _)) = self.est.as_mut() else {
             return Ok(());
         };
-        if self.opts.estimator.process_noise.is_none() {
-            // no random walk: every sample stands alone (a cold start, whose
-            // mechanics prior is a full equilibrium solve)
-            est.reset();
-        }
         let m = Measurement {
             lengths: &lengths[..n],
             valid: Some(&valid[..n]),

@@ -132,7 +132,7 @@ fn keep(m: &RawMessage) -> Vec<(String, String, Vec<u8>, u64, u32)> {
 
 fn every_sample_alone() -> ReplayOptions {
     let mut o = ReplayOptions::default();
-    o.estimator.process_noise = None;
+    o.estimator.tracking = false;
     o
 }
 
@@ -225,7 +225,7 @@ fn truncated_file_keeps_a_finished_output_of_everything_before() {
     let bytes = std::fs::read(&log).unwrap();
     std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
     let mut o = ReplayOptions::default();
-    o.estimator.process_noise = None;
+    o.estimator.tracking = false;
     let (s, _) = run(&cut, &out, &o);
     let s = s.unwrap();
     assert!(!s.complete);

@@ -1,0 +1,122 @@
+//! Sensor faults and the model's fit, by innovation tests over a window of
+//! ticks (issue 14).
+//!
+//! Each tick, each sensor's residual at the estimate is standardised by its
+//! own spread: `z_j = (r_j / sigma_s) / sqrt(1 - h_j)` for a sensor in the
+//! solve (`h_j = a_j^T C a_j`, its leverage, `a_j` its weighted Jacobian row
+//! and `C` the posterior covariance: the residual against the estimate from
+//! the prior and the other sensors), `z_j = (r_j / sigma_s) / sqrt(1 + h_j)`
+//! for one left out (the prediction's residual). Under the model and
+//! Gaussian noise each `z_j^2` is chi-square with one degree of freedom.
+//!
+//! - A sensor whose sum of `z^2` over the last `window` ticks exceeds
+//!   `fault_chi2`, or over the last [`MAX_WINDOW`] ticks `drift_chi2`, the
+//!   largest of all and more than half of their total, is flagged faulty and left out of the solve (the tick is solved
+//!   again without it): a stuck, drifting or jumping sensor disagrees with
+//!   the model and the other sensors at once. At most half of the sensors
+//!   are ever left out.
+//! - A flagged sensor is taken back when its sum falls below
+//!   `readmit_chi2` over a full window.
+//! - The model's fit: the mean `z^2` per sensor row over the window. About
+//!   1 when the model and the noise level are right; above
+//!   `consistency_limit` the estimate says the model does not fit (an error
+//!   of the sensor model itself, which no state explains).
+
+use crate::segment::MAX_PATHS;
+
+/// Largest window (ticks).
+pub const MAX_WINDOW: usize = 16;
+
+/// A sensor's standing in a tick's estimate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum SensorStatus {
+    /// Read and used.
+    #[default]
+    Used,
+    /// No valid reading this tick.
+    Missing,
+    /// Flagged by the innovation test and left out (see [`faults`](self)).
+    Faulty,
+}
+
+/// The model's fit over the last ticks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Consistency {
+    /// This tick's sum of `z_j^2` over the sensors in the solve (chi-square
+    /// with `rows` degrees of freedom under the model).
+    pub chi2: f64,
+    /// Sensors in this tick's sum.
+    pub rows: usize,
+    /// Mean `z^2` per sensor row over the window (about 1 under the model).
+    pub window_mean: f64,
+    /// `window_mean <= consistency_limit`.
+    pub fits: bool,
+}
+
+/// The tests' memory: per sensor, the last `window` values of `z^2`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Health {
+    z2: [[f64; MAX_WINDOW]; MAX_PATHS],
+    filled: [usize; MAX_PATHS],
+    next: [usize; MAX_PATHS],
+    /// Bit `j`: sensor `j` is flagged faulty.
+    pub faulty: u8,
+    /// Per tick: (sum of `z^2` of the used sensors, their number).
+    fit: [(f64, usize); MAX_WINDOW],
+    fit_filled: usize,
+    fit_next: usize,
+}
+
+impl Health {
+    pub const NEW: Health = Health {
+        z2: [[0.0; MAX_WINDOW]; MAX_PATHS],
+        filled: [0; MAX_PATHS],
+        next: [0; MAX_PATHS],
+        faulty: 0,
+        fit: [(0.0, 0); MAX_WINDOW],
+        fit_filled: 0,
+        fit_next: 0,
+    };
+
+    /// Sensor `j`'s sum of `z^2` over the window: this tick's `z2` and the
+    /// newest `window - 1` stored values; and whether the window is full.
+    pub fn sum_with(&self, j: usize, z2: f64, window: usize) -> (f64, bool) {
+        let n = self.filled[j].min(window.saturating_sub(1));
+        let mut s = z2;
+        for back in 1..=n {
+            s += self.z2[j][(self.next[j] + MAX_WINDOW - back) % MAX_WINDOW];
+        }
+        (s, n + 1 >= window)
+    }
+
+    /// Stores sensor `j`'s `z^2` of this tick.
+    pub fn push(&mut self, j: usize, z2: f64) {
+        self.z2[j][self.next[j]] = z2;
+        self.next[j] = (self.next[j] + 1) % MAX_WINDOW;
+        self.filled[j] = (self.filled[j] + 1).min(MAX_WINDOW);
+    }
+
+    /// Stores this tick's fit and returns the window's mean per row.
+    pub fn push_fit(&mut self, chi2: f64, rows: usize, window: usize) -> f64 {
+        self.fit[self.fit_next] = (chi2, rows);
+        self.fit_next = (self.fit_next + 1) % MAX_WINDOW;
+        self.fit_filled = (self.fit_filled + 1).min(MAX_WINDOW);
+        let n = self.fit_filled.min(window);
+        let (mut s, mut r) = (0.0, 0usize);
+        for back in 1..=n {
+            let (c, k) = self.fit[(self.fit_next + MAX_WINDOW - back) % MAX_WINDOW];
+            s += c;
+            r += k;
+        }
+        if r == 0 {
+            0.0
+        } else {
+            s / r as f64
+        }
+    }
+
+    /// Forgets sensor `j`'s window (after its status changes).
+    pub fn clear(&mut self, j: usize) {
+        self.filled[j] = 0;
+    }
+}

@@ -1,0 +1,988 @@
+//! The state estimator: measured sensor lengths (and, where known, the
+//! pressures) -> the state, the pressures and the model's error, every tick
+//! of a control loop (seed 000 section 3.2.3; spec section 7; issue 14).
+//!
+//! # Formulation
+//!
+//! Each tick solves one maximum a posteriori problem over the joint unknown
+//! `x = (q, p)`, the state and the actuators' pressures (bounded to
+//! `[0, P_max]`), with the fixed-size Levenberg-Marquardt solver
+//! ([`crate::solver`]; the rows are in [`tick`]):
+//!
+//! - the sensors: `(l_x,j(q, p) - y_j) / sigma_s`, under a robust loss;
+//! - the model: the equilibrium's residual `e = q - g(q, p)` (eq. 17), the
+//!   model's error, has a prior carried from tick to tick by a first-order
+//!   Gauss-Markov filter ([`prior`]): spread `model_error`, correlation
+//!   time `model_error_ticks`;
+//! - the pressures: measured ones are measurements with noise
+//!   `pressure_noise`; unknown ones walk by `pressure_walk` per tick from
+//!   the last estimate. With the pressures unknown the sensors pick them on
+//!   the equilibrium manifold (the paper's sensors-only mode, well posed).
+//!
+//! The posterior covariance (the solve's information, priors included)
+//! carries to the next tick's prior, so the estimator is an iterated
+//! extended Kalman filter in information form. Faulty sensors are found by
+//! innovation tests over a window and left out, and the model's fit is
+//! reported ([`faults`]).
+//!
+//! Nothing is allocated after [`Estimator::new`].
+
+mod faults;
+mod prior;
+mod tick;
+
+pub use faults::{Consistency, SensorStatus, MAX_WINDOW};
+
+use crate::mechanics;
+use crate::resultant::PathState;
+use crate::segment::{Segment, MAX_PATHS};
+use crate::sensor::SensorMemory;
+use crate::solver::{
+    covariance_analysis, Bounds, LevenbergMarquardt, Loss, Report, Settings as SolverSettings,
+};
+use crate::state::State;
+use faults::Health;
+use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
+use prior::{hold, Process};
+use tick::{equilibrium_jacobian, linearise, unpack, Linearised, Tick, N, ROWS};
+
+/// Settings of the estimator. Units: m for lengths, Pa for pressures, the
+/// state's units (1/m, -, rad) for the model error.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    /// Standard deviation of a sensor length measurement (m).
+    pub sensor_noise: f64,
+    /// Robust loss on the normalised sensor residuals `r / sigma_s`. The
+    /// default, Huber at 3 sigma, leaves Gaussian residuals unweighted (so
+    /// the covariance stays honest) and bounds a wild sensor's pull until
+    /// the innovation test leaves it out.
+    pub loss: Loss,
+    /// Standard deviation of a measured pressure (Pa).
+    pub pressure_noise: f64,
+    /// Per-tick standard deviation of the unknown pressures' random walk
+    /// (Pa per tick).
+    pub pressure_walk: f64,
+    /// Stationary standard deviation of the model's error, the equilibrium
+    /// residual `e = q - g(q, p)`, per state component `(kx, ky, lambda,
+    /// alpha_max)` (1/m, 1/m, -, rad).
+    pub model_error: [f64; 4],
+    /// Correlation time of the model's error (ticks, > 0): how many ticks a
+    /// correction the sensors make is remembered while the pressures stay.
+    pub model_error_ticks: f64,
+    /// Correlation length of the model's error in pressure (Pa, > 0): a
+    /// correction is forgotten as the pressures move away from where it was
+    /// made (the model's error depends on the operating point).
+    pub model_error_pressure: f64,
+    /// Carry each tick's estimate to the next (the filter); `false`: every
+    /// tick starts cold, from the model's prior alone.
+    pub tracking: bool,
+    /// Window of the innovation tests (ticks, 1 to [`MAX_WINDOW`]).
+    pub fault_window: usize,
+    /// A sensor whose window sum of `z^2` exceeds this is flagged faulty
+    /// (chi-square with `fault_window` degrees of freedom; the default, 36
+    /// over 5 ticks, has a false-alarm rate of about 2e-6 per tick).
+    pub fault_chi2: f64,
+    /// A sensor whose sum of `z^2` over the last [`MAX_WINDOW`] ticks
+    /// exceeds this is flagged faulty too (a persistent bias; chi-square
+    /// with 16 degrees of freedom, the default 60 has a false-alarm rate of
+    /// about 1e-6 per tick).
+    pub drift_chi2: f64,
+    /// A faulty sensor is taken back when its window sum falls below this.
+    pub readmit_chi2: f64,
+    /// The model fits while the window's mean `z^2` per sensor row is at
+    /// most this.
+    pub consistency_limit: f64,
+    /// Relative eigenvalue threshold under which a direction counts as not
+    /// pinned down by the sensors (the estimate's `data_rank`).
+    pub rank_tolerance: f64,
+    /// The least-squares solver's settings (loss and robust rows are set by
+    /// the estimator).
+    pub solver: SolverSettings,
+    /// The mechanics solve of a cold start.
+    pub mechanics: mechanics::Settings,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            sensor_noise: 1e-4,
+            loss: Loss::Huber(3.0),
+            // the values that do best over issue 14's matrix
+            // (docs/estimation.md)
+            pressure_noise: 50.0,
+            pressure_walk: 20e3,
+            model_error: [0.1, 0.1, 0.001, 0.005],
+            model_error_ticks: 300.0,
+            model_error_pressure: 80e3,
+            tracking: true,
+            fault_window: 5,
+            fault_chi2: 36.0,
+            drift_chi2: 60.0,
+            readmit_chi2: 10.0,
+            consistency_limit: 3.0,
+            rank_tolerance: 1e-9,
+            solver: SolverSettings {
+                max_iterations: 300,
+                gradient_tolerance: 1e-10,
+                // a minimum can sit on an actuator's slack/taut kink, where
+                // the gradient test cannot pass: the step test ends it
+                step_tolerance: 1e-10,
+                cost_change_tolerance: 1e-14,
+                min_predicted_decrease: 1e-10,
+                cost_threshold: 1e-16,
+                initial_mu: 1e-8,
+                eager_jacobian: true,
+                ..SolverSettings::default()
+            },
+            mechanics: mechanics::Settings::default(),
+        }
+    }
+}
+
+impl Settings {
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), EstimateError> {
+        let positive = |v: f64| v > 0.0 && v.is_finite();
+        let bad = |field: &'static str| Err(EstimateError::Settings(field));
+        if !positive(self.sensor_noise) {
+            return bad("sensor_noise must be finite and > 0");
+        }
+        if !positive(self.pressure_noise) {
+            return bad("pressure_noise must be finite and > 0");
+        }
+        if !positive(self.pressure_walk) {
+            return bad("pressure_walk must be finite and > 0");
+        }
+        if !self.model_error.iter().all(|v| positive(*v)) {
+            return bad("model_error must be finite and > 0");
+        }
+        if !positive(self.model_error_ticks) {
+            return bad("model_error_ticks must be finite and > 0");
+        }
+        if !positive(self.model_error_pressure) {
+            return bad("model_error_pressure must be finite and > 0");
+        }
+        if !(1..=MAX_WINDOW).contains(&self.fault_window) {
+            return bad("fault_window must be 1 to 16");
+        }
+        if !positive(self.fault_chi2) {
+            return bad("fault_chi2 must be finite and > 0");
+        }
+        if !positive(self.drift_chi2) {
+            return bad("drift_chi2 must be finite and > 0");
+        }
+        if !(self.readmit_chi2 >= 0.0 && self.readmit_chi2 <= self.fault_chi2) {
+            return bad("readmit_chi2 must be in [0, fault_chi2]");
+        }
+        if !positive(self.consistency_limit) {
+            return bad("consistency_limit must be finite and > 0");
+        }
+        if !(self.rank_tolerance >= 0.0 && self.rank_tolerance < 1.0) {
+            return bad("rank_tolerance must be in [0, 1)");
+        }
+        if !self.loss.is_valid() {
+            return bad("loss: invalid parameters");
+        }
+        if !self.solver.is_valid() {
+            return bad("solver: invalid settings");
+        }
+        Ok(())
+    }
+}
+
+/// One tick's measurement. Sensors are numbered in path order.
+#[derive(Clone, Copy, Debug)]
+pub struct Measurement<'a> {
+    /// Measured sensor lengths (m), one per sensor.
+    pub lengths: &'a [f64],
+    /// Which lengths are valid (missing samples are normal); `None`: all.
+    pub valid: Option<&'a [bool]>,
+    /// Actuator pressures (Pa), one per actuator, when known.
+    pub pressures: Option<&'a [f64]>,
+}
+
+/// Why a tick produced no estimate.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum EstimateError {
+    /// The number of lengths or flags is not the number of sensors.
+    #[error("expected {expected} sensor lengths, got {got}")]
+    SensorCount {
+        /// Sensors of the segment.
+        expected: usize,
+        /// Values given.
+        got: usize,
+    },
+    /// A length marked valid is not finite or not positive.
+    #[error("sensor {index}: length must be finite and > 0, got {value}")]
+    BadLength {
+        /// Sensor index.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// The pressures are unusable.
+    #[error("pressures: {0}")]
+    Pressures(crate::error::ModelError),
+    /// The settings are unusable; the text names the field.
+    #[error("estimator settings: {0}")]
+    Settings(&'static str),
+    /// The least-squares solve did not converge; `last` is not an estimate.
+    #[error("estimate did not converge: {:?} after {} iterations", report.status, report.iterations)]
+    NotConverged {
+        /// The solver's report.
+        report: Report,
+        /// The final iterate.
+        last: State,
+    },
+}
+
+/// One tick's estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Estimate {
+    /// The estimated state.
+    pub state: State,
+    /// Posterior covariance of the state (state units squared), priors
+    /// included; a pinned component (feature off) has zero variance.
+    pub covariance: Matrix4<f64>,
+    /// The estimated pressures (Pa), one per actuator: the measured ones
+    /// fused with the sensors, or, unknown, from the sensors.
+    pub pressures: [f64; MAX_PATHS],
+    /// Their posterior standard deviations (Pa).
+    pub pressure_std: [f64; MAX_PATHS],
+    /// The model's error at the estimate, `e = q - g(q, p)` (state units).
+    pub model_error: Vector4<f64>,
+    /// Its posterior standard deviations.
+    pub model_error_std: Vector4<f64>,
+    /// Information about the state from the sensors alone (at the
+    /// estimated pressures), `J^T W J`.
+    pub data_information: Matrix4<f64>,
+    /// Rank of `data_information`: below the number of free state
+    /// components, the sensors no longer pin some direction down (see
+    /// [`Estimate::unconstrained_directions`]).
+    pub data_rank: usize,
+    /// Eigenvalues of `data_information`, largest first.
+    pub data_eigenvalues: Vector4<f64>,
+    /// Its eigenvectors (columns, in the order of the eigenvalues).
+    pub data_eigenvectors: Matrix4<f64>,
+    /// Per sensor: measured minus modelled length (m); NaN where missing.
+    pub residuals: [f64; MAX_PATHS],
+    /// Per sensor: the standardised residual `z_j` of the innovation test
+    /// ([`faults`]); NaN where missing.
+    pub standardised: [f64; MAX_PATHS],
+    /// Per sensor: final robust weight (1 for an inlier, 0 where missing or
+    /// left out as faulty).
+    pub weights: [f64; MAX_PATHS],
+    /// Per sensor: the modelled length at the estimate (m).
+    pub modelled_lengths: [f64; MAX_PATHS],
+    /// Per sensor: used, missing or faulty.
+    pub status: [SensorStatus; MAX_PATHS],
+    /// Bit `j` set: sensor `j` is flagged faulty (left out).
+    pub flagged: u8,
+    /// Number of sensors.
+    pub n_sensors: usize,
+    /// The model's fit over the last ticks.
+    pub consistency: Consistency,
+    /// The model's own equilibrium under the estimated pressures,
+    /// linearised at the estimate (one Newton step from it without the model
+    /// error: `q - (I - dg/dq)^-1 e`).
+    pub predicted: Option<State>,
+    /// The solver's report (both solves, when a sensor was left out).
+    pub report: Report,
+    /// The sensor memory after committing this tick.
+    pub memory: SensorMemory,
+}
+
+impl Estimate {
+    /// The unit directions of state space (in state units) that the sensors
+    /// do not pin down: eigenvectors of the data information beyond its rank.
+    pub fn unconstrained_directions(&self) -> impl Iterator<Item = Vector4<f64>> + '_ {
+        (self.data_rank..4).map(|i| self.data_eigenvectors.column(i).into_owned())
+    }
+    /// True when sensor `j` is flagged as faulty.
+    pub fn is_flagged(&self, j: usize) -> bool {
+        j < 8 && self.flagged & (1 << j) != 0
+    }
+}
+
+/// What a tick leaves for the next.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Last {
+    state: State,
+    covariance: Matrix4<f64>,
+    x: SVector<f64, N>,
+    /// Posterior over `z = (e, p / P_max)`.
+    z: SVector<f64, N>,
+    z_covariance: SMatrix<f64, N, N>,
+    /// How far the estimated scaled pressures moved this tick.
+    pressure_step: f64,
+    /// `dq*/dp` at the estimate (per unit of scaled pressure).
+    sensitivity: SMatrix<f64, 4, MAX_PATHS>,
+    paths: [PathState; MAX_PATHS],
+}
+
+/// The state estimator: the model, its settings, the solver's workspace,
+/// the filter's last posterior, the sensors' memory and the fault tests.
+#[derive(Clone, Debug)]
+pub struct Estimator {
+    segment: Segment,
+    settings: Settings,
+    solver: LevenbergMarquardt<N, ROWS>,
+    process: Process,
+    /// The unknowns (and prior components) that are not held.
+    free: [bool; N],
+    last: Option<Last>,
+    last_public: Option<(State, Matrix4<f64>)>,
+    memory: SensorMemory,
+    health: Health,
+}
+
+/// A solve's outcome.
+struct Solved {
+    x: SVector<f64, N>,
+    report: Report,
+    lin: Linearised,
+    information: SMatrix<f64, N, N>,
+    weights: [f64; MAX_PATHS],
+}
+
+impl Estimator {
+    /// An estimator for `segment`; the sensor memory starts from the model's
+    /// `max_length`s.
+    pub fn new(segment: Segment, settings: Settings) -> Result<Self, EstimateError> {
+        settings.validate()?;
+        let mut solver_settings = settings.solver;
+        solver_settings.loss = settings.loss;
+        solver_settings.robust_residuals = MAX_PATHS;
+        let f = segment.features();
+        let na = segment.n_actuators();
+        let mut free = [true; N];
+        free[2] = f.compressibility;
+        free[3] = f.twist;
+        for (i, v) in free.iter_mut().enumerate().skip(4) {
+            *v = i - 4 < na;
+        }
+        let mut lo = SVector::<f64, N>::zeros();
+        let mut hi = SVector::<f64, N>::zeros();
+        lo[0] = f64::NEG_INFINITY;
+        hi[0] = f64::INFINITY;
+        lo[1] = f64::NEG_INFINITY;
+        hi[1] = f64::INFINITY;
+        (lo[2], hi[2]) = if f.compressibility {
+            (1e-3, f64::INFINITY)
+        } else {
+            (1.0, 1.0)
+        };
+        (lo[3], hi[3]) = if f.twist {
+            (f64::NEG_INFINITY, f64::INFINITY)
+        } else {
+            (0.0, 0.0)
+        };
+        for i in 0..na {
+            hi[4 + i] = 1.0;
+        }
+        let bounds = Bounds::new(lo, hi).map_err(|_| EstimateError::Settings("bounds"))?;
+        let pmax = segment.max_pressure();
+        let process = Process {
+            per_tick: 1.0 / settings.model_error_ticks,
+            per_pressure: pmax / settings.model_error_pressure,
+            stationary: settings.model_error.map(|s| s * s),
+            pressure_walk: (settings.pressure_walk / pmax).powi(2),
+            pressure_noise: (settings.pressure_noise / pmax).powi(2),
+        };
+        Ok(Self {
+            memory: segment.initial_memory(),
+            segment,
+            settings,
+            solver: LevenbergMarquardt::with_bounds(solver_settings, bounds),
+            process,
+            free,
+            last: None,
+            last_public: None,
+            health: Health::NEW,
+        })
+    }
+
+    /// The segment.
+    pub fn segment(&self) -> &Segment {
+        &self.segment
+    }
+    /// The settings.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+    /// The sensors' strain memory as carried now.
+    pub fn memory(&self) -> &SensorMemory {
+        &self.memory
+    }
+    /// Replaces the sensors' strain memory.
+    pub fn set_memory(&mut self, memory: SensorMemory) {
+        self.memory = memory;
+    }
+    /// The previous estimate's state and covariance, if any.
+    pub fn last(&self) -> Option<&(State, Matrix4<f64>)> {
+        self.last_public.as_ref()
+    }
+    /// Forgets the previous estimate and the fault tests' windows (the next
+    /// tick is a cold start); the sensor memory is kept.
+    pub fn reset(&mut self) {
+        self.last = None;
+        self.last_public = None;
+        self.health = Health::NEW;
+    }
+
+    /// Estimates one tick; on success the estimate becomes the prior of the
+    /// next tick and the sensor memory moves.
+    pub fn estimate(&mut self, m: &Measurement) -> Result<Estimate, EstimateError> {
+        let seg = self.segment;
+        let n = seg.n_sensors();
+        let na = seg.n_actuators();
+        let pmax = seg.max_pressure();
+        if m.lengths.len() != n {
+            return Err(EstimateError::SensorCount {
+                expected: n,
+                got: m.lengths.len(),
+            });
+        }
+        let mut valid = [false; MAX_PATHS];
+        match m.valid {
+            Some(v) if v.len() != n => {
+                return Err(EstimateError::SensorCount {
+                    expected: n,
+                    got: v.len(),
+                })
+            }
+            Some(v) => valid[..n].copy_from_slice(v),
+            None => valid[..n].fill(true),
+        }
+        let mut lengths = [0.0; MAX_PATHS];
+        for (j, &l) in m.lengths.iter().enumerate() {
+            if valid[j] && !(l.is_finite() && l > 0.0) {
+                return Err(EstimateError::BadLength { index: j, value: l });
+            }
+            lengths[j] = l;
+        }
+        let mut measured = [0.0; MAX_PATHS];
+        if let Some(p) = m.pressures {
+            mechanics::check_pressures(&seg, p).map_err(EstimateError::Pressures)?;
+            for i in 0..na {
+                measured[i] = p[i] / pmax;
+            }
+        }
+        let measured = m.pressures.map(|_| &measured[..na]);
+        if !self.settings.tracking {
+            self.reset();
+        }
+
+        // The prior: the filter's last posterior carried one tick on, or a
+        // cold one.
+        let carried = self.last.map(|l| (l.z, l.z_covariance));
+        // how far the pressures moved: measured, or the last tick's move
+        let dp = match (&self.last, measured) {
+            (Some(l), Some(p)) => norm((0..na).map(|i| p[i] - l.x[4 + i])),
+            (Some(l), None) => l.pressure_step,
+            _ => 0.0,
+        };
+        let decay = self.process.decay(dp);
+        let prior = prior::next(carried, decay, &self.process, measured, self.free)
+            .or_else(|| prior::next(None, 1.0, &self.process, measured, self.free))
+            .ok_or(EstimateError::Settings(
+                "model_error: prior not positive definite",
+            ))?;
+
+        // The start: the last estimate moved along the model's pressure
+        // sensitivity (a pressure change does not lag), or a cold one.
+        let start = match &self.last {
+            Some(l) => {
+                let mut x = l.x;
+                if let Some(p) = measured {
+                    let mut dp = SVector::<f64, MAX_PATHS>::zeros();
+                    for i in 0..na {
+                        dp[i] = p[i] - l.x[4 + i];
+                        x[4 + i] = p[i];
+                    }
+                    let dq = l.sensitivity * dp;
+                    for a in 0..4 {
+                        x[a] += dq[a];
+                    }
+                } else {
+                    // An unknown pressure below its actuator's threshold
+                    // starts at the threshold: the same skin (the actuator
+                    // is slack either way), but on the edge where the
+                    // sensors' gradient sees the actuator start to pull
+                    // (below it the gradient in that pressure is zero, and
+                    // a ramp that starts could never be followed).
+                    for i in 0..na {
+                        if let Some(threshold) = threshold_pressure(&seg, i, &l.paths) {
+                            let t = threshold / pmax * (1.0 + 1e-6);
+                            if x[4 + i] < t && t <= 1.0 {
+                                x[4 + i] = t;
+                            }
+                        }
+                    }
+                }
+                if x.iter().all(|v| v.is_finite()) && x[2] > 1e-3 {
+                    Some((x, Some(l.paths)))
+                } else {
+                    None
+                }
+            }
+            None => None,
+        };
+        let memory = self.memory;
+        let used0 = {
+            let mut u = valid;
+            for (j, v) in u.iter_mut().enumerate().take(n) {
+                *v &= self.health.faulty & (1 << j) == 0;
+            }
+            u
+        };
+        let mut solved = match start {
+            Some((x0, guess)) => self
+                .solve(&prior, &memory, &lengths, &used0, x0, guess)
+                .or_else(|_| {
+                    let x0 = self.cold_start(&prior, &memory, measured.is_some());
+                    self.solve(&prior, &memory, &lengths, &used0, x0, None)
+                })?,
+            None => {
+                let x0 = self.cold_start(&prior, &memory, measured.is_some());
+                self.solve(&prior, &memory, &lengths, &used0, x0, None)?
+            }
+        };
+        let mut used = used0;
+
+        // The innovation tests; a newly faulty sensor: solve again without it.
+        let mut cov = covariance_of(
+            &solved.information,
+            &self.free,
+            self.settings.rank_tolerance,
+        );
+        let mut z = standardised(
+            &seg,
+            &solved,
+            &cov,
+            &lengths,
+            &valid,
+            &used,
+            self.settings.sensor_noise,
+        );
+        let window = self.settings.fault_window;
+        if let Some(j) = self.newly_faulty(&z, &valid, &used, n) {
+            used[j] = false;
+            // The filter's memory of the model error took in the faulty
+            // sensor's pull over the ticks before the test fired: it is
+            // dropped (a cold prior), so the estimate does not carry it on.
+            let cold = prior::next(None, 1.0, &self.process, measured, self.free).unwrap_or(prior);
+            let x0 = solved.x;
+            let again = self.solve(
+                &cold,
+                &memory,
+                &lengths,
+                &used,
+                x0,
+                Some(solved.lin.ev.paths),
+            )?;
+            let mut r = again.report;
+            r.iterations += solved.report.iterations;
+            r.evaluations += solved.report.evaluations;
+            r.jacobian_evaluations += solved.report.jacobian_evaluations;
+            r.accepted_steps += solved.report.accepted_steps;
+            r.initial_cost = solved.report.initial_cost;
+            solved = Solved { report: r, ..again };
+            self.health.faulty |= 1 << j;
+            self.health.clear(j);
+            cov = covariance_of(
+                &solved.information,
+                &self.free,
+                self.settings.rank_tolerance,
+            );
+            z = standardised(
+                &seg,
+                &solved,
+                &cov,
+                &lengths,
+                &valid,
+                &used,
+                self.settings.sensor_noise,
+            );
+        }
+        let mut chi2 = 0.0;
+        let mut rows = 0;
+        for j in 0..n {
+            if !valid[j] {
+                continue;
+            }
+            let z2 = z[j] * z[j];
+            if used[j] {
+                chi2 += z2;
+                rows += 1;
+            } else if self.health.faulty & (1 << j) != 0 {
+                let (sum, full) = self.health.sum_with(j, z2, window);
+                if full && sum < self.settings.readmit_chi2 {
+                    // agrees again: back in from the next tick
+                    self.health.faulty &= !(1 << j);
+                    self.health.clear(j);
+                    continue;
+                }
+            }
+            self.health.push(j, z2);
+        }
+        let window_mean = self.health.push_fit(chi2, rows, window);
+        let consistency = Consistency {
+            chi2,
+            rows,
+            window_mean,
+            fits: window_mean <= self.settings.consistency_limit,
+        };
+
+        // The posterior.
+        let lin = solved.lin;
+        let x = solved.x;
+        let (state, p_est) = unpack(&x, na, pmax);
+        let mut covariance = cov.fixed_view::<4, 4>(0, 0).into_owned();
+        let mut pressures = [0.0; MAX_PATHS];
+        let mut pressure_std = [0.0; MAX_PATHS];
+        for i in 0..na {
+            pressures[i] = p_est[i];
+            pressure_std[i] = libm::sqrt(cov[(4 + i, 4 + i)].max(0.0)) * pmax;
+        }
+        for a in 0..4 {
+            if !self.free[a] {
+                covariance.row_mut(a).fill(0.0);
+                covariance.column_mut(a).fill(0.0);
+            }
+        }
+        let t = lin.dz_dx;
+        let z_cov = t * cov * t.transpose();
+        let z_cov = 0.5 * (z_cov + z_cov.transpose());
+        let ieq = equilibrium_jacobian(&lin);
+        let e = Vector4::new(lin.z[0], lin.z[1], lin.z[2], lin.z[3]);
+        let lu = ieq.lu();
+        let mut sensitivity = SMatrix::<f64, 4, MAX_PATHS>::zeros();
+        for i in 0..na {
+            let col = -t.fixed_view::<4, 1>(0, 4 + i).into_owned();
+            if let Some(s) = lu.solve(&col) {
+                sensitivity.set_column(i, &s);
+            }
+        }
+        if !sensitivity.iter().all(|v| v.is_finite()) {
+            sensitivity = SMatrix::zeros();
+        }
+        let predicted = lu
+            .solve(&e)
+            .map(|d| State::from_vector(&(state.to_vector() - d)))
+            .filter(|q| q.is_finite());
+        let mut model_error_std = Vector4::zeros();
+        for a in 0..4 {
+            model_error_std[a] = libm::sqrt(z_cov[(a, a)].max(0.0));
+        }
+
+        // The sensors' information about the state (at the estimated
+        // pressures), and what they leave open.
+        let sigma = self.settings.sensor_noise;
+        let mut data = Matrix4::zeros();
+        for (j, row) in lin.dl_dx.iter().enumerate().take(n) {
+            if used[j] {
+                let a = Vector4::new(row[0], row[1], row[2], row[3]) / sigma;
+                data += a * a.transpose() * solved.weights[j];
+            }
+        }
+        let mut n_free = 0;
+        for a in 0..4 {
+            if self.free[a] {
+                n_free += 1;
+            } else {
+                data.row_mut(a).fill(0.0);
+                data.column_mut(a).fill(0.0);
+            }
+        }
+        let (data_rank, data_eigenvalues, data_eigenvectors) =
+            match covariance_analysis(&data, self.settings.rank_tolerance) {
+                Some(a) => (a.rank.min(n_free), a.eigenvalues, a.eigenvectors),
+                None => (0, Vector4::zeros(), Matrix4::identity()),
+            };
+
+        let mut residuals = [f64::NAN; MAX_PATHS];
+        let mut standardised_out = [f64::NAN; MAX_PATHS];
+        let mut weights = [0.0; MAX_PATHS];
+        let mut modelled = [0.0; MAX_PATHS];
+        let mut status = [SensorStatus::Used; MAX_PATHS];
+        let mut flagged = 0u8;
+        for j in 0..n {
+            let k = seg.sensor_path(j).unwrap_or(0);
+            modelled[j] = lin.ev.paths[k].component_length;
+            if !valid[j] {
+                status[j] = SensorStatus::Missing;
+                continue;
+            }
+            residuals[j] = lengths[j] - modelled[j];
+            standardised_out[j] = z[j];
+            if used[j] {
+                weights[j] = solved.weights[j];
+            } else {
+                status[j] = SensorStatus::Faulty;
+                flagged |= 1 << j;
+            }
+        }
+        // Commit the tick: the sensors' memory moves with the modelled lengths.
+        let mut mem = self.memory;
+        for k in 0..seg.n_paths() {
+            if let Some(s) = seg.path(k).and_then(|p| p.sensor) {
+                let e = s.strain(lin.ev.paths[k].component_length);
+                if e > mem.eps_max[k] {
+                    mem.eps_max[k] = e;
+                }
+            }
+        }
+        self.memory = mem;
+        let pressure_step = match &self.last {
+            Some(l) => norm((0..na).map(|i| x[4 + i] - l.x[4 + i])),
+            None => 0.0,
+        };
+        self.last = Some(Last {
+            pressure_step,
+            state,
+            covariance,
+            x,
+            z: lin.z,
+            z_covariance: z_cov,
+            sensitivity,
+            paths: lin.ev.paths,
+        });
+        self.last_public = Some((state, covariance));
+        Ok(Estimate {
+            state,
+            covariance,
+            pressures,
+            pressure_std,
+            model_error: e,
+            model_error_std,
+            data_information: data,
+            data_rank,
+            data_eigenvalues,
+            data_eigenvectors,
+            residuals,
+            standardised: standardised_out,
+            weights,
+            modelled_lengths: modelled,
+            status,
+            flagged,
+            n_sensors: n,
+            consistency,
+            predicted,
+            report: solved.report,
+            memory: mem,
+        })
+    }
+
+    /// A cold start: the prior's pressures (a measured pressure is its
+    /// measurement; an unknown one starts at its actuator's threshold, see
+    /// [`threshold_pressure`]) and the model's equilibrium under them (the
+    /// straight state if it has none).
+    fn cold_start(
+        &self,
+        prior: &prior::Prior,
+        memory: &SensorMemory,
+        measured: bool,
+    ) -> SVector<f64, N> {
+        let seg = &self.segment;
+        let na = seg.n_actuators();
+        let pmax = seg.max_pressure();
+        let mut x = SVector::<f64, N>::zeros();
+        let mean = prior.mean();
+        let mut p = [0.0; MAX_PATHS];
+        for i in 0..na {
+            x[4 + i] = mean[4 + i].clamp(0.0, 1.0);
+            p[i] = x[4 + i] * pmax;
+        }
+        let eq = mechanics::solve(seg, &p[..na], memory, None, &self.settings.mechanics).ok();
+        let q = eq
+            .map(|e| e.state)
+            .filter(|q| q.is_finite())
+            .unwrap_or(State::STRAIGHT);
+        if let (false, Some(eq)) = (measured, eq) {
+            for i in 0..na {
+                if let Some(t) = threshold_pressure(seg, i, &eq.paths) {
+                    let t = t / pmax * (1.0 + 1e-6);
+                    if x[4 + i] < t && t <= 1.0 {
+                        x[4 + i] = t;
+                    }
+                }
+            }
+        }
+        x[0] = q.kx;
+        x[1] = q.ky;
+        x[2] = q.lambda;
+        x[3] = q.alpha_max;
+        x
+    }
+
+    /// One MAP solve from `x0`.
+    fn solve(
+        &mut self,
+        prior: &prior::Prior,
+        memory: &SensorMemory,
+        lengths: &[f64; MAX_PATHS],
+        used: &[bool; MAX_PATHS],
+        x0: SVector<f64, N>,
+        guess: Option<[PathState; MAX_PATHS]>,
+    ) -> Result<Solved, EstimateError> {
+        let seg = &self.segment;
+        let mut tick = Tick::new(
+            seg,
+            memory,
+            *lengths,
+            *used,
+            1.0 / self.settings.sensor_noise,
+            prior,
+            guess,
+        );
+        let mut x = x0;
+        let mut report = self.solver.solve(&mut tick, &mut x);
+        report.evaluations += tick.extra_evaluations;
+        report.jacobian_evaluations += tick.extra_evaluations;
+        let not_converged = |report: Report, x: &SVector<f64, N>| EstimateError::NotConverged {
+            report,
+            last: State::new(x[0], x[1], x[2], x[3]),
+        };
+        if !report.converged() {
+            return Err(not_converged(report, &x));
+        }
+        let (Some(info), Some(w)) = (
+            self.solver.information().copied(),
+            self.solver.weights().copied(),
+        ) else {
+            return Err(not_converged(report, &x));
+        };
+        let lin = match tick.last {
+            Some(l) if l.x == x => l,
+            _ => {
+                let ev = tick
+                    .evaluation(&x, true)
+                    .ok_or_else(|| not_converged(report, &x))?;
+                report.evaluations += 1;
+                report.jacobian_evaluations += 1;
+                linearise(seg, &x, &ev)
+            }
+        };
+        let mut weights = [0.0; MAX_PATHS];
+        for (j, v) in weights.iter_mut().enumerate() {
+            *v = if used[j] { w[j] } else { 0.0 };
+        }
+        Ok(Solved {
+            x,
+            report,
+            lin,
+            information: info,
+            weights,
+        })
+    }
+
+    /// The sensor the innovation tests flag this tick, if any: its sum over
+    /// the short window above `fault_chi2` (a jump, a wild reading) or over
+    /// the long window ([`MAX_WINDOW`] ticks) above `drift_chi2` (a
+    /// persistent bias the filter half follows, a stuck sensor whose truth
+    /// moves slowly), the most exceeding; it must stand out (over the short
+    /// window more than half of all sensors' sum, over the long one three
+    /// times any other sensor's), and at most half of the sensors are left
+    /// out.
+    fn newly_faulty(
+        &self,
+        z: &[f64; MAX_PATHS],
+        valid: &[bool; MAX_PATHS],
+        used: &[bool; MAX_PATHS],
+        n: usize,
+    ) -> Option<usize> {
+        let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
+        if 2 * (out + 1) > n {
+            return None;
+        }
+        let s = &self.settings;
+        let mut best: Option<(usize, f64, f64)> = None;
+        let mut total_short = 0.0;
+        for j in 0..n {
+            if !used[j] {
+                continue;
+            }
+            let z2 = z[j] * z[j];
+            let (short, _) = self.health.sum_with(j, z2, s.fault_window);
+            let (long, _) = self.health.sum_with(j, z2, MAX_WINDOW);
+            total_short += short;
+            let excess = (short / s.fault_chi2).max(long / s.drift_chi2);
+            if best.is_none_or(|(_, b, _)| excess > b) {
+                best = Some((j, excess, short));
+            }
+        }
+        let (j, excess, short) = best?;
+        let (long, _) = self.health.sum_with(j, z[j] * z[j], MAX_WINDOW);
+        // the others' largest long sum: a model error spreads over several
+        // sensors, a faulty sensor stands out
+        let mut other = 0.0f64;
+        for k in (0..n).filter(|&k| used[k] && k != j) {
+            other = other.max(self.health.sum_with(k, z[k] * z[k], MAX_WINDOW).0);
+        }
+        let dominates = if short > s.fault_chi2 {
+            short > 0.5 * total_short
+        } else {
+            long > 3.0 * other
+        };
+        (excess > 1.0 && dominates).then_some(j)
+    }
+}
+
+/// Actuator `i`'s threshold pressure (Pa; eq. 10's force polynomial at
+/// zero) at its path's component length in `paths`.
+fn threshold_pressure(seg: &Segment, i: usize, paths: &[PathState; MAX_PATHS]) -> Option<f64> {
+    let k = seg.actuator_path(i)?;
+    let act = seg.path(k)?.actuator?;
+    act.threshold_pressure(paths[k].component_length)
+}
+
+/// The Euclidean norm of the values.
+fn norm(v: impl Iterator<Item = f64>) -> f64 {
+    libm::sqrt(v.map(|x| x * x).sum())
+}
+
+/// The covariance of `x` from the solve's information, the held components
+/// zero (a Cholesky inverse; the pseudo-inverse where it is singular).
+fn covariance_of(info: &SMatrix<f64, N, N>, free: &[bool; N], tol: f64) -> SMatrix<f64, N, N> {
+    let mut m = 0.5 * (info + info.transpose());
+    hold(&mut m, free, 1.0);
+    let mut c = match m.cholesky().map(|c| c.inverse()) {
+        Some(c) if c.iter().all(|v| v.is_finite()) => c,
+        _ => covariance_analysis(&m, tol)
+            .map(|a| a.pseudo_inverse)
+            .unwrap_or_else(SMatrix::zeros),
+    };
+    hold(&mut c, free, 0.0);
+    c
+}
+
+/// The standardised residuals `z_j` of the valid sensors ([`faults`]).
+fn standardised(
+    seg: &Segment,
+    s: &Solved,
+    cov: &SMatrix<f64, N, N>,
+    lengths: &[f64; MAX_PATHS],
+    valid: &[bool; MAX_PATHS],
+    used: &[bool; MAX_PATHS],
+    sigma: f64,
+) -> [f64; MAX_PATHS] {
+    let mut z = [f64::NAN; MAX_PATHS];
+    for j in 0..seg.n_sensors() {
+        if !valid[j] {
+            continue;
+        }
+        let k = seg.sensor_path(j).unwrap_or(0);
+        let r = (lengths[j] - s.lin.ev.paths[k].component_length) / sigma;
+        let a = SVector::<f64, N>::from(s.lin.dl_dx[j]) / sigma;
+        let h = (a.transpose() * cov * a)[(0, 0)];
+        let spread = if used[j] {
+            // the robust weight scales the sensor's own information
+            (1.0 - h * s.weights[j]).max(1e-6)
+        } else {
+            1.0 + h
+        };
+        z[j] = r / libm::sqrt(spread);
+    }
+    z
+}

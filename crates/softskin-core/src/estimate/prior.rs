@@ -1,0 +1,177 @@
+//! The filter over ticks (issue 14): what one tick's estimate says about the
+//! next, as a Gaussian prior over `z = (e, p / P_max)`, the equilibrium's
+//! residual `e = q - g(q, p)` (the model's error, state units) and the
+//! scaled pressures.
+//!
+//! The model error is a first-order Gauss-Markov process per state
+//! component, `e_t = a e_(t-1) + w`, `a = exp(-1 / tau)` with `tau` its
+//! correlation time in ticks and `w ~ N(0, (1 - a^2) sigma_e^2)`, so that its
+//! stationary spread is `sigma_e`: a model that is wrong in a way the
+//! sensors see is corrected over ticks, and a direction the sensors do not
+//! see decays back to the model (the open-loop prediction) instead of
+//! wandering. Unknown pressures take a random walk of `sigma_w` per tick;
+//! a measured pressure is a measurement with its own noise `sigma_p` (and
+//! no walk: a command can jump), all in information form (an extended Kalman filter whose update is the
+//! tick's iterated MAP solve).
+
+use super::tick::N;
+use crate::segment::MAX_PATHS;
+use nalgebra::{SMatrix, SVector};
+
+/// A Gaussian prior over `z` as residual rows: `L^T (z - mean)` with
+/// `L L^T` its information. Components that are held (a pinned state
+/// component, an actuator slot the segment does not have) carry no row.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Prior {
+    mean: SVector<f64, N>,
+    lt: SMatrix<f64, N, N>,
+    free: [bool; N],
+}
+
+impl Prior {
+    /// The prior with the given mean and information (both over `z`); the
+    /// held components' rows and columns are ignored. `None` when the
+    /// information is not positive definite on the free components.
+    pub fn new(
+        mean: SVector<f64, N>,
+        information: &SMatrix<f64, N, N>,
+        free: [bool; N],
+    ) -> Option<Self> {
+        let mut info = 0.5 * (information + information.transpose());
+        hold(&mut info, &free, 1.0);
+        let lt = info.cholesky()?.l().transpose();
+        lt.iter()
+            .all(|v| v.is_finite())
+            .then_some(Self { mean, lt, free })
+    }
+
+    /// The rows at `z`.
+    pub fn residual(&self, z: &SVector<f64, N>) -> SVector<f64, N> {
+        let mut d = z - self.mean;
+        for (v, f) in d.iter_mut().zip(self.free.iter()) {
+            if !f {
+                *v = 0.0;
+            }
+        }
+        self.lt * d
+    }
+
+    /// The rows' Jacobian from `dz/dx`.
+    pub fn jacobian(&self, dz_dx: &SMatrix<f64, N, N>) -> SMatrix<f64, N, N> {
+        let mut d = *dz_dx;
+        for (i, f) in self.free.iter().enumerate() {
+            if !f {
+                d.row_mut(i).fill(0.0);
+            }
+        }
+        self.lt * d
+    }
+
+    /// The mean over `z`.
+    pub fn mean(&self) -> &SVector<f64, N> {
+        &self.mean
+    }
+}
+
+/// Sets the held components' rows and columns to zero, with `diag` on the
+/// diagonal.
+pub(super) fn hold(m: &mut SMatrix<f64, N, N>, free: &[bool; N], diag: f64) {
+    for (i, f) in free.iter().enumerate() {
+        if !f {
+            m.row_mut(i).fill(0.0);
+            m.column_mut(i).fill(0.0);
+            m[(i, i)] = diag;
+        }
+    }
+}
+
+/// The filter's parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Process {
+    /// `1 / tau` (per tick).
+    pub per_tick: f64,
+    /// `1 / l_p`, the model error's correlation length in scaled pressure
+    /// (per unit of `P_max`).
+    pub per_pressure: f64,
+    /// `sigma_e^2` per state component (state units squared).
+    pub stationary: [f64; 4],
+    /// `sigma_w^2` of the scaled pressures.
+    pub pressure_walk: f64,
+    /// `sigma_p^2` of a measured scaled pressure.
+    pub pressure_noise: f64,
+}
+
+impl Process {
+    /// The model error's decay over one tick in which the scaled pressures
+    /// moved by `dp` (Euclidean norm): `a = exp(-1/tau - |dp| / l_p)`. The
+    /// model's error is a smooth function of the operating point, so it
+    /// is remembered while the pressures stay near, and forgotten across
+    /// a jump (a sweep's switch from one actuator to the next).
+    pub fn decay(&self, dp: f64) -> f64 {
+        libm::exp(-self.per_tick - dp * self.per_pressure)
+    }
+}
+
+/// The next tick's prior: the posterior `(mean, cov)` over `z` carried one
+/// tick forward with the model error's decay `decay` (`None`: a cold start,
+/// `e ~ N(0, sigma_e^2)` and the pressures `N(0, 1)` in `P_max` units, all
+/// but flat over `[0, P_max]` and leaning to a slack actuator where the
+/// sensors cannot tell),
+/// with the measured scaled pressures fused.
+pub(super) fn next(
+    posterior: Option<(SVector<f64, N>, SMatrix<f64, N, N>)>,
+    decay: f64,
+    process: &Process,
+    measured: Option<&[f64]>,
+    free: [bool; N],
+) -> Option<Prior> {
+    let (mut mean, mut cov) = match posterior {
+        Some((m, c)) => (m, c),
+        None => {
+            let m = SVector::<f64, N>::zeros();
+            let mut c = SMatrix::<f64, N, N>::zeros();
+            for i in 0..4 {
+                c[(i, i)] = process.stationary[i];
+            }
+            for i in 4..N {
+                c[(i, i)] = 1.0;
+            }
+            (m, c)
+        }
+    };
+    if posterior.is_some() {
+        let mut a = SVector::<f64, N>::repeat(1.0);
+        for v in a.iter_mut().take(4) {
+            *v = decay;
+        }
+        for i in 0..N {
+            mean[i] *= a[i];
+            for k in 0..N {
+                cov[(i, k)] *= a[i] * a[k];
+            }
+        }
+        for i in 0..4 {
+            cov[(i, i)] += (1.0 - decay * decay) * process.stationary[i];
+        }
+        for i in 4..N {
+            cov[(i, i)] += process.pressure_walk;
+        }
+    }
+    if let Some(p) = measured {
+        // A measured pressure is its measurement: the command of a loop can
+        // jump, so the walk (and its pull toward the last tick) is dropped.
+        for (i, v) in p.iter().enumerate().take(MAX_PATHS) {
+            mean[4 + i] = *v;
+            cov.row_mut(4 + i).fill(0.0);
+            cov.column_mut(4 + i).fill(0.0);
+            cov[(4 + i, 4 + i)] = process.pressure_noise;
+        }
+    }
+    hold(&mut cov, &free, 1.0);
+    let cov = 0.5 * (cov + cov.transpose());
+    let mut info = cov.cholesky()?.inverse();
+    let eta = info * mean;
+    hold(&mut info, &free, 1.0);
+    let mean = info.cholesky()?.solve(&eta);
+    Prior::new(mean, &info, free)
+}

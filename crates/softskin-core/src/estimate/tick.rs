@@ -1,0 +1,324 @@
+//! One tick's maximum a posteriori problem (spec section 7, issue 14): the
+//! joint unknown `x = (q, p / P_max)`, the state and the actuators'
+//! pressures (scaled to `[0, 1]`), against
+//!
+//! - the sensor rows `(l_x,j(q, p) - y_j) / sigma_s` (eq. 14: the sensor's
+//!   component length, behind its interface spring, depends on the path's
+//!   tension and so on its actuator's pressure), under the robust loss;
+//! - the prior rows `L^T (z(x) - z_bar)` over `z = (e, p / P_max)`, where
+//!   `e = q - g(q, p)` is the equilibrium's residual (eq. 17), the model's
+//!   error carried by the filter ([`super::prior`]), and the pressures'
+//!   prior holds their measurement, when there is one, and their walk from
+//!   the last tick.
+//!
+//! With the pressures unknown, `x` lies near the equilibrium manifold
+//! `q = g(q, p)` and the sensors pick the pressures on it (seed 000 section
+//! 3.2.3's sensors-only estimate, well posed); with them measured, the
+//! pressure rows hold `p` and the estimate is the model's equilibrium moved
+//! by what the sensors and the filtered model error say.
+
+#![allow(clippy::needless_range_loop)]
+
+use super::prior::Prior;
+use crate::resultant::{evaluate_guided, Evaluation, PathState};
+use crate::segment::{Segment, MAX_PATHS};
+use crate::sensor::SensorMemory;
+use crate::solver::LeastSquaresProblem;
+use crate::state::State;
+use nalgebra::{Matrix4, SMatrix, SVector};
+
+/// Unknowns: the state (4) and one scaled pressure per possible actuator.
+pub(super) const N: usize = 4 + MAX_PATHS;
+/// Residual rows: one per possible sensor (robust), then the prior's `N`.
+pub(super) const ROWS: usize = MAX_PATHS + N;
+
+/// `dz/dx` and `z(x)` of an evaluation: `z = (q - g(q, p), p / P_max)`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Linearised {
+    /// The point.
+    pub x: SVector<f64, N>,
+    /// The evaluation there, with its Jacobian.
+    pub ev: Evaluation,
+    /// `z(x)`.
+    pub z: SVector<f64, N>,
+    /// `dz/dx`.
+    pub dz_dx: SMatrix<f64, N, N>,
+    /// The sensor rows' Jacobian `d l_x,j / dx` (m per unit of `x`).
+    pub dl_dx: [[f64; N]; MAX_PATHS],
+}
+
+/// The state and the pressures (Pa) of a point `x`.
+pub(super) fn unpack(
+    x: &SVector<f64, N>,
+    n_actuators: usize,
+    pmax: f64,
+) -> (State, [f64; MAX_PATHS]) {
+    let mut p = [0.0; MAX_PATHS];
+    for (i, v) in p.iter_mut().enumerate().take(n_actuators) {
+        *v = x[4 + i] * pmax;
+    }
+    (State::new(x[0], x[1], x[2], x[3]), p)
+}
+
+/// `z(x)`, `dz/dx` and the sensor lengths' Jacobian at `x` from its
+/// evaluation `ev` (with its Jacobian): eq. 17's `dg/dq` and, per actuator
+/// `i` on path `k`, `dg/dP_i = (dg/dT_k) dT_k/dP_i` (spec section 5) and
+/// `dl_x/dP_i = -(dT_k/dP_i) / k_int` at fixed path length (eq. 14).
+pub(super) fn linearise(seg: &Segment, x: &SVector<f64, N>, ev: &Evaluation) -> Linearised {
+    let pmax = seg.max_pressure();
+    let interface = seg.features().interface;
+    let mut z = *x;
+    let mut dz = SMatrix::<f64, N, N>::identity();
+    for a in 0..4 {
+        z[a] = x[a] - ev.g[a];
+        for b in 0..4 {
+            dz[(a, b)] = if a == b { 1.0 } else { 0.0 } - ev.dg_dq[(a, b)];
+        }
+    }
+    let mut dl = [[0.0; N]; MAX_PATHS];
+    for j in 0..seg.n_sensors() {
+        let Some(k) = seg.sensor_path(j) else {
+            continue;
+        };
+        let ps = &ev.paths[k];
+        for c in 0..4 {
+            dl[j][c] = ps.dlx_dlk * ev.dl_dq[k][c];
+        }
+        if let (Some(i), Some(ki), true) = (
+            seg.cache(k).actuator_index,
+            seg.path(k).and_then(|p| p.interface_stiffness),
+            interface,
+        ) {
+            dl[j][4 + i] = -ps.dt_dp / ki * pmax;
+        }
+    }
+    for i in 0..seg.n_actuators() {
+        let Some(k) = seg.actuator_path(i) else {
+            continue;
+        };
+        let per = seg.cache(k).per_tension;
+        for a in 0..4 {
+            dz[(a, 4 + i)] = -per[a] * ev.paths[k].dt_dp * pmax;
+        }
+    }
+    Linearised {
+        x: *x,
+        ev: *ev,
+        z,
+        dz_dx: dz,
+        dl_dx: dl,
+    }
+}
+
+/// The MAP problem of one tick.
+pub(super) struct Tick<'a> {
+    pub seg: &'a Segment,
+    pub memory: &'a SensorMemory,
+    /// The sensors' measured lengths (m).
+    pub lengths: [f64; MAX_PATHS],
+    /// The sensors in this solve (valid and not excluded as faulty).
+    pub used: [bool; MAX_PATHS],
+    /// `1 / sigma_s` (1/m).
+    pub inv_sigma: f64,
+    /// The prior over `z`.
+    pub prior: &'a Prior,
+    /// Path states of the last evaluation (starts for the interface splits).
+    pub guess: Option<[PathState; MAX_PATHS]>,
+    /// The last evaluation made with its Jacobian.
+    pub last: Option<Linearised>,
+    /// The actuators' kink data of the last evaluations with their Jacobian.
+    kinks: [Option<Kinks>; KINK_MEMORY],
+    kinks_next: usize,
+    /// Evaluations made for the kink data alone (counted in the report).
+    pub extra_evaluations: u32,
+}
+
+impl<'a> Tick<'a> {
+    /// A tick's problem.
+    pub fn new(
+        seg: &'a Segment,
+        memory: &'a SensorMemory,
+        lengths: [f64; MAX_PATHS],
+        used: [bool; MAX_PATHS],
+        inv_sigma: f64,
+        prior: &'a Prior,
+        guess: Option<[PathState; MAX_PATHS]>,
+    ) -> Self {
+        Self {
+            seg,
+            memory,
+            lengths,
+            used,
+            inv_sigma,
+            prior,
+            guess,
+            last: None,
+            kinks: [None; KINK_MEMORY],
+            kinks_next: 0,
+            extra_evaluations: 0,
+        }
+    }
+
+    /// The evaluation at `x` (with its Jacobian when asked), its splits
+    /// started from the last one's.
+    pub fn evaluation(&mut self, x: &SVector<f64, N>, jacobian: bool) -> Option<Evaluation> {
+        if !x.iter().all(|v| v.is_finite()) || x[2] <= 0.0 {
+            return None;
+        }
+        let na = self.seg.n_actuators();
+        let (q, p) = unpack(x, na, self.seg.max_pressure());
+        let ev = evaluate_guided(
+            self.seg,
+            &q,
+            &p[..na],
+            self.memory,
+            jacobian,
+            self.guess.as_ref(),
+        );
+        self.guess = Some(ev.paths);
+        Some(ev)
+    }
+}
+
+/// How many evaluations' kink data a tick keeps.
+const KINK_MEMORY: usize = 4;
+
+/// Each pressurised actuator's distance from its slack/taut kink (eq. 10's
+/// clamp at zero force) at a point: `c_k = F_poly(P_k, l_x)` (N; > 0 taut),
+/// and its gradient in `x` (N per unit of `x`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Kinks {
+    x: SVector<f64, N>,
+    c: [f64; MAX_PATHS],
+    grad: [[f64; N]; MAX_PATHS],
+    /// Bit `k`: path `k` has a pressurised actuator (and so a kink).
+    active: u8,
+}
+
+impl Kinks {
+    /// The kink data at `lin`: `dc/dx = dF/dl_x dl_x/dx + dF/dP dP/dx`,
+    /// with `dF/dP = c1 + c3 l_x` (eq. 10).
+    fn of(seg: &Segment, lin: &Linearised) -> Self {
+        let pmax = seg.max_pressure();
+        let interface = seg.features().interface;
+        let mut k = Kinks {
+            x: lin.x,
+            c: [0.0; MAX_PATHS],
+            grad: [[0.0; N]; MAX_PATHS],
+            active: 0,
+        };
+        for p in 0..seg.n_paths() {
+            let ps = &lin.ev.paths[p];
+            let Some(act) = seg.path(p).and_then(|path| path.actuator) else {
+                continue;
+            };
+            if ps.pressure <= 0.0 {
+                continue;
+            }
+            k.c[p] = ps.force_polynomial;
+            let slope = ps.force_polynomial_slope;
+            for c in 0..4 {
+                k.grad[p][c] = slope * ps.dlx_dlk * lin.ev.dl_dq[p][c];
+            }
+            if let Some(i) = seg.cache(p).actuator_index {
+                let [_, c1, _, c3, _] = act.coefficients;
+                let dlx_dp = match (interface, seg.path(p).and_then(|q| q.interface_stiffness)) {
+                    (true, Some(ki)) => -ps.dt_dp / ki,
+                    _ => 0.0,
+                };
+                k.grad[p][4 + i] = (c1 + c3 * ps.component_length + slope * dlx_dp) * pmax;
+            }
+            k.active |= 1 << p;
+        }
+        k
+    }
+}
+
+impl LeastSquaresProblem<N, ROWS> for Tick<'_> {
+    fn evaluate(
+        &mut self,
+        x: &SVector<f64, N>,
+        r: &mut SVector<f64, ROWS>,
+        j: Option<&mut SMatrix<f64, ROWS, N>>,
+    ) -> bool {
+        let Some(ev) = self.evaluation(x, j.is_some()) else {
+            return false;
+        };
+        let seg = self.seg;
+        r.fill(0.0);
+        for s in 0..seg.n_sensors() {
+            if self.used[s] {
+                let k = seg.sensor_path(s).unwrap_or(0);
+                r[s] = (ev.paths[k].component_length - self.lengths[s]) * self.inv_sigma;
+            }
+        }
+        let lin = j.is_some().then(|| linearise(seg, x, &ev));
+        // z without a Jacobian: only its state part needs the evaluation
+        let mut z = *x;
+        for a in 0..4 {
+            z[a] = x[a] - ev.g[a];
+        }
+        let d = self.prior.residual(&z);
+        for i in 0..N {
+            r[MAX_PATHS + i] = d[i];
+        }
+        if let (Some(jac), Some(lin)) = (j, lin) {
+            jac.fill(0.0);
+            for s in 0..seg.n_sensors() {
+                if self.used[s] {
+                    for c in 0..N {
+                        jac[(s, c)] = lin.dl_dx[s][c] * self.inv_sigma;
+                    }
+                }
+            }
+            let dp = self.prior.jacobian(&lin.dz_dx);
+            for a in 0..N {
+                for c in 0..N {
+                    jac[(MAX_PATHS + a, c)] = dp[(a, c)];
+                }
+            }
+            self.kinks[self.kinks_next % KINK_MEMORY] = Some(Kinks::of(seg, &lin));
+            self.kinks_next = self.kinks_next.wrapping_add(1);
+            self.last = Some(lin);
+        }
+        true
+    }
+
+    /// The first pressurised actuator that is taut at one of `x` and
+    /// `candidate` and slack at the other: its kink `F_poly(P, l_x) = 0`
+    /// linearised at `x`.
+    fn kink(
+        &mut self,
+        x: &SVector<f64, N>,
+        candidate: &SVector<f64, N>,
+    ) -> Option<(f64, SVector<f64, N>)> {
+        let find = |kinks: &[Option<Kinks>; KINK_MEMORY], at: &SVector<f64, N>| {
+            kinks.iter().flatten().find(|k| k.x == *at).copied()
+        };
+        let cand = find(&self.kinks, candidate)?;
+        let at_x = match find(&self.kinks, x) {
+            Some(k) => k,
+            None => {
+                // (not kept: evaluate it again, and say so in the report)
+                let ev = self.evaluation(x, true)?;
+                self.extra_evaluations += 1;
+                Kinks::of(self.seg, &linearise(self.seg, x, &ev))
+            }
+        };
+        // crossing: the sides differ, or x sits on the kink compared with
+        // how far the step moves across it
+        (0..self.seg.n_paths())
+            .find(|&p| {
+                let (cx, cc) = (at_x.c[p], cand.c[p]);
+                at_x.active & cand.active & (1 << p) != 0
+                    && ((cx > 0.0) != (cc > 0.0) || cx.abs() <= 1e-3 * (cc - cx).abs())
+            })
+            .map(|p| (at_x.c[p], SVector::<f64, N>::from(at_x.grad[p])))
+            .filter(|(_, g)| g.iter().any(|v| *v != 0.0))
+    }
+}
+
+/// `I - dg/dq` of a linearisation (the equilibrium's Jacobian in `q`).
+pub(super) fn equilibrium_jacobian(lin: &Linearised) -> Matrix4<f64> {
+    lin.dz_dx.fixed_view::<4, 4>(0, 0).into_owned()
+}

@@ -88,8 +88,8 @@ fn estimate(c: &mut Criterion) {
     let (p95, p100) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0]);
     let (l95, l100) = (lengths(p95), lengths(p100));
     let mut g = c.benchmark_group("estimate/parallel-dragonskin10/100kPa");
-    // "sensors": this tick's pressures unknown (the last known ones, from
-    // the 95 kPa tick, stand in); "sensors+pressures": known.
+    // "sensors": this tick's pressures unknown (estimated with the state,
+    // from the 95 kPa tick's); "sensors+pressures": known.
     for (label, with_p) in [("sensors", false), ("sensors+pressures", true)] {
         let m95 = Measurement {
             lengths: &l95,

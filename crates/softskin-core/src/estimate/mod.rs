@@ -386,8 +386,8 @@ impl Estimator {
             per_tick: 1.0 / settings.model_error_ticks,
             per_pressure: pmax / settings.model_error_pressure,
             stationary: settings.model_error.map(|s| s * s),
-            pressure_walk: (settings.pressure_walk / pmax).powi(2),
-            pressure_noise: (settings.pressure_noise / pmax).powi(2),
+            pressure_walk: square(settings.pressure_walk / pmax),
+            pressure_noise: square(settings.pressure_noise / pmax),
         };
         Ok(Self {
             memory: segment.initial_memory(),
@@ -935,6 +935,11 @@ fn threshold_pressure(seg: &Segment, i: usize, paths: &[PathState; MAX_PATHS]) -
     let k = seg.actuator_path(i)?;
     let act = seg.path(k)?.actuator?;
     act.threshold_pressure(paths[k].component_length)
+}
+
+/// `x^2` (`f64::powi` needs `std`).
+fn square(x: f64) -> f64 {
+    x * x
 }
 
 /// The Euclidean norm of the values.

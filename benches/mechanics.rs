@@ -111,10 +111,12 @@ fn estimate(c: &mut Criterion) {
         let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
         est.estimate(&m95).expect("tick");
         let warm = est.clone();
+        // (by reference: the estimator's workspace is ~14 KB, and moving
+        // each clone into the routine cost more than a microsecond)
         g.bench_function(format!("warm/{label}"), |b| {
-            b.iter_batched(
+            b.iter_batched_ref(
                 || warm.clone(),
-                |mut e| {
+                |e| {
                     e.estimate(black_box(&m100))
                         .map(|x| x.report.jacobian_evaluations)
                 },

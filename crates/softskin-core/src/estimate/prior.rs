@@ -29,17 +29,15 @@ pub(super) struct Prior {
 }
 
 impl Prior {
-    /// The prior with the given mean and information (both over `z`); the
-    /// held components' rows and columns are ignored. `None` when the
-    /// information is not positive definite on the free components.
-    pub fn new(
-        mean: SVector<f64, N>,
-        information: &SMatrix<f64, N, N>,
-        free: [bool; N],
-    ) -> Option<Self> {
-        let mut info = 0.5 * (information + information.transpose());
-        hold(&mut info, &free, 1.0);
-        let lt = info.cholesky()?.l().transpose();
+    /// The prior with the given mean and covariance (both over `z`); the
+    /// held components' rows and columns are ignored. With `cov = C C^T`
+    /// (Cholesky), the rows are `C^-1 (z - mean)`: `L^T = C^-1`. `None`
+    /// when the covariance is not positive definite on the free components.
+    pub fn new(mean: SVector<f64, N>, cov: &SMatrix<f64, N, N>, free: [bool; N]) -> Option<Self> {
+        let mut c = 0.5 * (cov + cov.transpose());
+        hold(&mut c, &free, 1.0);
+        let l = c.cholesky()?.l();
+        let lt = l.solve_lower_triangular(&SMatrix::<f64, N, N>::identity())?;
         lt.iter()
             .all(|v| v.is_finite())
             .then_some(Self { mean, lt, free })
@@ -116,8 +114,8 @@ impl Process {
 /// tick forward with the model error's decay `decay` (`None`: a cold start,
 /// `e ~ N(0, sigma_e^2)` and the pressures `N(0, 1)` in `P_max` units, all
 /// but flat over `[0, P_max]` and leaning to a slack actuator where the
-/// sensors cannot tell),
-/// with the measured scaled pressures fused.
+/// sensors cannot tell), with the measured scaled pressures in place of the
+/// carried ones.
 pub(super) fn next(
     posterior: Option<(SVector<f64, N>, SMatrix<f64, N, N>)>,
     decay: f64,
@@ -167,11 +165,5 @@ pub(super) fn next(
             cov[(4 + i, 4 + i)] = process.pressure_noise;
         }
     }
-    hold(&mut cov, &free, 1.0);
-    let cov = 0.5 * (cov + cov.transpose());
-    let mut info = cov.cholesky()?.inverse();
-    let eta = info * mean;
-    hold(&mut info, &free, 1.0);
-    let mean = info.cholesky()?.solve(&eta);
-    Prior::new(mean, &info, free)
+    Prior::new(mean, &cov, free)
 }

@@ -1,0 +1,50 @@
+//! Times warm estimator ticks along a smooth pressure path (a control
+//! loop's), with and without the pressures: a diagnosis aid beside the
+//! criterion benchmark (`cargo run --release -p softskin-replay
+//! --example tick_loop`).
+use softskin_core::estimate::{Estimator, Measurement, Settings};
+use softskin_core::mechanics::{solve, Settings as MechSettings};
+
+fn main() {
+    let seg = softskin_model::load("parallel-dragonskin10")
+        .and_then(|f| f.to_segment())
+        .expect("preset loads");
+    let mem = seg.initial_memory();
+    let pm = seg.max_pressure();
+    let n = 2000;
+    let mut data = Vec::new();
+    for i in 0..n {
+        let t = i as f64 / n as f64;
+        let p = [
+            (0.3 + 0.2 * (6.0 * t).sin()) * pm,
+            (0.3 + 0.2 * (6.0 * t).cos()) * pm,
+            0.1 * pm,
+            0.0,
+        ];
+        let e = solve(&seg, &p, &mem, None, &MechSettings::default()).expect("mechanics");
+        let mut l = [0.0; 4];
+        e.sensor_lengths(&seg, &mut l);
+        data.push((p, l));
+    }
+    for known in [true, false] {
+        let mut est = Estimator::new(seg, Settings::default()).expect("settings");
+        let mut evals = 0;
+        let t0 = std::time::Instant::now();
+        for (p, l) in &data {
+            let e = est
+                .estimate(&Measurement {
+                    lengths: l,
+                    valid: None,
+                    pressures: known.then_some(&p[..]),
+                })
+                .expect("tick");
+            evals += e.report.evaluations;
+        }
+        let dt = t0.elapsed().as_secs_f64() / n as f64;
+        println!(
+            "pressures known {known}: {:.1} us per tick, {:.2} evaluations",
+            dt * 1e6,
+            evals as f64 / n as f64
+        );
+    }
+}

@@ -44,7 +44,7 @@ use crate::state::State;
 use faults::Health;
 use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
 use prior::{hold, Process};
-use tick::{equilibrium_jacobian, linearise, unpack, Linearised, Tick, N, ROWS};
+use tick::{equilibrium_jacobian, linearise, unpack, Linearised, Tick, FULL};
 
 /// Settings of the estimator. Units: m for lengths, Pa for pressures, the
 /// state's units (1/m, -, rad) for the model error.
@@ -304,20 +304,30 @@ impl Estimate {
     }
 }
 
+/// Twice the final cost per sensor row above which a tick with unknown
+/// pressures is solved again under the jump hypothesis (the prior's cost
+/// counts too: about 1 per row when the walk fits, tens when it holds a
+/// jumped pressure back).
+const JUMP_MISFIT: f64 = 9.0;
+
 /// What a tick leaves for the next.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Last {
     state: State,
     covariance: Matrix4<f64>,
-    x: SVector<f64, N>,
+    x: SVector<f64, FULL>,
     /// Posterior over `z = (e, p / P_max)`.
-    z: SVector<f64, N>,
-    z_covariance: SMatrix<f64, N, N>,
+    z: SVector<f64, FULL>,
+    z_covariance: SMatrix<f64, FULL, FULL>,
+    /// `de/dp = -dg/dp` at the estimate (per unit of scaled pressure).
+    de_dp: SMatrix<f64, 4, MAX_PATHS>,
     /// How far the estimated scaled pressures moved this tick.
     pressure_step: f64,
     /// `dq*/dp` at the estimate (per unit of scaled pressure).
     sensitivity: SMatrix<f64, 4, MAX_PATHS>,
     paths: [PathState; MAX_PATHS],
+    /// The final linearisation: the next tick's start is its MAP.
+    lin: Linearised,
 }
 
 /// The state estimator: the model, its settings, the solver's workspace,
@@ -326,23 +336,41 @@ struct Last {
 pub struct Estimator {
     segment: Segment,
     settings: Settings,
-    solver: LevenbergMarquardt<N, ROWS>,
+    /// The solvers of the three sizes of tick ([`tick::FULL`]'s prefixes):
+    /// pressures measured (held), up to four unknown, up to eight.
+    solver_held: LevenbergMarquardt<4, { MAX_PATHS + 4 }>,
+    solver_four: LevenbergMarquardt<8, { MAX_PATHS + 8 }>,
+    solver_eight: LevenbergMarquardt<FULL, { MAX_PATHS + FULL }>,
     process: Process,
     /// The unknowns (and prior components) that are not held.
-    free: [bool; N],
+    free: [bool; FULL],
     last: Option<Last>,
     last_public: Option<(State, Matrix4<f64>)>,
     memory: SensorMemory,
     health: Health,
 }
 
-/// A solve's outcome.
+/// A solve's outcome, in the full unknown.
 struct Solved {
-    x: SVector<f64, N>,
+    x: SVector<f64, FULL>,
     report: Report,
     lin: Linearised,
-    information: SMatrix<f64, N, N>,
+    /// The solve's covariance (its information's inverse; the
+    /// pseudo-inverse where that is singular), zero outside the free
+    /// components it solved for.
+    covariance: SMatrix<f64, FULL, FULL>,
+    /// The components it solved for.
+    solved: [bool; FULL],
     weights: [f64; MAX_PATHS],
+}
+
+/// A tick's prior over the full `z`, before it is cut to the tick's size.
+struct FullPrior {
+    mean: SVector<f64, FULL>,
+    cov: SMatrix<f64, FULL, FULL>,
+    /// Added to the model error's block when the pressures are held: their
+    /// measurement noise seen through `dg/dp`.
+    extra: Option<Matrix4<f64>>,
 }
 
 impl Estimator {
@@ -355,14 +383,14 @@ impl Estimator {
         solver_settings.robust_residuals = MAX_PATHS;
         let f = segment.features();
         let na = segment.n_actuators();
-        let mut free = [true; N];
+        let mut free = [true; FULL];
         free[2] = f.compressibility;
         free[3] = f.twist;
         for (i, v) in free.iter_mut().enumerate().skip(4) {
             *v = i - 4 < na;
         }
-        let mut lo = SVector::<f64, N>::zeros();
-        let mut hi = SVector::<f64, N>::zeros();
+        let mut lo = SVector::<f64, FULL>::zeros();
+        let mut hi = SVector::<f64, FULL>::zeros();
         lo[0] = f64::NEG_INFINITY;
         hi[0] = f64::INFINITY;
         lo[1] = f64::NEG_INFINITY;
@@ -380,7 +408,12 @@ impl Estimator {
         for i in 0..na {
             hi[4 + i] = 1.0;
         }
-        let bounds = Bounds::new(lo, hi).map_err(|_| EstimateError::Settings("bounds"))?;
+        let bad = |_| EstimateError::Settings("bounds");
+        let held =
+            Bounds::new(lo.fixed_rows::<4>(0).into(), hi.fixed_rows::<4>(0).into()).map_err(bad)?;
+        let four =
+            Bounds::new(lo.fixed_rows::<8>(0).into(), hi.fixed_rows::<8>(0).into()).map_err(bad)?;
+        let eight = Bounds::new(lo, hi).map_err(bad)?;
         let pmax = segment.max_pressure();
         let process = Process {
             per_tick: 1.0 / settings.model_error_ticks,
@@ -393,7 +426,9 @@ impl Estimator {
             memory: segment.initial_memory(),
             segment,
             settings,
-            solver: LevenbergMarquardt::with_bounds(solver_settings, bounds),
+            solver_held: LevenbergMarquardt::with_bounds(solver_settings, held),
+            solver_four: LevenbergMarquardt::with_bounds(solver_settings, four),
+            solver_eight: LevenbergMarquardt::with_bounds(solver_settings, eight),
             process,
             free,
             last: None,
@@ -483,11 +518,21 @@ impl Estimator {
             _ => 0.0,
         };
         let decay = self.process.decay(dp);
-        let prior = prior::next(carried, decay, &self.process, measured, self.free)
-            .or_else(|| prior::next(None, 1.0, &self.process, measured, self.free))
-            .ok_or(EstimateError::Settings(
-                "model_error: prior not positive definite",
-            ))?;
+        let (mean, cov) = prior::next(carried, decay, &self.process, measured);
+        // Measured pressures are held by the tick (4 unknowns); their noise
+        // enters the model error's prior through dg/dp.
+        let extra = match (measured, &self.last) {
+            (Some(_), Some(l)) => Some(l.de_dp * l.de_dp.transpose() * self.process.pressure_noise),
+            _ => None,
+        };
+        let size = if measured.is_some() {
+            4
+        } else if na <= 4 {
+            8
+        } else {
+            FULL
+        };
+        let prior = FullPrior { mean, cov, extra };
 
         // The start: the last estimate moved along the model's pressure
         // sensitivity (a pressure change does not lag), or a cold one.
@@ -520,8 +565,13 @@ impl Estimator {
                         }
                     }
                 }
+                // (with the pressures held, the last linearisation's MAP
+                // starts the solve; with them unknown it would not: an
+                // actuator slack there has no gradient in its pressure, and
+                // the step's kinks cost more evaluations than it saves)
+                let lin = measured.is_some().then_some(l.lin);
                 if x.iter().all(|v| v.is_finite()) && x[2] > 1e-3 {
-                    Some((x, Some(l.paths)))
+                    Some((x, Some(l.paths), lin))
                 } else {
                     None
                 }
@@ -537,25 +587,50 @@ impl Estimator {
             u
         };
         let mut solved = match start {
-            Some((x0, guess)) => self
-                .solve(&prior, &memory, &lengths, &used0, x0, guess)
+            Some((x0, guess, lin)) => self
+                .solve(size, &prior, &memory, &lengths, &used0, x0, guess, lin)
                 .or_else(|_| {
-                    let x0 = self.cold_start(&prior, &memory, measured.is_some());
-                    self.solve(&prior, &memory, &lengths, &used0, x0, None)
+                    let x0 = self.cold_start(&prior.mean, &memory, measured.is_some());
+                    self.solve(size, &prior, &memory, &lengths, &used0, x0, None, None)
+                })
+                .or_else(|e| {
+                    self.last_resort(e, size, &prior, &memory, &lengths, &used0, measured)
                 })?,
             None => {
-                let x0 = self.cold_start(&prior, &memory, measured.is_some());
-                self.solve(&prior, &memory, &lengths, &used0, x0, None)?
+                let x0 = self.cold_start(&prior.mean, &memory, measured.is_some());
+                self.solve(size, &prior, &memory, &lengths, &used0, x0, None, None)
+                    .or_else(|e| {
+                        self.last_resort(e, size, &prior, &memory, &lengths, &used0, measured)
+                    })?
             }
         };
+        // Unknown pressures can jump (a command stepping from one actuator
+        // to the next): where the smooth walk leaves the sensors misfit,
+        // the tick is solved again with the pressures' prior widened to
+        // the whole range, and the better fit (the lower cost) kept.
+        if measured.is_none() && self.last.is_some() {
+            let rows = (0..n).filter(|&j| used0[j]).count().max(1) as f64;
+            let misfit = 2.0 * solved.report.final_cost > JUMP_MISFIT * rows;
+            if misfit {
+                let wide = widened(&prior, na);
+                let x0 = self.cold_start(&prior.mean, &memory, false);
+                if let Ok(jump) = self.solve(size, &wide, &memory, &lengths, &used0, x0, None, None)
+                {
+                    if jump.report.final_cost < solved.report.final_cost {
+                        let mut r = jump.report;
+                        r.iterations += solved.report.iterations;
+                        r.evaluations += solved.report.evaluations;
+                        r.jacobian_evaluations += solved.report.jacobian_evaluations;
+                        r.accepted_steps += solved.report.accepted_steps;
+                        solved = Solved { report: r, ..jump };
+                    }
+                }
+            }
+        }
         let mut used = used0;
 
         // The innovation tests; a newly faulty sensor: solve again without it.
-        let mut cov = covariance_of(
-            &solved.information,
-            &self.free,
-            self.settings.rank_tolerance,
-        );
+        let mut cov = self.covariance_of(&solved);
         let mut z = standardised(
             &seg,
             &solved,
@@ -571,15 +646,22 @@ impl Estimator {
             // The filter's memory of the model error took in the faulty
             // sensor's pull over the ticks before the test fired: it is
             // dropped (a cold prior), so the estimate does not carry it on.
-            let cold = prior::next(None, 1.0, &self.process, measured, self.free).unwrap_or(prior);
+            let (mean, cold_cov) = prior::next(None, 1.0, &self.process, measured);
+            let cold = FullPrior {
+                mean,
+                cov: cold_cov,
+                extra: prior.extra,
+            };
             let x0 = solved.x;
             let again = self.solve(
+                size,
                 &cold,
                 &memory,
                 &lengths,
                 &used,
                 x0,
                 Some(solved.lin.ev.paths),
+                None,
             )?;
             let mut r = again.report;
             r.iterations += solved.report.iterations;
@@ -590,11 +672,7 @@ impl Estimator {
             solved = Solved { report: r, ..again };
             self.health.faulty |= 1 << j;
             self.health.clear(j);
-            cov = covariance_of(
-                &solved.information,
-                &self.free,
-                self.settings.rank_tolerance,
-            );
+            cov = self.covariance_of(&solved);
             z = standardised(
                 &seg,
                 &solved,
@@ -738,7 +816,11 @@ impl Estimator {
             Some(l) => norm((0..na).map(|i| x[4 + i] - l.x[4 + i])),
             None => 0.0,
         };
+        let mut de_dp = SMatrix::<f64, 4, MAX_PATHS>::zeros();
+        de_dp.copy_from(&t.fixed_view::<4, MAX_PATHS>(0, 4));
         self.last = Some(Last {
+            lin,
+            de_dp,
             pressure_step,
             state,
             covariance,
@@ -780,15 +862,14 @@ impl Estimator {
     /// straight state if it has none).
     fn cold_start(
         &self,
-        prior: &prior::Prior,
+        mean: &SVector<f64, FULL>,
         memory: &SensorMemory,
         measured: bool,
-    ) -> SVector<f64, N> {
+    ) -> SVector<f64, FULL> {
         let seg = &self.segment;
         let na = seg.n_actuators();
         let pmax = seg.max_pressure();
-        let mut x = SVector::<f64, N>::zeros();
-        let mean = prior.mean();
+        let mut x = SVector::<f64, FULL>::zeros();
         let mut p = [0.0; MAX_PATHS];
         for i in 0..na {
             x[4 + i] = mean[4 + i].clamp(0.0, 1.0);
@@ -816,65 +897,76 @@ impl Estimator {
         x
     }
 
-    /// One MAP solve from `x0`.
+    /// One MAP solve from `x0` over the first `size` components of the
+    /// full unknown (the rest held at `x0`'s values).
+    #[allow(clippy::too_many_arguments)]
     fn solve(
         &mut self,
-        prior: &prior::Prior,
+        size: usize,
+        prior: &FullPrior,
         memory: &SensorMemory,
         lengths: &[f64; MAX_PATHS],
         used: &[bool; MAX_PATHS],
-        x0: SVector<f64, N>,
+        x0: SVector<f64, FULL>,
         guess: Option<[PathState; MAX_PATHS]>,
+        start: Option<Linearised>,
     ) -> Result<Solved, EstimateError> {
-        let seg = &self.segment;
-        let mut tick = Tick::new(
-            seg,
-            memory,
-            *lengths,
-            *used,
-            1.0 / self.settings.sensor_noise,
-            prior,
-            guess,
+        let inv_sigma = 1.0 / self.settings.sensor_noise;
+        let (seg, free) = (&self.segment, &self.free);
+        let tol = self.settings.rank_tolerance;
+        let args = (
+            seg, free, prior, memory, lengths, used, inv_sigma, tol, x0, guess, start,
         );
-        let mut x = x0;
-        let mut report = self.solver.solve(&mut tick, &mut x);
-        report.evaluations += tick.extra_evaluations;
-        report.jacobian_evaluations += tick.extra_evaluations;
-        let not_converged = |report: Report, x: &SVector<f64, N>| EstimateError::NotConverged {
-            report,
-            last: State::new(x[0], x[1], x[2], x[3]),
-        };
-        if !report.converged() {
-            return Err(not_converged(report, &x));
+        match size {
+            4 => solve_tick(&mut self.solver_held, args),
+            8 => solve_tick(&mut self.solver_four, args),
+            _ => solve_tick(&mut self.solver_eight, args),
         }
-        let (Some(info), Some(w)) = (
-            self.solver.information().copied(),
-            self.solver.weights().copied(),
-        ) else {
-            return Err(not_converged(report, &x));
-        };
-        let lin = match tick.last {
-            Some(l) if l.x == x => l,
-            _ => {
-                let ev = tick
-                    .evaluation(&x, true)
-                    .ok_or_else(|| not_converged(report, &x))?;
-                report.evaluations += 1;
-                report.jacobian_evaluations += 1;
-                linearise(seg, &x, &ev)
+    }
+
+    /// With the pressures unknown, the solves a tick tries when the warm and
+    /// cold starts fail (`e`, else returned): the cold start under the
+    /// jump hypothesis ([`widened`]), then from mid-range pressures (a
+    /// kink's other basin).
+    #[allow(clippy::too_many_arguments)]
+    fn last_resort(
+        &mut self,
+        e: EstimateError,
+        size: usize,
+        prior: &FullPrior,
+        memory: &SensorMemory,
+        lengths: &[f64; MAX_PATHS],
+        used: &[bool; MAX_PATHS],
+        measured: Option<&[f64]>,
+    ) -> Result<Solved, EstimateError> {
+        if measured.is_some() {
+            return Err(e);
+        }
+        let na = self.segment.n_actuators();
+        let wide = widened(prior, na);
+        let x0 = self.cold_start(&prior.mean, memory, false);
+        self.solve(size, &wide, memory, lengths, used, x0, None, None)
+            .or_else(|_| {
+                let mut mid = prior.mean;
+                for i in 0..na {
+                    mid[4 + i] = 0.5;
+                }
+                let x0 = self.cold_start(&mid, memory, false);
+                self.solve(size, &wide, memory, lengths, used, x0, None, None)
+            })
+    }
+
+    /// The covariance of the full unknown after `s`: the solved
+    /// components' ([`Solved::covariance`]), a held measured pressure's its
+    /// noise, the rest zero.
+    fn covariance_of(&self, s: &Solved) -> SMatrix<f64, FULL, FULL> {
+        let mut c = s.covariance;
+        for i in 0..self.segment.n_actuators() {
+            if !s.solved[4 + i] {
+                c[(4 + i, 4 + i)] = self.process.pressure_noise;
             }
-        };
-        let mut weights = [0.0; MAX_PATHS];
-        for (j, v) in weights.iter_mut().enumerate() {
-            *v = if used[j] { w[j] } else { 0.0 };
         }
-        Ok(Solved {
-            x,
-            report,
-            lin,
-            information: info,
-            weights,
-        })
+        c
     }
 
     /// The sensor the innovation tests flag this tick, if any: its sum over
@@ -929,6 +1021,20 @@ impl Estimator {
     }
 }
 
+/// `prior` with its first `na` pressures' variance widened by the whole
+/// range (the jump hypothesis: a command that stepped).
+fn widened(prior: &FullPrior, na: usize) -> FullPrior {
+    let mut wide = FullPrior {
+        mean: prior.mean,
+        cov: prior.cov,
+        extra: prior.extra,
+    };
+    for i in 0..na {
+        wide.cov[(4 + i, 4 + i)] += 1.0;
+    }
+    wide
+}
+
 /// Actuator `i`'s threshold pressure (Pa; eq. 10's force polynomial at
 /// zero) at its path's component length in `paths`.
 fn threshold_pressure(seg: &Segment, i: usize, paths: &[PathState; MAX_PATHS]) -> Option<f64> {
@@ -947,26 +1053,156 @@ fn norm(v: impl Iterator<Item = f64>) -> f64 {
     libm::sqrt(v.map(|x| x * x).sum())
 }
 
-/// The covariance of `x` from the solve's information, the held components
-/// zero (a Cholesky inverse; the pseudo-inverse where it is singular).
-fn covariance_of(info: &SMatrix<f64, N, N>, free: &[bool; N], tol: f64) -> SMatrix<f64, N, N> {
+/// What a solve of one size needs: the segment, the free components, the
+/// prior, the sensors' memory, the lengths, the sensors used, `1/sigma_s`,
+/// the rank tolerance, the start, the interface splits' guess and the last
+/// tick's linearisation (whose MAP starts the solve).
+type TickArgs<'a> = (
+    &'a Segment,
+    &'a [bool; FULL],
+    &'a FullPrior,
+    &'a SensorMemory,
+    &'a [f64; MAX_PATHS],
+    &'a [bool; MAX_PATHS],
+    f64,
+    f64,
+    SVector<f64, FULL>,
+    Option<[PathState; MAX_PATHS]>,
+    Option<Linearised>,
+);
+
+/// One MAP solve over the first `N` components of the full unknown.
+fn solve_tick<const N: usize, const R: usize>(
+    solver: &mut LevenbergMarquardt<N, R>,
+    (seg, free, prior, memory, lengths, used, inv_sigma, rank_tolerance, x0, guess, start): TickArgs,
+) -> Result<Solved, EstimateError> {
+    let not_converged = |report: Report, x: &SVector<f64, FULL>| EstimateError::NotConverged {
+        report,
+        last: State::new(x[0], x[1], x[2], x[3]),
+    };
+    let cut = prior::Prior::<N>::new(&prior.mean, &prior.cov, free, prior.extra.as_ref()).ok_or(
+        EstimateError::Settings("model_error: prior not positive definite"),
+    )?;
+    let mut tick = Tick::<N>::new(seg, memory, *lengths, *used, inv_sigma, &cut, x0, guess);
+    let mut x = SVector::<f64, N>::zeros();
+    x.copy_from(&x0.rows(0, N));
+    if let Some(xs) = start.and_then(|l| linear_start(seg, &l, &x0, lengths, used, inv_sigma, &cut))
+    {
+        for i in 0..N {
+            // an unknown pressure the start raised to its threshold stays
+            // at least there (the linearisation, slack, does not see it)
+            x[i] = if i >= 4 && x0[i] > start.map_or(0.0, |l| l.x[i]) {
+                xs[i].max(x0[i])
+            } else {
+                xs[i]
+            };
+        }
+    }
+    let mut report = solver.solve(&mut tick, &mut x);
+    report.evaluations += tick.extra_evaluations;
+    report.jacobian_evaluations += tick.extra_evaluations;
+    let xf = tick.full(&x);
+    if !report.converged() {
+        return Err(not_converged(report, &xf));
+    }
+    let (Some(info), Some(w)) = (solver.information().copied(), solver.weights().copied()) else {
+        return Err(not_converged(report, &xf));
+    };
+    let lin = match tick.last {
+        Some(l) if l.x == xf => l,
+        _ => {
+            let ev = tick
+                .evaluation(&xf, true)
+                .ok_or_else(|| not_converged(report, &xf))?;
+            report.evaluations += 1;
+            report.jacobian_evaluations += 1;
+            linearise(seg, &xf, &ev)
+        }
+    };
+    let mut f = [true; N];
+    f.copy_from_slice(&free[..N]);
     let mut m = 0.5 * (info + info.transpose());
-    hold(&mut m, free, 1.0);
+    hold(&mut m, &f, 1.0);
     let mut c = match m.cholesky().map(|c| c.inverse()) {
         Some(c) if c.iter().all(|v| v.is_finite()) => c,
-        _ => covariance_analysis(&m, tol)
+        _ => covariance_analysis(&m, rank_tolerance)
             .map(|a| a.pseudo_inverse)
             .unwrap_or_else(SMatrix::zeros),
     };
-    hold(&mut c, free, 0.0);
-    c
+    hold(&mut c, &f, 0.0);
+    let mut covariance = SMatrix::<f64, FULL, FULL>::zeros();
+    covariance.fixed_view_mut::<N, N>(0, 0).copy_from(&c);
+    let mut solved = [false; FULL];
+    solved[..N].fill(true);
+    let mut weights = [0.0; MAX_PATHS];
+    for (j, v) in weights.iter_mut().enumerate() {
+        *v = if used[j] { w[j] } else { 0.0 };
+    }
+    Ok(Solved {
+        x: xf,
+        report,
+        lin,
+        covariance,
+        solved,
+        weights,
+    })
+}
+
+/// The MAP of a tick under the last tick's linearisation `lin` (one
+/// Gauss-Newton step from it, no evaluation), with this tick's lengths,
+/// prior and held components (`x0`'s past `N`); `None` when the normal
+/// matrix is singular or the step is not finite.
+fn linear_start<const N: usize>(
+    seg: &Segment,
+    lin: &Linearised,
+    x0: &SVector<f64, FULL>,
+    lengths: &[f64; MAX_PATHS],
+    used: &[bool; MAX_PATHS],
+    inv_sigma: f64,
+    prior: &prior::Prior<N>,
+) -> Option<SVector<f64, N>> {
+    // the held components' change since the linearisation
+    let mut dh = x0 - lin.x;
+    dh.rows_mut(0, N).fill(0.0);
+    let mut ata = SMatrix::<f64, N, N>::zeros();
+    let mut atb = SVector::<f64, N>::zeros();
+    for j in 0..seg.n_sensors() {
+        if !used[j] {
+            continue;
+        }
+        let k = seg.sensor_path(j)?;
+        let row = SVector::<f64, FULL>::from(lin.dl_dx[j]);
+        let mut a = SVector::<f64, N>::zeros();
+        a.copy_from(&row.rows(0, N));
+        let a = a * inv_sigma;
+        let r = (lin.ev.paths[k].component_length + row.dot(&dh) - lengths[j]) * inv_sigma;
+        ata += a * a.transpose();
+        atb += a * r;
+    }
+    let mut z = SVector::<f64, N>::zeros();
+    z.copy_from(&(lin.z + lin.dz_dx * dh).rows(0, N));
+    let jz = prior.jacobian(&lin.dz_dx.fixed_view::<N, N>(0, 0).into_owned());
+    let rz = prior.residual(&z);
+    ata += jz.transpose() * jz;
+    atb += jz.transpose() * rz;
+    // a component nothing sees (an actuator slot the segment lacks) stays
+    for i in 0..N {
+        if ata.column(i).iter().all(|v| *v == 0.0) {
+            ata[(i, i)] = 1.0;
+        }
+    }
+    let dx = ata.cholesky()?.solve(&atb);
+    let mut x = SVector::<f64, N>::zeros();
+    x.copy_from(&lin.x.rows(0, N));
+    let x = x - dx;
+    (x.iter().all(|v| v.is_finite()) && x[2] > 1e-3).then_some(x)
 }
 
 /// The standardised residuals `z_j` of the valid sensors ([`faults`]).
 fn standardised(
     seg: &Segment,
     s: &Solved,
-    cov: &SMatrix<f64, N, N>,
+    cov: &SMatrix<f64, FULL, FULL>,
     lengths: &[f64; MAX_PATHS],
     valid: &[bool; MAX_PATHS],
     used: &[bool; MAX_PATHS],
@@ -979,7 +1215,7 @@ fn standardised(
         }
         let k = seg.sensor_path(j).unwrap_or(0);
         let r = (lengths[j] - s.lin.ev.paths[k].component_length) / sigma;
-        let a = SVector::<f64, N>::from(s.lin.dl_dx[j]) / sigma;
+        let a = SVector::<f64, FULL>::from(s.lin.dl_dx[j]) / sigma;
         let h = (a.transpose() * cov * a)[(0, 0)];
         let spread = if used[j] {
             // the robust weight scales the sensor's own information

@@ -14,7 +14,7 @@
 //! no walk: a command can jump), all in information form (an extended Kalman filter whose update is the
 //! tick's iterated MAP solve).
 
-use super::tick::N;
+use super::tick::FULL;
 use crate::segment::MAX_PATHS;
 use nalgebra::{SMatrix, SVector};
 
@@ -22,25 +22,47 @@ use nalgebra::{SMatrix, SVector};
 /// `L L^T` its information. Components that are held (a pinned state
 /// component, an actuator slot the segment does not have) carry no row.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Prior {
+pub(super) struct Prior<const N: usize> {
     mean: SVector<f64, N>,
     lt: SMatrix<f64, N, N>,
     free: [bool; N],
 }
 
-impl Prior {
-    /// The prior with the given mean and covariance (both over `z`); the
-    /// held components' rows and columns are ignored. With `cov = C C^T`
-    /// (Cholesky), the rows are `C^-1 (z - mean)`: `L^T = C^-1`. `None`
-    /// when the covariance is not positive definite on the free components.
-    pub fn new(mean: SVector<f64, N>, cov: &SMatrix<f64, N, N>, free: [bool; N]) -> Option<Self> {
-        let mut c = 0.5 * (cov + cov.transpose());
-        hold(&mut c, &free, 1.0);
+impl<const N: usize> Prior<N> {
+    /// The prior over the first `N` components of a full Gaussian
+    /// `(mean, cov)` over `z` (their marginal), with `extra` added to the
+    /// model error's block (the measured pressures' noise, when the tick
+    /// holds them); the held components' rows and columns are ignored.
+    /// With `cov = C C^T` (Cholesky), the rows are `C^-1 (z - mean)`:
+    /// `L^T = C^-1`. `None` when the covariance is not positive definite
+    /// on the free components.
+    pub fn new(
+        mean: &SVector<f64, FULL>,
+        cov: &SMatrix<f64, FULL, FULL>,
+        free: &[bool; FULL],
+        extra: Option<&nalgebra::Matrix4<f64>>,
+    ) -> Option<Self> {
+        let mut c = cov.fixed_view::<N, N>(0, 0).into_owned();
+        if let Some(e) = extra {
+            for a in 0..4 {
+                for b in 0..4 {
+                    c[(a, b)] += e[(a, b)];
+                }
+            }
+        }
+        let mut f = [true; N];
+        f.copy_from_slice(&free[..N]);
+        let mut c = 0.5 * (c + c.transpose());
+        hold(&mut c, &f, 1.0);
         let l = c.cholesky()?.l();
         let lt = l.solve_lower_triangular(&SMatrix::<f64, N, N>::identity())?;
-        lt.iter()
-            .all(|v| v.is_finite())
-            .then_some(Self { mean, lt, free })
+        let mut m = SVector::<f64, N>::zeros();
+        m.copy_from(&mean.rows(0, N));
+        lt.iter().all(|v| v.is_finite()).then_some(Self {
+            mean: m,
+            lt,
+            free: f,
+        })
     }
 
     /// The rows at `z`.
@@ -64,16 +86,11 @@ impl Prior {
         }
         self.lt * d
     }
-
-    /// The mean over `z`.
-    pub fn mean(&self) -> &SVector<f64, N> {
-        &self.mean
-    }
 }
 
 /// Sets the held components' rows and columns to zero, with `diag` on the
 /// diagonal.
-pub(super) fn hold(m: &mut SMatrix<f64, N, N>, free: &[bool; N], diag: f64) {
+pub(super) fn hold<const N: usize>(m: &mut SMatrix<f64, N, N>, free: &[bool; N], diag: f64) {
     for (i, f) in free.iter().enumerate() {
         if !f {
             m.row_mut(i).fill(0.0);
@@ -110,48 +127,48 @@ impl Process {
     }
 }
 
-/// The next tick's prior: the posterior `(mean, cov)` over `z` carried one
+/// The next tick's prior over the full `z` as a Gaussian `(mean, cov)`:
+/// the posterior `(mean, cov)` over `z` carried one
 /// tick forward with the model error's decay `decay` (`None`: a cold start,
 /// `e ~ N(0, sigma_e^2)` and the pressures `N(0, 1)` in `P_max` units, all
 /// but flat over `[0, P_max]` and leaning to a slack actuator where the
 /// sensors cannot tell), with the measured scaled pressures in place of the
 /// carried ones.
 pub(super) fn next(
-    posterior: Option<(SVector<f64, N>, SMatrix<f64, N, N>)>,
+    posterior: Option<(SVector<f64, FULL>, SMatrix<f64, FULL, FULL>)>,
     decay: f64,
     process: &Process,
     measured: Option<&[f64]>,
-    free: [bool; N],
-) -> Option<Prior> {
+) -> (SVector<f64, FULL>, SMatrix<f64, FULL, FULL>) {
     let (mut mean, mut cov) = match posterior {
         Some((m, c)) => (m, c),
         None => {
-            let m = SVector::<f64, N>::zeros();
-            let mut c = SMatrix::<f64, N, N>::zeros();
+            let m = SVector::<f64, FULL>::zeros();
+            let mut c = SMatrix::<f64, FULL, FULL>::zeros();
             for i in 0..4 {
                 c[(i, i)] = process.stationary[i];
             }
-            for i in 4..N {
+            for i in 4..FULL {
                 c[(i, i)] = 1.0;
             }
             (m, c)
         }
     };
     if posterior.is_some() {
-        let mut a = SVector::<f64, N>::repeat(1.0);
+        let mut a = SVector::<f64, FULL>::repeat(1.0);
         for v in a.iter_mut().take(4) {
             *v = decay;
         }
-        for i in 0..N {
+        for i in 0..FULL {
             mean[i] *= a[i];
-            for k in 0..N {
+            for k in 0..FULL {
                 cov[(i, k)] *= a[i] * a[k];
             }
         }
         for i in 0..4 {
             cov[(i, i)] += (1.0 - decay * decay) * process.stationary[i];
         }
-        for i in 4..N {
+        for i in 4..FULL {
             cov[(i, i)] += process.pressure_walk;
         }
     }
@@ -165,5 +182,5 @@ pub(super) fn next(
             cov[(4 + i, 4 + i)] = process.pressure_noise;
         }
     }
-    Prior::new(mean, &cov, free)
+    (mean, cov)
 }

@@ -27,29 +27,30 @@ use crate::solver::LeastSquaresProblem;
 use crate::state::State;
 use nalgebra::{Matrix4, SMatrix, SVector};
 
-/// Unknowns: the state (4) and one scaled pressure per possible actuator.
-pub(super) const N: usize = 4 + MAX_PATHS;
-/// Residual rows: one per possible sensor (robust), then the prior's `N`.
-pub(super) const ROWS: usize = MAX_PATHS + N;
+/// The full unknown: the state (4) and one scaled pressure per possible
+/// actuator. A tick solves for its first `N` components (4: the pressures
+/// are measured and held; 8: up to four unknown pressures; 12: up to
+/// eight), the rest held at their values in the tick's template.
+pub(super) const FULL: usize = 4 + MAX_PATHS;
 
 /// `dz/dx` and `z(x)` of an evaluation: `z = (q - g(q, p), p / P_max)`.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Linearised {
     /// The point.
-    pub x: SVector<f64, N>,
+    pub x: SVector<f64, FULL>,
     /// The evaluation there, with its Jacobian.
     pub ev: Evaluation,
     /// `z(x)`.
-    pub z: SVector<f64, N>,
+    pub z: SVector<f64, FULL>,
     /// `dz/dx`.
-    pub dz_dx: SMatrix<f64, N, N>,
+    pub dz_dx: SMatrix<f64, FULL, FULL>,
     /// The sensor rows' Jacobian `d l_x,j / dx` (m per unit of `x`).
-    pub dl_dx: [[f64; N]; MAX_PATHS],
+    pub dl_dx: [[f64; FULL]; MAX_PATHS],
 }
 
 /// The state and the pressures (Pa) of a point `x`.
 pub(super) fn unpack(
-    x: &SVector<f64, N>,
+    x: &SVector<f64, FULL>,
     n_actuators: usize,
     pmax: f64,
 ) -> (State, [f64; MAX_PATHS]) {
@@ -64,18 +65,18 @@ pub(super) fn unpack(
 /// evaluation `ev` (with its Jacobian): eq. 17's `dg/dq` and, per actuator
 /// `i` on path `k`, `dg/dP_i = (dg/dT_k) dT_k/dP_i` (spec section 5) and
 /// `dl_x/dP_i = -(dT_k/dP_i) / k_int` at fixed path length (eq. 14).
-pub(super) fn linearise(seg: &Segment, x: &SVector<f64, N>, ev: &Evaluation) -> Linearised {
+pub(super) fn linearise(seg: &Segment, x: &SVector<f64, FULL>, ev: &Evaluation) -> Linearised {
     let pmax = seg.max_pressure();
     let interface = seg.features().interface;
     let mut z = *x;
-    let mut dz = SMatrix::<f64, N, N>::identity();
+    let mut dz = SMatrix::<f64, FULL, FULL>::identity();
     for a in 0..4 {
         z[a] = x[a] - ev.g[a];
         for b in 0..4 {
             dz[(a, b)] = if a == b { 1.0 } else { 0.0 } - ev.dg_dq[(a, b)];
         }
     }
-    let mut dl = [[0.0; N]; MAX_PATHS];
+    let mut dl = [[0.0; FULL]; MAX_PATHS];
     for j in 0..seg.n_sensors() {
         let Some(k) = seg.sensor_path(j) else {
             continue;
@@ -110,8 +111,9 @@ pub(super) fn linearise(seg: &Segment, x: &SVector<f64, N>, ev: &Evaluation) -> 
     }
 }
 
-/// The MAP problem of one tick.
-pub(super) struct Tick<'a> {
+/// The MAP problem of one tick over the first `N` components of the full
+/// unknown (`R = MAX_PATHS + N` rows).
+pub(super) struct Tick<'a, const N: usize> {
     pub seg: &'a Segment,
     pub memory: &'a SensorMemory,
     /// The sensors' measured lengths (m).
@@ -120,28 +122,32 @@ pub(super) struct Tick<'a> {
     pub used: [bool; MAX_PATHS],
     /// `1 / sigma_s` (1/m).
     pub inv_sigma: f64,
-    /// The prior over `z`.
-    pub prior: &'a Prior,
+    /// The prior over `z`'s first `N` components.
+    pub prior: &'a Prior<N>,
+    /// The full unknown whose components past `N` the tick holds.
+    pub template: SVector<f64, FULL>,
     /// Path states of the last evaluation (starts for the interface splits).
     pub guess: Option<[PathState; MAX_PATHS]>,
     /// The last evaluation made with its Jacobian.
     pub last: Option<Linearised>,
     /// The actuators' kink data of the last evaluations with their Jacobian.
-    kinks: [Option<Kinks>; KINK_MEMORY],
+    kinks: [Option<Kinks<N>>; KINK_MEMORY],
     kinks_next: usize,
     /// Evaluations made for the kink data alone (counted in the report).
     pub extra_evaluations: u32,
 }
 
-impl<'a> Tick<'a> {
+impl<'a, const N: usize> Tick<'a, N> {
     /// A tick's problem.
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         seg: &'a Segment,
         memory: &'a SensorMemory,
         lengths: [f64; MAX_PATHS],
         used: [bool; MAX_PATHS],
         inv_sigma: f64,
-        prior: &'a Prior,
+        prior: &'a Prior<N>,
+        template: SVector<f64, FULL>,
         guess: Option<[PathState; MAX_PATHS]>,
     ) -> Self {
         Self {
@@ -151,6 +157,7 @@ impl<'a> Tick<'a> {
             used,
             inv_sigma,
             prior,
+            template,
             guess,
             last: None,
             kinks: [None; KINK_MEMORY],
@@ -159,9 +166,16 @@ impl<'a> Tick<'a> {
         }
     }
 
-    /// The evaluation at `x` (with its Jacobian when asked), its splits
-    /// started from the last one's.
-    pub fn evaluation(&mut self, x: &SVector<f64, N>, jacobian: bool) -> Option<Evaluation> {
+    /// The full unknown of a point of the tick's.
+    pub fn full(&self, x: &SVector<f64, N>) -> SVector<f64, FULL> {
+        let mut f = self.template;
+        f.rows_mut(0, N).copy_from(x);
+        f
+    }
+
+    /// The evaluation at the full `x` (with its Jacobian when asked), its
+    /// splits started from the last one's.
+    pub fn evaluation(&mut self, x: &SVector<f64, FULL>, jacobian: bool) -> Option<Evaluation> {
         if !x.iter().all(|v| v.is_finite()) || x[2] <= 0.0 {
             return None;
         }
@@ -187,7 +201,7 @@ const KINK_MEMORY: usize = 4;
 /// clamp at zero force) at a point: `c_k = F_poly(P_k, l_x)` (N; > 0 taut),
 /// and its gradient in `x` (N per unit of `x`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Kinks {
+struct Kinks<const N: usize> {
     x: SVector<f64, N>,
     c: [f64; MAX_PATHS],
     grad: [[f64; N]; MAX_PATHS],
@@ -195,14 +209,15 @@ struct Kinks {
     active: u8,
 }
 
-impl Kinks {
-    /// The kink data at `lin`: `dc/dx = dF/dl_x dl_x/dx + dF/dP dP/dx`,
-    /// with `dF/dP = c1 + c3 l_x` (eq. 10).
-    fn of(seg: &Segment, lin: &Linearised) -> Self {
+impl<const N: usize> Kinks<N> {
+    /// The kink data at `lin` (the point `x` of the tick's unknowns):
+    /// `dc/dx = dF/dl_x dl_x/dx + dF/dP dP/dx`, with `dF/dP = c1 + c3 l_x`
+    /// (eq. 10).
+    fn of(seg: &Segment, x: &SVector<f64, N>, lin: &Linearised) -> Self {
         let pmax = seg.max_pressure();
         let interface = seg.features().interface;
         let mut k = Kinks {
-            x: lin.x,
+            x: *x,
             c: [0.0; MAX_PATHS],
             grad: [[0.0; N]; MAX_PATHS],
             active: 0,
@@ -220,7 +235,7 @@ impl Kinks {
             for c in 0..4 {
                 k.grad[p][c] = slope * ps.dlx_dlk * lin.ev.dl_dq[p][c];
             }
-            if let Some(i) = seg.cache(p).actuator_index {
+            if let Some(i) = seg.cache(p).actuator_index.filter(|i| 4 + i < N) {
                 let [_, c1, _, c3, _] = act.coefficients;
                 let dlx_dp = match (interface, seg.path(p).and_then(|q| q.interface_stiffness)) {
                     (true, Some(ki)) => -ps.dt_dp / ki,
@@ -234,14 +249,15 @@ impl Kinks {
     }
 }
 
-impl LeastSquaresProblem<N, ROWS> for Tick<'_> {
+impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
     fn evaluate(
         &mut self,
         x: &SVector<f64, N>,
-        r: &mut SVector<f64, ROWS>,
-        j: Option<&mut SMatrix<f64, ROWS, N>>,
+        r: &mut SVector<f64, R>,
+        j: Option<&mut SMatrix<f64, R, N>>,
     ) -> bool {
-        let Some(ev) = self.evaluation(x, j.is_some()) else {
+        let xf = self.full(x);
+        let Some(ev) = self.evaluation(&xf, j.is_some()) else {
             return false;
         };
         let seg = self.seg;
@@ -252,17 +268,17 @@ impl LeastSquaresProblem<N, ROWS> for Tick<'_> {
                 r[s] = (ev.paths[k].component_length - self.lengths[s]) * self.inv_sigma;
             }
         }
-        let lin = j.is_some().then(|| linearise(seg, x, &ev));
-        // z without a Jacobian: only its state part needs the evaluation
-        let mut z = *x;
+        let mut z = SVector::<f64, N>::zeros();
+        z.copy_from(&xf.rows(0, N));
         for a in 0..4 {
-            z[a] = x[a] - ev.g[a];
+            z[a] = xf[a] - ev.g[a];
         }
         let d = self.prior.residual(&z);
         for i in 0..N {
             r[MAX_PATHS + i] = d[i];
         }
-        if let (Some(jac), Some(lin)) = (j, lin) {
+        if let Some(jac) = j {
+            let lin = linearise(seg, &xf, &ev);
             jac.fill(0.0);
             for s in 0..seg.n_sensors() {
                 if self.used[s] {
@@ -271,13 +287,14 @@ impl LeastSquaresProblem<N, ROWS> for Tick<'_> {
                     }
                 }
             }
-            let dp = self.prior.jacobian(&lin.dz_dx);
+            let dz = lin.dz_dx.fixed_view::<N, N>(0, 0).into_owned();
+            let dp = self.prior.jacobian(&dz);
             for a in 0..N {
                 for c in 0..N {
                     jac[(MAX_PATHS + a, c)] = dp[(a, c)];
                 }
             }
-            self.kinks[self.kinks_next % KINK_MEMORY] = Some(Kinks::of(seg, &lin));
+            self.kinks[self.kinks_next % KINK_MEMORY] = Some(Kinks::of(seg, x, &lin));
             self.kinks_next = self.kinks_next.wrapping_add(1);
             self.last = Some(lin);
         }
@@ -292,7 +309,7 @@ impl LeastSquaresProblem<N, ROWS> for Tick<'_> {
         x: &SVector<f64, N>,
         candidate: &SVector<f64, N>,
     ) -> Option<(f64, SVector<f64, N>)> {
-        let find = |kinks: &[Option<Kinks>; KINK_MEMORY], at: &SVector<f64, N>| {
+        let find = |kinks: &[Option<Kinks<N>>; KINK_MEMORY], at: &SVector<f64, N>| {
             kinks.iter().flatten().find(|k| k.x == *at).copied()
         };
         let cand = find(&self.kinks, candidate)?;
@@ -300,9 +317,10 @@ impl LeastSquaresProblem<N, ROWS> for Tick<'_> {
             Some(k) => k,
             None => {
                 // (not kept: evaluate it again, and say so in the report)
-                let ev = self.evaluation(x, true)?;
+                let xf = self.full(x);
+                let ev = self.evaluation(&xf, true)?;
                 self.extra_evaluations += 1;
-                Kinks::of(self.seg, &linearise(self.seg, x, &ev))
+                Kinks::of(self.seg, x, &linearise(self.seg, &xf, &ev))
             }
         };
         // crossing: the sides differ, or x sits on the kink compared with

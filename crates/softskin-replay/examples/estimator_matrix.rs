@@ -29,7 +29,7 @@ use std::path::{Path, PathBuf};
 
 /// How a log departs from the estimating model.
 #[derive(Clone, Copy, Debug)]
-enum Case {
+pub enum Case {
     Exact,
     Hidden(&'static str),
     Modulus(f64),
@@ -39,7 +39,7 @@ enum Case {
 }
 
 impl Case {
-    fn name(self) -> String {
+    pub fn name(self) -> String {
         match self {
             Case::Exact => "truth = model".into(),
             Case::Hidden(f) => format!("{f} hidden"),
@@ -112,8 +112,9 @@ fn rewrite_sensors(src: &Path, dst: &Path, mut f: impl FnMut(usize, &mut Sensors
     w.finish().expect("finishes");
 }
 
-/// One cell: (estimate, prediction) eq. 20 errors and the failed ticks.
-fn cell(
+/// One cell: (estimate, prediction) eq. 20 errors, the failed ticks and
+/// the samples (also run by `tests/estimator_targets.rs`).
+pub fn cell(
     tuning: &Tuning,
     dir: &Path,
     preset: &str,
@@ -221,7 +222,7 @@ fn cell(
 
 /// Estimator settings given on the command line in place of the defaults.
 #[derive(Default)]
-struct Tuning {
+pub struct Tuning {
     model_error: Option<[f64; 4]>,
     model_error_ticks: Option<f64>,
     pressure_walk: Option<f64>,

@@ -1,0 +1,121 @@
+//! Issue 14's estimator targets on its test matrix (the cells of
+//! `examples/estimator_matrix.rs`, run here): the ones the estimator meets
+//! are asserted; the ones it misses are one ignored test that says so
+//! (`cargo test --release -p softskin-replay --test estimator_targets --
+//! --ignored`), recorded in `docs/estimation.md`.
+
+#[allow(dead_code)]
+#[path = "../examples/estimator_matrix.rs"]
+mod matrix;
+
+use matrix::{cell, Case, Tuning};
+use softskin_replay::Protocol;
+
+/// (estimate, prediction, failed ticks) of a cell with the default settings.
+fn run(preset: &str, protocol: Protocol, sensor_mm: f64, case: Case) -> (f64, Option<f64>, u64) {
+    let dir = std::env::temp_dir().join(format!(
+        "softskin-targets-{}-{preset}-{}-{sensor_mm}-{}",
+        std::process::id(),
+        protocol.name(),
+        case.name().replace([' ', '/', '=', '%', '+'], "_")
+    ));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let (est, pred, failed, _) = cell(&Tuning::default(), &dir, preset, protocol, sensor_mm, case);
+    let _ = std::fs::remove_dir_all(&dir);
+    (est.expect("the estimate is scored"), pred, failed)
+}
+
+const PARALLEL: &str = "parallel-dragonskin10";
+const TWISTING: &str = "twisting-dragonskin10";
+
+/// Seed 000 section 3.2.3's mode on the parallel skin: no failed tick and
+/// eq. 20 within the paper's 15 %, sweep and spiral, both noise levels.
+#[test]
+fn sensors_only_on_the_parallel_skin_within_15_percent_without_a_failed_tick() {
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        for mm in [0.1, 0.03] {
+            let (e, _, failed) = run(PARALLEL, protocol, mm, Case::SensorsOnly);
+            assert_eq!(failed, 0, "{} {mm} mm: failed ticks", protocol.name());
+            assert!(e <= 0.15, "{} {mm} mm: eq. 20 {e}", protocol.name());
+        }
+    }
+}
+
+/// Sensors only on the twisting skin: no failed tick (its error is large
+/// and reported, see docs/estimation.md).
+#[test]
+fn sensors_only_on_the_twisting_skin_without_a_failed_tick() {
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        for mm in [0.1, 0.03] {
+            let (_, _, failed) = run(TWISTING, protocol, mm, Case::SensorsOnly);
+            assert_eq!(failed, 0, "{} {mm} mm: failed ticks", protocol.name());
+        }
+    }
+}
+
+/// Gravity or the host modulus hidden from the parallel skin's model, 0.03
+/// mm sensors: the estimate at most half the prediction's error.
+#[test]
+fn a_wrong_model_is_corrected_to_half_its_error_at_0_03_mm() {
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        for case in [
+            Case::Hidden("gravity"),
+            Case::Modulus(1.2),
+            Case::Modulus(0.8),
+        ] {
+            let (e, p, failed) = run(PARALLEL, protocol, 0.03, case);
+            let p = p.expect("pressures known: a prediction");
+            assert_eq!(failed, 0);
+            assert!(
+                e <= 0.5 * p,
+                "{} {}: {e} vs prediction {p}",
+                protocol.name(),
+                case.name()
+            );
+        }
+    }
+}
+
+/// An exact model at 0.03 mm on the parallel skin: the estimate within
+/// 1.15 x the prediction it carries.
+#[test]
+fn an_exact_model_is_left_alone_at_0_03_mm() {
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        let (e, p, _) = run(PARALLEL, protocol, 0.03, Case::Exact);
+        let p = p.expect("a prediction");
+        assert!(e <= 1.15 * p, "{}: {e} vs prediction {p}", protocol.name());
+    }
+}
+
+/// Issue 14's targets this estimator misses (docs/estimation.md): an exact
+/// model at 0.1 mm, gravity hidden on the sweep at 0.1 mm, sensor forces
+/// hidden at 0.03 mm. One default cannot be both tight enough to leave an
+/// exact model alone and loose enough to correct a wrong one; calibration
+/// of the estimator is the way out and is not built yet.
+#[test]
+#[ignore = "issue 14: known misses of the default settings (docs/estimation.md)"]
+fn the_missed_targets() {
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        let (e, p, _) = run(PARALLEL, protocol, 0.1, Case::Exact);
+        assert!(
+            e <= 1.15 * p.unwrap(),
+            "exact, {} 0.1 mm: {e} vs {p:?}",
+            protocol.name()
+        );
+    }
+    let (e, p, _) = run(PARALLEL, Protocol::Sweep, 0.1, Case::Hidden("gravity"));
+    assert!(
+        e <= 0.8 * p.unwrap(),
+        "gravity hidden, sweep 0.1 mm: {e} vs {p:?}"
+    );
+    let (e, p, _) = run(
+        PARALLEL,
+        Protocol::Sweep,
+        0.03,
+        Case::Hidden("sensor_forces"),
+    );
+    assert!(
+        e <= 1.1 * p.unwrap(),
+        "sensor forces hidden, sweep 0.03 mm: {e} vs {p:?}"
+    );
+}

@@ -68,6 +68,8 @@ impl ModelFile {
                 max_pressure: segment.max_pressure(),
             },
             paths,
+            // (a segment carries no estimator settings)
+            estimator: None,
         }
     }
 }

@@ -37,6 +37,10 @@ pub struct ModelFile {
     /// follow this order).
     #[serde(default)]
     pub paths: Vec<PathFile>,
+    /// The state estimator's settings for this robot, if calibrated
+    /// (`softskin calibrate`); absent: the estimator's defaults.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub estimator: Option<crate::estimator::EstimatorFile>,
 }
 
 /// `[body]`: the soft host cylinder and its rigid end caps.

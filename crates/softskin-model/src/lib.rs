@@ -27,6 +27,7 @@
 
 pub mod convert;
 pub mod error;
+pub mod estimator;
 pub mod file;
 pub mod io;
 pub mod presets;
@@ -34,6 +35,7 @@ pub mod set;
 pub mod validate;
 
 pub use error::ModelError;
+pub use estimator::EstimatorFile;
 pub use file::{
     ActuatorFile, BodyFile, EnvironmentFile, FeaturesFile, LimitsFile, ModelFile, PathFile,
     SensorFile,

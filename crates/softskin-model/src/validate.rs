@@ -67,6 +67,9 @@ impl ModelFile {
                 ));
             }
         }
+        if let Some(e) = &self.estimator {
+            e.validate()?;
+        }
         Ok(())
     }
 }

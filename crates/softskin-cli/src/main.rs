@@ -9,6 +9,7 @@
 //! under it (`| head`), 128 + the signal when interrupted (the output being
 //! written is dropped, see `interrupt`).
 
+mod calibrate;
 mod diagnose;
 mod factorial;
 mod info;
@@ -46,6 +47,8 @@ enum Command {
     Diagnose(diagnose::Args),
     /// Seed 000 Table 1: every C/G/F/I combination of the model on a log, ranked.
     Factorial(factorial::Args),
+    /// The estimator's settings tuned on a log with markers, written as the model's [estimator] section.
+    Calibrate(calibrate::Args),
 }
 
 /// An error the command reports: its message and exit code.
@@ -82,6 +85,7 @@ fn main() -> ExitCode {
         Command::Wren(args) => wren::run(&args),
         Command::Diagnose(args) => diagnose::run(&args),
         Command::Factorial(args) => factorial::run(&args),
+        Command::Calibrate(args) => calibrate::run(&args),
     };
     let code = match result {
         Ok(text) => {

@@ -36,6 +36,7 @@
 pub mod dataset;
 pub mod decode;
 pub mod error;
+pub mod estimator_calibration;
 pub mod log;
 pub mod plausibility;
 pub mod reader;

@@ -1,0 +1,242 @@
+//! Tuning the estimator from data (issue 14): which model-error statistics
+//! fit a robot, chosen on one part of a log and checked on the rest.
+//!
+//! The log must carry tracked markers (`/mocap/markers`), as the diagnose
+//! workflow's logs do: the score of a candidate is the eq. 20 error of the
+//! estimate against them (seed 000 eq. 20), the same figure replay
+//! reports. The log's first `fit_fraction` of log time chooses among the
+//! candidates (a grid over the model error's spread, correlation time and
+//! correlation length in pressure); the rest is held out and reports the
+//! chosen settings beside the defaults and the open-loop prediction. The
+//! sensor noise is the log's recorded one (a simulated log's
+//! `softskin.truth` metadata), else the base settings'.
+
+use crate::dataset::recorded_noise;
+use crate::error::ReplayError;
+use crate::log::read_log;
+use crate::replay::{replay, ReplayOptions};
+use crate::summary::input_summary;
+use softskin_core::estimate::Settings;
+use softskin_files::Overwrite;
+use std::path::{Path, PathBuf};
+
+/// The grid of candidates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CalibrationGrid {
+    /// Multiples of the base settings' `model_error` tried.
+    pub model_error_scales: Vec<f64>,
+    /// `model_error_ticks` tried (ticks).
+    pub model_error_ticks: Vec<f64>,
+    /// `model_error_pressure` tried (Pa).
+    pub model_error_pressure: Vec<f64>,
+}
+
+impl Default for CalibrationGrid {
+    fn default() -> Self {
+        Self {
+            model_error_scales: vec![0.1, 0.3, 1.0, 3.0, 10.0],
+            model_error_ticks: vec![30.0, 300.0],
+            model_error_pressure: vec![20e3, 80e3, 320e3],
+        }
+    }
+}
+
+/// Options of a calibration.
+#[derive(Clone, Debug)]
+pub struct CalibrationOptions {
+    /// The model (preset or file) the estimator carries; `None`: the log's.
+    pub model: Option<String>,
+    /// The settings the grid varies (sensor and pressure noise, fault
+    /// tests are kept as they are, the sensor noise replaced by the log's
+    /// recorded one when it has one).
+    pub base: Settings,
+    /// The candidates.
+    pub grid: CalibrationGrid,
+    /// Fraction of the log's time span that chooses (the rest is held out),
+    /// in (0, 1).
+    pub fit_fraction: f64,
+}
+
+impl Default for CalibrationOptions {
+    fn default() -> Self {
+        Self {
+            model: None,
+            base: Settings::default(),
+            grid: CalibrationGrid::default(),
+            fit_fraction: 0.5,
+        }
+    }
+}
+
+/// One candidate's score.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Candidate {
+    /// Its model error spread (state units).
+    pub model_error: [f64; 4],
+    /// Its correlation time (ticks).
+    pub model_error_ticks: f64,
+    /// Its correlation length in pressure (Pa).
+    pub model_error_pressure: f64,
+    /// Eq. 20 of the estimate on the fitting part (-); `None` when it
+    /// could not be scored.
+    pub fit_error: Option<f64>,
+    /// Samples the estimator could not answer on the fitting part.
+    pub failed_ticks: u64,
+}
+
+/// Eq. 20 on the held-out part.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct HeldOut {
+    /// The chosen settings' estimate.
+    pub chosen: Option<f64>,
+    /// The base settings' estimate.
+    pub base: Option<f64>,
+    /// The open-loop mechanics prediction (pressures known).
+    pub prediction: Option<f64>,
+    /// Samples of the held-out part.
+    pub samples: u64,
+}
+
+/// What a calibration found.
+#[derive(Clone, Debug)]
+pub struct Calibration {
+    /// The chosen settings (the base with the best candidate's model error
+    /// statistics and the sensor noise used).
+    pub settings: Settings,
+    /// Where the sensor noise came from: `"log"` or `"base"`.
+    pub sensor_noise_source: &'static str,
+    /// Every candidate, in grid order.
+    pub candidates: Vec<Candidate>,
+    /// Index of the chosen one in `candidates`.
+    pub best: usize,
+    /// The held-out check.
+    pub held_out: HeldOut,
+}
+
+/// Calibrates the estimator on `log` (see the module's docs); `work` is a
+/// folder for the replays' outputs (removed as they are read).
+pub fn calibrate_estimator(
+    log: &Path,
+    opts: &CalibrationOptions,
+    work: &Path,
+    on_candidate: &mut dyn FnMut(usize, usize),
+) -> Result<Calibration, ReplayError> {
+    if !(opts.fit_fraction > 0.0 && opts.fit_fraction < 1.0) {
+        return Err(ReplayError::Options(format!(
+            "fit fraction must be in (0, 1), got {}",
+            opts.fit_fraction
+        )));
+    }
+    let g = &opts.grid;
+    if g.model_error_scales.is_empty()
+        || g.model_error_ticks.is_empty()
+        || g.model_error_pressure.is_empty()
+    {
+        return Err(ReplayError::Options("the calibration grid is empty".into()));
+    }
+    let info = input_summary(log)?;
+    let (Some(t0), Some(t1)) = (info.start_time, info.end_time) else {
+        return Err(ReplayError::Options(format!(
+            "{}: the log holds no messages",
+            log.display()
+        )));
+    };
+    let split = t0 + ((t1 - t0) as f64 * opts.fit_fraction) as u64;
+    let mut base = opts.base;
+    let mut sensor_noise_source = "base";
+    // (a noise-free simulation records 0: the base's noise stands)
+    if let Some(n) = recorded_noise(&read_log(log)?).filter(|n| n.sensor > 0.0) {
+        base.sensor_noise = n.sensor;
+        sensor_noise_source = "log";
+    }
+    let mut index = 0usize;
+    let score = |settings: Settings, start: u64, end: u64, index: &mut usize| {
+        *index += 1;
+        let out: PathBuf = work.join(format!("calibration-{index}.mcap"));
+        let ro = ReplayOptions {
+            model: opts.model.clone(),
+            start: Some(start),
+            end: Some(end),
+            estimator: settings,
+            body_rate: 1.0,
+            overwrite: Overwrite::Replace,
+            ..ReplayOptions::default()
+        };
+        let s = replay(log, &out, &ro, &mut |_| {}, &mut |_| {});
+        let _ = std::fs::remove_file(&out);
+        s
+    };
+    let total =
+        g.model_error_scales.len() * g.model_error_ticks.len() * g.model_error_pressure.len();
+    let mut candidates = Vec::with_capacity(total);
+    for &k in &g.model_error_scales {
+        for &ticks in &g.model_error_ticks {
+            for &lp in &g.model_error_pressure {
+                let mut s = base;
+                s.model_error = base.model_error.map(|v| v * k);
+                s.model_error_ticks = ticks;
+                s.model_error_pressure = lp;
+                let (fit_error, failed_ticks) = match s.validate() {
+                    Err(_) => (None, 0),
+                    Ok(()) => {
+                        let r = score(s, t0, split, &mut index)?;
+                        (
+                            r.markers.as_ref().and_then(|m| m.estimate.overall),
+                            r.samples.rejected,
+                        )
+                    }
+                };
+                candidates.push(Candidate {
+                    model_error: s.model_error,
+                    model_error_ticks: ticks,
+                    model_error_pressure: lp,
+                    fit_error,
+                    failed_ticks,
+                });
+                on_candidate(candidates.len(), total);
+            }
+        }
+    }
+    // the lowest fitting error; a failed tick counts against a candidate
+    // as the worst error seen
+    let worst = candidates
+        .iter()
+        .filter_map(|c| c.fit_error)
+        .fold(0.0f64, f64::max);
+    let key = |c: &Candidate| {
+        c.fit_error
+            .map(|e| if c.failed_ticks > 0 { e.max(worst) } else { e })
+    };
+    let best = candidates
+        .iter()
+        .enumerate()
+        .filter_map(|(i, c)| key(c).map(|e| (i, e)))
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(i, _)| i)
+        .ok_or_else(|| {
+            ReplayError::Options(format!(
+                "{}: no candidate could be scored (the log needs /mocap/markers over its first part)",
+                log.display()
+            ))
+        })?;
+    let c = &candidates[best];
+    let mut settings = base;
+    settings.model_error = c.model_error;
+    settings.model_error_ticks = c.model_error_ticks;
+    settings.model_error_pressure = c.model_error_pressure;
+    let chosen = score(settings, split + 1, t1, &mut index)?;
+    let reference = score(base, split + 1, t1, &mut index)?;
+    let held_out = HeldOut {
+        chosen: chosen.markers.as_ref().and_then(|m| m.estimate.overall),
+        base: reference.markers.as_ref().and_then(|m| m.estimate.overall),
+        prediction: reference.markers.as_ref().and_then(|m| m.predicted.overall),
+        samples: chosen.samples.input,
+    };
+    Ok(Calibration {
+        settings,
+        sensor_noise_source,
+        candidates,
+        best,
+        held_out,
+    })
+}

@@ -15,6 +15,8 @@
 //! replace the estimator's defaults (1/m, -, rad per tick), to tune them on
 //! the matrix.
 
+use softskin_core::estimate::Settings;
+use softskin_replay::estimator_calibration::{calibrate_estimator, CalibrationOptions};
 use softskin_replay::reader::{Event, LogReader};
 use softskin_replay::schema::TOPIC_SENSORS;
 use softskin_replay::schema::{json_schema, SensorsMsg, MESSAGE_ENCODING, SCHEMA_ENCODING};
@@ -113,7 +115,11 @@ fn rewrite_sensors(src: &Path, dst: &Path, mut f: impl FnMut(usize, &mut Sensors
 }
 
 /// One cell: (estimate, prediction) eq. 20 errors, the failed ticks and
-/// the samples (also run by `tests/estimator_targets.rs`).
+/// the samples (also run by `tests/estimator_targets.rs`). With
+/// `calibrated`, the estimator's settings come from `softskin calibrate`'s
+/// library on a second log of the same case (another noise seed; for a
+/// faulty-sensor case the healthy log, as a user calibrates on healthy
+/// data), held-out split at half.
 pub fn cell(
     tuning: &Tuning,
     dir: &Path,
@@ -121,6 +127,7 @@ pub fn cell(
     protocol: Protocol,
     sensor_mm: f64,
     case: Case,
+    calibrated: bool,
 ) -> (Option<f64>, Option<f64>, u64, u64) {
     let mut model = softskin_model::load(preset).expect("preset");
     let mut set = Vec::new();
@@ -158,6 +165,31 @@ pub fn cell(
         ..SimulateOptions::default()
     };
     simulate(&model, preset, &opts, &log).expect("simulates");
+    let sensors_only = matches!(case, Case::SensorsOnly);
+    let topics = sensors_only.then(|| {
+        ["/skin/sensors", "/mocap/markers", "/truth/state"]
+            .map(String::from)
+            .to_vec()
+    });
+    let mut tuned = None;
+    if calibrated {
+        let training = dir.join(format!("{tag}.training.mcap"));
+        let topts = SimulateOptions {
+            seed: 12,
+            ..opts.clone()
+        };
+        simulate(&model, preset, &topts, &training).expect("simulates");
+        let copts = CalibrationOptions {
+            base: Settings {
+                sensor_noise: sensor_mm * 1e-3,
+                ..Settings::default()
+            },
+            topics: topics.clone(),
+            ..CalibrationOptions::default()
+        };
+        let c = calibrate_estimator(&training, &copts, dir, &mut |_, _| {}).expect("calibrates");
+        tuned = Some(c.settings);
+    }
     let input: PathBuf = match case {
         Case::StuckSensor | Case::DeadSensor => {
             let bad = dir.join(format!("{tag}.damaged.mcap"));
@@ -184,6 +216,9 @@ pub fn cell(
         ..ReplayOptions::default()
     };
     ro.estimator.sensor_noise = sensor_mm * 1e-3;
+    if let Some(t) = tuned {
+        ro.estimator = t;
+    }
     if let Some(v) = tuning.model_error {
         ro.estimator.model_error = v;
     }
@@ -199,12 +234,8 @@ pub fn cell(
     if let Some(v) = tuning.pressure_walk {
         ro.estimator.pressure_walk = v;
     }
-    if let Case::SensorsOnly = case {
-        ro.topics = Some(
-            ["/skin/sensors", "/mocap/markers", "/truth/state"]
-                .map(String::from)
-                .to_vec(),
-        );
+    if sensors_only {
+        ro.topics = topics;
     }
     let out = dir.join(format!("{tag}.replay.mcap"));
     let s: ReplaySummary = replay(&input, &out, &ro, &mut |_| {}, &mut |_| {}).expect("replays");
@@ -267,8 +298,8 @@ fn main() {
     let tuning = tuning();
     let dir = std::env::temp_dir().join(format!("softskin-matrix-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks | calibrated estimate | calibrated / prediction | failed ticks |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|");
     for preset in ["parallel-dragonskin10", "twisting-dragonskin10"] {
         for protocol in [Protocol::Sweep, Protocol::Spiral] {
             for sensor_mm in [0.1, 0.03] {
@@ -282,17 +313,22 @@ fn main() {
                         continue;
                     }
                     let (est, pred, failed, n) =
-                        cell(&tuning, &dir, preset, protocol, sensor_mm, case);
-                    let ratio = match (est, pred) {
+                        cell(&tuning, &dir, preset, protocol, sensor_mm, case, false);
+                    let (cal, _, cal_failed, _) =
+                        cell(&tuning, &dir, preset, protocol, sensor_mm, case, true);
+                    let ratio = |e: Option<f64>| match (e, pred) {
                         (Some(e), Some(p)) if p > 0.0 => format!("{:.2}", e / p),
                         _ => "-".into(),
                     };
                     println!(
-                        "| {preset} | {} | {sensor_mm} mm | {} | {} | {} | {ratio} | {failed}/{n} |",
+                        "| {preset} | {} | {sensor_mm} mm | {} | {} | {} | {} | {failed}/{n} | {} | {} | {cal_failed}/{n} |",
                         protocol.name(),
                         case.name(),
                         pct(pred),
                         pct(est),
+                        ratio(est),
+                        pct(cal),
+                        ratio(cal),
                     );
                 }
             }

@@ -55,6 +55,9 @@ pub struct CalibrationOptions {
     /// Fraction of the log's time span that chooses (the rest is held out),
     /// in (0, 1).
     pub fit_fraction: f64,
+    /// Input topics the replays read (`None`: all; without
+    /// `/skin/pressures` the estimator is tuned for unknown pressures).
+    pub topics: Option<Vec<String>>,
 }
 
 impl Default for CalibrationOptions {
@@ -64,6 +67,7 @@ impl Default for CalibrationOptions {
             base: Settings::default(),
             grid: CalibrationGrid::default(),
             fit_fraction: 0.5,
+            topics: None,
         }
     }
 }
@@ -155,6 +159,7 @@ pub fn calibrate_estimator(
         let out: PathBuf = work.join(format!("calibration-{index}.mcap"));
         let ro = ReplayOptions {
             model: opts.model.clone(),
+            topics: opts.topics.clone(),
             start: Some(start),
             end: Some(end),
             estimator: settings,

@@ -13,14 +13,46 @@ use softskin_replay::Protocol;
 
 /// (estimate, prediction, failed ticks) of a cell with the default settings.
 fn run(preset: &str, protocol: Protocol, sensor_mm: f64, case: Case) -> (f64, Option<f64>, u64) {
+    run_with(preset, protocol, sensor_mm, case, false)
+}
+
+/// The same with the settings `softskin calibrate` chooses on another log
+/// of the case.
+fn calibrated(preset: &str, protocol: Protocol, sensor_mm: f64, case: Case) -> (f64, f64) {
+    let (e, p, failed) = run_with(preset, protocol, sensor_mm, case, true);
+    assert_eq!(
+        failed,
+        0,
+        "{preset} {} {sensor_mm} mm {}: failed ticks",
+        protocol.name(),
+        case.name()
+    );
+    (e, p.expect("pressures known: a prediction"))
+}
+
+fn run_with(
+    preset: &str,
+    protocol: Protocol,
+    sensor_mm: f64,
+    case: Case,
+    calibrate: bool,
+) -> (f64, Option<f64>, u64) {
     let dir = std::env::temp_dir().join(format!(
-        "softskin-targets-{}-{preset}-{}-{sensor_mm}-{}",
+        "softskin-targets-{}-{calibrate}-{preset}-{}-{sensor_mm}-{}",
         std::process::id(),
         protocol.name(),
         case.name().replace([' ', '/', '=', '%', '+'], "_")
     ));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let (est, pred, failed, _) = cell(&Tuning::default(), &dir, preset, protocol, sensor_mm, case);
+    let (est, pred, failed, _) = cell(
+        &Tuning::default(),
+        &dir,
+        preset,
+        protocol,
+        sensor_mm,
+        case,
+        calibrate,
+    );
     let _ = std::fs::remove_dir_all(&dir);
     (est.expect("the estimate is scored"), pred, failed)
 }
@@ -87,11 +119,47 @@ fn an_exact_model_is_left_alone_at_0_03_mm() {
     }
 }
 
-/// Issue 14's targets this estimator misses (docs/estimation.md): an exact
+/// Calibrated on another log of the robot (`softskin calibrate`'s
+/// library), the estimator meets the model-error targets the defaults
+/// miss: an exact model at 0.1 mm left within 1.15 x the prediction,
+/// gravity hidden on the sweep at 0.1 mm corrected to 0.8 x, sensor forces
+/// hidden on the twisting skin within 1.1 x (a sample of the matrix's
+/// calibrated column, docs/estimation.md).
+#[test]
+fn calibrated_settings_meet_the_targets_the_defaults_miss() {
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        let (e, p) = calibrated(PARALLEL, protocol, 0.1, Case::Exact);
+        assert!(
+            e <= 1.15 * p,
+            "exact, {} 0.1 mm: {e} vs {p}",
+            protocol.name()
+        );
+        let (e, p) = calibrated(TWISTING, protocol, 0.1, Case::Exact);
+        assert!(
+            e <= 1.15 * p,
+            "twisting exact, {} 0.1 mm: {e} vs {p}",
+            protocol.name()
+        );
+    }
+    let (e, p) = calibrated(PARALLEL, Protocol::Sweep, 0.1, Case::Hidden("gravity"));
+    assert!(e <= 0.8 * p, "gravity hidden, sweep 0.1 mm: {e} vs {p}");
+    let (e, p) = calibrated(
+        TWISTING,
+        Protocol::Sweep,
+        0.1,
+        Case::Hidden("sensor_forces"),
+    );
+    assert!(
+        e <= 1.1 * p,
+        "twisting, sensor forces hidden, sweep 0.1 mm: {e} vs {p}"
+    );
+}
+
+/// Issue 14's targets the default settings miss (docs/estimation.md): an exact
 /// model at 0.1 mm, gravity hidden on the sweep at 0.1 mm, sensor forces
 /// hidden at 0.03 mm. One default cannot be both tight enough to leave an
 /// exact model alone and loose enough to correct a wrong one; calibration
-/// of the estimator is the way out and is not built yet.
+/// is the way out (the test above).
 #[test]
 #[ignore = "issue 14: known misses of the default settings (docs/estimation.md)"]
 fn the_missed_targets() {

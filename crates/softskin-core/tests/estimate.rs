@@ -247,14 +247,13 @@ fn a_stuck_sensor_is_flagged_within_ten_ticks() {
     stuck_sensor(false);
 }
 
-/// Issue 14's error target for a stuck sensor, a known miss (2.3-3.0 x on
-/// this log): once the stuck sensor agrees again at rest it is taken back,
-/// and on a neighbouring actuator's ramp its slow disagreement is taken
-/// into the filter's model error and spread over all four sensors'
-/// residuals (1-3 sigma each, the fit statistic says the model does not
-/// fit), so neither test singles it out. Run with `--ignored`.
+/// Issue 14's error target for a stuck sensor, a known miss on one of the
+/// four sensors (1.07, 1.11, 1.20, 1.34 x on this log): the stuck test
+/// keeps the sensor out once found, but before its disagreement reaches
+/// the innovation test's 5 sigma (ticks 4-13 of its own ramp) it pulls the
+/// estimate by ~0.1 1/m. Run with `--ignored`.
 #[test]
-#[ignore = "issue 14: known miss, a stuck sensor's slow drift is absorbed by the model error"]
+#[ignore = "issue 14: known miss, sensor 3 at 1.34 x: the pull before the first flag"]
 fn a_stuck_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
     stuck_sensor(true);
 }
@@ -314,7 +313,11 @@ fn stuck_sensor(check_error: bool) {
                     );
                 }
                 if ef.is_flagged(k) {
-                    assert_eq!(ef.status[k], SensorStatus::Faulty);
+                    assert!(
+                        matches!(ef.status[k], SensorStatus::Faulty | SensorStatus::Stuck),
+                        "{:?}",
+                        ef.status[k]
+                    );
                     flagged_at.get_or_insert(tick);
                 }
                 healthy += (eh.state.to_vector() - truth.to_vector()).norm_squared();

@@ -17,6 +17,13 @@
 //!   are ever left out.
 //! - A flagged sensor is taken back when its sum falls below
 //!   `readmit_chi2` over a full window.
+//! - A sensor whose reading moved less than `4 sigma` over the last
+//!   [`STUCK_WINDOW`] ticks while its modelled length moved more than
+//!   `12 sigma` is stuck: left out, and taken back only once its reading
+//!   moves again (over the same window) and agrees. A stuck sensor agrees
+//!   whenever the skin comes back to where it froze (at rest): without
+//!   this test it would be taken back there and pull the estimate once the
+//!   skin moves on.
 //! - The model's fit: the mean `z^2` per sensor row over the window. About
 //!   1 when the model and the noise level are right; above
 //!   `consistency_limit` the estimate says the model does not fit (an error
@@ -26,6 +33,16 @@ use crate::segment::MAX_PATHS;
 
 /// Largest window (ticks).
 pub const MAX_WINDOW: usize = 16;
+
+/// Window of the stuck-sensor test (ticks).
+pub const STUCK_WINDOW: usize = 8;
+
+/// A reading that moved less than this many sigma over the window stays
+/// put.
+const STUCK_READING: f64 = 4.0;
+
+/// ... while the skin moved it by more than this many sigma.
+const STUCK_MODELLED: f64 = 12.0;
 
 /// A sensor's standing in a tick's estimate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -37,6 +54,9 @@ pub enum SensorStatus {
     Missing,
     /// Flagged by the innovation test and left out (see [`faults`](self)).
     Faulty,
+    /// Its reading stays put while the skin moves (see [`faults`](self)):
+    /// left out until its reading moves again and agrees.
+    Stuck,
 }
 
 /// The model's fit over the last ticks.
@@ -61,6 +81,12 @@ pub(super) struct Health {
     next: [usize; MAX_PATHS],
     /// Bit `j`: sensor `j` is flagged faulty.
     pub faulty: u8,
+    /// Bit `j`: sensor `j` is stuck (and so faulty).
+    pub stuck: u8,
+    /// Per sensor: the last readings and modelled lengths (m).
+    readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
+    r_filled: [usize; MAX_PATHS],
+    r_next: [usize; MAX_PATHS],
     /// Per tick: (sum of `z^2` of the used sensors, their number).
     fit: [(f64, usize); MAX_WINDOW],
     fit_filled: usize,
@@ -73,6 +99,10 @@ impl Health {
         filled: [0; MAX_PATHS],
         next: [0; MAX_PATHS],
         faulty: 0,
+        stuck: 0,
+        readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
+        r_filled: [0; MAX_PATHS],
+        r_next: [0; MAX_PATHS],
         fit: [(0.0, 0); MAX_WINDOW],
         fit_filled: 0,
         fit_next: 0,
@@ -113,6 +143,35 @@ impl Health {
         } else {
             s / r as f64
         }
+    }
+
+    /// Stores sensor `j`'s reading and modelled length of this tick (m).
+    pub fn push_reading(&mut self, j: usize, reading: f64, modelled: f64) {
+        self.readings[j][self.r_next[j]] = (reading, modelled);
+        self.r_next[j] = (self.r_next[j] + 1) % STUCK_WINDOW;
+        self.r_filled[j] = (self.r_filled[j] + 1).min(STUCK_WINDOW);
+    }
+
+    /// Over a full window of sensor `j`: whether its reading stayed put
+    /// (moved less than `4 sigma`) and whether the skin moved it (its
+    /// modelled length by more than `12 sigma`); `None` before the window
+    /// is full.
+    pub fn stillness(&self, j: usize, sigma: f64) -> Option<(bool, bool)> {
+        if self.r_filled[j] < STUCK_WINDOW {
+            return None;
+        }
+        let range = |f: fn(&(f64, f64)) -> f64| {
+            let (lo, hi) = self.readings[j]
+                .iter()
+                .map(f)
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(v), b.max(v))
+                });
+            hi - lo
+        };
+        let still = range(|r| r.0) < STUCK_READING * sigma;
+        let moved = range(|r| r.1) > STUCK_MODELLED * sigma;
+        Some((still, moved))
     }
 
     /// Forgets sensor `j`'s window (after its status changes).

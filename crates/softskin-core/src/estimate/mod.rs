@@ -31,7 +31,7 @@ mod faults;
 mod prior;
 mod tick;
 
-pub use faults::{Consistency, SensorStatus, MAX_WINDOW};
+pub use faults::{Consistency, SensorStatus, MAX_WINDOW, STUCK_WINDOW};
 
 use crate::mechanics;
 use crate::resultant::PathState;
@@ -641,7 +641,26 @@ impl Estimator {
             self.settings.sensor_noise,
         );
         let window = self.settings.fault_window;
-        if let Some(j) = self.newly_faulty(&z, &valid, &used, n) {
+        // The stuck test: the readings against the modelled lengths.
+        let sigma = self.settings.sensor_noise;
+        let mut newly_stuck = None;
+        for j in 0..n {
+            if !valid[j] {
+                continue;
+            }
+            let k = seg.sensor_path(j).unwrap_or(0);
+            self.health
+                .push_reading(j, lengths[j], solved.lin.ev.paths[k].component_length);
+            if let Some((true, true)) = self.health.stillness(j, sigma) {
+                self.health.stuck |= 1 << j;
+            }
+            if used[j] && self.health.stuck & (1 << j) != 0 && newly_stuck.is_none() {
+                newly_stuck = Some(j);
+            }
+        }
+        let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
+        let newly_stuck = newly_stuck.filter(|_| 2 * (out + 1) <= n);
+        if let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&z, &valid, &used, n)) {
             used[j] = false;
             // The filter's memory of the model error took in the faulty
             // sensor's pull over the ticks before the test fired: it is
@@ -695,7 +714,11 @@ impl Estimator {
                 rows += 1;
             } else if self.health.faulty & (1 << j) != 0 {
                 let (sum, full) = self.health.sum_with(j, z2, window);
-                if full && sum < self.settings.readmit_chi2 {
+                // a stuck sensor comes back only once its reading moves
+                let moving = self.health.stuck & (1 << j) == 0
+                    || matches!(self.health.stillness(j, sigma), Some((false, _)));
+                if full && sum < self.settings.readmit_chi2 && moving {
+                    self.health.stuck &= !(1 << j);
                     // agrees again: back in from the next tick
                     self.health.faulty &= !(1 << j);
                     self.health.clear(j);
@@ -797,7 +820,11 @@ impl Estimator {
             if used[j] {
                 weights[j] = solved.weights[j];
             } else {
-                status[j] = SensorStatus::Faulty;
+                status[j] = if self.health.stuck & (1 << j) != 0 {
+                    SensorStatus::Stuck
+                } else {
+                    SensorStatus::Faulty
+                };
                 flagged |= 1 << j;
             }
         }

@@ -26,7 +26,12 @@ fn main() {
         e.sensor_lengths(&seg, &mut l);
         data.push((p, l));
     }
+    // `known` / `unknown`: only that case (for a profiler)
+    let only = std::env::args().nth(1);
     for known in [true, false] {
+        if only.as_deref().is_some_and(|o| (o == "known") != known) {
+            continue;
+        }
         let mut est = Estimator::new(seg, Settings::default()).expect("settings");
         let mut evals = 0;
         let t0 = std::time::Instant::now();

@@ -267,7 +267,8 @@ pub struct Estimate {
     /// Per sensor: measured minus modelled length (m); NaN where missing.
     pub residuals: [f64; MAX_PATHS],
     /// Per sensor: the standardised residual `z_j` of the innovation test
-    /// ([`faults`]); NaN where missing.
+    /// ([`faults`]); NaN where missing, or where the estimate follows the
+    /// sensor all but wholly (leverage near 1: not testable this tick).
     pub standardised: [f64; MAX_PATHS],
     /// Per sensor: final robust weight (1 for an inlier, 0 where missing or
     /// left out as faulty).
@@ -303,6 +304,10 @@ impl Estimate {
         j < 8 && self.flagged & (1 << j) != 0
     }
 }
+
+/// Smallest `1 - h` (a residual's spread, in sensor sigmas squared) for
+/// which the sensor's innovation test is made.
+const MIN_SPREAD: f64 = 0.05;
 
 /// Twice the final cost per sensor row above which a tick with unknown
 /// pressures is solved again under the jump hypothesis (the prior's cost
@@ -651,7 +656,10 @@ impl Estimator {
             let k = seg.sensor_path(j).unwrap_or(0);
             self.health
                 .push_reading(j, lengths[j], solved.lin.ev.paths[k].component_length);
-            if let Some((true, true)) = self.health.stillness(j, sigma) {
+            // (with the pressures measured: without them the modelled
+            // lengths follow the readings, and a fit that is off for a few
+            // ticks would look like a stuck sensor)
+            if measured.is_some() && matches!(self.health.stillness(j, sigma), Some((true, true))) {
                 self.health.stuck |= 1 << j;
             }
             if used[j] && self.health.stuck & (1 << j) != 0 && newly_stuck.is_none() {
@@ -705,7 +713,7 @@ impl Estimator {
         let mut chi2 = 0.0;
         let mut rows = 0;
         for j in 0..n {
-            if !valid[j] {
+            if !valid[j] || z[j].is_nan() {
                 continue;
             }
             let z2 = z[j] * z[j];
@@ -1022,6 +1030,9 @@ impl Estimator {
             if !used[j] {
                 continue;
             }
+            if z[j].is_nan() {
+                continue;
+            }
             let z2 = z[j] * z[j];
             let (short, _) = self.health.sum_with(j, z2, s.fault_window);
             let (long, _) = self.health.sum_with(j, z2, MAX_WINDOW);
@@ -1036,7 +1047,7 @@ impl Estimator {
         // the others' largest long sum: a model error spreads over several
         // sensors, a faulty sensor stands out
         let mut other = 0.0f64;
-        for k in (0..n).filter(|&k| used[k] && k != j) {
+        for k in (0..n).filter(|&k| used[k] && k != j && !z[k].is_nan()) {
             other = other.max(self.health.sum_with(k, z[k] * z[k], MAX_WINDOW).0);
         }
         let dominates = if short > s.fault_chi2 {
@@ -1246,11 +1257,19 @@ fn standardised(
         let h = (a.transpose() * cov * a)[(0, 0)];
         let spread = if used[j] {
             // the robust weight scales the sensor's own information
-            (1.0 - h * s.weights[j]).max(1e-6)
+            1.0 - h * s.weights[j]
         } else {
             1.0 + h
         };
-        z[j] = r / libm::sqrt(spread);
+        // A sensor the estimate follows all but wholly (leverage near 1:
+        // with the pressures unknown there are more unknowns than sensors)
+        // has a residual near 0 over a spread near 0: it cannot be tested
+        // this tick (NaN, left out of the tests and the fit statistic).
+        z[j] = if spread > MIN_SPREAD {
+            r / libm::sqrt(spread)
+        } else {
+            f64::NAN
+        };
     }
     z
 }

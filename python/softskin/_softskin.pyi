@@ -115,6 +115,11 @@ class Model:
     @property
     def features(self) -> Dict[str, bool]: ...
     @property
+    def estimator(self) -> Optional[Dict[str, Any]]:
+        """The model file's ``[estimator]`` section as a dict of the keys it
+        sets (m, Pa, ticks; ``model_error`` a list of 4), or None. ``Estimator``
+        and ``estimate_batch`` take their defaults from it."""
+    @property
     def name(self) -> str: ...
     @property
     def description(self) -> str: ...
@@ -206,7 +211,7 @@ class Estimate:
         """``(n_sensors,)`` flagged faulty by the innovation test and left out."""
     @property
     def sensor_status(self) -> List[str]:
-        """Per sensor: ``"used"``, ``"missing"`` or ``"faulty"``."""
+        """Per sensor: ``"used"``, ``"missing"``, ``"faulty"`` or ``"stuck"``."""
     @property
     def consistency(self) -> Dict[str, Any]:
         """The model's fit: ``chi2`` (float), ``rows`` (int), ``window_mean``
@@ -230,7 +235,8 @@ class Estimate:
 @final
 class Estimator:
     """A state estimator: one ``estimate`` call per tick. Every keyword
-    left None takes the Rust default (see ``settings``)."""
+    left None takes the model's value: its ``[estimator]`` section's
+    (``Model.estimator``), else the Rust default (see ``settings``)."""
 
     def __new__(
         cls,
@@ -262,7 +268,8 @@ class Estimator:
     def last_state(self) -> Optional[_Array]: ...
     @property
     def settings(self) -> Dict[str, Any]:
-        """The settings in use, keyed by the keyword arguments."""
+        """The settings in use, keyed by the keyword arguments (the model's
+        ``[estimator]`` section, else the Rust defaults, where none was given)."""
 
 @overload
 def estimate_batch(

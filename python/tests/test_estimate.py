@@ -261,3 +261,62 @@ def test_identical_rows_give_equal_finite_estimates(root, log):
     Q, _ = softskin.estimate_batch(model, L)
     est = softskin.Estimator(model)
     np.testing.assert_array_equal([est.estimate(l).state for l in L], Q)
+
+
+def _with_section(model, **section):
+    d = model.to_dict()
+    d["estimator"] = section
+    return softskin.Model.from_dict(d)
+
+
+def test_the_models_estimator_section_gives_the_defaults_and_keywords_override_it(model, run):
+    P, S, L = run
+    assert model.estimator is None
+    d = softskin.Estimator(model).settings
+    section = {"sensor_noise": 3e-4, "model_error": [0.5, 0.4, 0.02, 0.1], "model_error_ticks": 7.0,
+               "fault_window": 8}
+    cal = _with_section(model, **section)
+    assert cal.estimator == section
+    # written back with the model, and read again
+    assert softskin.Model.from_toml(cal.to_toml()).estimator == section
+    assert cal.to_dict()["estimator"] == section
+    s = softskin.Estimator(cal).settings
+    for k, v in section.items():
+        assert s[k] == v, k
+    # keys the section leaves out keep the Rust defaults
+    assert {k: v for k, v in s.items() if k not in section} == {
+        k: v for k, v in d.items() if k not in section
+    }
+    # a keyword wins over the section; None still means "the model's"
+    s = softskin.Estimator(cal, model_error_ticks=50.0, sensor_noise=None, tracking=False).settings
+    assert s["model_error_ticks"] == 50.0 and s["sensor_noise"] == 3e-4 and s["tracking"] is False
+    assert s["model_error"] == section["model_error"]
+    # the batch takes the same defaults: the same as an Estimator given them
+    # as keywords, and not the same as the plain model's
+    Q, _ = softskin.estimate_batch(cal, L, pressures=P)
+    Q_kw, _ = softskin.estimate_batch(model, L, pressures=P, **section)
+    Q_plain, _ = softskin.estimate_batch(model, L, pressures=P)
+    np.testing.assert_array_equal(Q, Q_kw)
+    assert np.abs(Q - Q_plain).max() > 0
+    # and keywords override the section there too: back to the plain run
+    Q_back, _ = softskin.estimate_batch(cal, L, pressures=P, **{k: d[k] for k in section})
+    np.testing.assert_array_equal(Q_back, Q_plain)
+
+
+@pytest.mark.parametrize(
+    "section, field",
+    [
+        ({"model_error": [1.0, 1.0]}, "estimator.model_error"),
+        ({"model_error": [1.0, 1.0, 0.01, -1.0]}, "estimator.model_error"),
+        ({"fault_window": 0}, "estimator.fault_window"),
+        ({"pressure_noise": -5.0}, "estimator.pressure_noise"),
+    ],
+)
+def test_a_bad_estimator_section_is_refused_naming_the_field(model, section, field):
+    with pytest.raises(ValueError, match=field):
+        _with_section(model, **section)
+
+
+def test_an_unknown_key_in_the_estimator_section_is_refused(model):
+    with pytest.raises(ValueError, match="sensor_nosie"):
+        _with_section(model, sensor_nosie=1e-4)

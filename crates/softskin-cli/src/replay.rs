@@ -32,24 +32,33 @@ pub struct Args {
     /// Last log time to read, in s (inclusive).
     #[arg(long, allow_negative_numbers = true)]
     pub end: Option<f64>,
-    /// Standard deviation of a sensor reading for the estimator, in mm (default 0.1).
-    #[arg(long, allow_negative_numbers = true)]
+    // The estimator's flags win over the model's [estimator] section; absent,
+    // the section's value is used, else the estimator's default (the help
+    // text says so, with the current default from the core).
+    #[arg(long, value_name = "MM", allow_negative_numbers = true, help = from_model(
+        "Standard deviation of a sensor reading, in mm",
+        &format!("{} mm", EstSettings::default().sensor_noise * 1e3)))]
     pub sensor_noise: Option<f64>,
-    /// Stationary spread of the model's error e = q - g(q, p), KX,KY,LAMBDA,ALPHA (1/m, 1/m, -, rad).
-    #[arg(long, value_name = "KX,KY,LAMBDA,ALPHA", default_value_t = fours(&EstSettings::default().model_error))]
-    pub model_error: String,
-    /// Correlation time of the model's error, in samples (ticks).
-    #[arg(long, value_name = "N", default_value_t = EstSettings::default().model_error_ticks, allow_negative_numbers = true)]
-    pub model_error_ticks: f64,
-    /// Correlation length of the model's error in pressure, in Pa.
-    #[arg(long, value_name = "PA", default_value_t = EstSettings::default().model_error_pressure, allow_negative_numbers = true)]
-    pub model_error_pressure: f64,
-    /// Standard deviation of a logged pressure, in Pa.
-    #[arg(long, value_name = "PA", default_value_t = EstSettings::default().pressure_noise, allow_negative_numbers = true)]
-    pub pressure_noise: f64,
-    /// Random walk of pressures that are not logged, in Pa per sample.
-    #[arg(long, value_name = "PA", default_value_t = EstSettings::default().pressure_walk, allow_negative_numbers = true)]
-    pub pressure_walk: f64,
+    #[arg(long, value_name = "KX,KY,LAMBDA,ALPHA", help = from_model(
+        "Stationary spread of the model's error e = q - g(q, p), KX,KY,LAMBDA,ALPHA (1/m, 1/m, -, rad)",
+        &fours(&EstSettings::default().model_error)))]
+    pub model_error: Option<String>,
+    #[arg(long, value_name = "N", allow_negative_numbers = true, help = from_model(
+        "Correlation time of the model's error, in samples (ticks)",
+        &EstSettings::default().model_error_ticks.to_string()))]
+    pub model_error_ticks: Option<f64>,
+    #[arg(long, value_name = "PA", allow_negative_numbers = true, help = from_model(
+        "Correlation length of the model's error in pressure, in Pa",
+        &format!("{} Pa", EstSettings::default().model_error_pressure)))]
+    pub model_error_pressure: Option<f64>,
+    #[arg(long, value_name = "PA", allow_negative_numbers = true, help = from_model(
+        "Standard deviation of a logged pressure, in Pa",
+        &format!("{} Pa", EstSettings::default().pressure_noise)))]
+    pub pressure_noise: Option<f64>,
+    #[arg(long, value_name = "PA", allow_negative_numbers = true, help = from_model(
+        "Random walk of pressures that are not logged, in Pa per sample",
+        &format!("{} Pa", EstSettings::default().pressure_walk)))]
+    pub pressure_walk: Option<f64>,
     /// Every sample alone: no estimate carried from one sample to the next (each starts cold).
     #[arg(long)]
     pub no_tracking: bool,
@@ -75,6 +84,12 @@ fn seconds(name: &str, v: Option<f64>) -> Result<Option<u64>, CliError> {
             "--{name}: must be >= 0 s, got {s}"
         ))),
     }
+}
+
+/// The help of an estimator flag: what it is, and that its default is the
+/// model's `[estimator]` section, else the estimator's `default`.
+fn from_model(what: &str, default: &str) -> String {
+    format!("{what} (default: the model's [estimator] section, else {default})")
 }
 
 /// `v` as text for `--model-error` (its default in `--help`).
@@ -130,28 +145,39 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         },
         ..ReplayOptions::default()
     };
+    // the flags win over the model's [estimator] section (`ReplayOptions::
+    // estimator_overrides`); each is checked before the input is read
+    let o = &mut opts.estimator_overrides;
     if let Some(mm) = args.sensor_noise {
         if !(mm.is_finite() && mm > 0.0) {
             return Err(CliError::Input(format!(
                 "--sensor-noise: must be > 0 mm, got {mm}"
             )));
         }
-        opts.estimator.sensor_noise = mm * 1e-3;
+        o.sensor_noise = Some(mm * 1e-3);
     }
-    let e = &mut opts.estimator;
-    e.model_error = four("model-error", &args.model_error)?;
-    e.model_error_ticks = positive("model-error-ticks", args.model_error_ticks, " samples")?;
-    e.model_error_pressure = positive("model-error-pressure", args.model_error_pressure, " Pa")?;
-    e.pressure_noise = positive("pressure-noise", args.pressure_noise, " Pa")?;
-    e.pressure_walk = positive("pressure-walk", args.pressure_walk, " Pa")?;
-    e.tracking = !args.no_tracking;
-    // what the flags above do not check (the estimator's own rules)
-    e.validate()
-        .map_err(|err| CliError::Input(err.to_string()))?;
+    if let Some(v) = &args.model_error {
+        o.model_error = Some(four("model-error", v)?.to_vec());
+    }
+    let pos =
+        |name: &str, v: Option<f64>, unit: &str| v.map(|v| positive(name, v, unit)).transpose();
+    o.model_error_ticks = pos("model-error-ticks", args.model_error_ticks, " samples")?;
+    o.model_error_pressure = pos("model-error-pressure", args.model_error_pressure, " Pa")?;
+    o.pressure_noise = pos("pressure-noise", args.pressure_noise, " Pa")?;
+    o.pressure_walk = pos("pressure-walk", args.pressure_walk, " Pa")?;
+    // not a key of the section: the base setting
+    opts.estimator.tracking = !args.no_tracking;
     softskin_files::check_input(&args.input).map_err(|e| CliError::Input(e.to_string()))?;
     if let Some(m) = &args.model {
-        // before anything is printed: a bad --model is the whole answer
-        crate::simulate::load_model(m)?;
+        // before anything is printed: a bad --model (its [estimator] section
+        // too) is the whole answer
+        let model = crate::simulate::load_model(m)?;
+        // what the flags above do not check (the estimator's own rules), with
+        // the model's section; a log's own model is checked by the replay
+        opts.estimator_settings(Some(&model))
+            .0
+            .validate()
+            .map_err(|err| CliError::Input(err.to_string()))?;
     }
     let output = args
         .output

@@ -94,6 +94,19 @@ fn an_exact_model_is_left_alone_and_a_wrong_one_corrected_on_held_out_samples() 
         s(&d.join("r.mcap")),
     ]);
     assert_eq!(code, 0, "{err}");
+    // calibrating a model that has a section already scores every
+    // candidate with its own settings (the section does not override them)
+    let again = calibrate(&exact, Some(s(&out)), &d.join("again.toml"));
+    let errors: Vec<f64> = again["candidates"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|c| c["fit_error"].as_f64())
+        .collect();
+    assert!(errors.len() >= 20, "{errors:?}");
+    let spread = errors.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - errors.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread > 1e-4, "every candidate scored the same: {errors:?}");
     // gravity hidden from the model: the chosen estimate beats the
     // prediction by at least 0.8 x
     let text = std::fs::read_to_string("../../fixtures/presets/parallel-dragonskin10.toml")

@@ -11,7 +11,8 @@ use pyo3::types::{PyDict, PyTuple};
 use softskin_core::estimate::{self, EstimateError, Measurement, SensorStatus, Settings};
 use softskin_core::solver::Loss;
 
-/// The estimator's keyword arguments; `None` takes the Rust default
+/// The estimator's keyword arguments; `None` takes the model's value: its
+/// `[estimator]` section's, else the Rust default
 /// (`softskin_core::estimate::Settings::default()`, the one place for each).
 struct Keywords<'a> {
     sensor_noise: Option<f64>,
@@ -60,10 +61,11 @@ fn loss_of(name: Option<&str>, scale: Option<f64>, default: Loss) -> PyResult<Lo
 }
 
 impl Keywords<'_> {
-    /// The estimator's settings: the Rust defaults where none is given,
-    /// checked (a `ValueError` naming the field).
-    fn settings(self) -> PyResult<Settings> {
-        let d = Settings::default();
+    /// The estimator's settings: `base` (the model's,
+    /// `ModelFile::estimator_settings`) where none is given, checked (a
+    /// `ValueError` naming the field).
+    fn settings(self, base: Settings) -> PyResult<Settings> {
+        let d = base;
         let model_error = match self.model_error {
             None => d.model_error,
             Some(v) => <[f64; 4]>::try_from(v.as_slice()).map_err(|_| {
@@ -167,6 +169,7 @@ fn status_name(s: SensorStatus) -> &'static str {
         SensorStatus::Used => "used",
         SensorStatus::Missing => "missing",
         SensorStatus::Faulty => "faulty",
+        SensorStatus::Stuck => "stuck",
     }
 }
 
@@ -290,7 +293,7 @@ impl Estimate {
     fn flagged<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
         arrays::bools(py, self.flagged.clone())
     }
-    /// Per sensor: `"used"`, `"missing"` (no valid reading) or `"faulty"`
+    /// Per sensor: `"used"`, `"missing"` (no valid reading), `"faulty"` or `"stuck"` (its reading stays put while the skin moves)
     /// (left out). (`status` is the solver's.)
     #[getter]
     fn sensor_status(&self) -> Vec<&'static str> {
@@ -336,7 +339,9 @@ impl Estimate {
 /// carries to the next tick as its prior (`tracking`), faulty sensors are
 /// left out by innovation tests, and the sensors' strain memory moves.
 ///
-/// Keyword arguments (None, the default: the Rust default, see `settings`):
+/// Keyword arguments (None, the default: the model's value, from its
+/// `[estimator]` section (`Model.estimator`), else the Rust default; see
+/// `settings`):
 /// `sensor_noise` (m, std of a sensor length), `model_error` (4 values, the
 /// stationary std of the model's error `e = q - g(q, p)`: 1/m, 1/m, -,
 /// rad), `model_error_ticks` (its correlation time, ticks),
@@ -428,7 +433,7 @@ impl Estimator {
             loss,
             loss_scale,
         }
-        .settings()?;
+        .settings(model.file.estimator_settings())?;
         let inner = estimate::Estimator::new(model.seg, s).map_err(errors::estimate)?;
         Ok(Self {
             inner,
@@ -438,7 +443,7 @@ impl Estimator {
     }
 
     /// The settings in use, as a dict of the keyword arguments (the
-    /// defaults filled in).
+    /// model's `[estimator]` section, else the Rust defaults, filled in).
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         settings_dict(py, self.inner.settings())
@@ -492,7 +497,8 @@ impl Estimator {
 /// (Pa), in Rust with the GIL released. The ticks form one time series
 /// (each estimate is the next one's prior, unless `tracking=False`); a tick
 /// that does not converge is NaN and the next starts cold. The settings are
-/// the `Estimator`'s keywords.
+/// the `Estimator`'s keywords (None: the model's `[estimator]` section,
+/// else the Rust default).
 #[pyfunction]
 #[pyo3(signature = (
     model, lengths, pressures=None, valid=None, *, sensor_noise=None,
@@ -542,7 +548,7 @@ pub fn estimate_batch<'py>(
         loss,
         loss_scale,
     }
-    .settings()?;
+    .settings(model.file.estimator_settings())?;
     let (l, n) = reals(lengths, "lengths")?.matrix(ns)?;
     let p = match pressures {
         Some(p) if !p.is_none() => {

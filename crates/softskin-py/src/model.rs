@@ -329,6 +329,20 @@ impl Model {
         Ok(d)
     }
 
+    /// The model file's `[estimator]` section as a dict of the keys it
+    /// sets (SI units: m, Pa, ticks; `model_error` a list of 4), or None
+    /// when it has none. `softskin.Estimator(model)` and
+    /// `softskin.estimate_batch(model, ...)` take their defaults from it.
+    #[getter]
+    fn estimator<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(e) = &self.file.estimator else {
+            return Ok(None);
+        };
+        let text = serde_json::to_string(e)
+            .map_err(|e| PyValueError::new_err(format!("estimator: {e}")))?;
+        Ok(Some(py.import("json")?.call_method1("loads", (text,))?))
+    }
+
     /// A copy with one model-file field set by its path, as `softskin
     /// simulate --set` does: `"body.yeoh=[36e3, 72e3, 0]"`,
     /// `"paths[*].interface_stiffness=300"`, `"features.gravity=false"`.

@@ -147,11 +147,7 @@ pub fn cell(
         }
         _ => {}
     }
-    let tag = format!(
-        "{preset}-{}-{sensor_mm}-{}",
-        protocol.name(),
-        case.name().replace([' ', '/', '=', '%', '+'], "_")
-    );
+    let tag = tag(preset, protocol, sensor_mm, case);
     let log = dir.join(format!("{tag}.mcap"));
     let opts = SimulateOptions {
         protocol,
@@ -217,7 +213,7 @@ pub fn cell(
     };
     ro.estimator.sensor_noise = sensor_mm * 1e-3;
     if let Some(t) = tuned {
-        ro.estimator = t;
+        ro = ro.with_exact_estimator(t);
     }
     if let Some(v) = tuning.model_error {
         ro.estimator.model_error = v;
@@ -237,7 +233,7 @@ pub fn cell(
     if sensors_only {
         ro.topics = topics;
     }
-    let out = dir.join(format!("{tag}.replay.mcap"));
+    let out = replayed(dir, preset, protocol, sensor_mm, case, calibrated);
     let s: ReplaySummary = replay(&input, &out, &ro, &mut |_| {}, &mut |_| {}).expect("replays");
     if s.samples.rejected > 0 {
         eprintln!("{tag}: rejected {:?}", s.samples.rejected_by_reason);
@@ -249,6 +245,62 @@ pub fn cell(
         s.samples.rejected,
         s.samples.input,
     )
+}
+
+/// A cell's file name stem.
+fn tag(preset: &str, protocol: Protocol, sensor_mm: f64, case: Case) -> String {
+    format!(
+        "{preset}-{}-{sensor_mm}-{}",
+        protocol.name(),
+        case.name().replace([' ', '/', '=', '%', '+'], "_")
+    )
+}
+
+/// Where [`cell`] writes the replay of a cell.
+pub fn replayed(
+    dir: &Path,
+    preset: &str,
+    protocol: Protocol,
+    sensor_mm: f64,
+    case: Case,
+    calibrated: bool,
+) -> PathBuf {
+    let t = tag(preset, protocol, sensor_mm, case);
+    dir.join(format!(
+        "{t}{}.replay.mcap",
+        if calibrated { ".calibrated" } else { "" }
+    ))
+}
+
+/// The mean NEES of a replay's estimates against the log's truth, over the
+/// free state components (a pinned one has zero variance), divided by their
+/// number: about 1 when the covariance is honest; `None` without truth.
+pub fn mean_nees(replayed: &Path) -> Option<f64> {
+    let log = softskin_replay::read_log(replayed).ok()?;
+    let (est, truth) = (log.estimates?, log.truth?);
+    let (mut sum, mut n, mut dim) = (0.0, 0usize, 0usize);
+    for (t, q, c) in est
+        .time_ns
+        .iter()
+        .zip(est.state.iter())
+        .zip(est.covariance.iter())
+        .map(|((t, q), c)| (t, q, c))
+    {
+        let Ok(k) = truth.time_ns.binary_search(t) else {
+            continue;
+        };
+        let free: Vec<usize> = (0..4).filter(|&i| c[i][i] > 0.0).collect();
+        let m = free.len();
+        let cm = nalgebra::DMatrix::from_fn(m, m, |a, b| c[free[a]][free[b]]);
+        let d = nalgebra::DVector::from_fn(m, |a, _| q[free[a]] - truth.state[k][free[a]]);
+        let Some(inv) = cm.try_inverse() else {
+            continue;
+        };
+        sum += (d.transpose() * inv * &d)[(0, 0)];
+        n += 1;
+        dim = m;
+    }
+    (n > 0 && dim > 0).then(|| sum / n as f64 / dim as f64)
 }
 
 /// Estimator settings given on the command line in place of the defaults.
@@ -298,8 +350,8 @@ fn main() {
     let tuning = tuning();
     let dir = std::env::temp_dir().join(format!("softskin-matrix-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks | calibrated estimate | calibrated / prediction | failed ticks |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks | calibrated estimate | calibrated / prediction | failed ticks | NEES / dim, defaults | NEES / dim, calibrated |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for preset in ["parallel-dragonskin10", "twisting-dragonskin10"] {
         for protocol in [Protocol::Sweep, Protocol::Spiral] {
             for sensor_mm in [0.1, 0.03] {
@@ -316,12 +368,18 @@ fn main() {
                         cell(&tuning, &dir, preset, protocol, sensor_mm, case, false);
                     let (cal, _, cal_failed, _) =
                         cell(&tuning, &dir, preset, protocol, sensor_mm, case, true);
+                    let nees = |calibrated| {
+                        mean_nees(&replayed(
+                            &dir, preset, protocol, sensor_mm, case, calibrated,
+                        ))
+                        .map_or("-".to_string(), |v| format!("{v:.2}"))
+                    };
                     let ratio = |e: Option<f64>| match (e, pred) {
                         (Some(e), Some(p)) if p > 0.0 => format!("{:.2}", e / p),
                         _ => "-".into(),
                     };
                     println!(
-                        "| {preset} | {} | {sensor_mm} mm | {} | {} | {} | {} | {failed}/{n} | {} | {} | {cal_failed}/{n} |",
+                        "| {preset} | {} | {sensor_mm} mm | {} | {} | {} | {} | {failed}/{n} | {} | {} | {cal_failed}/{n} | {} | {} |",
                         protocol.name(),
                         case.name(),
                         pct(pred),
@@ -329,6 +387,8 @@ fn main() {
                         ratio(est),
                         pct(cal),
                         ratio(cal),
+                        nees(false),
+                        nees(true),
                     );
                 }
             }

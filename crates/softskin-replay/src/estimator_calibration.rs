@@ -157,16 +157,17 @@ pub fn calibrate_estimator(
     let score = |settings: Settings, start: u64, end: u64, index: &mut usize| {
         *index += 1;
         let out: PathBuf = work.join(format!("calibration-{index}.mcap"));
+        // exactly these settings, whatever section the model carries
         let ro = ReplayOptions {
             model: opts.model.clone(),
             topics: opts.topics.clone(),
             start: Some(start),
             end: Some(end),
-            estimator: settings,
             body_rate: 1.0,
             overwrite: Overwrite::Replace,
             ..ReplayOptions::default()
-        };
+        }
+        .with_exact_estimator(settings);
         let s = replay(log, &out, &ro, &mut |_| {}, &mut |_| {});
         let _ = std::fs::remove_file(&out);
         s

@@ -25,7 +25,10 @@ use crate::reader::{
     bad_chunk_text, read_attachment, read_summary, ChannelInfo, Event, LogReader, RawMessage,
 };
 use crate::schema::*;
-use crate::summary::{fmt_time, MarkerError, MarkerSummary, ReplaySummary, TruthSummary};
+use crate::summary::{
+    fmt_time, EstimatorSummary, MarkerError, MarkerSummary, ReplaySummary, Setting, SettingSource,
+    TruthSummary,
+};
 use crate::writer::{ChannelId, LogWriter, WriterOptions};
 use nalgebra::Point3;
 use softskin_core::estimate::{EstimateError, Estimator, Measurement, Settings as EstSettings};
@@ -33,7 +36,7 @@ use softskin_core::kinematics::{body_frame, top_cap_pose, top_points};
 use softskin_core::mechanics::solve_near;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
-use softskin_model::ModelFile;
+use softskin_model::{EstimatorFile, ModelFile};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::BufReader;
@@ -52,9 +55,26 @@ pub struct ReplayOptions {
     pub start: Option<u64>,
     /// Last log time to read (ns, inclusive).
     pub end: Option<u64>,
-    /// The estimator's settings (`tracking = false` makes every sample stand
-    /// alone, a cold start).
+    /// The estimator's base settings (default: [`EstSettings::default()`]).
+    /// The model's `[estimator]` section, when it has one, replaces the
+    /// keys it sets; what the section has no key for (`tracking`, `loss`,
+    /// `rank_tolerance`, `solver`, `mechanics`) is used as it is here
+    /// (`tracking = false` makes every sample stand alone, a cold start).
+    /// To win over the model's section, give a value in
+    /// [`ReplayOptions::estimator_overrides`] (or use
+    /// [`ReplayOptions::with_exact_estimator`]).
     pub estimator: EstSettings,
+    /// Explicit estimator values that win over the model's `[estimator]`
+    /// section (the CLI's `--sensor-noise`, `--model-error`, ...); `None`
+    /// keys leave the model's value, else the base's ([`Self::estimator`]).
+    ///
+    /// The settings used are therefore, key by key: the override, else the
+    /// model's `[estimator]` value, else `estimator`'s (the default unless
+    /// the caller changed it); [`ReplayOptions::estimator_settings`]
+    /// computes them, and the summary says which was taken
+    /// ([`ReplaySummary::estimator`]). The model is the one replay uses:
+    /// `model` when given, else the log's `model.toml` attachment.
+    pub estimator_overrides: EstimatorFile,
     /// Rate (Hz of log time) of the 3-D view: `/softskin/body` scene
     /// updates and `/tf` transforms (the state, prediction and tip pose are
     /// written for every sample); 0: every sample.
@@ -75,10 +95,157 @@ impl Default for ReplayOptions {
             start: None,
             end: None,
             estimator: EstSettings::default(),
+            estimator_overrides: EstimatorFile::default(),
             body_rate: 30.0,
             writer: WriterOptions::default(),
             overwrite: Overwrite::Refuse,
         }
+    }
+}
+
+impl ReplayOptions {
+    /// These options with the estimator's settings exactly `s`, whatever
+    /// the model's `[estimator]` section says (every key of the section
+    /// given as an override; the rest of `s` as the base).
+    pub fn with_exact_estimator(mut self, s: EstSettings) -> Self {
+        self.estimator = s;
+        self.estimator_overrides = EstimatorFile::from_settings(&s);
+        self
+    }
+
+    /// The estimator's settings for a replay with `model` (the model
+    /// replay uses, `None` when there is none): key by key, the override
+    /// ([`Self::estimator_overrides`]), else the model's `[estimator]`
+    /// value, else the base's ([`Self::estimator`]); with where each came
+    /// from. Not checked here ([`EstSettings::validate`]).
+    pub fn estimator_settings(&self, model: Option<&ModelFile>) -> (EstSettings, EstimatorSummary) {
+        let section = model.and_then(|m| m.estimator.as_ref());
+        let over = &self.estimator_overrides;
+        let base = &self.estimator;
+        let mut s = *base;
+        if let Some(e) = section {
+            s = e.apply(s);
+        }
+        s = over.apply(s);
+        let d = EstSettings::default();
+        let in_model = |has: fn(&EstimatorFile) -> bool| section.is_some_and(has);
+        fn pick<T: PartialEq + Copy>(
+            value: T,
+            overridden: bool,
+            in_model: bool,
+            base: T,
+            default: T,
+        ) -> Setting<T> {
+            let source = if overridden {
+                SettingSource::Option
+            } else if in_model {
+                SettingSource::Model
+            } else if base != default {
+                SettingSource::Option
+            } else {
+                SettingSource::Default
+            };
+            Setting { value, source }
+        }
+        let four = |m: &Option<Vec<f64>>| m.as_ref().is_some_and(|m| m.len() == 4);
+        let summary = EstimatorSummary {
+            sensor_noise: pick(
+                s.sensor_noise,
+                over.sensor_noise.is_some(),
+                in_model(|e| e.sensor_noise.is_some()),
+                base.sensor_noise,
+                d.sensor_noise,
+            ),
+            pressure_noise: pick(
+                s.pressure_noise,
+                over.pressure_noise.is_some(),
+                in_model(|e| e.pressure_noise.is_some()),
+                base.pressure_noise,
+                d.pressure_noise,
+            ),
+            pressure_walk: pick(
+                s.pressure_walk,
+                over.pressure_walk.is_some(),
+                in_model(|e| e.pressure_walk.is_some()),
+                base.pressure_walk,
+                d.pressure_walk,
+            ),
+            model_error: pick(
+                s.model_error,
+                four(&over.model_error),
+                section.is_some_and(|e| four(&e.model_error)),
+                base.model_error,
+                d.model_error,
+            ),
+            model_error_ticks: pick(
+                s.model_error_ticks,
+                over.model_error_ticks.is_some(),
+                in_model(|e| e.model_error_ticks.is_some()),
+                base.model_error_ticks,
+                d.model_error_ticks,
+            ),
+            model_error_pressure: pick(
+                s.model_error_pressure,
+                over.model_error_pressure.is_some(),
+                in_model(|e| e.model_error_pressure.is_some()),
+                base.model_error_pressure,
+                d.model_error_pressure,
+            ),
+            tracking: pick(s.tracking, false, false, base.tracking, d.tracking),
+            fault_window: pick(
+                s.fault_window,
+                over.fault_window.is_some(),
+                in_model(|e| e.fault_window.is_some()),
+                base.fault_window,
+                d.fault_window,
+            ),
+            fault_chi2: pick(
+                s.fault_chi2,
+                over.fault_chi2.is_some(),
+                in_model(|e| e.fault_chi2.is_some()),
+                base.fault_chi2,
+                d.fault_chi2,
+            ),
+            drift_chi2: pick(
+                s.drift_chi2,
+                over.drift_chi2.is_some(),
+                in_model(|e| e.drift_chi2.is_some()),
+                base.drift_chi2,
+                d.drift_chi2,
+            ),
+            readmit_chi2: pick(
+                s.readmit_chi2,
+                over.readmit_chi2.is_some(),
+                in_model(|e| e.readmit_chi2.is_some()),
+                base.readmit_chi2,
+                d.readmit_chi2,
+            ),
+            consistency_limit: pick(
+                s.consistency_limit,
+                over.consistency_limit.is_some(),
+                in_model(|e| e.consistency_limit.is_some()),
+                base.consistency_limit,
+                d.consistency_limit,
+            ),
+        };
+        (s, summary)
+    }
+
+    /// The estimator's settings for `model`, checked: an error names the
+    /// field (an override's `model_error` of other than 4 values too).
+    fn checked_estimator(&self, model: Option<&ModelFile>) -> Result<EstSettings, ReplayError> {
+        if let Some(m) = &self.estimator_overrides.model_error {
+            if m.len() != 4 {
+                return Err(ReplayError::Options(format!(
+                    "estimator override model_error: must have 4 values (kx, ky, lambda, alpha_max), got {}",
+                    m.len()
+                )));
+            }
+        }
+        let (s, _) = self.estimator_settings(model);
+        s.validate()
+            .map_err(|e| ReplayError::Options(e.to_string()))?;
+        Ok(s)
     }
 }
 
@@ -463,7 +630,8 @@ impl Run<'_> {
             .filter(|p| p.actuator.is_some())
             .map(|p| p.name.clone())
             .collect();
-        let est = Estimator::new(seg, self.opts.estimator)
+        let settings = self.opts.checked_estimator(Some(model))?;
+        let est = Estimator::new(seg, settings)
             .map_err(|e| ReplayError::Setup(format!("estimator: {e}")))?;
         self.pred_memory = Some(seg.initial_memory());
         self.est = Some((est, seg, names));
@@ -1231,6 +1399,9 @@ pub fn replay(
         model = Some(m?);
         model_source = format!("log attachment {ATTACHMENT_MODEL}");
     }
+    // the estimator's settings with the model known so far: a bad one is
+    // the whole answer, before an output is made
+    opts.checked_estimator(model.as_ref())?;
     let file = File::open(input).map_err(ReplayError::io(input))?;
     let mut reader = LogReader::new(BufReader::with_capacity(1 << 16, file));
     // not an MCAP file at all: fail before making an output
@@ -1374,6 +1545,9 @@ pub fn replay(
     }
     run.summary.truth = run.truth.take();
     run.summary.model = run.model_source.clone();
+    // the model does not change once the estimator is built: these are the
+    // settings it was built with
+    run.summary.estimator = opts.estimator_settings(run.model.as_ref()).1;
     run.summary.wall_time = started.elapsed().as_secs_f64();
     let mut meta = BTreeMap::new();
     let s = &run.summary;
@@ -1383,6 +1557,9 @@ pub fn replay(
         if let Ok(t) = m.to_toml_string() {
             meta.insert("model_toml".into(), t);
         }
+    }
+    if let Ok(t) = serde_json::to_string(&s.estimator) {
+        meta.insert("estimator".into(), t);
     }
     meta.insert("complete".into(), s.complete.to_string());
     meta.insert("samples_in".into(), s.samples.input.to_string());

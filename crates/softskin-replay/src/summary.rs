@@ -391,6 +391,110 @@ pub struct TruthSummary {
     pub predicted_max_abs_error: [f64; 4],
 }
 
+/// Where an estimator setting of a replay came from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SettingSource {
+    /// The estimator's default (`softskin_core::estimate::Settings::default()`).
+    #[default]
+    Default,
+    /// The model's `[estimator]` section.
+    Model,
+    /// The caller: a command-line flag,
+    /// [`ReplayOptions::estimator_overrides`](crate::ReplayOptions::estimator_overrides),
+    /// or a value of [`ReplayOptions::estimator`](crate::ReplayOptions::estimator)
+    /// other than the default that the model's section does not replace.
+    Option,
+}
+
+impl SettingSource {
+    /// `"default"`, `"model"` or `"option"` (as in the JSON summary).
+    pub fn name(self) -> &'static str {
+        match self {
+            SettingSource::Default => "default",
+            SettingSource::Model => "model",
+            SettingSource::Option => "option",
+        }
+    }
+}
+
+/// One estimator setting of a replay: its value and where it came from.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct Setting<T> {
+    /// The value used (SI units: m, Pa, ticks).
+    pub value: T,
+    /// Where it came from.
+    pub source: SettingSource,
+}
+
+/// The estimator settings a replay used (the keys of the model file's
+/// `[estimator]` section, and `tracking`), each with its source.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct EstimatorSummary {
+    /// Standard deviation of a sensor length (m).
+    pub sensor_noise: Setting<f64>,
+    /// Standard deviation of a logged pressure (Pa).
+    pub pressure_noise: Setting<f64>,
+    /// Random walk of the pressures that are not logged (Pa per tick).
+    pub pressure_walk: Setting<f64>,
+    /// Stationary standard deviation of the model's error `(kx, ky, lambda,
+    /// alpha_max)` (1/m, 1/m, -, rad).
+    pub model_error: Setting<[f64; 4]>,
+    /// Correlation time of the model's error (ticks).
+    pub model_error_ticks: Setting<f64>,
+    /// Correlation length of the model's error in pressure (Pa).
+    pub model_error_pressure: Setting<f64>,
+    /// Each estimate carried to the next sample (`false`: every sample alone).
+    pub tracking: Setting<bool>,
+    /// Window of the fault tests (ticks).
+    pub fault_window: Setting<usize>,
+    /// Short-window chi-square above which a sensor is faulty.
+    pub fault_chi2: Setting<f64>,
+    /// 16-tick chi-square above which a sensor is faulty.
+    pub drift_chi2: Setting<f64>,
+    /// Chi-square below which a faulty sensor is taken back.
+    pub readmit_chi2: Setting<f64>,
+    /// Mean `z^2` per sensor row up to which the model fits.
+    pub consistency_limit: Setting<f64>,
+}
+
+impl std::fmt::Display for EstimatorSummary {
+    /// Three lines, the first without a label (the summary's goes before).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        fn item<T: std::fmt::Display + Copy>(name: &str, s: &Setting<T>, unit: &str) -> String {
+            format!("{name} {}{unit} ({})", s.value, s.source.name())
+        }
+        let m = &self.model_error;
+        let me = format!(
+            "model_error [{}] ({})",
+            m.value.map(|v| v.to_string()).join(", "),
+            m.source.name()
+        );
+        let lines = [
+            vec![
+                item("sensor_noise", &self.sensor_noise, " m"),
+                item("pressure_noise", &self.pressure_noise, " Pa"),
+                item("pressure_walk", &self.pressure_walk, " Pa"),
+                item("tracking", &self.tracking, ""),
+            ],
+            vec![
+                me,
+                item("model_error_ticks", &self.model_error_ticks, ""),
+                item("model_error_pressure", &self.model_error_pressure, " Pa"),
+            ],
+            vec![
+                item("fault_window", &self.fault_window, ""),
+                item("fault_chi2", &self.fault_chi2, ""),
+                item("drift_chi2", &self.drift_chi2, ""),
+                item("readmit_chi2", &self.readmit_chi2, ""),
+                item("consistency_limit", &self.consistency_limit, ""),
+            ],
+        ];
+        let text: Vec<String> = lines.iter().map(|l| l.join(", ")).collect();
+        f.write_str(&text.join("\n             "))
+    }
+}
+
 /// The closing account of a replay.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ReplaySummary {
@@ -400,6 +504,10 @@ pub struct ReplaySummary {
     pub output: String,
     /// Where the model came from.
     pub model: String,
+    /// The estimator settings used, each with its source: the default, the
+    /// model's `[estimator]` section or an option
+    /// ([`ReplayOptions`](crate::ReplayOptions)).
+    pub estimator: EstimatorSummary,
     /// False when the input could not be read to its end.
     pub complete: bool,
     /// Why the run ended early.
@@ -426,6 +534,7 @@ impl std::fmt::Display for ReplaySummary {
         let c = &self.samples;
         let _ = writeln!(s, "output:      {}", self.output);
         let _ = writeln!(s, "model:       {}", self.model);
+        let _ = writeln!(s, "estimator:   {}", self.estimator);
         let _ = writeln!(
             s,
             "samples:     in {} = out {} + rejected {}{}",

@@ -1,0 +1,161 @@
+//! `softskin replay` with a model file that has an `[estimator]` section:
+//! its values are used (and said), the flags win over them, and a bad
+//! section is one error line naming its field.
+
+use std::path::{Path, PathBuf};
+
+mod common;
+use common::softskin;
+
+fn dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!(
+        "softskin-cli-replay-estimator-{}-{name}",
+        std::process::id()
+    ));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+/// The parallel Dragon Skin 10 preset with `[estimator]` `section` (TOML
+/// lines) appended, written to `path`.
+fn model_with(path: &Path, section: &str) {
+    let text = softskin_model::preset_source("parallel-dragonskin10").unwrap();
+    std::fs::write(path, format!("{text}\n[estimator]\n{section}")).unwrap();
+}
+
+fn simulated(d: &Path) -> PathBuf {
+    let log = d.join("sweep.mcap");
+    let (code, _, err) = softskin(&[
+        "simulate",
+        "--protocol",
+        "sweep",
+        "--noise",
+        "0.1",
+        "-o",
+        s(&log),
+        "--force",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    log
+}
+
+#[test]
+fn a_model_with_an_estimator_section_replays_and_says_so() {
+    let d = dir("ok");
+    let log = simulated(&d);
+    let model = d.join("calibrated.toml");
+    model_with(
+        &model,
+        "model_error = [1.0, 1.0, 0.01, 0.05]\nmodel_error_ticks = 20.0\nsensor_noise = 2e-4\n",
+    );
+    let out = d.join("out.mcap");
+    let (code, text, err) = softskin(&[
+        "replay",
+        s(&log),
+        "-o",
+        s(&out),
+        "--model",
+        s(&model),
+        "--json",
+        "--force",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["samples"]["output"], 44);
+    let e = &v["estimator"];
+    assert_eq!(
+        e["model_error"]["value"],
+        serde_json::json!([1.0, 1.0, 0.01, 0.05])
+    );
+    assert_eq!(e["model_error"]["source"], "model");
+    assert_eq!(e["model_error_ticks"]["value"], 20.0);
+    assert_eq!(e["model_error_ticks"]["source"], "model");
+    assert_eq!(e["sensor_noise"]["value"], 2e-4);
+    assert_eq!(e["sensor_noise"]["source"], "model");
+    assert_eq!(e["model_error_pressure"]["source"], "default");
+    assert_eq!(e["pressure_noise"]["source"], "default");
+    // the flags win over the section
+    let (code, text, err) = softskin(&[
+        "replay",
+        s(&log),
+        "-o",
+        s(&out),
+        "--model",
+        s(&model),
+        "--json",
+        "--force",
+        "--model-error-ticks",
+        "7",
+        "--sensor-noise",
+        "0.3",
+        "--pressure-noise",
+        "100",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let e = &v["estimator"];
+    assert_eq!(e["model_error_ticks"]["value"], 7.0);
+    assert_eq!(e["model_error_ticks"]["source"], "option");
+    assert!((e["sensor_noise"]["value"].as_f64().unwrap() - 3e-4).abs() < 1e-15);
+    assert_eq!(e["sensor_noise"]["source"], "option");
+    assert_eq!(e["pressure_noise"]["source"], "option");
+    assert_eq!(e["model_error"]["source"], "model");
+    // the text summary says it too
+    let (code, text, err) = softskin(&[
+        "replay",
+        s(&log),
+        "-o",
+        s(&out),
+        "--model",
+        s(&model),
+        "--force",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("estimator:   sensor_noise 0.0002 m (model)")
+            && text.contains("model_error_ticks 20 (model)"),
+        "{text}"
+    );
+    // without a section: the defaults
+    let (code, text, err) = softskin(&["replay", s(&log), "-o", s(&out), "--json", "--force"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["estimator"]["model_error"]["source"], "default");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_bad_section_is_one_error_line_naming_the_field() {
+    let d = dir("bad");
+    let log = simulated(&d);
+    for (section, field) in [
+        ("model_error = [1.0, 1.0]\n", "estimator.model_error"),
+        (
+            "model_error = [1.0, 1.0, 0.01, -1.0]\n",
+            "estimator.model_error",
+        ),
+        ("fault_window = 0\n", "estimator.fault_window"),
+        ("pressure_noise = -5.0\n", "estimator.pressure_noise"),
+        ("readmit_chi2 = 100.0\n", "estimator.readmit_chi2"),
+        // an unknown key: the parser names it
+        ("sensor_nosie = 1e-4\n", "sensor_nosie"),
+    ] {
+        let model = d.join("bad.toml");
+        model_with(&model, section);
+        let out = d.join("o.mcap");
+        let (code, text, err) = softskin(&["replay", s(&log), "-o", s(&out), "--model", s(&model)]);
+        assert_ne!(code, 0, "{section}: {text}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{section}: {err}");
+        assert!(
+            err.starts_with("softskin: error: ") && err.contains(field),
+            "{section}: {err}"
+        );
+        assert!(text.is_empty(), "{section}: {text}");
+        assert!(!out.exists(), "{section}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -272,6 +272,40 @@ pub fn replayed(
     ))
 }
 
+/// The fraction of a log's ticks on which the estimator (default
+/// settings, sensor sigma `sensor_mm`) says the model does not fit
+/// (`Estimate::consistency.fits` false), run tick by tick on the log's
+/// samples as replay runs them; with `sensors_only`, without the pressures.
+pub fn misfit_fraction(log: &Path, sensor_mm: f64, sensors_only: bool) -> Option<f64> {
+    use softskin_core::estimate::{Estimator, Measurement};
+    let l = softskin_replay::read_log(log).ok()?;
+    let seg = l.model.as_ref()?.to_segment().ok()?;
+    let settings = Settings {
+        sensor_noise: sensor_mm * 1e-3,
+        ..Settings::default()
+    };
+    let mut est = Estimator::new(seg, settings).ok()?;
+    let (mut misfit, mut n) = (0usize, 0usize);
+    for (k, t) in l.sensors.time_ns.iter().enumerate() {
+        let p = if sensors_only {
+            None
+        } else {
+            let i = l.pressures.time_ns.binary_search(t).ok()?;
+            Some(l.pressures.pressures[i].clone())
+        };
+        let m = Measurement {
+            lengths: &l.sensors.lengths[k],
+            valid: Some(&l.sensors.valid[k]),
+            pressures: p.as_deref(),
+        };
+        if let Ok(e) = est.estimate(&m) {
+            n += 1;
+            misfit += usize::from(!e.consistency.fits);
+        }
+    }
+    (n > 0).then(|| misfit as f64 / n as f64)
+}
+
 /// The mean NEES of a replay's estimates against the log's truth, over the
 /// free state components (a pinned one has zero variance), divided by their
 /// number: about 1 when the covariance is honest; `None` without truth.
@@ -350,8 +384,8 @@ fn main() {
     let tuning = tuning();
     let dir = std::env::temp_dir().join(format!("softskin-matrix-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks | calibrated estimate | calibrated / prediction | failed ticks | NEES / dim, defaults | NEES / dim, calibrated |");
-    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    println!("| preset | protocol | sensor noise | case | prediction eq. 20 | estimate eq. 20 | estimate / prediction | failed ticks | calibrated estimate | calibrated / prediction | failed ticks | NEES / dim, defaults | NEES / dim, calibrated | ticks \"model does not fit\", defaults |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     for preset in ["parallel-dragonskin10", "twisting-dragonskin10"] {
         for protocol in [Protocol::Sweep, Protocol::Spiral] {
             for sensor_mm in [0.1, 0.03] {
@@ -368,6 +402,11 @@ fn main() {
                         cell(&tuning, &dir, preset, protocol, sensor_mm, case, false);
                     let (cal, _, cal_failed, _) =
                         cell(&tuning, &dir, preset, protocol, sensor_mm, case, true);
+                    let input = dir.join(format!("{}.mcap", tag(preset, protocol, sensor_mm, case)));
+                    let damaged = input.with_extension("damaged.mcap");
+                    let input = if damaged.exists() { damaged } else { input };
+                    let misfit = misfit_fraction(&input, sensor_mm, matches!(case, Case::SensorsOnly))
+                        .map_or("-".to_string(), |v| format!("{:.0} %", v * 100.0));
                     let nees = |calibrated| {
                         mean_nees(&replayed(
                             &dir, preset, protocol, sensor_mm, case, calibrated,
@@ -379,7 +418,7 @@ fn main() {
                         _ => "-".into(),
                     };
                     println!(
-                        "| {preset} | {} | {sensor_mm} mm | {} | {} | {} | {} | {failed}/{n} | {} | {} | {cal_failed}/{n} | {} | {} |",
+                        "| {preset} | {} | {sensor_mm} mm | {} | {} | {} | {} | {failed}/{n} | {} | {} | {cal_failed}/{n} | {} | {} | {misfit} |",
                         protocol.name(),
                         case.name(),
                         pct(pred),

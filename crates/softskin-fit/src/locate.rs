@@ -2,6 +2,17 @@
 //! top cap's error split along the bending direction, across it, along the
 //! axis, and as a twist about the axis; by actuator and pressure band; and
 //! per sensor.
+//!
+//! The words state a pattern only where it stands out of the markers'
+//! noise (issue 15): under noise alone each part's RMS is about
+//! `sigma_m / sqrt(k)` (`sigma_m` the marker noise per coordinate, `k` the
+//! markers seen), and `n` samples' mean square is `chi2_n / n` of that; a
+//! part is named only when its mean square exceeds the noise's by the
+//! one-sided 99.99 % point (`1 + 3.72 sqrt(2 / n)`, the normal
+//! approximation; four parts are tested).
+//! A trend over the pressure bands, or an actuator with the largest error,
+//! is stated only when the difference exceeds three standard errors of the
+//! groups' means.
 
 use crate::dataset::Dataset;
 use crate::predict::Prediction;
@@ -33,6 +44,9 @@ pub struct GroupError {
     pub mean_distance: f64,
     /// Samples in it.
     pub samples: usize,
+    /// Standard error of `mean_distance` (m).
+    #[serde(default)]
+    pub standard_error: f64,
 }
 
 /// Where the disagreement sits.
@@ -75,12 +89,23 @@ fn scale(a: [f64; 3], s: f64) -> [f64; 3] {
 #[derive(Default)]
 struct Acc {
     sum: f64,
+    sq: f64,
     n: usize,
 }
 impl Acc {
     fn add(&mut self, x: f64) {
         self.sum += x;
+        self.sq += x * x;
         self.n += 1;
+    }
+    /// The standard error of the mean of the values added.
+    fn standard_error(&self) -> f64 {
+        if self.n < 2 {
+            return f64::INFINITY;
+        }
+        let n = self.n as f64;
+        let var = ((self.sq - self.sum * self.sum / n) / (n - 1.0)).max(0.0);
+        (var / n).sqrt()
     }
     fn rms(&self) -> f64 {
         if self.n == 0 {
@@ -120,6 +145,11 @@ pub fn locate(
     let mut per_band: Vec<Acc> = (0..3).map(|_| Acc::default()).collect();
     let mut sensors: Vec<Acc> = (0..data.n_sensors()).map(|_| Acc::default()).collect();
     let mut rest_centre: Option<[f64; 3]> = None;
+    // markers seen per scored sample, for the noise level of the parts
+    let mut seen_markers = Acc::default();
+    // coordinates of noise in the "across" part per sample (1 bent, 2 when
+    // barely bent and the whole planar error counts as across)
+    let mut across_dof = 0.0;
     for (i, s) in data.samples.iter().enumerate() {
         let seen: Vec<usize> = (0..s.markers.len())
             .filter(|&m| s.markers[m].iter().all(|x| x.is_finite()))
@@ -141,6 +171,7 @@ pub fn locate(
             let rest = *rest_centre.get_or_insert(centre);
             if use_sample(i) {
                 total.add(dist);
+                seen_markers.add(k);
                 let g = data.active_actuator(i);
                 per_act[g.unwrap_or(n_act)].add(dist);
                 if let Some(a) = g {
@@ -180,9 +211,11 @@ pub fn locate(
                     let u = scale(u, 1.0 / norm(u));
                     along.add(dot(planar, u).powi(2));
                     across.add(dot(planar, cross(n, u)).powi(2));
+                    across_dof += 1.0;
                 } else {
                     // barely bent: no bending direction, the error is "across"
                     across.add(dot(planar, planar));
+                    across_dof += 2.0;
                 }
                 if seen.len() >= 3 {
                     let (mut tw, mut r) = (0.0, 0.0);
@@ -230,6 +263,7 @@ pub fn locate(
             },
             mean_distance: a.mean(),
             samples: a.n,
+            standard_error: a.standard_error(),
         })
         .collect();
     let per_band: Vec<GroupError> = per_band
@@ -240,15 +274,37 @@ pub fn locate(
             group: name.into(),
             mean_distance: a.mean(),
             samples: a.n,
+            standard_error: a.standard_error(),
         })
         .collect();
     let sensor_rms: Vec<f64> = sensors.iter().map(Acc::rms).collect();
+    // Each part's RMS under the marker noise alone, times the factor its
+    // mean square must pass to be named (one-sided 99.99 % of chi2_n / n,
+    // normal approximation: four parts are tested, the largest named).
+    let k = seen_markers.mean().max(1.0);
+    let noise = data.noise.marker / k.sqrt();
+    let limit = |acc: &Acc, dof_per_sample: f64| {
+        let n = acc.n.max(1) as f64;
+        noise * (dof_per_sample * (1.0 + 3.72 * (2.0 / (n * dof_per_sample)).sqrt())).sqrt()
+    };
+    let across_per = if across.n > 0 {
+        across_dof / across.n as f64
+    } else {
+        1.0
+    };
+    let limits = [
+        limit(&along, 1.0),
+        limit(&across, across_per),
+        limit(&axial, 1.0),
+        limit(&rim, 1.0),
+    ];
     let summary = words(
         total.mean(),
         &components,
         &per_actuator,
         &per_band,
         &sensor_rms,
+        &limits,
     );
     Location {
         mean_distance: total.mean(),
@@ -270,36 +326,54 @@ fn words(
     act: &[GroupError],
     band: &[GroupError],
     sensors: &[f64],
+    limits: &[f64; 4],
 ) -> String {
     let parts = [
-        ("along the bending direction", c.along),
-        ("across the bending direction", c.across),
-        ("along the axis", c.axial),
-        ("in twist about the axis", c.twist_at_rim),
+        ("along the bending direction", c.along, limits[0]),
+        ("across the bending direction", c.across, limits[1]),
+        ("along the axis", c.axial, limits[2]),
+        ("in twist about the axis", c.twist_at_rim, limits[3]),
     ];
-    let (name, v) = parts
-        .iter()
-        .fold(("", -1.0), |a, &(n, v)| if v > a.1 { (n, v) } else { a });
+    // the part furthest above its noise limit, if any is above
+    let (name, v, lim) = parts.iter().fold(("", -1.0, 1.0), |a, &(n, v, l)| {
+        if v / l > a.1 / a.2 {
+            (n, v, l)
+        } else {
+            a
+        }
+    });
     let total = parts.iter().map(|p| p.1 * p.1).sum::<f64>().sqrt();
-    let mut s = format!(
-        "mean tracked-point error {}; it concentrates {name} (RMS {} of {} over the parts",
-        mm(mean),
-        mm(v),
-        mm(total)
-    );
-    if name.starts_with("in twist") {
-        s.push_str(&format!(", {:.2} deg", c.twist.to_degrees()));
+    let mut s = format!("mean tracked-point error {}", mm(mean));
+    if v > lim {
+        s.push_str(&format!(
+            "; it concentrates {name} (RMS {} of {} over the parts",
+            mm(v),
+            mm(total)
+        ));
+        if name.starts_with("in twist") {
+            s.push_str(&format!(", {:.2} deg", c.twist.to_degrees()));
+        }
+        s.push(')');
+    } else {
+        s.push_str(&format!(
+            "; no part stands out of the marker noise (the largest, {name}, RMS {} within the {} the noise allows)",
+            mm(v),
+            mm(lim)
+        ));
     }
-    s.push(')');
+    let apart = |a: &GroupError, b: &GroupError| {
+        (a.mean_distance - b.mean_distance).abs()
+            > 3.0 * (a.standard_error.powi(2) + b.standard_error.powi(2)).sqrt()
+    };
     if band.len() >= 2 {
-        let lo = band.first().map_or(0.0, |b| b.mean_distance);
-        let hi = band.last().map_or(0.0, |b| b.mean_distance);
-        let trend = if hi > 1.5 * lo {
+        let (first, last) = (&band[0], &band[band.len() - 1]);
+        let (lo, hi) = (first.mean_distance, last.mean_distance);
+        let trend = if hi > 1.5 * lo && apart(first, last) {
             "grows with pressure"
-        } else if lo > 1.5 * hi {
+        } else if lo > 1.5 * hi && apart(first, last) {
             "falls with pressure"
         } else {
-            "is even over the pressure range"
+            "is even over the pressure range (within its noise)"
         };
         let list: Vec<String> = band
             .iter()
@@ -307,16 +381,23 @@ fn words(
             .collect();
         s.push_str(&format!("; it {trend} ({})", list.join(", ")));
     }
-    if let Some(worst) = act
+    let active: Vec<&GroupError> = act.iter().filter(|a| a.group != "rest").collect();
+    if let Some(worst) = active
         .iter()
-        .filter(|a| a.group != "rest")
         .max_by(|a, b| a.mean_distance.total_cmp(&b.mean_distance))
     {
-        s.push_str(&format!(
-            "; largest with actuator {} ({})",
-            worst.group,
-            mm(worst.mean_distance)
-        ));
+        // stated only when it stands out of the next largest
+        let next = active
+            .iter()
+            .filter(|a| a.group != worst.group)
+            .max_by(|a, b| a.mean_distance.total_cmp(&b.mean_distance));
+        if next.is_none_or(|n| apart(worst, n)) {
+            s.push_str(&format!(
+                "; largest with actuator {} ({})",
+                worst.group,
+                mm(worst.mean_distance)
+            ));
+        }
     }
     if !sensors.is_empty() {
         let rms = (sensors.iter().map(|x| x * x).sum::<f64>() / sensors.len() as f64).sqrt();

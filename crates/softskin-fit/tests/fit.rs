@@ -273,3 +273,73 @@ fn a_fit_pushed_out_of_range_stops_on_the_bound_and_says_so() {
         "{e}"
     );
 }
+
+/// Issue 15: on a null log (the model is the truth, the markers carry
+/// their 0.2 mm noise) the location states no pattern: no part
+/// "concentrates", no trend with pressure, no actuator singled out; the
+/// same log with a real 1 mm axial offset still names the axis.
+#[test]
+fn location_states_no_pattern_in_pure_noise() {
+    // a deterministic normal generator (xorshift64* and Box-Muller)
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut normal = move || {
+        let mut u = || {
+            state ^= state >> 12;
+            state ^= state << 25;
+            state ^= state >> 27;
+            ((state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    };
+    for name in ["parallel-dragonskin10", "twisting-dragonskin10"] {
+        let truth = softskin_model::load(name).unwrap();
+        let seg = truth.to_segment().unwrap();
+        for seed_round in 0..3 {
+            let mut data = data_of(&truth, 10, [0.0; 3]);
+            let sigma = data.noise.marker;
+            for s in data.samples.iter_mut() {
+                for m in s.markers.iter_mut() {
+                    for c in m.iter_mut() {
+                        *c += sigma * normal();
+                    }
+                }
+            }
+            let pred = predict(&seg, &data).unwrap();
+            let loc = locate(&pred, &data, None, seg.max_pressure());
+            for claim in [
+                "concentrates",
+                "grows with pressure",
+                "falls with pressure",
+                "largest with actuator",
+            ] {
+                assert!(
+                    !loc.summary.contains(claim),
+                    "{name} round {seed_round}: {claim:?} in pure noise: {}",
+                    loc.summary
+                );
+            }
+            assert!(
+                loc.summary.contains("no part stands out"),
+                "{}",
+                loc.summary
+            );
+        }
+        let mut data = data_of(&truth, 10, [0.0, 0.0, 1e-3]);
+        let sigma = data.noise.marker;
+        for s in data.samples.iter_mut() {
+            for m in s.markers.iter_mut() {
+                for c in m.iter_mut() {
+                    *c += sigma * normal();
+                }
+            }
+        }
+        let pred = predict(&seg, &data).unwrap();
+        let loc = locate(&pred, &data, None, seg.max_pressure());
+        assert!(
+            loc.summary.contains("concentrates along the axis"),
+            "{name}: {}",
+            loc.summary
+        );
+    }
+}

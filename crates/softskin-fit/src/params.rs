@@ -90,9 +90,11 @@ impl Param {
 
     /// The admissible range `[lower, upper]` of its value in `model`
     /// (physical limits, wide: E 1 kPa-100 MPa, interface 1 N/m-1 MN/m,
-    /// K_t 1e-7-1 N m^2, mass 0.1 g-10 kg, the Yeoh C2, C3 from -C1/2 to
-    /// 100 C1). A fit holds a parameter inside it and says when it ends on
-    /// an edge.
+    /// K_t 1e-7-1 N m^2, mass 0.1 g-10 kg, the Yeoh C2, C3 from -C1 to
+    /// 100 C1, C1 the host law's (or `E / 6`, the larger): a Dragon Skin
+    /// law's C2 is about -0.50 C1, and after `E` is fitted lower it fell
+    /// outside the former `-E / 12`; issue 15). A fit holds a parameter
+    /// inside it and says when it ends on an edge.
     pub fn bounds(&self, model: &ModelFile) -> Result<[f64; 2], FitError> {
         Ok(match self {
             Param::YoungsModulus => [1e3, 1e8],
@@ -100,8 +102,10 @@ impl Param {
             Param::TorsionalStiffness => [1e-7, 1.0],
             Param::Mass => [1e-4, 10.0],
             Param::YeohC2 | Param::YeohC3 => {
-                let c1 = self.linear_scale(model)?;
-                [-0.5 * c1, 100.0 * c1]
+                // relative to the C1 the host law has (not E / 6: after E
+                // is fitted, a law set before it keeps its own C1)
+                let c1 = yeoh_of(model)?[0].abs().max(self.linear_scale(model)?);
+                [-c1, 100.0 * c1]
             }
         })
     }

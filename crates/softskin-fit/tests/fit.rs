@@ -343,3 +343,23 @@ fn location_states_no_pattern_in_pure_noise() {
         );
     }
 }
+
+/// Issue 15: the stiffening candidate (Yeoh C2, C3) starts on every preset,
+/// also after the host modulus was fitted lower than the one its Yeoh law
+/// was set with (the range was `-E/12` from the current `E`, and a
+/// Dragon Skin law's C2, about -0.50 C1, fell outside it: "start value
+/// -16592.92 is outside its range [-16590.50, ...]").
+#[test]
+fn the_stiffening_candidate_starts_on_every_preset() {
+    for name in softskin_model::preset_names() {
+        let mut m = softskin_model::load(name).unwrap();
+        m.features.strain_stiffening = true;
+        let [c1, _, _] = softskin_fit::params::yeoh_of(&m).unwrap();
+        m.body.yeoh = Some([c1, -0.5001 * c1, 0.0]);
+        // E fitted 1 % lower afterwards
+        let e = Param::YoungsModulus.get(&m).unwrap();
+        Param::YoungsModulus.set(&mut m, 0.99 * e).unwrap();
+        let c = Coordinates::new(&m, &[Param::YeohC2, Param::YeohC3]);
+        assert!(c.is_ok(), "{name}: {:?}", c.err());
+    }
+}

@@ -383,6 +383,31 @@ pub struct Candidate {
     pub advice: Vec<String>,
     /// Why it could not be assessed, if it could not (e.g. no equilibrium).
     pub failure: Option<String>,
+    /// Why its fit is not plausible, if it is not: a fitted parameter that
+    /// ended on an edge of its physical range ([`Param::bounds`]); such a
+    /// candidate is reported and never named (issue 15).
+    ///
+    /// [`Param::bounds`]: crate::params::Param::bounds
+    #[serde(default)]
+    pub implausible: Option<String>,
+}
+
+/// Why a candidate's fit is not plausible: its fitted parameters on an
+/// edge of their ranges, named.
+fn implausible(a: &Assessment) -> Option<String> {
+    let edges: Vec<String> = a
+        .calibration
+        .fitted
+        .iter()
+        .filter(|f| f.at_bound)
+        .map(|f| {
+            format!(
+                "{} = {:.4e} {} on its range's edge",
+                f.name, f.value, f.units
+            )
+        })
+        .collect();
+    (!edges.is_empty()).then(|| edges.join(", "))
 }
 
 /// One row of the report: a model and how it does.
@@ -548,15 +573,18 @@ pub fn diagnose_with_progress(
             match r {
                 Ok(a) => {
                     let imp = current.score - a.score;
+                    let why = implausible(&a);
                     cands.push(Candidate {
                         effect: name,
                         improvement: imp,
                         held_out_error: a.held_out_error,
-                        significant: imp > settings.threshold,
+                        significant: imp > settings.threshold && why.is_none(),
                         advice: a.identifiability.advice.clone(),
                         failure: None,
+                        implausible: why.clone(),
                     });
-                    if best.is_none_or(|(_, b)| imp > b) {
+                    // an implausible fit is reported, never named
+                    if why.is_none() && best.is_none_or(|(_, b)| imp > b) {
                         best = Some((k, imp));
                     }
                     assessments.push(Some(a));
@@ -569,6 +597,7 @@ pub fn diagnose_with_progress(
                         significant: false,
                         advice: Vec::new(),
                         failure: Some(e.to_string()),
+                        implausible: None,
                     });
                     assessments.push(None);
                 }
@@ -597,9 +626,34 @@ pub fn diagnose_with_progress(
                 current = a;
             }
             _ => {
+                // the candidates that beat the threshold on a fit that is not
+                // plausible, said as such
+                let odd: Vec<String> = steps
+                    .last()
+                    .map(|st| {
+                        st.candidates
+                            .iter()
+                            .filter(|c| c.improvement > settings.threshold)
+                            .filter_map(|c| {
+                                c.implausible
+                                    .as_ref()
+                                    .map(|w| format!("{} ({w})", c.effect))
+                            })
+                            .collect()
+                    })
+                    .unwrap_or_default();
+                let odd = if odd.is_empty() {
+                    String::new()
+                } else {
+                    format!(
+                        "; not plausible: {} (a fit on a parameter's edge says the misfit is \
+                         of another kind, e.g. a sensor fault)",
+                        odd.join(", ")
+                    )
+                };
                 conclusion = format!(
                     "no effect of the catalog explains the rest (none improves the held-out score by more \
-                     than {:.0}); the rest: {}",
+                     than {:.0} with a plausible fit){odd}; the rest: {}",
                     settings.threshold, current.location.summary
                 );
                 break;
@@ -648,9 +702,12 @@ impl Diagnosis {
                 let c: Vec<String> = st
                     .candidates
                     .iter()
-                    .map(|c| match &c.failure {
-                        Some(f) => format!("{} failed ({f})", c.effect),
-                        None => format!("{} {:+.1}", c.effect, c.improvement),
+                    .map(|c| match (&c.failure, &c.implausible) {
+                        (Some(f), _) => format!("{} failed ({f})", c.effect),
+                        (None, Some(why)) => {
+                            format!("{} {:+.1}, not plausible ({why})", c.effect, c.improvement)
+                        }
+                        (None, None) => format!("{} {:+.1}", c.effect, c.improvement),
                     })
                     .collect();
                 s.push_str(&format!("      candidates: {}\n", c.join(", ")));

@@ -363,3 +363,70 @@ fn the_stiffening_candidate_starts_on_every_preset() {
         assert!(c.is_ok(), "{name}: {:?}", c.err());
     }
 }
+
+/// Issue 15: a stuck sensor seen from the paper's previous model made
+/// diagnose name `I` with interface stiffnesses at their 1e6 N/m edge. A
+/// candidate whose fit ends on a parameter's edge is reported as not
+/// plausible and never named: every named effect's fitted parameters lie
+/// inside their ranges, and the report says which candidates were not
+/// plausible.
+#[test]
+fn a_fit_on_a_parameters_edge_is_never_named() {
+    // the truth is the paper's previous model (C, G, F, I off) and the
+    // diagnosis starts from it: nothing physical is missing
+    let mut truth = softskin_model::load("parallel-dragonskin10").unwrap();
+    truth.features.compressibility = false;
+    truth.features.gravity = false;
+    truth.features.sensor_forces = false;
+    truth.features.interface = false;
+    let mut data = data_of(&truth, 8, [0.0; 3]);
+    // sensor 1 stuck from a third of the samples on
+    let n = data.samples.len();
+    let held = data.samples[n / 3].sensors[0];
+    for s in data.samples.iter_mut().skip(n / 3) {
+        s.sensors[0] = held;
+    }
+    let d = softskin_fit::diagnose::diagnose(&truth, &data, &Default::default()).unwrap();
+    for st in &d.steps {
+        if st.effect.is_some() {
+            for f in &st.fitted {
+                assert!(
+                    !f.at_bound,
+                    "{:?} named with {} on its edge",
+                    st.effect, f.name
+                );
+            }
+        }
+        for c in &st.candidates {
+            if c.implausible.is_some() {
+                assert!(!c.significant, "{c:?}");
+                assert!(
+                    !d.named.contains(&c.effect)
+                        || d.steps.iter().any(|s| s.effect.as_ref() == Some(&c.effect)
+                            && s.fitted.iter().all(|f| !f.at_bound)),
+                    "{c:?}"
+                );
+            }
+        }
+    }
+    // the interface effect fits the stuck sensor with a stiffness at 1e6
+    // N/m: reported, not named; nothing is named
+    assert!(d.named.is_empty(), "{:?}\n{}", d.named, d.to_text());
+    let i = d.steps[0]
+        .candidates
+        .iter()
+        .find(|c| c.effect == "I")
+        .expect("I tried");
+    assert!(
+        i.improvement > 25.0
+            && i.implausible
+                .as_deref()
+                .is_some_and(|w| w.contains("interface_stiffness")),
+        "{i:?}"
+    );
+    assert!(
+        d.conclusion.contains("not plausible: I"),
+        "{}",
+        d.conclusion
+    );
+}

@@ -402,11 +402,13 @@ fn main() {
                         cell(&tuning, &dir, preset, protocol, sensor_mm, case, false);
                     let (cal, _, cal_failed, _) =
                         cell(&tuning, &dir, preset, protocol, sensor_mm, case, true);
-                    let input = dir.join(format!("{}.mcap", tag(preset, protocol, sensor_mm, case)));
+                    let input =
+                        dir.join(format!("{}.mcap", tag(preset, protocol, sensor_mm, case)));
                     let damaged = input.with_extension("damaged.mcap");
                     let input = if damaged.exists() { damaged } else { input };
-                    let misfit = misfit_fraction(&input, sensor_mm, matches!(case, Case::SensorsOnly))
-                        .map_or("-".to_string(), |v| format!("{:.0} %", v * 100.0));
+                    let misfit =
+                        misfit_fraction(&input, sensor_mm, matches!(case, Case::SensorsOnly))
+                            .map_or("-".to_string(), |v| format!("{:.0} %", v * 100.0));
                     let nees = |calibrated| {
                         mean_nees(&replayed(
                             &dir, preset, protocol, sensor_mm, case, calibrated,

@@ -8,7 +8,7 @@ use crate::{out, CliError};
 use softskin_core::estimate::Settings;
 use softskin_model::{EstimatorFile, Format, ModelFile};
 use softskin_replay::estimator_calibration::{calibrate_estimator, CalibrationOptions};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `softskin calibrate`.
 #[derive(clap::Args, Debug)]
@@ -59,17 +59,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             }
         }
     };
-    let mut inputs: Vec<&Path> = vec![&args.log];
-    if let Some(m) = args.model.as_deref().map(Path::new) {
-        if m.is_file() {
-            inputs.push(m);
-        }
-    }
-    let overwrite = if args.force {
-        softskin_files::Overwrite::Replace
-    } else {
-        softskin_files::Overwrite::Refuse
-    };
+    let inputs = crate::diagnose::input_paths(&args.log, args.model.as_deref());
+    let overwrite = softskin_files::Overwrite::when(args.force);
     softskin_files::check_output(&args.output, &inputs, overwrite)
         .map_err(|e| CliError::Input(format!("--output {e}")))?;
     let mut base: Settings = model.estimator_settings();

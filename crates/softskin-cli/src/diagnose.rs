@@ -235,17 +235,8 @@ pub(crate) fn fit_error(e: FitError) -> CliError {
 /// log or the model file, nor each other, nor a device or a folder, and an
 /// existing one only with `--force` ([`softskin_files::check_output`]).
 fn check_outputs(args: &Args) -> Result<(), CliError> {
-    let mut inputs: Vec<&Path> = vec![&args.data.log];
-    if let Some(m) = args.data.model.as_deref().map(Path::new) {
-        if m.is_file() {
-            inputs.push(m);
-        }
-    }
-    let overwrite = if args.force {
-        softskin_files::Overwrite::Replace
-    } else {
-        softskin_files::Overwrite::Refuse
-    };
+    let inputs = input_paths(&args.data.log, args.data.model.as_deref());
+    let overwrite = softskin_files::Overwrite::when(args.force);
     let outputs = [
         ("--report", &args.report),
         ("--write-model", &args.write_model),
@@ -265,6 +256,18 @@ fn check_outputs(args: &Args) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// The files a run reads, which no output may be: the log, and the model
+/// when it is a file (not a preset name).
+pub(crate) fn input_paths<'a>(log: &'a Path, model: Option<&'a str>) -> Vec<&'a Path> {
+    let mut inputs: Vec<&Path> = vec![log];
+    if let Some(m) = model.map(Path::new) {
+        if m.is_file() {
+            inputs.push(m);
+        }
+    }
+    inputs
 }
 
 /// Writes `bytes` to `path` whole or not at all ([`softskin_files::write_atomic`]).

@@ -138,11 +138,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             compression: args.compression,
             ..WriterOptions::default()
         },
-        overwrite: if args.force {
-            Overwrite::Replace
-        } else {
-            Overwrite::Refuse
-        },
+        overwrite: Overwrite::when(args.force),
         ..ReplayOptions::default()
     };
     // the flags win over the model's [estimator] section (`ReplayOptions::

@@ -87,11 +87,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             compression: args.compression,
             chunk_size: 64 * 1024,
         },
-        overwrite: if args.force {
-            Overwrite::Replace
-        } else {
-            Overwrite::Refuse
-        },
+        overwrite: Overwrite::when(args.force),
     };
     let s = simulate(&model, &args.model, &opts, &args.output).map_err(input_error)?;
     let mut text = format!(

@@ -14,6 +14,17 @@ pub enum Overwrite {
     Replace,
 }
 
+impl Overwrite {
+    /// `Replace` when `force` (the CLI's `--force`), else `Refuse`.
+    pub fn when(force: bool) -> Self {
+        if force {
+            Overwrite::Replace
+        } else {
+            Overwrite::Refuse
+        }
+    }
+}
+
 /// The `kind` of a folder in [`FileError::NotRegular`] and
 /// [`FileError::InputNotFile`].
 pub const FOLDER: &str = "a folder";

@@ -761,7 +761,8 @@ impl Estimator {
             }
         }
         let t = lin.dz_dx;
-        let z_cov = map_covariance(&t, &cov);
+        let z_cov = t * cov * t.transpose();
+        let z_cov = 0.5 * (z_cov + z_cov.transpose());
         let ieq = equilibrium_jacobian(&lin);
         let e = Vector4::new(lin.z[0], lin.z[1], lin.z[2], lin.z[3]);
         let lu = ieq.lu();
@@ -1085,34 +1086,6 @@ fn square(x: f64) -> f64 {
     x * x
 }
 
-/// The covariance of `z` from that of `x`, `T C T^T`, with `T = dz/dx =
-/// [[A, B], [0, I]]` (`A = I - dg/dq`, `B = -dg/dp`; the pressures are
-/// their own `z`): the blocks `A Cqq A^T + A Cqp B^T + (A Cqp B^T)^T + B Cpp
-/// B^T`, `A Cqp + B Cpp` and `Cpp`, a third of the full product's work.
-fn map_covariance(
-    t: &SMatrix<f64, FULL, FULL>,
-    c: &SMatrix<f64, FULL, FULL>,
-) -> SMatrix<f64, FULL, FULL> {
-    const P: usize = FULL - 4;
-    let a = t.fixed_view::<4, 4>(0, 0);
-    let b = t.fixed_view::<4, P>(0, 4);
-    let cqq = c.fixed_view::<4, 4>(0, 0);
-    let cqp = c.fixed_view::<4, P>(0, 4);
-    let cpp = c.fixed_view::<P, P>(4, 4);
-    let acqp = a * cqp;
-    let ep = acqp + b * cpp;
-    let cross = acqp * b.transpose();
-    let ee = a * cqq * a.transpose() + cross + cross.transpose() + b * cpp * b.transpose();
-    let mut z = SMatrix::<f64, FULL, FULL>::zeros();
-    z.fixed_view_mut::<4, 4>(0, 0)
-        .copy_from(&(0.5 * (ee + ee.transpose())));
-    z.fixed_view_mut::<4, P>(0, 4).copy_from(&ep);
-    z.fixed_view_mut::<P, 4>(4, 0).copy_from(&ep.transpose());
-    z.fixed_view_mut::<P, P>(4, 4)
-        .copy_from(&(0.5 * (cpp + cpp.transpose())));
-    z
-}
-
 /// The Euclidean norm of the values.
 fn norm(v: impl Iterator<Item = f64>) -> f64 {
     libm::sqrt(v.map(|x| x * x).sum())
@@ -1299,34 +1272,4 @@ fn standardised(
         };
     }
     z
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// The blockwise `T C T^T` equals the full product for `T = [[A, B],
-    /// [0, I]]` and a symmetric `C`.
-    #[test]
-    fn the_blockwise_covariance_map_is_the_full_product() {
-        let mut t = SMatrix::<f64, FULL, FULL>::identity();
-        let mut c = SMatrix::<f64, FULL, FULL>::zeros();
-        for i in 0..FULL {
-            for j in 0..FULL {
-                let x = ((i * 7 + j * 3) % 11) as f64 / 11.0 - 0.4;
-                if i < 4 {
-                    t[(i, j)] = x;
-                }
-                c[(i, j)] = x + if i == j { 3.0 } else { 0.0 };
-            }
-        }
-        let c = c * c.transpose();
-        let full = t * c * t.transpose();
-        let fast = map_covariance(&t, &c);
-        assert!(
-            (full - fast).amax() <= 1e-12 * full.amax(),
-            "{}",
-            (full - fast).amax()
-        );
-    }
 }

@@ -274,6 +274,18 @@ fn a_fit_pushed_out_of_range_stops_on_the_bound_and_says_so() {
     );
 }
 
+/// `data`'s markers with their recorded noise added, drawn from `normal`.
+fn add_marker_noise(data: &mut Dataset, normal: &mut impl FnMut() -> f64) {
+    let sigma = data.noise.marker;
+    for s in data.samples.iter_mut() {
+        for m in s.markers.iter_mut() {
+            for c in m.iter_mut() {
+                *c += sigma * normal();
+            }
+        }
+    }
+}
+
 /// Issue 15: on a null log (the model is the truth, the markers carry
 /// their 0.2 mm noise) the location states no pattern: no part
 /// "concentrates", no trend with pressure, no actuator singled out; the
@@ -297,14 +309,7 @@ fn location_states_no_pattern_in_pure_noise() {
         let seg = truth.to_segment().unwrap();
         for seed_round in 0..3 {
             let mut data = data_of(&truth, 10, [0.0; 3]);
-            let sigma = data.noise.marker;
-            for s in data.samples.iter_mut() {
-                for m in s.markers.iter_mut() {
-                    for c in m.iter_mut() {
-                        *c += sigma * normal();
-                    }
-                }
-            }
+            add_marker_noise(&mut data, &mut normal);
             let pred = predict(&seg, &data).unwrap();
             let loc = locate(&pred, &data, None, seg.max_pressure());
             for claim in [
@@ -326,14 +331,7 @@ fn location_states_no_pattern_in_pure_noise() {
             );
         }
         let mut data = data_of(&truth, 10, [0.0, 0.0, 1e-3]);
-        let sigma = data.noise.marker;
-        for s in data.samples.iter_mut() {
-            for m in s.markers.iter_mut() {
-                for c in m.iter_mut() {
-                    *c += sigma * normal();
-                }
-            }
-        }
+        add_marker_noise(&mut data, &mut normal);
         let pred = predict(&seg, &data).unwrap();
         let loc = locate(&pred, &data, None, seg.max_pressure());
         assert!(

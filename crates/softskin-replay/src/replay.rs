@@ -148,28 +148,22 @@ impl ReplayOptions {
             Setting { value, source }
         }
         let four = |m: &Option<Vec<f64>>| m.as_ref().is_some_and(|m| m.len() == 4);
+        // a key of the section: overridden, in the model, the base's
+        macro_rules! key {
+            ($f:ident) => {
+                pick(
+                    s.$f,
+                    over.$f.is_some(),
+                    in_model(|e| e.$f.is_some()),
+                    base.$f,
+                    d.$f,
+                )
+            };
+        }
         let summary = EstimatorSummary {
-            sensor_noise: pick(
-                s.sensor_noise,
-                over.sensor_noise.is_some(),
-                in_model(|e| e.sensor_noise.is_some()),
-                base.sensor_noise,
-                d.sensor_noise,
-            ),
-            pressure_noise: pick(
-                s.pressure_noise,
-                over.pressure_noise.is_some(),
-                in_model(|e| e.pressure_noise.is_some()),
-                base.pressure_noise,
-                d.pressure_noise,
-            ),
-            pressure_walk: pick(
-                s.pressure_walk,
-                over.pressure_walk.is_some(),
-                in_model(|e| e.pressure_walk.is_some()),
-                base.pressure_walk,
-                d.pressure_walk,
-            ),
+            sensor_noise: key!(sensor_noise),
+            pressure_noise: key!(pressure_noise),
+            pressure_walk: key!(pressure_walk),
             model_error: pick(
                 s.model_error,
                 four(&over.model_error),
@@ -177,56 +171,14 @@ impl ReplayOptions {
                 base.model_error,
                 d.model_error,
             ),
-            model_error_ticks: pick(
-                s.model_error_ticks,
-                over.model_error_ticks.is_some(),
-                in_model(|e| e.model_error_ticks.is_some()),
-                base.model_error_ticks,
-                d.model_error_ticks,
-            ),
-            model_error_pressure: pick(
-                s.model_error_pressure,
-                over.model_error_pressure.is_some(),
-                in_model(|e| e.model_error_pressure.is_some()),
-                base.model_error_pressure,
-                d.model_error_pressure,
-            ),
+            model_error_ticks: key!(model_error_ticks),
+            model_error_pressure: key!(model_error_pressure),
             tracking: pick(s.tracking, false, false, base.tracking, d.tracking),
-            fault_window: pick(
-                s.fault_window,
-                over.fault_window.is_some(),
-                in_model(|e| e.fault_window.is_some()),
-                base.fault_window,
-                d.fault_window,
-            ),
-            fault_chi2: pick(
-                s.fault_chi2,
-                over.fault_chi2.is_some(),
-                in_model(|e| e.fault_chi2.is_some()),
-                base.fault_chi2,
-                d.fault_chi2,
-            ),
-            drift_chi2: pick(
-                s.drift_chi2,
-                over.drift_chi2.is_some(),
-                in_model(|e| e.drift_chi2.is_some()),
-                base.drift_chi2,
-                d.drift_chi2,
-            ),
-            readmit_chi2: pick(
-                s.readmit_chi2,
-                over.readmit_chi2.is_some(),
-                in_model(|e| e.readmit_chi2.is_some()),
-                base.readmit_chi2,
-                d.readmit_chi2,
-            ),
-            consistency_limit: pick(
-                s.consistency_limit,
-                over.consistency_limit.is_some(),
-                in_model(|e| e.consistency_limit.is_some()),
-                base.consistency_limit,
-                d.consistency_limit,
-            ),
+            fault_window: key!(fault_window),
+            fault_chi2: key!(fault_chi2),
+            drift_chi2: key!(drift_chi2),
+            readmit_chi2: key!(readmit_chi2),
+            consistency_limit: key!(consistency_limit),
         };
         (s, summary)
     }

@@ -622,11 +622,7 @@ impl Estimator {
                 if let Ok(jump) = self.solve(size, &wide, &memory, &lengths, &used0, x0, None, None)
                 {
                     if jump.report.final_cost < solved.report.final_cost {
-                        let mut r = jump.report;
-                        r.iterations += solved.report.iterations;
-                        r.evaluations += solved.report.evaluations;
-                        r.jacobian_evaluations += solved.report.jacobian_evaluations;
-                        r.accepted_steps += solved.report.accepted_steps;
+                        let r = counted_with(jump.report, &solved.report);
                         solved = Solved { report: r, ..jump };
                     }
                 }
@@ -690,11 +686,7 @@ impl Estimator {
                 Some(solved.lin.ev.paths),
                 None,
             )?;
-            let mut r = again.report;
-            r.iterations += solved.report.iterations;
-            r.evaluations += solved.report.evaluations;
-            r.jacobian_evaluations += solved.report.jacobian_evaluations;
-            r.accepted_steps += solved.report.accepted_steps;
+            let mut r = counted_with(again.report, &solved.report);
             r.initial_cost = solved.report.initial_cost;
             solved = Solved { report: r, ..again };
             self.health.faulty |= 1 << j;
@@ -1071,6 +1063,16 @@ fn widened(prior: &FullPrior, na: usize) -> FullPrior {
         wide.cov[(4 + i, 4 + i)] += 1.0;
     }
     wide
+}
+
+/// `later`'s report with `earlier`'s iterations and evaluations added (a
+/// tick solved twice reports its whole work).
+fn counted_with(mut later: Report, earlier: &Report) -> Report {
+    later.iterations += earlier.iterations;
+    later.evaluations += earlier.evaluations;
+    later.jacobian_evaluations += earlier.jacobian_evaluations;
+    later.accepted_steps += earlier.accepted_steps;
+    later
 }
 
 /// Actuator `i`'s threshold pressure (Pa; eq. 10's force polynomial at

@@ -32,10 +32,12 @@ fn main() {
         if only.as_deref().is_some_and(|o| (o == "known") != known) {
             continue;
         }
+        // under a profiler (`only` given), ten passes so the ticks dominate
+        let passes = if only.is_some() { 10 } else { 1 };
         let mut est = Estimator::new(seg, Settings::default()).expect("settings");
         let mut evals = 0;
         let t0 = std::time::Instant::now();
-        for (p, l) in &data {
+        for (p, l) in data.iter().cycle().take(passes * n) {
             let e = est
                 .estimate(&Measurement {
                     lengths: l,
@@ -45,11 +47,11 @@ fn main() {
                 .expect("tick");
             evals += e.report.evaluations;
         }
-        let dt = t0.elapsed().as_secs_f64() / n as f64;
+        let dt = t0.elapsed().as_secs_f64() / (passes * n) as f64;
         println!(
             "pressures known {known}: {:.1} us per tick, {:.2} evaluations",
             dt * 1e6,
-            evals as f64 / n as f64
+            evals as f64 / (passes * n) as f64
         );
     }
 }

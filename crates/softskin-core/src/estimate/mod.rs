@@ -128,7 +128,7 @@ impl Default for Settings {
                 // the gradient test cannot pass: the step test ends it
                 step_tolerance: 1e-10,
                 cost_change_tolerance: 1e-14,
-                min_predicted_decrease: 1e-10,
+                min_predicted_decrease: 1e-8,
                 cost_threshold: 1e-16,
                 initial_mu: 1e-8,
                 eager_jacobian: true,
@@ -330,7 +330,6 @@ struct Last {
     pressure_step: f64,
     /// `dq*/dp` at the estimate (per unit of scaled pressure).
     sensitivity: SMatrix<f64, 4, MAX_PATHS>,
-    paths: [PathState; MAX_PATHS],
     /// The final linearisation: the next tick's start is its MAP.
     lin: Linearised,
 }
@@ -341,11 +340,7 @@ struct Last {
 pub struct Estimator {
     segment: Segment,
     settings: Settings,
-    /// The solvers of the three sizes of tick ([`tick::FULL`]'s prefixes):
-    /// pressures measured (held), up to four unknown, up to eight.
-    solver_held: LevenbergMarquardt<4, { MAX_PATHS + 4 }>,
-    solver_four: LevenbergMarquardt<8, { MAX_PATHS + 8 }>,
-    solver_eight: LevenbergMarquardt<FULL, { MAX_PATHS + FULL }>,
+    solvers: Solvers,
     process: Process,
     /// The unknowns (and prior components) that are not held.
     free: [bool; FULL],
@@ -353,6 +348,33 @@ pub struct Estimator {
     last_public: Option<(State, Matrix4<f64>)>,
     memory: SensorMemory,
     health: Health,
+}
+
+/// The solvers of the three sizes of tick ([`tick::FULL`]'s prefixes):
+/// pressures measured (held), up to four unknown, up to eight.
+#[derive(Clone, Debug)]
+struct Solvers {
+    held: LevenbergMarquardt<4, { MAX_PATHS + 4 }>,
+    four: LevenbergMarquardt<8, { MAX_PATHS + 8 }>,
+    eight: LevenbergMarquardt<FULL, { MAX_PATHS + FULL }>,
+}
+
+/// What the solves of one tick share (borrowed from the estimator and the
+/// measurement, so that no solve copies the segment).
+#[derive(Clone, Copy)]
+struct TickInputs<'a> {
+    seg: &'a Segment,
+    /// The unknowns that are not held.
+    free: &'a [bool; FULL],
+    memory: &'a SensorMemory,
+    /// The sensors' lengths (m).
+    lengths: &'a [f64; MAX_PATHS],
+    /// The sensors in the solve.
+    used: &'a [bool; MAX_PATHS],
+    /// `1 / sigma_s` (1/m).
+    inv_sigma: f64,
+    rank_tolerance: f64,
+    mechanics: &'a mechanics::Settings,
 }
 
 /// A solve's outcome, in the full unknown.
@@ -431,9 +453,11 @@ impl Estimator {
             memory: segment.initial_memory(),
             segment,
             settings,
-            solver_held: LevenbergMarquardt::with_bounds(solver_settings, held),
-            solver_four: LevenbergMarquardt::with_bounds(solver_settings, four),
-            solver_eight: LevenbergMarquardt::with_bounds(solver_settings, eight),
+            solvers: Solvers {
+                held: LevenbergMarquardt::with_bounds(solver_settings, held),
+                four: LevenbergMarquardt::with_bounds(solver_settings, four),
+                eight: LevenbergMarquardt::with_bounds(solver_settings, eight),
+            },
             process,
             free,
             last: None,
@@ -473,7 +497,10 @@ impl Estimator {
     /// Estimates one tick; on success the estimate becomes the prior of the
     /// next tick and the sensor memory moves.
     pub fn estimate(&mut self, m: &Measurement) -> Result<Estimate, EstimateError> {
-        let seg = self.segment;
+        if !self.settings.tracking {
+            self.reset();
+        }
+        let seg = &self.segment;
         let n = seg.n_sensors();
         let na = seg.n_actuators();
         let pmax = seg.max_pressure();
@@ -503,19 +530,16 @@ impl Estimator {
         }
         let mut measured = [0.0; MAX_PATHS];
         if let Some(p) = m.pressures {
-            mechanics::check_pressures(&seg, p).map_err(EstimateError::Pressures)?;
+            mechanics::check_pressures(seg, p).map_err(EstimateError::Pressures)?;
             for i in 0..na {
                 measured[i] = p[i] / pmax;
             }
         }
         let measured = m.pressures.map(|_| &measured[..na]);
-        if !self.settings.tracking {
-            self.reset();
-        }
 
         // The prior: the filter's last posterior carried one tick on, or a
         // cold one.
-        let carried = self.last.map(|l| (l.z, l.z_covariance));
+        let carried = self.last.as_ref().map(|l| (l.z, l.z_covariance));
         // how far the pressures moved: measured, or the last tick's move
         let dp = match (&self.last, measured) {
             (Some(l), Some(p)) => norm((0..na).map(|i| p[i] - l.x[4 + i])),
@@ -562,7 +586,7 @@ impl Estimator {
                     // (below it the gradient in that pressure is zero, and
                     // a ramp that starts could never be followed).
                     for i in 0..na {
-                        if let Some(threshold) = threshold_pressure(&seg, i, &l.paths) {
+                        if let Some(threshold) = threshold_pressure(seg, i, &l.lin.ev.paths) {
                             let t = threshold / pmax * (1.0 + 1e-6);
                             if x[4 + i] < t && t <= 1.0 {
                                 x[4 + i] = t;
@@ -574,9 +598,9 @@ impl Estimator {
                 // starts the solve; with them unknown it would not: an
                 // actuator slack there has no gradient in its pressure, and
                 // the step's kinks cost more evaluations than it saves)
-                let lin = measured.is_some().then_some(l.lin);
+                let lin = measured.is_some().then_some(&l.lin);
                 if x.iter().all(|v| v.is_finite()) && x[2] > 1e-3 {
-                    Some((x, Some(l.paths), lin))
+                    Some((x, Some(&l.lin.ev.paths), lin))
                 } else {
                     None
                 }
@@ -591,22 +615,30 @@ impl Estimator {
             }
             u
         };
+        let inputs = TickInputs {
+            seg,
+            free: &self.free,
+            memory: &memory,
+            lengths: &lengths,
+            used: &used0,
+            inv_sigma: 1.0 / self.settings.sensor_noise,
+            rank_tolerance: self.settings.rank_tolerance,
+            mechanics: &self.settings.mechanics,
+        };
+        let solvers = &mut self.solvers;
         let mut solved = match start {
-            Some((x0, guess, lin)) => self
-                .solve(size, &prior, &memory, &lengths, &used0, x0, guess, lin)
+            Some((x0, guess, lin)) => solvers
+                .solve(size, &inputs, &prior, x0, guess, lin)
                 .or_else(|_| {
-                    let x0 = self.cold_start(&prior.mean, &memory, measured.is_some());
-                    self.solve(size, &prior, &memory, &lengths, &used0, x0, None, None)
+                    let x0 = cold_start(&inputs, &prior.mean, measured.is_some());
+                    solvers.solve(size, &inputs, &prior, x0, None, None)
                 })
-                .or_else(|e| {
-                    self.last_resort(e, size, &prior, &memory, &lengths, &used0, measured)
-                })?,
+                .or_else(|e| last_resort(solvers, e, size, &inputs, &prior, measured))?,
             None => {
-                let x0 = self.cold_start(&prior.mean, &memory, measured.is_some());
-                self.solve(size, &prior, &memory, &lengths, &used0, x0, None, None)
-                    .or_else(|e| {
-                        self.last_resort(e, size, &prior, &memory, &lengths, &used0, measured)
-                    })?
+                let x0 = cold_start(&inputs, &prior.mean, measured.is_some());
+                solvers
+                    .solve(size, &inputs, &prior, x0, None, None)
+                    .or_else(|e| last_resort(solvers, e, size, &inputs, &prior, measured))?
             }
         };
         // Unknown pressures can jump (a command stepping from one actuator
@@ -618,9 +650,8 @@ impl Estimator {
             let misfit = 2.0 * solved.report.final_cost > JUMP_MISFIT * rows;
             if misfit {
                 let wide = widened(&prior, na);
-                let x0 = self.cold_start(&prior.mean, &memory, false);
-                if let Ok(jump) = self.solve(size, &wide, &memory, &lengths, &used0, x0, None, None)
-                {
+                let x0 = cold_start(&inputs, &prior.mean, false);
+                if let Ok(jump) = solvers.solve(size, &inputs, &wide, x0, None, None) {
                     if jump.report.final_cost < solved.report.final_cost {
                         let r = counted_with(jump.report, &solved.report);
                         solved = Solved { report: r, ..jump };
@@ -633,7 +664,7 @@ impl Estimator {
         // The innovation tests; a newly faulty sensor: solve again without it.
         let mut cov = self.covariance_of(&solved);
         let mut z = standardised(
-            &seg,
+            seg,
             &solved,
             &cov,
             &lengths,
@@ -676,16 +707,13 @@ impl Estimator {
                 extra: prior.extra,
             };
             let x0 = solved.x;
-            let again = self.solve(
-                size,
-                &cold,
-                &memory,
-                &lengths,
-                &used,
-                x0,
-                Some(solved.lin.ev.paths),
-                None,
-            )?;
+            let inputs = TickInputs {
+                used: &used,
+                ..inputs
+            };
+            let again =
+                self.solvers
+                    .solve(size, &inputs, &cold, x0, Some(&solved.lin.ev.paths), None)?;
             let mut r = counted_with(again.report, &solved.report);
             r.initial_cost = solved.report.initial_cost;
             solved = Solved { report: r, ..again };
@@ -693,7 +721,7 @@ impl Estimator {
             self.health.clear(j);
             cov = self.covariance_of(&solved);
             z = standardised(
-                &seg,
+                seg,
                 &solved,
                 &cov,
                 &lengths,
@@ -736,7 +764,7 @@ impl Estimator {
         };
 
         // The posterior.
-        let lin = solved.lin;
+        let lin = &solved.lin;
         let x = solved.x;
         let (state, p_est) = unpack(&x, na, pmax);
         let mut covariance = cov.fixed_view::<4, 4>(0, 0).into_owned();
@@ -752,10 +780,10 @@ impl Estimator {
                 covariance.column_mut(a).fill(0.0);
             }
         }
-        let t = lin.dz_dx;
-        let z_cov = t * cov * t.transpose();
+        let t = &lin.dz_dx;
+        let z_cov = prior::congruence(t, &cov);
         let z_cov = 0.5 * (z_cov + z_cov.transpose());
-        let ieq = equilibrium_jacobian(&lin);
+        let ieq = equilibrium_jacobian(lin);
         let e = Vector4::new(lin.z[0], lin.z[1], lin.z[2], lin.z[3]);
         let lu = ieq.lu();
         let mut sensitivity = SMatrix::<f64, 4, MAX_PATHS>::zeros();
@@ -845,17 +873,17 @@ impl Estimator {
         };
         let mut de_dp = SMatrix::<f64, 4, MAX_PATHS>::zeros();
         de_dp.copy_from(&t.fixed_view::<4, MAX_PATHS>(0, 4));
+        let z_last = lin.z;
         self.last = Some(Last {
-            lin,
+            lin: solved.lin,
             de_dp,
             pressure_step,
             state,
             covariance,
             x,
-            z: lin.z,
+            z: z_last,
             z_covariance: z_cov,
             sensitivity,
-            paths: lin.ev.paths,
         });
         self.last_public = Some((state, covariance));
         Ok(Estimate {
@@ -881,106 +909,6 @@ impl Estimator {
             report: solved.report,
             memory: mem,
         })
-    }
-
-    /// A cold start: the prior's pressures (a measured pressure is its
-    /// measurement; an unknown one starts at its actuator's threshold, see
-    /// [`threshold_pressure`]) and the model's equilibrium under them (the
-    /// straight state if it has none).
-    fn cold_start(
-        &self,
-        mean: &SVector<f64, FULL>,
-        memory: &SensorMemory,
-        measured: bool,
-    ) -> SVector<f64, FULL> {
-        let seg = &self.segment;
-        let na = seg.n_actuators();
-        let pmax = seg.max_pressure();
-        let mut x = SVector::<f64, FULL>::zeros();
-        let mut p = [0.0; MAX_PATHS];
-        for i in 0..na {
-            x[4 + i] = mean[4 + i].clamp(0.0, 1.0);
-            p[i] = x[4 + i] * pmax;
-        }
-        let eq = mechanics::solve(seg, &p[..na], memory, None, &self.settings.mechanics).ok();
-        let q = eq
-            .map(|e| e.state)
-            .filter(|q| q.is_finite())
-            .unwrap_or(State::STRAIGHT);
-        if let (false, Some(eq)) = (measured, eq) {
-            for i in 0..na {
-                if let Some(t) = threshold_pressure(seg, i, &eq.paths) {
-                    let t = t / pmax * (1.0 + 1e-6);
-                    if x[4 + i] < t && t <= 1.0 {
-                        x[4 + i] = t;
-                    }
-                }
-            }
-        }
-        x[0] = q.kx;
-        x[1] = q.ky;
-        x[2] = q.lambda;
-        x[3] = q.alpha_max;
-        x
-    }
-
-    /// One MAP solve from `x0` over the first `size` components of the
-    /// full unknown (the rest held at `x0`'s values).
-    #[allow(clippy::too_many_arguments)]
-    fn solve(
-        &mut self,
-        size: usize,
-        prior: &FullPrior,
-        memory: &SensorMemory,
-        lengths: &[f64; MAX_PATHS],
-        used: &[bool; MAX_PATHS],
-        x0: SVector<f64, FULL>,
-        guess: Option<[PathState; MAX_PATHS]>,
-        start: Option<Linearised>,
-    ) -> Result<Solved, EstimateError> {
-        let inv_sigma = 1.0 / self.settings.sensor_noise;
-        let (seg, free) = (&self.segment, &self.free);
-        let tol = self.settings.rank_tolerance;
-        let args = (
-            seg, free, prior, memory, lengths, used, inv_sigma, tol, x0, guess, start,
-        );
-        match size {
-            4 => solve_tick(&mut self.solver_held, args),
-            8 => solve_tick(&mut self.solver_four, args),
-            _ => solve_tick(&mut self.solver_eight, args),
-        }
-    }
-
-    /// With the pressures unknown, the solves a tick tries when the warm and
-    /// cold starts fail (`e`, else returned): the cold start under the
-    /// jump hypothesis ([`widened`]), then from mid-range pressures (a
-    /// kink's other basin).
-    #[allow(clippy::too_many_arguments)]
-    fn last_resort(
-        &mut self,
-        e: EstimateError,
-        size: usize,
-        prior: &FullPrior,
-        memory: &SensorMemory,
-        lengths: &[f64; MAX_PATHS],
-        used: &[bool; MAX_PATHS],
-        measured: Option<&[f64]>,
-    ) -> Result<Solved, EstimateError> {
-        if measured.is_some() {
-            return Err(e);
-        }
-        let na = self.segment.n_actuators();
-        let wide = widened(prior, na);
-        let x0 = self.cold_start(&prior.mean, memory, false);
-        self.solve(size, &wide, memory, lengths, used, x0, None, None)
-            .or_else(|_| {
-                let mut mid = prior.mean;
-                for i in 0..na {
-                    mid[4 + i] = 0.5;
-                }
-                let x0 = self.cold_start(&mid, memory, false);
-                self.solve(size, &wide, memory, lengths, used, x0, None, None)
-            })
     }
 
     /// The covariance of the full unknown after `s`: the solved
@@ -1097,25 +1025,116 @@ fn norm(v: impl Iterator<Item = f64>) -> f64 {
 /// prior, the sensors' memory, the lengths, the sensors used, `1/sigma_s`,
 /// the rank tolerance, the start, the interface splits' guess and the last
 /// tick's linearisation (whose MAP starts the solve).
-type TickArgs<'a> = (
-    &'a Segment,
-    &'a [bool; FULL],
-    &'a FullPrior,
-    &'a SensorMemory,
-    &'a [f64; MAX_PATHS],
-    &'a [bool; MAX_PATHS],
-    f64,
-    f64,
-    SVector<f64, FULL>,
-    Option<[PathState; MAX_PATHS]>,
-    Option<Linearised>,
-);
+/// A cold start: the prior's pressures (a measured pressure is its
+/// measurement; an unknown one starts at its actuator's threshold, see
+/// [`threshold_pressure`]) and the model's equilibrium under them (the
+/// straight state if it has none).
+fn cold_start(
+    inputs: &TickInputs,
+    mean: &SVector<f64, FULL>,
+    measured: bool,
+) -> SVector<f64, FULL> {
+    let seg = inputs.seg;
+    let na = seg.n_actuators();
+    let pmax = seg.max_pressure();
+    let mut x = SVector::<f64, FULL>::zeros();
+    let mut p = [0.0; MAX_PATHS];
+    for i in 0..na {
+        x[4 + i] = mean[4 + i].clamp(0.0, 1.0);
+        p[i] = x[4 + i] * pmax;
+    }
+    let eq = mechanics::solve(seg, &p[..na], inputs.memory, None, inputs.mechanics).ok();
+    let q = eq
+        .map(|e| e.state)
+        .filter(|q| q.is_finite())
+        .unwrap_or(State::STRAIGHT);
+    if let (false, Some(eq)) = (measured, eq) {
+        for i in 0..na {
+            if let Some(t) = threshold_pressure(seg, i, &eq.paths) {
+                let t = t / pmax * (1.0 + 1e-6);
+                if x[4 + i] < t && t <= 1.0 {
+                    x[4 + i] = t;
+                }
+            }
+        }
+    }
+    x[0] = q.kx;
+    x[1] = q.ky;
+    x[2] = q.lambda;
+    x[3] = q.alpha_max;
+    x
+}
+
+impl Solvers {
+    /// One MAP solve from `x0` over the first `size` components of the
+    /// full unknown (the rest held at `x0`'s values), the interface splits
+    /// started from `guess` and the solve from `start`'s MAP.
+    fn solve(
+        &mut self,
+        size: usize,
+        inputs: &TickInputs,
+        prior: &FullPrior,
+        x0: SVector<f64, FULL>,
+        guess: Option<&[PathState; MAX_PATHS]>,
+        start: Option<&Linearised>,
+    ) -> Result<Solved, EstimateError> {
+        match size {
+            4 => solve_tick(&mut self.held, inputs, prior, x0, guess, start),
+            8 => solve_tick(&mut self.four, inputs, prior, x0, guess, start),
+            _ => solve_tick(&mut self.eight, inputs, prior, x0, guess, start),
+        }
+    }
+}
+
+/// With the pressures unknown, the solves a tick tries when the warm and
+/// cold starts fail (`e`, else returned): the cold start under the
+/// jump hypothesis ([`widened`]), then from mid-range pressures (a
+/// kink's other basin).
+fn last_resort(
+    solvers: &mut Solvers,
+    e: EstimateError,
+    size: usize,
+    inputs: &TickInputs,
+    prior: &FullPrior,
+    measured: Option<&[f64]>,
+) -> Result<Solved, EstimateError> {
+    if measured.is_some() {
+        return Err(e);
+    }
+    let na = inputs.seg.n_actuators();
+    let wide = widened(prior, na);
+    let x0 = cold_start(inputs, &prior.mean, false);
+    solvers
+        .solve(size, inputs, &wide, x0, None, None)
+        .or_else(|_| {
+            let mut mid = prior.mean;
+            for i in 0..na {
+                mid[4 + i] = 0.5;
+            }
+            let x0 = cold_start(inputs, &mid, false);
+            solvers.solve(size, inputs, &wide, x0, None, None)
+        })
+}
 
 /// One MAP solve over the first `N` components of the full unknown.
 fn solve_tick<const N: usize, const R: usize>(
     solver: &mut LevenbergMarquardt<N, R>,
-    (seg, free, prior, memory, lengths, used, inv_sigma, rank_tolerance, x0, guess, start): TickArgs,
+    inputs: &TickInputs,
+    prior: &FullPrior,
+    x0: SVector<f64, FULL>,
+    guess: Option<&[PathState; MAX_PATHS]>,
+    start: Option<&Linearised>,
 ) -> Result<Solved, EstimateError> {
+    let TickInputs {
+        seg,
+        free,
+        memory,
+        lengths,
+        used,
+        inv_sigma,
+        rank_tolerance,
+        ..
+    } = *inputs;
     let not_converged = |report: Report, x: &SVector<f64, FULL>| EstimateError::NotConverged {
         report,
         last: State::new(x[0], x[1], x[2], x[3]),
@@ -1123,10 +1142,19 @@ fn solve_tick<const N: usize, const R: usize>(
     let cut = prior::Prior::<N>::new(&prior.mean, &prior.cov, free, prior.extra.as_ref()).ok_or(
         EstimateError::Settings("model_error: prior not positive definite"),
     )?;
-    let mut tick = Tick::<N>::new(seg, memory, *lengths, *used, inv_sigma, &cut, x0, guess);
+    let mut tick = Tick::<N>::new(
+        seg,
+        memory,
+        *lengths,
+        *used,
+        inv_sigma,
+        &cut,
+        x0,
+        guess.copied(),
+    );
     let mut x = SVector::<f64, N>::zeros();
     x.copy_from(&x0.rows(0, N));
-    if let Some(xs) = start.and_then(|l| linear_start(seg, &l, &x0, lengths, used, inv_sigma, &cut))
+    if let Some(xs) = start.and_then(|l| linear_start(seg, l, &x0, lengths, used, inv_sigma, &cut))
     {
         for i in 0..N {
             // an unknown pressure the start raised to its threshold stays

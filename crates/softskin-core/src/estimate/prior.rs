@@ -184,3 +184,76 @@ pub(super) fn next(
     }
     (mean, cov)
 }
+
+/// `T C T^T` for the posterior's map to `z`, `T = [[A, B], [0, I]]` (the
+/// pressure rows are the identity), equal bit for bit to the dense product:
+/// the rows of `T C` past the fourth are `C`'s and the columns of
+/// `(T C) T^T` past the fourth are `T C`'s (the dense sums add only exact
+/// zeros to them when `C` is finite), and the rest are the same sums in the
+/// same order. About a third of the dense product's work; the dense product
+/// where `T` or `C` is not of that form.
+pub(super) fn congruence(
+    t: &SMatrix<f64, FULL, FULL>,
+    c: &SMatrix<f64, FULL, FULL>,
+) -> SMatrix<f64, FULL, FULL> {
+    // (column-major: column k's rows past the fourth are e_k's)
+    let mut identity_below = true;
+    for (k, column) in t.as_slice().chunks_exact(FULL).enumerate() {
+        for (i, &v) in column[4..].iter().enumerate() {
+            identity_below &= v == if i + 4 == k { 1.0 } else { 0.0 };
+        }
+    }
+    // (a sum that is finite: every entry is; one that overflows only costs
+    // the dense product)
+    let finite = c.as_slice().iter().fold(0.0, |a, v| a + v).is_finite();
+    if !identity_below || !finite {
+        return t * c * t.transpose();
+    }
+    let top: SMatrix<f64, 4, FULL> = t.fixed_rows::<4>(0).into_owned();
+    let mut m = *c;
+    m.fixed_rows_mut::<4>(0).copy_from(&(top * c));
+    let left: SMatrix<f64, FULL, 4> = m * top.transpose();
+    m.fixed_columns_mut::<4>(0).copy_from(&left);
+    m
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A pseudo-random matrix with the posterior map's zero pattern
+    /// (identity pressure rows, `na` actuator columns) and a covariance.
+    fn sample(seed: u64, na: usize) -> (SMatrix<f64, FULL, FULL>, SMatrix<f64, FULL, FULL>) {
+        let mut s = seed;
+        let mut next = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        };
+        let mut t = SMatrix::<f64, FULL, FULL>::zeros();
+        for i in 0..4 {
+            for k in 0..4 + na {
+                t[(i, k)] = next() * 10f64.powi((k as i32 % 5) - 2);
+            }
+        }
+        for i in 4..FULL {
+            t[(i, i)] = 1.0;
+        }
+        let mut a = SMatrix::<f64, FULL, FULL>::zeros();
+        a.iter_mut().for_each(|v| *v = next());
+        (t, a * a.transpose())
+    }
+
+    #[test]
+    fn the_sparse_congruence_equals_the_dense_product_bit_for_bit() {
+        for seed in 0..200 {
+            let (t, c) = sample(seed, (seed % 9) as usize);
+            let dense = t * c * t.transpose();
+            let sparse = congruence(&t, &c);
+            for (a, b) in dense.iter().zip(sparse.iter()) {
+                assert_eq!(a.to_bits(), b.to_bits(), "seed {seed}: {a} against {b}");
+            }
+        }
+    }
+}

@@ -23,7 +23,7 @@ use super::prior::Prior;
 use crate::resultant::{evaluate_guided, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
-use crate::solver::LeastSquaresProblem;
+use crate::solver::{Kinks, LeastSquaresProblem};
 use crate::state::State;
 use nalgebra::{Matrix4, SMatrix, SVector};
 
@@ -131,7 +131,7 @@ pub(super) struct Tick<'a, const N: usize> {
     /// The last evaluation made with its Jacobian.
     pub last: Option<Linearised>,
     /// The actuators' kink data of the last evaluations with their Jacobian.
-    kinks: [Option<Kinks<N>>; KINK_MEMORY],
+    kinks: [Option<KinkMap<N>>; KINK_MEMORY],
     kinks_next: usize,
     /// Evaluations made for the kink data alone (counted in the report).
     pub extra_evaluations: u32,
@@ -201,7 +201,7 @@ const KINK_MEMORY: usize = 4;
 /// clamp at zero force) at a point: `c_k = F_poly(P_k, l_x)` (N; > 0 taut),
 /// and its gradient in `x` (N per unit of `x`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-struct Kinks<const N: usize> {
+struct KinkMap<const N: usize> {
     x: SVector<f64, N>,
     c: [f64; MAX_PATHS],
     grad: [[f64; N]; MAX_PATHS],
@@ -209,14 +209,14 @@ struct Kinks<const N: usize> {
     active: u8,
 }
 
-impl<const N: usize> Kinks<N> {
+impl<const N: usize> KinkMap<N> {
     /// The kink data at `lin` (the point `x` of the tick's unknowns):
     /// `dc/dx = dF/dl_x dl_x/dx + dF/dP dP/dx`, with `dF/dP = c1 + c3 l_x`
     /// (eq. 10).
     fn of(seg: &Segment, x: &SVector<f64, N>, lin: &Linearised) -> Self {
         let pmax = seg.max_pressure();
         let interface = seg.features().interface;
-        let mut k = Kinks {
+        let mut k = KinkMap {
             x: *x,
             c: [0.0; MAX_PATHS],
             grad: [[0.0; N]; MAX_PATHS],
@@ -294,45 +294,47 @@ impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
                     jac[(MAX_PATHS + a, c)] = dp[(a, c)];
                 }
             }
-            self.kinks[self.kinks_next % KINK_MEMORY] = Some(Kinks::of(seg, x, &lin));
+            self.kinks[self.kinks_next % KINK_MEMORY] = Some(KinkMap::of(seg, x, &lin));
             self.kinks_next = self.kinks_next.wrapping_add(1);
             self.last = Some(lin);
         }
         true
     }
 
-    /// The first pressurised actuator that is taut at one of `x` and
-    /// `candidate` and slack at the other: its kink `F_poly(P, l_x) = 0`
-    /// linearised at `x`.
-    fn kink(
-        &mut self,
-        x: &SVector<f64, N>,
-        candidate: &SVector<f64, N>,
-    ) -> Option<(f64, SVector<f64, N>)> {
-        let find = |kinks: &[Option<Kinks<N>>; KINK_MEMORY], at: &SVector<f64, N>| {
+    /// The pressurised actuators that are taut at one of `x` and
+    /// `candidate` and slack at the other (or that `x` sits on the edge
+    /// of): their kinks `F_poly(P, l_x) = 0` linearised at `x`.
+    fn kinks(&mut self, x: &SVector<f64, N>, candidate: &SVector<f64, N>) -> Kinks<N> {
+        let mut out = Kinks::NONE;
+        let find = |kinks: &[Option<KinkMap<N>>; KINK_MEMORY], at: &SVector<f64, N>| {
             kinks.iter().flatten().find(|k| k.x == *at).copied()
         };
-        let cand = find(&self.kinks, candidate)?;
+        let Some(cand) = find(&self.kinks, candidate) else {
+            return out;
+        };
         let at_x = match find(&self.kinks, x) {
             Some(k) => k,
             None => {
                 // (not kept: evaluate it again, and say so in the report)
                 let xf = self.full(x);
-                let ev = self.evaluation(&xf, true)?;
+                let Some(ev) = self.evaluation(&xf, true) else {
+                    return out;
+                };
                 self.extra_evaluations += 1;
-                Kinks::of(self.seg, x, &linearise(self.seg, &xf, &ev))
+                KinkMap::of(self.seg, x, &linearise(self.seg, &xf, &ev))
             }
         };
         // crossing: the sides differ, or x sits on the kink compared with
         // how far the step moves across it
-        (0..self.seg.n_paths())
-            .find(|&p| {
-                let (cx, cc) = (at_x.c[p], cand.c[p]);
-                at_x.active & cand.active & (1 << p) != 0
-                    && ((cx > 0.0) != (cc > 0.0) || cx.abs() <= 1e-3 * (cc - cx).abs())
-            })
-            .map(|p| (at_x.c[p], SVector::<f64, N>::from(at_x.grad[p])))
-            .filter(|(_, g)| g.iter().any(|v| *v != 0.0))
+        for p in 0..self.seg.n_paths() {
+            let (cx, cc) = (at_x.c[p], cand.c[p]);
+            if at_x.active & cand.active & (1 << p) != 0
+                && ((cx > 0.0) != (cc > 0.0) || cx.abs() <= 1e-3 * (cc - cx).abs())
+            {
+                out.push(cx, SVector::<f64, N>::from(at_x.grad[p]));
+            }
+        }
+        out
     }
 }
 

@@ -47,10 +47,17 @@ pub fn symmetric_eigen<const N: usize>(
                     continue;
                 }
                 let tau = (m[(q, q)] - m[(p, p)]) / (2.0 * apq);
-                let t = if tau >= 0.0 {
-                    1.0 / (tau + libm::hypot(1.0, tau))
+                // sqrt(1 + tau^2) (hypot's overflow guard only where tau^2
+                // could overflow: libm's hypot costs most of a rotation)
+                let r = if tau.abs() < 1e150 {
+                    libm::sqrt(1.0 + tau * tau)
                 } else {
-                    -1.0 / (-tau + libm::hypot(1.0, tau))
+                    tau.abs()
+                };
+                let t = if tau >= 0.0 {
+                    1.0 / (tau + r)
+                } else {
+                    -1.0 / (-tau + r)
                 };
                 let c = 1.0 / libm::sqrt(1.0 + t * t);
                 let s = t * c;

@@ -4,13 +4,17 @@
 
 use super::bounds::Bounds;
 use super::covariance::{self, CovarianceAnalysis};
-use super::problem::LeastSquaresProblem;
+use super::problem::{Kinks, LeastSquaresProblem, MAX_KINKS};
 use super::report::{Report, Status};
 use super::settings::{Method, Settings};
 use nalgebra::{Cholesky, SMatrix, SVector};
 
 /// Sufficient-decrease constant of the Gauss-Newton line search.
 const ARMIJO: f64 = 1e-4;
+
+/// Gain ratio below which a step that crosses a kink is tried against the
+/// step that stops on the kink (see `run_lm`).
+const KINK_GAIN: f64 = 0.25;
 
 /// A dense nonlinear least-squares solver for `N` parameters and `M`
 /// residuals, with its settings, its bounds and its whole workspace inline:
@@ -171,24 +175,36 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                         gain = d / predicted;
                     }
                 }
-                // A rejected step across a kink of the problem: try the
-                // step that stops on it (`LeastSquaresProblem::kink`). Its
-                // one-sided model may promise nothing (x is off the kink):
-                // it is taken on its measured decrease.
-                if gain <= 0.0 {
-                    if let Some((c, a)) = problem.kink(x, &self.candidate) {
-                        if self.kink_step(x, &direction, c, &a) {
+                // A poor step across a kink of the problem (rejected, or
+                // accepted on a gain that says the smooth model does not
+                // hold across it): try the step that stops on the kink, and
+                // keep the better of the two. Its one-sided model may
+                // promise nothing (x is off the kink): it is taken on its
+                // measured decrease. (Kept only after a rejection, a crawl
+                // along a kink's valley took hundreds of tiny one-sided
+                // steps, each raising the damping the kink steps lowered.)
+                if gain < KINK_GAIN {
+                    let kinks = problem.kinks(x, &self.candidate);
+                    if !kinks.is_empty() {
+                        let plain = (gain > 0.0).then_some((
+                            self.candidate,
+                            self.step,
+                            self.candidate_residuals,
+                            self.candidate_jacobian,
+                        ));
+                        if self.kink_step(x, &direction, &kinks) {
                             // x is on the kink and stationary along it
-                            if self.step_is_small(x) {
+                            if plain.is_none() && self.step_is_small(x) {
                                 return Status::StepTolerance;
                             }
                             let predicted = self.predicted_decrease();
                             if let Some(d) = self.evaluate_candidate(problem, report) {
-                                if d > 0.0 {
+                                if d > 0.0 && (plain.is_none() || d > decrease) {
                                     decrease = d;
                                     gain = if predicted > 0.0 { d / predicted } else { 1.0 };
                                     kinked = true;
-                                } else if s.min_predicted_decrease > 0.0
+                                } else if plain.is_none()
+                                    && s.min_predicted_decrease > 0.0
                                     && predicted <= s.min_predicted_decrease
                                     && -d <= s.min_predicted_decrease
                                 {
@@ -198,6 +214,12 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                                     return Status::CostChange;
                                 }
                             }
+                        }
+                        if let (false, Some((cand, step, res, jac))) = (kinked, plain) {
+                            self.candidate = cand;
+                            self.step = step;
+                            self.candidate_residuals = res;
+                            self.candidate_jacobian = jac;
                         }
                     }
                 }
@@ -433,37 +455,61 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     }
 
     /// The damped step `direction` (from [`Self::compute_step`], whose
-    /// reduced matrix is still in `lhs`) corrected to stop on the kink
-    /// `c + a.h = 0`: `h = d - H^-1 a (a.d + c) / (a.H^-1 a)`, the minimiser
-    /// of the damped model on that plane (held parameters stay put), then
-    /// projected into the box. False when `H^-1 a` is not usable.
+    /// reduced matrix `H` is still in `lhs`) corrected to stop on the kinks
+    /// `c_i + a_i.h = 0`: `h = d - Y l`, `Y = H^-1 A^T`, `(A Y) l = A d + c`,
+    /// the minimiser of the damped model on their intersection (held
+    /// parameters stay put), then projected into the box. Where the kinks'
+    /// planes are dependent, the first kinks that are not. False when no
+    /// usable step results.
     fn kink_step(
         &mut self,
         x: &SVector<f64, N>,
         direction: &SVector<f64, N>,
-        c: f64,
-        a: &SVector<f64, N>,
+        kinks: &Kinks<N>,
     ) -> bool {
-        let mut a = *a;
-        for (ai, &held) in a.iter_mut().zip(self.active.iter()) {
-            if held {
-                *ai = 0.0;
-            }
-        }
         let Some(chol) = Cholesky::new(self.lhs) else {
             return false;
         };
-        let y = chol.solve(&a);
-        let denom = a.dot(&y);
-        if !(denom > 0.0 && denom.is_finite() && c.is_finite()) {
-            return false;
+        let mut a = [SVector::<f64, N>::zeros(); MAX_KINKS];
+        let mut y = [SVector::<f64, N>::zeros(); MAX_KINKS];
+        let n = kinks.len.min(MAX_KINKS);
+        for i in 0..n {
+            a[i] = kinks.grad[i];
+            for (ai, &held) in a[i].iter_mut().zip(self.active.iter()) {
+                if held {
+                    *ai = 0.0;
+                }
+            }
+            y[i] = chol.solve(&a[i]);
         }
-        self.step = direction - y * ((a.dot(direction) + c) / denom);
-        if !all_finite(self.step.iter()) {
-            return false;
+        for k in (1..=n).rev() {
+            // the first k kinks: (A Y) l = A d + c, padded to MAX_KINKS
+            let mut s = SMatrix::<f64, MAX_KINKS, MAX_KINKS>::identity();
+            let mut rhs = SVector::<f64, MAX_KINKS>::zeros();
+            for i in 0..k {
+                for j in 0..k {
+                    s[(i, j)] = a[i].dot(&y[j]);
+                }
+                rhs[i] = a[i].dot(direction) + kinks.c[i];
+            }
+            let Some(l) = Cholesky::new(s).map(|c| c.solve(&rhs)) else {
+                continue;
+            };
+            if !all_finite(l.iter()) {
+                continue;
+            }
+            let mut step = *direction;
+            for i in 0..k {
+                step -= y[i] * l[i];
+            }
+            if !all_finite(step.iter()) {
+                continue;
+            }
+            self.step = step;
+            self.project_step(x, 1.0);
+            return true;
         }
-        self.project_step(x, 1.0);
-        true
+        false
     }
 
     /// `candidate = P(x + t step)`, then `step = candidate - x` (the step

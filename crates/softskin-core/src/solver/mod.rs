@@ -109,6 +109,6 @@ pub use covariance::{
 pub use eigen::symmetric_eigen;
 pub use lm::LevenbergMarquardt;
 pub use loss::Loss;
-pub use problem::LeastSquaresProblem;
+pub use problem::{Kinks, LeastSquaresProblem, MAX_KINKS};
 pub use report::{Report, Status};
 pub use settings::{Method, Settings};

@@ -47,19 +47,59 @@ pub trait LeastSquaresProblem<const N: usize, const M: usize> {
     ) -> bool;
 
     /// For a piecewise-smooth problem, whose residuals are continuous but
-    /// whose Jacobian jumps across a surface `c(x) = 0` (a kink): when a
+    /// whose Jacobian jumps across surfaces `c(x) = 0` (kinks): when a
     /// Levenberg-Marquardt step from `x` to `candidate` (both evaluated, `x`
-    /// with its Jacobian) was rejected and crosses such a surface, its
-    /// linearisation at `x`, `(c(x), grad c(x))`. The solver then tries the
-    /// step that stops on the surface, so that a minimum lying on a kink is
-    /// reached in a few steps instead of by ever smaller one-sided ones.
-    /// Default: no kinks.
-    fn kink(
-        &mut self,
-        _x: &SVector<f64, N>,
-        _candidate: &SVector<f64, N>,
-    ) -> Option<(f64, SVector<f64, N>)> {
-        None
+    /// with its Jacobian) did poorly and crosses such surfaces (or starts
+    /// on one), their linearisations at `x`, `(c(x), grad c(x))`. The
+    /// solver then tries the step that stops on all of them, so that a
+    /// minimum lying on a kink, or where kinks meet, is reached in a few
+    /// steps instead of by ever smaller one-sided ones. Default: no kinks.
+    fn kinks(&mut self, _x: &SVector<f64, N>, _candidate: &SVector<f64, N>) -> Kinks<N> {
+        Kinks::NONE
+    }
+}
+
+/// Most kinks one step stops on at once.
+pub const MAX_KINKS: usize = 4;
+
+/// The kinks a step crosses, each linearised at the step's start (see
+/// [`LeastSquaresProblem::kinks`]): the step `h` stops on kink `i` where
+/// `c[i] + grad[i] . h = 0`. The first `len` entries are used.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Kinks<const N: usize> {
+    /// Number of kinks.
+    pub len: usize,
+    /// `c_i(x)`, in the problem's units of `c`.
+    pub c: [f64; MAX_KINKS],
+    /// `grad c_i(x)` (units of `c` per unit of `x`).
+    pub grad: [SVector<f64, N>; MAX_KINKS],
+}
+
+impl<const N: usize> Kinks<N> {
+    /// No kink.
+    pub const NONE: Self = Self {
+        len: 0,
+        c: [0.0; MAX_KINKS],
+        grad: [SVector::from_array_storage(nalgebra::ArrayStorage([[0.0; N]; 1])); MAX_KINKS],
+    };
+
+    /// Adds a kink; false (and nothing added) when [`MAX_KINKS`] are held
+    /// or `grad` is zero or not finite, or `c` is not finite.
+    pub fn push(&mut self, c: f64, grad: SVector<f64, N>) -> bool {
+        let usable =
+            c.is_finite() && grad.iter().all(|v| v.is_finite()) && grad.iter().any(|v| *v != 0.0);
+        if self.len >= MAX_KINKS || !usable {
+            return false;
+        }
+        self.c[self.len] = c;
+        self.grad[self.len] = grad;
+        self.len += 1;
+        true
+    }
+
+    /// True when there is no kink.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
     }
 }
 

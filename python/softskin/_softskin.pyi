@@ -524,11 +524,15 @@ def diagnose(
     effects: Union[str, Sequence[str], None] = None,
     folds: int = 3,
     threshold: float = 25.0,
+    sensor_faults: bool = True,
 ) -> Dict[str, Any]:
     """Where ``model`` and the data disagree, the catalog effect it lacks
     (``C``, ``G``, ``F``, ``I``, ``plasticity``, ``torsion``,
-    ``stiffening``), added with fitted values and scored on held-out
-    samples (issue 6).
+    ``stiffening``) or the sensor fault that explains it (``sensor_faults``:
+    ``sensor 2 offset``, ``sensor 2 gain``, ``sensor 2 stuck``, sensors
+    numbered from 1), added with fitted values and scored on held-out
+    samples (issues 6, 15). ``threshold`` is in units of the current
+    model's held-out misfit (chi2 per row) where that exceeds 1.
 
     The data: a log path, or arrays ``pressures`` ``(N, n_actuators)`` (Pa),
     ``sensors`` ``(N, n_sensors)`` (m, NaN missing), ``markers``
@@ -540,7 +544,10 @@ def diagnose(
     0.1 mm sensors. Returns the report as a dict: ``steps`` (``effect``:
     catalog name, None for the start; ``fitted``; ``training_error``,
     ``held_out_error`` in %; ``location``; ``candidates``), ``named``,
-    ``model`` (the final model file as a dict), ``conclusion``, ``input``.
+    ``model`` (the final model file as a dict), ``faults`` (the sensor
+    faults named, fitted: ``fault``, ``value`` in m or -, ``std``,
+    ``from_sample``), ``dead_sensors`` (0-based, no reading), ``misfit``
+    (the final held-out chi2 per row), ``conclusion``, ``input``.
     """
 
 def factorial(

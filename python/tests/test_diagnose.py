@@ -74,8 +74,32 @@ def test_a_log_whose_truth_is_the_model_names_nothing(full_log):
 def test_effects_restrict_the_candidates(full_log, no_gravity):
     r = softskin.diagnose(full_log, model=no_gravity, effects="torsion, Stiffening")
     tried = {c["effect"] for c in r["steps"][0]["candidates"]}
-    assert tried == {"torsion", "stiffening"}
+    faults = {f"sensor {k} {kind}" for k in range(1, 5) for kind in ("offset", "gain", "stuck")}
+    assert tried == {"torsion", "stiffening"} | faults
     assert "G" not in r["named"]
+    r = softskin.diagnose(full_log, model=no_gravity, effects="torsion", sensor_faults=False)
+    assert {c["effect"] for c in r["steps"][0]["candidates"]} == {"torsion"}
+
+
+def test_a_sensor_offset_is_named_as_the_sensors_fault(full_log):
+    """Issue 15: a sensor reading 1 mm long is named as its own fault, with
+    its sensor and the fitted offset, and nothing physical is named."""
+    model, a = arrays_of(full_log)
+    sensors = a["sensors"].copy()
+    sensors[:, 2] += 1e-3
+    r = softskin.diagnose(model=model, marker_noise=0.2e-3, sensor_noise=0.1e-3, **dict(a, sensors=sensors))
+    assert r["named"] == ["sensor 3 offset"], r["conclusion"]
+    (f,) = r["faults"]
+    assert f["fault"] == {"sensor": 2, "kind": "offset"}
+    assert f["value"] == pytest.approx(1e-3, abs=5 * f["std"])
+    assert r["conclusion"].startswith("sensor 3 reads 1.0")
+    assert r["dead_sensors"] == [] and r["misfit"] < 1.5
+    # without the faults no physical effect takes its place: the bar is in
+    # units of the misfit the offset leaves
+    off = softskin.diagnose(model=model, marker_noise=0.2e-3, sensor_noise=0.1e-3,
+                            sensor_faults=False, **dict(a, sensors=sensors))
+    assert off["faults"] == [] and off["named"] == [], off["conclusion"]
+    assert "x the misfit" in off["conclusion"]
 
 
 def test_arrays_and_log_agree(full_log, hidden_g, no_gravity):

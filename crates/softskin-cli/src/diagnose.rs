@@ -68,9 +68,12 @@ pub struct Args {
     /// Only these catalog effects are tried, comma separated (C, G, F, I, plasticity, torsion, stiffening); default all.
     #[arg(long, value_delimiter = ',')]
     pub effects: Vec<String>,
-    /// Smallest held-out score improvement (whitened chi2) that names an effect.
+    /// Smallest held-out score improvement (whitened chi2) that names an effect, in units of the current model's misfit (chi2 per row, when above 1).
     #[arg(long, default_value_t = 25.0)]
     pub threshold: f64,
+    /// Do not try the sensor faults (an offset, a gain error or a stuck reading of each sensor).
+    #[arg(long)]
+    pub no_sensor_faults: bool,
     /// Print the JSON report instead of text.
     #[arg(long)]
     pub json: bool,
@@ -336,6 +339,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         folds: args.data.folds,
         threshold: args.threshold,
         effects,
+        sensor_faults: !args.no_sensor_faults,
         ..DiagnoseSettings::default()
     };
     announce("diagnose", &inp, args.data.folds);

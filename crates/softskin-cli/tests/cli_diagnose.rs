@@ -112,11 +112,12 @@ fn hidden_gravity_is_named_first_and_the_written_model_has_it() {
         .iter()
         .filter(|l| l.starts_with("step 1: candidate "))
         .collect();
-    // the preset lacks G, torsion and stiffening: three candidates at step 1
-    assert_eq!(step1.len(), 3, "{err}");
+    // the preset lacks G, torsion and stiffening, and each of its four
+    // sensors may have one of three faults: 15 candidates at step 1
+    assert_eq!(step1.len(), 15, "{err}");
     for (k, l) in step1.iter().enumerate() {
         assert!(
-            l.starts_with(&format!("step 1: candidate {}/3 ", k + 1)),
+            l.starts_with(&format!("step 1: candidate {}/15 ", k + 1)),
             "{l}"
         );
         assert!(
@@ -126,6 +127,12 @@ fn hidden_gravity_is_named_first_and_the_written_model_has_it() {
     }
     assert!(
         step1.iter().any(|l| l.contains(" G (gravity): held-out ")),
+        "{err}"
+    );
+    assert!(
+        step1
+            .iter()
+            .any(|l| l.contains(" sensor 3 offset (sensor fault: offset): held-out ")),
         "{err}"
     );
     assert!(

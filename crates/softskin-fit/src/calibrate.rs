@@ -17,6 +17,7 @@ use crate::dataset::Dataset;
 use crate::error::FitError;
 use crate::params::{Coordinates, Param};
 use crate::predict::{predict, residuals, Prediction};
+use crate::sensor_faults::{fit_and_apply, FittedFault, SensorFault};
 use argmin::core::{Executor, Jacobian, Operator, State, TerminationReason};
 use argmin::solver::gaussnewton::GaussNewtonLS;
 use argmin::solver::linesearch::{condition::ArmijoCondition, BacktrackingLineSearch};
@@ -113,14 +114,19 @@ pub struct Calibration {
     pub covariance_z: DMatrix<f64>,
     /// The whitened Jacobian `d r / d z` at the fitted values (data rows).
     pub jacobian: DMatrix<f64>,
-    /// The prediction at the fitted values, of every sample.
+    /// The prediction at the fitted values, of every sample (with the
+    /// faults' readings in place of the faulty sensors' lengths).
     pub prediction: Prediction,
+    /// The sensor faults fitted with the model, on the fitted samples
+    /// ([`calibrate_with_faults`]; empty otherwise).
+    pub faults: Vec<FittedFault>,
 }
 
 /// The least-squares problem handed to argmin.
 struct Problem<'a> {
     base: &'a ModelFile,
     coords: &'a Coordinates,
+    faults: &'a [SensorFault],
     data: &'a Dataset,
     mask: Option<&'a [bool]>,
     step: f64,
@@ -143,7 +149,8 @@ impl Problem<'_> {
         }
         let m = self.coords.apply(self.base, z).ok()?;
         let seg = m.to_segment().ok()?;
-        let pred = predict(&seg, self.data).ok()?;
+        let mut pred = predict(&seg, self.data).ok()?;
+        fit_and_apply(self.faults, &m, &mut pred, self.data, self.mask);
         let r = residuals(&pred, self.data, self.mask);
         if let Ok(mut c) = self.cache.lock() {
             if c.len() >= 4 {
@@ -246,9 +253,26 @@ pub fn calibrate(
     mask: Option<&[bool]>,
     settings: &CalibrationSettings,
 ) -> Result<Calibration, FitError> {
+    calibrate_with_faults(model, params, &[], data, mask, settings)
+}
+
+/// [`calibrate`] with sensor faults: each fault of `faults` is fitted in
+/// closed form on the fitted samples at every prediction, so that the
+/// model's parameters are fitted to the faulty readings explained
+/// ([`crate::sensor_faults`]); the fitted faults are in
+/// [`Calibration::faults`].
+pub fn calibrate_with_faults(
+    model: &ModelFile,
+    params: &[Param],
+    faults: &[SensorFault],
+    data: &Dataset,
+    mask: Option<&[bool]>,
+    settings: &CalibrationSettings,
+) -> Result<Calibration, FitError> {
     let coords = Coordinates::new(model, params)?;
     let seg = model.to_segment()?;
-    let pred0 = predict(&seg, data)?;
+    let mut pred0 = predict(&seg, data)?;
+    let faults0 = fit_and_apply(faults, model, &mut pred0, data, mask);
     let r0 = residuals(&pred0, data, mask);
     let chi2_start: f64 = r0.iter().map(|x| x * x).sum();
     let rows = r0.len();
@@ -266,11 +290,13 @@ pub fn calibrate(
             covariance_z: DMatrix::zeros(0, 0),
             jacobian: DMatrix::zeros(rows, 0),
             prediction: pred0,
+            faults: faults0,
         });
     }
     let problem = Problem {
         base: model,
         coords: &coords,
+        faults,
         data,
         mask,
         step: settings.step,
@@ -306,7 +332,8 @@ pub fn calibrate(
         .ok_or_else(|| FitError::Solver("argmin returned no parameters".into()))?;
     let fitted_model = coords.apply(model, z.as_slice())?;
     let seg = fitted_model.to_segment()?;
-    let prediction = predict(&seg, data)?;
+    let mut prediction = predict(&seg, data)?;
+    let fitted_faults = fit_and_apply(faults, &fitted_model, &mut prediction, data, mask);
     let r = residuals(&prediction, data, mask);
     let chi2: f64 = r.iter().map(|x| x * x).sum();
     let problem = res
@@ -352,5 +379,6 @@ pub fn calibrate(
         covariance_z,
         jacobian,
         prediction,
+        faults: fitted_faults,
     })
 }

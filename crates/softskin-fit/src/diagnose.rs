@@ -11,13 +11,24 @@
 //!    parameters checked and fitted with the model's own, and scored by
 //!    `k`-fold cross-validation over interleaved pressure steps
 //!    ([`Dataset::folds`]): `score = chi2_held + ln(rows) p` (held-out
-//!    whitened `chi2`, a BIC-like penalty per fitted parameter). The best
-//!    candidate wins if it lowers the score by more than
-//!    [`DiagnoseSettings::threshold`]: residuals are in units of the
-//!    measurement noise, so the default 25 is a 5-sigma improvement.
+//!    whitened `chi2`, a BIC-like penalty per fitted parameter). Each
+//!    sensor's faults compete on the same score
+//!    ([`crate::sensor_faults`]: an offset, a gain error, a stuck reading;
+//!    at most half the sensors faulty), so that a fault is named as a
+//!    fault and not absorbed by a physical effect. The best candidate wins
+//!    if its fit is plausible (no parameter on an edge of its range, a
+//!    fault within its plausible size that explains its own sensor) and it
+//!    lowers the score by more than [`DiagnoseSettings::threshold`] times
+//!    the current model's held-out misfit `phi = chi2_held / rows` where
+//!    that exceeds 1: residuals are in units of the measurement noise, so
+//!    the default 25 is a 5-sigma improvement, and where the model leaves
+//!    a misfit `phi` every improvement is `phi` times what noise alone
+//!    makes (a quasi-likelihood test; issue 15).
 //! 3. *Add.* The winner goes into the model with its fitted values; the
 //!    loop repeats until no candidate is significant (the report then says
-//!    that no effect of the catalog explains the rest) or none is left.
+//!    that no effect of the catalog explains the rest, and, where the
+//!    final misfit exceeds [`OUTSIDE_CATALOG`], that something outside the
+//!    catalog remains) or none is left.
 //! 4. *Show.* A [`Diagnosis`] with one [`Step`] per model: the effect
 //!    added, fitted parameters with uncertainty, training and held-out
 //!    error (eq. 20, %), where the rest sits, and every candidate's score.
@@ -27,7 +38,7 @@
 //! report each model and candidate as it is assessed ([`Progress`]), on the
 //! calling thread, while the candidates run in parallel.
 
-use crate::calibrate::{calibrate, Calibration, CalibrationSettings, Fitted};
+use crate::calibrate::{calibrate_with_faults, Calibration, CalibrationSettings, Fitted};
 use crate::dataset::Dataset;
 use crate::effects::{catalog, model_params, Effect};
 use crate::error::FitError;
@@ -35,6 +46,7 @@ use crate::identify::{identifiability, Identifiability, TARGET_ACCURACY};
 use crate::locate::{locate, Location};
 use crate::params::{Coordinates, Param};
 use crate::predict::{residuals, rows_per_sample, Prediction};
+use crate::sensor_faults::{dead_sensors, FaultKind, FittedFault, SensorFault};
 use rayon::prelude::*;
 use softskin_model::ModelFile;
 
@@ -214,12 +226,17 @@ pub struct DiagnoseSettings {
     /// Largest number of effects to add.
     pub max_steps: usize,
     /// Smallest score improvement (whitened `chi2` units) that names an
-    /// effect.
+    /// effect, times the current model's held-out misfit where that
+    /// exceeds 1 (module docs).
     pub threshold: f64,
     /// Relative target accuracy of the parameters, for identifiability.
     pub relative_accuracy: f64,
     /// Only these catalog effects are tried (all when empty).
     pub effects: Vec<String>,
+    /// Try the sensor faults too (offset, gain, stuck, each sensor:
+    /// [`crate::sensor_faults`]).
+    #[serde(default = "yes")]
+    pub sensor_faults: bool,
     /// The calibrations' settings.
     pub calibration: CalibrationSettings,
     /// The free parameters of [`assess`] in place of [`model_params`]
@@ -236,10 +253,15 @@ impl Default for DiagnoseSettings {
             threshold: 25.0,
             relative_accuracy: TARGET_ACCURACY,
             effects: Vec::new(),
+            sensor_faults: true,
             calibration: CalibrationSettings::default(),
             free: None,
         }
     }
+}
+
+fn yes() -> bool {
+    true
 }
 
 /// A model assessed on a dataset: calibrated, cross-validated, located.
@@ -263,6 +285,16 @@ pub struct Assessment {
     pub held_out_error: f64,
     /// Where the calibrated model's error sits.
     pub location: Location,
+    /// The sensor faults fitted with it, on all samples.
+    pub faults: Vec<FittedFault>,
+}
+
+impl Assessment {
+    /// The held-out misfit against the noise: `chi2_held` per residual row
+    /// (about 1 when the model and the noise levels are right).
+    pub fn misfit(&self) -> f64 {
+        self.chi2_held / self.calibration.rows.max(1) as f64
+    }
 }
 
 fn distance_sum(pred: &Prediction, data: &Dataset, mask: &[bool]) -> (f64, usize) {
@@ -288,12 +320,25 @@ pub fn assess(
     data: &Dataset,
     settings: &DiagnoseSettings,
 ) -> Result<Assessment, FitError> {
+    assess_with_faults(model, &[], data, settings)
+}
+
+/// [`assess`] with the sensor faults `faults` fitted beside the model's
+/// parameters (each fold's held-out samples read with the fault fitted on
+/// its training samples); the penalty counts their parameters.
+pub fn assess_with_faults(
+    model: &ModelFile,
+    faults: &[SensorFault],
+    data: &Dataset,
+    settings: &DiagnoseSettings,
+) -> Result<Assessment, FitError> {
     let folds = settings.folds.max(2);
     let params = settings.free.clone().unwrap_or_else(|| model_params(model));
     // identifiability at the start values, from a Jacobian-only calibration
-    let probe = calibrate(
+    let probe = calibrate_with_faults(
         model,
         &params,
+        faults,
         data,
         None,
         &CalibrationSettings {
@@ -321,7 +366,7 @@ pub fn assess(
         .filter(|(_, &ok)| !ok)
         .map(|(p, _)| p.name())
         .collect();
-    let all = calibrate(model, &free, data, None, &settings.calibration)?;
+    let all = calibrate_with_faults(model, &free, faults, data, None, &settings.calibration)?;
     let fold_of = data.folds(folds);
     let l_max = data.l_max();
     let held_out: Vec<Result<(f64, f64, usize), FitError>> = (0..folds)
@@ -329,7 +374,14 @@ pub fn assess(
         .map(|f| {
             let train: Vec<bool> = fold_of.iter().map(|&k| k != f).collect();
             let test: Vec<bool> = fold_of.iter().map(|&k| k == f).collect();
-            let c = calibrate(&all.model, &free, data, Some(&train), &settings.calibration)?;
+            let c = calibrate_with_faults(
+                &all.model,
+                &free,
+                faults,
+                data,
+                Some(&train),
+                &settings.calibration,
+            )?;
             let r = residuals(&c.prediction, data, Some(&test));
             let (s, n) = distance_sum(&c.prediction, data, &test);
             Ok((r.iter().map(|x| x * x).sum::<f64>(), s, n))
@@ -343,7 +395,8 @@ pub fn assess(
         dn += n;
     }
     let rows = all.rows.max(1) as f64;
-    let score = chi2_held + rows.ln() * free.len() as f64;
+    let n_fitted = free.len() + faults.iter().map(|f| f.kind.n_params()).sum::<usize>();
+    let score = chi2_held + rows.ln() * n_fitted as f64;
     let all_mask = vec![true; data.len()];
     let (ts, tn) = distance_sum(&all.prediction, data, &all_mask);
     let pct = |s: f64, n: usize| {
@@ -358,7 +411,8 @@ pub fn assess(
     Ok(Assessment {
         training_error: pct(ts, tn),
         held_out_error: pct(dsum, dn),
-        n_fitted: free.len(),
+        n_fitted,
+        faults: all.faults.clone(),
         calibration: all,
         identifiability: ident,
         held,
@@ -406,6 +460,7 @@ fn implausible(a: &Assessment) -> Option<String> {
                 f.name, f.value, f.units
             )
         })
+        .chain(a.faults.iter().filter_map(|f| f.implausible()))
         .collect();
     (!edges.is_empty()).then(|| edges.join(", "))
 }
@@ -441,10 +496,22 @@ pub struct Step {
 pub struct Diagnosis {
     /// One per model: the start, then one per effect added.
     pub steps: Vec<Step>,
-    /// The effects named, in order.
+    /// The effects named, in order (a sensor fault as `sensor 2 offset`).
     pub named: Vec<String>,
-    /// The final model, with the effects and fitted values.
+    /// The final model, with the effects and fitted values (the robot's:
+    /// a sensor fault named is in [`Diagnosis::faults`], not in it).
     pub model: ModelFile,
+    /// The sensor faults named, fitted with the final model.
+    #[serde(default)]
+    pub faults: Vec<FittedFault>,
+    /// Sensors (0-based) with no finite reading in the log (dead, or not
+    /// logged): left out of every fit.
+    #[serde(default)]
+    pub dead_sensors: Vec<usize>,
+    /// The final model's held-out misfit, `chi2_held` per row (about 1 when
+    /// the model and the noise are right; see [`OUTSIDE_CATALOG`]).
+    #[serde(default)]
+    pub misfit: f64,
     /// The conclusion in words.
     pub conclusion: String,
     /// Dataset size: samples and residual rows.
@@ -456,9 +523,11 @@ pub struct Diagnosis {
 }
 
 fn step_of(effect: Option<String>, a: &Assessment) -> Step {
+    let mut fitted = a.calibration.fitted.clone();
+    fitted.extend(a.faults.iter().map(|f| f.as_fitted()));
     Step {
         effect,
-        fitted: a.calibration.fitted.clone(),
+        fitted,
         held: a.held.clone(),
         advice: a.identifiability.advice.clone(),
         training_error: a.training_error,
@@ -503,7 +572,9 @@ pub fn diagnose_with_progress(
     for w in &settings.effects {
         crate::effects::effect(w)?;
     }
-    let mut current = assess(model, data, settings)?;
+    let dead = dead_sensors(data);
+    let mut faults: Vec<SensorFault> = Vec::new();
+    let mut current = assess_with_faults(model, &faults, data, settings)?;
     progress(Progress::Model {
         step: 0,
         effect: None,
@@ -513,11 +584,28 @@ pub fn diagnose_with_progress(
     });
     let mut steps = vec![step_of(None, &current)];
     let mut named = Vec::new();
-    let conclusion;
+    let mut conclusion;
     loop {
         let model_now = current.calibration.model.clone();
-        let todo: Vec<&Box<dyn Effect>> =
-            wanted.iter().filter(|e| !e.present(&model_now)).collect();
+        // the hypotheses: the catalog's effects the model lacks, and each
+        // fault of each sensor that has readings and no fault yet
+        let mut todo: Vec<Hypothesis> = wanted
+            .iter()
+            .filter(|e| !e.present(&model_now))
+            .map(|e| Hypothesis::Effect(e.as_ref()))
+            .collect();
+        // (at most half of the sensors faulty: a fault most sensors share
+        // is the model's)
+        if settings.sensor_faults && 2 * (faults.len() + 1) <= data.n_sensors() {
+            for k in 0..data.n_sensors() {
+                if dead.contains(&k) || faults.iter().any(|f| f.sensor == k) {
+                    continue;
+                }
+                for kind in FaultKind::ALL {
+                    todo.push(Hypothesis::Fault(SensorFault { sensor: k, kind }));
+                }
+            }
+        }
         if todo.is_empty() {
             conclusion = format!(
                 "every effect of the catalog tried is in the model; the rest: {}",
@@ -539,11 +627,18 @@ pub fn diagnose_with_progress(
         let mut finished = 0;
         let tried: Vec<(String, Result<Assessment, FitError>)> = par_map_reporting(
             &todo,
-            |e| {
-                (
-                    e.name().to_string(),
-                    assess(&e.add(&model_now), data, settings),
-                )
+            |h| {
+                let r = match h {
+                    Hypothesis::Effect(e) => {
+                        assess_with_faults(&e.add(&model_now), &faults, data, settings)
+                    }
+                    Hypothesis::Fault(f) => {
+                        let mut with = faults.clone();
+                        with.push(*f);
+                        assess_with_faults(&model_now, &with, data, settings)
+                    }
+                };
+                (h.name(), r)
             },
             &mut |k, (name, r)| {
                 finished += 1;
@@ -556,16 +651,18 @@ pub fn diagnose_with_progress(
                     index: finished,
                     total,
                     effect: name.clone(),
-                    label: todo
-                        .get(k)
-                        .map(|e| label_of(e.as_ref()))
-                        .unwrap_or_default(),
+                    label: todo.get(k).map(|h| h.label()).unwrap_or_default(),
                     held_out_error,
                     improvement,
                     failure,
                 });
             },
         );
+        // The bar: the threshold in units of the current misfit (a
+        // quasi-likelihood test: where the model leaves chi2 per row at
+        // phi > 1, every improvement is phi times what noise alone makes).
+        let dispersion = current.misfit().max(1.0);
+        let bar = settings.threshold * dispersion;
         let mut cands = Vec::new();
         let mut best: Option<(usize, f64)> = None;
         let mut assessments = Vec::new();
@@ -578,7 +675,7 @@ pub fn diagnose_with_progress(
                         effect: name,
                         improvement: imp,
                         held_out_error: a.held_out_error,
-                        significant: imp > settings.threshold && why.is_none(),
+                        significant: imp > bar && why.is_none(),
                         advice: a.identifiability.advice.clone(),
                         failure: None,
                         implausible: why.clone(),
@@ -608,12 +705,15 @@ pub fn diagnose_with_progress(
             last.candidates = cands;
         }
         match best {
-            Some((k, imp)) if imp > settings.threshold => {
+            Some((k, imp)) if imp > bar => {
                 let Some(a) = assessments[k].take() else {
                     conclusion = "internal: the best candidate has no assessment".into();
                     break;
                 };
-                let name = todo[k].name().to_string();
+                let name = todo[k].name();
+                if let Hypothesis::Fault(f) = todo[k] {
+                    faults.push(f);
+                }
                 progress(Progress::Model {
                     step,
                     effect: Some(name.clone()),
@@ -626,14 +726,14 @@ pub fn diagnose_with_progress(
                 current = a;
             }
             _ => {
-                // the candidates that beat the threshold on a fit that is not
+                // the candidates that beat the bar on a fit that is not
                 // plausible, said as such
                 let odd: Vec<String> = steps
                     .last()
                     .map(|st| {
                         st.candidates
                             .iter()
-                            .filter(|c| c.improvement > settings.threshold)
+                            .filter(|c| c.improvement > bar)
                             .filter_map(|c| {
                                 c.implausible
                                     .as_ref()
@@ -647,28 +747,93 @@ pub fn diagnose_with_progress(
                 } else {
                     format!(
                         "; not plausible: {} (a fit on a parameter's edge says the misfit is \
-                         of another kind, e.g. a sensor fault)",
+                         of another kind)",
                         odd.join(", ")
                     )
                 };
+                let scale = if dispersion > 1.0 {
+                    format!(
+                        "{:.0} x the misfit {dispersion:.2} = {bar:.0}",
+                        settings.threshold
+                    )
+                } else {
+                    format!("{bar:.0}")
+                };
                 conclusion = format!(
                     "no effect of the catalog explains the rest (none improves the held-out score by more \
-                     than {:.0} with a plausible fit){odd}; the rest: {}",
-                    settings.threshold, current.location.summary
+                     than {scale} with a plausible fit){odd}; the rest: {}",
+                    current.location.summary
                 );
                 break;
             }
         }
     }
+    let misfit = current.misfit();
+    if misfit > OUTSIDE_CATALOG {
+        conclusion.push_str(&format!(
+            "; the best model still leaves a held-out misfit of {misfit:.2} x the noise's (chi2 \
+             per row, 1 when model and noise are right): something outside the catalog, or noise \
+             larger than given"
+        ));
+    }
+    let mut said: Vec<String> = current
+        .faults
+        .iter()
+        .map(|f| {
+            format!(
+                "{}: the fits read it as its fault says (check, recalibrate or replace it)",
+                f.describe()
+            )
+        })
+        .collect();
+    said.extend(dead.iter().map(|k| {
+        format!(
+            "sensor {} has no readings (dead, or not logged): left out of the fits",
+            k + 1
+        )
+    }));
+    if !said.is_empty() {
+        conclusion = format!("{}; {conclusion}", said.join("; "));
+    }
     Ok(Diagnosis {
         steps,
         named,
         model: current.calibration.model.clone(),
+        faults: current.faults.clone(),
+        dead_sensors: dead,
+        misfit,
         conclusion,
         samples: data.len(),
         rows: current.calibration.rows,
         settings: settings.clone(),
     })
+}
+
+/// Held-out misfit (chi2 per row) above which the report says the best
+/// model leaves something unexplained: under noise alone it is 1 within
+/// `sqrt(2 / rows)` (a few hundredths on a log of thousands of rows).
+pub const OUTSIDE_CATALOG: f64 = 1.5;
+
+/// A hypothesis of the loop: an effect of the catalog, or a sensor fault.
+#[derive(Clone, Copy)]
+enum Hypothesis<'a> {
+    Effect(&'a dyn Effect),
+    Fault(SensorFault),
+}
+
+impl Hypothesis<'_> {
+    fn name(&self) -> String {
+        match self {
+            Hypothesis::Effect(e) => e.name().to_string(),
+            Hypothesis::Fault(f) => f.name(),
+        }
+    }
+    fn label(&self) -> String {
+        match self {
+            Hypothesis::Effect(e) => label_of(*e),
+            Hypothesis::Fault(f) => format!("sensor fault: {}", f.kind.name()),
+        }
+    }
 }
 
 impl Diagnosis {

@@ -18,8 +18,11 @@ pub mod locate;
 pub mod material_fit;
 pub mod params;
 pub mod predict;
+pub mod sensor_faults;
 
-pub use calibrate::{calibrate, Calibration, CalibrationSettings, FitStatus, Fitted};
+pub use calibrate::{
+    calibrate, calibrate_with_faults, Calibration, CalibrationSettings, FitStatus, Fitted,
+};
 pub use dataset::{Dataset, Noise, Sample};
 pub use diagnose::{assess, diagnose, Assessment, DiagnoseSettings, Diagnosis, Step};
 pub use effects::{catalog, Effect};
@@ -27,3 +30,4 @@ pub use error::FitError;
 pub use factorial::{factorial, Combination, Factorial};
 pub use params::Param;
 pub use predict::{predict, Prediction};
+pub use sensor_faults::{FaultKind, FittedFault, SensorFault};

@@ -384,7 +384,13 @@ fn a_fit_on_a_parameters_edge_is_never_named() {
     for s in data.samples.iter_mut().skip(n / 3) {
         s.sensors[0] = held;
     }
-    let d = softskin_fit::diagnose::diagnose(&truth, &data, &Default::default()).unwrap();
+    // (the sensor faults off: with them the stuck sensor is named, see
+    // the end; here the physical candidates alone)
+    let settings = softskin_fit::DiagnoseSettings {
+        sensor_faults: false,
+        ..Default::default()
+    };
+    let d = softskin_fit::diagnose::diagnose(&truth, &data, &settings).unwrap();
     for st in &d.steps {
         if st.effect.is_some() {
             for f in &st.fitted {
@@ -422,9 +428,24 @@ fn a_fit_on_a_parameters_edge_is_never_named() {
                 .is_some_and(|w| w.contains("interface_stiffness")),
         "{i:?}"
     );
+    // (the report's candidates say so; the conclusion lists it only where
+    // it beat the bar, which the misfit of a stuck sensor raises: issue 15)
     assert!(
-        d.conclusion.contains("not plausible: I"),
+        d.to_text().contains(", not plausible (paths["),
         "{}",
-        d.conclusion
+        d.to_text()
     );
+    // with the sensor faults, the stuck sensor is named as such, from the
+    // sample it froze at, and nothing physical is
+    let d = softskin_fit::diagnose::diagnose(&truth, &data, &Default::default()).unwrap();
+    assert_eq!(d.named, ["sensor 1 stuck"], "{}", d.to_text());
+    assert_eq!(d.faults.len(), 1);
+    // (from the third of the samples, or earlier where the skin at rest
+    // already read the frozen value: noise-free, the same reading)
+    let from = d.faults[0].from_sample;
+    assert!(from <= n / 3, "{:?}", d.faults[0]);
+    for smp in &data.samples[from..n / 3] {
+        assert!((smp.sensors[0] - held).abs() < 1e-12, "{:?}", d.faults[0]);
+    }
+    assert!((d.faults[0].value - held).abs() < 1e-9, "{:?}", d.faults[0]);
 }

@@ -371,12 +371,15 @@ fn to_dict<'py>(
 
 /// Where `model` and the data disagree, which effect of the catalog it
 /// lacks, the model with it added, and how much of the gap closed on
-/// held-out samples; returns the report as a dict (`steps`, `named`,
-/// `model`, `conclusion`, ...; `input`).
+/// held-out samples, with each sensor's offset, gain error or stuck
+/// reading competing as a fault (`sensor_faults`); returns the report as a
+/// dict (`steps`, `named`, `model`, `faults`, `dead_sensors`, `misfit`,
+/// `conclusion`, ...; `input`).
 #[pyfunction]
 #[pyo3(signature = (
     log=None, *, model=None, pressures=None, sensors=None, markers=None, marker_refs=None,
-    times=None, marker_noise=None, sensor_noise=None, effects=None, folds=3, threshold=25.0
+    times=None, marker_noise=None, sensor_noise=None, effects=None, folds=3, threshold=25.0,
+    sensor_faults=true
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn diagnose<'py>(
@@ -393,6 +396,7 @@ pub fn diagnose<'py>(
     effects: Option<&Bound<'py, PyAny>>,
     folds: usize,
     threshold: f64,
+    sensor_faults: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     if !(threshold >= 0.0 && threshold.is_finite()) {
         return Err(PyValueError::new_err(format!(
@@ -413,6 +417,7 @@ pub fn diagnose<'py>(
         folds,
         threshold,
         effects,
+        sensor_faults,
         ..DiagnoseSettings::default()
     };
     let (m, data) = (&inp.model, &inp.data);

@@ -194,6 +194,16 @@ fn nothing_is_named_when_the_truth_is_the_start() {
         let (start, _, data) = log_of(&c, seed, &format!("null-{preset}"));
         let d = diagnose(&start, &data, &DiagnoseSettings::default()).unwrap();
         assert!(d.named.is_empty(), "{preset}: {}", d.to_text());
+        // no "where" pattern is read into the noise (issue 15)
+        for st in &d.steps {
+            assert!(
+                st.location.summary.contains("no part stands out")
+                    && !st.location.summary.contains("concentrates"),
+                "{preset}: {}",
+                st.location.summary
+            );
+        }
+        assert!(d.faults.is_empty() && d.misfit < 1.5, "{}", d.to_text());
         assert!(
             d.conclusion
                 .starts_with("no effect of the catalog explains the rest"),
@@ -243,4 +253,42 @@ fn factorial_ranks_cgfi_best_when_the_truth_has_all_four() {
         let k = p.interface_stiffness.unwrap();
         assert!((fit.value - k).abs() < 0.05 * k, "{} vs {k}", fit.value);
     }
+}
+
+/// Issue 15: every one of C, G, F, I hidden alone and in pairs, on the
+/// EcoFlex 00-50 and Dragon Skin 10 parallel presets (sweep): the hidden
+/// effects are the first named (in either order), the model with them
+/// predicts held-out samples within 1.2 x the truth's error, no run fails,
+/// and no sensor fault is named (the sensor faults compete with them).
+#[test]
+fn every_pair_of_c_g_f_i_is_found_on_both_parallel_presets() {
+    let mut seed = 100;
+    let mut misses = Vec::new();
+    for preset in ["parallel-ecoflex0050", "parallel-dragonskin10"] {
+        for hidden in ["C", "G", "F", "I", "C+G", "C+F", "C+I", "G+F", "G+I", "F+I"] {
+            seed += 1;
+            let c = case(preset, hidden);
+            let (start, truth, data) = log_of(&c, seed, &format!("set-{preset}-{hidden}"));
+            let settings = DiagnoseSettings::default();
+            let d = diagnose(&start, &data, &settings)
+                .unwrap_or_else(|e| panic!("{preset} {hidden}: {e}"));
+            let mut want: Vec<String> = hidden.split('+').map(String::from).collect();
+            want.sort();
+            let mut first: Vec<String> = d.named.iter().take(want.len()).cloned().collect();
+            first.sort();
+            let best = assess(&truth, &data, &settings).unwrap().held_out_error;
+            let after = d
+                .steps
+                .get(want.len())
+                .map_or(f64::NAN, |s| s.held_out_error);
+            if first != want || after.is_nan() || after > 1.2 * best || !d.faults.is_empty() {
+                misses.push(format!(
+                    "{preset} {hidden}: named {:?}, held-out {after:.3} % vs truth {best:.3} %\n{}",
+                    d.named,
+                    d.to_text()
+                ));
+            }
+        }
+    }
+    assert!(misses.is_empty(), "{}", misses.join("\n"));
 }

@@ -75,3 +75,28 @@ fn softer_hosts_travel_further() {
     let s = max_travel("parallel-smoothsil936");
     assert!(e > d && d > s, "{e} {d} {s}");
 }
+
+/// A very soft host (EcoFlex 00-50's preset with compressibility, E fitted
+/// down to 5.5 kPa, as a diagnose step once did; issue 15): its generalised
+/// forces are sums of terms large enough that rounding keeps the
+/// equilibrium residual just above the 1e-12 tolerance, and Newton used to
+/// spend its 60 iterations there and fail. It converges, at the rounding
+/// floor, on the whole of actuator 2's sweep.
+#[test]
+fn a_very_soft_host_converges_at_the_rounding_floor() {
+    let mut m = softskin::model::load("parallel-ecoflex0050").expect("preset");
+    m.body.youngs_modulus = Some(5.5459e3);
+    m.features.gravity = false;
+    let seg = m.to_segment().expect("segment");
+    let mem = seg.initial_memory();
+    let s = Settings::default();
+    for k in 0..=30 {
+        let p = [0.0, seg.max_pressure() * k as f64 / 30.0, 0.0, 0.0];
+        let e = solve(&seg, &p, &mem, None, &s).unwrap_or_else(|e| panic!("step {k}: {e}"));
+        assert!(
+            e.report.residual <= softskin::core::mechanics::ROUNDING_FLOOR * s.tolerance,
+            "step {k}: residual {}",
+            e.report.residual
+        );
+    }
+}

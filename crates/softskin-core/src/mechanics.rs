@@ -20,7 +20,9 @@ use nalgebra::{Matrix4, SMatrix, Vector4};
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
     /// Converged when `max_i |q_i - g_i(q)| <= tolerance` (state units:
-    /// 1/m, -, rad).
+    /// 1/m, -, rad), or, where rounding keeps the residual above it (a very
+    /// soft host's large generalised forces), when a Newton step no longer
+    /// halves a residual already within [`ROUNDING_FLOOR`] x `tolerance`.
     pub tolerance: f64,
     /// Newton iterations allowed.
     pub max_iterations: u32,
@@ -43,6 +45,12 @@ impl Default for Settings {
         }
     }
 }
+
+/// How far above `Settings::tolerance` a residual that Newton steps no
+/// longer reduce still counts as converged (rounding: the generalised
+/// forces of a soft host are sums of terms a thousand times the
+/// tolerance's scale).
+pub const ROUNDING_FLOOR: f64 = 1e3;
 
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -390,6 +398,11 @@ pub fn solve_near(
             break;
         }
         if res <= settings.tolerance {
+            status = Status::Converged;
+            break;
+        }
+        // at the rounding floor: the last step did not halve the residual
+        if res <= ROUNDING_FLOOR * settings.tolerance && res > 0.5 * res_prev {
             status = Status::Converged;
             break;
         }

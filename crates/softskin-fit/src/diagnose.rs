@@ -574,6 +574,11 @@ pub fn diagnose_with_progress(
     }
     let dead = dead_sensors(data);
     let mut faults: Vec<SensorFault> = Vec::new();
+    // the model as given with the effects named so far switched on, its
+    // parameters at the given values: where a candidate cannot be assessed
+    // from the current fit (a modulus fitted low to stand in for gravity
+    // leaves no equilibrium once gravity is added), it is tried from here
+    let mut given = model.clone();
     let mut current = assess_with_faults(model, &faults, data, settings)?;
     progress(Progress::Model {
         step: 0,
@@ -630,7 +635,12 @@ pub fn diagnose_with_progress(
             |h| {
                 let r = match h {
                     Hypothesis::Effect(e) => {
-                        assess_with_faults(&e.add(&model_now), &faults, data, settings)
+                        assess_with_faults(&e.add(&model_now), &faults, data, settings).or_else(
+                            |first| {
+                                assess_with_faults(&e.add(&given), &faults, data, settings)
+                                    .map_err(|_| first)
+                            },
+                        )
                     }
                     Hypothesis::Fault(f) => {
                         let mut with = faults.clone();
@@ -711,8 +721,9 @@ pub fn diagnose_with_progress(
                     break;
                 };
                 let name = todo[k].name();
-                if let Hypothesis::Fault(f) = todo[k] {
-                    faults.push(f);
+                match todo[k] {
+                    Hypothesis::Fault(f) => faults.push(f),
+                    Hypothesis::Effect(e) => given = e.add(&given),
                 }
                 progress(Progress::Model {
                     step,

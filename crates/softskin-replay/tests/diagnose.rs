@@ -70,12 +70,22 @@ fn case(preset: &str, hidden: &str) -> Case {
 
 /// Simulates the case's sweep, returns (attached model, truth model, dataset).
 fn log_of(c: &Case, seed: u64, tag: &str) -> (ModelFile, ModelFile, softskin_fit::Dataset) {
+    log_of_steps(c, seed, tag, 16)
+}
+
+/// [`log_of`] with `steps` pressure steps per actuator.
+fn log_of_steps(
+    c: &Case,
+    seed: u64,
+    tag: &str,
+    steps: usize,
+) -> (ModelFile, ModelFile, softskin_fit::Dataset) {
     let dir = std::env::temp_dir().join(format!("softskin-diagnose-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join(format!("{tag}.mcap"));
     let o = SimulateOptions {
         protocol: Protocol::Sweep,
-        steps: 16,
+        steps,
         sensor_noise: Some(0.1e-3),
         marker_noise: Some(0.2e-3),
         set: c.set.clone(),
@@ -291,4 +301,27 @@ fn every_pair_of_c_g_f_i_is_found_on_both_parallel_presets() {
         }
     }
     assert!(misses.is_empty(), "{}", misses.join("\n"));
+}
+
+/// Issue 15's crash: compressibility and gravity both hidden on the EcoFlex
+/// parallel preset, a 30-step sweep. The start's modulus, fitted to stand
+/// in for both, left no equilibrium once gravity was added (and C's
+/// equilibria sat at the rounding floor): both candidates failed and
+/// nothing was named. Both are named now, and the gap closes.
+#[test]
+fn compressibility_and_gravity_hidden_together_are_both_named() {
+    let c = case("parallel-ecoflex0050", "C+G");
+    let (start, truth, data) = log_of_steps(&c, 11, "crash-cg", 30);
+    let settings = DiagnoseSettings::default();
+    let d = diagnose(&start, &data, &settings).unwrap();
+    let mut named = d.named.clone();
+    named.sort();
+    assert_eq!(named, ["C", "G"], "{}", d.to_text());
+    let best = assess(&truth, &data, &settings).unwrap().held_out_error;
+    let after = d.steps[2].held_out_error;
+    assert!(
+        after <= 1.2 * best,
+        "{after} % vs {best} %\n{}",
+        d.to_text()
+    );
 }

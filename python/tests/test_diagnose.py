@@ -206,3 +206,21 @@ def test_plot_diagnosis_draws_the_steps(hidden_g, tmp_path):
     assert [t.get_text() for t in ax2.get_xticklabels()] == ["start", "G"]
     with pytest.raises(ValueError, match="report"):
         plot.diagnosis({"steps": []})
+
+
+def test_a_noise_free_log_is_weighted_by_the_default_noise_and_says_so(softskin_exe, tmp_path):
+    """Issue 15: a noise-free simulation records zero noise, which cannot
+    whiten residuals: the default stands in, with a warning (the one rule
+    of the CLI and Python)."""
+    out = tmp_path / "exact.mcap"
+    subprocess.run(
+        [softskin_exe, "simulate", "--model", PRESET, "--protocol", "sweep", "--steps", "6", "-o", str(out)],
+        check=True, capture_output=True,
+    )
+    r = softskin.diagnose(out)
+    assert r["input"]["noise"]["marker"] == pytest.approx(0.2e-3)
+    assert r["input"]["noise"]["sensor"] == pytest.approx(0.1e-3)
+    assert "default" in r["input"]["noise"]["source"]
+    (w,) = r["input"]["warnings"]
+    assert "records zero noise" in w and "marker_noise / sensor_noise set them" in w
+    assert r["named"] == []

@@ -11,7 +11,7 @@ use crate::{out, CliError};
 use softskin_fit::diagnose::{diagnose_with_progress, Progress};
 use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise};
 use softskin_model::{Format, ModelFile};
-use softskin_replay::dataset::{recorded_noise, to_dataset};
+use softskin_replay::dataset::{choose_noise, to_dataset};
 use std::path::{Path, PathBuf};
 
 /// The data arguments `softskin diagnose` and `softskin factorial` share.
@@ -143,43 +143,21 @@ pub(crate) fn inputs(
         }
     };
     let mut warnings = Vec::new();
-    // a noise-free simulation records 0: whitening by it is impossible, so
-    // the default stands in, and says so (issue 15)
-    let recorded = recorded_noise(&l).map(|n| {
-        let zero = |x: f64| (x > 0.0).then_some(x);
-        (zero(n.marker), zero(n.sensor))
-    });
-    if recorded.is_some_and(|(m, s)| m.is_none() || s.is_none()) {
-        let d = Noise::default();
-        warnings.push(format!(
-            "{}: the log records zero noise (a noise-free simulation): its residuals are weighted by the default noise instead (markers {:.3} mm, sensors {:.3} mm; --marker-noise / --sensor-noise set them)",
-            log.display(),
-            d.marker * 1e3,
-            d.sensor * 1e3
-        ));
+    let chosen = choose_noise(
+        Some(&l),
+        [marker_flag, sensor_flag],
+        ["--marker-noise", "--sensor-noise"],
+    );
+    if let Some(w) = &chosen.warning {
+        warnings.push(format!("{}: {w}", log.display()));
     }
-    let default = Noise::default();
-    let pick = |flag: Option<f64>, rec: Option<f64>, def: f64, name: &str| match (flag, rec) {
-        (Some(v), _) => (v, format!("--{name}-noise")),
-        (None, Some(v)) => (v, "recorded in the log".to_string()),
-        (None, None) => (def, "default".to_string()),
-    };
-    let (marker, ms) = pick(
-        marker_flag,
-        recorded.and_then(|n| n.0),
-        default.marker,
-        "marker",
-    );
-    let (sensor, ss) = pick(
-        sensor_flag,
-        recorded.and_then(|n| n.1),
-        default.sensor,
-        "sensor",
-    );
+    let Noise { marker, sensor } = chosen.noise;
     let noise_source = format!(
-        "noise: markers {:.3} mm ({ms}), sensors {:.3} mm ({ss})",
+        "noise: markers {:.3} mm ({}), sensors {:.3} mm ({})",
         marker * 1e3,
-        sensor * 1e3
+        chosen.marker_source,
+        sensor * 1e3,
+        chosen.sensor_source
     );
     let data = to_dataset(&l, Noise { marker, sensor })
         .map_err(|e| CliError::Input(format!("{}: {e}", log.display())))?;

@@ -12,7 +12,7 @@ use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise, Sample};
 use softskin_model::{ModelError, ModelFile};
-use softskin_replay::dataset::{recorded_noise, to_dataset};
+use softskin_replay::dataset::{choose_noise, to_dataset, ChosenNoise};
 use std::path::PathBuf;
 
 /// A model-file error, the message prefixed with the argument's name (a
@@ -230,11 +230,17 @@ fn inputs(
     let given_model = model_arg(py, model)?;
     let log = log.filter(|o| !o.is_none());
     let given = arrays.given();
-    let default = Noise::default();
-    let pick = |arg: Option<f64>, rec: Option<f64>, def: f64, name: &str| match (arg, rec) {
-        (Some(v), _) => (v, name.to_string()),
-        (None, Some(v)) => (v, "recorded in the log".to_string()),
-        (None, None) => (def, "default".to_string()),
+    let names = ["marker_noise", "sensor_noise"];
+    let noise_input = |c: &ChosenNoise| {
+        serde_json::json!({
+            "marker": c.noise.marker,
+            "sensor": c.noise.sensor,
+            "source": format!(
+                "noise: markers {}, sensors {}",
+                noise_text(c.noise.marker, &c.marker_source),
+                noise_text(c.noise.sensor, &c.sensor_source)
+            ),
+        })
     };
     match (log, given.is_empty()) {
         (Some(_), false) => Err(PyValueError::new_err(format!(
@@ -275,21 +281,12 @@ fn inputs(
                     )))
                 }
             };
-            let rec = recorded_noise(&l);
-            let (marker, ms) = pick(
-                marker_noise,
-                rec.map(|n| n.marker),
-                default.marker,
-                "marker_noise",
-            );
-            let (sensor, ss) = pick(
-                sensor_noise,
-                rec.map(|n| n.sensor),
-                default.sensor,
-                "sensor_noise",
-            );
-            let data = to_dataset(&l, Noise { marker, sensor }).map_err(crate::errors::replay)?;
+            let chosen = choose_noise(Some(&l), [marker_noise, sensor_noise], names);
+            let data = to_dataset(&l, chosen.noise).map_err(crate::errors::replay)?;
             let mut warnings = Vec::new();
+            if let Some(w) = &chosen.warning {
+                warnings.push(format!("{}: {w}", path.display()));
+            }
             if !l.complete || l.rejected > 0 {
                 warnings.push(format!(
                     "{}: {} records left out{}",
@@ -308,11 +305,7 @@ fn inputs(
                 input: serde_json::json!({
                     "log": path.display().to_string(),
                     "model": model_source,
-                    "noise": {
-                        "marker": marker,
-                        "sensor": sensor,
-                        "source": format!("noise: markers {}, sensors {}", noise_text(marker, &ms), noise_text(sensor, &ss)),
-                    },
+                    "noise": noise_input(&chosen),
                     "warnings": warnings,
                 }),
             })
@@ -323,20 +316,15 @@ fn inputs(
                     "model: required with arrays (a softskin.Model, a preset name or a model file path)",
                 )
             })?;
-            let (marker, ms) = pick(marker_noise, None, default.marker, "marker_noise");
-            let (sensor, ss) = pick(sensor_noise, None, default.sensor, "sensor_noise");
-            let data = dataset_of(arrays, &model, Noise { marker, sensor })?;
+            let chosen = choose_noise(None, [marker_noise, sensor_noise], names);
+            let data = dataset_of(arrays, &model, chosen.noise)?;
             Ok(Inputs {
                 model,
                 data,
                 input: serde_json::json!({
                     "log": null,
                     "model": model_source,
-                    "noise": {
-                        "marker": marker,
-                        "sensor": sensor,
-                        "source": format!("noise: markers {}, sensors {}", noise_text(marker, &ms), noise_text(sensor, &ss)),
-                    },
+                    "noise": noise_input(&chosen),
                     "warnings": Vec::<String>::new(),
                 }),
             })

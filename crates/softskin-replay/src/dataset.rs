@@ -18,6 +18,61 @@ pub fn recorded_noise(log: &Log) -> Option<Noise> {
     Some(Noise { marker, sensor })
 }
 
+/// The noise a fit weights its residuals by, and where each level came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ChosenNoise {
+    /// The levels (m).
+    pub noise: Noise,
+    /// Where the marker level came from: the argument's name, `recorded in
+    /// the log` or `default`.
+    pub marker_source: String,
+    /// Where the sensor level came from.
+    pub sensor_source: String,
+    /// Set when the log records zero noise (a noise-free simulation): the
+    /// default stood in for it, and this says so.
+    pub warning: Option<String>,
+}
+
+/// The noise of a fit on `log` (`None`: arrays, no log), each level the
+/// given one (`given`, m, with the names of the arguments that gave them
+/// for the sources), else the log's recorded one, else the default
+/// ([`Noise::default`]). A recorded zero (a noise-free simulation) cannot
+/// whiten residuals: the default stands in for it, with a warning (issue
+/// 15). The one rule for the CLI and Python.
+pub fn choose_noise(log: Option<&Log>, given: [Option<f64>; 2], names: [&str; 2]) -> ChosenNoise {
+    let default = Noise::default();
+    let recorded = log.and_then(recorded_noise);
+    let positive = |x: f64| (x > 0.0).then_some(x);
+    let rec = [
+        recorded.and_then(|n| positive(n.marker)),
+        recorded.and_then(|n| positive(n.sensor)),
+    ];
+    let zero = recorded.is_some() && (rec[0].is_none() || rec[1].is_none());
+    let pick = |i: usize, def: f64| match (given[i], rec[i]) {
+        (Some(v), _) => (v, names[i].to_string()),
+        (None, Some(v)) => (v, "recorded in the log".to_string()),
+        (None, None) => (def, "default".to_string()),
+    };
+    let (marker, marker_source) = pick(0, default.marker);
+    let (sensor, sensor_source) = pick(1, default.sensor);
+    let warning = zero.then(|| {
+        format!(
+            "the log records zero noise (a noise-free simulation): its residuals are weighted by \
+             the default noise instead (markers {:.3} mm, sensors {:.3} mm; {} / {} set them)",
+            default.marker * 1e3,
+            default.sensor * 1e3,
+            names[0],
+            names[1]
+        )
+    });
+    ChosenNoise {
+        noise: Noise { marker, sensor },
+        marker_source,
+        sensor_source,
+        warning,
+    }
+}
+
 /// The dataset of `log` with noise `noise`. Sensor rows before the first
 /// pressure message are dropped (no command known); a missing or invalid
 /// sensor reading is NaN, a marker not seen is NaN. Errors: no sensor

@@ -601,9 +601,18 @@ pub fn diagnose_with_progress(
             .collect();
         // (at most half of the sensors faulty: a fault most sensors share
         // is the model's)
+        // The bar (below): the threshold in units of the current misfit.
+        let bar = settings.threshold * current.misfit().max(1.0);
         if settings.sensor_faults && 2 * (faults.len() + 1) <= data.n_sensors() {
+            let excess = sensor_excess(&current.calibration.prediction, data);
             for k in 0..data.n_sensors() {
                 if dead.contains(&k) || faults.iter().any(|f| f.sensor == k) {
+                    continue;
+                }
+                // a sensor whose readings the current fit explains (its
+                // chi2 above its rows' count by under a quarter of the bar)
+                // has no fault that could clear the bar: not tried
+                if excess.get(k).is_none_or(|&x| x < 0.25 * bar) {
                     continue;
                 }
                 for kind in FaultKind::ALL {
@@ -672,7 +681,6 @@ pub fn diagnose_with_progress(
         // quasi-likelihood test: where the model leaves chi2 per row at
         // phi > 1, every improvement is phi times what noise alone makes).
         let dispersion = current.misfit().max(1.0);
-        let bar = settings.threshold * dispersion;
         let mut cands = Vec::new();
         let mut best: Option<(usize, f64)> = None;
         let mut assessments = Vec::new();
@@ -818,6 +826,21 @@ pub fn diagnose_with_progress(
         rows: current.calibration.rows,
         settings: settings.clone(),
     })
+}
+
+/// Each sensor's whitened chi2 at `pred` less its number of readings (what
+/// noise alone makes): the misfit a fault of it could remove.
+fn sensor_excess(pred: &Prediction, data: &Dataset) -> Vec<f64> {
+    let mut out = vec![0.0; data.n_sensors()];
+    for (i, s) in data.samples.iter().enumerate() {
+        for (k, &y) in s.sensors.iter().enumerate() {
+            let l = pred.sensors.get(i).and_then(|v| v.get(k)).copied();
+            if let (true, Some(l), Some(o)) = (y.is_finite(), l, out.get_mut(k)) {
+                *o += ((l - y) / data.noise.sensor).powi(2) - 1.0;
+            }
+        }
+    }
+    out
 }
 
 /// Held-out misfit (chi2 per row) above which the report says the best

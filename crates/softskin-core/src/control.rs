@@ -33,6 +33,97 @@ use nalgebra::{SMatrix, SVector};
 /// Residual rows: 4 state components, one regularisation row per actuator.
 const ROWS: usize = 4 + MAX_PATHS;
 
+/// Entries of the table of equilibria over the pressure box (issue 16).
+pub const TABLE: usize = 256;
+
+/// Table starts a cold call tries, nearest first (in the target's weighted
+/// state error), before the heuristic ones.
+const TABLE_STARTS: usize = 32;
+
+/// The equilibria of a grid over the pressure box `[0, 1]^n` (normalised
+/// pressures), built once per controller: `L = floor(TABLE^(1/n))` levels
+/// per actuator (4 for four actuators, 2 for eight), `L^n` entries. A cold
+/// call starts from the entries whose states come nearest the target, so
+/// that a target in another basin of the pressure box (an actuator slack at
+/// one start and taut at the answer) is reached.
+#[derive(Clone, Debug)]
+struct EquilibriumTable {
+    pressures: [[f64; MAX_PATHS]; TABLE],
+    states: [State; TABLE],
+    len: usize,
+}
+
+impl EquilibriumTable {
+    fn build(seg: &Segment, memory: &SensorMemory, settings: &mechanics::Settings) -> Self {
+        let n = seg.n_actuators().max(1);
+        let pmax = seg.max_pressure();
+        let mut levels = 1usize;
+        while (levels + 1)
+            .checked_pow(n as u32)
+            .is_some_and(|c| c <= TABLE)
+        {
+            levels += 1;
+        }
+        let mut t = EquilibriumTable {
+            pressures: [[0.0; MAX_PATHS]; TABLE],
+            states: [State::STRAIGHT; TABLE],
+            len: 0,
+        };
+        let count = levels.pow(n as u32).min(TABLE);
+        let mut warm: Option<State> = None;
+        for idx in 0..count {
+            let mut u = [0.0; MAX_PATHS];
+            let mut rest = idx;
+            for v in u.iter_mut().take(n) {
+                let l = rest % levels;
+                rest /= levels;
+                *v = if levels > 1 {
+                    l as f64 / (levels - 1) as f64
+                } else {
+                    0.5
+                };
+            }
+            let mut p = [0.0; MAX_PATHS];
+            for i in 0..n {
+                p[i] = u[i] * pmax;
+            }
+            let eq = mechanics::solve(seg, &p[..n], memory, warm.as_ref(), settings)
+                .or_else(|_| mechanics::solve(seg, &p[..n], memory, None, settings));
+            if let Ok(eq) = eq {
+                warm = Some(eq.state);
+                t.pressures[t.len] = u;
+                t.states[t.len] = eq.state;
+                t.len += 1;
+            }
+        }
+        t
+    }
+
+    /// The indices of the `K` entries nearest `target` (weighted state
+    /// error), nearest first; `usize::MAX` past the table's length.
+    fn nearest<const K: usize>(&self, target: &Target) -> [usize; K] {
+        let mut best = [(f64::INFINITY, usize::MAX); K];
+        let t = target.state.to_vector();
+        for (k, q) in self.states[..self.len].iter().enumerate() {
+            let q = q.to_vector();
+            let mut d = 0.0;
+            for i in 0..4 {
+                let e = target.weights[i] * (q[i] - t[i]);
+                d += e * e;
+            }
+            if d < best[K - 1].0 {
+                let mut j = K - 1;
+                while j > 0 && best[j - 1].0 > d {
+                    best[j] = best[j - 1];
+                    j -= 1;
+                }
+                best[j] = (d, k);
+            }
+        }
+        best.map(|(_, k)| k)
+    }
+}
+
 /// A desired state and how much each component matters.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Target {
@@ -228,7 +319,8 @@ impl LeastSquaresProblem<MAX_PATHS, ROWS> for Problem<'_> {
     }
 }
 
-/// Bit `i` set: actuator `i` is slack (pulls nothing) at pressures `p`.
+/// Bit `i` set: actuator `i` is slack (pulls nothing) at pressures `p`;
+/// and each actuator's threshold pressure there (normalised; 0 where none).
 fn slack_actuators(
     seg: &Segment,
     memory: &SensorMemory,
@@ -236,19 +328,23 @@ fn slack_actuators(
     p: &[f64; MAX_PATHS],
     n: usize,
     warm: State,
-) -> u8 {
+) -> (u8, [f64; MAX_PATHS]) {
+    let mut thresholds = [0.0; MAX_PATHS];
     let Ok(eq) = mechanics::solve(seg, &p[..n], memory, Some(&warm), &settings.mechanics) else {
-        return 0;
+        return (0, thresholds);
     };
     let mut mask = 0u8;
-    for i in 0..n {
+    for (i, th) in thresholds.iter_mut().enumerate().take(n) {
         if let Some(k) = seg.actuator_path(i) {
             if eq.paths[k].actuator_tension <= 0.0 {
                 mask |= 1 << i;
             }
         }
+        if let Some(t) = mechanics::threshold_pressure(seg, i, &eq.paths) {
+            *th = t / seg.max_pressure();
+        }
     }
-    mask
+    (mask, thresholds)
 }
 
 /// The feedforward controller: the model, its settings, the solver's
@@ -260,6 +356,7 @@ pub struct Controller {
     solver: LevenbergMarquardt<MAX_PATHS, ROWS>,
     last: Option<([f64; MAX_PATHS], State)>,
     memory: SensorMemory,
+    table: EquilibriumTable,
 }
 
 impl Controller {
@@ -290,8 +387,10 @@ impl Controller {
             hi[i] = 1.0;
         }
         let bounds = Bounds::new(lo, hi).map_err(|_| ControlError::Settings("bounds"))?;
+        let memory = segment.initial_memory();
         Ok(Self {
-            memory: segment.initial_memory(),
+            table: EquilibriumTable::build(&segment, &memory, &settings.mechanics),
+            memory,
             solver: LevenbergMarquardt::with_bounds(settings.solver, bounds),
             segment,
             settings,
@@ -303,8 +402,12 @@ impl Controller {
     pub fn segment(&self) -> &Segment {
         &self.segment
     }
-    /// Replaces the sensors' strain memory used by the inner mechanics.
+    /// Replaces the sensors' strain memory used by the inner mechanics
+    /// (and rebuilds the table of equilibria under it).
     pub fn set_memory(&mut self, memory: SensorMemory) {
+        if memory != self.memory {
+            self.table = EquilibriumTable::build(&self.segment, &memory, &self.settings.mechanics);
+        }
         self.memory = memory;
     }
     /// Forgets the previous command (the next call is a cold start).
@@ -352,18 +455,37 @@ impl Controller {
         // result with every slack actuator raised to half the limit, then all
         // at the limit, at a quarter, at three quarters) and keep the best.
         let mut best: Option<(SVector<f64, MAX_PATHS>, Report, State)> = None;
-        const STARTS: usize = 5;
+        // the start (the previous command, or mid-range), the table's
+        // entries nearest the target, then the heuristics: the result with
+        // its slack actuators raised, all at the limit, a quarter, three
+        // quarters
+        const STARTS: usize = 6 + TABLE_STARTS;
         let mut starts = [SVector::<f64, MAX_PATHS>::from(start); STARTS];
-        for (k, level) in [(2, 1.0), (3, 0.25), (4, 0.75)] {
-            starts[k] = SVector::zeros();
-            starts[k].rows_mut(0, n).fill(level);
+        let mut warms = [warm; STARTS];
+        let near = self.table.nearest::<TABLE_STARTS>(target);
+        let mut k = 1;
+        for &e in &near {
+            if e < self.table.len {
+                starts[k] = SVector::from(self.table.pressures[e]);
+                warms[k] = Some(self.table.states[e]);
+                k += 1;
+            }
         }
-        for attempt in 0..STARTS {
+        let raised_slot = k;
+        let mut last_slot = k + 2;
+        for level in [1.0, 0.25, 0.75] {
+            starts[last_slot] = SVector::zeros();
+            starts[last_slot].rows_mut(0, n).fill(level);
+            warms[last_slot] = None;
+            last_slot += 1;
+        }
+        let used = last_slot;
+        for attempt in 0..used {
             let mut x = starts[attempt];
-            problem.warm = warm;
+            problem.warm = warms[attempt];
             let report = self.solver.solve(&mut problem, &mut x);
             if !report.converged() {
-                if best.is_none() && attempt == STARTS - 1 {
+                if best.is_none() && attempt == used - 1 {
                     return Err(ControlError::NotConverged { report });
                 }
                 continue;
@@ -376,18 +498,27 @@ impl Controller {
             let reached = best.as_ref().is_some_and(|(_, r, _)| {
                 libm::sqrt(2.0 * r.final_cost) <= settings.reach_tolerance
             });
-            if reached || attempt == STARTS - 1 {
+            if reached || attempt == used - 1 {
                 break;
             }
-            let slack = slack_actuators(seg, &memory, &settings, &problem.pressures(&x), n, q);
-            let mut raised = x;
-            for i in 0..n {
-                if slack & (1 << i) != 0 {
-                    raised[i] = raised[i].max(0.5);
+            if attempt + 1 == raised_slot {
+                // from the best so far: its slack actuators raised to just
+                // past their thresholds (where their pressure starts to
+                // act), and to half the limit
+                let (bx, _, bq) = best.as_ref().map_or((x, report, q), |b| *b);
+                let (slack, thresholds) =
+                    slack_actuators(seg, &memory, &settings, &problem.pressures(&bx), n, bq);
+                let (mut edge, mut half) = (bx, bx);
+                for i in 0..n {
+                    if slack & (1 << i) != 0 {
+                        edge[i] = (thresholds[i] * (1.0 + 1e-3) + 1e-6).min(1.0);
+                        half[i] = half[i].max(0.5);
+                    }
                 }
-            }
-            if attempt == 0 {
-                starts[1] = raised;
+                starts[raised_slot] = edge;
+                starts[raised_slot + 1] = half;
+                warms[raised_slot] = Some(bq);
+                warms[raised_slot + 1] = Some(bq);
             }
         }
         let Some((x, report, q_last)) = best else {

@@ -46,6 +46,19 @@ impl Default for Settings {
     }
 }
 
+/// Actuator `i`'s threshold pressure (Pa; eq. 10's force polynomial at
+/// zero: below it the actuator is slack) at its path's component length in
+/// `paths`.
+pub(crate) fn threshold_pressure(
+    seg: &Segment,
+    i: usize,
+    paths: &[PathState; MAX_PATHS],
+) -> Option<f64> {
+    let k = seg.actuator_path(i)?;
+    let act = seg.path(k)?.actuator?;
+    act.threshold_pressure(paths[k].component_length)
+}
+
 /// How far above `Settings::tolerance` a residual that Newton steps no
 /// longer reduce still counts as converged (rounding: the generalised
 /// forces of a soft host are sums of terms a thousand times the

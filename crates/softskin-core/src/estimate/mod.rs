@@ -33,7 +33,7 @@ mod tick;
 
 pub use faults::{Consistency, SensorStatus, MAX_WINDOW, STUCK_WINDOW};
 
-use crate::mechanics;
+use crate::mechanics::{self, threshold_pressure};
 use crate::resultant::PathState;
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
@@ -1001,14 +1001,6 @@ fn counted_with(mut later: Report, earlier: &Report) -> Report {
     later.jacobian_evaluations += earlier.jacobian_evaluations;
     later.accepted_steps += earlier.accepted_steps;
     later
-}
-
-/// Actuator `i`'s threshold pressure (Pa; eq. 10's force polynomial at
-/// zero) at its path's component length in `paths`.
-fn threshold_pressure(seg: &Segment, i: usize, paths: &[PathState; MAX_PATHS]) -> Option<f64> {
-    let k = seg.actuator_path(i)?;
-    let act = seg.path(k)?.actuator?;
-    act.threshold_pressure(paths[k].component_length)
 }
 
 /// `x^2` (`f64::powi` needs `std`).

@@ -449,26 +449,22 @@ mod tests {
             .enumerate()
             .map(|(i, &v)| v + if i % 2 == 0 { 5e-4 } else { -5e-4 })
             .collect();
-        let (m, pred, data) = one_sensor(&l, &y);
-        let f = SensorFault {
-            sensor: 0,
-            kind: FaultKind::Offset,
-        }
-        .fit(&m, &pred, &data, None)
-        .unwrap();
+        let offset_of = |y: &[f64]| {
+            let (m, pred, data) = one_sensor(&l, y);
+            let fault = SensorFault {
+                sensor: 0,
+                kind: FaultKind::Offset,
+            };
+            fault.fit(&m, &pred, &data, None).unwrap()
+        };
+        let f = offset_of(&y);
         assert!(
             f.implausible().is_some_and(|w| w.contains("misfit")),
             "{f:?}"
         );
         // an offset of 6 mm: beyond MAX_OFFSET
         let y: Vec<f64> = l.iter().map(|v| v + 6e-3).collect();
-        let (m, pred, data) = one_sensor(&l, &y);
-        let f = SensorFault {
-            sensor: 0,
-            kind: FaultKind::Offset,
-        }
-        .fit(&m, &pred, &data, None)
-        .unwrap();
+        let f = offset_of(&y);
         assert!(
             f.implausible().is_some_and(|w| w.contains("beyond")),
             "{f:?}"

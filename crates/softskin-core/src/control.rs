@@ -38,7 +38,7 @@ pub const TABLE: usize = 256;
 
 /// Table starts a cold call tries, nearest first (in the target's weighted
 /// state error), before the heuristic ones.
-const TABLE_STARTS: usize = 32;
+const TABLE_STARTS: usize = 16;
 
 /// The equilibria of a grid over the pressure box `[0, 1]^n` (normalised
 /// pressures), built once per controller: `L = floor(TABLE^(1/n))` levels

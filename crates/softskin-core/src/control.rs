@@ -13,7 +13,11 @@
 //! pulls toward the previous command. A cold start begins at half the
 //! pressure limit, where every actuator pulls (below its threshold pressure
 //! an actuator is slack and the error does not depend on its pressure); a
-//! warm one at the previous command. The sensitivity `dq/dP` is the
+//! warm one at the previous command. Where that start does not reach the
+//! target, the solve is started again from the equilibria of a table over
+//! the pressure box nearest the target (built once per controller, issue
+//! 16), then from the best result with its slack actuators raised to just
+//! past their thresholds, and the best answer is kept. The sensitivity `dq/dP` is the
 //! implicit function theorem's: with `r(q, P) = q - g(q, P) = 0`,
 //! `dq/dP = (I - dg/dq)^-1 dg/dP`, no nested finite differences.
 //!

@@ -31,6 +31,9 @@ step "cargo test (release: the grids and property tests are numerical)"
 export PROPTEST_RNG_SEED=${PROPTEST_RNG_SEED:-20261214}
 cargo test --workspace --release
 
+step "the embedded-style loop (no allocation in the loop; exits non-zero otherwise)"
+cargo run -q --release -p softskin-core --example embedded_loop
+
 if [ -f python/pyproject.toml ]; then
   step "Python: virtualenv, wheel, pytest"
   VENV=${SOFTSKIN_VENV:-.venv}

@@ -1,0 +1,141 @@
+//! An embedded-style control loop (issue 16, item 4): at a fixed rate,
+//! read the sensors, estimate the state, solve for the pressures that
+//! bring the segment to the target, write them to the actuators. The
+//! plant is the model itself (the Dragon Skin 10 parallel skin of
+//! `shared/spec/parameters.md`, built in code) with 0.1 mm sensor noise;
+//! the target traces a circle of curvature (2 1/m, one turn in 2 s). The
+//! control is feedforward (the estimate runs beside it and is checked
+//! against the plant; the feedback controller of issue 16's item 2 is not
+//! built yet).
+//!
+//! Everything the loop touches is created before it starts; a counting
+//! global allocator checks that the loop itself allocates nothing (as on a
+//! microcontroller without a heap), and the program exits non-zero if it
+//! did. Run by the test command (`scripts/test-all.sh`):
+//! `cargo run --release -p softskin-core --example embedded_loop`.
+
+#[path = "../tests/common/mod.rs"]
+mod common;
+
+use softskin_core::control::{Controller, Settings as ControlSettings, Target};
+use softskin_core::estimate::{Estimator, Measurement, Settings as EstimateSettings};
+use softskin_core::mechanics::{solve, Settings as MechanicsSettings};
+use softskin_core::segment::MAX_PATHS;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Counts every allocation of the process.
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Loop rate (Hz) and length (ticks).
+const RATE: f64 = 1000.0;
+const TICKS: usize = 2000;
+/// The target circle's curvature (1/m), within the skin's reach in every direction.
+const RADIUS: f64 = 2.0;
+/// Sensor noise (m).
+const SENSOR_NOISE: f64 = 1e-4;
+
+/// A deterministic normal generator (SplitMix64 + Box-Muller), no heap.
+struct Noise(u64);
+impl Noise {
+    fn uniform(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+    }
+    fn normal(&mut self) -> f64 {
+        let (a, b) = (self.uniform(), self.uniform());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+}
+
+fn main() {
+    // --- set-up: everything the loop uses, allocated here ---
+    let seg = common::ds10();
+    let n = seg.n_actuators();
+    let ns = seg.n_sensors();
+    let mech = MechanicsSettings::default();
+    let memory = seg.initial_memory();
+    let mut estimator = Estimator::new(
+        seg,
+        EstimateSettings {
+            sensor_noise: SENSOR_NOISE,
+            ..EstimateSettings::default()
+        },
+    )
+    .expect("estimator settings");
+    let mut controller = Controller::new(seg, ControlSettings::default()).expect("controller");
+    let mut noise = Noise(7);
+    let mut command = [0.0; MAX_PATHS];
+    let mut plant = None;
+    let mut lengths = [0.0; MAX_PATHS];
+    let mut tick_us = [0.0; TICKS];
+    let (mut worst_state, mut unreached, mut failed) = (0.0f64, 0usize, 0usize);
+
+    // --- the loop: no allocation from here on ---
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for (k, slot) in tick_us.iter_mut().enumerate() {
+        let t = k as f64 / RATE;
+        // the plant: the equilibrium under the last command, sensed
+        let eq = solve(&seg, &command[..n], &memory, plant.as_ref(), &mech).expect("plant");
+        plant = Some(eq.state);
+        let ls = eq.sensor_lengths(&seg, &mut lengths);
+        for l in lengths.iter_mut().take(ls) {
+            *l += SENSOR_NOISE * noise.normal();
+        }
+        // the controller's tick: estimate, then control
+        let start = Instant::now();
+        let estimate = estimator.estimate(&Measurement {
+            lengths: &lengths[..ns],
+            valid: None,
+            pressures: Some(&command[..n]),
+        });
+        let a = std::f64::consts::TAU * 0.5 * t;
+        let target = Target::curvature(RADIUS * a.cos(), RADIUS * a.sin());
+        let cmd = controller.solve(&target);
+        *slot = start.elapsed().as_secs_f64() * 1e6;
+        match (estimate, cmd) {
+            (Ok(e), Ok(c)) => {
+                worst_state = worst_state.max((e.state.to_vector() - eq.state.to_vector()).amax());
+                unreached += usize::from(!c.reachable);
+                // write the actuators (the command is in [0, P_max] already)
+                command[..n].copy_from_slice(c.pressures());
+            }
+            _ => failed += 1,
+        }
+    }
+    let allocated = ALLOCATIONS.load(Ordering::Relaxed) - before;
+
+    // --- report ---
+    tick_us.sort_by(f64::total_cmp);
+    println!(
+        "{TICKS} ticks at {RATE} Hz: estimate + control median {:.0} us, p99 {:.0} us, max {:.0} us \
+         (budget {:.0} us); worst state error of the estimate {worst_state:.2e}; \
+         {unreached} targets not reached, {failed} ticks failed; {allocated} allocations in the loop",
+        tick_us[TICKS / 2],
+        tick_us[TICKS * 99 / 100],
+        tick_us[TICKS - 1],
+        1e6 / RATE
+    );
+    if allocated != 0 || failed != 0 || unreached != 0 {
+        eprintln!("embedded_loop: the loop allocated, failed or missed a target");
+        std::process::exit(1);
+    }
+}

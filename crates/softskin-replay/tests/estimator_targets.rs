@@ -125,6 +125,27 @@ fn an_exact_model_is_left_alone_at_0_03_mm() {
 /// gravity hidden on the sweep at 0.1 mm corrected to 0.8 x, sensor forces
 /// hidden on the twisting skin within 1.1 x (a sample of the matrix's
 /// calibrated column, docs/estimation.md).
+/// Interface springs or sensor forces hidden (an error of the sensor model
+/// itself), parallel skin, both protocols and noise levels, default
+/// settings: the estimate within 1.1 x the prediction's error.
+#[test]
+fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_parallel_skin() {
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        for mm in [0.1, 0.03] {
+            for hidden in ["interface", "sensor_forces"] {
+                let (e, p, failed) = run(PARALLEL, protocol, mm, Case::Hidden(hidden));
+                let p = p.expect("pressures known: a prediction");
+                assert_eq!(failed, 0, "{} {mm} mm {hidden}", protocol.name());
+                assert!(
+                    e <= 1.1 * p,
+                    "{} {mm} mm {hidden} hidden: {e} vs {p}",
+                    protocol.name()
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn calibrated_settings_meet_the_targets_the_defaults_miss() {
     for protocol in [Protocol::Sweep, Protocol::Spiral] {
@@ -156,10 +177,11 @@ fn calibrated_settings_meet_the_targets_the_defaults_miss() {
 }
 
 /// Issue 14's targets the default settings miss (docs/estimation.md): an exact
-/// model at 0.1 mm, gravity hidden on the sweep at 0.1 mm, sensor forces
-/// hidden at 0.03 mm. One default cannot be both tight enough to leave an
-/// exact model alone and loose enough to correct a wrong one; calibration
-/// is the way out (the test above).
+/// model at 0.1 mm, gravity hidden on the sweep at 0.1 mm. One default
+/// cannot be both tight enough to leave an exact model alone and loose
+/// enough to correct a wrong one; calibration is the way out (the test
+/// above). (Sensor forces hidden on the parallel sweep at 0.03 mm, listed
+/// here until session 6, passes: 0.49 x.)
 #[test]
 #[ignore = "issue 14: known misses of the default settings (docs/estimation.md)"]
 fn the_missed_targets() {
@@ -175,15 +197,5 @@ fn the_missed_targets() {
     assert!(
         e <= 0.8 * p.unwrap(),
         "gravity hidden, sweep 0.1 mm: {e} vs {p:?}"
-    );
-    let (e, p, _) = run(
-        PARALLEL,
-        Protocol::Sweep,
-        0.03,
-        Case::Hidden("sensor_forces"),
-    );
-    assert!(
-        e <= 1.1 * p.unwrap(),
-        "sensor forces hidden, sweep 0.03 mm: {e} vs {p:?}"
     );
 }

@@ -466,63 +466,76 @@ impl Controller {
         const STARTS: usize = 6 + TABLE_STARTS;
         let mut starts = [SVector::<f64, MAX_PATHS>::from(start); STARTS];
         let mut warms = [warm; STARTS];
-        let near = self.table.nearest::<TABLE_STARTS>(target);
-        let mut k = 1;
-        for &e in &near {
-            if e < self.table.len {
-                starts[k] = SVector::from(self.table.pressures[e]);
-                warms[k] = Some(self.table.states[e]);
-                k += 1;
-            }
-        }
-        let raised_slot = k;
-        let mut last_slot = k + 2;
-        for level in [1.0, 0.25, 0.75] {
-            starts[last_slot] = SVector::zeros();
-            starts[last_slot].rows_mut(0, n).fill(level);
-            warms[last_slot] = None;
-            last_slot += 1;
-        }
-        let used = last_slot;
-        for attempt in 0..used {
-            let mut x = starts[attempt];
-            problem.warm = warms[attempt];
+        // the other starts are laid out only when the first does not reach
+        // the target (a warm call near the last command needs none)
+        let mut used = 1;
+        let mut raised_slot = usize::MAX;
+        let mut attempt = 0;
+        while attempt < used {
+            let this = attempt;
+            attempt += 1;
+            let mut x = starts[this];
+            problem.warm = warms[this];
             let report = self.solver.solve(&mut problem, &mut x);
-            if !report.converged() {
-                if best.is_none() && attempt == used - 1 {
-                    return Err(ControlError::NotConverged { report });
+            let solved = match (report.converged(), problem.warm) {
+                (true, Some(q)) => Some(q),
+                _ => None,
+            };
+            if let Some(q) = solved {
+                let cost = report.final_cost;
+                if best.as_ref().is_none_or(|(_, r, _)| cost < r.final_cost) {
+                    best = Some((x, report, q));
                 }
-                continue;
+                let reached = best.as_ref().is_some_and(|(_, r, _)| {
+                    libm::sqrt(2.0 * r.final_cost) <= settings.reach_tolerance
+                });
+                if reached {
+                    break;
+                }
             }
-            let Some(q) = problem.warm else { continue };
-            let cost = report.final_cost;
-            if best.as_ref().is_none_or(|(_, r, _)| cost < r.final_cost) {
-                best = Some((x, report, q));
-            }
-            let reached = best.as_ref().is_some_and(|(_, r, _)| {
-                libm::sqrt(2.0 * r.final_cost) <= settings.reach_tolerance
-            });
-            if reached || attempt == used - 1 {
-                break;
-            }
-            if attempt + 1 == raised_slot {
-                // from the best so far: its slack actuators raised to just
-                // past their thresholds (where their pressure starts to
-                // act), and to half the limit
-                let (bx, _, bq) = best.as_ref().map_or((x, report, q), |b| *b);
-                let (slack, thresholds) =
-                    slack_actuators(seg, &memory, &settings, &problem.pressures(&bx), n, bq);
-                let (mut edge, mut half) = (bx, bx);
-                for i in 0..n {
-                    if slack & (1 << i) != 0 {
-                        edge[i] = (thresholds[i] * (1.0 + 1e-3) + 1e-6).min(1.0);
-                        half[i] = half[i].max(0.5);
+            if this == 0 {
+                let near = self.table.nearest::<TABLE_STARTS>(target);
+                let mut k = 1;
+                for &e in &near {
+                    if e < self.table.len {
+                        starts[k] = SVector::from(self.table.pressures[e]);
+                        warms[k] = Some(self.table.states[e]);
+                        k += 1;
                     }
                 }
-                starts[raised_slot] = edge;
-                starts[raised_slot + 1] = half;
-                warms[raised_slot] = Some(bq);
-                warms[raised_slot + 1] = Some(bq);
+                raised_slot = k;
+                used = k + 2;
+                for level in [1.0, 0.25, 0.75] {
+                    starts[used] = SVector::zeros();
+                    starts[used].rows_mut(0, n).fill(level);
+                    warms[used] = None;
+                    used += 1;
+                }
+            }
+            match solved {
+                None if best.is_none() && attempt == used => {
+                    return Err(ControlError::NotConverged { report });
+                }
+                Some(q) if attempt == raised_slot => {
+                    // from the best so far: its slack actuators raised to
+                    // just past their thresholds (where their pressure
+                    // starts to act), and to half the limit
+                    let (bx, _, bq) = best.as_ref().map_or((x, report, q), |b| *b);
+                    let (slack, thresholds) =
+                        slack_actuators(seg, &memory, &settings, &problem.pressures(&bx), n, bq);
+                    let (mut edge, mut half) = (bx, bx);
+                    for i in 0..n {
+                        if slack & (1 << i) != 0 {
+                            edge[i] = (thresholds[i] * (1.0 + 1e-3) + 1e-6).min(1.0);
+                            half[i] = half[i].max(0.5);
+                        }
+                    }
+                    starts[raised_slot] = edge;
+                    starts[raised_slot + 1] = half;
+                    warms[raised_slot] = Some(bq);
+                    warms[raised_slot + 1] = Some(bq);
+                }
+                _ => {}
             }
         }
         let Some((x, report, q_last)) = best else {

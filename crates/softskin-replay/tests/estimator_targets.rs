@@ -119,12 +119,6 @@ fn an_exact_model_is_left_alone_at_0_03_mm() {
     }
 }
 
-/// Calibrated on another log of the robot (`softskin calibrate`'s
-/// library), the estimator meets the model-error targets the defaults
-/// miss: an exact model at 0.1 mm left within 1.15 x the prediction,
-/// gravity hidden on the sweep at 0.1 mm corrected to 0.8 x, sensor forces
-/// hidden on the twisting skin within 1.1 x (a sample of the matrix's
-/// calibrated column, docs/estimation.md).
 /// Interface springs or sensor forces hidden (an error of the sensor model
 /// itself), parallel skin, both protocols and noise levels, default
 /// settings: the estimate within 1.1 x the prediction's error.
@@ -146,6 +140,37 @@ fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_parallel_skin() {
     }
 }
 
+/// The twisting skin's wrong sensor models, default settings: interface
+/// springs hidden (both protocols and noise levels) and sensor forces
+/// hidden on the sweep at 0.03 mm cost at most 1.1 x the prediction's
+/// error; the other three sensor-forces cells miss (`the_missed_targets`).
+#[test]
+fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_twisting_skin_where_it_is_met() {
+    let mut cells = Vec::new();
+    for protocol in [Protocol::Sweep, Protocol::Spiral] {
+        for mm in [0.1, 0.03] {
+            cells.push((protocol, mm, "interface"));
+        }
+    }
+    cells.push((Protocol::Sweep, 0.03, "sensor_forces"));
+    for (protocol, mm, hidden) in cells {
+        let (e, p, failed) = run(TWISTING, protocol, mm, Case::Hidden(hidden));
+        let p = p.expect("pressures known: a prediction");
+        assert_eq!(failed, 0, "{} {mm} mm {hidden}", protocol.name());
+        assert!(
+            e <= 1.1 * p,
+            "twisting {} {mm} mm {hidden} hidden: {e} vs {p}",
+            protocol.name()
+        );
+    }
+}
+
+/// Calibrated on another log of the robot (`softskin calibrate`'s
+/// library), the estimator meets the model-error targets the defaults
+/// miss: an exact model at 0.1 mm left within 1.15 x the prediction,
+/// gravity hidden on the sweep at 0.1 mm corrected to 0.8 x, sensor forces
+/// hidden on the twisting skin within 1.1 x (a sample of the matrix's
+/// calibrated column, docs/estimation.md).
 #[test]
 fn calibrated_settings_meet_the_targets_the_defaults_miss() {
     for protocol in [Protocol::Sweep, Protocol::Spiral] {
@@ -177,11 +202,13 @@ fn calibrated_settings_meet_the_targets_the_defaults_miss() {
 }
 
 /// Issue 14's targets the default settings miss (docs/estimation.md): an exact
-/// model at 0.1 mm, gravity hidden on the sweep at 0.1 mm. One default
-/// cannot be both tight enough to leave an exact model alone and loose
-/// enough to correct a wrong one; calibration is the way out (the test
-/// above). (Sensor forces hidden on the parallel sweep at 0.03 mm, listed
-/// here until session 6, passes: 0.49 x.)
+/// model at 0.1 mm, gravity hidden on the sweep at 0.1 mm, sensor forces
+/// hidden on the twisting skin (sweep 0.1 mm, spiral 0.1 and 0.03 mm). One
+/// default cannot be both tight enough to leave an exact model alone and
+/// loose enough to correct a wrong one; calibration is the way out (the
+/// test above). On the twisting skin the sensor forces' misfit is taken
+/// for a faulty sensor on part of the ticks, and the two sensors left
+/// follow it.
 #[test]
 #[ignore = "issue 14: known misses of the default settings (docs/estimation.md)"]
 fn the_missed_targets() {
@@ -198,4 +225,16 @@ fn the_missed_targets() {
         e <= 0.8 * p.unwrap(),
         "gravity hidden, sweep 0.1 mm: {e} vs {p:?}"
     );
+    for (protocol, mm) in [
+        (Protocol::Sweep, 0.1),
+        (Protocol::Spiral, 0.1),
+        (Protocol::Spiral, 0.03),
+    ] {
+        let (e, p, _) = run(TWISTING, protocol, mm, Case::Hidden("sensor_forces"));
+        assert!(
+            e <= 1.1 * p.unwrap(),
+            "twisting, sensor forces hidden, {} {mm} mm: {e} vs {p:?}",
+            protocol.name()
+        );
+    }
 }

@@ -131,6 +131,12 @@ impl Health {
         self.fit[self.fit_next] = (chi2, rows);
         self.fit_next = (self.fit_next + 1) % MAX_WINDOW;
         self.fit_filled = (self.fit_filled + 1).min(MAX_WINDOW);
+        self.fit_mean(window)
+    }
+
+    /// The fit statistic's mean per row over the last `window` ticks
+    /// pushed (0 before any).
+    pub fn fit_mean(&self, window: usize) -> f64 {
         let n = self.fit_filled.min(window);
         let (mut s, mut r) = (0.0, 0usize);
         for back in 1..=n {

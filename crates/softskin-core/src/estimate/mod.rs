@@ -90,7 +90,10 @@ pub struct Settings {
     /// A faulty sensor is taken back when its window sum falls below this.
     pub readmit_chi2: f64,
     /// The model fits while the window's mean `z^2` per sensor row is at
-    /// most this.
+    /// most this. Above it, the next tick's sensor noise is `sensor_noise`
+    /// times the square root of that mean (a misfit no state explains
+    /// widens the sensors' noise), and the fault tests judge each sensor
+    /// against the misfit all of them share (docs/estimation.md).
     pub consistency_limit: f64,
     /// Relative eigenvalue threshold under which a direction counts as not
     /// pinned down by the sensors (the estimate's `data_rank`).
@@ -607,6 +610,17 @@ impl Estimator {
             }
             None => None,
         };
+        // Where the sensors have not fitted the model over the last
+        // window (mean chi-square per row above `consistency_limit`), the
+        // model or the sensors are wrong in a way no state explains: the
+        // sensors' noise is widened by the misfit so that they pull no
+        // harder than the model they disagree with.
+        let fit = self.health.fit_mean(self.settings.fault_window);
+        let misfit_scale = if fit > self.settings.consistency_limit {
+            libm::sqrt(fit)
+        } else {
+            1.0
+        };
         let memory = self.memory;
         let used0 = {
             let mut u = valid;
@@ -621,7 +635,7 @@ impl Estimator {
             memory: &memory,
             lengths: &lengths,
             used: &used0,
-            inv_sigma: 1.0 / self.settings.sensor_noise,
+            inv_sigma: 1.0 / (self.settings.sensor_noise * misfit_scale),
             rank_tolerance: self.settings.rank_tolerance,
             mechanics: &self.settings.mechanics,
         };
@@ -695,7 +709,9 @@ impl Estimator {
         }
         let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
         let newly_stuck = newly_stuck.filter(|_| 2 * (out + 1) <= n);
-        if let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&z, &valid, &used, n)) {
+        let relative = |z: &[f64; MAX_PATHS]| z.map(|v| v / misfit_scale);
+        if let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&relative(&z), &valid, &used, n))
+        {
             used[j] = false;
             // The filter's memory of the model error took in the faulty
             // sensor's pull over the ticks before the test fired: it is
@@ -740,7 +756,10 @@ impl Estimator {
             if used[j] {
                 chi2 += z2;
                 rows += 1;
-            } else if self.health.faulty & (1 << j) != 0 {
+            }
+            // (the fault tests are relative to the misfit all sensors share)
+            let z2 = z2 / (misfit_scale * misfit_scale);
+            if !used[j] && self.health.faulty & (1 << j) != 0 {
                 let (sum, full) = self.health.sum_with(j, z2, window);
                 // a stuck sensor comes back only once its reading moves
                 let moving = self.health.stuck & (1 << j) == 0

@@ -167,6 +167,14 @@ pub struct Settings {
     /// A target counts as reached when the weighted state error is at most
     /// this (state units).
     pub reach_tolerance: f64,
+    /// Continuation through targets out of reach (calls): after a call
+    /// whose target was out of reach, up to this many warm calls in a row
+    /// keep the answer the previous command's basin gives when it does not
+    /// reach the target either, instead of searching the table (a tracking
+    /// loop's commands stay continuous and each such call costs one local
+    /// solve); the next one searches globally again. 0 (the default):
+    /// every call that misses its target searches globally.
+    pub continuation: u32,
     /// The least-squares solver's settings.
     pub solver: SolverSettings,
     /// The inner mechanics solves.
@@ -178,6 +186,7 @@ impl Default for Settings {
         Self {
             regularization: 0.0,
             reach_tolerance: 1e-8,
+            continuation: 0,
             solver: SolverSettings {
                 max_iterations: 60,
                 gradient_tolerance: 1e-16,
@@ -243,6 +252,9 @@ pub enum ControlError {
     /// No equilibrium at the starting pressures.
     #[error("mechanics did not converge at the starting pressures")]
     Mechanics,
+    /// A feedback tick's input is unusable ([`crate::feedback`]).
+    #[error("feedback tick: {0}")]
+    Tick(&'static str),
     /// The solve did not converge; its last iterate is not a command.
     #[error("controller did not converge: {:?} after {} iterations", report.status, report.iterations)]
     NotConverged {
@@ -359,8 +371,14 @@ pub struct Controller {
     settings: Settings,
     solver: LevenbergMarquardt<MAX_PATHS, ROWS>,
     last: Option<([f64; MAX_PATHS], State)>,
+    /// Whether the last call's target was out of reach, and how many calls
+    /// in a row have continued locally since the last global search.
+    unreached: Option<u32>,
     memory: SensorMemory,
     table: EquilibriumTable,
+    /// The memory the table was built under; the table is rebuilt when a
+    /// call needs it and the memory has changed since.
+    table_memory: SensorMemory,
 }
 
 impl Controller {
@@ -394,11 +412,13 @@ impl Controller {
         let memory = segment.initial_memory();
         Ok(Self {
             table: EquilibriumTable::build(&segment, &memory, &settings.mechanics),
+            table_memory: memory,
             memory,
             solver: LevenbergMarquardt::with_bounds(settings.solver, bounds),
             segment,
             settings,
             last: None,
+            unreached: None,
         })
     }
 
@@ -407,16 +427,16 @@ impl Controller {
         &self.segment
     }
     /// Replaces the sensors' strain memory used by the inner mechanics
-    /// (and rebuilds the table of equilibria under it).
+    /// (the table of equilibria is rebuilt under it when a call next needs
+    /// the table: a warm call that reaches its target from the previous
+    /// command does not).
     pub fn set_memory(&mut self, memory: SensorMemory) {
-        if memory != self.memory {
-            self.table = EquilibriumTable::build(&self.segment, &memory, &self.settings.mechanics);
-        }
         self.memory = memory;
     }
     /// Forgets the previous command (the next call is a cold start).
     pub fn reset(&mut self) {
         self.last = None;
+        self.unreached = None;
     }
 
     /// The pressures that bring the equilibrium closest to `target`; warm
@@ -493,7 +513,19 @@ impl Controller {
                     break;
                 }
             }
+            // continuation: the previous target was out of reach too, and
+            // this warm call's local answer is kept (see `continuation`)
+            let continued = self
+                .unreached
+                .filter(|&k| warm.is_some() && k < settings.continuation);
+            if this == 0 && best.is_some() && continued.is_some() {
+                break;
+            }
             if this == 0 {
+                if self.table_memory != memory {
+                    self.table = EquilibriumTable::build(seg, &memory, &settings.mechanics);
+                    self.table_memory = memory;
+                }
                 let near = self.table.nearest::<TABLE_STARTS>(target);
                 let mut k = 1;
                 for &e in &near {
@@ -574,13 +606,21 @@ impl Controller {
             err2 += d * d;
         }
         let error = libm::sqrt(err2);
+        let reachable = error <= settings.reach_tolerance;
         self.last = Some((u, eq.state));
+        self.unreached = match (reachable, self.unreached, attempt) {
+            (true, _, _) => None,
+            // kept locally: one more in the run
+            (false, Some(k), 1) if warm.is_some() && k < settings.continuation => Some(k + 1),
+            // searched globally
+            (false, _, _) => Some(0),
+        };
         Ok(Command {
             pressures,
             n_actuators: n,
             state: eq.state,
             error,
-            reachable: error <= settings.reach_tolerance,
+            reachable,
             at_bounds,
             report,
         })

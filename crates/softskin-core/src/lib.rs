@@ -27,6 +27,7 @@ pub mod dual;
 pub mod error;
 pub mod estimate;
 pub mod features;
+pub mod feedback;
 pub mod frame;
 pub mod host;
 pub mod interface;

@@ -115,6 +115,36 @@ fn control_allocates_nothing() {
 }
 
 #[test]
+fn feedback_allocates_nothing() {
+    use softskin_core::control::Target;
+    use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
+    use softskin_core::feedback::{Feedback, Settings as FbSettings};
+    let seg = common::ds10();
+    let mem = seg.initial_memory();
+    let p = [80e3, 40e3, 0.0, 20e3];
+    let eq = solve(&seg, &p, &mem, None, &Settings::default()).expect("converges");
+    let mut l = [0.0; 8];
+    let n = eq.sensor_lengths(&seg, &mut l);
+    let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+    let mut fb = Feedback::new(seg, FbSettings::default()).expect("settings");
+    let before = allocations();
+    let mut ok = true;
+    for k in 0..5 {
+        let e = est.estimate(&Measurement {
+            lengths: &l[..n],
+            valid: None,
+            pressures: Some(&p),
+        });
+        let t = Target::curvature(1.0 + 0.01 * k as f64, 0.2);
+        ok &= e.is_ok() && fb.tick(&t, e.as_ref().ok(), 1e-3, Some(&p)).is_ok();
+    }
+    let far = fb.tick(&Target::curvature(40.0, 0.0), None, 1e-3, None);
+    let after = allocations();
+    assert_eq!(after - before, 0, "{} allocations", after - before);
+    assert!(ok && far.is_ok_and(|a| !a.command.reachable));
+}
+
+#[test]
 fn the_counter_counts() {
     let before = allocations();
     let v = std::hint::black_box(vec![1u8; 16]);

@@ -245,3 +245,67 @@ fn ift_sensitivity_matches_finite_differences_of_the_equilibrium() {
         }
     }
 }
+
+/// Continuation (`Settings::continuation`): after a target out of reach,
+/// warm calls keep the previous command's basin (a local solve that never
+/// ends farther from the target than the previous command's state) for up
+/// to `continuation` calls, then search globally again (as good as a cold
+/// controller). With 0 (the default) every miss searches globally.
+#[test]
+fn continuation_keeps_the_local_answer_through_unreachable_targets() {
+    let seg = common::ds10();
+    let l = seg.body().length;
+    let targets: Vec<Target> = (0..13)
+        .map(|i| Target {
+            state: State::new(
+                30.0 * (0.1 * i as f64).cos(),
+                30.0 * (0.1 * i as f64).sin(),
+                0.97,
+                0.0,
+            ),
+            weights: [1.0, 1.0, 2.0 / l, 0.0],
+        })
+        .collect();
+    let settings = Settings {
+        continuation: 5,
+        ..Settings::default()
+    };
+    let mut ctl = Controller::new(seg, settings).unwrap();
+    let mut last: Option<State> = None;
+    for (i, t) in targets.iter().enumerate() {
+        let cmd = ctl.solve(t).unwrap();
+        assert!(!cmd.reachable, "{i}: out of reach");
+        let cold = Controller::new(seg, Settings::default())
+            .unwrap()
+            .solve(t)
+            .unwrap();
+        if i % 6 == 0 {
+            // a global search
+            assert!(
+                cmd.error <= cold.error + 1e-9,
+                "{i}: {} vs cold {}",
+                cmd.error,
+                cold.error
+            );
+        } else {
+            let from = weighted(t, last.as_ref().unwrap());
+            assert!(cmd.error <= from + 1e-12, "{i}: {} from {from}", cmd.error);
+        }
+        last = Some(cmd.state);
+    }
+    // the default: every call is as good as a cold one
+    let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+    for t in &targets {
+        let cmd = ctl.solve(t).unwrap();
+        let cold = Controller::new(seg, Settings::default())
+            .unwrap()
+            .solve(t)
+            .unwrap();
+        assert!(
+            cmd.error <= cold.error + 1e-9,
+            "{} vs cold {}",
+            cmd.error,
+            cold.error
+        );
+    }
+}

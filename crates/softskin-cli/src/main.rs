@@ -10,6 +10,7 @@
 //! written is dropped, see `interrupt`).
 
 mod calibrate;
+mod closed_loop;
 mod diagnose;
 mod factorial;
 mod info;
@@ -49,6 +50,8 @@ enum Command {
     Factorial(factorial::Args),
     /// The estimator's settings tuned on a log with markers, written as the model's [estimator] section.
     Calibrate(calibrate::Args),
+    /// Feedforward and closed-loop control of a plant the model does not match, side by side.
+    Loop(closed_loop::Args),
 }
 
 /// An error the command reports: its message and exit code.
@@ -86,6 +89,7 @@ fn main() -> ExitCode {
         Command::Diagnose(args) => diagnose::run(&args),
         Command::Factorial(args) => factorial::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
+        Command::Loop(args) => closed_loop::run(&args),
     };
     let code = match result {
         Ok(text) => {

@@ -33,6 +33,7 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+pub mod closed_loop;
 pub mod dataset;
 pub mod decode;
 pub mod error;
@@ -47,6 +48,7 @@ pub mod simulate;
 pub mod summary;
 pub mod writer;
 
+pub use closed_loop::{run_loop, LoopOptions, LoopRun, LoopSummary};
 pub use error::ReplayError;
 pub use log::{read_log, Log};
 pub use replay::{replay, Diagnostic, DiagnosticKind, ReplayOptions};

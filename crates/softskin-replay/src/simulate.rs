@@ -183,7 +183,7 @@ impl Noise {
 }
 
 /// The planned pressures or tip positions of a protocol.
-enum Plan {
+pub(crate) enum Plan {
     Pressures(Vec<Vec<f64>>),
     Tip(Vec<[f64; 2]>),
 }
@@ -212,12 +212,18 @@ fn reach(seg: &Segment) -> Result<f64, ReplayError> {
     Ok(r)
 }
 
-fn plan(seg: &Segment, o: &SimulateOptions) -> Result<Plan, ReplayError> {
+/// The protocol's plan: a sweep's pressures (`steps` per actuator), or a
+/// spiral's or square's `samples` top-cap centre positions.
+pub(crate) fn plan(
+    seg: &Segment,
+    protocol: Protocol,
+    steps: usize,
+    samples: usize,
+) -> Result<Plan, ReplayError> {
     let na = seg.n_actuators();
     let pmax = seg.max_pressure();
-    match o.protocol {
+    match protocol {
         Protocol::Sweep => {
-            let steps = o.steps;
             let mut v = Vec::new();
             for i in 0..na {
                 for k in 0..=steps {
@@ -230,7 +236,7 @@ fn plan(seg: &Segment, o: &SimulateOptions) -> Result<Plan, ReplayError> {
         }
         Protocol::Spiral => {
             let r_max = 0.7 * reach(seg)?;
-            let n = o.samples;
+            let n = samples;
             let turns = 3.0;
             Ok(Plan::Tip(
                 (0..n)
@@ -259,7 +265,7 @@ fn plan(seg: &Segment, o: &SimulateOptions) -> Result<Plan, ReplayError> {
                 .map(|w| (w[1][0] - w[0][0]).hypot(w[1][1] - w[0][1]))
                 .collect();
             let total: f64 = seg_len.iter().sum();
-            let n = o.samples;
+            let n = samples;
             let mut v = Vec::with_capacity(n);
             for i in 0..n {
                 let mut d = total * i as f64 / (n - 1) as f64;
@@ -315,6 +321,31 @@ pub fn curvature_for_tip(seg: &Segment, q: &State, xy: [f64; 2]) -> [f64; 2] {
     k
 }
 
+/// The truth: `model` with each `key=value` of `set` applied; an
+/// assignment that changes nothing is an error (a log or a loop would
+/// claim a hidden effect that is not there).
+pub(crate) fn truth_model(
+    model: &ModelFile,
+    model_name: &str,
+    set: &[String],
+) -> Result<ModelFile, ReplayError> {
+    let mut truth = model.clone();
+    for a in set {
+        let before = truth.clone();
+        truth = truth.with_set(a).map_err(|error| ReplayError::Model {
+            source_name: format!("{model_name} with --set {a}"),
+            error,
+        })?;
+        if truth == before {
+            return Err(ReplayError::Options(format!(
+                "--set {a}: changes nothing, {model_name} already has that value \
+                 (the truth would equal the model)"
+            )));
+        }
+    }
+    Ok(truth)
+}
+
 /// Simulates `model` under `options` into the MCAP file `out` (written
 /// through a temporary file and renamed at the end).
 pub fn simulate(
@@ -359,21 +390,7 @@ pub fn simulate(
             )));
         }
     }
-    let mut truth = model.clone();
-    for a in &options.set {
-        let before = truth.clone();
-        truth = truth.with_set(a).map_err(|error| ReplayError::Model {
-            source_name: format!("{model_name} with --set {a}"),
-            error,
-        })?;
-        if truth == before {
-            // the log would claim a hidden effect that is not there
-            return Err(ReplayError::Options(format!(
-                "--set {a}: changes nothing, {model_name} already has that value \
-                 (the truth would equal the model)"
-            )));
-        }
-    }
+    let truth = truth_model(model, model_name, &options.set)?;
     let truth_seg = truth.to_segment().map_err(|error| ReplayError::Model {
         source_name: format!("{model_name} (truth)"),
         error,
@@ -396,7 +413,7 @@ pub fn simulate(
         source_name: model_name.into(),
         error,
     })?;
-    let plan = plan(&seg, options)?;
+    let plan = plan(&seg, options.protocol, options.steps, options.samples)?;
     let mut w = LogWriter::create(out, options.writer)?;
     w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, toml.as_bytes())?;
     let mut meta = BTreeMap::new();

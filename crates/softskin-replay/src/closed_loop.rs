@@ -1,0 +1,612 @@
+//! A control loop to run the feedback in (issue 16, `softskin loop`): a
+//! plant that is the model with hidden effects (`--set`), its sensors read
+//! with noise, the estimator and the controller on the unchanged model.
+//! The same protocol is run twice, feedforward (seed 000 section 3.2.2:
+//! the controller alone) and closed loop ([`softskin_core::feedback`]), and
+//! each run's tracking error is scored by eq. 20 between the plant's
+//! top-cap centre and the target's.
+//!
+//! One tick at `rate` Hz: the sensors read the plant as the last pressures
+//! left it; the estimator takes them with the pressures applied; the
+//! controller (feedforward, or feedback through the estimate) gives the
+//! next pressures; the plant settles under them (quasi-static, the model's
+//! equilibrium) and is scored against the tick's target.
+
+use crate::error::ReplayError;
+use crate::schema::*;
+use crate::simulate::{curvature_for_tip, plan, truth_model, Noise, Plan, Protocol, MAX_SAMPLES};
+use crate::writer::{LogWriter, WriterOptions};
+use softskin_core::control::{Controller, Target};
+use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
+use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
+use softskin_core::kinematics::{top_cap_pose, tracking_error};
+use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::{Segment, State, MAX_PATHS};
+use softskin_files::{check_output, Overwrite};
+use softskin_model::ModelFile;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Options of a loop run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopOptions {
+    /// The protocol: sweep (each actuator's pressure ramped alone; the
+    /// targets are the model's equilibria), spiral or square (top-cap
+    /// centre traces of seed 000 Figs. 10-11).
+    pub protocol: Protocol,
+    /// Assignments `key=value` applied to the plant only (the effects the
+    /// controller's and estimator's model lacks).
+    pub set: Vec<String>,
+    /// Standard deviation of a sensor reading (m).
+    pub sensor_noise: f64,
+    /// Tick rate (Hz).
+    pub rate: f64,
+    /// Length of the run (s); `rate * duration` ticks, 2 to
+    /// [`MAX_SAMPLES`].
+    pub duration: f64,
+    /// Seed of the sensor noise.
+    pub seed: u64,
+    /// The feedback's settings.
+    pub feedback: FeedbackSettings,
+    /// The estimator's settings (its `sensor_noise` is replaced by the
+    /// loop's).
+    pub estimator: EstSettings,
+    /// Where to write the closed-loop run as an MCAP log, if anywhere.
+    pub output: Option<PathBuf>,
+    /// Whether an existing output is replaced.
+    pub overwrite: Overwrite,
+    /// Output chunk compression and size.
+    pub writer: WriterOptions,
+}
+
+impl Default for LoopOptions {
+    fn default() -> Self {
+        Self {
+            protocol: Protocol::Spiral,
+            set: Vec::new(),
+            sensor_noise: 0.1e-3,
+            rate: 1000.0,
+            duration: 10.0,
+            seed: 1,
+            feedback: FeedbackSettings::default(),
+            estimator: EstSettings::default(),
+            output: None,
+            overwrite: Overwrite::Refuse,
+            writer: WriterOptions::default(),
+        }
+    }
+}
+
+/// One run of the protocol (feedforward or closed loop), tick by tick and
+/// scored. Arrays hold one row per tick.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopRun {
+    /// Eq. 20 between the plant's top-cap centre and the target's over
+    /// every tick (-; `l_max` is the target's travel, the same for both
+    /// runs).
+    pub tracking_error: f64,
+    /// The largest distance between the plant's top-cap centre and the
+    /// target's on any tick (m).
+    pub worst_error: f64,
+    /// Time of estimate + control per tick (us): median.
+    pub tick_us_median: f64,
+    /// Time of estimate + control per tick (us): largest.
+    pub tick_us_max: f64,
+    /// Total variation of the pressure command, summed over actuators
+    /// (Pa): how much the command moved over the run.
+    pub command_variation: f64,
+    /// Ticks the estimator could not answer.
+    pub estimator_failures: usize,
+    /// Ticks the controller could not answer (the pressures were held).
+    pub control_failures: usize,
+    /// Ticks whose (shifted) target the model cannot reach.
+    pub unreachable: usize,
+    /// The plant's state per tick `(kx, ky, lambda, alpha)`.
+    pub plant: Vec<[f64; 4]>,
+    /// The estimate per tick (NaN where the estimator failed).
+    pub estimate: Vec<[f64; 4]>,
+    /// The pressures applied per tick (Pa), one per actuator.
+    pub pressures: Vec<Vec<f64>>,
+    /// The plant's top-cap centre per tick (m, mount frame).
+    pub tip: Vec<[f64; 3]>,
+}
+
+/// Both runs of a loop, and what they were scored against.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LoopSummary {
+    /// The protocol's name.
+    pub protocol: &'static str,
+    /// Ticks per run.
+    pub ticks: usize,
+    /// Tick rate (Hz).
+    pub rate: f64,
+    /// The effects hidden from the model (`--set`), in order.
+    pub effects: Vec<String>,
+    /// Sensor noise (m).
+    pub sensor_noise: f64,
+    /// The target's travel (m): the `l_max` of both runs' eq. 20.
+    pub l_max: f64,
+    /// Time per tick (s).
+    pub dt: f64,
+    /// The target state per tick.
+    pub target: Vec<[f64; 4]>,
+    /// The target's weights (per state component).
+    pub target_weights: [f64; 4],
+    /// The target's top-cap centre per tick (m, mount frame).
+    pub target_tip: Vec<[f64; 3]>,
+    /// The controller alone.
+    pub feedforward: LoopRun,
+    /// The feedback through the estimator.
+    pub closed_loop: LoopRun,
+    /// Where the closed-loop run was written, if it was.
+    pub output: Option<PathBuf>,
+}
+
+impl LoopSummary {
+    /// The closed loop's eq. 20 over the feedforward's.
+    pub fn ratio(&self) -> f64 {
+        self.closed_loop.tracking_error / self.feedforward.tracking_error
+    }
+}
+
+fn setup(e: impl std::fmt::Display) -> ReplayError {
+    ReplayError::Setup(e.to_string())
+}
+
+/// The ticks of a run: `rate * duration`, checked before anything is
+/// allocated.
+fn ticks(o: &LoopOptions) -> Result<usize, ReplayError> {
+    if !(o.rate.is_finite() && o.rate > 0.0) {
+        return Err(ReplayError::Options(format!(
+            "--rate must be finite and > 0 Hz, got {}",
+            o.rate
+        )));
+    }
+    if !(o.duration.is_finite() && o.duration > 0.0) {
+        return Err(ReplayError::Options(format!(
+            "--duration must be finite and > 0 s, got {}",
+            o.duration
+        )));
+    }
+    if !(o.sensor_noise.is_finite() && o.sensor_noise >= 0.0) {
+        return Err(ReplayError::Options(format!(
+            "--sensor-noise must be finite and >= 0, got {} mm",
+            o.sensor_noise * 1e3
+        )));
+    }
+    let n = (o.rate * o.duration).round();
+    if !(2.0..=MAX_SAMPLES as f64).contains(&n) {
+        return Err(ReplayError::Options(format!(
+            "--rate x --duration must give 2 .. {MAX_SAMPLES} ticks, got {n}"
+        )));
+    }
+    Ok(n as usize)
+}
+
+/// The protocol's targets on the model and the target's top-cap centre
+/// per tick: a sweep's equilibria; a trace's points (the curvature whose
+/// top-cap centre lies on the trace at the stretch and twist the model's
+/// command gives, as `softskin simulate` plans them), each weighted as
+/// [`tip_target`] says.
+fn targets(
+    seg: &Segment,
+    protocol: Protocol,
+    n: usize,
+) -> Result<Vec<(Target, [f64; 3])>, ReplayError> {
+    let na = seg.n_actuators().max(1);
+    let mem = seg.initial_memory();
+    let mechanics = MechSettings::default();
+    let centre = |q: &State| {
+        let t = top_cap_pose(seg, q).translation.vector;
+        [t.x, t.y, t.z]
+    };
+    match plan(seg, protocol, (n / na).max(2) - 1, n)? {
+        Plan::Pressures(v) => {
+            let mut out = Vec::with_capacity(v.len());
+            let mut warm = None;
+            for p in &v {
+                let eq = solve(seg, p, &mem, warm.as_ref(), &mechanics).map_err(setup)?;
+                warm = Some(eq.state);
+                out.push((tip_target(seg, eq.state), centre(&eq.state)));
+            }
+            Ok(out)
+        }
+        Plan::Tip(v) => {
+            let mut c = Controller::new(*seg, Default::default()).map_err(setup)?;
+            let mut last = State::STRAIGHT;
+            let mut out = Vec::with_capacity(v.len());
+            for xy in v {
+                // (at the last tick's stretch and twist: the target's own
+                // top-cap centre, which the runs are scored against, is
+                // computed at the command's)
+                let k = curvature_for_tip(seg, &last, xy);
+                let cmd = c.solve(&Target::curvature(k[0], k[1])).map_err(setup)?;
+                last = cmd.state;
+                let q = State::new(k[0], k[1], cmd.state.lambda, cmd.state.alpha_max);
+                out.push((tip_target(seg, q), centre(&q)));
+            }
+            Ok(out)
+        }
+    }
+}
+
+/// The target of a trace point: its curvature and the stretch the model's
+/// command gives there, weighted by how far each moves the top-cap centre
+/// (a curvature `kappa` by about `kappa L^2 / 2`, the stretch by
+/// `(lambda - 1) L`: weights 1, 1 and `2 / L`); the twist, which turns the
+/// cap about its centre, is free.
+fn tip_target(seg: &Segment, q: State) -> Target {
+    let l = seg.body().length;
+    Target {
+        state: q,
+        weights: [1.0, 1.0, 2.0 / l, 0.0],
+    }
+}
+
+/// How a run chooses its pressures.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Feedforward,
+    ClosedLoop,
+}
+
+/// What a run records for the log.
+struct Record {
+    time_ns: u64,
+    plant: State,
+    pressures: Vec<f64>,
+    lengths: Vec<f64>,
+    tip: [f64; 3],
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run(
+    mode: Mode,
+    model: &Segment,
+    plant_seg: &Segment,
+    targets: &[(Target, [f64; 3])],
+    l_max: f64,
+    o: &LoopOptions,
+    estimator: EstSettings,
+    mut records: Option<&mut Vec<Record>>,
+) -> Result<LoopRun, ReplayError> {
+    let n = targets.len();
+    let na = model.n_actuators();
+    let ns = plant_seg.n_sensors();
+    let dt = 1.0 / o.rate;
+    let mechanics = MechSettings::default();
+    let mut est = Estimator::new(*model, estimator).map_err(setup)?;
+    let mut fb = Feedback::new(*model, o.feedback).map_err(setup)?;
+    let mut ff = Controller::new(*model, o.feedback.control).map_err(setup)?;
+    let mut noise = Noise::new(o.seed);
+    let mut memory = plant_seg.initial_memory();
+    let mut warm: Option<State> = None;
+    let mut applied = vec![0.0; na];
+    // the plant at rest under zero pressure before the first tick
+    let eq0 = solve(plant_seg, &applied, &memory, None, &mechanics).map_err(setup)?;
+    warm = warm.or(Some(eq0.state));
+    let mut lengths = [0.0; MAX_PATHS];
+    eq0.sensor_lengths(plant_seg, &mut lengths);
+    let mut out = LoopRun {
+        tracking_error: f64::NAN,
+        worst_error: 0.0,
+        tick_us_median: f64::NAN,
+        tick_us_max: f64::NAN,
+        command_variation: 0.0,
+        estimator_failures: 0,
+        control_failures: 0,
+        unreachable: 0,
+        plant: Vec::with_capacity(n),
+        estimate: Vec::with_capacity(n),
+        pressures: Vec::with_capacity(n),
+        tip: Vec::with_capacity(n),
+    };
+    let mut times = Vec::with_capacity(n);
+    let mut readings = vec![0.0; ns];
+    let mut read = |lengths: &[f64; MAX_PATHS], readings: &mut [f64]| {
+        for (r, l) in readings.iter_mut().zip(lengths.iter()) {
+            *r = l + o.sensor_noise * noise.gaussian();
+        }
+    };
+    read(&lengths, &mut readings);
+    for (k, (target, _)) in targets.iter().enumerate() {
+        let start = Instant::now();
+        let estimate = est
+            .estimate(&Measurement {
+                lengths: &readings,
+                valid: None,
+                pressures: Some(&applied),
+            })
+            .ok();
+        let command = match mode {
+            Mode::Feedforward => {
+                if let Some(e) = &estimate {
+                    ff.set_memory(e.memory);
+                }
+                ff.solve(target).map(|c| (c.pressures, c.reachable))
+            }
+            Mode::ClosedLoop => {
+                if let Some(e) = &estimate {
+                    fb.set_memory(e.memory);
+                }
+                fb.tick(target, estimate.as_ref(), dt, Some(&applied))
+                    .map(|a| (a.pressures, a.command.reachable))
+            }
+        };
+        times.push(start.elapsed().as_secs_f64() * 1e6);
+        if estimate.is_none() {
+            out.estimator_failures += 1;
+        }
+        match command {
+            Ok((p, reachable)) => {
+                out.command_variation += applied
+                    .iter()
+                    .zip(p.iter())
+                    .map(|(a, b)| (b - a).abs())
+                    .sum::<f64>();
+                applied[..na].copy_from_slice(&p[..na]);
+                if !reachable {
+                    out.unreachable += 1;
+                }
+            }
+            Err(_) => out.control_failures += 1,
+        }
+        let eq = solve(plant_seg, &applied, &memory, warm.as_ref(), &mechanics)
+            .map_err(|e| ReplayError::Setup(format!("the plant at tick {k}: {e}")))?;
+        warm = Some(eq.state);
+        memory = eq.commit(plant_seg, &memory);
+        eq.sensor_lengths(plant_seg, &mut lengths);
+        // what the sensors read of the plant now, for the next tick
+        read(&lengths, &mut readings);
+        let t = top_cap_pose(plant_seg, &eq.state).translation.vector;
+        out.plant.push(eq.state.to_vector().into());
+        out.estimate.push(
+            estimate
+                .as_ref()
+                .map_or([f64::NAN; 4], |e| e.state.to_vector().into()),
+        );
+        out.pressures.push(applied.clone());
+        out.tip.push([t.x, t.y, t.z]);
+        if let Some(r) = records.as_deref_mut() {
+            r.push(Record {
+                time_ns: (k as f64 * dt * 1e9).round() as u64,
+                plant: eq.state,
+                pressures: applied.clone(),
+                lengths: readings.clone(),
+                tip: [t.x, t.y, t.z],
+            });
+        }
+    }
+    let pts = |v: &[[f64; 3]]| -> Vec<nalgebra::Point3<f64>> {
+        v.iter()
+            .map(|p| nalgebra::Point3::new(p[0], p[1], p[2]))
+            .collect()
+    };
+    let goal: Vec<[f64; 3]> = targets.iter().map(|(_, p)| *p).collect();
+    let (a, b) = (pts(&goal), pts(&out.tip));
+    out.tracking_error = tracking_error(&a, &b, l_max).unwrap_or(f64::NAN);
+    out.worst_error = a
+        .iter()
+        .zip(b.iter())
+        .map(|(x, y)| (x - y).norm())
+        .fold(0.0, f64::max);
+    times.sort_by(f64::total_cmp);
+    if let (Some(&max), false) = (times.last(), times.is_empty()) {
+        out.tick_us_median = times[times.len() / 2];
+        out.tick_us_max = max;
+    }
+    Ok(out)
+}
+
+/// Runs `model`'s loop under `options`: the targets of the protocol on the
+/// model, then the feedforward run and the closed-loop run against the
+/// plant (`model` with `options.set`), and, with `options.output`, the
+/// closed-loop run written as an MCAP log (the input topics of
+/// `softskin replay`, with the target on `/loop/target`).
+pub fn run_loop(
+    model: &ModelFile,
+    model_name: &str,
+    options: &LoopOptions,
+) -> Result<LoopSummary, ReplayError> {
+    let n = ticks(options)?;
+    if let Some(out) = &options.output {
+        let model_path = Path::new(model_name);
+        let inputs: Vec<&Path> = if model_path.is_file() {
+            vec![model_path]
+        } else {
+            Vec::new()
+        };
+        check_output(out, &inputs, options.overwrite)?;
+    }
+    options
+        .feedback
+        .validate()
+        .map_err(|e| ReplayError::Options(e.to_string()))?;
+    let mut estimator = options.estimator;
+    estimator.sensor_noise = options.sensor_noise.max(1e-9);
+    estimator
+        .validate()
+        .map_err(|e| ReplayError::Options(e.to_string()))?;
+    let seg = model.to_segment().map_err(|error| ReplayError::Model {
+        source_name: model_name.into(),
+        error,
+    })?;
+    let truth = truth_model(model, model_name, &options.set)?;
+    let plant = truth.to_segment().map_err(|error| ReplayError::Model {
+        source_name: format!("{model_name} (plant)"),
+        error,
+    })?;
+    let targets = targets(&seg, options.protocol, n)?;
+    let first = targets.first().map_or([0.0; 3], |t| t.1);
+    let l_max = targets
+        .iter()
+        .map(|(_, p)| {
+            ((p[0] - first[0]).powi(2) + (p[1] - first[1]).powi(2) + (p[2] - first[2]).powi(2))
+                .sqrt()
+        })
+        .fold(0.0, f64::max);
+    if l_max.is_nan() || l_max <= 0.0 {
+        return Err(ReplayError::Setup(
+            "the protocol's targets do not move the top cap (l_max = 0)".into(),
+        ));
+    }
+    // the two runs are independent: one on each of two cores
+    let mut records = options
+        .output
+        .as_ref()
+        .map(|_| Vec::with_capacity(targets.len()));
+    let (feedforward, closed_loop) = std::thread::scope(|scope| {
+        let ff = scope.spawn(|| {
+            run(
+                Mode::Feedforward,
+                &seg,
+                &plant,
+                &targets,
+                l_max,
+                options,
+                estimator,
+                None,
+            )
+        });
+        let cl = run(
+            Mode::ClosedLoop,
+            &seg,
+            &plant,
+            &targets,
+            l_max,
+            options,
+            estimator,
+            records.as_mut(),
+        );
+        let ff = ff
+            .join()
+            .unwrap_or_else(|_| Err(ReplayError::Setup("the feedforward run panicked".into())));
+        (ff, cl)
+    });
+    let (feedforward, closed_loop) = (feedforward?, closed_loop?);
+    if let (Some(out), Some(records)) = (&options.output, &records) {
+        write_log(model, model_name, &truth, options, &targets, records, out)?;
+    }
+    Ok(LoopSummary {
+        protocol: options.protocol.name(),
+        ticks: targets.len(),
+        rate: options.rate,
+        effects: options.set.clone(),
+        sensor_noise: options.sensor_noise,
+        l_max,
+        dt: 1.0 / options.rate,
+        target: targets
+            .iter()
+            .map(|(t, _)| t.state.to_vector().into())
+            .collect(),
+        target_weights: targets.first().map_or([1.0; 4], |t| t.0.weights),
+        target_tip: targets.iter().map(|(_, p)| *p).collect(),
+        feedforward,
+        closed_loop,
+        output: options.output.clone(),
+    })
+}
+
+/// The target's topic in a loop's log (a `softskin.State`).
+pub const TOPIC_TARGET: &str = "/loop/target";
+
+fn write_log(
+    model: &ModelFile,
+    model_name: &str,
+    truth: &ModelFile,
+    o: &LoopOptions,
+    targets: &[(Target, [f64; 3])],
+    records: &[Record],
+    out: &Path,
+) -> Result<(), ReplayError> {
+    let toml = model.to_toml_string().map_err(|error| ReplayError::Model {
+        source_name: model_name.into(),
+        error,
+    })?;
+    let truth_toml = truth.to_toml_string().map_err(|error| ReplayError::Model {
+        source_name: model_name.into(),
+        error,
+    })?;
+    let mut w = LogWriter::create(out, o.writer)?;
+    w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, toml.as_bytes())?;
+    let mut meta = BTreeMap::new();
+    meta.insert(
+        "generator".into(),
+        format!(
+            "softskin-replay {} (loop, closed-loop run)",
+            env!("CARGO_PKG_VERSION")
+        ),
+    );
+    meta.insert("model_name".into(), model_name.into());
+    meta.insert("model_toml".into(), toml);
+    meta.insert("protocol".into(), o.protocol.name().into());
+    meta.insert("sensor_noise_m".into(), format!("{:e}", o.sensor_noise));
+    meta.insert("marker_noise_m".into(), "0e0".into());
+    meta.insert("truth_toml".into(), truth_toml);
+    meta.insert("seed".into(), o.seed.to_string());
+    meta.insert("rate_hz".into(), o.rate.to_string());
+    meta.insert(
+        "effects".into(),
+        if o.set.is_empty() {
+            "none: the attached estimating model is the truth model".into()
+        } else {
+            o.set.join("; ")
+        },
+    );
+    w.metadata(METADATA_TRUTH, meta)?;
+    let ch_truth = w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?;
+    let ch_target = w.channel(TOPIC_TARGET, SCHEMA_TRUTH)?;
+    let ch_p = w.channel(TOPIC_PRESSURES, SCHEMA_PRESSURES)?;
+    let ch_s = w.channel(TOPIC_SENSORS, SCHEMA_SENSORS)?;
+    let ch_m = w.channel(TOPIC_MARKERS, SCHEMA_MARKERS)?;
+    for (r, (target, _)) in records.iter().zip(targets) {
+        let t = r.time_ns;
+        let ts = Time::from_ns(t);
+        w.write_json(
+            ch_truth,
+            t,
+            &TruthMsg {
+                timestamp: ts,
+                state: r.plant.into(),
+            },
+        )?;
+        w.write_json(
+            ch_target,
+            t,
+            &TruthMsg {
+                timestamp: ts,
+                state: target.state.into(),
+            },
+        )?;
+        w.write_json(
+            ch_p,
+            t,
+            &PressuresMsg {
+                timestamp: ts,
+                pressures: r.pressures.clone(),
+            },
+        )?;
+        w.write_json(
+            ch_s,
+            t,
+            &SensorsMsg {
+                timestamp: ts,
+                lengths: r.lengths.iter().map(|l| Some(*l)).collect(),
+                valid: None,
+            },
+        )?;
+        w.write_json(
+            ch_m,
+            t,
+            &MarkersMsg {
+                timestamp: ts,
+                frame_id: FRAME_MOUNT.into(),
+                reference: vec![[0.0, 0.0]],
+                positions: vec![Some(r.tip)],
+            },
+        )?;
+    }
+    w.finish()?;
+    Ok(())
+}

@@ -31,6 +31,7 @@ __all__ = [
     "MechanicsResult",
     "Model",
     "__version__",
+    "closed_loop",
     "estimate_batch",
     "material_names",
     "material_preset",
@@ -355,6 +356,47 @@ class Controller:
 def presets() -> List[str]: ...
 def preset_source(name: str) -> str: ...
 def paper_files() -> List[Tuple[str, str]]: ...
+
+def closed_loop(
+    model: Union[Model, _Path],
+    *,
+    protocol: str = "spiral",
+    truth_set: Optional[Sequence[str]] = None,
+    sensor_noise: float = 1e-4,
+    rate: float = 1000.0,
+    duration: float = 10.0,
+    seed: int = 1,
+    time_constant: float = 0.05,
+    max_rate: Optional[float] = None,
+    output: Optional[_Path] = None,
+    overwrite: bool = False,
+) -> Dict[str, Any]:
+    """``softskin loop`` (issue 16): the feedforward and the closed-loop
+    runs of ``protocol`` (``"spiral"``, ``"square"``, ``"sweep"``) for
+    ``duration`` s at ``rate`` Hz against a plant that is ``model`` with each
+    ``key=value`` of ``truth_set`` applied (the effects the model lacks),
+    its sensors read with ``sensor_noise`` (m). The estimator and the
+    controller use ``model`` unchanged; the closed loop shifts the
+    controller's target by the model offset the estimator sees, filtered
+    with ``time_constant`` (s); ``max_rate`` limits each pressure's change
+    (Pa/s).
+
+    Returns a dict: ``protocol``, ``ticks``, ``rate`` (Hz), ``dt`` (s),
+    ``l_max`` (m, the target's travel: eq. 20's normaliser), ``effects``,
+    ``sensor_noise`` (m), ``time`` ``(N,)`` (s), ``target`` ``(N, 4)``,
+    ``target_weights`` ``(4,)``, ``target_tip`` ``(N, 3)`` (m), ``ratio``
+    (closed loop over feedforward eq. 20) and the blocks ``feedforward``
+    and ``closed_loop``, each with ``tracking_error_percent`` (eq. 20 between
+    the plant's and the target's top-cap centres, %), ``worst_error`` (m),
+    ``tick_us`` (``median``, ``max``: estimate + control, us),
+    ``command_variation`` (Pa, summed over actuators), ``unreachable``,
+    ``estimator_failures``, ``control_failures``, ``plant`` and
+    ``estimate`` ``(N, 4)``, ``tip`` ``(N, 3)`` (m), ``pressures``
+    ``(N, n_actuators)`` (Pa). With ``output`` the closed-loop run is written
+    as an MCAP log (the replay's input topics and ``/loop/target``);
+    ``overwrite`` replaces an existing file (``FileExistsError`` otherwise).
+    """
+    ...
 
 def read_log(path: _Path) -> Dict[str, Any]:
     """An MCAP log read whole, as a dict.

@@ -18,6 +18,7 @@
 #![forbid(unsafe_code)]
 
 mod arrays;
+mod closed_loop;
 mod control;
 mod errors;
 mod estimate;
@@ -55,6 +56,7 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::Command>()?;
     m.add_function(wrap_pyfunction!(estimate::estimate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
+    m.add_function(wrap_pyfunction!(closed_loop::closed_loop, m)?)?;
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_source, m)?)?;
     m.add_function(wrap_pyfunction!(paper_files, m)?)?;

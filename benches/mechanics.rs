@@ -157,15 +157,66 @@ fn control(c: &mut Criterion) {
     });
     let mut warm = Controller::new(seg, CtlSettings::default()).expect("settings");
     warm.solve(&t95).expect("reaches");
+    // (by reference: the controller carries its 24 KB table of equilibria)
     g.bench_function("warm", |b| {
-        b.iter_batched(
+        b.iter_batched_ref(
             || warm.clone(),
-            |mut c| c.solve(black_box(&t100)).map(|x| x.report.iterations),
+            |c| c.solve(black_box(&t100)).map(|x| x.report.iterations),
             criterion::BatchSize::SmallInput,
         )
     });
     g.finish();
 }
 
-criterion_group!(benches, mechanics, estimate, control);
+/// One closed-loop tick (issue 16): the estimate of the 100 kPa sensors
+/// with the pressures measured, then the feedback's command for the 100
+/// kPa equilibrium's curvature, both warm from the 95 kPa tick.
+fn closed_loop(c: &mut Criterion) {
+    use softskin::core::control::Target;
+    use softskin::core::estimate::{Estimator, Measurement, Settings as EstSettings};
+    use softskin::core::feedback::{Feedback, Settings as FbSettings};
+    let seg = softskin::model::preset("parallel-dragonskin10")
+        .and_then(|f| f.to_segment())
+        .expect("preset loads");
+    let mem = seg.initial_memory();
+    let s = Settings::default();
+    let eq = |p: [f64; 4]| solve(&seg, &p, &mem, None, &s).expect("converges");
+    let (p95, p100) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0]);
+    let (e95, e100) = (eq(p95), eq(p100));
+    let (mut l95, mut l100) = ([0.0; 4], [0.0; 4]);
+    e95.sensor_lengths(&seg, &mut l95);
+    e100.sensor_lengths(&seg, &mut l100);
+    let t95 = Target::curvature(e95.state.kx, e95.state.ky);
+    let t100 = Target::curvature(e100.state.kx, e100.state.ky);
+    let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+    let mut fb = Feedback::new(seg, FbSettings::default()).expect("settings");
+    let m95 = Measurement {
+        lengths: &l95,
+        valid: None,
+        pressures: Some(&p95[..]),
+    };
+    let e = est.estimate(&m95).expect("tick");
+    fb.tick(&t95, Some(&e), 1e-3, Some(&p95)).expect("tick");
+    let warm = (est, fb);
+    let mut g = c.benchmark_group("closed_loop/parallel-dragonskin10/100kPa");
+    g.bench_function("warm tick (estimate + feedback)", |b| {
+        b.iter_batched_ref(
+            || warm.clone(),
+            |(est, fb)| {
+                let m = Measurement {
+                    lengths: &l100,
+                    valid: None,
+                    pressures: Some(&p95[..]),
+                };
+                let e = est.estimate(black_box(&m)).ok();
+                fb.tick(black_box(&t100), e.as_ref(), 1e-3, None)
+                    .map(|a| a.command.report.iterations)
+            },
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    g.finish();
+}
+
+criterion_group!(benches, mechanics, estimate, control, closed_loop);
 criterion_main!(benches);

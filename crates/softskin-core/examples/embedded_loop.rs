@@ -1,12 +1,13 @@
 //! An embedded-style control loop (issue 16, item 4): at a fixed rate,
-//! read the sensors, estimate the state, solve for the pressures that
-//! bring the segment to the target, write them to the actuators. The
-//! plant is the model itself (the Dragon Skin 10 parallel skin of
-//! `shared/spec/parameters.md`, built in code) with 0.1 mm sensor noise;
-//! the target traces a circle of curvature (2 1/m, one turn in 2 s). The
-//! control is feedforward (the estimate runs beside it and is checked
-//! against the plant; the feedback controller of issue 16's item 2 is not
-//! built yet).
+//! read the sensors, estimate the state, correct the command through the
+//! estimate ([`softskin_core::feedback`]), write the pressures to the
+//! actuators. The model is the Dragon Skin 10 parallel skin of
+//! `shared/spec/parameters.md` (built in code); the plant is the same skin
+//! with a host 20 % stiffer than the model says, read with 0.1 mm sensor
+//! noise; the target traces a circle of curvature (2 1/m, one turn in 2 s).
+//! The feedforward command alone (the controller on the model, computed
+//! before the loop for comparison) misses the circle by the model's error;
+//! the program checks that the loop at least halves that miss.
 //!
 //! Everything the loop touches is created before it starts; a counting
 //! global allocator checks that the loop itself allocates nothing (as on a
@@ -19,6 +20,7 @@ mod common;
 
 use softskin_core::control::{Controller, Settings as ControlSettings, Target};
 use softskin_core::estimate::{Estimator, Measurement, Settings as EstimateSettings};
+use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
 use softskin_core::mechanics::{solve, Settings as MechanicsSettings};
 use softskin_core::segment::MAX_PATHS;
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -66,13 +68,25 @@ impl Noise {
     }
 }
 
+/// The target at tick `k`.
+fn target(k: usize) -> Target {
+    let a = std::f64::consts::TAU * 0.5 * k as f64 / RATE;
+    Target::curvature(RADIUS * a.cos(), RADIUS * a.sin())
+}
+
+/// The curvature error of `q` against `t` (1/m).
+fn miss(t: &Target, q: &softskin_core::State) -> f64 {
+    (q.kx - t.state.kx).hypot(q.ky - t.state.ky)
+}
+
 fn main() {
     // --- set-up: everything the loop uses, allocated here ---
     let seg = common::ds10();
+    let plant_seg = common::parallel(216e3 * 1.2, [389.0, 398.0, 819.0, 764.0], seg.features());
     let n = seg.n_actuators();
     let ns = seg.n_sensors();
     let mech = MechanicsSettings::default();
-    let memory = seg.initial_memory();
+    let memory = plant_seg.initial_memory();
     let mut estimator = Estimator::new(
         seg,
         EstimateSettings {
@@ -81,61 +95,86 @@ fn main() {
         },
     )
     .expect("estimator settings");
-    let mut controller = Controller::new(seg, ControlSettings::default()).expect("controller");
+    let mut feedback = Feedback::new(seg, FeedbackSettings::default()).expect("feedback");
+    // the feedforward command's miss on the plant, tick by tick (for the report)
+    let mut feedforward = [0.0; TICKS];
+    {
+        let mut controller = Controller::new(seg, ControlSettings::default()).expect("controller");
+        let mut warm = None;
+        for (k, m) in feedforward.iter_mut().enumerate() {
+            let c = controller.solve(&target(k)).expect("feedforward");
+            let eq =
+                solve(&plant_seg, c.pressures(), &memory, warm.as_ref(), &mech).expect("plant");
+            warm = Some(eq.state);
+            *m = miss(&target(k), &eq.state);
+        }
+    }
     let mut noise = Noise(7);
     let mut command = [0.0; MAX_PATHS];
     let mut plant = None;
     let mut lengths = [0.0; MAX_PATHS];
     let mut tick_us = [0.0; TICKS];
+    let mut closed = [0.0; TICKS];
     let (mut worst_state, mut unreached, mut failed) = (0.0f64, 0usize, 0usize);
+    let dt = 1.0 / RATE;
 
     // --- the loop: no allocation from here on ---
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for (k, slot) in tick_us.iter_mut().enumerate() {
-        let t = k as f64 / RATE;
         // the plant: the equilibrium under the last command, sensed
-        let eq = solve(&seg, &command[..n], &memory, plant.as_ref(), &mech).expect("plant");
+        let eq = solve(&plant_seg, &command[..n], &memory, plant.as_ref(), &mech).expect("plant");
         plant = Some(eq.state);
-        let ls = eq.sensor_lengths(&seg, &mut lengths);
+        let ls = eq.sensor_lengths(&plant_seg, &mut lengths);
         for l in lengths.iter_mut().take(ls) {
             *l += SENSOR_NOISE * noise.normal();
         }
-        // the controller's tick: estimate, then control
+        // the controller's tick: estimate, then feedback
         let start = Instant::now();
         let estimate = estimator.estimate(&Measurement {
             lengths: &lengths[..ns],
             valid: None,
             pressures: Some(&command[..n]),
         });
-        let a = std::f64::consts::TAU * 0.5 * t;
-        let target = Target::curvature(RADIUS * a.cos(), RADIUS * a.sin());
-        let cmd = controller.solve(&target);
+        let t = target(k);
+        let act = feedback.tick(&t, estimate.as_ref().ok(), dt, Some(&command[..n]));
         *slot = start.elapsed().as_secs_f64() * 1e6;
-        match (estimate, cmd) {
-            (Ok(e), Ok(c)) => {
+        match (estimate, act) {
+            (Ok(e), Ok(a)) => {
                 worst_state = worst_state.max((e.state.to_vector() - eq.state.to_vector()).amax());
-                unreached += usize::from(!c.reachable);
-                // write the actuators (the command is in [0, P_max] already)
-                command[..n].copy_from_slice(c.pressures());
+                unreached += usize::from(!a.command.reachable);
+                // write the actuators (in [0, P_max] already)
+                command[..n].copy_from_slice(a.pressures());
             }
             _ => failed += 1,
         }
+        // the plant under the new command, scored against this tick's target
+        let next = solve(&plant_seg, &command[..n], &memory, plant.as_ref(), &mech).expect("plant");
+        closed[k] = miss(&t, &next.state);
     }
     let allocated = ALLOCATIONS.load(Ordering::Relaxed) - before;
 
     // --- report ---
+    // after the first 0.2 s (the offset filter's start)
+    let settled = (0.2 * RATE) as usize;
+    let mean = |v: &[f64]| v[settled..].iter().sum::<f64>() / (v.len() - settled) as f64;
+    let (ff, cl) = (mean(&feedforward), mean(&closed));
     tick_us.sort_by(f64::total_cmp);
     println!(
-        "{TICKS} ticks at {RATE} Hz: estimate + control median {:.0} us, p99 {:.0} us, max {:.0} us \
-         (budget {:.0} us); worst state error of the estimate {worst_state:.2e}; \
-         {unreached} targets not reached, {failed} ticks failed; {allocated} allocations in the loop",
+        "{TICKS} ticks at {RATE} Hz: estimate + feedback median {:.0} us, p99 {:.0} us, max {:.0} us \
+         (budget {:.0} us); curvature miss on the plant (host 20 % stiffer than the model) \
+         {cl:.4} 1/m closed loop against {ff:.4} 1/m feedforward ({:.2} x); worst state error of \
+         the estimate {worst_state:.2e}; {unreached} shifted targets not reached, {failed} ticks \
+         failed; {allocated} allocations in the loop",
         tick_us[TICKS / 2],
         tick_us[TICKS * 99 / 100],
         tick_us[TICKS - 1],
-        1e6 / RATE
+        1e6 / RATE,
+        cl / ff
     );
-    if allocated != 0 || failed != 0 || unreached != 0 {
-        eprintln!("embedded_loop: the loop allocated, failed or missed a target");
+    if allocated != 0 || failed != 0 || unreached != 0 || cl > 0.5 * ff {
+        eprintln!(
+            "embedded_loop: the loop allocated, failed, missed a target or did not halve the miss"
+        );
         std::process::exit(1);
     }
 }

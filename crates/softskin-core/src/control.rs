@@ -273,6 +273,9 @@ struct Problem<'a> {
     reference: [f64; MAX_PATHS],
     /// Warm start of the next mechanics solve, and the last equilibrium.
     warm: Option<State>,
+    /// The last equilibrium solved, whose sensitivity extrapolates the next
+    /// solve's start while `warm` is its state.
+    last: Option<mechanics::Equilibrium>,
 }
 
 impl Problem<'_> {
@@ -295,11 +298,17 @@ impl LeastSquaresProblem<MAX_PATHS, ROWS> for Problem<'_> {
     ) -> bool {
         let p = self.pressures(x);
         let p = &p[..self.n];
+        // the start: the last equilibrium moved along its sensitivity (off
+        // by the square of the pressure step), while it is the warm start
+        let start = match (&self.last, &self.warm) {
+            (Some(e), Some(w)) if e.state == *w => e.extrapolate(p).or(self.warm),
+            _ => self.warm,
+        };
         let eq = match mechanics::solve(
             self.seg,
             p,
             self.memory,
-            self.warm.as_ref(),
+            start.as_ref(),
             &self.settings.mechanics,
         ) {
             Ok(eq) => eq,
@@ -317,9 +326,16 @@ impl LeastSquaresProblem<MAX_PATHS, ROWS> for Problem<'_> {
         for i in 0..self.n {
             r[4 + i] = eps * (x[i] - self.reference[i]);
         }
+        let solved = eq.sensitivity;
+        let state = eq.state;
+        self.last = Some(eq);
         if let Some(jac) = j {
-            // Implicit function theorem at the equilibrium: dq/dP = A^-1 B.
-            let Some(dq_dp) = mechanics::sensitivity(self.seg, &eq.state, p, self.memory) else {
+            // Implicit function theorem at the equilibrium: dq/dP = A^-1 B,
+            // from the solve's last Jacobian (at the final state or one
+            // converging Newton step before it), else afresh.
+            let Some(dq_dp) =
+                solved.or_else(|| mechanics::sensitivity(self.seg, &state, p, self.memory))
+            else {
                 return false;
             };
             jac.fill(0.0);
@@ -472,6 +488,7 @@ impl Controller {
             target: *target,
             reference,
             warm,
+            last: None,
         };
         // Below its threshold pressure an actuator is slack and the error
         // does not depend on it, so a solve can stop short in that dead zone.

@@ -95,13 +95,18 @@ fn main() {
                         );
                     }
                 }
+                // (an exact model's feedforward error is zero: no ratio)
+                let ratio = if f.tracking_error > 1e-9 {
+                    format!("{:.2}", s.ratio())
+                } else {
+                    "-".into()
+                };
                 println!(
-                    "| {preset} | {} | {} | {:.2} % | {:.2} % | {:.2} | {:.2} / {:.2} | {:.2} | {:.0} / {:.0} | {} |",
+                    "| {preset} | {} | {} | {:.2} % | {:.2} % | {ratio} | {:.2} / {:.2} | {:.2} | {:.0} / {:.0} | {} |",
                     protocol.name(),
                     case.name(),
                     f.tracking_error * 100.0,
                     c.tracking_error * 100.0,
-                    s.ratio(),
                     f.worst_error * 1e3,
                     c.worst_error * 1e3,
                     c.command_variation / f.command_variation,

@@ -16,7 +16,7 @@ use crate::error::ReplayError;
 use crate::schema::*;
 use crate::simulate::{curvature_for_tip, plan, truth_model, Noise, Plan, Protocol, MAX_SAMPLES};
 use crate::writer::{LogWriter, WriterOptions};
-use softskin_core::control::{Controller, Target};
+use softskin_core::control::{Controller, Settings as ControlSettings, Target};
 use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
 use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
 use softskin_core::kinematics::{top_cap_pose, tracking_error};
@@ -185,9 +185,9 @@ fn ticks(o: &LoopOptions) -> Result<usize, ReplayError> {
 }
 
 /// The protocol's targets on the model and the target's top-cap centre
-/// per tick: a sweep's equilibria; a trace's points (the curvature whose
-/// top-cap centre lies on the trace at the stretch and twist the model's
-/// command gives, as `softskin simulate` plans them), each weighted as
+/// per tick: a sweep's equilibria; a trace's points (the model's state
+/// under the command for the curvature whose top-cap centre lies on the
+/// trace, as `softskin simulate` plans them), each weighted as
 /// [`tip_target`] says.
 fn targets(
     seg: &Segment,
@@ -213,26 +213,32 @@ fn targets(
             Ok(out)
         }
         Plan::Tip(v) => {
-            let mut c = Controller::new(*seg, Default::default()).map_err(setup)?;
+            // (continuing through targets out of reach, as the runs do)
+            let settings = ControlSettings {
+                continuation: softskin_core::feedback::CONTINUATION,
+                ..ControlSettings::default()
+            };
+            let mut c = Controller::new(*seg, settings).map_err(setup)?;
             let mut last = State::STRAIGHT;
             let mut out = Vec::with_capacity(v.len());
             for xy in v {
-                // (at the last tick's stretch and twist: the target's own
-                // top-cap centre, which the runs are scored against, is
-                // computed at the command's)
+                // (the curvature at the last tick's stretch and twist; the
+                // target is the model's state under the command for it: on
+                // the trace where the model reaches it, else the nearest
+                // the model gets, so that every target is reachable by the
+                // model and the runs are scored on what control can do)
                 let k = curvature_for_tip(seg, &last, xy);
                 let cmd = c.solve(&Target::curvature(k[0], k[1])).map_err(setup)?;
                 last = cmd.state;
-                let q = State::new(k[0], k[1], cmd.state.lambda, cmd.state.alpha_max);
-                out.push((tip_target(seg, q), centre(&q)));
+                out.push((tip_target(seg, cmd.state), centre(&cmd.state)));
             }
             Ok(out)
         }
     }
 }
 
-/// The target of a trace point: its curvature and the stretch the model's
-/// command gives there, weighted by how far each moves the top-cap centre
+/// The target of a state: its curvature and stretch, weighted by how far
+/// each moves the top-cap centre
 /// (a curvature `kappa` by about `kappa L^2 / 2`, the stretch by
 /// `(lambda - 1) L`: weights 1, 1 and `2 / L`); the twist, which turns the
 /// cap about its centre, is free.
@@ -249,6 +255,12 @@ fn tip_target(seg: &Segment, q: State) -> Target {
 enum Mode {
     Feedforward,
     ClosedLoop,
+}
+
+/// The controller of a run.
+enum Driver {
+    Feedforward(Controller),
+    ClosedLoop(Feedback),
 }
 
 /// What a run records for the log.
@@ -277,17 +289,19 @@ fn run(
     let dt = 1.0 / o.rate;
     let mechanics = MechSettings::default();
     let mut est = Estimator::new(*model, estimator).map_err(setup)?;
-    let mut fb = Feedback::new(*model, o.feedback).map_err(setup)?;
-    let mut ff = Controller::new(*model, o.feedback.control).map_err(setup)?;
+    let mut driver = match mode {
+        Mode::Feedforward => {
+            Driver::Feedforward(Controller::new(*model, o.feedback.control).map_err(setup)?)
+        }
+        Mode::ClosedLoop => Driver::ClosedLoop(Feedback::new(*model, o.feedback).map_err(setup)?),
+    };
     let mut noise = Noise::new(o.seed);
     let mut memory = plant_seg.initial_memory();
-    let mut warm: Option<State> = None;
     let mut applied = vec![0.0; na];
     // the plant at rest under zero pressure before the first tick
-    let eq0 = solve(plant_seg, &applied, &memory, None, &mechanics).map_err(setup)?;
-    warm = warm.or(Some(eq0.state));
+    let mut last = solve(plant_seg, &applied, &memory, None, &mechanics).map_err(setup)?;
     let mut lengths = [0.0; MAX_PATHS];
-    eq0.sensor_lengths(plant_seg, &mut lengths);
+    last.sensor_lengths(plant_seg, &mut lengths);
     let mut out = LoopRun {
         tracking_error: f64::NAN,
         worst_error: 0.0,
@@ -319,14 +333,14 @@ fn run(
                 pressures: Some(&applied),
             })
             .ok();
-        let command = match mode {
-            Mode::Feedforward => {
+        let command = match &mut driver {
+            Driver::Feedforward(ff) => {
                 if let Some(e) = &estimate {
                     ff.set_memory(e.memory);
                 }
                 ff.solve(target).map(|c| (c.pressures, c.reachable))
             }
-            Mode::ClosedLoop => {
+            Driver::ClosedLoop(fb) => {
                 if let Some(e) = &estimate {
                     fb.set_memory(e.memory);
                 }
@@ -352,9 +366,10 @@ fn run(
             }
             Err(_) => out.control_failures += 1,
         }
-        let eq = solve(plant_seg, &applied, &memory, warm.as_ref(), &mechanics)
+        // (started from the last equilibrium moved along its sensitivity)
+        let start = last.extrapolate(&applied).unwrap_or(last.state);
+        let eq = solve(plant_seg, &applied, &memory, Some(&start), &mechanics)
             .map_err(|e| ReplayError::Setup(format!("the plant at tick {k}: {e}")))?;
-        warm = Some(eq.state);
         memory = eq.commit(plant_seg, &memory);
         eq.sensor_lengths(plant_seg, &mut lengths);
         // what the sensors read of the plant now, for the next tick
@@ -377,6 +392,7 @@ fn run(
                 tip: [t.x, t.y, t.z],
             });
         }
+        last = eq;
     }
     let pts = |v: &[[f64; 3]]| -> Vec<nalgebra::Point3<f64>> {
         v.iter()

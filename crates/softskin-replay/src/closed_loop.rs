@@ -259,8 +259,8 @@ enum Mode {
 
 /// The controller of a run.
 enum Driver {
-    Feedforward(Controller),
-    ClosedLoop(Feedback),
+    Feedforward(Box<Controller>),
+    ClosedLoop(Box<Feedback>),
 }
 
 /// What a run records for the log.
@@ -290,10 +290,12 @@ fn run(
     let mechanics = MechSettings::default();
     let mut est = Estimator::new(*model, estimator).map_err(setup)?;
     let mut driver = match mode {
-        Mode::Feedforward => {
-            Driver::Feedforward(Controller::new(*model, o.feedback.control).map_err(setup)?)
+        Mode::Feedforward => Driver::Feedforward(Box::new(
+            Controller::new(*model, o.feedback.control).map_err(setup)?,
+        )),
+        Mode::ClosedLoop => {
+            Driver::ClosedLoop(Box::new(Feedback::new(*model, o.feedback).map_err(setup)?))
         }
-        Mode::ClosedLoop => Driver::ClosedLoop(Feedback::new(*model, o.feedback).map_err(setup)?),
     };
     let mut noise = Noise::new(o.seed);
     let mut memory = plant_seg.initial_memory();

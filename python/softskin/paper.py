@@ -11,7 +11,8 @@ wheel carries them.
   of str otherwise) with its header as attributes;
 - :func:`quantities` -- a ``quantity,value,...`` table as ``{quantity: value}``;
 - :func:`compare` -- each paper number a model of this project predicts,
-  with the model's value and their ratio;
+  with the model's value, the signed difference, a tolerance and whether
+  it passes (:func:`table` prints them);
 - :func:`max_travel` -- the quantity behind :func:`compare` today.
 """
 
@@ -37,7 +38,9 @@ __all__ = [
     "max_travel",
     "names",
     "quantities",
+    "table",
     "text",
+    "TOLERANCES",
 ]
 
 
@@ -190,22 +193,112 @@ def max_travel(
 
 
 class Comparison(NamedTuple):
-    """One paper number beside the model's prediction of it."""
+    """One paper number beside the model's prediction of it, and whether
+    it meets the paper within a stated tolerance.
+
+    A miss is a miss: ``passes`` is False where ``|model - paper|`` exceeds
+    ``tolerance`` (or, for a bound, where the model is on the wrong side),
+    and ``difference`` keeps its sign. ``passes`` is None where the paper
+    gives no number to meet (an axis extent, a case it does not report)."""
 
     quantity: str
     """What is compared, e.g. ``max_travel``."""
     case: str
-    """The experiment, as the preset that models it."""
+    """The experiment, as the preset or design that models it."""
     paper: float
-    """The paper's value, in ``units``."""
+    """The paper's value, in ``units`` (NaN: the paper reports none for
+    this case)."""
     model: float
-    """The model's value, in ``units``."""
+    """The model's value, in ``units``, signed (NaN: the model has none,
+    e.g. a condition that never holds; ``note`` says why)."""
     ratio: float
-    """``model / paper``."""
+    """``model / paper`` (NaN where either is missing or the paper's is 0;
+    ``|model| / paper`` where the paper gives a magnitude)."""
     units: str
-    """Units of ``paper`` and ``model``."""
+    """Units of ``paper``, ``model``, ``difference`` and ``tolerance``."""
     source: str
-    """Where the paper's value is (seed file and table)."""
+    """Where the paper's value is: the table shipped with the package
+    (``softskin.paper.text(name)``) and the seed's section."""
+    difference: float = float("nan")
+    """``model - paper``, with its sign (where the paper gives a magnitude,
+    ``|model| - paper``; ``note`` says so)."""
+    tolerance: float = float("nan")
+    """The largest ``|difference|`` that passes (NaN: nothing to meet)."""
+    passes: Optional[bool] = None
+    """Whether the model meets the paper's value within ``tolerance``;
+    None where the paper gives no number to meet."""
+    kind: str = "reported"
+    """The paper value's kind: ``reported`` (a number in the text or a
+    table), ``read_from_figure`` (approximate), ``axis_extent`` (a figure's
+    axis range: never passes or fails), ``not_reported`` (none for this
+    case)."""
+    note: str = ""
+    """What a reader needs to read the row right (a bound, a magnitude,
+    a value the paper cannot hold as printed)."""
+
+
+#: Tolerances per quantity (units of the row), and why.
+TOLERANCES: Dict[str, Tuple[float, str]] = {
+    "max_travel": (0.10, "10 % of the paper's l_max (issue 17's target for the parallel skins; 15 % on the twisting)"),
+    "bending_angle_30kPa_reduced_order": (0.20, "20 % of Table 4's angle"),
+    "tip_displacement_gain_ds10_over_ds30_reduced_order": (15.0, "15 percentage points of the text's 75 %"),
+    "zero_translation_theta0": (5.0, "5 deg: the text's 'about 55 degrees', Fig. 5's 5-deg grid"),
+    "identifiable_parameters": (0.0, "exact"),
+    "condition15_min_pressure": (0.1, "0.1 bar: the paper's pressure increment"),
+    "fig6_zero_de_theta0": (5.0, "5 deg: read off Fig. 6 ('about 40 degrees')"),
+    "accuracy_modulus": (0.0, "a bound: the model's admissible dE must be at least the paper's 75 MPa"),
+    "worst_corner_pressure": (0.0, "exact"),
+    "worst_corner_t0": (0.0, "exact"),
+    "worst_corner_t_vw": (0.0, "exact"),
+    "worst_corner_w_vw": (0.0, "exact"),
+    "worst_corner_n": (0.0, "exact"),
+    "rotation_0.92bar": (5.0, "5 deg: the paper's orientation error after calibration (section IV.C)"),
+    "translation_0.92bar": (0.3, "0.3 mm: the paper's translation error after calibration (section IV.C)"),
+}
+
+
+def _row(
+    quantity: str,
+    case: str,
+    paper: float,
+    model: float,
+    units: str,
+    source: str,
+    *,
+    kind: str = "reported",
+    tolerance: Optional[float] = None,
+    relative: bool = False,
+    at_least: bool = False,
+    magnitude: bool = False,
+    note: str = "",
+) -> Comparison:
+    """A row with its verdict: ``tolerance`` (default ``TOLERANCES``),
+    relative to the paper's value with ``relative``; ``at_least``: the
+    model must not fall below the paper's value (a bound); ``magnitude``:
+    the paper gives a magnitude, so the difference and ratio are of the
+    model's size, while ``model`` keeps its sign (and the note says so)."""
+    paper, model = float(paper), float(model)
+    judged = abs(model) if magnitude else model
+    ratio = judged / paper if paper != 0 and not (np.isnan(paper) or np.isnan(model)) else float("nan")
+    difference = judged - paper
+    if kind in ("axis_extent", "not_reported") or np.isnan(paper):
+        return Comparison(quantity, case, paper, model, ratio, units, source, difference,
+                          float("nan"), None, kind, note)
+    tol = TOLERANCES[quantity][0] if tolerance is None else tolerance
+    if relative:
+        tol = tol * abs(paper)
+    if np.isnan(model):
+        passes = False
+    elif at_least:
+        passes = bool(model >= paper - tol)
+    else:
+        passes = bool(abs(difference) <= tol)
+    return Comparison(quantity, case, paper, model, ratio, units, source, difference,
+                      float(tol), passes, kind, note)
+
+
+def _source(table: "Table", section: str) -> str:
+    return f"{table.name}.csv (softskin.paper.text({table.name!r})), {section} of {table.seed.split('/')[-1]}"
 
 
 def _seed000_rows(presets: Optional[Iterable[str]], steps: int) -> List[Comparison]:
@@ -218,16 +311,19 @@ def _seed000_rows(presets: Optional[Iterable[str]], steps: int) -> List[Comparis
         if wanted is not None and preset not in wanted:
             continue
         model_mm = max_travel(str(preset), steps=steps) * 1e3
-        paper_mm = float(value)
+        twisting = str(preset).startswith("twisting")
         out.append(
-            Comparison(
-                quantity="max_travel",
-                case=str(preset),
-                paper=paper_mm,
-                model=model_mm,
-                ratio=model_mm / paper_mm,
-                units="mm",
-                source=f"{t.seed}: {t.table}",
+            _row(
+                "max_travel",
+                str(preset),
+                float(value),
+                model_mm,
+                "mm",
+                _source(t, "section 4.4" if twisting else "section 4.1.1"),
+                tolerance=0.15 if twisting else 0.10,
+                relative=True,
+                note="the presets' host moduli, masses and interface constants are not the paper's "
+                "(it does not print them); issue 17 calibrates them",
             )
         )
     if wanted is not None:
@@ -235,11 +331,6 @@ def _seed000_rows(presets: Optional[Iterable[str]], steps: int) -> List[Comparis
         if unknown:
             raise ValueError(f"no paper number for {sorted(unknown)}; the cases are {list(t['preset'])}")
     return out
-
-
-def _row(quantity: str, case: str, paper: float, model: float, units: str, source: str) -> Comparison:
-    ratio = model / paper if paper != 0 else float("nan")
-    return Comparison(quantity, case, float(paper), float(model), ratio, units, source)
 
 
 def _zero_crossing(x: np.ndarray, y: np.ndarray) -> float:
@@ -261,7 +352,11 @@ def _seed002_rows() -> List[Comparison]:
 
     res_t = load("seed002_results")
     res = quantities("seed002_results")
-    src = f"{res_t.seed}: {res_t.table}"
+    section = {str(q): str(sec) for q, sec in zip(res_t["quantity"], res_t["section"])}
+
+    def src(q: str) -> str:
+        return _source(res_t, f"row {q}, section {section[q]}")
+
     out: List[Comparison] = []
 
     # Fig. 5 (section III.C), Table I at 1 bar, theta0 = 40..85 deg
@@ -270,23 +365,28 @@ def _seed002_rows() -> List[Comparison]:
     u1 = np.array([f["u_z"][-1] for f in finals]) * 1e3
     phi1 = np.degrees(np.array([f["phi_z"][-1] for f in finals]))
     out.append(_row("zero_translation_theta0", "Table I, 1 bar", res["pure_rotation_theta0"],
-                    _zero_crossing(thetas, u1), "deg", src))
+                    _zero_crossing(thetas, u1), "deg", src("pure_rotation_theta0"),
+                    note="the default (consistent) reading of eqs. 9-10; the printed reading "
+                    "(softskin.wren, docs/wren.md) puts it near 55 deg"))
     out.append(_row("fig5_most_negative_translation", "Table I, 1 bar, theta0 40-85 deg",
-                    -res["fig5_translation_axis"], float(u1.min()), "mm", src + " (Fig. 5 axis extent)"))
+                    -res["fig5_translation_axis"], float(u1.min()), "mm", src("fig5_translation_axis"),
+                    kind="axis_extent", note="Fig. 5's axis spans -4 to 4 mm: a range, not a result"))
     out.append(_row("fig5_largest_rotation", "Table I, 1 bar, theta0 40-85 deg",
-                    res["fig5_rotation_axis"], float(np.abs(phi1).max()), "deg", src + " (Fig. 5 axis extent)"))
+                    res["fig5_rotation_axis"], float(np.abs(phi1).max()), "deg", src("fig5_rotation_axis"),
+                    kind="axis_extent", note="Fig. 5's axis spans -40 to 40 deg: a range, not a result"))
 
     # identifiability and condition (15) on C1-C3 (section IV.B, Table III)
     ident = wren.identify()
     names = [n for n, ok in zip(ident["names"], ident["identifiable"]) if ok]
     out.append(_row("identifiable_parameters", "C1-C3: " + ", ".join(names), res["identifiable_parameters"],
-                    float(len(names)), "-", src))
+                    float(len(names)), "-", src("identifiable_parameters")))
     t3 = load("seed002_table3_poses")
-    t3_src = f"{t3.seed}: {t3.table}"
     for a, name, pmin in zip(ident["actuators"], t3["actuator"], t3["condition_min_pressure"]):
         p = a["condition15_min_pressure"]
+        never = p is None
         out.append(_row("condition15_min_pressure", str(name), float(pmin),
-                        float("nan") if p is None else p / 1e5, "bar", t3_src))
+                        float("nan") if never else p / 1e5, "bar", _source(t3, "Table III, section IV.B"),
+                        note="condition (15) never holds from 0 to 1 bar in the model" if never else ""))
 
     # condition (14) over Table II (Fig. 6) and the worst-case corner
     acc = wren.accuracy()
@@ -294,9 +394,12 @@ def _seed002_rows() -> List[Comparison]:
     k = int(np.argmin(np.abs(acc["dnu"] - 0.1)))
     for row, key in (("u_z", "de_max_u_z"), ("phi_z", "de_max_phi_z")):
         out.append(_row("fig6_zero_de_theta0", f"{row} row, dnu = 0.1", res["fig6_zero_de_theta0"],
-                        _zero_crossing(th, acc[key][:, k]), "deg", src))
+                        _zero_crossing(th, acc[key][:, k]), "deg", src("fig6_zero_de_theta0"),
+                        kind="read_from_figure"))
     out.append(_row("accuracy_modulus", "theta0 70-85 deg, dnu = 0.1", res["accuracy_modulus"],
-                    acc["reduced_de_max"] / 1e6, "MPa", src + " (the paper sets dE below the admissible value)"))
+                    acc["reduced_de_max"] / 1e6, "MPa", src("accuracy_modulus"), at_least=True,
+                    note="a bound: the paper sets dE = 75 MPa below the admissible value, so the "
+                    "model's admissible dE must be at least 75 MPa (negative: none is admissible)"))
     # the reduced workspace's worst sample: the theta0 >= 70 deg with the
     # smallest joint admissible dE at dnu = 0.1
     idx = [i for i, t in enumerate(th) if t >= 70.0 - 1e-9]
@@ -311,10 +414,10 @@ def _seed002_rows() -> List[Comparison]:
         ("worst_corner_n", float(d["n"]), "-"),
     ]
     for q, v, units in corner:
-        out.append(_row(q, f"theta0 {th[i_worst]:.0f} deg", res[q], v, units, src))
+        out.append(_row(q, f"theta0 {th[i_worst]:.0f} deg", res[q], v, units, src(q)))
 
-    # R1-R3 with the calibrated moduli at 0.92 bar (section V; the text
-    # gives R2's numbers and says R1 and R3 are close)
+    # R1-R3 with the calibrated moduli at 0.92 bar (section V: the text
+    # gives R2's numbers only)
     t5 = load("seed002_table5_rotary_actuators")
     p = res["R2_pressure"] * 1e5
     for i, actuator in enumerate(t5["actuator"]):
@@ -327,11 +430,23 @@ def _seed002_rows() -> List[Comparison]:
         }
         sim = wren.simulate(pressure=p, design=design, materials=wren.CALIBRATED)
         name = str(actuator)
-        note = "" if name == "R2" else " (R2's value; R1-R3 close)"
-        out.append(_row("rotation_0.92bar", name, res["R2_rotation"], float(np.degrees(abs(sim["phi_z"][-1]))),
-                        "deg", src + note))
-        out.append(_row("translation_0.92bar", name, res["R2_translation"], float(abs(sim["u_z"][-1]) * 1e3),
-                        "mm", src + note))
+        r2 = name == "R2"
+        rot = float(np.degrees(sim["phi_z"][-1]))
+        trans = float(sim["u_z"][-1] * 1e3)
+        if r2:
+            out.append(_row("rotation_0.92bar", name, res["R2_rotation"], rot, "deg", src("R2_rotation"),
+                            magnitude=True, note="the paper gives a magnitude ('up to 13 degrees'); "
+                            "the model's rotation is signed and judged by its size"))
+            out.append(_row("translation_0.92bar", name, res["R2_translation"], trans, "mm",
+                            src("R2_translation"), magnitude=True,
+                            note="the paper gives a magnitude ('for 0.33 mm'); the model's translation "
+                            "is signed (negative: the cap moves toward the base) and judged by its size"))
+        else:
+            why = "the paper reports R2 only (section V: R1 and R3 do not reach steady state above 0.6 bar)"
+            out.append(_row("rotation_0.92bar", name, float("nan"), rot, "deg", src("R2_rotation"),
+                            kind="not_reported", note=why))
+            out.append(_row("translation_0.92bar", name, float("nan"), trans, "mm", src("R2_translation"),
+                            kind="not_reported", note=why))
     return out
 
 
@@ -342,12 +457,15 @@ _SEEDS = ("000", "001", "002")
 def compare(
     presets: Optional[Iterable[str]] = None,
     steps: int = 10,
-    seeds: Iterable[str] = ("000",),
+    seeds: Iterable[str] = _SEEDS,
 ) -> List[Comparison]:
-    """Each paper number a model of this project predicts, with the model's
-    value and the ratio model / paper.
+    """Each paper number a model of this project predicts: the paper's
+    value, the model's, their signed difference and ratio, the tolerance
+    and whether the model meets it (:class:`Comparison`; ``passes`` None
+    where the paper gives no number to meet). Tolerances and their reasons:
+    :data:`TOLERANCES`.
 
-    ``seeds`` selects the papers (default seed 000 only):
+    ``seeds`` selects the papers (default all three):
 
     - ``"000"``: the maximum travel of the tracked points (seed 000,
       sections 4.1.1 and 4.4) under the paper's sweep protocol, for each of
@@ -358,13 +476,12 @@ def compare(
       against the text (:func:`softskin.spa.paper_rows`; no FEM run, which
       needs the optional ``felupe``: pass FEM results to
       ``softskin.spa.paper_rows`` for those rows);
-    - ``"002"``: the Wren actuator: Fig. 5's zero-translation angle, most
-      negative translation and largest rotation at 1 bar (Table I), the
-      identifiable set and condition (15)'s pressures on C1-C3, condition
-      (14)'s admissible dE and worst-case corner (Fig. 6), and R1-R3's
-      rotation and translation at 0.92 bar with the calibrated moduli
-      against the text's R2 numbers. Figure read-offs are approximate
-      (their source says so).
+    - ``"002"``: the Wren actuator: Fig. 5's zero-translation angle and
+      axis extents at 1 bar (Table I), the identifiable set and condition
+      (15)'s pressures on C1-C3, condition (14)'s admissible dE and
+      worst-case corner (Fig. 6), and R1-R3's signed rotation and
+      translation at 0.92 bar with the calibrated moduli (the paper gives
+      R2's only).
     """
     chosen = [str(s) for s in seeds]
     unknown = [s for s in chosen if s not in _SEEDS]
@@ -381,3 +498,25 @@ def compare(
         elif seed == "002":
             out.extend(_seed002_rows())
     return out
+
+
+def table(rows: Optional[List[Comparison]] = None) -> str:
+    """The comparison as a plain-text table: paper, model, difference,
+    tolerance and verdict per row (``PASS``, ``MISS``, ``-`` where there is
+    nothing to meet), and the count of each."""
+    rows = compare() if rows is None else rows
+
+    def num(v: float) -> str:
+        return "-" if np.isnan(v) else f"{v:.4g}"
+
+    lines = [f"{'quantity':50} {'case':34} {'paper':>8} {'model':>9} {'diff':>9} {'tol':>7} {'units':5} verdict  kind"]
+    for r in rows:
+        verdict = "-" if r.passes is None else ("PASS" if r.passes else "MISS")
+        lines.append(
+            f"{r.quantity:50} {r.case[:34]:34} {num(r.paper):>8} {num(r.model):>9} {num(r.difference):>9} "
+            f"{num(r.tolerance):>7} {r.units:5} {verdict:8} {r.kind}"
+        )
+    n_pass = sum(r.passes is True for r in rows)
+    n_miss = sum(r.passes is False for r in rows)
+    lines.append(f"{len(rows)} rows: {n_pass} pass, {n_miss} miss, {len(rows) - n_pass - n_miss} with nothing to meet")
+    return "\n".join(lines)

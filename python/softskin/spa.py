@@ -843,7 +843,8 @@ def paper_rows(results: Optional[Sequence[PneuNetResult]] = None) -> List[Any]:
 
     t4 = paper.load("seed001_table4_bending_stress")
     rep = paper.load("seed001_reported")
-    src4 = f"{t4.seed}: {t4.table} (cannot hold as printed, shared/spec/parameters.md)"
+    src4 = paper._source(t4, "Table 4, section IV")
+    cannot = "Table 4 cannot hold as printed (shared/spec/parameters.md): read the trend, not the digits"
     out: List[Any] = []
     names = {"Dragon Skin 10": "dragonskin10", "Dragon Skin 30": "dragonskin30"}
     tips = {}
@@ -853,16 +854,17 @@ def paper_rows(results: Optional[Sequence[PneuNetResult]] = None) -> List[Any]:
         tips[name] = float(rom.tip_displacement[0])
         printed = float(np.asarray(t4["bending_angle"], dtype=float)[i])
         model = float(np.degrees(rom.bending_angle[0]))
-        out.append(paper.Comparison("bending_angle_30kPa_reduced_order", name, printed, model,
-                                    model / printed, "deg", src4))
+        out.append(paper._row("bending_angle_30kPa_reduced_order", name, printed, model, "deg", src4,
+                              relative=True, note=cannot))
     q = {str(k): float(v) for k, v in zip(rep["quantity"], rep["value"])}
     printed = q["displacement_gain_ds10_over_ds30"]
     model = 100.0 * (tips["dragonskin10"] / tips["dragonskin30"] - 1.0)
-    out.append(paper.Comparison("tip_displacement_gain_ds10_over_ds30_reduced_order", "dragonskin10/30",
-                                printed, model, model / printed, "%", f"{rep.seed}: {rep.table}"))
+    out.append(paper._row("tip_displacement_gain_ds10_over_ds30_reduced_order", "dragonskin10/30",
+                          printed, model, "%", paper._source(rep, "row displacement_gain_ds10_over_ds30, section V")))
     for row in compare(results or [], 30e3) if results else []:
-        out.append(paper.Comparison(f"{row['quantity']}_30kPa_fem", row["material"], row["paper"],
-                                    row["model"], row["ratio"], row["units"], src4))
+        out.append(paper._row(f"{row['quantity']}_30kPa_fem", row["material"], row["paper"],
+                              row["model"], row["units"], src4, tolerance=0.20, relative=True,
+                              note=cannot + "; 20 % of the printed value"))
     return out
 
 

@@ -153,23 +153,103 @@ def test_lookup_errors():
         paper.quantities("seed000_table2_interface_parallel")
 
 
-def test_compare():
-    rows = paper.compare()
+def test_compare_seed000():
+    rows = paper.compare(seeds=("000",))
     assert [r.case for r in rows] == list(paper.load("seed000_max_travel")["preset"])
     for r in rows:
         assert r.quantity == "max_travel" and r.units == "mm"
         assert math.isclose(r.ratio, r.model / r.paper)
+        assert math.isclose(r.difference, r.model - r.paper)
         # the facade test's bounds (tests/presets.rs): the paper's order of magnitude
         assert 0.2 < r.ratio < 3.0, r
-        assert "000_" in r.source
+        assert r.source.startswith("seed000_max_travel.csv") and "000_" in r.source
         paper_value, model_value, ratio = r[2], r[3], r[4]
         assert paper_value == r.paper and model_value == r.model and ratio == r.ratio
+        rel = 0.15 if r.case.startswith("twisting") else 0.10
+        assert r.tolerance == pytest.approx(rel * r.paper)
+        assert r.passes == (abs(r.difference) <= r.tolerance)
     by = {r.case: r.model for r in rows}
     assert by["parallel-ecoflex0050"] > by["parallel-dragonskin10"] > by["parallel-smoothsil936"]
-    one = paper.compare(["twisting-dragonskin10"])
+    one = paper.compare(["twisting-dragonskin10"], seeds=("000",))
     assert len(one) == 1 and one[0].model == by["twisting-dragonskin10"]
     with pytest.raises(ValueError, match="no paper number"):
         paper.compare(["nope"])
+
+
+def test_compare_covers_every_seed_with_a_verdict_per_row():
+    rows = paper.compare()
+    assert len(rows) >= 29
+    assert {r.source.split(".csv")[0] for r in rows} <= set(paper.names())
+    for r in rows:
+        assert r.kind in ("reported", "read_from_figure", "axis_extent", "not_reported"), r
+        assert r.passes in (True, False, None), r
+        if r.kind in ("axis_extent", "not_reported"):
+            # nothing to meet: never a verdict
+            assert r.passes is None and math.isnan(r.tolerance), r
+        else:
+            assert isinstance(r.passes, bool) and r.tolerance >= 0, r
+        if r.kind == "not_reported":
+            assert math.isnan(r.paper) and r.note, r
+        if math.isnan(r.model) and r.passes is not None:
+            # a value the model does not have is a miss, with the reason
+            assert r.passes is False and r.note, r
+    # the rows' own numbers give their verdicts (a bound, a magnitude as the note says)
+    for r in rows:
+        if r.passes is None or math.isnan(r.model):
+            continue
+        if "a bound" in r.note:
+            assert r.passes == (r.model >= r.paper - r.tolerance), r
+        else:
+            assert r.passes == (abs(r.difference) <= r.tolerance + 1e-12), r
+    assert {r.quantity for r in rows} >= {"max_travel", "bending_angle_30kPa_reduced_order",
+                                          "zero_translation_theta0", "rotation_0.92bar"}
+
+
+# The rows that meet the paper today (session 7): one that stops passing
+# fails this test; a row that starts passing is added here.
+PASSING = {
+    ("max_travel", "twisting-ecoflex0050"),
+    ("identifiable_parameters", "C1-C3: E_tb, G_tb"),
+    ("fig6_zero_de_theta0", "phi_z row, dnu = 0.1"),
+    ("worst_corner_pressure", "theta0 85 deg"),
+    ("worst_corner_t0", "theta0 85 deg"),
+    ("worst_corner_t_vw", "theta0 85 deg"),
+    ("worst_corner_w_vw", "theta0 85 deg"),
+    ("rotation_0.92bar", "R2"),
+}
+
+
+def test_rows_that_passed_keep_passing():
+    rows = {(r.quantity, r.case): r for r in paper.compare()}
+    for key in PASSING:
+        assert key in rows and rows[key].passes is True, rows.get(key)
+    now = {k for k, r in rows.items() if r.passes is True}
+    assert now == PASSING, f"newly passing (add them to PASSING): {sorted(now - PASSING)}"
+
+
+def test_misreadings_of_session_6_are_gone():
+    rows = {(r.quantity, r.case): r for r in paper.compare(seeds=("002",))}
+    # accuracy_modulus: -75.7 against 75 is a miss, not a ratio of -1
+    acc = rows[("accuracy_modulus", "theta0 70-85 deg, dnu = 0.1")]
+    assert acc.model < 0 and acc.passes is False and acc.difference < -100
+    # condition (15) that never holds: a miss that says so, not nan
+    for c in ("C1", "C2", "C3"):
+        r = rows[("condition15_min_pressure", c)]
+        assert r.passes is False and "never holds" in r.note
+    # R2's translation keeps its sign; R1 and R3 carry no paper number
+    r2 = rows[("translation_0.92bar", "R2")]
+    assert r2.model < 0 and r2.difference == pytest.approx(abs(r2.model) - r2.paper)
+    for name in ("R1", "R3"):
+        for q in ("rotation_0.92bar", "translation_0.92bar"):
+            assert rows[(q, name)].kind == "not_reported" and rows[(q, name)].passes is None
+    # Fig. 5's axis extents are not results
+    assert rows[("fig5_largest_rotation", "Table I, 1 bar, theta0 40-85 deg")].passes is None
+
+
+def test_table_prints_each_verdict():
+    text = paper.table()
+    assert "PASS" in text and "MISS" in text
+    assert text.splitlines()[-1].startswith(f"{len(paper.compare())} rows:")
 
 
 def test_max_travel_is_the_sweep_protocol(model):
@@ -186,7 +266,7 @@ def test_compare_seed002():
     by = {(r.quantity, r.case.split(":")[0]): r for r in rows}
     for r in rows:
         assert "002_" in r.source, r
-        if not math.isnan(r.model) and r.paper != 0:
+        if r.kind == "reported" and not math.isnan(r.model) and r.paper != 0 and "magnitude" not in r.note:
             assert math.isclose(r.ratio, r.model / r.paper)
     # the identifiable set is the paper's
     ident = by[("identifiable_parameters", "C1-C3")]
@@ -195,13 +275,13 @@ def test_compare_seed002():
     # not 10, at theta0 >= 70 deg; docs/wren.md)
     for q in ("worst_corner_pressure", "worst_corner_t0", "worst_corner_t_vw", "worst_corner_w_vw"):
         (r,) = [x for x in rows if x.quantity == q]
-        assert r.model == pytest.approx(r.paper), r
+        assert r.model == pytest.approx(r.paper) and r.passes, r
     (n,) = [x for x in rows if x.quantity == "worst_corner_n"]
-    assert n.model == 24 and n.paper == 10
+    assert n.model == 24 and n.paper == 10 and n.passes is False
     # Fig. 5 (default, consistent reading): the zero translation at 42-45 deg
-    # (paper ~55), a few mm of shortening, rotations of tens of degrees
+    # (paper ~55: a miss), a few mm of shortening, rotations of tens of degrees
     z = by[("zero_translation_theta0", "Table I, 1 bar")]
-    assert 40 < z.model < 48
+    assert 40 < z.model < 48 and z.passes is False
     neg = [x for x in rows if x.quantity == "fig5_most_negative_translation"][0]
     assert -5 < neg.model < -2
     rot = [x for x in rows if x.quantity == "fig5_largest_rotation"][0]
@@ -211,8 +291,8 @@ def test_compare_seed002():
     # R1-R3 at 0.92 bar: rotations of the paper's order; at 70 deg, 20 deg
     # above the calibrated zero translation, they shorten by ~1.3 mm (paper 0.33)
     for name in ("R1", "R2", "R3"):
-        assert 0.5 < by[("rotation_0.92bar", name)].ratio < 2.0
-        assert 0.5 < by[("translation_0.92bar", name)].model < 2.0
+        assert 6.5 < abs(by[("rotation_0.92bar", name)].model) < 26
+        assert -2.0 < by[("translation_0.92bar", name)].model < -0.5
     both = paper.compare(["parallel-dragonskin10"], seeds=("000", "002"))
     assert both[0].case == "parallel-dragonskin10" and len(both) == 1 + len(rows)
     with pytest.raises(ValueError, match="no comparison for seed"):

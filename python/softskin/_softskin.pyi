@@ -35,7 +35,13 @@ __all__ = [
     "estimate_batch",
     "material_names",
     "material_preset",
+    "paper_compare",
     "paper_files",
+    "paper_judge",
+    "paper_parse",
+    "paper_source",
+    "paper_table",
+    "paper_tolerances",
     "preset_source",
     "presets",
     "read_log",
@@ -356,6 +362,27 @@ class Controller:
 def presets() -> List[str]: ...
 def preset_source(name: str) -> str: ...
 def paper_files() -> List[Tuple[str, str]]: ...
+def paper_parse(name: str, body: str) -> Dict[str, Any]: ...
+def paper_tolerances() -> List[Tuple[str, float, str]]: ...
+def paper_judge(
+    quantity: str,
+    case: str,
+    paper: float,
+    model: float,
+    units: str,
+    source: str,
+    kind: str = "reported",
+    tolerance: Optional[float] = None,
+    relative: bool = False,
+    at_least: bool = False,
+    magnitude: bool = False,
+    note: str = "",
+) -> Dict[str, Any]: ...
+def paper_compare(
+    seeds: Optional[List[str]] = None, presets: Optional[List[str]] = None, steps: int = 10
+) -> List[Dict[str, Any]]: ...
+def paper_source(name: str, section: str) -> str: ...
+def paper_table(rows: List[Dict[str, Any]]) -> str: ...
 
 def closed_loop(
     model: Union[Model, _Path],

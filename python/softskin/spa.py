@@ -842,25 +842,10 @@ def paper_rows(results: Optional[Sequence[PneuNetResult]] = None) -> List[Any]:
     from . import paper
 
     t4 = paper.load("seed001_table4_bending_stress")
-    rep = paper.load("seed001_reported")
     src4 = paper._source(t4, "Table 4, section IV")
     cannot = "Table 4 cannot hold as printed (shared/spec/parameters.md): read the trend, not the digits"
-    out: List[Any] = []
-    names = {"Dragon Skin 10": "dragonskin10", "Dragon Skin 30": "dragonskin30"}
-    tips = {}
-    for i, label in enumerate(t4["material"]):
-        name = names[str(label)]
-        rom = reduced_order([30e3], name)
-        tips[name] = float(rom.tip_displacement[0])
-        printed = float(np.asarray(t4["bending_angle"], dtype=float)[i])
-        model = float(np.degrees(rom.bending_angle[0]))
-        out.append(paper._row("bending_angle_30kPa_reduced_order", name, printed, model, "deg", src4,
-                              relative=True, note=cannot))
-    q = {str(k): float(v) for k, v in zip(rep["quantity"], rep["value"])}
-    printed = q["displacement_gain_ds10_over_ds30"]
-    model = 100.0 * (tips["dragonskin10"] / tips["dragonskin30"] - 1.0)
-    out.append(paper._row("tip_displacement_gain_ds10_over_ds30_reduced_order", "dragonskin10/30",
-                          printed, model, "%", paper._source(rep, "row displacement_gain_ds10_over_ds30, section V")))
+    # the reduced-order rows: the Rust comparison (softskin paper --seed 001)
+    out: List[Any] = paper.compare(seeds=("001",))
     for row in compare(results or [], 30e3) if results else []:
         out.append(paper._row(f"{row['quantity']}_30kPa_fem", row["material"], row["paper"],
                               row["model"], row["units"], src4, tolerance=0.20, relative=True,

@@ -17,6 +17,7 @@ mod info;
 mod interrupt;
 mod mechanics;
 mod out;
+mod paper;
 mod replay;
 mod simulate;
 mod wren;
@@ -52,6 +53,8 @@ enum Command {
     Calibrate(calibrate::Args),
     /// Feedforward and closed-loop control of a plant the model does not match, side by side.
     Loop(closed_loop::Args),
+    /// The seed papers' numbers beside the models': paper, model, difference, tolerance, pass/miss.
+    Paper(paper::Args),
 }
 
 /// An error the command reports: its message and exit code.
@@ -90,6 +93,7 @@ fn main() -> ExitCode {
         Command::Factorial(args) => factorial::run(&args),
         Command::Calibrate(args) => calibrate::run(&args),
         Command::Loop(args) => closed_loop::run(&args),
+        Command::Paper(args) => paper::run(&args),
     };
     let code = match result {
         Ok(text) => {

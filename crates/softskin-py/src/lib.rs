@@ -33,12 +33,6 @@ mod wren;
 
 use pyo3::prelude::*;
 
-/// The papers' tables, as `(file name, CSV text)` pairs.
-#[pyfunction]
-fn paper_files() -> Vec<(&'static str, &'static str)> {
-    paper::FILES.to_vec()
-}
-
 #[pymodule]
 fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
@@ -59,7 +53,13 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(closed_loop::closed_loop, m)?)?;
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_source, m)?)?;
-    m.add_function(wrap_pyfunction!(paper_files, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_files, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_parse, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_tolerances, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_judge, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_compare, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_source, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_table, m)?)?;
     m.add_class::<materials::HostMaterial>()?;
     m.add_function(wrap_pyfunction!(materials::material_preset, m)?)?;
     m.add_function(wrap_pyfunction!(materials::material_names, m)?)?;

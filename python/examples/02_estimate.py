@@ -38,7 +38,11 @@ print(f"{path}: {len(L)} samples of {model.n_sensors} sensors, {X.shape[1]} mark
 Q, C = softskin.estimate_batch(model, L, pressures=P, valid=V)
 ok = np.isfinite(Q).all(axis=1)
 points = model.top_points(Q[ok], markers["reference"])
-l_max = float(softskin.paper.load("seed000_max_travel")["max_travel"][1]) * 1e-3  # Dragon Skin 10, 67 mm
+# eq. 20 normalises by the paper's l_max of the experiment (Dragon Skin 10: 67 mm, seed 000 section 4.1.1)
+travel = softskin.paper.load("seed000_max_travel")
+presets = [str(p) for p in travel["preset"]]
+experiment = model.name if model.name in presets else "parallel-dragonskin10"
+l_max = float(travel["max_travel"][presets.index(experiment)]) * 1e-3
 err = softskin.tracking_error(points, X[ok], l_max)
 sd = np.sqrt(np.diagonal(C[ok], axis1=1, axis2=2))
 print(f"{ok.sum()} of {len(Q)} ticks estimated; error (eq. 20): mean {err.mean():.1%}, max {err.max():.1%}")
@@ -50,6 +54,7 @@ except ImportError:
     print('(pip install "softskin[plot]" for the figure)')
 else:
     out = sys.argv[1] if len(sys.argv) > 1 else "estimate.png"
-    fig = plot.top_view(X[ok], {"estimate": points}, radius=model.radius, title="tracked vs estimated markers")
+    fig = plot.top_view(X[ok], {"estimate": points}, radius=model.radius, preset=experiment,
+                        title=f"Tracked vs estimated markers ({experiment})")
     fig.savefig(out, dpi=120)
     print("wrote", out)

@@ -2,7 +2,7 @@
 and a reduced-order bending model (Rust, ``softskin-spa``).
 
 Seed 001 compares Dragon Skin 10 and 30 in a PneuNet bending actuator under
-0-30 kPa with gravity (Yeoh laws, finite elements). This module builds that
+0-30 kPa with gravity (Yeoh laws, finite elements), fixed at one end. This module builds that
 study on a real FEM engine, FElupe (an optional extra: ``pip install
 "softskin[spa]"``; imported on first use, so the reduced-order model works
 without it):
@@ -10,13 +10,17 @@ without it):
 - :class:`PneuNetGeometry` -- the actuator's dimensions (m): seed 001
   Table 1 (length 120 mm, height 19 mm) and documented assumptions where the
   seed is silent;
-- :class:`FemSettings` -- mesh density, formulation, loads, Newton settings;
+- :class:`FemSettings` -- mesh density, formulation, density, Newton settings;
 - :func:`mesh` -- the hexahedral mesh with its rectangular chambers;
-- :func:`solve` -- a pressure sweep for any material preset, as a
-  :class:`PneuNetResult` (tip displacement, bending angle, peak principal
-  strain and von Mises stress per pressure, with the solver's status);
-- :func:`compare` -- seed 001 Table 4 for our run beside the printed values
-  (which cannot hold as printed: ``shared/spec/parameters.md``);
+- :func:`solve` -- a pressure sweep for any material preset in seed 001's
+  setup (or another orientation, or gravity off), as a
+  :class:`PneuNetResult` (the rest state under gravity; tip displacement,
+  bending angle from the undeformed shape and from the rest state, peak
+  principal strain and von Mises stress per pressure, with the solver's
+  status);
+- :func:`compare` -- seed 001 Table 4 for our run beside the printed values,
+  signed differences, tolerance and verdict (the table cannot hold as
+  printed with one reference for its angle and deformation);
 - :func:`paper_rows` -- seed 001 numbers our models predict, in the shape of
   :class:`softskin.paper.Comparison`;
 - :func:`reduced_order` -- the Rust moment-balance model (Polygerinos et al.
@@ -31,9 +35,28 @@ kPa as the seed does.
 Coordinates: ``x`` along the length (fixed end at ``x = 0``), ``y`` across
 the width, ``z`` up the height; the chambers open upward from the base
 (``z = 0`` to ``base``), so the base is the strain-limiting layer and the
-actuator bends toward ``-z``. Gravity acts along ``-z`` by default (seed 001
-section III.B: "9.806 m/s^2 in the negative Y direction", its Y read as our
-height axis). A positive bending angle is a curl toward the base.
+actuator bends toward ``-z``. A positive bending angle is a curl toward the
+base.
+
+Seed 001's setup (section III.B, :func:`solve`'s defaults): "a fixed support
+was applied at one end" (every node of the face ``x = 0``), "pressure of
+30 kPa ... into the channels on the inner walls" (every chamber's inner
+faces), "standard earth gravity of 9.806 m/s^2 ... in the negative Y
+direction", a static nonlinear analysis. Where it is silent we assume
+(``docs/spa.md``): its Y is the height axis (a SolidWorks part drawn on its
+front or top plane with the chambers built on the base; its Figs. 3-8 show
+the length horizontal, fixed end left), so the actuator is a horizontal
+cantilever with its chambers up and gravity toward the base
+(``orientation="chambers_up"``, gravity ``(0, 0, -9.806)``); the actuator
+first rests under gravity (0 kPa, the *rest state*), then the pressure
+rises. Table 4's "max deformation" is read as the largest displacement from
+the undeformed (CAD) shape (what ANSYS's "total deformation" is, gravity's
+droop included) and its bending angle as the bending the pressure adds to
+the rest state: the one reading under which both can hold (a 36 deg arc
+from the straight shape moves a 120 mm tip 37 mm, not 0.161 m; arithmetic
+in ``docs/spa.md``). Both angles are reported (``bending_angle``,
+``bending_angle_from_rest``); the other orientations and gravity off are
+``solve`` options (:data:`ORIENTATIONS`).
 
 The finite-element model (the choices, documented in ``docs/spa.md``):
 
@@ -50,8 +73,8 @@ The finite-element model (the choices, documented in ``docs/spa.md``):
   ratio 0.4995).
 - Cavity pressure as a follower load on the chamber walls
   (:class:`~felupe.SolidBodyPressure`, per deformed area); gravity as a body
-  force ``rho g``. Gravity is applied first (ramped), then the pressure,
-  with automatic cutbacks when Newton's method fails.
+  force ``rho g``. Gravity is applied first (ramped: the rest state), then
+  the pressure, with automatic cutbacks when Newton's method fails.
 """
 
 from __future__ import annotations
@@ -78,6 +101,7 @@ __all__ = [
     "compare",
     "mesh",
     "paper_rows",
+    "plot_bending_angle_vs_pressure",
     "plot_deformation",
     "fit_calibration",
     "plot_deformation_vs_pressure",
@@ -87,6 +111,11 @@ __all__ = [
     "reduced_order",
     "solve",
     "DENSITY",
+    "FEM_TOLERANCE",
+    "GAIN_TOLERANCE",
+    "ORIENTATIONS",
+    "STANDARD_GRAVITY",
+    "gravity_vector",
 ]
 
 #: Density of cured Dragon Skin 10 / 30 (kg/m^3): Smooth-On's datasheets
@@ -219,9 +248,6 @@ class FemSettings:
     Poisson's ratio 0.4995)."""
     density: float = DENSITY
     """Mass density (kg/m^3) for gravity."""
-    gravity: Tuple[float, float, float] = (0.0, 0.0, -9.806)
-    """Gravitational acceleration (m/s^2); seed 001 section III.B (9.806 m/s^2
-    along its -Y, our -z). ``(0, 0, 0)`` switches gravity off."""
     gravity_steps: int = 4
     """Increments in which gravity is ramped before the pressure."""
     tol: float = 1e-8
@@ -244,9 +270,6 @@ class FemSettings:
                 raise ValueError(f"settings.{name}: must be an int >= 1, got {v!r}")
         if not (isinstance(self.max_cutbacks, int) and self.max_cutbacks >= 0):
             raise ValueError(f"settings.max_cutbacks: must be an int >= 0, got {self.max_cutbacks!r}")
-        g = np.asarray(self.gravity, dtype=float)
-        if g.shape != (3,) or not np.all(np.isfinite(g)):
-            raise ValueError(f"settings.gravity: must be 3 finite numbers, got {self.gravity!r}")
 
 
 def _subdivide(breaks: Sequence[float], h: float, thin: float, n_thin: int) -> np.ndarray:
@@ -465,6 +488,29 @@ class PneuNetResult:
     """Mesh hexahedra."""
     wall_time: float
     """Seconds spent in the solve (mesh and sweep)."""
+    orientation: str
+    """How the actuator lies relative to gravity (:data:`ORIENTATIONS`)."""
+    gravity: np.ndarray
+    """Gravitational acceleration (m/s^2) in the actuator's frame, ``(3,)``
+    (zero: gravity off)."""
+    rest_converged: bool
+    """Whether the rest state (0 Pa, gravity on) converged; the ``rest_*``
+    values are NaN when it did not."""
+    rest_tip: np.ndarray
+    """End-face centroid displacement (m) at rest (0 Pa under gravity) from
+    the undeformed (CAD) shape, ``(3,)``."""
+    rest_max_displacement: float
+    """Largest nodal displacement (m) at rest."""
+    rest_bending_angle: float
+    """End-face rotation (rad) at rest: gravity's droop, positive toward the
+    base."""
+    rest_peak_principal_strain: float
+    """Largest principal engineering strain at rest."""
+    rest_peak_von_mises: float
+    """Largest von Mises stress (Pa) at rest."""
+    rest_stress_strain: Tuple[float, float]
+    """``(strain, von Mises stress in Pa)`` at rest at the point of
+    :attr:`stress_strain_strain`."""
     deformed_points: Optional[np.ndarray] = None
     """Node positions (m) at the last converged pressure, ``(n_points, 3)``."""
     cells: Optional[np.ndarray] = None
@@ -483,6 +529,56 @@ class PneuNetResult:
         """Whether every pressure converged."""
         return bool(np.all(self.converged))
 
+    @property
+    def bending_angle_from_rest(self) -> np.ndarray:
+        """The pressure's bending (rad): the end face's rotation from the rest
+        state (0 Pa under gravity), :attr:`bending_angle` minus
+        :attr:`rest_bending_angle` (both about ``+y``, so they subtract)."""
+        return self.bending_angle - self.rest_bending_angle
+
+    @property
+    def tip_from_rest(self) -> np.ndarray:
+        """End-face centroid displacement (m) from the rest state, ``(n, 3)``."""
+        return self.tip - self.rest_tip
+
+    @property
+    def tip_displacement_from_rest(self) -> np.ndarray:
+        """``|tip_from_rest|`` (m)."""
+        return np.asarray(np.linalg.norm(self.tip_from_rest, axis=1))
+
+
+#: Standard gravity (m/s^2), seed 001 section III.B ("standard earth gravity
+#: of 9.806 m/s2 ... in the negative Y direction").
+STANDARD_GRAVITY = 9.806
+
+#: How the actuator lies relative to gravity (:func:`solve`'s
+#: ``orientation``): the unit vector of gravity in the actuator's frame
+#: (``x`` along the length from the fixed end, ``z`` up the height from the
+#: base to the roof).
+ORIENTATIONS: Dict[str, Tuple[float, float, float]] = {
+    # seed 001 III.B: fixed at one end, gravity along the CAD's -Y; the figures
+    # show the length horizontal (fixed end left, free end right); Y is the
+    # height axis of a SolidWorks part drawn on its front or top plane, the
+    # chambers built on the base: a horizontal cantilever, chambers up
+    "chambers_up": (0.0, 0.0, -1.0),
+    # the same cantilever turned over: pressure bends it up, against gravity
+    "chambers_down": (0.0, 0.0, 1.0),
+    # hanging from its fixed end, free end down: gravity along the length
+    "hanging": (1.0, 0.0, 0.0),
+}
+
+
+def gravity_vector(orientation: str = "chambers_up", gravity: float = STANDARD_GRAVITY) -> np.ndarray:
+    """Gravitational acceleration (m/s^2) in the actuator's frame for an
+    ``orientation`` of :data:`ORIENTATIONS` and a magnitude ``gravity``
+    (m/s^2, ``>= 0``; 0 switches gravity off). Raises ``ValueError`` naming
+    the bad argument."""
+    if orientation not in ORIENTATIONS:
+        raise ValueError(f"orientation: expected one of {sorted(ORIENTATIONS)}, got {orientation!r}")
+    if not (isinstance(gravity, (int, float)) and math.isfinite(gravity) and gravity >= 0):
+        raise ValueError(f"gravity: must be a finite magnitude >= 0 (m/s^2), got {gravity!r}")
+    return float(gravity) * np.asarray(ORIENTATIONS[orientation], dtype=float)
+
 
 def _end_rotation(ref: np.ndarray, cur: np.ndarray) -> float:
     """Rotation about ``+y`` of the end face: least-squares slope of the
@@ -499,16 +595,34 @@ def solve(
     geometry: Optional[PneuNetGeometry] = None,
     settings: Optional[FemSettings] = None,
     keep_field: bool = True,
+    *,
+    orientation: str = "chambers_up",
+    gravity: float = STANDARD_GRAVITY,
 ) -> PneuNetResult:
     """Solves the PneuNet of ``geometry`` in ``material`` (a Yeoh preset of
     :func:`softskin.materials.names`) at each cavity pressure (Pa, ascending
-    from >= 0; default 0-30 kPa in 5 kPa steps), under gravity.
+    from >= 0; default 0-30 kPa in 5 kPa steps) in seed 001's setup
+    (section III.B) by default: the end ``x = 0`` fixed (every node of that
+    face), the pressure on the chambers' inner walls, and gravity.
 
-    Each pressure is reached from the previous one in one increment, halved
-    on a failed Newton solve up to ``settings.max_cutbacks`` times; if that
-    is not enough the sweep stops and the result says so (``status``,
-    ``converged``). ``keep_field`` keeps the deformed mesh of the last
-    pressure (for :func:`plot_deformation`).
+    ``orientation`` (:data:`ORIENTATIONS`) is how the actuator lies relative
+    to gravity: ``"chambers_up"`` (default, our reading of seed 001: a
+    horizontal cantilever, chambers up, gravity along ``-z`` toward the
+    base, the way the pressure bends it), ``"chambers_down"`` (turned over:
+    the pressure bends it up against gravity) or ``"hanging"`` (from its
+    fixed end, gravity along the length ``+x``). ``gravity`` is the
+    magnitude (m/s^2, default :data:`STANDARD_GRAVITY` = 9.806, seed 001;
+    ``0`` switches it off, and then the orientation does not matter).
+
+    The rest state first: gravity ramped in ``settings.gravity_steps`` at
+    0 Pa (the actuator as it lies unpressurised; the result's ``rest_*``
+    fields, the reference of ``bending_angle_from_rest`` and
+    ``tip_from_rest``), then each pressure from the previous one in one
+    increment, halved on a failed Newton solve up to
+    ``settings.max_cutbacks`` times; if that is not enough the sweep stops
+    and the result says so (``status``, ``converged``). ``keep_field`` keeps
+    the deformed mesh of the last pressure (for :func:`plot_deformation`).
+    Bad arguments are ``ValueError`` naming them.
     """
     t_start = time.perf_counter()
     g = geometry or PneuNetGeometry()
@@ -516,6 +630,7 @@ def solve(
     P = np.linspace(0.0, 30e3, 7) if pressures is None else np.asarray(pressures, dtype=float).ravel()
     if P.size == 0 or not np.all(np.isfinite(P)) or np.any(P < 0) or np.any(np.diff(P) < 0):
         raise ValueError("pressures: must be finite, >= 0 and ascending")
+    gvec = gravity_vector(orientation, gravity)
     c1, c2, c3 = _yeoh_constants(material)
     m = mesh(g, s)
     fem = _felupe()
@@ -527,7 +642,6 @@ def solve(
     umat = _Yeoh(c1, c2, c3)
     solid = fem.SolidBodyNearlyIncompressible(umat, field, bulk=s.bulk_ratio * 2.0 * c1)
     cavity = fem.SolidBodyPressure(bfield)
-    gvec = np.asarray(s.gravity, dtype=float)
     body = fem.SolidBodyForce(field, values=np.zeros(3), scale=s.density)
     bounds = {"fixed": fem.Boundary(field[0], mask=m.fixed)}
     dof0, dof1 = fem.dof.partition(field, bounds)
@@ -584,6 +698,24 @@ def solve(
             state["p"], state["g"] = (p_to, g_to) if frac == 1.0 else (p_try, g_try)
         return iters, incs
 
+    def measure() -> Tuple[np.ndarray, float, float, np.ndarray, np.ndarray]:
+        """The state's tip (end-face centroid displacement, m), largest
+        nodal displacement (m), end-face rotation (rad), principal
+        engineering strain and von Mises stress (Pa) per quadrature point."""
+        u = field[0].values
+        tip = u[m.tip].mean(axis=0)
+        angle = _end_rotation(m.points[m.tip], m.points[m.tip] + u[m.tip])
+        F = field[0].extract()
+        with np.errstate(all="ignore"):
+            C = np.einsum("kiqc,kjqc->qcij", F, F)
+            lam = np.sqrt(np.linalg.eigvalsh(C)[..., -1])
+            Pk = umat.gradient([F, np.zeros(0)])[0]
+            J = np.linalg.det(np.moveaxis(F, (0, 1), (-2, -1)))
+            sig = np.einsum("iKqc,jKqc->qcij", Pk, F) / J[..., None, None]
+            dev = sig - np.trace(sig, axis1=-2, axis2=-1)[..., None, None] / 3 * np.eye(3)
+            vm = np.sqrt(1.5 * np.einsum("qcij,qcij->qc", dev, dev))
+        return tip, float(np.linalg.norm(u, axis=1).max()), angle, lam - 1.0, vm
+
     n = P.size
     nan3 = np.full((n, 3), np.nan)
     out: Dict[str, np.ndarray] = {
@@ -597,6 +729,7 @@ def solve(
     conv = np.zeros(n, dtype=bool)
     strains: List[np.ndarray] = []
     vms: List[np.ndarray] = []
+    rest: Optional[Tuple[np.ndarray, float, float, np.ndarray, np.ndarray]] = None
     status = "converged"
     try:
         if np.any(gvec != 0):
@@ -606,37 +739,32 @@ def solve(
                 incs[0] += inc
         else:
             state["g"] = 1.0
+        rest = measure()
         for i, p in enumerate(P):
             it, inc = advance(float(p), 1.0)
             iters[i] += it
             incs[i] += inc
-            u = field[0].values
+            tip, umax, angle, strain, vm = rest if p == 0.0 else measure()
             conv[i] = True
-            tipv[i] = u[m.tip].mean(axis=0)
-            out["tip_displacement"][i] = float(np.linalg.norm(tipv[i]))
-            out["max_displacement"][i] = float(np.linalg.norm(u, axis=1).max())
-            out["bending_angle"][i] = _end_rotation(m.points[m.tip], m.points[m.tip] + u[m.tip])
-            F = field[0].extract()
-            with np.errstate(all="ignore"):
-                C = np.einsum("kiqc,kjqc->qcij", F, F)
-                lam = np.sqrt(np.linalg.eigvalsh(C)[..., -1])
-                Pk = umat.gradient([F, np.zeros(0)])[0]
-                J = np.linalg.det(np.moveaxis(F, (0, 1), (-2, -1)))
-                sig = np.einsum("iKqc,jKqc->qcij", Pk, F) / J[..., None, None]
-                dev = sig - np.trace(sig, axis1=-2, axis2=-1)[..., None, None] / 3 * np.eye(3)
-                vm = np.sqrt(1.5 * np.einsum("qcij,qcij->qc", dev, dev))
-            strains.append(lam - 1.0)
+            tipv[i] = tip
+            out["tip_displacement"][i] = float(np.linalg.norm(tip))
+            out["max_displacement"][i] = umax
+            out["bending_angle"][i] = angle
+            strains.append(strain)
             vms.append(vm)
-            out["peak_principal_strain"][i] = float(np.max(lam) - 1.0)
+            out["peak_principal_strain"][i] = float(np.max(strain))
             out["peak_von_mises"][i] = float(np.max(vm))
             out["residual"][i] = state["residual"]
     except RuntimeError as e:
         status = str(e)
+    rest_ss = (math.nan, math.nan)
     if vms:
         peak = np.unravel_index(int(np.argmax(vms[-1])), vms[-1].shape)
         for i in range(len(vms)):
             out["ss_strain"][i] = float(strains[i][peak])
             out["ss_stress"][i] = float(vms[i][peak])
+        if rest is not None:
+            rest_ss = (float(rest[3][peak]), float(rest[4][peak]))
     u_last = field[0].values.copy()
     return PneuNetResult(
         material=material,
@@ -659,6 +787,15 @@ def solve(
         n_points=m.n_points,
         n_cells=m.n_cells,
         wall_time=time.perf_counter() - t_start,
+        orientation=orientation,
+        gravity=gvec,
+        rest_converged=rest is not None,
+        rest_tip=rest[0] if rest is not None else np.full(3, np.nan),
+        rest_max_displacement=rest[1] if rest is not None else math.nan,
+        rest_bending_angle=rest[2] if rest is not None else math.nan,
+        rest_peak_principal_strain=float(np.max(rest[3])) if rest is not None else math.nan,
+        rest_peak_von_mises=float(np.max(rest[4])) if rest is not None else math.nan,
+        rest_stress_strain=rest_ss,
         deformed_points=(m.points + u_last) if keep_field else None,
         cells=m.cells if keep_field else None,
         point_displacement=np.linalg.norm(u_last, axis=1) if keep_field else None,
@@ -784,24 +921,70 @@ def fit_calibration(results: Sequence[PneuNetResult]) -> Dict[str, Any]:
 # comparison with seed 001
 
 
-def compare(results: Sequence[PneuNetResult], pressure: float = 30e3) -> List[Dict[str, Any]]:
+#: Tolerance of the FEM rows of :func:`compare` and :func:`paper_rows`:
+#: 20 % of the printed value. Seed 001 gives only the length and height
+#: (Table 1); the width, the chambers and the walls are assumed
+#: (:class:`PneuNetGeometry`), and its mesh (quadratic elements, Table 3) is
+#: not ours, so closer digits cannot be expected from a faithful setup.
+FEM_TOLERANCE = 0.20
+
+#: Tolerance of the "75 percent greater displacement" rows (percentage
+#: points), as ``softskin.paper.TOLERANCES`` gives the reduced-order row.
+GAIN_TOLERANCE = 15.0
+
+# Table 4's quantities and how we measure each (at the compared pressure);
+# "bending_angle" is compared twice, as the two readings of the table
+_TABLE4_MEASURES: Dict[str, Tuple[str, str, str]] = {
+    # quantity: (Table 4 column, units, how we measure it)
+    "max_deformation": ("max_deformation", "m",
+                        "largest nodal displacement from the undeformed (CAD) shape, gravity's droop "
+                        "included (seed 001's 'total deformation', Figs. 3-4)"),
+    "max_strain": ("max_strain", "m/m", "largest principal engineering strain over the quadrature points"),
+    "max_von_mises": ("max_von_mises", "Pa", "largest von Mises (Cauchy) stress over the quadrature points"),
+    "bending_angle_from_rest": ("bending_angle", "deg",
+                                "end-face rotation the pressure adds to the rest state (0 kPa under gravity)"),
+    "bending_angle_from_undeformed": ("bending_angle", "deg",
+                                      "end-face rotation from the undeformed (CAD) shape, gravity's droop included"),
+}
+
+
+def _at(r: PneuNetResult, pressure: float) -> int:
+    k = int(np.argmin(np.abs(r.pressure - pressure)))
+    if not (r.converged[k] and abs(r.pressure[k] - pressure) <= 1e-9 * max(1.0, pressure)):
+        raise ValueError(f"results: {r.material} has no converged solution at {pressure} Pa")
+    return k
+
+
+def compare(
+    results: Sequence[PneuNetResult], pressure: float = 30e3, tolerance: float = FEM_TOLERANCE
+) -> List[Dict[str, Any]]:
     """Seed 001 Table 4 (at 30 kPa) for our runs beside the printed values
     (``fixtures/paper/seed001_table4_bending_stress.csv``).
 
-    One row per quantity and material: ``material``, ``quantity``
-    (``max_deformation`` m, ``max_strain``, ``max_von_mises`` Pa,
-    ``bending_angle`` degrees, as the table), ``paper``, ``model``,
-    ``ratio`` (model / paper), ``units``, ``note``. The printed table cannot
-    hold (``shared/spec/parameters.md``, known slips: a 120 mm actuator bent
-    36 degrees moves its tip about 37 mm, not 0.161 m; equal peak stresses
-    with unequal strains point to a linear analysis): compare trends, not
-    digits. ``results`` are :func:`solve` runs of ``dragonskin10`` and / or
-    ``dragonskin30``.
+    One row per quantity and material: ``material``, ``quantity``, ``paper``
+    (the printed value, in ``units``), ``model`` (ours, signed),
+    ``difference`` (``model - paper``, signed), ``tolerance`` (``tolerance``
+    times ``|paper|``, default :data:`FEM_TOLERANCE`), ``passes``,
+    ``ratio`` (``model / paper``), ``units``, ``measure`` (how we measure
+    it) and ``note``. The quantities: ``max_deformation`` (m, from the
+    undeformed shape, as ANSYS's total deformation), ``max_strain``,
+    ``max_von_mises`` (Pa), and Table 4's bending angle (deg) read two ways,
+    ``bending_angle_from_rest`` (the pressure's bending from the rest state
+    under gravity: the reading under which Table 4's angle and its
+    deformation can both hold) and ``bending_angle_from_undeformed``
+    (gravity's droop included). The printed table cannot hold with one
+    reference for both (``shared/spec/parameters.md``; the arithmetic in
+    ``docs/spa.md``). ``results`` are :func:`solve` runs of
+    ``dragonskin10`` and / or ``dragonskin30``; a run without a converged
+    solution at ``pressure`` (Pa) is ``ValueError``.
     """
     from . import paper
 
+    if not (math.isfinite(tolerance) and tolerance > 0):
+        raise ValueError(f"tolerance: must be finite and > 0, got {tolerance!r}")
     t = paper.load("seed001_table4_bending_stress")
-    note = "seed 001 Table 4 cannot hold as printed (shared/spec/parameters.md): compare trends, not digits"
+    note = ("seed 001 Table 4 cannot hold as printed with one reference for angle and deformation "
+            "(docs/spa.md); width and chambers assumed")
     names = {"Dragon Skin 10": "dragonskin10", "Dragon Skin 30": "dragonskin30"}
     by_material = {r.material: r for r in results}
     rows: List[Dict[str, Any]] = []
@@ -809,20 +992,22 @@ def compare(results: Sequence[PneuNetResult], pressure: float = 30e3) -> List[Di
         r = by_material.get(names.get(str(label), ""))
         if r is None:
             continue
-        k = int(np.argmin(np.abs(r.pressure - pressure)))
-        if not (r.converged[k] and abs(r.pressure[k] - pressure) <= 1e-9 * max(1.0, pressure)):
-            raise ValueError(f"results: {r.material} has no converged solution at {pressure} Pa")
+        k = _at(r, pressure)
         ours = {
-            "max_deformation": (float(r.max_displacement[k]), "m"),
-            "max_strain": (float(r.peak_principal_strain[k]), "m/m"),
-            "max_von_mises": (float(r.peak_von_mises[k]), "Pa"),
-            "bending_angle": (float(np.degrees(r.bending_angle[k])), "deg"),
+            "max_deformation": float(r.max_displacement[k]),
+            "max_strain": float(r.peak_principal_strain[k]),
+            "max_von_mises": float(r.peak_von_mises[k]),
+            "bending_angle_from_rest": float(np.degrees(r.bending_angle_from_rest[k])),
+            "bending_angle_from_undeformed": float(np.degrees(r.bending_angle[k])),
         }
-        for q, (model, units) in ours.items():
-            printed = float(np.asarray(t[q], dtype=float)[i])
+        for q, model in ours.items():
+            column, units, measure = _TABLE4_MEASURES[q]
+            printed = float(np.asarray(t[column], dtype=float)[i])
+            tol = tolerance * abs(printed)
             rows.append(
                 {"material": r.material, "quantity": q, "paper": printed, "model": model,
-                 "ratio": model / printed, "units": units, "note": note}
+                 "difference": model - printed, "tolerance": tol, "passes": bool(abs(model - printed) <= tol),
+                 "ratio": model / printed, "units": units, "measure": measure, "note": note}
             )
     return rows
 
@@ -830,21 +1015,32 @@ def compare(results: Sequence[PneuNetResult], pressure: float = 30e3) -> List[Di
 def paper_rows(results: Optional[Sequence[PneuNetResult]] = None) -> List[Any]:
     """Seed 001 numbers our models predict, as
     :class:`softskin.paper.Comparison` rows (quantity, case, paper, model,
-    ratio, units, source), for ``softskin.paper.compare()``.
+    signed difference, tolerance, passes, source, note), for
+    ``softskin.paper.compare()``.
 
-    Always: the reduced-order model's bending angle at 30 kPa for Dragon
-    Skin 10 and 30 against Table 4's angles, and the ratio of the two
-    materials' tip displacements against the text's "75 percent greater"
-    (section V). With FEM ``results`` (:func:`solve` runs at 30 kPa): Table
-    4's deformation, strain and stress too (:func:`compare`). Table 4 cannot
-    hold as printed; the rows carry the source so a reader can check.
+    Always (no FElupe needed): the reduced-order model's bending angle at
+    30 kPa for Dragon Skin 10 and 30 against Table 4's angles, and the
+    ratio of the two materials' tip displacements against the text's "75
+    percent greater" (section V). The reduced-order model has no gravity:
+    these rows set a gravity-free angle against the paper's (under gravity),
+    and their notes say so.
+
+    With FEM ``results`` (:func:`solve` runs at 30 kPa, in the paper's setup
+    by default): :func:`compare`'s rows for each material, as
+    ``<quantity>_30kPa_fem`` (``max_deformation``, ``max_strain``,
+    ``max_von_mises``, ``bending_angle_from_rest``,
+    ``bending_angle_from_undeformed``), tolerance :data:`FEM_TOLERANCE` of
+    the printed value; and, with both materials,
+    ``max_deformation_gain_ds10_over_ds30_fem`` against the 75 % (tolerance
+    :data:`GAIN_TOLERANCE` points).
     """
     from . import paper
 
     t4 = paper.load("seed001_table4_bending_stress")
     rep = paper.load("seed001_reported")
     src4 = paper._source(t4, "Table 4, section IV")
-    cannot = "Table 4 cannot hold as printed (shared/spec/parameters.md): read the trend, not the digits"
+    gravity_free = ("the reduced-order model has no gravity (a gravity-free angle against the paper's, "
+                    "computed under gravity: docs/spa.md); Table 4 cannot hold as printed")
     out: List[Any] = []
     names = {"Dragon Skin 10": "dragonskin10", "Dragon Skin 30": "dragonskin30"}
     tips = {}
@@ -855,16 +1051,29 @@ def paper_rows(results: Optional[Sequence[PneuNetResult]] = None) -> List[Any]:
         printed = float(np.asarray(t4["bending_angle"], dtype=float)[i])
         model = float(np.degrees(rom.bending_angle[0]))
         out.append(paper._row("bending_angle_30kPa_reduced_order", name, printed, model, "deg", src4,
-                              relative=True, note=cannot))
+                              relative=True, note=gravity_free))
     q = {str(k): float(v) for k, v in zip(rep["quantity"], rep["value"])}
+    gain_src = paper._source(rep, "row displacement_gain_ds10_over_ds30, section V")
     printed = q["displacement_gain_ds10_over_ds30"]
     model = 100.0 * (tips["dragonskin10"] / tips["dragonskin30"] - 1.0)
     out.append(paper._row("tip_displacement_gain_ds10_over_ds30_reduced_order", "dragonskin10/30",
-                          printed, model, "%", paper._source(rep, "row displacement_gain_ds10_over_ds30, section V")))
-    for row in compare(results or [], 30e3) if results else []:
+                          printed, model, "%", gain_src,
+                          note="the reduced-order model has no gravity; tip displacement from the straight shape"))
+    if not results:
+        return out
+    for row in compare(results, 30e3):
         out.append(paper._row(f"{row['quantity']}_30kPa_fem", row["material"], row["paper"],
-                              row["model"], row["units"], src4, tolerance=0.20, relative=True,
-                              note=cannot + "; 20 % of the printed value"))
+                              row["model"], row["units"], src4, tolerance=FEM_TOLERANCE, relative=True,
+                              note=f"{row['measure']}; {FEM_TOLERANCE:.0%} of the printed value; {row['note']}"))
+    by_material = {r.material: r for r in results}
+    if "dragonskin10" in by_material and "dragonskin30" in by_material:
+        soft, stiff = by_material["dragonskin10"], by_material["dragonskin30"]
+        model = 100.0 * (float(soft.max_displacement[_at(soft, 30e3)])
+                         / float(stiff.max_displacement[_at(stiff, 30e3)]) - 1.0)
+        out.append(paper._row("max_deformation_gain_ds10_over_ds30_fem", "dragonskin10/30", printed, model,
+                              "%", gain_src, tolerance=GAIN_TOLERANCE,
+                              note=(f"FEM max deformation at 30 kPa (from the undeformed shape), DS10 over DS30; "
+                                    f"{GAIN_TOLERANCE:g} percentage points")))
     return out
 
 
@@ -916,52 +1125,143 @@ def plot_deformation(result: PneuNetResult, quantity: str = "displacement", ax: 
     sc = ax.scatter(xs[:, 0] * 1e3, xs[:, 2] * 1e3, c=vals * scale, s=4, cmap="jet")
     fig.colorbar(sc, ax=ax, label=label)
     k = int(np.flatnonzero(result.converged)[-1]) if result.converged.any() else 0
-    ax.set_title(f"{result.material}, {result.pressure[k] / 1e3:.0f} kPa")
+    ax.set_title(f"{_setup_label(result)}, {result.pressure[k] / 1e3:.0f} kPa")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("z (mm)")
     ax.set_aspect("equal")
     return fig
 
 
-def _vs_pressure(results: Sequence[PneuNetResult], attr: str, ylabel: str, scale: float, ax: Any) -> Any:
+_TABLE4_NAMES = {"dragonskin10": "Dragon Skin 10", "dragonskin30": "Dragon Skin 30"}
+# Table 4's points: a marker per material (DS10's and DS30's stresses coincide)
+_TABLE4_MARKERS = {"dragonskin10": ("*", 14), "dragonskin30": ("X", 9)}
+
+
+def _table4(material: str, column: str) -> Optional[float]:
+    """Seed 001 Table 4's printed ``column`` for a preset (None: not in it)."""
+    from . import paper
+
+    t = paper.load("seed001_table4_bending_stress")
+    for i, label in enumerate(t["material"]):
+        if str(label) == _TABLE4_NAMES.get(material):
+            return float(np.asarray(t[column], dtype=float)[i])
+    return None
+
+
+def _setup_label(r: PneuNetResult) -> str:
+    g = float(np.linalg.norm(r.gravity))
+    return f"{r.material} ({r.orientation}, g = {g:.3g} m/s^2)" if g > 0 else f"{r.material} (gravity off)"
+
+
+def _sweep(r: PneuNetResult, values: np.ndarray, rest: float) -> Tuple[np.ndarray, np.ndarray]:
+    """The converged points of a sweep (kPa, values), the rest state (0 kPa)
+    first when the sweep does not start there."""
+    ok = r.converged
+    p, v = r.pressure[ok] / 1e3, np.asarray(values, dtype=float)[ok]
+    if r.rest_converged and (p.size == 0 or p[0] > 0):
+        p, v = np.concatenate([[0.0], p]), np.concatenate([[rest], v])
+    return p, v
+
+
+def _vs_pressure(
+    results: Sequence[PneuNetResult],
+    values: Any,
+    rest: Any,
+    ylabel: str,
+    title: str,
+    scale: float,
+    ax: Any,
+    table4: Optional[str] = None,
+    table4_scale: Optional[float] = None,
+) -> Any:
+    """One line per run from its rest state (0 kPa) up the sweep (values
+    times ``scale``), and Table 4's printed value at 30 kPa per material
+    (``table4``: its column, times ``table4_scale``, default ``scale``)."""
     fig, ax = _axes(ax)
     for r in results:
-        ok = r.converged
-        ax.plot(r.pressure[ok] / 1e3, getattr(r, attr)[ok] * scale, "o-", label=r.material)
-    ax.set_xlabel("pressure (kPa)")
+        p, v = _sweep(r, values(r), rest(r))
+        (line,) = ax.plot(p, v * scale, "o-", ms=4, label=_setup_label(r))
+        printed = _table4(r.material, table4) if table4 else None
+        if printed is not None:
+            mk, ms = _TABLE4_MARKERS[r.material]
+            ax.plot([30.0], [printed * (scale if table4_scale is None else table4_scale)], mk, ms=ms,
+                    color=line.get_color(), mec="k",
+                    label=f"paper (seed 001 Table 4), {_TABLE4_NAMES[r.material]}")
+    ax.set_xlabel("cavity pressure (kPa)")
     ax.set_ylabel(ylabel)
+    ax.set_title(title)
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize="small")
     return fig
 
 
+def plot_bending_angle_vs_pressure(
+    results: Sequence[PneuNetResult], reference: str = "rest", ax: Any = None
+) -> Any:
+    """The bending angle (deg) vs pressure (kPa), from the rest state at
+    0 kPa: ``reference="rest"`` (default) the rotation the pressure adds to
+    the rest state under gravity (Table 4's angle as we read it), or
+    ``"undeformed"`` the end face's rotation from the undeformed (CAD) shape,
+    gravity's droop included (the rest state is then its first point);
+    Table 4's angles at 30 kPa as "paper (seed 001 Table 4)". Seed 001 has
+    no such figure; its Table 4 has the angle at 30 kPa."""
+    if reference == "rest":
+        values, rest = (lambda r: r.bending_angle_from_rest), (lambda r: 0.0)
+        ylabel = "bending angle from the rest state (deg)"
+    elif reference == "undeformed":
+        values, rest = (lambda r: r.bending_angle), (lambda r: r.rest_bending_angle)
+        ylabel = "bending angle from the undeformed shape (deg)"
+    else:
+        raise ValueError(f"reference: expected 'rest' or 'undeformed', got {reference!r}")
+    return _vs_pressure(results, values, rest, ylabel, "Bending angle vs pressure (toward the base)",
+                        180.0 / math.pi, ax, table4="bending_angle", table4_scale=1.0)
+
+
 def plot_deformation_vs_pressure(results: Sequence[PneuNetResult], ax: Any = None) -> Any:
-    """Figs. 9-10: the largest nodal displacement (mm) vs pressure (kPa),
-    one line per run."""
-    return _vs_pressure(results, "max_displacement", "max deformation (mm)", 1e3, ax)
+    """Figs. 9-10: the largest nodal displacement (mm) from the undeformed
+    (CAD) shape vs pressure (kPa), one line per run starting at the rest
+    state (0 kPa: gravity's droop), Table 4's max deformation at 30 kPa as
+    "paper (seed 001 Table 4)"."""
+    return _vs_pressure(results, lambda r: r.max_displacement, lambda r: r.rest_max_displacement,
+                        "max deformation from the undeformed shape (mm)", "Figs. 9-10: deformation vs pressure",
+                        1e3, ax, table4="max_deformation")
 
 
 def plot_stress_vs_pressure(results: Sequence[PneuNetResult], ax: Any = None) -> Any:
-    """Figs. 11-12: the peak von Mises stress (kPa) vs pressure (kPa)."""
-    return _vs_pressure(results, "peak_von_mises", "peak von Mises stress (kPa)", 1e-3, ax)
+    """Figs. 11-12: the peak von Mises stress (kPa) vs pressure (kPa), from
+    the rest state, Table 4's at 30 kPa as "paper (seed 001 Table 4)"."""
+    return _vs_pressure(results, lambda r: r.peak_von_mises, lambda r: r.rest_peak_von_mises,
+                        "peak von Mises stress (kPa)", "Figs. 11-12: stress vs pressure", 1e-3, ax,
+                        table4="max_von_mises")
 
 
 def plot_strain_vs_pressure(results: Sequence[PneuNetResult], ax: Any = None) -> Any:
     """Figs. 13-14 as captioned ("strain vs. pressure"): the peak principal
-    strain vs pressure (kPa)."""
-    return _vs_pressure(results, "peak_principal_strain", "peak principal strain", 1.0, ax)
+    strain vs pressure (kPa), from the rest state, Table 4's max strain at
+    30 kPa as "paper (seed 001 Table 4)"."""
+    return _vs_pressure(results, lambda r: r.peak_principal_strain, lambda r: r.rest_peak_principal_strain,
+                        "peak principal strain (m/m)", "Figs. 13-14 (as captioned): strain vs pressure", 1.0, ax,
+                        table4="max_strain")
 
 
 def plot_stress_strain(results: Sequence[PneuNetResult], ax: Any = None) -> Any:
     """Figs. 13-14 as described in the text: von Mises stress (kPa) vs
     principal strain at the point of peak stress (at the last pressure),
-    traced over the sweep."""
+    traced over the sweep from the rest state; Table 4's (max strain, max
+    von Mises) pair per material as "paper (seed 001 Table 4)"."""
     fig, ax = _axes(ax)
     for r in results:
-        ok = r.converged
-        ax.plot(r.stress_strain_strain[ok], r.stress_strain_stress[ok] * 1e-3, "o-", label=r.material)
-    ax.set_xlabel("principal strain")
+        _, e = _sweep(r, r.stress_strain_strain, r.rest_stress_strain[0])
+        _, v = _sweep(r, r.stress_strain_stress, r.rest_stress_strain[1])
+        (line,) = ax.plot(e, v * 1e-3, "o-", ms=4, label=_setup_label(r))
+        e4, v4 = _table4(r.material, "max_strain"), _table4(r.material, "max_von_mises")
+        if e4 is not None and v4 is not None:
+            mk, ms = _TABLE4_MARKERS[r.material]
+            ax.plot([e4], [v4 * 1e-3], mk, ms=ms, color=line.get_color(), mec="k",
+                    label=f"paper (seed 001 Table 4), {_TABLE4_NAMES[r.material]}")
+    ax.set_xlabel("principal strain (m/m)")
     ax.set_ylabel("von Mises stress (kPa)")
+    ax.set_title("Figs. 13-14: stress vs strain at the peak point")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(fontsize="small")
     return fig

@@ -13,9 +13,11 @@ use softskin_spa::{bend, Calibration, PneuNet, Settings};
 /// The pressure of Table 4 and of the text's comparison (Pa).
 pub const PRESSURE: f64 = 30e3;
 
-/// Table 4 cannot hold as printed; every row of it says so.
-pub const TABLE4_CAVEAT: &str =
-    "Table 4 cannot hold as printed (shared/spec/parameters.md): read the trend, not the digits";
+/// The reduced-order rows' caveat: the model has no gravity, the paper's
+/// angles are under gravity (docs/spa.md), and Table 4 cannot hold as
+/// printed.
+pub const GRAVITY_FREE: &str = "the reduced-order model has no gravity (a gravity-free angle \
+     against the paper's, computed under gravity: docs/spa.md); Table 4 cannot hold as printed";
 
 /// The material preset that models Table 4's material `label`.
 pub fn material_preset(label: &str) -> Result<&'static str, PaperError> {
@@ -64,7 +66,7 @@ pub fn rows() -> Result<Vec<Comparison>, PaperError> {
         out.push(
             Judge {
                 relative: true,
-                ..Judge::noted(TABLE4_CAVEAT)
+                ..Judge::noted(GRAVITY_FREE)
             }
             .row(Values {
                 quantity: "bending_angle_30kPa_reduced_order",
@@ -87,13 +89,18 @@ pub fn rows() -> Result<Vec<Comparison>, PaperError> {
             })
     };
     let gain = 100.0 * (tip("dragonskin10")? / tip("dragonskin30")? - 1.0);
-    out.push(Judge::default().row(Values {
-        quantity: "tip_displacement_gain_ds10_over_ds30_reduced_order",
-        case: "dragonskin10/30",
-        paper: rep.quantity("displacement_gain_ds10_over_ds30")?,
-        model: gain,
-        units: "%",
-        source: &rep.source("row displacement_gain_ds10_over_ds30, section V"),
-    })?);
+    out.push(
+        Judge::noted(
+            "the reduced-order model has no gravity; tip displacement from the straight shape",
+        )
+        .row(Values {
+            quantity: "tip_displacement_gain_ds10_over_ds30_reduced_order",
+            case: "dragonskin10/30",
+            paper: rep.quantity("displacement_gain_ds10_over_ds30")?,
+            model: gain,
+            units: "%",
+            source: &rep.source("row displacement_gain_ds10_over_ds30, section V"),
+        })?,
+    );
     Ok(out)
 }

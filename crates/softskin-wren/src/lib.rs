@@ -9,7 +9,10 @@
 //! - [`chamber`]: the design and material parameters, the area ratios and
 //!   the mixture law (eq. 5), the rotated compliance (eq. 8);
 //! - [`shell`]: the incremental finite-difference model (eqs. 6-11), with
-//!   the readings chosen where the printed equations are garbled;
+//!   the readings chosen where the printed equations are garbled; the two
+//!   readings of eqs. 9-10 ([`shell::Reading`]: `printed`, the default, and
+//!   `consistent`) are a choice of every function that runs the model,
+//!   through its [`shell::Settings`];
 //! - [`identify`]: section IV, the identification Jacobian w.r.t.
 //!   `xi = (E_vw, E_tb, G_vw, G_tb, nu_vw, nu_tb)`, its scaled singular
 //!   values, the identifiable parameters and the observability index O1;

@@ -93,22 +93,35 @@
 //!   before 1 bar near the clamps for `theta0 >= 45 deg`. It is kept as a
 //!   setting, not used.
 //!
-//! [`Settings::consistent`] combines the first two, and **it is the
-//! default** ([`Settings::default`]); eqs. 9-10 as printed remain available
-//! as [`Settings::printed`]. It is the nearer right model: it keeps the
-//! second-order shortening of the bulging meridian that printed eq. 9
-//! drops, and its zero-translation angle is (nearly) independent of the
-//! pressure, as in Fig. 5 (the printed reading's drifts from 49.8 deg at
-//! 0.2 bar to 63.8 deg at 1 bar). With Table I it gives
-//! `u_z(85 deg) = -3.57 mm` at 1 bar (Fig. 5: about -4 mm), rotations of
-//! tens of degrees, and a zero-translation angle of 44.6 deg at 0.2 bar,
-//! 42.5 deg at 1 bar: **43 deg, not Fig. 5's ~55 deg**. No geometric
-//! reading can put it there: as `P -> 0` every reading gives the same
-//! linear model, whose zero is at 46.9 deg (Table I), and the readings only
-//! add `O(P^2)` terms to `u_z`. Fig. 5's 55 deg therefore needs a
-//! different *linear* model (eqs. 5-8), e.g. `G_tb = 0.40 MPa` instead of
-//! 0.33 moves the linear zero to 58.6 deg. See docs/wren.md for the
-//! figures and the downstream consequences (conditions (14)-(15), design).
+//! [`Settings::consistent`] ([`Reading::Consistent`]) combines the first
+//! two. It is the nearer right mechanics: it keeps the second-order
+//! shortening of the bulging meridian that printed eq. 9 drops, and its
+//! zero-translation angle is (nearly) independent of the pressure, as
+//! Fig. 5's text says ("for any pressure"). But with Table I it puts that
+//! zero at 44.6 deg at 0.2 bar and 42.5 deg at 1 bar, **not at Fig. 5's
+//! ~55 deg** (`u_z(55 deg) = -1.98 mm` at 1 bar), gives `u_z(85 deg) =
+//! -3.57 mm` at 1 bar, moves the largest `|u_z|` over 70-85 deg from 70 to
+//! 85 deg as the pressure rises, and with the calibrated moduli shortens
+//! R2 by 1.30 mm at 0.92 bar (measured: 0.33 mm). No geometric reading can
+//! put the zero at 55 deg: as `P -> 0` every reading gives the same linear
+//! model, whose zero is at 46.9 deg (Table I), and the readings only add
+//! `O(P^2)` terms to `u_z`.
+//!
+//! **The default ([`Settings::default`], [`Reading::Printed`]) is eqs. 9-10
+//! as printed** ([`Settings::printed`]: [`Meridian::Projected`],
+//! [`Twist::Node`]), because it is the reading that reproduces the paper's
+//! reported results, which is what a replication of seed 002 must do:
+//! with Table I, `|u_z(55 deg)| <= 0.36 mm` at every pressure from 0.2 to
+//! 1 bar (Fig. 5's "close to zero for any pressure", although its exact
+//! zero drifts from 49.8 deg at 0.2 bar to 63.8 deg at 1 bar), `u_z < 0`
+//! over 65-85 deg, the largest `|u_z|` over 70-85 deg at 70 deg on the
+//! paper's 5 deg grid (section IV.B; on a 1 deg grid at 72 deg at 1 bar),
+//! and, with the calibrated moduli, R2 at 0.92 bar turns by 16.7 deg and
+//! translates by 0.16 mm (measured 13 deg, 0.33 mm: within the paper's
+//! 5 deg / 0.3 mm). It misses R1-R3's design goal `|u_z| < 0.1 mm` over
+//! 0-1 bar (0.18 mm). docs/wren.md ("The two readings against the paper")
+//! tabulates both readings against each claim, and the downstream
+//! consequences (conditions (14)-(15), Fig. 6, design search).
 //!
 //! # Stability
 //!
@@ -183,14 +196,14 @@ pub enum StressUpdate {
 pub enum Twist {
     /// Eq. 10 as printed: `d_phi_z(j) = d_u_theta(j) / R(j)` with
     /// `d_u_theta(j) = sum d_gamma dz` (the top divides by `R0`); part of
-    /// [`Settings::printed`].
+    /// [`Settings::printed`], the default.
+    #[default]
     Node,
     /// The shear strain of a twisted tube is `gamma = R d(phi)/ds`, so
     /// `d_phi_z(j) = sum over segments of ds mean(d_gamma / R)` (trapezoid,
     /// `ds` the segment length used for `u_theta`): a bulged wall turns the
     /// top less than the printed reading says (about 5 deg less at 55 deg).
-    /// The default.
-    #[default]
+    /// Part of [`Settings::consistent`].
     Integrated,
 }
 
@@ -210,24 +223,26 @@ pub enum HoopTerm {
 pub enum Meridian {
     /// Eq. 9 as printed: `du_z(j) - du_z(j-1) = dz e_zz` (the strain acts
     /// on the axial projection; exact only for a straight wall); part of
-    /// [`Settings::printed`]. With Table I its zero-translation angle
-    /// drifts with the pressure (49.8 deg at 0.2 bar, 63.8 deg at 1 bar)
-    /// and `u_z` at 85 deg is -0.01 mm.
+    /// [`Settings::printed`], the default. With Table I its
+    /// zero-translation angle drifts with the pressure (49.8 deg at 0.2 bar,
+    /// 63.8 deg at 1 bar), `|u_z(55 deg)| <= 0.36 mm` from 0.2 to 1 bar, and
+    /// `u_z` at 85 deg is -0.01 mm.
+    #[default]
     Projected,
     /// The strain stretches the segment's arc `sqrt(dz^2 + dr^2)`, the new
     /// radial offsets fix the new arc's axial projection (geometrically
     /// exact for the membrane; bulging shortens the chamber, see the module
-    /// docs). The default. With Table I the zero-translation angle is
-    /// 44.6 deg at 0.2 bar and 42.5 deg at 1 bar, and `u_z` at 85 deg is
-    /// -3.57 mm.
-    #[default]
+    /// docs); part of [`Settings::consistent`]. With Table I the
+    /// zero-translation angle is 44.6 deg at 0.2 bar and 42.5 deg at 1 bar,
+    /// and `u_z` at 85 deg is -3.57 mm.
     ArcLength,
 }
 
 impl Default for Settings {
-    /// The consistent reading of the module docs: `I = 200`, `J = 21`,
-    /// `P = 1 bar`, [`Meridian::ArcLength`], [`HoopTerm::Membrane`],
-    /// [`StressUpdate::Increment`], [`Twist::Integrated`].
+    /// Eqs. 9-10 as printed ([`Settings::printed`], [`Reading::Printed`]),
+    /// the reading that reproduces seed 002's reported results (module
+    /// docs): `I = 200`, `J = 21`, `P = 1 bar`, [`Meridian::Projected`],
+    /// [`HoopTerm::Membrane`], [`StressUpdate::Increment`], [`Twist::Node`].
     fn default() -> Self {
         Self {
             load_steps: 200,
@@ -277,8 +292,9 @@ impl Settings {
     /// reading"): the strain along the deformed meridian
     /// ([`Meridian::ArcLength`]) and the rotation integrated along it
     /// ([`Twist::Integrated`]), stresses as eq. 6
-    /// ([`StressUpdate::Increment`]); `I = 200`, `J = 21`, 1 bar. The same
-    /// as [`Settings::default`], named for the readers of the tests.
+    /// ([`StressUpdate::Increment`]); `I = 200`, `J = 21`, 1 bar
+    /// ([`Reading::Consistent`]). The nearer right mechanics, but its
+    /// zero-translation angle is 43 deg, not Fig. 5's 55 deg (module docs).
     pub fn consistent() -> Self {
         Self {
             meridian: Meridian::ArcLength,
@@ -289,15 +305,80 @@ impl Settings {
 
     /// Eqs. 9 and 10 as printed: the strain on the axial projection
     /// ([`Meridian::Projected`]) and the top's rotation `u_theta / R0`
-    /// ([`Twist::Node`]), stresses as eq. 6; `I = 200`, `J = 21`, 1 bar.
-    /// The default of earlier versions; kept for comparison (its zero-translation
-    /// angle drifts from 49.8 to 63.8 deg between 0.2 and 1 bar).
+    /// ([`Twist::Node`]), stresses as eq. 6; `I = 200`, `J = 21`, 1 bar
+    /// ([`Reading::Printed`]). The same as [`Settings::default`], named for
+    /// the readers of the tests: it reproduces the paper's reported results
+    /// (module docs), although its zero-translation angle drifts from 49.8
+    /// to 63.8 deg between 0.2 and 1 bar.
     pub fn printed() -> Self {
         Self {
             meridian: Meridian::Projected,
             twist: Twist::Node,
             ..Self::default()
         }
+    }
+}
+
+/// The two readings of the garbled eqs. 9-10 (module docs): which
+/// [`Settings`] a run starts from. Parsed from and shown as its name,
+/// `printed` or `consistent` ([`Reading::name`]); the default is
+/// [`Reading::Printed`], the one that reproduces seed 002's reported
+/// results.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Reading {
+    /// Eqs. 9-10 as printed, [`Settings::printed`] (the default).
+    #[default]
+    Printed,
+    /// The updated-Lagrangian reading, [`Settings::consistent`].
+    Consistent,
+}
+
+impl Reading {
+    /// Both readings, the default first.
+    pub const ALL: [Reading; 2] = [Reading::Printed, Reading::Consistent];
+
+    /// The reading's name: `printed` or `consistent`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reading::Printed => "printed",
+            Reading::Consistent => "consistent",
+        }
+    }
+
+    /// The reading's settings (`I = 200`, `J = 21`, 1 bar):
+    /// [`Settings::printed`] or [`Settings::consistent`].
+    pub fn settings(self) -> Settings {
+        match self {
+            Reading::Printed => Settings::printed(),
+            Reading::Consistent => Settings::consistent(),
+        }
+    }
+}
+
+impl std::fmt::Display for Reading {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A name that is not a [`Reading`]'s.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("unknown reading {value:?}: expected one of printed, consistent")]
+pub struct ParseReadingError {
+    /// The name given.
+    pub value: String,
+}
+
+impl std::str::FromStr for Reading {
+    type Err = ParseReadingError;
+    /// `printed` or `consistent` (exactly, as [`Reading::name`] shows them).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Reading::ALL
+            .into_iter()
+            .find(|r| r.name() == s)
+            .ok_or_else(|| ParseReadingError {
+                value: s.to_string(),
+            })
     }
 }
 

@@ -19,8 +19,9 @@ fn small() -> Sampling {
 /// the other parameters is the paper's corner (P = 1 bar, t0 = 3 mm,
 /// t_vw = 1 mm, w_vw = 2.5 mm, n = 10) in the reduced workspace.
 ///
-/// This holds for eqs. 9-10 as printed ([`Settings::printed`]); the
-/// default reading is `condition14_default_reading` below.
+/// This holds for eqs. 9-10 as printed ([`Settings::printed`], the
+/// default); the consistent reading is `condition14_consistent_reading`
+/// below.
 #[test]
 fn condition14_printed_reading_reproduces_fig6_features_and_worst_corner() {
     let c = condition14(
@@ -71,7 +72,7 @@ fn condition14_printed_reading_reproduces_fig6_features_and_worst_corner() {
     assert!(red > 10e6 && red < 200e6, "{red}");
 }
 
-/// The default (consistent) reading: translations of a few mm, quadratic
+/// The consistent reading ([`Settings::consistent`]): translations of a few mm, quadratic
 /// in `P`, so the pressure inaccuracy alone moves `u_z` by more than the
 /// 0.3 mm target at large leg angles and the `u_z` row admits no `dE`
 /// there (negative from 55 deg on). The `phi_z` row keeps Fig. 6's shape:
@@ -79,13 +80,13 @@ fn condition14_printed_reading_reproduces_fig6_features_and_worst_corner() {
 /// worst case is at 1 bar, t0 = 3 mm, t_vw = 1 mm, w_vw = 2.5 mm at every
 /// theta0; the paper's n = 10 at 55 deg, n = 24 at 70 and 85 deg.
 #[test]
-fn condition14_default_reading() {
+fn condition14_consistent_reading() {
     let c = condition14(
         &Workspace::table2(),
         &small(),
         &Materials::TABLE1,
         &Inaccuracies::default(),
-        &Settings::default(),
+        &Settings::consistent(),
     )
     .unwrap();
     let l = 2; // dnu = 0.1
@@ -98,7 +99,7 @@ fn condition14_default_reading() {
     assert!(uz[0] > 0.0 && uz[1..].iter().all(|&d| d < 0.0), "{uz:?}");
     // the pressure inaccuracy alone exceeds the target at 85 deg, 1 bar
     let d85 = Design::table1(85f64.to_radians());
-    let s = sensitivities(&d85, &Materials::TABLE1, &Settings::default(), &[1e5]).unwrap();
+    let s = sensitivities(&d85, &Materials::TABLE1, &Settings::consistent(), &[1e5]).unwrap();
     assert!(
         s.d_rho[0][0].abs() * DP > TARGET_U_Z,
         "{}",
@@ -173,7 +174,7 @@ fn c1_condition15(settings: &Settings) -> softskin_wren::accuracy::Condition15 {
 }
 
 /// Condition (15) for C1 with the paper's dE = 75 MPa, dnu = 0.1, eqs. 9-10
-/// as printed: the translation row holds from low pressure, and there is a
+/// as printed (the default): the translation row holds from low pressure, and there is a
 /// lowest pressure from which both hold.
 #[test]
 fn condition15_on_c1_printed_reading() {
@@ -186,13 +187,13 @@ fn condition15_on_c1_printed_reading() {
     }
 }
 
-/// The default reading: the rotation row holds from 0.7 bar, but the
+/// The consistent reading: the rotation row holds from 0.7 bar, but the
 /// translation row never does (its design and pressure noise, from a
 /// translation of a few mm, grows faster than the parameter signal), so
 /// (15) never holds for C1 on both rows.
 #[test]
-fn condition15_on_c1_default_reading() {
-    let r = c1_condition15(&Settings::default());
+fn condition15_on_c1_consistent_reading() {
+    let r = c1_condition15(&Settings::consistent());
     assert!(r.rows.iter().all(|row| row.noise[0] > row.signal[0]));
     assert!(r.rows.windows(2).all(|w| w[1].noise[0] > w[0].noise[0]));
     assert_eq!(r.min_pressure, None);

@@ -3,9 +3,13 @@ use softskin_wren::accuracy::Workspace;
 use softskin_wren::chamber::Materials;
 use softskin_wren::design::{predict, search, Goal, SearchSettings, CALIBRATED};
 use softskin_wren::measure::Actuator;
-use softskin_wren::shell::Settings;
+use softskin_wren::shell::{Reading, Settings};
 
 fn small(goal: Goal) -> SearchSettings {
+    small_with(goal, Settings::default())
+}
+
+fn small_with(goal: Goal, shell: Settings) -> SearchSettings {
     SearchSettings {
         workspace: Workspace::table2(),
         goal,
@@ -13,42 +17,59 @@ fn small(goal: Goal) -> SearchSettings {
         refine: 2,
         refine_halvings: 2,
         keep: 5,
-        shell: Settings::default(),
+        shell,
     }
 }
 
-/// On a small grid: ranked by score, feasibility is `score > 1`, the
-/// refinement never loses to the grid, and every reported motion is what
-/// [`predict`] gives for its design.
+/// On a small grid, under either reading: ranked by score, feasibility is
+/// `score > 1`, the refinement never loses to the grid, and every reported
+/// motion is what [`predict`] gives for its design (with the search's
+/// reading).
 #[test]
 fn small_search_is_consistent() {
     let goal = Goal::default();
-    let r = search(&CALIBRATED, &small(goal)).unwrap();
-    assert_eq!(r.grid_evaluated + r.skipped, 8);
-    assert!(!r.best.is_empty() && r.best.len() <= 5);
-    assert!(r.best.windows(2).all(|w| w[0].score >= w[1].score));
-    assert!(r.refine_evaluated > 0);
-    let grid_best = {
-        let mut s = small(goal);
-        s.refine = 0;
-        search(&CALIBRATED, &s).unwrap().best[0].score
-    };
-    assert!(r.best[0].score >= grid_best);
-    for m in &r.best {
-        assert_eq!(m.feasible, m.score > 1.0, "{m:?}");
-        let again = predict(&m.design, &CALIBRATED, &Settings::default(), &goal).unwrap();
-        assert_eq!(again, *m);
-        assert!(m.design.theta0 >= 40f64.to_radians() - 1e-12);
-        assert!(m.design.theta0 <= 85f64.to_radians() + 1e-12);
+    for reading in Reading::ALL {
+        let shell = reading.settings();
+        let r = search(&CALIBRATED, &small_with(goal, shell)).unwrap();
+        assert_eq!(r.grid_evaluated + r.skipped, 8);
+        assert!(!r.best.is_empty() && r.best.len() <= 5);
+        assert!(r.best.windows(2).all(|w| w[0].score >= w[1].score));
+        assert!(r.refine_evaluated > 0);
+        let grid_best = {
+            let mut s = small_with(goal, shell);
+            s.refine = 0;
+            search(&CALIBRATED, &s).unwrap().best[0].score
+        };
+        assert!(r.best[0].score >= grid_best, "{reading}");
+        for m in &r.best {
+            assert_eq!(m.feasible, m.score > 1.0, "{m:?}");
+            let again = predict(&m.design, &CALIBRATED, &shell, &goal).unwrap();
+            assert_eq!(again, *m, "{reading}");
+            assert!(m.design.theta0 >= 40f64.to_radians() - 1e-12);
+            assert!(m.design.theta0 <= 85f64.to_radians() + 1e-12);
+        }
+        assert_eq!(r.diverged, 0, "{reading}");
     }
-    // pure rotation needs the translation's zero crossing (Fig. 5), which
-    // the default reading keeps at one theta0 for every pressure (about
-    // 49 deg at 1 bar with the calibrated moduli): the best design lies
-    // near it and meets the goal over the whole ramp
+    // the default search runs the printed reading
+    let a = search(&CALIBRATED, &small(goal)).unwrap();
+    let b = search(&CALIBRATED, &small_with(goal, Settings::printed())).unwrap();
+    assert_eq!(a.best, b.best);
+}
+
+/// The consistent reading: pure rotation needs the translation's zero
+/// crossing (Fig. 5), which this reading keeps at one theta0 for every
+/// pressure (about 49 deg at 1 bar with the calibrated moduli): the best
+/// design lies near it and meets the goal over the whole ramp.
+#[test]
+fn consistent_reading_search_finds_the_zero_crossing() {
+    let r = search(
+        &CALIBRATED,
+        &small_with(Goal::default(), Settings::consistent()),
+    )
+    .unwrap();
     let t = r.best[0].design.theta0.to_degrees();
     assert!(t > 45.0 && t < 60.0, "{:?}", r.best[0]);
     assert!(r.best[0].feasible, "{:?}", r.best[0]);
-    assert_eq!(r.diverged, 0);
 }
 
 /// A looser goal is met by some designs; they are ranked first.
@@ -77,7 +98,7 @@ fn r1_initial_and_calibrated(s: &Settings) -> (f64, f64) {
     (ini.u_z, cal.u_z)
 }
 
-/// Eqs. 9-10 as printed: the calibrated model turns R1 the paper's way
+/// Eqs. 9-10 as printed (the default): the calibrated model turns R1 the paper's way
 /// (negative phi_z, tens of degrees) and flips the sign of its translation
 /// against the initial model, as the paper observed for R1 (Fig. 10).
 #[test]
@@ -86,12 +107,14 @@ fn r1_translation_flips_with_calibration_printed_reading() {
     assert!(cal * ini < 0.0, "{cal} {ini}");
 }
 
-/// The default reading: R1 (70 deg) lies above the zero-translation angle
-/// for both material sets (43 deg Table I, 49 deg calibrated, at 1 bar),
-/// so calibration shrinks its shortening but does not flip it.
+/// The consistent reading: R1 (70 deg) lies above the zero-translation
+/// angle for both material sets (43 deg Table I, 49 deg calibrated, at
+/// 1 bar), so calibration shrinks its shortening but does not flip it: it
+/// misses the paper's observation (Fig. 10) that the initial model
+/// translates R1 the wrong way.
 #[test]
-fn r1_translation_shrinks_with_calibration() {
-    let (ini, cal) = r1_initial_and_calibrated(&Settings::default());
+fn r1_translation_shrinks_with_calibration_consistent_reading() {
+    let (ini, cal) = r1_initial_and_calibrated(&Settings::consistent());
     assert!(ini < 0.0 && cal < 0.0, "{cal} {ini}");
     assert!(cal.abs() < 0.8 * ini.abs(), "{cal} {ini}");
 }

@@ -1,6 +1,7 @@
 //! Seed 002 Fig. 5 (issue 7) under the readings of eqs. 6, 9 and 10: what
-//! each reading predicts with Table I, and why none puts the zero
-//! translation at Fig. 5's ~55 deg (docs/wren.md, "Fig. 5").
+//! each reading predicts with Table I, and why none puts a
+//! pressure-independent zero translation at Fig. 5's ~55 deg (docs/wren.md,
+//! "Fig. 5"; the paper's claims one by one: tests/paper_claims.rs).
 use softskin_wren::chamber::{Design, Materials};
 use softskin_wren::shell::{simulate, Settings, Simulation, StressUpdate, Twist};
 use softskin_wren::WrenError;
@@ -42,8 +43,7 @@ fn the_small_pressure_zero_does_not_depend_on_the_geometric_reading() {
 
 #[test]
 fn consistent_reading_with_table1() {
-    // the default since issue 7
-    assert_eq!(Settings::default(), Settings::consistent());
+    // the default from issue 7 to issue 17 (now `printed`)
     let s = Settings::consistent();
     // the bulge shortens the chamber: a few mm at large leg angles,
     // negative at every pressure (Fig. 5: about -4 mm)
@@ -71,8 +71,11 @@ fn consistent_reading_with_table1() {
 
 #[test]
 fn printed_reading_with_table1() {
-    // eqs. 9-10 as printed (the default before issue 7): zero near 64 deg
-    // at 1 bar, and almost no translation at 85 deg (Fig. 5: about -4 mm)
+    // eqs. 9-10 as printed (the default again since issue 17: it
+    // reproduces the paper's reported results, tests/paper_claims.rs):
+    // zero near 64 deg at 1 bar, and almost no translation at 85 deg
+    // (Fig. 5: about -4 mm)
+    assert_eq!(Settings::default(), Settings::printed());
     let s = Settings::printed();
     let z = zero_angle(&s, 60.0, 65.0);
     assert!(z > 63.0 && z < 65.0, "{z}");
@@ -123,7 +126,7 @@ fn consistent_reading_converges_in_i_and_j() {
 fn integrated_twist_turns_a_bulged_wall_less() {
     let node = Settings {
         twist: Twist::Node,
-        ..Default::default()
+        ..Settings::consistent()
     };
     let int = Settings::consistent();
     // 1 bar, the wall bulges ~5 mm: gamma / R is smaller mid-wall

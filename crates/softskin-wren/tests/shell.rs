@@ -1,14 +1,18 @@
 //! Seed 002 eqs. 6-11: the incremental finite-difference shell model.
 use softskin_wren::chamber::{Design, Materials};
-use softskin_wren::shell::{simulate, HoopTerm, Meridian, Settings};
+use softskin_wren::shell::{simulate, HoopTerm, Meridian, Reading, Settings};
 use softskin_wren::WrenError;
 use std::f64::consts::PI;
 
 fn run(deg: f64, i: usize, j: usize) -> (f64, f64) {
+    run_with(deg, i, j, Settings::default())
+}
+
+fn run_with(deg: f64, i: usize, j: usize, s: Settings) -> (f64, f64) {
     let s = Settings {
         load_steps: i,
         nodes: j,
-        ..Default::default()
+        ..s
     };
     let sim = simulate(&Design::table1(deg.to_radians()), &Materials::TABLE1, &s).unwrap();
     (sim.final_u_z(), sim.final_phi_z())
@@ -34,43 +38,49 @@ fn converges_in_load_steps() {
 #[test]
 fn converges_in_nodes() {
     // the explicit scheme needs I ~ J^2 (module docs): scale them together;
-    // the error against a fine run (I = 3200, J = 81) shrinks with J
-    for deg in [35.0, 70.0] {
-        let a = run(deg, 50, 11);
-        let b = run(deg, 200, 21);
-        let c = run(deg, 800, 41);
-        let r = run(deg, 3200, 81);
-        for (k, what) in [(0, "u_z"), (1, "phi_z")] {
-            let e = |x: (f64, f64)| {
-                if k == 0 {
-                    (x.0 - r.0).abs()
-                } else {
-                    (x.1 - r.1).abs()
-                }
-            };
-            assert!(e(b) < 0.7 * e(a), "{deg} {what}: {a:?} {b:?} {r:?}");
-            assert!(e(c) < 0.7 * e(b), "{deg} {what}: {b:?} {c:?} {r:?}");
+    // the error against a fine run (I = 3200, J = 81) shrinks with J, or is
+    // already below 0.1 % of the value (the printed reading's rotation at
+    // 70 deg: -22.176 deg at J = 21, -22.179 at 41, -22.175 at 81)
+    for reading in Reading::ALL {
+        let s = reading.settings();
+        for deg in [35.0, 70.0] {
+            let a = run_with(deg, 50, 11, s);
+            let b = run_with(deg, 200, 21, s);
+            let c = run_with(deg, 800, 41, s);
+            let r = run_with(deg, 3200, 81, s);
+            for (k, what) in [(0, "u_z"), (1, "phi_z")] {
+                let pick = |x: (f64, f64)| if k == 0 { x.0 } else { x.1 };
+                let e = |x: (f64, f64)| (pick(x) - pick(r)).abs();
+                let tiny = 1e-3 * pick(r).abs();
+                let ctx = format!("{reading} {deg} {what}: {a:?} {b:?} {c:?} {r:?}");
+                assert!(e(b) < 0.7 * e(a) || e(b) < tiny, "{ctx}");
+                assert!(e(c) < 0.7 * e(b) || e(c) < tiny, "{ctx}");
+            }
+            assert!((b.1 - r.1).abs() < 0.02 * r.1.abs(), "{deg}: {b:?} {r:?}");
+            // u_z within 5 % and 50 um (printed, 70 deg: -0.089 mm at
+            // J = 21 against -0.100 mm at J = 81)
+            assert!(
+                (b.0 - r.0).abs() < 0.05 * r.0.abs() + 5e-5,
+                "{reading} {deg}: {b:?} {r:?}"
+            );
         }
-        assert!((b.1 - r.1).abs() < 0.02 * r.1.abs(), "{deg}: {b:?} {r:?}");
-        assert!(
-            (b.0 - r.0).abs() < 0.05 * r.0.abs() + 5e-5,
-            "{deg}: {b:?} {r:?}"
-        );
     }
 }
 
 fn ramp(deg: f64) -> softskin_wren::shell::Simulation {
-    simulate(
-        &Design::table1(deg.to_radians()),
-        &Materials::TABLE1,
-        &Settings::default(),
-    )
-    .unwrap()
+    ramp_with(deg, &Settings::default())
 }
 
+fn ramp_with(deg: f64, s: &Settings) -> softskin_wren::shell::Simulation {
+    simulate(&Design::table1(deg.to_radians()), &Materials::TABLE1, s).unwrap()
+}
+
+/// The consistent reading's Fig. 5 (the printed default's is
+/// tests/paper_claims.rs): Table I, 1 bar in 200 steps.
 #[test]
-fn fig5_features_with_table1() {
-    // the default (consistent) reading, Table I, 1 bar in 200 steps
+fn fig5_features_with_table1_consistent_reading() {
+    let cons = Settings::consistent();
+    let ramp = |deg: f64| ramp_with(deg, &cons);
     let s85 = ramp(85.0);
     assert_eq!(s85.pressure.len(), 201);
     assert!((s85.pressure[200] - 1e5).abs() < 1e-9);
@@ -161,14 +171,14 @@ fn too_few_load_steps_for_the_nodes_diverge() {
 
 #[test]
 fn arc_length_reading_shortens_more() {
-    // the default (arc-length meridian) against eq. 9 as printed
+    // the consistent reading (arc-length meridian) against eq. 9 as printed
     let s = Settings {
         meridian: Meridian::Projected,
-        ..Default::default()
+        ..Settings::consistent()
     };
     let d = Design::table1(85f64.to_radians());
     let proj = simulate(&d, &Materials::TABLE1, &s).unwrap().final_u_z();
-    let arc = ramp(85.0).final_u_z();
+    let arc = ramp_with(85.0, &Settings::consistent()).final_u_z();
     assert!(arc < proj - 1e-3, "{arc} {proj}");
     let printed = simulate(&d, &Materials::TABLE1, &Settings::printed()).unwrap();
     assert_eq!(

@@ -7,7 +7,7 @@ use softskin_wren::chamber::{theta0_from_degrees, Design, Materials, THETA0_DEG_
 use softskin_wren::design::{search, SearchSettings, CALIBRATED};
 use softskin_wren::identify::{identifiability, Scaling, DPHI_Z, DU_Z, XI_NAMES};
 use softskin_wren::measure::{paper_calibration, paper_verification, xi_jacobian, Actuator};
-use softskin_wren::shell::{simulate, Settings};
+use softskin_wren::shell::{simulate, Reading, Settings};
 use softskin_wren::WrenError;
 
 /// Arguments of `softskin wren`.
@@ -32,6 +32,25 @@ pub enum WrenCommand {
     Design(DesignArgs),
 }
 
+/// `--reading`, shared by every `softskin wren` subcommand.
+#[derive(clap::Args, Debug, Clone, Copy)]
+pub struct ReadingArg {
+    /// Reading of seed 002's garbled eqs. 9-10: `printed` (as printed; the default: it reproduces the paper's Fig. 5 zero near 55 deg and R2's 13 deg / 0.33 mm) or `consistent` (arc-length meridian and integrated twist; zero translation at 43 deg). See docs/wren.md.
+    #[arg(long, default_value_t = Reading::Printed)]
+    pub reading: Reading,
+}
+
+impl ReadingArg {
+    /// The reading's shell settings (`I = 200`, `J = 21`, 1 bar).
+    fn settings(self) -> Settings {
+        self.reading.settings()
+    }
+    /// The reading's name, for the outputs.
+    fn name(self) -> &'static str {
+        self.reading.name()
+    }
+}
+
 /// Arguments of `softskin wren simulate`.
 #[derive(clap::Args, Debug)]
 pub struct SimulateArgs {
@@ -47,6 +66,8 @@ pub struct SimulateArgs {
     /// Number of nodes J along the wall (3 to 2100).
     #[arg(long, default_value_t = 21)]
     pub nodes: usize,
+    #[command(flatten)]
+    pub reading: ReadingArg,
     /// Print JSON (final values and the series) instead of text.
     #[arg(long)]
     pub json: bool,
@@ -117,7 +138,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<String, CliError> {
         load_steps: a.steps,
         nodes: a.nodes,
         pressure: a.pressure,
-        ..Settings::default()
+        ..a.reading.settings()
     };
     let flags = [
         ("load_steps", format!("--steps {}", a.steps)),
@@ -129,6 +150,7 @@ fn run_simulate(a: &SimulateArgs) -> Result<String, CliError> {
     let phi_z_deg = sim.final_phi_z().to_degrees();
     if a.json {
         let v = serde_json::json!({
+            "reading": a.reading.name(),
             "theta0_deg": a.theta0,
             "pressure_pa": a.pressure,
             "load_steps": a.steps,
@@ -145,9 +167,16 @@ fn run_simulate(a: &SimulateArgs) -> Result<String, CliError> {
         serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))
     } else {
         Ok(format!(
-            "wren actuator, Table I, theta0 = {} deg, {} Pa ({} steps, {} nodes)\n\
+            "wren actuator, Table I, theta0 = {} deg, {} Pa ({} steps, {} nodes, {} reading)\n\
              top: u_z = {:.4} mm, phi_z = {:.3} deg (stability number {:.3})",
-            a.theta0, a.pressure, a.steps, a.nodes, u_z_mm, phi_z_deg, sim.stability_number
+            a.theta0,
+            a.pressure,
+            a.steps,
+            a.nodes,
+            a.reading.name(),
+            u_z_mm,
+            phi_z_deg,
+            sim.stability_number
         ))
     }
 }
@@ -161,6 +190,8 @@ pub struct IdentifyArgs {
     /// Identifiability threshold on the scaled singular values (1 for `paper`, 1/delta for `nominal`).
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub threshold: f64,
+    #[command(flatten)]
+    pub reading: ReadingArg,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -178,6 +209,8 @@ pub struct AccuracyArgs {
     /// The dnu at which the worst corner and the reduced workspace's dE are given.
     #[arg(long, default_value_t = 0.1, allow_negative_numbers = true)]
     pub dnu: f64,
+    #[command(flatten)]
+    pub reading: ReadingArg,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -202,6 +235,8 @@ pub struct CalibrateArgs {
     /// Synthetic measurements without noise.
     #[arg(long)]
     pub noise_free: bool,
+    #[command(flatten)]
+    pub reading: ReadingArg,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -225,6 +260,8 @@ pub struct DesignArgs {
     /// G_tb in MPa (default: the paper's calibrated 0.47).
     #[arg(long, default_value_t = 0.47, allow_negative_numbers = true)]
     pub g_tb: f64,
+    #[command(flatten)]
+    pub reading: ReadingArg,
     /// Print JSON instead of text.
     #[arg(long)]
     pub json: bool,
@@ -263,7 +300,7 @@ fn run_identify(a: &IdentifyArgs) -> Result<String, CliError> {
         }
     };
     let m = Materials::TABLE1;
-    let s = Settings::default();
+    let s = a.reading.settings();
     let cal = paper_calibration();
     let mut jacs = Vec::new();
     for act in &cal {
@@ -305,7 +342,7 @@ fn run_identify(a: &IdentifyArgs) -> Result<String, CliError> {
         .collect();
     if a.json {
         return json_out(&serde_json::json!({
-            "scaling": a.scaling, "threshold": a.threshold,
+            "reading": a.reading.name(), "scaling": a.scaling, "threshold": a.threshold,
             "singular_values": all.singular_values, "identifiable": names,
             "observability_index_o1": all.observability_index_o1,
             "actuators": per.iter().map(|(n, o1, p, pu, pp)| serde_json::json!({
@@ -315,10 +352,11 @@ fn run_identify(a: &IdentifyArgs) -> Result<String, CliError> {
         }));
     }
     let mut t = format!(
-        "identifiability on C1-C3 ({} measurements, {} scaling, threshold {}):\n  singular values: {}\n  identifiable: {}\n",
+        "identifiability on C1-C3 ({} measurements, {} scaling, threshold {}, {} reading):\n  singular values: {}\n  identifiable: {}\n",
         all.measurements,
         a.scaling,
         a.threshold,
+        a.reading.name(),
         all.singular_values.iter().map(|x| format!("{x:.3e}")).collect::<Vec<_>>().join(" "),
         names.join(", ")
     );
@@ -357,7 +395,7 @@ fn run_accuracy(a: &AccuracyArgs) -> Result<String, CliError> {
         &sampling,
         &Materials::TABLE1,
         &Inaccuracies::default(),
-        &Settings::default(),
+        &a.reading.settings(),
     )
     .map_err(|e| flagged(e, &flags))?;
     let reduced = c.admissible_de_over(70f64.to_radians(), 85f64.to_radians());
@@ -366,6 +404,7 @@ fn run_accuracy(a: &AccuracyArgs) -> Result<String, CliError> {
         .ok_or_else(|| CliError::Failed("no sample evaluated".into()))?;
     if a.json {
         return json_out(&serde_json::json!({
+            "reading": a.reading.name(),
             "dnu": a.dnu,
             "theta0_deg": c.theta0.iter().map(|t| t.to_degrees()).collect::<Vec<_>>(),
             "de_max_u_z_mpa": c.de_max[0].iter().map(|r| r[1] / 1e6).collect::<Vec<_>>(),
@@ -378,8 +417,11 @@ fn run_accuracy(a: &AccuracyArgs) -> Result<String, CliError> {
         }));
     }
     let mut t = format!(
-        "condition (14) over Table II ({} samples, {} skipped for overlapping legs), dnu = {}:\n",
-        c.evaluated, c.skipped, a.dnu
+        "condition (14) over Table II ({} samples, {} skipped for overlapping legs), dnu = {}, {} reading:\n",
+        c.evaluated,
+        c.skipped,
+        a.dnu,
+        a.reading.name()
     );
     for (i, th) in c.theta0.iter().enumerate() {
         let w = &c.worst_per_theta0[i];
@@ -456,7 +498,7 @@ fn read_measurements(path: &std::path::Path) -> Result<Vec<Measured>, CliError> 
 }
 
 fn run_calibrate(a: &CalibrateArgs) -> Result<String, CliError> {
-    let s = Settings::default();
+    let s = a.reading.settings();
     let (noise_u, noise_phi) = if a.noise_free {
         (0.0, 0.0)
     } else {
@@ -507,8 +549,11 @@ fn run_calibrate(a: &CalibrateArgs) -> Result<String, CliError> {
             ),
         ),
     };
-    let c =
-        calibrate(&cal, &Materials::TABLE1, &CalibrationSettings::default()).map_err(wren_error)?;
+    let settings = CalibrationSettings {
+        shell: s,
+        ..CalibrationSettings::default()
+    };
+    let c = calibrate(&cal, &Materials::TABLE1, &settings).map_err(wren_error)?;
     let before = errors(&ver, &Materials::TABLE1, &s).map_err(wren_error)?;
     let after = errors(&ver, &c.estimate, &s).map_err(wren_error)?;
     let est = c.estimate.to_array();
@@ -523,7 +568,7 @@ fn run_calibrate(a: &CalibrateArgs) -> Result<String, CliError> {
     let status = format!("{:?}", c.report.status);
     if a.json {
         return json_out(&serde_json::json!({
-            "source": source, "status": status, "converged": c.converged(),
+            "reading": a.reading.name(), "source": source, "status": status, "converged": c.converged(),
             "iterations": c.report.iterations, "initial_cost": c.report.initial_cost,
             "final_cost": c.report.final_cost, "reduced_chi2": c.reduced_chi2,
             "residuals": c.residuals, "parameters": params,
@@ -535,7 +580,8 @@ fn run_calibrate(a: &CalibrateArgs) -> Result<String, CliError> {
         }));
     }
     let mut t = format!(
-        "calibration on {source}: {status} after {} iterations, cost {:.4} -> {:.4} ({} residuals, reduced chi2 {:.3})\n",
+        "calibration on {source}, {} reading: {status} after {} iterations, cost {:.4} -> {:.4} ({} residuals, reduced chi2 {:.3})\n",
+        a.reading.name(),
         c.report.iterations, c.report.initial_cost, c.report.final_cost, c.residuals, c.reduced_chi2
     );
     for j in 0..6 {
@@ -586,6 +632,7 @@ fn run_design(a: &DesignArgs) -> Result<String, CliError> {
         levels,
         refine: a.refine,
         keep: a.keep,
+        shell: a.reading.settings(),
         ..SearchSettings::default()
     };
     let lv = a
@@ -603,7 +650,7 @@ fn run_design(a: &DesignArgs) -> Result<String, CliError> {
     let r = search(&m, &settings).map_err(|e| flagged(e, &flags))?;
     if a.json {
         return json_out(&serde_json::json!({
-            "grid_evaluated": r.grid_evaluated, "grid_feasible": r.grid_feasible,
+            "reading": a.reading.name(), "grid_evaluated": r.grid_evaluated, "grid_feasible": r.grid_feasible,
             "skipped": r.skipped, "refine_evaluated": r.refine_evaluated, "diverged": r.diverged,
             "best": r.best.iter().map(|b| serde_json::json!({
                 "design": design_json(&b.design), "max_abs_u_z_mm": b.max_abs_u_z * 1e3,
@@ -613,8 +660,8 @@ fn run_design(a: &DesignArgs) -> Result<String, CliError> {
         }));
     }
     let mut t = format!(
-        "design search (E_tb = {} MPa, G_tb = {} MPa): {} grid designs ({} meet the goal, {} skipped for overlapping legs, {} diverged and not ranked), {} refinement runs\n",
-        a.e_tb, a.g_tb, r.grid_evaluated, r.grid_feasible, r.skipped, r.diverged, r.refine_evaluated
+        "design search (E_tb = {} MPa, G_tb = {} MPa, {} reading): {} grid designs ({} meet the goal, {} skipped for overlapping legs, {} diverged and not ranked), {} refinement runs\n",
+        a.e_tb, a.g_tb, a.reading.name(), r.grid_evaluated, r.grid_feasible, r.skipped, r.diverged, r.refine_evaluated
     );
     for b in &r.best {
         t.push_str(&format!(

@@ -18,23 +18,58 @@ fn identify_finds_e_tb_and_g_tb() {
     assert!(out.contains("identifiable: E_tb, G_tb"), "{out}");
 }
 
+fn accuracy_json(reading: &str) -> serde_json::Value {
+    let (code, out, err) = softskin(&[
+        "wren",
+        "accuracy",
+        "--theta0-levels",
+        "2",
+        "--reading",
+        reading,
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).expect("json");
+    assert_eq!(v["reading"], reading);
+    assert_eq!(v["theta0_deg"].as_array().expect("theta0").len(), 2);
+    v
+}
+
+fn f(x: &serde_json::Value) -> f64 {
+    x.as_f64().expect("f64")
+}
+
+/// The default (printed) reading: at 85 deg the worst corner is the
+/// paper's (P = 1 bar, t0 = 3 mm, t_vw = 1 mm, w_vw = 2.5 mm, n = 10), and
+/// both rows of condition (14) grow with theta0 (Fig. 6: 846 and 221 MPa
+/// at 85 deg).
 #[test]
 fn accuracy_reports_the_worst_corner() {
     let (code, out, err) = softskin(&["wren", "accuracy", "--theta0-levels", "2", "--json"]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&out).expect("json");
-    assert_eq!(v["theta0_deg"].as_array().expect("theta0").len(), 2);
-    // at 85 deg the worst corner is the paper's but for n (default reading:
-    // P = 1 bar, t0 = 3 mm, t_vw = 1 mm, w_vw = 2.5 mm, n = 24)
+    assert_eq!(v, accuracy_json("printed"));
     let w = &v["worst_per_theta0"][1];
     assert_eq!(w["pressure_bar"], 1.0);
-    assert_eq!(w["design"]["n"], 24);
+    assert_eq!(w["design"]["n"], 10);
     assert_eq!(w["design"]["t0_mm"], 3.0);
     assert_eq!(w["design"]["t_vw_mm"], 1.0);
     assert_eq!(w["design"]["w_vw_mm"], 2.5);
-    let f = |x: &serde_json::Value| x.as_f64().expect("f64");
-    // the rotation row grows with theta0 (Fig. 6); the translation row
-    // admits no dE at 85 deg (pressure and design noise exceed 0.3 mm)
+    let phi = v["de_max_phi_z_mpa"].as_array().expect("de phi");
+    let uz = v["de_max_u_z_mpa"].as_array().expect("de u_z");
+    assert!(f(&phi[1]) > f(&phi[0]) && f(&uz[1]) > f(&uz[0]));
+    assert!(f(&uz[1]) > 500.0 && f(&phi[1]) > 100.0, "{uz:?} {phi:?}");
+    assert_eq!(f(&v["reduced_workspace_de_max_mpa"]), f(&phi[1]));
+}
+
+/// The consistent reading: at 85 deg the worst corner has n = 24, and the
+/// translation row admits no dE (pressure and design noise exceed 0.3 mm).
+#[test]
+fn accuracy_consistent_reading() {
+    let v = accuracy_json("consistent");
+    let w = &v["worst_per_theta0"][1];
+    assert_eq!(w["pressure_bar"], 1.0);
+    assert_eq!(w["design"]["n"], 24);
     let phi = v["de_max_phi_z_mpa"].as_array().expect("de phi");
     assert!(f(&phi[1]) > f(&phi[0]));
     let uz = v["de_max_u_z_mpa"].as_array().expect("de u_z");

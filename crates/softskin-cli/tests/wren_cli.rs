@@ -15,10 +15,13 @@ fn json_has_the_final_motion_and_the_series() {
     assert_eq!(v["pressure_pa"], 1e5);
     assert_eq!(v["load_steps"], 100);
     assert_eq!(v["nodes"], 11);
+    assert_eq!(v["reading"], "printed");
     let u_z = v["u_z_mm"].as_f64().expect("u_z_mm");
     let phi = v["phi_z_deg"].as_f64().expect("phi_z_deg");
-    // the consistent reading (the default) shortens 55 deg by ~2 mm at 1 bar
-    assert!(u_z < -1.0 && u_z > -3.0, "55 deg shortens ~2 mm: {u_z} mm");
+    // the printed reading (the default) keeps 55 deg near Fig. 5's zero
+    // translation at 1 bar (0.43 mm with I = 100, J = 11; 0.36 mm at the
+    // paper's I = 200, J = 21)
+    assert!(u_z.abs() < 0.5, "55 deg is near Fig. 5's zero: {u_z} mm");
     assert!(phi.abs() > 10.0, "but turns tens of degrees: {phi} deg");
     assert!(v["stability_number"].as_f64().expect("stability") <= 1.0);
     let series = &v["series"];

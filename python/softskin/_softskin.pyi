@@ -496,9 +496,14 @@ def wren_simulate(
     nodes: int = 21,
     design: Optional[Dict[str, Any]] = None,
     materials: Optional[Dict[str, Any]] = None,
+    reading: str = "printed",
 ) -> Dict[str, Any]: ...
 def wren_identify(
-    scaling: str = "paper", threshold: float = 1.0, de: float = 75e6, dnu: float = 0.1
+    scaling: str = "paper",
+    threshold: float = 1.0,
+    de: float = 75e6,
+    dnu: float = 0.1,
+    reading: str = "printed",
 ) -> Dict[str, Any]: ...
 def wren_accuracy(
     theta0_levels: int = 10,
@@ -508,12 +513,14 @@ def wren_accuracy(
     reference_dnu: float = 0.1,
     theta0_min_deg: float = 40.0,
     theta0_max_deg: float = 85.0,
+    reading: str = "printed",
 ) -> Dict[str, Any]: ...
 def wren_calibrate(
     measurements: Optional[List[Dict[str, Any]]] = None,
     truth: Optional[Dict[str, Any]] = None,
     noise: bool = True,
     seed: int = 1,
+    reading: str = "printed",
 ) -> Dict[str, Any]: ...
 def wren_design_search(
     levels: Tuple[int, int, int, int, int] = (3, 10, 3, 3, 8),
@@ -523,6 +530,7 @@ def wren_design_search(
     min_rotation_deg: float = 15.0,
     max_translation: float = 1e-4,
     pressure: float = 1e5,
+    reading: str = "printed",
 ) -> Dict[str, Any]: ...
 def wren_fig3(
     theta0_deg: Optional[Sequence[float]] = None,

@@ -14,7 +14,7 @@ use softskin_wren::design::{search, Goal, SearchSettings, CALIBRATED};
 use softskin_wren::identify::{identifiability, Scaling, DPHI_Z, DU_Z, XI_NAMES};
 use softskin_wren::kinematics::{fig3_family, Fig3Settings};
 use softskin_wren::measure::{paper_calibration, paper_verification, xi_jacobian, Actuator};
-use softskin_wren::shell::{simulate, Settings};
+use softskin_wren::shell::{simulate, Reading, Settings};
 use softskin_wren::WrenError;
 
 /// A wren error as a Python exception: `ValueError` for bad inputs,
@@ -24,6 +24,15 @@ fn wren_error(e: WrenError) -> PyErr {
         WrenError::Diverged { .. } => ConvergenceError::new_err(e.to_string()),
         _ => PyValueError::new_err(e.to_string()),
     }
+}
+
+/// `reading` (`"printed"` or `"consistent"`, seed 002's eqs. 9-10, see
+/// `softskin_wren::shell::Reading`), or a `ValueError` naming the
+/// argument, the value and the choices.
+fn reading_of(reading: &str) -> PyResult<Reading> {
+    reading
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("reading: {e}")))
 }
 
 const DESIGN_FIELDS: &str = "n, w_vw, t_vw, theta0, r0, t0, l0";
@@ -73,9 +82,12 @@ fn design_of(theta0: f64, design: Option<&Bound<'_, PyDict>>) -> PyResult<Design
 /// of the top, and the float `stability_number`. `theta0_deg` must lie
 /// strictly between 0 and 180 deg; `load_steps` and `nodes` are capped
 /// (`softskin_wren::shell::MAX_LOAD_STEPS`, `MAX_NODES`): a `ValueError`
-/// names the argument, its value and the cap.
+/// names the argument, its value and the cap. `reading` picks the reading
+/// of eqs. 9-10 (`"printed"`, the default, or `"consistent"`); the dict's
+/// `reading` names it.
 #[pyfunction]
-#[pyo3(signature = (theta0_deg=55.0, pressure=1e5, load_steps=200, nodes=21, design=None, materials=None))]
+#[pyo3(signature = (theta0_deg=55.0, pressure=1e5, load_steps=200, nodes=21, design=None, materials=None, reading="printed"))]
+#[allow(clippy::too_many_arguments)]
 pub fn wren_simulate<'py>(
     py: Python<'py>,
     theta0_deg: f64,
@@ -84,7 +96,9 @@ pub fn wren_simulate<'py>(
     nodes: usize,
     design: Option<&Bound<'py, PyDict>>,
     materials: Option<&Bound<'py, PyDict>>,
+    reading: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let r = reading_of(reading)?;
     let theta0 = theta0_from_degrees("theta0_deg", theta0_deg).map_err(wren_error)?;
     let d = design_of(theta0, design)?;
     let m = materials_of(Materials::TABLE1, materials)?;
@@ -92,7 +106,7 @@ pub fn wren_simulate<'py>(
         load_steps,
         nodes,
         pressure,
-        ..Settings::default()
+        ..r.settings()
     };
     let sim = py
         .detach(|| simulate(&d, &m, &settings))
@@ -102,6 +116,7 @@ pub fn wren_simulate<'py>(
     out.set_item("u_z", arrays::vector(py, sim.u_z))?;
     out.set_item("phi_z", arrays::vector(py, sim.phi_z))?;
     out.set_item("stability_number", sim.stability_number)?;
+    out.set_item("reading", r.name())?;
     Ok(out)
 }
 
@@ -217,16 +232,19 @@ fn materials_dict<'py>(py: Python<'py>, m: &Materials) -> PyResult<Bound<'py, Py
 /// 0.1..1 bar with `dE`, `dnu`: a dict with `names`, `singular_values`,
 /// `identifiable` (bool array, `xi` order), `observability_index_o1`, and
 /// `actuators`, a list of dicts (`name`, `o1`,
-/// `condition15_min_pressure` and per row `_u_z` / `_phi_z`, Pa or None).
+/// `condition15_min_pressure` and per row `_u_z` / `_phi_z`, Pa or None),
+/// and `reading`, the reading of eqs. 9-10 used.
 #[pyfunction]
-#[pyo3(signature = (scaling="paper", threshold=1.0, de=75e6, dnu=0.1))]
+#[pyo3(signature = (scaling="paper", threshold=1.0, de=75e6, dnu=0.1, reading="printed"))]
 pub fn wren_identify<'py>(
     py: Python<'py>,
     scaling: &str,
     threshold: f64,
     de: f64,
     dnu: f64,
+    reading: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let r = reading_of(reading)?;
     let sc = match scaling {
         "paper" => Scaling::paper(),
         "nominal" => Scaling::nominal(&Materials::TABLE1),
@@ -239,7 +257,7 @@ pub fn wren_identify<'py>(
     type PerActuator = (String, f64, Option<f64>, Option<f64>, Option<f64>);
     let run = || -> Result<_, WrenError> {
         let m = Materials::TABLE1;
-        let s = Settings::default();
+        let s = r.settings();
         let cal = paper_calibration();
         let mut jacs = Vec::new();
         for a in &cal {
@@ -295,6 +313,7 @@ pub fn wren_identify<'py>(
         list.append(d)?;
     }
     out.set_item("actuators", list)?;
+    out.set_item("reading", r.name())?;
     Ok(out)
 }
 
@@ -303,9 +322,9 @@ pub fn wren_identify<'py>(
 /// `de_max_u_z`, `de_max_phi_z`, `de_max_joint` `(K, L)` (Pa), `worst`
 /// (dict: `pressure` Pa, `design` SI dict) and `worst_per_theta0` (list of
 /// them), `reduced_de_max` (Pa, joint, theta0 in [70, 85] deg at
-/// `reference_dnu`), `evaluated`, `skipped`.
+/// `reference_dnu`), `evaluated`, `skipped`, and `reading`.
 #[pyfunction]
-#[pyo3(signature = (theta0_levels=10, levels=2, pressures=None, dnu=None, reference_dnu=0.1, theta0_min_deg=40.0, theta0_max_deg=85.0))]
+#[pyo3(signature = (theta0_levels=10, levels=2, pressures=None, dnu=None, reference_dnu=0.1, theta0_min_deg=40.0, theta0_max_deg=85.0, reading="printed"))]
 #[allow(clippy::too_many_arguments)]
 pub fn wren_accuracy<'py>(
     py: Python<'py>,
@@ -316,7 +335,9 @@ pub fn wren_accuracy<'py>(
     reference_dnu: f64,
     theta0_min_deg: f64,
     theta0_max_deg: f64,
+    reading: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let r = reading_of(reading)?;
     let mut sampling = Sampling {
         theta0_levels,
         levels,
@@ -339,7 +360,7 @@ pub fn wren_accuracy<'py>(
                 &sampling,
                 &Materials::TABLE1,
                 &Inaccuracies::default(),
-                &Settings::default(),
+                &r.settings(),
             )
         })
         .map_err(wren_error)?;
@@ -381,6 +402,7 @@ pub fn wren_accuracy<'py>(
     )?;
     out.set_item("evaluated", c.evaluated)?;
     out.set_item("skipped", c.skipped)?;
+    out.set_item("reading", r.name())?;
     Ok(out)
 }
 
@@ -422,16 +444,19 @@ fn measured_of(obj: &Bound<'_, PyAny>) -> PyResult<Measured> {
 /// model at `truth` (materials dict over Table I; default the paper's
 /// identified `e_tb = 1.05e6`, `g_tb = 0.47e6`) with noise 20 um / 0.5 deg
 /// (`noise=False`: none) seeded by `seed`, and the verification errors on
-/// V1-V7. Returns a dict (see `softskin.wren.calibrate`).
+/// V1-V7, all under `reading`. Returns a dict (see
+/// `softskin.wren.calibrate`).
 #[pyfunction]
-#[pyo3(signature = (measurements=None, truth=None, noise=true, seed=1))]
+#[pyo3(signature = (measurements=None, truth=None, noise=true, seed=1, reading="printed"))]
 pub fn wren_calibrate<'py>(
     py: Python<'py>,
     measurements: Option<&Bound<'py, PyList>>,
     truth: Option<&Bound<'py, PyDict>>,
     noise: bool,
     seed: u64,
+    reading: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let r = reading_of(reading)?;
     let t = materials_of(CALIBRATED, truth)?;
     let given: Option<Vec<Measured>> = match measurements {
         Some(list) => Some(
@@ -443,7 +468,7 @@ pub fn wren_calibrate<'py>(
     };
     let (nu, np) = if noise { (DU_Z, DPHI_Z) } else { (0.0, 0.0) };
     let run = || -> Result<_, WrenError> {
-        let s = Settings::default();
+        let s = r.settings();
         let (cal, ver) = match given {
             Some(m) => (m, Vec::new()),
             None => (
@@ -451,7 +476,11 @@ pub fn wren_calibrate<'py>(
                 synthesize(&paper_verification(), &t, &s, nu, np, seed.wrapping_add(1))?,
             ),
         };
-        let c = calibrate(&cal, &Materials::TABLE1, &CalibrationSettings::default())?;
+        let settings = CalibrationSettings {
+            shell: s,
+            ..CalibrationSettings::default()
+        };
+        let c = calibrate(&cal, &Materials::TABLE1, &settings)?;
         let before = errors(&ver, &Materials::TABLE1, &s)?;
         let after = errors(&ver, &c.estimate, &s)?;
         Ok((c, before, after))
@@ -493,14 +522,15 @@ pub fn wren_calibrate<'py>(
         ver.append(d)?;
     }
     out.set_item("verification", ver)?;
+    out.set_item("reading", r.name())?;
     Ok(out)
 }
 
 /// The design search of section V (see `softskin.wren.design_search`).
 #[pyfunction]
 #[pyo3(
-    signature = (levels=(3, 10, 3, 3, 8), refine=5, keep=10, materials=None, min_rotation_deg=15.0, max_translation=1e-4, pressure=1e5),
-    text_signature = "(levels=(3, 10, 3, 3, 8), refine=5, keep=10, materials=None, min_rotation_deg=15.0, max_translation=0.0001, pressure=100000.0)"
+    signature = (levels=(3, 10, 3, 3, 8), refine=5, keep=10, materials=None, min_rotation_deg=15.0, max_translation=1e-4, pressure=1e5, reading="printed"),
+    text_signature = "(levels=(3, 10, 3, 3, 8), refine=5, keep=10, materials=None, min_rotation_deg=15.0, max_translation=0.0001, pressure=100000.0, reading='printed')"
 )]
 #[allow(clippy::too_many_arguments)]
 pub fn wren_design_search<'py>(
@@ -512,7 +542,9 @@ pub fn wren_design_search<'py>(
     min_rotation_deg: f64,
     max_translation: f64,
     pressure: f64,
+    reading: &str,
 ) -> PyResult<Bound<'py, PyDict>> {
+    let r = reading_of(reading)?;
     let m = materials_of(CALIBRATED, materials)?;
     let settings = SearchSettings {
         levels: [levels.0, levels.1, levels.2, levels.3, levels.4],
@@ -523,12 +555,13 @@ pub fn wren_design_search<'py>(
             max_translation,
             pressure,
         },
+        shell: r.settings(),
         ..SearchSettings::default()
     };
-    let r = py.detach(|| search(&m, &settings)).map_err(wren_error)?;
+    let found = py.detach(|| search(&m, &settings)).map_err(wren_error)?;
     let out = PyDict::new(py);
     let best = PyList::empty(py);
-    for b in &r.best {
+    for b in &found.best {
         let d = PyDict::new(py);
         d.set_item("design", design_dict(py, &b.design)?)?;
         d.set_item("max_abs_u_z", b.max_abs_u_z)?;
@@ -540,11 +573,12 @@ pub fn wren_design_search<'py>(
         best.append(d)?;
     }
     out.set_item("best", best)?;
-    out.set_item("grid_evaluated", r.grid_evaluated)?;
-    out.set_item("grid_feasible", r.grid_feasible)?;
-    out.set_item("skipped", r.skipped)?;
-    out.set_item("refine_evaluated", r.refine_evaluated)?;
-    out.set_item("diverged", r.diverged)?;
+    out.set_item("grid_evaluated", found.grid_evaluated)?;
+    out.set_item("grid_feasible", found.grid_feasible)?;
+    out.set_item("skipped", found.skipped)?;
+    out.set_item("refine_evaluated", found.refine_evaluated)?;
+    out.set_item("diverged", found.diverged)?;
+    out.set_item("reading", r.name())?;
     Ok(out)
 }
 

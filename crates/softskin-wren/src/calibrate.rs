@@ -69,7 +69,9 @@ pub struct Measured {
 /// Settings of [`calibrate`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct CalibrationSettings {
-    /// The finite-difference model's settings (its pressure is ignored).
+    /// The finite-difference model's settings (its pressure is ignored),
+    /// the reading of eqs. 9-10 included (default the printed one; see
+    /// [`crate::shell::Reading::settings`]).
     pub shell: Settings,
     /// Column scales of the identifiability analysis and the measurement
     /// accuracies `sigma` (which also weight the least squares).

@@ -163,7 +163,9 @@ pub struct SearchSettings {
     pub refine_halvings: usize,
     /// How many designs to report.
     pub keep: usize,
-    /// The finite-difference model's settings (pressure ignored).
+    /// The finite-difference model's settings (pressure ignored), the
+    /// reading of eqs. 9-10 included (default the printed one; see
+    /// [`crate::shell::Reading::settings`]).
     pub shell: Settings,
 }
 

@@ -96,7 +96,9 @@ fn fig5_zero_translation_at_55_deg_printed_reading() {
 
 /// The printed reading's exact zero is not at one angle "for any
 /// pressure": it drifts from 49.8 deg (0.2 bar) to 63.8 deg (1 bar),
-/// through 55 deg at 0.6 bar.
+/// through 55 deg at 0.6 bar. Against `paper.TOLERANCES`' 5 deg it is
+/// within at 0.4-0.8 bar and misses at 0.2 bar (by 0.2 deg) and 1 bar (by
+/// 3.8 deg).
 #[test]
 fn fig5_zero_drifts_with_pressure_printed_reading() {
     let z: Vec<f64> = FIG5_BAR
@@ -109,6 +111,12 @@ fn fig5_zero_drifts_with_pressure_printed_reading() {
         "{z:?}"
     );
     assert!(z[2] > 54.0 && z[2] < 57.0, "{z:?}");
+    let within: Vec<bool> = z.iter().map(|d| (d - 55.0).abs() <= 5.0).collect();
+    assert_eq!(
+        within,
+        [false, true, true, true, false],
+        "the printed reading's zero is within 5 deg of 55 deg at 0.4-0.8 bar only: {z:?}"
+    );
 }
 
 #[test]

@@ -274,6 +274,7 @@ def compare(
     presets: Optional[Iterable[str]] = None,
     steps: int = 10,
     seeds: Iterable[str] = _SEEDS,
+    reading: str = "printed",
 ) -> List[Comparison]:
     """Each paper number a model of this project predicts (the Rust
     ``softskin-paper`` comparison, the same as ``softskin paper`` on the
@@ -298,14 +299,15 @@ def compare(
       (15)'s pressures on C1-C3, condition (14)'s admissible dE and
       worst-case corner (Fig. 6), and R1-R3's signed rotation and
       translation at 0.92 bar with the calibrated moduli (the paper gives
-      R2's only).
+      R2's only), under the shell model's ``reading`` of eqs. 9-10
+      (``"printed"``, the default, or ``"consistent"``: docs/wren.md).
     """
     chosen = [str(s) for s in seeds]
     unknown = [s for s in chosen if s not in _SEEDS]
     if unknown:
         raise ValueError(f"no comparison for seed(s) {unknown}; the seeds are {list(_SEEDS)}")
     wanted = None if presets is None else [str(p) for p in presets]
-    return [Comparison(**d) for d in paper_compare(chosen, wanted, steps)]
+    return [Comparison(**d) for d in paper_compare(chosen, wanted, steps, reading)]
 
 
 def table(rows: Optional[List[Comparison]] = None) -> str:

@@ -17,7 +17,10 @@ pub struct Args {
     /// Seed 000: pressure steps per actuator sweep (0 -> P_max).
     #[arg(long, default_value_t = 10)]
     pub steps: usize,
-    /// Print one JSON object (`rows`, `passed`, `missed`, `nothing_to_meet`) instead of the table.
+    /// Seed 002's reading of eqs. 9-10 (as `softskin wren --reading`).
+    #[command(flatten)]
+    pub reading: crate::wren::ReadingArg,
+    /// Print one JSON object (`reading`, `rows`, `passed`, `missed`, `nothing_to_meet`) instead of the table.
     #[arg(long)]
     pub json: bool,
 }
@@ -35,6 +38,7 @@ fn paper_error(e: PaperError) -> CliError {
 pub fn run(args: &Args) -> Result<String, CliError> {
     let mut options = CompareOptions {
         steps: args.steps,
+        reading: args.reading.reading,
         ..CompareOptions::default()
     };
     if !args.seeds.is_empty() {
@@ -60,6 +64,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let passed = rows.iter().filter(|r| r.passes == Some(true)).count();
     let missed = rows.iter().filter(|r| r.passes == Some(false)).count();
     let v = serde_json::json!({
+        "reading": args.reading.reading.name(),
         "rows": rows,
         "passed": passed,
         "missed": missed,

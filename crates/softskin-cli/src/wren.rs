@@ -1,7 +1,9 @@
 //! `softskin wren`: seed 002's rotary Wren actuator (`softskin-wren`).
 
 use crate::CliError;
-use softskin_wren::accuracy::{condition14, condition15, dxi, Inaccuracies, Sampling, Workspace};
+use softskin_wren::accuracy::{
+    condition14, condition15_on_ramp, dxi, Inaccuracies, Sampling, Workspace,
+};
 use softskin_wren::calibrate::{calibrate, errors, synthesize, CalibrationSettings, Measured};
 use softskin_wren::chamber::{theta0_from_degrees, Design, Materials, THETA0_DEG_RANGE};
 use softskin_wren::design::{search, SearchSettings, CALIBRATED};
@@ -311,29 +313,14 @@ fn run_identify(a: &IdentifyArgs) -> Result<String, CliError> {
     for (act, j) in cal.iter().zip(&jacs) {
         let one =
             identifiability(std::slice::from_ref(j), &scaling, a.threshold).map_err(wren_error)?;
-        let full = Actuator {
-            pressures: (1..=10).map(|k| k as f64 * 1e4).collect(),
-            ..act.clone()
-        };
-        let c15 = condition15(&full, &m, &dxi(75e6, 0.1), &Inaccuracies::default(), &s)
+        let c15 = condition15_on_ramp(act, &m, &dxi(75e6, 0.1), &Inaccuracies::default(), &s)
             .map_err(wren_error)?;
-        let row_min = |k: usize| {
-            let mut p = None;
-            for r in c15.rows.iter().rev() {
-                if r.noise[k] < r.signal[k] {
-                    p = Some(r.pressure / 1e5);
-                } else {
-                    break;
-                }
-            }
-            p
-        };
         per.push((
             act.name.clone(),
             one.observability_index_o1,
             c15.min_pressure.map(|p| p / 1e5),
-            row_min(0),
-            row_min(1),
+            c15.row_min_pressure(0).map(|p| p / 1e5),
+            c15.row_min_pressure(1).map(|p| p / 1e5),
         ));
     }
     let names: Vec<&str> = (0..6)

@@ -107,6 +107,11 @@ pub const TOLERANCES: &[(&str, f64, &str)] = &[
         5.0,
         "5 deg: the text's 'about 55 degrees', Fig. 5's 5-deg grid",
     ),
+    (
+        "translation_at_55deg",
+        0.5,
+        "0.5 mm: issue 17's reading of the text's 'close to zero' (Fig. 5's axis spans -4 to 4 mm)",
+    ),
     ("identifiable_parameters", 0.0, "exact"),
     (
         "condition15_min_pressure",

@@ -68,9 +68,9 @@ pub struct CompareOptions {
     pub presets: Option<Vec<String>>,
     /// Seed 000: pressure steps per actuator sweep (default 10, >= 1).
     pub steps: usize,
-    /// Seed 002: the shell model's settings (its reading of eqs. 9-10;
-    /// each row sets its own pressure).
-    pub wren: softskin_wren::shell::Settings,
+    /// Seed 002: the shell model's reading of eqs. 9-10 (default
+    /// `printed`, the one that reproduces the paper's reported results).
+    pub reading: softskin_wren::shell::Reading,
 }
 
 impl Default for CompareOptions {
@@ -79,7 +79,7 @@ impl Default for CompareOptions {
             seeds: Seed::ALL.to_vec(),
             presets: None,
             steps: 10,
-            wren: softskin_wren::shell::Settings::default(),
+            reading: softskin_wren::shell::Reading::default(),
         }
     }
 }
@@ -93,7 +93,7 @@ pub fn compare(options: &CompareOptions) -> Result<Vec<Comparison>, PaperError> 
         match seed {
             Seed::S000 => out.extend(seed000::rows(options.presets.as_deref(), options.steps)?),
             Seed::S001 => out.extend(seed001::rows()?),
-            Seed::S002 => out.extend(seed002::rows(&options.wren)?),
+            Seed::S002 => out.extend(seed002::rows(&options.reading.settings())?),
         }
     }
     Ok(out)

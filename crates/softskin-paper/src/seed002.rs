@@ -8,11 +8,13 @@
 use crate::comparison::{Comparison, Judge, Kind, Values};
 use crate::tables::{load, Table};
 use crate::PaperError;
-use softskin_wren::accuracy::{condition14, condition15, dxi, Inaccuracies, Sampling, Workspace};
+use softskin_wren::accuracy::{
+    condition14, condition15_on_ramp, dxi, Inaccuracies, Sampling, Workspace,
+};
 use softskin_wren::chamber::{theta0_from_degrees, Design, Materials};
 use softskin_wren::design::CALIBRATED;
 use softskin_wren::identify::{identifiability, Scaling, XI_NAMES};
-use softskin_wren::measure::{paper_calibration, xi_jacobian, Actuator};
+use softskin_wren::measure::{paper_calibration, xi_jacobian};
 use softskin_wren::shell::{simulate, Settings};
 use softskin_wren::WrenError;
 
@@ -67,14 +69,44 @@ fn fig5(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result<(
         u.push(run.final_u_z() * 1e3);
         phi.push(run.final_phi_z().to_degrees());
     }
-    out.push(Judge::default().row(Values {
-        quantity: "zero_translation_theta0",
-        case,
-        paper: s.value("pure_rotation_theta0")?,
-        model: zero_crossing(&thetas, &u),
-        units: "deg",
-        source: &s.src("pure_rotation_theta0")?,
-    })?);
+    out.push(
+        Judge::noted(
+            "at 1 bar; the zero moves with the pressure under the printed reading (docs/wren.md): \
+         the translation_at_55deg rows check the text's 'for any pressure'",
+        )
+        .row(Values {
+            quantity: "zero_translation_theta0",
+            case,
+            paper: s.value("pure_rotation_theta0")?,
+            model: zero_crossing(&thetas, &u),
+            units: "deg",
+            source: &s.src("pure_rotation_theta0")?,
+        })?,
+    );
+    // the text: "for theta0 about 55 degrees translation is close to zero
+    // for any pressure" (Fig. 5: 0.2 to 1 bar)
+    for k in 1..=5 {
+        let pressure = 0.2e5 * f64::from(k);
+        let case = format!("Table I, theta0 55 deg, {:.1} bar", pressure / 1e5);
+        let d = Design::table1(55f64.to_radians());
+        let at = Settings {
+            pressure,
+            ..*settings
+        };
+        let run = simulate(&d, &Materials::TABLE1, &at).map_err(wren(&case))?;
+        out.push(
+            Judge::noted("the paper's 'close to zero' as 0 mm, within the tolerance").row(
+                Values {
+                    quantity: "translation_at_55deg",
+                    case: &case,
+                    paper: 0.0,
+                    model: run.final_u_z() * 1e3,
+                    units: "mm",
+                    source: &s.src("pure_rotation_theta0")?,
+                },
+            )?,
+        );
+    }
     let case = "Table I, 1 bar, theta0 40-85 deg";
     out.push(
         Judge {
@@ -105,28 +137,6 @@ fn fig5(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result<(
         })?,
     );
     Ok(())
-}
-
-/// The lowest pressure (Pa) from which condition (15) holds at every
-/// higher pressure of 0.1, 0.2, ..., 1 bar for actuator `a` (`dE = 75 MPa`,
-/// `dnu = 0.1`, the paper's choice); `None` if it fails at 1 bar.
-pub fn condition15_min_pressure(
-    a: &Actuator,
-    materials: &Materials,
-    settings: &Settings,
-) -> Result<Option<f64>, WrenError> {
-    let ramp = Actuator {
-        pressures: (1..=10).map(|k| k as f64 * 1e4).collect(),
-        ..a.clone()
-    };
-    Ok(condition15(
-        &ramp,
-        materials,
-        &dxi(75e6, 0.1),
-        &Inaccuracies::default(),
-        settings,
-    )?
-    .min_pressure)
 }
 
 /// Section IV.B: the identifiable set on C1-C3 and condition (15).
@@ -165,7 +175,9 @@ fn identification(
         .iter()
         .zip(t3.strings("actuator")?.into_iter().zip(printed))
     {
-        let p = condition15_min_pressure(a, &m, settings).map_err(wren(name))?;
+        let p = condition15_on_ramp(a, &m, &dxi(75e6, 0.1), &Inaccuracies::default(), settings)
+            .map_err(wren(name))?
+            .min_pressure;
         let judge = match p {
             Some(_) => Judge::default(),
             None => Judge::noted("condition (15) never holds from 0 to 1 bar in the model"),

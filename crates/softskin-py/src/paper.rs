@@ -111,18 +111,24 @@ pub fn paper_judge<'py>(
 
 /// Each paper number a model of this project predicts, as a list of row
 /// dicts (`softskin_paper::compare`): `seeds` (`"000"`, `"001"`, `"002"`;
-/// default all), seed 000's `presets` (default all) and `steps` per sweep.
+/// default all), seed 000's `presets` (default all) and `steps` per sweep,
+/// seed 002's `reading` (`"printed"` or `"consistent"`).
 #[pyfunction]
-#[pyo3(signature = (seeds=None, presets=None, steps=10))]
+#[pyo3(signature = (seeds=None, presets=None, steps=10, reading="printed"))]
 pub fn paper_compare<'py>(
     py: Python<'py>,
     seeds: Option<Vec<String>>,
     presets: Option<Vec<String>>,
     steps: usize,
+    reading: &str,
 ) -> PyResult<Bound<'py, PyList>> {
+    let reading: softskin_wren::shell::Reading = reading
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("reading: {e}")))?;
     let mut options = CompareOptions {
         presets,
         steps,
+        reading,
         ..CompareOptions::default()
     };
     if let Some(s) = seeds {

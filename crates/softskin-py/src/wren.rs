@@ -7,7 +7,9 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use pyo3::types::PyList;
-use softskin_wren::accuracy::{condition14, condition15, dxi, Inaccuracies, Sampling, Workspace};
+use softskin_wren::accuracy::{
+    condition14, condition15_on_ramp, dxi, Inaccuracies, Sampling, Workspace,
+};
 use softskin_wren::calibrate::{calibrate, errors, synthesize, CalibrationSettings, Measured};
 use softskin_wren::chamber::{theta0_from_degrees, Design, Materials};
 use softskin_wren::design::{search, Goal, SearchSettings, CALIBRATED};
@@ -267,28 +269,13 @@ pub fn wren_identify<'py>(
         let mut per: Vec<PerActuator> = Vec::new();
         for (a, j) in cal.iter().zip(&jacs) {
             let one = identifiability(std::slice::from_ref(j), &sc, threshold)?;
-            let full = Actuator {
-                pressures: (1..=10).map(|k| k as f64 * 1e4).collect(),
-                ..a.clone()
-            };
-            let c = condition15(&full, &m, &dxi(de, dnu), &Inaccuracies::default(), &s)?;
-            let row_min = |k: usize| {
-                let mut p = None;
-                for r in c.rows.iter().rev() {
-                    if r.noise[k] < r.signal[k] {
-                        p = Some(r.pressure);
-                    } else {
-                        break;
-                    }
-                }
-                p
-            };
+            let c = condition15_on_ramp(a, &m, &dxi(de, dnu), &Inaccuracies::default(), &s)?;
             per.push((
                 a.name.clone(),
                 one.observability_index_o1,
                 c.min_pressure,
-                row_min(0),
-                row_min(1),
+                c.row_min_pressure(0),
+                c.row_min_pressure(1),
             ));
         }
         Ok((all, per))

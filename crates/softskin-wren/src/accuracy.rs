@@ -585,6 +585,51 @@ pub struct Condition15 {
     pub min_pressure: Option<f64>,
 }
 
+/// The pressures over which the identification checks condition (15) on
+/// a calibration actuator (section IV.B: 0.1 to 1 bar in the paper's
+/// 0.1-bar increments), Pa.
+pub fn condition15_ramp() -> Vec<f64> {
+    (1..=10).map(|k| f64::from(k) * 1e4).collect()
+}
+
+/// Condition (15) for `actuator`'s design over [`condition15_ramp`]
+/// (its own pressures ignored), for a given `dxi`.
+pub fn condition15_on_ramp(
+    actuator: &Actuator,
+    materials: &Materials,
+    dxi: &[f64; NXI],
+    inaccuracies: &Inaccuracies,
+    settings: &Settings,
+) -> Result<Condition15, WrenError> {
+    let ramp = Actuator {
+        pressures: condition15_ramp(),
+        ..actuator.clone()
+    };
+    condition15(&ramp, materials, dxi, inaccuracies, settings)
+}
+
+impl Condition15 {
+    /// The lowest pressure (Pa) from which row `k` alone (`0`: `u_z`,
+    /// `1`: `phi_z`) satisfies (15) at every higher pressure; `None` if it
+    /// fails at the highest (or `k > 1`).
+    pub fn row_min_pressure(&self, k: usize) -> Option<f64> {
+        if k > 1 {
+            return None;
+        }
+        let mut order: Vec<&Condition15Row> = self.rows.iter().collect();
+        order.sort_by(|a, b| a.pressure.total_cmp(&b.pressure));
+        let mut p = None;
+        for r in order.iter().rev() {
+            if r.noise[k] < r.signal[k] {
+                p = Some(r.pressure);
+            } else {
+                break;
+            }
+        }
+        p
+    }
+}
+
 /// Condition (15) for an actuator at its pressures, for a given `dxi`
 /// (e.g. [`dxi`]`(75e6, 0.1)`, the paper's choice).
 pub fn condition15(

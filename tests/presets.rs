@@ -3,60 +3,24 @@
 //! 0 -> P_max), and moves the tracked points of its top cap by an amount of
 //! the paper's order (seed 000: 49 to 78 mm of maximum travel).
 
-use softskin::core::kinematics::{rim_marker, top_point, PAPER_MARKERS};
 use softskin::core::mechanics::{solve, Settings};
-use softskin::core::State;
+use softskin::fit::travel::{max_travel as travel, paper_max_travel};
 
-/// Largest distance any of the eight rim markers travels over the sweep (m).
+/// Largest distance any of the eight rim markers travels over the sweep
+/// (m): seed 000 eq. 20's `l_max`, computed in one place
+/// (`softskin_fit::travel::max_travel`).
 fn max_travel(name: &str) -> f64 {
-    let seg = softskin::model::load(name)
-        .and_then(|f| f.to_segment())
-        .expect("preset");
-    let mem = seg.initial_memory();
-    let refs: Vec<[f64; 2]> = (0..PAPER_MARKERS)
-        .map(|i| rim_marker(&seg, i, PAPER_MARKERS))
-        .collect();
-    let rest = solve(
-        &seg,
-        &vec![0.0; seg.n_actuators()],
-        &mem,
-        None,
-        &Settings::default(),
-    )
-    .expect("rest");
-    let start: Vec<_> = refs
-        .iter()
-        .map(|r| top_point(&seg, &rest.state, *r))
-        .collect();
-    let mut best: f64 = 0.0;
-    for a in 0..seg.n_actuators() {
-        let mut warm: Option<State> = None;
-        for step in 0..=10 {
-            let mut p = vec![0.0; seg.n_actuators()];
-            p[a] = seg.max_pressure() * step as f64 / 10.0;
-            let e = solve(&seg, &p, &mem, warm.as_ref(), &Settings::default())
-                .expect("sweep converges");
-            warm = Some(e.state);
-            for (r, s) in refs.iter().zip(start.iter()) {
-                best = best.max((top_point(&seg, &e.state, *r) - s).norm());
-            }
-        }
-    }
-    best
+    let m = softskin::model::load(name).expect("preset");
+    travel(&m).expect("sweep converges")
 }
 
 #[test]
 fn every_preset_sweeps_and_moves_its_markers() {
-    // paper (seed 000 section 4.1.1 and Table 3's text): l_max per experiment
-    let paper = [
-        ("parallel-ecoflex0050", 0.078),
-        ("parallel-dragonskin10", 0.067),
-        ("parallel-smoothsil936", 0.049),
-        ("twisting-ecoflex0050", 0.074),
-        ("twisting-dragonskin10", 0.066),
-    ];
-    assert_eq!(softskin::model::preset_names().len(), paper.len());
-    for (name, l_max) in paper {
+    // paper (seed 000 sections 4.1.1 and 4.4): l_max per experiment, for
+    // the originals and their calibrated twins (docs/calibration.md)
+    assert_eq!(softskin::model::preset_names().len(), 10);
+    for name in softskin::model::preset_names() {
+        let l_max = paper_max_travel(name).expect("the paper's l_max");
         let t = max_travel(name);
         println!(
             "{name}: max travel {:.1} mm (paper {:.0} mm)",

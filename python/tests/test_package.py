@@ -21,6 +21,12 @@ def test_version_and_names():
         "parallel-smoothsil936",
         "twisting-ecoflex0050",
         "twisting-dragonskin10",
+        # their calibrated twins (issue 17, docs/calibration.md)
+        "parallel-ecoflex0050-calibrated",
+        "parallel-dragonskin10-calibrated",
+        "parallel-smoothsil936-calibrated",
+        "twisting-ecoflex0050-calibrated",
+        "twisting-dragonskin10-calibrated",
     }
     assert "[body]" in softskin.preset_source("twisting-dragonskin10")
 

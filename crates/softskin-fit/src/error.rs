@@ -38,6 +38,17 @@ pub enum FitError {
         /// The mechanics' message.
         message: String,
     },
+    /// A solve of the paper's sweep protocol (each actuator alone,
+    /// `0 -> P_max`) did not converge, so `l_max` has no value.
+    #[error("sweep: no equilibrium {} at {pressure} Pa: {message}", match actuator { Some(a) => format!("with actuator {} alone", a + 1), None => "at rest".to_string() })]
+    Sweep {
+        /// The 0-based actuator inflated (`None`: the rest state).
+        actuator: Option<usize>,
+        /// Its pressure (Pa).
+        pressure: f64,
+        /// The mechanics' message.
+        message: String,
+    },
     /// The optimiser failed outright (not a non-converged fit, which is
     /// reported in the fit's status).
     #[error("solver: {0}")]

@@ -3,7 +3,8 @@
 //! Offline fits of robotic-skin segment models (std): where a model and
 //! measured data disagree, which physical effect the model is missing, and
 //! how much of the gap adding it closes (issue 6), and fits of hyperelastic
-//! material laws to stress-stretch data (issue 8).
+//! material laws to stress-stretch data (issue 8), and the host moduli
+//! fitted to the paper's maximum travel (issue 17, [`travel`]).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -19,6 +20,7 @@ pub mod material_fit;
 pub mod params;
 pub mod predict;
 pub mod sensor_faults;
+pub mod travel;
 
 pub use calibrate::{
     calibrate, calibrate_with_faults, Calibration, CalibrationSettings, FitStatus, Fitted,
@@ -31,3 +33,6 @@ pub use factorial::{factorial, Combination, Factorial};
 pub use params::Param;
 pub use predict::{predict, Prediction};
 pub use sensor_faults::{FaultKind, FittedFault, SensorFault};
+pub use travel::{
+    fit_modulus_to_travel, max_travel, TravelFit, TravelFitSettings, TravelFitStatus,
+};

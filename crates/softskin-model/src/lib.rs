@@ -10,7 +10,8 @@
 //!   `paths[2].sensor.width: must be > 0, got 0`;
 //! - [`convert`]: model file <-> core [`Segment`](softskin_core::Segment);
 //! - [`io`]: text and files ([`load`], [`load_file`], [`ModelFile::save`]);
-//! - [`presets`]: the paper's five experiments, embedded.
+//! - [`presets`]: the paper's five experiments, embedded, and their
+//!   calibrated twins (`<name>-calibrated`, issue 17).
 //!
 //! ```
 //! let file = softskin_model::load("parallel-dragonskin10")?;
@@ -41,4 +42,7 @@ pub use file::{
     SensorFile,
 };
 pub use io::{load, load_file, Format};
-pub use presets::{preset, preset_list, preset_names, preset_source};
+pub use presets::{
+    calibrated_preset_names, original_preset_names, preset, preset_list, preset_names,
+    preset_source, CALIBRATED_SUFFIX,
+};

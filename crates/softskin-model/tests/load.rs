@@ -12,7 +12,8 @@ fn temp(name: &str) -> PathBuf {
 
 #[test]
 fn loads_every_preset_by_name() {
-    assert_eq!(preset_names().len(), 5);
+    // the paper's five experiments and their calibrated twins (issue 17)
+    assert_eq!(preset_names().len(), 10);
     for name in preset_names() {
         let m = load(name).unwrap();
         assert_eq!(&m.name, name);

@@ -8,14 +8,16 @@
 mod common;
 
 use softskin_core::Features;
-use softskin_model::{preset, preset_names, preset_source};
+use softskin_model::{original_preset_names, preset, preset_names, preset_source};
 
 #[test]
 fn presets_equal_the_core_test_segments() {
+    // the originals; their calibrated twins differ in the host modulus
+    // alone (src/presets.rs tests that)
     let code = common::all_presets(Features::ALL);
-    assert_eq!(code.len(), preset_names().len());
+    assert_eq!(code.len(), original_preset_names().len());
     for (name, seg) in code {
-        assert!(preset_names().contains(&name), "{name}");
+        assert!(original_preset_names().contains(&name), "{name}");
         let m = preset(name).unwrap();
         assert_eq!(m.name, name);
         assert_eq!(m.to_segment().unwrap(), seg, "{name}");
@@ -67,5 +69,12 @@ fn preset_files_cite_their_sources() {
             "Table 2"
         };
         assert!(text.contains(table), "{name}");
+        if name.ends_with(softskin_model::CALIBRATED_SUFFIX) {
+            assert!(text.contains("docs/calibration.md"), "{name}");
+            assert!(
+                text.contains("cargo run --release -p softskin-fit --example calibrate_travel"),
+                "{name}"
+            );
+        }
     }
 }

@@ -78,3 +78,40 @@ fn preset_files_cite_their_sources() {
         }
     }
 }
+
+/// Every preset's interface constants are seed 000's, actuator by
+/// actuator: Table 2 (parallel skin) or Table 3 (twisting skin), column
+/// C/G/F/I, from the shipped tables; the calibrated twins keep them.
+#[test]
+fn interface_constants_are_the_papers_tables_per_actuator() {
+    let table = |text: &str, material: &str| -> Vec<f64> {
+        text.lines()
+            .filter(|l| !l.starts_with('#'))
+            .skip(1)
+            .filter_map(|l| {
+                let c: Vec<&str> = l.split(',').collect();
+                (c[0] == material).then(|| c[5].trim().parse::<f64>().unwrap())
+            })
+            .collect()
+    };
+    let t2 = include_str!("../../../fixtures/paper/seed000_table2_interface_parallel.csv");
+    let t3 = include_str!("../../../fixtures/paper/seed000_table3_interface_twisting.csv");
+    for name in preset_names() {
+        let material = if name.contains("ecoflex0050") {
+            "EcoFlex 00-50"
+        } else if name.contains("dragonskin10") {
+            "Dragon Skin 10"
+        } else {
+            "Smooth-Sil 936"
+        };
+        let want = table(if name.starts_with("twisting") { t3 } else { t2 }, material);
+        let got: Vec<f64> = preset(name)
+            .unwrap()
+            .paths
+            .iter()
+            .map(|p| p.interface_stiffness.unwrap())
+            .collect();
+        assert_eq!(got.len(), 4, "{name}");
+        assert_eq!(got, want, "{name}");
+    }
+}

@@ -283,6 +283,21 @@ fn main() -> Result<(), FitError> {
         );
     }
 
+    println!("\n## l_max (mm) against the host modulus on Dragon Skin 10's skins\n");
+    let moduli = [216e3, 150e3, 90e3, 50e3, 32e3];
+    println!(
+        "| preset | {} |",
+        moduli.map(|e| format!("{:.0} kPa", e * 1e-3)).join(" | ")
+    );
+    println!("|---|---|---|---|---|---|");
+    for name in ["parallel-dragonskin10", "twisting-dragonskin10"] {
+        let mut cells = Vec::new();
+        for e in moduli {
+            cells.push(format!("{:.1}", max_travel(&with_modulus(name, e)?)? * 1e3));
+        }
+        println!("| {name} | {} |", cells.join(" | "));
+    }
+
     println!("\n## The shipped calibrated presets\n");
     println!("| preset | body.youngs_modulus (kPa) | l_max (mm) | paper (mm) |");
     println!("|---|---|---|---|");

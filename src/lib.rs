@@ -20,6 +20,7 @@
 pub use softskin_core as core;
 pub use softskin_fit as fit;
 pub use softskin_model as model;
+pub use softskin_paper as paper;
 pub use softskin_replay as replay;
 pub use softskin_spa as spa;
 pub use softskin_wren as wren;

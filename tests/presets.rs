@@ -4,7 +4,8 @@
 //! the paper's order (seed 000: 49 to 78 mm of maximum travel).
 
 use softskin::core::mechanics::{solve, Settings};
-use softskin::fit::travel::{max_travel as travel, paper_max_travel};
+use softskin::fit::travel::max_travel as travel;
+use softskin::paper::seed000::paper_max_travel;
 
 /// Largest distance any of the eight rim markers travels over the sweep
 /// (m): seed 000 eq. 20's `l_max`, computed in one place

@@ -155,7 +155,9 @@ def test_lookup_errors():
 
 def test_compare_seed000():
     rows = paper.compare(seeds=("000",))
-    assert [r.case for r in rows] == list(paper.load("seed000_max_travel")["preset"])
+    # each experiment's preset, then its calibrated twin (docs/calibration.md)
+    presets = list(paper.load("seed000_max_travel")["preset"])
+    assert [r.case for r in rows] == [c for p in presets for c in (p, p + "-calibrated")]
     for r in rows:
         assert r.quantity == "max_travel" and r.units == "mm"
         assert math.isclose(r.ratio, r.model / r.paper)
@@ -170,6 +172,11 @@ def test_compare_seed000():
         assert r.passes == (abs(r.difference) <= r.tolerance)
     by = {r.case: r.model for r in rows}
     assert by["parallel-ecoflex0050"] > by["parallel-dragonskin10"] > by["parallel-smoothsil936"]
+    # calibration brings each parallel skin nearer the paper, but no host
+    # modulus reaches it: l_max peaks at 38-40 mm (docs/calibration.md)
+    for p in ("parallel-ecoflex0050", "parallel-dragonskin10", "parallel-smoothsil936"):
+        cal = [r for r in rows if r.case == p + "-calibrated"][0]
+        assert by[p] - 1e-6 <= cal.model < 41.0 and cal.passes is False, cal
     one = paper.compare(["twisting-dragonskin10"], seeds=("000",))
     assert len(one) == 1 and one[0].model == by["twisting-dragonskin10"]
     with pytest.raises(ValueError, match="no paper number"):
@@ -205,17 +212,26 @@ def test_compare_covers_every_seed_with_a_verdict_per_row():
                                           "zero_translation_theta0", "rotation_0.92bar"}
 
 
-# The rows that meet the paper today (session 7): one that stops passing
-# fails this test; a row that starts passing is added here.
+# The rows that meet the paper today (session 8: the printed reading of seed
+# 002 is the default, the calibrated presets have their rows): one that stops
+# passing fails this test; a row that starts passing is added here.
 PASSING = {
     ("max_travel", "twisting-ecoflex0050"),
+    ("max_travel", "twisting-ecoflex0050-calibrated"),
+    ("translation_at_55deg", "Table I, theta0 55 deg, 0.2 bar"),
+    ("translation_at_55deg", "Table I, theta0 55 deg, 0.4 bar"),
+    ("translation_at_55deg", "Table I, theta0 55 deg, 0.6 bar"),
+    ("translation_at_55deg", "Table I, theta0 55 deg, 0.8 bar"),
+    ("translation_at_55deg", "Table I, theta0 55 deg, 1.0 bar"),
     ("identifiable_parameters", "C1-C3: E_tb, G_tb"),
-    ("fig6_zero_de_theta0", "phi_z row, dnu = 0.1"),
-    ("worst_corner_pressure", "theta0 85 deg"),
-    ("worst_corner_t0", "theta0 85 deg"),
-    ("worst_corner_t_vw", "theta0 85 deg"),
-    ("worst_corner_w_vw", "theta0 85 deg"),
+    ("fig6_zero_de_theta0", "u_z row, dnu = 0.1"),
+    ("worst_corner_pressure", "theta0 70 deg"),
+    ("worst_corner_t0", "theta0 70 deg"),
+    ("worst_corner_t_vw", "theta0 70 deg"),
+    ("worst_corner_w_vw", "theta0 70 deg"),
+    ("worst_corner_n", "theta0 70 deg"),
     ("rotation_0.92bar", "R2"),
+    ("translation_0.92bar", "R2"),
 }
 
 
@@ -228,7 +244,9 @@ def test_rows_that_passed_keep_passing():
 
 
 def test_misreadings_of_session_6_are_gone():
-    rows = {(r.quantity, r.case): r for r in paper.compare(seeds=("002",))}
+    # (the consistent reading, which has the negative dE, the condition that
+    # never holds and the shortening that session 6's table misread)
+    rows = {(r.quantity, r.case): r for r in paper.compare(seeds=("002",), reading="consistent")}
     # accuracy_modulus: -75.7 against 75 is a miss, not a ratio of -1
     acc = rows[("accuracy_modulus", "theta0 70-85 deg, dnu = 0.1")]
     assert acc.model < 0 and acc.passes is False and acc.difference < -100
@@ -271,28 +289,42 @@ def test_compare_seed002():
     # the identifiable set is the paper's
     ident = by[("identifiable_parameters", "C1-C3")]
     assert ident.case == "C1-C3: E_tb, G_tb" and ident.model == ident.paper == 2
-    # the worst-case corner is the paper's but for n (default reading: 24,
-    # not 10, at theta0 >= 70 deg; docs/wren.md)
-    for q in ("worst_corner_pressure", "worst_corner_t0", "worst_corner_t_vw", "worst_corner_w_vw"):
+    # the default (printed) reading: the worst-case corner is the paper's,
+    # n included, at theta0 = 70 deg (the consistent reading: n = 24 at 85)
+    for q in ("worst_corner_pressure", "worst_corner_t0", "worst_corner_t_vw", "worst_corner_w_vw",
+              "worst_corner_n"):
         (r,) = [x for x in rows if x.quantity == q]
-        assert r.model == pytest.approx(r.paper) and r.passes, r
-    (n,) = [x for x in rows if x.quantity == "worst_corner_n"]
+        assert r.model == pytest.approx(r.paper) and r.passes and r.case == "theta0 70 deg", r
+    consistent = paper.compare(seeds=("002",), reading="consistent")
+    (n,) = [x for x in consistent if x.quantity == "worst_corner_n"]
     assert n.model == 24 and n.paper == 10 and n.passes is False
-    # Fig. 5 (default, consistent reading): the zero translation at 42-45 deg
-    # (paper ~55: a miss), a few mm of shortening, rotations of tens of degrees
+    # Fig. 5: |u_z(55 deg)| within 0.5 mm of zero at every pressure (the
+    # text's "close to zero for any pressure"); the 1-bar zero is at 64 deg
+    # (it moves with the pressure: a miss at 1 bar); consistent: 42-45 deg
+    at55 = [x for x in rows if x.quantity == "translation_at_55deg"]
+    assert len(at55) == 5 and all(x.passes for x in at55)
     z = by[("zero_translation_theta0", "Table I, 1 bar")]
-    assert 40 < z.model < 48 and z.passes is False
+    assert 60 < z.model < 68 and z.passes is False
+    zc = [x for x in consistent if x.quantity == "zero_translation_theta0"][0]
+    assert 40 < zc.model < 48 and zc.passes is False
     neg = [x for x in rows if x.quantity == "fig5_most_negative_translation"][0]
-    assert -5 < neg.model < -2
+    assert -0.5 < neg.model < 0
     rot = [x for x in rows if x.quantity == "fig5_largest_rotation"][0]
     assert 10 < rot.model < 90
-    # Fig. 6: the rotation row's admissible dE crosses zero near the paper's 40 deg
-    assert 38 < by[("fig6_zero_de_theta0", "phi_z row, dnu = 0.1")].model < 45
-    # R1-R3 at 0.92 bar: rotations of the paper's order; at 70 deg, 20 deg
-    # above the calibrated zero translation, they shorten by ~1.3 mm (paper 0.33)
+    # Fig. 6: the translation row's admissible dE crosses zero near the paper's 40 deg
+    assert 38 < by[("fig6_zero_de_theta0", "u_z row, dnu = 0.1")].model < 45
+    # condition (15): C1, C2 from 0.7, 0.8 bar (paper 0.5, 0.5), C3 never (0.6)
+    c15 = {x.case: x for x in rows if x.quantity == "condition15_min_pressure"}
+    assert c15["C1"].model == pytest.approx(0.7) and c15["C2"].model == pytest.approx(0.8)
+    assert math.isnan(c15["C3"].model) and "never holds" in c15["C3"].note
+    # R1-R3 at 0.92 bar: rotations of the paper's order; R2's translation
+    # +0.16 mm (paper 0.33: within 0.3 mm)
     for name in ("R1", "R2", "R3"):
         assert 6.5 < abs(by[("rotation_0.92bar", name)].model) < 26
-        assert -2.0 < by[("translation_0.92bar", name)].model < -0.5
+        assert 0 < by[("translation_0.92bar", name)].model < 0.3
+    assert by[("translation_0.92bar", "R2")].passes is True
+    with pytest.raises(ValueError, match="reading"):
+        paper.compare(seeds=("002",), reading="nope")
     both = paper.compare(["parallel-dragonskin10"], seeds=("000", "002"))
     assert both[0].case == "parallel-dragonskin10" and len(both) == 1 + len(rows)
     with pytest.raises(ValueError, match="no comparison for seed"):

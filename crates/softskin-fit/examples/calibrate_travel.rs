@@ -9,9 +9,10 @@
 //! Run: `cargo run --release -p softskin-fit --example calibrate_travel`.
 
 use softskin_fit::params::Param;
-use softskin_fit::travel::{fit_modulus_to_travel, max_travel, paper_max_travel};
+use softskin_fit::travel::{fit_modulus_to_travel, max_travel};
 use softskin_fit::{FitError, TravelFit, TravelFitSettings};
 use softskin_model::ModelFile;
+use softskin_paper::seed000::paper_max_travel;
 
 /// Standard deviation assumed for the paper's l_max (m): it prints whole
 /// millimetres (rounding: +-0.5 mm, sd 0.29 mm); 1 mm also covers the

@@ -31,30 +31,6 @@ use softskin_model::ModelFile;
 /// test and `softskin.paper.max_travel` (default `steps=10`).
 pub const SWEEP_STEPS: usize = 10;
 
-/// The paper's `l_max` (m) of an experiment, by the name of the preset
-/// that models it (a calibrated twin models its original's experiment):
-/// seed 000 sections 4.1.1 and 4.4, from the shipped table
-/// `fixtures/paper/seed000_max_travel.csv` (78 / 67 / 49 mm parallel,
-/// 74 / 66 mm twisting). `None` for a name the table does not have.
-pub fn paper_max_travel(preset: &str) -> Option<f64> {
-    let name = preset
-        .strip_suffix(softskin_model::CALIBRATED_SUFFIX)
-        .unwrap_or(preset);
-    PAPER_MAX_TRAVEL
-        .lines()
-        .filter(|l| !l.starts_with('#'))
-        .skip(1)
-        .find_map(|l| {
-            let cols: Vec<&str> = l.split(',').map(str::trim).collect();
-            match cols.as_slice() {
-                [p, _, _, mm] if *p == name => mm.parse::<f64>().ok().map(|v| v * 1e-3),
-                _ => None,
-            }
-        })
-}
-
-const PAPER_MAX_TRAVEL: &str = include_str!("../../../fixtures/paper/seed000_max_travel.csv");
-
 /// The largest distance (m) any of the eight rim markers of the top cap
 /// travels from rest under the paper's sweep protocol ([`SWEEP_STEPS`]
 /// steps per actuator): seed 000 eq. 20's `l_max`.

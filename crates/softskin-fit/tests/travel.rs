@@ -5,11 +5,11 @@
 //! the fit's behaviour on reachable, unreachable and bad targets.
 
 use softskin_fit::travel::{
-    fit_modulus_to_travel, max_travel, max_travel_of, paper_max_travel, TravelFitSettings,
-    TravelFitStatus,
+    fit_modulus_to_travel, max_travel, max_travel_of, TravelFitSettings, TravelFitStatus,
 };
 use softskin_fit::{predict, Dataset, FitError, Noise, Param, Sample};
 use softskin_model::{calibrated_preset_names, load, original_preset_names, CALIBRATED_SUFFIX};
+use softskin_paper::seed000::paper_max_travel;
 
 fn l_max(name: &str) -> f64 {
     max_travel(&load(name).unwrap()).unwrap()

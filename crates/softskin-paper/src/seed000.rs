@@ -5,10 +5,12 @@
 use crate::comparison::{Comparison, Judge, Values};
 use crate::tables::load;
 use crate::PaperError;
+use softskin_fit::travel::max_travel_of;
 
 /// Seed 000's rows: `l_max` (mm) of each preset of
-/// `fixtures/paper/seed000_max_travel.csv` (or those in `presets`), each
-/// sweep in `steps` steps (10 % tolerance on the parallel skins, 15 % on
+/// `fixtures/paper/seed000_max_travel.csv` and of its calibrated twin
+/// (`<name>-calibrated`, docs/calibration.md), or of those in `presets`,
+/// each sweep in `steps` steps (10 % tolerance on the parallel skins, 15 % on
 /// the twisting ones).
 pub fn rows(presets: Option<&[String]>, steps: usize) -> Result<Vec<Comparison>, PaperError> {
     if steps < 1 {
@@ -19,51 +21,77 @@ pub fn rows(presets: Option<&[String]>, steps: usize) -> Result<Vec<Comparison>,
     }
     let t = load("seed000_max_travel")?;
     let names = t.strings("preset")?;
+    let suffix = softskin_model::CALIBRATED_SUFFIX;
+    let known = |w: &str| names.contains(&w.strip_suffix(suffix).unwrap_or(w));
     if let Some(wanted) = presets {
-        if let Some(unknown) = wanted.iter().find(|w| !names.contains(&w.as_str())) {
+        if let Some(unknown) = wanted.iter().find(|w| !known(w)) {
             return Err(PaperError::UnknownCase {
                 case: unknown.clone(),
-                known: names.join(", "),
+                known: format!("{} (each also with {suffix})", names.join(", ")),
             });
         }
     }
     let mut out = Vec::new();
     for (preset, value) in names.iter().zip(t.numbers("max_travel")?) {
-        if presets.is_some_and(|w| !w.iter().any(|p| p == preset)) {
-            continue;
-        }
         let twisting = preset.starts_with("twisting");
-        let model_mm = max_travel(preset, steps)? * 1e3;
-        out.push(
-            Judge {
-                tolerance: Some(if twisting { 0.15 } else { 0.10 }),
-                relative: true,
-                ..Judge::noted(
-                    "the presets' host moduli, masses and interface constants are not the \
-                     paper's (it does not print them); issue 17 calibrates them",
-                )
+        let source = t.source(if twisting {
+            "section 4.4"
+        } else {
+            "section 4.1.1"
+        });
+        let calibrated = format!("{preset}{}", softskin_model::CALIBRATED_SUFFIX);
+        for (case, note) in [
+            (
+                preset.to_string(),
+                "the preset's host modulus is a literature value; the paper does not print its \
+                 parameters",
+            ),
+            (
+                calibrated,
+                "the host modulus fitted to the parallel skin's l_max (docs/calibration.md): \
+                 the model's l_max peaks below the paper's on the parallel skins, the twisting \
+                 skins are the held-out check",
+            ),
+        ] {
+            if presets.is_some_and(|w| !w.contains(&case)) {
+                continue;
             }
-            .row(Values {
-                quantity: "max_travel",
-                case: preset,
-                paper: value,
-                model: model_mm,
-                units: "mm",
-                source: &t.source(if twisting {
-                    "section 4.4"
-                } else {
-                    "section 4.1.1"
-                }),
-            })?,
-        );
+            out.push(
+                Judge {
+                    tolerance: Some(if twisting { 0.15 } else { 0.10 }),
+                    relative: true,
+                    ..Judge::noted(note)
+                }
+                .row(Values {
+                    quantity: "max_travel",
+                    case: &case,
+                    paper: value,
+                    model: max_travel(&case, steps)? * 1e3,
+                    units: "mm",
+                    source: &source,
+                })?,
+            );
+        }
     }
     Ok(out)
 }
 
-/// TEMPORARY until the l_max computation has its one place.
+/// The paper's `l_max` (m) of an experiment, by the name of the preset
+/// that models it (a calibrated twin, `<name>-calibrated`, models its
+/// original's experiment): seed 000 sections 4.1.1 and 4.4, from the
+/// shipped `seed000_max_travel.csv` (78 / 67 / 49 mm parallel, 74 / 66 mm
+/// twisting). `None` for a name the table does not have.
+pub fn paper_max_travel(preset: &str) -> Option<f64> {
+    let name = preset
+        .strip_suffix(softskin_model::CALIBRATED_SUFFIX)
+        .unwrap_or(preset);
+    let t = load("seed000_max_travel").ok()?;
+    let names = t.strings("preset").ok()?;
+    let mm = t.numbers("max_travel").ok()?;
+    names.iter().position(|p| *p == name).map(|i| mm[i] * 1e-3)
+}
+
 fn max_travel(name: &str, steps: usize) -> Result<f64, PaperError> {
-    use softskin_core::kinematics::{rim_marker, top_point, PAPER_MARKERS};
-    use softskin_core::mechanics::{solve, Settings};
     let err = |reason: String| PaperError::Segment {
         case: name.to_string(),
         reason,
@@ -71,30 +99,5 @@ fn max_travel(name: &str, steps: usize) -> Result<f64, PaperError> {
     let seg = softskin_model::load(name)
         .and_then(|f| f.to_segment())
         .map_err(|e| err(e.to_string()))?;
-    let mem = seg.initial_memory();
-    let refs: Vec<[f64; 2]> = (0..PAPER_MARKERS)
-        .map(|i| rim_marker(&seg, i, PAPER_MARKERS))
-        .collect();
-    let n = seg.n_actuators();
-    let rest = solve(&seg, &vec![0.0; n], &mem, None, &Settings::default())
-        .map_err(|e| err(e.to_string()))?;
-    let start: Vec<_> = refs
-        .iter()
-        .map(|r| top_point(&seg, &rest.state, *r))
-        .collect();
-    let mut best: f64 = 0.0;
-    for a in 0..n {
-        let mut warm = None;
-        for step in 0..=steps {
-            let mut p = vec![0.0; n];
-            p[a] = seg.max_pressure() * step as f64 / steps as f64;
-            let e = solve(&seg, &p, &mem, warm.as_ref(), &Settings::default())
-                .map_err(|e| err(e.to_string()))?;
-            warm = Some(e.state);
-            for (r, s) in refs.iter().zip(&start) {
-                best = best.max((top_point(&seg, &e.state, *r) - s).norm());
-            }
-        }
-    }
-    Ok(best)
+    max_travel_of(&seg, steps).map_err(|e| err(e.to_string()))
 }

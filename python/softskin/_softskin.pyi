@@ -38,6 +38,7 @@ __all__ = [
     "paper_compare",
     "paper_files",
     "paper_judge",
+    "paper_max_travel",
     "paper_parse",
     "paper_source",
     "paper_table",
@@ -386,6 +387,7 @@ def paper_compare(
 ) -> List[Dict[str, Any]]: ...
 def paper_source(name: str, section: str) -> str: ...
 def paper_table(rows: List[Dict[str, Any]]) -> str: ...
+def paper_max_travel(model: Model, steps: int = 10) -> float: ...
 
 def closed_loop(
     model: Union[Model, _Path],

@@ -21,13 +21,13 @@ from __future__ import annotations
 from typing import Dict, Iterable, List, NamedTuple, Optional, Tuple, Union
 
 import numpy as np
-import numpy.typing as npt
 
 from ._softskin import (
     Model,
     paper_compare,
     paper_files,
     paper_judge,
+    paper_max_travel,
     paper_parse,
     paper_source,
     paper_table,
@@ -166,21 +166,14 @@ def quantities(name: str) -> Dict[str, float]:
     return {str(q): float(v) for q, v in zip(t[key], t["value"])}
 
 
-def max_travel(
-    model: Union[Model, str],
-    steps: int = 10,
-    points: Optional[npt.ArrayLike] = None,
-) -> float:
-    """The largest distance (m) any tracked point (default: the eight rim
-    markers) travels from its rest position under the paper's sweep
-    protocol: each actuator alone, ``0 -> P_max`` in ``steps`` steps, warm
-    started along the sweep (as the facade test ``tests/presets.rs``)."""
-    from . import sweep
-
+def max_travel(model: Union[Model, str], steps: int = 10) -> float:
+    """Seed 000 eq. 20's ``l_max`` (m): the largest distance any of the
+    eight rim markers travels from its rest position under the paper's
+    sweep protocol, each actuator alone ``0 -> P_max`` in ``steps`` steps,
+    warm started along the sweep (the Rust ``softskin_fit::travel``, as
+    ``softskin paper`` and the calibration use)."""
     m = Model.load(model) if isinstance(model, str) else model
-    return float(
-        max(sweep(m, a, steps=steps, points=points)["travel"].max() for a in range(m.n_actuators))
-    )
+    return float(paper_max_travel(m, steps))
 
 
 class Comparison(NamedTuple):

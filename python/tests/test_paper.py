@@ -275,7 +275,8 @@ def test_max_travel_is_the_sweep_protocol(model):
     best = 0.0
     for a in range(model.n_actuators):
         best = max(best, softskin.sweep(model, a)["travel"].max())
-    assert t == best
+    # the Rust sweep (softskin_fit::travel) against this one through the API
+    assert t == pytest.approx(best, rel=1e-9)
     assert paper.max_travel("parallel-dragonskin10") == t
 
 

@@ -23,9 +23,9 @@ fn model_error(e: ModelError) -> PyErr {
 
 /// A fit error: bad data, model or names are `ValueError`; a mechanics or
 /// solver failure is `softskin.ConvergenceError`.
-fn fit_error(e: FitError) -> PyErr {
+pub(crate) fn fit_error(e: FitError) -> PyErr {
     match e {
-        FitError::Mechanics { .. } | FitError::Solver(_) => {
+        FitError::Mechanics { .. } | FitError::Solver(_) | FitError::Sweep { .. } => {
             crate::errors::ConvergenceError::new_err(e.to_string())
         }
         _ => PyValueError::new_err(e.to_string()),

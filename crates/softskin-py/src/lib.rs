@@ -60,6 +60,7 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(paper::paper_compare, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_source, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_table, m)?)?;
+    m.add_function(wrap_pyfunction!(paper::paper_max_travel, m)?)?;
     m.add_class::<materials::HostMaterial>()?;
     m.add_function(wrap_pyfunction!(materials::material_preset, m)?)?;
     m.add_function(wrap_pyfunction!(materials::material_names, m)?)?;

@@ -3,6 +3,7 @@
 //! Python, the CLI (`softskin paper`) and Rust share one of each.
 
 use crate::errors::ConvergenceError;
+use crate::model::Model;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
@@ -185,4 +186,15 @@ fn row_of(d: &Bound<'_, PyDict>) -> PyResult<Comparison> {
 pub fn paper_table(rows: Vec<Bound<'_, PyDict>>) -> PyResult<String> {
     let rows = rows.iter().map(row_of).collect::<PyResult<Vec<_>>>()?;
     Ok(softskin_paper::text_table(&rows))
+}
+
+/// Seed 000 eq. 20's `l_max` (m) of `model` under the paper's sweep
+/// protocol (`softskin_fit::travel::max_travel_of`: each actuator alone,
+/// `0 -> P_max` in `steps` steps, the eight rim markers).
+#[pyfunction]
+#[pyo3(signature = (model, steps=10))]
+pub fn paper_max_travel(py: Python<'_>, model: PyRef<'_, Model>, steps: usize) -> PyResult<f64> {
+    let seg = model.seg;
+    py.detach(|| softskin_fit::travel::max_travel_of(&seg, steps))
+        .map_err(crate::fit::fit_error)
 }

@@ -5,9 +5,7 @@
 #   the release `softskin` binary is built, two small logs with lz4 and with
 #   uncompressed chunks (the fuzzer's mutations reach records inside those;
 #   a zstd chunk only tests the CRC);
-# - model_file: fixtures/presets/*.toml;
-# - input_decoder: hand-written messages of the four input schemas
-#   (docs/log-format.md), with the forms decode.rs handles and declines.
+# - model_file: fixtures/presets/*.toml.
 # Idempotent: files are named by content (sha1), so rerunning adds nothing.
 set -euo pipefail
 cd "$(dirname "$0")"
@@ -36,25 +34,6 @@ fi
 for f in "$ROOT"/fixtures/presets/*.toml; do
   add model_file "$f"
 done
-mkdir -p corpus/input_decoder
-i=0
-while IFS= read -r line; do
-  [ -n "$line" ] || continue
-  i=$((i + 1))
-  printf '%s' "$line" > "corpus/input_decoder/seed-$i"
-done <<'JSON'
-{"timestamp":{"sec":1,"nsec":500000000},"lengths":[0.0412,0.0408,0.0415,0.0411,0.0409,0.0413]}
-{"timestamp":{"sec":1,"nsec":0},"lengths":[0.04,null,0.041],"valid":[true,false,true]}
-{"lengths":[4.1e-2,4.08E-2,-0.0,1e0],"valid":null,"timestamp":{"nsec":7,"sec":4294967295}}
-{"timestamp":{"sec":2,"nsec":0},"pressures":[0,12500.5,25000,1e4]}
-{ "timestamp" : { "sec" : 3 , "nsec" : 1 } , "pressures" : [ ] , "extra" : {"a":[1,{"b":"\u00e9"}]} }
-{"timestamp":{"sec":0,"nsec":0},"frame_id":"world","reference":[[0.0,0.0],[0.01,1.5707963267948966]],"positions":[[0.001,0.002,0.12],null]}
-{"timestamp":{"sec":5,"nsec":5},"state":{"kx":1.5,"ky":-0.25,"lambda":1.01,"alpha_max":0.0}}
-{"timestamp":{"sec":5,"nsec":5},"state":{"kx":1.5,"ky":-0.25,"lambda":1.01,"alpha_max":0.0},"state":{"kx":0,"ky":0,"lambda":1,"alpha_max":0}}
-{"timestamp":[1,2],"pressures":[1]}
-{"timestamp":{"sec":1.0,"nsec":0},"pressures":[1e400]}
-{"timestamp":{"sec":1,"nsec":0},"frame_id":"w\"x","reference":[],"positions":[]}
-JSON
-for t in log_reader replay model_file input_decoder; do
+for t in log_reader replay model_file; do
   echo "corpus/$t: $(ls "corpus/$t" | wc -l) files"
 done

@@ -1,14 +1,22 @@
-//! The replay's message codecs alone (issue 18): the hand-written JSON
-//! encoder of the `softskin.*` outputs and the hand-written decoder of the
-//! inputs, each against serde_json on the same messages. The messages are
-//! those of a replay of a simulated 1 kHz spiral (Dragon Skin 10 parallel
-//! preset, 0.1 mm noise): per sample one `/softskin/state` and one
-//! `/softskin/predicted` written, one `/skin/sensors` and one
-//! `/skin/pressures` read. Run: `cargo bench -p softskin-replay --bench codec`.
+//! The replay's message codecs alone (issue 18), per message: serde_json
+//! encoding the `softskin.*` outputs and decoding the inputs, and the
+//! `foxglove` crate's protobuf encoding of the `foxglove.*` outputs. The
+//! messages are those of a replay of a simulated 1 kHz spiral (Dragon Skin
+//! 10 parallel preset, 0.1 mm noise): per sample one `/softskin/state`, one
+//! `/softskin/predicted` and one `/softskin/tip` written, one
+//! `/skin/sensors` and one `/skin/pressures` read (`/tf` and
+//! `/softskin/body` at 30 Hz of log time).
+//!
+//! Until issue 18 the `softskin.*` JSON had a hand-written encoder and the
+//! inputs a hand-written decoder; this bench measured them against
+//! serde_json (BENCHMARKS.md, session 8): together they saved ~1 us of a
+//! sample, under the 10 % end to end that would have kept them.
+//! Run: `cargo bench -p softskin-replay --bench codec`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use softskin_replay::reader::{Event, LogReader};
 use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::schema::fox;
 use softskin_replay::schema::*;
 use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
 use softskin_replay::Overwrite;
@@ -58,6 +66,29 @@ fn typed<T: serde::de::DeserializeOwned>(data: &[Vec<u8>]) -> Vec<T> {
         .collect()
 }
 
+/// The messages of `data` decoded as `T`, then encoded again, each timed.
+fn foxglove_encode<T: foxglove::Encode + foxglove::Decode>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    data: &[Vec<u8>],
+) {
+    let msgs: Vec<T> = data
+        .iter()
+        .map(|d| T::decode(&d[..]).expect("decodes"))
+        .collect();
+    let mut buf = Vec::with_capacity(4096);
+    g.throughput(Throughput::Elements(msgs.len() as u64));
+    g.bench_function(format!("encode/{name}/protobuf"), |b| {
+        b.iter(|| {
+            for m in &msgs {
+                buf.clear();
+                m.encode(&mut buf).expect("encodes");
+                black_box(&buf);
+            }
+        })
+    });
+}
+
 fn bench(c: &mut Criterion) {
     let m = messages();
     let estimates: Vec<EstimateMsg> = typed(&m[TOPIC_STATE]);
@@ -70,15 +101,6 @@ fn bench(c: &mut Criterion) {
         .measurement_time(std::time::Duration::from_secs(3));
     let mut buf = Vec::with_capacity(4096);
     g.throughput(Throughput::Elements(estimates.len() as u64));
-    g.bench_function("encode/softskin.Estimate/hand", |b| {
-        b.iter(|| {
-            for e in &estimates {
-                buf.clear();
-                e.encode_json(&mut buf);
-                black_box(&buf);
-            }
-        })
-    });
     g.bench_function("encode/softskin.Estimate/serde_json", |b| {
         b.iter(|| {
             for e in &estimates {
@@ -89,15 +111,6 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.throughput(Throughput::Elements(predictions.len() as u64));
-    g.bench_function("encode/softskin.Prediction/hand", |b| {
-        b.iter(|| {
-            for p in &predictions {
-                buf.clear();
-                p.encode_json(&mut buf);
-                black_box(&buf);
-            }
-        })
-    });
     g.bench_function("encode/softskin.Prediction/serde_json", |b| {
         b.iter(|| {
             for p in &predictions {
@@ -107,14 +120,10 @@ fn bench(c: &mut Criterion) {
             }
         })
     });
+    foxglove_encode::<fox::PoseInFrame>(&mut g, "foxglove.PoseInFrame", &m[TOPIC_TIP]);
+    foxglove_encode::<fox::FrameTransforms>(&mut g, "foxglove.FrameTransforms", &m[TOPIC_TF]);
+    foxglove_encode::<fox::SceneUpdate>(&mut g, "foxglove.SceneUpdate", &m[TOPIC_BODY]);
     g.throughput(Throughput::Elements(sensors.len() as u64));
-    g.bench_function("decode/softskin.SensorLengths/hand", |b| {
-        b.iter(|| {
-            for d in sensors {
-                black_box(softskin_replay::decode::sensors(d).expect("decodes"));
-            }
-        })
-    });
     g.bench_function("decode/softskin.SensorLengths/serde_json", |b| {
         b.iter(|| {
             for d in sensors {
@@ -123,13 +132,6 @@ fn bench(c: &mut Criterion) {
         })
     });
     g.throughput(Throughput::Elements(pressures.len() as u64));
-    g.bench_function("decode/softskin.Pressures/hand", |b| {
-        b.iter(|| {
-            for d in pressures {
-                black_box(softskin_replay::decode::pressures(d).expect("decodes"));
-            }
-        })
-    });
     g.bench_function("decode/softskin.Pressures/serde_json", |b| {
         b.iter(|| {
             for d in pressures {

@@ -1,16 +1,15 @@
 //! # softskin-replay
 //!
-//! MCAP logs of a skin-driven segment (`docs/log-format.md`): the JSON
-//! message [`schema`]s (Foxglove's `json` / `jsonschema` encodings; its
-//! `foxglove.PoseInFrame`, `foxglove.SceneUpdate`, `foxglove.FrameTransforms`
-//! and `foxglove.Log` for what Foxglove draws), a damage-tolerant streaming
+//! MCAP logs of a skin-driven segment (`docs/log-format.md`): the message
+//! [`schema`]s (the `softskin.*` messages as JSON through serde with JSON
+//! Schemas; Foxglove's `foxglove.PoseInFrame`, `foxglove.SceneUpdate`,
+//! `foxglove.FrameTransforms` and `foxglove.Log` for what Foxglove draws, as
+//! protobuf through the `foxglove` crate's types), a damage-tolerant streaming
 //! [`reader`], a [`writer`] that writes to a temporary file and renames at
 //! the end, [`simulate`] (logs from the model with a known truth) and
 //! [`replay`] (every sample through the estimator and the mechanics
 //! prediction, into a new MCAP file), with [`summary`]s of both, and
-//! [`read_log`]: a whole log as columns per topic ([`log`]). The replay
-//! parses its inputs through a hand-written fast path ([`decode`]) and falls
-//! back to serde_json for anything it declines.
+//! [`read_log`]: a whole log as columns per topic ([`log`]).
 //!
 //! SI units throughout: m, Pa, rad, 1/m; log times in ns.
 //!
@@ -35,7 +34,6 @@
 
 pub mod closed_loop;
 pub mod dataset;
-pub mod decode;
 pub mod error;
 pub mod estimator_calibration;
 pub mod log;

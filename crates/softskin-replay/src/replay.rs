@@ -281,8 +281,8 @@ fn model_from_options(name: &str) -> Result<ModelFile, ReplayError> {
 }
 
 /// `foxglove.Log` levels used by the replay.
-const LOG_WARNING: u8 = 3;
-const LOG_ERROR: u8 = 4;
+const LOG_WARNING: fox::log::Level = fox::log::Level::Warning;
+const LOG_ERROR: fox::log::Level = fox::log::Level::Error;
 
 /// How two models' skins differ in layout (number of paths, or where a path
 /// runs: its azimuth at the base and the top), `None` when they agree. A
@@ -374,18 +374,6 @@ fn json_error(data: &[u8], e: serde_json::Error) -> (DiagnosticKind, String) {
             DiagnosticKind::BadMessage,
             format!("not a valid message: {e}"),
         )
-    }
-}
-
-/// A payload through the fast path ([`crate::decode`]), or serde_json when
-/// that declines it: same value, and serde_json's error for bad input.
-fn parse<T: serde::de::DeserializeOwned>(
-    data: &[u8],
-    fast: fn(&[u8]) -> Option<T>,
-) -> Result<T, serde_json::Error> {
-    match fast(data) {
-        Some(v) => Ok(v),
-        None => serde_json::from_slice(data),
     }
 }
 
@@ -497,13 +485,13 @@ impl Run<'_> {
     }
 
     /// A `foxglove.Log` line on `/softskin/log` at log time `t` (ns).
-    fn log_line(&mut self, t: u64, level: u8, message: &str) {
-        let _ = self.w.write_json(
+    fn log_line(&mut self, t: u64, level: fox::log::Level, message: &str) {
+        let _ = self.w.write_foxglove(
             self.out.log,
             t,
-            &LogMsg {
-                timestamp: Time::from_ns(t),
-                level,
+            &fox::Log {
+                timestamp: Some(Time::from_ns(t).into()),
+                level: level as i32,
                 message: message.into(),
                 name: "softskin replay".into(),
                 file: String::new(),
@@ -703,7 +691,7 @@ impl Run<'_> {
                 self.sensors_msg(m, t)
             }
             Role::Pressures => {
-                match parse(&m.data, crate::decode::pressures) {
+                match serde_json::from_slice::<PressuresMsg>(&m.data) {
                     Ok(p) => {
                         if let Some(i) = p.pressures.iter().position(|x| !x.is_finite()) {
                             reject_other(
@@ -723,7 +711,7 @@ impl Run<'_> {
                 Ok(())
             }
             Role::Markers => {
-                match parse(&m.data, crate::decode::markers) {
+                match serde_json::from_slice::<MarkersMsg>(&m.data) {
                     Ok(mk) => {
                         let finite = mk.reference.iter().flatten().all(|x| x.is_finite())
                             && mk
@@ -760,7 +748,7 @@ impl Run<'_> {
                 Ok(())
             }
             Role::Truth => {
-                match parse(&m.data, crate::decode::truth) {
+                match serde_json::from_slice::<TruthMsg>(&m.data) {
                     Ok(q) => {
                         if let Some(k) = self.tick.as_mut() {
                             k.truth = Some(q.state.into());
@@ -778,7 +766,7 @@ impl Run<'_> {
     }
 
     fn sensors_msg(&mut self, m: RawMessage, t: u64) -> Result<(), ReplayError> {
-        let parsed = match parse(&m.data, crate::decode::sensors) {
+        let parsed = match serde_json::from_slice::<SensorsMsg>(&m.data) {
             Ok(s) => s,
             Err(e) => {
                 let (k, msg) = json_error(&m.data, e);
@@ -1067,10 +1055,10 @@ impl Run<'_> {
             },
             marker_error: err_e,
         };
-        self.w.write_encoded(self.out.state, t, &msg)?;
+        self.w.write_json(self.out.state, t, &msg)?;
         let pose = top_cap_pose(&seg, &e.state);
         if let (Some(q), Some(p)) = (&predicted, &pressures) {
-            self.w.write_encoded(
+            self.w.write_json(
                 self.out.predicted,
                 t,
                 &PredictionMsg {
@@ -1081,38 +1069,34 @@ impl Run<'_> {
                 },
             )?;
         }
-        self.w.write_encoded(
+        let tip = crate::schema::pose(&pose);
+        self.w.write_foxglove(
             self.out.tip,
             t,
-            &PoseInFrame {
-                timestamp: ts,
+            &fox::PoseInFrame {
+                timestamp: Some(ts.into()),
                 frame_id: FRAME_MOUNT.into(),
-                pose: Pose::from_isometry(&pose),
+                pose: Some(tip),
             },
         )?;
         // the 3-D view (transforms and scene) at the view rate
         if t >= self.next_body {
-            let mut transforms = vec![FrameTransform {
-                timestamp: ts,
+            let transform = |child: &str, p: fox::Pose| fox::FrameTransform {
+                timestamp: Some(ts.into()),
                 parent_frame_id: FRAME_MOUNT.into(),
-                child_frame_id: FRAME_TOP_CAP.into(),
-                translation: Pose::from_isometry(&pose).position,
-                rotation: Pose::from_isometry(&pose).orientation,
-            }];
+                child_frame_id: child.into(),
+                translation: p.position,
+                rotation: p.orientation,
+            };
+            let mut transforms = vec![transform(FRAME_TOP_CAP, tip)];
             if let Some(q) = &predicted {
-                let pp = Pose::from_isometry(&top_cap_pose(&seg, q));
-                transforms.push(FrameTransform {
-                    timestamp: ts,
-                    parent_frame_id: FRAME_MOUNT.into(),
-                    child_frame_id: FRAME_TOP_CAP_PREDICTED.into(),
-                    translation: pp.position,
-                    rotation: pp.orientation,
-                });
+                let pp = crate::schema::pose(&top_cap_pose(&seg, q));
+                transforms.push(transform(FRAME_TOP_CAP_PREDICTED, pp));
             }
             self.w
-                .write_encoded(self.out.tf, t, &FrameTransforms { transforms })?;
+                .write_foxglove(self.out.tf, t, &fox::FrameTransforms { transforms })?;
             let scene = scene(&seg, ts, &e.state, predicted.as_ref(), markers.as_ref());
-            self.w.write_encoded(self.out.body, t, &scene)?;
+            self.w.write_foxglove(self.out.body, t, &scene)?;
             self.next_body = if self.opts.body_rate > 0.0 {
                 t + (1e9 / self.opts.body_rate) as u64
             } else {
@@ -1131,86 +1115,112 @@ const BODY_POINTS: usize = 11;
 /// first order ([`softskin_core::mechanics::Equilibrium::extrapolate`]).
 const EXTRAPOLATION_RANGE: f64 = 0.1;
 
-fn line(points: Vec<Point3f>, color: Color, thickness: f64, kind: u8) -> LinePrimitive {
-    LinePrimitive {
-        kind,
-        pose: Pose::IDENTITY,
+fn line(
+    points: Vec<fox::Point3>,
+    color: fox::Color,
+    thickness: f64,
+    kind: fox::line_primitive::Type,
+) -> fox::LinePrimitive {
+    fox::LinePrimitive {
+        r#type: kind as i32,
+        pose: Some(identity_pose()),
         thickness,
         scale_invariant: false,
         points,
-        color,
+        color: Some(color),
         colors: Vec::new(),
         indices: Vec::new(),
     }
 }
 
-fn v3(p: Point3<f64>) -> Point3f {
-    Point3f {
-        x: p.x as f32,
-        y: p.y as f32,
-        z: p.z as f32,
-    }
-}
-
-fn body_lines(seg: &Segment, q: &State, center: Color, skin: Color) -> Vec<LinePrimitive> {
+fn body_lines(
+    seg: &Segment,
+    q: &State,
+    center: fox::Color,
+    skin: fox::Color,
+) -> Vec<fox::LinePrimitive> {
+    use fox::line_primitive::Type;
     let l = seg.body().length;
     let s_at = |i: usize| l * i as f64 / (BODY_POINTS - 1) as f64;
     let np = seg.n_paths();
     let mut lines = Vec::with_capacity(1 + np + 1);
     let mut center_pts = Vec::with_capacity(BODY_POINTS);
-    let mut skin_pts: [Vec<Point3f>; MAX_PATHS] = Default::default();
+    let mut skin_pts: [Vec<fox::Point3>; MAX_PATHS] = Default::default();
     // one frame per station, shared by the centerline and every path: the
     // points of `body_point` (eq. 19) without building the frame 1 + n times
     for i in 0..BODY_POINTS {
         let s = s_at(i);
         let frame = body_frame(seg, q, s);
-        center_pts.push(v3(frame * Point3::origin()));
+        center_pts.push(point3(&(frame * Point3::origin())));
         for (p, pts) in seg.paths().zip(skin_pts.iter_mut()) {
             let a = p.azimuth(s);
             let (sn, cs) = a.sin_cos();
-            pts.push(v3(frame * Point3::new(p.radius * cs, p.radius * sn, 0.0)));
+            pts.push(point3(
+                &(frame * Point3::new(p.radius * cs, p.radius * sn, 0.0)),
+            ));
         }
     }
-    lines.push(line(center_pts, center, 0.002, 0));
+    lines.push(line(center_pts, center, 0.002, Type::LineStrip));
     for pts in skin_pts.into_iter().take(np) {
-        lines.push(line(pts, skin, 0.001, 0));
+        lines.push(line(pts, skin, 0.001, Type::LineStrip));
     }
     // the top cap's rim
     let pose = top_cap_pose(seg, q);
     let r = seg.body().radius;
-    let rim: Vec<Point3f> = (0..16)
+    let rim: Vec<fox::Point3> = (0..16)
         .map(|i| {
             let a = 2.0 * std::f64::consts::PI * i as f64 / 16.0;
-            v3(pose * Point3::new(r * a.cos(), r * a.sin(), 0.0))
+            point3(&(pose * Point3::new(r * a.cos(), r * a.sin(), 0.0)))
         })
         .collect();
-    lines.push(line(rim, center, 0.001, 1));
+    lines.push(line(rim, center, 0.001, Type::LineLoop));
     lines
 }
 
 fn entity(
     ts: Time,
     id: &str,
-    lines: Vec<LinePrimitive>,
-    spheres: Vec<SpherePrimitive>,
-) -> SceneEntity {
-    SceneEntity {
-        timestamp: ts,
+    lines: Vec<fox::LinePrimitive>,
+    spheres: Vec<fox::SpherePrimitive>,
+) -> fox::SceneEntity {
+    fox::SceneEntity {
+        timestamp: Some(ts.into()),
         frame_id: FRAME_MOUNT.into(),
         id: id.into(),
-        lifetime: Duration::default(),
+        // zero: until replaced
+        lifetime: Some(fox::Duration::default()),
         frame_locked: false,
-        metadata: Vec::new(),
-        arrows: Vec::new(),
-        cubes: Vec::new(),
         spheres,
-        cylinders: Vec::new(),
         lines,
-        triangles: Vec::new(),
-        texts: Vec::new(),
-        models: Vec::new(),
+        ..Default::default()
     }
 }
+
+/// The scene's colours (RGBA, each in [0, 1]).
+const BLUE: fox::Color = fox::Color {
+    r: 0.1,
+    g: 0.4,
+    b: 0.9,
+    a: 1.0,
+};
+const ORANGE: fox::Color = fox::Color {
+    r: 0.95,
+    g: 0.55,
+    b: 0.1,
+    a: 1.0,
+};
+const GREY: fox::Color = fox::Color {
+    r: 0.6,
+    g: 0.6,
+    b: 0.6,
+    a: 0.6,
+};
+const GREEN: fox::Color = fox::Color {
+    r: 0.1,
+    g: 0.8,
+    b: 0.2,
+    a: 1.0,
+};
 
 fn scene(
     seg: &Segment,
@@ -1218,42 +1228,18 @@ fn scene(
     q: &State,
     pred: Option<&State>,
     markers: Option<&MarkersMsg>,
-) -> SceneUpdate {
-    let blue = Color {
-        r: 0.1,
-        g: 0.4,
-        b: 0.9,
-        a: 1.0,
-    };
-    let orange = Color {
-        r: 0.95,
-        g: 0.55,
-        b: 0.1,
-        a: 1.0,
-    };
-    let grey = Color {
-        r: 0.6,
-        g: 0.6,
-        b: 0.6,
-        a: 0.6,
-    };
-    let green = Color {
-        r: 0.1,
-        g: 0.8,
-        b: 0.2,
-        a: 1.0,
-    };
+) -> fox::SceneUpdate {
     let mut entities = vec![entity(
         ts,
         "estimate",
-        body_lines(seg, q, blue, orange),
+        body_lines(seg, q, BLUE, ORANGE),
         Vec::new(),
     )];
     if let Some(p) = pred {
         entities.push(entity(
             ts,
             "predicted",
-            body_lines(seg, p, grey, grey),
+            body_lines(seg, p, GREY, GREY),
             Vec::new(),
         ));
     }
@@ -1262,26 +1248,26 @@ fn scene(
             .positions
             .iter()
             .flatten()
-            .map(|p| SpherePrimitive {
-                pose: Pose {
-                    position: Vec3 {
+            .map(|p| fox::SpherePrimitive {
+                pose: Some(fox::Pose {
+                    position: Some(fox::Vector3 {
                         x: p[0],
                         y: p[1],
                         z: p[2],
-                    },
-                    ..Pose::IDENTITY
-                },
-                size: Vec3 {
+                    }),
+                    orientation: Some(IDENTITY_ROTATION),
+                }),
+                size: Some(fox::Vector3 {
                     x: 0.003,
                     y: 0.003,
                     z: 0.003,
-                },
-                color: green,
+                }),
+                color: Some(GREEN),
             })
             .collect();
         entities.push(entity(ts, "tracked", Vec::new(), spheres));
     }
-    SceneUpdate {
+    fox::SceneUpdate {
         deletions: Vec::new(),
         entities,
     }
@@ -1371,10 +1357,10 @@ pub fn replay(
     let out = Outputs {
         state: w.channel(TOPIC_STATE, SCHEMA_ESTIMATE)?,
         predicted: w.channel(TOPIC_PREDICTED, SCHEMA_PREDICTION)?,
-        tip: w.channel(TOPIC_TIP, SCHEMA_POSE_IN_FRAME)?,
-        body: w.channel(TOPIC_BODY, SCHEMA_SCENE_UPDATE)?,
-        tf: w.channel(TOPIC_TF, SCHEMA_FRAME_TRANSFORMS)?,
-        log: w.channel(TOPIC_LOG, SCHEMA_LOG)?,
+        tip: w.foxglove_channel::<fox::PoseInFrame>(TOPIC_TIP)?,
+        body: w.foxglove_channel::<fox::SceneUpdate>(TOPIC_BODY)?,
+        tf: w.foxglove_channel::<fox::FrameTransforms>(TOPIC_TF)?,
+        log: w.foxglove_channel::<fox::Log>(TOPIC_LOG)?,
     };
     let mut run = Run {
         opts,
@@ -1425,7 +1411,7 @@ pub fn replay(
             },
         };
         events += 1;
-        if events % 1024 == 0 {
+        if events.is_multiple_of(1024) {
             on_progress(reader.offset());
         }
         match ev {
@@ -1544,27 +1530,28 @@ mod tests {
     use super::*;
     use softskin_core::kinematics::body_point;
 
+    /// The scene's point is eq. 19's to 1e-12 m (the frame is built once
+    /// per station, not once per point).
+    fn close(a: &fox::Point3, b: &Point3<f64>) {
+        let d = ((a.x - b.x).powi(2) + (a.y - b.y).powi(2) + (a.z - b.z).powi(2)).sqrt();
+        assert!(d < 1e-12, "{a:?} vs {b}");
+    }
+
     #[test]
     fn body_lines_are_the_points_of_eq_19() {
         let model = softskin_model::load("twisting-dragonskin10").unwrap();
         let seg = model.to_segment().unwrap();
         let q = State::new(7.0, -3.0, 0.97, 0.4);
-        let c = Color {
-            r: 0.0,
-            g: 0.0,
-            b: 0.0,
-            a: 1.0,
-        };
-        let lines = body_lines(&seg, &q, c, c);
+        let lines = body_lines(&seg, &q, BLUE, BLUE);
         assert_eq!(lines.len(), seg.n_paths() + 2);
         let l = seg.body().length;
         for i in 0..BODY_POINTS {
             let s = l * i as f64 / (BODY_POINTS - 1) as f64;
-            assert_eq!(lines[0].points[i], v3(body_point(&seg, &q, s, [0.0, 0.0])));
+            close(&lines[0].points[i], &body_point(&seg, &q, s, [0.0, 0.0]));
             for (k, p) in seg.paths().enumerate() {
                 let a = p.azimuth(s);
                 let xy = [p.radius * a.cos(), p.radius * a.sin()];
-                assert_eq!(lines[1 + k].points[i], v3(body_point(&seg, &q, s, xy)));
+                close(&lines[1 + k].points[i], &body_point(&seg, &q, s, xy));
             }
         }
     }

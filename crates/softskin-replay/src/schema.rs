@@ -1,8 +1,13 @@
-//! The log format: topics, schema names, the JSON messages and their JSON
-//! Schemas (`docs/log-format.md`).
+//! The log format: topics, schema names, the `softskin.*` JSON messages
+//! and their JSON Schemas, and the `foxglove.*` outputs (`docs/log-format.md`).
 //!
-//! Every message is JSON (MCAP message encoding `json`) with a JSON Schema
-//! (schema encoding `jsonschema`). Lengths and positions are in m, pressures
+//! The `softskin.*` messages (inputs, estimates, predictions) are JSON
+//! (MCAP message encoding `json`) through serde with a JSON Schema (schema
+//! encoding `jsonschema`, [`json_schema`]; a test holds each to its type's
+//! serde output). The `foxglove.*` outputs (`foxglove.PoseInFrame`,
+//! `foxglove.SceneUpdate`, `foxglove.FrameTransforms`, `foxglove.Log`) are
+//! the `foxglove` crate's protobuf types ([`fox`]), written with the
+//! crate's schemas (`protobuf`, a `FileDescriptorSet`). Lengths and positions are in m, pressures
 //! in Pa (gauge), angles in rad, curvatures in 1/m, times in ns (MCAP log
 //! time) or `{sec, nsec}` (the `timestamp` fields, Foxglove's `time`).
 //! Positions are in frame 0 (`softskin/mount`: the bottom face of the lower
@@ -231,624 +236,74 @@ pub struct PredictionMsg {
     pub marker_error: Option<f64>,
 }
 
-/// Foxglove `Vector3` / `Point3`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Vec3 {
-    /// m
-    pub x: f64,
-    /// m
-    pub y: f64,
-    /// m
-    pub z: f64,
-}
+/// Foxglove's message types (the `foxglove` crate's protobuf types, whose
+/// schemas and encoding the writer takes from the crate).
+pub use foxglove::messages as fox;
 
-/// Foxglove `Point3` for drawing: single precision (0.02 um at 0.15 m) keeps
-/// the scene updates short.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Point3f {
-    /// m
-    pub x: f32,
-    /// m
-    pub y: f32,
-    /// m
-    pub z: f32,
-}
-
-/// Foxglove `Quaternion`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Quat {
-    /// x
-    pub x: f64,
-    /// y
-    pub y: f64,
-    /// z
-    pub z: f64,
-    /// w
-    pub w: f64,
-}
-
-/// Foxglove `Pose`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Pose {
-    /// m
-    pub position: Vec3,
-    /// unit quaternion
-    pub orientation: Quat,
-}
-
-impl Pose {
-    /// The identity pose.
-    pub const IDENTITY: Pose = Pose {
-        position: Vec3 {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-        },
-        orientation: Quat {
-            x: 0.0,
-            y: 0.0,
-            z: 0.0,
-            w: 1.0,
-        },
-    };
-    /// From an isometry of nalgebra.
-    pub fn from_isometry(iso: &nalgebra::Isometry3<f64>) -> Self {
-        let t = iso.translation.vector;
-        let r = iso.rotation;
-        Pose {
-            position: Vec3 {
-                x: t.x,
-                y: t.y,
-                z: t.z,
-            },
-            orientation: Quat {
-                x: r.i,
-                y: r.j,
-                z: r.k,
-                w: r.w,
-            },
-        }
+impl From<Time> for fox::Timestamp {
+    fn from(t: Time) -> Self {
+        // `Time::nsec < 1e9` always (`from_ns`); a larger one saturates
+        fox::Timestamp::new_checked(t.sec, t.nsec).unwrap_or(fox::Timestamp::MAX)
     }
 }
 
-/// `foxglove.PoseInFrame`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct PoseInFrame {
-    /// Time of the pose.
-    pub timestamp: Time,
-    /// Frame of the pose.
-    pub frame_id: String,
-    /// The pose.
-    pub pose: Pose,
-}
+/// The identity orientation.
+pub const IDENTITY_ROTATION: fox::Quaternion = fox::Quaternion {
+    x: 0.0,
+    y: 0.0,
+    z: 0.0,
+    w: 1.0,
+};
 
-/// `foxglove.FrameTransform`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FrameTransform {
-    /// Time of the transform.
-    pub timestamp: Time,
-    /// Parent frame.
-    pub parent_frame_id: String,
-    /// Child frame.
-    pub child_frame_id: String,
-    /// Child origin in the parent (m).
-    pub translation: Vec3,
-    /// Child orientation in the parent.
-    pub rotation: Quat,
-}
-
-/// `foxglove.FrameTransforms`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct FrameTransforms {
-    /// The transforms.
-    pub transforms: Vec<FrameTransform>,
-}
-
-/// Foxglove `Color` (each in `[0, 1]`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Color {
-    /// red
-    pub r: f64,
-    /// green
-    pub g: f64,
-    /// blue
-    pub b: f64,
-    /// alpha
-    pub a: f64,
-}
-
-/// Foxglove `duration`.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
-pub struct Duration {
-    /// s
-    pub sec: i32,
-    /// ns
-    pub nsec: u32,
-}
-
-/// `foxglove.LinePrimitive`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LinePrimitive {
-    /// 0 `LINE_STRIP`, 1 `LINE_LOOP`, 2 `LINE_LIST`.
-    #[serde(rename = "type")]
-    pub kind: u8,
-    /// Origin of the points.
-    pub pose: Pose,
-    /// Line thickness (m unless `scale_invariant`, then px).
-    pub thickness: f64,
-    /// Thickness in screen pixels.
-    pub scale_invariant: bool,
-    /// The points.
-    pub points: Vec<Point3f>,
-    /// Colour of the whole line.
-    pub color: Color,
-    /// Per-point colours (empty: `color`).
-    pub colors: Vec<Color>,
-    /// Indices into `points` (empty: all in order).
-    pub indices: Vec<u32>,
-}
-
-/// `foxglove.SpherePrimitive`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SpherePrimitive {
-    /// Centre.
-    pub pose: Pose,
-    /// Diameters (m).
-    pub size: Vec3,
-    /// Colour.
-    pub color: Color,
-}
-
-/// `foxglove.KeyValuePair`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct KeyValuePair {
-    /// Key.
-    pub key: String,
-    /// Value.
-    pub value: String,
-}
-
-/// `foxglove.SceneEntity` (the primitive kinds this crate does not draw stay empty).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SceneEntity {
-    /// Time of the entity.
-    pub timestamp: Time,
-    /// Frame of reference.
-    pub frame_id: String,
-    /// Replaces a prior entity of the same id.
-    pub id: String,
-    /// Zero: until replaced.
-    pub lifetime: Duration,
-    /// Follow `frame_id`.
-    pub frame_locked: bool,
-    /// Key-value metadata.
-    pub metadata: Vec<KeyValuePair>,
-    /// Arrows (unused).
-    pub arrows: Vec<serde_json::Value>,
-    /// Cubes (unused).
-    pub cubes: Vec<serde_json::Value>,
-    /// Spheres: tracked points.
-    pub spheres: Vec<SpherePrimitive>,
-    /// Cylinders (unused).
-    pub cylinders: Vec<serde_json::Value>,
-    /// Lines: the centerline and the skin paths.
-    pub lines: Vec<LinePrimitive>,
-    /// Triangles (unused).
-    pub triangles: Vec<serde_json::Value>,
-    /// Texts (unused).
-    pub texts: Vec<serde_json::Value>,
-    /// Models (unused).
-    pub models: Vec<serde_json::Value>,
-}
-
-/// `foxglove.SceneUpdate`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SceneUpdate {
-    /// Deletions (unused).
-    pub deletions: Vec<serde_json::Value>,
-    /// Entities.
-    pub entities: Vec<SceneEntity>,
-}
-
-/// `foxglove.Log`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct LogMsg {
-    /// Time of the record the line is about.
-    pub timestamp: Time,
-    /// 1 debug, 2 info, 3 warning, 4 error, 5 fatal.
-    pub level: u8,
-    /// The message.
-    pub message: String,
-    /// Process or node name.
-    pub name: String,
-    /// Source file.
-    pub file: String,
-    /// Source line.
-    pub line: u32,
-}
-
-/// JSON encoding written by hand for the replay's output messages: the same
-/// bytes as `serde_json::to_writer` of the derived `Serialize` (same key
-/// order, numbers by serde_json's own formatter, non-finite numbers as
-/// `null`), without its per-field machinery. A replay writes several such
-/// messages per sample; the tests check the bytes against serde_json.
-pub trait EncodeJson {
-    /// Appends the message's JSON to `out`.
-    fn encode_json(&self, out: &mut Vec<u8>);
-}
-
-/// The pieces of [`EncodeJson`].
-pub mod json {
-    use serde_json::ser::{CompactFormatter, Formatter};
-
-    /// Raw bytes (keys and punctuation).
-    #[inline]
-    pub fn raw(out: &mut Vec<u8>, s: &str) {
-        out.extend_from_slice(s.as_bytes());
-    }
-    /// A number as serde_json writes an `f64` (`null` when not finite).
-    #[inline]
-    pub fn f64(out: &mut Vec<u8>, v: f64) {
-        if v.is_finite() {
-            // writing into a Vec cannot fail
-            let _ = CompactFormatter.write_f64(out, v);
-        } else {
-            raw(out, "null");
-        }
-    }
-    /// A number as serde_json writes an `f32` (`null` when not finite).
-    #[inline]
-    pub fn f32(out: &mut Vec<u8>, v: f32) {
-        if v.is_finite() {
-            let _ = CompactFormatter.write_f32(out, v);
-        } else {
-            raw(out, "null");
-        }
-    }
-    /// An `Option<f64>`.
-    #[inline]
-    pub fn opt_f64(out: &mut Vec<u8>, v: Option<f64>) {
-        match v {
-            Some(v) => f64(out, v),
-            None => raw(out, "null"),
-        }
-    }
-    /// An unsigned integer.
-    #[inline]
-    pub fn uint(out: &mut Vec<u8>, v: u64) {
-        let _ = CompactFormatter.write_u64(out, v);
-    }
-    /// A signed integer.
-    #[inline]
-    pub fn int(out: &mut Vec<u8>, v: i64) {
-        let _ = CompactFormatter.write_i64(out, v);
-    }
-    /// A boolean.
-    #[inline]
-    pub fn boolean(out: &mut Vec<u8>, v: bool) {
-        raw(out, if v { "true" } else { "false" });
-    }
-    /// A string, escaped as serde_json escapes it.
-    #[inline]
-    pub fn string(out: &mut Vec<u8>, s: &str) {
-        if s.bytes().all(|b| b >= 0x20 && b != b'"' && b != b'\\') {
-            out.push(b'"');
-            raw(out, s);
-            out.push(b'"');
-        } else {
-            let _ = serde_json::to_writer(&mut *out, s);
-        }
-    }
-    /// A JSON array of the items, each written by `f`.
-    #[inline]
-    pub fn array<T>(out: &mut Vec<u8>, items: &[T], mut f: impl FnMut(&mut Vec<u8>, &T)) {
-        out.push(b'[');
-        for (i, x) in items.iter().enumerate() {
-            if i > 0 {
-                out.push(b',');
-            }
-            f(out, x);
-        }
-        out.push(b']');
-    }
-    /// Any serialisable value through serde_json (rare fields).
-    pub fn serde<T: serde::Serialize + ?Sized>(out: &mut Vec<u8>, v: &T) {
-        let _ = serde_json::to_writer(&mut *out, v);
+/// A point as Foxglove's `Vector3` (m).
+pub fn vector3(p: &nalgebra::Point3<f64>) -> fox::Vector3 {
+    fox::Vector3 {
+        x: p.x,
+        y: p.y,
+        z: p.z,
     }
 }
 
-impl EncodeJson for Time {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"sec\":");
-        json::uint(out, self.sec as u64);
-        json::raw(out, ",\"nsec\":");
-        json::uint(out, self.nsec as u64);
-        out.push(b'}');
+/// A point as Foxglove's `Point3` (m).
+pub fn point3(p: &nalgebra::Point3<f64>) -> fox::Point3 {
+    fox::Point3 {
+        x: p.x,
+        y: p.y,
+        z: p.z,
     }
 }
 
-impl EncodeJson for Duration {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"sec\":");
-        json::int(out, self.sec as i64);
-        json::raw(out, ",\"nsec\":");
-        json::uint(out, self.nsec as u64);
-        out.push(b'}');
+/// An isometry of nalgebra as Foxglove's `Pose` (m; unit quaternion).
+pub fn pose(iso: &nalgebra::Isometry3<f64>) -> fox::Pose {
+    let (t, r) = (iso.translation.vector, iso.rotation);
+    fox::Pose {
+        position: Some(fox::Vector3 {
+            x: t.x,
+            y: t.y,
+            z: t.z,
+        }),
+        orientation: Some(fox::Quaternion {
+            x: r.i,
+            y: r.j,
+            z: r.k,
+            w: r.w,
+        }),
     }
 }
 
-impl EncodeJson for StateMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"kx\":");
-        json::f64(out, self.kx);
-        json::raw(out, ",\"ky\":");
-        json::f64(out, self.ky);
-        json::raw(out, ",\"lambda\":");
-        json::f64(out, self.lambda);
-        json::raw(out, ",\"alpha_max\":");
-        json::f64(out, self.alpha_max);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for Vec3 {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"x\":");
-        json::f64(out, self.x);
-        json::raw(out, ",\"y\":");
-        json::f64(out, self.y);
-        json::raw(out, ",\"z\":");
-        json::f64(out, self.z);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for Point3f {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"x\":");
-        json::f32(out, self.x);
-        json::raw(out, ",\"y\":");
-        json::f32(out, self.y);
-        json::raw(out, ",\"z\":");
-        json::f32(out, self.z);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for Quat {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"x\":");
-        json::f64(out, self.x);
-        json::raw(out, ",\"y\":");
-        json::f64(out, self.y);
-        json::raw(out, ",\"z\":");
-        json::f64(out, self.z);
-        json::raw(out, ",\"w\":");
-        json::f64(out, self.w);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for Pose {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"position\":");
-        self.position.encode_json(out);
-        json::raw(out, ",\"orientation\":");
-        self.orientation.encode_json(out);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for Color {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"r\":");
-        json::f64(out, self.r);
-        json::raw(out, ",\"g\":");
-        json::f64(out, self.g);
-        json::raw(out, ",\"b\":");
-        json::f64(out, self.b);
-        json::raw(out, ",\"a\":");
-        json::f64(out, self.a);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for PoseInFrame {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"timestamp\":");
-        self.timestamp.encode_json(out);
-        json::raw(out, ",\"frame_id\":");
-        json::string(out, &self.frame_id);
-        json::raw(out, ",\"pose\":");
-        self.pose.encode_json(out);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for FrameTransform {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"timestamp\":");
-        self.timestamp.encode_json(out);
-        json::raw(out, ",\"parent_frame_id\":");
-        json::string(out, &self.parent_frame_id);
-        json::raw(out, ",\"child_frame_id\":");
-        json::string(out, &self.child_frame_id);
-        json::raw(out, ",\"translation\":");
-        self.translation.encode_json(out);
-        json::raw(out, ",\"rotation\":");
-        self.rotation.encode_json(out);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for FrameTransforms {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"transforms\":");
-        json::array(out, &self.transforms, |o, t| t.encode_json(o));
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for SolverMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"status\":");
-        json::string(out, &self.status);
-        json::raw(out, ",\"converged\":");
-        json::boolean(out, self.converged);
-        json::raw(out, ",\"iterations\":");
-        json::uint(out, self.iterations as u64);
-        json::raw(out, ",\"evaluations\":");
-        json::uint(out, self.evaluations as u64);
-        json::raw(out, ",\"final_cost\":");
-        json::f64(out, self.final_cost);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for EstimateMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"timestamp\":");
-        self.timestamp.encode_json(out);
-        json::raw(out, ",\"state\":");
-        self.state.encode_json(out);
-        json::raw(out, ",\"std\":");
-        json::array(out, &self.std, |o, v| json::opt_f64(o, *v));
-        json::raw(out, ",\"covariance\":");
-        json::array(out, &self.covariance, |o, v| json::opt_f64(o, *v));
-        json::raw(out, ",\"data_rank\":");
-        json::uint(out, self.data_rank as u64);
-        json::raw(out, ",\"weights\":");
-        json::array(out, &self.weights, |o, v| json::f64(o, *v));
-        json::raw(out, ",\"flagged\":");
-        json::array(out, &self.flagged, |o, v| json::boolean(o, *v));
-        json::raw(out, ",\"residuals\":");
-        json::array(out, &self.residuals, |o, v| json::opt_f64(o, *v));
-        json::raw(out, ",\"modelled_lengths\":");
-        json::array(out, &self.modelled_lengths, |o, v| json::f64(o, *v));
-        json::raw(out, ",\"solver\":");
-        self.solver.encode_json(out);
-        if let Some(e) = self.marker_error {
-            json::raw(out, ",\"marker_error\":");
-            json::f64(out, e);
-        }
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for PredictionMsg {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"timestamp\":");
-        self.timestamp.encode_json(out);
-        json::raw(out, ",\"state\":");
-        self.state.encode_json(out);
-        json::raw(out, ",\"pressures\":");
-        json::array(out, &self.pressures, |o, v| json::f64(o, *v));
-        if let Some(e) = self.marker_error {
-            json::raw(out, ",\"marker_error\":");
-            json::f64(out, e);
-        }
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for LinePrimitive {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"type\":");
-        json::uint(out, self.kind as u64);
-        json::raw(out, ",\"pose\":");
-        self.pose.encode_json(out);
-        json::raw(out, ",\"thickness\":");
-        json::f64(out, self.thickness);
-        json::raw(out, ",\"scale_invariant\":");
-        json::boolean(out, self.scale_invariant);
-        json::raw(out, ",\"points\":");
-        json::array(out, &self.points, |o, p| p.encode_json(o));
-        json::raw(out, ",\"color\":");
-        self.color.encode_json(out);
-        json::raw(out, ",\"colors\":");
-        json::array(out, &self.colors, |o, c| c.encode_json(o));
-        json::raw(out, ",\"indices\":");
-        json::array(out, &self.indices, |o, i| json::uint(o, *i as u64));
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for SpherePrimitive {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"pose\":");
-        self.pose.encode_json(out);
-        json::raw(out, ",\"size\":");
-        self.size.encode_json(out);
-        json::raw(out, ",\"color\":");
-        self.color.encode_json(out);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for SceneEntity {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        let values = |o: &mut Vec<u8>, v: &serde_json::Value| json::serde(o, v);
-        json::raw(out, "{\"timestamp\":");
-        self.timestamp.encode_json(out);
-        json::raw(out, ",\"frame_id\":");
-        json::string(out, &self.frame_id);
-        json::raw(out, ",\"id\":");
-        json::string(out, &self.id);
-        json::raw(out, ",\"lifetime\":");
-        self.lifetime.encode_json(out);
-        json::raw(out, ",\"frame_locked\":");
-        json::boolean(out, self.frame_locked);
-        json::raw(out, ",\"metadata\":");
-        json::array(out, &self.metadata, |o, kv| {
-            json::raw(o, "{\"key\":");
-            json::string(o, &kv.key);
-            json::raw(o, ",\"value\":");
-            json::string(o, &kv.value);
-            o.push(b'}');
-        });
-        json::raw(out, ",\"arrows\":");
-        json::array(out, &self.arrows, values);
-        json::raw(out, ",\"cubes\":");
-        json::array(out, &self.cubes, values);
-        json::raw(out, ",\"spheres\":");
-        json::array(out, &self.spheres, |o, s| s.encode_json(o));
-        json::raw(out, ",\"cylinders\":");
-        json::array(out, &self.cylinders, values);
-        json::raw(out, ",\"lines\":");
-        json::array(out, &self.lines, |o, l| l.encode_json(o));
-        json::raw(out, ",\"triangles\":");
-        json::array(out, &self.triangles, values);
-        json::raw(out, ",\"texts\":");
-        json::array(out, &self.texts, values);
-        json::raw(out, ",\"models\":");
-        json::array(out, &self.models, values);
-        out.push(b'}');
-    }
-}
-
-impl EncodeJson for SceneUpdate {
-    fn encode_json(&self, out: &mut Vec<u8>) {
-        json::raw(out, "{\"deletions\":");
-        json::array(out, &self.deletions, json::serde);
-        json::raw(out, ",\"entities\":");
-        json::array(out, &self.entities, |o, e| e.encode_json(o));
-        out.push(b'}');
+/// The identity pose.
+pub fn identity_pose() -> fox::Pose {
+    fox::Pose {
+        position: Some(fox::Vector3::default()),
+        orientation: Some(IDENTITY_ROTATION),
     }
 }
 
 const TIME: &str = r#"{"type":"object","title":"time","properties":{"sec":{"type":"integer","minimum":0},"nsec":{"type":"integer","minimum":0,"maximum":999999999}}}"#;
 const STATE: &str = r#"{"type":"object","description":"q = (kx 1/m, ky 1/m, lambda -, alpha_max rad)","properties":{"kx":{"type":"number"},"ky":{"type":"number"},"lambda":{"type":"number"},"alpha_max":{"type":"number"}},"required":["kx","ky","lambda","alpha_max"]}"#;
-const VEC3: &str = r#"{"title":"foxglove.Vector3","type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"}},"required":["x","y","z"]}"#;
-const QUAT: &str = r#"{"title":"foxglove.Quaternion","type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"},"z":{"type":"number"},"w":{"type":"number"}},"required":["x","y","z","w"]}"#;
-const COLOR: &str = r#"{"title":"foxglove.Color","type":"object","properties":{"r":{"type":"number"},"g":{"type":"number"},"b":{"type":"number"},"a":{"type":"number"}},"required":["r","g","b","a"]}"#;
 
-fn pose() -> String {
-    format!(
-        r#"{{"title":"foxglove.Pose","type":"object","properties":{{"position":{VEC3},"orientation":{QUAT}}},"required":["position","orientation"]}}"#
-    )
-}
-
-/// The JSON Schema text of a schema name of this format, or `None`.
+/// The JSON Schema text of a `softskin.*` schema name, or `None` (the
+/// `foxglove.*` schemas are the `foxglove` crate's, protobuf).
 pub fn json_schema(name: &str) -> Option<String> {
     let s = match name {
         SCHEMA_SENSORS => format!(
@@ -869,30 +324,6 @@ pub fn json_schema(name: &str) -> Option<String> {
         SCHEMA_PREDICTION => format!(
             r#"{{"title":"{SCHEMA_PREDICTION}","description":"Mechanics equilibrium under the logged pressures (Pa); mean marker error (m)","type":"object","properties":{{"timestamp":{TIME},"state":{STATE},"pressures":{{"type":"array","items":{{"type":"number"}}}},"marker_error":{{"type":"number"}}}},"required":["timestamp","state","pressures"]}}"#
         ),
-        SCHEMA_POSE_IN_FRAME => format!(
-            r#"{{"title":"{SCHEMA_POSE_IN_FRAME}","description":"A timestamped pose for an object or reference frame in 3D space","type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"pose":{}}},"required":["timestamp","frame_id","pose"]}}"#,
-            pose()
-        ),
-        SCHEMA_FRAME_TRANSFORMS => format!(
-            r#"{{"title":"{SCHEMA_FRAME_TRANSFORMS}","description":"An array of FrameTransform messages","type":"object","properties":{{"transforms":{{"type":"array","items":{{"title":"foxglove.FrameTransform","type":"object","properties":{{"timestamp":{TIME},"parent_frame_id":{{"type":"string"}},"child_frame_id":{{"type":"string"}},"translation":{VEC3},"rotation":{QUAT}}},"required":["timestamp","parent_frame_id","child_frame_id","translation","rotation"]}}}}}},"required":["transforms"]}}"#
-        ),
-        SCHEMA_SCENE_UPDATE => {
-            let line = format!(
-                r#"{{"title":"foxglove.LinePrimitive","type":"object","properties":{{"type":{{"title":"foxglove.LineType","oneOf":[{{"title":"LINE_STRIP","const":0}},{{"title":"LINE_LOOP","const":1}},{{"title":"LINE_LIST","const":2}}]}},"pose":{},"thickness":{{"type":"number"}},"scale_invariant":{{"type":"boolean"}},"points":{{"type":"array","items":{VEC3}}},"color":{COLOR},"colors":{{"type":"array","items":{COLOR}}},"indices":{{"type":"array","items":{{"type":"integer","minimum":0}}}}}},"required":["type","pose","thickness","scale_invariant","points","color","colors","indices"]}}"#,
-                pose()
-            );
-            let sphere = format!(
-                r#"{{"title":"foxglove.SpherePrimitive","type":"object","properties":{{"pose":{},"size":{VEC3},"color":{COLOR}}},"required":["pose","size","color"]}}"#,
-                pose()
-            );
-            let any = r#"{"type":"array","items":{"type":"object"}}"#;
-            format!(
-                r#"{{"title":"{SCHEMA_SCENE_UPDATE}","description":"An update to the entities displayed in a 3D scene","type":"object","properties":{{"deletions":{any},"entities":{{"type":"array","items":{{"title":"foxglove.SceneEntity","type":"object","properties":{{"timestamp":{TIME},"frame_id":{{"type":"string"}},"id":{{"type":"string"}},"lifetime":{{"type":"object","title":"duration","properties":{{"sec":{{"type":"integer"}},"nsec":{{"type":"integer","minimum":0,"maximum":999999999}}}}}},"frame_locked":{{"type":"boolean"}},"metadata":{{"type":"array","items":{{"title":"foxglove.KeyValuePair","type":"object","properties":{{"key":{{"type":"string"}},"value":{{"type":"string"}}}},"required":["key","value"]}}}},"arrows":{any},"cubes":{any},"spheres":{{"type":"array","items":{sphere}}},"cylinders":{any},"lines":{{"type":"array","items":{line}}},"triangles":{any},"texts":{any},"models":{any}}},"required":["timestamp","frame_id","id","lifetime","frame_locked","metadata","arrows","cubes","spheres","cylinders","lines","triangles","texts","models"]}}}}}},"required":["deletions","entities"]}}"#
-            )
-        }
-        SCHEMA_LOG => format!(
-            r#"{{"title":"{SCHEMA_LOG}","description":"A log message","type":"object","properties":{{"timestamp":{TIME},"level":{{"title":"foxglove.LogLevel","oneOf":[{{"title":"UNKNOWN","const":0}},{{"title":"DEBUG","const":1}},{{"title":"INFO","const":2}},{{"title":"WARNING","const":3}},{{"title":"ERROR","const":4}},{{"title":"FATAL","const":5}}]}},"message":{{"type":"string"}},"name":{{"type":"string"}},"file":{{"type":"string"}},"line":{{"type":"integer","minimum":0}}}},"required":["timestamp","level","message","name","file","line"]}}"#
-        ),
         _ => return None,
     };
     Some(s)
@@ -912,40 +343,85 @@ pub fn expected_input_schema(topic: &str) -> Option<&'static str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serde_json::Value;
 
-    #[test]
-    fn every_schema_is_valid_json_with_its_title() {
-        for name in [
-            SCHEMA_SENSORS,
-            SCHEMA_PRESSURES,
-            SCHEMA_MARKERS,
-            SCHEMA_TRUTH,
-            SCHEMA_ESTIMATE,
-            SCHEMA_PREDICTION,
-            SCHEMA_POSE_IN_FRAME,
-            SCHEMA_SCENE_UPDATE,
-            SCHEMA_FRAME_TRANSFORMS,
-            SCHEMA_LOG,
-        ] {
-            let text = json_schema(name).unwrap();
-            let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-            assert_eq!(v["title"], name);
+    /// `v` is an instance of `schema` (the keywords these schemas use:
+    /// `type`, `properties`, `required`, `items`, `minItems`, `maxItems`,
+    /// `minimum`, `maximum`); the first violation's path otherwise.
+    fn violation(schema: &Value, v: &Value, at: &str) -> Option<String> {
+        let types: Vec<&str> = match &schema["type"] {
+            Value::String(t) => vec![t.as_str()],
+            Value::Array(t) => t.iter().filter_map(Value::as_str).collect(),
+            _ => Vec::new(),
+        };
+        let kind = match v {
+            Value::Null => "null",
+            Value::Bool(_) => "boolean",
+            Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
+            Value::Number(_) => "number",
+            Value::String(_) => "string",
+            Value::Array(_) => "array",
+            Value::Object(_) => "object",
+        };
+        let fits = types.is_empty()
+            || types.contains(&kind)
+            || (kind == "integer" && types.contains(&"number"));
+        if !fits {
+            return Some(format!("{at}: {kind}, the schema says {types:?}"));
         }
-        assert!(json_schema("nope").is_none());
+        if let Some(n) = v.as_f64() {
+            if schema["minimum"].as_f64().is_some_and(|m| n < m)
+                || schema["maximum"].as_f64().is_some_and(|m| n > m)
+            {
+                return Some(format!("{at}: {n} out of range"));
+            }
+        }
+        match v {
+            Value::Object(o) => {
+                for r in schema["required"].as_array().into_iter().flatten() {
+                    let r = r.as_str().unwrap_or_default();
+                    if !o.contains_key(r) {
+                        return Some(format!("{at}: required {r} missing"));
+                    }
+                }
+                let props = schema["properties"].as_object()?;
+                for (k, x) in o {
+                    let Some(s) = props.get(k) else {
+                        return Some(format!("{at}: key {k} not in the schema"));
+                    };
+                    if let Some(e) = violation(s, x, &format!("{at}.{k}")) {
+                        return Some(e);
+                    }
+                }
+                None
+            }
+            Value::Array(a) => {
+                let n = a.len() as f64;
+                if schema["minItems"].as_f64().is_some_and(|m| n < m)
+                    || schema["maxItems"].as_f64().is_some_and(|m| n > m)
+                {
+                    return Some(format!("{at}: {n} items"));
+                }
+                a.iter()
+                    .enumerate()
+                    .find_map(|(i, x)| violation(&schema["items"], x, &format!("{at}[{i}]")))
+            }
+            _ => None,
+        }
     }
 
-    fn same_as_serde<T: EncodeJson + Serialize>(m: &T) {
-        let mut ours = Vec::new();
-        m.encode_json(&mut ours);
-        let theirs = serde_json::to_vec(m).unwrap();
-        assert_eq!(
-            String::from_utf8(ours).unwrap(),
-            String::from_utf8(theirs).unwrap()
-        );
+    fn holds<T: Serialize>(name: &str, m: &T) {
+        let text = json_schema(name).unwrap();
+        let schema: Value = serde_json::from_str(&text).unwrap();
+        assert_eq!(schema["title"], name);
+        let v = serde_json::to_value(m).unwrap();
+        // every field of the type is in the schema, and the schema asks
+        // for no field the type does not write
+        assert_eq!(violation(&schema, &v, name), None);
     }
 
     #[test]
-    fn hand_written_json_is_serde_json_byte_for_byte() {
+    fn each_json_schema_holds_its_types_serde_output() {
         let ts = Time::from_ns(12_345_678_901);
         let q = StateMsg {
             kx: -3.25e-7,
@@ -953,125 +429,102 @@ mod tests {
             lambda: 0.987654321012345,
             alpha_max: 0.0,
         };
-        for marker_error in [None, Some(1.5e-4)] {
-            same_as_serde(&EstimateMsg {
-                timestamp: ts,
-                state: q,
-                std: [Some(0.1), None, Some(1e-300), Some(f64::NAN)],
-                covariance: (0..16)
-                    .map(|i| {
-                        if i == 3 {
-                            None
-                        } else {
-                            Some(i as f64 * 0.3 - 2.0)
-                        }
-                    })
-                    .collect(),
-                data_rank: 3,
-                weights: vec![1.0, 0.02, 0.0],
-                flagged: vec![false, true, false],
-                residuals: vec![Some(1e-5), None, Some(f64::INFINITY)],
-                modelled_lengths: vec![0.1, 0.10234, 1e21],
-                solver: SolverMsg {
-                    status: "Step\"Tolerance\n".into(),
-                    converged: true,
-                    iterations: 4,
-                    evaluations: 9,
-                    final_cost: 1.25e-3,
-                },
-                marker_error,
-            });
-            same_as_serde(&PredictionMsg {
-                timestamp: ts,
-                state: q,
-                pressures: vec![0.0, 12_345.5, 1e5],
-                marker_error,
-            });
-        }
-        let pose = Pose {
-            position: Vec3 {
-                x: 1.0,
-                y: -0.0,
-                z: 0.143,
-            },
-            orientation: Quat {
-                x: 0.1,
-                y: 0.2,
-                z: -0.3,
-                w: 0.9,
-            },
-        };
-        same_as_serde(&PoseInFrame {
-            timestamp: ts,
-            frame_id: FRAME_MOUNT.into(),
-            pose,
-        });
-        same_as_serde(&FrameTransforms {
-            transforms: vec![
-                FrameTransform {
+        for valid in [None, Some(vec![true, false])] {
+            holds(
+                SCHEMA_SENSORS,
+                &SensorsMsg {
                     timestamp: ts,
-                    parent_frame_id: FRAME_MOUNT.into(),
-                    child_frame_id: FRAME_TOP_CAP.into(),
-                    translation: pose.position,
-                    rotation: pose.orientation,
-                };
-                2
-            ],
-        });
-        let color = Color {
-            r: 0.1,
-            g: 0.4,
-            b: 0.9,
-            a: 1.0,
-        };
-        let line = LinePrimitive {
-            kind: 1,
-            pose: Pose::IDENTITY,
-            thickness: 0.002,
-            scale_invariant: false,
-            points: vec![
-                Point3f {
-                    x: 0.015,
-                    y: -1.5e-9,
-                    z: 0.143_001,
-                };
-                3
-            ],
-            color,
-            colors: vec![color],
-            indices: vec![0, 7],
-        };
-        let entity = SceneEntity {
-            timestamp: ts,
-            frame_id: FRAME_MOUNT.into(),
-            id: "estimate".into(),
-            lifetime: Duration { sec: -1, nsec: 5 },
-            frame_locked: true,
-            metadata: vec![KeyValuePair {
-                key: "k".into(),
-                value: "v\\".into(),
-            }],
-            arrows: vec![serde_json::json!({"a": 1})],
-            cubes: Vec::new(),
-            spheres: vec![SpherePrimitive {
-                pose,
-                size: Vec3 {
-                    x: 0.003,
-                    y: 0.003,
-                    z: 0.003,
+                    lengths: vec![Some(0.1), None],
+                    valid,
                 },
-                color,
-            }],
-            cylinders: Vec::new(),
-            lines: vec![line.clone(), line],
-            triangles: Vec::new(),
-            texts: Vec::new(),
-            models: Vec::new(),
-        };
-        same_as_serde(&SceneUpdate {
-            deletions: Vec::new(),
-            entities: vec![entity.clone(), entity],
-        });
+            );
+        }
+        holds(
+            SCHEMA_PRESSURES,
+            &PressuresMsg {
+                timestamp: ts,
+                pressures: vec![0.0, 1.5e4],
+            },
+        );
+        holds(
+            SCHEMA_MARKERS,
+            &MarkersMsg {
+                timestamp: ts,
+                frame_id: FRAME_MOUNT.into(),
+                reference: vec![[0.01, 0.0]; 2],
+                positions: vec![Some([0.01, 0.0, 0.14]), None],
+            },
+        );
+        holds(
+            SCHEMA_TRUTH,
+            &TruthMsg {
+                timestamp: ts,
+                state: q,
+            },
+        );
+        for marker_error in [None, Some(1.5e-4)] {
+            holds(
+                SCHEMA_ESTIMATE,
+                &EstimateMsg {
+                    timestamp: ts,
+                    state: q,
+                    std: [Some(0.1), None, Some(1e-300), Some(2.0)],
+                    covariance: (0..16)
+                        .map(|i| (i != 3).then_some(i as f64 * 0.3 - 2.0))
+                        .collect(),
+                    data_rank: 3,
+                    weights: vec![1.0, 0.02, 0.0],
+                    flagged: vec![false, true, false],
+                    residuals: vec![Some(1e-5), None, Some(-2e-6)],
+                    modelled_lengths: vec![0.1, 0.10234, 0.2],
+                    solver: SolverMsg {
+                        status: "StepTolerance".into(),
+                        converged: true,
+                        iterations: 4,
+                        evaluations: 9,
+                        final_cost: 1.25e-3,
+                    },
+                    marker_error,
+                },
+            );
+            holds(
+                SCHEMA_PREDICTION,
+                &PredictionMsg {
+                    timestamp: ts,
+                    state: q,
+                    pressures: vec![0.0, 12_345.5, 1e5],
+                    marker_error,
+                },
+            );
+        }
+        assert!(json_schema(SCHEMA_POSE_IN_FRAME).is_none());
+        assert!(json_schema("nope").is_none());
+    }
+
+    #[test]
+    fn a_schema_catches_a_wrong_field() {
+        let schema: Value = serde_json::from_str(&json_schema(SCHEMA_PRESSURES).unwrap()).unwrap();
+        let bad = serde_json::json!({"timestamp": {"sec": 1, "nsec": 0}, "pressures": ["x"]});
+        assert!(violation(&schema, &bad, "p").is_some());
+        let extra =
+            serde_json::json!({"timestamp": {"sec": 1, "nsec": 0}, "pressures": [], "x": 1});
+        assert!(violation(&schema, &extra, "p").is_some());
+        let missing = serde_json::json!({"timestamp": {"sec": 1, "nsec": 0}});
+        assert!(violation(&schema, &missing, "p").is_some());
+    }
+
+    #[test]
+    fn foxglove_schema_names_are_the_crates() {
+        use foxglove::Encode;
+        for (ours, theirs) in [
+            (SCHEMA_POSE_IN_FRAME, fox::PoseInFrame::get_schema()),
+            (SCHEMA_SCENE_UPDATE, fox::SceneUpdate::get_schema()),
+            (SCHEMA_FRAME_TRANSFORMS, fox::FrameTransforms::get_schema()),
+            (SCHEMA_LOG, fox::Log::get_schema()),
+        ] {
+            let s = theirs.unwrap();
+            assert_eq!((s.name.as_str(), s.encoding.as_str()), (ours, "protobuf"));
+        }
     }
 
     #[test]
@@ -1079,5 +532,7 @@ mod tests {
         let t = Time::from_ns(3_000_000_007);
         assert_eq!((t.sec, t.nsec), (3, 7));
         assert_eq!(t.to_ns(), 3_000_000_007);
+        let f: fox::Timestamp = t.into();
+        assert_eq!((f.sec(), f.nsec()), (3, 7));
     }
 }

@@ -1,4 +1,6 @@
-//! The MCAP writer: JSON channels with JSON Schemas, written to a temporary
+//! The MCAP writer: JSON channels with JSON Schemas (`softskin.*`) and
+//! protobuf channels with the `foxglove` crate's schemas (`foxglove.*`,
+//! [`LogWriter::foxglove_channel`]), written to a temporary
 //! file beside the destination ([`softskin_files::OutputFile`]) and renamed
 //! onto it only by [`LogWriter::finish`], so that a crash never leaves a
 //! file that looks complete. Which destinations may be written at all is
@@ -6,7 +8,7 @@
 //! know the inputs (replay, simulate).
 
 use crate::error::ReplayError;
-use crate::schema::{json_schema, EncodeJson, MESSAGE_ENCODING, SCHEMA_ENCODING};
+use crate::schema::{json_schema, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use mcap::records::MessageHeader;
 use serde::Serialize;
 use softskin_files::OutputFile;
@@ -148,6 +150,25 @@ impl LogWriter {
         )
     }
 
+    /// A channel of one of Foxglove's message types (`foxglove.PoseInFrame`,
+    /// ...): the schema and message encoding the `foxglove` crate gives the
+    /// type (protobuf, its `FileDescriptorSet`).
+    pub fn foxglove_channel<T: foxglove::Encode>(
+        &mut self,
+        topic: &str,
+    ) -> Result<ChannelId, ReplayError> {
+        let schema = T::get_schema();
+        let encoding = T::get_message_encoding();
+        self.raw_channel(
+            topic,
+            schema
+                .as_ref()
+                .map(|s| (s.name.as_str(), s.encoding.as_str(), &*s.data)),
+            &encoding,
+            &BTreeMap::new(),
+        )
+    }
+
     /// A channel with any schema and encoding (copies of input channels).
     pub fn raw_channel(
         &mut self,
@@ -197,10 +218,11 @@ impl LogWriter {
         r
     }
 
-    /// Writes `msg` on `ch` at `log_time` (ns; also the publish time) with its
-    /// hand-written JSON encoding: the bytes of [`write_json`](Self::write_json),
-    /// in a fraction of the time.
-    pub fn write_encoded<T: EncodeJson>(
+    /// Writes one of Foxglove's messages on `ch` (a
+    /// [`foxglove_channel`](Self::foxglove_channel) of its type) at
+    /// `log_time` (ns; also the publish time), encoded by the `foxglove`
+    /// crate (protobuf).
+    pub fn write_foxglove<T: foxglove::Encode>(
         &mut self,
         ch: ChannelId,
         log_time: u64,
@@ -208,8 +230,10 @@ impl LogWriter {
     ) -> Result<(), ReplayError> {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
-        msg.encode_json(&mut buf);
-        let r = self.write_raw(ch, log_time, log_time, &buf);
+        let r = msg
+            .encode(&mut buf)
+            .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))
+            .and_then(|()| self.write_raw(ch, log_time, log_time, &buf));
         self.buf = buf;
         r
     }

@@ -189,9 +189,11 @@ fn round_trip_noise_free_estimates_equal_the_truth() {
         assert_eq!(msgs[t].len(), 44, "{t}");
     }
     assert!(!msgs[TOPIC_BODY].is_empty());
-    let tip: PoseInFrame = serde_json::from_slice(&msgs[TOPIC_TIP][10].data).unwrap();
+    let tip =
+        <fox::PoseInFrame as foxglove::Decode>::decode(&msgs[TOPIC_TIP][10].data[..]).unwrap();
     assert_eq!(tip.frame_id, FRAME_MOUNT);
-    let scene: SceneUpdate = serde_json::from_slice(&msgs[TOPIC_BODY][0].data).unwrap();
+    let scene =
+        <fox::SceneUpdate as foxglove::Decode>::decode(&msgs[TOPIC_BODY][0].data[..]).unwrap();
     assert_eq!(
         scene.entities[0].lines.len(),
         1 + 4 + 1,
@@ -643,12 +645,12 @@ fn a_truncated_input_is_said_on_the_softskin_log_topic() {
     let (s, _) = run(&cut, &out, &every_sample_alone());
     let s = s.unwrap();
     assert!(!s.complete);
-    let lines: Vec<LogMsg> = read_all(&out)[TOPIC_LOG]
+    let lines: Vec<fox::Log> = read_all(&out)[TOPIC_LOG]
         .iter()
-        .map(|m| serde_json::from_slice(&m.data).unwrap())
+        .map(|m| <fox::Log as foxglove::Decode>::decode(&m.data[..]).unwrap())
         .collect();
     let last = lines.last().expect("a log line");
-    assert_eq!(last.level, 4, "{last:?}");
+    assert_eq!(last.level, fox::log::Level::Error as i32, "{last:?}");
     assert!(last.message.contains("unreadable"), "{last:?}");
     assert!(last.message.contains("cut.mcap"), "{last:?}");
 }

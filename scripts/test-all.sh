@@ -41,7 +41,7 @@ if [ -f python/pyproject.toml ]; then
   "$VENV/bin/python" -m pip install -q --upgrade pip
   # numpy (runtime), pytest, mypy (stubtest), matplotlib (the plot tests),
   # mcap (reads the replay output in python/tests/test_replay_mcap.py)
-  "$VENV/bin/python" -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib mcap
+  "$VENV/bin/python" -m pip install -q "maturin>=1.9.4,<2" numpy pytest mypy matplotlib mcap mcap-protobuf-support
   # felupe (and its scipy): the optional `spa` extra, the PneuNet FEM study
   # of python/tests/test_spa.py (skipped where it cannot be installed)
   "$VENV/bin/python" -m pip install -q "felupe>=11" || echo "(felupe not installed: the FEM tests will be skipped)"

@@ -1,8 +1,11 @@
 """`softskin replay` output read back with the Python `mcap` package
-(issue 4): channels, schemas, encodings and message counts.
+(issue 4): channels, schemas, encodings and message counts; the
+`foxglove.*` outputs are protobuf (issue 18), decoded here from the schema
+the file carries by `mcap-protobuf-support`'s decoder.
 
 Needs the `softskin` binary: $SOFTSKIN_BIN, or target/release/softskin
-(built here with cargo when missing), and `pip install mcap`.
+(built here with cargo when missing), and `pip install mcap
+mcap-protobuf-support`.
 """
 
 import json
@@ -13,6 +16,7 @@ import pytest
 from conftest import find_softskin_bin
 
 mcap_reader = pytest.importorskip("mcap.reader")
+mcap_protobuf = pytest.importorskip("mcap_protobuf.decoder")
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -36,17 +40,20 @@ def replayed(tmp_path_factory):
     return out, json.loads(r.stdout)
 
 
+JSON = ("jsonschema", "json")
+PROTOBUF = ("protobuf", "protobuf")
 EXPECTED = {
-    # topic: (schema name, messages)
-    "/skin/sensors": ("softskin.SensorLengths", 44),
-    "/skin/pressures": ("softskin.Pressures", 44),
-    "/mocap/markers": ("softskin.Markers", 44),
-    "/truth/state": ("softskin.State", 44),
-    "/softskin/state": ("softskin.Estimate", 44),
-    "/softskin/predicted": ("softskin.Prediction", 44),
-    "/softskin/tip": ("foxglove.PoseInFrame", 44),
-    "/tf": ("foxglove.FrameTransforms", 44),
-    "/softskin/body": ("foxglove.SceneUpdate", 44),  # 30 Hz log, 30 Hz scene updates
+    # topic: (schema name, (schema encoding, message encoding), messages)
+    "/skin/sensors": ("softskin.SensorLengths", JSON, 44),
+    "/skin/pressures": ("softskin.Pressures", JSON, 44),
+    "/mocap/markers": ("softskin.Markers", JSON, 44),
+    "/truth/state": ("softskin.State", JSON, 44),
+    "/softskin/state": ("softskin.Estimate", JSON, 44),
+    "/softskin/predicted": ("softskin.Prediction", JSON, 44),
+    "/softskin/tip": ("foxglove.PoseInFrame", PROTOBUF, 44),
+    "/tf": ("foxglove.FrameTransforms", PROTOBUF, 44),
+    # 30 Hz log, 30 Hz scene updates
+    "/softskin/body": ("foxglove.SceneUpdate", PROTOBUF, 44),
 }
 
 
@@ -57,17 +64,19 @@ def test_channels_schemas_and_counts(replayed):
         s = reader.get_summary()
         assert s is not None and s.statistics is not None
         by_topic = {c.topic: c for c in s.channels.values()}
-        for topic, (schema, count) in EXPECTED.items():
+        for topic, (schema, encodings, count) in EXPECTED.items():
             ch = by_topic[topic]
             sc = s.schemas[ch.schema_id]
-            assert (sc.name, sc.encoding, ch.message_encoding) == (schema, "jsonschema", "json")
-            assert json.loads(sc.data)["title"] == schema
+            assert (sc.name, (sc.encoding, ch.message_encoding)) == (schema, encodings)
+            if encodings == JSON:
+                assert json.loads(sc.data)["title"] == schema
             assert s.statistics.channel_message_counts[ch.id] == count, topic
         counts = {}
         for _schema, channel, message in reader.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
-            json.loads(message.data)
-        for topic, (_schema, count) in EXPECTED.items():
+            if channel.message_encoding == "json":
+                json.loads(message.data)
+        for topic, (_schema, _encodings, count) in EXPECTED.items():
             assert counts[topic] == count, topic
         names = [m.name for m in reader.iter_metadata()]
         assert "softskin.replay" in names and "softskin.truth" in names
@@ -77,33 +86,50 @@ def test_channels_schemas_and_counts(replayed):
     assert summary["complete"] is True
 
 
-def test_foxglove_field_names(replayed):
+def unit(q):
+    return abs(q.x**2 + q.y**2 + q.z**2 + q.w**2 - 1.0) < 1e-9
+
+
+def test_foxglove_messages_decode_from_their_protobuf_schemas(replayed):
+    """Every foxglove.* message decoded by mcap-protobuf-support from the
+    FileDescriptorSet in the file (the Foxglove SDK's schemas), with what
+    Foxglove needs: frame ids, timestamps equal to the log times, unit
+    quaternions, colours in [0, 1]."""
     out, _ = replayed
     with open(out, "rb") as f:
-        reader = mcap_reader.make_reader(f)
-        seen = set()
-        for _schema, channel, message in reader.iter_messages(
+        reader = mcap_reader.make_reader(
+            f, decoder_factories=[mcap_protobuf.DecoderFactory()]
+        )
+        seen = {}
+        for schema, channel, message, m in reader.iter_decoded_messages(
             topics=["/softskin/tip", "/tf", "/softskin/body"]
         ):
-            if channel.topic in seen:
-                continue
-            seen.add(channel.topic)
-            m = json.loads(message.data)
+            seen[channel.topic] = seen.get(channel.topic, 0) + 1
+            assert type(m).DESCRIPTOR.full_name == schema.name
             if channel.topic == "/softskin/tip":
-                assert set(m) >= {"timestamp", "frame_id", "pose"}
-                assert set(m["pose"]["orientation"]) == {"x", "y", "z", "w"}
-                assert set(m["timestamp"]) == {"sec", "nsec"}
+                stamps = [m.timestamp]
+                assert m.frame_id == "softskin/mount"
+                assert unit(m.pose.orientation)
+                assert 0.05 < m.pose.position.z < 0.3
             elif channel.topic == "/tf":
-                t = m["transforms"][0]
-                assert set(t) == {"timestamp", "parent_frame_id", "child_frame_id",
-                                  "translation", "rotation"}
+                stamps = [t.timestamp for t in m.transforms]
+                assert [t.child_frame_id for t in m.transforms] == [
+                    "softskin/top_cap", "softskin/top_cap_predicted"]
+                for t in m.transforms:
+                    assert t.parent_frame_id == "softskin/mount"
+                    assert unit(t.rotation)
             else:
-                e = m["entities"][0]
-                assert {"timestamp", "frame_id", "id", "lifetime", "frame_locked", "metadata",
-                        "arrows", "cubes", "spheres", "cylinders", "lines", "triangles",
-                        "texts", "models"} <= set(e)
-                line = e["lines"][0]
-                assert set(line) == {"type", "pose", "thickness", "scale_invariant", "points",
-                                     "color", "colors", "indices"}
-                assert line["type"] == 0 and len(line["points"]) == 11
-        assert seen == {"/softskin/tip", "/tf", "/softskin/body"}
+                stamps = [e.timestamp for e in m.entities]
+                assert [e.id for e in m.entities][:2] == ["estimate", "predicted"]
+                e = m.entities[0]
+                assert e.frame_id == "softskin/mount"
+                # centerline, 4 paths, rim; LINE_STRIP (0) and the rim LINE_LOOP (1)
+                assert [line.type for line in e.lines] == [0, 0, 0, 0, 0, 1]
+                assert len(e.lines[0].points) == 11
+                for line in e.lines:
+                    assert unit(line.pose.orientation)
+                    c = line.color
+                    assert all(0.0 <= x <= 1.0 for x in (c.r, c.g, c.b, c.a))
+            for ts in stamps:
+                assert ts.seconds * 10**9 + ts.nanos == message.log_time
+        assert seen == {"/softskin/tip": 44, "/tf": 44, "/softskin/body": 44}

@@ -1,6 +1,11 @@
 //! `softskin simulate | replay | info`: outputs, exit codes, one-line
 //! errors, and the fixture logs' regeneration.
 
+use softskin_replay::foxglove::Decode;
+use softskin_replay::reader::{Event, LogReader};
+use softskin_replay::schema::fox;
+use std::fs::File;
+use std::io::BufReader;
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -108,6 +113,23 @@ fn truncated_input_exits_1_with_one_line_and_a_finished_output() {
         "{err}"
     );
     assert!(text.contains("incomplete:"), "{text}");
+    // the finished output says where the input ended, as Foxglove's last
+    // log line (protobuf, foxglove.Log, level ERROR)
+    let mut last_log = None;
+    for e in LogReader::new(BufReader::new(File::open(&out).unwrap())) {
+        if let Event::Message(m) = e.unwrap() {
+            if m.channel.topic == "/softskin/log" {
+                assert_eq!(m.channel.message_encoding, "protobuf");
+                last_log = Some(fox::Log::decode(&m.data[..]).unwrap());
+            }
+        }
+    }
+    let line = last_log.expect("a /softskin/log line");
+    assert_eq!(line.level, fox::log::Level::Error as i32);
+    assert!(
+        line.message.contains("unreadable after byte") && line.message.contains("cut.mcap"),
+        "{line:?}"
+    );
     let (code, info, err) = softskin(&["info", s(&out)]);
     assert_eq!(code, 0, "{err}");
     assert!(
@@ -170,7 +192,6 @@ fn decode(
     Vec<(String, Vec<u8>)>,
     usize,
 ) {
-    use softskin_replay::reader::{Event, LogReader};
     let f = std::io::BufReader::new(std::fs::File::open(path).unwrap());
     let (mut msgs, mut att, mut meta) = (Vec::new(), Vec::new(), 0);
     for e in LogReader::new(f) {

@@ -46,6 +46,10 @@ pub mod simulate;
 pub mod summary;
 pub mod writer;
 
+/// The `foxglove` crate whose types and schemas the `foxglove.*` outputs
+/// use (its `Decode` reads them back).
+pub use foxglove;
+
 pub use closed_loop::{run_loop, LoopOptions, LoopRun, LoopSummary};
 pub use error::ReplayError;
 pub use log::{read_log, Log};

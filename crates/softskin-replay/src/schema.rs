@@ -15,9 +15,10 @@
 
 use serde::{Deserialize, Serialize};
 
-/// MCAP message encoding of every channel.
+/// MCAP message encoding of the `softskin.*` channels (the `foxglove.*` ones
+/// are `protobuf`, the `foxglove` crate's).
 pub const MESSAGE_ENCODING: &str = "json";
-/// MCAP schema encoding of every schema.
+/// MCAP schema encoding of the `softskin.*` schemas.
 pub const SCHEMA_ENCODING: &str = "jsonschema";
 
 /// Input: measured sensor lengths.

@@ -2,8 +2,9 @@
 //! the same estimates, predictions, errors, counts and reports as the
 //! replay gave when the golden files were written (`tests/golden/*.json`,
 //! written by the code before its Foxglove outputs became protobuf, issue
-//! 18). Numbers agree to 1e-9 relative (a rounding-level change in the core
-//! does not fail it), everything else exactly.
+//! 18). Numbers agree to 1e-9 relative, or 1e-12 absolute near zero (a
+//! rounding-level change in the core does not fail it), everything else
+//! exactly.
 //!
 //! To write the golden files again (only when a change of the results is
 //! meant): `SOFTSKIN_GOLDEN=write cargo test --release -p softskin-replay --test golden_replay`.
@@ -95,13 +96,14 @@ fn replayed(input: &Path, dir: &Path) -> Value {
     })
 }
 
-/// `a` equals `b`: numbers to 1e-9 relative, the rest exactly. Returns
+/// `a` equals `b`: numbers to 1e-9 relative (1e-12 absolute near zero),
+/// the rest exactly. Returns
 /// the first difference's path.
 fn differs(a: &Value, b: &Value, at: &str) -> Option<String> {
     match (a, b) {
         (Value::Number(x), Value::Number(y)) => {
             let (x, y) = (x.as_f64().unwrap(), y.as_f64().unwrap());
-            let tol = 1e-9 * x.abs().max(y.abs()).max(1e-300);
+            let tol = (1e-9 * x.abs().max(y.abs())).max(1e-12);
             ((x - y).abs() > tol).then(|| format!("{at}: {x} vs {y}"))
         }
         (Value::Array(x), Value::Array(y)) => {

@@ -7,8 +7,8 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use softskin::fit::effects::remove;
+use softskin::fit::log_dataset::to_dataset;
 use softskin::fit::{diagnose, DiagnoseSettings, Noise};
-use softskin::replay::dataset::to_dataset;
 use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
 use softskin::replay::{read_log, Overwrite};
 use std::hint::black_box;

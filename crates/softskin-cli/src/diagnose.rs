@@ -9,9 +9,9 @@
 use crate::simulate::input_error;
 use crate::{out, CliError};
 use softskin_fit::diagnose::{diagnose_with_progress, Progress};
+use softskin_fit::log_dataset::{choose_noise, to_dataset};
 use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise};
 use softskin_model::{Format, ModelFile};
-use softskin_replay::dataset::{choose_noise, to_dataset};
 use std::path::{Path, PathBuf};
 
 /// The data arguments `softskin diagnose` and `softskin factorial` share.

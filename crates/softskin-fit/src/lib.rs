@@ -4,7 +4,8 @@
 //! measured data disagree, which physical effect the model is missing, and
 //! how much of the gap adding it closes (issue 6), and fits of hyperelastic
 //! material laws to stress-stretch data (issue 8), and the host moduli
-//! fitted to the paper's maximum travel (issue 17, [`travel`]).
+//! fitted to the paper's maximum travel (issue 17, [`travel`]); a log
+//! read by `softskin-replay` becomes a fit's data in [`log_dataset`].
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -16,6 +17,7 @@ pub mod error;
 pub mod factorial;
 pub mod identify;
 pub mod locate;
+pub mod log_dataset;
 pub mod material_fit;
 pub mod params;
 pub mod predict;

@@ -10,9 +10,9 @@ use crate::model::Model;
 use crate::sizes;
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
+use softskin_fit::log_dataset::{choose_noise, to_dataset, ChosenNoise};
 use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise, Sample};
 use softskin_model::{ModelError, ModelFile};
-use softskin_replay::dataset::{choose_noise, to_dataset, ChosenNoise};
 use std::path::PathBuf;
 
 /// A model-file error, the message prefixed with the argument's name (a
@@ -282,7 +282,7 @@ fn inputs(
                 }
             };
             let chosen = choose_noise(Some(&l), [marker_noise, sensor_noise], names);
-            let data = to_dataset(&l, chosen.noise).map_err(crate::errors::replay)?;
+            let data = to_dataset(&l, chosen.noise).map_err(fit_error)?;
             let mut warnings = Vec::new();
             if let Some(w) = &chosen.warning {
                 warnings.push(format!("{}: {w}", path.display()));

@@ -11,7 +11,6 @@
 //! sensor noise is the log's recorded one (a simulated log's
 //! `softskin.truth` metadata), else the base settings'.
 
-use crate::dataset::recorded_noise;
 use crate::error::ReplayError;
 use crate::log::read_log;
 use crate::replay::{replay, ReplayOptions};
@@ -149,7 +148,7 @@ pub fn calibrate_estimator(
     let mut base = opts.base;
     let mut sensor_noise_source = "base";
     // (a noise-free simulation records 0: the base's noise stands)
-    if let Some(n) = recorded_noise(&read_log(log)?).filter(|n| n.sensor > 0.0) {
+    if let Some(n) = read_log(log)?.recorded_noise().filter(|n| n.sensor > 0.0) {
         base.sensor_noise = n.sensor;
         sensor_noise_source = "log";
     }

@@ -33,7 +33,6 @@
 )]
 
 pub mod closed_loop;
-pub mod dataset;
 pub mod error;
 pub mod estimator_calibration;
 pub mod log;

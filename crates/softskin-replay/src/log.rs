@@ -199,6 +199,31 @@ pub struct Log {
     pub complete: bool,
 }
 
+/// The noise levels a simulated log records in its `softskin.truth`
+/// metadata (m, standard deviations).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RecordedNoise {
+    /// Of the markers' positions (m).
+    pub marker: f64,
+    /// Of the sensors' lengths (m).
+    pub sensor: f64,
+}
+
+impl Log {
+    /// The noise the log records in its `softskin.truth` metadata
+    /// (`sensor_noise_m`, `marker_noise_m`, else `noise_m` for both), if it
+    /// does.
+    pub fn recorded_noise(&self) -> Option<RecordedNoise> {
+        let meta = self.metadata.get(crate::schema::METADATA_TRUTH)?;
+        let get = |k: &str| meta.get(k).and_then(|v| v.parse::<f64>().ok());
+        let both = get("noise_m");
+        Some(RecordedNoise {
+            sensor: get("sensor_noise_m").or(both)?,
+            marker: get("marker_noise_m").or(both)?,
+        })
+    }
+}
+
 /// The topics read into columns.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 enum Topic {

@@ -7,9 +7,9 @@
 //! the right sensor, no physical effect is named, and the host modulus
 //! calibrated with the fault is within 5 % of the truth's.
 
+use softskin_fit::log_dataset::{recorded_noise, to_dataset};
 use softskin_fit::{diagnose, DiagnoseSettings, Diagnosis, FaultKind, Param};
 use softskin_model::ModelFile;
-use softskin_replay::dataset::{recorded_noise, to_dataset};
 use softskin_replay::{read_log, simulate, Protocol, SimulateOptions};
 
 #[derive(Clone, Copy, Debug)]

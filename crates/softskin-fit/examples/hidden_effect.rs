@@ -1,10 +1,10 @@
 //! Simulates a sweep whose truth has one effect the model lacks, then
 //! diagnoses it (or, with FACTORIAL=1, runs the factorial study):
-//! `cargo run --release -p softskin-replay --example hidden_effect -- <preset> <C|G|F|I|plasticity|torsion|stiffening|none> [steps]`
+//! `cargo run --release -p softskin-fit --example hidden_effect -- <preset> <C|G|F|I|plasticity|torsion|stiffening|none> [steps]`
 //! (SET_BOTH=key=value changes truth and model alike; YEOH=body.yeoh=[..] the stiffening truth).
 use softskin_fit::effects::remove;
+use softskin_fit::log_dataset::to_dataset;
 use softskin_fit::{diagnose, DiagnoseSettings, Noise};
-use softskin_replay::dataset::to_dataset;
 use softskin_replay::{read_log, simulate, Overwrite, Protocol, SimulateOptions};
 
 fn main() {

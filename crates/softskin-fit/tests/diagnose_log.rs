@@ -13,9 +13,9 @@
 //! stiffening Yeoh law (C2 = 2 C1).
 
 use softskin_fit::effects::remove;
+use softskin_fit::log_dataset::{recorded_noise, to_dataset};
 use softskin_fit::{assess, diagnose, factorial, DiagnoseSettings, Noise, Param};
 use softskin_model::ModelFile;
-use softskin_replay::dataset::{recorded_noise, to_dataset};
 use softskin_replay::schema::METADATA_TRUTH;
 use softskin_replay::{read_log, simulate, Protocol, SimulateOptions};
 

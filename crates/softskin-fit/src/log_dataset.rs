@@ -1,21 +1,19 @@
-//! A log as a [`softskin_fit::Dataset`]: the samples of `/skin/sensors`,
+//! A log (read by `softskin-replay`) as a [`Dataset`]: the samples of `/skin/sensors`,
 //! each with the pressures last logged at or before it and the markers
 //! logged at the same time (within half a sensor period), for the offline
 //! fits (`softskin diagnose`, `softskin factorial`).
 
-use crate::error::ReplayError;
-use crate::log::Log;
-use softskin_fit::{Dataset, Noise, Sample};
+use crate::error::FitError;
+use crate::{Dataset, Noise, Sample};
+use softskin_replay::log::Log;
 
 /// The noise a simulated log records in its `softskin.truth` metadata
-/// (`sensor_noise_m`, `marker_noise_m`, else `noise_m`), if it does.
+/// ([`Log::recorded_noise`]), as a fit's [`Noise`].
 pub fn recorded_noise(log: &Log) -> Option<Noise> {
-    let meta = log.metadata.get(crate::schema::METADATA_TRUTH)?;
-    let get = |k: &str| meta.get(k).and_then(|v| v.parse::<f64>().ok());
-    let both = get("noise_m");
-    let sensor = get("sensor_noise_m").or(both)?;
-    let marker = get("marker_noise_m").or(both)?;
-    Some(Noise { marker, sensor })
+    log.recorded_noise().map(|n| Noise {
+        marker: n.marker,
+        sensor: n.sensor,
+    })
 }
 
 /// The noise a fit weights its residuals by, and where each level came from.
@@ -77,7 +75,7 @@ pub fn choose_noise(log: Option<&Log>, given: [Option<f64>; 2], names: [&str; 2]
 /// pressure message are dropped (no command known); a missing or invalid
 /// sensor reading is NaN, a marker not seen is NaN. Errors: no sensor
 /// rows with pressures, or a log whose markers' references change.
-pub fn to_dataset(log: &Log, noise: Noise) -> Result<Dataset, ReplayError> {
+pub fn to_dataset(log: &Log, noise: Noise) -> Result<Dataset, FitError> {
     let s = &log.sensors;
     let p = &log.pressures;
     let m = &log.markers;
@@ -117,5 +115,4 @@ pub fn to_dataset(log: &Log, noise: Noise) -> Result<Dataset, ReplayError> {
         });
     }
     Dataset::new(refs, samples, noise)
-        .map_err(|e| ReplayError::Options(format!("log as a dataset: {e}")))
 }

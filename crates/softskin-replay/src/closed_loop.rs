@@ -14,7 +14,10 @@
 
 use crate::error::ReplayError;
 use crate::schema::*;
-use crate::simulate::{curvature_for_tip, plan, truth_model, Noise, Plan, Protocol, MAX_SAMPLES};
+use crate::simulate::{
+    curvature_for_tip, plan, truth_metadata, truth_model, Noise, Plan, Protocol, TruthRecord,
+    MAX_SAMPLES,
+};
 use crate::writer::{LogWriter, WriterOptions};
 use softskin_core::control::{Controller, Settings as ControlSettings, Target};
 use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
@@ -24,7 +27,6 @@ use softskin_core::mechanics::{solve, Settings as MechSettings};
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
 use softskin_model::ModelFile;
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -548,30 +550,22 @@ fn write_log(
     })?;
     let mut w = LogWriter::create(out, o.writer)?;
     w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, toml.as_bytes())?;
-    let mut meta = BTreeMap::new();
-    meta.insert(
-        "generator".into(),
-        format!(
+    let meta = truth_metadata(&TruthRecord {
+        generator: format!(
             "softskin-replay {} (loop, closed-loop run)",
             env!("CARGO_PKG_VERSION")
         ),
-    );
-    meta.insert("model_name".into(), model_name.into());
-    meta.insert("model_toml".into(), toml);
-    meta.insert("protocol".into(), o.protocol.name().into());
-    meta.insert("sensor_noise_m".into(), format!("{:e}", o.sensor_noise));
-    meta.insert("marker_noise_m".into(), "0e0".into());
-    meta.insert("truth_toml".into(), truth_toml);
-    meta.insert("seed".into(), o.seed.to_string());
-    meta.insert("rate_hz".into(), o.rate.to_string());
-    meta.insert(
-        "effects".into(),
-        if o.set.is_empty() {
-            "none: the attached estimating model is the truth model".into()
-        } else {
-            o.set.join("; ")
-        },
-    );
+        model_name,
+        model_toml: toml,
+        truth_toml,
+        protocol: o.protocol,
+        noise: None,
+        sensor_noise: o.sensor_noise,
+        marker_noise: 0.0,
+        seed: o.seed,
+        rate: o.rate,
+        set: &o.set,
+    });
     w.metadata(METADATA_TRUTH, meta)?;
     let ch_truth = w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?;
     let ch_target = w.channel(TOPIC_TARGET, SCHEMA_TRUTH)?;

@@ -416,28 +416,19 @@ pub fn simulate(
     let plan = plan(&seg, options.protocol, options.steps, options.samples)?;
     let mut w = LogWriter::create(out, options.writer)?;
     w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, toml.as_bytes())?;
-    let mut meta = BTreeMap::new();
-    meta.insert(
-        "generator".into(),
-        format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
-    );
-    meta.insert("model_name".into(), model_name.into());
-    meta.insert("model_toml".into(), toml.clone());
-    meta.insert("protocol".into(), options.protocol.name().into());
-    meta.insert("noise_m".into(), format!("{:e}", options.noise));
-    meta.insert("sensor_noise_m".into(), format!("{sensor_sd:e}"));
-    meta.insert("marker_noise_m".into(), format!("{marker_sd:e}"));
-    meta.insert("truth_toml".into(), truth_toml);
-    meta.insert("seed".into(), options.seed.to_string());
-    meta.insert("rate_hz".into(), options.rate.to_string());
-    meta.insert(
-        "effects".into(),
-        if options.set.is_empty() {
-            "none: the attached estimating model is the truth model".into()
-        } else {
-            options.set.join("; ")
-        },
-    );
+    let meta = truth_metadata(&TruthRecord {
+        generator: format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
+        model_name,
+        model_toml: toml.clone(),
+        truth_toml,
+        protocol: options.protocol,
+        noise: Some(options.noise),
+        sensor_noise: sensor_sd,
+        marker_noise: marker_sd,
+        seed: options.seed,
+        rate: options.rate,
+        set: &options.set,
+    });
     w.metadata(METADATA_TRUTH, meta)?;
     let ch_truth = w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?;
     let ch_p = w.channel(TOPIC_PRESSURES, SCHEMA_PRESSURES)?;
@@ -586,6 +577,61 @@ impl Novelty {
             self.sd * self.noise.gaussian()
         }
     }
+}
+
+/// What a log made from a model records of its making (the
+/// `softskin.truth` metadata, read back by `Log::recorded_noise`, diagnose
+/// and the docs' readers): written by [`simulate`] and by the closed-loop
+/// run of `softskin loop`.
+pub(crate) struct TruthRecord<'a> {
+    /// The program and version (and which run).
+    pub generator: String,
+    /// The estimating model's name.
+    pub model_name: &'a str,
+    /// The estimating model, as TOML.
+    pub model_toml: String,
+    /// The truth (the model with the `set` changes), as TOML.
+    pub truth_toml: String,
+    /// The protocol.
+    pub protocol: Protocol,
+    /// One noise level for both (m), where one was given.
+    pub noise: Option<f64>,
+    /// The sensors' noise (m, standard deviation).
+    pub sensor_noise: f64,
+    /// The markers' noise (m, standard deviation).
+    pub marker_noise: f64,
+    /// The noise generator's seed.
+    pub seed: u64,
+    /// The sample rate (Hz).
+    pub rate: f64,
+    /// The `key=value` changes that make the truth.
+    pub set: &'a [String],
+}
+
+/// The `softskin.truth` metadata of `r`.
+pub(crate) fn truth_metadata(r: &TruthRecord<'_>) -> BTreeMap<String, String> {
+    let mut meta = BTreeMap::new();
+    meta.insert("generator".into(), r.generator.clone());
+    meta.insert("model_name".into(), r.model_name.into());
+    meta.insert("model_toml".into(), r.model_toml.clone());
+    meta.insert("protocol".into(), r.protocol.name().into());
+    if let Some(n) = r.noise {
+        meta.insert("noise_m".into(), format!("{n:e}"));
+    }
+    meta.insert("sensor_noise_m".into(), format!("{:e}", r.sensor_noise));
+    meta.insert("marker_noise_m".into(), format!("{:e}", r.marker_noise));
+    meta.insert("truth_toml".into(), r.truth_toml.clone());
+    meta.insert("seed".into(), r.seed.to_string());
+    meta.insert("rate_hz".into(), r.rate.to_string());
+    meta.insert(
+        "effects".into(),
+        if r.set.is_empty() {
+            "none: the attached estimating model is the truth model".into()
+        } else {
+            r.set.join("; ")
+        },
+    );
+    meta
 }
 
 #[cfg(test)]

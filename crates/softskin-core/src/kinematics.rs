@@ -73,13 +73,12 @@ pub fn centerline_points(seg: &Segment, state: &State, out: &mut [Point3<f64>]) 
     }
 }
 
-/// The error metric of eq. 20:
-/// `err = sum_i |p_model,i - p_track,i| / (N_p l_max)` (dimensionless),
-/// over the pairs of `model` and `tracked` (`N_p` = number of pairs).
-/// Returns `None` when there are no pairs or `l_max <= 0`.
-pub fn tracking_error(model: &[Point3<f64>], tracked: &[Point3<f64>], l_max: f64) -> Option<f64> {
+/// The mean distance (m) between the pairs of `model` and `tracked` points
+/// (up to the shorter of the two): one sample's numerator of eq. 20 over
+/// `N_p`. `None` when there are no pairs.
+pub fn mean_distance(model: &[Point3<f64>], tracked: &[Point3<f64>]) -> Option<f64> {
     let n = model.len().min(tracked.len());
-    if n == 0 || l_max.is_nan() || l_max <= 0.0 {
+    if n == 0 {
         return None;
     }
     let sum: f64 = model
@@ -87,7 +86,80 @@ pub fn tracking_error(model: &[Point3<f64>], tracked: &[Point3<f64>], l_max: f64
         .zip(tracked.iter())
         .map(|(a, b)| (a - b).norm())
         .sum();
-    Some(sum / (n as f64 * l_max))
+    Some(sum / n as f64)
+}
+
+/// The error metric of eq. 20 for one sample:
+/// `err = sum_i |p_model,i - p_track,i| / (N_p l_max)` (dimensionless),
+/// over the pairs of `model` and `tracked` (`N_p` = number of pairs).
+/// Returns `None` when there are no pairs or `l_max <= 0` (or NaN).
+/// Over many samples, use [`TrackingError`].
+pub fn tracking_error(model: &[Point3<f64>], tracked: &[Point3<f64>], l_max: f64) -> Option<f64> {
+    if l_max.is_nan() || l_max <= 0.0 {
+        return None;
+    }
+    mean_distance(model, tracked).map(|d| d / l_max)
+}
+
+/// Eq. 20 over a run of samples, with the one aggregation the workspace
+/// uses: each sample's mean distance over its visible markers
+/// ([`mean_distance`], seed 000 eq. 20 per sample), then the mean over the
+/// samples, divided by `l_max`. A sample with few visible markers weighs
+/// as much as one with all of them (pooling all marker pairs instead would
+/// weigh samples by their marker count, and the two disagree whenever the
+/// count changes).
+///
+/// Fixed size and allocation-free.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrackingError {
+    samples: u64,
+    sum: f64,
+}
+
+impl TrackingError {
+    /// Adds one sample: the pairs of `model` and `tracked` points (m).
+    /// Returns the sample's mean distance (m), `None` (and nothing added)
+    /// when there are no pairs.
+    pub fn add(&mut self, model: &[Point3<f64>], tracked: &[Point3<f64>]) -> Option<f64> {
+        let d = mean_distance(model, tracked)?;
+        self.add_distance(d);
+        Some(d)
+    }
+
+    /// Adds one sample by its mean distance (m) over its visible markers.
+    /// A non-finite distance is ignored.
+    pub fn add_distance(&mut self, mean_distance: f64) {
+        if mean_distance.is_finite() {
+            self.samples += 1;
+            self.sum += mean_distance;
+        }
+    }
+
+    /// Adds the samples of `other` (an accumulator over other samples).
+    pub fn merge(&mut self, other: &TrackingError) {
+        self.samples += other.samples;
+        self.sum += other.sum;
+    }
+
+    /// Number of samples added.
+    pub fn samples(&self) -> u64 {
+        self.samples
+    }
+
+    /// The mean over samples of the per-sample mean distance (m); `None`
+    /// without samples.
+    pub fn mean_distance(&self) -> Option<f64> {
+        (self.samples > 0).then(|| self.sum / self.samples as f64)
+    }
+
+    /// Eq. 20 (dimensionless; times 100 for %): [`Self::mean_distance`]
+    /// over `l_max` (m). `None` without samples or with `l_max <= 0` (or NaN).
+    pub fn error(&self, l_max: f64) -> Option<f64> {
+        if l_max.is_nan() || l_max <= 0.0 {
+            return None;
+        }
+        self.mean_distance().map(|d| d / l_max)
+    }
 }
 
 #[cfg(test)]
@@ -170,6 +242,30 @@ mod tests {
         assert_eq!(tracking_error(&m, &t, 0.0), None);
         assert_eq!(tracking_error(&[], &t, 1.0), None);
         assert_eq!(tracking_error(&m, &t, f64::NAN), None);
+    }
+
+    #[test]
+    fn run_error_is_the_mean_of_per_sample_means() {
+        // sample 1: two markers 1 mm and 3 mm off (mean 2 mm); sample 2:
+        // one marker visible, 8 mm off. Per sample then over samples:
+        // (2 + 8) / 2 = 5 mm; pooling the three pairs would give 4 mm.
+        let o = Point3::origin();
+        let at = |x: f64| Point3::new(x, 0.0, 0.0);
+        let mut e = TrackingError::default();
+        assert_eq!(e.error(0.1), None);
+        assert_eq!(e.add(&[o, o], &[at(1e-3), at(3e-3)]), Some(2e-3));
+        assert_eq!(e.add(&[o], &[at(8e-3)]), Some(8e-3));
+        assert_eq!(e.add(&[], &[at(1.0)]), None);
+        e.add_distance(f64::NAN);
+        assert_eq!(e.samples(), 2);
+        assert!((e.mean_distance().unwrap() - 5e-3).abs() < 1e-15);
+        assert!((e.error(0.05).unwrap() - 0.1).abs() < 1e-14);
+        assert_eq!(e.error(0.0), None);
+        let mut m = TrackingError::default();
+        m.merge(&e);
+        m.merge(&e);
+        assert_eq!(m.samples(), 4);
+        assert!((m.error(0.05).unwrap() - 0.1).abs() < 1e-14);
     }
 
     #[test]

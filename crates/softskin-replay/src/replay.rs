@@ -85,6 +85,9 @@ pub struct ReplayOptions {
     /// input itself, a device or a folder is never replaced
     /// ([`softskin_files::check_output`]).
     pub overwrite: Overwrite,
+    /// Threads of the replay's pipeline (reading, estimation, prediction,
+    /// writing); 0: one per core. The output's bytes do not depend on it.
+    pub threads: usize,
 }
 
 impl Default for ReplayOptions {
@@ -99,6 +102,7 @@ impl Default for ReplayOptions {
             body_rate: 30.0,
             writer: WriterOptions::default(),
             overwrite: Overwrite::Refuse,
+            threads: 0,
         }
     }
 }

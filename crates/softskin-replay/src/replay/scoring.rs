@@ -1,0 +1,159 @@
+//! The replay's scoring: seed 000 eq. 20 between the tracked markers and
+//! the estimated and predicted top caps (one aggregation, the core's
+//! [`TrackingError`]: each sample's mean distance over its visible markers,
+//! then the mean over samples, over `l_max`), per active actuator too; and
+//! the largest differences from a logged truth.
+//!
+//! `l_max` is the largest distance any marker moved from where it was first
+//! seen (the log's own travel, seed 000 section 4.1.1).
+
+use super::item::Sample;
+use crate::summary::{MarkerError, MarkerSummary, TruthSummary};
+use nalgebra::Point3;
+use softskin_core::kinematics::{top_points, TrackingError};
+use softskin_core::{Segment, State};
+use std::collections::{BTreeMap, HashMap};
+
+/// Eq. 20 of one model (estimate or prediction), overall and per group.
+#[derive(Clone, Debug, Default)]
+struct Groups {
+    all: TrackingError,
+    by_group: BTreeMap<String, TrackingError>,
+}
+
+impl Groups {
+    fn add(&mut self, group: &str, d: f64) {
+        self.all.add_distance(d);
+        match self.by_group.get_mut(group) {
+            Some(g) => g.add_distance(d),
+            None => {
+                let mut g = TrackingError::default();
+                g.add_distance(d);
+                self.by_group.insert(group.to_owned(), g);
+            }
+        }
+    }
+
+    fn finish(&self, l_max: f64) -> MarkerError {
+        MarkerError {
+            samples: self.all.samples(),
+            mean_distance: self.all.mean_distance().unwrap_or(0.0),
+            overall: self.all.error(l_max),
+            per_actuator: self
+                .by_group
+                .iter()
+                .filter_map(|(k, g)| g.error(l_max).map(|v| (k.clone(), v)))
+                .collect(),
+        }
+    }
+}
+
+/// The running scores.
+#[derive(Clone, Debug, Default)]
+pub(super) struct Scoring {
+    rest: HashMap<usize, Point3<f64>>,
+    l_max: f64,
+    estimate: Groups,
+    predicted: Groups,
+    truth: Option<TruthSummary>,
+    tracked: Vec<Point3<f64>>,
+    refs: Vec<[f64; 2]>,
+    pts: Vec<Point3<f64>>,
+}
+
+impl Scoring {
+    /// Scores one estimated sample: the mean distances (m) of its estimate
+    /// and prediction from its visible markers, when it has some.
+    /// `actuators` names the actuators, in order.
+    pub fn add(
+        &mut self,
+        seg: &Segment,
+        actuators: &[String],
+        s: &Sample,
+    ) -> (Option<f64>, Option<f64>) {
+        let Some(e) = &s.estimate else {
+            return (None, None);
+        };
+        if let Some(truth) = &s.truth {
+            let ts = self.truth.get_or_insert_with(TruthSummary::default);
+            ts.samples += 1;
+            let a = e.state.to_array();
+            let b = truth.to_array();
+            for i in 0..4 {
+                ts.estimate_max_abs_error[i] =
+                    ts.estimate_max_abs_error[i].max((a[i] - b[i]).abs());
+                if let Some(p) = &s.predicted {
+                    let p = p.to_array();
+                    ts.predicted_max_abs_error[i] =
+                        ts.predicted_max_abs_error[i].max((p[i] - b[i]).abs());
+                }
+            }
+        }
+        let Some(mk) = &s.markers else {
+            return (None, None);
+        };
+        self.tracked.clear();
+        self.refs.clear();
+        for (i, (r, p)) in mk.reference.iter().zip(mk.positions.iter()).enumerate() {
+            if let Some(p) = p {
+                let p = Point3::new(p[0], p[1], p[2]);
+                let rest = *self.rest.entry(i).or_insert(p);
+                self.l_max = self.l_max.max((p - rest).norm());
+                self.tracked.push(p);
+                self.refs.push(*r);
+            }
+        }
+        if self.tracked.is_empty() {
+            return (None, None);
+        }
+        let group = group(actuators, s.pressures.as_deref());
+        let mut distance = |q: &State| {
+            self.pts.resize(self.refs.len(), Point3::origin());
+            top_points(seg, q, &self.refs, &mut self.pts);
+            softskin_core::kinematics::mean_distance(&self.pts, &self.tracked)
+        };
+        let de = distance(&e.state);
+        let dp = s.predicted.as_ref().and_then(&mut distance);
+        if let Some(d) = de {
+            self.estimate.add(&group, d);
+        }
+        if let Some(d) = dp {
+            self.predicted.add(&group, d);
+        }
+        (de, dp)
+    }
+
+    /// The marker summary, when any sample had markers.
+    pub fn markers(&self) -> Option<MarkerSummary> {
+        (self.estimate.all.samples() > 0).then(|| MarkerSummary {
+            l_max: self.l_max,
+            estimate: self.estimate.finish(self.l_max),
+            predicted: self.predicted.finish(self.l_max),
+        })
+    }
+
+    /// The truth summary, when the log had a truth.
+    pub fn truth(&self) -> Option<TruthSummary> {
+        self.truth.clone()
+    }
+}
+
+/// The group a sample's error counts in: the most pressurised actuator's
+/// name, `rest` when none is, `unknown` without pressures.
+fn group(actuators: &[String], pressures: Option<&[f64]>) -> String {
+    let Some(p) = pressures else {
+        return "unknown".into();
+    };
+    let (i, pm) = p
+        .iter()
+        .enumerate()
+        .fold((0, 0.0), |a, (i, &x)| if x > a.1 { (i, x) } else { a });
+    if pm > 0.0 {
+        actuators
+            .get(i)
+            .cloned()
+            .unwrap_or_else(|| (i + 1).to_string())
+    } else {
+        "rest".into()
+    }
+}

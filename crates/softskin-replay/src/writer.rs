@@ -261,18 +261,17 @@ impl LogWriter {
         publish_time: u64,
         data: &[u8],
     ) -> Result<(), ReplayError> {
-        let dest = self.dest.clone();
-        self.w()?
-            .write_to_known_channel(
-                &MessageHeader {
-                    channel_id: ch.0,
-                    sequence,
-                    log_time,
-                    publish_time,
-                },
-                data,
-            )
-            .map_err(ReplayError::write(dest))
+        let r = self.w()?.write_to_known_channel(
+            &MessageHeader {
+                channel_id: ch.0,
+                sequence,
+                log_time,
+                publish_time,
+            },
+            data,
+        );
+        // the path copied only on an error, not for every message
+        r.map_err(|e| ReplayError::write(self.dest.clone())(e))
     }
 
     /// Writes an attachment.

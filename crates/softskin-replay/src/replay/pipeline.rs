@@ -42,9 +42,11 @@ impl Step {
 }
 
 /// Relative cost of each stage per sample (input, estimation, prediction,
-/// render, sink), measured on the 1 kHz spiral of `benches/replay.rs`
-/// (BENCHMARKS.md): how the stages are grouped onto threads.
-const COST: [f64; 5] = [4.0, 5.0, 4.0, 4.0, 4.0];
+/// render, sink; % of a one-thread replay), from `perf` on the 30 000-sample
+/// 1 kHz spiral of `benches/replay.rs` (BENCHMARKS.md, session 9): the
+/// sink's writing and zstd are a third of the work. How the stages are
+/// grouped onto threads (on 2: input to prediction | render and sink).
+const COST: [f64; 5] = [13.0, 10.0, 14.0, 11.0, 34.0];
 
 /// The stages' grouping onto `threads` threads: the sizes of contiguous
 /// groups (in pipeline order, summing to 5) whose largest cost is least.
@@ -245,5 +247,7 @@ mod tests {
         }
         assert_eq!(grouping(1), vec![5]);
         assert_eq!(grouping(5), vec![1; 5]);
+        // two threads: the sink and the render beside the rest
+        assert_eq!(grouping(2), vec![3, 2]);
     }
 }

@@ -7,10 +7,10 @@
 //! Run: `cargo bench --bench replay`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use std::hint::black_box;
 use softskin::replay::replay::{replay, ReplayOptions};
 use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
 use softskin::replay::{Compression, Overwrite};
+use std::hint::black_box;
 use std::path::PathBuf;
 
 fn log(rate: f64, samples: usize) -> PathBuf {

@@ -1,7 +1,8 @@
 """`softskin replay` output read back with the Python `mcap` package
 (issue 4): channels, schemas, encodings and message counts; the
-`foxglove.*` outputs are protobuf (issue 18), decoded here from the schema
-the file carries by `mcap-protobuf-support`'s decoder.
+`foxglove.*` outputs and the `softskin.Estimate` / `softskin.Prediction`
+ones are protobuf (issue 18), decoded here from the schema the file
+carries by `mcap-protobuf-support`'s decoder.
 
 Needs the `softskin` binary: $SOFTSKIN_BIN, or target/release/softskin
 (built here with cargo when missing), and `pip install mcap
@@ -12,7 +13,10 @@ import json
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+import softskin
 from conftest import find_softskin_bin
 
 mcap_reader = pytest.importorskip("mcap.reader")
@@ -48,8 +52,8 @@ EXPECTED = {
     "/skin/pressures": ("softskin.Pressures", JSON, 44),
     "/mocap/markers": ("softskin.Markers", JSON, 44),
     "/truth/state": ("softskin.State", JSON, 44),
-    "/softskin/state": ("softskin.Estimate", JSON, 44),
-    "/softskin/predicted": ("softskin.Prediction", JSON, 44),
+    "/softskin/state": ("softskin.Estimate", PROTOBUF, 44),
+    "/softskin/predicted": ("softskin.Prediction", PROTOBUF, 44),
     "/softskin/tip": ("foxglove.PoseInFrame", PROTOBUF, 44),
     "/tf": ("foxglove.FrameTransforms", PROTOBUF, 44),
     # 30 Hz log, 30 Hz scene updates
@@ -133,3 +137,42 @@ def test_foxglove_messages_decode_from_their_protobuf_schemas(replayed):
             for ts in stamps:
                 assert ts.seconds * 10**9 + ts.nanos == message.log_time
         assert seen == {"/softskin/tip": 44, "/tf": 44, "/softskin/body": 44}
+
+
+def test_softskin_outputs_decode_from_their_protobuf_schemas(replayed):
+    """softskin.Estimate and softskin.Prediction decoded from the file's own
+    FileDescriptorSet alone, and equal to what ``softskin.read_log`` reads
+    (the Rust types): the descriptor is the encoding's."""
+    out, _ = replayed
+    log = softskin.read_log(out)
+    est, pred = log["/softskin/state"], log["/softskin/predicted"]
+    with open(out, "rb") as f:
+        reader = mcap_reader.make_reader(
+            f, decoder_factories=[mcap_protobuf.DecoderFactory()]
+        )
+        i = j = 0
+        for schema, channel, message, m in reader.iter_decoded_messages(
+            topics=["/softskin/state", "/softskin/predicted"]
+        ):
+            assert type(m).DESCRIPTOR.full_name == schema.name
+            assert m.timestamp.seconds * 10**9 + m.timestamp.nanos == message.log_time
+            # `lambda` is a Python keyword: the field is read by name
+            state = [m.state.kx, m.state.ky, getattr(m.state, "lambda"), m.state.alpha_max]
+            if channel.topic == "/softskin/state":
+                assert est["time_ns"][i] == message.log_time
+                np.testing.assert_array_equal(state, est["state"][i])
+                np.testing.assert_array_equal(
+                    np.array(m.covariance).reshape(4, 4), est["covariance"][i])
+                np.testing.assert_array_equal(m.weights, est["weights"][i])
+                np.testing.assert_array_equal(m.flagged, est["flagged"][i])
+                np.testing.assert_array_equal(m.residuals, est["residuals"][i])
+                assert m.solver.converged and m.solver.iterations >= 0
+                assert m.solver.status
+                assert len(m.std) == 4 and m.data_rank <= 4
+                np.testing.assert_array_equal(m.marker_error, est["marker_error"][i])
+                i += 1
+            else:
+                np.testing.assert_array_equal(state, pred["state"][j])
+                np.testing.assert_array_equal(m.pressures, pred["pressures"][j])
+                j += 1
+        assert (i, j) == (44, 44)

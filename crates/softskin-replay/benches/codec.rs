@@ -1,6 +1,8 @@
-//! The replay's message codecs alone (issue 18), per message: serde_json
-//! encoding the `softskin.*` outputs and decoding the inputs, and the
-//! `foxglove` crate's protobuf encoding of the `foxglove.*` outputs. The
+//! The replay's message codecs alone (issue 18), per message: the
+//! `softskin.*` outputs encoded as protobuf (prost, what replay writes) and
+//! in their JSON form (serde_json, what it wrote before session 9), the
+//! inputs decoded by serde_json, and the `foxglove` crate's protobuf
+//! encoding of the `foxglove.*` outputs. The
 //! messages are those of a replay of a simulated 1 kHz spiral (Dragon Skin
 //! 10 parallel preset, 0.1 mm noise): per sample one `/softskin/state`, one
 //! `/softskin/predicted` and one `/softskin/tip` written, one
@@ -14,6 +16,7 @@
 //! Run: `cargo bench -p softskin-replay --bench codec`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use softskin_replay::proto;
 use softskin_replay::reader::{Event, LogReader};
 use softskin_replay::replay::{replay, ReplayOptions};
 use softskin_replay::schema::fox;
@@ -60,10 +63,53 @@ fn messages() -> HashMap<String, Vec<Vec<u8>>> {
     by_topic
 }
 
-fn typed<T: serde::de::DeserializeOwned>(data: &[Vec<u8>]) -> Vec<T> {
+fn protobuf<T: prost::Message + Default>(data: &[Vec<u8>]) -> Vec<T> {
     data.iter()
-        .map(|d| serde_json::from_slice(d).expect("decodes"))
+        .map(|d| T::decode(&d[..]).expect("decodes"))
         .collect()
+}
+
+/// The `softskin.*` outputs of `data` (protobuf) encoded by prost and, in
+/// their JSON form, by serde_json: the two choices measured side by side.
+fn softskin_encode<T, J>(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    data: &[Vec<u8>],
+) where
+    T: prost::Message + Default + Clone,
+    J: serde::Serialize + From<T>,
+{
+    let msgs: Vec<T> = protobuf(data);
+    let json: Vec<J> = msgs.iter().cloned().map(J::from).collect();
+    let mut buf = Vec::with_capacity(4096);
+    g.throughput(Throughput::Elements(msgs.len() as u64));
+    g.bench_function(format!("encode/{name}/protobuf"), |b| {
+        b.iter(|| {
+            for m in &msgs {
+                buf.clear();
+                m.encode_raw(&mut buf);
+                black_box(&buf);
+            }
+        })
+    });
+    g.bench_function(format!("encode/{name}/serde_json"), |b| {
+        b.iter(|| {
+            for m in &json {
+                buf.clear();
+                serde_json::to_writer(&mut buf, m).expect("encodes");
+                black_box(&buf);
+            }
+        })
+    });
+    let (pb, js): (usize, usize) = msgs.iter().zip(&json).fold((0, 0), |(a, b), (m, j)| {
+        let js = serde_json::to_vec(j).map_or(0, |v| v.len());
+        (a + m.encoded_len(), b + js)
+    });
+    eprintln!(
+        "{name}: {:.0} bytes a message as protobuf, {:.0} as JSON",
+        pb as f64 / msgs.len() as f64,
+        js as f64 / msgs.len() as f64
+    );
 }
 
 /// The messages of `data` decoded as `T`, then encoded again, each timed.
@@ -91,35 +137,18 @@ fn foxglove_encode<T: foxglove::Encode + foxglove::Decode>(
 
 fn bench(c: &mut Criterion) {
     let m = messages();
-    let estimates: Vec<EstimateMsg> = typed(&m[TOPIC_STATE]);
-    let predictions: Vec<PredictionMsg> = typed(&m[TOPIC_PREDICTED]);
     let sensors = &m[TOPIC_SENSORS];
     let pressures = &m[TOPIC_PRESSURES];
     let mut g = c.benchmark_group("codec");
     g.sample_size(20)
         .warm_up_time(std::time::Duration::from_secs(1))
         .measurement_time(std::time::Duration::from_secs(3));
-    let mut buf = Vec::with_capacity(4096);
-    g.throughput(Throughput::Elements(estimates.len() as u64));
-    g.bench_function("encode/softskin.Estimate/serde_json", |b| {
-        b.iter(|| {
-            for e in &estimates {
-                buf.clear();
-                serde_json::to_writer(&mut buf, e).expect("encodes");
-                black_box(&buf);
-            }
-        })
-    });
-    g.throughput(Throughput::Elements(predictions.len() as u64));
-    g.bench_function("encode/softskin.Prediction/serde_json", |b| {
-        b.iter(|| {
-            for p in &predictions {
-                buf.clear();
-                serde_json::to_writer(&mut buf, p).expect("encodes");
-                black_box(&buf);
-            }
-        })
-    });
+    softskin_encode::<proto::Estimate, EstimateMsg>(&mut g, "softskin.Estimate", &m[TOPIC_STATE]);
+    softskin_encode::<proto::Prediction, PredictionMsg>(
+        &mut g,
+        "softskin.Prediction",
+        &m[TOPIC_PREDICTED],
+    );
     foxglove_encode::<fox::PoseInFrame>(&mut g, "foxglove.PoseInFrame", &m[TOPIC_TIP]);
     foxglove_encode::<fox::FrameTransforms>(&mut g, "foxglove.FrameTransforms", &m[TOPIC_TF]);
     foxglove_encode::<fox::SceneUpdate>(&mut g, "foxglove.SceneUpdate", &m[TOPIC_BODY]);

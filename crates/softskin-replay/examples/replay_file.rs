@@ -22,14 +22,20 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         overwrite: Overwrite::Replace,
         ..ReplayOptions::default()
     };
-    let s = replay(&input, &output, &opts, &mut |_| {}, &mut |d| eprintln!("{d}"))?;
+    let s = replay(&input, &output, &opts, &mut |_| {}, &mut |d| {
+        eprintln!("{d}")
+    })?;
     println!("{s}");
     println!(
         "{} samples in {:.3} s: {:.0} samples/s on {} threads",
         s.samples.input,
         s.wall_time,
         s.samples.input as f64 / s.wall_time,
-        if threads == 0 { "all".to_string() } else { threads.to_string() }
+        if threads == 0 {
+            "all".to_string()
+        } else {
+            threads.to_string()
+        }
     );
     Ok(())
 }

@@ -37,6 +37,7 @@ pub mod error;
 pub mod estimator_calibration;
 pub mod log;
 pub mod plausibility;
+pub mod proto;
 pub mod reader;
 pub mod record_bounds;
 pub mod replay;

@@ -293,9 +293,17 @@ impl Reading {
                     None => None,
                     Some((t, expected)) => {
                         let schema = ch.schema.as_deref();
-                        let ok = ch.message_encoding == MESSAGE_ENCODING
+                        // the outputs are protobuf (JSON before session 9)
+                        let protobuf_output = matches!(t, Topic::Estimate | Topic::Prediction)
+                            && ch.message_encoding == crate::proto::PROTOBUF;
+                        let (message_encoding, schema_encoding) = if protobuf_output {
+                            (crate::proto::PROTOBUF, crate::proto::PROTOBUF)
+                        } else {
+                            (MESSAGE_ENCODING, SCHEMA_ENCODING)
+                        };
+                        let ok = ch.message_encoding == message_encoding
                             && schema.is_some_and(|s| {
-                                s.name == expected && s.encoding == SCHEMA_ENCODING
+                                s.name == expected && s.encoding == schema_encoding
                             });
                         if ok {
                             Some(t)
@@ -345,8 +353,8 @@ impl Reading {
             Topic::Pressures => self.pressures(&m.data, t),
             Topic::Markers => self.markers(&m.data, t),
             Topic::Truth => self.truth(&m.data, t),
-            Topic::Estimate => self.estimate(&m.data, t),
-            Topic::Prediction => self.prediction(&m.data, t),
+            Topic::Estimate => self.estimate(&ch.message_encoding, &m.data, t),
+            Topic::Prediction => self.prediction(&ch.message_encoding, &m.data, t),
         };
         match accepted {
             Ok(()) => {
@@ -445,8 +453,8 @@ impl Reading {
         Ok(())
     }
 
-    fn estimate(&mut self, data: &[u8], t: u64) -> Result<(), String> {
-        let msg: EstimateMsg = decode(data)?;
+    fn estimate(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+        let msg: EstimateMsg = crate::proto::decode_estimate(encoding, data)?;
         if msg.covariance.len() != 16 {
             return Err(format!(
                 "{} covariance entries, expected 16",
@@ -492,8 +500,8 @@ impl Reading {
         Ok(())
     }
 
-    fn prediction(&mut self, data: &[u8], t: u64) -> Result<(), String> {
-        let msg: PredictionMsg = decode(data)?;
+    fn prediction(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+        let msg: PredictionMsg = crate::proto::decode_prediction(encoding, data)?;
         let empty = self
             .log
             .predicted

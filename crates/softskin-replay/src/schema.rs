@@ -1,10 +1,13 @@
 //! The log format: topics, schema names, the `softskin.*` JSON messages
 //! and their JSON Schemas, and the `foxglove.*` outputs (`docs/log-format.md`).
 //!
-//! The `softskin.*` messages (inputs, estimates, predictions) are JSON
+//! The `softskin.*` inputs (sensors, pressures, markers, truth) are JSON
 //! (MCAP message encoding `json`) through serde with a JSON Schema (schema
 //! encoding `jsonschema`, [`json_schema`]; a test holds each to its type's
-//! serde output). The `foxglove.*` outputs (`foxglove.PoseInFrame`,
+//! serde output). Replay's own outputs, `softskin.Estimate` and
+//! `softskin.Prediction`, are protobuf ([`crate::proto`]); [`EstimateMsg`]
+//! and [`PredictionMsg`] are their JSON forms, as outputs before session 9
+//! wrote them and [`crate::read_log`] still reads them. The `foxglove.*` outputs (`foxglove.PoseInFrame`,
 //! `foxglove.SceneUpdate`, `foxglove.FrameTransforms`, `foxglove.Log`) are
 //! the `foxglove` crate's protobuf types ([`fox`]), written with the
 //! crate's schemas (`protobuf`, a `FileDescriptorSet`). Lengths and positions are in m, pressures
@@ -193,7 +196,8 @@ pub struct SolverMsg {
     pub final_cost: f64,
 }
 
-/// `/softskin/state`: one estimate.
+/// `/softskin/state`: one estimate, in its JSON form (written as
+/// [`crate::proto::Estimate`]; outputs before session 9 hold this).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EstimateMsg {
     /// The sample's time.
@@ -223,7 +227,8 @@ pub struct EstimateMsg {
     pub marker_error: Option<f64>,
 }
 
-/// `/softskin/predicted`: the mechanics equilibrium under the logged pressures.
+/// `/softskin/predicted`: the mechanics equilibrium under the logged
+/// pressures, in its JSON form (written as [`crate::proto::Prediction`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PredictionMsg {
     /// The sample's time.
@@ -318,12 +323,6 @@ pub fn json_schema(name: &str) -> Option<String> {
         ),
         SCHEMA_TRUTH => format!(
             r#"{{"title":"{SCHEMA_TRUTH}","description":"The true state of a simulated log","type":"object","properties":{{"timestamp":{TIME},"state":{STATE}}},"required":["timestamp","state"]}}"#
-        ),
-        SCHEMA_ESTIMATE => format!(
-            r#"{{"title":"{SCHEMA_ESTIMATE}","description":"State estimate: state, std and covariance (state units, row-major 4x4, null = unbounded), per-sensor weights, flags, residuals and modelled lengths (m), solver report, mean marker error (m)","type":"object","properties":{{"timestamp":{TIME},"state":{STATE},"std":{{"type":"array","items":{{"type":["number","null"]}}}},"covariance":{{"type":"array","items":{{"type":["number","null"]}}}},"data_rank":{{"type":"integer"}},"weights":{{"type":"array","items":{{"type":"number"}}}},"flagged":{{"type":"array","items":{{"type":"boolean"}}}},"residuals":{{"type":"array","items":{{"type":["number","null"]}}}},"modelled_lengths":{{"type":"array","items":{{"type":"number"}}}},"solver":{{"type":"object","properties":{{"status":{{"type":"string"}},"converged":{{"type":"boolean"}},"iterations":{{"type":"integer"}},"evaluations":{{"type":"integer"}},"final_cost":{{"type":"number"}}}}}},"marker_error":{{"type":"number"}}}},"required":["timestamp","state","std","covariance","weights","flagged","residuals","modelled_lengths","solver"]}}"#
-        ),
-        SCHEMA_PREDICTION => format!(
-            r#"{{"title":"{SCHEMA_PREDICTION}","description":"Mechanics equilibrium under the logged pressures (Pa); mean marker error (m)","type":"object","properties":{{"timestamp":{TIME},"state":{STATE},"pressures":{{"type":"array","items":{{"type":"number"}}}},"marker_error":{{"type":"number"}}}},"required":["timestamp","state","pressures"]}}"#
         ),
         _ => return None,
     };
@@ -463,41 +462,6 @@ mod tests {
                 state: q,
             },
         );
-        for marker_error in [None, Some(1.5e-4)] {
-            holds(
-                SCHEMA_ESTIMATE,
-                &EstimateMsg {
-                    timestamp: ts,
-                    state: q,
-                    std: [Some(0.1), None, Some(1e-300), Some(2.0)],
-                    covariance: (0..16)
-                        .map(|i| (i != 3).then_some(i as f64 * 0.3 - 2.0))
-                        .collect(),
-                    data_rank: 3,
-                    weights: vec![1.0, 0.02, 0.0],
-                    flagged: vec![false, true, false],
-                    residuals: vec![Some(1e-5), None, Some(-2e-6)],
-                    modelled_lengths: vec![0.1, 0.10234, 0.2],
-                    solver: SolverMsg {
-                        status: "StepTolerance".into(),
-                        converged: true,
-                        iterations: 4,
-                        evaluations: 9,
-                        final_cost: 1.25e-3,
-                    },
-                    marker_error,
-                },
-            );
-            holds(
-                SCHEMA_PREDICTION,
-                &PredictionMsg {
-                    timestamp: ts,
-                    state: q,
-                    pressures: vec![0.0, 12_345.5, 1e5],
-                    marker_error,
-                },
-            );
-        }
         assert!(json_schema(SCHEMA_POSE_IN_FRAME).is_none());
         assert!(json_schema("nope").is_none());
     }

@@ -169,6 +169,23 @@ impl LogWriter {
         )
     }
 
+    /// A channel of one of the `softskin.*` protobuf outputs
+    /// ([`crate::proto`]: `schema_name` is `softskin.Estimate` or
+    /// `softskin.Prediction`).
+    pub fn proto_channel(
+        &mut self,
+        topic: &str,
+        schema_name: &str,
+    ) -> Result<ChannelId, ReplayError> {
+        let set = crate::proto::descriptor_set();
+        self.raw_channel(
+            topic,
+            Some((schema_name, crate::proto::PROTOBUF, &set)),
+            crate::proto::PROTOBUF,
+            &BTreeMap::new(),
+        )
+    }
+
     /// A channel with any schema and encoding (copies of input channels).
     pub fn raw_channel(
         &mut self,

@@ -155,7 +155,8 @@ fn round_trip_noise_free_estimates_equal_the_truth() {
         .collect();
     assert_eq!(msgs[TOPIC_STATE].len(), 44);
     for m in &msgs[TOPIC_STATE] {
-        let e: EstimateMsg = serde_json::from_slice(&m.data).unwrap();
+        let e: EstimateMsg =
+            softskin_replay::proto::decode_estimate(&m.channel.message_encoding, &m.data).unwrap();
         let t = truth[&m.log_time].state;
         for (a, b) in [
             (e.state.kx, t.kx),
@@ -171,7 +172,9 @@ fn round_trip_noise_free_estimates_equal_the_truth() {
         }
     }
     for m in &msgs[TOPIC_PREDICTED] {
-        let p: PredictionMsg = serde_json::from_slice(&m.data).unwrap();
+        let p: PredictionMsg =
+            softskin_replay::proto::decode_prediction(&m.channel.message_encoding, &m.data)
+                .unwrap();
         let t = truth[&m.log_time].state;
         assert!((p.state.kx - t.kx).abs() <= 1e-8 && (p.state.ky - t.ky).abs() <= 1e-8);
     }

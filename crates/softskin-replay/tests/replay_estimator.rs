@@ -71,7 +71,9 @@ fn run(
     for e in LogReader::new(BufReader::new(File::open(output).unwrap())) {
         match e.unwrap() {
             Event::Message(m) if m.channel.topic == TOPIC_STATE => {
-                let e: EstimateMsg = serde_json::from_slice(&m.data).unwrap();
+                let e: EstimateMsg =
+                    softskin_replay::proto::decode_estimate(&m.channel.message_encoding, &m.data)
+                        .unwrap();
                 let q = e.state;
                 states.push((m.log_time, [q.kx, q.ky, q.lambda, q.alpha_max]));
             }

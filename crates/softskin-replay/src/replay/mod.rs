@@ -139,8 +139,8 @@ pub fn replay(
     };
     let mut w = LogWriter::create(output, opts.writer)?;
     let out = render::Outputs {
-        state: w.channel(TOPIC_STATE, SCHEMA_ESTIMATE)?,
-        predicted: w.channel(TOPIC_PREDICTED, SCHEMA_PREDICTION)?,
+        state: w.proto_channel(TOPIC_STATE, SCHEMA_ESTIMATE)?,
+        predicted: w.proto_channel(TOPIC_PREDICTED, SCHEMA_PREDICTION)?,
         tip: w.foxglove_channel::<fox::PoseInFrame>(TOPIC_TIP)?,
         body: w.foxglove_channel::<fox::SceneUpdate>(TOPIC_BODY)?,
         tf: w.foxglove_channel::<fox::FrameTransforms>(TOPIC_TF)?,

@@ -8,6 +8,7 @@ use super::item::{Batch, Item, Sample, Setup};
 use super::scene::scene;
 use super::scoring::Scoring;
 use crate::error::ReplayError;
+use crate::proto;
 use crate::schema::*;
 use crate::writer::ChannelId;
 use softskin_core::kinematics::top_cap_pose;
@@ -35,24 +36,23 @@ pub(super) struct Render {
     pub scoring: Scoring,
 }
 
-/// Appends `msg` as JSON to `bytes`, as an encoded item.
-fn json<T: serde::Serialize>(
+/// Appends one of the `softskin.*` protobuf outputs to `bytes`, as an
+/// encoded item (a `Vec` grows: prost's encoding cannot fail on it).
+fn encoded<T: prost::Message>(
     items: &mut Vec<Item>,
     bytes: &mut Vec<u8>,
     channel: ChannelId,
     time: u64,
     msg: &T,
-) -> Result<(), ReplayError> {
+) {
     let start = bytes.len();
-    serde_json::to_writer(&mut *bytes, msg)
-        .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))?;
+    msg.encode_raw(bytes);
     items.push(Item::Encoded {
         channel,
         time,
         start,
         end: bytes.len(),
     });
-    Ok(())
 }
 
 /// Appends one of Foxglove's messages (protobuf) to `bytes`, as an encoded item.
@@ -117,42 +117,36 @@ impl Render {
         let ts = Time::from_ns(t);
         let ns = e.n_sensors;
         let cov = e.covariance;
-        let finite = |x: f64| if x.is_finite() { Some(x) } else { None };
-        let std = [0, 1, 2, 3].map(|i| finite(cov[(i, i)].max(0.0).sqrt()));
-        let mut covariance = Vec::with_capacity(16);
-        for r in 0..4 {
-            for c in 0..4 {
-                covariance.push(finite(cov[(r, c)]));
-            }
-        }
-        let msg = EstimateMsg {
-            timestamp: ts,
-            state: e.state.into(),
-            std,
-            covariance,
-            data_rank: e.data_rank,
+        let nan = |x: f64| if x.is_finite() { x } else { f64::NAN };
+        let msg = proto::Estimate {
+            timestamp: Some(ts.into()),
+            state: Some(e.state.into()),
+            std: (0..4).map(|i| nan(cov[(i, i)].max(0.0).sqrt())).collect(),
+            // row-major: nalgebra stores by column, the covariance is symmetric
+            covariance: (0..16).map(|k| nan(cov[(k / 4, k % 4)])).collect(),
+            data_rank: e.data_rank as u32,
             weights: e.weights[..ns].to_vec(),
             flagged: (0..ns).map(|j| e.is_flagged(j)).collect(),
-            residuals: e.residuals[..ns].iter().map(|&r| finite(r)).collect(),
+            residuals: e.residuals[..ns].iter().map(|&r| nan(r)).collect(),
             modelled_lengths: e.modelled_lengths[..ns].to_vec(),
-            solver: SolverMsg {
+            solver: Some(proto::Solver {
                 status: format!("{:?}", e.report.status),
                 converged: e.report.converged(),
                 iterations: e.report.iterations,
                 evaluations: e.report.evaluations,
                 final_cost: e.report.final_cost,
-            },
-            marker_error: err_e,
+            }),
+            marker_error: err_e.unwrap_or(f64::NAN),
         };
-        json(items, bytes, self.out.state, t, &msg)?;
+        encoded(items, bytes, self.out.state, t, &msg);
         if let (Some(q), Some(p)) = (&s.predicted, &s.pressures) {
-            let msg = PredictionMsg {
-                timestamp: ts,
-                state: (*q).into(),
+            let msg = proto::Prediction {
+                timestamp: Some(ts.into()),
+                state: Some((*q).into()),
                 pressures: p.clone(),
-                marker_error: err_p,
+                marker_error: err_p.unwrap_or(f64::NAN),
             };
-            json(items, bytes, self.out.predicted, t, &msg)?;
+            encoded(items, bytes, self.out.predicted, t, &msg);
         }
         let tip = pose(&top_cap_pose(seg, &e.state));
         let msg = fox::PoseInFrame {

@@ -8,8 +8,9 @@
 //! [`reader`], a [`writer`] that writes to a temporary file and renames at
 //! the end, [`simulate`] (logs from the model with a known truth) and
 //! [`replay`] (every sample through the estimator and the mechanics
-//! prediction, into a new MCAP file), with [`summary`]s of both, and
-//! [`read_log`]: a whole log as columns per topic ([`log`]).
+//! prediction, into a new MCAP file), [`many`] logs at once over the cores,
+//! with [`summary`]s of both, and [`read_log`]: a whole log as columns per
+//! topic ([`log`]).
 //!
 //! SI units throughout: m, Pa, rad, 1/m; log times in ns.
 //!
@@ -36,6 +37,7 @@ pub mod closed_loop;
 pub mod error;
 pub mod estimator_calibration;
 pub mod log;
+pub mod many;
 pub mod plausibility;
 pub mod reader;
 pub mod record_bounds;
@@ -52,6 +54,7 @@ pub use foxglove;
 pub use closed_loop::{run_loop, LoopOptions, LoopRun, LoopSummary};
 pub use error::ReplayError;
 pub use log::{read_log, Log};
+pub use many::{replay_many, BatchError, BatchEvent, Job, Outputs};
 pub use replay::{replay, Diagnostic, DiagnosticKind, ReplayOptions};
 pub use simulate::{simulate, Protocol, SimulateOptions, SimulateSummary};
 pub use softskin_files::Overwrite;

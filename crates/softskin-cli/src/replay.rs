@@ -1,22 +1,34 @@
-//! `softskin replay`: a log's samples through the estimator into a new MCAP file.
+//! `softskin replay`: a log's samples through the estimator into a new MCAP
+//! file; several logs at once over the cores (`softskin_replay::many`).
 
 use crate::simulate::input_error;
 use crate::{out, CliError};
 use indicatif::{ProgressBar, ProgressStyle};
 use softskin_core::estimate::Settings as EstSettings;
+use softskin_replay::many::{jobs, replay_many, result_json, BatchEvent, Job, Outputs};
 use softskin_replay::replay::{default_output, replay, ReplayOptions};
-use softskin_replay::{input_summary, Compression, Overwrite, WriterOptions};
+use softskin_replay::{
+    input_summary, Compression, InputSummary, Overwrite, ReplayError, ReplaySummary, WriterOptions,
+};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
 /// Arguments of `softskin replay`.
 #[derive(clap::Args, Debug)]
+#[command(after_help = MANY_HELP)]
 pub struct Args {
-    /// The MCAP log.
-    pub input: PathBuf,
-    /// Output MCAP file (default: INPUT.replay.mcap beside the input). Never the input itself.
-    #[arg(short, long)]
+    /// The MCAP log, or several (replayed at once over the cores).
+    #[arg(value_name = "INPUT", required = true, num_args = 1..)]
+    pub inputs: Vec<PathBuf>,
+    /// Output MCAP file (default: INPUT.replay.mcap beside the input). Never the input itself. One input only.
+    #[arg(short, long, conflicts_with = "output_dir")]
     pub output: Option<PathBuf>,
+    /// Write each output into DIR as NAME.replay.mcap (DIR and its parents are created when missing).
+    #[arg(long, value_name = "DIR")]
+    pub output_dir: Option<PathBuf>,
+    /// Threads in all (0: one per core): several files run at once, each file's pipeline gets the rest.
+    #[arg(long, value_name = "N", default_value_t = 0)]
+    pub threads: usize,
     /// Replace the output if it exists (a regular file; never the input, a device or a folder).
     #[arg(long)]
     pub force: bool,
@@ -68,7 +80,7 @@ pub struct Args {
     /// Chunk compression of the output: zstd, lz4 or none.
     #[arg(long, default_value = "zstd")]
     pub compression: Compression,
-    /// Print the closing summary as one JSON object (with the input summary under "log").
+    /// Print the closing summary as one JSON object (with the input summary under "log"); several inputs: one JSON array of them.
     #[arg(long)]
     pub json: bool,
     /// Bad records printed on stderr before the rest are only counted.
@@ -126,8 +138,18 @@ fn positive(name: &str, v: f64, unit: &str) -> Result<f64, CliError> {
     }
 }
 
-/// Runs the command; prints as it goes. `Ok` carries the final text.
-pub fn run(args: &Args) -> Result<String, CliError> {
+/// The help's closing part: several inputs.
+const MANY_HELP: &str = "\
+Several inputs: the files are replayed at once (--threads in all), each output beside its input \
+or in --output-dir DIR as NAME.replay.mcap (two inputs of the same file name, or an output that \
+is another input, are refused before anything runs). One line per file as it ends, then \
+\"N replayed, M failed\"; with --json one JSON array of the per-file objects (a file not \
+replayed at all: {\"input\", \"output\", \"complete\": false, \"error\", \"failed\": true}). \
+Exit 0 when every file was replayed whole, 1 when any failed or was incomplete, 2 when the \
+batch was refused (bad arguments, colliding outputs).";
+
+/// The replay's options from the flags (each checked, naming its flag).
+fn options(args: &Args) -> Result<ReplayOptions, CliError> {
     let mut opts = ReplayOptions {
         model: args.model.clone(),
         topics: args.topics.clone(),
@@ -139,6 +161,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             ..WriterOptions::default()
         },
         overwrite: Overwrite::when(args.force),
+        threads: args.threads,
         ..ReplayOptions::default()
     };
     // the flags win over the model's [estimator] section (`ReplayOptions::
@@ -163,55 +186,114 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     o.pressure_walk = pos("pressure-walk", args.pressure_walk, " Pa")?;
     // not a key of the section: the base setting
     opts.estimator.tracking = !args.no_tracking;
-    softskin_files::check_input(&args.input).map_err(|e| CliError::Input(e.to_string()))?;
+    Ok(opts)
+}
+
+/// A bad `--model` (its `[estimator]` section too) is the whole answer,
+/// before anything is printed.
+fn check_model(args: &Args, opts: &ReplayOptions) -> Result<(), CliError> {
     if let Some(m) = &args.model {
-        // before anything is printed: a bad --model (its [estimator] section
-        // too) is the whole answer
         let model = crate::simulate::load_model(m)?;
-        // what the flags above do not check (the estimator's own rules), with
+        // what the flags do not check (the estimator's own rules), with
         // the model's section; a log's own model is checked by the replay
         opts.estimator_settings(Some(&model))
             .0
             .validate()
             .map_err(|err| CliError::Input(err.to_string()))?;
     }
-    let output = args
-        .output
-        .clone()
-        .unwrap_or_else(|| default_output(&args.input));
-    // before reading anything: the output may not be written there
-    softskin_files::check_output(&output, &[&args.input], opts.overwrite)
-        .map_err(|e| CliError::Input(e.to_string()))?;
-    let log = input_summary(&args.input).map_err(input_error)?;
-    if let Some(topics) = &args.topics {
-        let present: Vec<&str> = log.channels.iter().map(|c| c.topic.as_str()).collect();
-        if let Some(t) = topics.iter().find(|t| !present.contains(&t.as_str())) {
-            return Err(CliError::Input(format!(
-                "--topics: {t:?} is not a topic of {} (it has {})",
-                args.input.display(),
-                present.join(", ")
-            )));
-        }
+    Ok(())
+}
+
+/// A `--topics` entry that is a topic of none of `logs`, refused with the
+/// topics they have.
+fn check_topics(args: &Args, logs: &[&InputSummary], what: &str) -> Result<(), CliError> {
+    let Some(topics) = &args.topics else {
+        return Ok(());
+    };
+    let mut present: Vec<&str> = logs
+        .iter()
+        .flat_map(|l| l.channels.iter().map(|c| c.topic.as_str()))
+        .collect();
+    present.sort_unstable();
+    present.dedup();
+    match topics.iter().find(|t| !present.contains(&t.as_str())) {
+        Some(t) => Err(CliError::Input(format!(
+            "--topics: {t:?} is not a topic of {what} (it has {})",
+            present.join(", ")
+        ))),
+        None => Ok(()),
     }
+}
+
+/// A progress bar on stderr when it is a terminal (else hidden).
+fn progress_bar(len: u64, template: &str) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let b = ProgressBar::new(len);
+    if let Ok(style) = ProgressStyle::with_template(template) {
+        b.set_style(style.progress_chars("=> "));
+    }
+    b
+}
+
+/// The summary as `--json` prints it: its own keys, the input summary
+/// under "log".
+fn with_log(mut v: serde_json::Value, log: Option<&InputSummary>) -> serde_json::Value {
+    if let (Some(o), Some(Ok(l))) = (v.as_object_mut(), log.map(serde_json::to_value)) {
+        o.insert("log".into(), l);
+    }
+    v
+}
+
+fn pretty(v: &serde_json::Value) -> Result<String, CliError> {
+    serde_json::to_string_pretty(v).map_err(|e| CliError::Failed(e.to_string()))
+}
+
+/// Runs the command; prints as it goes. `Ok` carries the final text.
+pub fn run(args: &Args) -> Result<String, CliError> {
+    match args.inputs.as_slice() {
+        [input] => run_one(args, input),
+        _ if args.output.is_some() => Err(CliError::Input(format!(
+            "-o/--output: one output for {} inputs; give --output-dir DIR for several",
+            args.inputs.len()
+        ))),
+        _ => run_many(args),
+    }
+}
+
+/// One input, as `softskin replay` always did: the input summary, a
+/// progress bar, the bad records, the closing summary.
+fn run_one(args: &Args, input: &PathBuf) -> Result<String, CliError> {
+    let opts = options(args)?;
+    softskin_files::check_input(input).map_err(|e| CliError::Input(e.to_string()))?;
+    check_model(args, &opts)?;
+    let output = match (&args.output, &args.output_dir) {
+        (Some(o), _) => o.clone(),
+        (None, Some(dir)) => {
+            jobs(std::slice::from_ref(input), Outputs::Folder(dir))
+                .map_err(|e| CliError::Input(e.to_string()))?
+                .remove(0)
+                .output
+        }
+        (None, None) => default_output(input),
+    };
+    // before reading anything: the output may not be written there
+    softskin_files::check_output(&output, &[input], opts.overwrite)
+        .map_err(|e| CliError::Input(e.to_string()))?;
+    let log = input_summary(input).map_err(input_error)?;
+    check_topics(args, &[&log], &input.display().to_string())?;
     if !args.json {
         out::say(&format!("{log}\n"));
     }
-    let terminal = std::io::stderr().is_terminal();
-    let bar = if terminal {
-        let b = ProgressBar::new(log.size);
-        if let Ok(style) = ProgressStyle::with_template(
-            "{spinner} replay [{bar:40}] {bytes}/{total_bytes} ({eta})",
-        ) {
-            b.set_style(style.progress_chars("=> "));
-        }
-        b
-    } else {
-        ProgressBar::hidden()
-    };
+    let bar = progress_bar(
+        log.size,
+        "{spinner} replay [{bar:40}] {bytes}/{total_bytes} ({eta})",
+    );
     let mut reported = 0u64;
     let max = args.max_reports;
     let result = replay(
-        &args.input,
+        input,
         &output,
         &opts,
         &mut |bytes| bar.set_position(bytes),
@@ -223,19 +305,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         },
     );
     bar.finish_and_clear();
-    if reported > max {
-        out::warn(&format!(
-            "{} more bad records not shown (all are /softskin/log lines in the output)",
-            reported - max
-        ));
-    }
+    not_shown(reported, max, "the output");
     let summary = result.map_err(input_error)?;
     let text = if args.json {
-        let mut v = serde_json::to_value(&summary).map_err(|e| CliError::Failed(e.to_string()))?;
-        if let (Some(o), Ok(l)) = (v.as_object_mut(), serde_json::to_value(&log)) {
-            o.insert("log".into(), l);
-        }
-        serde_json::to_string_pretty(&v).map_err(|e| CliError::Failed(e.to_string()))?
+        let v = serde_json::to_value(&summary).map_err(|e| CliError::Failed(e.to_string()))?;
+        pretty(&with_log(v, Some(&log)))?
     } else {
         summary.to_string()
     };
@@ -244,4 +318,150 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         return Err(CliError::Failed(e.clone()));
     }
     Ok(text)
+}
+
+/// The count of bad records beyond `--max-reports`, said once.
+/// `where_` names the output(s) they are written in.
+fn not_shown(reported: u64, max: u64, where_: &str) {
+    if reported > max {
+        out::warn(&format!(
+            "{} more bad records not shown (all are /softskin/log lines in {where_})",
+            reported - max
+        ));
+    }
+}
+
+/// One file of a batch on one line: counts, eq. 20 and time, or why it failed.
+fn line(job: &Job, result: &Result<ReplaySummary, ReplayError>) -> String {
+    match result {
+        Ok(s) => {
+            let c = &s.samples;
+            let eq20 = s
+                .markers
+                .as_ref()
+                .and_then(|m| m.estimate.overall)
+                .map(|e| format!(", eq. 20 error {:.2} %", e * 100.0))
+                .unwrap_or_default();
+            let cut = s
+                .error
+                .as_ref()
+                .map(|e| format!("; incomplete: {e}"))
+                .unwrap_or_default();
+            format!(
+                "{} -> {}: in {} = out {} + rejected {}{eq20}, {:.2} s{cut}",
+                job.input.display(),
+                s.output,
+                c.input,
+                c.output,
+                c.rejected,
+                s.wall_time
+            )
+        }
+        Err(e) => format!("{}: failed: {e}", job.input.display()),
+    }
+}
+
+/// Several inputs: replayed at once (`softskin_replay::many`), one line per
+/// file as it ends, then `N replayed, M failed` (or one JSON array).
+fn run_many(args: &Args) -> Result<String, CliError> {
+    let opts = options(args)?;
+    check_model(args, &opts)?;
+    let outputs = match &args.output_dir {
+        Some(dir) => Outputs::Folder(dir),
+        None => Outputs::Beside,
+    };
+    // the input summaries, for --json's "log" and the --topics check (an
+    // input that cannot be read fails in its replay, alone)
+    let logs: Vec<Option<InputSummary>> = if args.json || args.topics.is_some() {
+        args.inputs.iter().map(|i| input_summary(i).ok()).collect()
+    } else {
+        args.inputs.iter().map(|_| None).collect()
+    };
+    let readable: Vec<&InputSummary> = logs.iter().flatten().collect();
+    if !readable.is_empty() {
+        let what = format!("any of the {} inputs", args.inputs.len());
+        check_topics(args, &readable, &what)?;
+    }
+    let list = jobs(&args.inputs, outputs).map_err(|e| CliError::Input(e.to_string()))?;
+    let bar = progress_bar(
+        list.len() as u64,
+        "{spinner} replay [{bar:40}] {pos}/{len} files ({elapsed})",
+    );
+    let mut reported = 0u64;
+    let max = args.max_reports;
+    let results = replay_many(&list, &opts, &mut |e| match e {
+        BatchEvent::Diagnostic { job, diagnostic } => {
+            reported += 1;
+            if reported <= max {
+                let name = list.get(job).map(|j| j.input.display().to_string());
+                bar.suspend(|| out::warn(&format!("{}: {diagnostic}", name.unwrap_or_default())));
+            }
+        }
+        BatchEvent::Finished { job, result } => {
+            if !args.json {
+                if let Some(j) = list.get(job) {
+                    bar.suspend(|| out::say(&line(j, result)));
+                }
+            }
+            bar.inc(1);
+        }
+        BatchEvent::Progress { .. } => {}
+    })
+    .map_err(|e| CliError::Input(e.to_string()))?;
+    bar.finish_and_clear();
+    not_shown(reported, max, "the outputs");
+    let failed: Vec<&Job> = list
+        .iter()
+        .zip(&results)
+        .filter(|(_, r)| r.is_err())
+        .map(|(j, _)| j)
+        .collect();
+    let incomplete = results
+        .iter()
+        .filter(|r| matches!(r, Ok(s) if s.error.is_some()))
+        .count();
+    let text = if args.json {
+        let all: Vec<serde_json::Value> = list
+            .iter()
+            .zip(&results)
+            .zip(&logs)
+            .map(|((j, r), l)| match r {
+                Ok(_) => with_log(result_json(j, r), l.as_ref()),
+                Err(_) => result_json(j, r),
+            })
+            .collect();
+        pretty(&serde_json::Value::Array(all))?
+    } else {
+        let cut = if incomplete > 0 {
+            format!(" ({incomplete} of them incomplete)")
+        } else {
+            String::new()
+        };
+        format!(
+            "{} replayed{cut}, {} failed",
+            results.len() - failed.len(),
+            failed.len()
+        )
+    };
+    if failed.is_empty() && incomplete == 0 {
+        return Ok(text);
+    }
+    out::say(&text);
+    let names: Vec<String> = failed
+        .iter()
+        .map(|j| j.input.display().to_string())
+        .collect();
+    let mut why = Vec::new();
+    if !failed.is_empty() {
+        why.push(format!("{} failed ({})", failed.len(), names.join(", ")));
+    }
+    if incomplete > 0 {
+        why.push(format!("{incomplete} incomplete"));
+    }
+    Err(CliError::Failed(format!(
+        "{} of {} logs not replayed whole: {}",
+        failed.len() + incomplete,
+        list.len(),
+        why.join(", ")
+    )))
 }

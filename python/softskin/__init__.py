@@ -8,6 +8,8 @@ The Rust models (``softskin._softskin``) on numpy arrays:
 - :class:`Controller` -- a desired state -> pressures;
 - :func:`read_log` -- an MCAP log (``docs/log-format.md``) as a dict of
   numpy arrays per topic, with its model;
+- :func:`replay` -- logs through the estimator into new MCAP files
+  (``softskin replay``), many at once over the cores, without the GIL;
 - :func:`diagnose` / :func:`factorial` -- where a model and data (a log or
   arrays) disagree, the missing effect named, added and scored on held-out
   samples; the C/G/F/I factorial study (plot: :func:`softskin.plot.diagnosis`).
@@ -45,6 +47,7 @@ from ._softskin import (
     preset_source,
     presets,
     read_log,
+    replay,
 )
 from . import materials, paper, wren
 
@@ -69,6 +72,7 @@ __all__ = [
     "preset_source",
     "presets",
     "read_log",
+    "replay",
     "sweep",
     "tracking_error",
     "wren",

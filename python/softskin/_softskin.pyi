@@ -46,6 +46,7 @@ __all__ = [
     "preset_source",
     "presets",
     "read_log",
+    "replay",
     "wren_accuracy",
     "wren_calibrate",
     "wren_design_search",
@@ -454,6 +455,72 @@ def read_log(path: _Path) -> Dict[str, Any]:
     (name -> dict of str). OSError when the file cannot be read, ValueError
     when it is not MCAP.
     """
+
+# a str is also a Sequence[str]: the first overload wins for it (typeshed's way)
+@overload
+def replay(  # type: ignore[overload-overlap]
+    paths: _Path,
+    output_dir: Optional[_Path] = None,
+    outputs: Optional[_Path] = None,
+    *,
+    model: Optional[_Path] = None,
+    force: bool = False,
+    threads: int = 0,
+    topics: Optional[Sequence[str]] = None,
+    start: Optional[float] = None,
+    end: Optional[float] = None,
+    body_rate: float = 30.0,
+    compression: str = "zstd",
+) -> Dict[str, Any]:
+    """Replays MCAP logs through the estimator, as ``softskin replay`` does.
+
+    ``paths``: one log, or a list (or tuple) of logs replayed at once over
+    ``threads`` threads in all (0: one per core; several files run at once,
+    each file's pipeline gets the rest). The GIL is released for the whole
+    replay, so Python threads, Ray or Dask tasks can run it side by side.
+    Each output goes to ``outputs`` (one path, or a list with one per
+    input), else into ``output_dir`` as ``NAME.replay.mcap`` (the folder is
+    created when missing), else beside its input. Two inputs that would
+    write the same output, or an output that is another input, raise
+    ``ValueError`` before anything runs. ``model``: a preset name or model
+    file that overrides each log's attachment; ``force`` replaces existing
+    outputs (``FileExistsError`` otherwise); ``topics``: the input topics
+    read (default all); ``start``/``end``: log times in s (inclusive);
+    ``body_rate``: Hz of log time of the 3-D view (0: every sample);
+    ``compression``: ``"zstd"``, ``"lz4"`` or ``"none"``.
+
+    Returns, per file, the dict of ``softskin replay --json`` (without the
+    input summary ``log``): ``input``, ``output``, ``model``,
+    ``estimator``, ``complete`` (False: the input ended early; the output
+    holds everything before, ``error`` says where), ``error``, ``samples``
+    (``input == output + rejected``, ``rejected_by_reason``, ...),
+    ``records``, ``solver``, ``markers`` (eq. 20, or None), ``truth``,
+    ``diagnostics`` and ``wall_time`` (s). One path: its dict, and a file
+    that cannot be replayed raises (``OSError`` and its subclasses for
+    files, ``ValueError`` for one that is not MCAP or a bad model). A list:
+    a list of dicts in its order, where a file that could not be replayed
+    is ``{"input", "output", "complete": False, "error", "failed": True,
+    "exception"}`` (the exception the call with it alone raises) and the
+    others are replayed all the same. Bad arguments raise ``ValueError``
+    naming them.
+    """
+    ...
+
+@overload
+def replay(
+    paths: Sequence[_Path],
+    output_dir: Optional[_Path] = None,
+    outputs: Optional[Sequence[_Path]] = None,
+    *,
+    model: Optional[_Path] = None,
+    force: bool = False,
+    threads: int = 0,
+    topics: Optional[Sequence[str]] = None,
+    start: Optional[float] = None,
+    end: Optional[float] = None,
+    body_rate: float = 30.0,
+    compression: str = "zstd",
+) -> List[Dict[str, Any]]: ...
 
 @final
 class Material:

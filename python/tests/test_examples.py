@@ -6,7 +6,7 @@ import sys
 import pytest
 
 
-@pytest.mark.parametrize("script", ["01_sweep.py", "02_estimate.py", "03_compare_paper.py"])
+@pytest.mark.parametrize("script", ["01_sweep.py", "02_estimate.py", "03_compare_paper.py", "04_replay_many.py"])
 def test_example_runs(root, tmp_path, script):
     args = [sys.executable, str(root / "python" / "examples" / script)]
     if script == "02_estimate.py":
@@ -17,3 +17,9 @@ def test_example_runs(root, tmp_path, script):
     assert r.stdout.strip()
     if script == "02_estimate.py" and "wrote" in r.stdout:
         assert (tmp_path / "estimate.png").stat().st_size > 1000
+    if script == "04_replay_many.py":
+        # both ways replay every bundled log, each reconciling, none failed
+        logs = len(list((root / "fixtures" / "logs").glob("*.mcap")))
+        assert r.stdout.count(f": {logs} logs in ") >= 2, r.stdout
+        assert "failed" not in r.stdout, r.stdout
+        assert len(list((tmp_path / "replayed" / "threads").glob("*.replay.mcap"))) == logs

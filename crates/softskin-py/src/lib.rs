@@ -1,7 +1,8 @@
 //! # softskin-py
 //!
 //! The Python module `softskin._softskin` (pyo3, rust-numpy): thin wrappers
-//! of `softskin-model`, `softskin-core` and `softskin-replay` (`read_log`)
+//! of `softskin-model`, `softskin-core` and `softskin-replay` (`read_log`,
+//! `replay`)
 //! on numpy arrays. The Python
 //! package `python/softskin` re-exports it and adds the papers' data and
 //! the plots; its stubs (`_softskin.pyi`) document every name here.
@@ -27,6 +28,7 @@ mod log;
 mod materials;
 mod model;
 mod paper;
+mod replay;
 mod sizes;
 mod spa;
 mod wren;
@@ -50,6 +52,7 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<control::Command>()?;
     m.add_function(wrap_pyfunction!(estimate::estimate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
+    m.add_function(wrap_pyfunction!(replay::replay, m)?)?;
     m.add_function(wrap_pyfunction!(closed_loop::closed_loop, m)?)?;
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_source, m)?)?;

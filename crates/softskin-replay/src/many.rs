@@ -243,7 +243,8 @@ pub fn thread_plan(threads: usize, files: usize) -> (usize, usize) {
 enum Report {
     Progress(usize, u64),
     Diagnostic(usize, Diagnostic),
-    Finished(usize, Result<ReplaySummary, ReplayError>),
+    // boxed: a summary is large beside the progress reports
+    Finished(usize, Box<Result<ReplaySummary, ReplayError>>),
 }
 
 /// One file's replay; a panic in it (a bug) is this file's error, not the
@@ -273,7 +274,7 @@ fn replay_job(job: &Job, opts: &ReplayOptions, index: usize, tx: &mpsc::Sender<R
             job.input.display()
         )))
     });
-    let _ = tx.send(Report::Finished(index, result));
+    let _ = tx.send(Report::Finished(index, Box::new(result)));
 }
 
 /// Replays every job of a batch (see the module docs), `opts.threads`
@@ -322,7 +323,7 @@ pub fn replay_many(
                         result: &result,
                     });
                     if let Some(slot) = results.get_mut(job) {
-                        *slot = Some(result);
+                        *slot = Some(*result);
                     }
                 }
             }

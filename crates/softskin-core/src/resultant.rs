@@ -3,7 +3,7 @@
 //! 3-5), with its exact Jacobian.
 
 use crate::dual::Dual;
-use crate::frame::Node;
+use crate::frame::{rodrigues_coefficients, Node};
 use crate::interface::split_from;
 use crate::quadrature::NODES;
 use crate::real::Real;
@@ -79,7 +79,9 @@ pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 
         let map = Node::new(q, nodes[i], l).path_map();
         for (k, len) in lengths.iter_mut().enumerate().take(seg.n_paths()) {
             let c = seg.cache(k);
-            *len = *len + map.speed(c.rho[i], c.drho[i]) * weights[i];
+            let rho = [c.rho[0][i], c.rho[1][i]];
+            let drho = [c.drho[0][i], c.drho[1][i]];
+            *len = *len + map.speed(rho, drho) * weights[i];
         }
     }
     let mid = Node::new(q, 0.5 * l, l).position();
@@ -123,67 +125,19 @@ pub fn path_lengths_with_gradient(
         }
         return (lengths, grads, midpoint, dmid);
     }
-    // seeds: d omega_0 / d(ky) = -lambda, d omega_1 / d(kx) = lambda, so
-    // that the duals below are d/d omega at fixed lambda and tau
-    let qd = [
-        Dual::<2> {
-            v: kx,
-            d: [0.0, 1.0 / lambda],
-        },
-        Dual::<2> {
-            v: ky,
-            d: [-1.0 / lambda, 0.0],
-        },
-        Dual::<2>::cst(lambda),
-        Dual::<2>::cst(q[3]),
-    ];
-    let (nodes, weights) = seg.quadrature();
+    let lanes = NodeLanes::new(seg, q);
     // gradients in (omega_0, omega_1, lambda, tau)
     let mut g = [[0.0; 4]; MAX_PATHS];
     let n = seg.n_paths();
-    for i in 0..NODES {
-        let node = Node::new(&qd, nodes[i], l);
-        let map = node.path_map();
-        let tau = node.twist_rate.v;
-        let p = [node.p[0].v, node.p[1].v];
-        // d v / d lambda at fixed omega: R_pcc e3 + tau e3 x p_pcc / lambda
-        let v_lambda = [
-            node.tangent[0].v - tau * p[1] / lambda,
-            node.tangent[1].v + tau * p[0] / lambda,
-            node.tangent[2].v,
-        ];
-        let w = weights[i];
-        // the map's rows, unpacked once per node
-        let (c0, c1, c2) = (map.c[0], map.c[1], map.c[2]);
-        let [a0, a1, a2] = map.a;
-        let [p0, p1, p2] = map.p;
-        for (k, gk) in g.iter_mut().enumerate().take(n) {
-            let c = seg.cache(k);
-            let (rho, drho) = (c.rho[i], c.drho[i]);
-            let mut v0 = c0 + a0[0] * rho[0] + a0[1] * rho[1];
-            let mut v1 = c1 + a1[0] * rho[0] + a1[1] * rho[1];
-            let mut v2 = c2 + a2[0] * rho[0] + a2[1] * rho[1];
-            if drho[0] != 0.0 || drho[1] != 0.0 {
-                v0 = v0 + p0[0] * drho[0] + p0[1] * drho[1];
-                v1 = v1 + p1[0] * drho[0] + p1[1] * drho[1];
-                v2 = v2 + p2[0] * drho[0] + p2[1] * drho[1];
-            }
-            let speed = (v0.v * v0.v + v1.v * v1.v + v2.v * v2.v).sqrt();
-            lengths[k] += speed * w;
-            if speed <= 0.0 {
-                continue;
-            }
-            let ws = w / speed;
-            let u = [v0.v * ws, v1.v * ws, v2.v * ws];
-            // R_pcc rho: the first two columns of R_pcc (map.p) times rho
-            let rr0 = p0[0].v * rho[0] + p0[1].v * rho[1];
-            let rr1 = p1[0].v * rho[0] + p1[1].v * rho[1];
-            // d v / d omega (duals); d v / d lambda (shared); d v / d tau = e3 x (p_pcc + R_pcc rho)
-            gk[0] += u[0] * v0.d[0] + u[1] * v1.d[0] + u[2] * v2.d[0];
-            gk[1] += u[0] * v0.d[1] + u[1] * v1.d[1] + u[2] * v2.d[1];
-            gk[2] += u[0] * v_lambda[0] + u[1] * v_lambda[1] + u[2] * v_lambda[2];
-            gk[3] += u[1] * (p[0] + rr0) - u[0] * (p[1] + rr1);
-        }
+    for k in 0..n {
+        let c = seg.cache(k);
+        let (len, gk) = if c.helical {
+            lanes.path::<true>(&c.rho, &c.drho)
+        } else {
+            lanes.path::<false>(&c.rho, &c.drho)
+        };
+        lengths[k] = len;
+        g[k] = gk;
     }
     // back to q = (kx, ky, lambda, alpha_max): omega = lambda (-ky, kx)
     for k in 0..n {
@@ -196,6 +150,217 @@ pub fn path_lengths_with_gradient(
         ];
     }
     (lengths, grads, midpoint, dmid)
+}
+
+/// The per-node data of [`path_lengths_with_gradient`], struct of arrays
+/// over the quadrature nodes (so that the per-path loop over the nodes
+/// vectorises): the affine map `v = c + A rho + P drho` of
+/// [`Node::path_map`] in three lanes (value, `d/d omega_0`, `d/d omega_1`),
+/// `dv/dlambda` at fixed `omega` (shared by every path) and `p_pcc`'s
+/// in-plane part, each pre-multiplied by nothing: the weights are applied
+/// per path.
+struct NodeLanes {
+    /// `m[lane][row][col][i]`: columns `c`, `A e1`, `A e2`, `P e1`, `P e2`.
+    m: [[[[f64; NODES]; 5]; 3]; 3],
+    /// `dv/dlambda = R_pcc e3 + tau e3 x p_pcc / lambda` (-), by row.
+    v_lambda: [[f64; NODES]; 3],
+    /// `p_pcc`'s first two components (m).
+    p: [[f64; NODES]; 2],
+    /// The quadrature weights (m).
+    w: [f64; NODES],
+}
+
+impl NodeLanes {
+    /// The lanes at every node for state `q = [kx, ky, lambda, alpha_max]`
+    /// with `lambda > 0`. The derivatives in `omega = lambda (-ky, kx)` (at
+    /// fixed `lambda` and `tau`) are the product rule written out over the
+    /// terms of [`Node::new`] and [`Node::path_map`] (spec section 2):
+    /// with `w = omega s`, `d w_k / d omega_j = s delta_jk`, and `A`, `B`
+    /// functions of `th^2 = |w|^2`, `dA/d omega_j = 2 s A'(th^2) w_j`
+    /// (likewise `B`).
+    #[inline]
+    fn new(seg: &Segment, q: &[f64; 4]) -> Self {
+        let l = seg.body().length;
+        let (nodes, weights) = seg.quadrature();
+        let [kx, ky, lambda, alpha] = *q;
+        let (o0, o1) = (-(ky * lambda), kx * lambda);
+        let tr = alpha / l;
+        // A, B and their th^2-derivatives times 2 s, per node (libm calls)
+        let mut ab = [[0.0; NODES]; 4];
+        for i in 0..NODES {
+            let s = nodes[i];
+            let (w0, w1) = (o0 * s, o1 * s);
+            let (a, da, b, db) = rodrigues_coefficients(w0 * w0 + w1 * w1);
+            ab[0][i] = a;
+            ab[1][i] = 2.0 * s * da;
+            ab[2][i] = b;
+            ab[3][i] = 2.0 * s * db;
+        }
+        let mut out = NodeLanes {
+            m: [[[[0.0; NODES]; 5]; 3]; 3],
+            v_lambda: [[0.0; NODES]; 3],
+            p: [[0.0; NODES]; 2],
+            w: *weights,
+        };
+        for i in 0..NODES {
+            let s = nodes[i];
+            let (w0, w1) = (o0 * s, o1 * s);
+            let th2 = w0 * w0 + w1 * w1;
+            let (a, ga, b, gb) = (ab[0][i], ab[1][i], ab[2][i], ab[3][i]);
+            let ls = lambda * s;
+            // R_pcc's first two columns P (rows 0..2) and R_pcc e3, p_pcc
+            let pm = [
+                [1.0 - b * w1 * w1, b * w0 * w1],
+                [b * w0 * w1, 1.0 - b * w0 * w0],
+                [-(a * w1), a * w0],
+            ];
+            let t = [a * w1, -(a * w0), 1.0 - b * th2];
+            let pp = [ls * b * w1, -(ls * b * w0)];
+            // the map's value lane
+            let am = |p: &[[f64; 2]; 3], c: usize, d0: f64, d1: f64, tr: f64| {
+                [
+                    d1 * p[2][c] - tr * p[1][c],
+                    tr * p[0][c] - d0 * p[2][c],
+                    d0 * p[1][c] - d1 * p[0][c],
+                ]
+            };
+            let a0 = am(&pm, 0, o0, o1, tr);
+            let a1 = am(&pm, 1, o0, o1, tr);
+            let c = [
+                lambda * t[0] - tr * pp[1],
+                lambda * t[1] + tr * pp[0],
+                lambda * t[2],
+            ];
+            for row in 0..3 {
+                out.m[0][row][0][i] = c[row];
+                out.m[0][row][1][i] = a0[row];
+                out.m[0][row][2][i] = a1[row];
+                out.m[0][row][3][i] = pm[row][0];
+                out.m[0][row][4][i] = pm[row][1];
+            }
+            out.v_lambda[0][i] = t[0] - tr * pp[1] / lambda;
+            out.v_lambda[1][i] = t[1] + tr * pp[0] / lambda;
+            out.v_lambda[2][i] = t[2];
+            out.p[0][i] = pp[0];
+            out.p[1][i] = pp[1];
+            // the two derivative lanes, j = 0, 1 (delta_j0 = e0, delta_j1 = e1)
+            for j in 0..2 {
+                let (e0, e1) = if j == 0 { (1.0, 0.0) } else { (0.0, 1.0) };
+                let wj = if j == 0 { w0 } else { w1 };
+                let (daj, dbj) = (ga * wj, gb * wj);
+                let dpm = [
+                    [
+                        -(dbj * w1 * w1) - 2.0 * b * s * w1 * e1,
+                        dbj * w0 * w1 + b * s * (e0 * w1 + e1 * w0),
+                    ],
+                    [
+                        dbj * w0 * w1 + b * s * (e0 * w1 + e1 * w0),
+                        -(dbj * w0 * w0) - 2.0 * b * s * w0 * e0,
+                    ],
+                    [-(daj * w1) - a * s * e1, daj * w0 + a * s * e0],
+                ];
+                let dt = [-dpm[2][0], -dpm[2][1], -(dbj * th2) - 2.0 * b * s * wj];
+                let dpp = [
+                    ls * (dbj * w1 + b * s * e1),
+                    -(ls * (dbj * w0 + b * s * e0)),
+                ];
+                // d(A col c) = (d omega) x-terms on P + omega x-terms on dP (tau fixed)
+                let da0 = am(&pm, 0, e0, e1, 0.0);
+                let da1 = am(&pm, 1, e0, e1, 0.0);
+                let db0 = am(&dpm, 0, o0, o1, tr);
+                let db1 = am(&dpm, 1, o0, o1, tr);
+                let dc = [
+                    lambda * dt[0] - tr * dpp[1],
+                    lambda * dt[1] + tr * dpp[0],
+                    lambda * dt[2],
+                ];
+                for row in 0..3 {
+                    out.m[1 + j][row][0][i] = dc[row];
+                    out.m[1 + j][row][1][i] = da0[row] + db0[row];
+                    out.m[1 + j][row][2][i] = da1[row] + db1[row];
+                    out.m[1 + j][row][3][i] = dpm[row][0];
+                    out.m[1 + j][row][4][i] = dpm[row][1];
+                }
+            }
+        }
+        out
+    }
+
+    /// One path's length (m) and its gradient in `(omega_0, omega_1,
+    /// lambda, tau)` from its offsets `rho[c][i]` (m) and rates
+    /// `drho[c][i]` (-) at the nodes; `HELICAL` false skips the zero `drho`.
+    #[inline]
+    fn path<const HELICAL: bool>(
+        &self,
+        rho: &[[f64; NODES]; 2],
+        drho: &[[f64; NODES]; 2],
+    ) -> (f64, [f64; 4]) {
+        let m = &self.m;
+        // per-node contributions: length, then the four gradient entries
+        let mut acc = [[0.0; NODES]; 5];
+        for i in 0..NODES {
+            let (r0, r1) = (rho[0][i], rho[1][i]);
+            let (d0, d1) = (drho[0][i], drho[1][i]);
+            let mut v = [[0.0; 3]; 3];
+            for (lane, vl) in v.iter_mut().enumerate() {
+                for (row, x) in vl.iter_mut().enumerate() {
+                    let mr = &m[lane][row];
+                    let mut s = mr[0][i] + mr[1][i] * r0 + mr[2][i] * r1;
+                    if HELICAL {
+                        s = s + mr[3][i] * d0 + mr[4][i] * d1;
+                    }
+                    *x = s;
+                }
+            }
+            let [v0, v1, v2] = v[0];
+            let speed = (v0 * v0 + v1 * v1 + v2 * v2).sqrt();
+            let w = self.w[i];
+            acc[0][i] = speed * w;
+            // (as the speed's derivative: none where it vanishes, NaN stays NaN)
+            let ws = if speed <= 0.0 { 0.0 } else { w / speed };
+            let u = [v0 * ws, v1 * ws, v2 * ws];
+            // R_pcc rho: the first two columns of R_pcc (the P columns) times rho
+            let rr0 = m[0][0][3][i] * r0 + m[0][0][4][i] * r1;
+            let rr1 = m[0][1][3][i] * r0 + m[0][1][4][i] * r1;
+            let vl = [
+                self.v_lambda[0][i],
+                self.v_lambda[1][i],
+                self.v_lambda[2][i],
+            ];
+            // d v / d omega (lanes); d v / d lambda (shared); d v / d tau = e3 x (p_pcc + R_pcc rho)
+            acc[1][i] = u[0] * v[1][0] + u[1] * v[1][1] + u[2] * v[1][2];
+            acc[2][i] = u[0] * v[2][0] + u[1] * v[2][1] + u[2] * v[2][2];
+            acc[3][i] = u[0] * vl[0] + u[1] * vl[1] + u[2] * vl[2];
+            acc[4][i] = u[1] * (self.p[0][i] + rr0) - u[0] * (self.p[1][i] + rr1);
+        }
+        (
+            pairwise_sum(&acc[0]),
+            [
+                pairwise_sum(&acc[1]),
+                pairwise_sum(&acc[2]),
+                pairwise_sum(&acc[3]),
+                pairwise_sum(&acc[4]),
+            ],
+        )
+    }
+}
+
+const _: () = assert!(NODES.is_power_of_two(), "pairwise_sum halves NODES");
+
+/// `sum_i x_i` over the nodes, by halves (vectorises; rounding of a
+/// pairwise sum).
+#[inline]
+fn pairwise_sum(x: &[f64; NODES]) -> f64 {
+    let mut h = *x;
+    let mut n = NODES;
+    while n > 1 {
+        let half = n / 2;
+        for i in 0..half {
+            h[i] += h[i + half];
+        }
+        n = half;
+    }
+    h[0]
 }
 
 /// The tension law of path `k` at pressure `p` (Pa): `l -> (T, dT/dl)`.

@@ -54,18 +54,22 @@ pub(crate) struct PathCache {
     /// `d g / d T_k`: the state-map image (eq. 17) of a unit pull
     /// `F = -t_k` at arm `a_k` (spec section 5).
     pub per_tension: [f64; 4],
-    /// `rho(s_i)` at the quadrature nodes (m).
-    pub rho: [[f64; 2]; NODES],
-    /// `d rho / ds (s_i)` at the quadrature nodes (-).
-    pub drho: [[f64; 2]; NODES],
+    /// `rho(s_i)` at the quadrature nodes (m), by component: `rho[c][i]`
+    /// (struct of arrays, so that the node loops vectorise).
+    pub rho: [[f64; NODES]; 2],
+    /// `d rho / ds (s_i)` at the quadrature nodes (-), by component.
+    pub drho: [[f64; NODES]; 2],
+    /// True when `drho` is not zero everywhere (a helical path).
+    pub helical: bool,
     /// Index of this path's actuator among the segment's actuators.
     pub actuator_index: Option<usize>,
 }
 
 const EMPTY_CACHE: PathCache = PathCache {
     per_tension: [0.0; 4],
-    rho: [[0.0; 2]; NODES],
-    drho: [[0.0; 2]; NODES],
+    rho: [[0.0; NODES]; 2],
+    drho: [[0.0; NODES]; 2],
+    helical: false,
     actuator_index: None,
 };
 
@@ -161,8 +165,11 @@ impl Segment {
             c.per_tension = self.state_map(m, f);
             for i in 0..NODES {
                 let (r, d) = p.offset(self.nodes[i]);
-                c.rho[i] = r;
-                c.drho[i] = d;
+                for j in 0..2 {
+                    c.rho[j][i] = r[j];
+                    c.drho[j][i] = d[j];
+                }
+                c.helical |= d[0] != 0.0 || d[1] != 0.0;
             }
             if p.actuator.is_some() {
                 c.actuator_index = Some(n_act);

@@ -29,11 +29,14 @@ pub fn rodrigues_coefficients(u: f64) -> (f64, f64, f64, f64) {
     } else {
         let th = crate::math::sqrt(u);
         let (s, c) = crate::math::sin_cos(th);
+        // one division: 1/th = th/u
+        let inv_u = 1.0 / u;
+        let inv_th = th * inv_u;
         (
-            s / th,
-            (th * c - s) / (2.0 * u * th),
-            (1.0 - c) / u,
-            (th * s - 2.0 * (1.0 - c)) / (2.0 * u * u),
+            s * inv_th,
+            (th * c - s) * (0.5 * inv_u * inv_th),
+            (1.0 - c) * inv_u,
+            (th * s - 2.0 * (1.0 - c)) * (0.5 * inv_u * inv_u),
         )
     }
 }
@@ -168,7 +171,7 @@ impl<T: Real> Node<T> {
     /// The centerline point `p(s) = Rz(alpha(s)) p_pcc(s)` in frame 1 (m).
     #[inline]
     pub fn position(&self) -> [T; 3] {
-        let (c, s) = (self.twist.cos(), self.twist.sin());
+        let (s, c) = self.twist.sin_cos();
         [
             c * self.p[0] - s * self.p[1],
             s * self.p[0] + c * self.p[1],

@@ -49,14 +49,8 @@ pub fn split_from<F: Fn(f64) -> (f64, f64)>(
             for it in 1..=2u32 {
                 let (t, dt) = tension(x);
                 let step = (path_length - x - t / k) / (1.0 + dt / k);
-                if step.abs() <= tol {
-                    return finish(x, t, dt, k, it, true);
-                }
-                if step.abs() <= 1e-8 * path_length && t > 0.0 {
-                    // Newton's error after this step is ~ |T''| step^2 / (2 (k + T')),
-                    // about 1e-18 m for these laws (below the rounding of l_k): take it,
-                    // with T moved to first order.
-                    return finish(x + step, t + dt * step, dt, k, it, true);
+                if let Some(done) = newton_done(x, t, dt, k, step, tol, path_length, it) {
+                    return done;
                 }
                 x += step;
                 if !(x > 0.0 && x <= path_length) {
@@ -100,6 +94,11 @@ pub fn split_from<F: Fn(f64) -> (f64, f64)>(
         }
         let step = hx / (1.0 + dt / k);
         let mut next = x + step;
+        if next >= lo && next <= hi {
+            if let Some(done) = newton_done(x, t, dt, k, step, tol, path_length, it) {
+                return done;
+            }
+        }
         // Bisect when Newton leaves the bracket or stalls (at a kink of the
         // law, where an actuator starts to pull, Newton can cycle).
         if !(next >= lo && next <= hi) || hx.abs() > 0.5 * h_prev {
@@ -114,6 +113,34 @@ pub fn split_from<F: Fn(f64) -> (f64, f64)>(
     }
     let (t, dt) = tension(x);
     finish(x, t, dt, k, 60, false)
+}
+
+/// The end of a Newton iteration on `h(l_x) = l_k - l_x - T(l_x)/k` at
+/// `x` (with `T(x) = t`, `T'(x) = dt`) whose next step is `step`: a step
+/// below rounding (`tol`) reports `x`; a step under `1e-8 l_k` where the
+/// components pull is taken, with `T` moved to first order, since
+/// Newton's error after it, ~ |T''| step^2 / (2 (k + T')), is below the
+/// rounding of `l_k` for these laws (~1e-18 m); the pair still satisfies
+/// eq. 14 exactly. `None`: iterate on.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn newton_done(
+    x: f64,
+    t: f64,
+    dt: f64,
+    k: f64,
+    step: f64,
+    tol: f64,
+    path_length: f64,
+    iterations: u32,
+) -> Option<Split> {
+    if step.abs() <= tol {
+        Some(finish(x, t, dt, k, iterations, true))
+    } else if step.abs() <= 1e-8 * path_length && t > 0.0 {
+        Some(finish(x + step, t + dt * step, dt, k, iterations, true))
+    } else {
+        None
+    }
 }
 
 fn finish(x: f64, t: f64, dt: f64, k: f64, iterations: u32, converged: bool) -> Split {

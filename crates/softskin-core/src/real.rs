@@ -45,6 +45,12 @@ pub trait Real:
         let x = self.value();
         self.chain(crate::math::cos(x), -crate::math::sin(x))
     }
+    /// `(sin self, cos self)`, from one evaluation of both.
+    #[inline]
+    fn sin_cos(self) -> (Self, Self) {
+        let (s, c) = crate::math::sin_cos(self.value());
+        (self.chain(s, c), self.chain(c, -s))
+    }
     /// Natural logarithm (`self > 0`).
     #[inline]
     fn ln(self) -> Self {

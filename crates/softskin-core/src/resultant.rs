@@ -373,16 +373,19 @@ fn tension_law<'a>(
     let path = seg.path(k);
     let f = seg.features();
     let mem = memory.eps_max[k];
+    // (by reference: the laws are not copied per call)
+    let actuator = path.and_then(|p| p.actuator.as_ref());
+    let sensor = path
+        .and_then(|p| p.sensor.as_ref())
+        .filter(|_| f.sensor_forces);
     move |l: f64| {
         let x = Dual::<1>::var(l, 0);
         let mut t = Dual::<1>::cst(0.0);
-        if let Some(path) = path {
-            if let Some(a) = path.actuator {
-                t = t + a.tension(Dual::cst(p), x);
-            }
-            if let (Some(s), true) = (path.sensor, f.sensor_forces) {
-                t = t + s.tension(x, mem, f.sensor_plasticity);
-            }
+        if let Some(a) = actuator {
+            t = t + a.tension(Dual::cst(p), x);
+        }
+        if let Some(s) = sensor {
+            t = t + s.tension(x, mem, f.sensor_plasticity);
         }
         (t.v, t.d[0])
     }

@@ -170,3 +170,47 @@ proptest::proptest! {
         }
     }
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+    /// Session 9 (issue 18): the struct-of-arrays path-length gradient
+    /// (product rule written out over the nodes) equals the `Dual<4>` one
+    /// to 1e-12 of the gradient's scale and the lengths to 1e-15, on every
+    /// preset, over and beyond the working range, through straight and on
+    /// the series branch of the Rodrigues coefficients (nearly straight);
+    /// and `evaluate` carries exactly that gradient.
+    #[test]
+    fn path_length_gradient_matches_dual4_on_every_preset(
+        which in 0usize..5,
+        kx in -30.0f64..30.0, ky in -30.0f64..30.0, lambda in 0.8f64..1.1,
+        alpha in -1.5f64..1.5, shape in 0u8..3,
+    ) {
+        use softskin_core::dual::Dual;
+        use softskin_core::resultant::path_lengths_with_gradient;
+        let seg = segment(which);
+        // 0: bent; 1: straight; 2: nearly straight (th^2 < 1e-2 at every node)
+        let q = match shape {
+            0 => [kx, ky, lambda, alpha],
+            1 => [0.0, 0.0, lambda, alpha],
+            _ => [kx / 100.0, ky / 100.0, lambda, alpha],
+        };
+        let (l, g, _, _) = path_lengths_with_gradient(&seg, &q);
+        let (ld, _) = path_lengths(&seg, &Dual::<4>::vars(q));
+        let mem = seg.initial_memory();
+        let ev = evaluate(&seg, &State::from_array(q), &[50e3, 0.0, 80e3, 0.0], &mem, true);
+        for k in 0..seg.n_paths() {
+            proptest::prop_assert!(
+                (l[k] - ld[k].v).abs() <= 1e-15 * ld[k].v.abs().max(1.0),
+                "path {} length: {} vs {}", k, l[k], ld[k].v
+            );
+            let scale = ld[k].d.iter().fold(1e-3f64, |a, b| a.max(b.abs()));
+            for j in 0..4 {
+                proptest::prop_assert!(
+                    (g[k][j] - ld[k].d[j]).abs() <= 1e-12 * scale,
+                    "path {} d{}: {} vs {}", k, j, g[k][j], ld[k].d[j]
+                );
+                proptest::prop_assert_eq!(ev.dl_dq[k][j], g[k][j]);
+            }
+        }
+    }
+}

@@ -478,7 +478,15 @@ pub fn solve_near(
             ),
         };
         let Some((trial, e)) = accepted else {
-            status = Status::LineSearchFailed;
+            // No step along Newton's direction reduces the residual: at the
+            // rounding floor of `Settings::tolerance` when it is already
+            // within ROUNDING_FLOOR x tolerance (a Newton step that no
+            // longer halves it), a failure otherwise.
+            status = if res <= ROUNDING_FLOOR * settings.tolerance {
+                Status::Converged
+            } else {
+                Status::LineSearchFailed
+            };
             break;
         };
         qv = trial;

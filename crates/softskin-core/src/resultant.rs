@@ -243,30 +243,39 @@ impl NodeLanes {
             out.v_lambda[2][i] = t[2];
             out.p[0][i] = pp[0];
             out.p[1][i] = pp[1];
-            // the two derivative lanes, j = 0, 1 (delta_j0 = e0, delta_j1 = e1)
-            for j in 0..2 {
-                let (e0, e1) = if j == 0 { (1.0, 0.0) } else { (0.0, 1.0) };
-                let wj = if j == 0 { w0 } else { w1 };
+            // the two derivative lanes, d/d omega_0 and d/d omega_1, with
+            // dB/d omega_j = gb w_j, d w_k/d omega_j = s delta_jk; the
+            // (d omega) x P part of d(A col c) is written out per lane
+            let (bs, as_) = (b * s, a * s);
+            for (j, wj) in [(0, w0), (1, w1)] {
                 let (daj, dbj) = (ga * wj, gb * wj);
-                let dpm = [
-                    [
-                        -(dbj * w1 * w1) - 2.0 * b * s * w1 * e1,
-                        dbj * w0 * w1 + b * s * (e0 * w1 + e1 * w0),
-                    ],
-                    [
-                        dbj * w0 * w1 + b * s * (e0 * w1 + e1 * w0),
-                        -(dbj * w0 * w0) - 2.0 * b * s * w0 * e0,
-                    ],
-                    [-(daj * w1) - a * s * e1, daj * w0 + a * s * e0],
-                ];
-                let dt = [-dpm[2][0], -dpm[2][1], -(dbj * th2) - 2.0 * b * s * wj];
-                let dpp = [
-                    ls * (dbj * w1 + b * s * e1),
-                    -(ls * (dbj * w0 + b * s * e0)),
-                ];
-                // d(A col c) = (d omega) x-terms on P + omega x-terms on dP (tau fixed)
-                let da0 = am(&pm, 0, e0, e1, 0.0);
-                let da1 = am(&pm, 1, e0, e1, 0.0);
+                let (dpm, dpp, da0, da1) = if j == 0 {
+                    let x = dbj * w0 * w1 + bs * w1;
+                    (
+                        [
+                            [-(dbj * w1 * w1), x],
+                            [x, -(dbj * w0 * w0) - 2.0 * bs * w0],
+                            [-(daj * w1), daj * w0 + as_],
+                        ],
+                        [ls * dbj * w1, -(ls * (dbj * w0 + bs))],
+                        [0.0, -pm[2][0], pm[1][0]],
+                        [0.0, -pm[2][1], pm[1][1]],
+                    )
+                } else {
+                    let x = dbj * w0 * w1 + bs * w0;
+                    (
+                        [
+                            [-(dbj * w1 * w1) - 2.0 * bs * w1, x],
+                            [x, -(dbj * w0 * w0)],
+                            [-(daj * w1) - as_, daj * w0],
+                        ],
+                        [ls * (dbj * w1 + bs), -(ls * dbj * w0)],
+                        [pm[2][0], 0.0, -pm[0][0]],
+                        [pm[2][1], 0.0, -pm[0][1]],
+                    )
+                };
+                let dt = [-dpm[2][0], -dpm[2][1], -(dbj * th2) - 2.0 * bs * wj];
+                // the omega x dP and tau e3 x dP parts (tau fixed)
                 let db0 = am(&dpm, 0, o0, o1, tr);
                 let db1 = am(&dpm, 1, o0, o1, tr);
                 let dc = [

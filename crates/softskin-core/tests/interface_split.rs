@@ -47,26 +47,28 @@ proptest! {
         let reference = bisect(lk, k, &t);
         for s in [split(lk, Some(k), &t), split_from(lk, Some(k), &t, Some(reference + off))] {
             prop_assert!(s.converged);
-            prop_assert!(
-                (s.component_length - reference).abs() <= 4e-17 + 1e-15 * lk,
-                "l_x {} vs {}", s.component_length, reference
-            );
-            // the reported tension is the law's at the reported length to
-            // the law's own rounding (a first-order step costs ~T'' step^2 / 2,
-            // ~1e-18 N; eq. 10's terms are ~100 N and cancel, so its
-            // rounding is ~1e-14 N) ...
-            let (t_at, dt_at) = t(s.component_length);
             let l = s.component_length;
+            let (t_at, dt_at) = t(l);
+            // eq. 10's terms are ~100 N and cancel: the law's rounding is
+            // ~1e-14 N, which makes the root itself uncertain by that over
+            // (k + T') (the split's own tolerance is 1e-15 l_k on the step)
             let [c0, c1, c2, c3, c4] = common::ACT.coefficients;
             let terms = c0.abs() + (c1 * p).abs() + (c2 * l).abs() + (c3 * p * l).abs() + c4 * l * l;
             let rounding = 8.0 * f64::EPSILON * terms + 1e-14 * t_at;
+            prop_assert!(
+                (l - reference).abs() <= 2e-15 * lk + rounding / (k + dt_at.max(0.0)),
+                "l_x {} vs {}", l, reference
+            );
+            // the reported tension is the law's at the reported length to
+            // the law's rounding (a first-order step costs ~T'' step^2 / 2,
+            // ~1e-18 N) ...
             prop_assert!(
                 (s.tension - t_at).abs() <= rounding,
                 "T {} vs the law's {} (rounding {:e})", s.tension, t_at, rounding
             );
             // ... and the pair satisfies eq. 14 to the split's tolerance on
             // the Newton step, 1e-15 l_k (a residual h is a step h / (1 + T'/k))
-            let h = lk - s.component_length - s.tension / k;
+            let h = lk - l - s.tension / k;
             prop_assert!(h.abs() <= 1e-15 * lk * (1.0 + dt_at / k), "eq. 14 residual {}", h);
         }
     }

@@ -90,12 +90,13 @@ pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 
 
 /// Path lengths (eq. 13a) and their gradients `dl_k/dq`, with the centerline
 /// midpoint and its gradient: the values and derivatives of
-/// [`path_lengths`] on `Dual<4>`, to rounding, at about half the cost.
+/// [`path_lengths`] on `Dual<4>`, to rounding, at about a third of the cost.
 ///
 /// The frame depends on the state through `omega = lambda (-ky, kx)`
 /// (rotation), `lambda` (stretch, at fixed `omega`) and `tau = alpha_max /
 /// l_cyl` (twist rate), spec section 2. Only the `omega` dependence is
-/// nonlinear: it runs on `Dual<2>`; the velocity `v` of a path point is
+/// nonlinear: its derivatives are carried in two lanes beside the value,
+/// over all nodes at once (struct of arrays); the velocity `v` of a path point is
 /// affine in `lambda` at fixed `omega` (`dv/dlambda = R_pcc e3 + tau e3 x
 /// p_pcc / lambda`, the same for every path) and in `tau` (`dv/dtau = e3 x
 /// (p_pcc + R_pcc rho)`); `d|v| = v.dv / |v|`, then the chain rule back to
@@ -156,11 +157,11 @@ pub fn path_lengths_with_gradient(
 /// over the quadrature nodes (so that the per-path loop over the nodes
 /// vectorises): the affine map `v = c + A rho + P drho` of
 /// [`Node::path_map`] in three lanes (value, `d/d omega_0`, `d/d omega_1`),
-/// `dv/dlambda` at fixed `omega` (shared by every path) and `p_pcc`'s
-/// in-plane part, each pre-multiplied by nothing: the weights are applied
-/// per path.
+/// `dv/dlambda` at fixed `omega` (shared by every path), `p_pcc`'s
+/// in-plane part and the weights.
 struct NodeLanes {
-    /// `m[lane][row][col][i]`: columns `c`, `A e1`, `A e2`, `P e1`, `P e2`.
+    /// `m[lane][row][col][i]`: columns `c` (-), `A e1`, `A e2` (1/m), `P e1`,
+    /// `P e2` (-); lanes 1 and 2 are their derivatives in `omega` (m).
     m: [[[[f64; NODES]; 5]; 3]; 3],
     /// `dv/dlambda = R_pcc e3 + tau e3 x p_pcc / lambda` (-), by row.
     v_lambda: [[f64; NODES]; 3],

@@ -90,7 +90,7 @@ pub fn path_lengths<T: Real>(seg: &Segment, q: &[T; 4]) -> ([T; MAX_PATHS], [T; 
 
 /// Path lengths (eq. 13a) and their gradients `dl_k/dq`, with the centerline
 /// midpoint and its gradient: the values and derivatives of
-/// [`path_lengths`] on `Dual<4>`, to rounding, at about a third of the cost.
+/// [`path_lengths`] on `Dual<4>`, to rounding, at about half the cost.
 ///
 /// The frame depends on the state through `omega = lambda (-ky, kx)`
 /// (rotation), `lambda` (stretch, at fixed `omega`) and `tau = alpha_max /

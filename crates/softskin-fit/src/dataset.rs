@@ -2,6 +2,7 @@
 //! points, sample by sample in time order (a log or arrays).
 
 use crate::error::FitError;
+use crate::tracking::visible;
 
 /// The measurement noise, one standard deviation per coordinate (m).
 ///
@@ -165,7 +166,7 @@ impl Dataset {
         let mut l = 0.0f64;
         for s in &self.samples {
             for (m, p) in s.markers.iter().enumerate() {
-                if !p.iter().all(|x| x.is_finite()) {
+                if !visible(p) {
                     continue;
                 }
                 let r = *rest[m].get_or_insert(*p);

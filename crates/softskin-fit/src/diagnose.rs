@@ -47,7 +47,9 @@ use crate::locate::{locate, Location};
 use crate::params::{Coordinates, Param};
 use crate::predict::{residuals, rows_per_sample, Prediction};
 use crate::sensor_faults::{dead_sensors, FaultKind, FittedFault, SensorFault};
+use crate::tracking::prediction_tracking;
 use rayon::prelude::*;
+use softskin_core::kinematics::TrackingError;
 use softskin_model::ModelFile;
 
 /// What [`diagnose_with_progress`] and
@@ -279,9 +281,11 @@ pub struct Assessment {
     pub n_fitted: usize,
     /// `chi2_held + ln(rows) n_fitted`.
     pub score: f64,
-    /// Eq. 20 on all samples at the calibration (%).
+    /// Eq. 20 on all samples at the calibration (%; the aggregation of
+    /// [`crate::tracking`]).
     pub training_error: f64,
-    /// Eq. 20 on the held-out samples, each predicted by the fold's fit (%).
+    /// Eq. 20 on the held-out samples, each predicted by the fold's fit
+    /// (%; all folds' samples in one mean over samples).
     pub held_out_error: f64,
     /// Where the calibrated model's error sits.
     pub location: Location,
@@ -295,23 +299,6 @@ impl Assessment {
     pub fn misfit(&self) -> f64 {
         self.chi2_held / self.calibration.rows.max(1) as f64
     }
-}
-
-fn distance_sum(pred: &Prediction, data: &Dataset, mask: &[bool]) -> (f64, usize) {
-    let (mut s, mut n) = (0.0, 0);
-    for (i, smp) in data.samples.iter().enumerate() {
-        if !mask[i] {
-            continue;
-        }
-        for (m, p) in smp.markers.iter().enumerate() {
-            if p.iter().all(|x| x.is_finite()) {
-                let q = pred.markers[i][m];
-                s += ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
-                n += 1;
-            }
-        }
-    }
-    (s, n)
 }
 
 /// Calibrates, cross-validates and locates `model` on `data`.
@@ -369,7 +356,7 @@ pub fn assess_with_faults(
     let all = calibrate_with_faults(model, &free, faults, data, None, &settings.calibration)?;
     let fold_of = data.folds(folds);
     let l_max = data.l_max();
-    let held_out: Vec<Result<(f64, f64, usize), FitError>> = (0..folds)
+    let held_out: Vec<Result<(f64, TrackingError), FitError>> = (0..folds)
         .into_par_iter()
         .map(|f| {
             let train: Vec<bool> = fold_of.iter().map(|&k| k != f).collect();
@@ -383,34 +370,28 @@ pub fn assess_with_faults(
                 &settings.calibration,
             )?;
             let r = residuals(&c.prediction, data, Some(&test));
-            let (s, n) = distance_sum(&c.prediction, data, &test);
-            Ok((r.iter().map(|x| x * x).sum::<f64>(), s, n))
+            let e = prediction_tracking(&c.prediction, data, Some(&test));
+            Ok((r.iter().map(|x| x * x).sum::<f64>(), e))
         })
         .collect();
-    let (mut chi2_held, mut dsum, mut dn) = (0.0, 0.0, 0usize);
+    // eq. 20 on the held-out samples: each fold's samples scored by its
+    // fit, all folds' samples in one mean
+    let (mut chi2_held, mut held_error) = (0.0, TrackingError::default());
     for h in held_out {
-        let (c, s, n) = h?;
+        let (c, e) = h?;
         chi2_held += c;
-        dsum += s;
-        dn += n;
+        held_error.merge(&e);
     }
     let rows = all.rows.max(1) as f64;
     let n_fitted = free.len() + faults.iter().map(|f| f.kind.n_params()).sum::<usize>();
     let score = chi2_held + rows.ln() * n_fitted as f64;
-    let all_mask = vec![true; data.len()];
-    let (ts, tn) = distance_sum(&all.prediction, data, &all_mask);
-    let pct = |s: f64, n: usize| {
-        if n > 0 && l_max > 0.0 {
-            100.0 * s / (n as f64 * l_max)
-        } else {
-            f64::NAN
-        }
-    };
+    let train_error = prediction_tracking(&all.prediction, data, None);
+    let pct = |e: &TrackingError| e.error(l_max).map_or(f64::NAN, |e| 100.0 * e);
     let seg = all.model.to_segment()?;
     let location = locate(&all.prediction, data, None, seg.max_pressure());
     Ok(Assessment {
-        training_error: pct(ts, tn),
-        held_out_error: pct(dsum, dn),
+        training_error: pct(&train_error),
+        held_out_error: pct(&held_error),
         n_fitted,
         faults: all.faults.clone(),
         calibration: all,

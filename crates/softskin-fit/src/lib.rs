@@ -5,7 +5,9 @@
 //! how much of the gap adding it closes (issue 6), and fits of hyperelastic
 //! material laws to stress-stretch data (issue 8), and the host moduli
 //! fitted to the paper's maximum travel (issue 17, [`travel`]); a log
-//! read by `softskin-replay` becomes a fit's data in [`log_dataset`].
+//! read by `softskin-replay` becomes a fit's data in [`log_dataset`]. Every
+//! error of eq. 20 here is [`tracking`]'s (seed 000's per-sample mean over
+//! the visible markers, then the mean over samples).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
@@ -22,6 +24,7 @@ pub mod material_fit;
 pub mod params;
 pub mod predict;
 pub mod sensor_faults;
+pub mod tracking;
 pub mod travel;
 
 pub use calibrate::{

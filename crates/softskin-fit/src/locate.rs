@@ -16,6 +16,8 @@
 
 use crate::dataset::Dataset;
 use crate::predict::Prediction;
+use crate::tracking::{visible, visible_mean_distance};
+use softskin_core::kinematics::TrackingError;
 
 /// RMS of an error component over samples.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -139,7 +141,8 @@ pub fn locate(
         Acc::default(),
         Acc::default(),
     );
-    let mut total = Acc::default();
+    // eq. 20's mean over samples of the per-sample distance
+    let mut total = TrackingError::default();
     let n_act = data.n_actuators();
     let mut per_act: Vec<Acc> = (0..=n_act).map(|_| Acc::default()).collect();
     let mut per_band: Vec<Acc> = (0..3).map(|_| Acc::default()).collect();
@@ -152,25 +155,24 @@ pub fn locate(
     let mut across_dof = 0.0;
     for (i, s) in data.samples.iter().enumerate() {
         let seen: Vec<usize> = (0..s.markers.len())
-            .filter(|&m| s.markers[m].iter().all(|x| x.is_finite()))
+            .filter(|&m| visible(&s.markers[m]))
             .collect();
-        if !seen.is_empty() {
+        // the sample's eq. 20 distance (m), the one rule of `tracking`
+        let sample_distance = visible_mean_distance(&pred.markers[i], &s.markers);
+        if let (false, Some(dist)) = (seen.is_empty(), sample_distance) {
             let k = seen.len() as f64;
             let mut centre = [0.0; 3];
             let mut err = [0.0; 3];
-            let mut dist = 0.0;
             for &m in &seen {
                 let d = sub(pred.markers[i][m], s.markers[m]);
-                dist += norm(d);
                 for c in 0..3 {
                     centre[c] += s.markers[m][c] / k;
                     err[c] += d[c] / k;
                 }
             }
-            let dist = dist / k;
             let rest = *rest_centre.get_or_insert(centre);
             if use_sample(i) {
-                total.add(dist);
+                total.add_distance(dist);
                 seen_markers.add(k);
                 let g = data.active_actuator(i);
                 per_act[g.unwrap_or(n_act)].add(dist);
@@ -298,8 +300,9 @@ pub fn locate(
         limit(&axial, 1.0),
         limit(&rim, 1.0),
     ];
+    let mean_distance = total.mean_distance().unwrap_or(0.0);
     let summary = words(
-        total.mean(),
+        mean_distance,
         &components,
         &per_actuator,
         &per_band,
@@ -307,7 +310,7 @@ pub fn locate(
         &limits,
     );
     Location {
-        mean_distance: total.mean(),
+        mean_distance,
         components,
         per_actuator,
         per_band,

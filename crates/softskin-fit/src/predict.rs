@@ -79,6 +79,12 @@ pub fn predict(seg: &Segment, data: &Dataset) -> Result<Prediction, FitError> {
     Ok(out)
 }
 
+/// Whether sample `i` is selected by `mask` (every sample when `None`;
+/// a sample past the mask's end is not).
+pub(crate) fn selected(mask: Option<&[bool]>, i: usize) -> bool {
+    mask.is_none_or(|m| m.get(i).copied().unwrap_or(false))
+}
+
 /// Rows per sample of [`residuals`]: three per marker, one per sensor.
 pub fn rows_per_sample(data: &Dataset) -> usize {
     3 * data.marker_refs.len() + data.n_sensors()
@@ -93,7 +99,7 @@ pub fn residuals(pred: &Prediction, data: &Dataset, mask: Option<&[bool]>) -> Ve
     let mut r = Vec::with_capacity(data.len() * rows_per_sample(data));
     let (wm, ws) = (1.0 / data.noise.marker, 1.0 / data.noise.sensor);
     for (i, s) in data.samples.iter().enumerate() {
-        if mask.is_some_and(|m| !m.get(i).copied().unwrap_or(false)) {
+        if !selected(mask, i) {
             continue;
         }
         for (m, p) in s.markers.iter().enumerate() {
@@ -112,30 +118,4 @@ pub fn residuals(pred: &Prediction, data: &Dataset, mask: Option<&[bool]>) -> Ve
         }
     }
     r
-}
-
-/// The error metric of eq. 20 over the samples where `mask` is true: the
-/// mean distance between predicted and tracked points divided by `l_max`
-/// (dimensionless; multiply by 100 for %). `None` without tracked points.
-pub fn tracking_error(
-    pred: &Prediction,
-    data: &Dataset,
-    mask: Option<&[bool]>,
-    l_max: f64,
-) -> Option<f64> {
-    let (mut sum, mut n) = (0.0, 0usize);
-    for (i, s) in data.samples.iter().enumerate() {
-        if mask.is_some_and(|m| !m.get(i).copied().unwrap_or(false)) {
-            continue;
-        }
-        for (m, p) in s.markers.iter().enumerate() {
-            if p.iter().all(|x| x.is_finite()) {
-                let q = pred.markers[i][m];
-                sum +=
-                    ((q[0] - p[0]).powi(2) + (q[1] - p[1]).powi(2) + (q[2] - p[2]).powi(2)).sqrt();
-                n += 1;
-            }
-        }
-    }
-    (n > 0 && l_max > 0.0).then(|| sum / (n as f64 * l_max))
 }

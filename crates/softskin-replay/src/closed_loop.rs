@@ -22,7 +22,8 @@ use crate::writer::{LogWriter, WriterOptions};
 use softskin_core::control::{Controller, Settings as ControlSettings, Target};
 use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
 use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
-use softskin_core::kinematics::{top_cap_pose, tracking_error};
+use nalgebra::Point3;
+use softskin_core::kinematics::{top_cap_pose, TrackingError};
 use softskin_core::mechanics::{solve, Settings as MechSettings};
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
@@ -321,6 +322,7 @@ fn run(
         tip: Vec::with_capacity(n),
     };
     let mut times = Vec::with_capacity(n);
+    let mut score = TrackingError::default();
     let mut readings = vec![0.0; ns];
     let mut read = |lengths: &[f64; MAX_PATHS], readings: &mut [f64]| {
         for (r, l) in readings.iter_mut().zip(lengths.iter()) {
@@ -328,7 +330,7 @@ fn run(
         }
     };
     read(&lengths, &mut readings);
-    for (k, (target, _)) in targets.iter().enumerate() {
+    for (k, (target, target_tip)) in targets.iter().enumerate() {
         let start = Instant::now();
         let estimate = est
             .estimate(&Measurement {
@@ -379,6 +381,11 @@ fn run(
         // what the sensors read of the plant now, for the next tick
         read(&lengths, &mut readings);
         let t = top_cap_pose(plant_seg, &eq.state).translation.vector;
+        // eq. 20 of the tick: one point (the top-cap centre) against the
+        // target's, so the sample's mean distance is that distance
+        if let Some(d) = score.add(&[Point3::from(*target_tip)], &[Point3::from(t)]) {
+            out.worst_error = out.worst_error.max(d);
+        }
         out.plant.push(eq.state.to_vector().into());
         out.estimate.push(
             estimate
@@ -398,19 +405,7 @@ fn run(
         }
         last = eq;
     }
-    let pts = |v: &[[f64; 3]]| -> Vec<nalgebra::Point3<f64>> {
-        v.iter()
-            .map(|p| nalgebra::Point3::new(p[0], p[1], p[2]))
-            .collect()
-    };
-    let goal: Vec<[f64; 3]> = targets.iter().map(|(_, p)| *p).collect();
-    let (a, b) = (pts(&goal), pts(&out.tip));
-    out.tracking_error = tracking_error(&a, &b, l_max).unwrap_or(f64::NAN);
-    out.worst_error = a
-        .iter()
-        .zip(b.iter())
-        .map(|(x, y)| (x - y).norm())
-        .fold(0.0, f64::max);
+    out.tracking_error = score.error(l_max).unwrap_or(f64::NAN);
     times.sort_by(f64::total_cmp);
     if let (Some(&max), false) = (times.last(), times.is_empty()) {
         out.tick_us_median = times[times.len() / 2];
@@ -621,4 +616,50 @@ fn write_log(
     }
     w.finish()?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use softskin_core::kinematics::tracking_error;
+
+    /// Each run's eq. 20 (the core accumulator over the ticks, one point
+    /// per tick) equals the one-sample formula over all ticks' points at
+    /// once and the mean of the arrays' distances over `l_max`: with one
+    /// point per sample, the per-sample mean is the distance, so the
+    /// aggregation cannot change the figure.
+    #[test]
+    fn the_runs_score_is_the_mean_tick_distance_over_l_max() {
+        let model = match softskin_model::load("parallel-dragonskin10") {
+            Ok(m) => m,
+            Err(e) => panic!("preset: {e}"),
+        };
+        let mut o = LoopOptions {
+            duration: 0.2,
+            ..LoopOptions::default()
+        };
+        let e = model.body.youngs_modulus.unwrap_or(1e5);
+        o.set.push(format!("body.youngs_modulus={}", 1.2 * e));
+        let s = match run_loop(&model, "parallel-dragonskin10", &o) {
+            Ok(s) => s,
+            Err(e) => panic!("loop: {e}"),
+        };
+        let goal: Vec<Point3<f64>> = s.target_tip.iter().map(|p| Point3::from(*p)).collect();
+        for run in [&s.feedforward, &s.closed_loop] {
+            assert_eq!(run.tip.len(), 200);
+            let tip: Vec<Point3<f64>> = run.tip.iter().map(|p| Point3::from(*p)).collect();
+            let pooled = tracking_error(&goal, &tip, s.l_max).unwrap_or(f64::NAN);
+            let d: Vec<f64> = goal.iter().zip(&tip).map(|(a, b)| (a - b).norm()).collect();
+            let mean = d.iter().sum::<f64>() / d.len() as f64 / s.l_max;
+            let worst = d.iter().copied().fold(0.0, f64::max);
+            assert!(run.tracking_error > 1e-4, "{}", run.tracking_error);
+            assert!(
+                (run.tracking_error - pooled).abs() <= 1e-15 * pooled,
+                "{} vs {pooled}",
+                run.tracking_error
+            );
+            assert!((run.tracking_error - mean).abs() <= 1e-14 * mean);
+            assert_eq!(run.worst_error, worst);
+        }
+    }
 }

@@ -449,3 +449,66 @@ fn a_fit_on_a_parameters_edge_is_never_named() {
     }
     assert!((d.faults[0].value - held).abs() < 1e-9, "{:?}", d.faults[0]);
 }
+
+/// Issue 18, eq. 20 computed once: on a sweep whose number of visible
+/// markers changes from sample to sample (8 down to 1), the training and
+/// held-out errors of `assess` are the core accumulator's figure (each
+/// sample's mean over its visible markers, then the mean over samples),
+/// not the pooled mean over all visible marker pairs.
+#[test]
+fn assess_scores_eq_20_per_sample_then_over_samples() {
+    use softskin_core::kinematics::TrackingError;
+    use softskin_fit::{assess, DiagnoseSettings};
+    let truth = softskin_model::load("parallel-dragonskin10").unwrap();
+    let mut data = data_of(&truth, 6, [0.0; 3]);
+    // hide `i % 8` of sample i's markers
+    for (i, s) in data.samples.iter_mut().enumerate() {
+        for m in s.markers.iter_mut().take(i % 8) {
+            *m = [f64::NAN; 3];
+        }
+    }
+    let mut model = truth.clone();
+    Param::YoungsModulus.set(&mut model, 150e3).unwrap();
+    let settings = DiagnoseSettings {
+        free: Some(vec![]),
+        ..DiagnoseSettings::default()
+    };
+    let a = assess(&model, &data, &settings).unwrap();
+    // the same figure by hand: the model's prediction, the core accumulator
+    let pred = predict(&model.to_segment().unwrap(), &data).unwrap();
+    let (mut core, mut pooled, mut pairs) = (TrackingError::default(), 0.0, 0usize);
+    for (s, q) in data.samples.iter().zip(&pred.markers) {
+        let (mut mdl, mut trk) = (Vec::new(), Vec::new());
+        for (p, q) in s.markers.iter().zip(q) {
+            if p[0].is_finite() {
+                mdl.push(nalgebra::Point3::from(*q));
+                trk.push(nalgebra::Point3::from(*p));
+                pooled += (nalgebra::Point3::from(*q) - nalgebra::Point3::from(*p)).norm();
+                pairs += 1;
+            }
+        }
+        core.add(&mdl, &trk);
+    }
+    let l_max = data.l_max();
+    assert_eq!(core.samples() as usize, data.len());
+    let expected = 100.0 * core.error(l_max).unwrap();
+    let pooled = 100.0 * pooled / (pairs as f64 * l_max);
+    assert!(expected > 0.5, "{expected} %");
+    assert!(
+        (a.training_error - expected).abs() <= 1e-12 * expected,
+        "training {} % vs per-sample {expected} %",
+        a.training_error
+    );
+    // nothing is fitted, so every fold predicts with the start model: the
+    // held-out samples (all of them, once) give the same figure
+    assert!(
+        (a.held_out_error - expected).abs() <= 1e-12 * expected,
+        "held out {} % vs per-sample {expected} %",
+        a.held_out_error
+    );
+    assert!(
+        (a.training_error - pooled).abs() > 0.01 * expected,
+        "per-sample {} % vs pooled {pooled} %",
+        a.training_error
+    );
+}

@@ -43,9 +43,10 @@ travel = softskin.paper.load("seed000_max_travel")
 presets = [str(p) for p in travel["preset"]]
 experiment = model.name if model.name in presets else "parallel-dragonskin10"
 l_max = float(travel["max_travel"][presets.index(experiment)]) * 1e-3
-err = softskin.tracking_error(points, X[ok], l_max)
+# the run's error: each tick's mean over its visible markers, then the mean over ticks
+err, per_tick = softskin.tracking_error(points, X[ok], l_max)
 sd = np.sqrt(np.diagonal(C[ok], axis1=1, axis2=2))
-print(f"{ok.sum()} of {len(Q)} ticks estimated; error (eq. 20): mean {err.mean():.1%}, max {err.max():.1%}")
+print(f"{ok.sum()} of {len(Q)} ticks estimated; error (eq. 20): {err:.1%}, worst tick {np.nanmax(per_tick):.1%}")
 print(f"posterior sd of kx: median {np.median(sd[:, 0]):.3f} 1/m")
 
 try:

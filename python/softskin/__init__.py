@@ -17,7 +17,8 @@ laws), :mod:`softskin.wren` (seed 002's rotary Wren actuator),
 :mod:`softskin.paper` (the seed papers' tables and
 :func:`softskin.paper.compare`), :mod:`softskin.plot` (their figures; needs
 matplotlib), and :func:`sweep` / :func:`tracking_error` (the paper's sweep
-protocol and its error metric, eq. 20).
+protocol and its error metric, eq. 20 over a run: the Rust rule, each
+sample's mean over its visible markers, then the mean over samples).
 
 Units are SI: m, Pa, N, rad. A state is ``[kx, ky, lambda, alpha_max]``.
 """
@@ -45,6 +46,7 @@ from ._softskin import (
     preset_source,
     presets,
     read_log,
+    tracking_error,
 )
 from . import materials, paper, wren
 
@@ -110,29 +112,6 @@ def sweep(
         "sensor_lengths": model.sensor_lengths(S, P),
         "travel": np.linalg.norm(X - rest, axis=-1),
     }
-
-
-def tracking_error(
-    model_points: npt.ArrayLike, tracked: npt.ArrayLike, l_max: float
-) -> np.ndarray:
-    """The normalised error of seed 000 eq. 20 per sample:
-    ``mean_i |p_model,i - p_track,i| / l_max`` over the last-but-one axis.
-
-    ``model_points`` and ``tracked`` are ``(..., k, 3)`` (or ``(..., k, 2)``
-    for top-down data); points where ``tracked`` is NaN (not visible) are
-    left out of that sample's mean. Returns an array of shape ``(...)``.
-    """
-    a = np.asarray(model_points, dtype=float)
-    b = np.asarray(tracked, dtype=float)
-    if a.shape != b.shape or a.ndim < 2:
-        raise ValueError(
-            f"model_points and tracked: expected equal shapes (..., k, d), got {a.shape} and {b.shape}"
-        )
-    if not l_max > 0:
-        raise ValueError(f"l_max: must be > 0, got {l_max}")
-    d = np.linalg.norm(a - b, axis=-1)
-    with np.errstate(invalid="ignore"):
-        return np.nanmean(d, axis=-1) / l_max
 
 
 def __getattr__(name: str) -> Any:

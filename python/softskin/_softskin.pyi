@@ -46,6 +46,7 @@ __all__ = [
     "preset_source",
     "presets",
     "read_log",
+    "tracking_error",
     "wren_accuracy",
     "wren_calibrate",
     "wren_design_search",
@@ -427,6 +428,27 @@ def closed_loop(
     ``(N, n_actuators)`` (Pa). With ``output`` the closed-loop run is written
     as an MCAP log (the replay's input topics and ``/loop/target``);
     ``overwrite`` replaces an existing file (``FileExistsError`` otherwise).
+    """
+    ...
+
+def tracking_error(
+    model_points: npt.ArrayLike, tracked_points: npt.ArrayLike, l_max: float
+) -> Tuple[float, _Array]:
+    """Seed 000 eq. 20 over a run, the workspace's one rule (Rust, shared
+    with replay and ``diagnose``): each sample's mean distance between
+    ``model_points`` and ``tracked_points`` over its visible markers, over
+    ``l_max``; the run's error is the mean over samples of those mean
+    distances, over ``l_max`` (a sample with few visible markers weighs as
+    much as one with all of them; pooling every marker pair would not).
+
+    ``model_points``, ``tracked_points``: ``(N, k, 3)`` (m; N samples of k
+    markers), equal shapes; a tracked marker not seen in a sample is NaN
+    (any non-finite coordinate). ``l_max`` (m): finite and > 0. Returns
+    ``(error, per_sample)``: a float and an ``(N,)`` array, dimensionless
+    (times 100 for %). A sample with no visible marker, or a non-finite
+    model point where a marker is visible, is NaN in ``per_sample`` and left
+    out of ``error`` (NaN when no sample has a value). A bad shape or
+    ``l_max`` raises ``ValueError`` naming the argument.
     """
     ...
 

@@ -113,8 +113,9 @@ def paper_l_max(preset: str = DEFAULT_PRESET) -> float:
     models: the largest distance a tracked point travels (seed 000
     section 4.1.1: 78, 67, 49 mm on Parallel Skin 1; section 4.4: 74, 66 mm
     on Twisting Skin 1), from ``seed000_max_travel.csv``. Normalise errors by
-    it (``softskin.tracking_error(..., paper_l_max(preset))``) for the error
-    figures' distance axis to hold."""
+    it (``softskin.tracking_error(..., paper_l_max(preset))``: the run's
+    error and the per-sample errors) for the error figures' distance axis
+    to hold."""
     return _experiment(preset).l_max_mm * 1e-3
 
 

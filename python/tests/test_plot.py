@@ -123,8 +123,8 @@ def test_error_vs_pressure(data, tmp_path):
     l_max = plot.paper_l_max()
     p = runs[0]["pressures"][:, 0]
     # averaged for each pressure across all four actuators (Fig. 9b)
-    e_full = np.mean([softskin.tracking_error(r["points"], t, l_max) for r, t in zip(runs, tracked)], axis=0)
-    e_c = np.mean([softskin.tracking_error(c, t, l_max) for c, t in zip(model_c, tracked)], axis=0)
+    e_full = np.mean([softskin.tracking_error(r["points"], t, l_max)[1] for r, t in zip(runs, tracked)], axis=0)
+    e_c = np.mean([softskin.tracking_error(c, t, l_max)[1] for c, t in zip(model_c, tracked)], axis=0)
     assert e_full.shape == p.shape
     fig = plot.error_vs_pressure(p, {"C/G/F/I": e_full, "C": e_c})
     png(fig, tmp_path / "9b.png")

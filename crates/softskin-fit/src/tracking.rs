@@ -145,7 +145,10 @@ mod tests {
         let only_second = [false, true];
         let e = tracking_error(&pred, &data, Some(&only_second), 0.01).unwrap_or(NAN);
         assert!((e - 1.0).abs() < 1e-12, "{e}");
-        assert_eq!(tracking_error(&pred, &data, Some(&[false, false]), 0.01), None);
+        assert_eq!(
+            tracking_error(&pred, &data, Some(&[false, false]), 0.01),
+            None
+        );
         assert_eq!(tracking_error(&pred, &data, None, 0.0), None);
         // no marker visible: no value, and not counted
         assert_eq!(visible_mean_distance(&[[0.0; 3]], &[[NAN; 3]]), None);

@@ -1,8 +1,8 @@
 //! # softskin-py
 //!
 //! The Python module `softskin._softskin` (pyo3, rust-numpy): thin wrappers
-//! of `softskin-model`, `softskin-core` and `softskin-replay` (`read_log`)
-//! on numpy arrays. The Python
+//! of `softskin-model`, `softskin-core`, `softskin-fit` and `softskin-replay`
+//! (`read_log`) on numpy arrays. The Python
 //! package `python/softskin` re-exports it and adds the papers' data and
 //! the plots; its stubs (`_softskin.pyi`) document every name here.
 //!
@@ -29,6 +29,7 @@ mod model;
 mod paper;
 mod sizes;
 mod spa;
+mod tracking;
 mod wren;
 
 use pyo3::prelude::*;
@@ -51,6 +52,7 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(estimate::estimate_batch, m)?)?;
     m.add_function(wrap_pyfunction!(log::read_log, m)?)?;
     m.add_function(wrap_pyfunction!(closed_loop::closed_loop, m)?)?;
+    m.add_function(wrap_pyfunction!(tracking::tracking_error, m)?)?;
     m.add_function(wrap_pyfunction!(model::presets, m)?)?;
     m.add_function(wrap_pyfunction!(model::preset_source, m)?)?;
     m.add_function(wrap_pyfunction!(paper::paper_files, m)?)?;

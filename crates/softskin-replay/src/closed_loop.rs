@@ -19,10 +19,10 @@ use crate::simulate::{
     MAX_SAMPLES,
 };
 use crate::writer::{LogWriter, WriterOptions};
+use nalgebra::Point3;
 use softskin_core::control::{Controller, Settings as ControlSettings, Target};
 use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
 use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
-use nalgebra::Point3;
 use softskin_core::kinematics::{top_cap_pose, TrackingError};
 use softskin_core::mechanics::{solve, Settings as MechSettings};
 use softskin_core::{Segment, State, MAX_PATHS};

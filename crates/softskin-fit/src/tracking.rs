@@ -12,7 +12,9 @@
 use crate::dataset::Dataset;
 use crate::predict::{selected, Prediction};
 use nalgebra::Point3;
-use softskin_core::kinematics::{mean_distance, TrackingError};
+#[cfg(doc)]
+use softskin_core::kinematics::mean_distance;
+use softskin_core::kinematics::TrackingError;
 
 /// Whether a tracked marker was seen: all its coordinates finite.
 pub fn visible(p: &[f64; 3]) -> bool {
@@ -22,18 +24,20 @@ pub fn visible(p: &[f64; 3]) -> bool {
 /// One sample's numerator of eq. 20 over `N_p` (m): the mean distance
 /// between `model[i]` and `tracked[i]` over the markers `i` that are
 /// [`visible`] in `tracked` (`N_p` of them; pairs up to the shorter
-/// slice), through [`mean_distance`]. `None` when no marker is visible.
-/// NaN when a model point of a visible marker is not finite (the model has
-/// no answer there; [`TrackingError::add_distance`] leaves such a sample
-/// out).
+/// slice): [`mean_distance`](softskin_core::kinematics::mean_distance) of
+/// the visible pairs, summed in the same order without collecting them (no
+/// allocation). `None` when no marker is visible. NaN when a model point of
+/// a visible marker is not finite (the model has no answer there;
+/// [`TrackingError::add_distance`] leaves such a sample out).
 pub fn visible_mean_distance(model: &[[f64; 3]], tracked: &[[f64; 3]]) -> Option<f64> {
-    let (m, t): (Vec<Point3<f64>>, Vec<Point3<f64>>) = model
+    let (sum, n) = model
         .iter()
         .zip(tracked)
         .filter(|(_, p)| visible(p))
-        .map(|(q, p)| (Point3::from(*q), Point3::from(*p)))
-        .unzip();
-    mean_distance(&m, &t)
+        .fold((0.0, 0usize), |(sum, n), (q, p)| {
+            (sum + (Point3::from(*q) - Point3::from(*p)).norm(), n + 1)
+        });
+    (n > 0).then(|| sum / n as f64)
 }
 
 /// Eq. 20's accumulator over the samples of `data` where `mask` is true
@@ -137,6 +141,36 @@ mod tests {
         // and not the pooled figure over all visible pairs
         let pooled = (4.0 * 1e-3 + 10e-3) / 5.0 / l_max;
         assert!((fit - pooled).abs() > 0.01, "{fit} vs pooled {pooled}");
+    }
+
+    /// Exactly [`mean_distance`] of the visible pairs, compacted.
+    #[test]
+    fn the_visible_pairs_mean_is_the_cores_mean_distance() {
+        use softskin_core::kinematics::mean_distance;
+        let model: Vec<[f64; 3]> = (0..7)
+            .map(|i| [0.1 * i as f64, 0.2, -0.03 * i as f64])
+            .collect();
+        let mut tracked: Vec<[f64; 3]> = model
+            .iter()
+            .enumerate()
+            .map(|(i, p)| {
+                [
+                    p[0] + 1e-3 * i as f64,
+                    p[1] - 3e-4,
+                    p[2] + 7e-4 * (i * i) as f64,
+                ]
+            })
+            .collect();
+        tracked[1] = [NAN; 3];
+        tracked[4][2] = f64::INFINITY;
+        let keep = [0, 2, 3, 5, 6];
+        let m: Vec<Point3<f64>> = keep.iter().map(|&i| Point3::from(model[i])).collect();
+        let t: Vec<Point3<f64>> = keep.iter().map(|&i| Point3::from(tracked[i])).collect();
+        assert_eq!(
+            visible_mean_distance(&model, &tracked),
+            mean_distance(&m, &t)
+        );
+        assert!(visible_mean_distance(&model, &tracked).is_some_and(|d| d > 1e-3));
     }
 
     #[test]

@@ -10,10 +10,13 @@ use pyo3::prelude::*;
 use softskin_core::kinematics::TrackingError;
 use softskin_fit::tracking::visible_mean_distance;
 
-/// `(N, k, 3)` as `[x, y, z]` points, C order (N samples of k points).
-fn points_of(name: &str, shape: &[usize], data: &[f64]) -> PyResult<Vec<[f64; 3]>> {
-    let n = shape.iter().product::<usize>() / 3;
-    sizes::collect(name, n, data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]))
+/// Sample `i`'s `k` points of C-ordered `(N, k, 3)` values into `out`.
+fn sample_points(data: &[f64], i: usize, k: usize, out: &mut Vec<[f64; 3]>) {
+    out.clear();
+    let at = 3 * k * i;
+    if let Some(values) = data.get(at..at + 3 * k) {
+        out.extend(values.chunks_exact(3).map(|c| [c[0], c[1], c[2]]));
+    }
 }
 
 /// Seed 000 eq. 20 over a run: `model_points` and `tracked_points`
@@ -56,14 +59,16 @@ pub fn tracking_error<'py>(
             t.shape
         )));
     }
-    let model = points_of("model_points", &m.shape, &m.data)?;
-    let tracked = points_of("tracked_points", &t.shape, &t.data)?;
     let mut per_sample = sizes::buffer("model_points (one error per sample)", n)?;
+    // one sample's points at a time, as points
+    let mut model = sizes::buffer("model_points (a sample's points)", k)?;
+    let mut tracked = sizes::buffer("tracked_points (a sample's points)", k)?;
     let run = py.detach(|| {
         let mut run = TrackingError::default();
         for i in 0..n {
-            let at = i * k..(i + 1) * k;
-            match visible_mean_distance(&model[at.clone()], &tracked[at]) {
+            sample_points(&m.data, i, k, &mut model);
+            sample_points(&t.data, i, k, &mut tracked);
+            match visible_mean_distance(&model, &tracked) {
                 Some(d) => {
                     run.add_distance(d);
                     per_sample.push(d / l_max);

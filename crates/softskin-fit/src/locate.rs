@@ -157,9 +157,13 @@ pub fn locate(
         let seen: Vec<usize> = (0..s.markers.len())
             .filter(|&m| visible(&s.markers[m]))
             .collect();
-        // the sample's eq. 20 distance (m), the one rule of `tracking`
-        let sample_distance = visible_mean_distance(&pred.markers[i], &s.markers);
-        if let (false, Some(dist)) = (seen.is_empty(), sample_distance) {
+        // the sample's eq. 20 distance (m), the one rule of `tracking`;
+        // `None` when no marker is seen
+        let sample_distance = pred
+            .markers
+            .get(i)
+            .and_then(|q| visible_mean_distance(q, &s.markers));
+        if let Some(dist) = sample_distance {
             let k = seen.len() as f64;
             let mut centre = [0.0; 3];
             let mut err = [0.0; 3];

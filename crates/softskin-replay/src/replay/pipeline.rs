@@ -42,11 +42,16 @@ impl Step {
 }
 
 /// Relative cost of each stage per sample (input, estimation, prediction,
-/// render, sink; % of a one-thread replay), from `perf` on the 30 000-sample
-/// 1 kHz spiral of `benches/replay.rs` (BENCHMARKS.md, session 9): the
-/// sink's writing and zstd are a third of the work. How the stages are
-/// grouped onto threads (on 2: input to prediction | render and sink).
-const COST: [f64; 5] = [13.0, 10.0, 14.0, 11.0, 34.0];
+/// render, sink), which decides how the stages are grouped onto threads.
+/// `perf` on a one-thread replay of the 30 000-sample 1 kHz spiral of
+/// `benches/replay.rs` puts the sink (writing, zstd; half of it the copies
+/// of the input's records) at ~31 %, the input at ~17 % and the rest at
+/// 7-14 % each, but the input's reading and decompressing costs more beside
+/// other threads than alone: on 2 threads (session 9, 2-core AMD EPYC)
+/// input + estimation | the rest ran 29 000-34 000 samples/s, input ..
+/// prediction | render + sink 24 000-27 000 and everything but the sink |
+/// the sink 24 000-26 000. These weights choose the first.
+const COST: [f64; 5] = [30.0, 12.0, 14.0, 7.0, 31.0];
 
 /// The stages' grouping onto `threads` threads: the sizes of contiguous
 /// groups (in pipeline order, summing to 5) whose largest cost is least.
@@ -247,7 +252,7 @@ mod tests {
         }
         assert_eq!(grouping(1), vec![5]);
         assert_eq!(grouping(5), vec![1; 5]);
-        // two threads: the sink and the render beside the rest
-        assert_eq!(grouping(2), vec![3, 2]);
+        // two threads: input and estimation beside the rest
+        assert_eq!(grouping(2), vec![2, 3]);
     }
 }

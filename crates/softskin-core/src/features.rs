@@ -1,6 +1,8 @@
 //! Model features: the paper's factorial switches C/G/F/I (seed 000
 //! section 4.1.1; spec section 6) and the effects added since.
 
+use crate::state::State;
+
 /// Which physical effects the model includes.
 ///
 /// The paper's previous model (Case et al. 2019) is [`Features::PREVIOUS`]:
@@ -76,10 +78,61 @@ impl Features {
             strain_stiffening: false,
         }
     }
+
+    /// Which components of the state `(kx, ky, lambda, alpha_max)` are
+    /// free. The one rule of pinning: compressibility (C) off pins
+    /// `lambda`, twist off pins `alpha_max`, each at its straight value
+    /// ([`State::STRAIGHT`]: 1 and 0 rad); the curvatures are always free.
+    pub const fn free(&self) -> [bool; 4] {
+        [true, true, self.compressibility, self.twist]
+    }
+
+    /// `q` with the components these features pin ([`Self::free`]) at
+    /// their pinned values.
+    pub const fn pin(&self, q: State) -> State {
+        let free = self.free();
+        let straight = State::STRAIGHT;
+        State::new(
+            q.kx,
+            q.ky,
+            if free[2] { q.lambda } else { straight.lambda },
+            if free[3] {
+                q.alpha_max
+            } else {
+                straight.alpha_max
+            },
+        )
+    }
 }
 
 impl Default for Features {
     fn default() -> Self {
         Self::ALL
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn pinning_follows_compressibility_and_twist_only() {
+        let q = State::new(3.0, -2.0, 0.9, 0.2);
+        assert_eq!(Features::ALL.free(), [true; 4]);
+        assert_eq!(Features::ALL.pin(q), q);
+        assert_eq!(Features::PREVIOUS.free(), [true, true, false, false]);
+        assert_eq!(Features::PREVIOUS.pin(q), State::new(3.0, -2.0, 1.0, 0.0));
+        let no_twist = Features {
+            twist: false,
+            ..Features::ALL
+        };
+        assert_eq!(no_twist.pin(q), State::new(3.0, -2.0, 0.9, 0.0));
+        // gravity, sensor forces, interface, plasticity and stiffening pin nothing
+        let others = Features {
+            compressibility: true,
+            twist: true,
+            ..Features::PREVIOUS
+        };
+        assert_eq!(others.free(), [true; 4]);
     }
 }

@@ -142,7 +142,8 @@ pub fn correction(seg: &Segment, q: &State, jacobian: bool) -> Correction {
             }
         }
     }
-    if f.compressibility {
+    // a pinned stretch (Features::free) has no nonlinear part either
+    if f.free()[2] {
         let law = seg.host_law();
         let (p, ok) = shape(&law, law.e0(), Dual::var(q.lambda, 0));
         out.in_range &= ok;

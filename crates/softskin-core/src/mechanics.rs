@@ -386,12 +386,7 @@ pub fn solve_near(
         return Err(ModelError::BadState.into());
     }
     // Components a feature switches off are pinned.
-    if !f.compressibility {
-        q.lambda = 1.0;
-    }
-    if !f.twist {
-        q.alpha_max = 0.0;
-    }
+    q = f.pin(q);
     let l = seg.body().length;
     let mut qv = q.to_vector();
     let mut ev = evaluate_guided(seg, &q, pressures, memory, true, near);

@@ -189,15 +189,13 @@ impl Segment {
     /// `alpha_max = l_cyl M.e3/K_t` (twist; the paper's eq. 17d is a rate).
     pub fn state_map(&self, moment: [f64; 3], force: [f64; 3]) -> [f64; 4] {
         let k = &self.stiffness;
+        // a pinned component (Features::free) does not move
+        let free = self.features.free();
         [
             moment[1] / k.bending,
             -moment[0] / k.bending,
-            if self.features.compressibility {
-                force[2] / k.axial
-            } else {
-                0.0
-            },
-            if self.features.twist {
+            if free[2] { force[2] / k.axial } else { 0.0 },
+            if free[3] {
                 self.body.length * moment[2] / k.torsional
             } else {
                 0.0

@@ -414,8 +414,7 @@ impl Estimator {
         let f = segment.features();
         let na = segment.n_actuators();
         let mut free = [true; FULL];
-        free[2] = f.compressibility;
-        free[3] = f.twist;
+        free[..4].copy_from_slice(&f.free());
         for (i, v) in free.iter_mut().enumerate().skip(4) {
             *v = i - 4 < na;
         }
@@ -425,15 +424,17 @@ impl Estimator {
         hi[0] = f64::INFINITY;
         lo[1] = f64::NEG_INFINITY;
         hi[1] = f64::INFINITY;
-        (lo[2], hi[2]) = if f.compressibility {
+        // a pinned component (Features::free) is held at its straight value
+        let straight = State::STRAIGHT;
+        (lo[2], hi[2]) = if free[2] {
             (1e-3, f64::INFINITY)
         } else {
-            (1.0, 1.0)
+            (straight.lambda, straight.lambda)
         };
-        (lo[3], hi[3]) = if f.twist {
+        (lo[3], hi[3]) = if free[3] {
             (f64::NEG_INFINITY, f64::INFINITY)
         } else {
-            (0.0, 0.0)
+            (straight.alpha_max, straight.alpha_max)
         };
         for i in 0..na {
             hi[4 + i] = 1.0;

@@ -246,6 +246,9 @@ pub enum ControlError {
     /// The settings are unusable.
     #[error("controller settings: {0}")]
     Settings(&'static str),
+    /// The solver's settings (`Settings::solver`) are unusable.
+    #[error("controller settings: {0}")]
+    Solver(crate::solver::InvalidSetting),
     /// The segment has no actuator.
     #[error("the segment has no actuator")]
     NoActuator,
@@ -410,14 +413,10 @@ impl Controller {
                 "regularization must be finite and >= 0",
             ));
         }
-        if settings.reach_tolerance.is_nan()
-            || settings.reach_tolerance <= 0.0
-            || !settings.solver.is_valid()
-        {
-            return Err(ControlError::Settings(
-                "reach_tolerance must be > 0, solver settings valid",
-            ));
+        if settings.reach_tolerance.is_nan() || settings.reach_tolerance <= 0.0 {
+            return Err(ControlError::Settings("reach_tolerance must be > 0"));
         }
+        settings.solver.validate().map_err(ControlError::Solver)?;
         let mut lo = SVector::<f64, MAX_PATHS>::zeros();
         let mut hi = SVector::<f64, MAX_PATHS>::zeros();
         for i in 0..n {

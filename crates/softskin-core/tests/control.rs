@@ -164,6 +164,13 @@ fn bad_targets_and_settings_are_typed_errors() {
         Controller::new(seg, s),
         Err(ControlError::Settings(_))
     ));
+    // a bad solver setting is named
+    let mut s = Settings::default();
+    s.solver.min_mu = -1.0;
+    match Controller::new(seg, s) {
+        Err(ControlError::Solver(e)) => assert_eq!(e.field, "min_mu"),
+        other => panic!("{other:?}"),
+    }
 }
 
 proptest::proptest! {

@@ -186,9 +186,7 @@ impl Settings {
         if !self.loss.is_valid() {
             return bad("loss: invalid parameters");
         }
-        if !self.solver.is_valid() {
-            return bad("solver: invalid settings");
-        }
+        self.solver.validate().map_err(EstimateError::Solver)?;
         Ok(())
     }
 }
@@ -229,6 +227,9 @@ pub enum EstimateError {
     /// The settings are unusable; the text names the field.
     #[error("estimator settings: {0}")]
     Settings(&'static str),
+    /// The solver's settings (`Settings::solver`) are unusable.
+    #[error("estimator settings: {0}")]
+    Solver(crate::solver::InvalidSetting),
     /// The least-squares solve did not converge; `last` is not an estimate.
     #[error("estimate did not converge: {:?} after {} iterations", report.status, report.iterations)]
     NotConverged {

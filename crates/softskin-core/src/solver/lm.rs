@@ -107,7 +107,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     {
         self.valid = false;
         let mut report = Report::new(Status::InvalidSettings);
-        if !self.settings.is_valid() {
+        if self.settings.validate().is_err() {
             return report;
         }
         if !all_finite(x.iter()) {

@@ -111,4 +111,4 @@ pub use lm::LevenbergMarquardt;
 pub use loss::Loss;
 pub use problem::{Kinks, LeastSquaresProblem, MAX_KINKS};
 pub use report::{Report, Status};
-pub use settings::{Method, Settings};
+pub use settings::{InvalidSetting, Method, Settings};

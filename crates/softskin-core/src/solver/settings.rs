@@ -128,26 +128,61 @@ impl Settings {
         }
     }
 
-    /// True when every field is admissible (tolerances `>= 0`, threshold
-    /// not NaN, `0 < min_mu <= initial_mu <= max_mu` finite,
-    /// `0 < min_diagonal <= max_diagonal` finite, valid loss). A solve with
-    /// invalid settings returns
-    /// [`Status::InvalidSettings`](super::Status::InvalidSettings) at once.
-    pub fn is_valid(&self) -> bool {
-        let tol = |t: f64| t >= 0.0;
-        tol(self.gradient_tolerance)
-            && tol(self.step_tolerance)
-            && tol(self.cost_change_tolerance)
-            && !self.cost_threshold.is_nan()
-            && self.min_mu > 0.0
-            && self.min_mu <= self.initial_mu
-            && self.initial_mu <= self.max_mu
-            && self.max_mu.is_finite()
-            && self.min_diagonal > 0.0
-            && self.min_diagonal <= self.max_diagonal
-            && self.max_diagonal.is_finite()
-            && self.loss.is_valid()
+    /// Checks every field: tolerances `>= 0`, threshold not NaN,
+    /// `0 < min_mu <= initial_mu <= max_mu` finite,
+    /// `0 < min_diagonal <= max_diagonal` finite, a valid loss. The error
+    /// names the first field that is not admissible. A solve with invalid
+    /// settings returns [`Status::InvalidSettings`](super::Status::InvalidSettings)
+    /// at once.
+    pub fn validate(&self) -> Result<(), InvalidSetting> {
+        let tolerance = ">= 0 (not NaN)";
+        // (admissible, field, requirement), in field order: the first
+        // inadmissible one is named
+        let checks = [
+            (
+                self.gradient_tolerance >= 0.0,
+                "gradient_tolerance",
+                tolerance,
+            ),
+            (self.step_tolerance >= 0.0, "step_tolerance", tolerance),
+            (
+                self.cost_change_tolerance >= 0.0,
+                "cost_change_tolerance",
+                tolerance,
+            ),
+            (!self.cost_threshold.is_nan(), "cost_threshold", "not NaN"),
+            (self.min_mu > 0.0, "min_mu", "> 0"),
+            (self.min_mu <= self.initial_mu, "initial_mu", ">= min_mu"),
+            (
+                self.initial_mu <= self.max_mu && self.max_mu.is_finite(),
+                "max_mu",
+                "finite and >= initial_mu",
+            ),
+            (self.min_diagonal > 0.0, "min_diagonal", "> 0"),
+            (
+                self.min_diagonal <= self.max_diagonal && self.max_diagonal.is_finite(),
+                "max_diagonal",
+                "finite and >= min_diagonal",
+            ),
+            (self.loss.is_valid(), "loss", "a finite scale > 0"),
+        ];
+        for (admissible, field, requirement) in checks {
+            if !admissible {
+                return Err(InvalidSetting { field, requirement });
+            }
+        }
+        Ok(())
     }
+}
+
+/// A solver setting out of its admissible range ([`Settings::validate`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("solver setting {field}: must be {requirement}")]
+pub struct InvalidSetting {
+    /// The field of [`Settings`].
+    pub field: &'static str,
+    /// What it must be.
+    pub requirement: &'static str,
 }
 
 #[cfg(test)]
@@ -156,53 +191,75 @@ mod tests {
 
     #[test]
     fn default_is_valid() {
-        assert!(Settings::default().is_valid());
-        assert!(Settings::with_loss(Loss::Huber(1.0)).is_valid());
-        assert!(Settings::with_method(Method::GaussNewton).is_valid());
+        assert_eq!(Settings::default().validate(), Ok(()));
+        assert_eq!(Settings::with_loss(Loss::Huber(1.0)).validate(), Ok(()));
+        assert_eq!(
+            Settings::with_method(Method::GaussNewton).validate(),
+            Ok(())
+        );
     }
 
     #[test]
     fn invalid_fields_are_caught() {
         let d = Settings::default();
-        assert!(!Settings {
-            gradient_tolerance: -1.0,
-            ..d
-        }
-        .is_valid());
-        assert!(!Settings {
-            step_tolerance: f64::NAN,
-            ..d
-        }
-        .is_valid());
-        assert!(!Settings {
-            cost_threshold: f64::NAN,
-            ..d
-        }
-        .is_valid());
-        assert!(!Settings {
-            initial_mu: 0.0,
-            ..d
-        }
-        .is_valid());
-        assert!(!Settings {
-            initial_mu: 1e40,
-            ..d
-        }
-        .is_valid());
-        assert!(!Settings {
-            min_diagonal: 0.0,
-            ..d
-        }
-        .is_valid());
-        assert!(!Settings {
-            max_diagonal: f64::INFINITY,
-            ..d
-        }
-        .is_valid());
-        assert!(!Settings {
-            loss: Loss::Cauchy(0.0),
-            ..d
-        }
-        .is_valid());
+        let field = |s: Settings| s.validate().map_err(|e| e.field);
+        assert_eq!(
+            field(Settings {
+                gradient_tolerance: -1.0,
+                ..d
+            }),
+            Err("gradient_tolerance")
+        );
+        assert_eq!(
+            field(Settings {
+                step_tolerance: f64::NAN,
+                ..d
+            }),
+            Err("step_tolerance")
+        );
+        assert_eq!(
+            field(Settings {
+                cost_threshold: f64::NAN,
+                ..d
+            }),
+            Err("cost_threshold")
+        );
+        assert_eq!(
+            field(Settings {
+                initial_mu: 0.0,
+                ..d
+            }),
+            Err("initial_mu")
+        );
+        assert_eq!(
+            field(Settings {
+                initial_mu: 1e40,
+                ..d
+            }),
+            Err("max_mu")
+        );
+        assert_eq!(
+            field(Settings {
+                min_diagonal: 0.0,
+                ..d
+            }),
+            Err("min_diagonal")
+        );
+        assert_eq!(
+            field(Settings {
+                max_diagonal: f64::INFINITY,
+                ..d
+            }),
+            Err("max_diagonal")
+        );
+        assert_eq!(
+            field(Settings {
+                loss: Loss::Cauchy(0.0),
+                ..d
+            }),
+            Err("loss")
+        );
+        let e = Settings { min_mu: -1.0, ..d }.validate().unwrap_err();
+        assert_eq!((e.field, e.requirement), ("min_mu", "> 0"));
     }
 }

@@ -52,22 +52,6 @@ const RADIUS: f64 = 2.0;
 /// Sensor noise (m).
 const SENSOR_NOISE: f64 = 1e-4;
 
-/// A deterministic normal generator (SplitMix64 + Box-Muller), no heap.
-struct Noise(u64);
-impl Noise {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        (((z ^ (z >> 31)) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (a, b) = (self.uniform(), self.uniform());
-        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
-    }
-}
-
 /// The target at tick `k`.
 fn target(k: usize) -> Target {
     let a = std::f64::consts::TAU * 0.5 * k as f64 / RATE;
@@ -109,7 +93,7 @@ fn main() {
             *m = miss(&target(k), &eq.state);
         }
     }
-    let mut noise = Noise(7);
+    let mut noise = softskin_core::random::SplitMix64::new(7);
     let mut command = [0.0; MAX_PATHS];
     let mut plant = None;
     let mut lengths = [0.0; MAX_PATHS];

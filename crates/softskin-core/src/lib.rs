@@ -37,6 +37,7 @@ pub mod math;
 pub mod mechanics;
 pub mod path;
 pub mod quadrature;
+pub mod random;
 pub mod real;
 pub mod resultant;
 pub mod segment;

@@ -15,8 +15,7 @@
 use crate::error::ReplayError;
 use crate::schema::*;
 use crate::simulate::{
-    curvature_for_tip, plan, truth_metadata, truth_model, Noise, Plan, Protocol, TruthRecord,
-    MAX_SAMPLES,
+    curvature_for_tip, plan, truth_metadata, truth_model, Plan, Protocol, TruthRecord, MAX_SAMPLES,
 };
 use crate::writer::{LogWriter, WriterOptions};
 use nalgebra::Point3;
@@ -25,6 +24,7 @@ use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
 use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
 use softskin_core::kinematics::{top_cap_pose, TrackingError};
 use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::random::SplitMix64;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
 use softskin_model::ModelFile;
@@ -300,7 +300,7 @@ fn run(
             Driver::ClosedLoop(Box::new(Feedback::new(*model, o.feedback).map_err(setup)?))
         }
     };
-    let mut noise = Noise::new(o.seed);
+    let mut noise = SplitMix64::new(o.seed);
     let mut memory = plant_seg.initial_memory();
     let mut applied = vec![0.0; na];
     // the plant at rest under zero pressure before the first tick
@@ -326,7 +326,7 @@ fn run(
     let mut readings = vec![0.0; ns];
     let mut read = |lengths: &[f64; MAX_PATHS], readings: &mut [f64]| {
         for (r, l) in readings.iter_mut().zip(lengths.iter()) {
-            *r = l + o.sensor_noise * noise.gaussian();
+            *r = l + o.sensor_noise * noise.normal();
         }
     };
     read(&lengths, &mut readings);

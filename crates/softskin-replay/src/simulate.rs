@@ -33,6 +33,7 @@ use crate::writer::{Compression, LogWriter, WriterOptions};
 use softskin_core::control::{Controller, Settings as ControlSettings, Target};
 use softskin_core::kinematics::{rim_marker, top_cap_pose, top_points, PAPER_MARKERS};
 use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::random::SplitMix64;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
 use softskin_model::ModelFile;
@@ -141,45 +142,6 @@ pub struct SimulateSummary {
     /// Spiral / square: largest distance (m) between the planned and the
     /// simulated top-cap centre.
     pub max_tip_deviation: f64,
-}
-
-/// SplitMix64 with Box-Muller: deterministic Gaussian noise from a seed.
-#[derive(Clone, Debug)]
-pub struct Noise {
-    state: u64,
-    spare: Option<f64>,
-}
-
-impl Noise {
-    /// From a seed.
-    pub fn new(seed: u64) -> Self {
-        Self {
-            state: seed,
-            spare: None,
-        }
-    }
-    fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in (0, 1).
-    fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    /// Standard normal.
-    pub fn gaussian(&mut self) -> f64 {
-        if let Some(s) = self.spare.take() {
-            return s;
-        }
-        let (u, v) = (self.uniform(), self.uniform());
-        let r = (-2.0 * u.ln()).sqrt();
-        let a = 2.0 * std::f64::consts::PI * v;
-        self.spare = Some(r * a.sin());
-        r * a.cos()
-    }
 }
 
 /// The planned pressures or tip positions of a protocol.
@@ -559,14 +521,14 @@ pub fn simulate(
 /// Scaled noise; exactly zero (no draw) when the scale is zero, so that a
 /// noise-free log is exact.
 struct Novelty {
-    noise: Noise,
+    noise: SplitMix64,
     sd: f64,
 }
 
 impl Novelty {
     fn new(seed: u64, sd: f64) -> Self {
         Self {
-            noise: Noise::new(seed),
+            noise: SplitMix64::new(seed),
             sd,
         }
     }
@@ -574,7 +536,7 @@ impl Novelty {
         if self.sd == 0.0 {
             0.0
         } else {
-            self.sd * self.noise.gaussian()
+            self.sd * self.noise.normal()
         }
     }
 }
@@ -637,20 +599,6 @@ pub(crate) fn truth_metadata(r: &TruthRecord<'_>) -> BTreeMap<String, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn noise_is_standard_normal_and_repeatable() {
-        let mut a = Noise::new(7);
-        let v: Vec<f64> = (0..20000).map(|_| a.gaussian()).collect();
-        let mean = v.iter().sum::<f64>() / v.len() as f64;
-        let var = v.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / v.len() as f64;
-        assert!(
-            mean.abs() < 0.03 && (var - 1.0).abs() < 0.05,
-            "{mean} {var}"
-        );
-        let mut b = Noise::new(7);
-        assert_eq!(b.gaussian(), v[0]);
-    }
 
     #[test]
     fn newton_puts_the_tip_where_asked() {

@@ -47,6 +47,7 @@ use crate::measure::{actuator_outputs, ramp_outputs, xi_jacobian, Actuator};
 use crate::shell::Settings;
 use crate::WrenError;
 use nalgebra::{SMatrix, SVector};
+use softskin_core::random::SplitMix64;
 use softskin_core::solver::{self, Bounds, LevenbergMarquardt, Report};
 
 /// The largest number of residuals (two per pressure, all actuators) one
@@ -426,53 +427,10 @@ fn check_measured_lengths(measured: &[Measured]) -> Result<(), WrenError> {
     Ok(())
 }
 
-/// A small deterministic generator (SplitMix64) with Box-Muller normals,
-/// for synthetic measurements.
-#[derive(Clone, Debug)]
-pub struct SplitMix64 {
-    state: u64,
-    spare: Option<f64>,
-}
-
-impl SplitMix64 {
-    /// A generator from a seed.
-    pub fn new(seed: u64) -> Self {
-        Self {
-            state: seed,
-            spare: None,
-        }
-    }
-
-    /// The next 64 random bits.
-    pub fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    /// Uniform in `(0, 1)`.
-    pub fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-
-    /// Standard normal (Box-Muller).
-    pub fn normal(&mut self) -> f64 {
-        if let Some(s) = self.spare.take() {
-            return s;
-        }
-        let (u1, u2) = (self.uniform(), self.uniform());
-        let r = (-2.0 * u1.ln()).sqrt();
-        let t = 2.0 * std::f64::consts::PI * u2;
-        self.spare = Some(r * t.sin());
-        r * t.cos()
-    }
-}
-
 /// Synthetic measurements: the model at `truth` on each actuator, plus
 /// Gaussian noise of standard deviations `(noise_u_z, noise_phi_z)` (m,
-/// rad; zero for none) from [`SplitMix64`] seeded with `seed`.
+/// rad; zero for none) from [`SplitMix64`] (the workspace's generator,
+/// `softskin_core::random`) seeded with `seed`.
 pub fn synthesize(
     actuators: &[Actuator],
     truth: &Materials,

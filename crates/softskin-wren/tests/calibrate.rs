@@ -1,6 +1,7 @@
 //! Seed 002 section IV.C: calibration on synthetic measurements.
+use softskin_core::random::SplitMix64;
 use softskin_wren::calibrate::{
-    calibrate, errors, synthesize, CalibrationSettings, Measured, SplitMix64, MAX_RESIDUALS,
+    calibrate, errors, synthesize, CalibrationSettings, Measured, MAX_RESIDUALS,
 };
 use softskin_wren::chamber::Materials;
 use softskin_wren::identify::{DPHI_Z, DU_Z, XI_NAMES};

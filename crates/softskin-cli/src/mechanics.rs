@@ -177,21 +177,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             actuators.push(ps.component_length);
         }
         tensions.push(ps.tension);
-        if eq.validity.actuator_off_branch & (1 << k) != 0 {
-            warnings.push(format!(
-                "path {name}: actuator length below the fitted law's physical branch"
-            ));
-        }
-        if eq.validity.sensor_over_range & (1 << k) != 0 {
-            warnings.push(format!(
-                "path {name}: sensor stretched past its fitted range"
-            ));
-        }
-        if eq.validity.pressure_out_of_range & (1 << k) != 0 {
-            warnings.push(format!(
-                "path {name}: pressure outside [0, {}] Pa",
-                seg.max_pressure()
-            ));
+        for w in eq.validity.path_warnings(k, seg.max_pressure()) {
+            warnings.push(format!("path {name}: {w}"));
         }
         paths.push(PathOut {
             name,

@@ -121,6 +121,49 @@ impl Validity {
             && self.sensor_over_range == 0
             && self.pressure_out_of_range == 0
     }
+
+    /// The flags set on path `k` (0-based), in a fixed order, each with its
+    /// text ([`PathWarning`]'s `Display`): the one place a flag becomes
+    /// words, for the CLI and Python.
+    pub fn path_warnings(&self, k: usize, max_pressure: f64) -> impl Iterator<Item = PathWarning> {
+        let on = |flags: u8| k < 8 && flags & (1u8 << k) != 0;
+        [
+            on(self.actuator_off_branch).then_some(PathWarning::ActuatorOffBranch),
+            on(self.sensor_over_range).then_some(PathWarning::SensorOverRange),
+            on(self.pressure_out_of_range)
+                .then_some(PathWarning::PressureOutOfRange { max_pressure }),
+        ]
+        .into_iter()
+        .flatten()
+    }
+}
+
+/// One [`Validity`] flag of one path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PathWarning {
+    /// The actuator's length fell below the physical branch of eq. 10.
+    ActuatorOffBranch,
+    /// The sensor is stretched past the range eq. 12 was fitted on.
+    SensorOverRange,
+    /// The pressure lies outside `[0, max_pressure]` (Pa).
+    PressureOutOfRange {
+        /// `P_max` (Pa).
+        max_pressure: f64,
+    },
+}
+
+impl core::fmt::Display for PathWarning {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            PathWarning::ActuatorOffBranch => {
+                f.write_str("actuator length below the fitted law's physical branch")
+            }
+            PathWarning::SensorOverRange => f.write_str("sensor stretched past its fitted range"),
+            PathWarning::PressureOutOfRange { max_pressure } => {
+                write!(f, "pressure outside [0, {max_pressure}] Pa")
+            }
+        }
+    }
 }
 
 /// An equilibrium of the segment under given pressures.

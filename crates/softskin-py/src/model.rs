@@ -70,30 +70,12 @@ pub struct MechanicsResult {
 }
 
 fn warnings(seg: &Segment, v: &Validity) -> Vec<String> {
-    let mut w = Vec::new();
-    for k in 0..seg.n_paths() {
-        let bit = 1u8 << k;
-        if v.actuator_off_branch & bit != 0 {
-            w.push(format!(
-                "path {}: actuator length below the fitted law's physical branch",
-                k + 1
-            ));
-        }
-        if v.sensor_over_range & bit != 0 {
-            w.push(format!(
-                "path {}: sensor stretched past its fitted range",
-                k + 1
-            ));
-        }
-        if v.pressure_out_of_range & bit != 0 {
-            w.push(format!(
-                "path {}: pressure outside [0, {}] Pa",
-                k + 1,
-                seg.max_pressure()
-            ));
-        }
-    }
-    w
+    (0..seg.n_paths())
+        .flat_map(|k| {
+            v.path_warnings(k, seg.max_pressure())
+                .map(move |w| format!("path {}: {w}", k + 1))
+        })
+        .collect()
 }
 
 impl MechanicsResult {

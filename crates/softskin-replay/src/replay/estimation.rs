@@ -18,7 +18,7 @@ pub(super) struct EstimationTally {
     pub invalid_readings: u64,
     /// Estimates that did not converge.
     pub non_converged: u64,
-    /// Sum of the solver's iterations and of its evaluations.
+    /// Sum of the solver's iterations.
     pub iterations: u64,
     /// Sum of the solver's evaluations of the model.
     pub evaluations: u64,

@@ -16,8 +16,7 @@ use crate::plausibility::{implausible_positions, implausible_pressures};
 use crate::reader::{bad_chunk_text, ChannelInfo, Event, LogReader, RawMessage};
 use crate::schema::*;
 use crate::summary::{fmt_time, RecordCounts};
-use softskin_core::State;
-use softskin_core::MAX_PATHS;
+use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_model::ModelFile;
 use std::collections::HashMap;
 use std::fs::File;
@@ -430,10 +429,11 @@ impl<'a> Input<'a> {
         }
     }
 
-    /// The model's setup, made at the first sample; `None` after a fatal item.
-    fn setup(&mut self, out: &mut Vec<Item>) -> Option<Setup> {
+    /// The model's segment, its setup made (and sent on) at the first
+    /// sample; `None` after a fatal item.
+    fn segment(&mut self, out: &mut Vec<Item>) -> Option<Segment> {
         if let Some(s) = &self.setup {
-            return Some(s.clone());
+            return Some(s.seg);
         }
         let made = (|| {
             let Some(model) = &self.model else {
@@ -461,9 +461,10 @@ impl<'a> Input<'a> {
         })();
         match made {
             Ok(s) => {
+                let seg = s.seg;
                 out.push(Item::Setup(Box::new(s.clone())));
                 self.setup = Some(s);
-                self.setup.clone()
+                Some(seg)
             }
             Err(e) => {
                 self.fatal(e, out);
@@ -485,7 +486,7 @@ impl<'a> Input<'a> {
             return;
         };
         let t = tick.time;
-        let Some(Setup { seg, .. }) = self.setup(out) else {
+        let Some(seg) = self.segment(out) else {
             return;
         };
         let n = sensors.lengths.len();

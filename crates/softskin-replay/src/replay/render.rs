@@ -36,8 +36,9 @@ pub(super) struct Render {
     pub scoring: Scoring,
 }
 
-/// Appends one of the `softskin.*` protobuf outputs to `bytes`, as an
-/// encoded item (a `Vec` grows: prost's encoding cannot fail on it).
+/// Appends an output message (protobuf: the `softskin.*` ones of
+/// [`crate::proto`] and Foxglove's, which are prost types too) to `bytes`,
+/// as an encoded item (a `Vec` grows: prost's encoding cannot fail on it).
 fn encoded<T: prost::Message>(
     items: &mut Vec<Item>,
     bytes: &mut Vec<u8>,
@@ -53,26 +54,6 @@ fn encoded<T: prost::Message>(
         start,
         end: bytes.len(),
     });
-}
-
-/// Appends one of Foxglove's messages (protobuf) to `bytes`, as an encoded item.
-fn proto<T: foxglove::Encode>(
-    items: &mut Vec<Item>,
-    bytes: &mut Vec<u8>,
-    channel: ChannelId,
-    time: u64,
-    msg: &T,
-) -> Result<(), ReplayError> {
-    let start = bytes.len();
-    msg.encode(bytes)
-        .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))?;
-    items.push(Item::Encoded {
-        channel,
-        time,
-        start,
-        end: bytes.len(),
-    });
-    Ok(())
 }
 
 impl Render {
@@ -154,7 +135,7 @@ impl Render {
             frame_id: FRAME_MOUNT.into(),
             pose: Some(tip),
         };
-        proto(items, bytes, self.out.tip, t, &msg)?;
+        encoded(items, bytes, self.out.tip, t, &msg);
         // the 3-D view (transforms and scene) at the view rate
         if t >= self.next_body {
             let transform = |child: &str, p: fox::Pose| fox::FrameTransform {
@@ -170,9 +151,9 @@ impl Render {
                 transforms.push(transform(FRAME_TOP_CAP_PREDICTED, pp));
             }
             let msg = fox::FrameTransforms { transforms };
-            proto(items, bytes, self.out.tf, t, &msg)?;
+            encoded(items, bytes, self.out.tf, t, &msg);
             let msg = scene(seg, ts, &e.state, s.predicted.as_ref(), s.markers.as_ref());
-            proto(items, bytes, self.out.body, t, &msg)?;
+            encoded(items, bytes, self.out.body, t, &msg);
             self.next_body = if self.body_rate > 0.0 {
                 t + (1e9 / self.body_rate) as u64
             } else {

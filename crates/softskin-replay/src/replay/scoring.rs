@@ -12,6 +12,7 @@ use crate::summary::{MarkerError, MarkerSummary, TruthSummary};
 use nalgebra::Point3;
 use softskin_core::kinematics::{top_points, TrackingError};
 use softskin_core::{Segment, State};
+use std::borrow::Cow;
 use std::collections::{BTreeMap, HashMap};
 
 /// Eq. 20 of one model (estimate or prediction), overall and per group.
@@ -140,20 +141,20 @@ impl Scoring {
 
 /// The group a sample's error counts in: the most pressurised actuator's
 /// name, `rest` when none is, `unknown` without pressures.
-fn group(actuators: &[String], pressures: Option<&[f64]>) -> String {
+fn group<'a>(actuators: &'a [String], pressures: Option<&[f64]>) -> Cow<'a, str> {
     let Some(p) = pressures else {
-        return "unknown".into();
+        return Cow::Borrowed("unknown");
     };
     let (i, pm) = p
         .iter()
         .enumerate()
         .fold((0, 0.0), |a, (i, &x)| if x > a.1 { (i, x) } else { a });
     if pm > 0.0 {
-        actuators
-            .get(i)
-            .cloned()
-            .unwrap_or_else(|| (i + 1).to_string())
+        match actuators.get(i) {
+            Some(name) => Cow::Borrowed(name),
+            None => Cow::Owned((i + 1).to_string()),
+        }
     } else {
-        "rest".into()
+        Cow::Borrowed("rest")
     }
 }

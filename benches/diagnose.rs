@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use softskin::fit::effects::remove;
 use softskin::fit::log_dataset::to_dataset;
 use softskin::fit::{diagnose, DiagnoseSettings, Noise};
-use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
+use softskin::replay::simulate::{simulate, Protocol, SimulateSettings};
 use softskin::replay::{read_log, Overwrite};
 use std::hint::black_box;
 
@@ -17,14 +17,14 @@ fn dataset(truth: &softskin::model::ModelFile, tag: &str) -> softskin::fit::Data
     let dir = std::env::temp_dir().join(format!("softskin-bench-diagnose-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join(format!("{tag}.mcap"));
-    let opts = SimulateOptions {
+    let opts = SimulateSettings {
         protocol: Protocol::Sweep,
         steps: 249, // 4 actuators x 250 = 1000 samples
         sensor_noise: Some(0.1e-3),
         marker_noise: Some(0.2e-3),
         seed: 5,
         overwrite: Overwrite::Replace,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(truth, tag, &opts, &path).expect("simulates");
     let log = read_log(&path).expect("reads");

@@ -3,7 +3,7 @@
 //! solution at 95 kPa). Issue targets: cold <= 50 us, warm <= 10 us.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use softskin::core::mechanics::{solve, Settings};
+use softskin::core::mechanics::{solve, EquilibriumSettings};
 use softskin::core::resultant::evaluate;
 use std::hint::black_box;
 
@@ -12,7 +12,7 @@ fn mechanics(c: &mut Criterion) {
         .and_then(|f| f.to_segment())
         .expect("preset loads");
     let mem = seg.initial_memory();
-    let s = Settings::default();
+    let s = EquilibriumSettings::default();
     let p = [100e3, 0.0, 0.0, 0.0];
     let warm = solve(&seg, &[95e3, 0.0, 0.0, 0.0], &mem, None, &s)
         .expect("converges")
@@ -73,12 +73,12 @@ fn mechanics(c: &mut Criterion) {
 /// lengths of the 100 kPa equilibrium, cold (no previous estimate) and warm
 /// (the previous tick at 95 kPa), with and without the pressures.
 fn estimate(c: &mut Criterion) {
-    use softskin::core::estimate::{Estimator, Measurement, Settings as EstSettings};
+    use softskin::core::estimate::{Estimator, EstimatorSettings, Measurement};
     let seg = softskin::model::preset("parallel-dragonskin10")
         .and_then(|f| f.to_segment())
         .expect("preset loads");
     let mem = seg.initial_memory();
-    let s = Settings::default();
+    let s = EquilibriumSettings::default();
     let lengths = |p: [f64; 4]| {
         let e = solve(&seg, &p, &mem, None, &s).expect("converges");
         let mut l = [0.0; 4];
@@ -101,14 +101,14 @@ fn estimate(c: &mut Criterion) {
             valid: None,
             pressures: with_p.then_some(&p100[..]),
         };
-        let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+        let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
         g.bench_function(format!("cold/{label}"), |b| {
             b.iter(|| {
                 est.reset();
                 est.estimate(black_box(&m100))
             })
         });
-        let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+        let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
         est.estimate(&m95).expect("tick");
         let warm = est.clone();
         // (by reference: the estimator's workspace is ~14 KB, and moving
@@ -137,25 +137,25 @@ fn estimate(c: &mut Criterion) {
 /// the 100 kPa equilibrium's curvature, cold (no previous command) and warm
 /// (the previous command reached the 95 kPa equilibrium's).
 fn control(c: &mut Criterion) {
-    use softskin::core::control::{Controller, Settings as CtlSettings, Target};
+    use softskin::core::control::{ControlSettings, Controller, Target};
     let seg = softskin::model::preset("parallel-dragonskin10")
         .and_then(|f| f.to_segment())
         .expect("preset loads");
     let mem = seg.initial_memory();
-    let s = Settings::default();
+    let s = EquilibriumSettings::default();
     let state = |p: [f64; 4]| solve(&seg, &p, &mem, None, &s).expect("converges").state;
     let (q95, q100) = (state([95e3, 0.0, 0.0, 0.0]), state([100e3, 0.0, 0.0, 0.0]));
     let t95 = Target::curvature(q95.kx, q95.ky);
     let t100 = Target::curvature(q100.kx, q100.ky);
     let mut g = c.benchmark_group("control/parallel-dragonskin10/100kPa");
-    let mut ctl = Controller::new(seg, CtlSettings::default()).expect("settings");
+    let mut ctl = Controller::new(seg, ControlSettings::default()).expect("settings");
     g.bench_function("cold", |b| {
         b.iter(|| {
             ctl.reset();
             ctl.solve(black_box(&t100))
         })
     });
-    let mut warm = Controller::new(seg, CtlSettings::default()).expect("settings");
+    let mut warm = Controller::new(seg, ControlSettings::default()).expect("settings");
     warm.solve(&t95).expect("reaches");
     // (by reference: the controller carries its 24 KB table of equilibria)
     g.bench_function("warm", |b| {
@@ -173,13 +173,13 @@ fn control(c: &mut Criterion) {
 /// kPa equilibrium's curvature, both warm from the 95 kPa tick.
 fn closed_loop(c: &mut Criterion) {
     use softskin::core::control::Target;
-    use softskin::core::estimate::{Estimator, Measurement, Settings as EstSettings};
-    use softskin::core::feedback::{Feedback, Settings as FbSettings};
+    use softskin::core::estimate::{Estimator, EstimatorSettings, Measurement};
+    use softskin::core::feedback::{Feedback, FeedbackSettings};
     let seg = softskin::model::preset("parallel-dragonskin10")
         .and_then(|f| f.to_segment())
         .expect("preset loads");
     let mem = seg.initial_memory();
-    let s = Settings::default();
+    let s = EquilibriumSettings::default();
     let eq = |p: [f64; 4]| solve(&seg, &p, &mem, None, &s).expect("converges");
     let (p95, p100) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0]);
     let (e95, e100) = (eq(p95), eq(p100));
@@ -188,8 +188,8 @@ fn closed_loop(c: &mut Criterion) {
     e100.sensor_lengths(&seg, &mut l100);
     let t95 = Target::curvature(e95.state.kx, e95.state.ky);
     let t100 = Target::curvature(e100.state.kx, e100.state.ky);
-    let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
-    let mut fb = Feedback::new(seg, FbSettings::default()).expect("settings");
+    let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
+    let mut fb = Feedback::new(seg, FeedbackSettings::default()).expect("settings");
     let m95 = Measurement {
         lengths: &l95,
         valid: None,

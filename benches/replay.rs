@@ -7,8 +7,8 @@
 //! Run: `cargo bench --bench replay`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use softskin::replay::replay::{replay, ReplayOptions};
-use softskin::replay::simulate::{simulate, Protocol, SimulateOptions};
+use softskin::replay::replay::{replay, ReplaySettings};
+use softskin::replay::simulate::{simulate, Protocol, SimulateSettings};
 use softskin::replay::{Compression, Overwrite};
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -18,13 +18,13 @@ fn log(rate: f64, samples: usize) -> PathBuf {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let path = dir.join(format!("spiral-{rate}-{samples}.mcap"));
     let model = softskin::model::load("parallel-dragonskin10").expect("preset");
-    let opts = SimulateOptions {
+    let opts = SimulateSettings {
         protocol: Protocol::Spiral,
         noise: 1e-4,
         samples,
         rate,
         overwrite: Overwrite::Replace,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(&model, "parallel-dragonskin10", &opts, &path).expect("simulates");
     path
@@ -34,17 +34,17 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("replay/parallel-dragonskin10/spiral");
     g.sample_size(10);
     // the benchmark replays onto the same output again and again
-    let default = ReplayOptions {
+    let default = ReplaySettings {
         overwrite: Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
-    let one_thread = ReplayOptions {
+    let one_thread = ReplaySettings {
         threads: 1,
         ..default.clone()
     };
     let mut alone = default.clone();
     alone.estimator.tracking = false;
-    let mut bare = ReplayOptions {
+    let mut bare = ReplaySettings {
         body_rate: 1.0,
         ..default.clone()
     };
@@ -57,7 +57,7 @@ fn bench(c: &mut Criterion) {
         let input = log(rate, samples);
         let output = input.with_file_name("out.mcap");
         g.throughput(Throughput::Elements(samples as u64));
-        let cases: &[(&str, &ReplayOptions)] = if rate > 100.0 {
+        let cases: &[(&str, &ReplaySettings)] = if rate > 100.0 {
             &[
                 ("default", &default),
                 ("one-thread", &one_thread),

@@ -5,7 +5,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use softskin::core::materials::Material;
-use softskin::spa::{bend, sweep, Calibration, PneuNet, Settings};
+use softskin::spa::{bend, sweep, BendingCalibration, BendingSettings, PneuNet};
 use std::hint::black_box;
 
 fn spa(c: &mut Criterion) {
@@ -13,8 +13,8 @@ fn spa(c: &mut Criterion) {
     let Ok(m) = Material::preset("dragonskin10") else {
         return;
     };
-    let cal = Calibration::FEM;
-    let s = Settings::default();
+    let cal = BendingCalibration::FEM;
+    let s = BendingSettings::default();
     let pressures: Vec<f64> = (0..=30).map(|i| f64::from(i) * 1e3).collect();
     let mut group = c.benchmark_group("spa");
     group.bench_function("bend/ds10-30kPa", |b| {

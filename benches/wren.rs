@@ -6,19 +6,19 @@
 //! measurements (16 pressures, 3 ramps per model evaluation).
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use softskin::wren::calibrate::{calibrate, synthesize, CalibrationSettings};
+use softskin::wren::calibrate::{calibrate, synthesize, ShellCalibrationSettings};
 use softskin::wren::chamber::{Design, Materials};
 use softskin::wren::design::CALIBRATED;
 use softskin::wren::identify::{DPHI_Z, DU_Z};
 use softskin::wren::kinematics::{fig3_family, Fig3Settings};
 use softskin::wren::measure::paper_calibration;
-use softskin::wren::shell::{simulate, Settings};
+use softskin::wren::shell::{simulate, ShellSettings};
 use std::hint::black_box;
 
 fn wren(c: &mut Criterion) {
     let design = Design::table1(70f64.to_radians());
     let materials = Materials::TABLE1;
-    let settings = Settings::default();
+    let settings = ShellSettings::default();
     let mut g = c.benchmark_group("wren");
     g.bench_function("simulate/I200-J21", |b| {
         b.iter(|| {
@@ -40,7 +40,7 @@ fn wren(c: &mut Criterion) {
         1,
     );
     if let Ok(measured) = measured {
-        let cs = CalibrationSettings::default();
+        let cs = ShellCalibrationSettings::default();
         g.sample_size(20);
         g.bench_function("calibrate/C1-C3", |b| {
             b.iter(|| calibrate(black_box(&measured), black_box(&materials), black_box(&cs)))

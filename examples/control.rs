@@ -6,10 +6,10 @@
 //!
 //! Run: `cargo run --release --example control [preset]`
 
-use softskin::core::control::{Controller, Settings as ControlSettings, Target};
-use softskin::core::estimate::{Estimator, Measurement, Settings as EstimateSettings};
-use softskin::core::feedback::{Feedback, Settings as FeedbackSettings};
-use softskin::core::mechanics::{solve, Settings as MechanicsSettings};
+use softskin::core::control::{ControlSettings, Controller, Target};
+use softskin::core::estimate::{Estimator, EstimatorSettings, Measurement};
+use softskin::core::feedback::{Feedback, FeedbackSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings};
 use softskin::core::MAX_PATHS;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -19,7 +19,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let model = softskin::model::load(&name)?;
     let seg = model.to_segment()?;
     let n = seg.n_actuators();
-    let mech = MechanicsSettings::default();
+    let mech = EquilibriumSettings::default();
     // a reachable target: the equilibrium of some pressures in [0, P_max]
     let mut p_true = vec![0.0; n];
     p_true[0] = 0.8 * seg.max_pressure();
@@ -55,7 +55,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .ok_or("the model gives no host modulus")?;
     let plant = model.with_set(&format!("body.youngs_modulus={}", 1.2 * e0))?;
     let plant = plant.to_segment()?;
-    let mut est = Estimator::new(seg, EstimateSettings::default())?;
+    let mut est = Estimator::new(seg, EstimatorSettings::default())?;
     let mut fb = Feedback::new(seg, FeedbackSettings::default())?;
     let dt = 0.01;
     let mut applied = cmd.pressures().to_vec();

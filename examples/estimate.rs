@@ -9,9 +9,9 @@
 //! Run: `cargo run --release --example estimate [log.mcap]`
 
 use nalgebra::Point3;
-use softskin::core::estimate::{Estimator, Measurement, Settings};
+use softskin::core::estimate::{Estimator, EstimatorSettings, Measurement};
 use softskin::core::kinematics::{top_points, TrackingError};
-use softskin::core::mechanics::{solve, Settings as MechanicsSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings};
 use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -36,7 +36,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         seg.n_sensors(),
         model.name
     );
-    let mut est = Estimator::new(seg, Settings::default())?;
+    let mut est = Estimator::new(seg, EstimatorSettings::default())?;
     // the prediction's sensor strain memory, moved by its own equilibria
     let mut memory = seg.initial_memory();
     let (mut err_est, mut err_pred) = (TrackingError::default(), TrackingError::default());
@@ -66,7 +66,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 p,
                 &memory,
                 warm.as_ref(),
-                &MechanicsSettings::default(),
+                &EquilibriumSettings::default(),
             )
             .ok()
         });

@@ -4,7 +4,7 @@
 //!
 //! Run: `cargo run --release --example sweep [preset] [actuator (1-based)]`
 
-use softskin::core::mechanics::{solve, Settings};
+use softskin::core::mechanics::{solve, EquilibriumSettings};
 use softskin::core::State;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -33,7 +33,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("  P (kPa)   kx (1/m)   ky (1/m)   lambda   alpha (deg)   iterations");
     let memory = seg.initial_memory();
-    let settings = Settings::default();
+    let settings = EquilibriumSettings::default();
     let mut warm: Option<State> = None;
     let mut pressures = vec![0.0; n];
     let steps = 10;

@@ -3,8 +3,8 @@
 //! box are all reached (full state and curvature only), cold; 20 targets
 //! beyond the reachable set give the closest state, `reachable = false`.
 
-use softskin::core::control::{Controller, Settings, Target};
-use softskin::core::mechanics::{solve, Settings as MechSettings};
+use softskin::core::control::{ControlSettings, Controller, Target};
+use softskin::core::mechanics::{solve, EquilibriumSettings};
 use softskin::core::{Segment, State};
 
 const PRESETS: [&str; 5] = [
@@ -39,7 +39,7 @@ fn equilibrium(seg: &Segment, p: &[f64]) -> State {
         p,
         &seg.initial_memory(),
         None,
-        &MechSettings::default(),
+        &EquilibriumSettings::default(),
     )
     .expect("an equilibrium")
     .state
@@ -62,7 +62,7 @@ fn reachable_run(tolerance: f64) -> (Vec<String>, usize) {
         let n = seg.n_actuators();
         let pm = seg.max_pressure();
         let mut rng = Uniform(1000 + pi as u64);
-        let mut ctl = Controller::new(seg, Settings::default()).expect("controller");
+        let mut ctl = Controller::new(seg, ControlSettings::default()).expect("controller");
         let mut times = Vec::new();
         for k in 0..200 {
             let p: Vec<f64> = (0..n).map(|_| rng.next() * pm).collect();
@@ -151,7 +151,7 @@ fn unreachable_targets_give_the_closest_state() {
             .iter()
             .map(|q| q.kx.hypot(q.ky))
             .fold(0.0f64, f64::max);
-        let mut ctl = Controller::new(seg, Settings::default()).expect("controller");
+        let mut ctl = Controller::new(seg, ControlSettings::default()).expect("controller");
         for k in 0..20 {
             let a = std::f64::consts::TAU * k as f64 / 20.0;
             let t = Target::curvature(3.0 * kmax * a.cos(), 3.0 * kmax * a.sin());

@@ -3,7 +3,7 @@
 //! 0 -> P_max), and moves the tracked points of its top cap by an amount of
 //! the paper's order (seed 000: 49 to 78 mm of maximum travel).
 
-use softskin::core::mechanics::{solve, Settings};
+use softskin::core::mechanics::{solve, EquilibriumSettings};
 use softskin::fit::travel::max_travel as travel;
 use softskin::paper::seed000::paper_max_travel;
 
@@ -54,7 +54,7 @@ fn a_very_soft_host_converges_at_the_rounding_floor() {
     m.features.gravity = false;
     let seg = m.to_segment().expect("segment");
     let mem = seg.initial_memory();
-    let s = Settings::default();
+    let s = EquilibriumSettings::default();
     for k in 0..=30 {
         let p = [0.0, seg.max_pressure() * k as f64 / 30.0, 0.0, 0.0];
         let e = solve(&seg, &p, &mem, None, &s).unwrap_or_else(|e| panic!("step {k}: {e}"));

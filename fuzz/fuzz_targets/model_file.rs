@@ -7,7 +7,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use softskin_core::mechanics::{solve, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::sensor::SensorMemory;
 use softskin_model::ModelFile;
 
@@ -30,6 +30,6 @@ fuzz_target!(|data: &[u8]| {
         &pressures,
         &SensorMemory::ZERO,
         None,
-        &Settings::default(),
+        &EquilibriumSettings::default(),
     );
 });

@@ -8,7 +8,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::{input_summary, read_log};
 use std::path::PathBuf;
 use std::sync::OnceLock;
@@ -35,7 +35,7 @@ fuzz_target!(|data: &[u8]| {
     if let Ok(s) = replay(
         input,
         output,
-        &ReplayOptions::default(),
+        &ReplaySettings::default(),
         &mut |_| {},
         &mut |_| {},
     ) {

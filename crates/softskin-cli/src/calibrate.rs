@@ -5,9 +5,9 @@
 
 use crate::simulate::input_error;
 use crate::{out, CliError};
-use softskin_core::estimate::Settings;
+use softskin_core::estimate::EstimatorSettings;
 use softskin_model::{EstimatorFile, Format, ModelFile};
-use softskin_replay::estimator_calibration::{calibrate_estimator, CalibrationOptions};
+use softskin_replay::estimator_calibration::{calibrate_estimator, EstimatorCalibrationSettings};
 use std::path::PathBuf;
 
 /// Arguments of `softskin calibrate`.
@@ -63,7 +63,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     let overwrite = softskin_files::Overwrite::when(args.force);
     softskin_files::check_output(&args.output, &inputs, overwrite)
         .map_err(|e| CliError::Input(format!("--output {e}")))?;
-    let mut base: Settings = model.estimator_settings();
+    let mut base: EstimatorSettings = model.estimator_settings();
     let mut forced_noise = false;
     if let Some(mm) = args.sensor_noise {
         if !(mm > 0.0 && mm.is_finite()) {
@@ -74,11 +74,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         base.sensor_noise = mm * 1e-3;
         forced_noise = true;
     }
-    let opts = CalibrationOptions {
+    let opts = EstimatorCalibrationSettings {
         model: args.model.clone(),
         base,
         fit_fraction: args.fit_fraction,
-        ..CalibrationOptions::default()
+        ..EstimatorCalibrationSettings::default()
     };
     let work = std::env::temp_dir().join(format!("softskin-calibrate-{}", std::process::id()));
     std::fs::create_dir_all(&work)

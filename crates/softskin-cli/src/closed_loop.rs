@@ -3,9 +3,9 @@
 
 use crate::simulate::{input_error, load_model};
 use crate::CliError;
-use softskin_replay::closed_loop::{run_loop, LoopOptions, LoopRun, LoopSummary};
+use softskin_replay::closed_loop::{run_loop, LoopRun, LoopSettings, LoopSummary};
 use softskin_replay::simulate::Protocol;
-use softskin_replay::{Compression, Overwrite, WriterOptions};
+use softskin_replay::{Compression, Overwrite, WriterSettings};
 use std::path::PathBuf;
 
 /// Arguments of `softskin loop`.
@@ -52,7 +52,7 @@ pub struct Args {
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
     let model = load_model(&args.model)?;
-    let mut opts = LoopOptions {
+    let mut opts = LoopSettings {
         protocol: args.protocol,
         set: args.set.clone(),
         sensor_noise: args.sensor_noise * 1e-3,
@@ -62,11 +62,11 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         estimator: model.estimator_settings(),
         output: args.output.clone(),
         overwrite: Overwrite::when(args.force),
-        writer: WriterOptions {
+        writer: WriterSettings {
             compression: Compression::Zstd,
             chunk_size: 64 * 1024,
         },
-        ..LoopOptions::default()
+        ..LoopSettings::default()
     };
     opts.feedback.time_constant = args.time_constant;
     if let Some(r) = args.max_rate {

@@ -4,7 +4,7 @@
 use crate::CliError;
 use serde::Serialize;
 use softskin_core::kinematics::top_cap_pose;
-use softskin_core::mechanics::{solve, MechanicsError, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, MechanicsError};
 use softskin_core::segment::PressureLimitError;
 use softskin_core::Segment;
 
@@ -157,7 +157,13 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     };
     check_limits(&seg, &names, &pressures)?;
     let memory = seg.initial_memory();
-    let eq = match solve(&seg, &pressures, &memory, None, &Settings::default()) {
+    let eq = match solve(
+        &seg,
+        &pressures,
+        &memory,
+        None,
+        &EquilibriumSettings::default(),
+    ) {
         Ok(eq) => eq,
         Err(MechanicsError::Input(e)) => return Err(CliError::Input(format!("--pressures: {e}"))),
         Err(e) => return Err(CliError::Failed(e.to_string())),

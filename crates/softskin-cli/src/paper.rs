@@ -3,7 +3,7 @@
 //! the verdict (the table of `softskin.paper.table()` in Python).
 
 use crate::CliError;
-use softskin_paper::{compare, text_table, CompareOptions, PaperError, Seed};
+use softskin_paper::{compare, text_table, CompareSettings, PaperError, Seed};
 
 /// Arguments of `softskin paper`.
 #[derive(clap::Args, Debug)]
@@ -36,10 +36,10 @@ fn paper_error(e: PaperError) -> CliError {
 
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
-    let mut options = CompareOptions {
+    let mut options = CompareSettings {
         steps: args.steps,
         reading: args.reading.reading,
-        ..CompareOptions::default()
+        ..CompareSettings::default()
     };
     if !args.seeds.is_empty() {
         options.seeds = args

@@ -4,11 +4,11 @@
 use crate::simulate::input_error;
 use crate::{out, CliError};
 use indicatif::{ProgressBar, ProgressStyle};
-use softskin_core::estimate::Settings as EstSettings;
+use softskin_core::estimate::EstimatorSettings;
 use softskin_replay::many::{jobs, replay_many, result_json, BatchEvent, Job, Outputs};
-use softskin_replay::replay::{default_output, replay, ReplayOptions};
+use softskin_replay::replay::{default_output, replay, ReplaySettings};
 use softskin_replay::{
-    input_summary, Compression, InputSummary, Overwrite, ReplayError, ReplaySummary, WriterOptions,
+    input_summary, Compression, InputSummary, Overwrite, ReplayError, ReplaySummary, WriterSettings,
 };
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -49,27 +49,27 @@ pub struct Args {
     // text says so, with the current default from the core).
     #[arg(long, value_name = "MM", allow_negative_numbers = true, help = from_model(
         "Standard deviation of a sensor reading, in mm",
-        &format!("{} mm", EstSettings::default().sensor_noise * 1e3)))]
+        &format!("{} mm", EstimatorSettings::default().sensor_noise * 1e3)))]
     pub sensor_noise: Option<f64>,
     #[arg(long, value_name = "KX,KY,LAMBDA,ALPHA", help = from_model(
         "Stationary spread of the model's error e = q - g(q, p), KX,KY,LAMBDA,ALPHA (1/m, 1/m, -, rad)",
-        &fours(&EstSettings::default().model_error)))]
+        &fours(&EstimatorSettings::default().model_error)))]
     pub model_error: Option<String>,
     #[arg(long, value_name = "N", allow_negative_numbers = true, help = from_model(
         "Correlation time of the model's error, in samples (ticks)",
-        &EstSettings::default().model_error_ticks.to_string()))]
+        &EstimatorSettings::default().model_error_ticks.to_string()))]
     pub model_error_ticks: Option<f64>,
     #[arg(long, value_name = "PA", allow_negative_numbers = true, help = from_model(
         "Correlation length of the model's error in pressure, in Pa",
-        &format!("{} Pa", EstSettings::default().model_error_pressure)))]
+        &format!("{} Pa", EstimatorSettings::default().model_error_pressure)))]
     pub model_error_pressure: Option<f64>,
     #[arg(long, value_name = "PA", allow_negative_numbers = true, help = from_model(
         "Standard deviation of a logged pressure, in Pa",
-        &format!("{} Pa", EstSettings::default().pressure_noise)))]
+        &format!("{} Pa", EstimatorSettings::default().pressure_noise)))]
     pub pressure_noise: Option<f64>,
     #[arg(long, value_name = "PA", allow_negative_numbers = true, help = from_model(
         "Random walk of pressures that are not logged, in Pa per sample",
-        &format!("{} Pa", EstSettings::default().pressure_walk)))]
+        &format!("{} Pa", EstimatorSettings::default().pressure_walk)))]
     pub pressure_walk: Option<f64>,
     /// Every sample alone: no estimate carried from one sample to the next (each starts cold).
     #[arg(long)]
@@ -149,22 +149,22 @@ Exit 0 when every file was replayed whole, 1 when any failed or was incomplete, 
 batch was refused (bad arguments, colliding outputs).";
 
 /// The replay's options from the flags (each checked, naming its flag).
-fn options(args: &Args) -> Result<ReplayOptions, CliError> {
-    let mut opts = ReplayOptions {
+fn options(args: &Args) -> Result<ReplaySettings, CliError> {
+    let mut opts = ReplaySettings {
         model: args.model.clone(),
         topics: args.topics.clone(),
         start: seconds("start", args.start)?,
         end: seconds("end", args.end)?,
         body_rate: args.body_rate,
-        writer: WriterOptions {
+        writer: WriterSettings {
             compression: args.compression,
-            ..WriterOptions::default()
+            ..WriterSettings::default()
         },
         overwrite: Overwrite::when(args.force),
         threads: args.threads,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
-    // the flags win over the model's [estimator] section (`ReplayOptions::
+    // the flags win over the model's [estimator] section (`ReplaySettings::
     // estimator_overrides`); each is checked before the input is read
     let o = &mut opts.estimator_overrides;
     if let Some(mm) = args.sensor_noise {
@@ -191,7 +191,7 @@ fn options(args: &Args) -> Result<ReplayOptions, CliError> {
 
 /// A bad `--model` (its `[estimator]` section too) is the whole answer,
 /// before anything is printed.
-fn check_model(args: &Args, opts: &ReplayOptions) -> Result<(), CliError> {
+fn check_model(args: &Args, opts: &ReplaySettings) -> Result<(), CliError> {
     if let Some(m) = &args.model {
         let model = crate::simulate::load_model(m)?;
         // what the flags do not check (the estimator's own rules), with

@@ -2,8 +2,8 @@
 
 use crate::CliError;
 use softskin_files::FileError;
-use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
-use softskin_replay::{Compression, Overwrite, ReplayError, WriterOptions};
+use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
+use softskin_replay::{Compression, Overwrite, ReplayError, WriterSettings};
 use std::path::PathBuf;
 
 /// Arguments of `softskin simulate`.
@@ -73,7 +73,7 @@ pub(crate) fn load_model(name: &str) -> Result<softskin_model::ModelFile, CliErr
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
     let model = load_model(&args.model)?;
-    let opts = SimulateOptions {
+    let opts = SimulateSettings {
         protocol: args.protocol,
         noise: args.noise * 1e-3,
         sensor_noise: args.sensor_noise.map(|v| v * 1e-3),
@@ -83,7 +83,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         rate: args.rate,
         steps: args.steps,
         samples: args.samples,
-        writer: WriterOptions {
+        writer: WriterSettings {
             compression: args.compression,
             chunk_size: 64 * 1024,
         },

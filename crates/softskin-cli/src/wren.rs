@@ -4,12 +4,14 @@ use crate::CliError;
 use softskin_wren::accuracy::{
     condition14, condition15_on_ramp, dxi, Inaccuracies, Sampling, Workspace,
 };
-use softskin_wren::calibrate::{calibrate, errors, synthesize, CalibrationSettings, Measured};
+use softskin_wren::calibrate::{calibrate, errors, synthesize, Measured, ShellCalibrationSettings};
 use softskin_wren::chamber::{theta0_from_degrees, Design, Materials, THETA0_DEG_RANGE};
 use softskin_wren::design::{search, SearchSettings, CALIBRATED};
 use softskin_wren::identify::{identifiability, Scaling, DPHI_Z, DU_Z, XI_NAMES};
-use softskin_wren::measure::{paper_calibration, paper_verification, xi_jacobian, Actuator};
-use softskin_wren::shell::{simulate, Reading, Settings};
+use softskin_wren::measure::{
+    paper_calibration, paper_verification, xi_jacobian, MeasuredActuator,
+};
+use softskin_wren::shell::{simulate, Reading, ShellSettings};
 use softskin_wren::WrenError;
 
 /// Arguments of `softskin wren`.
@@ -44,7 +46,7 @@ pub struct ReadingArg {
 
 impl ReadingArg {
     /// The reading's shell settings (`I = 200`, `J = 21`, 1 bar).
-    fn settings(self) -> Settings {
+    fn settings(self) -> ShellSettings {
         self.reading.settings()
     }
     /// The reading's name, for the outputs.
@@ -136,7 +138,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
 
 fn run_simulate(a: &SimulateArgs) -> Result<String, CliError> {
     let design = Design::table1(theta0_flag(a.theta0)?);
-    let settings = Settings {
+    let settings = ShellSettings {
         load_steps: a.steps,
         nodes: a.nodes,
         pressure: a.pressure,
@@ -458,7 +460,7 @@ fn read_measurements(path: &std::path::Path) -> Result<Vec<Measured>, CliError> 
         let n: u32 = f[5]
             .parse()
             .map_err(|_| bad("n must be a non-negative integer"))?;
-        let act = Actuator::from_table(f[0], num(1)?, num(2)?, num(3)?, num(4)?, n, &[]);
+        let act = MeasuredActuator::from_table(f[0], num(1)?, num(2)?, num(3)?, num(4)?, n, &[]);
         let (p, u, phi) = (num(6)? * 1e5, num(7)? * 1e-3, num(8)?.to_radians());
         match out.iter_mut().find(|m| m.actuator.name == f[0]) {
             Some(m) if m.actuator.design == act.design => {
@@ -467,7 +469,7 @@ fn read_measurements(path: &std::path::Path) -> Result<Vec<Measured>, CliError> 
             }
             Some(_) => return Err(bad("actuator's design differs from its earlier rows")),
             None => out.push(Measured {
-                actuator: Actuator {
+                actuator: MeasuredActuator {
                     pressures: vec![p],
                     ..act
                 },
@@ -536,9 +538,9 @@ fn run_calibrate(a: &CalibrateArgs) -> Result<String, CliError> {
             ),
         ),
     };
-    let settings = CalibrationSettings {
+    let settings = ShellCalibrationSettings {
         shell: s,
-        ..CalibrationSettings::default()
+        ..ShellCalibrationSettings::default()
     };
     let c = calibrate(&cal, &Materials::TABLE1, &settings).map_err(wren_error)?;
     let before = errors(&ver, &Materials::TABLE1, &s).map_err(wren_error)?;

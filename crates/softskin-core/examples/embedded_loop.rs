@@ -18,10 +18,10 @@
 #[path = "../tests/common/mod.rs"]
 mod common;
 
-use softskin_core::control::{Controller, Settings as ControlSettings, Target};
-use softskin_core::estimate::{Estimator, Measurement, Settings as EstimateSettings};
-use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
-use softskin_core::mechanics::{solve, Settings as MechanicsSettings};
+use softskin_core::control::{ControlSettings, Controller, Target};
+use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
+use softskin_core::feedback::{Feedback, FeedbackSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::segment::MAX_PATHS;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -69,13 +69,13 @@ fn main() {
     let plant_seg = common::parallel(216e3 * 1.2, [389.0, 398.0, 819.0, 764.0], seg.features());
     let n = seg.n_actuators();
     let ns = seg.n_sensors();
-    let mech = MechanicsSettings::default();
+    let mech = EquilibriumSettings::default();
     let memory = plant_seg.initial_memory();
     let mut estimator = Estimator::new(
         seg,
-        EstimateSettings {
+        EstimatorSettings {
             sensor_noise: SENSOR_NOISE,
-            ..EstimateSettings::default()
+            ..EstimatorSettings::default()
         },
     )
     .expect("estimator settings");

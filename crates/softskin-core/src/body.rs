@@ -1,6 +1,6 @@
 //! The host cylinder (seed 000 section 3.1.1) and its stiffnesses (eq. 17).
 
-use crate::error::ModelError;
+use crate::error::InputError;
 use crate::materials::{Hyperelastic, Material, NeoHookean};
 
 /// The soft host cylinder and its rigid end caps. SI units.
@@ -81,7 +81,7 @@ impl Body {
 
     /// Checks every field: lengths, mass, modulus and stiffnesses positive and
     /// finite, the Poisson ratio in (-1, 0.5].
-    pub fn validate(&self) -> Result<(), ModelError> {
+    pub fn validate(&self) -> Result<(), InputError> {
         positive("body.length", self.length)?;
         positive("body.radius", self.radius)?;
         positive("body.cap_length", self.cap_length)?;
@@ -89,7 +89,7 @@ impl Body {
         positive("body.youngs_modulus", self.youngs_modulus)?;
         finite("body.poisson_ratio", self.poisson_ratio)?;
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5) {
-            return Err(ModelError::OutOfRange {
+            return Err(InputError::OutOfRange {
                 what: "body.poisson_ratio",
                 range: "(-1, 0.5]",
                 value: self.poisson_ratio,
@@ -106,12 +106,12 @@ impl Body {
         }
         if let Some(law) = &self.host_law {
             if matches!(law, Material::SensorLaw(_)) {
-                return Err(ModelError::BadHostLaw(
+                return Err(InputError::BadHostLaw(
                     "the sensor law (uniaxial only) cannot be a host law",
                 ));
             }
             if law.validate().is_err() || !(law.e0() > 0.0 && law.e0().is_finite()) {
-                return Err(ModelError::BadHostLaw(
+                return Err(InputError::BadHostLaw(
                     "invalid constants (the law must validate with E0 > 0)",
                 ));
             }
@@ -121,21 +121,21 @@ impl Body {
 }
 
 /// `Ok` when `v` is finite.
-pub(crate) fn finite(what: &'static str, v: f64) -> Result<(), ModelError> {
+pub(crate) fn finite(what: &'static str, v: f64) -> Result<(), InputError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(ModelError::NotFinite(what))
+        Err(InputError::NotFinite(what))
     }
 }
 
 /// `Ok` when `v` is finite and `> 0`.
-pub(crate) fn positive(what: &'static str, v: f64) -> Result<(), ModelError> {
+pub(crate) fn positive(what: &'static str, v: f64) -> Result<(), InputError> {
     finite(what, v)?;
     if v > 0.0 {
         Ok(())
     } else {
-        Err(ModelError::NotPositive { what, value: v })
+        Err(InputError::NotPositive { what, value: v })
     }
 }
 

@@ -28,9 +28,7 @@
 use crate::mechanics::{self, MechanicsError};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
-use crate::solver::{
-    Bounds, LeastSquaresProblem, LevenbergMarquardt, Report, Settings as SolverSettings,
-};
+use crate::solver::{Bounds, LeastSquaresProblem, LevenbergMarquardt, SolveReport, SolverSettings};
 use crate::state::State;
 use nalgebra::{SMatrix, SVector};
 
@@ -58,7 +56,11 @@ struct EquilibriumTable {
 }
 
 impl EquilibriumTable {
-    fn build(seg: &Segment, memory: &SensorMemory, settings: &mechanics::Settings) -> Self {
+    fn build(
+        seg: &Segment,
+        memory: &SensorMemory,
+        settings: &mechanics::EquilibriumSettings,
+    ) -> Self {
         let n = seg.n_actuators().max(1);
         let pmax = seg.max_pressure();
         let mut levels = 1usize;
@@ -156,7 +158,7 @@ impl Target {
 
 /// Settings of the controller.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
+pub struct ControlSettings {
     /// Regularisation `eps` on the normalised pressures (-), toward the
     /// previous command (zero when cold). Default 0: among commands that
     /// reach the same state, the damped steps from the previous command
@@ -178,10 +180,10 @@ pub struct Settings {
     /// The least-squares solver's settings.
     pub solver: SolverSettings,
     /// The inner mechanics solves.
-    pub mechanics: mechanics::Settings,
+    pub mechanics: mechanics::EquilibriumSettings,
 }
 
-impl Default for Settings {
+impl Default for ControlSettings {
     fn default() -> Self {
         Self {
             regularization: 0.0,
@@ -205,7 +207,7 @@ impl Default for Settings {
                 eager_jacobian: true,
                 ..SolverSettings::default()
             },
-            mechanics: mechanics::Settings::default(),
+            mechanics: mechanics::EquilibriumSettings::default(),
         }
     }
 }
@@ -227,7 +229,7 @@ pub struct Command {
     /// Bit `i`: actuator `i` sits on a bound (0 or `P_max`).
     pub at_bounds: u8,
     /// The solver's report.
-    pub report: Report,
+    pub report: SolveReport,
 }
 
 impl Command {
@@ -246,7 +248,7 @@ pub enum ControlError {
     /// The settings are unusable.
     #[error("controller settings: {0}")]
     Settings(&'static str),
-    /// The solver's settings (`Settings::solver`) are unusable.
+    /// The solver's settings (`ControlSettings::solver`) are unusable.
     #[error("controller settings: {0}")]
     Solver(crate::solver::InvalidSetting),
     /// The segment has no actuator.
@@ -262,7 +264,7 @@ pub enum ControlError {
     #[error("controller did not converge: {:?} after {} iterations", report.status, report.iterations)]
     NotConverged {
         /// The solver's report.
-        report: Report,
+        report: SolveReport,
     },
 }
 
@@ -270,7 +272,7 @@ pub enum ControlError {
 struct Problem<'a> {
     seg: &'a Segment,
     memory: &'a SensorMemory,
-    settings: &'a Settings,
+    settings: &'a ControlSettings,
     n: usize,
     target: Target,
     reference: [f64; MAX_PATHS],
@@ -359,7 +361,7 @@ impl LeastSquaresProblem<MAX_PATHS, ROWS> for Problem<'_> {
 fn slack_actuators(
     seg: &Segment,
     memory: &SensorMemory,
-    settings: &Settings,
+    settings: &ControlSettings,
     p: &[f64; MAX_PATHS],
     n: usize,
     warm: State,
@@ -387,7 +389,7 @@ fn slack_actuators(
 #[derive(Clone, Debug)]
 pub struct Controller {
     segment: Segment,
-    settings: Settings,
+    settings: ControlSettings,
     solver: LevenbergMarquardt<MAX_PATHS, ROWS>,
     last: Option<([f64; MAX_PATHS], State)>,
     /// Whether the last call's target was out of reach, and how many calls
@@ -403,7 +405,7 @@ pub struct Controller {
 impl Controller {
     /// A controller for `segment` (sensor memory from the model's
     /// `max_length`s).
-    pub fn new(segment: Segment, settings: Settings) -> Result<Self, ControlError> {
+    pub fn new(segment: Segment, settings: ControlSettings) -> Result<Self, ControlError> {
         let n = segment.n_actuators();
         if n == 0 {
             return Err(ControlError::NoActuator);
@@ -494,7 +496,7 @@ impl Controller {
         // When the target is not reached, try again from other starts (the
         // result with every slack actuator raised to half the limit, then all
         // at the limit, at a quarter, at three quarters) and keep the best.
-        let mut best: Option<(SVector<f64, MAX_PATHS>, Report, State)> = None;
+        let mut best: Option<(SVector<f64, MAX_PATHS>, SolveReport, State)> = None;
         // the start (the previous command, or mid-range), the table's
         // entries nearest the target, then the heuristics: the result with
         // its slack actuators raised, all at the limit, a quarter, three

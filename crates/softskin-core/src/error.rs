@@ -3,7 +3,7 @@
 /// A model or input that the core cannot use. Each variant names what is
 /// wrong; the core never panics on bad input.
 #[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
-pub enum ModelError {
+pub enum InputError {
     /// A parameter that must be finite is not.
     #[error("{0}: must be finite")]
     NotFinite(&'static str),

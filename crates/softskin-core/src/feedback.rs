@@ -26,7 +26,7 @@
 //!
 //! Nothing is allocated after [`Feedback::new`].
 
-use crate::control::{Command, ControlError, Controller, Settings as ControlSettings, Target};
+use crate::control::{Command, ControlError, ControlSettings, Controller, Target};
 use crate::estimate::Estimate;
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
@@ -35,7 +35,7 @@ use nalgebra::Vector4;
 
 /// Settings of the feedback loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
+pub struct FeedbackSettings {
     /// Time constant of the disturbance filter (s); the default, 0.05 s,
     /// averages 50 ticks at 1 kHz. Shorter follows a model error that
     /// changes along the trajectory faster and passes more of the
@@ -55,10 +55,10 @@ pub struct Settings {
 }
 
 /// Ticks of continuation between global searches while the shifted target
-/// is out of reach (the default [`Settings::control`]'s).
+/// is out of reach (the default [`FeedbackSettings::control`]'s).
 pub const CONTINUATION: u32 = 100;
 
-impl Default for Settings {
+impl Default for FeedbackSettings {
     fn default() -> Self {
         Self {
             time_constant: 0.05,
@@ -72,7 +72,7 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
+impl FeedbackSettings {
     /// Checks every field; the error names the one that is wrong.
     pub fn validate(&self) -> Result<(), ControlError> {
         if !(self.time_constant.is_finite() && self.time_constant > 0.0) {
@@ -133,7 +133,7 @@ impl Actuation {
 #[derive(Clone, Debug)]
 pub struct Feedback {
     controller: Controller,
-    settings: Settings,
+    settings: FeedbackSettings,
     disturbance: Vector4<f64>,
     applied: Option<[f64; MAX_PATHS]>,
     /// The model's equilibrium under the pressures applied last tick, when
@@ -143,7 +143,7 @@ pub struct Feedback {
 
 impl Feedback {
     /// A feedback loop for `segment` (the model the estimator uses).
-    pub fn new(segment: Segment, settings: Settings) -> Result<Self, ControlError> {
+    pub fn new(segment: Segment, settings: FeedbackSettings) -> Result<Self, ControlError> {
         settings.validate()?;
         Ok(Self {
             controller: Controller::new(segment, settings.control)?,
@@ -160,7 +160,7 @@ impl Feedback {
     }
 
     /// The settings.
-    pub fn settings(&self) -> &Settings {
+    pub fn settings(&self) -> &FeedbackSettings {
         &self.settings
     }
 

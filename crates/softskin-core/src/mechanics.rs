@@ -9,7 +9,7 @@
 //! of the authors' code diverges without heavy relaxation: the actuators'
 //! force falls steeply as the segment bends toward them.
 
-use crate::error::ModelError;
+use crate::error::InputError;
 use crate::resultant::{evaluate_guided, evaluate_near, Evaluation, PathState};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
@@ -18,7 +18,7 @@ use nalgebra::{Matrix4, SMatrix, Vector4};
 
 /// Settings of the equilibrium solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
+pub struct EquilibriumSettings {
     /// Converged when `max_i |q_i - g_i(q)| <= tolerance` (state units:
     /// 1/m, -, rad), or, where rounding keeps the residual above it (a very
     /// soft host's large generalised forces), when a Newton step no longer
@@ -34,7 +34,7 @@ pub struct Settings {
     pub max_twist_step: f64,
 }
 
-impl Default for Settings {
+impl Default for EquilibriumSettings {
     fn default() -> Self {
         Self {
             tolerance: 1e-12,
@@ -59,7 +59,7 @@ pub(crate) fn threshold_pressure(
     act.threshold_pressure(paths[k].component_length)
 }
 
-/// How far above `Settings::tolerance` a residual that Newton steps no
+/// How far above `EquilibriumSettings::tolerance` a residual that Newton steps no
 /// longer reduce still counts as converged (rounding: the generalised
 /// forces of a soft host are sums of terms a thousand times the
 /// tolerance's scale).
@@ -67,7 +67,7 @@ pub const ROUNDING_FLOOR: f64 = 1e3;
 
 /// How a solve ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
+pub enum EquilibriumStatus {
     /// The residual fell below the tolerance.
     Converged,
     /// The iteration budget ran out first.
@@ -84,9 +84,9 @@ pub enum Status {
 
 /// The honest account of a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Report {
+pub struct EquilibriumReport {
     /// How it ended.
-    pub status: Status,
+    pub status: EquilibriumStatus,
     /// Newton iterations taken.
     pub iterations: u32,
     /// Evaluations of `g` (with or without Jacobian).
@@ -95,10 +95,10 @@ pub struct Report {
     pub residual: f64,
 }
 
-impl Report {
+impl EquilibriumReport {
     /// True when the solve converged.
     pub fn converged(&self) -> bool {
-        self.status == Status::Converged
+        self.status == EquilibriumStatus::Converged
     }
 }
 
@@ -178,7 +178,7 @@ pub struct Equilibrium {
     /// Where components left their valid range.
     pub validity: Validity,
     /// The solve's report.
-    pub report: Report,
+    pub report: EquilibriumReport,
     /// The pressures (Pa) it holds under, actuators in path order; entries
     /// past `n_actuators` are 0.
     pub pressures: [f64; MAX_PATHS],
@@ -250,28 +250,28 @@ impl Equilibrium {
 pub enum MechanicsError {
     /// The inputs are unusable.
     #[error(transparent)]
-    Input(#[from] ModelError),
+    Input(#[from] InputError),
     /// The iteration did not converge; `last` is the final iterate, which is
     /// not an equilibrium.
     #[error("mechanics did not converge: {:?} after {} iterations, residual {:.3e}", report.status, report.iterations, report.residual)]
     NotConverged {
         /// The solve's report.
-        report: Report,
+        report: EquilibriumReport,
         /// The final iterate (not an equilibrium).
         last: State,
     },
 }
 
 /// Checks a pressure vector against the segment: one finite value per actuator.
-pub fn check_pressures(seg: &Segment, pressures: &[f64]) -> Result<(), ModelError> {
+pub fn check_pressures(seg: &Segment, pressures: &[f64]) -> Result<(), InputError> {
     if pressures.len() != seg.n_actuators() {
-        return Err(ModelError::PressureCount {
+        return Err(InputError::PressureCount {
             expected: seg.n_actuators(),
             got: pressures.len(),
         });
     }
     if let Some(i) = pressures.iter().position(|p| !p.is_finite()) {
-        return Err(ModelError::PressureNotFinite { index: i });
+        return Err(InputError::PressureNotFinite { index: i });
     }
     Ok(())
 }
@@ -282,7 +282,7 @@ fn residual_norm(q: &Vector4<f64>, e: &Evaluation) -> f64 {
 
 /// The step `dq` scaled into the trust region of `settings` (state units;
 /// `l` the cylinder length), and the scale applied.
-fn bounded(mut dq: Vector4<f64>, settings: &Settings, l: f64) -> (Vector4<f64>, f64) {
+fn bounded(mut dq: Vector4<f64>, settings: &EquilibriumSettings, l: f64) -> (Vector4<f64>, f64) {
     let bend = crate::math::hypot(dq[0], dq[1]) * l;
     let mut scale: f64 = 1.0;
     if bend > settings.max_bend_step {
@@ -310,7 +310,7 @@ fn kink_step(
     r: &Vector4<f64>,
     pressures: &[f64],
     memory: &SensorMemory,
-    settings: &Settings,
+    settings: &EquilibriumSettings,
     l: f64,
     evaluations: &mut u32,
 ) -> Option<(Vector4<f64>, Evaluation)> {
@@ -405,7 +405,7 @@ pub fn solve(
     pressures: &[f64],
     memory: &SensorMemory,
     warm: Option<&State>,
-    settings: &Settings,
+    settings: &EquilibriumSettings,
 ) -> Result<Equilibrium, MechanicsError> {
     solve_near(seg, pressures, memory, warm, None, settings)
 }
@@ -420,13 +420,13 @@ pub fn solve_near(
     memory: &SensorMemory,
     warm: Option<&State>,
     near: Option<&[PathState; MAX_PATHS]>,
-    settings: &Settings,
+    settings: &EquilibriumSettings,
 ) -> Result<Equilibrium, MechanicsError> {
     check_pressures(seg, pressures)?;
     let f = seg.features();
     let mut q = warm.copied().unwrap_or(State::STRAIGHT);
     if !q.is_finite() || q.lambda <= 0.0 {
-        return Err(ModelError::BadState.into());
+        return Err(InputError::BadState.into());
     }
     // Components a feature switches off are pinned.
     q = f.pin(q);
@@ -436,7 +436,7 @@ pub fn solve_near(
     let mut evaluations = 1;
     let mut res = residual_norm(&qv, &ev);
     let mut iterations = 0;
-    let mut status = Status::MaxIterations;
+    let mut status = EquilibriumStatus::MaxIterations;
     // When the observed quadratic rate `res_k ~ C res_{k-1}^2` predicts that
     // the next step lands within the tolerance, the trial is evaluated
     // without its Jacobian; should it miss, the Jacobian follows.
@@ -445,16 +445,16 @@ pub fn solve_near(
     let mut jacobian = Matrix4::identity() - ev.dg_dq;
     loop {
         if !res.is_finite() {
-            status = Status::NonFinite;
+            status = EquilibriumStatus::NonFinite;
             break;
         }
         if res <= settings.tolerance {
-            status = Status::Converged;
+            status = EquilibriumStatus::Converged;
             break;
         }
         // at the rounding floor: the last step did not halve the residual
         if res <= ROUNDING_FLOOR * settings.tolerance && res > 0.5 * res_prev {
-            status = Status::Converged;
+            status = EquilibriumStatus::Converged;
             break;
         }
         if iterations >= settings.max_iterations {
@@ -464,7 +464,7 @@ pub fn solve_near(
         let r = qv - ev.g;
         let jac = jacobian;
         let Some(step) = jac.lu().solve(&r) else {
-            status = Status::SingularJacobian;
+            status = EquilibriumStatus::SingularJacobian;
             break;
         };
         // Bound the step (a trust region in state units).
@@ -517,13 +517,13 @@ pub fn solve_near(
         };
         let Some((trial, e)) = accepted else {
             // No step along Newton's direction reduces the residual: at the
-            // rounding floor of `Settings::tolerance` when it is already
+            // rounding floor of `EquilibriumSettings::tolerance` when it is already
             // within ROUNDING_FLOOR x tolerance (a Newton step that no
             // longer halves it), a failure otherwise.
             status = if res <= ROUNDING_FLOOR * settings.tolerance {
-                Status::Converged
+                EquilibriumStatus::Converged
             } else {
-                Status::LineSearchFailed
+                EquilibriumStatus::LineSearchFailed
             };
             break;
         };
@@ -547,17 +547,17 @@ pub fn solve_near(
         }
     }
     let state = State::from_vector(&qv);
-    let report = Report {
+    let report = EquilibriumReport {
         status,
         iterations,
         evaluations,
         residual: res,
     };
-    if status != Status::Converged || !ev.splits_converged {
+    if status != EquilibriumStatus::Converged || !ev.splits_converged {
         return Err(MechanicsError::NotConverged {
-            report: Report {
-                status: if status == Status::Converged {
-                    Status::InterfaceNotConverged
+            report: EquilibriumReport {
+                status: if status == EquilibriumStatus::Converged {
+                    EquilibriumStatus::InterfaceNotConverged
                 } else {
                     status
                 },
@@ -644,17 +644,17 @@ pub fn newton_predict(
     pressures: &[f64],
     memory: &SensorMemory,
     from: &State,
-    settings: &Settings,
+    settings: &EquilibriumSettings,
 ) -> Result<(State, f64), MechanicsError> {
     check_pressures(seg, pressures)?;
     if !from.is_finite() || from.lambda <= 0.0 {
-        return Err(ModelError::BadState.into());
+        return Err(InputError::BadState.into());
     }
     let qv = from.to_vector();
     let ev = evaluate_near(seg, from, pressures, memory, true, None);
     let r = qv - ev.g;
     let jac = nalgebra::Matrix4::identity() - ev.dg_dq;
-    let report = |status| Report {
+    let report = |status| EquilibriumReport {
         status,
         iterations: 1,
         evaluations: 1,
@@ -662,7 +662,7 @@ pub fn newton_predict(
     };
     let Some(step) = jac.lu().solve(&r) else {
         return Err(MechanicsError::NotConverged {
-            report: report(Status::SingularJacobian),
+            report: report(EquilibriumStatus::SingularJacobian),
             last: *from,
         });
     };
@@ -670,7 +670,7 @@ pub fn newton_predict(
     let q = State::from_vector(&(qv + dq));
     if !q.is_finite() || q.lambda <= 0.0 {
         return Err(MechanicsError::NotConverged {
-            report: report(Status::NonFinite),
+            report: report(EquilibriumStatus::NonFinite),
             last: *from,
         });
     }

@@ -3,7 +3,7 @@
 
 use crate::actuator::Actuator;
 use crate::body::{finite, positive};
-use crate::error::ModelError;
+use crate::error::InputError;
 use crate::sensor::Sensor;
 
 /// One path of the skin and what it carries.
@@ -66,7 +66,7 @@ impl Path {
     }
 
     /// Checks the path's own values (not the segment context).
-    pub fn validate(&self) -> Result<(), ModelError> {
+    pub fn validate(&self) -> Result<(), InputError> {
         finite("paths.beta0", self.beta0)?;
         finite("paths.beta1", self.beta1)?;
         positive("paths.radius", self.radius)?;

@@ -3,7 +3,7 @@
 //! no heap, cheap to copy).
 
 use crate::body::{finite, positive, Body, Stiffness};
-use crate::error::ModelError;
+use crate::error::InputError;
 use crate::features::Features;
 use crate::host::section_rule;
 use crate::materials::Material;
@@ -105,15 +105,15 @@ impl Segment {
         features: Features,
         gravity: [f64; 3],
         max_pressure: f64,
-    ) -> Result<Self, ModelError> {
+    ) -> Result<Self, InputError> {
         body.validate()?;
         if paths.is_empty() || paths.len() > MAX_PATHS {
-            return Err(ModelError::PathCount(paths.len()));
+            return Err(InputError::PathCount(paths.len()));
         }
         for (i, p) in paths.iter().enumerate() {
             p.validate()?;
             if p.actuator.is_none() && p.sensor.is_none() {
-                return Err(ModelError::EmptyPath(i));
+                return Err(InputError::EmptyPath(i));
             }
         }
         for g in gravity {
@@ -320,7 +320,7 @@ impl Segment {
         self
     }
     /// The same segment with another body (checked).
-    pub fn with_body(mut self, body: Body) -> Result<Self, ModelError> {
+    pub fn with_body(mut self, body: Body) -> Result<Self, InputError> {
         body.validate()?;
         self.body = body;
         let (x, w) = gauss_legendre::<NODES>();
@@ -331,20 +331,20 @@ impl Segment {
         Ok(self)
     }
     /// The same segment with path `k` replaced (checked).
-    pub fn with_path(mut self, k: usize, path: Path) -> Result<Self, ModelError> {
+    pub fn with_path(mut self, k: usize, path: Path) -> Result<Self, InputError> {
         if k >= self.n_paths {
-            return Err(ModelError::PathCount(k + 1));
+            return Err(InputError::PathCount(k + 1));
         }
         path.validate()?;
         if path.actuator.is_none() && path.sensor.is_none() {
-            return Err(ModelError::EmptyPath(k));
+            return Err(InputError::EmptyPath(k));
         }
         self.paths[k] = Some(path);
         self.rebuild();
         Ok(self)
     }
     /// The same segment with other gravity (m/s^2, frame 1).
-    pub fn with_gravity(mut self, gravity: [f64; 3]) -> Result<Self, ModelError> {
+    pub fn with_gravity(mut self, gravity: [f64; 3]) -> Result<Self, InputError> {
         for g in gravity {
             finite("environment.gravity", g)?;
         }

@@ -2,7 +2,7 @@
 //! pre-strain and strain memory (seed 000 eqs. 11-12; spec section 4).
 
 use crate::body::{finite, positive};
-use crate::error::ModelError;
+use crate::error::InputError;
 use crate::real::Real;
 
 /// Largest number of Ogden terms a sensor law may have.
@@ -138,7 +138,7 @@ impl Sensor {
     }
 
     /// Checks every field; `at` names the path for the error message.
-    pub fn validate(&self) -> Result<(), ModelError> {
+    pub fn validate(&self) -> Result<(), InputError> {
         positive("sensor.width", self.width)?;
         positive("sensor.thickness", self.thickness)?;
         positive("sensor.initial_length", self.initial_length)?;
@@ -146,7 +146,7 @@ impl Sensor {
             positive("sensor.max_length", m)?;
         }
         if self.terms == 0 || self.terms > MAX_OGDEN_TERMS {
-            return Err(ModelError::OutOfRange {
+            return Err(InputError::OutOfRange {
                 what: "sensor.ogden_mu",
                 range: "1 to 4 terms",
                 value: self.terms as f64,
@@ -158,7 +158,7 @@ impl Sensor {
         }
         finite("sensor.poisson_ratio", self.poisson_ratio)?;
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5) {
-            return Err(ModelError::OutOfRange {
+            return Err(InputError::OutOfRange {
                 what: "sensor.poisson_ratio",
                 range: "(-1, 0.5]",
                 value: self.poisson_ratio,

@@ -10,7 +10,7 @@ use nalgebra::Point3;
 use softskin_core::kinematics::{
     centerline_points, rim_marker, top_cap_pose, top_points, tracking_error,
 };
-use softskin_core::mechanics::{solve, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::path::Path;
 use softskin_core::resultant::evaluate;
 use softskin_core::segment::{Segment, PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
@@ -73,16 +73,16 @@ fn segment_with(n: usize) -> Segment {
 
 #[test]
 fn estimate_allocates_nothing() {
-    use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
+    use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
     let seg = segment_with(4);
     let mem = seg.initial_memory();
     let p = [120e3, 60e3, 0.0];
     let p = &p[..seg.n_actuators()];
-    let eq = solve(&seg, p, &mem, None, &Settings::default()).expect("converges");
+    let eq = solve(&seg, p, &mem, None, &EquilibriumSettings::default()).expect("converges");
     let mut l = [0.0; 8];
     let n = eq.sensor_lengths(&seg, &mut l);
     let valid = [true, false, true, true, true, true, true, true];
-    let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
+    let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
     let before = allocations();
     let a = est.estimate(&Measurement {
         lengths: &l[..n],
@@ -101,9 +101,9 @@ fn estimate_allocates_nothing() {
 
 #[test]
 fn control_allocates_nothing() {
-    use softskin_core::control::{Controller, Settings as CtlSettings, Target};
+    use softskin_core::control::{ControlSettings, Controller, Target};
     let seg = common::ds10();
-    let mut ctl = Controller::new(seg, CtlSettings::default()).expect("settings");
+    let mut ctl = Controller::new(seg, ControlSettings::default()).expect("settings");
     let before = allocations();
     let a = ctl.solve(&Target::curvature(2.0, 0.5));
     let b = ctl.solve(&Target::curvature(2.1, 0.6));
@@ -117,16 +117,16 @@ fn control_allocates_nothing() {
 #[test]
 fn feedback_allocates_nothing() {
     use softskin_core::control::Target;
-    use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
-    use softskin_core::feedback::{Feedback, Settings as FbSettings};
+    use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
+    use softskin_core::feedback::{Feedback, FeedbackSettings};
     let seg = common::ds10();
     let mem = seg.initial_memory();
     let p = [80e3, 40e3, 0.0, 20e3];
-    let eq = solve(&seg, &p, &mem, None, &Settings::default()).expect("converges");
+    let eq = solve(&seg, &p, &mem, None, &EquilibriumSettings::default()).expect("converges");
     let mut l = [0.0; 8];
     let n = eq.sensor_lengths(&seg, &mut l);
-    let mut est = Estimator::new(seg, EstSettings::default()).expect("settings");
-    let mut fb = Feedback::new(seg, FbSettings::default()).expect("settings");
+    let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
+    let mut fb = Feedback::new(seg, FeedbackSettings::default()).expect("settings");
     let before = allocations();
     let mut ok = true;
     for k in 0..5 {
@@ -168,7 +168,7 @@ fn mechanics_and_kinematics_allocate_nothing() {
             seg
         };
         let mem = seg.initial_memory();
-        let settings = Settings::default();
+        let settings = EquilibriumSettings::default();
         let pressures = [120e3, 60e3, 0.0, 150e3, 10e3, 80e3, 0.0, 30e3];
         let p = &pressures[..seg.n_actuators()];
         let refs: [[f64; 2]; 8] = core::array::from_fn(|i| rim_marker(&seg, i, 8));

@@ -6,13 +6,13 @@
 
 mod common;
 
-use softskin_core::control::{ControlError, Controller, Settings, Target};
-use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::control::{ControlError, ControlSettings, Controller, Target};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::{Features, Segment, State};
 
 fn equilibrium(seg: &Segment, p: &[f64]) -> State {
     let mem = seg.initial_memory();
-    solve(seg, p, &mem, None, &MechSettings::default())
+    solve(seg, p, &mem, None, &EquilibriumSettings::default())
         .unwrap_or_else(|e| panic!("mechanics at {p:?}: {e}"))
         .state
 }
@@ -40,7 +40,7 @@ fn reachable_targets_are_met_to_1e_8() {
         for f in fractions {
             let p: Vec<f64> = f.iter().map(|x| x * seg.max_pressure()).collect();
             let target = Target::state(equilibrium(&seg, &p));
-            let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+            let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
             let cmd = ctl
                 .solve(&target)
                 .unwrap_or_else(|e| panic!("{name} {f:?}: {e}"));
@@ -67,7 +67,7 @@ fn unreachable_target_gives_the_closest_state_on_the_bounds() {
     let pmax = seg.max_pressure();
     // far more bending toward actuator 1 than 172 kPa can give
     let target = Target::curvature(20.0, 0.0);
-    let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+    let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
     let cmd = ctl.solve(&target).unwrap();
     assert!(!cmd.reachable && cmd.error > 1.0);
     assert_eq!(cmd.pressures()[0], pmax, "actuator 1 at its limit");
@@ -104,7 +104,7 @@ fn unreachable_direction_mix_against_the_grid() {
         state: State::new(6.0, 6.0, 0.9, 0.0),
         weights: [1.0, 1.0, 10.0, 0.0],
     };
-    let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+    let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
     let cmd = ctl.solve(&target).unwrap();
     assert!(!cmd.reachable);
     let levels = 13;
@@ -129,7 +129,7 @@ fn unreachable_direction_mix_against_the_grid() {
 #[test]
 fn warm_starts_follow_a_circular_trace() {
     let seg = common::ds10();
-    let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+    let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
     let mut iterations = Vec::new();
     for i in 0..=36 {
         let a = 2.0 * std::f64::consts::PI * i as f64 / 36.0;
@@ -148,7 +148,7 @@ fn warm_starts_follow_a_circular_trace() {
 #[test]
 fn bad_targets_and_settings_are_typed_errors() {
     let seg = common::ds10();
-    let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+    let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
     let nan = Target::state(State::new(f64::NAN, 0.0, 1.0, 0.0));
     assert!(matches!(ctl.solve(&nan), Err(ControlError::Target(_))));
     let neg = Target {
@@ -156,16 +156,16 @@ fn bad_targets_and_settings_are_typed_errors() {
         weights: [1.0, -1.0, 0.0, 0.0],
     };
     assert!(matches!(ctl.solve(&neg), Err(ControlError::Target(_))));
-    let s = Settings {
+    let s = ControlSettings {
         reach_tolerance: 0.0,
-        ..Settings::default()
+        ..ControlSettings::default()
     };
     assert!(matches!(
         Controller::new(seg, s),
         Err(ControlError::Settings(_))
     ));
     // a bad solver setting is named
-    let mut s = Settings::default();
+    let mut s = ControlSettings::default();
     s.solver.min_mu = -1.0;
     match Controller::new(seg, s) {
         Err(ControlError::Solver(e)) => assert_eq!(e.field, "min_mu"),
@@ -190,7 +190,7 @@ proptest::proptest! {
         let (name, seg) = common::all_presets(Features::ALL).swap_remove(which);
         let p: Vec<f64> = (0..4).map(|i| if off[i] { 0.0 } else { f[i] * seg.max_pressure() }).collect();
         let target = Target::state(equilibrium(&seg, &p));
-        let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+        let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
         let cmd = ctl.solve(&target).unwrap_or_else(|e| panic!("{name} {p:?}: {e}"));
         let q = equilibrium(&seg, cmd.pressures());
         let d = (q.to_vector() - target.state.to_vector()).amax();
@@ -210,7 +210,7 @@ fn a_target_on_the_edge_of_a_dead_zone_is_reported_not_faked() {
         .map(|x| x * seg.max_pressure())
         .collect();
     let target = Target::state(equilibrium(&seg, &p));
-    let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+    let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
     let cmd = ctl.solve(&target).unwrap();
     let q = equilibrium(&seg, cmd.pressures());
     let err = (q.to_vector() - target.state.to_vector()).norm();
@@ -253,7 +253,7 @@ fn ift_sensitivity_matches_finite_differences_of_the_equilibrium() {
     }
 }
 
-/// Continuation (`Settings::continuation`): after a target out of reach,
+/// Continuation (`ControlSettings::continuation`): after a target out of reach,
 /// warm calls keep the previous command's basin (a local solve that never
 /// ends farther from the target than the previous command's state) for up
 /// to `continuation` calls, then search globally again (as good as a cold
@@ -273,16 +273,16 @@ fn continuation_keeps_the_local_answer_through_unreachable_targets() {
             weights: [1.0, 1.0, 2.0 / l, 0.0],
         })
         .collect();
-    let settings = Settings {
+    let settings = ControlSettings {
         continuation: 5,
-        ..Settings::default()
+        ..ControlSettings::default()
     };
     let mut ctl = Controller::new(seg, settings).unwrap();
     let mut last: Option<State> = None;
     for (i, t) in targets.iter().enumerate() {
         let cmd = ctl.solve(t).unwrap();
         assert!(!cmd.reachable, "{i}: out of reach");
-        let cold = Controller::new(seg, Settings::default())
+        let cold = Controller::new(seg, ControlSettings::default())
             .unwrap()
             .solve(t)
             .unwrap();
@@ -301,10 +301,10 @@ fn continuation_keeps_the_local_answer_through_unreachable_targets() {
         last = Some(cmd.state);
     }
     // the default: every call is as good as a cold one
-    let mut ctl = Controller::new(seg, Settings::default()).unwrap();
+    let mut ctl = Controller::new(seg, ControlSettings::default()).unwrap();
     for t in &targets {
         let cmd = ctl.solve(t).unwrap();
-        let cold = Controller::new(seg, Settings::default())
+        let cold = Controller::new(seg, ControlSettings::default())
             .unwrap()
             .solve(t)
             .unwrap();

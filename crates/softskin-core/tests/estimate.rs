@@ -8,13 +8,15 @@
 
 mod common;
 
-use softskin_core::estimate::{EstimateError, Estimator, Measurement, SensorStatus, Settings};
-use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::estimate::{
+    EstimateError, Estimator, EstimatorSettings, Measurement, SensorStatus,
+};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::{Features, Segment, State};
 
 fn lengths(seg: &Segment, p: &[f64]) -> (State, Vec<f64>) {
     let mem = seg.initial_memory();
-    let e = solve(seg, p, &mem, None, &MechSettings::default()).expect("mechanics");
+    let e = solve(seg, p, &mem, None, &EquilibriumSettings::default()).expect("mechanics");
     let mut l = vec![0.0; seg.n_sensors()];
     e.sensor_lengths(seg, &mut l);
     (e.state, l)
@@ -47,7 +49,7 @@ fn noise_free_round_trip_with_pressures() {
         for p in grid(seg.max_pressure()) {
             let (truth, l) = lengths(&seg, &p);
             // sensors + mechanics prior, cold
-            let mut est = Estimator::new(seg, Settings::default()).unwrap();
+            let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
             let e = est
                 .estimate(&Measurement {
                     lengths: &l,
@@ -73,7 +75,7 @@ fn noise_free_round_trip_with_pressures() {
 /// from the state's, and the model prior decides).
 #[test]
 fn noise_free_round_trip_from_the_sensors_alone() {
-    let mut settings = Settings::default();
+    let mut settings = EstimatorSettings::default();
     settings.solver.max_iterations = 300;
     let (mut exact, mut total) = (0, 0);
     let mut misfits = Vec::new();
@@ -173,7 +175,7 @@ fn with_model_error(seg: &Segment, p: &[f64], e: &[f64; 4]) -> State {
 /// model_error^2)`, the true pressures within `pressure_noise` of the
 /// measured ones) and its noisy sensor lengths; returns the measured
 /// pressures.
-fn draw(seg: &Segment, rng: &mut Gauss, s: &Settings) -> ([f64; 4], State, Vec<f64>) {
+fn draw(seg: &Segment, rng: &mut Gauss, s: &EstimatorSettings) -> ([f64; 4], State, Vec<f64>) {
     let pmax = seg.max_pressure();
     let p = [
         (0.05 + 0.9 * rng.uniform()) * pmax,
@@ -208,7 +210,7 @@ fn covariance_is_honest_nees_in_its_chi_square_band() {
         if name != "parallel-dragonskin10" && name != "twisting-dragonskin10" {
             continue;
         }
-        let s = Settings::default();
+        let s = EstimatorSettings::default();
         let mut est = Estimator::new(seg, s).unwrap();
         let mut rng = Gauss(0x5eed_0000 + name.len() as u64);
         let mut sum = 0.0;
@@ -260,7 +262,7 @@ fn a_stuck_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
 
 fn stuck_sensor(check_error: bool) {
     let seg = common::ds10();
-    let s = Settings::default();
+    let s = EstimatorSettings::default();
     let pm = seg.max_pressure();
     for k in 0..4 {
         let mut rng = Gauss(42 + k as u64);
@@ -348,7 +350,7 @@ fn stuck_sensor(check_error: bool) {
 #[test]
 fn a_dead_sensor_is_reported_missing_and_the_estimate_holds() {
     let seg = common::ds10();
-    let s = Settings::default();
+    let s = EstimatorSettings::default();
     let pm = seg.max_pressure();
     for k in 0..4 {
         let mut rng = Gauss(7 + k as u64);
@@ -400,7 +402,7 @@ fn missing_sensors_still_give_an_estimate_that_says_what_is_open() {
     let p = [120e3, 0.0, 40e3, 0.0];
     let (truth, l) = lengths(&seg, &p);
     // priors on: two sensors missing, the estimate comes back near the truth
-    let mut est = Estimator::new(seg, Settings::default()).unwrap();
+    let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
     let valid = [true, false, true, false];
     let e = est
         .estimate(&Measurement {
@@ -414,9 +416,9 @@ fn missing_sensors_still_give_an_estimate_that_says_what_is_open() {
     assert!(e.unconstrained_directions().count() >= 2);
     // a loose model prior: the directions the two sensors leave open carry
     // (nearly) the prior's variance, the ones they see far less
-    let loose = Settings {
+    let loose = EstimatorSettings {
         model_error: [100.0, 100.0, 1.0, 5.0],
-        ..Settings::default()
+        ..EstimatorSettings::default()
     };
     let mut est = Estimator::new(seg, loose).unwrap();
     let e = est
@@ -438,7 +440,7 @@ fn missing_sensors_still_give_an_estimate_that_says_what_is_open() {
 #[test]
 fn tracking_over_ticks_with_unknown_pressures_and_memory() {
     let seg = common::ds10();
-    let mut est = Estimator::new(seg, Settings::default()).unwrap();
+    let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
     let m0 = *est.memory();
     let mut last = None;
     for i in 0..=20 {
@@ -479,7 +481,7 @@ fn tracking_over_ticks_with_unknown_pressures_and_memory() {
 #[test]
 fn bad_measurements_are_typed_errors() {
     let seg = common::ds10();
-    let mut est = Estimator::new(seg, Settings::default()).unwrap();
+    let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
     let l = [0.1; 4];
     assert!(matches!(
         est.estimate(&Measurement {
@@ -535,32 +537,32 @@ fn bad_measurements_are_typed_errors() {
         }),
         Err(EstimateError::SensorCount { .. })
     ));
-    let s = Settings {
+    let s = EstimatorSettings {
         sensor_noise: 0.0,
-        ..Settings::default()
+        ..EstimatorSettings::default()
     };
     assert!(matches!(
         Estimator::new(seg, s),
         Err(EstimateError::Settings(m)) if m.contains("sensor_noise")
     ));
     // each bad setting is named
-    let mut s = Settings::default();
+    let mut s = EstimatorSettings::default();
     s.model_error[3] = -1.0;
     assert!(matches!(
         Estimator::new(seg, s),
         Err(EstimateError::Settings(m)) if m.starts_with("model_error ")
     ));
-    let s = Settings {
+    let s = EstimatorSettings {
         fault_window: 0,
-        ..Settings::default()
+        ..EstimatorSettings::default()
     };
     assert!(matches!(
         Estimator::new(seg, s),
         Err(EstimateError::Settings(m)) if m.starts_with("fault_window")
     ));
-    let s = Settings {
+    let s = EstimatorSettings {
         model_error_pressure: f64::NAN,
-        ..Settings::default()
+        ..EstimatorSettings::default()
     };
     assert!(matches!(
         Estimator::new(seg, s),
@@ -575,7 +577,7 @@ fn bad_measurements_are_typed_errors() {
 fn warm_ticks_start_from_the_linearised_estimate() {
     for (name, seg) in common::all_presets(Features::ALL) {
         let pm = seg.max_pressure();
-        let mut est = Estimator::new(seg, Settings::default()).unwrap();
+        let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
         let (mut counts, ticks) = (Vec::new(), 200);
         for i in 0..ticks {
             let t = i as f64 / ticks as f64;
@@ -646,7 +648,7 @@ fn identical_consecutive_samples_give_equal_finite_estimates() {
             }
             let at_rest = p.iter().all(|&x| x == 0.0);
             for known in [true, false] {
-                let mut est = Estimator::new(seg, Settings::default()).unwrap();
+                let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
                 let tick = |est: &mut Estimator| {
                     est.estimate(&Measurement {
                         lengths: &l,
@@ -727,7 +729,7 @@ fn no_lag_after_a_pressure_jump() {
     for (name, seg) in common::all_presets(Features::ALL) {
         let pmax = seg.max_pressure();
         let na = seg.n_actuators();
-        let mut est = Estimator::new(seg, Settings::default()).unwrap();
+        let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
         let mut mem = seg.initial_memory();
         let steps: [[f64; 4]; 5] = [
             [0.0; 4],
@@ -738,7 +740,8 @@ fn no_lag_after_a_pressure_jump() {
         ];
         for (k, p) in steps.iter().enumerate() {
             let p = &p[..na];
-            let eq = solve(&seg, p, &mem, None, &MechSettings::default()).expect("mechanics");
+            let eq =
+                solve(&seg, p, &mem, None, &EquilibriumSettings::default()).expect("mechanics");
             let mut l = vec![0.0; seg.n_sensors()];
             eq.sensor_lengths(&seg, &mut l);
             mem = eq.commit(&seg, &mem);

@@ -5,9 +5,9 @@
 mod common;
 
 use softskin_core::control::{ControlError, Target};
-use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
-use softskin_core::feedback::{Feedback, Settings};
-use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
+use softskin_core::feedback::{Feedback, FeedbackSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::{Features, Segment, State};
 
 /// A plant and the loop around it: noise-free sensors, pressures measured.
@@ -22,11 +22,11 @@ struct Rig {
 }
 
 impl Rig {
-    fn new(model: Segment, plant: Segment, settings: Settings) -> Self {
+    fn new(model: Segment, plant: Segment, settings: FeedbackSettings) -> Self {
         let na = model.n_actuators();
         let mut r = Rig {
             plant,
-            est: Estimator::new(model, EstSettings::default()).unwrap(),
+            est: Estimator::new(model, EstimatorSettings::default()).unwrap(),
             fb: Feedback::new(model, settings).unwrap(),
             applied: vec![0.0; na],
             state: State::STRAIGHT,
@@ -44,7 +44,7 @@ impl Rig {
             &self.applied,
             &mem,
             Some(&self.state),
-            &MechSettings::default(),
+            &EquilibriumSettings::default(),
         )
         .expect("the plant settles");
         self.state = eq.state;
@@ -94,7 +94,7 @@ fn equilibrium(seg: &Segment, p: &[f64]) -> State {
         p,
         &seg.initial_memory(),
         None,
-        &MechSettings::default(),
+        &EquilibriumSettings::default(),
     )
     .expect("mechanics")
     .state
@@ -120,7 +120,7 @@ fn a_constant_model_offset_is_removed() {
             .solve(&t)
             .unwrap();
         let ff = weighted(&t, &equilibrium(&plant, ff_command.pressures()));
-        let mut rig = Rig::new(model, plant, Settings::default());
+        let mut rig = Rig::new(model, plant, FeedbackSettings::default());
         for _ in 0..2000 {
             rig.tick(&t);
         }
@@ -160,7 +160,7 @@ fn an_exact_model_is_left_exact() {
         0.1 * model.max_pressure(),
     ];
     let t = target(&model, equilibrium(&model, &p));
-    let mut rig = Rig::new(model, model, Settings::default());
+    let mut rig = Rig::new(model, model, FeedbackSettings::default());
     for _ in 0..200 {
         rig.tick(&t);
     }
@@ -183,9 +183,9 @@ fn an_exact_model_is_left_exact() {
 fn the_rate_limit_and_the_bounds_hold() {
     let model = common::ds10();
     let pmax = model.max_pressure();
-    let settings = Settings {
+    let settings = FeedbackSettings {
         max_rate: 50e3,
-        ..Settings::default()
+        ..FeedbackSettings::default()
     };
     let mut rig = Rig::new(model, model, settings);
     let t = target(&model, equilibrium(&model, &[pmax, 0.0, 0.0, 0.2 * pmax]));
@@ -224,7 +224,7 @@ fn no_windup_at_the_pressure_bounds() {
         &model,
         equilibrium(&model, &[0.5 * pmax, 0.0, 0.1 * pmax, 0.0]),
     );
-    let mut rig = Rig::new(model, plant, Settings::default());
+    let mut rig = Rig::new(model, plant, FeedbackSettings::default());
     let mut worst = 0.0f64;
     for _ in 0..500 {
         let a = rig.tick(&far);
@@ -234,7 +234,7 @@ fn no_windup_at_the_pressure_bounds() {
     assert!(rig.applied.iter().any(|p| *p == pmax || *p == 0.0));
     // the plant's true offset from the model is a fraction of 1/m here
     assert!(worst < 1.0, "the offset wound up to {worst}");
-    let mut fresh = Rig::new(model, plant, Settings::default());
+    let mut fresh = Rig::new(model, plant, FeedbackSettings::default());
     for _ in 0..300 {
         rig.tick(&near);
         fresh.tick(&near);
@@ -248,23 +248,23 @@ fn bad_input_is_a_typed_error() {
     let model = common::ds10();
     for (s, field) in [
         (
-            Settings {
+            FeedbackSettings {
                 time_constant: 0.0,
-                ..Settings::default()
+                ..FeedbackSettings::default()
             },
             "time_constant",
         ),
         (
-            Settings {
+            FeedbackSettings {
                 max_rate: f64::NAN,
-                ..Settings::default()
+                ..FeedbackSettings::default()
             },
             "max_rate",
         ),
         (
-            Settings {
+            FeedbackSettings {
                 max_correction: [1.0, -1.0, 0.1, 0.1],
-                ..Settings::default()
+                ..FeedbackSettings::default()
             },
             "max_correction",
         ),
@@ -274,7 +274,7 @@ fn bad_input_is_a_typed_error() {
             other => panic!("{field}: {other:?}"),
         }
     }
-    let mut fb = Feedback::new(model, Settings::default()).unwrap();
+    let mut fb = Feedback::new(model, FeedbackSettings::default()).unwrap();
     let t = Target::curvature(1.0, 0.0);
     for dt in [0.0, -1e-3, f64::NAN, f64::INFINITY] {
         assert!(matches!(

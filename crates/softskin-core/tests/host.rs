@@ -8,7 +8,7 @@ mod common;
 
 use softskin_core::host::correction;
 use softskin_core::materials::{Hyperelastic, Material, Mode, NeoHookean, Yeoh};
-use softskin_core::mechanics::{solve, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::resultant::evaluate;
 use softskin_core::{Features, Segment, State};
 
@@ -176,7 +176,7 @@ fn jacobian_matches_central_differences() {
 
 #[test]
 fn stiffening_bends_less_at_high_pressure_and_not_at_low() {
-    let settings = Settings::default();
+    let settings = EquilibriumSettings::default();
     // pure bending (no C): the stiffer section bends less
     let no_c = Features {
         compressibility: false,
@@ -237,7 +237,7 @@ fn stiffening_bends_less_at_high_pressure_and_not_at_low() {
 
 #[test]
 fn converges_over_single_actuator_grids_with_the_neo_hookean_default() {
-    let settings = Settings::default();
+    let settings = EquilibriumSettings::default();
     for (name, lin) in common::all_presets(STIFF) {
         let seg = with_law(lin, None);
         let mem = seg.initial_memory();
@@ -270,6 +270,6 @@ fn a_sensor_law_is_refused_as_host_law() {
     };
     assert!(matches!(
         seg.with_body(body),
-        Err(softskin_core::ModelError::BadHostLaw(_))
+        Err(softskin_core::InputError::BadHostLaw(_))
     ));
 }

@@ -6,7 +6,7 @@
 
 mod common;
 
-use softskin_core::mechanics::{solve, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::resultant::evaluate;
 use softskin_core::{Features, Segment};
 
@@ -27,7 +27,7 @@ fn check(
     warm: Option<&softskin_core::State>,
 ) -> Option<softskin_core::State> {
     let mem = seg.initial_memory();
-    let e = match solve(seg, p, &mem, warm, &Settings::default()) {
+    let e = match solve(seg, p, &mem, warm, &EquilibriumSettings::default()) {
         Ok(e) => e,
         Err(softskin_core::mechanics::MechanicsError::NotConverged { report, .. })
             if may_fold(name, seg) =>
@@ -126,27 +126,27 @@ proptest::proptest! {
 #[test]
 fn bad_inputs_are_typed_errors() {
     use softskin_core::mechanics::MechanicsError;
-    use softskin_core::ModelError;
+    use softskin_core::InputError;
     let seg = common::ds10();
     let mem = seg.initial_memory();
-    let s = Settings::default();
+    let s = EquilibriumSettings::default();
     assert!(matches!(
         solve(&seg, &[0.0; 3], &mem, None, &s),
-        Err(MechanicsError::Input(ModelError::PressureCount {
+        Err(MechanicsError::Input(InputError::PressureCount {
             expected: 4,
             got: 3
         }))
     ));
     assert!(matches!(
         solve(&seg, &[0.0, f64::NAN, 0.0, 0.0], &mem, None, &s),
-        Err(MechanicsError::Input(ModelError::PressureNotFinite {
+        Err(MechanicsError::Input(InputError::PressureNotFinite {
             index: 1
         }))
     ));
     let bad = softskin_core::State::new(f64::INFINITY, 0.0, 1.0, 0.0);
     assert!(matches!(
         solve(&seg, &[0.0; 4], &mem, Some(&bad), &s),
-        Err(MechanicsError::Input(ModelError::BadState))
+        Err(MechanicsError::Input(InputError::BadState))
     ));
     // pressures beyond the limit are solved but flagged
     let e = solve(
@@ -159,7 +159,7 @@ fn bad_inputs_are_typed_errors() {
     .unwrap();
     assert_eq!(e.validity.pressure_out_of_range, 1);
     // a budget too small to converge is reported, not returned as a state
-    let tight = Settings {
+    let tight = EquilibriumSettings {
         max_iterations: 1,
         ..s
     };

@@ -6,14 +6,14 @@
 mod common;
 
 use softskin_core::kinematics::{top_cap_pose, top_point};
-use softskin_core::mechanics::{solve, Equilibrium, Settings};
+use softskin_core::mechanics::{solve, Equilibrium, EquilibriumSettings};
 use softskin_core::resultant::path_lengths;
 use softskin_core::{Features, Segment, State};
 use std::f64::consts::PI;
 
 fn eq(seg: &Segment, p: &[f64]) -> Equilibrium {
     let mem = seg.initial_memory();
-    solve(seg, p, &mem, None, &Settings::default()).expect("converges")
+    solve(seg, p, &mem, None, &EquilibriumSettings::default()).expect("converges")
 }
 
 fn single(k: usize, p: f64) -> [f64; 4] {
@@ -230,13 +230,13 @@ fn top_point_of_straight_segment() {
 /// of a nearby equilibrium is off by about the square of the change.
 #[test]
 fn extrapolation_is_first_order_in_the_pressure_change() {
-    use softskin_core::mechanics::{sensitivity, solve, Settings};
+    use softskin_core::mechanics::{sensitivity, solve, EquilibriumSettings};
     let (mut plain_evals, mut pred_evals, mut smooth) = (0, 0, 0);
     for (name, seg) in common::all_presets(Features::ALL) {
         let pm = seg.max_pressure();
         let p0 = [0.5 * pm, 0.3 * pm, 0.4 * pm, 0.35 * pm];
         let mem = seg.initial_memory();
-        let e0 = solve(&seg, &p0, &mem, None, &Settings::default()).unwrap();
+        let e0 = solve(&seg, &p0, &mem, None, &EquilibriumSettings::default()).unwrap();
         let exact = sensitivity(&seg, &e0.state, &p0, &mem).unwrap();
         let d = e0.sensitivity.unwrap();
         assert!(
@@ -247,7 +247,7 @@ fn extrapolation_is_first_order_in_the_pressure_change() {
         let mut errors = Vec::new();
         for h in [0.02, 0.01, 0.005] {
             let p1 = [p0[0] + h * pm, p0[1] - h * pm, p0[2] + h * pm, p0[3]];
-            let e1 = solve(&seg, &p1, &mem, None, &Settings::default()).unwrap();
+            let e1 = solve(&seg, &p1, &mem, None, &EquilibriumSettings::default()).unwrap();
             let q = e0.extrapolate(&p1).unwrap();
             let miss = (q.to_vector() - e1.state.to_vector()).amax();
             // (across an actuator's slack/taut kink the sensitivity jumps:
@@ -272,9 +272,16 @@ fn extrapolation_is_first_order_in_the_pressure_change() {
         }
         // a warm solve from the prediction needs fewer evaluations
         let p1 = [p0[0] + 0.01 * pm, p0[1], p0[2], p0[3]];
-        let from_last = solve(&seg, &p1, &mem, Some(&e0.state), &Settings::default()).unwrap();
+        let from_last = solve(
+            &seg,
+            &p1,
+            &mem,
+            Some(&e0.state),
+            &EquilibriumSettings::default(),
+        )
+        .unwrap();
         let q = e0.extrapolate(&p1).unwrap();
-        let from_pred = solve(&seg, &p1, &mem, Some(&q), &Settings::default()).unwrap();
+        let from_pred = solve(&seg, &p1, &mem, Some(&q), &EquilibriumSettings::default()).unwrap();
         assert!(
             from_pred.report.evaluations <= from_last.report.evaluations,
             "{name}: {} vs {}",

@@ -2,7 +2,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector2};
 use softskin_core::solver::{
-    Bounds, LeastSquaresProblem, LevenbergMarquardt, Loss, Method, Settings,
+    Bounds, LeastSquaresProblem, LevenbergMarquardt, Loss, Method, SolverSettings,
 };
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -88,15 +88,18 @@ fn solve_does_not_allocate() {
     let mut problem = Decay { y };
     let bounds = Bounds::new(Vector2::new(0.0, 0.0), Vector2::new(1.5, 10.0)).unwrap();
     let mut solvers = [
-        LevenbergMarquardt::<2, M>::with_bounds(Settings::with_loss(Loss::Cauchy(0.1)), bounds),
         LevenbergMarquardt::<2, M>::with_bounds(
-            Settings::with_loss(Loss::Huber(0.1)),
+            SolverSettings::with_loss(Loss::Cauchy(0.1)),
+            bounds,
+        ),
+        LevenbergMarquardt::<2, M>::with_bounds(
+            SolverSettings::with_loss(Loss::Huber(0.1)),
             Bounds::unbounded(),
         ),
         LevenbergMarquardt::<2, M>::with_bounds(
-            Settings {
+            SolverSettings {
                 method: Method::GaussNewton,
-                ..Settings::with_loss(Loss::Cauchy(0.1))
+                ..SolverSettings::with_loss(Loss::Cauchy(0.1))
             },
             bounds,
         ),

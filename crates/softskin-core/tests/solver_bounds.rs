@@ -2,7 +2,9 @@
 
 use nalgebra::{SMatrix, SVector, Vector2, Vector3};
 use proptest::prelude::*;
-use softskin_core::solver::{Bounds, LeastSquaresProblem, LevenbergMarquardt, Method, Settings};
+use softskin_core::solver::{
+    Bounds, LeastSquaresProblem, LevenbergMarquardt, Method, SolverSettings,
+};
 
 const INF: f64 = f64::INFINITY;
 
@@ -16,7 +18,7 @@ fn rosenbrock_with_the_minimum_outside_the_box() {
     let bounds = Bounds::new(Vector2::new(-2.0, -INF), Vector2::new(0.5, INF)).unwrap();
     for method in [Method::LevenbergMarquardt, Method::GaussNewton] {
         let mut solver =
-            LevenbergMarquardt::<2, 2>::with_bounds(Settings::with_method(method), bounds);
+            LevenbergMarquardt::<2, 2>::with_bounds(SolverSettings::with_method(method), bounds);
         let mut x = Vector2::new(-1.2, 1.0);
         let report = solver.solve(&mut Rosenbrock, &mut x);
         println!("{method:?} {report:?} {x}");
@@ -129,7 +131,7 @@ fn linear_problem_against_brute_force() {
     let upper = Vector2::new(1.5, 3.0);
     let (expected, expected_cost) = problem.brute_force(&lower, &upper);
     let bounds = Bounds::new(lower, upper).unwrap();
-    let mut solver = LevenbergMarquardt::<2, 4>::with_bounds(Settings::default(), bounds);
+    let mut solver = LevenbergMarquardt::<2, 4>::with_bounds(SolverSettings::default(), bounds);
     let mut x = Vector2::new(0.0, 0.0);
     let report = solver.solve(&mut problem.clone(), &mut x);
     println!("{report:?} {x} {expected}");
@@ -153,7 +155,7 @@ fn start_outside_the_box_is_projected_and_fixed_parameters_stay() {
     let bounds = Bounds::new(lower, upper).unwrap();
     for method in [Method::LevenbergMarquardt, Method::GaussNewton] {
         let mut solver =
-            LevenbergMarquardt::<3, 4>::with_bounds(Settings::with_method(method), bounds);
+            LevenbergMarquardt::<3, 4>::with_bounds(SolverSettings::with_method(method), bounds);
         let mut x = Vector3::new(5.0, -7.0, 0.0);
         let report = solver.solve(&mut problem.clone(), &mut x);
         assert!(report.projected_start);
@@ -195,7 +197,7 @@ proptest! {
         let (_, expected_cost) = problem.brute_force(&lower, &upper);
         let method = if gauss_newton { Method::GaussNewton } else { Method::LevenbergMarquardt };
         let box_ = Bounds::new(lower, upper).unwrap();
-        let mut solver = LevenbergMarquardt::<3, 5>::with_bounds(Settings::with_method(method), box_);
+        let mut solver = LevenbergMarquardt::<3, 5>::with_bounds(SolverSettings::with_method(method), box_);
         let mut x = Vector3::from(x0);
         let report = solver.solve(&mut problem.clone(), &mut x);
         prop_assert!(report.converged(), "{:?}", report);

@@ -2,7 +2,9 @@
 //! least-squares solver, and the Gauss-Newton convergence rate.
 
 use nalgebra::{SMatrix, SVector, Vector2, Vector3, Vector4};
-use softskin_core::solver::{LeastSquaresProblem, LevenbergMarquardt, Method, Settings, Status};
+use softskin_core::solver::{
+    LeastSquaresProblem, LevenbergMarquardt, Method, SolveStatus, SolverSettings,
+};
 
 mod solver_common;
 use solver_common::Rosenbrock;
@@ -10,7 +12,7 @@ use solver_common::Rosenbrock;
 #[test]
 fn rosenbrock_from_the_classic_start() {
     for method in [Method::LevenbergMarquardt, Method::GaussNewton] {
-        let mut solver = LevenbergMarquardt::<2, 2>::new(Settings::with_method(method));
+        let mut solver = LevenbergMarquardt::<2, 2>::new(SolverSettings::with_method(method));
         let mut x = Vector2::new(-1.2, 1.0);
         let report = solver.solve(&mut Rosenbrock, &mut x);
         assert!(report.converged(), "{method:?}: {report:?}");
@@ -82,9 +84,9 @@ impl LeastSquaresProblem<4, 4> for Powell {
 
 #[test]
 fn powell_singular() {
-    let settings = Settings {
+    let settings = SolverSettings {
         max_iterations: 500,
-        ..Settings::default()
+        ..SolverSettings::default()
     };
     let mut solver = LevenbergMarquardt::<4, 4>::new(settings);
     let mut x = Vector4::new(3.0, -1.0, 0.0, 1.0);
@@ -97,7 +99,7 @@ fn powell_singular() {
     assert!(report.final_cost < 1e-12);
     assert!(x.amax() < 1e-3, "{x}");
     // Without the gradient test it goes on, linearly.
-    let settings = Settings {
+    let settings = SolverSettings {
         gradient_tolerance: 0.0,
         ..settings
     };
@@ -241,7 +243,8 @@ fn gauss_newton_converges_quadratically_on_a_zero_residual_problem() {
     let mut problem = Exponential {
         accepted: Vec::new(),
     };
-    let mut solver = LevenbergMarquardt::<2, 10>::new(Settings::with_method(Method::GaussNewton));
+    let mut solver =
+        LevenbergMarquardt::<2, 10>::new(SolverSettings::with_method(Method::GaussNewton));
     let mut x = Vector2::new(1.6, -0.4);
     let report = solver.solve(&mut problem, &mut x);
     println!("{report:?}");
@@ -275,7 +278,7 @@ fn already_at_the_minimum() {
     let mut solver = LevenbergMarquardt::<2, 2>::default();
     let mut x = Vector2::new(1.0, 1.0);
     let report = solver.solve(&mut Rosenbrock, &mut x);
-    assert_eq!(report.status, Status::CostThreshold);
+    assert_eq!(report.status, SolveStatus::CostThreshold);
     assert_eq!(report.iterations, 0);
     assert_eq!(report.evaluations, 1);
     assert_eq!(x, Vector2::new(1.0, 1.0));

@@ -3,7 +3,7 @@
 use nalgebra::{SMatrix, SVector, Vector3};
 use softskin_core::solver::{
     covariance::covariance, information_matrix, LeastSquaresProblem, LevenbergMarquardt, Loss,
-    Settings, DEFAULT_RANK_TOLERANCE,
+    SolverSettings, DEFAULT_RANK_TOLERANCE,
 };
 
 /// `r = A x - b`.
@@ -66,7 +66,7 @@ fn robust_covariance_uses_the_final_weights() {
     let a = design();
     let mut b = a * Vector3::new(1.0, 1.0, 0.5);
     b[2] += 10.0;
-    let mut solver = LevenbergMarquardt::<3, 6>::new(Settings::with_loss(Loss::Huber(0.1)));
+    let mut solver = LevenbergMarquardt::<3, 6>::new(SolverSettings::with_loss(Loss::Huber(0.1)));
     let mut x = Vector3::zeros();
     let report = solver.solve(&mut Linear { a, b }, &mut x);
     assert!(report.converged(), "{report:?}");

@@ -3,7 +3,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector1, Vector2};
 use softskin_core::solver::{
-    Bounds, LeastSquaresProblem, LevenbergMarquardt, Method, Settings, Status,
+    Bounds, LeastSquaresProblem, LevenbergMarquardt, Method, SolveStatus, SolverSettings,
 };
 
 /// `r = sqrt(x) - 0.1`, defined for `x >= 0` only. From `x = 4` the
@@ -41,7 +41,7 @@ fn steps_out_of_the_domain_are_rejected() {
     for method in [Method::LevenbergMarquardt, Method::GaussNewton] {
         for nan in [false, true] {
             let mut problem = Sqrt { nan, failures: 0 };
-            let mut solver = LevenbergMarquardt::<1, 1>::new(Settings::with_method(method));
+            let mut solver = LevenbergMarquardt::<1, 1>::new(SolverSettings::with_method(method));
             let mut x = Vector1::new(4.0);
             let report = solver.solve(&mut problem, &mut x);
             println!("{method:?} nan={nan}: {report:?} {x}");
@@ -63,7 +63,7 @@ fn failure_at_the_start() {
         },
         &mut x,
     );
-    assert_eq!(report.status, Status::EvaluationFailed);
+    assert_eq!(report.status, SolveStatus::EvaluationFailed);
     assert!(!report.converged());
     assert_eq!(report.evaluations, 1);
     assert!(report.initial_cost.is_nan() && report.final_cost.is_nan());
@@ -77,7 +77,7 @@ fn failure_at_the_start() {
         },
         &mut x,
     );
-    assert_eq!(report.status, Status::NonFinite);
+    assert_eq!(report.status, SolveStatus::NonFinite);
     // A non-finite start is refused before any evaluation.
     let mut x = Vector1::new(f64::NAN);
     let report = solver.solve(
@@ -87,11 +87,11 @@ fn failure_at_the_start() {
         },
         &mut x,
     );
-    assert_eq!(report.status, Status::NonFinite);
+    assert_eq!(report.status, SolveStatus::NonFinite);
     assert_eq!(report.evaluations, 0);
     // A start projected into the domain works.
     let bounds = Bounds::new(Vector1::new(0.0), Vector1::new(100.0)).unwrap();
-    let mut solver = LevenbergMarquardt::<1, 1>::with_bounds(Settings::default(), bounds);
+    let mut solver = LevenbergMarquardt::<1, 1>::with_bounds(SolverSettings::default(), bounds);
     let mut x = Vector1::new(-1.0);
     // At x = 0 the Jacobian is infinite: refused as non-finite.
     let report = solver.solve(
@@ -102,14 +102,14 @@ fn failure_at_the_start() {
         &mut x,
     );
     assert!(report.projected_start);
-    assert_eq!(report.status, Status::NonFinite);
+    assert_eq!(report.status, SolveStatus::NonFinite);
 }
 
 #[test]
 fn invalid_settings_are_refused() {
-    let settings = Settings {
+    let settings = SolverSettings {
         initial_mu: -1.0,
-        ..Settings::default()
+        ..SolverSettings::default()
     };
     let mut solver = LevenbergMarquardt::<1, 1>::new(settings);
     let mut x = Vector1::new(4.0);
@@ -120,7 +120,7 @@ fn invalid_settings_are_refused() {
         },
         &mut x,
     );
-    assert_eq!(report.status, Status::InvalidSettings);
+    assert_eq!(report.status, SolveStatus::InvalidSettings);
     assert_eq!(report.evaluations, 0);
     assert_eq!(x[0], 4.0);
 }
@@ -130,14 +130,14 @@ use solver_common::Rosenbrock;
 
 #[test]
 fn budget_exhausted_returns_the_best_point_and_says_so() {
-    let settings = Settings {
+    let settings = SolverSettings {
         max_iterations: 5,
-        ..Settings::default()
+        ..SolverSettings::default()
     };
     let mut solver = LevenbergMarquardt::<2, 2>::new(settings);
     let mut x = Vector2::new(-1.2, 1.0);
     let report = solver.solve(&mut Rosenbrock, &mut x);
-    assert_eq!(report.status, Status::MaxIterations);
+    assert_eq!(report.status, SolveStatus::MaxIterations);
     assert!(!report.converged());
     assert_eq!(report.iterations, 5);
     assert!(report.accepted_steps > 0);
@@ -176,7 +176,7 @@ fn jacobian_failure_at_an_accepted_point() {
     let mut solver = LevenbergMarquardt::<1, 1>::default();
     let mut x = Vector1::new(0.0);
     let report = solver.solve(&mut JacobianFails, &mut x);
-    assert_eq!(report.status, Status::EvaluationFailed);
+    assert_eq!(report.status, SolveStatus::EvaluationFailed);
     // x is the better point; its cost is known, its gradient is not.
     assert!(x[0] > 1.0);
     assert!(report.final_cost < report.initial_cost);
@@ -205,7 +205,8 @@ impl LeastSquaresProblem<2, 3> for Collinear {
 
 #[test]
 fn singular_normal_equations() {
-    let mut solver = LevenbergMarquardt::<2, 3>::new(Settings::with_method(Method::GaussNewton));
+    let mut solver =
+        LevenbergMarquardt::<2, 3>::new(SolverSettings::with_method(Method::GaussNewton));
     let mut x = Vector2::new(0.0, 0.0);
     let report = solver.solve(&mut Collinear, &mut x);
     // Exact singularity may survive factorisation as a tiny pivot: then the
@@ -216,7 +217,7 @@ fn singular_normal_equations() {
     if !report.converged() {
         assert!(matches!(
             report.status,
-            Status::Singular | Status::NoProgress
+            SolveStatus::Singular | SolveStatus::NoProgress
         ));
     }
     // Levenberg-Marquardt is damped and finds a minimiser.

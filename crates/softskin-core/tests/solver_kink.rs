@@ -5,7 +5,7 @@
 //! one-sided steps.
 
 use nalgebra::{SMatrix, SVector, Vector2};
-use softskin_core::solver::{Kinks, LeastSquaresProblem, LevenbergMarquardt, Settings};
+use softskin_core::solver::{Kinks, LeastSquaresProblem, LevenbergMarquardt, SolverSettings};
 
 /// `r = (x0 - 1, s(x1) + 2, x1 - 1)` with `s = 2 x1` for `x1 > 0`, `0.1 x1`
 /// below: the cost's slope in `x1` is +6 right of 0 and -1.6 left of it, so
@@ -49,11 +49,11 @@ fn crosses(a: f64, b: f64) -> bool {
     (a > 0.0) != (b > 0.0) || a.abs() <= 1e-3 * (b - a).abs()
 }
 
-fn settings() -> Settings {
-    Settings {
+fn settings() -> SolverSettings {
+    SolverSettings {
         eager_jacobian: true,
         min_predicted_decrease: 1e-12,
-        ..Settings::default()
+        ..SolverSettings::default()
     }
 }
 

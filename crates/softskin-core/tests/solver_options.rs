@@ -3,17 +3,17 @@
 //! Jacobian (`eager_jacobian`).
 
 use nalgebra::{SMatrix, SVector, Vector2};
-use softskin_core::solver::{LevenbergMarquardt, Loss, Settings};
+use softskin_core::solver::{LevenbergMarquardt, Loss, SolverSettings};
 
 mod solver_common;
 use solver_common::Rosenbrock;
 
 #[test]
 fn eager_jacobian_reaches_the_same_minimum_with_fewer_evaluations() {
-    let mut lazy = LevenbergMarquardt::<2, 2>::new(Settings::default());
-    let mut eager = LevenbergMarquardt::<2, 2>::new(Settings {
+    let mut lazy = LevenbergMarquardt::<2, 2>::new(SolverSettings::default());
+    let mut eager = LevenbergMarquardt::<2, 2>::new(SolverSettings {
         eager_jacobian: true,
-        ..Settings::default()
+        ..SolverSettings::default()
     });
     let (mut a, mut b) = (Vector2::new(-1.2, 1.0), Vector2::new(-1.2, 1.0));
     let ra = lazy.solve(&mut Rosenbrock, &mut a);
@@ -53,9 +53,9 @@ fn fit(robust_residuals: usize) -> (Vector2<f64>, SVector<f64, 6>) {
         }
         true
     };
-    let s = Settings {
+    let s = SolverSettings {
         robust_residuals,
-        ..Settings::with_loss(Loss::Huber(0.5))
+        ..SolverSettings::with_loss(Loss::Huber(0.5))
     };
     let mut solver = LevenbergMarquardt::<2, 6>::new(s);
     let mut x = Vector2::new(1.0, 2.0);

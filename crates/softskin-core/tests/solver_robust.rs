@@ -2,7 +2,7 @@
 
 use nalgebra::{SMatrix, SVector, Vector2};
 use softskin_core::solver::{
-    Bounds, LeastSquaresProblem, LevenbergMarquardt, Loss, Method, Settings,
+    Bounds, LeastSquaresProblem, LevenbergMarquardt, Loss, Method, SolverSettings,
 };
 
 const M: usize = 20;
@@ -51,10 +51,10 @@ impl LeastSquaresProblem<2, M> for Line {
 }
 
 fn fit(loss: Loss, method: Method, start: Vector2<f64>) -> (Vector2<f64>, SVector<f64, M>) {
-    let settings = Settings {
+    let settings = SolverSettings {
         loss,
         method,
-        ..Settings::default()
+        ..SolverSettings::default()
     };
     let mut solver = LevenbergMarquardt::<2, M>::new(settings);
     let mut x = start;
@@ -150,7 +150,7 @@ fn decay_with_outliers_and_bounds() {
     y[9] -= 2.5;
     y[15] += 6.0;
     let bounds = Bounds::new(Vector2::new(0.0, 0.0), Vector2::new(10.0, 5.0)).unwrap();
-    let settings = Settings::with_loss(Loss::Cauchy(0.05));
+    let settings = SolverSettings::with_loss(Loss::Cauchy(0.05));
     let mut solver = LevenbergMarquardt::<2, M>::with_bounds(settings, bounds);
     let mut x = Vector2::new(1.0, 0.1);
     let report = solver.solve(&mut Decay { y }, &mut x);
@@ -162,7 +162,7 @@ fn decay_with_outliers_and_bounds() {
         assert!(w[i] < 1e-3);
     }
     // Plain least squares is dragged off.
-    let mut solver = LevenbergMarquardt::<2, M>::with_bounds(Settings::default(), bounds);
+    let mut solver = LevenbergMarquardt::<2, M>::with_bounds(SolverSettings::default(), bounds);
     let mut x = Vector2::new(1.0, 0.1);
     let report = solver.solve(&mut Decay { y }, &mut x);
     assert!(report.converged(), "{report:?}");

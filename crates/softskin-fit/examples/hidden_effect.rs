@@ -5,7 +5,7 @@
 use softskin_fit::effects::remove;
 use softskin_fit::log_dataset::to_dataset;
 use softskin_fit::{diagnose, DiagnoseSettings, Noise};
-use softskin_replay::{read_log, simulate, Overwrite, Protocol, SimulateOptions};
+use softskin_replay::{read_log, simulate, Overwrite, Protocol, SimulateSettings};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -50,7 +50,7 @@ fn main() {
         _ => (truth.clone(), vec![]),
     };
     let out = std::env::temp_dir().join(format!("probe-{hidden}.mcap"));
-    let o = SimulateOptions {
+    let o = SimulateSettings {
         protocol: Protocol::Sweep,
         steps,
         sensor_noise: Some(0.1e-3),
@@ -58,7 +58,7 @@ fn main() {
         set: sets,
         seed: 7,
         overwrite: Overwrite::Replace,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(&model_for_sim, &preset, &o, &out).unwrap();
     let log = read_log(&out).unwrap();

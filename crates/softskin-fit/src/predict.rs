@@ -5,7 +5,7 @@ use crate::dataset::Dataset;
 use crate::error::FitError;
 use nalgebra::Point3;
 use softskin_core::kinematics::top_points;
-use softskin_core::mechanics::{solve, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::{Segment, State, MAX_PATHS};
 
 /// The model's prediction of every sample of a dataset.
@@ -46,7 +46,7 @@ pub fn check_compatible(seg: &Segment, data: &Dataset) -> Result<(), FitError> {
 /// prediction fails, naming the sample.
 pub fn predict(seg: &Segment, data: &Dataset) -> Result<Prediction, FitError> {
     check_compatible(seg, data)?;
-    let settings = Settings::default();
+    let settings = EquilibriumSettings::default();
     let mut memory = seg.initial_memory();
     let mut warm: Option<State> = None;
     let n = data.len();

@@ -23,7 +23,7 @@
 use crate::error::FitError;
 use crate::params::Param;
 use softskin_core::kinematics::{rim_marker, top_point, PAPER_MARKERS};
-use softskin_core::mechanics::{solve, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::{Segment, State};
 use softskin_model::ModelFile;
 
@@ -46,7 +46,7 @@ pub fn max_travel_of(seg: &Segment, steps: usize) -> Result<f64, FitError> {
     }
     let na = seg.n_actuators();
     let mem = seg.initial_memory();
-    let settings = Settings::default();
+    let settings = EquilibriumSettings::default();
     let refs: Vec<[f64; 2]> = (0..PAPER_MARKERS)
         .map(|i| rim_marker(seg, i, PAPER_MARKERS))
         .collect();

@@ -10,7 +10,7 @@
 use softskin_fit::log_dataset::{recorded_noise, to_dataset};
 use softskin_fit::{diagnose, DiagnoseSettings, Diagnosis, FaultKind, Param};
 use softskin_model::ModelFile;
-use softskin_replay::{read_log, simulate, Protocol, SimulateOptions};
+use softskin_replay::{read_log, simulate, Protocol, SimulateSettings};
 
 #[derive(Clone, Copy, Debug)]
 enum Damage {
@@ -42,14 +42,14 @@ fn dataset(model: &ModelFile, protocol: Protocol, seed: u64, tag: &str) -> softs
     let dir = std::env::temp_dir().join(format!("softskin-faults-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join(format!("{tag}.mcap"));
-    let o = SimulateOptions {
+    let o = SimulateSettings {
         protocol,
         steps: 16,
         samples: 90,
         sensor_noise: Some(0.1e-3),
         marker_noise: Some(0.2e-3),
         seed,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(model, tag, &o, &out).unwrap();
     let log = read_log(&out).unwrap();

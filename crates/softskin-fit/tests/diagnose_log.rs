@@ -17,7 +17,7 @@ use softskin_fit::log_dataset::{recorded_noise, to_dataset};
 use softskin_fit::{assess, diagnose, factorial, DiagnoseSettings, Noise, Param};
 use softskin_model::ModelFile;
 use softskin_replay::schema::METADATA_TRUTH;
-use softskin_replay::{read_log, simulate, Protocol, SimulateOptions};
+use softskin_replay::{read_log, simulate, Protocol, SimulateSettings};
 
 struct Case {
     /// The attached (estimating) model.
@@ -83,14 +83,14 @@ fn log_of_steps(
     let dir = std::env::temp_dir().join(format!("softskin-diagnose-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join(format!("{tag}.mcap"));
-    let o = SimulateOptions {
+    let o = SimulateSettings {
         protocol: Protocol::Sweep,
         steps,
         sensor_noise: Some(0.1e-3),
         marker_noise: Some(0.2e-3),
         set: c.set.clone(),
         seed,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(&c.start, tag, &o, &out).unwrap();
     let log = read_log(&out).unwrap();

@@ -64,7 +64,7 @@ pub enum ModelError {
     },
     /// The core refused the model (not expected after validation).
     #[error(transparent)]
-    Core(#[from] softskin_core::ModelError),
+    Core(#[from] softskin_core::InputError),
 }
 
 impl ModelError {

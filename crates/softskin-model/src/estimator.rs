@@ -2,12 +2,12 @@
 //! 14), written by `softskin calibrate` and read by replay, Python and
 //! anyone building an [`Estimator`](softskin_core::estimate::Estimator)
 //! from the model file. Every key is optional; a missing one keeps the
-//! default of [`Settings`]. SI units (m, Pa), the state's units for the
+//! default of [`EstimatorSettings`]. SI units (m, Pa), the state's units for the
 //! model error.
 
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
-use softskin_core::estimate::{EstimateError, Settings};
+use softskin_core::estimate::{EstimateError, EstimatorSettings};
 
 /// `[estimator]`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -53,7 +53,7 @@ impl EstimatorFile {
     /// `base` with the section's values in place of its own. The model
     /// error's list must have 4 values ([`EstimatorFile::validate`]);
     /// another length leaves `base`'s.
-    pub fn apply(&self, base: Settings) -> Settings {
+    pub fn apply(&self, base: EstimatorSettings) -> EstimatorSettings {
         let mut s = base;
         let set = |v: Option<f64>, d: &mut f64| {
             if let Some(v) = v {
@@ -83,7 +83,7 @@ impl EstimatorFile {
     }
 
     /// The section from `s`: every key written.
-    pub fn from_settings(s: &Settings) -> Self {
+    pub fn from_settings(s: &EstimatorSettings) -> Self {
         Self {
             sensor_noise: Some(s.sensor_noise),
             pressure_noise: Some(s.pressure_noise),
@@ -113,7 +113,7 @@ impl EstimatorFile {
                 ));
             }
         }
-        match self.apply(Settings::default()).validate() {
+        match self.apply(EstimatorSettings::default()).validate() {
             Ok(()) => Ok(()),
             Err(EstimateError::Settings(text)) => {
                 // the core's text starts with the field's name
@@ -131,8 +131,8 @@ impl EstimatorFile {
 impl crate::file::ModelFile {
     /// The estimator's settings for this model: the defaults with the
     /// `[estimator]` section, if any, applied.
-    pub fn estimator_settings(&self) -> Settings {
-        let d = Settings::default();
+    pub fn estimator_settings(&self) -> EstimatorSettings {
+        let d = EstimatorSettings::default();
         self.estimator.as_ref().map_or(d, |e| e.apply(d))
     }
 }

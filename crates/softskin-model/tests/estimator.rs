@@ -4,7 +4,7 @@
 
 mod util;
 
-use softskin_core::estimate::Settings;
+use softskin_core::estimate::EstimatorSettings;
 use softskin_model::{load_file, EstimatorFile, ModelError, ModelFile};
 use toml::Value;
 use util::{assert_invalid, assert_parse, json_with, toml_with};
@@ -67,11 +67,11 @@ fn a_file_with_an_estimator_section_parses() {
     // a model without the section has none, and the estimator's defaults
     let plain = ModelFile::from_toml_str(&toml::to_string(&util::base_toml()).unwrap()).unwrap();
     assert_eq!(plain.estimator, None);
-    assert_eq!(plain.estimator_settings(), Settings::default());
+    assert_eq!(plain.estimator_settings(), EstimatorSettings::default());
     // an empty section is a section with no keys: the defaults again
     let empty = ModelFile::from_toml_str(&with_section("")).unwrap();
     assert_eq!(empty.estimator, Some(EstimatorFile::default()));
-    assert_eq!(empty.estimator_settings(), Settings::default());
+    assert_eq!(empty.estimator_settings(), EstimatorSettings::default());
 }
 
 #[test]
@@ -110,11 +110,11 @@ fn the_section_round_trips_through_toml_and_json_text_and_files() {
 
 #[test]
 fn from_settings_writes_every_key_and_reads_back_the_same_settings() {
-    let s = Settings {
+    let s = EstimatorSettings {
         model_error: [0.25, 0.5, 0.002, 0.02],
         model_error_ticks: 42.0,
         sensor_noise: 3e-4,
-        ..Settings::default()
+        ..EstimatorSettings::default()
     };
     let mut m = ModelFile::from_toml_str(&toml::to_string(&util::base_toml()).unwrap()).unwrap();
     m.estimator = Some(EstimatorFile::from_settings(&s));
@@ -126,7 +126,7 @@ fn from_settings_writes_every_key_and_reads_back_the_same_settings() {
 
 #[test]
 fn estimator_settings_applies_the_section_and_keeps_the_defaults_for_missing_keys() {
-    let d = Settings::default();
+    let d = EstimatorSettings::default();
     let m = ModelFile::from_toml_str(&with_section(
         "model_error = [0.3, 0.2, 0.004, 0.01]\nmodel_error_ticks = 50.0\nsensor_noise = 2e-4\n",
     ))
@@ -136,7 +136,7 @@ fn estimator_settings_applies_the_section_and_keeps_the_defaults_for_missing_key
     assert_eq!(s.model_error_ticks, 50.0);
     assert_eq!(s.sensor_noise, 2e-4);
     // every other field is the default's, those the section has no key for too
-    let expect = Settings {
+    let expect = EstimatorSettings {
         model_error: s.model_error,
         model_error_ticks: s.model_error_ticks,
         sensor_noise: s.sensor_noise,
@@ -173,7 +173,7 @@ fn estimator_settings_applies_the_section_and_keeps_the_defaults_for_missing_key
         (d.tracking, d.loss, d.solver)
     );
     // apply onto another base replaces only the keys given
-    let base = Settings {
+    let base = EstimatorSettings {
         pressure_walk: 1.0,
         tracking: false,
         ..d
@@ -277,7 +277,7 @@ fn unknown_and_mistyped_keys_in_the_section_are_refused() {
 }
 
 /// The README's table of the section (key, unit, current default) lists
-/// every key, with `Settings::default()`'s values, and its example parses.
+/// every key, with `EstimatorSettings::default()`'s values, and its example parses.
 #[test]
 fn the_readme_documents_every_key_with_the_current_default() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../README.md");
@@ -286,7 +286,7 @@ fn the_readme_documents_every_key_with_the_current_default() {
         .find("### The model file's `[estimator]` section")
         .expect("the README's [estimator] section");
     let section = &readme[start..];
-    let d = EstimatorFile::from_settings(&Settings::default());
+    let d = EstimatorFile::from_settings(&EstimatorSettings::default());
     let expected = serde_json::to_value(&d).unwrap();
     let expected = expected.as_object().unwrap();
     let mut seen = Vec::new();

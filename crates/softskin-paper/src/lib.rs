@@ -60,7 +60,7 @@ impl Seed {
 
 /// What [`compare`] runs.
 #[derive(Debug, Clone)]
-pub struct CompareOptions {
+pub struct CompareSettings {
     /// The papers, in this order (default all three).
     pub seeds: Vec<Seed>,
     /// Seed 000: only these presets (default: every preset the paper
@@ -73,9 +73,9 @@ pub struct CompareOptions {
     pub reading: softskin_wren::shell::Reading,
 }
 
-impl Default for CompareOptions {
+impl Default for CompareSettings {
     fn default() -> Self {
-        CompareOptions {
+        CompareSettings {
             seeds: Seed::ALL.to_vec(),
             presets: None,
             steps: 10,
@@ -87,7 +87,7 @@ impl Default for CompareOptions {
 /// Each paper number a model of this project predicts (see the crate's
 /// docs); the rows of seed 000 (`l_max` per preset), 001 (the reduced-order
 /// PneuNet) and 002 (the Wren actuator) in `options.seeds`' order.
-pub fn compare(options: &CompareOptions) -> Result<Vec<Comparison>, PaperError> {
+pub fn compare(options: &CompareSettings) -> Result<Vec<Comparison>, PaperError> {
     let mut out = Vec::new();
     for seed in &options.seeds {
         match seed {

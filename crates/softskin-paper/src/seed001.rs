@@ -8,7 +8,7 @@ use crate::comparison::{Comparison, Judge, Values};
 use crate::tables::load;
 use crate::PaperError;
 use softskin_core::materials::Material;
-use softskin_spa::{bend, Calibration, PneuNet, Settings};
+use softskin_spa::{bend, BendingCalibration, BendingSettings, PneuNet};
 
 /// The pressure of Table 4 and of the text's comparison (Pa).
 pub const PRESSURE: f64 = 30e3;
@@ -42,8 +42,8 @@ fn bending(name: &str) -> Result<softskin_spa::Bending, PaperError> {
         &PneuNet::default(),
         &m,
         PRESSURE,
-        &Calibration::FEM,
-        &Settings::default(),
+        &BendingCalibration::FEM,
+        &BendingSettings::default(),
     )
     .map_err(|source| PaperError::Spa {
         case: name.to_string(),

@@ -15,7 +15,7 @@ use softskin_wren::chamber::{theta0_from_degrees, Design, Materials};
 use softskin_wren::design::CALIBRATED;
 use softskin_wren::identify::{identifiability, Scaling, XI_NAMES};
 use softskin_wren::measure::{paper_calibration, xi_jacobian};
-use softskin_wren::shell::{simulate, Settings};
+use softskin_wren::shell::{simulate, ShellSettings};
 use softskin_wren::WrenError;
 
 fn wren(case: &str) -> impl Fn(WrenError) -> PaperError + '_ {
@@ -54,14 +54,18 @@ impl Sources {
 }
 
 /// Fig. 5 (section III.C): Table I at 1 bar over `theta0 = 40..85 deg`.
-fn fig5(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result<(), PaperError> {
+fn fig5(
+    s: &Sources,
+    settings: &ShellSettings,
+    out: &mut Vec<Comparison>,
+) -> Result<(), PaperError> {
     let case = "Table I, 1 bar";
     let thetas: Vec<f64> = (0..10).map(|k| 40.0 + 5.0 * k as f64).collect();
     let mut u = Vec::with_capacity(thetas.len());
     let mut phi = Vec::with_capacity(thetas.len());
     for &t in &thetas {
         let d = Design::table1(theta0_from_degrees("theta0", t).map_err(wren(case))?);
-        let one_bar = Settings {
+        let one_bar = ShellSettings {
             pressure: 1e5,
             ..*settings
         };
@@ -89,7 +93,7 @@ fn fig5(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result<(
         let pressure = 0.2e5 * f64::from(k);
         let case = format!("Table I, theta0 55 deg, {:.1} bar", pressure / 1e5);
         let d = Design::table1(55f64.to_radians());
-        let at = Settings {
+        let at = ShellSettings {
             pressure,
             ..*settings
         };
@@ -142,7 +146,7 @@ fn fig5(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result<(
 /// Section IV.B: the identifiable set on C1-C3 and condition (15).
 fn identification(
     s: &Sources,
-    settings: &Settings,
+    settings: &ShellSettings,
     out: &mut Vec<Comparison>,
 ) -> Result<(), PaperError> {
     let case = "C1-C3";
@@ -195,7 +199,11 @@ fn identification(
 }
 
 /// Condition (14) over Table II (Fig. 6) and the worst-case corner.
-fn accuracy(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result<(), PaperError> {
+fn accuracy(
+    s: &Sources,
+    settings: &ShellSettings,
+    out: &mut Vec<Comparison>,
+) -> Result<(), PaperError> {
     let case = "Table II";
     let mut ws = Workspace::table2();
     ws.theta0.min = theta0_from_degrees("theta0_min_deg", 40.0).map_err(wren(case))?;
@@ -289,7 +297,11 @@ fn accuracy(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Resu
 }
 
 /// Section V: R1-R3 at 0.92 bar with the calibrated moduli.
-fn rotary(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result<(), PaperError> {
+fn rotary(
+    s: &Sources,
+    settings: &ShellSettings,
+    out: &mut Vec<Comparison>,
+) -> Result<(), PaperError> {
     let t5 = load("seed002_table5_rotary_actuators")?;
     let p = s.value("R2_pressure")? * 1e5;
     let col = |c: &str| t5.numbers(c);
@@ -311,7 +323,7 @@ fn rotary(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result
         let run = simulate(
             &design,
             &CALIBRATED,
-            &Settings {
+            &ShellSettings {
                 pressure: p,
                 ..*settings
             },
@@ -385,7 +397,7 @@ fn rotary(s: &Sources, settings: &Settings, out: &mut Vec<Comparison>) -> Result
 
 /// Seed 002's rows under the shell model's `settings` (its reading of
 /// eqs. 9-10; the pressure of each run is set by the row).
-pub fn rows(settings: &Settings) -> Result<Vec<Comparison>, PaperError> {
+pub fn rows(settings: &ShellSettings) -> Result<Vec<Comparison>, PaperError> {
     let s = Sources {
         results: load("seed002_results")?,
     };

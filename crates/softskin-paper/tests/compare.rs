@@ -3,7 +3,7 @@
 //! comparison covers all three seeds with a verdict on every reported row.
 
 use softskin_paper::tables::{load, names, parse, text};
-use softskin_paper::{compare, text_table, CompareOptions, Judge, Kind, PaperError, Seed, Values};
+use softskin_paper::{compare, text_table, CompareSettings, Judge, Kind, PaperError, Seed, Values};
 
 fn values(paper: f64, model: f64) -> Values<'static> {
     Values {
@@ -103,7 +103,7 @@ fn the_verdict_keeps_signs_and_misses_are_misses() {
 
 #[test]
 fn the_default_comparison_covers_all_three_seeds_with_a_verdict_per_reported_row() {
-    let rows = compare(&CompareOptions::default()).expect("compare");
+    let rows = compare(&CompareSettings::default()).expect("compare");
     assert!(rows.len() >= 29, "{} rows", rows.len());
     for seed in ["seed000", "seed001", "seed002"] {
         assert!(
@@ -134,23 +134,23 @@ fn the_default_comparison_covers_all_three_seeds_with_a_verdict_per_reported_row
 
 #[test]
 fn presets_select_seed_000_rows_and_unknown_ones_are_named() {
-    let only = CompareOptions {
+    let only = CompareSettings {
         seeds: vec![Seed::S000],
         presets: Some(vec!["parallel-dragonskin10".to_string()]),
         steps: 4,
-        ..CompareOptions::default()
+        ..CompareSettings::default()
     };
     let rows = compare(&only).expect("one preset");
     assert_eq!(rows.len(), 1);
     assert_eq!(rows[0].case, "parallel-dragonskin10");
     assert!(rows[0].model > 0.0);
-    let bad = CompareOptions {
+    let bad = CompareSettings {
         presets: Some(vec!["nope".to_string()]),
         ..only.clone()
     };
     let e = compare(&bad).expect_err("unknown preset");
     assert!(e.to_string().contains("nope"), "{e}");
-    let zero = CompareOptions { steps: 0, ..only };
+    let zero = CompareSettings { steps: 0, ..only };
     assert!(matches!(
         compare(&zero),
         Err(PaperError::Setting { field: "steps", .. })

@@ -11,7 +11,7 @@ use crate::sizes;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use softskin_replay::closed_loop::{run_loop, LoopOptions, LoopRun};
+use softskin_replay::closed_loop::{run_loop, LoopRun, LoopSettings};
 use softskin_replay::{Overwrite, Protocol};
 use std::path::PathBuf;
 
@@ -104,7 +104,7 @@ pub fn closed_loop<'py>(
         Some(o) => Some(py.import("os")?.call_method1("fspath", (o,))?.extract()?),
         None => None,
     };
-    let mut o = LoopOptions {
+    let mut o = LoopSettings {
         protocol,
         set: truth_set.unwrap_or_default(),
         sensor_noise,
@@ -114,7 +114,7 @@ pub fn closed_loop<'py>(
         estimator: file.estimator_settings(),
         output,
         overwrite: Overwrite::when(overwrite),
-        ..LoopOptions::default()
+        ..LoopSettings::default()
     };
     o.feedback.time_constant = time_constant;
     if let Some(r) = max_rate {

@@ -7,7 +7,7 @@ use crate::model::{state_of, Model};
 use crate::sizes;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use softskin_core::control::{self, Settings, Target};
+use softskin_core::control::{self, ControlSettings, Target};
 
 /// The controller's answer.
 #[pyclass(module = "softskin._softskin", frozen)]
@@ -93,10 +93,10 @@ impl Controller {
     #[new]
     #[pyo3(signature = (model, *, regularization=0.0, reach_tolerance=1e-8))]
     fn new(model: &Model, regularization: f64, reach_tolerance: f64) -> PyResult<Self> {
-        let s = Settings {
+        let s = ControlSettings {
             regularization,
             reach_tolerance,
-            ..Settings::default()
+            ..ControlSettings::default()
         };
         let inner = control::Controller::new(model.seg, s).map_err(errors::control)?;
         Ok(Self {

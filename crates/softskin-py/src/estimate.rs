@@ -8,12 +8,12 @@ use crate::sizes;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyTuple};
-use softskin_core::estimate::{self, EstimateError, Measurement, SensorStatus, Settings};
+use softskin_core::estimate::{self, EstimateError, EstimatorSettings, Measurement, SensorStatus};
 use softskin_core::solver::Loss;
 
 /// The estimator's keyword arguments; `None` takes the model's value: its
 /// `[estimator]` section's, else the Rust default
-/// (`softskin_core::estimate::Settings::default()`, the one place for each).
+/// (`softskin_core::estimate::EstimatorSettings::default()`, the one place for each).
 struct Keywords<'a> {
     sensor_noise: Option<f64>,
     model_error: Option<Vec<f64>>,
@@ -64,7 +64,7 @@ impl Keywords<'_> {
     /// The estimator's settings: `base` (the model's,
     /// `ModelFile::estimator_settings`) where none is given, checked (a
     /// `ValueError` naming the field).
-    fn settings(self, base: Settings) -> PyResult<Settings> {
+    fn settings(self, base: EstimatorSettings) -> PyResult<EstimatorSettings> {
         let d = base;
         let model_error = match self.model_error {
             None => d.model_error,
@@ -75,7 +75,7 @@ impl Keywords<'_> {
                 ))
             })?,
         };
-        let s = Settings {
+        let s = EstimatorSettings {
             sensor_noise: self.sensor_noise.unwrap_or(d.sensor_noise),
             loss: loss_of(self.loss, self.loss_scale, d.loss)?,
             model_error,
@@ -100,7 +100,7 @@ impl Keywords<'_> {
 }
 
 /// The settings as a dict of the keyword arguments.
-fn settings_dict<'py>(py: Python<'py>, s: &Settings) -> PyResult<Bound<'py, PyDict>> {
+fn settings_dict<'py>(py: Python<'py>, s: &EstimatorSettings) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("sensor_noise", s.sensor_noise)?;
     d.set_item("model_error", s.model_error.to_vec())?;

@@ -10,7 +10,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use softskin_core::kinematics::{centerline_points, rim_marker, top_cap_pose, PAPER_MARKERS};
-use softskin_core::mechanics::{self, Equilibrium, MechanicsError, Settings, Validity};
+use softskin_core::mechanics::{self, Equilibrium, EquilibriumSettings, MechanicsError, Validity};
 use softskin_core::resultant::{evaluate, PathState};
 use softskin_core::{Segment, State};
 use softskin_model::ModelFile;
@@ -84,7 +84,7 @@ impl MechanicsResult {
         state: State,
         pressures: Vec<f64>,
         paths: &[PathState],
-        report: &mechanics::Report,
+        report: &mechanics::EquilibriumReport,
         validity: &Validity,
     ) -> Self {
         let mut r = MechanicsResult {
@@ -183,7 +183,7 @@ fn solve_row(
     warm: Option<&State>,
 ) -> Result<Equilibrium, MechanicsError> {
     let mem = seg.initial_memory();
-    let settings = Settings::default();
+    let settings = EquilibriumSettings::default();
     match mechanics::solve(seg, p, &mem, warm, &settings) {
         Ok(eq) => Ok(eq),
         // a warm start across a kink can fail where a cold one succeeds
@@ -404,8 +404,15 @@ impl Model {
             _ => None,
         };
         let mem = seg.initial_memory();
-        let out =
-            py.detach(|| mechanics::solve(&seg, &p, &mem, warm.as_ref(), &Settings::default()));
+        let out = py.detach(|| {
+            mechanics::solve(
+                &seg,
+                &p,
+                &mem,
+                warm.as_ref(),
+                &EquilibriumSettings::default(),
+            )
+        });
         match out {
             Ok(eq) => Ok(MechanicsResult::new(
                 &seg,

@@ -8,7 +8,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use softskin_paper::tables::{parse, FILES};
-use softskin_paper::{compare, CompareOptions, Comparison, Judge, Kind, PaperError, Seed, Values};
+use softskin_paper::{compare, CompareSettings, Comparison, Judge, Kind, PaperError, Seed, Values};
 
 fn paper_error(e: PaperError) -> PyErr {
     match e {
@@ -126,11 +126,11 @@ pub fn paper_compare<'py>(
     let reading: softskin_wren::shell::Reading = reading
         .parse()
         .map_err(|e| PyValueError::new_err(format!("reading: {e}")))?;
-    let mut options = CompareOptions {
+    let mut options = CompareSettings {
         presets,
         steps,
         reading,
-        ..CompareOptions::default()
+        ..CompareSettings::default()
     };
     if let Some(s) = seeds {
         options.seeds = s

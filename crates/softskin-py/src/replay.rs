@@ -7,8 +7,8 @@ use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use softskin_replay::many::{jobs, replay_many, result_json, BatchError, Job, Outputs};
-use softskin_replay::replay::ReplayOptions;
-use softskin_replay::{Compression, Overwrite, ReplayError, ReplaySummary, WriterOptions};
+use softskin_replay::replay::ReplaySettings;
+use softskin_replay::{Compression, Overwrite, ReplayError, ReplaySummary, WriterSettings};
 use std::path::PathBuf;
 
 /// `os.fspath(v)` as a path, `None` when `v` is not path-like.
@@ -152,19 +152,19 @@ pub fn replay<'py>(
     let compression: Compression = compression
         .parse()
         .map_err(|e: String| PyValueError::new_err(format!("compression: {e}")))?;
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         model,
         topics,
         start,
         end,
         body_rate,
-        writer: WriterOptions {
+        writer: WriterSettings {
             compression,
-            ..WriterOptions::default()
+            ..WriterSettings::default()
         },
         overwrite: Overwrite::when(force),
         threads,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let place = match (&outputs, &output_dir) {
         (Some(_), Some(_)) => {

@@ -8,7 +8,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use softskin_core::materials::{Material, Yeoh};
-use softskin_spa::{bend, linear_angle, Calibration, PneuNet, Settings, SpaError};
+use softskin_spa::{bend, linear_angle, BendingCalibration, BendingSettings, PneuNet, SpaError};
 
 /// An spa error as a Python exception: `ConvergenceError` for a solve that
 /// did not converge, `ValueError` for bad inputs.
@@ -63,12 +63,12 @@ fn geometry_of(geometry: Option<&Bound<'_, PyDict>>) -> PyResult<PneuNet> {
 }
 
 /// The calibration factors of the moment balance fitted against the FEM
-/// runs (`softskin_spa::Calibration::FEM`), as a dict.
+/// runs (`softskin_spa::BendingCalibration::FEM`), as a dict.
 #[pyfunction]
 pub fn spa_calibration(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let d = PyDict::new(py);
-    d.set_item("pressure_factor", Calibration::FEM.pressure_factor)?;
-    d.set_item("strain_factor", Calibration::FEM.strain_factor)?;
+    d.set_item("pressure_factor", BendingCalibration::FEM.pressure_factor)?;
+    d.set_item("strain_factor", BendingCalibration::FEM.strain_factor)?;
     Ok(d)
 }
 
@@ -100,16 +100,16 @@ pub fn spa_bend<'py>(
         None => Material::preset(material).map_err(|e| PyValueError::new_err(e.to_string()))?,
     };
     let g = geometry_of(geometry)?;
-    let cal = Calibration {
-        pressure_factor: pressure_factor.unwrap_or(Calibration::FEM.pressure_factor),
-        strain_factor: strain_factor.unwrap_or(Calibration::FEM.strain_factor),
+    let cal = BendingCalibration {
+        pressure_factor: pressure_factor.unwrap_or(BendingCalibration::FEM.pressure_factor),
+        strain_factor: strain_factor.unwrap_or(BendingCalibration::FEM.strain_factor),
     };
     let data = p.data;
     let n = data.len();
     let mut out = sizes::buffer("pressures (the bendings)", n)?;
     py.detach(|| {
         for &pr in &data {
-            let b = bend(&g, &m, pr, &cal, &Settings::default())?;
+            let b = bend(&g, &m, pr, &cal, &BendingSettings::default())?;
             out.push((b, linear_angle(&g, &m, pr, &cal)?));
         }
         Ok::<(), SpaError>(())

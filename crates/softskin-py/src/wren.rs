@@ -10,13 +10,15 @@ use pyo3::types::PyList;
 use softskin_wren::accuracy::{
     condition14, condition15_on_ramp, dxi, Inaccuracies, Sampling, Workspace,
 };
-use softskin_wren::calibrate::{calibrate, errors, synthesize, CalibrationSettings, Measured};
+use softskin_wren::calibrate::{calibrate, errors, synthesize, Measured, ShellCalibrationSettings};
 use softskin_wren::chamber::{theta0_from_degrees, Design, Materials};
 use softskin_wren::design::{search, Goal, SearchSettings, CALIBRATED};
 use softskin_wren::identify::{identifiability, Scaling, DPHI_Z, DU_Z, XI_NAMES};
 use softskin_wren::kinematics::{fig3_family, Fig3Settings};
-use softskin_wren::measure::{paper_calibration, paper_verification, xi_jacobian, Actuator};
-use softskin_wren::shell::{simulate, Reading, Settings};
+use softskin_wren::measure::{
+    paper_calibration, paper_verification, xi_jacobian, MeasuredActuator,
+};
+use softskin_wren::shell::{simulate, Reading, ShellSettings};
 use softskin_wren::WrenError;
 
 /// A wren error as a Python exception: `ValueError` for bad inputs,
@@ -104,7 +106,7 @@ pub fn wren_simulate<'py>(
     let theta0 = theta0_from_degrees("theta0_deg", theta0_deg).map_err(wren_error)?;
     let d = design_of(theta0, design)?;
     let m = materials_of(Materials::TABLE1, materials)?;
-    let settings = Settings {
+    let settings = ShellSettings {
         load_steps,
         nodes,
         pressure,
@@ -368,7 +370,7 @@ pub fn wren_accuracy<'py>(
         "de_max_joint",
         arrays::array(py, &[k, l], flat(&c.de_max_joint))?,
     )?;
-    let sample = |s: &softskin_wren::accuracy::Sample| -> PyResult<Bound<'py, PyDict>> {
+    let sample = |s: &softskin_wren::accuracy::WorkspaceSample| -> PyResult<Bound<'py, PyDict>> {
         let d = PyDict::new(py);
         d.set_item("pressure", s.pressure)?;
         d.set_item("design", design_dict(py, &s.design)?)?;
@@ -417,7 +419,7 @@ fn measured_of(obj: &Bound<'_, PyAny>) -> PyResult<Measured> {
     let f = arrays::reals(&get("phi_z")?, "phi_z")?.vector(n)?;
     let values = u.iter().zip(&f).flat_map(|(a, b)| [*a, *b]).collect();
     Ok(Measured {
-        actuator: Actuator {
+        actuator: MeasuredActuator {
             name,
             design,
             pressures: p.data,
@@ -463,9 +465,9 @@ pub fn wren_calibrate<'py>(
                 synthesize(&paper_verification(), &t, &s, nu, np, seed.wrapping_add(1))?,
             ),
         };
-        let settings = CalibrationSettings {
+        let settings = ShellCalibrationSettings {
             shell: s,
-            ..CalibrationSettings::default()
+            ..ShellCalibrationSettings::default()
         };
         let c = calibrate(&cal, &Materials::TABLE1, &settings)?;
         let before = errors(&ver, &Materials::TABLE1, &s)?;

@@ -18,10 +18,10 @@
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use softskin_replay::proto;
 use softskin_replay::reader::{Event, LogReader};
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::schema::fox;
 use softskin_replay::schema::*;
-use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
+use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
 use softskin_replay::Overwrite;
 use std::collections::HashMap;
 use std::fs::File;
@@ -36,18 +36,18 @@ fn messages() -> HashMap<String, Vec<Vec<u8>>> {
     std::fs::create_dir_all(&dir).expect("temp dir");
     let (log, out) = (dir.join("spiral.mcap"), dir.join("out.mcap"));
     let model = softskin_model::load("parallel-dragonskin10").expect("preset");
-    let opts = SimulateOptions {
+    let opts = SimulateSettings {
         protocol: Protocol::Spiral,
         noise: 1e-4,
         samples: SAMPLES,
         rate: 1000.0,
         overwrite: Overwrite::Replace,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(&model, "parallel-dragonskin10", &opts, &log).expect("simulates");
-    let ro = ReplayOptions {
+    let ro = ReplaySettings {
         overwrite: Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     replay(&log, &out, &ro, &mut |_| {}, &mut |_| {}).expect("replays");
     let mut by_topic: HashMap<String, Vec<Vec<u8>>> = HashMap::new();
@@ -143,8 +143,12 @@ fn bench(c: &mut Criterion) {
     g.sample_size(20)
         .warm_up_time(std::time::Duration::from_secs(1))
         .measurement_time(std::time::Duration::from_secs(3));
-    softskin_encode::<proto::Estimate, EstimateMsg>(&mut g, "softskin.Estimate", &m[TOPIC_STATE]);
-    softskin_encode::<proto::Prediction, PredictionMsg>(
+    softskin_encode::<proto::EstimateProto, EstimateMsg>(
+        &mut g,
+        "softskin.Estimate",
+        &m[TOPIC_STATE],
+    );
+    softskin_encode::<proto::PredictionProto, PredictionMsg>(
         &mut g,
         "softskin.Prediction",
         &m[TOPIC_PREDICTED],

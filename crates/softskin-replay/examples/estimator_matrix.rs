@@ -15,14 +15,14 @@
 //! replace the estimator's defaults (1/m, -, rad per tick), to tune them on
 //! the matrix.
 
-use softskin_core::estimate::Settings;
-use softskin_replay::estimator_calibration::{calibrate_estimator, CalibrationOptions};
+use softskin_core::estimate::EstimatorSettings;
+use softskin_replay::estimator_calibration::{calibrate_estimator, EstimatorCalibrationSettings};
 use softskin_replay::reader::{Event, LogReader};
 use softskin_replay::schema::TOPIC_SENSORS;
 use softskin_replay::schema::{json_schema, SensorsMsg, MESSAGE_ENCODING, SCHEMA_ENCODING};
 use softskin_replay::{
-    replay, simulate, LogWriter, Overwrite, Protocol, ReplayOptions, ReplaySummary,
-    SimulateOptions, WriterOptions,
+    replay, simulate, LogWriter, Overwrite, Protocol, ReplaySettings, ReplaySummary,
+    SimulateSettings, WriterSettings,
 };
 use std::collections::HashMap;
 use std::fs::File;
@@ -68,7 +68,7 @@ const CASES: [Case; 9] = [
 /// Rewrites `src` into `dst` with each sensor message passed through `f`
 /// (its index among the sensor messages, the message).
 fn rewrite_sensors(src: &Path, dst: &Path, mut f: impl FnMut(usize, &mut SensorsMsg)) {
-    let opts = WriterOptions::default();
+    let opts = WriterSettings::default();
     let mut w = LogWriter::create(dst, opts).expect("creates the damaged log");
     let mut chans = HashMap::new();
     let mut k = 0;
@@ -149,7 +149,7 @@ pub fn cell(
     }
     let tag = tag(preset, protocol, sensor_mm, case);
     let log = dir.join(format!("{tag}.mcap"));
-    let opts = SimulateOptions {
+    let opts = SimulateSettings {
         protocol,
         steps: 30,
         samples: 300,
@@ -158,7 +158,7 @@ pub fn cell(
         set,
         seed: 11,
         overwrite: Overwrite::Replace,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(&model, preset, &opts, &log).expect("simulates");
     let sensors_only = matches!(case, Case::SensorsOnly);
@@ -170,18 +170,18 @@ pub fn cell(
     let mut tuned = None;
     if calibrated {
         let training = dir.join(format!("{tag}.training.mcap"));
-        let topts = SimulateOptions {
+        let topts = SimulateSettings {
             seed: 12,
             ..opts.clone()
         };
         simulate(&model, preset, &topts, &training).expect("simulates");
-        let copts = CalibrationOptions {
-            base: Settings {
+        let copts = EstimatorCalibrationSettings {
+            base: EstimatorSettings {
                 sensor_noise: sensor_mm * 1e-3,
-                ..Settings::default()
+                ..EstimatorSettings::default()
             },
             topics: topics.clone(),
-            ..CalibrationOptions::default()
+            ..EstimatorCalibrationSettings::default()
         };
         let c = calibrate_estimator(&training, &copts, dir, &mut |_, _| {}).expect("calibrates");
         tuned = Some(c.settings);
@@ -207,9 +207,9 @@ pub fn cell(
         }
         _ => log,
     };
-    let mut ro = ReplayOptions {
+    let mut ro = ReplaySettings {
         overwrite: Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     ro.estimator.sensor_noise = sensor_mm * 1e-3;
     if let Some(t) = tuned {
@@ -280,9 +280,9 @@ pub fn misfit_fraction(log: &Path, sensor_mm: f64, sensors_only: bool) -> Option
     use softskin_core::estimate::{Estimator, Measurement};
     let l = softskin_replay::read_log(log).ok()?;
     let seg = l.model.as_ref()?.to_segment().ok()?;
-    let settings = Settings {
+    let settings = EstimatorSettings {
         sensor_noise: sensor_mm * 1e-3,
-        ..Settings::default()
+        ..EstimatorSettings::default()
     };
     let mut est = Estimator::new(seg, settings).ok()?;
     let (mut misfit, mut n) = (0usize, 0usize);

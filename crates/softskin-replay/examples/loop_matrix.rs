@@ -7,7 +7,7 @@
 //! Run: `cargo run --release -p softskin-replay --example loop_matrix
 //! [-- --duration S --time-constant S --rate HZ]` (prints a Markdown table).
 
-use softskin_replay::closed_loop::{run_loop, LoopOptions, LoopSummary};
+use softskin_replay::closed_loop::{run_loop, LoopSettings, LoopSummary};
 use softskin_replay::Protocol;
 
 /// How the plant departs from the model.
@@ -33,9 +33,9 @@ impl Case {
 }
 
 /// One cell of the matrix.
-pub fn cell(preset: &str, protocol: Protocol, case: Case, opts: &LoopOptions) -> LoopSummary {
+pub fn cell(preset: &str, protocol: Protocol, case: Case, opts: &LoopSettings) -> LoopSummary {
     let mut model = softskin_model::load(preset).expect("preset");
-    let mut o = LoopOptions {
+    let mut o = LoopSettings {
         protocol,
         ..opts.clone()
     };
@@ -55,7 +55,7 @@ pub fn cell(preset: &str, protocol: Protocol, case: Case, opts: &LoopOptions) ->
 }
 
 fn main() {
-    let mut opts = LoopOptions::default();
+    let mut opts = LoopSettings::default();
     let args: Vec<String> = std::env::args().skip(1).collect();
     for w in args.windows(2) {
         match w[0].as_str() {

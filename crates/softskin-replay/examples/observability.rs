@@ -10,7 +10,7 @@
 //! Run: `cargo run --release -p softskin-replay --example observability`.
 
 use nalgebra::{Matrix4, SymmetricEigen, Vector4};
-use softskin_core::mechanics::{solve, Settings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::resultant::evaluate;
 
 fn main() {
@@ -26,7 +26,7 @@ fn main() {
         for frac in [0.0, 0.5, 1.0] {
             let mut p = vec![0.0; na];
             p[0] = frac * seg.max_pressure();
-            let Ok(eq) = solve(&seg, &p, &mem, None, &Settings::default()) else {
+            let Ok(eq) = solve(&seg, &p, &mem, None, &EquilibriumSettings::default()) else {
                 println!(
                     "| {name} | {:.0} % | no equilibrium | | | | | | |",
                     frac * 100.0

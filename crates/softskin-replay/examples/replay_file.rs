@@ -4,7 +4,7 @@
 //! `cargo run --release -p softskin-replay --example replay_file -- IN.mcap OUT.mcap [THREADS]`
 //! (THREADS: 0 = one per core, the default).
 
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::Overwrite;
 use std::path::PathBuf;
 
@@ -17,10 +17,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         Some(t) => t.parse()?,
         None => 0,
     };
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         threads,
         overwrite: Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let s = replay(&input, &output, &opts, &mut |_| {}, &mut |d| {
         eprintln!("{d}")

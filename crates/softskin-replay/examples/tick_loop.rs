@@ -2,8 +2,8 @@
 //! loop's), with and without the pressures: a diagnosis aid beside the
 //! criterion benchmark (`cargo run --release -p softskin-replay
 //! --example tick_loop`).
-use softskin_core::estimate::{Estimator, Measurement, Settings};
-use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 
 fn main() {
     let seg = softskin_model::load("parallel-dragonskin10")
@@ -21,7 +21,7 @@ fn main() {
             0.1 * pm,
             0.0,
         ];
-        let e = solve(&seg, &p, &mem, None, &MechSettings::default()).expect("mechanics");
+        let e = solve(&seg, &p, &mem, None, &EquilibriumSettings::default()).expect("mechanics");
         let mut l = [0.0; 4];
         e.sensor_lengths(&seg, &mut l);
         data.push((p, l));
@@ -34,7 +34,7 @@ fn main() {
         }
         // under a profiler (`only` given), ten passes so the ticks dominate
         let passes = if only.is_some() { 10 } else { 1 };
-        let mut est = Estimator::new(seg, Settings::default()).expect("settings");
+        let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
         let mut evals = 0;
         let t0 = std::time::Instant::now();
         for (p, l) in data.iter().cycle().take(passes * n) {

@@ -17,13 +17,13 @@ use crate::schema::*;
 use crate::simulate::{
     curvature_for_tip, plan, truth_metadata, truth_model, Plan, Protocol, TruthRecord, MAX_SAMPLES,
 };
-use crate::writer::{LogWriter, WriterOptions};
+use crate::writer::{LogWriter, WriterSettings};
 use nalgebra::Point3;
-use softskin_core::control::{Controller, Settings as ControlSettings, Target};
-use softskin_core::estimate::{Estimator, Measurement, Settings as EstSettings};
-use softskin_core::feedback::{Feedback, Settings as FeedbackSettings};
+use softskin_core::control::{ControlSettings, Controller, Target};
+use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
+use softskin_core::feedback::{Feedback, FeedbackSettings};
 use softskin_core::kinematics::{top_cap_pose, TrackingError};
-use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::random::SplitMix64;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
@@ -33,7 +33,7 @@ use std::time::Instant;
 
 /// Options of a loop run.
 #[derive(Clone, Debug, PartialEq)]
-pub struct LoopOptions {
+pub struct LoopSettings {
     /// The protocol: sweep (each actuator's pressure ramped alone; the
     /// targets are the model's equilibria), spiral or square (top-cap
     /// centre traces of seed 000 Figs. 10-11).
@@ -54,16 +54,16 @@ pub struct LoopOptions {
     pub feedback: FeedbackSettings,
     /// The estimator's settings (its `sensor_noise` is replaced by the
     /// loop's).
-    pub estimator: EstSettings,
+    pub estimator: EstimatorSettings,
     /// Where to write the closed-loop run as an MCAP log, if anywhere.
     pub output: Option<PathBuf>,
     /// Whether an existing output is replaced.
     pub overwrite: Overwrite,
     /// Output chunk compression and size.
-    pub writer: WriterOptions,
+    pub writer: WriterSettings,
 }
 
-impl Default for LoopOptions {
+impl Default for LoopSettings {
     fn default() -> Self {
         Self {
             protocol: Protocol::Spiral,
@@ -73,10 +73,10 @@ impl Default for LoopOptions {
             duration: 10.0,
             seed: 1,
             feedback: FeedbackSettings::default(),
-            estimator: EstSettings::default(),
+            estimator: EstimatorSettings::default(),
             output: None,
             overwrite: Overwrite::Refuse,
-            writer: WriterOptions::default(),
+            writer: WriterSettings::default(),
         }
     }
 }
@@ -159,7 +159,7 @@ fn setup(e: impl std::fmt::Display) -> ReplayError {
 
 /// The ticks of a run: `rate * duration`, checked before anything is
 /// allocated.
-fn ticks(o: &LoopOptions) -> Result<usize, ReplayError> {
+fn ticks(o: &LoopSettings) -> Result<usize, ReplayError> {
     if !(o.rate.is_finite() && o.rate > 0.0) {
         return Err(ReplayError::Options(format!(
             "--rate must be finite and > 0 Hz, got {}",
@@ -199,7 +199,7 @@ fn targets(
 ) -> Result<Vec<(Target, [f64; 3])>, ReplayError> {
     let na = seg.n_actuators().max(1);
     let mem = seg.initial_memory();
-    let mechanics = MechSettings::default();
+    let mechanics = EquilibriumSettings::default();
     let centre = |q: &State| {
         let t = top_cap_pose(seg, q).translation.vector;
         [t.x, t.y, t.z]
@@ -282,15 +282,15 @@ fn run(
     plant_seg: &Segment,
     targets: &[(Target, [f64; 3])],
     l_max: f64,
-    o: &LoopOptions,
-    estimator: EstSettings,
+    o: &LoopSettings,
+    estimator: EstimatorSettings,
     mut records: Option<&mut Vec<Record>>,
 ) -> Result<LoopRun, ReplayError> {
     let n = targets.len();
     let na = model.n_actuators();
     let ns = plant_seg.n_sensors();
     let dt = 1.0 / o.rate;
-    let mechanics = MechSettings::default();
+    let mechanics = EquilibriumSettings::default();
     let mut est = Estimator::new(*model, estimator).map_err(setup)?;
     let mut driver = match mode {
         Mode::Feedforward => Driver::Feedforward(Box::new(
@@ -422,7 +422,7 @@ fn run(
 pub fn run_loop(
     model: &ModelFile,
     model_name: &str,
-    options: &LoopOptions,
+    options: &LoopSettings,
 ) -> Result<LoopSummary, ReplayError> {
     let n = ticks(options)?;
     if let Some(out) = &options.output {
@@ -530,7 +530,7 @@ fn write_log(
     model: &ModelFile,
     model_name: &str,
     truth: &ModelFile,
-    o: &LoopOptions,
+    o: &LoopSettings,
     targets: &[(Target, [f64; 3])],
     records: &[Record],
     out: &Path,
@@ -634,9 +634,9 @@ mod tests {
             Ok(m) => m,
             Err(e) => panic!("preset: {e}"),
         };
-        let mut o = LoopOptions {
+        let mut o = LoopSettings {
             duration: 0.2,
-            ..LoopOptions::default()
+            ..LoopSettings::default()
         };
         let e = model.body.youngs_modulus.unwrap_or(1e5);
         o.set.push(format!("body.youngs_modulus={}", 1.2 * e));

@@ -13,9 +13,9 @@
 
 use crate::error::ReplayError;
 use crate::log::read_log;
-use crate::replay::{replay, ReplayOptions};
+use crate::replay::{replay, ReplaySettings};
 use crate::summary::input_summary;
-use softskin_core::estimate::Settings;
+use softskin_core::estimate::EstimatorSettings;
 use softskin_files::Overwrite;
 use std::path::{Path, PathBuf};
 
@@ -42,13 +42,13 @@ impl Default for CalibrationGrid {
 
 /// Options of a calibration.
 #[derive(Clone, Debug)]
-pub struct CalibrationOptions {
+pub struct EstimatorCalibrationSettings {
     /// The model (preset or file) the estimator carries; `None`: the log's.
     pub model: Option<String>,
     /// The settings the grid varies (sensor and pressure noise, fault
     /// tests are kept as they are, the sensor noise replaced by the log's
     /// recorded one when it has one).
-    pub base: Settings,
+    pub base: EstimatorSettings,
     /// The candidates.
     pub grid: CalibrationGrid,
     /// Fraction of the log's time span that chooses (the rest is held out),
@@ -59,11 +59,11 @@ pub struct CalibrationOptions {
     pub topics: Option<Vec<String>>,
 }
 
-impl Default for CalibrationOptions {
+impl Default for EstimatorCalibrationSettings {
     fn default() -> Self {
         Self {
             model: None,
-            base: Settings::default(),
+            base: EstimatorSettings::default(),
             grid: CalibrationGrid::default(),
             fit_fraction: 0.5,
             topics: None,
@@ -73,7 +73,7 @@ impl Default for CalibrationOptions {
 
 /// One candidate's score.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Candidate {
+pub struct EstimatorCandidate {
     /// Its model error spread (state units).
     pub model_error: [f64; 4],
     /// Its correlation time (ticks).
@@ -102,14 +102,14 @@ pub struct HeldOut {
 
 /// What a calibration found.
 #[derive(Clone, Debug)]
-pub struct Calibration {
+pub struct EstimatorCalibration {
     /// The chosen settings (the base with the best candidate's model error
     /// statistics and the sensor noise used).
-    pub settings: Settings,
+    pub settings: EstimatorSettings,
     /// Where the sensor noise came from: `"log"` or `"base"`.
     pub sensor_noise_source: &'static str,
     /// Every candidate, in grid order.
-    pub candidates: Vec<Candidate>,
+    pub candidates: Vec<EstimatorCandidate>,
     /// Index of the chosen one in `candidates`.
     pub best: usize,
     /// The held-out check.
@@ -120,10 +120,10 @@ pub struct Calibration {
 /// folder for the replays' outputs (removed as they are read).
 pub fn calibrate_estimator(
     log: &Path,
-    opts: &CalibrationOptions,
+    opts: &EstimatorCalibrationSettings,
     work: &Path,
     on_candidate: &mut dyn FnMut(usize, usize),
-) -> Result<Calibration, ReplayError> {
+) -> Result<EstimatorCalibration, ReplayError> {
     if !(opts.fit_fraction > 0.0 && opts.fit_fraction < 1.0) {
         return Err(ReplayError::Options(format!(
             "fit fraction must be in (0, 1), got {}",
@@ -153,18 +153,18 @@ pub fn calibrate_estimator(
         sensor_noise_source = "log";
     }
     let mut index = 0usize;
-    let score = |settings: Settings, start: u64, end: u64, index: &mut usize| {
+    let score = |settings: EstimatorSettings, start: u64, end: u64, index: &mut usize| {
         *index += 1;
         let out: PathBuf = work.join(format!("calibration-{index}.mcap"));
         // exactly these settings, whatever section the model carries
-        let ro = ReplayOptions {
+        let ro = ReplaySettings {
             model: opts.model.clone(),
             topics: opts.topics.clone(),
             start: Some(start),
             end: Some(end),
             body_rate: 1.0,
             overwrite: Overwrite::Replace,
-            ..ReplayOptions::default()
+            ..ReplaySettings::default()
         }
         .with_exact_estimator(settings);
         let s = replay(log, &out, &ro, &mut |_| {}, &mut |_| {});
@@ -191,7 +191,7 @@ pub fn calibrate_estimator(
                         )
                     }
                 };
-                candidates.push(Candidate {
+                candidates.push(EstimatorCandidate {
                     model_error: s.model_error,
                     model_error_ticks: ticks,
                     model_error_pressure: lp,
@@ -208,7 +208,7 @@ pub fn calibrate_estimator(
         .iter()
         .filter_map(|c| c.fit_error)
         .fold(0.0f64, f64::max);
-    let key = |c: &Candidate| {
+    let key = |c: &EstimatorCandidate| {
         c.fit_error
             .map(|e| if c.failed_ticks > 0 { e.max(worst) } else { e })
     };
@@ -237,7 +237,7 @@ pub fn calibrate_estimator(
         prediction: reference.markers.as_ref().and_then(|m| m.predicted.overall),
         samples: chosen.samples.input,
     };
-    Ok(Calibration {
+    Ok(EstimatorCalibration {
         settings,
         sensor_noise_source,
         candidates,

@@ -15,11 +15,11 @@
 //! SI units throughout: m, Pa, rad, 1/m; log times in ns.
 //!
 //! ```no_run
-//! use softskin_replay::replay::{replay, ReplayOptions};
+//! use softskin_replay::replay::{replay, ReplaySettings};
 //! let s = replay(
 //!     "fixtures/logs/parallel-dragonskin10-spiral.mcap".as_ref(),
 //!     "out.mcap".as_ref(),
-//!     &ReplayOptions::default(),
+//!     &ReplaySettings::default(),
 //!     &mut |_bytes| {},
 //!     &mut |d| eprintln!("{d}"),
 //! )?;
@@ -52,12 +52,12 @@ pub mod writer;
 /// use (its `Decode` reads them back).
 pub use foxglove;
 
-pub use closed_loop::{run_loop, LoopOptions, LoopRun, LoopSummary};
+pub use closed_loop::{run_loop, LoopRun, LoopSettings, LoopSummary};
 pub use error::ReplayError;
 pub use log::{read_log, Log};
 pub use many::{replay_many, BatchError, BatchEvent, Job, Outputs};
-pub use replay::{replay, Diagnostic, DiagnosticKind, ReplayOptions};
-pub use simulate::{simulate, Protocol, SimulateOptions, SimulateSummary};
+pub use replay::{replay, Diagnostic, DiagnosticKind, ReplaySettings};
+pub use simulate::{simulate, Protocol, SimulateSettings, SimulateSummary};
 pub use softskin_files::Overwrite;
 pub use summary::{input_summary, InputSummary, ReplaySummary};
-pub use writer::{Compression, LogWriter, WriterOptions};
+pub use writer::{Compression, LogWriter, WriterSettings};

@@ -16,7 +16,7 @@
 //! another input of the same batch ([`BatchError::OutputIsInput`]);
 //! [`softskin_files::check_output`] refuses a replay onto its own input.
 //!
-//! Threads: [`ReplayOptions::threads`] is the whole batch's budget `T` (0:
+//! Threads: [`ReplaySettings::threads`] is the whole batch's budget `T` (0:
 //! one per core). [`thread_plan`] runs `W = min(T, files)` files at once and
 //! gives each file's pipeline `max(1, T / W)` threads, so that `W` times
 //! that is at most `T` (one file gets all `T`; three files on two cores run
@@ -24,7 +24,7 @@
 //! the threads (the replay's own rule), so neither do a batch's.
 
 use crate::error::ReplayError;
-use crate::replay::{default_output, replay, Diagnostic, ReplayOptions};
+use crate::replay::{default_output, replay, Diagnostic, ReplaySettings};
 use crate::summary::ReplaySummary;
 use softskin_files::{check_output, FileError, Overwrite};
 use std::path::{Path, PathBuf};
@@ -249,7 +249,7 @@ enum Report {
 
 /// One file's replay; a panic in it (a bug) is this file's error, not the
 /// batch's end.
-fn replay_job(job: &Job, opts: &ReplayOptions, index: usize, tx: &mpsc::Sender<Report>) {
+fn replay_job(job: &Job, opts: &ReplaySettings, index: usize, tx: &mpsc::Sender<Report>) {
     let run = std::panic::AssertUnwindSafe(|| {
         replay(
             &job.input,
@@ -285,12 +285,12 @@ fn replay_job(job: &Job, opts: &ReplayOptions, index: usize, tx: &mpsc::Sender<R
 /// [`check_jobs`] replays nothing.
 pub fn replay_many(
     jobs: &[Job],
-    opts: &ReplayOptions,
+    opts: &ReplaySettings,
     on_event: &mut dyn FnMut(BatchEvent<'_>),
 ) -> Result<Vec<Result<ReplaySummary, ReplayError>>, BatchError> {
     check_jobs(jobs)?;
     let (workers, per_file) = thread_plan(opts.threads, jobs.len());
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         threads: per_file,
         ..opts.clone()
     };

@@ -33,7 +33,7 @@ pub struct Timestamp {
 
 /// `softskin.State`: `q = (kx, ky, lambda, alpha_max)` (1/m, 1/m, -, rad).
 #[derive(Clone, Copy, PartialEq, prost::Message)]
-pub struct State {
+pub struct StateProto {
     /// 1/m
     #[prost(double, tag = "1")]
     pub kx: f64,
@@ -70,13 +70,13 @@ pub struct Solver {
 
 /// `softskin.Estimate`: one estimate (the fields of [`EstimateMsg`]).
 #[derive(Clone, PartialEq, prost::Message)]
-pub struct Estimate {
+pub struct EstimateProto {
     /// The sample's log time.
     #[prost(message, optional, tag = "1")]
     pub timestamp: Option<Timestamp>,
     /// The estimated state.
     #[prost(message, optional, tag = "2")]
-    pub state: Option<State>,
+    pub state: Option<StateProto>,
     /// Standard deviations of the state components (state units); NaN: unbounded.
     #[prost(double, repeated, tag = "3")]
     pub std: Vec<f64>,
@@ -109,17 +109,17 @@ pub struct Estimate {
 
 /// `softskin.Prediction`: the mechanics equilibrium under the logged pressures.
 #[derive(Clone, PartialEq, prost::Message)]
-pub struct Prediction {
+pub struct PredictionProto {
     /// The sample's log time.
     #[prost(message, optional, tag = "1")]
     pub timestamp: Option<Timestamp>,
     /// The equilibrium state.
     #[prost(message, optional, tag = "2")]
-    pub state: Option<State>,
+    pub state: Option<StateProto>,
     /// The pressures it was solved for (Pa).
     #[prost(double, repeated, tag = "3")]
     pub pressures: Vec<f64>,
-    /// Mean marker distance (m), as in [`Estimate::marker_error`]; NaN: none.
+    /// Mean marker distance (m), as in [`EstimateProto::marker_error`]; NaN: none.
     #[prost(double, tag = "4")]
     pub marker_error: f64,
 }
@@ -267,7 +267,7 @@ impl From<Time> for Timestamp {
     }
 }
 
-impl From<softskin_core::State> for State {
+impl From<softskin_core::State> for StateProto {
     fn from(q: softskin_core::State) -> Self {
         Self {
             kx: q.kx,
@@ -278,8 +278,8 @@ impl From<softskin_core::State> for State {
     }
 }
 
-fn state_msg(q: Option<State>) -> StateMsg {
-    let q = q.unwrap_or(State {
+fn state_msg(q: Option<StateProto>) -> StateMsg {
+    let q = q.unwrap_or(StateProto {
         kx: f64::NAN,
         ky: f64::NAN,
         lambda: f64::NAN,
@@ -307,8 +307,8 @@ fn finite(x: f64) -> Option<f64> {
 
 /// The JSON form's fields from the protobuf's (NaN -> `None`), for readers
 /// of both.
-impl From<Estimate> for EstimateMsg {
-    fn from(e: Estimate) -> Self {
+impl From<EstimateProto> for EstimateMsg {
+    fn from(e: EstimateProto) -> Self {
         let mut std = [None; 4];
         for (s, v) in std.iter_mut().zip(e.std.iter()) {
             *s = finite(*v);
@@ -336,8 +336,8 @@ impl From<Estimate> for EstimateMsg {
     }
 }
 
-impl From<Prediction> for PredictionMsg {
-    fn from(p: Prediction) -> Self {
+impl From<PredictionProto> for PredictionMsg {
+    fn from(p: PredictionProto) -> Self {
         Self {
             timestamp: time(p.timestamp),
             state: state_msg(p.state),
@@ -352,7 +352,7 @@ impl From<Prediction> for PredictionMsg {
 pub fn decode_estimate(message_encoding: &str, data: &[u8]) -> Result<EstimateMsg, String> {
     use prost::Message;
     if message_encoding == PROTOBUF {
-        Estimate::decode(data)
+        EstimateProto::decode(data)
             .map(EstimateMsg::from)
             .map_err(|e| format!("bad message: {e}"))
     } else {
@@ -364,7 +364,7 @@ pub fn decode_estimate(message_encoding: &str, data: &[u8]) -> Result<EstimateMs
 pub fn decode_prediction(message_encoding: &str, data: &[u8]) -> Result<PredictionMsg, String> {
     use prost::Message;
     if message_encoding == PROTOBUF {
-        Prediction::decode(data)
+        PredictionProto::decode(data)
             .map(PredictionMsg::from)
             .map_err(|e| format!("bad message: {e}"))
     } else {
@@ -390,12 +390,12 @@ mod tests {
             .unwrap();
         assert_eq!(estimate.field.len(), 11);
         // a message with every field set round-trips through prost
-        let e = Estimate {
+        let e = EstimateProto {
             timestamp: Some(Timestamp {
                 seconds: 3,
                 nanos: 5,
             }),
-            state: Some(State {
+            state: Some(StateProto {
                 kx: 1.0,
                 ky: -2.0,
                 lambda: 0.97,
@@ -417,7 +417,7 @@ mod tests {
             }),
             marker_error: f64::NAN,
         };
-        let back = Estimate::decode(&*e.encode_to_vec()).unwrap();
+        let back = EstimateProto::decode(&*e.encode_to_vec()).unwrap();
         let (a, b) = (EstimateMsg::from(e), EstimateMsg::from(back));
         assert_eq!(format!("{a:?}"), format!("{b:?}"));
         assert_eq!(a.std, [Some(0.1), None, Some(0.2), Some(0.3)]);

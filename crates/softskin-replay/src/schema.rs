@@ -197,7 +197,7 @@ pub struct SolverMsg {
 }
 
 /// `/softskin/state`: one estimate, in its JSON form (written as
-/// [`crate::proto::Estimate`]; outputs before session 9 hold this).
+/// [`crate::proto::EstimateProto`]; outputs before session 9 hold this).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EstimateMsg {
     /// The sample's time.
@@ -228,7 +228,7 @@ pub struct EstimateMsg {
 }
 
 /// `/softskin/predicted`: the mechanics equilibrium under the logged
-/// pressures, in its JSON form (written as [`crate::proto::Prediction`]).
+/// pressures, in its JSON form (written as [`crate::proto::PredictionProto`]).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PredictionMsg {
     /// The sample's time.

@@ -20,7 +20,7 @@
 //!   entered from the centre.
 //!
 //! The log's model attachment is the *estimating* model, the model as
-//! given. [`SimulateOptions::set`] changes the *truth* only (`--set
+//! given. [`SimulateSettings::set`] changes the *truth* only (`--set
 //! key=value`, [`ModelFile::with_set`]): an effect the estimating model
 //! lacks, e.g. `features.gravity=true` or `body.torsional_stiffness=2e-3`.
 //! The `softskin.truth` metadata record holds the truth model whole
@@ -29,10 +29,10 @@
 
 use crate::error::ReplayError;
 use crate::schema::*;
-use crate::writer::{Compression, LogWriter, WriterOptions};
-use softskin_core::control::{Controller, Settings as ControlSettings, Target};
+use crate::writer::{Compression, LogWriter, WriterSettings};
+use softskin_core::control::{ControlSettings, Controller, Target};
 use softskin_core::kinematics::{rim_marker, top_cap_pose, top_points, PAPER_MARKERS};
-use softskin_core::mechanics::{solve, Settings as MechSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings};
 use softskin_core::random::SplitMix64;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
@@ -76,7 +76,7 @@ impl Protocol {
 
 /// Options of a simulation.
 #[derive(Clone, Debug, PartialEq)]
-pub struct SimulateOptions {
+pub struct SimulateSettings {
     /// The protocol.
     pub protocol: Protocol,
     /// Standard deviation of the sensor-length and marker noise (m).
@@ -96,7 +96,7 @@ pub struct SimulateOptions {
     /// Spiral / square: samples.
     pub samples: usize,
     /// Output chunk compression and size.
-    pub writer: WriterOptions,
+    pub writer: WriterSettings,
     /// Whether an existing output is replaced (the CLI's `--force`); the
     /// model file, a device or a folder is never replaced.
     pub overwrite: Overwrite,
@@ -111,7 +111,7 @@ pub const MAX_SAMPLES: usize = 1_000_000;
 /// actuators, 800 000 samples (the bound of [`MAX_SAMPLES`]).
 pub const MAX_STEPS: usize = 100_000;
 
-impl Default for SimulateOptions {
+impl Default for SimulateSettings {
     fn default() -> Self {
         Self {
             protocol: Protocol::Sweep,
@@ -123,7 +123,7 @@ impl Default for SimulateOptions {
             rate: 30.0,
             steps: 10,
             samples: 300,
-            writer: WriterOptions {
+            writer: WriterSettings {
                 compression: Compression::Zstd,
                 chunk_size: 64 * 1024,
             },
@@ -162,7 +162,7 @@ fn reach(seg: &Segment) -> Result<f64, ReplayError> {
     for i in 0..na {
         let mut p = vec![0.0; na];
         p[i] = seg.max_pressure();
-        let eq = solve(seg, &p, &mem, None, &MechSettings::default()).map_err(setup)?;
+        let eq = solve(seg, &p, &mem, None, &EquilibriumSettings::default()).map_err(setup)?;
         let t = top_cap_pose(seg, &eq.state).translation.vector;
         r = r.min(t.x.hypot(t.y));
     }
@@ -313,7 +313,7 @@ pub(crate) fn truth_model(
 pub fn simulate(
     model: &ModelFile,
     model_name: &str,
-    options: &SimulateOptions,
+    options: &SimulateSettings,
     out: &Path,
 ) -> Result<SimulateSummary, ReplayError> {
     match options.protocol {
@@ -453,7 +453,7 @@ pub fn simulate(
             &pressures,
             &memory,
             warm.as_ref(),
-            &MechSettings::default(),
+            &EquilibriumSettings::default(),
         )
         .map_err(|e| ReplayError::Setup(format!("sample {i}: {e}")))?;
         warm = Some(eq.state);

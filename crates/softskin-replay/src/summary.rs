@@ -395,14 +395,14 @@ pub struct TruthSummary {
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SettingSource {
-    /// The estimator's default (`softskin_core::estimate::Settings::default()`).
+    /// The estimator's default (`softskin_core::estimate::EstimatorSettings::default()`).
     #[default]
     Default,
     /// The model's `[estimator]` section.
     Model,
     /// The caller: a command-line flag,
-    /// [`ReplayOptions::estimator_overrides`](crate::ReplayOptions::estimator_overrides),
-    /// or a value of [`ReplayOptions::estimator`](crate::ReplayOptions::estimator)
+    /// [`ReplaySettings::estimator_overrides`](crate::ReplaySettings::estimator_overrides),
+    /// or a value of [`ReplaySettings::estimator`](crate::ReplaySettings::estimator)
     /// other than the default that the model's section does not replace.
     Option,
 }
@@ -506,7 +506,7 @@ pub struct ReplaySummary {
     pub model: String,
     /// The estimator settings used, each with its source: the default, the
     /// model's `[estimator]` section or an option
-    /// ([`ReplayOptions`](crate::ReplayOptions)).
+    /// ([`ReplaySettings`](crate::ReplaySettings)).
     pub estimator: EstimatorSummary,
     /// False when the input could not be read to its end.
     pub complete: bool,

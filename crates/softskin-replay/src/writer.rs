@@ -46,14 +46,14 @@ impl std::str::FromStr for Compression {
 
 /// Options of a [`LogWriter`].
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct WriterOptions {
+pub struct WriterSettings {
     /// Chunk compression.
     pub compression: Compression,
     /// Target uncompressed chunk size (bytes).
     pub chunk_size: u64,
 }
 
-impl Default for WriterOptions {
+impl Default for WriterSettings {
     fn default() -> Self {
         Self {
             compression: Compression::Zstd,
@@ -87,7 +87,7 @@ impl std::fmt::Debug for LogWriter {
 
 impl LogWriter {
     /// Starts writing `dest` (through its temporary file).
-    pub fn create(dest: impl AsRef<Path>, options: WriterOptions) -> Result<Self, ReplayError> {
+    pub fn create(dest: impl AsRef<Path>, options: WriterSettings) -> Result<Self, ReplayError> {
         let dest = dest.as_ref().to_path_buf();
         let (output, file) = OutputFile::create(&dest)?;
         let compression = match options.compression {

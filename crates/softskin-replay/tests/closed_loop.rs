@@ -12,13 +12,13 @@
 mod matrix;
 
 use matrix::{cell, Case};
-use softskin_replay::closed_loop::{run_loop, LoopOptions, TOPIC_TARGET};
-use softskin_replay::{read_log, replay, Overwrite, Protocol, ReplayError, ReplayOptions};
+use softskin_replay::closed_loop::{run_loop, LoopSettings, TOPIC_TARGET};
+use softskin_replay::{read_log, replay, Overwrite, Protocol, ReplayError, ReplaySettings};
 
-fn options() -> LoopOptions {
-    LoopOptions {
+fn options() -> LoopSettings {
+    LoopSettings {
         duration: 5.0,
-        ..LoopOptions::default()
+        ..LoopSettings::default()
     }
 }
 
@@ -97,12 +97,12 @@ fn the_run_is_written_as_a_log_that_replays() {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join("loop.mcap");
     let model = softskin_model::load("parallel-dragonskin10").unwrap();
-    let o = LoopOptions {
+    let o = LoopSettings {
         duration: 0.2,
         set: vec!["body.youngs_modulus=250e3".into()],
         output: Some(out.clone()),
         overwrite: Overwrite::Refuse,
-        ..LoopOptions::default()
+        ..LoopSettings::default()
     };
     let s = run_loop(&model, "parallel-dragonskin10", &o).unwrap();
     assert_eq!(s.ticks, 200);
@@ -130,7 +130,7 @@ fn the_run_is_written_as_a_log_that_replays() {
     let r = replay(
         &out,
         &replayed,
-        &ReplayOptions::default(),
+        &ReplaySettings::default(),
         &mut |_| {},
         &mut |_| {},
     )
@@ -143,21 +143,21 @@ fn the_run_is_written_as_a_log_that_replays() {
 #[test]
 fn bad_options_are_typed_errors() {
     let model = softskin_model::load("parallel-dragonskin10").unwrap();
-    let bad = |o: LoopOptions, word: &str| match run_loop(&model, "parallel-dragonskin10", &o) {
+    let bad = |o: LoopSettings, word: &str| match run_loop(&model, "parallel-dragonskin10", &o) {
         Err(ReplayError::Options(m)) => assert!(m.contains(word), "{m}"),
         other => panic!("{word}: {other:?}"),
     };
-    let d = LoopOptions::default;
-    bad(LoopOptions { rate: 0.0, ..d() }, "--rate");
+    let d = LoopSettings::default;
+    bad(LoopSettings { rate: 0.0, ..d() }, "--rate");
     bad(
-        LoopOptions {
+        LoopSettings {
             rate: f64::NAN,
             ..d()
         },
         "--rate",
     );
     bad(
-        LoopOptions {
+        LoopSettings {
             duration: -1.0,
             ..d()
         },
@@ -165,7 +165,7 @@ fn bad_options_are_typed_errors() {
     );
     // 1e7 ticks: refused before anything is allocated
     bad(
-        LoopOptions {
+        LoopSettings {
             rate: 1e6,
             duration: 10.0,
             ..d()
@@ -173,7 +173,7 @@ fn bad_options_are_typed_errors() {
         "ticks",
     );
     bad(
-        LoopOptions {
+        LoopSettings {
             sensor_noise: f64::INFINITY,
             ..d()
         },
@@ -183,7 +183,7 @@ fn bad_options_are_typed_errors() {
     o.feedback.time_constant = 0.0;
     bad(o, "time_constant");
     // a --set that changes nothing claims an effect that is not there
-    let o = LoopOptions {
+    let o = LoopSettings {
         set: vec!["features.gravity=true".into()],
         ..d()
     };

@@ -5,7 +5,7 @@
 
 use foxglove::{Decode, Encode};
 use softskin_replay::reader::{Event, LogReader, RawMessage};
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::schema::fox;
 use softskin_replay::schema::*;
 use softskin_replay::Overwrite;
@@ -98,10 +98,10 @@ fn every_foxglove_message_decodes_with_the_crates_types_and_holds() {
     let cut = dir.join("cut.mcap");
     std::fs::write(&cut, &bytes[..bytes.len() * 7 / 10]).unwrap();
     let out = dir.join("out.mcap");
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         body_rate: 0.0,
         overwrite: Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let s = replay(&cut, &out, &opts, &mut |_| {}, &mut |_| {}).unwrap();
     assert!(!s.complete);

@@ -12,7 +12,7 @@
 use serde_json::{json, Value};
 use softskin_replay::read_log;
 use softskin_replay::reader::{Event, LogReader};
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufReader;
@@ -44,9 +44,9 @@ fn topic_counts(path: &Path) -> BTreeMap<String, u64> {
 /// What a replay of `input` gives, as JSON (paths replaced by `INPUT`).
 fn replayed(input: &Path, dir: &Path) -> Value {
     let out = dir.join("out.mcap");
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         overwrite: softskin_replay::Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let mut diags = Vec::new();
     let s = replay(input, &out, &opts, &mut |_| {}, &mut |d| {
@@ -176,10 +176,10 @@ fn an_output_of_the_json_era_is_still_read() {
     if std::env::var("SOFTSKIN_GOLDEN").as_deref() == Ok("write") {
         std::fs::create_dir_all(old.parent().unwrap()).unwrap();
         let fixture = root().join("fixtures/logs/parallel-dragonskin10-sweep.mcap");
-        let opts = ReplayOptions {
+        let opts = ReplaySettings {
             body_rate: 1.0,
             overwrite: softskin_replay::Overwrite::Replace,
-            ..ReplayOptions::default()
+            ..ReplaySettings::default()
         };
         replay(&fixture, &old, &opts, &mut |_| {}, &mut |_| {}).unwrap();
         return;

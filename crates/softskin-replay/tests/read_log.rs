@@ -1,9 +1,9 @@
 //! `read_log`: a simulated log, a replay output, damage and bad records.
 
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::schema::*;
-use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
-use softskin_replay::{read_log, Compression, LogWriter, ReplayError, WriterOptions};
+use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
+use softskin_replay::{read_log, Compression, LogWriter, ReplayError, WriterSettings};
 use std::path::{Path, PathBuf};
 
 fn dir(name: &str) -> PathBuf {
@@ -14,15 +14,15 @@ fn dir(name: &str) -> PathBuf {
 
 fn sim(path: &Path, protocol: Protocol, noise: f64, samples: usize) {
     let model = softskin_model::load("parallel-dragonskin10").unwrap();
-    let o = SimulateOptions {
+    let o = SimulateSettings {
         protocol,
         noise,
         samples,
-        writer: WriterOptions {
+        writer: WriterSettings {
             compression: Compression::Zstd,
             chunk_size: 16 * 1024,
         },
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(&model, "parallel-dragonskin10", &o, path).unwrap();
 }
@@ -97,7 +97,7 @@ fn replay_output_has_estimates_and_predictions() {
     let s = replay(
         &p,
         &out,
-        &ReplayOptions::default(),
+        &ReplaySettings::default(),
         &mut |_| {},
         &mut |_| {},
     )
@@ -175,7 +175,7 @@ fn missing_and_non_mcap_files_are_errors() {
 fn bad_records_are_reported_and_left_out() {
     let d = dir("bad");
     let p = d.join("bad.mcap");
-    let mut w = LogWriter::create(&p, WriterOptions::default()).unwrap();
+    let mut w = LogWriter::create(&p, WriterSettings::default()).unwrap();
     let s = w.channel(TOPIC_SENSORS, SCHEMA_SENSORS).unwrap();
     let pr = w.channel(TOPIC_PRESSURES, SCHEMA_SENSORS).unwrap(); // wrong schema
     let mk = |t: u64, body: &str| {

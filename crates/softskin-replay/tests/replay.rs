@@ -2,10 +2,10 @@
 //! log the test makes itself (simulate, then truncate / corrupt / rewrite).
 
 use softskin_replay::reader::{read_summary, Event, LogReader, RawMessage};
-use softskin_replay::replay::{replay, Diagnostic, DiagnosticKind, ReplayOptions};
+use softskin_replay::replay::{replay, Diagnostic, DiagnosticKind, ReplaySettings};
 use softskin_replay::schema::*;
-use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
-use softskin_replay::{Compression, LogWriter, ReplayError, ReplaySummary, WriterOptions};
+use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
+use softskin_replay::{Compression, LogWriter, ReplayError, ReplaySummary, WriterSettings};
 use std::collections::HashMap;
 use std::fs::File;
 use std::io::BufReader;
@@ -19,15 +19,15 @@ fn dir(name: &str) -> PathBuf {
 
 fn sim(path: &Path, protocol: Protocol, noise: f64, samples: usize, chunk: u64) {
     let model = softskin_model::load("parallel-dragonskin10").unwrap();
-    let o = SimulateOptions {
+    let o = SimulateSettings {
         protocol,
         noise,
         samples,
-        writer: WriterOptions {
+        writer: WriterSettings {
             compression: Compression::Zstd,
             chunk_size: chunk,
         },
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(&model, "parallel-dragonskin10", &o, path).unwrap();
 }
@@ -35,7 +35,7 @@ fn sim(path: &Path, protocol: Protocol, noise: f64, samples: usize, chunk: u64) 
 fn run(
     input: &Path,
     output: &Path,
-    opts: &ReplayOptions,
+    opts: &ReplaySettings,
 ) -> (Result<ReplaySummary, ReplayError>, Vec<Diagnostic>) {
     let mut diags = Vec::new();
     let r = replay(input, output, opts, &mut |_| {}, &mut |d| {
@@ -88,7 +88,7 @@ fn rewrite(
     dst: &Path,
     mut f: impl FnMut(&RawMessage) -> Vec<(String, String, Vec<u8>, u64, u32)>,
 ) {
-    let mut w = LogWriter::create(dst, WriterOptions::default()).unwrap();
+    let mut w = LogWriter::create(dst, WriterSettings::default()).unwrap();
     let mut chans = HashMap::new();
     for e in LogReader::new(BufReader::new(File::open(src).unwrap())) {
         match e.unwrap() {
@@ -130,8 +130,8 @@ fn keep(m: &RawMessage) -> Vec<(String, String, Vec<u8>, u64, u32)> {
     )]
 }
 
-fn every_sample_alone() -> ReplayOptions {
-    let mut o = ReplayOptions::default();
+fn every_sample_alone() -> ReplaySettings {
+    let mut o = ReplaySettings::default();
     o.estimator.tracking = false;
     o
 }
@@ -210,7 +210,7 @@ fn default_settings_stay_close_on_a_noisy_spiral() {
     let d = dir("spiral");
     let (log, out) = (d.join("spiral.mcap"), d.join("out.mcap"));
     sim(&log, Protocol::Spiral, 1e-4, 60, 64 * 1024);
-    let (s, _) = run(&log, &out, &ReplayOptions::default());
+    let (s, _) = run(&log, &out, &ReplaySettings::default());
     let s = s.unwrap();
     reconciles(&s);
     assert_eq!(s.samples.output, 60);
@@ -229,7 +229,7 @@ fn truncated_file_keeps_a_finished_output_of_everything_before() {
     sim(&log, Protocol::Spiral, 0.0, 300, 16 * 1024);
     let bytes = std::fs::read(&log).unwrap();
     std::fs::write(&cut, &bytes[..bytes.len() * 6 / 10]).unwrap();
-    let mut o = ReplayOptions::default();
+    let mut o = ReplaySettings::default();
     o.estimator.tracking = false;
     let (s, _) = run(&cut, &out, &o);
     let s = s.unwrap();
@@ -260,7 +260,7 @@ fn corrupt_chunk_is_reported_and_skipped() {
     let at = (ci.chunk_start_offset + ci.chunk_length - ci.compressed_size / 2) as usize;
     bytes[at] ^= 0x5a;
     std::fs::write(&bad, &bytes).unwrap();
-    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let (s, diags) = run(&bad, &out, &ReplaySettings::default());
     let s = s.unwrap();
     assert!(s.complete, "{:?}", s.error);
     assert_eq!(s.records.bad_chunks, 1);
@@ -296,7 +296,7 @@ fn wrong_schema_rejects_every_sample_of_the_channel() {
         }
         v
     });
-    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let (s, diags) = run(&bad, &out, &ReplaySettings::default());
     let s = s.unwrap();
     reconciles(&s);
     assert_eq!((s.samples.input, s.samples.rejected), (44, 44));
@@ -325,7 +325,7 @@ fn unknown_topics_are_reported_once_and_copied() {
         }
         v
     });
-    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let (s, diags) = run(&bad, &out, &ReplaySettings::default());
     let s = s.unwrap();
     reconciles(&s);
     assert_eq!(s.samples.output, 44);
@@ -370,7 +370,7 @@ fn nan_inf_and_negative_lengths_are_rejected() {
         }
         v
     });
-    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let (s, diags) = run(&bad, &out, &ReplaySettings::default());
     let s = s.unwrap();
     reconciles(&s);
     assert_eq!((s.samples.output, s.samples.rejected), (40, 4));
@@ -433,7 +433,7 @@ fn timestamps_out_of_order_are_rejected() {
         }
         v
     });
-    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let (s, diags) = run(&bad, &out, &ReplaySettings::default());
     let s = s.unwrap();
     reconciles(&s);
     assert_eq!(s.samples.rejected_by_reason["out of order"], 1);
@@ -453,7 +453,7 @@ fn no_model_and_no_override_is_an_error_and_leaves_no_output() {
     let d = dir("nomodel");
     let (log, bad, out) = (d.join("s.mcap"), d.join("bad.mcap"), d.join("out.mcap"));
     sim(&log, Protocol::Sweep, 0.0, 0, 64 * 1024);
-    let mut w = LogWriter::create(&bad, WriterOptions::default()).unwrap();
+    let mut w = LogWriter::create(&bad, WriterSettings::default()).unwrap();
     let all = read_all(&log);
     let chp = w.channel(TOPIC_PRESSURES, SCHEMA_PRESSURES).unwrap();
     let chs = w.channel(TOPIC_SENSORS, SCHEMA_SENSORS).unwrap();
@@ -468,7 +468,7 @@ fn no_model_and_no_override_is_an_error_and_leaves_no_output() {
             .unwrap();
     }
     w.finish().unwrap();
-    let (r, _) = run(&bad, &out, &ReplayOptions::default());
+    let (r, _) = run(&bad, &out, &ReplaySettings::default());
     match r {
         Err(ReplayError::NoModel { .. }) => {}
         other => panic!("{other:?}"),
@@ -476,7 +476,7 @@ fn no_model_and_no_override_is_an_error_and_leaves_no_output() {
     assert!(!out.exists());
     no_temp_left(&d);
     // --model supplies it
-    let o = ReplayOptions {
+    let o = ReplaySettings {
         model: Some("parallel-dragonskin10".into()),
         ..every_sample_alone()
     };
@@ -491,7 +491,7 @@ fn not_an_mcap_file_is_an_error() {
     let d = dir("garbage");
     let (bad, out) = (d.join("bad.mcap"), d.join("out.mcap"));
     std::fs::write(&bad, b"this is not an mcap file at all, just text").unwrap();
-    let (r, _) = run(&bad, &out, &ReplayOptions::default());
+    let (r, _) = run(&bad, &out, &ReplaySettings::default());
     assert!(matches!(r, Err(ReplayError::NotMcap { .. })), "{r:?}");
     assert!(!out.exists());
 }
@@ -502,11 +502,11 @@ fn topic_and_time_selection() {
     let (log, out) = (d.join("s.mcap"), d.join("out.mcap"));
     sim(&log, Protocol::Sweep, 0.0, 0, 64 * 1024);
     let t = |i: u32| (f64::from(i) * 1e9 / 30.0).round() as u64;
-    let o = ReplayOptions {
+    let o = ReplaySettings {
         topics: Some(vec![TOPIC_SENSORS.into(), TOPIC_PRESSURES.into()]),
         start: Some(t(10)),
         end: Some(t(19)),
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let (s, _) = run(&log, &out, &o);
     let s = s.unwrap();
@@ -550,9 +550,9 @@ fn damaged_chunks_are_reported_never_aborted() {
         cases.push((at, vec![bytes[at] ^ 0x5a]));
     }
     let mut bad_chunks = 0;
-    let again = ReplayOptions {
+    let again = ReplaySettings {
         overwrite: softskin_replay::Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     for (at, patch) in &cases {
         let mut b = bytes.clone();
@@ -611,7 +611,7 @@ fn impossible_pressures_and_far_markers_are_flagged_and_counted() {
         }
         v
     });
-    let (s, diags) = run(&bad, &out, &ReplayOptions::default());
+    let (s, diags) = run(&bad, &out, &ReplaySettings::default());
     let s = s.unwrap();
     reconciles(&s);
     // the samples are estimated (without the bad pressures), none rejected
@@ -672,9 +672,9 @@ fn the_input_and_existing_outputs_are_never_overwritten() {
             softskin_replay::Overwrite::Refuse,
             softskin_replay::Overwrite::Replace,
         ] {
-            let opts = ReplayOptions {
+            let opts = ReplaySettings {
                 overwrite,
-                ..ReplayOptions::default()
+                ..ReplaySettings::default()
             };
             let (r, _) = run(&log, o, &opts);
             let e = r.unwrap_err().to_string();
@@ -683,12 +683,12 @@ fn the_input_and_existing_outputs_are_never_overwritten() {
     }
     assert_eq!(std::fs::read(&log).unwrap(), before);
     std::fs::write(&out, b"keep me").unwrap();
-    let (r, _) = run(&log, &out, &ReplayOptions::default());
+    let (r, _) = run(&log, &out, &ReplaySettings::default());
     assert!(r.unwrap_err().to_string().contains("exists"));
     assert_eq!(std::fs::read(&out).unwrap(), b"keep me");
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         overwrite: softskin_replay::Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let (r, _) = run(&log, &out, &opts);
     assert_eq!(r.unwrap().samples.output, 20);
@@ -702,9 +702,9 @@ fn a_model_for_another_skin_is_named_as_a_mismatch() {
     let d = dir("mismatch");
     let (log, out) = (d.join("s.mcap"), d.join("out.mcap"));
     sim(&log, Protocol::Spiral, 0.0, 20, 16 * 1024);
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         model: Some("twisting-dragonskin10".into()),
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let (s, diags) = run(&log, &out, &opts);
     s.unwrap();
@@ -715,10 +715,10 @@ fn a_model_for_another_skin_is_named_as_a_mismatch() {
     assert_eq!(m.len(), 1, "{diags:?}");
     assert!(m[0].message.contains("parallel-dragonskin10"), "{}", m[0]);
     // the same skin under another name (a calibrated copy) is no mismatch
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         model: Some("parallel-dragonskin10".into()),
         overwrite: softskin_replay::Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let (_, diags) = run(&log, &out, &opts);
     assert!(diags

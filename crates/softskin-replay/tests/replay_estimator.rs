@@ -2,12 +2,12 @@
 //! section (the `--model` file's, or the one embedded in the log), with
 //! explicit overrides winning, and the summary says which came from where.
 
-use softskin_core::estimate::Settings;
+use softskin_core::estimate::EstimatorSettings;
 use softskin_model::{EstimatorFile, ModelFile};
 use softskin_replay::reader::{Event, LogReader};
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::schema::*;
-use softskin_replay::simulate::{simulate, Protocol, SimulateOptions};
+use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
 use softskin_replay::summary::SettingSource;
 use softskin_replay::{Overwrite, ReplayError, ReplaySummary};
 use std::collections::BTreeMap;
@@ -42,12 +42,12 @@ fn calibrated() -> ModelFile {
 }
 
 fn sim(model: &ModelFile, path: &Path) {
-    let o = SimulateOptions {
+    let o = SimulateSettings {
         protocol: Protocol::Spiral,
         noise: 1e-4,
         samples: 40,
         overwrite: Overwrite::Replace,
-        ..SimulateOptions::default()
+        ..SimulateSettings::default()
     };
     simulate(model, "parallel-dragonskin10", &o, path).unwrap();
 }
@@ -60,9 +60,9 @@ type States = Vec<(u64, [f64; 4])>;
 fn run(
     input: &Path,
     output: &Path,
-    opts: &ReplayOptions,
+    opts: &ReplaySettings,
 ) -> (ReplaySummary, States, BTreeMap<String, String>) {
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         overwrite: Overwrite::Replace,
         ..opts.clone()
     };
@@ -103,14 +103,14 @@ fn the_models_section_changes_the_estimate_and_an_override_wins() {
     sim(&preset(), &log);
     let file = d.join("calibrated.toml");
     calibrated().save(&file).unwrap();
-    let with_file = ReplayOptions {
+    let with_file = ReplaySettings {
         model: Some(file.display().to_string()),
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
-    let def = Settings::default();
+    let def = EstimatorSettings::default();
 
     // the log's own model: no section, the defaults
-    let (plain, q_plain, _) = run(&log, &d.join("a.mcap"), &ReplayOptions::default());
+    let (plain, q_plain, _) = run(&log, &d.join("a.mcap"), &ReplaySettings::default());
     assert_eq!(plain.samples.output, 40);
     let e = &plain.estimator;
     for s in [
@@ -233,14 +233,14 @@ fn the_section_of_the_model_embedded_in_the_log_is_used() {
     sim(&calibrated(), &cal);
     let file = d.join("calibrated.toml");
     calibrated().save(&file).unwrap();
-    let (s, q_embedded, _) = run(&cal, &d.join("a.mcap"), &ReplayOptions::default());
+    let (s, q_embedded, _) = run(&cal, &d.join("a.mcap"), &ReplaySettings::default());
     assert!(s.model.contains("attachment"), "{}", s.model);
     assert_eq!(s.estimator.model_error_ticks.source, SettingSource::Model);
     assert_eq!(s.estimator.model_error_ticks.value, 5.0);
     // as the same model given by --model on the plain log
-    let given = ReplayOptions {
+    let given = ReplaySettings {
         model: Some(file.display().to_string()),
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let (_, q_given, _) = run(&plain, &d.join("b.mcap"), &given);
     assert_eq!(max_difference(&q_embedded, &q_given), 0.0);
@@ -248,9 +248,9 @@ fn the_section_of_the_model_embedded_in_the_log_is_used() {
     // has none, so the defaults
     let preset_file = d.join("preset.toml");
     preset().save(&preset_file).unwrap();
-    let over = ReplayOptions {
+    let over = ReplaySettings {
         model: Some(preset_file.display().to_string()),
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let (s, _, _) = run(&cal, &d.join("c.mcap"), &over);
     assert_eq!(s.estimator.model_error_ticks.source, SettingSource::Default);
@@ -263,14 +263,14 @@ fn bad_overrides_are_refused_before_an_output_is_made() {
     let log = d.join("plain.mcap");
     sim(&preset(), &log);
     let out = d.join("o.mcap");
-    let mut o = ReplayOptions::default();
+    let mut o = ReplaySettings::default();
     o.estimator_overrides.model_error = Some(vec![1.0, 2.0]);
     let r = replay(&log, &out, &o, &mut |_| {}, &mut |_| {});
     let Err(ReplayError::Options(m)) = r else {
         panic!("{r:?}")
     };
     assert!(m.contains("model_error") && m.contains("4 values"), "{m}");
-    let mut o = ReplayOptions::default();
+    let mut o = ReplaySettings::default();
     o.estimator_overrides.pressure_noise = Some(-1.0);
     let r = replay(&log, &out, &o, &mut |_| {}, &mut |_| {});
     let Err(ReplayError::Options(m)) = r else {

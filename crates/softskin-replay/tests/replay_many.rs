@@ -3,7 +3,7 @@
 //! batch whose outputs collide is refused before anything runs.
 
 use softskin_replay::many::{jobs, replay_many, BatchError, BatchEvent, Job, Outputs};
-use softskin_replay::replay::{replay, ReplayOptions};
+use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::{ReplayError, ReplaySummary};
 use std::path::{Path, PathBuf};
 
@@ -50,7 +50,7 @@ fn comparable(s: &ReplaySummary) -> ReplaySummary {
 
 fn quiet(
     jobs: &[Job],
-    opts: &ReplayOptions,
+    opts: &ReplaySettings,
 ) -> Result<Vec<Result<ReplaySummary, ReplayError>>, BatchError> {
     replay_many(jobs, opts, &mut |_| {})
 }
@@ -61,7 +61,7 @@ fn a_batch_gives_the_single_replays_summaries_and_bytes() {
     let inputs = copies(&d);
     let single_dir = d.join("single");
     std::fs::create_dir_all(&single_dir).unwrap();
-    let opts = ReplayOptions::default();
+    let opts = ReplaySettings::default();
     let singles: Vec<(ReplaySummary, Vec<u8>)> = inputs
         .iter()
         .map(|i| {
@@ -78,7 +78,7 @@ fn a_batch_gives_the_single_replays_summaries_and_bytes() {
     let mut progress = 0u64;
     let results = replay_many(
         &list,
-        &ReplayOptions {
+        &ReplaySettings {
             threads: 2,
             ..opts.clone()
         },
@@ -135,9 +135,9 @@ fn a_bad_file_fails_alone() {
     let list = jobs(&inputs, Outputs::Folder(&out)).unwrap();
     let results = quiet(
         &list,
-        &ReplayOptions {
+        &ReplaySettings {
             threads: 2,
-            ..ReplayOptions::default()
+            ..ReplaySettings::default()
         },
     )
     .unwrap();
@@ -211,7 +211,7 @@ fn colliding_outputs_are_refused_before_anything_runs() {
             output: out.join("../out/./x.replay.mcap"),
         },
     ];
-    let r = quiet(&same, &ReplayOptions::default());
+    let r = quiet(&same, &ReplaySettings::default());
     assert!(matches!(r, Err(BatchError::SameOutput { .. })), "{r:?}");
     // an output that is another input of the batch, by path ...
     let onto = [
@@ -224,7 +224,7 @@ fn colliding_outputs_are_refused_before_anything_runs() {
             output: out.join("b.mcap"),
         },
     ];
-    match quiet(&onto, &ReplayOptions::default()) {
+    match quiet(&onto, &ReplaySettings::default()) {
         Err(BatchError::OutputIsInput {
             output,
             input,
@@ -247,7 +247,7 @@ fn colliding_outputs_are_refused_before_anything_runs() {
                 output: out.join("b.mcap"),
             },
         ];
-        let r = quiet(&via, &ReplayOptions::default());
+        let r = quiet(&via, &ReplaySettings::default());
         assert!(
             matches!(&r, Err(BatchError::OutputIsInput { other, .. }) if *other == xb),
             "{r:?}"

@@ -4,9 +4,9 @@
 //! error is the same error with no output left.
 
 use softskin_replay::reader::{read_summary, Event, LogReader};
-use softskin_replay::replay::{replay, Diagnostic, ReplayOptions};
+use softskin_replay::replay::{replay, Diagnostic, ReplaySettings};
 use softskin_replay::schema::*;
-use softskin_replay::{LogWriter, WriterOptions};
+use softskin_replay::{LogWriter, WriterSettings};
 use softskin_replay::{Overwrite, ReplayError, ReplaySummary};
 use std::fs::File;
 use std::io::BufReader;
@@ -29,10 +29,10 @@ fn run(
     output: &Path,
     threads: usize,
 ) -> (Result<ReplaySummary, ReplayError>, Vec<Diagnostic>, Vec<u8>) {
-    let opts = ReplayOptions {
+    let opts = ReplaySettings {
         threads,
         overwrite: Overwrite::Replace,
-        ..ReplayOptions::default()
+        ..ReplaySettings::default()
     };
     let mut diags = Vec::new();
     let mut progress = Vec::new();
@@ -128,7 +128,7 @@ fn a_fatal_error_is_the_same_on_any_number_of_threads_and_leaves_no_output() {
     // the first sample (an error from inside the pipeline)
     let fixture = root().join("fixtures/logs/parallel-dragonskin10-sweep.mcap");
     let bad = d.join("no-model.mcap");
-    let mut w = LogWriter::create(&bad, WriterOptions::default()).unwrap();
+    let mut w = LogWriter::create(&bad, WriterSettings::default()).unwrap();
     let ch = w.channel(TOPIC_SENSORS, SCHEMA_SENSORS).unwrap();
     let reader = LogReader::new(BufReader::new(File::open(&fixture).unwrap()));
     for ev in reader {

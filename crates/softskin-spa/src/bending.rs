@@ -20,10 +20,10 @@
 //! over the base, side walls and roof ([`PneuNet::wall_bands`]). The bending
 //! angle is `theta = kappa L_b` with the walls' stretching length
 //! `L_b = n chamber_length` ([`PneuNet::bending_length`]). `c_p` and `c_s`
-//! are the calibration factors ([`Calibration`]): `c_p` for what the
+//! are the calibration factors ([`BendingCalibration`]): `c_p` for what the
 //! section balance leaves out (ballooning walls, the end walls' own
 //! stiffness), `c_s` for the concentration of stretch in the walls (the
-//! same-material base is not inextensible). [`Calibration::FEM`] holds the
+//! same-material base is not inextensible). [`BendingCalibration::FEM`] holds the
 //! values fitted against `softskin.spa`'s finite-element runs.
 //!
 //! `M_w` is increasing in `kappa` while the law is stable (tangent > 0), so
@@ -44,16 +44,16 @@ use crate::{positive, SpaError};
 
 /// The calibration factors of the moment balance (dimensionless).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Calibration {
+pub struct BendingCalibration {
     /// `c_p`: scales the pressure moment, eq. (1).
     pub pressure_factor: f64,
     /// `c_s`: scales the wall stretch per curvature, eq. (2).
     pub strain_factor: f64,
 }
 
-impl Calibration {
+impl BendingCalibration {
     /// No calibration: the bare section balance (`c_p = c_s = 1`).
-    pub const NONE: Calibration = Calibration {
+    pub const NONE: BendingCalibration = BendingCalibration {
         pressure_factor: 1.0,
         strain_factor: 1.0,
     };
@@ -64,7 +64,7 @@ impl Calibration {
     /// steps), with `c_s` held at 1 (the two-factor fit runs to the linear
     /// limit `c_s -> 0`, see `docs/spa.md`): RMS error 6.4 deg, largest
     /// 8.9 deg. The same values are `softskin.spa.CALIBRATION`.
-    pub const FEM: Calibration = Calibration {
+    pub const FEM: BendingCalibration = BendingCalibration {
         pressure_factor: 3.576,
         strain_factor: 1.0,
     };
@@ -76,16 +76,16 @@ impl Calibration {
     }
 }
 
-impl Default for Calibration {
-    /// [`Calibration::FEM`].
+impl Default for BendingCalibration {
+    /// [`BendingCalibration::FEM`].
     fn default() -> Self {
-        Calibration::FEM
+        BendingCalibration::FEM
     }
 }
 
 /// Settings of the root solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
+pub struct BendingSettings {
     /// Converged when `|M_w - M_p| <= rel_tol * M_p`, or when the bracket
     /// has shrunk to a few ulps (then [`Bending::residual`] says how close
     /// the law's rounding let it get).
@@ -96,10 +96,10 @@ pub struct Settings {
     pub max_curvature: f64,
 }
 
-impl Default for Settings {
+impl Default for BendingSettings {
     /// `rel_tol = 1e-10`, `max_iter = 100`, `max_curvature = 1e4 1/m`.
     fn default() -> Self {
-        Settings {
+        BendingSettings {
             rel_tol: 1e-10,
             max_iter: 100,
             max_curvature: 1e4,
@@ -107,7 +107,7 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
+impl BendingSettings {
     /// Checks the settings; the error names the field.
     pub fn validate(&self) -> Result<(), SpaError> {
         positive("settings.rel_tol", self.rel_tol)?;
@@ -201,7 +201,7 @@ fn check_inputs<M: Hyperelastic>(
     g: &PneuNet,
     m: &M,
     pressure: f64,
-    cal: &Calibration,
+    cal: &BendingCalibration,
 ) -> Result<(), SpaError> {
     g.validate()?;
     m.validate()?;
@@ -217,7 +217,7 @@ fn check_inputs<M: Hyperelastic>(
 }
 
 /// The pressure moment `M_p = c_p p A z_c` (N m), eq. (1).
-pub fn pressure_moment(g: &PneuNet, pressure: f64, cal: &Calibration) -> f64 {
+pub fn pressure_moment(g: &PneuNet, pressure: f64, cal: &BendingCalibration) -> f64 {
     cal.pressure_factor * pressure * g.cavity_area() * g.cavity_centroid()
 }
 
@@ -228,7 +228,7 @@ pub fn linear_angle<M: Hyperelastic>(
     g: &PneuNet,
     m: &M,
     pressure: f64,
-    cal: &Calibration,
+    cal: &BendingCalibration,
 ) -> Result<f64, SpaError> {
     check_inputs(g, m, pressure, cal)?;
     let kappa =
@@ -266,8 +266,8 @@ pub fn bend<M: Hyperelastic>(
     geometry: &PneuNet,
     material: &M,
     pressure: f64,
-    calibration: &Calibration,
-    settings: &Settings,
+    calibration: &BendingCalibration,
+    settings: &BendingSettings,
 ) -> Result<Bending, SpaError> {
     check_inputs(geometry, material, pressure, calibration)?;
     settings.validate()?;
@@ -355,8 +355,8 @@ pub fn sweep<M: Hyperelastic>(
     geometry: &PneuNet,
     material: &M,
     pressures: &[f64],
-    calibration: &Calibration,
-    settings: &Settings,
+    calibration: &BendingCalibration,
+    settings: &BendingSettings,
 ) -> Result<Vec<Bending>, SpaError> {
     pressures
         .iter()

@@ -21,9 +21,9 @@
 //!
 //! ```
 //! use softskin_core::materials::Material;
-//! use softskin_spa::{bending::{bend, Calibration, Settings}, geometry::PneuNet};
+//! use softskin_spa::{bending::{bend, BendingCalibration, BendingSettings}, geometry::PneuNet};
 //! let ds10 = Material::preset("dragonskin10")?;
-//! let b = bend(&PneuNet::default(), &ds10, 20e3, &Calibration::FEM, &Settings::default())?;
+//! let b = bend(&PneuNet::default(), &ds10, 20e3, &BendingCalibration::FEM, &BendingSettings::default())?;
 //! println!("20 kPa: {:.1} deg, tip moves {:.1} mm", b.angle.to_degrees(), b.tip_displacement * 1e3);
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
@@ -33,7 +33,7 @@
 pub mod bending;
 pub mod geometry;
 
-pub use bending::{bend, linear_angle, sweep, Bending, Calibration, Settings};
+pub use bending::{bend, linear_angle, sweep, Bending, BendingCalibration, BendingSettings};
 pub use geometry::PneuNet;
 
 use softskin_core::materials::MaterialError;

@@ -3,19 +3,28 @@
 use proptest::prelude::*;
 use softskin_core::materials::{Hyperelastic, Material, NeoHookean, Yeoh};
 use softskin_spa::bending::pressure_moment;
-use softskin_spa::{bend, linear_angle, sweep, Calibration, PneuNet, Settings, SpaError};
+use softskin_spa::{
+    bend, linear_angle, sweep, BendingCalibration, BendingSettings, PneuNet, SpaError,
+};
 
 fn ds(name: &str) -> Material {
     Material::preset(name).unwrap()
 }
 
-const CALS: [Calibration; 2] = [Calibration::NONE, Calibration::FEM];
+const CALS: [BendingCalibration; 2] = [BendingCalibration::NONE, BendingCalibration::FEM];
 
 #[test]
 fn zero_pressure_gives_zero_bending() {
     let g = PneuNet::default();
     for cal in CALS {
-        let b = bend(&g, &ds("dragonskin10"), 0.0, &cal, &Settings::default()).unwrap();
+        let b = bend(
+            &g,
+            &ds("dragonskin10"),
+            0.0,
+            &cal,
+            &BendingSettings::default(),
+        )
+        .unwrap();
         assert_eq!(b.angle, 0.0);
         assert_eq!(b.tip_displacement, 0.0);
         assert_eq!(b.top_stress, 0.0);
@@ -26,24 +35,27 @@ fn zero_pressure_gives_zero_bending() {
 #[test]
 fn balance_holds_and_is_reported() {
     let g = PneuNet::default();
-    let s = Settings::default();
+    let s = BendingSettings::default();
     for p in [1e3, 10e3, 30e3] {
-        let b = bend(&g, &ds("dragonskin10"), p, &Calibration::FEM, &s).unwrap();
+        let b = bend(&g, &ds("dragonskin10"), p, &BendingCalibration::FEM, &s).unwrap();
         assert!(b.residual <= s.rel_tol, "{b:?}");
         assert!(b.top_stress > 0.0 && b.top_strain > 0.0);
         assert!(((b.wall_moment - b.pressure_moment) / b.pressure_moment).abs() <= s.rel_tol);
         assert!(b.iterations >= 1 && b.iterations < 30, "{b:?}");
-        assert_eq!(b.pressure_moment, pressure_moment(&g, p, &Calibration::FEM));
+        assert_eq!(
+            b.pressure_moment,
+            pressure_moment(&g, p, &BendingCalibration::FEM)
+        );
     }
 }
 
 #[test]
 fn bends_toward_the_base_and_stiffer_material_bends_less() {
     let g = PneuNet::default();
-    let s = Settings::default();
+    let s = BendingSettings::default();
     for p in [2e3, 15e3, 30e3] {
-        let soft = bend(&g, &ds("dragonskin10"), p, &Calibration::FEM, &s).unwrap();
-        let stiff = bend(&g, &ds("dragonskin30"), p, &Calibration::FEM, &s).unwrap();
+        let soft = bend(&g, &ds("dragonskin10"), p, &BendingCalibration::FEM, &s).unwrap();
+        let stiff = bend(&g, &ds("dragonskin30"), p, &BendingCalibration::FEM, &s).unwrap();
         assert!(soft.angle > 0.0 && soft.tip[1] < 0.0, "{soft:?}");
         assert!(stiff.angle > 0.0 && stiff.angle < soft.angle);
         assert!(stiff.top_strain < soft.top_strain);
@@ -54,7 +66,7 @@ fn bends_toward_the_base_and_stiffer_material_bends_less() {
 #[test]
 fn reduces_to_the_linear_closed_form_at_small_pressure() {
     let g = PneuNet::default();
-    let s = Settings::default();
+    let s = BendingSettings::default();
     for name in ["dragonskin10", "dragonskin30", "ecoflex0050"] {
         let m = ds(name);
         for cal in CALS {
@@ -81,7 +93,7 @@ fn neo_hookean_root_against_a_plain_bisection() {
     let g = PneuNet::default();
     let mu = 72e3;
     let m = NeoHookean::new(mu).unwrap();
-    let cal = Calibration {
+    let cal = BendingCalibration {
         pressure_factor: 0.8,
         strain_factor: 1.4,
     };
@@ -109,7 +121,7 @@ fn neo_hookean_root_against_a_plain_bisection() {
             hi = mid
         }
     }
-    let b = bend(&g, &m, p, &cal, &Settings::default()).unwrap();
+    let b = bend(&g, &m, p, &cal, &BendingSettings::default()).unwrap();
     assert!(
         (b.curvature / lo - 1.0).abs() < 1e-6,
         "{} vs {lo}",
@@ -122,8 +134,8 @@ fn neo_hookean_root_against_a_plain_bisection() {
 fn bad_inputs_are_typed_errors() {
     let g = PneuNet::default();
     let m = ds("dragonskin10");
-    let s = Settings::default();
-    let c = Calibration::FEM;
+    let s = BendingSettings::default();
+    let c = BendingCalibration::FEM;
     for p in [-1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
             bend(&g, &m, p, &c, &s),
@@ -142,7 +154,7 @@ fn bad_inputs_are_typed_errors() {
             ..
         })
     ));
-    let cal = Calibration {
+    let cal = BendingCalibration {
         pressure_factor: -1.0,
         strain_factor: 1.0,
     };
@@ -153,7 +165,7 @@ fn bad_inputs_are_typed_errors() {
             ..
         })
     ));
-    let cal = Calibration {
+    let cal = BendingCalibration {
         pressure_factor: 1.0,
         strain_factor: f64::NAN,
     };
@@ -164,7 +176,7 @@ fn bad_inputs_are_typed_errors() {
             ..
         })
     ));
-    let st = Settings { max_iter: 0, ..s };
+    let st = BendingSettings { max_iter: 0, ..s };
     assert!(matches!(
         bend(&g, &m, 1e3, &c, &st),
         Err(SpaError::Invalid {
@@ -172,7 +184,7 @@ fn bad_inputs_are_typed_errors() {
             ..
         })
     ));
-    let st = Settings { rel_tol: 0.0, ..s };
+    let st = BendingSettings { rel_tol: 0.0, ..s };
     assert!(matches!(
         bend(&g, &m, 1e3, &c, &st),
         Err(SpaError::Invalid {
@@ -206,12 +218,12 @@ fn bad_inputs_are_typed_errors() {
 #[test]
 fn iteration_limit_is_reported_not_hidden() {
     let g = PneuNet::default();
-    let s = Settings {
+    let s = BendingSettings {
         max_iter: 1,
         rel_tol: 1e-15,
-        ..Settings::default()
+        ..BendingSettings::default()
     };
-    match bend(&g, &ds("dragonskin10"), 30e3, &Calibration::FEM, &s) {
+    match bend(&g, &ds("dragonskin10"), 30e3, &BendingCalibration::FEM, &s) {
         Err(SpaError::NotConverged {
             iterations,
             residual,
@@ -222,12 +234,12 @@ fn iteration_limit_is_reported_not_hidden() {
         other => panic!("expected NotConverged, got {other:?}"),
     }
     // a curvature cap below the root is a missing bracket
-    let s = Settings {
+    let s = BendingSettings {
         max_curvature: 1e-3,
-        ..Settings::default()
+        ..BendingSettings::default()
     };
     assert!(matches!(
-        bend(&g, &ds("dragonskin10"), 30e3, &Calibration::FEM, &s),
+        bend(&g, &ds("dragonskin10"), 30e3, &BendingCalibration::FEM, &s),
         Err(SpaError::NoBracket { .. })
     ));
 }
@@ -237,7 +249,7 @@ proptest! {
     fn monotone_in_pressure(p0 in 0.0..40e3f64, dp in 1.0..10e3f64) {
         let g = PneuNet::default();
         let m = ds("dragonskin10");
-        let r = sweep(&g, &m, &[p0, p0 + dp], &Calibration::FEM, &Settings::default()).unwrap();
+        let r = sweep(&g, &m, &[p0, p0 + dp], &BendingCalibration::FEM, &BendingSettings::default()).unwrap();
         prop_assert!(r[1].angle > r[0].angle);
         prop_assert!(r[1].tip_displacement > r[0].tip_displacement);
         prop_assert!(r[1].top_strain > r[0].top_strain);
@@ -248,9 +260,9 @@ proptest! {
         let g = PneuNet::default();
         let soft = Yeoh::new(c1, 100.0, 10.0).unwrap();
         let stiff = Yeoh::new(c1 * f, 100.0 * f, 10.0 * f).unwrap();
-        let s = Settings::default();
-        let a = bend(&g, &soft, p, &Calibration::FEM, &s).unwrap();
-        let b = bend(&g, &stiff, p, &Calibration::FEM, &s).unwrap();
+        let s = BendingSettings::default();
+        let a = bend(&g, &soft, p, &BendingCalibration::FEM, &s).unwrap();
+        let b = bend(&g, &stiff, p, &BendingCalibration::FEM, &s).unwrap();
         prop_assert!(b.angle < a.angle);
     }
 }

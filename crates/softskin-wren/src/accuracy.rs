@@ -54,8 +54,8 @@
 
 use crate::chamber::{Design, Materials};
 use crate::identify::{DPHI_Z, DU_Z, NXI};
-use crate::measure::{sensitivities, Actuator, Sensitivity, NRHO};
-use crate::shell::{check_cap, Settings};
+use crate::measure::{sensitivities, MeasuredActuator, Sensitivity, NRHO};
+use crate::shell::{check_cap, ShellSettings};
 use crate::WrenError;
 use std::f64::consts::PI;
 
@@ -242,7 +242,7 @@ pub const MAX_LEVELS: usize = 20;
 /// Largest number of designs condition (14) evaluates,
 /// `theta0_levels * levels^4` (a count): 100 times the default 160. Each
 /// design costs one sensitivity analysis (about 15 ramps, ~8 ms with the
-/// default [`Settings`]): about 2 minutes at the cap.
+/// default [`ShellSettings`]): about 2 minutes at the cap.
 pub const MAX_DESIGNS: usize = 16_000;
 
 /// Largest number of [`Sampling::pressures`] (a count): 100 times the
@@ -353,7 +353,7 @@ impl Sampling {
 /// One workspace sample's condition (14) coefficients, per row
 /// (`[u_z, phi_z]`).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Sample {
+pub struct WorkspaceSample {
     /// The design.
     pub design: Design,
     /// The pressure (Pa).
@@ -366,7 +366,7 @@ pub struct Sample {
     pub c: [f64; 2],
 }
 
-impl Sample {
+impl WorkspaceSample {
     /// Admissible `dE` (Pa) of row `k` at `dnu`: `(c_k - b_k dnu) / a_k`
     /// (`+inf` if the row does not depend on `dE`).
     pub fn admissible_de(&self, k: usize, dnu: f64) -> f64 {
@@ -395,9 +395,9 @@ pub struct Condition14 {
     pub de_max_joint: Vec<Vec<f64>>,
     /// Per `theta0`, the sample where the joint admissible `dE` at the
     /// reference `dnu` is smallest.
-    pub worst_per_theta0: Vec<Sample>,
+    pub worst_per_theta0: Vec<WorkspaceSample>,
     /// The overall worst sample at the reference `dnu` (the worst-case corner).
-    pub worst: Option<Sample>,
+    pub worst: Option<WorkspaceSample>,
     /// The reference `dnu`.
     pub reference_dnu: f64,
     /// Samples evaluated.
@@ -448,21 +448,21 @@ fn coefficients(
 ///
 /// Errors: invalid inaccuracies, materials, sampling
 /// ([`Sampling::validate`], the caps included) or settings
-/// ([`Settings::validate`]), a workspace without a manufacturable design,
+/// ([`ShellSettings::validate`]), a workspace without a manufacturable design,
 /// and the simulations' errors.
 pub fn condition14(
     workspace: &Workspace,
     sampling: &Sampling,
     materials: &Materials,
     inaccuracies: &Inaccuracies,
-    settings: &Settings,
+    settings: &ShellSettings,
 ) -> Result<Condition14, WrenError> {
     inaccuracies.validate()?;
     materials.validate()?;
     sampling.validate()?;
     // the ramps run to the highest sampled pressure (settings' own ignored)
     let top = sampling.pressures.iter().fold(0.0_f64, |a, &p| a.max(p));
-    Settings {
+    ShellSettings {
         pressure: top,
         ..*settings
     }
@@ -490,12 +490,12 @@ pub fn condition14(
         evaluated: 0,
         skipped: 0,
     };
-    let joint = |s: &Sample| {
+    let joint = |s: &WorkspaceSample| {
         s.admissible_de(0, sampling.reference_dnu)
             .min(s.admissible_de(1, sampling.reference_dnu))
     };
     for (i, &theta0) in thetas.iter().enumerate() {
-        let mut worst_here: Option<Sample> = None;
+        let mut worst_here: Option<WorkspaceSample> = None;
         for &t0 in &t0s {
             for &t_vw in &tvws {
                 for &w_vw in &wvws {
@@ -519,7 +519,7 @@ pub fn condition14(
                             let (a0, b0, c0) = coefficients(&sens, 2 * pi, &design, inaccuracies);
                             let (a1, b1, c1) =
                                 coefficients(&sens, 2 * pi + 1, &design, inaccuracies);
-                            let s = Sample {
+                            let s = WorkspaceSample {
                                 design,
                                 pressure,
                                 a: [a0, a1],
@@ -595,13 +595,13 @@ pub fn condition15_ramp() -> Vec<f64> {
 /// Condition (15) for `actuator`'s design over [`condition15_ramp`]
 /// (its own pressures ignored), for a given `dxi`.
 pub fn condition15_on_ramp(
-    actuator: &Actuator,
+    actuator: &MeasuredActuator,
     materials: &Materials,
     dxi: &[f64; NXI],
     inaccuracies: &Inaccuracies,
-    settings: &Settings,
+    settings: &ShellSettings,
 ) -> Result<Condition15, WrenError> {
-    let ramp = Actuator {
+    let ramp = MeasuredActuator {
         pressures: condition15_ramp(),
         ..actuator.clone()
     };
@@ -633,11 +633,11 @@ impl Condition15 {
 /// Condition (15) for an actuator at its pressures, for a given `dxi`
 /// (e.g. [`dxi`]`(75e6, 0.1)`, the paper's choice).
 pub fn condition15(
-    actuator: &Actuator,
+    actuator: &MeasuredActuator,
     materials: &Materials,
     dxi: &[f64; NXI],
     inaccuracies: &Inaccuracies,
-    settings: &Settings,
+    settings: &ShellSettings,
 ) -> Result<Condition15, WrenError> {
     inaccuracies.validate()?;
     for &d in dxi {

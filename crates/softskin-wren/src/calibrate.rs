@@ -28,9 +28,9 @@
 //!    whitened Jacobian at the solution restricted to the fitted columns,
 //!    mapped back to `xi` units (`Pa^2`, ...). It is the covariance if the
 //!    measurement noise has standard deviations `sigma`; with other noise,
-//!    scale it by [`Calibration::reduced_chi2`].
+//!    scale it by [`ShellCalibration::reduced_chi2`].
 //!
-//! The solver's [`Report`] (status, iterations, final cost) is returned
+//! The solver's [`SolveReport`] (status, iterations, final cost) is returned
 //! as is: a run that did not converge says so.
 //!
 //! # Synthetic measurements
@@ -42,13 +42,13 @@
 //! Units: Pa, m, rad.
 
 use crate::chamber::Materials;
-use crate::identify::{identifiability, Identifiability, Scaling, NXI};
-use crate::measure::{actuator_outputs, ramp_outputs, xi_jacobian, Actuator};
-use crate::shell::Settings;
+use crate::identify::{identifiability, Scaling, ShellIdentifiability, NXI};
+use crate::measure::{actuator_outputs, ramp_outputs, xi_jacobian, MeasuredActuator};
+use crate::shell::ShellSettings;
 use crate::WrenError;
 use nalgebra::{SMatrix, SVector};
 use softskin_core::random::SplitMix64;
-use softskin_core::solver::{self, Bounds, LevenbergMarquardt, Report};
+use softskin_core::solver::{self, Bounds, LevenbergMarquardt, SolveReport};
 
 /// The largest number of residuals (two per pressure, all actuators) one
 /// calibration takes.
@@ -62,41 +62,41 @@ pub const JACOBIAN_STEP: f64 = 1e-4;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Measured {
     /// The actuator (design and pressures).
-    pub actuator: Actuator,
+    pub actuator: MeasuredActuator,
     /// `u_z(P_1), phi_z(P_1), u_z(P_2), ...` (m, rad), two per pressure.
     pub values: Vec<f64>,
 }
 
 /// Settings of [`calibrate`].
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CalibrationSettings {
+pub struct ShellCalibrationSettings {
     /// The finite-difference model's settings (its pressure is ignored),
     /// the reading of eqs. 9-10 included (default the printed one; see
     /// [`crate::shell::Reading::settings`]).
-    pub shell: Settings,
+    pub shell: ShellSettings,
     /// Column scales of the identifiability analysis and the measurement
     /// accuracies `sigma` (which also weight the least squares).
     pub scaling: Scaling,
     /// Identifiability threshold on the scaled singular values.
     pub threshold: f64,
     /// The Levenberg-Marquardt settings.
-    pub solver: solver::Settings,
+    pub solver: solver::SolverSettings,
 }
 
-impl Default for CalibrationSettings {
+impl Default for ShellCalibrationSettings {
     /// `I = 200, J = 21`; [`Scaling::paper`], threshold 1; LM with 50
     /// iterations, relative cost change `1e-10`, step `1e-8`, gradient `1e-8`.
     fn default() -> Self {
         Self {
-            shell: Settings::default(),
+            shell: ShellSettings::default(),
             scaling: Scaling::paper(),
             threshold: 1.0,
-            solver: solver::Settings {
+            solver: solver::SolverSettings {
                 max_iterations: 50,
                 cost_change_tolerance: 1e-10,
                 step_tolerance: 1e-8,
                 gradient_tolerance: 1e-8,
-                ..solver::Settings::default()
+                ..solver::SolverSettings::default()
             },
         }
     }
@@ -104,13 +104,13 @@ impl Default for CalibrationSettings {
 
 /// Result of [`calibrate`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct Calibration {
+pub struct ShellCalibration {
     /// The starting (nominal) parameters.
     pub nominal: Materials,
     /// The calibrated parameters (unfitted ones equal to nominal).
     pub estimate: Materials,
     /// The identifiability analysis at the nominal parameters.
-    pub identifiability: Identifiability,
+    pub identifiability: ShellIdentifiability,
     /// Which parameters were fitted (`xi` order) = the identifiable ones.
     pub fitted: [bool; NXI],
     /// Standard deviations of the fitted parameters (`xi` units); NaN for
@@ -121,7 +121,7 @@ pub struct Calibration {
     pub covariance: [[f64; NXI]; NXI],
     /// The solver's account: status, iterations, initial and final cost
     /// (`1/2 sum (r/sigma)^2`).
-    pub report: Report,
+    pub report: SolveReport,
     /// Number of residuals used.
     pub residuals: usize,
     /// `2 final_cost / (residuals - fitted)`: about 1 when the noise has
@@ -129,7 +129,7 @@ pub struct Calibration {
     pub reduced_chi2: f64,
 }
 
-impl Calibration {
+impl ShellCalibration {
     /// True when the solver converged.
     pub fn converged(&self) -> bool {
         self.report.status.is_converged()
@@ -219,8 +219,8 @@ fn invert(a: &[Vec<f64>]) -> Option<Vec<Vec<f64>>> {
 pub fn calibrate(
     measured: &[Measured],
     nominal: &Materials,
-    settings: &CalibrationSettings,
-) -> Result<Calibration, WrenError> {
+    settings: &ShellCalibrationSettings,
+) -> Result<ShellCalibration, WrenError> {
     let nres = check_measured(measured)?;
     nominal.validate()?;
     let sigma = [settings.scaling.du_z, settings.scaling.dphi_z];
@@ -347,7 +347,7 @@ pub fn calibrate(
     } else {
         f64::NAN
     };
-    Ok(Calibration {
+    Ok(ShellCalibration {
         nominal: *nominal,
         estimate,
         identifiability: ident,
@@ -380,7 +380,7 @@ pub struct Errors {
 pub fn errors(
     measured: &[Measured],
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
 ) -> Result<Vec<Errors>, WrenError> {
     check_measured_lengths(measured)?;
     let mut out = Vec::with_capacity(measured.len());
@@ -432,9 +432,9 @@ fn check_measured_lengths(measured: &[Measured]) -> Result<(), WrenError> {
 /// rad; zero for none) from [`SplitMix64`] (the workspace's generator,
 /// `softskin_core::random`) seeded with `seed`.
 pub fn synthesize(
-    actuators: &[Actuator],
+    actuators: &[MeasuredActuator],
     truth: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
     noise_u_z: f64,
     noise_phi_z: f64,
     seed: u64,

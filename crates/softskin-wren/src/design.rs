@@ -28,7 +28,7 @@
 use crate::accuracy::Workspace;
 use crate::chamber::{Design, Materials};
 use crate::measure::Ramp;
-use crate::shell::{check_cap, Settings};
+use crate::shell::{check_cap, ShellSettings};
 use crate::WrenError;
 
 /// The paper's identified TangoBlackPlus moduli (section IV.C): `E_tb =
@@ -84,7 +84,7 @@ pub struct Motion {
 pub fn predict(
     design: &Design,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
     goal: &Goal,
 ) -> Result<Motion, WrenError> {
     validate_goal(goal)?;
@@ -131,7 +131,7 @@ pub const MAX_SEARCH_LEVELS: usize = 1_000;
 
 /// Largest coarse grid, the product of [`SearchSettings::levels`] (a count
 /// of designs): 100 times the default `3 x 10 x 3 x 3 x 8 = 2160`. Each
-/// grid design is one simulation (~0.3 ms with the default [`Settings`])
+/// grid design is one simulation (~0.3 ms with the default [`ShellSettings`])
 /// and is kept for the ranking (~100 bytes): about a minute and 20 MB at
 /// the cap.
 pub const MAX_GRID_DESIGNS: usize = 216_000;
@@ -166,7 +166,7 @@ pub struct SearchSettings {
     /// The finite-difference model's settings (pressure ignored), the
     /// reading of eqs. 9-10 included (default the printed one; see
     /// [`crate::shell::Reading::settings`]).
-    pub shell: Settings,
+    pub shell: ShellSettings,
 }
 
 impl Default for SearchSettings {
@@ -180,7 +180,7 @@ impl Default for SearchSettings {
             refine: 5,
             refine_halvings: 4,
             keep: 10,
-            shell: Settings::default(),
+            shell: ShellSettings::default(),
         }
     }
 }
@@ -200,7 +200,7 @@ impl SearchSettings {
     /// `levels.t0`, ..., `levels.n`), their product at most
     /// [`MAX_GRID_DESIGNS`], `refine` at most [`MAX_REFINE`],
     /// `refine_halvings` at most [`MAX_REFINE_HALVINGS`], and the shell
-    /// settings ([`Settings::validate`], at the goal's pressure). The first
+    /// settings ([`ShellSettings::validate`], at the goal's pressure). The first
     /// offending field is named ([`WrenError::Invalid`], or
     /// [`WrenError::TooLarge`] with the cap).
     pub fn validate(&self) -> Result<(), WrenError> {
@@ -219,7 +219,7 @@ impl SearchSettings {
         check_cap("levels (grid designs)", grid, MAX_GRID_DESIGNS)?;
         check_cap("refine", self.refine, MAX_REFINE)?;
         check_cap("refine_halvings", self.refine_halvings, MAX_REFINE_HALVINGS)?;
-        Settings {
+        ShellSettings {
             pressure: self.goal.pressure,
             ..self.shell
         }

@@ -14,7 +14,7 @@
 //! backward formula `(3 m(xi) - 4 m(xi - h e_j) + m(xi - 2 h e_j)) / (2 h)`
 //! is used instead (and the forward one if `xi - 2h e_j` is outside).
 //! Each pressure `P` is a separate run of [`simulate`] ramping to `P` with
-//! the given [`Settings`] (its `pressure` field is overridden), so the
+//! the given [`ShellSettings`] (its `pressure` field is overridden), so the
 //! measurements are exactly the model's outputs at `P`.
 //!
 //! Rows are measurements, in the order `u_z(P_1), phi_z(P_1), u_z(P_2),
@@ -54,17 +54,17 @@
 //! uses it to choose a single calibration pose (two measurements) for the
 //! two identifiable parameters. With six columns and fewer than six
 //! measurements the product over all six is zero, so
-//! [`Identifiability::observability_index_o1`] is the product of the
+//! [`ShellIdentifiability::observability_index_o1`] is the product of the
 //! singular values of the scaled Jacobian *restricted to the identifiable
 //! columns* (the matrix that is actually inverted in the calibration);
-//! [`Identifiability::o1_all`] is the product over all six columns, and
-//! [`Identifiability::o1_borm_menq`] Borm and Menq's own normalisation
+//! [`ShellIdentifiability::o1_all`] is the product over all six columns, and
+//! [`ShellIdentifiability::o1_borm_menq`] Borm and Menq's own normalisation
 //! `(prod sigma_j)^(1/L) / sqrt(m)` of the restricted one (`L` identifiable
 //! parameters, `m` measurements). For a fixed set of measurements and
 //! parameters all rank poses the same way.
 
 use crate::chamber::{Design, Materials};
-use crate::shell::{simulate, Settings};
+use crate::shell::{simulate, ShellSettings};
 use crate::WrenError;
 
 /// Number of identification parameters `xi`.
@@ -162,7 +162,7 @@ pub struct Svd6 {
 
 /// Result of [`identifiability`].
 #[derive(Clone, Debug, PartialEq)]
-pub struct Identifiability {
+pub struct ShellIdentifiability {
     /// Singular values of the scaled Jacobian, descending.
     pub singular_values: [f64; NXI],
     /// `right_singular_vectors[k]` belongs to `singular_values[k]`.
@@ -189,7 +189,7 @@ pub struct Identifiability {
 pub fn jacobian(
     design: &Design,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
     pressures: &[f64],
 ) -> Result<Jacobian, WrenError> {
     jacobian_with_step(design, materials, settings, pressures, DEFAULT_REL_STEP)
@@ -198,13 +198,13 @@ pub fn jacobian(
 fn outputs(
     design: &Design,
     xi: [f64; NXI],
-    settings: &Settings,
+    settings: &ShellSettings,
     pressures: &[f64],
 ) -> Result<Vec<f64>, WrenError> {
     let materials = Materials::from_array(xi);
     let mut out = Vec::with_capacity(2 * pressures.len());
     for &p in pressures {
-        let s = Settings {
+        let s = ShellSettings {
             pressure: p,
             ..*settings
         };
@@ -220,7 +220,7 @@ fn outputs(
 pub fn jacobian_with_step(
     design: &Design,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
     pressures: &[f64],
     rel_step: f64,
 ) -> Result<Jacobian, WrenError> {
@@ -409,7 +409,7 @@ pub fn identifiability(
     jacobians: &[Jacobian],
     scaling: &Scaling,
     threshold: f64,
-) -> Result<Identifiability, WrenError> {
+) -> Result<ShellIdentifiability, WrenError> {
     if !(threshold.is_finite() && threshold > 0.0) {
         return Err(WrenError::Invalid {
             field: "threshold",
@@ -473,7 +473,7 @@ pub fn identifiability(
         let o1: f64 = reduced.singular_values[..n_id].iter().product();
         (o1, o1.powf(1.0 / n_id as f64) / (rows.len() as f64).sqrt())
     };
-    Ok(Identifiability {
+    Ok(ShellIdentifiability {
         singular_values: full.singular_values,
         right_singular_vectors: full.right_singular_vectors,
         identifiable: active,

@@ -12,7 +12,7 @@
 //!   the readings chosen where the printed equations are garbled; the two
 //!   readings of eqs. 9-10 ([`shell::Reading`]: `printed`, the default, and
 //!   `consistent`) are a choice of every function that runs the model,
-//!   through its [`shell::Settings`];
+//!   through its [`shell::ShellSettings`];
 //! - [`identify`]: section IV, the identification Jacobian w.r.t.
 //!   `xi = (E_vw, E_tb, G_vw, G_tb, nu_vw, nu_tb)`, its scaled singular
 //!   values, the identifiable parameters and the observability index O1;
@@ -37,8 +37,8 @@
 //! field, its value and the cap).
 //!
 //! ```
-//! use softskin_wren::{chamber::{Design, Materials}, shell::{simulate, Settings}};
-//! let sim = simulate(&Design::table1(70f64.to_radians()), &Materials::TABLE1, &Settings::default())?;
+//! use softskin_wren::{chamber::{Design, Materials}, shell::{simulate, ShellSettings}};
+//! let sim = simulate(&Design::table1(70f64.to_radians()), &Materials::TABLE1, &ShellSettings::default())?;
 //! println!("1 bar: u_z = {:.3} mm, phi_z = {:.1} deg",
 //!          sim.final_u_z() * 1e3, sim.final_phi_z().to_degrees());
 //! # Ok::<(), softskin_wren::WrenError>(())
@@ -55,7 +55,7 @@ pub mod kinematics;
 pub mod measure;
 pub mod shell;
 
-pub use identify::{identifiability, jacobian, Identifiability, Jacobian, Scaling};
+pub use identify::{identifiability, jacobian, Jacobian, Scaling, ShellIdentifiability};
 
 /// Errors of this crate: bad inputs (named by field) and failed runs.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]

@@ -3,7 +3,7 @@
 //! A *pose* is `rho = (P, t0, R0, L0, theta0, t_vw, w_vw, n)` (section
 //! IV.A); the measurements of a pose are the top's `m = (u_z, phi_z)`.
 //! Experiments (section IV.C) raise the pressure of one actuator in 0.1 bar
-//! increments, so poses come grouped as an [`Actuator`]: one design measured
+//! increments, so poses come grouped as an [`MeasuredActuator`]: one design measured
 //! at several pressures.
 //!
 //! # Measurement model
@@ -35,7 +35,7 @@
 
 use crate::chamber::{Design, Materials};
 use crate::identify::{Jacobian, NXI};
-use crate::shell::{simulate, Settings};
+use crate::shell::{simulate, ShellSettings};
 use crate::WrenError;
 
 /// Number of pose parameters `rho = (P, t0, R0, L0, theta0, t_vw, w_vw, n)`.
@@ -50,7 +50,7 @@ pub const REL_STEP: f64 = 1e-4;
 /// One design measured at several pressures (a prototype under a pressure
 /// ramp, seed 002 section IV.C).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Actuator {
+pub struct MeasuredActuator {
     /// Its name (`C1`, `V4`, ...).
     pub name: String,
     /// Its design (SI).
@@ -59,7 +59,7 @@ pub struct Actuator {
     pub pressures: Vec<f64>,
 }
 
-impl Actuator {
+impl MeasuredActuator {
     /// An actuator from the millimetre/degree values of the paper's tables
     /// (`R0 = 12 mm`, `L0 = 40 mm` as in section IV.B) and pressures in bar.
     pub fn from_table(
@@ -103,11 +103,11 @@ pub fn bar_steps(from: f64, to: f64) -> Vec<f64> {
 /// The paper's calibration measurements (Tables III-IV): C1, C2, C3 from
 /// the pressure where condition (15) holds (Table III: 0.5, 0.5, 0.6 bar)
 /// up to their `Pmax` (Table IV: 0.7, 1.0, 1.2 bar), every 0.1 bar.
-pub fn paper_calibration() -> Vec<Actuator> {
+pub fn paper_calibration() -> Vec<MeasuredActuator> {
     vec![
-        Actuator::from_table("C1", 3.0, 70.0, 1.0, 2.5, 10, &bar_steps(0.5, 0.7)),
-        Actuator::from_table("C2", 3.0, 70.0, 1.0, 2.5, 18, &bar_steps(0.5, 1.0)),
-        Actuator::from_table("C3", 3.0, 70.0, 1.0, 2.5, 24, &bar_steps(0.6, 1.2)),
+        MeasuredActuator::from_table("C1", 3.0, 70.0, 1.0, 2.5, 10, &bar_steps(0.5, 0.7)),
+        MeasuredActuator::from_table("C2", 3.0, 70.0, 1.0, 2.5, 18, &bar_steps(0.5, 1.0)),
+        MeasuredActuator::from_table("C3", 3.0, 70.0, 1.0, 2.5, 24, &bar_steps(0.6, 1.2)),
     ]
 }
 
@@ -116,15 +116,15 @@ pub fn paper_calibration() -> Vec<Actuator> {
 /// 0.1-0.5 bar); V4-V7 (Table III) from 0.1 bar to their `Pmax`
 /// (Table IV: 0.8, 0.8, 1.5, 1.5 bar), every 0.1 bar. The seed does not
 /// print the measured pressures; these are the ones its text implies.
-pub fn paper_verification() -> Vec<Actuator> {
+pub fn paper_verification() -> Vec<MeasuredActuator> {
     vec![
-        Actuator::from_table("V1", 3.0, 70.0, 1.0, 2.5, 10, &bar_steps(0.1, 0.4)),
-        Actuator::from_table("V2", 3.0, 70.0, 1.0, 2.5, 18, &bar_steps(0.1, 0.4)),
-        Actuator::from_table("V3", 3.0, 70.0, 1.0, 2.5, 24, &bar_steps(0.1, 0.5)),
-        Actuator::from_table("V4", 3.0, 70.0, 1.0, 2.5, 14, &bar_steps(0.1, 0.8)),
-        Actuator::from_table("V5", 3.0, 75.0, 1.0, 2.5, 14, &bar_steps(0.1, 0.8)),
-        Actuator::from_table("V6", 3.0, 79.0, 2.0, 5.0, 12, &bar_steps(0.1, 1.5)),
-        Actuator::from_table("V7", 3.0, 73.0, 2.0, 3.5, 12, &bar_steps(0.1, 1.5)),
+        MeasuredActuator::from_table("V1", 3.0, 70.0, 1.0, 2.5, 10, &bar_steps(0.1, 0.4)),
+        MeasuredActuator::from_table("V2", 3.0, 70.0, 1.0, 2.5, 18, &bar_steps(0.1, 0.4)),
+        MeasuredActuator::from_table("V3", 3.0, 70.0, 1.0, 2.5, 24, &bar_steps(0.1, 0.5)),
+        MeasuredActuator::from_table("V4", 3.0, 70.0, 1.0, 2.5, 14, &bar_steps(0.1, 0.8)),
+        MeasuredActuator::from_table("V5", 3.0, 75.0, 1.0, 2.5, 14, &bar_steps(0.1, 0.8)),
+        MeasuredActuator::from_table("V6", 3.0, 79.0, 2.0, 5.0, 12, &bar_steps(0.1, 1.5)),
+        MeasuredActuator::from_table("V7", 3.0, 73.0, 2.0, 3.5, 12, &bar_steps(0.1, 1.5)),
     ]
 }
 
@@ -166,10 +166,10 @@ impl Ramp {
     pub fn run(
         design: &Design,
         materials: &Materials,
-        settings: &Settings,
+        settings: &ShellSettings,
         p_max: f64,
     ) -> Result<Self, WrenError> {
-        let s = Settings {
+        let s = ShellSettings {
             pressure: p_max,
             ..*settings
         };
@@ -229,7 +229,7 @@ impl Ramp {
 pub fn ramp_outputs(
     design: &Design,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
     pressures: &[f64],
 ) -> Result<Vec<f64>, WrenError> {
     let top = check_pressures(pressures)?;
@@ -245,9 +245,9 @@ pub fn ramp_outputs(
 
 /// The model's measurements of several actuators, concatenated in order.
 pub fn actuator_outputs(
-    actuators: &[Actuator],
+    actuators: &[MeasuredActuator],
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
 ) -> Result<Vec<f64>, WrenError> {
     let mut out = Vec::new();
     for a in actuators {
@@ -306,7 +306,7 @@ where
 fn xi_rows(
     design: &Design,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
     pressures: &[f64],
 ) -> Result<Vec<[f64; NXI]>, WrenError> {
     let mut d_xi = vec![[0.0; NXI]; 2 * pressures.len()];
@@ -333,9 +333,9 @@ fn xi_rows(
 /// measurement model (module docs), as [`crate::identify::Jacobian`] for
 /// [`crate::identify::identifiability`]: `1 + 2 x 6` ramps.
 pub fn xi_jacobian(
-    actuator: &Actuator,
+    actuator: &MeasuredActuator,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
 ) -> Result<Jacobian, WrenError> {
     materials.validate()?;
     actuator.design.validate()?;
@@ -378,7 +378,7 @@ fn rho_value(design: &Design, k: usize) -> f64 {
 pub fn sensitivities(
     design: &Design,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
     pressures: &[f64],
 ) -> Result<Sensitivity, WrenError> {
     let top = check_pressures(pressures)?;

@@ -93,7 +93,7 @@
 //!   before 1 bar near the clamps for `theta0 >= 45 deg`. It is kept as a
 //!   setting, not used.
 //!
-//! [`Settings::consistent`] ([`Reading::Consistent`]) combines the first
+//! [`ShellSettings::consistent`] ([`Reading::Consistent`]) combines the first
 //! two. It is the nearer right mechanics: it keeps the second-order
 //! shortening of the bulging meridian that printed eq. 9 drops, and its
 //! zero-translation angle is (nearly) independent of the pressure, as
@@ -107,8 +107,8 @@
 //! model, whose zero is at 46.9 deg (Table I), and the readings only add
 //! `O(P^2)` terms to `u_z`.
 //!
-//! **The default ([`Settings::default`], [`Reading::Printed`]) is eqs. 9-10
-//! as printed** ([`Settings::printed`]: [`Meridian::Projected`],
+//! **The default ([`ShellSettings::default`], [`Reading::Printed`]) is eqs. 9-10
+//! as printed** ([`ShellSettings::printed`]: [`Meridian::Projected`],
 //! [`Twist::Node`]), because it is the reading that reproduces the paper's
 //! reported results, which is what a replication of seed 002 must do:
 //! with Table I, `|u_z(55 deg)| <= 0.36 mm` at every pressure from 0.2 to
@@ -150,10 +150,10 @@ pub const MAX_LOAD_STEPS: usize = 20_000;
 pub const MAX_NODES: usize = 2_100;
 
 /// Settings of the incremental scheme (seed 002 section III.B: `I = 200`,
-/// `J = 21`). [`Settings::validate`] checks them (also against
+/// `J = 21`). [`ShellSettings::validate`] checks them (also against
 /// [`MAX_LOAD_STEPS`] and [`MAX_NODES`]); [`simulate`] calls it.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
+pub struct ShellSettings {
     /// Number of load steps `I` (1 to [`MAX_LOAD_STEPS`]).
     pub load_steps: usize,
     /// Number of nodes `J` along the wall (3 to [`MAX_NODES`]).
@@ -196,14 +196,14 @@ pub enum StressUpdate {
 pub enum Twist {
     /// Eq. 10 as printed: `d_phi_z(j) = d_u_theta(j) / R(j)` with
     /// `d_u_theta(j) = sum d_gamma dz` (the top divides by `R0`); part of
-    /// [`Settings::printed`], the default.
+    /// [`ShellSettings::printed`], the default.
     #[default]
     Node,
     /// The shear strain of a twisted tube is `gamma = R d(phi)/ds`, so
     /// `d_phi_z(j) = sum over segments of ds mean(d_gamma / R)` (trapezoid,
     /// `ds` the segment length used for `u_theta`): a bulged wall turns the
     /// top less than the printed reading says (about 5 deg less at 55 deg).
-    /// Part of [`Settings::consistent`].
+    /// Part of [`ShellSettings::consistent`].
     Integrated,
 }
 
@@ -223,7 +223,7 @@ pub enum HoopTerm {
 pub enum Meridian {
     /// Eq. 9 as printed: `du_z(j) - du_z(j-1) = dz e_zz` (the strain acts
     /// on the axial projection; exact only for a straight wall); part of
-    /// [`Settings::printed`], the default. With Table I its
+    /// [`ShellSettings::printed`], the default. With Table I its
     /// zero-translation angle drifts with the pressure (49.8 deg at 0.2 bar,
     /// 63.8 deg at 1 bar), `|u_z(55 deg)| <= 0.36 mm` from 0.2 to 1 bar, and
     /// `u_z` at 85 deg is -0.01 mm.
@@ -232,14 +232,14 @@ pub enum Meridian {
     /// The strain stretches the segment's arc `sqrt(dz^2 + dr^2)`, the new
     /// radial offsets fix the new arc's axial projection (geometrically
     /// exact for the membrane; bulging shortens the chamber, see the module
-    /// docs); part of [`Settings::consistent`]. With Table I the
+    /// docs); part of [`ShellSettings::consistent`]. With Table I the
     /// zero-translation angle is 44.6 deg at 0.2 bar and 42.5 deg at 1 bar,
     /// and `u_z` at 85 deg is -3.57 mm.
     ArcLength,
 }
 
-impl Default for Settings {
-    /// Eqs. 9-10 as printed ([`Settings::printed`], [`Reading::Printed`]),
+impl Default for ShellSettings {
+    /// Eqs. 9-10 as printed ([`ShellSettings::printed`], [`Reading::Printed`]),
     /// the reading that reproduces seed 002's reported results (module
     /// docs): `I = 200`, `J = 21`, `P = 1 bar`, [`Meridian::Projected`],
     /// [`HoopTerm::Membrane`], [`StressUpdate::Increment`], [`Twist::Node`].
@@ -256,7 +256,7 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
+impl ShellSettings {
     /// Checks the counts and the pressure: `1 <= load_steps <=`
     /// [`MAX_LOAD_STEPS`], `3 <= nodes <=` [`MAX_NODES`] and a finite
     /// `pressure`; the first offending field is named
@@ -306,7 +306,7 @@ impl Settings {
     /// Eqs. 9 and 10 as printed: the strain on the axial projection
     /// ([`Meridian::Projected`]) and the top's rotation `u_theta / R0`
     /// ([`Twist::Node`]), stresses as eq. 6; `I = 200`, `J = 21`, 1 bar
-    /// ([`Reading::Printed`]). The same as [`Settings::default`], named for
+    /// ([`Reading::Printed`]). The same as [`ShellSettings::default`], named for
     /// the readers of the tests: it reproduces the paper's reported results
     /// (module docs), although its zero-translation angle drifts from 49.8
     /// to 63.8 deg between 0.2 and 1 bar.
@@ -320,16 +320,16 @@ impl Settings {
 }
 
 /// The two readings of the garbled eqs. 9-10 (module docs): which
-/// [`Settings`] a run starts from. Parsed from and shown as its name,
+/// [`ShellSettings`] a run starts from. Parsed from and shown as its name,
 /// `printed` or `consistent` ([`Reading::name`]); the default is
 /// [`Reading::Printed`], the one that reproduces seed 002's reported
 /// results.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Reading {
-    /// Eqs. 9-10 as printed, [`Settings::printed`] (the default).
+    /// Eqs. 9-10 as printed, [`ShellSettings::printed`] (the default).
     #[default]
     Printed,
-    /// The updated-Lagrangian reading, [`Settings::consistent`].
+    /// The updated-Lagrangian reading, [`ShellSettings::consistent`].
     Consistent,
 }
 
@@ -346,11 +346,11 @@ impl Reading {
     }
 
     /// The reading's settings (`I = 200`, `J = 21`, 1 bar):
-    /// [`Settings::printed`] or [`Settings::consistent`].
-    pub fn settings(self) -> Settings {
+    /// [`ShellSettings::printed`] or [`ShellSettings::consistent`].
+    pub fn settings(self) -> ShellSettings {
         match self {
-            Reading::Printed => Settings::printed(),
-            Reading::Consistent => Settings::consistent(),
+            Reading::Printed => ShellSettings::printed(),
+            Reading::Consistent => ShellSettings::consistent(),
         }
     }
 }
@@ -437,12 +437,12 @@ impl Simulation {
 /// design, one material set and one pressure ramp.
 ///
 /// Errors: an invalid design or material set, settings that fail
-/// [`Settings::validate`] (counts beyond their caps included), and
+/// [`ShellSettings::validate`] (counts beyond their caps included), and
 /// [`WrenError::Diverged`].
 pub fn simulate(
     design: &Design,
     materials: &Materials,
-    settings: &Settings,
+    settings: &ShellSettings,
 ) -> Result<Simulation, WrenError> {
     let material = Orthotropic::homogenise(design, materials)?;
     settings.validate()?;

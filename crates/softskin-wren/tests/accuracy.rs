@@ -3,8 +3,8 @@ use softskin_wren::accuracy::{
     condition14, condition15, dxi, Inaccuracies, Sampling, Workspace, DD, DP, TARGET_U_Z,
 };
 use softskin_wren::chamber::{Design, Materials};
-use softskin_wren::measure::{bar_steps, paper_calibration, sensitivities, Actuator};
-use softskin_wren::shell::Settings;
+use softskin_wren::measure::{bar_steps, paper_calibration, sensitivities, MeasuredActuator};
+use softskin_wren::shell::ShellSettings;
 
 fn small() -> Sampling {
     Sampling {
@@ -19,7 +19,7 @@ fn small() -> Sampling {
 /// the other parameters is the paper's corner (P = 1 bar, t0 = 3 mm,
 /// t_vw = 1 mm, w_vw = 2.5 mm, n = 10) in the reduced workspace.
 ///
-/// This holds for eqs. 9-10 as printed ([`Settings::printed`], the
+/// This holds for eqs. 9-10 as printed ([`ShellSettings::printed`], the
 /// default); the consistent reading is `condition14_consistent_reading`
 /// below.
 #[test]
@@ -29,7 +29,7 @@ fn condition14_printed_reading_reproduces_fig6_features_and_worst_corner() {
         &small(),
         &Materials::TABLE1,
         &Inaccuracies::default(),
-        &Settings::printed(),
+        &ShellSettings::printed(),
     )
     .unwrap();
     assert_eq!(c.theta0.len(), 4);
@@ -72,7 +72,7 @@ fn condition14_printed_reading_reproduces_fig6_features_and_worst_corner() {
     assert!(red > 10e6 && red < 200e6, "{red}");
 }
 
-/// The consistent reading ([`Settings::consistent`]): translations of a few mm, quadratic
+/// The consistent reading ([`ShellSettings::consistent`]): translations of a few mm, quadratic
 /// in `P`, so the pressure inaccuracy alone moves `u_z` by more than the
 /// 0.3 mm target at large leg angles and the `u_z` row admits no `dE`
 /// there (negative from 55 deg on). The `phi_z` row keeps Fig. 6's shape:
@@ -86,7 +86,7 @@ fn condition14_consistent_reading() {
         &small(),
         &Materials::TABLE1,
         &Inaccuracies::default(),
-        &Settings::consistent(),
+        &ShellSettings::consistent(),
     )
     .unwrap();
     let l = 2; // dnu = 0.1
@@ -99,7 +99,13 @@ fn condition14_consistent_reading() {
     assert!(uz[0] > 0.0 && uz[1..].iter().all(|&d| d < 0.0), "{uz:?}");
     // the pressure inaccuracy alone exceeds the target at 85 deg, 1 bar
     let d85 = Design::table1(85f64.to_radians());
-    let s = sensitivities(&d85, &Materials::TABLE1, &Settings::consistent(), &[1e5]).unwrap();
+    let s = sensitivities(
+        &d85,
+        &Materials::TABLE1,
+        &ShellSettings::consistent(),
+        &[1e5],
+    )
+    .unwrap();
     assert!(
         s.d_rho[0][0].abs() * DP > TARGET_U_Z,
         "{}",
@@ -130,11 +136,17 @@ fn condition14_equality_at_admissible_de() {
         },
         &Materials::TABLE1,
         &Inaccuracies::default(),
-        &Settings::default(),
+        &ShellSettings::default(),
     )
     .unwrap();
     let w = c.worst.unwrap();
-    let s = sensitivities(&w.design, &Materials::TABLE1, &Settings::default(), &[1e5]).unwrap();
+    let s = sensitivities(
+        &w.design,
+        &Materials::TABLE1,
+        &ShellSettings::default(),
+        &[1e5],
+    )
+    .unwrap();
     let inacc = Inaccuracies::default();
     let drho = inacc.drho(&w.design);
     let dth = (DD * w.design.theta0.sin() / w.design.l0).atan();
@@ -148,9 +160,9 @@ fn condition14_equality_at_admissible_de() {
     }
 }
 
-fn c1_condition15(settings: &Settings) -> softskin_wren::accuracy::Condition15 {
+fn c1_condition15(settings: &ShellSettings) -> softskin_wren::accuracy::Condition15 {
     let c1 = &paper_calibration()[0];
-    let a = Actuator {
+    let a = MeasuredActuator {
         pressures: bar_steps(0.1, 1.0).iter().map(|p| p * 1e5).collect(),
         ..c1.clone()
     };
@@ -178,7 +190,7 @@ fn c1_condition15(settings: &Settings) -> softskin_wren::accuracy::Condition15 {
 /// lowest pressure from which both hold.
 #[test]
 fn condition15_on_c1_printed_reading() {
-    let r = c1_condition15(&Settings::printed());
+    let r = c1_condition15(&ShellSettings::printed());
     assert!(r.rows[3..].iter().all(|row| row.noise[0] < row.signal[0]));
     let p = r.min_pressure.unwrap();
     assert!(p > 0.3e5 && p <= 1e5, "{p}");
@@ -193,7 +205,7 @@ fn condition15_on_c1_printed_reading() {
 /// (15) never holds for C1 on both rows.
 #[test]
 fn condition15_on_c1_consistent_reading() {
-    let r = c1_condition15(&Settings::consistent());
+    let r = c1_condition15(&ShellSettings::consistent());
     assert!(r.rows.iter().all(|row| row.noise[0] > row.signal[0]));
     assert!(r.rows.windows(2).all(|w| w[1].noise[0] > w[0].noise[0]));
     assert_eq!(r.min_pressure, None);
@@ -207,7 +219,7 @@ fn condition15_on_c1_consistent_reading() {
 fn bad_inputs_are_named() {
     let ws = Workspace::table2();
     let m = Materials::TABLE1;
-    let s = Settings::default();
+    let s = ShellSettings::default();
     let bad = Sampling {
         pressures: vec![-1.0],
         ..small()
@@ -220,10 +232,10 @@ fn bad_inputs_are_named() {
     };
     let e = condition14(&ws, &small(), &m, &bad, &s).unwrap_err();
     assert!(e.to_string().contains("dd"), "{e}");
-    let a = Actuator::from_table("x", 3.0, 70.0, 1.0, 2.5, 10, &[0.5]);
+    let a = MeasuredActuator::from_table("x", 3.0, 70.0, 1.0, 2.5, 10, &[0.5]);
     let e = condition15(&a, &m, &[f64::NAN; 6], &Inaccuracies::default(), &s).unwrap_err();
     assert!(e.to_string().contains("dxi"), "{e}");
-    let overlapping = Actuator {
+    let overlapping = MeasuredActuator {
         design: Design {
             n: 40,
             w_vw: 5e-3,

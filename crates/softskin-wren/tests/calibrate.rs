@@ -1,12 +1,12 @@
 //! Seed 002 section IV.C: calibration on synthetic measurements.
 use softskin_core::random::SplitMix64;
 use softskin_wren::calibrate::{
-    calibrate, errors, synthesize, CalibrationSettings, Measured, MAX_RESIDUALS,
+    calibrate, errors, synthesize, Measured, ShellCalibrationSettings, MAX_RESIDUALS,
 };
 use softskin_wren::chamber::Materials;
 use softskin_wren::identify::{DPHI_Z, DU_Z, XI_NAMES};
-use softskin_wren::measure::{paper_calibration, paper_verification, Actuator};
-use softskin_wren::shell::Settings;
+use softskin_wren::measure::{paper_calibration, paper_verification, MeasuredActuator};
+use softskin_wren::shell::ShellSettings;
 
 /// E_tb +25 %, G_tb +30 % (and E_vw +10 %, below the measurements'
 /// resolution) off Table I.
@@ -26,8 +26,8 @@ fn truth() -> Materials {
 /// verification predictions (V1-V7) move towards the truth.
 #[test]
 fn synthetic_calibration_recovers_e_tb_and_g_tb() {
-    let s = Settings::default();
-    let settings = CalibrationSettings::default();
+    let s = ShellSettings::default();
+    let settings = ShellCalibrationSettings::default();
     let clean_ver = synthesize(&paper_verification(), &truth(), &s, 0.0, 0.0, 0).unwrap();
     let mut z_max: f64 = 0.0;
     for seed in [1u64, 2, 3] {
@@ -89,9 +89,14 @@ fn synthetic_calibration_recovers_e_tb_and_g_tb() {
 /// Without noise the fit is exact and the cost falls to ~0.
 #[test]
 fn noiseless_calibration_is_exact() {
-    let s = Settings::default();
+    let s = ShellSettings::default();
     let meas = synthesize(&paper_calibration()[..1], &truth(), &s, 0.0, 0.0, 0).unwrap();
-    let c = calibrate(&meas, &Materials::TABLE1, &CalibrationSettings::default()).unwrap();
+    let c = calibrate(
+        &meas,
+        &Materials::TABLE1,
+        &ShellCalibrationSettings::default(),
+    )
+    .unwrap();
     assert!(c.converged(), "{:?}", c.report);
     // E_vw is 10 % off in the truth and not fitted: a residual misfit far
     // below one accuracy unit remains
@@ -120,11 +125,11 @@ fn rng_is_deterministic_and_standard_normal() {
 
 #[test]
 fn bad_measurements_are_rejected() {
-    let cs = CalibrationSettings::default();
+    let cs = ShellCalibrationSettings::default();
     let m = Materials::TABLE1;
     let e = calibrate(&[], &m, &cs).unwrap_err();
     assert!(e.to_string().contains("measured"), "{e}");
-    let a = Actuator::from_table("C1", 3.0, 70.0, 1.0, 2.5, 10, &[0.5, 0.6]);
+    let a = MeasuredActuator::from_table("C1", 3.0, 70.0, 1.0, 2.5, 10, &[0.5, 0.6]);
     let short = Measured {
         actuator: a.clone(),
         values: vec![0.0; 3],
@@ -137,7 +142,7 @@ fn bad_measurements_are_rejected() {
     };
     assert!(calibrate(&[nan], &m, &cs).is_err());
     let many = Measured {
-        actuator: Actuator {
+        actuator: MeasuredActuator {
             pressures: vec![1e4; MAX_RESIDUALS],
             ..a
         },
@@ -145,6 +150,14 @@ fn bad_measurements_are_rejected() {
     };
     let e = calibrate(&[many], &m, &cs).unwrap_err();
     assert!(e.to_string().contains("MAX_RESIDUALS"), "{e}");
-    let e = synthesize(&paper_calibration(), &m, &Settings::default(), -1.0, 0.0, 0).unwrap_err();
+    let e = synthesize(
+        &paper_calibration(),
+        &m,
+        &ShellSettings::default(),
+        -1.0,
+        0.0,
+        0,
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("noise_u_z"), "{e}");
 }

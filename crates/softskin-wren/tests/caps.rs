@@ -13,7 +13,7 @@ use softskin_wren::design::{
     MAX_SEARCH_LEVELS,
 };
 use softskin_wren::kinematics::{fig3_family, Fig3Settings, MAX_FIG3_POINTS, MAX_FIG3_TOTAL};
-use softskin_wren::shell::{simulate, Settings, MAX_LOAD_STEPS, MAX_NODES};
+use softskin_wren::shell::{simulate, ShellSettings, MAX_LOAD_STEPS, MAX_NODES};
 use softskin_wren::WrenError;
 use std::time::{Duration, Instant};
 
@@ -49,7 +49,7 @@ fn table1() -> Design {
 
 #[test]
 fn caps_are_generous_multiples_of_the_defaults() {
-    let s = Settings::default();
+    let s = ShellSettings::default();
     assert_eq!(MAX_LOAD_STEPS, 100 * s.load_steps);
     assert_eq!(MAX_NODES, 100 * s.nodes);
     let a = Sampling::default();
@@ -93,10 +93,10 @@ fn shell_counts_above_their_caps_are_refused() {
         (200, MAX_NODES + 1, "nodes", MAX_NODES + 1, MAX_NODES),
         (200, usize::MAX, "nodes", usize::MAX, MAX_NODES),
     ] {
-        let s = Settings {
+        let s = ShellSettings {
             load_steps: steps,
             nodes,
-            ..Settings::default()
+            ..ShellSettings::default()
         };
         too_large(s.validate(), field, value, cap);
         too_large(
@@ -109,16 +109,16 @@ fn shell_counts_above_their_caps_are_refused() {
     // the lower bounds stay Invalid, named
     for (s, field) in [
         (
-            Settings {
+            ShellSettings {
                 load_steps: 0,
-                ..Settings::default()
+                ..ShellSettings::default()
             },
             "load_steps",
         ),
         (
-            Settings {
+            ShellSettings {
                 nodes: 2,
-                ..Settings::default()
+                ..ShellSettings::default()
             },
             "nodes",
         ),
@@ -133,19 +133,19 @@ fn shell_counts_above_their_caps_are_refused() {
 #[test]
 fn shell_counts_at_their_caps_run() {
     let m = Materials::TABLE1;
-    let at_cap = Settings {
+    let at_cap = ShellSettings {
         load_steps: MAX_LOAD_STEPS,
-        ..Settings::default()
+        ..ShellSettings::default()
     };
     assert_eq!(at_cap.validate(), Ok(()));
     let sim = simulate(&table1(), &m, &at_cap).unwrap();
     assert_eq!(sim.pressure.len(), MAX_LOAD_STEPS + 1);
     // the same top as the default run, to the discretisation
-    let base = simulate(&table1(), &m, &Settings::default()).unwrap();
+    let base = simulate(&table1(), &m, &ShellSettings::default()).unwrap();
     assert!((sim.final_phi_z() - base.final_phi_z()).abs() < 1e-3);
-    let nodes = Settings {
+    let nodes = ShellSettings {
         nodes: MAX_NODES,
-        ..Settings::default()
+        ..ShellSettings::default()
     };
     assert_eq!(nodes.validate(), Ok(()));
     // that many nodes need far more load steps: a clear divergence, not a hang
@@ -166,7 +166,7 @@ fn sampling_sizes_above_their_caps_are_refused() {
             s,
             &Materials::TABLE1,
             &Inaccuracies::default(),
-            &Settings::default(),
+            &ShellSettings::default(),
         )
     };
     let d = Sampling::default();
@@ -261,9 +261,9 @@ fn sampling_sizes_above_their_caps_are_refused() {
             &d,
             &Materials::TABLE1,
             &Inaccuracies::default(),
-            &Settings {
+            &ShellSettings {
                 load_steps: usize::MAX,
-                ..Settings::default()
+                ..ShellSettings::default()
             },
         )
     });

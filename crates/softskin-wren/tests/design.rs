@@ -2,14 +2,14 @@
 use softskin_wren::accuracy::Workspace;
 use softskin_wren::chamber::Materials;
 use softskin_wren::design::{predict, search, Goal, SearchSettings, CALIBRATED};
-use softskin_wren::measure::Actuator;
-use softskin_wren::shell::{Reading, Settings};
+use softskin_wren::measure::MeasuredActuator;
+use softskin_wren::shell::{Reading, ShellSettings};
 
 fn small(goal: Goal) -> SearchSettings {
-    small_with(goal, Settings::default())
+    small_with(goal, ShellSettings::default())
 }
 
-fn small_with(goal: Goal, shell: Settings) -> SearchSettings {
+fn small_with(goal: Goal, shell: ShellSettings) -> SearchSettings {
     SearchSettings {
         workspace: Workspace::table2(),
         goal,
@@ -52,7 +52,7 @@ fn small_search_is_consistent() {
     }
     // the default search runs the printed reading
     let a = search(&CALIBRATED, &small(goal)).unwrap();
-    let b = search(&CALIBRATED, &small_with(goal, Settings::printed())).unwrap();
+    let b = search(&CALIBRATED, &small_with(goal, ShellSettings::printed())).unwrap();
     assert_eq!(a.best, b.best);
 }
 
@@ -64,7 +64,7 @@ fn small_search_is_consistent() {
 fn consistent_reading_search_finds_the_zero_crossing() {
     let r = search(
         &CALIBRATED,
-        &small_with(Goal::default(), Settings::consistent()),
+        &small_with(Goal::default(), ShellSettings::consistent()),
     )
     .unwrap();
     let t = r.best[0].design.theta0.to_degrees();
@@ -89,8 +89,8 @@ fn loose_goal_finds_feasible_designs() {
     assert!(r.best[0].max_abs_u_z < goal.max_translation);
 }
 
-fn r1_initial_and_calibrated(s: &Settings) -> (f64, f64) {
-    let r1 = Actuator::from_table("R1", 4.0, 70.0, 1.0, 3.0, 12, &[1.0]);
+fn r1_initial_and_calibrated(s: &ShellSettings) -> (f64, f64) {
+    let r1 = MeasuredActuator::from_table("R1", 4.0, 70.0, 1.0, 3.0, 12, &[1.0]);
     let g = Goal::default();
     let cal = predict(&r1.design, &CALIBRATED, s, &g).unwrap();
     let ini = predict(&r1.design, &Materials::TABLE1, s, &g).unwrap();
@@ -103,7 +103,7 @@ fn r1_initial_and_calibrated(s: &Settings) -> (f64, f64) {
 /// against the initial model, as the paper observed for R1 (Fig. 10).
 #[test]
 fn r1_translation_flips_with_calibration_printed_reading() {
-    let (ini, cal) = r1_initial_and_calibrated(&Settings::printed());
+    let (ini, cal) = r1_initial_and_calibrated(&ShellSettings::printed());
     assert!(cal * ini < 0.0, "{cal} {ini}");
 }
 
@@ -114,7 +114,7 @@ fn r1_translation_flips_with_calibration_printed_reading() {
 /// translates R1 the wrong way.
 #[test]
 fn r1_translation_shrinks_with_calibration_consistent_reading() {
-    let (ini, cal) = r1_initial_and_calibrated(&Settings::consistent());
+    let (ini, cal) = r1_initial_and_calibrated(&ShellSettings::consistent());
     assert!(ini < 0.0 && cal < 0.0, "{cal} {ini}");
     assert!(cal.abs() < 0.8 * ini.abs(), "{cal} {ini}");
 }

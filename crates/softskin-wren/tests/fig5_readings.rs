@@ -3,16 +3,16 @@
 //! pressure-independent zero translation at Fig. 5's ~55 deg (docs/wren.md,
 //! "Fig. 5"; the paper's claims one by one: tests/paper_claims.rs).
 use softskin_wren::chamber::{Design, Materials};
-use softskin_wren::shell::{simulate, Settings, Simulation, StressUpdate, Twist};
+use softskin_wren::shell::{simulate, ShellSettings, Simulation, StressUpdate, Twist};
 use softskin_wren::WrenError;
 
-fn sim(deg: f64, s: &Settings) -> Simulation {
+fn sim(deg: f64, s: &ShellSettings) -> Simulation {
     simulate(&Design::table1(deg.to_radians()), &Materials::TABLE1, s).unwrap()
 }
 
 /// theta0 (deg) where the top's final u_z changes sign, by bisection on
 /// [lo, hi] (u_z > 0 at lo, < 0 at hi).
-fn zero_angle(s: &Settings, lo: f64, hi: f64) -> f64 {
+fn zero_angle(s: &ShellSettings, lo: f64, hi: f64) -> f64 {
     let (mut a, mut b) = (lo, hi);
     assert!(sim(a, s).final_u_z() > 0.0 && sim(b, s).final_u_z() < 0.0);
     for _ in 0..30 {
@@ -31,12 +31,12 @@ fn the_small_pressure_zero_does_not_depend_on_the_geometric_reading() {
     // Every consistent reading agrees with eq. 9 to first order in P, so
     // the P -> 0 zero-translation angle is fixed by the linear model
     // (eqs. 5-8 with Table I): 46.9 deg, not Fig. 5's ~55 deg.
-    let at = |s: Settings| Settings {
+    let at = |s: ShellSettings| ShellSettings {
         pressure: 100.0,
         ..s
     };
-    let proj = zero_angle(&at(Settings::printed()), 30.0, 70.0);
-    let cons = zero_angle(&at(Settings::consistent()), 30.0, 70.0);
+    let proj = zero_angle(&at(ShellSettings::printed()), 30.0, 70.0);
+    let cons = zero_angle(&at(ShellSettings::consistent()), 30.0, 70.0);
     assert!((proj - cons).abs() < 0.2, "{proj} {cons}");
     assert!(proj > 46.0 && proj < 48.0, "{proj}");
 }
@@ -44,7 +44,7 @@ fn the_small_pressure_zero_does_not_depend_on_the_geometric_reading() {
 #[test]
 fn consistent_reading_with_table1() {
     // the default from issue 7 to issue 17 (now `printed`)
-    let s = Settings::consistent();
+    let s = ShellSettings::consistent();
     // the bulge shortens the chamber: a few mm at large leg angles,
     // negative at every pressure (Fig. 5: about -4 mm)
     let u85 = sim(85.0, &s).final_u_z();
@@ -75,8 +75,8 @@ fn printed_reading_with_table1() {
     // reproduces the paper's reported results, tests/paper_claims.rs):
     // zero near 64 deg at 1 bar, and almost no translation at 85 deg
     // (Fig. 5: about -4 mm)
-    assert_eq!(Settings::default(), Settings::printed());
-    let s = Settings::printed();
+    assert_eq!(ShellSettings::default(), ShellSettings::printed());
+    let s = ShellSettings::printed();
     let z = zero_angle(&s, 60.0, 65.0);
     assert!(z > 63.0 && z < 65.0, "{z}");
     assert!(sim(85.0, &s).final_u_z().abs() < 0.1e-3);
@@ -85,10 +85,10 @@ fn printed_reading_with_table1() {
     assert!(max55 > 0.1e-3 && max55 < 0.4e-3, "{max55}");
 }
 
-fn final_of(deg: f64, s: Settings, i: usize, j: usize) -> (f64, f64) {
+fn final_of(deg: f64, s: ShellSettings, i: usize, j: usize) -> (f64, f64) {
     let r = sim(
         deg,
-        &Settings {
+        &ShellSettings {
             load_steps: i,
             nodes: j,
             ..s
@@ -99,7 +99,7 @@ fn final_of(deg: f64, s: Settings, i: usize, j: usize) -> (f64, f64) {
 
 #[test]
 fn consistent_reading_converges_in_i_and_j() {
-    let s = Settings::consistent();
+    let s = ShellSettings::consistent();
     for deg in [35.0, 70.0] {
         let a = final_of(deg, s, 200, 21);
         let b = final_of(deg, s, 400, 21);
@@ -124,11 +124,11 @@ fn consistent_reading_converges_in_i_and_j() {
 
 #[test]
 fn integrated_twist_turns_a_bulged_wall_less() {
-    let node = Settings {
+    let node = ShellSettings {
         twist: Twist::Node,
-        ..Settings::consistent()
+        ..ShellSettings::consistent()
     };
-    let int = Settings::consistent();
+    let int = ShellSettings::consistent();
     // 1 bar, the wall bulges ~5 mm: gamma / R is smaller mid-wall
     let (a, b) = (
         sim(55.0, &node).final_phi_z(),
@@ -139,7 +139,7 @@ fn integrated_twist_turns_a_bulged_wall_less() {
     // the translation does not depend on how the rotation is read
     assert_eq!(sim(55.0, &node).u_z, sim(55.0, &int).u_z);
     // no bulge, no difference
-    let tiny = |s: Settings| Settings {
+    let tiny = |s: ShellSettings| ShellSettings {
         pressure: 100.0,
         ..s
     };
@@ -153,10 +153,10 @@ fn integrated_twist_turns_a_bulged_wall_less() {
 #[test]
 fn current_geometry_stresses_reach_the_inflation_limit_before_1_bar() {
     let at = |i: usize| {
-        let s = Settings {
+        let s = ShellSettings {
             stress: StressUpdate::Current,
             load_steps: i,
-            ..Settings::consistent()
+            ..ShellSettings::consistent()
         };
         simulate(&Design::table1(85f64.to_radians()), &Materials::TABLE1, &s)
     };
@@ -169,10 +169,10 @@ fn current_geometry_stresses_reach_the_inflation_limit_before_1_bar() {
     assert!(p200 > 0.5e5 && p200 < 0.7e5, "{p200}");
     assert!((p200 - p800).abs() < 0.05e5, "{p200} {p800}");
     // below it the reading runs, and agrees with eq. 6 at small pressure
-    let small = |stress| Settings {
+    let small = |stress| ShellSettings {
         stress,
         pressure: 100.0,
-        ..Settings::consistent()
+        ..ShellSettings::consistent()
     };
     let a = sim(85.0, &small(StressUpdate::Current)).final_phi_z();
     let b = sim(85.0, &small(StressUpdate::Increment)).final_phi_z();

@@ -5,7 +5,7 @@ use softskin_wren::identify::{
     identifiability, jacobian, jacobian_with_step, scaled, svd6, Jacobian, Scaling, DPHI_Z, DU_Z,
     NXI, XI_NAMES,
 };
-use softskin_wren::shell::Settings;
+use softskin_wren::shell::ShellSettings;
 
 const PRESSURES: [f64; 2] = [0.5e5, 1e5];
 
@@ -13,7 +13,7 @@ fn jac(deg: f64) -> Jacobian {
     jacobian(
         &Design::table1(f64::to_radians(deg)),
         &Materials::TABLE1,
-        &Settings::default(),
+        &ShellSettings::default(),
         &PRESSURES,
     )
     .unwrap()
@@ -116,7 +116,7 @@ fn table3_calibration_actuators() {
                 n,
                 ..Design::table1(f64::to_radians(70.0))
             };
-            jacobian(&d, &m, &Settings::default(), &PRESSURES).unwrap()
+            jacobian(&d, &m, &ShellSettings::default(), &PRESSURES).unwrap()
         })
         .collect();
     let all = identifiability(&js, &sc, 10.0).unwrap();
@@ -149,7 +149,7 @@ fn jacobian_matches_coarser_step() {
     let coarse = jacobian_with_step(
         &d,
         &Materials::TABLE1,
-        &Settings::default(),
+        &ShellSettings::default(),
         &PRESSURES,
         1e-3,
     )
@@ -238,7 +238,7 @@ fn svd6_is_an_svd() {
 #[test]
 fn bad_inputs_are_errors() {
     let d = Design::table1(1.0);
-    let (m, s) = (Materials::TABLE1, Settings::default());
+    let (m, s) = (Materials::TABLE1, ShellSettings::default());
     assert!(jacobian(&d, &m, &s, &[]).is_err());
     assert!(jacobian(&d, &m, &s, &[-1.0]).is_err());
     assert!(jacobian_with_step(&d, &m, &s, &[1e5], 0.0).is_err());

@@ -3,16 +3,16 @@ use softskin_wren::chamber::{Design, Materials};
 use softskin_wren::identify::jacobian;
 use softskin_wren::measure::{
     bar_steps, paper_calibration, paper_verification, ramp_outputs, sensitivities, xi_jacobian,
-    Actuator, Ramp,
+    MeasuredActuator, Ramp,
 };
-use softskin_wren::shell::{simulate, Settings};
+use softskin_wren::shell::{simulate, ShellSettings};
 
 /// On the step grid the ramp's value is the simulation's own; between steps
 /// it lies between its neighbours.
 #[test]
 fn ramp_reads_the_simulation() {
     let d = Design::table1(70f64.to_radians());
-    let s = Settings::default();
+    let s = ShellSettings::default();
     let sim = simulate(&d, &Materials::TABLE1, &s).unwrap();
     let out = ramp_outputs(&d, &Materials::TABLE1, &s, &[0.5e5, 1e5]).unwrap();
     assert_eq!(
@@ -35,10 +35,10 @@ fn ramp_reads_the_simulation() {
 fn sensitivities_agree_with_independent_differences() {
     let d = Design::table1(70f64.to_radians());
     let m = Materials::TABLE1;
-    let s = Settings::default();
+    let s = ShellSettings::default();
     let sens = sensitivities(&d, &m, &s, &[0.5e5, 1e5]).unwrap();
     let at = |p: f64| {
-        let sim = simulate(&d, &m, &Settings { pressure: p, ..s }).unwrap();
+        let sim = simulate(&d, &m, &ShellSettings { pressure: p, ..s }).unwrap();
         (sim.final_u_z(), sim.final_phi_z())
     };
     let h = 1e3;
@@ -67,7 +67,7 @@ fn sensitivities_agree_with_independent_differences() {
             );
         }
     }
-    let act = Actuator::from_table("t", 3.0, 70.0, 1.0, 2.5, 12, &[0.5, 1.0]);
+    let act = MeasuredActuator::from_table("t", 3.0, 70.0, 1.0, 2.5, 12, &[0.5, 1.0]);
     let xj = xi_jacobian(&act, &m, &s).unwrap();
     assert_eq!(xj.rows, sens.d_xi);
     // physics: a stiffer TangoBlack turns the top less
@@ -91,7 +91,7 @@ fn paper_poses_and_bad_pressures() {
     assert_eq!(bar_steps(0.1, 0.4), vec![0.1, 0.2, 0.3, 0.4]);
     let d = Design::table1(1.2);
     let m = Materials::TABLE1;
-    let s = Settings::default();
+    let s = ShellSettings::default();
     for p in [vec![], vec![0.0], vec![-1.0], vec![f64::NAN]] {
         let e = ramp_outputs(&d, &m, &s, &p).unwrap_err();
         assert!(e.to_string().contains("pressures"), "{e}");

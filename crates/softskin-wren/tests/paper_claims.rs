@@ -9,8 +9,8 @@
 //! change in it is noticed.
 use softskin_wren::chamber::{Design, Materials};
 use softskin_wren::design::{predict, Goal, CALIBRATED};
-use softskin_wren::measure::Actuator;
-use softskin_wren::shell::{simulate, Reading, Settings};
+use softskin_wren::measure::MeasuredActuator;
+use softskin_wren::shell::{simulate, Reading, ShellSettings};
 
 /// Fig. 5's pressures (bar).
 const FIG5_BAR: [f64; 5] = [0.2, 0.4, 0.6, 0.8, 1.0];
@@ -20,7 +20,7 @@ const TABLE5: &str = include_str!("../../../fixtures/paper/seed002_table5_rotary
 
 /// The top's final `u_z` (m) of Table I at `deg`, `bar`, under `reading`.
 fn u_z(reading: Reading, deg: f64, bar: f64) -> f64 {
-    let s = Settings {
+    let s = ShellSettings {
         pressure: bar * 1e5,
         ..reading.settings()
     };
@@ -58,22 +58,22 @@ fn zero_deg(reading: Reading, bar: f64) -> f64 {
 }
 
 /// R1-R3 of Table V (R0 = 12 mm, L0 = 40 mm).
-fn table5() -> Vec<Actuator> {
+fn table5() -> Vec<MeasuredActuator> {
     TABLE5
         .lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with("actuator"))
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
             let x = |i: usize| f[i].parse::<f64>().unwrap();
-            Actuator::from_table(f[0], x(1), x(2), x(3), x(4), f[5].parse().unwrap(), &[])
+            MeasuredActuator::from_table(f[0], x(1), x(2), x(3), x(4), f[5].parse().unwrap(), &[])
         })
         .collect()
 }
 
 /// (u_z m, phi_z rad) of an actuator at 0.92 bar with the calibrated moduli
 /// (section IV.C: E_tb = 1.05, G_tb = 0.47 MPa), one ramp 0 -> 0.92 bar.
-fn at_0_92_bar(a: &Actuator, reading: Reading) -> (f64, f64) {
-    let s = Settings {
+fn at_0_92_bar(a: &MeasuredActuator, reading: Reading) -> (f64, f64) {
+    let s = ShellSettings {
         pressure: 0.92e5,
         ..reading.settings()
     };
@@ -218,7 +218,7 @@ fn r1_r3_meet_the_translation_goal_printed_reading() {
         let m = predict(
             &a.design,
             &CALIBRATED,
-            &Settings::printed(),
+            &ShellSettings::printed(),
             &Goal::default(),
         )
         .unwrap();
@@ -239,7 +239,7 @@ fn r1_r3_at_design_printed_reading() {
         let m = predict(
             &a.design,
             &CALIBRATED,
-            &Settings::printed(),
+            &ShellSettings::printed(),
             &Goal::default(),
         )
         .unwrap();
@@ -259,7 +259,7 @@ fn r1_r3_at_design_consistent_reading() {
         let m = predict(
             &a.design,
             &CALIBRATED,
-            &Settings::consistent(),
+            &ShellSettings::consistent(),
             &Goal::default(),
         )
         .unwrap();
@@ -311,10 +311,10 @@ fn r2_at_0_92_bar_consistent_reading() {
 /// the paper's I = 200, J = 21.
 #[test]
 fn the_default_is_the_printed_reading() {
-    assert_eq!(Settings::default(), Settings::printed());
+    assert_eq!(ShellSettings::default(), ShellSettings::printed());
     assert_eq!(Reading::default(), Reading::Printed);
-    assert_eq!(Reading::default().settings(), Settings::default());
-    let s = Settings::default();
+    assert_eq!(Reading::default().settings(), ShellSettings::default());
+    let s = ShellSettings::default();
     assert_eq!((s.load_steps, s.nodes), (200, 21));
 }
 

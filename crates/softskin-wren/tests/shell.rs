@@ -1,15 +1,15 @@
 //! Seed 002 eqs. 6-11: the incremental finite-difference shell model.
 use softskin_wren::chamber::{Design, Materials};
-use softskin_wren::shell::{simulate, HoopTerm, Meridian, Reading, Settings};
+use softskin_wren::shell::{simulate, HoopTerm, Meridian, Reading, ShellSettings};
 use softskin_wren::WrenError;
 use std::f64::consts::PI;
 
 fn run(deg: f64, i: usize, j: usize) -> (f64, f64) {
-    run_with(deg, i, j, Settings::default())
+    run_with(deg, i, j, ShellSettings::default())
 }
 
-fn run_with(deg: f64, i: usize, j: usize, s: Settings) -> (f64, f64) {
-    let s = Settings {
+fn run_with(deg: f64, i: usize, j: usize, s: ShellSettings) -> (f64, f64) {
+    let s = ShellSettings {
         load_steps: i,
         nodes: j,
         ..s
@@ -68,10 +68,10 @@ fn converges_in_nodes() {
 }
 
 fn ramp(deg: f64) -> softskin_wren::shell::Simulation {
-    ramp_with(deg, &Settings::default())
+    ramp_with(deg, &ShellSettings::default())
 }
 
-fn ramp_with(deg: f64, s: &Settings) -> softskin_wren::shell::Simulation {
+fn ramp_with(deg: f64, s: &ShellSettings) -> softskin_wren::shell::Simulation {
     simulate(&Design::table1(deg.to_radians()), &Materials::TABLE1, s).unwrap()
 }
 
@@ -79,7 +79,7 @@ fn ramp_with(deg: f64, s: &Settings) -> softskin_wren::shell::Simulation {
 /// tests/paper_claims.rs): Table I, 1 bar in 200 steps.
 #[test]
 fn fig5_features_with_table1_consistent_reading() {
-    let cons = Settings::consistent();
+    let cons = ShellSettings::consistent();
     let ramp = |deg: f64| ramp_with(deg, &cons);
     let s85 = ramp(85.0);
     assert_eq!(s85.pressure.len(), 201);
@@ -131,7 +131,7 @@ fn mirrored_legs_turn_the_other_way() {
 #[test]
 fn small_pressures_are_linear_and_zero_is_rest() {
     let at = |p: f64| {
-        let s = Settings {
+        let s = ShellSettings {
             pressure: p,
             ..Default::default()
         };
@@ -146,7 +146,7 @@ fn small_pressures_are_linear_and_zero_is_rest() {
 
 #[test]
 fn printed_hoop_sign_diverges_membrane_sign_does_not() {
-    let printed = Settings {
+    let printed = ShellSettings {
         hoop: HoopTerm::Printed,
         ..Default::default()
     };
@@ -155,12 +155,12 @@ fn printed_hoop_sign_diverges_membrane_sign_does_not() {
         Err(WrenError::Diverged { pressure, .. }) => assert!(pressure < 1e5),
         other => panic!("expected divergence, got {other:?}"),
     }
-    assert!(simulate(&d, &Materials::TABLE1, &Settings::default()).is_ok());
+    assert!(simulate(&d, &Materials::TABLE1, &ShellSettings::default()).is_ok());
 }
 
 #[test]
 fn too_few_load_steps_for_the_nodes_diverge() {
-    let s = Settings {
+    let s = ShellSettings {
         load_steps: 50,
         nodes: 61,
         ..Default::default()
@@ -172,15 +172,15 @@ fn too_few_load_steps_for_the_nodes_diverge() {
 #[test]
 fn arc_length_reading_shortens_more() {
     // the consistent reading (arc-length meridian) against eq. 9 as printed
-    let s = Settings {
+    let s = ShellSettings {
         meridian: Meridian::Projected,
-        ..Settings::consistent()
+        ..ShellSettings::consistent()
     };
     let d = Design::table1(85f64.to_radians());
     let proj = simulate(&d, &Materials::TABLE1, &s).unwrap().final_u_z();
-    let arc = ramp_with(85.0, &Settings::consistent()).final_u_z();
+    let arc = ramp_with(85.0, &ShellSettings::consistent()).final_u_z();
     assert!(arc < proj - 1e-3, "{arc} {proj}");
-    let printed = simulate(&d, &Materials::TABLE1, &Settings::printed()).unwrap();
+    let printed = simulate(&d, &Materials::TABLE1, &ShellSettings::printed()).unwrap();
     assert_eq!(
         printed.u_z,
         simulate(&d, &Materials::TABLE1, &s).unwrap().u_z
@@ -193,21 +193,21 @@ fn rejects_bad_settings() {
     let m = Materials::TABLE1;
     for (s, field) in [
         (
-            Settings {
+            ShellSettings {
                 load_steps: 0,
                 ..Default::default()
             },
             "load_steps",
         ),
         (
-            Settings {
+            ShellSettings {
                 nodes: 2,
                 ..Default::default()
             },
             "nodes",
         ),
         (
-            Settings {
+            ShellSettings {
                 pressure: f64::INFINITY,
                 ..Default::default()
             },
@@ -221,5 +221,5 @@ fn rejects_bad_settings() {
     }
     let mut bad = d;
     bad.theta0 = -PI;
-    assert!(simulate(&bad, &m, &Settings::default()).is_err());
+    assert!(simulate(&bad, &m, &ShellSettings::default()).is_err());
 }

@@ -38,7 +38,7 @@ use crate::resultant::PathState;
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::solver::{
-    covariance_analysis, Bounds, LevenbergMarquardt, Loss, Report, Settings as SolverSettings,
+    covariance_analysis, Bounds, LevenbergMarquardt, Loss, SolveReport, SolverSettings,
 };
 use crate::state::State;
 use faults::Health;
@@ -49,7 +49,7 @@ use tick::{equilibrium_jacobian, linearise, unpack, Linearised, Tick, FULL};
 /// Settings of the estimator. Units: m for lengths, Pa for pressures, the
 /// state's units (1/m, -, rad) for the model error.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Settings {
+pub struct EstimatorSettings {
     /// Standard deviation of a sensor length measurement (m).
     pub sensor_noise: f64,
     /// Robust loss on the normalised sensor residuals `r / sigma_s`. The
@@ -102,10 +102,10 @@ pub struct Settings {
     /// the estimator).
     pub solver: SolverSettings,
     /// The mechanics solve of a cold start.
-    pub mechanics: mechanics::Settings,
+    pub mechanics: mechanics::EquilibriumSettings,
 }
 
-impl Default for Settings {
+impl Default for EstimatorSettings {
     fn default() -> Self {
         Self {
             sensor_noise: 1e-4,
@@ -137,12 +137,12 @@ impl Default for Settings {
                 eager_jacobian: true,
                 ..SolverSettings::default()
             },
-            mechanics: mechanics::Settings::default(),
+            mechanics: mechanics::EquilibriumSettings::default(),
         }
     }
 }
 
-impl Settings {
+impl EstimatorSettings {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), EstimateError> {
         let positive = |v: f64| v > 0.0 && v.is_finite();
@@ -223,18 +223,18 @@ pub enum EstimateError {
     },
     /// The pressures are unusable.
     #[error("pressures: {0}")]
-    Pressures(crate::error::ModelError),
+    Pressures(crate::error::InputError),
     /// The settings are unusable; the text names the field.
     #[error("estimator settings: {0}")]
     Settings(&'static str),
-    /// The solver's settings (`Settings::solver`) are unusable.
+    /// The solver's settings (`EstimatorSettings::solver`) are unusable.
     #[error("estimator settings: {0}")]
     Solver(crate::solver::InvalidSetting),
     /// The least-squares solve did not converge; `last` is not an estimate.
     #[error("estimate did not converge: {:?} after {} iterations", report.status, report.iterations)]
     NotConverged {
         /// The solver's report.
-        report: Report,
+        report: SolveReport,
         /// The final iterate.
         last: State,
     },
@@ -292,7 +292,7 @@ pub struct Estimate {
     /// error: `q - (I - dg/dq)^-1 e`).
     pub predicted: Option<State>,
     /// The solver's report (both solves, when a sensor was left out).
-    pub report: Report,
+    pub report: SolveReport,
     /// The sensor memory after committing this tick.
     pub memory: SensorMemory,
 }
@@ -343,7 +343,7 @@ struct Last {
 #[derive(Clone, Debug)]
 pub struct Estimator {
     segment: Segment,
-    settings: Settings,
+    settings: EstimatorSettings,
     solvers: Solvers,
     process: Process,
     /// The unknowns (and prior components) that are not held.
@@ -378,13 +378,13 @@ struct TickInputs<'a> {
     /// `1 / sigma_s` (1/m).
     inv_sigma: f64,
     rank_tolerance: f64,
-    mechanics: &'a mechanics::Settings,
+    mechanics: &'a mechanics::EquilibriumSettings,
 }
 
 /// A solve's outcome, in the full unknown.
 struct Solved {
     x: SVector<f64, FULL>,
-    report: Report,
+    report: SolveReport,
     lin: Linearised,
     /// The solve's covariance (its information's inverse; the
     /// pseudo-inverse where that is singular), zero outside the free
@@ -407,7 +407,7 @@ struct FullPrior {
 impl Estimator {
     /// An estimator for `segment`; the sensor memory starts from the model's
     /// `max_length`s.
-    pub fn new(segment: Segment, settings: Settings) -> Result<Self, EstimateError> {
+    pub fn new(segment: Segment, settings: EstimatorSettings) -> Result<Self, EstimateError> {
         settings.validate()?;
         let mut solver_settings = settings.solver;
         solver_settings.loss = settings.loss;
@@ -476,7 +476,7 @@ impl Estimator {
         &self.segment
     }
     /// The settings.
-    pub fn settings(&self) -> &Settings {
+    pub fn settings(&self) -> &EstimatorSettings {
         &self.settings
     }
     /// The sensors' strain memory as carried now.
@@ -1016,7 +1016,7 @@ fn widened(prior: &FullPrior, na: usize) -> FullPrior {
 
 /// `later`'s report with `earlier`'s iterations and evaluations added (a
 /// tick solved twice reports its whole work).
-fn counted_with(mut later: Report, earlier: &Report) -> Report {
+fn counted_with(mut later: SolveReport, earlier: &SolveReport) -> SolveReport {
     later.iterations += earlier.iterations;
     later.evaluations += earlier.evaluations;
     later.jacobian_evaluations += earlier.jacobian_evaluations;
@@ -1148,7 +1148,7 @@ fn solve_tick<const N: usize, const R: usize>(
         rank_tolerance,
         ..
     } = *inputs;
-    let not_converged = |report: Report, x: &SVector<f64, FULL>| EstimateError::NotConverged {
+    let not_converged = |report: SolveReport, x: &SVector<f64, FULL>| EstimateError::NotConverged {
         report,
         last: State::new(x[0], x[1], x[2], x[3]),
     };

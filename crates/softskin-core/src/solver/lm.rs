@@ -5,8 +5,8 @@
 use super::bounds::Bounds;
 use super::covariance::{self, CovarianceAnalysis};
 use super::problem::{Kinks, LeastSquaresProblem, MAX_KINKS};
-use super::report::{Report, Status};
-use super::settings::{Method, Settings};
+use super::report::{SolveReport, SolveStatus};
+use super::settings::{Method, SolverSettings};
 use nalgebra::{Cholesky, SMatrix, SVector};
 
 /// Sufficient-decrease constant of the Gauss-Newton line search.
@@ -27,7 +27,7 @@ const KINK_GAIN: f64 = 0.25;
 #[derive(Clone, Debug)]
 pub struct LevenbergMarquardt<const N: usize, const M: usize> {
     /// Method, loss, tolerances and damping.
-    pub settings: Settings,
+    pub settings: SolverSettings,
     /// The box `lower <= x <= upper` (unbounded by default).
     pub bounds: Bounds<N>,
     /// Residuals at `x`, as returned by the problem.
@@ -63,18 +63,18 @@ pub struct LevenbergMarquardt<const N: usize, const M: usize> {
 
 impl<const N: usize, const M: usize> Default for LevenbergMarquardt<N, M> {
     fn default() -> Self {
-        Self::new(Settings::default())
+        Self::new(SolverSettings::default())
     }
 }
 
 impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     /// A solver with the given settings and no bounds.
-    pub fn new(settings: Settings) -> Self {
+    pub fn new(settings: SolverSettings) -> Self {
         Self::with_bounds(settings, Bounds::unbounded())
     }
 
     /// A solver with the given settings and box.
-    pub fn with_bounds(settings: Settings, bounds: Bounds<N>) -> Self {
+    pub fn with_bounds(settings: SolverSettings, bounds: Bounds<N>) -> Self {
         Self {
             settings,
             bounds,
@@ -96,33 +96,33 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     }
 
     /// Minimises `1/2 sum_i rho(r_i(x)^2)` over the box, starting from `x`
-    /// (projected onto the box first, see [`Report::projected_start`]).
+    /// (projected onto the box first, see [`SolveReport::projected_start`]).
     ///
-    /// On return `x` holds the solution if [`Report::converged`], else the
+    /// On return `x` holds the solution if [`SolveReport::converged`], else the
     /// best feasible point found (the initial one if nothing was accepted).
     /// Allocates nothing.
-    pub fn solve<P>(&mut self, problem: &mut P, x: &mut SVector<f64, N>) -> Report
+    pub fn solve<P>(&mut self, problem: &mut P, x: &mut SVector<f64, N>) -> SolveReport
     where
         P: LeastSquaresProblem<N, M> + ?Sized,
     {
         self.valid = false;
-        let mut report = Report::new(Status::InvalidSettings);
+        let mut report = SolveReport::new(SolveStatus::InvalidSettings);
         if self.settings.validate().is_err() {
             return report;
         }
         if !all_finite(x.iter()) {
-            report.status = Status::NonFinite;
+            report.status = SolveStatus::NonFinite;
             return report;
         }
         report.projected_start = self.bounds.project(x);
         report.evaluations += 1;
         report.jacobian_evaluations += 1;
         if !problem.evaluate(x, &mut self.residuals, Some(&mut self.jacobian)) {
-            report.status = Status::EvaluationFailed;
+            report.status = SolveStatus::EvaluationFailed;
             return report;
         }
         if !self.linearize() {
-            report.status = Status::NonFinite;
+            report.status = SolveStatus::NonFinite;
             return report;
         }
         self.valid = true;
@@ -137,7 +137,12 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     }
 
     /// Levenberg-Marquardt iterations from a linearised `x`.
-    fn run_lm<P>(&mut self, problem: &mut P, x: &mut SVector<f64, N>, report: &mut Report) -> Status
+    fn run_lm<P>(
+        &mut self,
+        problem: &mut P,
+        x: &mut SVector<f64, N>,
+        report: &mut SolveReport,
+    ) -> SolveStatus
     where
         P: LeastSquaresProblem<N, M> + ?Sized,
     {
@@ -150,7 +155,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         }
         loop {
             if report.iterations >= s.max_iterations {
-                return Status::MaxIterations;
+                return SolveStatus::MaxIterations;
             }
             report.iterations += 1;
             // Gain ratio of the step; -inf marks a step that cannot be taken.
@@ -161,13 +166,13 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 let direction = self.step;
                 self.project_step(x, 1.0);
                 if self.step_is_small(x) {
-                    return Status::StepTolerance;
+                    return SolveStatus::StepTolerance;
                 }
                 let predicted = self.predicted_decrease();
                 // The model itself promises less than the smallest decrease
-                // worth having (see `Settings::min_predicted_decrease`).
+                // worth having (see `SolverSettings::min_predicted_decrease`).
                 if s.min_predicted_decrease > 0.0 && predicted <= s.min_predicted_decrease {
-                    return Status::CostChange;
+                    return SolveStatus::CostChange;
                 }
                 if let Some(d) = self.evaluate_candidate(problem, report) {
                     decrease = d;
@@ -195,7 +200,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                         if self.kink_step(x, &direction, &kinks) {
                             // x is on the kink and stationary along it
                             if plain.is_none() && self.step_is_small(x) {
-                                return Status::StepTolerance;
+                                return SolveStatus::StepTolerance;
                             }
                             let predicted = self.predicted_decrease();
                             if let Some(d) = self.evaluate_candidate(problem, report) {
@@ -211,7 +216,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                                     // x is on the kink: the one-sided steps
                                     // across it were rejected, and along it
                                     // neither the model nor the cost moves
-                                    return Status::CostChange;
+                                    return SolveStatus::CostChange;
                                 }
                             }
                         }
@@ -231,7 +236,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 // along the kink nothing worth having is left
                 if kinked && s.min_predicted_decrease > 0.0 && decrease <= s.min_predicted_decrease
                 {
-                    return Status::CostChange;
+                    return SolveStatus::CostChange;
                 }
                 let t = 2.0 * gain - 1.0;
                 mu = (mu * (1.0 / 3.0_f64).max(1.0 - t * t * t)).max(s.min_mu);
@@ -242,14 +247,19 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 nu *= 2.0;
                 report.mu = mu;
                 if mu > s.max_mu {
-                    return Status::NoProgress;
+                    return SolveStatus::NoProgress;
                 }
             }
         }
     }
 
     /// Gauss-Newton iterations with a projected backtracking line search.
-    fn run_gn<P>(&mut self, problem: &mut P, x: &mut SVector<f64, N>, report: &mut Report) -> Status
+    fn run_gn<P>(
+        &mut self,
+        problem: &mut P,
+        x: &mut SVector<f64, N>,
+        report: &mut SolveReport,
+    ) -> SolveStatus
     where
         P: LeastSquaresProblem<N, M> + ?Sized,
     {
@@ -260,11 +270,11 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         }
         loop {
             if report.iterations >= s.max_iterations {
-                return Status::MaxIterations;
+                return SolveStatus::MaxIterations;
             }
             report.iterations += 1;
             if !self.compute_step(x, None) {
-                return Status::Singular;
+                return SolveStatus::Singular;
             }
             let direction = self.step;
             let mut t = 1.0;
@@ -273,7 +283,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 self.step = direction;
                 self.project_step(x, t);
                 if k == 0 && self.step_is_small(x) {
-                    return Status::StepTolerance;
+                    return SolveStatus::StepTolerance;
                 }
                 let slope = self.gradient.dot(&self.step);
                 if let Some(d) = self.evaluate_candidate(problem, report) {
@@ -285,7 +295,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 t *= 0.5;
             }
             let Some(decrease) = accepted else {
-                return Status::NoProgress;
+                return SolveStatus::NoProgress;
             };
             if let Some(status) = self.accept(problem, x, decrease, report) {
                 return status;
@@ -301,8 +311,8 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         problem: &mut P,
         x: &mut SVector<f64, N>,
         decrease: f64,
-        report: &mut Report,
-    ) -> Option<Status>
+        report: &mut SolveReport,
+    ) -> Option<SolveStatus>
     where
         P: LeastSquaresProblem<N, M> + ?Sized,
     {
@@ -319,11 +329,11 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             report.evaluations += 1;
             report.jacobian_evaluations += 1;
             if !problem.evaluate(x, &mut self.residuals, Some(&mut self.jacobian)) {
-                return Some(Status::EvaluationFailed);
+                return Some(SolveStatus::EvaluationFailed);
             }
         }
         if !self.linearize() {
-            return Some(Status::NonFinite);
+            return Some(SolveStatus::NonFinite);
         }
         self.valid = true;
         report.final_cost = self.cost;
@@ -332,18 +342,18 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             return Some(status);
         }
         if decrease <= self.settings.cost_change_tolerance * old_cost {
-            return Some(Status::CostChange);
+            return Some(SolveStatus::CostChange);
         }
         None
     }
 
     /// The point tests: cost threshold, then projected gradient.
     #[inline]
-    fn converged_here(&self, report: &Report) -> Option<Status> {
+    fn converged_here(&self, report: &SolveReport) -> Option<SolveStatus> {
         if self.cost <= self.settings.cost_threshold {
-            Some(Status::CostThreshold)
+            Some(SolveStatus::CostThreshold)
         } else if report.gradient_norm <= self.settings.gradient_tolerance {
-            Some(Status::GradientTolerance)
+            Some(SolveStatus::GradientTolerance)
         } else {
             None
         }
@@ -539,7 +549,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     /// Residuals at the candidate and the decrease of the robust cost from
     /// `x` (see [`Loss::decrease`](super::Loss::decrease)); `None` if the
     /// evaluation fails or is not finite.
-    fn evaluate_candidate<P>(&mut self, problem: &mut P, report: &mut Report) -> Option<f64>
+    fn evaluate_candidate<P>(&mut self, problem: &mut P, report: &mut SolveReport) -> Option<f64>
     where
         P: LeastSquaresProblem<N, M> + ?Sized,
     {
@@ -564,7 +574,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         decrease.is_finite().then_some(decrease)
     }
 
-    /// The loss of residual `i` (see [`Settings::robust_residuals`]).
+    /// The loss of residual `i` (see [`SolverSettings::robust_residuals`]).
     #[inline]
     fn loss(&self, i: usize) -> super::Loss {
         if i < self.settings.robust_residuals {

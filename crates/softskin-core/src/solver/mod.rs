@@ -9,9 +9,9 @@
 //!   `false` where it cannot be evaluated, which the solver treats as a
 //!   rejected step. Per-residual weights are folded into the residuals by
 //!   the problem, and a missing residual is `0` with a zero Jacobian row;
-//! * [`LevenbergMarquardt`] holds its [`Settings`], its [`Bounds`] and its
+//! * [`LevenbergMarquardt`] holds its [`SolverSettings`], its [`Bounds`] and its
 //!   whole workspace, so [`LevenbergMarquardt::solve`] allocates nothing;
-//!   it returns a [`Report`] whose [`Status`] names the test it converged
+//!   it returns a [`SolveReport`] whose [`SolveStatus`] names the test it converged
 //!   on or why it did not.
 //!
 //! # Algorithm
@@ -30,7 +30,7 @@
 //! condition holds.
 //!
 //! *Bounds* (active set and projection). A start outside the box is
-//! projected onto it (and [`Report::projected_start`] says so). At each
+//! projected onto it (and [`SolveReport::projected_start`] says so). At each
 //! step the parameters on a bound whose descent direction `-g_i` points out
 //! of the box, and the fixed ones (`lower == upper`), are held; the reduced
 //! system is solved for the free ones; a parameter on a bound whose step
@@ -63,7 +63,7 @@
 //!
 //! ```
 //! use nalgebra::{SMatrix, SVector, Vector2};
-//! use softskin_core::solver::{Bounds, LevenbergMarquardt, Loss, Settings};
+//! use softskin_core::solver::{Bounds, LevenbergMarquardt, Loss, SolverSettings};
 //!
 //! // Fit y = a + b t to five points, one of them an outlier, with b <= 1.9.
 //! let t = [0.0, 1.0, 2.0, 3.0, 4.0];
@@ -81,7 +81,7 @@
 //!     true
 //! };
 //! let bounds = Bounds::new(Vector2::new(f64::NEG_INFINITY, 0.0), Vector2::new(f64::INFINITY, 1.9))?;
-//! let mut solver = LevenbergMarquardt::<2, 5>::with_bounds(Settings::with_loss(Loss::Cauchy(0.5)), bounds);
+//! let mut solver = LevenbergMarquardt::<2, 5>::with_bounds(SolverSettings::with_loss(Loss::Cauchy(0.5)), bounds);
 //! let mut x = Vector2::zeros();
 //! let report = solver.solve(&mut line, &mut x);
 //! assert!(report.converged());
@@ -110,5 +110,5 @@ pub use eigen::symmetric_eigen;
 pub use lm::LevenbergMarquardt;
 pub use loss::Loss;
 pub use problem::{Kinks, LeastSquaresProblem, MAX_KINKS};
-pub use report::{Report, Status};
-pub use settings::{InvalidSetting, Method, Settings};
+pub use report::{SolveReport, SolveStatus};
+pub use settings::{InvalidSetting, Method, SolverSettings};

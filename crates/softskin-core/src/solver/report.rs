@@ -4,7 +4,7 @@
 /// and then `x` holds the best (lowest-cost, feasible) point found.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub enum Status {
+pub enum SolveStatus {
     /// Converged: the max-norm of the projected gradient fell to
     /// `gradient_tolerance`.
     GradientTolerance,
@@ -33,21 +33,21 @@ pub enum Status {
     /// `mu` exceeded `max_mu`; Gauss-Newton: the line search ran out of
     /// halvings).
     NoProgress,
-    /// Not converged: [`Settings::is_valid`](super::Settings::is_valid) is
-    /// false; nothing was evaluated.
+    /// Not converged: [`SolverSettings::validate`](super::SolverSettings::validate)
+    /// failed; nothing was evaluated.
     InvalidSettings,
 }
 
-impl Status {
+impl SolveStatus {
     /// True for the four convergence tests.
     #[inline]
     pub fn is_converged(self) -> bool {
         matches!(
             self,
-            Status::GradientTolerance
-                | Status::StepTolerance
-                | Status::CostChange
-                | Status::CostThreshold
+            SolveStatus::GradientTolerance
+                | SolveStatus::StepTolerance
+                | SolveStatus::CostChange
+                | SolveStatus::CostThreshold
         )
     }
 }
@@ -55,9 +55,9 @@ impl Status {
 /// The account of a solve.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Report {
+pub struct SolveReport {
     /// How it ended.
-    pub status: Status,
+    pub status: SolveStatus,
     /// Steps computed (Levenberg-Marquardt: accepted or rejected;
     /// Gauss-Newton: search directions).
     pub iterations: u32,
@@ -83,10 +83,10 @@ pub struct Report {
     pub projected_start: bool,
 }
 
-impl Report {
+impl SolveReport {
     /// A report of a solve that has not started.
     #[inline]
-    pub(crate) fn new(status: Status) -> Self {
+    pub(crate) fn new(status: SolveStatus) -> Self {
         Self {
             status,
             iterations: 0,

@@ -16,7 +16,7 @@ pub enum Method {
     /// Gauss-Newton: the undamped step `JᵀJ h = -g`, shortened by halving
     /// until the projected Armijo condition holds. Fast on well-posed,
     /// small-residual problems; stops with
-    /// [`Status::Singular`](super::Status::Singular) when `JᵀJ` (reduced to
+    /// [`SolveStatus::Singular`](super::Status::Singular) when `JᵀJ` (reduced to
     /// the free parameters) is not positive definite.
     GaussNewton,
 }
@@ -24,22 +24,22 @@ pub enum Method {
 /// Settings of [`LevenbergMarquardt`](super::LevenbergMarquardt).
 ///
 /// The stopping tests, in the order they are checked:
-/// * `cost <= cost_threshold` ([`Status::CostThreshold`](super::Status::CostThreshold)),
+/// * `cost <= cost_threshold` ([`SolveStatus::CostThreshold`](super::Status::CostThreshold)),
 /// * `max_i |pg_i| <= gradient_tolerance`, `pg` the projected gradient of the
-///   robust cost ([`Status::GradientTolerance`](super::Status::GradientTolerance)),
+///   robust cost ([`SolveStatus::GradientTolerance`](super::Status::GradientTolerance)),
 ///   these two at the start and after every accepted step;
 /// * `|dx| <= step_tolerance (|x| + step_tolerance)` (Euclidean norms) for
 ///   the proposed (projected) step, before it is evaluated
-///   ([`Status::StepTolerance`](super::Status::StepTolerance));
+///   ([`SolveStatus::StepTolerance`](super::Status::StepTolerance));
 /// * `|cost_old - cost_new| <= cost_change_tolerance * cost_old` after an
-///   accepted step ([`Status::CostChange`](super::Status::CostChange));
+///   accepted step ([`SolveStatus::CostChange`](super::Status::CostChange));
 /// * `max_iterations` steps tried, accepted or not
-///   ([`Status::MaxIterations`](super::Status::MaxIterations)).
+///   ([`SolveStatus::MaxIterations`](super::Status::MaxIterations)).
 ///
 /// A tolerance of 0 disables its test.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
-pub struct Settings {
+pub struct SolverSettings {
     /// Levenberg-Marquardt or Gauss-Newton.
     pub method: Method,
     /// Robust loss applied to every residual.
@@ -60,7 +60,7 @@ pub struct Settings {
     /// Floor of `mu` (`0 < min_mu <= initial_mu`).
     pub min_mu: f64,
     /// Ceiling of `mu`: when rejections push `mu` above it the solve stops
-    /// with [`Status::NoProgress`](super::Status::NoProgress).
+    /// with [`SolveStatus::NoProgress`](super::Status::NoProgress).
     pub max_mu: f64,
     /// Floor of the damping diagonal, so that a parameter with a zero
     /// column of `J` is still damped (`> 0`).
@@ -68,7 +68,7 @@ pub struct Settings {
     /// Ceiling of the damping diagonal (`>= min_diagonal`).
     pub max_diagonal: f64,
     /// Gauss-Newton: step halvings tried before
-    /// [`Status::NoProgress`](super::Status::NoProgress).
+    /// [`SolveStatus::NoProgress`](super::Status::NoProgress).
     pub max_backtracks: u32,
     /// The loss applies to residuals `0..robust_residuals`; the others are
     /// plain squares (e.g. the priors of an estimator, behind its robust
@@ -86,7 +86,7 @@ pub struct Settings {
     pub min_predicted_decrease: f64,
 }
 
-impl Default for Settings {
+impl Default for SolverSettings {
     fn default() -> Self {
         Self {
             method: Method::LevenbergMarquardt,
@@ -109,7 +109,7 @@ impl Default for Settings {
     }
 }
 
-impl Settings {
+impl SolverSettings {
     /// Settings with everything default but the loss.
     #[inline]
     pub fn with_loss(loss: Loss) -> Self {
@@ -132,7 +132,7 @@ impl Settings {
     /// `0 < min_mu <= initial_mu <= max_mu` finite,
     /// `0 < min_diagonal <= max_diagonal` finite, a valid loss. The error
     /// names the first field that is not admissible. A solve with invalid
-    /// settings returns [`Status::InvalidSettings`](super::Status::InvalidSettings)
+    /// settings returns [`SolveStatus::InvalidSettings`](super::Status::InvalidSettings)
     /// at once.
     pub fn validate(&self) -> Result<(), InvalidSetting> {
         let tolerance = ">= 0 (not NaN)";
@@ -175,11 +175,11 @@ impl Settings {
     }
 }
 
-/// A solver setting out of its admissible range ([`Settings::validate`]).
+/// A solver setting out of its admissible range ([`SolverSettings::validate`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
 #[error("solver setting {field}: must be {requirement}")]
 pub struct InvalidSetting {
-    /// The field of [`Settings`].
+    /// The field of [`SolverSettings`].
     pub field: &'static str,
     /// What it must be.
     pub requirement: &'static str,
@@ -191,75 +191,78 @@ mod tests {
 
     #[test]
     fn default_is_valid() {
-        assert_eq!(Settings::default().validate(), Ok(()));
-        assert_eq!(Settings::with_loss(Loss::Huber(1.0)).validate(), Ok(()));
+        assert_eq!(SolverSettings::default().validate(), Ok(()));
         assert_eq!(
-            Settings::with_method(Method::GaussNewton).validate(),
+            SolverSettings::with_loss(Loss::Huber(1.0)).validate(),
+            Ok(())
+        );
+        assert_eq!(
+            SolverSettings::with_method(Method::GaussNewton).validate(),
             Ok(())
         );
     }
 
     #[test]
     fn invalid_fields_are_caught() {
-        let d = Settings::default();
-        let field = |s: Settings| s.validate().map_err(|e| e.field);
+        let d = SolverSettings::default();
+        let field = |s: SolverSettings| s.validate().map_err(|e| e.field);
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 gradient_tolerance: -1.0,
                 ..d
             }),
             Err("gradient_tolerance")
         );
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 step_tolerance: f64::NAN,
                 ..d
             }),
             Err("step_tolerance")
         );
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 cost_threshold: f64::NAN,
                 ..d
             }),
             Err("cost_threshold")
         );
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 initial_mu: 0.0,
                 ..d
             }),
             Err("initial_mu")
         );
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 initial_mu: 1e40,
                 ..d
             }),
             Err("max_mu")
         );
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 min_diagonal: 0.0,
                 ..d
             }),
             Err("min_diagonal")
         );
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 max_diagonal: f64::INFINITY,
                 ..d
             }),
             Err("max_diagonal")
         );
         assert_eq!(
-            field(Settings {
+            field(SolverSettings {
                 loss: Loss::Cauchy(0.0),
                 ..d
             }),
             Err("loss")
         );
-        let e = Settings { min_mu: -1.0, ..d }.validate().unwrap_err();
+        let e = SolverSettings { min_mu: -1.0, ..d }.validate().unwrap_err();
         assert_eq!((e.field, e.requirement), ("min_mu", "> 0"));
     }
 }

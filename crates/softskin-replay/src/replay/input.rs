@@ -10,7 +10,7 @@
 use super::diagnostic::{Diagnostic, DiagnosticKind};
 use super::item::{Batch, Item, Sample, Setup};
 use super::model_choice::model_from_bytes;
-use super::options::ReplayOptions;
+use super::options::ReplaySettings;
 use crate::error::ReplayError;
 use crate::plausibility::{implausible_positions, implausible_pressures};
 use crate::reader::{bad_chunk_text, ChannelInfo, Event, LogReader, RawMessage};
@@ -102,7 +102,7 @@ pub(super) struct InputTally {
 
 /// The input stage.
 pub(super) struct Input<'a> {
-    opts: &'a ReplayOptions,
+    opts: &'a ReplaySettings,
     path: PathBuf,
     reader: LogReader<BufReader<File>>,
     /// An event read before the stage started (the first one).
@@ -126,7 +126,7 @@ pub(super) struct Input<'a> {
 impl<'a> Input<'a> {
     /// The stage over `reader` (`first`: an event already read from it).
     pub fn new(
-        opts: &'a ReplayOptions,
+        opts: &'a ReplaySettings,
         path: PathBuf,
         reader: LogReader<BufReader<File>>,
         first: Option<Event>,

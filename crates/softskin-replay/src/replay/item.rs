@@ -6,8 +6,8 @@ use crate::error::ReplayError;
 use crate::reader::RawMessage;
 use crate::schema::MarkersMsg;
 use crate::writer::ChannelId;
-use softskin_core::estimate::{Estimate, Settings as EstSettings};
-use softskin_core::mechanics::Settings as MechSettings;
+use softskin_core::estimate::{Estimate, EstimatorSettings};
+use softskin_core::mechanics::EquilibriumSettings;
 use softskin_core::{Segment, State, MAX_PATHS};
 use std::collections::BTreeMap;
 
@@ -20,9 +20,9 @@ pub(super) struct Setup {
     /// The actuated paths' names, in actuator order.
     pub actuators: Vec<String>,
     /// The estimator's settings (checked).
-    pub estimator: EstSettings,
+    pub estimator: EstimatorSettings,
     /// The prediction's equilibrium settings.
-    pub mechanics: MechSettings,
+    pub mechanics: EquilibriumSettings,
 }
 
 /// One sample: a `/skin/sensors` message and what was logged with it,

@@ -23,7 +23,7 @@
 //! The replay is a pipeline of stages, each one job in its own file:
 //! [`input`] (reading, checks, samples), [`estimation`], [`prediction`]
 //! (the open-loop model), [`render`] (with [`scoring`] and the [`scene`])
-//! and [`sink`] (writing), spread over [`ReplayOptions::threads`] threads
+//! and [`sink`] (writing), spread over [`ReplaySettings::threads`] threads
 //! ([`pipeline`]); the output's bytes do not depend on the number of
 //! threads.
 
@@ -41,7 +41,7 @@ mod scoring;
 mod sink;
 
 pub use diagnostic::{Diagnostic, DiagnosticKind};
-pub use options::ReplayOptions;
+pub use options::ReplaySettings;
 
 use crate::error::ReplayError;
 use crate::reader::{read_attachment, read_summary, LogReader};
@@ -67,7 +67,7 @@ use std::time::Instant;
 pub fn replay(
     input: &Path,
     output: &Path,
-    opts: &ReplayOptions,
+    opts: &ReplaySettings,
     on_progress: &mut dyn FnMut(u64),
     on_diagnostic: &mut dyn FnMut(&Diagnostic),
 ) -> Result<ReplaySummary, ReplayError> {
@@ -203,7 +203,7 @@ fn summary(
     st: &pipeline::Stages<'_>,
     sink: &sink::SinkTally,
     model_source: String,
-    opts: &ReplayOptions,
+    opts: &ReplaySettings,
     started: Instant,
 ) -> ReplaySummary {
     let i = &st.input.tally;

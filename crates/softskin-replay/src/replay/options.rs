@@ -2,14 +2,14 @@
 
 use crate::error::ReplayError;
 use crate::summary::{EstimatorSummary, Setting, SettingSource};
-use crate::writer::WriterOptions;
-use softskin_core::estimate::Settings as EstSettings;
+use crate::writer::WriterSettings;
+use softskin_core::estimate::EstimatorSettings;
 use softskin_files::Overwrite;
 use softskin_model::{EstimatorFile, ModelFile};
 
 /// Options of a replay.
 #[derive(Clone, Debug)]
-pub struct ReplayOptions {
+pub struct ReplaySettings {
     /// A model (preset name or file) that overrides the log's.
     pub model: Option<String>,
     /// Input topics to read (`None`: all); others are skipped, not copied.
@@ -18,22 +18,22 @@ pub struct ReplayOptions {
     pub start: Option<u64>,
     /// Last log time to read (ns, inclusive).
     pub end: Option<u64>,
-    /// The estimator's base settings (default: [`EstSettings::default()`]).
+    /// The estimator's base settings (default: [`EstimatorSettings::default()`]).
     /// The model's `[estimator]` section, when it has one, replaces the
     /// keys it sets; what the section has no key for (`tracking`, `loss`,
     /// `rank_tolerance`, `solver`, `mechanics`) is used as it is here
     /// (`tracking = false` makes every sample stand alone, a cold start).
     /// To win over the model's section, give a value in
-    /// [`ReplayOptions::estimator_overrides`] (or use
-    /// [`ReplayOptions::with_exact_estimator`]).
-    pub estimator: EstSettings,
+    /// [`ReplaySettings::estimator_overrides`] (or use
+    /// [`ReplaySettings::with_exact_estimator`]).
+    pub estimator: EstimatorSettings,
     /// Explicit estimator values that win over the model's `[estimator]`
     /// section (the CLI's `--sensor-noise`, `--model-error`, ...); `None`
     /// keys leave the model's value, else the base's ([`Self::estimator`]).
     ///
     /// The settings used are therefore, key by key: the override, else the
     /// model's `[estimator]` value, else `estimator`'s (the default unless
-    /// the caller changed it); [`ReplayOptions::estimator_settings`]
+    /// the caller changed it); [`ReplaySettings::estimator_settings`]
     /// computes them, and the summary says which was taken
     /// ([`ReplaySummary::estimator`]). The model is the one replay uses:
     /// `model` when given, else the log's `model.toml` attachment.
@@ -43,7 +43,7 @@ pub struct ReplayOptions {
     /// written for every sample); 0: every sample.
     pub body_rate: f64,
     /// Output compression and chunk size.
-    pub writer: WriterOptions,
+    pub writer: WriterSettings,
     /// Whether an existing output is replaced (the CLI's `--force`); the
     /// input itself, a device or a folder is never replaced
     /// ([`softskin_files::check_output`]).
@@ -53,28 +53,28 @@ pub struct ReplayOptions {
     pub threads: usize,
 }
 
-impl Default for ReplayOptions {
+impl Default for ReplaySettings {
     fn default() -> Self {
         Self {
             model: None,
             topics: None,
             start: None,
             end: None,
-            estimator: EstSettings::default(),
+            estimator: EstimatorSettings::default(),
             estimator_overrides: EstimatorFile::default(),
             body_rate: 30.0,
-            writer: WriterOptions::default(),
+            writer: WriterSettings::default(),
             overwrite: Overwrite::Refuse,
             threads: 0,
         }
     }
 }
 
-impl ReplayOptions {
+impl ReplaySettings {
     /// These options with the estimator's settings exactly `s`, whatever
     /// the model's `[estimator]` section says (every key of the section
     /// given as an override; the rest of `s` as the base).
-    pub fn with_exact_estimator(mut self, s: EstSettings) -> Self {
+    pub fn with_exact_estimator(mut self, s: EstimatorSettings) -> Self {
         self.estimator = s;
         self.estimator_overrides = EstimatorFile::from_settings(&s);
         self
@@ -84,8 +84,11 @@ impl ReplayOptions {
     /// replay uses, `None` when there is none): key by key, the override
     /// ([`Self::estimator_overrides`]), else the model's `[estimator]`
     /// value, else the base's ([`Self::estimator`]); with where each came
-    /// from. Not checked here ([`EstSettings::validate`]).
-    pub fn estimator_settings(&self, model: Option<&ModelFile>) -> (EstSettings, EstimatorSummary) {
+    /// from. Not checked here ([`EstimatorSettings::validate`]).
+    pub fn estimator_settings(
+        &self,
+        model: Option<&ModelFile>,
+    ) -> (EstimatorSettings, EstimatorSummary) {
         let section = model.and_then(|m| m.estimator.as_ref());
         let over = &self.estimator_overrides;
         let base = &self.estimator;
@@ -94,7 +97,7 @@ impl ReplayOptions {
             s = e.apply(s);
         }
         s = over.apply(s);
-        let d = EstSettings::default();
+        let d = EstimatorSettings::default();
         let in_model = |has: fn(&EstimatorFile) -> bool| section.is_some_and(has);
         fn pick<T: PartialEq + Copy>(
             value: T,
@@ -155,7 +158,7 @@ impl ReplayOptions {
     pub(super) fn checked_estimator(
         &self,
         model: Option<&ModelFile>,
-    ) -> Result<EstSettings, ReplayError> {
+    ) -> Result<EstimatorSettings, ReplayError> {
         if let Some(m) = &self.estimator_overrides.model_error {
             if m.len() != 4 {
                 return Err(ReplayError::Options(format!(

@@ -99,7 +99,7 @@ impl Render {
         let ns = e.n_sensors;
         let cov = e.covariance;
         let nan = |x: f64| if x.is_finite() { x } else { f64::NAN };
-        let msg = proto::Estimate {
+        let msg = proto::EstimateProto {
             timestamp: Some(ts.into()),
             state: Some(e.state.into()),
             std: (0..4).map(|i| nan(cov[(i, i)].max(0.0).sqrt())).collect(),
@@ -121,7 +121,7 @@ impl Render {
         };
         encoded(items, bytes, self.out.state, t, &msg);
         if let (Some(q), Some(p)) = (&s.predicted, &s.pressures) {
-            let msg = proto::Prediction {
+            let msg = proto::PredictionProto {
                 timestamp: Some(ts.into()),
                 state: Some((*q).into()),
                 pressures: p.clone(),

@@ -3,7 +3,7 @@
 //! solution at 95 kPa). Issue targets: cold <= 50 us, warm <= 10 us.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use softskin::core::mechanics::{solve, EquilibriumSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin::core::resultant::evaluate;
 use std::hint::black_box;
 
@@ -14,7 +14,7 @@ fn mechanics(c: &mut Criterion) {
     let mem = seg.initial_memory();
     let s = EquilibriumSettings::default();
     let p = [100e3, 0.0, 0.0, 0.0];
-    let warm = solve(&seg, &[95e3, 0.0, 0.0, 0.0], &mem, None, &s)
+    let warm = solve(&seg, &[95e3, 0.0, 0.0, 0.0], &mem, Start::STRAIGHT, &s)
         .expect("converges")
         .state;
     let stiff = seg.with_features(softskin::core::Features {
@@ -28,13 +28,13 @@ fn mechanics(c: &mut Criterion) {
                 black_box(&stiff),
                 black_box(&p),
                 &mem,
-                Some(black_box(&warm)),
+                Start::at(black_box(&warm)),
                 &s,
             )
         })
     });
     g.bench_function("cold", |b| {
-        b.iter(|| solve(black_box(&seg), black_box(&p), &mem, None, &s))
+        b.iter(|| solve(black_box(&seg), black_box(&p), &mem, Start::STRAIGHT, &s))
     });
     g.bench_function("warm", |b| {
         b.iter(|| {
@@ -42,16 +42,16 @@ fn mechanics(c: &mut Criterion) {
                 black_box(&seg),
                 black_box(&p),
                 &mem,
-                Some(black_box(&warm)),
+                Start::at(black_box(&warm)),
                 &s,
             )
         })
     });
     g.bench_function("residual", |b| {
-        b.iter(|| evaluate(black_box(&seg), black_box(&warm), &p, &mem, false))
+        b.iter(|| evaluate(black_box(&seg), black_box(&warm), &p, &mem, false, None))
     });
     g.bench_function("residual+jacobian", |b| {
-        b.iter(|| evaluate(black_box(&seg), black_box(&warm), &p, &mem, true))
+        b.iter(|| evaluate(black_box(&seg), black_box(&warm), &p, &mem, true, None))
     });
     let q = warm.to_array();
     g.bench_function("path_lengths", |b| {
@@ -80,7 +80,7 @@ fn estimate(c: &mut Criterion) {
     let mem = seg.initial_memory();
     let s = EquilibriumSettings::default();
     let lengths = |p: [f64; 4]| {
-        let e = solve(&seg, &p, &mem, None, &s).expect("converges");
+        let e = solve(&seg, &p, &mem, Start::STRAIGHT, &s).expect("converges");
         let mut l = [0.0; 4];
         e.sensor_lengths(&seg, &mut l);
         l
@@ -143,7 +143,11 @@ fn control(c: &mut Criterion) {
         .expect("preset loads");
     let mem = seg.initial_memory();
     let s = EquilibriumSettings::default();
-    let state = |p: [f64; 4]| solve(&seg, &p, &mem, None, &s).expect("converges").state;
+    let state = |p: [f64; 4]| {
+        solve(&seg, &p, &mem, Start::STRAIGHT, &s)
+            .expect("converges")
+            .state
+    };
     let (q95, q100) = (state([95e3, 0.0, 0.0, 0.0]), state([100e3, 0.0, 0.0, 0.0]));
     let t95 = Target::curvature(q95.kx, q95.ky);
     let t100 = Target::curvature(q100.kx, q100.ky);
@@ -180,7 +184,7 @@ fn closed_loop(c: &mut Criterion) {
         .expect("preset loads");
     let mem = seg.initial_memory();
     let s = EquilibriumSettings::default();
-    let eq = |p: [f64; 4]| solve(&seg, &p, &mem, None, &s).expect("converges");
+    let eq = |p: [f64; 4]| solve(&seg, &p, &mem, Start::STRAIGHT, &s).expect("converges");
     let (p95, p100) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0]);
     let (e95, e100) = (eq(p95), eq(p100));
     let (mut l95, mut l100) = ([0.0; 4], [0.0; 4]);

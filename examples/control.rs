@@ -9,7 +9,7 @@
 use softskin::core::control::{ControlSettings, Controller, Target};
 use softskin::core::estimate::{Estimator, EstimatorSettings, Measurement};
 use softskin::core::feedback::{Feedback, FeedbackSettings};
-use softskin::core::mechanics::{solve, EquilibriumSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin::core::MAX_PATHS;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -26,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if n > 1 {
         p_true[1] = 0.3 * seg.max_pressure();
     }
-    let goal = solve(&seg, &p_true, &seg.initial_memory(), None, &mech)?.state;
+    let goal = solve(&seg, &p_true, &seg.initial_memory(), Start::STRAIGHT, &mech)?.state;
     println!(
         "{name}: target kx {:.3} 1/m, ky {:.3} 1/m, lambda {:.4}",
         goal.kx, goal.ky, goal.lambda
@@ -61,7 +61,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut applied = cmd.pressures().to_vec();
     let mut lengths = [0.0; MAX_PATHS];
     for tick in 0..=200 {
-        let eq = solve(&plant, &applied, &plant.initial_memory(), None, &mech)?;
+        let eq = solve(
+            &plant,
+            &applied,
+            &plant.initial_memory(),
+            Start::STRAIGHT,
+            &mech,
+        )?;
         let ns = eq.sensor_lengths(&plant, &mut lengths);
         let e = est.estimate(&Measurement {
             lengths: &lengths[..ns],

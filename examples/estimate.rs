@@ -11,7 +11,7 @@
 use nalgebra::Point3;
 use softskin::core::estimate::{Estimator, EstimatorSettings, Measurement};
 use softskin::core::kinematics::{top_points, TrackingError};
-use softskin::core::mechanics::{solve, EquilibriumSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings, Start};
 use std::path::PathBuf;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -65,7 +65,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 &seg,
                 p,
                 &memory,
-                warm.as_ref(),
+                Start::from(warm.as_ref()),
                 &EquilibriumSettings::default(),
             )
             .ok()

@@ -4,7 +4,7 @@
 //!
 //! Run: `cargo run --release --example sweep [preset] [actuator (1-based)]`
 
-use softskin::core::mechanics::{solve, EquilibriumSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin::core::State;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -40,7 +40,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for k in 0..=steps {
         pressures[actuator] = p_max * k as f64 / steps as f64;
         // no allocation inside: the core is no_std and fixed-size
-        let eq = solve(&seg, &pressures, &memory, warm.as_ref(), &settings)?;
+        let eq = solve(
+            &seg,
+            &pressures,
+            &memory,
+            Start::from(warm.as_ref()),
+            &settings,
+        )?;
         let q = eq.state;
         println!(
             "{:9.1} {:10.3} {:10.3} {:8.4} {:12.3} {:12}",

@@ -4,7 +4,7 @@
 //! beyond the reachable set give the closest state, `reachable = false`.
 
 use softskin::core::control::{ControlSettings, Controller, Target};
-use softskin::core::mechanics::{solve, EquilibriumSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin::core::{Segment, State};
 
 const PRESETS: [&str; 5] = [
@@ -38,7 +38,7 @@ fn equilibrium(seg: &Segment, p: &[f64]) -> State {
         seg,
         p,
         &seg.initial_memory(),
-        None,
+        Start::STRAIGHT,
         &EquilibriumSettings::default(),
     )
     .expect("an equilibrium")

@@ -3,7 +3,7 @@
 //! 0 -> P_max), and moves the tracked points of its top cap by an amount of
 //! the paper's order (seed 000: 49 to 78 mm of maximum travel).
 
-use softskin::core::mechanics::{solve, EquilibriumSettings};
+use softskin::core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin::fit::travel::max_travel as travel;
 use softskin::paper::seed000::paper_max_travel;
 
@@ -57,7 +57,8 @@ fn a_very_soft_host_converges_at_the_rounding_floor() {
     let s = EquilibriumSettings::default();
     for k in 0..=30 {
         let p = [0.0, seg.max_pressure() * k as f64 / 30.0, 0.0, 0.0];
-        let e = solve(&seg, &p, &mem, None, &s).unwrap_or_else(|e| panic!("step {k}: {e}"));
+        let e =
+            solve(&seg, &p, &mem, Start::STRAIGHT, &s).unwrap_or_else(|e| panic!("step {k}: {e}"));
         assert!(
             e.report.residual <= softskin::core::mechanics::ROUNDING_FLOOR * s.tolerance,
             "step {k}: residual {}",

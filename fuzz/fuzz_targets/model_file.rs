@@ -7,7 +7,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, Start, EquilibriumSettings};
 use softskin_core::sensor::SensorMemory;
 use softskin_model::ModelFile;
 
@@ -29,7 +29,7 @@ fuzz_target!(|data: &[u8]| {
         &seg,
         &pressures,
         &SensorMemory::ZERO,
-        None,
+        Start::STRAIGHT,
         &EquilibriumSettings::default(),
     );
 });

@@ -4,7 +4,7 @@
 use crate::CliError;
 use serde::Serialize;
 use softskin_core::kinematics::top_cap_pose;
-use softskin_core::mechanics::{solve, EquilibriumSettings, MechanicsError};
+use softskin_core::mechanics::{solve, EquilibriumSettings, MechanicsError, Start};
 use softskin_core::segment::PressureLimitError;
 use softskin_core::Segment;
 
@@ -161,7 +161,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         &seg,
         &pressures,
         &memory,
-        None,
+        Start::STRAIGHT,
         &EquilibriumSettings::default(),
     ) {
         Ok(eq) => eq,

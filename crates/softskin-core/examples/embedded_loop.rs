@@ -21,7 +21,7 @@ mod common;
 use softskin_core::control::{ControlSettings, Controller, Target};
 use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
 use softskin_core::feedback::{Feedback, FeedbackSettings};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::segment::MAX_PATHS;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -87,8 +87,14 @@ fn main() {
         let mut warm = None;
         for (k, m) in feedforward.iter_mut().enumerate() {
             let c = controller.solve(&target(k)).expect("feedforward");
-            let eq =
-                solve(&plant_seg, c.pressures(), &memory, warm.as_ref(), &mech).expect("plant");
+            let eq = solve(
+                &plant_seg,
+                c.pressures(),
+                &memory,
+                Start::from(warm.as_ref()),
+                &mech,
+            )
+            .expect("plant");
             warm = Some(eq.state);
             *m = miss(&target(k), &eq.state);
         }
@@ -106,7 +112,14 @@ fn main() {
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     for (k, slot) in tick_us.iter_mut().enumerate() {
         // the plant: the equilibrium under the last command, sensed
-        let eq = solve(&plant_seg, &command[..n], &memory, plant.as_ref(), &mech).expect("plant");
+        let eq = solve(
+            &plant_seg,
+            &command[..n],
+            &memory,
+            Start::from(plant.as_ref()),
+            &mech,
+        )
+        .expect("plant");
         plant = Some(eq.state);
         let ls = eq.sensor_lengths(&plant_seg, &mut lengths);
         for l in lengths.iter_mut().take(ls) {
@@ -132,7 +145,14 @@ fn main() {
             _ => failed += 1,
         }
         // the plant under the new command, scored against this tick's target
-        let next = solve(&plant_seg, &command[..n], &memory, plant.as_ref(), &mech).expect("plant");
+        let next = solve(
+            &plant_seg,
+            &command[..n],
+            &memory,
+            Start::from(plant.as_ref()),
+            &mech,
+        )
+        .expect("plant");
         closed[k] = miss(&t, &next.state);
     }
     let allocated = ALLOCATIONS.load(Ordering::Relaxed) - before;

@@ -93,8 +93,16 @@ impl EquilibriumTable {
             for i in 0..n {
                 p[i] = u[i] * pmax;
             }
-            let eq = mechanics::solve(seg, &p[..n], memory, warm.as_ref(), settings)
-                .or_else(|_| mechanics::solve(seg, &p[..n], memory, None, settings));
+            let eq = mechanics::solve(
+                seg,
+                &p[..n],
+                memory,
+                mechanics::Start::from(warm.as_ref()),
+                settings,
+            )
+            .or_else(|_| {
+                mechanics::solve(seg, &p[..n], memory, mechanics::Start::STRAIGHT, settings)
+            });
             if let Ok(eq) = eq {
                 warm = Some(eq.state);
                 t.pressures[t.len] = u;
@@ -313,7 +321,7 @@ impl LeastSquaresProblem<MAX_PATHS, ROWS> for Problem<'_> {
             self.seg,
             p,
             self.memory,
-            start.as_ref(),
+            mechanics::Start::from(start.as_ref()),
             &self.settings.mechanics,
         ) {
             Ok(eq) => eq,
@@ -367,7 +375,13 @@ fn slack_actuators(
     warm: State,
 ) -> (u8, [f64; MAX_PATHS]) {
     let mut thresholds = [0.0; MAX_PATHS];
-    let Ok(eq) = mechanics::solve(seg, &p[..n], memory, Some(&warm), &settings.mechanics) else {
+    let Ok(eq) = mechanics::solve(
+        seg,
+        &p[..n],
+        memory,
+        mechanics::Start::at(&warm),
+        &settings.mechanics,
+    ) else {
         return (0, thresholds);
     };
     let mut mask = 0u8;
@@ -608,7 +622,7 @@ impl Controller {
             seg,
             &pressures[..n],
             &memory,
-            problem.warm.as_ref(),
+            mechanics::Start::from(problem.warm.as_ref()),
             &settings.mechanics,
         )
         .map_err(|e| match e {

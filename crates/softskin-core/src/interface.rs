@@ -21,19 +21,16 @@ pub struct Split {
 }
 
 /// Solves `l_k - l_x = T(l_x) / k_int` (eqs. 7, 14) for the component length,
-/// given a non-decreasing tension law `tension(l) -> (T, dT/dl)`.
+/// given a non-decreasing tension law `tension(l) -> (T, dT/dl)`, started
+/// from `guess` of the component length where one is known (e.g. the last
+/// solve's, moved along `dl_x/dl_k`; a guess outside the bracket is
+/// ignored).
 ///
 /// With `k_int = None` (interface feature off) `l_x = l_k`. The root is
 /// unique when `T` is non-decreasing, and it is the largest `l_x <= l_k`
 /// (the physical one). Safeguarded Newton inside the bracket
 /// `[l_k - T(l_k)/k, l_k]`, on which `h(l_x) = l_k - l_x - T(l_x)/k` changes sign.
-pub fn split<F: Fn(f64) -> (f64, f64)>(path_length: f64, k_int: Option<f64>, tension: F) -> Split {
-    split_from(path_length, k_int, tension, None)
-}
-
-/// [`split`] started from a guess of the component length (e.g. the last
-/// solve's, moved along `dl_x/dl_k`); a guess outside the bracket is ignored.
-pub fn split_from<F: Fn(f64) -> (f64, f64)>(
+pub fn split<F: Fn(f64) -> (f64, f64)>(
     path_length: f64,
     k_int: Option<f64>,
     tension: F,
@@ -164,13 +161,18 @@ mod tests {
     fn linear_law_has_closed_form() {
         // T = c (l - l0): l_k - x = c (x - l0) / k  ->  x = (k l_k + c l0) / (k + c)
         let (c, l0, k, lk) = (1500.0, 0.09, 900.0, 0.1);
-        let s = split(lk, Some(k), |l: f64| {
-            if l > l0 {
-                (c * (l - l0), c)
-            } else {
-                (0.0, 0.0)
-            }
-        });
+        let s = split(
+            lk,
+            Some(k),
+            |l: f64| {
+                if l > l0 {
+                    (c * (l - l0), c)
+                } else {
+                    (0.0, 0.0)
+                }
+            },
+            None,
+        );
         let x = (k * lk + c * l0) / (k + c);
         assert!(s.converged);
         assert!((s.component_length - x).abs() < 1e-15);
@@ -179,9 +181,9 @@ mod tests {
 
     #[test]
     fn slack_and_no_interface() {
-        let s = split(0.1, Some(1000.0), |_| (0.0, 0.0));
+        let s = split(0.1, Some(1000.0), |_| (0.0, 0.0), None);
         assert_eq!(s.component_length, 0.1);
-        let s = split(0.1, None, |l| (l * 10.0, 10.0));
+        let s = split(0.1, None, |l| (l * 10.0, 10.0), None);
         assert_eq!(s.component_length, 0.1);
         assert_eq!(s.tension, 1.0);
     }
@@ -192,7 +194,7 @@ mod tests {
             let e = (l - 0.08).max(0.0);
             (3e5 * e * e, 6e5 * e)
         };
-        let s = split(0.1, Some(400.0), law);
+        let s = split(0.1, Some(400.0), law, None);
         let r = 0.1 - s.component_length - s.tension / 400.0;
         assert!(s.converged && r.abs() < 1e-15, "{r}");
     }

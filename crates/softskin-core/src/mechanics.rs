@@ -10,7 +10,7 @@
 //! force falls steeply as the segment bends toward them.
 
 use crate::error::InputError;
-use crate::resultant::{evaluate_guided, evaluate_near, Evaluation, PathState};
+use crate::resultant::{evaluate, Evaluation, PathState, StateJacobian};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::state::State;
@@ -314,18 +314,19 @@ fn kink_step(
     l: f64,
     evaluations: &mut u32,
 ) -> Option<(Vector4<f64>, Evaluation)> {
-    let jac = nalgebra::Matrix4::identity() - ev.dg_dq;
+    let d: &StateJacobian = ev.jacobian.as_ref()?;
+    let jac = nalgebra::Matrix4::identity() - d.dg_dq;
     let full = qv - jac.lu().solve(r)?;
     if full[2] <= 0.0 {
         return None;
     }
-    let at_full = evaluate_near(
+    let at_full = evaluate(
         seg,
         &State::from_vector(&full),
         pressures,
         memory,
         false,
-        Some(ev),
+        Some(&ev.paths),
     );
     *evaluations += 1;
     // Candidate paths: those whose slack/taut state the full step changes,
@@ -351,17 +352,17 @@ fn kink_step(
     let phi0 = 0.5 * r.norm_squared();
     // Every non-empty subset of the candidates flipped (at most 15).
     for subset in 1u32..(1 << m) {
-        let mut alt = ev.dg_dq;
+        let mut alt = d.dg_dq;
         for (bit, &k) in candidates.iter().enumerate().take(m) {
             if subset & (1 << bit) == 0 {
                 continue;
             }
             let now = &ev.paths[k];
             let s = seg.cache(k).per_tension;
-            let d = now.dt_dlk_other - now.dt_dlk;
+            let flip = now.dt_dlk_other - now.dt_dlk;
             for i in 0..4 {
                 for j in 0..4 {
-                    alt[(i, j)] += s[i] * d * ev.dl_dq[k][j];
+                    alt[(i, j)] += s[i] * flip * d.dl_dq[k][j];
                 }
             }
         }
@@ -374,13 +375,13 @@ fn kink_step(
         for _ in 0..30 {
             let trial = qv + dq * t;
             if trial[2] > 0.0 {
-                let e = evaluate_near(
+                let e = evaluate(
                     seg,
                     &State::from_vector(&trial),
                     pressures,
                     memory,
                     true,
-                    Some(ev),
+                    Some(&ev.paths),
                 );
                 *evaluations += 1;
                 let phi = 0.5 * (trial - e.g).norm_squared();
@@ -394,9 +395,55 @@ fn kink_step(
     None
 }
 
+/// Where an equilibrium solve starts: a state (else the straight one,
+/// [`State::STRAIGHT`]) and the path states of a nearby equilibrium to
+/// start the interface splits from (e.g. the last tick's, whose
+/// [`Equilibrium::extrapolate`] gives the state). The result does not
+/// depend on the start beyond rounding, as long as it lies in the same
+/// equilibrium's basin.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Start<'a> {
+    /// The first iterate (state units); `None`: straight.
+    pub state: Option<&'a State>,
+    /// Path states of a nearby evaluation or equilibrium; `None`: the
+    /// interface splits start from their brackets.
+    pub paths: Option<&'a [PathState; MAX_PATHS]>,
+}
+
+impl<'a> Start<'a> {
+    /// From the straight state, with no path-state guess.
+    pub const STRAIGHT: Start<'static> = Start {
+        state: None,
+        paths: None,
+    };
+
+    /// From `state`, with no path-state guess.
+    pub fn at(state: &'a State) -> Self {
+        Start {
+            state: Some(state),
+            paths: None,
+        }
+    }
+
+    /// From `state` (e.g. `near.extrapolate(P)`) with the interface splits
+    /// started from `near`'s path states.
+    pub fn near(state: &'a State, near: &'a Equilibrium) -> Self {
+        Start {
+            state: Some(state),
+            paths: Some(&near.paths),
+        }
+    }
+}
+
+impl<'a> From<Option<&'a State>> for Start<'a> {
+    fn from(state: Option<&'a State>) -> Self {
+        Start { state, paths: None }
+    }
+}
+
 /// Solves for the equilibrium under `pressures` (Pa, one per actuator in
-/// path order), from `warm` or the straight state, with the sensors'
-/// strain `memory` (which this does not move: see [`Equilibrium::commit`]).
+/// path order) from `start`, with the sensors' strain `memory` (which this
+/// does not move: see [`Equilibrium::commit`]).
 ///
 /// Allocates nothing. Returns the equilibrium only when the residual is
 /// below `settings.tolerance`; otherwise [`MechanicsError::NotConverged`].
@@ -404,27 +451,12 @@ pub fn solve(
     seg: &Segment,
     pressures: &[f64],
     memory: &SensorMemory,
-    warm: Option<&State>,
-    settings: &EquilibriumSettings,
-) -> Result<Equilibrium, MechanicsError> {
-    solve_near(seg, pressures, memory, warm, None, settings)
-}
-
-/// [`solve`], with the first evaluation's interface splits started from
-/// the path states of a nearby equilibrium (e.g. the last tick's, whose
-/// [`Equilibrium::extrapolate`] gives `warm`). The result does not depend
-/// on `near` beyond rounding.
-pub fn solve_near(
-    seg: &Segment,
-    pressures: &[f64],
-    memory: &SensorMemory,
-    warm: Option<&State>,
-    near: Option<&[PathState; MAX_PATHS]>,
+    start: Start<'_>,
     settings: &EquilibriumSettings,
 ) -> Result<Equilibrium, MechanicsError> {
     check_pressures(seg, pressures)?;
     let f = seg.features();
-    let mut q = warm.copied().unwrap_or(State::STRAIGHT);
+    let mut q = start.state.copied().unwrap_or(State::STRAIGHT);
     if !q.is_finite() || q.lambda <= 0.0 {
         return Err(InputError::BadState.into());
     }
@@ -432,7 +464,7 @@ pub fn solve_near(
     q = f.pin(q);
     let l = seg.body().length;
     let mut qv = q.to_vector();
-    let mut ev = evaluate_guided(seg, &q, pressures, memory, true, near);
+    let mut ev = evaluate(seg, &q, pressures, memory, true, start.paths);
     let mut evaluations = 1;
     let mut res = residual_norm(&qv, &ev);
     let mut iterations = 0;
@@ -442,7 +474,7 @@ pub fn solve_near(
     // without its Jacobian; should it miss, the Jacobian follows.
     let mut res_prev = f64::NAN;
     // `I - dg/dq` of the last evaluation that carried its Jacobian
-    let mut jacobian = Matrix4::identity() - ev.dg_dq;
+    let mut jacobian = Matrix4::identity() - dg_dq(&ev);
     loop {
         if !res.is_finite() {
             status = EquilibriumStatus::NonFinite;
@@ -482,7 +514,7 @@ pub fn solve_near(
             let trial = qv + dq * t;
             if trial[2] > 0.0 {
                 let ts = State::from_vector(&trial);
-                let e = evaluate_near(seg, &ts, pressures, memory, with_jacobian, Some(&ev));
+                let e = evaluate(seg, &ts, pressures, memory, with_jacobian, Some(&ev.paths));
                 evaluations += 1;
                 let rt = trial - e.g;
                 let phi = 0.5 * rt.norm_squared();
@@ -533,17 +565,17 @@ pub fn solve_near(
             e
         } else {
             evaluations += 1;
-            evaluate_near(
+            evaluate(
                 seg,
                 &State::from_vector(&qv),
                 pressures,
                 memory,
                 true,
-                Some(&e),
+                Some(&e.paths),
             )
         };
-        if ev.dg_dq != Matrix4::zeros() {
-            jacobian = Matrix4::identity() - ev.dg_dq;
+        if let Some(d) = &ev.jacobian {
+            jacobian = Matrix4::identity() - d.dg_dq;
         }
     }
     let state = State::from_vector(&qv);
@@ -598,6 +630,12 @@ pub fn solve_near(
     })
 }
 
+/// `dg/dq` of an evaluation made with its Jacobian (zero, which no
+/// caller meets, otherwise).
+fn dg_dq(ev: &Evaluation) -> Matrix4<f64> {
+    ev.jacobian.map_or_else(Matrix4::zeros, |d| d.dg_dq)
+}
+
 /// The sensitivity `dq/dP` (state units per Pa; column `i` for actuator
 /// `i`, columns past `n_actuators` zero) of the equilibrium `state` under
 /// `pressures`, by the implicit function theorem on `r(q, P) = q - g(q, P)`:
@@ -611,8 +649,8 @@ pub fn sensitivity(
     memory: &SensorMemory,
 ) -> Option<nalgebra::SMatrix<f64, 4, MAX_PATHS>> {
     check_pressures(seg, pressures).ok()?;
-    let ev = evaluate_near(seg, state, pressures, memory, true, None);
-    pressure_sensitivity(seg, &(Matrix4::identity() - ev.dg_dq), &ev)
+    let ev = evaluate(seg, state, pressures, memory, true, None);
+    pressure_sensitivity(seg, &(Matrix4::identity() - dg_dq(&ev)), &ev)
 }
 
 /// `dq/dP = (I - dg/dq)^-1 dg/dP` from a factorisable `I - dg/dq` and the
@@ -651,9 +689,9 @@ pub fn newton_predict(
         return Err(InputError::BadState.into());
     }
     let qv = from.to_vector();
-    let ev = evaluate_near(seg, from, pressures, memory, true, None);
+    let ev = evaluate(seg, from, pressures, memory, true, None);
     let r = qv - ev.g;
-    let jac = nalgebra::Matrix4::identity() - ev.dg_dq;
+    let jac = nalgebra::Matrix4::identity() - dg_dq(&ev);
     let report = |status| EquilibriumReport {
         status,
         iterations: 1,

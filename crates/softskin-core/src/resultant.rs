@@ -4,7 +4,7 @@
 
 use crate::dual::Dual;
 use crate::frame::{rodrigues_coefficients, Node};
-use crate::interface::split_from;
+use crate::interface::split;
 use crate::quadrature::NODES;
 use crate::real::Real;
 use crate::segment::{cross, Segment, MAX_PATHS};
@@ -57,16 +57,24 @@ pub struct PathState {
 pub struct Evaluation {
     /// The state demanded by the resultants, `g(q, P)` (eq. 17).
     pub g: Vector4<f64>,
-    /// `dg/dq` (zero when not requested).
-    pub dg_dq: Matrix4<f64>,
+    /// Its derivatives with respect to the state, when requested.
+    pub jacobian: Option<StateJacobian>,
     /// Per path; entries past `n_paths` are default.
     pub paths: [PathState; MAX_PATHS],
-    /// `dl_k/dq` per path (zero when not requested).
-    pub dl_dq: [[f64; 4]; MAX_PATHS],
     /// The deformed centerline midpoint `p(l_cyl/2)` in frame 1 (m).
     pub midpoint: [f64; 3],
     /// True when every interface split converged.
     pub splits_converged: bool,
+}
+
+/// The derivatives of an [`Evaluation`] with respect to the state
+/// `q = (kx, ky, lambda, alpha_max)`, exact to rounding.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StateJacobian {
+    /// `dg/dq` (state units per state unit).
+    pub dg_dq: Matrix4<f64>,
+    /// `dl_k/dq` per path (m per state unit); entries past `n_paths` zero.
+    pub dl_dq: [[f64; 4]; MAX_PATHS],
 }
 
 /// Path lengths (eq. 13a, Gauss-Legendre) and the centerline midpoint for
@@ -411,41 +419,18 @@ fn path_pressure(seg: &Segment, k: usize, pressures: &[f64]) -> f64 {
 
 /// Evaluates `g(q, P)` at state `q` for actuator pressures `pressures` (Pa,
 /// one per actuator, in path order) and sensor memory `memory`. With
-/// `jacobian`, also `dg/dq` exact to rounding (dual numbers through the path
-/// integrals, the chain rule through the interface splits).
+/// `jacobian`, also [`StateJacobian`] (`dg/dq` and `dl_k/dq`), exact to
+/// rounding (dual numbers through the path integrals, the chain rule
+/// through the interface splits).
+///
+/// `near`: the path states of a nearby earlier evaluation or equilibrium
+/// (at this or other pressures) to start the interface splits (eq. 14)
+/// from; the guess moves with the path length and the pressure, and one
+/// that is off costs iterations, not accuracy. The result does not depend
+/// on `near` beyond rounding.
 ///
 /// The caller checks the inputs (see [`crate::mechanics::solve`]).
 pub fn evaluate(
-    seg: &Segment,
-    q: &State,
-    pressures: &[f64],
-    memory: &SensorMemory,
-    jacobian: bool,
-) -> Evaluation {
-    evaluate_near(seg, q, pressures, memory, jacobian, None)
-}
-
-/// [`evaluate`], with the interface splits started from a nearby earlier
-/// evaluation's component lengths (same pressures), which saves most of
-/// their iterations inside a Newton solve. The result does not depend on
-/// `near` beyond rounding.
-pub fn evaluate_near(
-    seg: &Segment,
-    q: &State,
-    pressures: &[f64],
-    memory: &SensorMemory,
-    jacobian: bool,
-    near: Option<&Evaluation>,
-) -> Evaluation {
-    evaluate_guided(seg, q, pressures, memory, jacobian, near.map(|e| &e.paths))
-}
-
-/// [`evaluate`], with the interface splits started from the path states of
-/// a nearby earlier evaluation or equilibrium (at this or other pressures:
-/// the guess moves with the path length only, and a guess that is off
-/// costs iterations, not accuracy). The result does not depend on `near`
-/// beyond rounding.
-pub fn evaluate_guided(
     seg: &Segment,
     q: &State,
     pressures: &[f64],
@@ -485,7 +470,7 @@ pub fn evaluate_guided(
             };
             n.component_length + n.dlx_dlk * (lk[k] - n.path_length) + dp
         });
-        let sp = split_from(lk[k], k_int, &law, guess);
+        let sp = split(lk[k], k_int, &law, guess);
         all_converged &= sp.converged;
         let lx = sp.component_length;
         let (fa, dfa_dp, on_branch) = match path.actuator {
@@ -581,9 +566,8 @@ pub fn evaluate_guided(
     }
     Evaluation {
         g,
-        dg_dq: dg,
+        jacobian: jacobian.then_some(StateJacobian { dg_dq: dg, dl_dq }),
         paths,
-        dl_dq,
         midpoint: mid,
         splits_converged: all_converged,
     }

@@ -10,7 +10,7 @@ use nalgebra::Point3;
 use softskin_core::kinematics::{
     centerline_points, rim_marker, top_cap_pose, top_points, tracking_error,
 };
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::path::Path;
 use softskin_core::resultant::evaluate;
 use softskin_core::segment::{Segment, PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
@@ -78,7 +78,14 @@ fn estimate_allocates_nothing() {
     let mem = seg.initial_memory();
     let p = [120e3, 60e3, 0.0];
     let p = &p[..seg.n_actuators()];
-    let eq = solve(&seg, p, &mem, None, &EquilibriumSettings::default()).expect("converges");
+    let eq = solve(
+        &seg,
+        p,
+        &mem,
+        Start::STRAIGHT,
+        &EquilibriumSettings::default(),
+    )
+    .expect("converges");
     let mut l = [0.0; 8];
     let n = eq.sensor_lengths(&seg, &mut l);
     let valid = [true, false, true, true, true, true, true, true];
@@ -122,7 +129,14 @@ fn feedback_allocates_nothing() {
     let seg = common::ds10();
     let mem = seg.initial_memory();
     let p = [80e3, 40e3, 0.0, 20e3];
-    let eq = solve(&seg, &p, &mem, None, &EquilibriumSettings::default()).expect("converges");
+    let eq = solve(
+        &seg,
+        &p,
+        &mem,
+        Start::STRAIGHT,
+        &EquilibriumSettings::default(),
+    )
+    .expect("converges");
     let mut l = [0.0; 8];
     let n = eq.sensor_lengths(&seg, &mut l);
     let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
@@ -177,9 +191,9 @@ fn mechanics_and_kinematics_allocate_nothing() {
         let mut sensors = [0.0; 8];
 
         let before = allocations();
-        let e = solve(&seg, p, &mem, None, &settings).expect("converges");
-        let warm = solve(&seg, p, &mem, Some(&e.state), &settings).expect("converges");
-        let ev = evaluate(&seg, &warm.state, p, &mem, true);
+        let e = solve(&seg, p, &mem, Start::STRAIGHT, &settings).expect("converges");
+        let warm = solve(&seg, p, &mem, Start::at(&e.state), &settings).expect("converges");
+        let ev = evaluate(&seg, &warm.state, p, &mem, true, None);
         let n_s = warm.sensor_lengths(&seg, &mut sensors);
         let _mem2 = warm.commit(&seg, &mem);
         let pose = top_cap_pose(&seg, &warm.state);

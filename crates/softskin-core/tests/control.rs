@@ -7,14 +7,20 @@
 mod common;
 
 use softskin_core::control::{ControlError, ControlSettings, Controller, Target};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::{Features, Segment, State};
 
 fn equilibrium(seg: &Segment, p: &[f64]) -> State {
     let mem = seg.initial_memory();
-    solve(seg, p, &mem, None, &EquilibriumSettings::default())
-        .unwrap_or_else(|e| panic!("mechanics at {p:?}: {e}"))
-        .state
+    solve(
+        seg,
+        p,
+        &mem,
+        Start::STRAIGHT,
+        &EquilibriumSettings::default(),
+    )
+    .unwrap_or_else(|e| panic!("mechanics at {p:?}: {e}"))
+    .state
 }
 
 fn weighted(t: &Target, q: &State) -> f64 {

@@ -11,12 +11,19 @@ mod common;
 use softskin_core::estimate::{
     EstimateError, Estimator, EstimatorSettings, Measurement, SensorStatus,
 };
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::{Features, Segment, State};
 
 fn lengths(seg: &Segment, p: &[f64]) -> (State, Vec<f64>) {
     let mem = seg.initial_memory();
-    let e = solve(seg, p, &mem, None, &EquilibriumSettings::default()).expect("mechanics");
+    let e = solve(
+        seg,
+        p,
+        &mem,
+        Start::STRAIGHT,
+        &EquilibriumSettings::default(),
+    )
+    .expect("mechanics");
     let mut l = vec![0.0; seg.n_sensors()];
     e.sensor_lengths(seg, &mut l);
     (e.state, l)
@@ -147,7 +154,7 @@ impl Gauss {
 /// the truth deviates from the mechanics as the estimator's prior says).
 fn model_lengths(seg: &Segment, q: &State, p: &[f64]) -> Vec<f64> {
     let mem = seg.initial_memory();
-    let ev = softskin_core::resultant::evaluate(seg, q, p, &mem, false);
+    let ev = softskin_core::resultant::evaluate(seg, q, p, &mem, false, None);
     (0..seg.n_sensors())
         .map(|j| ev.paths[seg.sensor_path(j).unwrap()].component_length)
         .collect()
@@ -159,9 +166,9 @@ fn with_model_error(seg: &Segment, p: &[f64], e: &[f64; 4]) -> State {
     let (mut q, _) = lengths(seg, p);
     let mem = seg.initial_memory();
     for _ in 0..30 {
-        let ev = softskin_core::resultant::evaluate(seg, &q, p, &mem, true);
+        let ev = softskin_core::resultant::evaluate(seg, &q, p, &mem, true, None);
         let r = q.to_vector() - ev.g - nalgebra::Vector4::from(*e);
-        let j = nalgebra::Matrix4::identity() - ev.dg_dq;
+        let j = nalgebra::Matrix4::identity() - ev.jacobian.unwrap().dg_dq;
         let step = j.lu().solve(&r).expect("regular");
         q = State::from_vector(&(q.to_vector() - step));
         if r.amax() < 1e-13 {
@@ -740,8 +747,14 @@ fn no_lag_after_a_pressure_jump() {
         ];
         for (k, p) in steps.iter().enumerate() {
             let p = &p[..na];
-            let eq =
-                solve(&seg, p, &mem, None, &EquilibriumSettings::default()).expect("mechanics");
+            let eq = solve(
+                &seg,
+                p,
+                &mem,
+                Start::STRAIGHT,
+                &EquilibriumSettings::default(),
+            )
+            .expect("mechanics");
             let mut l = vec![0.0; seg.n_sensors()];
             eq.sensor_lengths(&seg, &mut l);
             mem = eq.commit(&seg, &mem);

@@ -7,7 +7,7 @@ mod common;
 use softskin_core::control::{ControlError, Target};
 use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
 use softskin_core::feedback::{Feedback, FeedbackSettings};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::{Features, Segment, State};
 
 /// A plant and the loop around it: noise-free sensors, pressures measured.
@@ -43,7 +43,7 @@ impl Rig {
             &self.plant,
             &self.applied,
             &mem,
-            Some(&self.state),
+            Start::at(&self.state),
             &EquilibriumSettings::default(),
         )
         .expect("the plant settles");
@@ -93,7 +93,7 @@ fn equilibrium(seg: &Segment, p: &[f64]) -> State {
         seg,
         p,
         &seg.initial_memory(),
-        None,
+        Start::STRAIGHT,
         &EquilibriumSettings::default(),
     )
     .expect("mechanics")

@@ -8,7 +8,7 @@ mod common;
 
 use softskin_core::host::correction;
 use softskin_core::materials::{Hyperelastic, Material, Mode, NeoHookean, Yeoh};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::resultant::evaluate;
 use softskin_core::{Features, Segment, State};
 
@@ -144,7 +144,7 @@ fn jacobian_matches_central_differences() {
             State::new(0.3, 0.2, 1.01, -0.05),
             State::new(-25.0, 10.0, 0.85, 0.4),
         ] {
-            let ev = evaluate(&seg, &q, &p, &mem, true);
+            let ev = evaluate(&seg, &q, &p, &mem, true, None);
             let c = correction(&seg, &q, true);
             let base = q.to_array();
             for j in 0..4 {
@@ -164,10 +164,13 @@ fn jacobian_matches_central_differences() {
                 }
                 // and it is inside dg/dq: g_eff = g_linear - Delta
                 let lin = seg.with_features(Features::ALL);
-                let lin = evaluate(&lin, &q, &p, &mem, true);
+                let lin = evaluate(&lin, &q, &p, &mem, true, None);
                 for i in 0..4 {
-                    let want = lin.dg_dq[(i, j)] - c.jacobian[i][j];
-                    assert!((ev.dg_dq[(i, j)] - want).abs() <= 1e-9 * (1.0 + want.abs()));
+                    let want = lin.jacobian.unwrap().dg_dq[(i, j)] - c.jacobian[i][j];
+                    assert!(
+                        (ev.jacobian.unwrap().dg_dq[(i, j)] - want).abs()
+                            <= 1e-9 * (1.0 + want.abs())
+                    );
                 }
             }
         }
@@ -193,8 +196,8 @@ fn stiffening_bends_less_at_high_pressure_and_not_at_low() {
         let mut p = vec![0.0; lin.n_actuators()];
         p[0] = lin.max_pressure();
         let mem = lin.initial_memory();
-        let a = solve(&lin, &p, &mem, None, &settings).unwrap();
-        let b = solve(&stiff, &p, &mem, None, &settings).unwrap();
+        let a = solve(&lin, &p, &mem, Start::STRAIGHT, &settings).unwrap();
+        let b = solve(&stiff, &p, &mem, Start::STRAIGHT, &settings).unwrap();
         let (ka, kb) = (a.state.curvature(), b.state.curvature());
         assert!(kb < ka, "{name}: stiffened {kb} vs linear {ka}");
         // the law sets the size: about h(kappa) of the final curvature
@@ -205,8 +208,8 @@ fn stiffening_bends_less_at_high_pressure_and_not_at_low() {
         );
         // small pressure: the two agree to second order in the strain
         p[0] = 0.02 * lin.max_pressure();
-        let a = solve(&lin, &p, &mem, None, &settings).unwrap();
-        let b = solve(&stiff, &p, &mem, None, &settings).unwrap();
+        let a = solve(&lin, &p, &mem, Start::STRAIGHT, &settings).unwrap();
+        let b = solve(&stiff, &p, &mem, Start::STRAIGHT, &settings).unwrap();
         let (ka, kb) = (a.state.curvature(), b.state.curvature());
         assert!(
             (ka - kb).abs() <= 1e-2 * ka.max(1e-6) + 1e-9,
@@ -220,8 +223,8 @@ fn stiffening_bends_less_at_high_pressure_and_not_at_low() {
         let mut p = vec![0.0; lin.n_actuators()];
         p[0] = lin.max_pressure();
         let mem = lin.initial_memory();
-        let a = solve(&lin, &p, &mem, None, &settings).unwrap();
-        let b = solve(&stiff, &p, &mem, None, &settings).unwrap();
+        let a = solve(&lin, &p, &mem, Start::STRAIGHT, &settings).unwrap();
+        let b = solve(&stiff, &p, &mem, Start::STRAIGHT, &settings).unwrap();
         assert!(
             a.state.lambda < 1.0,
             "{name}: the actuators compress the body"
@@ -246,9 +249,9 @@ fn converges_over_single_actuator_grids_with_the_neo_hookean_default() {
             for i in 0..=20 {
                 let mut p = vec![0.0; seg.n_actuators()];
                 p[a] = seg.max_pressure() * i as f64 / 20.0;
-                let eq = solve(&seg, &p, &mem, warm.as_ref(), &settings)
+                let eq = solve(&seg, &p, &mem, Start::from(warm.as_ref()), &settings)
                     .unwrap_or_else(|e| panic!("{name} actuator {a} step {i}: {e}"));
-                let ev = evaluate(&seg, &eq.state, &p, &mem, false);
+                let ev = evaluate(&seg, &eq.state, &p, &mem, false, None);
                 let r = eq.state.to_array();
                 for k in 0..4 {
                     assert!((r[k] - ev.g[k]).abs() < 1e-9, "{name}: residual {k}");

@@ -2,14 +2,14 @@
 //! to rounding on `h(l_x) = l_k - l_x - T(l_x) / k_int`, with the presets'
 //! own tension laws (eq. 10 actuator over the eq. 12 sensor), cold and
 //! from a guess. Newton's last step is taken to first order when it is
-//! below 1e-8 l_k (`interface::split_from`); this checks that it costs
+//! below 1e-8 l_k (`interface::split` from a guess); this checks that it costs
 //! nothing beyond rounding.
 
 mod common;
 
 use proptest::prelude::*;
 use softskin_core::dual::Dual;
-use softskin_core::interface::{split, split_from};
+use softskin_core::interface::split;
 use softskin_core::real::Real;
 use softskin_core::sensor::Sensor;
 
@@ -45,7 +45,7 @@ proptest! {
     ) {
         let t = law(p, Sensor::PAPER.initial_memory());
         let reference = bisect(lk, k, &t);
-        for s in [split(lk, Some(k), &t), split_from(lk, Some(k), &t, Some(reference + off))] {
+        for s in [split(lk, Some(k), &t, None), split(lk, Some(k), &t, Some(reference + off))] {
             prop_assert!(s.converged);
             let l = s.component_length;
             let (t_at, dt_at) = t(l);

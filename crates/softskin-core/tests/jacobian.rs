@@ -12,7 +12,7 @@ use softskin_core::{Features, Segment, State};
 
 fn fd_check(seg: &Segment, q: State, p: [f64; 4]) {
     let mem = seg.initial_memory();
-    let ev = evaluate(seg, &q, &p, &mem, true);
+    let ev = evaluate(seg, &q, &p, &mem, true, None);
     let base = q.to_array();
     let steps = [1e-6, 1e-6, 1e-7, 1e-7];
     for j in 0..4 {
@@ -21,14 +21,14 @@ fn fd_check(seg: &Segment, q: State, p: [f64; 4]) {
         let mut b = base;
         a[j] += h;
         b[j] -= h;
-        let ga = evaluate(seg, &State::from_array(a), &p, &mem, false);
-        let gb = evaluate(seg, &State::from_array(b), &p, &mem, false);
+        let ga = evaluate(seg, &State::from_array(a), &p, &mem, false, None);
+        let gb = evaluate(seg, &State::from_array(b), &p, &mem, false, None);
         // path lengths are smooth everywhere
         let (la, _) = path_lengths(seg, &a);
         let (lb, _) = path_lengths(seg, &b);
         for k in 0..seg.n_paths() {
             let fd = (la[k] - lb[k]) / (2.0 * h);
-            let ad = ev.dl_dq[k][j];
+            let ad = ev.jacobian.unwrap().dl_dq[k][j];
             assert!(
                 (fd - ad).abs() <= 1e-7 * (1.0 + ad.abs()),
                 "dl{k}/dq{j} at {q:?}: {fd} vs {ad}"
@@ -44,7 +44,7 @@ fn fd_check(seg: &Segment, q: State, p: [f64; 4]) {
         }
         for i in 0..4 {
             let fd = (ga.g[i] - gb.g[i]) / (2.0 * h);
-            let ad = ev.dg_dq[(i, j)];
+            let ad = ev.jacobian.unwrap().dg_dq[(i, j)];
             assert!(
                 (fd - ad).abs() <= 1e-5 * (1.0 + ad.abs()),
                 "dg{i}/dq{j} at {q:?} P {p:?}: {fd} vs {ad}"
@@ -88,13 +88,15 @@ fn jacobian_is_continuous_across_straight() {
     let seg = common::twisting(216e3, [1800.0; 4], Features::ALL);
     let mem = seg.initial_memory();
     let p = [120e3, 0.0, 0.0, 0.0];
-    let at = |kx: f64| evaluate(&seg, &State::new(kx, -kx, 0.97, 0.1), &p, &mem, true);
+    let at = |kx: f64| evaluate(&seg, &State::new(kx, -kx, 0.97, 0.1), &p, &mem, true, None);
     let (a, b, c) = (at(-1e-9), at(0.0), at(1e-9));
-    assert!((a.dg_dq - b.dg_dq).amax() < 1e-6);
-    assert!((c.dg_dq - b.dg_dq).amax() < 1e-6);
+    assert!((a.jacobian.unwrap().dg_dq - b.jacobian.unwrap().dg_dq).amax() < 1e-6);
+    assert!((c.jacobian.unwrap().dg_dq - b.jacobian.unwrap().dg_dq).amax() < 1e-6);
     for k in 0..4 {
         for j in 0..4 {
-            assert!((a.dl_dq[k][j] - c.dl_dq[k][j]).abs() < 1e-9);
+            assert!(
+                (a.jacobian.unwrap().dl_dq[k][j] - c.jacobian.unwrap().dl_dq[k][j]).abs() < 1e-9
+            );
         }
     }
 }
@@ -114,21 +116,21 @@ proptest! {
         let mem = seg.initial_memory();
         let q = if straight { State::new(0.0, 0.0, lambda, alpha) } else { State::new(kx, ky, lambda, alpha) };
         let p = [p0, 0.0, p2, 0.0];
-        let ev = evaluate(&seg, &q, &p, &mem, true);
+        let ev = evaluate(&seg, &q, &p, &mem, true, None);
         for j in 0..4 {
             let h = if j < 2 { 1e-6 } else { 1e-7 };
             let (mut a, mut b) = (q.to_array(), q.to_array());
             a[j] += h;
             b[j] -= h;
-            let ea = evaluate(&seg, &State::from_array(a), &p, &mem, false);
-            let eb = evaluate(&seg, &State::from_array(b), &p, &mem, false);
+            let ea = evaluate(&seg, &State::from_array(a), &p, &mem, false, None);
+            let eb = evaluate(&seg, &State::from_array(b), &p, &mem, false, None);
             for k in 0..seg.n_paths() {
                 let kink = (ea.paths[k].actuator_tension > 0.0) != (eb.paths[k].actuator_tension > 0.0);
                 if kink {
                     continue;
                 }
                 let fd = (ea.paths[k].component_length - eb.paths[k].component_length) / (2.0 * h);
-                let ad = ev.paths[k].dlx_dlk * ev.dl_dq[k][j];
+                let ad = ev.paths[k].dlx_dlk * ev.jacobian.unwrap().dl_dq[k][j];
                 prop_assert!((fd - ad).abs() <= 1e-6 * (1.0 + ad.abs()), "path {} dq{}: {} vs {}", k, j, fd, ad);
             }
         }
@@ -197,7 +199,7 @@ proptest::proptest! {
         let (l, g, _, _) = path_lengths_with_gradient(&seg, &q);
         let (ld, _) = path_lengths(&seg, &Dual::<4>::vars(q));
         let mem = seg.initial_memory();
-        let ev = evaluate(&seg, &State::from_array(q), &[50e3, 0.0, 80e3, 0.0], &mem, true);
+        let ev = evaluate(&seg, &State::from_array(q), &[50e3, 0.0, 80e3, 0.0], &mem, true, None);
         for k in 0..seg.n_paths() {
             proptest::prop_assert!(
                 (l[k] - ld[k].v).abs() <= 1e-15 * ld[k].v.abs().max(1.0),
@@ -209,7 +211,7 @@ proptest::proptest! {
                     (g[k][j] - ld[k].d[j]).abs() <= 1e-12 * scale,
                     "path {} d{}: {} vs {}", k, j, g[k][j], ld[k].d[j]
                 );
-                proptest::prop_assert_eq!(ev.dl_dq[k][j], g[k][j]);
+                proptest::prop_assert_eq!(ev.jacobian.unwrap().dl_dq[k][j], g[k][j]);
             }
         }
     }

@@ -6,7 +6,7 @@
 
 mod common;
 
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::resultant::evaluate;
 use softskin_core::{Features, Segment};
 
@@ -27,7 +27,13 @@ fn check(
     warm: Option<&softskin_core::State>,
 ) -> Option<softskin_core::State> {
     let mem = seg.initial_memory();
-    let e = match solve(seg, p, &mem, warm, &EquilibriumSettings::default()) {
+    let e = match solve(
+        seg,
+        p,
+        &mem,
+        Start::from(warm),
+        &EquilibriumSettings::default(),
+    ) {
         Ok(e) => e,
         Err(softskin_core::mechanics::MechanicsError::NotConverged { report, .. })
             if may_fold(name, seg) =>
@@ -40,7 +46,7 @@ fn check(
     };
     assert!(e.report.converged());
     // residual recomputed from scratch at the returned state
-    let ev = evaluate(seg, &e.state, p, &mem, false);
+    let ev = evaluate(seg, &e.state, p, &mem, false, None);
     let r = (e.state.to_vector() - ev.g).amax();
     assert!(r < 1e-10, "{name} {p:?}: residual {r}");
     assert!((r - e.report.residual).abs() < 1e-10);
@@ -131,21 +137,21 @@ fn bad_inputs_are_typed_errors() {
     let mem = seg.initial_memory();
     let s = EquilibriumSettings::default();
     assert!(matches!(
-        solve(&seg, &[0.0; 3], &mem, None, &s),
+        solve(&seg, &[0.0; 3], &mem, Start::STRAIGHT, &s),
         Err(MechanicsError::Input(InputError::PressureCount {
             expected: 4,
             got: 3
         }))
     ));
     assert!(matches!(
-        solve(&seg, &[0.0, f64::NAN, 0.0, 0.0], &mem, None, &s),
+        solve(&seg, &[0.0, f64::NAN, 0.0, 0.0], &mem, Start::STRAIGHT, &s),
         Err(MechanicsError::Input(InputError::PressureNotFinite {
             index: 1
         }))
     ));
     let bad = softskin_core::State::new(f64::INFINITY, 0.0, 1.0, 0.0);
     assert!(matches!(
-        solve(&seg, &[0.0; 4], &mem, Some(&bad), &s),
+        solve(&seg, &[0.0; 4], &mem, Start::at(&bad), &s),
         Err(MechanicsError::Input(InputError::BadState))
     ));
     // pressures beyond the limit are solved but flagged
@@ -153,7 +159,7 @@ fn bad_inputs_are_typed_errors() {
         &seg,
         &[2.0 * seg.max_pressure(), 0.0, 0.0, 0.0],
         &mem,
-        None,
+        Start::STRAIGHT,
         &s,
     )
     .unwrap();
@@ -163,7 +169,7 @@ fn bad_inputs_are_typed_errors() {
         max_iterations: 1,
         ..s
     };
-    match solve(&seg, &[170e3, 0.0, 0.0, 0.0], &mem, None, &tight) {
+    match solve(&seg, &[170e3, 0.0, 0.0, 0.0], &mem, Start::STRAIGHT, &tight) {
         Err(MechanicsError::NotConverged { report, .. }) => {
             assert_eq!(report.iterations, 1);
             assert!(report.residual > 1e-6);

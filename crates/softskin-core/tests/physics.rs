@@ -6,14 +6,21 @@
 mod common;
 
 use softskin_core::kinematics::{top_cap_pose, top_point};
-use softskin_core::mechanics::{solve, Equilibrium, EquilibriumSettings};
+use softskin_core::mechanics::{solve, Equilibrium, EquilibriumSettings, Start};
 use softskin_core::resultant::path_lengths;
 use softskin_core::{Features, Segment, State};
 use std::f64::consts::PI;
 
 fn eq(seg: &Segment, p: &[f64]) -> Equilibrium {
     let mem = seg.initial_memory();
-    solve(seg, p, &mem, None, &EquilibriumSettings::default()).expect("converges")
+    solve(
+        seg,
+        p,
+        &mem,
+        Start::STRAIGHT,
+        &EquilibriumSettings::default(),
+    )
+    .expect("converges")
 }
 
 fn single(k: usize, p: f64) -> [f64; 4] {
@@ -236,7 +243,14 @@ fn extrapolation_is_first_order_in_the_pressure_change() {
         let pm = seg.max_pressure();
         let p0 = [0.5 * pm, 0.3 * pm, 0.4 * pm, 0.35 * pm];
         let mem = seg.initial_memory();
-        let e0 = solve(&seg, &p0, &mem, None, &EquilibriumSettings::default()).unwrap();
+        let e0 = solve(
+            &seg,
+            &p0,
+            &mem,
+            Start::STRAIGHT,
+            &EquilibriumSettings::default(),
+        )
+        .unwrap();
         let exact = sensitivity(&seg, &e0.state, &p0, &mem).unwrap();
         let d = e0.sensitivity.unwrap();
         assert!(
@@ -247,7 +261,14 @@ fn extrapolation_is_first_order_in_the_pressure_change() {
         let mut errors = Vec::new();
         for h in [0.02, 0.01, 0.005] {
             let p1 = [p0[0] + h * pm, p0[1] - h * pm, p0[2] + h * pm, p0[3]];
-            let e1 = solve(&seg, &p1, &mem, None, &EquilibriumSettings::default()).unwrap();
+            let e1 = solve(
+                &seg,
+                &p1,
+                &mem,
+                Start::STRAIGHT,
+                &EquilibriumSettings::default(),
+            )
+            .unwrap();
             let q = e0.extrapolate(&p1).unwrap();
             let miss = (q.to_vector() - e1.state.to_vector()).amax();
             // (across an actuator's slack/taut kink the sensitivity jumps:
@@ -276,12 +297,19 @@ fn extrapolation_is_first_order_in_the_pressure_change() {
             &seg,
             &p1,
             &mem,
-            Some(&e0.state),
+            Start::at(&e0.state),
             &EquilibriumSettings::default(),
         )
         .unwrap();
         let q = e0.extrapolate(&p1).unwrap();
-        let from_pred = solve(&seg, &p1, &mem, Some(&q), &EquilibriumSettings::default()).unwrap();
+        let from_pred = solve(
+            &seg,
+            &p1,
+            &mem,
+            Start::at(&q),
+            &EquilibriumSettings::default(),
+        )
+        .unwrap();
         assert!(
             from_pred.report.evaluations <= from_last.report.evaluations,
             "{name}: {} vs {}",

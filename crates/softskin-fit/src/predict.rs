@@ -5,7 +5,7 @@ use crate::dataset::Dataset;
 use crate::error::FitError;
 use nalgebra::Point3;
 use softskin_core::kinematics::top_points;
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::{Segment, State, MAX_PATHS};
 
 /// The model's prediction of every sample of a dataset.
@@ -58,14 +58,22 @@ pub fn predict(seg: &Segment, data: &Dataset) -> Result<Prediction, FitError> {
     let mut pts = vec![Point3::origin(); data.marker_refs.len()];
     let mut lengths = [0.0; MAX_PATHS];
     for (i, s) in data.samples.iter().enumerate() {
-        let eq = match solve(seg, &s.pressures, &memory, warm.as_ref(), &settings) {
+        let eq = match solve(
+            seg,
+            &s.pressures,
+            &memory,
+            Start::from(warm.as_ref()),
+            &settings,
+        ) {
             Ok(eq) => eq,
-            Err(_) => solve(seg, &s.pressures, &memory, None, &settings).map_err(|e| {
-                FitError::Mechanics {
-                    sample: i,
-                    message: e.to_string(),
-                }
-            })?,
+            Err(_) => {
+                solve(seg, &s.pressures, &memory, Start::STRAIGHT, &settings).map_err(|e| {
+                    FitError::Mechanics {
+                        sample: i,
+                        message: e.to_string(),
+                    }
+                })?
+            }
         };
         warm = Some(eq.state);
         memory = eq.commit(seg, &memory);

@@ -23,7 +23,7 @@
 use crate::error::FitError;
 use crate::params::Param;
 use softskin_core::kinematics::{rim_marker, top_point, PAPER_MARKERS};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::{Segment, State};
 use softskin_model::ModelFile;
 
@@ -50,10 +50,12 @@ pub fn max_travel_of(seg: &Segment, steps: usize) -> Result<f64, FitError> {
     let refs: Vec<[f64; 2]> = (0..PAPER_MARKERS)
         .map(|i| rim_marker(seg, i, PAPER_MARKERS))
         .collect();
-    let rest = solve(seg, &vec![0.0; na], &mem, None, &settings).map_err(|e| FitError::Sweep {
-        actuator: None,
-        pressure: 0.0,
-        message: e.to_string(),
+    let rest = solve(seg, &vec![0.0; na], &mem, Start::STRAIGHT, &settings).map_err(|e| {
+        FitError::Sweep {
+            actuator: None,
+            pressure: 0.0,
+            message: e.to_string(),
+        }
     })?;
     let start: Vec<_> = refs
         .iter()
@@ -66,12 +68,13 @@ pub fn max_travel_of(seg: &Segment, steps: usize) -> Result<f64, FitError> {
         for step in 1..=steps {
             p.iter_mut().for_each(|v| *v = 0.0);
             p[a] = seg.max_pressure() * step as f64 / steps as f64;
-            let e =
-                solve(seg, &p, &mem, warm.as_ref(), &settings).map_err(|e| FitError::Sweep {
+            let e = solve(seg, &p, &mem, Start::from(warm.as_ref()), &settings).map_err(|e| {
+                FitError::Sweep {
                     actuator: Some(a),
                     pressure: p[a],
                     message: e.to_string(),
-                })?;
+                }
+            })?;
             warm = Some(e.state);
             for (r, s) in refs.iter().zip(start.iter()) {
                 best = best.max((top_point(seg, &e.state, *r) - s).norm());

@@ -184,11 +184,11 @@ fn solve_row(
 ) -> Result<Equilibrium, MechanicsError> {
     let mem = seg.initial_memory();
     let settings = EquilibriumSettings::default();
-    match mechanics::solve(seg, p, &mem, warm, &settings) {
+    match mechanics::solve(seg, p, &mem, mechanics::Start::from(warm), &settings) {
         Ok(eq) => Ok(eq),
         // a warm start across a kink can fail where a cold one succeeds
         Err(MechanicsError::NotConverged { .. }) if warm.is_some() => {
-            mechanics::solve(seg, p, &mem, None, &settings)
+            mechanics::solve(seg, p, &mem, mechanics::Start::STRAIGHT, &settings)
         }
         Err(e) => Err(e),
     }
@@ -409,7 +409,7 @@ impl Model {
                 &seg,
                 &p,
                 &mem,
-                warm.as_ref(),
+                mechanics::Start::from(warm.as_ref()),
                 &EquilibriumSettings::default(),
             )
         });
@@ -423,7 +423,7 @@ impl Model {
                 &eq.validity,
             )),
             Err(MechanicsError::NotConverged { report, last }) if !strict => {
-                let e = evaluate(&seg, &last, &p, &mem, false);
+                let e = evaluate(&seg, &last, &p, &mem, false, None);
                 Ok(MechanicsResult::new(
                     &seg,
                     last,
@@ -553,7 +553,7 @@ impl Model {
         let out = py.detach(move || {
             for i in 0..n {
                 let s = state_of(&q[4 * i..4 * i + 4]);
-                let e = evaluate(&seg, &s, &p[na * i..na * (i + 1)], &mem, false);
+                let e = evaluate(&seg, &s, &p[na * i..na * (i + 1)], &mem, false, None);
                 for j in 0..ns {
                     let k = seg.sensor_path(j).unwrap_or(0);
                     out.push(e.paths[k].component_length);

@@ -10,7 +10,7 @@
 //! Run: `cargo run --release -p softskin-replay --example observability`.
 
 use nalgebra::{Matrix4, SymmetricEigen, Vector4};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::resultant::evaluate;
 
 fn main() {
@@ -26,21 +26,28 @@ fn main() {
         for frac in [0.0, 0.5, 1.0] {
             let mut p = vec![0.0; na];
             p[0] = frac * seg.max_pressure();
-            let Ok(eq) = solve(&seg, &p, &mem, None, &EquilibriumSettings::default()) else {
+            let Ok(eq) = solve(
+                &seg,
+                &p,
+                &mem,
+                Start::STRAIGHT,
+                &EquilibriumSettings::default(),
+            ) else {
                 println!(
                     "| {name} | {:.0} % | no equilibrium | | | | | | |",
                     frac * 100.0
                 );
                 continue;
             };
-            let ev = evaluate(&seg, &eq.state, &p, &mem, true);
+            let ev = evaluate(&seg, &eq.state, &p, &mem, true, None);
+            let jacobian = ev.jacobian.expect("requested");
             let mut info = Matrix4::zeros();
             let mut max = [0.0f64; 4];
             let mut dp = 0.0f64;
             for j in 0..seg.n_sensors() {
                 let k = seg.sensor_path(j).expect("sensor path");
                 let ps = &ev.paths[k];
-                let row = Vector4::from(ev.dl_dq[k]) * ps.dlx_dlk;
+                let row = Vector4::from(jacobian.dl_dq[k]) * ps.dlx_dlk;
                 for c in 0..4 {
                     max[c] = max[c].max(row[c].abs());
                 }

@@ -3,7 +3,7 @@
 //! criterion benchmark (`cargo run --release -p softskin-replay
 //! --example tick_loop`).
 use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 
 fn main() {
     let seg = softskin_model::load("parallel-dragonskin10")
@@ -21,7 +21,14 @@ fn main() {
             0.1 * pm,
             0.0,
         ];
-        let e = solve(&seg, &p, &mem, None, &EquilibriumSettings::default()).expect("mechanics");
+        let e = solve(
+            &seg,
+            &p,
+            &mem,
+            Start::STRAIGHT,
+            &EquilibriumSettings::default(),
+        )
+        .expect("mechanics");
         let mut l = [0.0; 4];
         e.sensor_lengths(&seg, &mut l);
         data.push((p, l));

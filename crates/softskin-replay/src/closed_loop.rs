@@ -23,7 +23,7 @@ use softskin_core::control::{ControlSettings, Controller, Target};
 use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
 use softskin_core::feedback::{Feedback, FeedbackSettings};
 use softskin_core::kinematics::{top_cap_pose, TrackingError};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::random::SplitMix64;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
@@ -209,7 +209,8 @@ fn targets(
             let mut out = Vec::with_capacity(v.len());
             let mut warm = None;
             for p in &v {
-                let eq = solve(seg, p, &mem, warm.as_ref(), &mechanics).map_err(setup)?;
+                let eq =
+                    solve(seg, p, &mem, Start::from(warm.as_ref()), &mechanics).map_err(setup)?;
                 warm = Some(eq.state);
                 out.push((tip_target(seg, eq.state), centre(&eq.state)));
             }
@@ -304,7 +305,8 @@ fn run(
     let mut memory = plant_seg.initial_memory();
     let mut applied = vec![0.0; na];
     // the plant at rest under zero pressure before the first tick
-    let mut last = solve(plant_seg, &applied, &memory, None, &mechanics).map_err(setup)?;
+    let mut last =
+        solve(plant_seg, &applied, &memory, Start::STRAIGHT, &mechanics).map_err(setup)?;
     let mut lengths = [0.0; MAX_PATHS];
     last.sensor_lengths(plant_seg, &mut lengths);
     let mut out = LoopRun {
@@ -374,7 +376,7 @@ fn run(
         }
         // (started from the last equilibrium moved along its sensitivity)
         let start = last.extrapolate(&applied).unwrap_or(last.state);
-        let eq = solve(plant_seg, &applied, &memory, Some(&start), &mechanics)
+        let eq = solve(plant_seg, &applied, &memory, Start::at(&start), &mechanics)
             .map_err(|e| ReplayError::Setup(format!("the plant at tick {k}: {e}")))?;
         memory = eq.commit(plant_seg, &memory);
         eq.sensor_lengths(plant_seg, &mut lengths);

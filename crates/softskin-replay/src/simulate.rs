@@ -32,7 +32,7 @@ use crate::schema::*;
 use crate::writer::{Compression, LogWriter, WriterSettings};
 use softskin_core::control::{ControlSettings, Controller, Target};
 use softskin_core::kinematics::{rim_marker, top_cap_pose, top_points, PAPER_MARKERS};
-use softskin_core::mechanics::{solve, EquilibriumSettings};
+use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::random::SplitMix64;
 use softskin_core::{Segment, State, MAX_PATHS};
 use softskin_files::{check_output, Overwrite};
@@ -162,7 +162,14 @@ fn reach(seg: &Segment) -> Result<f64, ReplayError> {
     for i in 0..na {
         let mut p = vec![0.0; na];
         p[i] = seg.max_pressure();
-        let eq = solve(seg, &p, &mem, None, &EquilibriumSettings::default()).map_err(setup)?;
+        let eq = solve(
+            seg,
+            &p,
+            &mem,
+            Start::STRAIGHT,
+            &EquilibriumSettings::default(),
+        )
+        .map_err(setup)?;
         let t = top_cap_pose(seg, &eq.state).translation.vector;
         r = r.min(t.x.hypot(t.y));
     }
@@ -452,7 +459,7 @@ pub fn simulate(
             &truth_seg,
             &pressures,
             &memory,
-            warm.as_ref(),
+            Start::from(warm.as_ref()),
             &EquilibriumSettings::default(),
         )
         .map_err(|e| ReplayError::Setup(format!("sample {i}: {e}")))?;

@@ -76,7 +76,7 @@ fn simulated_sweep_reads_back_whole() {
         &seg,
         &log.pressures.pressures[k],
         &mem,
-        None,
+        softskin_core::mechanics::Start::STRAIGHT,
         &Default::default(),
     )
     .unwrap();

@@ -1056,7 +1056,14 @@ fn cold_start(
         x[4 + i] = mean[4 + i].clamp(0.0, 1.0);
         p[i] = x[4 + i] * pmax;
     }
-    let eq = mechanics::solve(seg, &p[..na], inputs.memory, None, inputs.mechanics).ok();
+    let eq = mechanics::solve(
+        seg,
+        &p[..na],
+        inputs.memory,
+        mechanics::Start::STRAIGHT,
+        inputs.mechanics,
+    )
+    .ok();
     let q = eq
         .map(|e| e.state)
         .filter(|q| q.is_finite())
@@ -1197,7 +1204,7 @@ fn solve_tick<const N: usize, const R: usize>(
                 .ok_or_else(|| not_converged(report, &xf))?;
             report.evaluations += 1;
             report.jacobian_evaluations += 1;
-            linearise(seg, &xf, &ev)
+            linearise(seg, &xf, &ev).ok_or_else(|| not_converged(report, &xf))?
         }
     };
     let mut f = [true; N];

@@ -20,7 +20,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use super::prior::Prior;
-use crate::resultant::{evaluate_guided, Evaluation, PathState};
+use crate::resultant::{evaluate, Evaluation, PathState, StateJacobian};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::solver::{Kinks, LeastSquaresProblem};
@@ -38,8 +38,10 @@ pub(super) const FULL: usize = 4 + MAX_PATHS;
 pub(super) struct Linearised {
     /// The point.
     pub x: SVector<f64, FULL>,
-    /// The evaluation there, with its Jacobian.
+    /// The evaluation there.
     pub ev: Evaluation,
+    /// Its Jacobian.
+    pub jacobian: StateJacobian,
     /// `z(x)`.
     pub z: SVector<f64, FULL>,
     /// `dz/dx`.
@@ -62,10 +64,15 @@ pub(super) fn unpack(
 }
 
 /// `z(x)`, `dz/dx` and the sensor lengths' Jacobian at `x` from its
-/// evaluation `ev` (with its Jacobian): eq. 17's `dg/dq` and, per actuator
+/// evaluation `ev` (`None` when it was made without its Jacobian): eq. 17's `dg/dq` and, per actuator
 /// `i` on path `k`, `dg/dP_i = (dg/dT_k) dT_k/dP_i` (spec section 5) and
 /// `dl_x/dP_i = -(dT_k/dP_i) / k_int` at fixed path length (eq. 14).
-pub(super) fn linearise(seg: &Segment, x: &SVector<f64, FULL>, ev: &Evaluation) -> Linearised {
+pub(super) fn linearise(
+    seg: &Segment,
+    x: &SVector<f64, FULL>,
+    ev: &Evaluation,
+) -> Option<Linearised> {
+    let d = ev.jacobian?;
     let pmax = seg.max_pressure();
     let interface = seg.features().interface;
     let mut z = *x;
@@ -73,7 +80,7 @@ pub(super) fn linearise(seg: &Segment, x: &SVector<f64, FULL>, ev: &Evaluation) 
     for a in 0..4 {
         z[a] = x[a] - ev.g[a];
         for b in 0..4 {
-            dz[(a, b)] = if a == b { 1.0 } else { 0.0 } - ev.dg_dq[(a, b)];
+            dz[(a, b)] = if a == b { 1.0 } else { 0.0 } - d.dg_dq[(a, b)];
         }
     }
     let mut dl = [[0.0; FULL]; MAX_PATHS];
@@ -83,7 +90,7 @@ pub(super) fn linearise(seg: &Segment, x: &SVector<f64, FULL>, ev: &Evaluation) 
         };
         let ps = &ev.paths[k];
         for c in 0..4 {
-            dl[j][c] = ps.dlx_dlk * ev.dl_dq[k][c];
+            dl[j][c] = ps.dlx_dlk * d.dl_dq[k][c];
         }
         if let (Some(i), Some(ki), true) = (
             seg.cache(k).actuator_index,
@@ -102,13 +109,14 @@ pub(super) fn linearise(seg: &Segment, x: &SVector<f64, FULL>, ev: &Evaluation) 
             dz[(a, 4 + i)] = -per[a] * ev.paths[k].dt_dp * pmax;
         }
     }
-    Linearised {
+    Some(Linearised {
         x: *x,
         ev: *ev,
+        jacobian: d,
         z,
         dz_dx: dz,
         dl_dx: dl,
-    }
+    })
 }
 
 /// The MAP problem of one tick over the first `N` components of the full
@@ -181,7 +189,7 @@ impl<'a, const N: usize> Tick<'a, N> {
         }
         let na = self.seg.n_actuators();
         let (q, p) = unpack(x, na, self.seg.max_pressure());
-        let ev = evaluate_guided(
+        let ev = evaluate(
             self.seg,
             &q,
             &p[..na],
@@ -233,7 +241,7 @@ impl<const N: usize> KinkMap<N> {
             k.c[p] = ps.force_polynomial;
             let slope = ps.force_polynomial_slope;
             for c in 0..4 {
-                k.grad[p][c] = slope * ps.dlx_dlk * lin.ev.dl_dq[p][c];
+                k.grad[p][c] = slope * ps.dlx_dlk * lin.jacobian.dl_dq[p][c];
             }
             if let Some(i) = seg.cache(p).actuator_index.filter(|i| 4 + i < N) {
                 let [_, c1, _, c3, _] = act.coefficients;
@@ -278,7 +286,9 @@ impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
             r[MAX_PATHS + i] = d[i];
         }
         if let Some(jac) = j {
-            let lin = linearise(seg, &xf, &ev);
+            let Some(lin) = linearise(seg, &xf, &ev) else {
+                return false;
+            };
             jac.fill(0.0);
             for s in 0..seg.n_sensors() {
                 if self.used[s] {
@@ -321,7 +331,10 @@ impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
                     return out;
                 };
                 self.extra_evaluations += 1;
-                KinkMap::of(self.seg, x, &linearise(self.seg, &xf, &ev))
+                let Some(lin) = linearise(self.seg, &xf, &ev) else {
+                    return out;
+                };
+                KinkMap::of(self.seg, x, &lin)
             }
         };
         // crossing: the sides differ, or x sits on the kink compared with

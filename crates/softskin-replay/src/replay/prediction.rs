@@ -9,7 +9,7 @@
 
 use super::item::{Batch, Item, Setup};
 use crate::error::ReplayError;
-use softskin_core::mechanics::{solve_near, Equilibrium};
+use softskin_core::mechanics::{solve, Equilibrium, Start};
 use softskin_core::sensor::SensorMemory;
 
 /// Largest pressure change between samples, as a fraction of `P_max`, over
@@ -68,8 +68,11 @@ impl Prediction {
                             eq.state
                         }
                     });
-                    let near = self.warm.as_ref().map(|eq| &eq.paths);
-                    match solve_near(seg, p, &mem, warm.as_ref(), near, &setup.mechanics) {
+                    let start = Start {
+                        state: warm.as_ref(),
+                        paths: self.warm.as_ref().map(|eq| &eq.paths),
+                    };
+                    match solve(seg, p, &mem, start, &setup.mechanics) {
                         Ok(eq) => {
                             self.tally.predicted += 1;
                             self.tally.evaluations += eq.report.evaluations as u64;

@@ -229,18 +229,11 @@ impl Equilibrium {
         j
     }
 
-    /// The sensor memory after committing this equilibrium as a sample:
-    /// `eps_max <- max(eps_max, current strain)`.
+    /// The sensor memory after committing this equilibrium as a sample
+    /// ([`SensorMemory::commit`]).
     pub fn commit(&self, seg: &Segment, memory: &SensorMemory) -> SensorMemory {
         let mut m = *memory;
-        for k in 0..self.n_paths {
-            if let Some(s) = seg.path(k).and_then(|p| p.sensor) {
-                let e = s.strain(self.paths[k].component_length);
-                if e > m.eps_max[k] {
-                    m.eps_max[k] = e;
-                }
-            }
-        }
+        m.commit(seg, &self.paths);
         m
     }
 }

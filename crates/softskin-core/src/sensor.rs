@@ -186,6 +186,25 @@ impl SensorMemory {
     pub const ZERO: SensorMemory = SensorMemory {
         eps_max: [0.0; crate::segment::MAX_PATHS],
     };
+
+    /// Commits a sample (spec section 4, eq. 11's memory): each sensor's
+    /// `eps_max <- max(eps_max, strain)` at its component length `l_x` (m)
+    /// in `paths` (a solve's or an estimate's path states). The one place
+    /// the memory moves.
+    pub fn commit(
+        &mut self,
+        seg: &crate::segment::Segment,
+        paths: &[crate::resultant::PathState; crate::segment::MAX_PATHS],
+    ) {
+        for (k, (eps, p)) in self.eps_max.iter_mut().zip(paths).enumerate() {
+            if let Some(s) = seg.path(k).and_then(|p| p.sensor) {
+                let e = s.strain(p.component_length);
+                if e > *eps {
+                    *eps = e;
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -878,16 +878,7 @@ impl Estimator {
             }
         }
         // Commit the tick: the sensors' memory moves with the modelled lengths.
-        let mut mem = self.memory;
-        for k in 0..seg.n_paths() {
-            if let Some(s) = seg.path(k).and_then(|p| p.sensor) {
-                let e = s.strain(lin.ev.paths[k].component_length);
-                if e > mem.eps_max[k] {
-                    mem.eps_max[k] = e;
-                }
-            }
-        }
-        self.memory = mem;
+        self.memory.commit(seg, &lin.ev.paths);
         let pressure_step = match &self.last {
             Some(l) => norm((0..na).map(|i| x[4 + i] - l.x[4 + i])),
             None => 0.0,
@@ -928,7 +919,7 @@ impl Estimator {
             consistency,
             predicted,
             report: solved.report,
-            memory: mem,
+            memory: self.memory,
         })
     }
 

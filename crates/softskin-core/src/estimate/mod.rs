@@ -28,6 +28,7 @@
 //! Nothing is allocated after [`Estimator::new`].
 
 mod faults;
+mod posterior;
 mod prior;
 mod tick;
 
@@ -44,7 +45,7 @@ use crate::state::State;
 use faults::Health;
 use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
 use prior::{hold, Process};
-use tick::{equilibrium_jacobian, linearise, unpack, Linearised, Tick, FULL};
+use tick::{linearise, Linearised, Tick, FULL};
 
 /// Settings of the estimator. Units: m for lengths, Pa for pressures, the
 /// state's units (1/m, -, rad) for the model error.
@@ -501,49 +502,71 @@ impl Estimator {
 
     /// Estimates one tick; on success the estimate becomes the prior of the
     /// next tick and the sensor memory moves.
+    ///
+    /// The steps, each its own function: check the measurement
+    /// ([`Readings::check`]), the tick's prior ([`Estimator::tick_prior`]),
+    /// the start ([`warm_start`]), the MAP solve with its fallbacks
+    /// ([`Solvers::solve_with_fallbacks`]), the fault tests and a solve without a
+    /// newly faulty sensor ([`Estimator::screen`]), the fit statistic
+    /// ([`Estimator::record_fit`]), the posterior
+    /// ([`posterior::assemble`]) and the commit ([`Estimator::commit`]).
     pub fn estimate(&mut self, m: &Measurement) -> Result<Estimate, EstimateError> {
         if !self.settings.tracking {
             self.reset();
         }
-        let seg = &self.segment;
-        let n = seg.n_sensors();
-        let na = seg.n_actuators();
-        let pmax = seg.max_pressure();
-        if m.lengths.len() != n {
-            return Err(EstimateError::SensorCount {
-                expected: n,
-                got: m.lengths.len(),
-            });
-        }
-        let mut valid = [false; MAX_PATHS];
-        match m.valid {
-            Some(v) if v.len() != n => {
-                return Err(EstimateError::SensorCount {
-                    expected: n,
-                    got: v.len(),
-                })
-            }
-            Some(v) => valid[..n].copy_from_slice(v),
-            None => valid[..n].fill(true),
-        }
-        let mut lengths = [0.0; MAX_PATHS];
-        for (j, &l) in m.lengths.iter().enumerate() {
-            if valid[j] && !(l.is_finite() && l > 0.0) {
-                return Err(EstimateError::BadLength { index: j, value: l });
-            }
-            lengths[j] = l;
-        }
-        let mut measured = [0.0; MAX_PATHS];
-        if let Some(p) = m.pressures {
-            mechanics::check_pressures(seg, p).map_err(EstimateError::Pressures)?;
-            for i in 0..na {
-                measured[i] = p[i] / pmax;
-            }
-        }
-        let measured = m.pressures.map(|_| &measured[..na]);
+        let readings = Readings::check(&self.segment, m)?;
+        let measured = readings.measured(self.segment.n_actuators());
+        let (prior, size) = self.tick_prior(measured);
+        let misfit_scale = self.misfit_scale();
+        let used = self.usable(&readings);
+        let memory = self.memory;
+        let inputs = TickInputs {
+            seg: &self.segment,
+            free: &self.free,
+            memory: &memory,
+            lengths: &readings.lengths,
+            used: &used,
+            inv_sigma: 1.0 / (self.settings.sensor_noise * misfit_scale),
+            rank_tolerance: self.settings.rank_tolerance,
+            mechanics: &self.settings.mechanics,
+        };
+        let start = self
+            .last
+            .as_ref()
+            .and_then(|l| warm_start(&self.segment, l, measured));
+        let tracking = self.last.is_some();
+        let solved = self
+            .solvers
+            .solve_with_fallbacks(size, &inputs, &prior, start, measured, tracking)?;
+        let screened = self.screen(
+            &readings,
+            used,
+            measured,
+            size,
+            &prior,
+            misfit_scale,
+            solved,
+        )?;
+        let consistency = self.record_fit(&readings, &screened, misfit_scale);
+        let (estimate, last) = posterior::assemble(
+            &self.segment,
+            &self.free,
+            &self.settings,
+            &self.health,
+            &readings,
+            &screened,
+            consistency,
+            self.last.as_ref(),
+        );
+        Ok(self.commit(estimate, last))
+    }
 
-        // The prior: the filter's last posterior carried one tick on, or a
-        // cold one.
+    /// The tick's prior over the full `z` (the last posterior carried one
+    /// tick on, or a cold one) and the solve's size: 4 unknowns with the
+    /// pressures measured (held; their noise enters the model error's
+    /// prior through `dg/dp`), else the state and up to 4 or 8 pressures.
+    fn tick_prior(&self, measured: Option<&[f64]>) -> (FullPrior, usize) {
+        let na = self.segment.n_actuators();
         let carried = self.last.as_ref().map(|l| (l.z, l.z_covariance));
         // how far the pressures moved: measured, or the last tick's move
         let dp = match (&self.last, measured) {
@@ -553,8 +576,6 @@ impl Estimator {
         };
         let decay = self.process.decay(dp);
         let (mean, cov) = prior::next(carried, decay, &self.process, measured);
-        // Measured pressures are held by the tick (4 unknowns); their noise
-        // enters the model error's prior through dg/dp.
         let extra = match (measured, &self.last) {
             (Some(_), Some(l)) => Some(l.de_dp * l.de_dp.transpose() * self.process.pressure_noise),
             _ => None,
@@ -566,139 +587,66 @@ impl Estimator {
         } else {
             FULL
         };
-        let prior = FullPrior { mean, cov, extra };
+        (FullPrior { mean, cov, extra }, size)
+    }
 
-        // The start: the last estimate moved along the model's pressure
-        // sensitivity (a pressure change does not lag), or a cold one.
-        let start = match &self.last {
-            Some(l) => {
-                let mut x = l.x;
-                if let Some(p) = measured {
-                    let mut dp = SVector::<f64, MAX_PATHS>::zeros();
-                    for i in 0..na {
-                        dp[i] = p[i] - l.x[4 + i];
-                        x[4 + i] = p[i];
-                    }
-                    let dq = l.sensitivity * dp;
-                    for a in 0..4 {
-                        x[a] += dq[a];
-                    }
-                } else {
-                    // An unknown pressure below its actuator's threshold
-                    // starts at the threshold: the same skin (the actuator
-                    // is slack either way), but on the edge where the
-                    // sensors' gradient sees the actuator start to pull
-                    // (below it the gradient in that pressure is zero, and
-                    // a ramp that starts could never be followed).
-                    for i in 0..na {
-                        if let Some(threshold) = threshold_pressure(seg, i, &l.lin.ev.paths) {
-                            let t = threshold / pmax * (1.0 + 1e-6);
-                            if x[4 + i] < t && t <= 1.0 {
-                                x[4 + i] = t;
-                            }
-                        }
-                    }
-                }
-                // (with the pressures held, the last linearisation's MAP
-                // starts the solve; with them unknown it would not: an
-                // actuator slack there has no gradient in its pressure, and
-                // the step's kinks cost more evaluations than it saves)
-                let lin = measured.is_some().then_some(&l.lin);
-                if x.iter().all(|v| v.is_finite()) && x[2] > 1e-3 {
-                    Some((x, Some(&l.lin.ev.paths), lin))
-                } else {
-                    None
-                }
-            }
-            None => None,
-        };
-        // Where the sensors have not fitted the model over the last
-        // window (mean chi-square per row above `consistency_limit`), the
-        // model or the sensors are wrong in a way no state explains: the
-        // sensors' noise is widened by the misfit so that they pull no
-        // harder than the model they disagree with.
+    /// The factor on the sensors' noise: where the sensors have not fitted
+    /// the model over the last window (mean chi-square per row above
+    /// `consistency_limit`), the model or the sensors are wrong in a way no
+    /// state explains, and the noise is widened by the misfit so that they
+    /// pull no harder than the model they disagree with.
+    fn misfit_scale(&self) -> f64 {
         let fit = self.health.fit_mean(self.settings.fault_window);
-        let misfit_scale = if fit > self.settings.consistency_limit {
+        if fit > self.settings.consistency_limit {
             libm::sqrt(fit)
         } else {
             1.0
-        };
-        let memory = self.memory;
-        let used0 = {
-            let mut u = valid;
-            for (j, v) in u.iter_mut().enumerate().take(n) {
-                *v &= self.health.faulty & (1 << j) == 0;
-            }
-            u
-        };
-        let inputs = TickInputs {
-            seg,
-            free: &self.free,
-            memory: &memory,
-            lengths: &lengths,
-            used: &used0,
-            inv_sigma: 1.0 / (self.settings.sensor_noise * misfit_scale),
-            rank_tolerance: self.settings.rank_tolerance,
-            mechanics: &self.settings.mechanics,
-        };
-        let solvers = &mut self.solvers;
-        let mut solved = match start {
-            Some((x0, guess, lin)) => solvers
-                .solve(size, &inputs, &prior, x0, guess, lin)
-                .or_else(|_| {
-                    let x0 = cold_start(&inputs, &prior.mean, measured.is_some());
-                    solvers.solve(size, &inputs, &prior, x0, None, None)
-                })
-                .or_else(|e| last_resort(solvers, e, size, &inputs, &prior, measured))?,
-            None => {
-                let x0 = cold_start(&inputs, &prior.mean, measured.is_some());
-                solvers
-                    .solve(size, &inputs, &prior, x0, None, None)
-                    .or_else(|e| last_resort(solvers, e, size, &inputs, &prior, measured))?
-            }
-        };
-        // Unknown pressures can jump (a command stepping from one actuator
-        // to the next): where the smooth walk leaves the sensors misfit,
-        // the tick is solved again with the pressures' prior widened to
-        // the whole range, and the better fit (the lower cost) kept.
-        if measured.is_none() && self.last.is_some() {
-            let rows = (0..n).filter(|&j| used0[j]).count().max(1) as f64;
-            let misfit = 2.0 * solved.report.final_cost > JUMP_MISFIT * rows;
-            if misfit {
-                let wide = widened(&prior, na);
-                let x0 = cold_start(&inputs, &prior.mean, false);
-                if let Ok(jump) = solvers.solve(size, &inputs, &wide, x0, None, None) {
-                    if jump.report.final_cost < solved.report.final_cost {
-                        let r = counted_with(jump.report, &solved.report);
-                        solved = Solved { report: r, ..jump };
-                    }
-                }
-            }
         }
-        let mut used = used0;
+    }
 
-        // The innovation tests; a newly faulty sensor: solve again without it.
-        let mut cov = self.covariance_of(&solved);
-        let mut z = standardised(
-            seg,
-            &solved,
-            &cov,
-            &lengths,
-            &valid,
-            &used,
-            self.settings.sensor_noise,
-        );
-        let window = self.settings.fault_window;
-        // The stuck test: the readings against the modelled lengths.
+    /// The sensors a tick starts with: valid and not flagged faulty.
+    fn usable(&self, readings: &Readings) -> [bool; MAX_PATHS] {
+        let mut u = readings.valid;
+        for (j, v) in u.iter_mut().enumerate().take(readings.n) {
+            *v &= self.health.faulty & (1 << j) == 0;
+        }
+        u
+    }
+
+    /// The fault tests on a solved tick: a sensor whose reading stands
+    /// still while the model moves (stuck), else one whose innovations
+    /// stand out ([`Estimator::newly_faulty`]), is left out and the tick
+    /// solved again without it from a cold prior (the filter's memory of
+    /// the model error took in its pull).
+    #[allow(clippy::too_many_arguments)]
+    fn screen(
+        &mut self,
+        readings: &Readings,
+        mut used: [bool; MAX_PATHS],
+        measured: Option<&[f64]>,
+        size: usize,
+        prior: &FullPrior,
+        misfit_scale: f64,
+        solved: Solved,
+    ) -> Result<Screened, EstimateError> {
+        let seg = &self.segment;
+        let n = readings.n;
+        let valid = &readings.valid;
         let sigma = self.settings.sensor_noise;
+        let cov = covariance_of(seg, &self.process, &solved);
+        let z = standardised(seg, &solved, &cov, &readings.lengths, valid, &used, sigma);
+        // The stuck test: the readings against the modelled lengths.
         let mut newly_stuck = None;
         for j in 0..n {
             if !valid[j] {
                 continue;
             }
             let k = seg.sensor_path(j).unwrap_or(0);
-            self.health
-                .push_reading(j, lengths[j], solved.lin.ev.paths[k].component_length);
+            self.health.push_reading(
+                j,
+                readings.lengths[j],
+                solved.lin.ev.paths[k].component_length,
+            );
             // (with the pressures measured: without them the modelled
             // lengths follow the readings, and a fit that is off for a few
             // ticks would look like a stuck sensor)
@@ -711,47 +659,72 @@ impl Estimator {
         }
         let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
         let newly_stuck = newly_stuck.filter(|_| 2 * (out + 1) <= n);
-        let relative = |z: &[f64; MAX_PATHS]| z.map(|v| v / misfit_scale);
-        if let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&relative(&z), &valid, &used, n))
-        {
-            used[j] = false;
-            // The filter's memory of the model error took in the faulty
-            // sensor's pull over the ticks before the test fired: it is
-            // dropped (a cold prior), so the estimate does not carry it on.
-            let (mean, cold_cov) = prior::next(None, 1.0, &self.process, measured);
-            let cold = FullPrior {
-                mean,
-                cov: cold_cov,
-                extra: prior.extra,
-            };
-            let x0 = solved.x;
-            let inputs = TickInputs {
-                used: &used,
-                ..inputs
-            };
-            let again =
-                self.solvers
-                    .solve(size, &inputs, &cold, x0, Some(&solved.lin.ev.paths), None)?;
-            let mut r = counted_with(again.report, &solved.report);
-            r.initial_cost = solved.report.initial_cost;
-            solved = Solved { report: r, ..again };
-            self.health.faulty |= 1 << j;
-            self.health.clear(j);
-            cov = self.covariance_of(&solved);
-            z = standardised(
-                seg,
-                &solved,
-                &cov,
-                &lengths,
-                &valid,
-                &used,
-                self.settings.sensor_noise,
-            );
-        }
+        let relative = z.map(|v| v / misfit_scale);
+        let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&relative, valid, &used, n)) else {
+            return Ok(Screened {
+                solved,
+                covariance: cov,
+                z,
+                used,
+            });
+        };
+        used[j] = false;
+        let (mean, cold_cov) = prior::next(None, 1.0, &self.process, measured);
+        let cold = FullPrior {
+            mean,
+            cov: cold_cov,
+            extra: prior.extra,
+        };
+        let memory = self.memory;
+        let inputs = TickInputs {
+            seg,
+            free: &self.free,
+            memory: &memory,
+            lengths: &readings.lengths,
+            used: &used,
+            inv_sigma: 1.0 / (sigma * misfit_scale),
+            rank_tolerance: self.settings.rank_tolerance,
+            mechanics: &self.settings.mechanics,
+        };
+        let again = self.solvers.solve(
+            size,
+            &inputs,
+            &cold,
+            solved.x,
+            Some(&solved.lin.ev.paths),
+            None,
+        )?;
+        let mut r = counted_with(again.report, &solved.report);
+        r.initial_cost = solved.report.initial_cost;
+        let solved = Solved { report: r, ..again };
+        self.health.faulty |= 1 << j;
+        self.health.clear(j);
+        let cov = covariance_of(seg, &self.process, &solved);
+        let z = standardised(seg, &solved, &cov, &readings.lengths, valid, &used, sigma);
+        Ok(Screened {
+            solved,
+            covariance: cov,
+            z,
+            used,
+        })
+    }
+
+    /// Records the tick's innovations in the fault tests' windows (a
+    /// sensor left out comes back once its window agrees again and, if it
+    /// was stuck, its reading moves) and returns the model's fit.
+    fn record_fit(
+        &mut self,
+        readings: &Readings,
+        screened: &Screened,
+        misfit_scale: f64,
+    ) -> Consistency {
+        let window = self.settings.fault_window;
+        let sigma = self.settings.sensor_noise;
+        let (z, used) = (&screened.z, &screened.used);
         let mut chi2 = 0.0;
         let mut rows = 0;
-        for j in 0..n {
-            if !valid[j] || z[j].is_nan() {
+        for j in 0..readings.n {
+            if !readings.valid[j] || z[j].is_nan() {
                 continue;
             }
             let z2 = z[j] * z[j];
@@ -777,163 +750,23 @@ impl Estimator {
             self.health.push(j, z2);
         }
         let window_mean = self.health.push_fit(chi2, rows, window);
-        let consistency = Consistency {
+        Consistency {
             chi2,
             rows,
             window_mean,
             fits: window_mean <= self.settings.consistency_limit,
-        };
-
-        // The posterior.
-        let lin = &solved.lin;
-        let x = solved.x;
-        let (state, p_est) = unpack(&x, na, pmax);
-        let mut covariance = cov.fixed_view::<4, 4>(0, 0).into_owned();
-        let mut pressures = [0.0; MAX_PATHS];
-        let mut pressure_std = [0.0; MAX_PATHS];
-        for i in 0..na {
-            pressures[i] = p_est[i];
-            pressure_std[i] = libm::sqrt(cov[(4 + i, 4 + i)].max(0.0)) * pmax;
         }
-        for a in 0..4 {
-            if !self.free[a] {
-                covariance.row_mut(a).fill(0.0);
-                covariance.column_mut(a).fill(0.0);
-            }
-        }
-        let t = &lin.dz_dx;
-        let z_cov = prior::congruence(t, &cov);
-        let z_cov = 0.5 * (z_cov + z_cov.transpose());
-        let ieq = equilibrium_jacobian(lin);
-        let e = Vector4::new(lin.z[0], lin.z[1], lin.z[2], lin.z[3]);
-        let lu = ieq.lu();
-        let mut sensitivity = SMatrix::<f64, 4, MAX_PATHS>::zeros();
-        for i in 0..na {
-            let col = -t.fixed_view::<4, 1>(0, 4 + i).into_owned();
-            if let Some(s) = lu.solve(&col) {
-                sensitivity.set_column(i, &s);
-            }
-        }
-        if !sensitivity.iter().all(|v| v.is_finite()) {
-            sensitivity = SMatrix::zeros();
-        }
-        let predicted = lu
-            .solve(&e)
-            .map(|d| State::from_vector(&(state.to_vector() - d)))
-            .filter(|q| q.is_finite());
-        let mut model_error_std = Vector4::zeros();
-        for a in 0..4 {
-            model_error_std[a] = libm::sqrt(z_cov[(a, a)].max(0.0));
-        }
-
-        // The sensors' information about the state (at the estimated
-        // pressures), and what they leave open.
-        let sigma = self.settings.sensor_noise;
-        let mut data = Matrix4::zeros();
-        for (j, row) in lin.dl_dx.iter().enumerate().take(n) {
-            if used[j] {
-                let a = Vector4::new(row[0], row[1], row[2], row[3]) / sigma;
-                data += a * a.transpose() * solved.weights[j];
-            }
-        }
-        let mut n_free = 0;
-        for a in 0..4 {
-            if self.free[a] {
-                n_free += 1;
-            } else {
-                data.row_mut(a).fill(0.0);
-                data.column_mut(a).fill(0.0);
-            }
-        }
-        let (data_rank, data_eigenvalues, data_eigenvectors) =
-            match covariance_analysis(&data, self.settings.rank_tolerance) {
-                Some(a) => (a.rank.min(n_free), a.eigenvalues, a.eigenvectors),
-                None => (0, Vector4::zeros(), Matrix4::identity()),
-            };
-
-        let mut residuals = [f64::NAN; MAX_PATHS];
-        let mut standardised_out = [f64::NAN; MAX_PATHS];
-        let mut weights = [0.0; MAX_PATHS];
-        let mut modelled = [0.0; MAX_PATHS];
-        let mut status = [SensorStatus::Used; MAX_PATHS];
-        let mut flagged = 0u8;
-        for j in 0..n {
-            let k = seg.sensor_path(j).unwrap_or(0);
-            modelled[j] = lin.ev.paths[k].component_length;
-            if !valid[j] {
-                status[j] = SensorStatus::Missing;
-                continue;
-            }
-            residuals[j] = lengths[j] - modelled[j];
-            standardised_out[j] = z[j];
-            if used[j] {
-                weights[j] = solved.weights[j];
-            } else {
-                status[j] = if self.health.stuck & (1 << j) != 0 {
-                    SensorStatus::Stuck
-                } else {
-                    SensorStatus::Faulty
-                };
-                flagged |= 1 << j;
-            }
-        }
-        // Commit the tick: the sensors' memory moves with the modelled lengths.
-        self.memory.commit(seg, &lin.ev.paths);
-        let pressure_step = match &self.last {
-            Some(l) => norm((0..na).map(|i| x[4 + i] - l.x[4 + i])),
-            None => 0.0,
-        };
-        let mut de_dp = SMatrix::<f64, 4, MAX_PATHS>::zeros();
-        de_dp.copy_from(&t.fixed_view::<4, MAX_PATHS>(0, 4));
-        let z_last = lin.z;
-        self.last = Some(Last {
-            lin: solved.lin,
-            de_dp,
-            pressure_step,
-            state,
-            covariance,
-            x,
-            z: z_last,
-            z_covariance: z_cov,
-            sensitivity,
-        });
-        self.last_public = Some((state, covariance));
-        Ok(Estimate {
-            state,
-            covariance,
-            pressures,
-            pressure_std,
-            model_error: e,
-            model_error_std,
-            data_information: data,
-            data_rank,
-            data_eigenvalues,
-            data_eigenvectors,
-            residuals,
-            standardised: standardised_out,
-            weights,
-            modelled_lengths: modelled,
-            status,
-            flagged,
-            n_sensors: n,
-            consistency,
-            predicted,
-            report: solved.report,
-            memory: self.memory,
-        })
     }
 
-    /// The covariance of the full unknown after `s`: the solved
-    /// components' ([`Solved::covariance`]), a held measured pressure's its
-    /// noise, the rest zero.
-    fn covariance_of(&self, s: &Solved) -> SMatrix<f64, FULL, FULL> {
-        let mut c = s.covariance;
-        for i in 0..self.segment.n_actuators() {
-            if !s.solved[4 + i] {
-                c[(4 + i, 4 + i)] = self.process.pressure_noise;
-            }
-        }
-        c
+    /// Commits the tick: the sensors' memory moves with the modelled
+    /// lengths ([`SensorMemory::commit`]) and the posterior becomes the
+    /// next tick's prior.
+    fn commit(&mut self, mut estimate: Estimate, last: Last) -> Estimate {
+        self.memory.commit(&self.segment, &last.lin.ev.paths);
+        estimate.memory = self.memory;
+        self.last_public = Some((last.state, last.covariance));
+        self.last = Some(last);
+        estimate
     }
 
     /// The sensor the innovation tests flag this tick, if any: its sum over
@@ -989,6 +822,145 @@ impl Estimator {
         };
         (excess > 1.0 && dominates).then_some(j)
     }
+}
+
+/// A measurement checked against the segment, in fixed-size arrays.
+struct Readings {
+    /// Number of sensors.
+    n: usize,
+    /// The sensors' lengths (m); unused where not valid.
+    lengths: [f64; MAX_PATHS],
+    /// Which readings are present.
+    valid: [bool; MAX_PATHS],
+    /// The measured pressures over `P_max`, when measured.
+    pressures: Option<[f64; MAX_PATHS]>,
+}
+
+impl Readings {
+    /// `m` checked: one length per sensor (finite and > 0 where valid),
+    /// one validity flag per sensor if any, the pressures as
+    /// [`mechanics::check_pressures`] wants them.
+    fn check(seg: &Segment, m: &Measurement) -> Result<Readings, EstimateError> {
+        let n = seg.n_sensors();
+        if m.lengths.len() != n {
+            return Err(EstimateError::SensorCount {
+                expected: n,
+                got: m.lengths.len(),
+            });
+        }
+        let mut valid = [false; MAX_PATHS];
+        match m.valid {
+            Some(v) if v.len() != n => {
+                return Err(EstimateError::SensorCount {
+                    expected: n,
+                    got: v.len(),
+                })
+            }
+            Some(v) => valid[..n].copy_from_slice(v),
+            None => valid[..n].fill(true),
+        }
+        let mut lengths = [0.0; MAX_PATHS];
+        for (j, &l) in m.lengths.iter().enumerate() {
+            if valid[j] && !(l.is_finite() && l > 0.0) {
+                return Err(EstimateError::BadLength { index: j, value: l });
+            }
+            lengths[j] = l;
+        }
+        let pressures = match m.pressures {
+            Some(p) => {
+                mechanics::check_pressures(seg, p).map_err(EstimateError::Pressures)?;
+                let mut scaled = [0.0; MAX_PATHS];
+                for (s, p) in scaled.iter_mut().zip(p) {
+                    *s = p / seg.max_pressure();
+                }
+                Some(scaled)
+            }
+            None => None,
+        };
+        Ok(Readings {
+            n,
+            lengths,
+            valid,
+            pressures,
+        })
+    }
+
+    /// The measured pressures over `P_max` of the `na` actuators.
+    fn measured(&self, na: usize) -> Option<&[f64]> {
+        self.pressures.as_ref().map(|p| &p[..na])
+    }
+}
+
+/// A warm start from the last tick: the point, the interface splits'
+/// guess and the linearisation whose MAP starts the solve.
+type WarmStart<'a> = (
+    SVector<f64, FULL>,
+    Option<&'a [PathState; MAX_PATHS]>,
+    Option<&'a Linearised>,
+);
+
+/// The start from the last tick: its estimate moved along the model's
+/// pressure sensitivity (a pressure change does not lag); `None` when that
+/// is not a usable point (then the tick starts cold).
+fn warm_start<'a>(seg: &Segment, l: &'a Last, measured: Option<&[f64]>) -> Option<WarmStart<'a>> {
+    let na = seg.n_actuators();
+    let pmax = seg.max_pressure();
+    let mut x = l.x;
+    if let Some(p) = measured {
+        let mut dp = SVector::<f64, MAX_PATHS>::zeros();
+        for i in 0..na {
+            dp[i] = p[i] - l.x[4 + i];
+            x[4 + i] = p[i];
+        }
+        let dq = l.sensitivity * dp;
+        for a in 0..4 {
+            x[a] += dq[a];
+        }
+    } else {
+        // An unknown pressure below its actuator's threshold starts at the
+        // threshold: the same skin (the actuator is slack either way), but
+        // on the edge where the sensors' gradient sees the actuator start
+        // to pull (below it the gradient in that pressure is zero, and a
+        // ramp that starts could never be followed).
+        for i in 0..na {
+            if let Some(threshold) = threshold_pressure(seg, i, &l.lin.ev.paths) {
+                let t = threshold / pmax * (1.0 + 1e-6);
+                if x[4 + i] < t && t <= 1.0 {
+                    x[4 + i] = t;
+                }
+            }
+        }
+    }
+    // (with the pressures held, the last linearisation's MAP starts the
+    // solve; with them unknown it would not: an actuator slack there has
+    // no gradient in its pressure, and the step's kinks cost more
+    // evaluations than it saves)
+    let lin = measured.is_some().then_some(&l.lin);
+    (x.iter().all(|v| v.is_finite()) && x[2] > 1e-3).then_some((x, Some(&l.lin.ev.paths), lin))
+}
+
+/// A solved tick after the fault tests.
+struct Screened {
+    solved: Solved,
+    /// The covariance of the full unknown ([`covariance_of`]).
+    covariance: SMatrix<f64, FULL, FULL>,
+    /// The sensors' standardised residuals ([`standardised`]).
+    z: [f64; MAX_PATHS],
+    /// The sensors in the final solve.
+    used: [bool; MAX_PATHS],
+}
+
+/// The covariance of the full unknown after `s`: the solved components'
+/// ([`Solved::covariance`]), a held measured pressure's its noise, the
+/// rest zero.
+fn covariance_of(seg: &Segment, process: &Process, s: &Solved) -> SMatrix<f64, FULL, FULL> {
+    let mut c = s.covariance;
+    for i in 0..seg.n_actuators() {
+        if !s.solved[4 + i] {
+            c[(4 + i, 4 + i)] = process.pressure_noise;
+        }
+    }
+    c
 }
 
 /// `prior` with its first `na` pressures' variance widened by the whole
@@ -1077,6 +1049,48 @@ fn cold_start(
 }
 
 impl Solvers {
+    /// The tick's MAP solve from `start` (else cold, [`cold_start`]), a
+    /// cold start where the warm one fails, then [`last_resort`]. With the
+    /// pressures unknown and a last tick (`tracking`), a solve whose
+    /// sensors misfit ([`JUMP_MISFIT`]) is tried again under the jump
+    /// hypothesis ([`widened`]: a command stepping from one actuator to the
+    /// next), and the lower cost kept.
+    fn solve_with_fallbacks(
+        &mut self,
+        size: usize,
+        inputs: &TickInputs,
+        prior: &FullPrior,
+        start: Option<WarmStart<'_>>,
+        measured: Option<&[f64]>,
+        tracking: bool,
+    ) -> Result<Solved, EstimateError> {
+        let cold = |inputs: &TickInputs| cold_start(inputs, &prior.mean, measured.is_some());
+        let first = match start {
+            Some((x0, guess, lin)) => self
+                .solve(size, inputs, prior, x0, guess, lin)
+                .or_else(|_| self.solve(size, inputs, prior, cold(inputs), None, None)),
+            None => self.solve(size, inputs, prior, cold(inputs), None, None),
+        };
+        let solved = first.or_else(|e| last_resort(self, e, size, inputs, prior, measured))?;
+        if measured.is_some() || !tracking {
+            return Ok(solved);
+        }
+        let n = inputs.seg.n_sensors();
+        let rows = (0..n).filter(|&j| inputs.used[j]).count().max(1) as f64;
+        if 2.0 * solved.report.final_cost <= JUMP_MISFIT * rows {
+            return Ok(solved);
+        }
+        let wide = widened(prior, inputs.seg.n_actuators());
+        let x0 = cold_start(inputs, &prior.mean, false);
+        match self.solve(size, inputs, &wide, x0, None, None) {
+            Ok(jump) if jump.report.final_cost < solved.report.final_cost => {
+                let report = counted_with(jump.report, &solved.report);
+                Ok(Solved { report, ..jump })
+            }
+            _ => Ok(solved),
+        }
+    }
+
     /// One MAP solve from `x0` over the first `size` components of the
     /// full unknown (the rest held at `x0`'s values), the interface splits
     /// started from `guess` and the solve from `start`'s MAP.

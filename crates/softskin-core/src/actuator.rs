@@ -1,7 +1,18 @@
 //! The pneumatic actuator's empirical force law (seed 000 eq. 10; spec
 //! section 4), restricted to its physical branch.
 
+use crate::body::finite;
+use crate::error::{InputError, InputProblem};
 use crate::real::Real;
+
+/// The coefficients' field names, as in the model file.
+const COEFFICIENT_FIELDS: [&str; 5] = [
+    "actuator.coefficients[0]",
+    "actuator.coefficients[1]",
+    "actuator.coefficients[2]",
+    "actuator.coefficients[3]",
+    "actuator.coefficients[4]",
+];
 
 /// A pneumatic actuator whose tension follows the fitted polynomial of eq. 10:
 /// `F_a = c0 + c1 P + c2 l + c3 P l + c4 l^2` (F in N, P gauge pressure in Pa,
@@ -65,6 +76,33 @@ impl Actuator {
         } else {
             T::cst(0.0)
         }
+    }
+
+    /// Checks the coefficients: finite, not all 0 (no force at all), and
+    /// the pressure terms `c1`, `c3` of eq. 10 not both 0 (the force would
+    /// not depend on the pressure). The error names the field
+    /// (`actuator.coefficients[2]`, `actuator.coefficients`).
+    pub fn validate(&self) -> Result<(), InputError> {
+        for (what, &c) in COEFFICIENT_FIELDS.iter().zip(&self.coefficients) {
+            finite(what, c)?;
+        }
+        let rule = |text| {
+            Err(InputError::invalid(
+                "actuator.coefficients",
+                InputProblem::Rule(text),
+            ))
+        };
+        // F = c0 + c1 P + c2 l + c3 P l + c4 l^2: the pressure acts through c1, c3
+        if self.coefficients.iter().all(|&c| c == 0.0) {
+            return rule("must not all be 0: the actuator would produce no force (eq. 10)");
+        }
+        if self.coefficients[1] == 0.0 && self.coefficients[3] == 0.0 {
+            return rule(
+                "c1 and c3, the pressure terms of eq. 10, must not both be 0: the actuator's \
+                 force would not depend on its pressure",
+            );
+        }
+        Ok(())
     }
 
     /// The pressure (Pa) at which the actuator starts to pull at `length`:

@@ -1,7 +1,7 @@
 //! The host cylinder (seed 000 section 3.1.1) and its stiffnesses (eq. 17).
 
-use crate::error::InputError;
-use crate::materials::{Hyperelastic, Material, NeoHookean};
+use crate::error::{InputError, InputProblem};
+use crate::materials::{Hyperelastic, Material, MaterialError, NeoHookean};
 
 /// The soft host cylinder and its rigid end caps. SI units.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,21 +80,16 @@ impl Body {
     }
 
     /// Checks every field: lengths, mass, modulus and stiffnesses positive and
-    /// finite, the Poisson ratio in (-1, 0.5].
+    /// finite, the Poisson ratio in (-1, 0.5], the host law's constants
+    /// valid with a small-strain modulus `E0 > 0`. The error names the field
+    /// (`body.length: must be > 0, got 0`).
     pub fn validate(&self) -> Result<(), InputError> {
         positive("body.length", self.length)?;
         positive("body.radius", self.radius)?;
         positive("body.cap_length", self.cap_length)?;
         positive("body.mass", self.mass)?;
         positive("body.youngs_modulus", self.youngs_modulus)?;
-        finite("body.poisson_ratio", self.poisson_ratio)?;
-        if !(self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5) {
-            return Err(InputError::OutOfRange {
-                what: "body.poisson_ratio",
-                range: "(-1, 0.5]",
-                value: self.poisson_ratio,
-            });
-        }
+        poisson("body.poisson_ratio", self.poisson_ratio)?;
         if let Some(k) = self.bending_stiffness {
             positive("body.bending_stiffness", k)?;
         }
@@ -110,10 +105,13 @@ impl Body {
                     "the sensor law (uniaxial only) cannot be a host law",
                 ));
             }
-            if law.validate().is_err() || !(law.e0() > 0.0 && law.e0().is_finite()) {
-                return Err(InputError::BadHostLaw(
-                    "invalid constants (the law must validate with E0 > 0)",
-                ));
+            law.validate().map_err(InputError::HostLaw)?;
+            let e0 = law.e0();
+            if !(e0 > 0.0 && e0.is_finite()) {
+                return Err(InputError::HostLaw(MaterialError::NotPositive {
+                    field: "e0 (the law's small-strain modulus)",
+                    value: e0,
+                }));
             }
         }
         Ok(())
@@ -125,7 +123,10 @@ pub(crate) fn finite(what: &'static str, v: f64) -> Result<(), InputError> {
     if v.is_finite() {
         Ok(())
     } else {
-        Err(InputError::NotFinite(what))
+        Err(InputError::invalid(
+            what,
+            InputProblem::NotFinite { value: v },
+        ))
     }
 }
 
@@ -135,7 +136,26 @@ pub(crate) fn positive(what: &'static str, v: f64) -> Result<(), InputError> {
     if v > 0.0 {
         Ok(())
     } else {
-        Err(InputError::NotPositive { what, value: v })
+        Err(InputError::invalid(
+            what,
+            InputProblem::NotPositive { value: v },
+        ))
+    }
+}
+
+/// `Ok` when the Poisson ratio `v` is finite and lies in (-1, 0.5].
+pub(crate) fn poisson(what: &'static str, v: f64) -> Result<(), InputError> {
+    finite(what, v)?;
+    if v > -1.0 && v <= 0.5 {
+        Ok(())
+    } else {
+        Err(InputError::invalid(
+            what,
+            InputProblem::OutOfRange {
+                range: "(-1, 0.5]",
+                value: v,
+            },
+        ))
     }
 }
 

@@ -5,10 +5,15 @@ use crate::state::State;
 
 /// Which physical effects the model includes.
 ///
+/// With serde (feature `serde`) this is the model file's `[features]`
+/// section: a missing switch takes its [`Default`] ([`Features::ALL`]),
+/// an unknown one is refused.
+///
 /// The paper's previous model (Case et al. 2019) is [`Features::PREVIOUS`]:
 /// none of C/G/F/I and a state of `(kx, ky)` only.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(default, deny_unknown_fields))]
 pub struct Features {
     /// C: the centerline stretch `lambda` is free (eq. 17c); off: `lambda = 1`.
     pub compressibility: bool,

@@ -3,7 +3,7 @@
 
 use crate::actuator::Actuator;
 use crate::body::{finite, positive};
-use crate::error::InputError;
+use crate::error::{InputError, InputProblem};
 use crate::sensor::Sensor;
 
 /// One path of the skin and what it carries.
@@ -65,18 +65,27 @@ impl Path {
         l_cyl * crate::math::sqrt(1.0 + (self.radius * self.beta0) * (self.radius * self.beta0))
     }
 
-    /// Checks the path's own values (not the segment context).
+    /// Checks the path's own values (not the segment context): the
+    /// azimuths finite, radius and interface stiffness positive, the
+    /// actuator's and sensor's own checks; it must carry an actuator, a
+    /// sensor or both. The error names the field within
+    /// the path (`radius`, `sensor.width`); [`Segment`](crate::Segment)
+    /// adds the path's index ([`InputError::at_path`]).
     pub fn validate(&self) -> Result<(), InputError> {
-        finite("paths.beta0", self.beta0)?;
-        finite("paths.beta1", self.beta1)?;
-        positive("paths.radius", self.radius)?;
+        if self.actuator.is_none() && self.sensor.is_none() {
+            return Err(InputError::invalid(
+                "",
+                InputProblem::Rule("must carry an actuator, a sensor or both"),
+            ));
+        }
+        finite("beta0", self.beta0)?;
+        finite("beta1", self.beta1)?;
+        positive("radius", self.radius)?;
         if let Some(k) = self.interface_stiffness {
-            positive("paths.interface_stiffness", k)?;
+            positive("interface_stiffness", k)?;
         }
         if let Some(a) = &self.actuator {
-            for c in a.coefficients {
-                finite("paths.actuator.coefficients", c)?;
-            }
+            a.validate()?;
         }
         if let Some(s) = &self.sensor {
             s.validate()?;

@@ -3,7 +3,7 @@
 //! no heap, cheap to copy).
 
 use crate::body::{finite, positive, Body, Stiffness};
-use crate::error::InputError;
+use crate::error::{InputError, InputProblem};
 use crate::features::Features;
 use crate::host::section_rule;
 use crate::materials::Material;
@@ -99,6 +99,12 @@ pub struct Segment {
 impl Segment {
     /// A segment from its parts. `gravity` is in frame 1 (m/s^2) and
     /// `max_pressure` (Pa) the actuators' limit `P_max`.
+    ///
+    /// Every value is checked, once: [`Body::validate`], 1 to 8 paths each
+    /// passing [`Path::validate`] (its actuator's and sensor's checks
+    /// included), gravity finite, `max_pressure > 0`. The error names the
+    /// field as the model file does ([`InputError::Invalid`]:
+    /// `paths[2].sensor.width: must be > 0, got 0`).
     pub fn new(
         body: Body,
         paths: &[Path],
@@ -108,17 +114,18 @@ impl Segment {
     ) -> Result<Self, InputError> {
         body.validate()?;
         if paths.is_empty() || paths.len() > MAX_PATHS {
-            return Err(InputError::PathCount(paths.len()));
+            return Err(InputError::invalid(
+                "paths",
+                InputProblem::Count {
+                    range: "1 to 8",
+                    got: paths.len(),
+                },
+            ));
         }
-        for (i, p) in paths.iter().enumerate() {
-            p.validate()?;
-            if p.actuator.is_none() && p.sensor.is_none() {
-                return Err(InputError::EmptyPath(i));
-            }
+        for (k, p) in paths.iter().enumerate() {
+            p.validate().map_err(|e| e.at_path(k))?;
         }
-        for g in gravity {
-            finite("environment.gravity", g)?;
-        }
+        check_gravity(gravity)?;
         positive("limits.max_pressure", max_pressure)?;
         let mut stored = [None; MAX_PATHS];
         for (slot, p) in stored.iter_mut().zip(paths.iter()) {
@@ -333,24 +340,37 @@ impl Segment {
     /// The same segment with path `k` replaced (checked).
     pub fn with_path(mut self, k: usize, path: Path) -> Result<Self, InputError> {
         if k >= self.n_paths {
-            return Err(InputError::PathCount(k + 1));
+            return Err(InputError::invalid(
+                "",
+                InputProblem::Rule("no such path in this segment"),
+            )
+            .at_path(k));
         }
-        path.validate()?;
-        if path.actuator.is_none() && path.sensor.is_none() {
-            return Err(InputError::EmptyPath(k));
-        }
+        path.validate().map_err(|e| e.at_path(k))?;
         self.paths[k] = Some(path);
         self.rebuild();
         Ok(self)
     }
     /// The same segment with other gravity (m/s^2, frame 1).
     pub fn with_gravity(mut self, gravity: [f64; 3]) -> Result<Self, InputError> {
-        for g in gravity {
-            finite("environment.gravity", g)?;
-        }
+        check_gravity(gravity)?;
         self.gravity = gravity;
         Ok(self)
     }
+}
+
+/// `Ok` when every component of `gravity` (m/s^2) is finite; the error
+/// names the component (`environment.gravity[1]`).
+fn check_gravity(gravity: [f64; 3]) -> Result<(), InputError> {
+    const FIELDS: [&str; 3] = [
+        "environment.gravity[0]",
+        "environment.gravity[1]",
+        "environment.gravity[2]",
+    ];
+    for (what, g) in FIELDS.iter().zip(gravity) {
+        finite(what, g)?;
+    }
+    Ok(())
 }
 
 /// `a x b`.

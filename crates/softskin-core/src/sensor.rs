@@ -1,8 +1,9 @@
 //! The stretchable strain sensor: Ogden-type tension with plastic
 //! pre-strain and strain memory (seed 000 eqs. 11-12; spec section 4).
 
-use crate::body::{finite, positive};
-use crate::error::InputError;
+use crate::body::{finite, poisson, positive};
+use crate::error::{InputError, InputProblem};
+use crate::materials::{Hyperelastic, SensorLaw};
 use crate::real::Real;
 
 /// Largest number of Ogden terms a sensor law may have.
@@ -137,38 +138,87 @@ impl Sensor {
         length / self.initial_length <= FITTED_MAX_STRETCH
     }
 
-    /// Checks every field; `at` names the path for the error message.
+    /// Checks every field: sizes positive, `max_length >= initial_length`,
+    /// 1 to 4 finite Ogden terms whose exponents are not all 0 and whose
+    /// law is stable (`E0 = sum(mu_i (alpha_i + 1)) > 0`, eq. 12: a
+    /// stretched sensor pulls), the Poisson ratio in (-1, 0.5], the plastic
+    /// fit finite. The error names the field (`sensor.width`); a
+    /// [`Segment`](crate::Segment) adds the path.
     pub fn validate(&self) -> Result<(), InputError> {
         positive("sensor.width", self.width)?;
         positive("sensor.thickness", self.thickness)?;
         positive("sensor.initial_length", self.initial_length)?;
         if let Some(m) = self.max_length {
             positive("sensor.max_length", m)?;
+            if m < self.initial_length {
+                return Err(InputError::invalid(
+                    "sensor.max_length",
+                    InputProblem::Below {
+                        bound_name: "initial_length",
+                        bound: self.initial_length,
+                        value: m,
+                    },
+                ));
+            }
         }
         if self.terms == 0 || self.terms > MAX_OGDEN_TERMS {
-            return Err(InputError::OutOfRange {
-                what: "sensor.ogden_mu",
-                range: "1 to 4 terms",
-                value: self.terms as f64,
-            });
+            return Err(InputError::invalid(
+                "sensor.ogden_mu",
+                InputProblem::Count {
+                    range: "1 to 4",
+                    got: self.terms,
+                },
+            ));
         }
-        for i in 0..self.terms {
-            finite("sensor.ogden_mu", self.ogden_mu[i])?;
-            finite("sensor.ogden_alpha", self.ogden_alpha[i])?;
+        let n = self.terms;
+        for (what, &v) in MU_FIELDS.iter().zip(&self.ogden_mu[..n]) {
+            finite(what, v)?;
         }
-        finite("sensor.poisson_ratio", self.poisson_ratio)?;
-        if !(self.poisson_ratio > -1.0 && self.poisson_ratio <= 0.5) {
-            return Err(InputError::OutOfRange {
-                what: "sensor.poisson_ratio",
-                range: "(-1, 0.5]",
-                value: self.poisson_ratio,
-            });
+        for (what, &v) in ALPHA_FIELDS.iter().zip(&self.ogden_alpha[..n]) {
+            finite(what, v)?;
         }
+        if self.ogden_alpha[..n].iter().all(|&g| g == 0.0) {
+            return Err(InputError::invalid(
+                "sensor.ogden_alpha",
+                InputProblem::Rule(
+                    "must not all be 0: an Ogden term of exponent 0 stores no strain energy \
+                     (Ogden's initial shear modulus sum(mu_i alpha_i)/2 would be 0), so these \
+                     are not the constants of a fitted law",
+                ),
+            ));
+        }
+        // the law's own stability rule (SensorLaw::validate): E0 > 0
+        let law = SensorLaw {
+            mu: self.ogden_mu,
+            gamma: self.ogden_alpha,
+            terms: n,
+        };
+        if law.validate().is_err() {
+            return Err(InputError::invalid(
+                "sensor.ogden_mu",
+                InputProblem::UnstableSensorLaw { e0: law.e0() },
+            ));
+        }
+        poisson("sensor.poisson_ratio", self.poisson_ratio)?;
         finite("sensor.plastic_d0", self.plastic_d0)?;
         finite("sensor.plastic_d1", self.plastic_d1)?;
         Ok(())
     }
 }
+
+/// The Ogden lists' entries' field names, as in the model file.
+const MU_FIELDS: [&str; MAX_OGDEN_TERMS] = [
+    "sensor.ogden_mu[0]",
+    "sensor.ogden_mu[1]",
+    "sensor.ogden_mu[2]",
+    "sensor.ogden_mu[3]",
+];
+const ALPHA_FIELDS: [&str; MAX_OGDEN_TERMS] = [
+    "sensor.ogden_alpha[0]",
+    "sensor.ogden_alpha[1]",
+    "sensor.ogden_alpha[2]",
+    "sensor.ogden_alpha[3]",
+];
 
 /// The strain memory `eps_max` of every sensor of a segment (one slot a
 /// path; slots without a sensor are unused). It is explicit state: the

@@ -2,40 +2,50 @@
 
 use crate::error::ModelError;
 use crate::file::{
-    ActuatorFile, BodyFile, EnvironmentFile, FeaturesFile, LimitsFile, ModelFile, PathFile,
-    SensorFile,
+    ActuatorFile, BodyFile, EnvironmentFile, LimitsFile, ModelFile, PathFile, SensorFile,
 };
+use crate::validate::ACTUATOR_COEFFICIENTS;
 use softskin_core::actuator::Actuator;
 use softskin_core::body::Body;
 use softskin_core::materials::Material;
 use softskin_core::path::Path;
 use softskin_core::sensor::{Sensor, MAX_OGDEN_TERMS};
-use softskin_core::{Features, Segment};
+use softskin_core::Segment;
 
 impl ModelFile {
-    /// The core segment this file describes, after [`ModelFile::validate`].
+    /// The core segment this file describes; this is the file's validation
+    /// ([`ModelFile::validate`] calls it), and every check runs once.
+    ///
+    /// The checks only the file has run first (names, list lengths,
+    /// `body.material`, the estimator section: [`crate::validate`]), while
+    /// the core values are built; then [`Segment::new`] checks every
+    /// physical value once, and its error, which names the field as the
+    /// file does, becomes [`ModelError::Invalid`]
+    /// (`paths[2].sensor.width: must be > 0, got 0`).
     ///
     /// The body's Young's modulus is `youngs_modulus`, or the `material`
     /// preset's `E0` when the modulus is absent (the explicit value wins);
-    /// the host law (strain stiffening) is `yeoh`, else the `material`'s. A path without `radius`
-    /// gets `body.radius`; Ogden lists shorter than
+    /// the host law (strain stiffening) is `yeoh`, else the `material`'s. A
+    /// path without `radius` gets `body.radius`; Ogden lists shorter than
     /// four terms are padded with zeros and `terms` set to their length.
     pub fn to_segment(&self) -> Result<Segment, ModelError> {
-        self.validate()?;
+        #[cfg(test)]
+        crate::validate::count_check();
+        self.check_file()?;
         let body = self.body.to_core()?;
         let mut paths = Vec::with_capacity(self.paths.len());
         for (i, p) in self.paths.iter().enumerate() {
             paths.push(p.to_core(&format!("paths[{i}]"), body.radius)?);
         }
-        let g = &self.environment.gravity;
-        let gravity = [g[0], g[1], g[2]];
-        Ok(Segment::new(
+        let gravity = self.gravity()?;
+        Segment::new(
             body,
             &paths,
-            self.features.to_core(),
+            self.features,
             gravity,
             self.limits.max_pressure,
-        )?)
+        )
+        .map_err(|e| ModelError::from_core(e, &self.body))
     }
 
     /// The model file of a segment, e.g. for calibration to write back.
@@ -63,7 +73,7 @@ impl ModelFile {
             environment: EnvironmentFile {
                 gravity: segment.gravity().to_vec(),
             },
-            features: FeaturesFile::from_core(segment.features()),
+            features: segment.features(),
             limits: LimitsFile {
                 max_pressure: segment.max_pressure(),
             },
@@ -117,34 +127,6 @@ impl BodyFile {
     }
 }
 
-impl FeaturesFile {
-    /// The core's feature switches.
-    pub fn to_core(&self) -> Features {
-        Features {
-            compressibility: self.compressibility,
-            gravity: self.gravity,
-            sensor_forces: self.sensor_forces,
-            interface: self.interface,
-            sensor_plasticity: self.sensor_plasticity,
-            twist: self.twist,
-            strain_stiffening: self.strain_stiffening,
-        }
-    }
-
-    /// The file form of the core's feature switches.
-    pub fn from_core(f: Features) -> FeaturesFile {
-        FeaturesFile {
-            compressibility: f.compressibility,
-            gravity: f.gravity,
-            sensor_forces: f.sensor_forces,
-            interface: f.interface,
-            sensor_plasticity: f.sensor_plasticity,
-            twist: f.twist,
-            strain_stiffening: f.strain_stiffening,
-        }
-    }
-}
-
 impl PathFile {
     fn to_core(&self, at: &str, body_radius: f64) -> Result<Path, ModelError> {
         let actuator = match &self.actuator {
@@ -182,15 +164,16 @@ impl PathFile {
 
 impl ActuatorFile {
     fn to_core(&self, at: &str) -> Result<Actuator, ModelError> {
-        let coefficients: [f64; 5] = self.coefficients.as_slice().try_into().map_err(|_| {
-            ModelError::invalid(
-                format!("{at}.actuator.coefficients"),
-                format!(
-                    "must have exactly 5 entries, got {}",
-                    self.coefficients.len()
-                ),
-            )
-        })?;
+        let coefficients: [f64; ACTUATOR_COEFFICIENTS] =
+            self.coefficients.as_slice().try_into().map_err(|_| {
+                ModelError::invalid(
+                    format!("{at}.actuator.coefficients"),
+                    format!(
+                        "must have exactly {ACTUATOR_COEFFICIENTS} entries (c0..c4), got {}",
+                        self.coefficients.len()
+                    ),
+                )
+            })?;
         Ok(Actuator { coefficients })
     }
 }
@@ -198,10 +181,19 @@ impl ActuatorFile {
 impl SensorFile {
     fn to_core(&self, at: &str) -> Result<Sensor, ModelError> {
         let terms = self.ogden_mu.len();
-        if terms == 0 || terms > MAX_OGDEN_TERMS || self.ogden_alpha.len() != terms {
+        if terms == 0 || terms > MAX_OGDEN_TERMS {
             return Err(ModelError::invalid(
                 format!("{at}.sensor.ogden_mu"),
-                "must have 1 to 4 terms, as many as ogden_alpha",
+                format!("must have 1 to {MAX_OGDEN_TERMS} terms, got {terms}"),
+            ));
+        }
+        if self.ogden_alpha.len() != terms {
+            return Err(ModelError::invalid(
+                format!("{at}.sensor.ogden_alpha"),
+                format!(
+                    "must have as many terms as ogden_mu ({terms}), got {}",
+                    self.ogden_alpha.len()
+                ),
             ));
         }
         let mut ogden_mu = [0.0; MAX_OGDEN_TERMS];

@@ -62,7 +62,8 @@ pub enum ModelError {
         #[source]
         source: std::io::Error,
     },
-    /// The core refused the model (not expected after validation).
+    /// The core refused the model in a way that names no field of the
+    /// file (not expected from a model file).
     #[error(transparent)]
     Core(#[from] softskin_core::InputError),
 }

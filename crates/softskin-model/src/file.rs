@@ -1,16 +1,18 @@
 //! The model file's structure (`shared/spec/model-file.md`): plain serde
 //! structs whose field names are the file's keys. Unknown keys are refused.
 //!
-//! These structs hold what the file says, unchecked; [`ModelFile::validate`]
-//! checks it and [`ModelFile::to_segment`] turns it into a core
-//! [`Segment`](softskin_core::Segment). Lists whose length matters
+//! These structs hold what the file says, unchecked; [`ModelFile::to_segment`]
+//! turns it into a core [`Segment`](softskin_core::Segment), which is the
+//! check ([`ModelFile::validate`] calls it). Lists whose length matters
 //! (gravity, coefficients, Ogden terms) are `Vec`s so that a wrong length is
-//! reported by validation with the field's name, not by the parser.
+//! reported with the field's name, not by the parser. `[features]` is the
+//! core's [`Features`] itself.
 
 use crate::error::ModelError;
 use serde::{Deserialize, Serialize};
 use softskin_core::materials::{Hyperelastic, Material, Yeoh, PRESETS};
 use softskin_core::segment::{PAPER_MAX_PRESSURE, STANDARD_GRAVITY};
+use softskin_core::Features;
 
 /// One model file: a segment (host cylinder and skin) and its model
 /// features. SI units throughout.
@@ -27,9 +29,11 @@ pub struct ModelFile {
     /// The surroundings (gravity).
     #[serde(default)]
     pub environment: EnvironmentFile,
-    /// Which model effects are on.
+    /// `[features]`: which model effects are on, read straight into the
+    /// core's switches (every one optional, default [`Features::ALL`]: all
+    /// on except `strain_stiffening`; an unknown key is refused).
     #[serde(default)]
-    pub features: FeaturesFile,
+    pub features: Features,
     /// Actuation limits.
     #[serde(default)]
     pub limits: LimitsFile,
@@ -130,8 +134,8 @@ impl BodyFile {
     /// given (it wins over the material), else the `E0` of the `material`
     /// preset. Neither given is an error naming `body.youngs_modulus`.
     ///
-    /// The value itself is not range-checked here; [`ModelFile::validate`]
-    /// does that.
+    /// The value itself is not range-checked here; the core's
+    /// [`Body::validate`](softskin_core::body::Body::validate) does that.
     pub fn resolved_youngs_modulus(&self) -> Result<f64, ModelError> {
         let law = self.material_law()?;
         match (self.youngs_modulus, law) {
@@ -159,50 +163,6 @@ impl Default for EnvironmentFile {
     fn default() -> Self {
         EnvironmentFile {
             gravity: standard_gravity(),
-        }
-    }
-}
-
-/// `[features]`: the paper's C / G / F / I switches and the effects added
-/// since. Every switch defaults to `true`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct FeaturesFile {
-    /// C: the centerline stretch is free.
-    #[serde(default = "yes")]
-    pub compressibility: bool,
-    /// G: the segment's weight acts on it.
-    #[serde(default = "yes")]
-    pub gravity: bool,
-    /// F: the sensors' elastic tension acts on the body.
-    #[serde(default = "yes")]
-    pub sensor_forces: bool,
-    /// I: an interface spring in series with each path's components.
-    #[serde(default = "yes")]
-    pub interface: bool,
-    /// The sensors' plastic pre-strain (part of the paper's F).
-    #[serde(default = "yes")]
-    pub sensor_plasticity: bool,
-    /// The twist of the top is free (this project's addition).
-    #[serde(default = "yes")]
-    pub twist: bool,
-    /// The host's bending and axial resultants follow its hyperelastic law
-    /// (`body.yeoh` or `body.material`; issue 8). Default `false`: linear
-    /// elastic, as in the paper.
-    #[serde(default)]
-    pub strain_stiffening: bool,
-}
-
-impl Default for FeaturesFile {
-    fn default() -> Self {
-        FeaturesFile {
-            compressibility: true,
-            gravity: true,
-            sensor_forces: true,
-            interface: true,
-            sensor_plasticity: true,
-            twist: true,
-            strain_stiffening: false,
         }
     }
 }
@@ -286,10 +246,6 @@ pub struct SensorFile {
     pub plastic_d0: f64,
     /// Plastic fit offset `d1` (-), eq. 11b.
     pub plastic_d1: f64,
-}
-
-fn yes() -> bool {
-    true
 }
 
 fn standard_gravity() -> Vec<f64> {

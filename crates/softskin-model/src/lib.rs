@@ -6,9 +6,11 @@
 //!
 //! - [`file`](mod@file): the serde structs, whose field names are the file's keys
 //!   (unknown keys are refused);
-//! - [`validate`]: value checks whose errors name the field at fault, e.g.
+//! - [`validate`]: the file's own checks (names, list lengths) and the
+//!   mapping of the core's checks onto the file's fields, e.g.
 //!   `paths[2].sensor.width: must be > 0, got 0`;
-//! - [`convert`]: model file <-> core [`Segment`](softskin_core::Segment);
+//! - [`convert`]: model file <-> core [`Segment`](softskin_core::Segment)
+//!   (building the segment is the validation, run once);
 //! - [`io`]: text and files ([`load`], [`load_file`], [`ModelFile::save`]);
 //! - [`presets`]: the paper's five experiments, embedded, and their
 //!   calibrated twins (`<name>-calibrated`, issue 17).
@@ -38,8 +40,7 @@ pub mod validate;
 pub use error::ModelError;
 pub use estimator::EstimatorFile;
 pub use file::{
-    ActuatorFile, BodyFile, EnvironmentFile, FeaturesFile, LimitsFile, ModelFile, PathFile,
-    SensorFile,
+    ActuatorFile, BodyFile, EnvironmentFile, LimitsFile, ModelFile, PathFile, SensorFile,
 };
 pub use io::{load, load_file, Format};
 pub use presets::{

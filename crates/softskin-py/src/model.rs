@@ -268,30 +268,34 @@ impl Model {
     fn with_features(&self, features: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let mut file = self.file.clone();
         if let Some(kw) = features {
+            let py = kw.py();
+            // the switches by name are the core type's serde form (its keys
+            // are the model file's), so no list of names is written here
+            let current = features_dict(py, &file.features)?;
             for (k, v) in kw.iter() {
                 let key: String = k.extract()?;
                 let on: bool = v.extract().map_err(|_| {
                     PyValueError::new_err(format!("features.{key}: expected a bool"))
                 })?;
-                let f = &mut file.features;
-                let slot = match key.as_str() {
-                    "compressibility" => &mut f.compressibility,
-                    "gravity" => &mut f.gravity,
-                    "sensor_forces" => &mut f.sensor_forces,
-                    "interface" => &mut f.interface,
-                    "sensor_plasticity" => &mut f.sensor_plasticity,
-                    "twist" => &mut f.twist,
-                    "strain_stiffening" => &mut f.strain_stiffening,
-                    _ => {
-                        return Err(PyValueError::new_err(format!(
-                            "unknown feature {key:?}; the features are compressibility, \
-                             gravity, sensor_forces, interface, sensor_plasticity, twist, \
-                             strain_stiffening"
-                        )))
-                    }
-                };
-                *slot = on;
+                if !current.contains(&key)? {
+                    let known: Vec<String> = current
+                        .keys()
+                        .iter()
+                        .map(|k| k.extract::<String>())
+                        .collect::<PyResult<_>>()?;
+                    return Err(PyValueError::new_err(format!(
+                        "unknown feature {key:?}; the features are {}",
+                        known.join(", ")
+                    )));
+                }
+                current.set_item(&key, on)?;
             }
+            let text: String = py
+                .import("json")?
+                .call_method1("dumps", (current,))?
+                .extract()?;
+            file.features = serde_json::from_str(&text)
+                .map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
         }
         Self::from_file(file)
     }
@@ -299,16 +303,7 @@ impl Model {
     /// The model features as a dict of bools.
     #[getter]
     fn features<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let f = &self.file.features;
-        let d = PyDict::new(py);
-        d.set_item("compressibility", f.compressibility)?;
-        d.set_item("gravity", f.gravity)?;
-        d.set_item("sensor_forces", f.sensor_forces)?;
-        d.set_item("interface", f.interface)?;
-        d.set_item("sensor_plasticity", f.sensor_plasticity)?;
-        d.set_item("twist", f.twist)?;
-        d.set_item("strain_stiffening", f.strain_stiffening)?;
-        Ok(d)
+        features_dict(py, &self.file.features)
     }
 
     /// The model file's `[estimator]` section as a dict of the keys it
@@ -694,4 +689,18 @@ pub fn presets() -> Vec<&'static str> {
 pub fn preset_source(name: &Bound<'_, PyString>) -> PyResult<&'static str> {
     let name: String = name.extract()?;
     softskin_model::preset_source(&name).map_err(errors::model)
+}
+
+/// `features` as a dict of bools, keyed and ordered as its serde form (the
+/// model file's `[features]` keys, in the core type's order).
+fn features_dict<'py>(
+    py: Python<'py>,
+    features: &softskin_core::Features,
+) -> PyResult<Bound<'py, PyDict>> {
+    let text = serde_json::to_string(features)
+        .map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
+    Ok(py
+        .import("json")?
+        .call_method1("loads", (text,))?
+        .cast_into::<PyDict>()?)
 }

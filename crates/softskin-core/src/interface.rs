@@ -36,6 +36,30 @@ pub fn split<F: Fn(f64) -> (f64, f64)>(
     tension: F,
     guess: Option<f64>,
 ) -> Split {
+    split_with(path_length, k_int, &tension, guess, true)
+}
+
+/// [`split`] whose last first-order step ([`newton_done`]) is taken
+/// without checking that the law is smooth over it: one evaluation of the
+/// law fewer, for a caller that checks the result against the law's kinks
+/// itself (and splits again with [`split`] near one, as
+/// [`crate::resultant::evaluate`] does).
+pub(crate) fn split_trusting<F: Fn(f64) -> (f64, f64)>(
+    path_length: f64,
+    k_int: Option<f64>,
+    tension: F,
+    guess: Option<f64>,
+) -> Split {
+    split_with(path_length, k_int, &tension, guess, false)
+}
+
+fn split_with<F: Fn(f64) -> (f64, f64)>(
+    path_length: f64,
+    k_int: Option<f64>,
+    tension: &F,
+    guess: Option<f64>,
+    check: bool,
+) -> Split {
     let tol = 1e-15 * path_length.abs().max(1e-3);
     // Fast path: from a close guess, at most two Newton steps; accepted only
     // when the last step is below rounding (the root is unique, as h is
@@ -46,7 +70,9 @@ pub fn split<F: Fn(f64) -> (f64, f64)>(
             for it in 1..=2u32 {
                 let (t, dt) = tension(x);
                 let step = (path_length - x - t / k) / (1.0 + dt / k);
-                if let Some(done) = newton_done(x, t, dt, k, step, tol, path_length, it) {
+                if let Some(done) =
+                    newton_done(tension, check, x, t, dt, k, step, tol, path_length, it)
+                {
                     return done;
                 }
                 x += step;
@@ -92,7 +118,8 @@ pub fn split<F: Fn(f64) -> (f64, f64)>(
         let step = hx / (1.0 + dt / k);
         let mut next = x + step;
         if next >= lo && next <= hi {
-            if let Some(done) = newton_done(x, t, dt, k, step, tol, path_length, it) {
+            if let Some(done) = newton_done(tension, check, x, t, dt, k, step, tol, path_length, it)
+            {
                 return done;
             }
         }
@@ -118,10 +145,16 @@ pub fn split<F: Fn(f64) -> (f64, f64)>(
 /// components pull is taken, with `T` moved to first order, since
 /// Newton's error after it, ~ |T''| step^2 / (2 (k + T')), is below the
 /// rounding of `l_k` for these laws (~1e-18 m); the pair still satisfies
-/// eq. 14 exactly. `None`: iterate on.
+/// eq. 14 exactly. That holds only where the law is smooth over the step:
+/// where its slope at `x + step` differs from `dt` (an actuator starting
+/// or ceasing to pull within the step, eq. 10's kink), the first-order
+/// move would report one side's stiffness at a length on the other, and
+/// the iteration goes on (checked only with `check`). `None`: iterate on.
 #[allow(clippy::too_many_arguments)]
 #[inline]
-fn newton_done(
+fn newton_done<F: Fn(f64) -> (f64, f64)>(
+    tension: &F,
+    check: bool,
     x: f64,
     t: f64,
     dt: f64,
@@ -134,11 +167,21 @@ fn newton_done(
     if step.abs() <= tol {
         Some(finish(x, t, dt, k, iterations, true))
     } else if step.abs() <= 1e-8 * path_length && t > 0.0 {
-        Some(finish(x + step, t + dt * step, dt, k, iterations, true))
+        let smooth = !check || {
+            let (_, dt_next) = tension(x + step);
+            (dt_next - dt).abs() <= SMOOTH_SLOPE * (1.0 + dt.abs())
+        };
+        smooth.then(|| finish(x + step, t + dt * step, dt, k, iterations, true))
     } else {
         None
     }
 }
+
+/// Largest relative change of the law's slope over a first-order step
+/// for which the law counts as smooth over it (a smooth law's slope moves
+/// by `T'' step`, some 1e-9 relative; a kink moves it by the actuator's
+/// whole stiffness).
+const SMOOTH_SLOPE: f64 = 1e-6;
 
 fn finish(x: f64, t: f64, dt: f64, k: f64, iterations: u32, converged: bool) -> Split {
     let dlx = 1.0 / (1.0 + dt / k);

@@ -4,7 +4,7 @@
 
 use crate::dual::Dual;
 use crate::frame::{rodrigues_coefficients, Node};
-use crate::interface::split;
+use crate::interface::{split, split_trusting};
 use crate::quadrature::NODES;
 use crate::real::Real;
 use crate::segment::{cross, Segment, MAX_PATHS};
@@ -409,6 +409,41 @@ fn tension_law<'a>(
     }
 }
 
+/// Relative band (of `l_k`) around a kink of a path's tension law within
+/// which a split is checked: twice the longest first-order step of
+/// [`crate::interface::split`] (`1e-8 l_k`).
+const KINK_BAND: f64 = 2e-8;
+
+/// Whether the component length `sp.component_length` lies within
+/// [`KINK_BAND`] of a kink of the path's tension law: the actuator (at
+/// pressure `p`, Pa) starting to pull (eq. 10's force polynomial at zero)
+/// or reaching its branch start, or the sensor (where its force acts,
+/// `sensor_pulls`) going slack (its tension at most the band's worth of
+/// the stiffness, while the path pulls: a path that does not pull takes
+/// no first-order step).
+fn near_kink(
+    path: &crate::path::Path,
+    p: f64,
+    sensor_pulls: bool,
+    sp: &crate::interface::Split,
+    lk: f64,
+) -> bool {
+    let band = KINK_BAND * lk;
+    let lx = sp.component_length;
+    let mut actuator_tension = 0.0;
+    if let Some(a) = path.actuator.as_ref().filter(|_| p > 0.0) {
+        let poly = a.polynomial(Dual::<1>::cst(p), Dual::var(lx, 0));
+        if poly.v.abs() <= poly.d[0].abs() * band || (lx - a.branch_start(p)).abs() <= band {
+            return true;
+        }
+        actuator_tension = a.tension(p, lx);
+    }
+    sensor_pulls
+        && path.sensor.is_some()
+        && sp.tension > 0.0
+        && sp.tension - actuator_tension <= sp.stiffness.abs() * band
+}
+
 /// The pressure of path `k`'s actuator, or 0.
 fn path_pressure(seg: &Segment, k: usize, pressures: &[f64]) -> f64 {
     seg.cache(k)
@@ -470,7 +505,12 @@ pub fn evaluate(
             };
             n.component_length + n.dlx_dlk * (lk[k] - n.path_length) + dp
         });
-        let sp = split(lk[k], k_int, &law, guess);
+        let mut sp = split_trusting(lk[k], k_int, &law, guess);
+        if near_kink(path, p, f.sensor_forces, &sp, lk[k]) {
+            // (within a first-order step of a kink the trusting split may
+            // report one side's stiffness at a length on the other)
+            sp = split(lk[k], k_int, &law, guess);
+        }
         all_converged &= sp.converged;
         let lx = sp.component_length;
         let (fa, dfa_dp, on_branch) = match path.actuator {

@@ -177,3 +177,19 @@ fn bad_inputs_are_typed_errors() {
         other => panic!("expected NotConverged, got {other:?}"),
     }
 }
+
+/// A pressure at which the straight state has actuator 3 pulling 3 mN, a
+/// hair above its slack/taut kink (eq. 10): the interface split's
+/// first-order step crossed the kink and reported the taut stiffness at a
+/// slack length, and the solve failed its line search (found by the
+/// property test above).
+#[test]
+fn converges_where_a_first_step_sits_on_an_actuators_kink() {
+    let seg = common::ds10();
+    for p3 in [50368.16136930724, 50368.0, 50368.3] {
+        let p = [0.0, 0.0, p3, 0.0];
+        let e = check("parallel-dragonskin10", &seg, &p, None).expect("converges");
+        // and from its own neighbourhood
+        check("parallel-dragonskin10", &seg, &p, Some(&e));
+    }
+}

@@ -15,7 +15,9 @@ The Rust models (``softskin._softskin``) on numpy arrays:
   samples; the C/G/F/I factorial study (plot: :func:`softskin.plot.diagnosis`).
 
 Around them: :mod:`softskin.materials` (the host silicones' hyperelastic
-laws), :mod:`softskin.wren` (seed 002's rotary Wren actuator),
+laws), :mod:`softskin.fem` (a finite-element reference for the segment's
+host bent by the skin's tensions; needs FElupe, imported on first use),
+:mod:`softskin.wren` (seed 002's rotary Wren actuator),
 :mod:`softskin.paper` (the seed papers' tables and
 :func:`softskin.paper.compare`), :mod:`softskin.plot` (their figures; needs
 matplotlib), and :func:`sweep` / :func:`tracking_error` (the paper's sweep

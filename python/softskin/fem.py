@@ -131,7 +131,7 @@ class MeshSettings:
     The section is an O-grid: a square core of half-width ``core * R``
     with ``circumferential / 4`` cells a side, and ``radial`` rings of
     cells from the core out to the surface, ``circumferential`` cells
-    around. The default (16 x 2 x 8, 2 through the cap) is the coarse mesh
+    around. The default (16 x 2 x 16, 2 through the cap) is the coarse mesh
     of the tests; ``docs/fem.md`` gives its error against finer ones.
     """
 
@@ -140,7 +140,7 @@ class MeshSettings:
     paths at multiples of 45 degrees and the rim markers lie on nodes)."""
     radial: int = 2
     """Rings of cells between the core and the surface."""
-    axial: int = 8
+    axial: int = 16
     """Cells along the cylinder."""
     cap_axial: int = 2
     """Cells along the (stiff) top cap."""
@@ -272,12 +272,12 @@ def host(model: Union[Model, str]) -> Host:
     m = Model.load(model) if isinstance(model, str) else model
     if not isinstance(m, Model):
         raise ValueError(f"model: expected a softskin.Model or a preset name, got {type(model).__name__}")
-    d = m.to_dict()
-    body: Dict[str, Any] = d["body"]  # type: ignore[assignment]
+    d: Dict[str, Any] = m.to_dict()
+    body: Dict[str, Any] = d["body"]
     E = float(body["youngs_modulus"])
     c1 = E / 6.0
     if body.get("yeoh") is not None:
-        y = [float(v) for v in body["yeoh"]]  # type: ignore[union-attr]
+        y = [float(v) for v in body["yeoh"]]
         shape = (1.0, y[1] / y[0], y[2] / y[0])
         law = f"body.yeoh {tuple(y)} Pa scaled to E = {E:.6g} Pa"
     elif body.get("material") is not None:
@@ -292,8 +292,8 @@ def host(model: Union[Model, str]) -> Host:
         shape = (1.0, 0.0, 0.0)
         law = f"neo-Hookean, mu = E/3 = {E / 3:.6g} Pa (no body.yeoh or body.material)"
     R = float(body["radius"])
-    paths = []
-    for k, p in enumerate(d["paths"]):  # type: ignore[arg-type]
+    paths: List[Path] = []
+    for k, p in enumerate(d["paths"]):
         r = float(p.get("radius") or R)
         if abs(r - R) > 1e-9 * R:
             raise ValueError(
@@ -301,7 +301,7 @@ def host(model: Union[Model, str]) -> Host:
                 f"radius {R} m; got {r} m"
             )
         paths.append(Path(str(p["name"]), float(p["beta0"]), float(p["beta1"]), r))
-    env: Dict[str, Any] = d.get("environment") or {}  # type: ignore[assignment]
+    env: Dict[str, Any] = d.get("environment") or {}
     g = tuple(float(v) for v in env.get("gravity", (0.0, 0.0, -9.81)))
     return Host(
         name=str(d["name"]),
@@ -425,7 +425,9 @@ class SegmentMesh:
 def _section(radius: float, s: MeshSettings) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The O-grid section: points ``(n, 2)``, counterclockwise quads ``(m, 4)``
     and the surface ring's node indices ``(circumferential,)`` (azimuths
-    ``-pi/4 + 2 pi k / n``)."""
+    ``-pi/4 + 2 pi k / n``). The surface nodes are on a circle slightly
+    larger than ``radius``: the polygon they make has the second moment of
+    area of the circle of ``radius``."""
     nt = s.circumferential
     nc = nt // 4
     a = s.core * radius
@@ -453,6 +455,15 @@ def _section(radius: float, s: MeshSettings) -> Tuple[np.ndarray, np.ndarray, np
         pts.append((1 - t) * inner + t * circle)
         rings.append(n0 + (i - 1) * nt + np.arange(nt))
     points = np.vstack(pts)
+    # the surface is a polygon of chords: scale the section so that its
+    # second moment of area is the circle's, pi R^4 / 4 (the bending
+    # stiffness E I of spec section 5); its area is then pi R^2 within 0.01 %
+    # from 16 sides on (docs/fem.md)
+    x, y = circle[:, 0], circle[:, 1]
+    x2, y2 = np.roll(x, -1), np.roll(y, -1)
+    cross = x * y2 - x2 * y
+    second_moment = float(np.sum((y * y + y * y2 + y2 * y2) * cross)) / 12.0
+    points = points * (math.pi * radius**4 / 4.0 / second_moment) ** 0.25
     quads = [
         [cidx(ix, iy), cidx(ix + 1, iy), cidx(ix + 1, iy + 1), cidx(ix, iy + 1)]
         for iy in range(nc)
@@ -658,6 +669,23 @@ class FemState:
         return math.acos(c) if self.converged else math.nan
 
     @property
+    def twist_angle(self) -> float:
+        """The cap's twist (rad) about its own axis: the twist part of the
+        swing-twist decomposition ``R = swing * Rz(alpha)`` (the model's
+        ``R(L) = Rz(alpha_max) R_pcc(L)`` is of that form, with
+        ``alpha = alpha_max``: spec section 2)."""
+        if not self.converged:
+            return math.nan
+        R = self.cap_rotation
+        # the unit quaternion (w, x, y, z) of R; the twist about e3 is
+        # 2 atan2(z, w) (a swing about an axis normal to e3 adds nothing to z)
+        w = math.sqrt(max(0.0, 1.0 + float(np.trace(R)))) / 2.0
+        if w < 1e-6:
+            return math.nan  # a half turn: the split is not defined
+        z = (float(R[1, 0]) - float(R[0, 1])) / (4.0 * w)
+        return 2.0 * math.atan2(z, w)
+
+    @property
     def bend_direction(self) -> float:
         """Azimuth (rad) toward which the cap's axis leans: ``atan2`` of its
         ``e2`` and ``e1`` components (the model's ``phi``)."""
@@ -729,6 +757,16 @@ class FemResult:
     def iterations(self) -> np.ndarray:
         """Newton iterations per row."""
         return np.array([s.iterations for s in self.steps], dtype=np.int64)
+
+
+@dataclasses.dataclass
+class _Loads:
+    """Where the ramp stands: the tensions (N), the fraction of the rest
+    loads (gravity, tip force) and the last converged residual."""
+
+    T: np.ndarray
+    r: float = 0.0
+    residual: float = math.nan
 
 
 def _rigid_fit(X: np.ndarray, x: np.ndarray) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -843,7 +881,7 @@ def solve(
     cap_idx = np.where(sm.cap)[0]
     L, lc = h.length, h.cap_length
 
-    cur = {"T": np.zeros(n_paths), "r": 0.0, "residual": math.nan}
+    cur = _Loads(np.zeros(n_paths))
 
     def apply(Tv: np.ndarray, r: float) -> None:
         for c, t in zip(cables, Tv):
@@ -861,7 +899,7 @@ def solve(
         if not res.success or not np.all(np.isfinite(res.x[0].values)):
             raise RuntimeError("not converged")
         field.link(res.x)
-        cur["residual"] = float(res.fnorms[-1])
+        cur.residual = float(res.fnorms[-1])
         return int(res.iterations)
 
     def advance(T_to: np.ndarray, r_to: float) -> Tuple[int, int]:
@@ -869,11 +907,11 @@ def solve(
         (iterations, increments); RuntimeError when it cannot."""
         iters = incs = 0
         last_error = ""
-        while not (np.array_equal(cur["T"], T_to) and cur["r"] == r_to):
+        while not (np.array_equal(cur.T, T_to) and cur.r == r_to):
             frac, cuts = 1.0, 0
             while True:
-                T_try = cur["T"] + frac * (T_to - cur["T"])
-                r_try = cur["r"] + frac * (r_to - cur["r"])
+                T_try = cur.T + frac * (T_to - cur.T)
+                r_try = cur.r + frac * (r_to - cur.r)
                 saved = field[0].values.copy()
                 cps = (host_solid.checkpoint(), cap_solid.checkpoint())
                 try:
@@ -892,15 +930,15 @@ def solve(
                         raise RuntimeError(
                             f"no convergence toward tensions {np.round(T_to, 6).tolist()} N "
                             f"(rest loads at {r_to:.3g}) after {s.max_cutbacks} cutbacks; "
-                            f"last converged: tensions {np.round(cur['T'], 6).tolist()} N "
+                            f"last converged: tensions {np.round(cur.T, 6).tolist()} N "
                             f"(last error: {last_error})"
                         ) from None
                     frac *= 0.5
             incs += 1
             if frac == 1.0:
-                cur["T"], cur["r"] = T_to.copy(), r_to
+                cur.T, cur.r = T_to.copy(), r_to
             else:
-                cur["T"], cur["r"] = T_try, r_try
+                cur.T, cur.r = T_try, r_try
         return iters, incs
 
     def measure(iters: int, incs: int) -> FemState:
@@ -915,7 +953,7 @@ def solve(
         rim = np.array([pose(np.array([x, y, L + lc])) for x, y in refs]) + np.array([0.0, 0.0, lc])
         return FemState(
             converged=True,
-            tensions=cur["T"].copy(),
+            tensions=cur.T.copy(),
             cap_position=pose(np.array([0.0, 0.0, L])),
             cap_rotation=R,
             top_position=top,
@@ -923,7 +961,7 @@ def solve(
             rim_markers=rim.reshape(len(refs), 3),
             iterations=iters,
             increments=incs,
-            residual=cur["residual"],
+            residual=cur.residual,
         )
 
     def missing(Tv: np.ndarray, iters: int = 0, incs: int = 0) -> FemState:
@@ -942,7 +980,7 @@ def solve(
                 iters += it
                 incs += inc
         else:
-            cur["r"] = 1.0
+            cur.r = 1.0
             iters += attempt(np.zeros(n_paths), 1.0)
             incs += 1
         rest = measure(iters, incs)
@@ -996,12 +1034,12 @@ def tension_model(
     :func:`model_states` can ask for a tension directly. The other paths'
     actuators stay, at zero pressure (slack)."""
     m = Model.load(model) if isinstance(model, str) else model
-    d = m.to_dict()
-    paths: List[Dict[str, Any]] = d["paths"]  # type: ignore[assignment]
+    d: Dict[str, Any] = m.to_dict()
+    paths: List[Dict[str, Any]] = d["paths"]
     if isinstance(path, bool) or not (isinstance(path, int) and 0 <= path < len(paths)):
         raise ValueError(f"path: expected 0 to {len(paths) - 1}, got {path!r}")
     paths[path]["actuator"] = {"coefficients": [0.0, TENSION_PER_PASCAL, 0.0, 0.0, 0.0]}
-    features: Dict[str, bool] = dict(d.get("features") or {})  # type: ignore[arg-type]
+    features: Dict[str, bool] = dict(d.get("features") or {})
     features.update(
         sensor_forces=False, sensor_plasticity=False, interface=False,
         compressibility=bool(compressibility), gravity=bool(gravity),
@@ -1012,7 +1050,8 @@ def tension_model(
 
 
 def _actuator_index(model: Model, path: int) -> int:
-    paths: List[Dict[str, Any]] = model.to_dict()["paths"]  # type: ignore[assignment]
+    d: Dict[str, Any] = model.to_dict()
+    paths: List[Dict[str, Any]] = d["paths"]
     if not 0 <= path < len(paths) or paths[path].get("actuator") is None:
         raise ValueError(f"path: path {path} has no actuator in {model.name}")
     return sum(1 for p in paths[:path] if p.get("actuator") is not None)
@@ -1094,6 +1133,10 @@ def compare(
         fem = solve(base, rows, mesh_settings=mesh_settings, settings=settings)
     elif fem.tensions.shape != rows.shape or not np.allclose(fem.tensions, rows):
         raise ValueError("fem: its tension rows are not those of path and tensions")
+    if np.any(fem.gravity != 0) or np.any(fem.tip_force != 0):
+        raise ValueError("fem: compare takes a run without gravity or tip force (host and tension only)")
+    if not fem.all_converged:
+        raise RuntimeError(f"the FEM did not converge, nothing to compare: {fem.status}")
     states = model_states(tm, path, T)
     case_base = f"{base.name} path {base.path_names[path]}, {'C on' if compressibility else 'C off'}"
     source = "softskin.fem (FElupe), docs/fem.md"

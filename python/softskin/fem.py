@@ -35,8 +35,9 @@ rim markers in frame 0 (as ``Model.top_points``).
 The finite-element model (choices, and their checks, in ``docs/fem.md``):
 
 - Linear hexahedra on an O-grid section (a square core and rings out to
-  the surface), extruded along the axis; the cylinder's base (``z = 0``)
-  clamped (every node).
+  the surface), extruded along the axis, the section scaled so that its
+  polygon has the circle's second moment of area; the cylinder's base
+  (``z = 0``) clamped (every node).
 - The host: FElupe's :class:`~felupe.SolidBodyNearlyIncompressible` (a
   ``u/p/J`` three-field formulation, ``p`` and ``J`` constant per cell) with
   an isochoric Yeoh energy (:class:`softskin.spa`'s; neo-Hookean when
@@ -47,14 +48,16 @@ The finite-element model (choices, and their checks, in ``docs/fem.md``):
   solid ``mu = E / 3`` (the model's default host law).
 - The rigid top cap (seed 000 eq. 5): the cap itself is meshed
   (``cap_length`` long, the cylinder's section) in a neo-Hookean solid
-  ``cap_ratio`` times stiffer than the host (1000 by default: its
-  deformation is three orders below the host's), so every top-face node of
-  the cylinder moves with one nearly rigid body at finite rotations. The
-  cap's pose is the least-squares rigid motion of its nodes (Kabsch).
+  ``cap_ratio`` times stiffer than the host (300 by default), so every
+  top-face node of the cylinder moves with one nearly rigid body at finite
+  rotations. The cap's pose is the least-squares rigid motion of its nodes
+  (Kabsch).
 - A path's actuator (its tension ``T``, N): a string of constant tension
   through points on the surface along the path (seed 000 eq. 8, ``psi(s) =
-  beta0 s + beta1``), each point on a surface facet and tied to its four
-  nodes by the facet's bilinear shape functions. The potential is ``T *
+  beta0 s + beta1``), each point an affine combination of the surface
+  nodes of a strip ``cable_width`` wide and the section's centre node
+  (:meth:`SegmentMesh.path_points`: a line load's indentation has no
+  converged value), at radius ``R`` exactly. The potential is ``T *
   length`` (the actuator's work ``T dl``, seed 000 eqs. 5-9 and spec
   section 4): at each interior point the force ``T (t_out - t_in)`` (unit
   tangents of the deformed chords), at the cap end ``-T t_last``, the base

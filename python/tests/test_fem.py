@@ -131,7 +131,7 @@ def test_model_against_fem(model, ramp):
     rot_off = [r for r in off if r.quantity == "tip_rotation"]
     assert len(rot_on) == 3 and all(math.isfinite(r.difference) for r in rot_on)
     for a, b in zip(rot_on, rot_off):
-        assert abs(a.difference) < abs(b.difference)
+        assert 0 < a.difference < b.difference  # the model bends more than the FEM, less so with C
         assert a.paper == b.paper  # the same FEM value
     for r in on:
         if r.quantity == "tip_y":

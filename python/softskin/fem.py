@@ -55,9 +55,9 @@ The finite-element model (choices, and their checks, in ``docs/fem.md``):
 - A path's actuator (its tension ``T``, N): a string of constant tension
   through points on the surface along the path (seed 000 eq. 8, ``psi(s) =
   beta0 s + beta1``), each point an affine combination of the surface
-  nodes of a strip ``cable_width`` wide and the section's centre node
-  (:meth:`SegmentMesh.path_points`: a line load's indentation has no
-  converged value), at radius ``R`` exactly. The potential is ``T *
+  nodes around it (a line, or a strip ``cable_width`` wide) and the
+  section's centre node (:meth:`SegmentMesh.path_points`), at radius ``R``
+  exactly. The potential is ``T *
   length`` (the actuator's work ``T dl``, seed 000 eqs. 5-9 and spec
   section 4): at each interior point the force ``T (t_out - t_in)`` (unit
   tangents of the deformed chords), at the cap end ``-T t_last``, the base
@@ -134,7 +134,7 @@ class MeshSettings:
     The section is an O-grid: a square core of half-width ``core * R``
     with ``circumferential / 4`` cells a side, and ``radial`` rings of
     cells from the core out to the surface, ``circumferential`` cells
-    around. The default (16 x 2 x 16, 2 through the cap) is the coarse mesh
+    around. The default (16 x 2 x 24, 2 through the cap) is the coarse mesh
     of the tests; ``docs/fem.md`` gives its error against finer ones.
     """
 
@@ -143,7 +143,7 @@ class MeshSettings:
     paths at multiples of 45 degrees and the rim markers lie on nodes)."""
     radial: int = 2
     """Rings of cells between the core and the surface."""
-    axial: int = 16
+    axial: int = 24
     """Cells along the cylinder."""
     cap_axial: int = 2
     """Cells along the (stiff) top cap."""
@@ -185,11 +185,13 @@ class FemSolverSettings:
     """The top cap's shear modulus over the host's ``mu0``: a nearly rigid
     cap (300: the tip rotation within 0.01 deg of a 100 times stiffer cap's
     at 55 deg, ``docs/fem.md``; much stiffer caps slow Newton's method)."""
-    cable_width: float = 0.010
+    cable_width: float = 0.0
     """Width (m) of the strip over which a path's cable presses on the
-    surface (:meth:`SegmentMesh.path_points`); 10 mm, the presets' sensor
-    width (the model file has no actuator width). A line load (width 0)
-    would indent the surface more with every refinement."""
+    surface (:meth:`SegmentMesh.path_points`). 0 (default): a line, the
+    model's path, on the surface nodes around it (linear on the facet); its
+    tip rotation does not move with the circumferential division (16 or 32
+    cells: 0.007 deg apart at 58 deg). A strip bends the segment less:
+    -0.7 deg at 10 mm, -1.3 deg at 20 mm (``docs/fem.md``)."""
     rest_steps: int = 2
     """Increments in which gravity and the tip force are ramped before the
     tensions."""
@@ -205,7 +207,10 @@ class FemSolverSettings:
 
     def validate(self) -> None:
         """Raises ``ValueError`` naming the first bad field."""
-        _positive("settings", self, ("bulk_ratio", "cap_ratio", "cable_width", "tol"))
+        _positive("settings", self, ("bulk_ratio", "cap_ratio", "tol"))
+        w = self.cable_width
+        if isinstance(w, bool) or not (isinstance(w, (int, float)) and math.isfinite(w) and w >= 0):
+            raise ValueError(f"settings.cable_width: must be finite and >= 0 (m), got {w!r}")
         _count("settings", self, "rest_steps", 1)
         _count("settings", self, "maxiter", 1)
         _count("settings", self, "max_cutbacks", 0)
@@ -377,12 +382,11 @@ class SegmentMesh:
         per_cell)`` and azimuth ``psi = beta0 z + beta1`` (seed 000 eq. 8),
         from the base (anchored) to the cap end.
 
-        The cable is spread over a strip of ``width`` (m) so that its load
-        is not a line load (whose indentation grows without bound as the
-        mesh is refined): at each node level the point is the hat-weighted
-        mean ``Xbar`` of the surface nodes within ``psi +- width / (2 R)``
-        (at least the two around ``psi``: on a coarse mesh, linear
-        interpolation on the facet), pushed out radially from the section's
+        The cable may be spread over a strip of ``width`` (m): at each node
+        level the point is the hat-weighted mean ``Xbar`` of the surface
+        nodes within ``psi +- width / (2 R)`` (at least the two around
+        ``psi``: width 0 or a coarse mesh, linear interpolation on the
+        facet, a line), pushed out radially from the section's
         centre node ``Xc`` onto the surface, ``Xc + (R / |Xbar - Xc|) (Xbar
         - Xc)``, so that its lever arm is the path radius ``R`` exactly;
         between levels, linear in ``z``."""

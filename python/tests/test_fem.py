@@ -1,6 +1,6 @@
 """softskin.fem: the FElupe reference for the segment host (issue 20;
-skipped without felupe). The runs use the default (coarse) mesh; its error
-against finer meshes is in docs/fem.md."""
+skipped without felupe). The runs use the default (coarse) mesh, 16 x 2 x 24;
+its error against finer meshes is in docs/fem.md (-0.6 deg at 57 deg)."""
 import dataclasses
 import math
 
@@ -96,7 +96,7 @@ def test_mesh_section_has_the_circles_stiffness():
         assert np.all(region.dV > 0)
         # one section per node level: the cylinder's axial + 1 and the cap's 2
         assert sm.base.sum() * (sm.z_levels.size + 2) == sm.n_points
-        assert sm.surface.shape == (17, c)
+        assert sm.surface.shape == (25, c)
         r = np.hypot(*sm.points[sm.surface[0], :2].T)
         assert np.allclose(r, r[0]) and 0.015 < r[0] < 0.015 * 1.015
 
@@ -175,7 +175,7 @@ def test_helical_path_unwinds_like_the_model():
     m = softskin.Model.load("twisting-dragonskin10")
     h = fem.host(m)
     k = next(i for i, p in enumerate(h.paths) if p.beta0 > 0)
-    r = fem.solve(m, _rows(m, k, [1.0]))
+    r = fem.solve(m, _rows(m, k, [1.0]), mesh_settings=fem.MeshSettings(axial=8))  # signs only
     assert r.all_converged, r.status
     s = r.steps[0]
     assert s.twist_angle < 0

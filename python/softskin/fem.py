@@ -80,6 +80,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import time
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -265,7 +266,16 @@ class Host:
         return 2.0 * self.yeoh[0]
 
 
-def host(model: Union[Model, str]) -> Host:
+def _model(model: Union[Model, str, "os.PathLike[str]"]) -> Model:
+    """A :class:`softskin.Model`, or one loaded from a preset name or file."""
+    if isinstance(model, Model):
+        return model
+    if isinstance(model, (str, os.PathLike)):
+        return Model.load(model)
+    raise ValueError(f"model: expected a softskin.Model, a preset name or a file, got {type(model).__name__}")
+
+
+def host(model: Union[Model, str, "os.PathLike[str]"]) -> Host:
     """The host of ``model`` (a :class:`softskin.Model` or a preset name /
     model file path) for the FEM.
 
@@ -277,9 +287,7 @@ def host(model: Union[Model, str]) -> Host:
     the model's default host law). A path whose radius is not the body's
     cannot be put on the solid's surface: ``ValueError`` naming it.
     """
-    m = Model.load(model) if isinstance(model, str) else model
-    if not isinstance(m, Model):
-        raise ValueError(f"model: expected a softskin.Model or a preset name, got {type(model).__name__}")
+    m = _model(model)
     d: Dict[str, Any] = m.to_dict()
     body: Dict[str, Any] = d["body"]
     E = float(body["youngs_modulus"])
@@ -797,7 +805,7 @@ def _vector(name: str, v: Optional[npt.ArrayLike]) -> np.ndarray:
 
 
 def solve(
-    model: Union[Model, str],
+    model: Union[Model, str, "os.PathLike[str]"],
     tensions: npt.ArrayLike,
     *,
     gravity: Union[None, str, npt.ArrayLike] = None,
@@ -828,7 +836,7 @@ def solve(
     ``status`` says where. Bad arguments raise ``ValueError`` naming them.
     """
     t_start = time.perf_counter()
-    m = Model.load(model) if isinstance(model, str) else model
+    m = _model(model)
     h = host(m)
     ms = mesh_settings or MeshSettings()
     s = settings or FemSolverSettings()
@@ -1025,7 +1033,7 @@ TENSION_PER_PASCAL = 1e-3
 
 
 def tension_model(
-    model: Union[Model, str],
+    model: Union[Model, str, "os.PathLike[str]"],
     path: int = 0,
     *,
     compressibility: bool = True,
@@ -1040,7 +1048,7 @@ def tension_model(
     actuator whose tension is ``TENSION_PER_PASCAL * P`` (N), so that
     :func:`model_states` can ask for a tension directly. The other paths'
     actuators stay, at zero pressure (slack)."""
-    m = Model.load(model) if isinstance(model, str) else model
+    m = _model(model)
     d: Dict[str, Any] = m.to_dict()
     paths: List[Dict[str, Any]] = d["paths"]
     if isinstance(path, bool) or not (isinstance(path, int) and 0 <= path < len(paths)):
@@ -1107,7 +1115,7 @@ def _rotation_angle(R: np.ndarray) -> float:
 
 
 def compare(
-    model: Union[Model, str] = "parallel-dragonskin10",
+    model: Union[Model, str, "os.PathLike[str]"] = "parallel-dragonskin10",
     path: int = 0,
     tensions: Sequence[float] = (2.0, 4.0, 6.0),
     *,
@@ -1131,7 +1139,7 @@ def compare(
     (mm). ``fem``: a :func:`solve` result with these tension rows on that
     path (else it is solved here, with ``mesh_settings`` and ``settings``).
     """
-    base = Model.load(model) if isinstance(model, str) else model
+    base = _model(model)
     tm = tension_model(base, path, compressibility=compressibility)
     T = np.asarray(tensions, dtype=float).ravel()
     rows = np.zeros((T.size, base.n_paths))

@@ -192,8 +192,9 @@ def test_tip_force_bends_along_it(model):
     assert s.bend_direction == pytest.approx(math.pi / 2, abs=1e-6)
 
 
-def test_host_law_from_the_model_file(model):
+def test_host_law_from_the_model_file(model, root):
     h = fem.host(model)
+    assert fem.host(root / "fixtures" / "presets" / f"{PRESET}.toml") == h
     assert h.yeoh == pytest.approx((216e3 / 6, 0.0, 0.0))
     assert "neo-Hookean" in h.law
     d = model.to_dict()
@@ -230,6 +231,8 @@ def test_bad_inputs(model):
         fem.solve(model, np.zeros(4), cap_mass=1.0)
     with pytest.raises(ValueError, match="path"):
         fem.tension_model(model, 4)
+    with pytest.raises(ValueError, match="model"):
+        fem.host(3.0)
     d = model.to_dict()
     d["paths"][2]["radius"] = 0.02
     with pytest.raises(ValueError, match=r"paths\[2\].radius"):

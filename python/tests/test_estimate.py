@@ -127,7 +127,7 @@ def test_errors(model, run):
         est.estimate([0.09, -1.0, 0.09, 0.09])
     with pytest.raises(TypeError, match="valid: expected an array of booleans"):
         est.estimate(L[0], valid=[1, 1, 1, 1])
-    with pytest.raises(ValueError, match="sensor_noise must be finite and > 0"):
+    with pytest.raises(ValueError, match="sensor_noise: must be finite and > 0"):
         softskin.Estimator(model, sensor_noise=0.0)
     with pytest.raises(ValueError, match="model_error: expected 4 values"):
         softskin.Estimator(model, model_error=[1.0])

@@ -25,6 +25,7 @@
 //! norm), its pressures (typically on their bounds) and `reachable = false`.
 //! Nothing is allocated after [`Controller::new`].
 
+use crate::error::InvalidSetting;
 use crate::mechanics::{self, MechanicsError};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
@@ -253,12 +254,13 @@ pub enum ControlError {
     /// A target value or weight is not finite, or a weight is negative.
     #[error("target: {0}")]
     Target(&'static str),
-    /// The settings are unusable.
+    /// A field of the controller's or the feedback's settings is unusable.
     #[error("controller settings: {0}")]
-    Settings(&'static str),
-    /// The solver's settings (`ControlSettings::solver`) are unusable.
-    #[error("controller settings: {0}")]
-    Solver(crate::solver::InvalidSetting),
+    Settings(crate::error::InvalidSetting),
+    /// A field of the solver's settings (`ControlSettings::solver`) is
+    /// unusable.
+    #[error("controller settings: solver.{0}")]
+    Solver(crate::error::InvalidSetting),
     /// The segment has no actuator.
     #[error("the segment has no actuator")]
     NoActuator,
@@ -425,12 +427,16 @@ impl Controller {
             return Err(ControlError::NoActuator);
         }
         if !(settings.regularization >= 0.0 && settings.regularization.is_finite()) {
-            return Err(ControlError::Settings(
-                "regularization must be finite and >= 0",
-            ));
+            return Err(ControlError::Settings(InvalidSetting::new(
+                "regularization",
+                "finite and >= 0",
+            )));
         }
         if settings.reach_tolerance.is_nan() || settings.reach_tolerance <= 0.0 {
-            return Err(ControlError::Settings("reach_tolerance must be > 0"));
+            return Err(ControlError::Settings(InvalidSetting::new(
+                "reach_tolerance",
+                "> 0",
+            )));
         }
         settings.solver.validate().map_err(ControlError::Solver)?;
         let mut lo = SVector::<f64, MAX_PATHS>::zeros();
@@ -439,7 +445,8 @@ impl Controller {
             lo[i] = 0.0;
             hi[i] = 1.0;
         }
-        let bounds = Bounds::new(lo, hi).map_err(|_| ControlError::Settings("bounds"))?;
+        let bounds = Bounds::new(lo, hi)
+            .map_err(|_| ControlError::Settings(InvalidSetting::new("bounds", "a valid box")))?;
         let memory = segment.initial_memory();
         Ok(Self {
             table: EquilibriumTable::build(&segment, &memory, &settings.mechanics),

@@ -175,3 +175,23 @@ mod tests {
         assert_eq!(InputError::BadState.at_path(3), InputError::BadState);
     }
 }
+
+/// A setting out of its admissible range: the field (of the settings
+/// struct that was checked, e.g. [`EstimatorSettings`](crate::estimate::EstimatorSettings)'s
+/// `sensor_noise`) and what it must be. The one error of every
+/// `*Settings::validate` of the core.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{field}: must be {requirement}")]
+pub struct InvalidSetting {
+    /// The field.
+    pub field: &'static str,
+    /// What it must be.
+    pub requirement: &'static str,
+}
+
+impl InvalidSetting {
+    /// `field` must be `requirement`.
+    pub const fn new(field: &'static str, requirement: &'static str) -> Self {
+        InvalidSetting { field, requirement }
+    }
+}

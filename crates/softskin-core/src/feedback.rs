@@ -27,6 +27,7 @@
 //! Nothing is allocated after [`Feedback::new`].
 
 use crate::control::{Command, ControlError, ControlSettings, Controller, Target};
+use crate::error::InvalidSetting;
 use crate::estimate::Estimate;
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
@@ -76,23 +77,26 @@ impl FeedbackSettings {
     /// Checks every field; the error names the one that is wrong.
     pub fn validate(&self) -> Result<(), ControlError> {
         if !(self.time_constant.is_finite() && self.time_constant > 0.0) {
-            return Err(ControlError::Settings(
-                "time_constant must be finite and > 0 s",
-            ));
+            return Err(ControlError::Settings(InvalidSetting::new(
+                "time_constant",
+                "finite and > 0 s",
+            )));
         }
         if self.max_rate.is_nan() || self.max_rate <= 0.0 {
-            return Err(ControlError::Settings(
-                "max_rate must be > 0 Pa/s (infinity for no limit)",
-            ));
+            return Err(ControlError::Settings(InvalidSetting::new(
+                "max_rate",
+                "> 0 Pa/s (infinity for no limit)",
+            )));
         }
         if !self
             .max_correction
             .iter()
             .all(|c| c.is_finite() && *c >= 0.0)
         {
-            return Err(ControlError::Settings(
-                "max_correction must be finite and >= 0 in every component",
-            ));
+            return Err(ControlError::Settings(InvalidSetting::new(
+                "max_correction",
+                "finite and >= 0 in every component",
+            )));
         }
         Ok(())
     }

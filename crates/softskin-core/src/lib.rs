@@ -45,7 +45,7 @@ pub mod sensor;
 pub mod solver;
 pub mod state;
 
-pub use error::InputError;
+pub use error::{InputError, InvalidSetting};
 pub use features::Features;
 pub use segment::{Segment, MAX_PATHS};
 pub use state::State;

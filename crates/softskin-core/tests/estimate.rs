@@ -12,6 +12,7 @@ use softskin_core::estimate::{
     EstimateError, Estimator, EstimatorSettings, Measurement, SensorStatus,
 };
 use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
+use softskin_core::random::SplitMix64;
 use softskin_core::{Features, Segment, State};
 
 fn lengths(seg: &Segment, p: &[f64]) -> (State, Vec<f64>) {
@@ -135,21 +136,6 @@ fn noise_free_round_trip_from_the_sensors_alone() {
     assert!(exact * 2 >= total, "{exact} of {total} exact");
 }
 
-/// A small deterministic normal generator (xorshift64* and Box-Muller).
-struct Gauss(u64);
-impl Gauss {
-    fn uniform(&mut self) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        ((self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (2.0 * std::f64::consts::PI * v).cos()
-    }
-}
-
 /// Sensor lengths of state `q` under pressures `p` (not an equilibrium:
 /// the truth deviates from the mechanics as the estimator's prior says).
 fn model_lengths(seg: &Segment, q: &State, p: &[f64]) -> Vec<f64> {
@@ -182,7 +168,7 @@ fn with_model_error(seg: &Segment, p: &[f64], e: &[f64; 4]) -> State {
 /// model_error^2)`, the true pressures within `pressure_noise` of the
 /// measured ones) and its noisy sensor lengths; returns the measured
 /// pressures.
-fn draw(seg: &Segment, rng: &mut Gauss, s: &EstimatorSettings) -> ([f64; 4], State, Vec<f64>) {
+fn draw(seg: &Segment, rng: &mut SplitMix64, s: &EstimatorSettings) -> ([f64; 4], State, Vec<f64>) {
     let pmax = seg.max_pressure();
     let p = [
         (0.05 + 0.9 * rng.uniform()) * pmax,
@@ -219,7 +205,7 @@ fn covariance_is_honest_nees_in_its_chi_square_band() {
         }
         let s = EstimatorSettings::default();
         let mut est = Estimator::new(seg, s).unwrap();
-        let mut rng = Gauss(0x5eed_0000 + name.len() as u64);
+        let mut rng = SplitMix64::new(0x5eed_0000 + name.len() as u64);
         let mut sum = 0.0;
         let n = 1000;
         for _ in 0..n {
@@ -272,7 +258,7 @@ fn stuck_sensor(check_error: bool) {
     let s = EstimatorSettings::default();
     let pm = seg.max_pressure();
     for k in 0..4 {
-        let mut rng = Gauss(42 + k as u64);
+        let mut rng = SplitMix64::new(42 + k as u64);
         let mut est_h = Estimator::new(seg, s).unwrap();
         let mut est_f = Estimator::new(seg, s).unwrap();
         let (mut healthy, mut faulty) = (0.0, 0.0);
@@ -360,7 +346,7 @@ fn a_dead_sensor_is_reported_missing_and_the_estimate_holds() {
     let s = EstimatorSettings::default();
     let pm = seg.max_pressure();
     for k in 0..4 {
-        let mut rng = Gauss(7 + k as u64);
+        let mut rng = SplitMix64::new(7 + k as u64);
         let mut est_h = Estimator::new(seg, s).unwrap();
         let mut est_d = Estimator::new(seg, s).unwrap();
         let (mut healthy, mut dead) = (0.0, 0.0);
@@ -550,14 +536,14 @@ fn bad_measurements_are_typed_errors() {
     };
     assert!(matches!(
         Estimator::new(seg, s),
-        Err(EstimateError::Settings(m)) if m.contains("sensor_noise")
+        Err(EstimateError::Settings(m)) if m.field == "sensor_noise"
     ));
     // each bad setting is named
     let mut s = EstimatorSettings::default();
     s.model_error[3] = -1.0;
     assert!(matches!(
         Estimator::new(seg, s),
-        Err(EstimateError::Settings(m)) if m.starts_with("model_error ")
+        Err(EstimateError::Settings(m)) if m.field == "model_error"
     ));
     let s = EstimatorSettings {
         fault_window: 0,
@@ -565,7 +551,7 @@ fn bad_measurements_are_typed_errors() {
     };
     assert!(matches!(
         Estimator::new(seg, s),
-        Err(EstimateError::Settings(m)) if m.starts_with("fault_window")
+        Err(EstimateError::Settings(m)) if m.field == "fault_window"
     ));
     let s = EstimatorSettings {
         model_error_pressure: f64::NAN,
@@ -573,7 +559,7 @@ fn bad_measurements_are_typed_errors() {
     };
     assert!(matches!(
         Estimator::new(seg, s),
-        Err(EstimateError::Settings(m)) if m.starts_with("model_error_pressure")
+        Err(EstimateError::Settings(m)) if m.field == "model_error_pressure"
     ));
 }
 

@@ -270,7 +270,7 @@ fn bad_input_is_a_typed_error() {
         ),
     ] {
         match Feedback::new(model, s) {
-            Err(ControlError::Settings(m)) => assert!(m.contains(field), "{m}"),
+            Err(ControlError::Settings(m)) => assert_eq!(m.field, field, "{m}"),
             other => panic!("{field}: {other:?}"),
         }
     }

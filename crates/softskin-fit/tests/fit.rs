@@ -292,18 +292,9 @@ fn add_marker_noise(data: &mut Dataset, normal: &mut impl FnMut() -> f64) {
 /// same log with a real 1 mm axial offset still names the axis.
 #[test]
 fn location_states_no_pattern_in_pure_noise() {
-    // a deterministic normal generator (xorshift64* and Box-Muller)
-    let mut state = 0x9e37_79b9_7f4a_7c15u64;
-    let mut normal = move || {
-        let mut u = || {
-            state ^= state >> 12;
-            state ^= state << 25;
-            state ^= state >> 27;
-            ((state.wrapping_mul(0x2545_F491_4F6C_DD1D) >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-        };
-        let (a, b) = (u(), u());
-        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
-    };
+    // the workspace's generator (softskin_core::random)
+    let mut rng = softskin_core::random::SplitMix64::new(0x9e37_79b9_7f4a_7c15);
+    let mut normal = move || rng.normal();
     for name in ["parallel-dragonskin10", "twisting-dragonskin10"] {
         let truth = softskin_model::load(name).unwrap();
         let seg = truth.to_segment().unwrap();

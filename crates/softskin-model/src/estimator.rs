@@ -115,14 +115,10 @@ impl EstimatorFile {
         }
         match self.apply(EstimatorSettings::default()).validate() {
             Ok(()) => Ok(()),
-            Err(EstimateError::Settings(text)) => {
-                // the core's text starts with the field's name
-                let (field, rest) = text.split_once(' ').unwrap_or((text, ""));
-                Err(ModelError::invalid(
-                    format!("estimator.{field}"),
-                    rest.to_string(),
-                ))
-            }
+            Err(EstimateError::Settings(bad)) => Err(ModelError::invalid(
+                format!("estimator.{}", bad.field),
+                format!("must be {}", bad.requirement),
+            )),
             Err(e) => Err(ModelError::invalid("estimator", e.to_string())),
         }
     }

@@ -34,6 +34,7 @@ mod tick;
 
 pub use faults::{Consistency, SensorStatus, MAX_WINDOW, STUCK_WINDOW};
 
+use crate::error::InvalidSetting;
 use crate::mechanics::{self, threshold_pressure};
 use crate::resultant::PathState;
 use crate::segment::{Segment, MAX_PATHS};
@@ -147,45 +148,50 @@ impl EstimatorSettings {
     /// Checks every field; the error names the first bad one.
     pub fn validate(&self) -> Result<(), EstimateError> {
         let positive = |v: f64| v > 0.0 && v.is_finite();
-        let bad = |field: &'static str| Err(EstimateError::Settings(field));
+        let bad = |field, requirement| {
+            Err(EstimateError::Settings(InvalidSetting::new(
+                field,
+                requirement,
+            )))
+        };
         if !positive(self.sensor_noise) {
-            return bad("sensor_noise must be finite and > 0");
+            return bad("sensor_noise", "finite and > 0");
         }
         if !positive(self.pressure_noise) {
-            return bad("pressure_noise must be finite and > 0");
+            return bad("pressure_noise", "finite and > 0");
         }
         if !positive(self.pressure_walk) {
-            return bad("pressure_walk must be finite and > 0");
+            return bad("pressure_walk", "finite and > 0");
         }
         if !self.model_error.iter().all(|v| positive(*v)) {
-            return bad("model_error must be finite and > 0");
+            return bad("model_error", "finite and > 0");
         }
         if !positive(self.model_error_ticks) {
-            return bad("model_error_ticks must be finite and > 0");
+            return bad("model_error_ticks", "finite and > 0");
         }
         if !positive(self.model_error_pressure) {
-            return bad("model_error_pressure must be finite and > 0");
+            return bad("model_error_pressure", "finite and > 0");
         }
         if !(1..=MAX_WINDOW).contains(&self.fault_window) {
-            return bad("fault_window must be 1 to 16");
+            return bad("fault_window", "from 1 to 16");
         }
         if !positive(self.fault_chi2) {
-            return bad("fault_chi2 must be finite and > 0");
+            return bad("fault_chi2", "finite and > 0");
         }
         if !positive(self.drift_chi2) {
-            return bad("drift_chi2 must be finite and > 0");
+            return bad("drift_chi2", "finite and > 0");
         }
         if !(self.readmit_chi2 >= 0.0 && self.readmit_chi2 <= self.fault_chi2) {
-            return bad("readmit_chi2 must be in [0, fault_chi2]");
+            return bad("readmit_chi2", "in [0, fault_chi2]");
         }
         if !positive(self.consistency_limit) {
-            return bad("consistency_limit must be finite and > 0");
+            return bad("consistency_limit", "finite and > 0");
         }
         if !(self.rank_tolerance >= 0.0 && self.rank_tolerance < 1.0) {
-            return bad("rank_tolerance must be in [0, 1)");
+            return bad("rank_tolerance", "in [0, 1)");
         }
         if !self.loss.is_valid() {
-            return bad("loss: invalid parameters");
+            return bad("loss", "a finite scale > 0");
         }
         self.solver.validate().map_err(EstimateError::Solver)?;
         Ok(())
@@ -225,12 +231,13 @@ pub enum EstimateError {
     /// The pressures are unusable.
     #[error("pressures: {0}")]
     Pressures(crate::error::InputError),
-    /// The settings are unusable; the text names the field.
+    /// A field of [`EstimatorSettings`] is unusable.
     #[error("estimator settings: {0}")]
-    Settings(&'static str),
-    /// The solver's settings (`EstimatorSettings::solver`) are unusable.
-    #[error("estimator settings: {0}")]
-    Solver(crate::solver::InvalidSetting),
+    Settings(crate::error::InvalidSetting),
+    /// A field of the solver's settings (`EstimatorSettings::solver`) is
+    /// unusable.
+    #[error("estimator settings: solver.{0}")]
+    Solver(crate::error::InvalidSetting),
     /// The least-squares solve did not converge; `last` is not an estimate.
     #[error("estimate did not converge: {:?} after {} iterations", report.status, report.iterations)]
     NotConverged {
@@ -441,7 +448,7 @@ impl Estimator {
         for i in 0..na {
             hi[4 + i] = 1.0;
         }
-        let bad = |_| EstimateError::Settings("bounds");
+        let bad = |_| EstimateError::Settings(InvalidSetting::new("bounds", "a valid box"));
         let held =
             Bounds::new(lo.fixed_rows::<4>(0).into(), hi.fixed_rows::<4>(0).into()).map_err(bad)?;
         let four =
@@ -1165,7 +1172,10 @@ fn solve_tick<const N: usize, const R: usize>(
         last: State::new(x[0], x[1], x[2], x[3]),
     };
     let cut = prior::Prior::<N>::new(&prior.mean, &prior.cov, free, prior.extra.as_ref()).ok_or(
-        EstimateError::Settings("model_error: prior not positive definite"),
+        EstimateError::Settings(InvalidSetting::new(
+            "model_error",
+            "a positive definite prior",
+        )),
     )?;
     let mut tick = Tick::<N>::new(
         seg,

@@ -111,4 +111,4 @@ pub use lm::LevenbergMarquardt;
 pub use loss::Loss;
 pub use problem::{Kinks, LeastSquaresProblem, MAX_KINKS};
 pub use report::{SolveReport, SolveStatus};
-pub use settings::{InvalidSetting, Method, SolverSettings};
+pub use settings::{Method, SolverSettings};

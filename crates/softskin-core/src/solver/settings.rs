@@ -2,6 +2,7 @@
 //! damping.
 
 use super::loss::Loss;
+use crate::error::InvalidSetting;
 
 /// How a step is computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -173,16 +174,6 @@ impl SolverSettings {
         }
         Ok(())
     }
-}
-
-/// A solver setting out of its admissible range ([`SolverSettings::validate`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("solver setting {field}: must be {requirement}")]
-pub struct InvalidSetting {
-    /// The field of [`SolverSettings`].
-    pub field: &'static str,
-    /// What it must be.
-    pub requirement: &'static str,
 }
 
 #[cfg(test)]

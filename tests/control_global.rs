@@ -5,6 +5,7 @@
 
 use softskin::core::control::{ControlSettings, Controller, Target};
 use softskin::core::mechanics::{solve, EquilibriumSettings, Start};
+use softskin::core::random::SplitMix64;
 use softskin::core::{Segment, State};
 
 const PRESETS: [&str; 5] = [
@@ -14,18 +15,6 @@ const PRESETS: [&str; 5] = [
     "twisting-dragonskin10",
     "twisting-ecoflex0050",
 ];
-
-/// SplitMix64 in [0, 1).
-struct Uniform(u64);
-impl Uniform {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
 
 fn segment(name: &str) -> Segment {
     softskin::model::load(name)
@@ -61,11 +50,11 @@ fn reachable_run(tolerance: f64) -> (Vec<String>, usize) {
         let seg = segment(name);
         let n = seg.n_actuators();
         let pm = seg.max_pressure();
-        let mut rng = Uniform(1000 + pi as u64);
+        let mut rng = SplitMix64::new(1000 + pi as u64);
         let mut ctl = Controller::new(seg, ControlSettings::default()).expect("controller");
         let mut times = Vec::new();
         for k in 0..200 {
-            let p: Vec<f64> = (0..n).map(|_| rng.next() * pm).collect();
+            let p: Vec<f64> = (0..n).map(|_| rng.uniform() * pm).collect();
             let q = equilibrium(&seg, &p);
             for (kind, t) in [
                 ("full", Target::state(q)),
@@ -140,10 +129,10 @@ fn unreachable_targets_give_the_closest_state() {
         let seg = segment(name);
         let n = seg.n_actuators();
         let pm = seg.max_pressure();
-        let mut rng = Uniform(2000 + pi as u64);
+        let mut rng = SplitMix64::new(2000 + pi as u64);
         let sample: Vec<State> = (0..300)
             .map(|_| {
-                let p: Vec<f64> = (0..n).map(|_| rng.next() * pm).collect();
+                let p: Vec<f64> = (0..n).map(|_| rng.uniform() * pm).collect();
                 equilibrium(&seg, &p)
             })
             .collect();

@@ -11,24 +11,6 @@ use softskin_fit::material_fit::{
 };
 use std::time::Instant;
 
-/// SplitMix64 with Box-Muller: seeded standard normal draws.
-struct Normal(u64);
-
-impl Normal {
-    fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        ((z >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    fn draw(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-    }
-}
-
 fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     (0..n)
         .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
@@ -57,11 +39,11 @@ fn three_modes(m: &Material) -> Vec<Curve> {
 /// The curves with seeded Gaussian noise of standard deviation `sigma`
 /// (Pa), which the curves declare.
 fn noisy(curves: &[Curve], sigma: f64, seed: u64) -> Vec<Curve> {
-    let mut g = Normal(seed);
+    let mut g = softskin_core::random::SplitMix64::new(seed);
     curves
         .iter()
         .map(|c| {
-            let p = c.stress.iter().map(|y| y + sigma * g.draw()).collect();
+            let p = c.stress.iter().map(|y| y + sigma * g.normal()).collect();
             Curve::new(c.mode, c.stretch.clone(), p).with_sigma(sigma)
         })
         .collect()

@@ -31,16 +31,15 @@ use crate::sensor::Sensor;
 
 pub use crate::sensor::FITTED_MAX_STRETCH;
 
-/// Largest number of terms of the sensor law.
-pub const MAX_SENSOR_TERMS: usize = 4;
+use crate::sensor::MAX_OGDEN_TERMS;
 
-const MU_FIELDS: [&str; MAX_SENSOR_TERMS] = [
+const MU_FIELDS: [&str; MAX_OGDEN_TERMS] = [
     "sensor_law.mu[0]",
     "sensor_law.mu[1]",
     "sensor_law.mu[2]",
     "sensor_law.mu[3]",
 ];
-const GAMMA_FIELDS: [&str; MAX_SENSOR_TERMS] = [
+const GAMMA_FIELDS: [&str; MAX_OGDEN_TERMS] = [
     "sensor_law.gamma[0]",
     "sensor_law.gamma[1]",
     "sensor_law.gamma[2]",
@@ -52,10 +51,10 @@ const GAMMA_FIELDS: [&str; MAX_SENSOR_TERMS] = [
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SensorLaw {
     /// Moduli `mu_i` (Pa); the first `terms` entries are used.
-    pub mu: [f64; MAX_SENSOR_TERMS],
+    pub mu: [f64; MAX_OGDEN_TERMS],
     /// Exponents `gamma_i` (dimensionless); the first `terms` are used.
-    pub gamma: [f64; MAX_SENSOR_TERMS],
-    /// Number of terms in use, 1 to [`MAX_SENSOR_TERMS`].
+    pub gamma: [f64; MAX_OGDEN_TERMS],
+    /// Number of terms in use, 1 to [`MAX_OGDEN_TERMS`].
     pub terms: usize,
 }
 
@@ -79,7 +78,7 @@ impl SensorLaw {
                 value: sensor.poisson_ratio,
             });
         }
-        if sensor.terms == 0 || sensor.terms > MAX_SENSOR_TERMS {
+        if sensor.terms == 0 || sensor.terms > MAX_OGDEN_TERMS {
             return Err(MaterialError::OutOfRange {
                 field: "sensor.terms",
                 range: "1 to 4 terms",
@@ -97,7 +96,7 @@ impl SensorLaw {
 
     /// Terms in use, clamped to the arrays.
     fn n(&self) -> usize {
-        self.terms.min(MAX_SENSOR_TERMS)
+        self.terms.min(MAX_OGDEN_TERMS)
     }
 
     /// Work `W(l) = int_1^l P(x) dx` (Pa) along uniaxial stretch `l`.
@@ -140,7 +139,7 @@ impl Hyperelastic for SensorLaw {
     }
 
     fn validate(&self) -> Result<(), MaterialError> {
-        if self.terms == 0 || self.terms > MAX_SENSOR_TERMS {
+        if self.terms == 0 || self.terms > MAX_OGDEN_TERMS {
             return Err(MaterialError::OutOfRange {
                 field: "sensor_law.terms",
                 range: "1 to 4 terms",

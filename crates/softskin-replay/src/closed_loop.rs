@@ -13,6 +13,7 @@
 //! equilibrium) and is scored against the tick's target.
 
 use crate::error::ReplayError;
+use crate::sample_log::{Sample, SampleChannels};
 use crate::schema::*;
 use crate::simulate::{
     curvature_for_tip, plan, truth_metadata, truth_model, Plan, Protocol, TruthRecord, MAX_SAMPLES,
@@ -564,55 +565,24 @@ fn write_log(
         set: &o.set,
     });
     w.metadata(METADATA_TRUTH, meta)?;
-    let ch_truth = w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?;
+    let channels = SampleChannels::open(&mut w)?;
     let ch_target = w.channel(TOPIC_TARGET, SCHEMA_TRUTH)?;
-    let ch_p = w.channel(TOPIC_PRESSURES, SCHEMA_PRESSURES)?;
-    let ch_s = w.channel(TOPIC_SENSORS, SCHEMA_SENSORS)?;
-    let ch_m = w.channel(TOPIC_MARKERS, SCHEMA_MARKERS)?;
     for (r, (target, _)) in records.iter().zip(targets) {
         let t = r.time_ns;
-        let ts = Time::from_ns(t);
-        w.write_json(
-            ch_truth,
-            t,
-            &TruthMsg {
-                timestamp: ts,
-                state: r.plant.into(),
-            },
-        )?;
+        let sample = Sample {
+            state: r.plant,
+            pressures: r.pressures.clone(),
+            lengths: r.lengths.iter().map(|l| Some(*l)).collect(),
+            reference: &[[0.0, 0.0]],
+            positions: vec![Some(r.tip)],
+        };
+        channels.write(&mut w, t, sample)?;
         w.write_json(
             ch_target,
             t,
             &TruthMsg {
-                timestamp: ts,
+                timestamp: Time::from_ns(t),
                 state: target.state.into(),
-            },
-        )?;
-        w.write_json(
-            ch_p,
-            t,
-            &PressuresMsg {
-                timestamp: ts,
-                pressures: r.pressures.clone(),
-            },
-        )?;
-        w.write_json(
-            ch_s,
-            t,
-            &SensorsMsg {
-                timestamp: ts,
-                lengths: r.lengths.iter().map(|l| Some(*l)).collect(),
-                valid: None,
-            },
-        )?;
-        w.write_json(
-            ch_m,
-            t,
-            &MarkersMsg {
-                timestamp: ts,
-                frame_id: FRAME_MOUNT.into(),
-                reference: vec![[0.0, 0.0]],
-                positions: vec![Some(r.tip)],
             },
         )?;
     }

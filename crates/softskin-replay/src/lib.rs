@@ -43,6 +43,7 @@ pub mod proto;
 pub mod reader;
 pub mod record_bounds;
 pub mod replay;
+mod sample_log;
 pub mod schema;
 pub mod simulate;
 pub mod summary;

@@ -28,6 +28,7 @@
 //! the attached model and the record says so.
 
 use crate::error::ReplayError;
+use crate::sample_log::{Sample, SampleChannels};
 use crate::schema::*;
 use crate::writer::{Compression, LogWriter, WriterSettings};
 use softskin_core::control::{ControlSettings, Controller, Target};
@@ -399,10 +400,7 @@ pub fn simulate(
         set: &options.set,
     });
     w.metadata(METADATA_TRUTH, meta)?;
-    let ch_truth = w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?;
-    let ch_p = w.channel(TOPIC_PRESSURES, SCHEMA_PRESSURES)?;
-    let ch_s = w.channel(TOPIC_SENSORS, SCHEMA_SENSORS)?;
-    let ch_m = w.channel(TOPIC_MARKERS, SCHEMA_MARKERS)?;
+    let channels = SampleChannels::open(&mut w)?;
 
     let markers: Vec<[f64; 2]> = match plan {
         Plan::Pressures(_) => (0..PAPER_MARKERS)
@@ -471,54 +469,26 @@ pub fn simulate(
             let d = (pts[0].x - xy[0]).hypot(pts[0].y - xy[1]);
             summary.max_tip_deviation = summary.max_tip_deviation.max(d);
         }
-        let ts = Time::from_ns(t);
-        w.write_json(
-            ch_truth,
-            t,
-            &TruthMsg {
-                timestamp: ts,
-                state: eq.state.into(),
-            },
-        )?;
-        w.write_json(
-            ch_p,
-            t,
-            &PressuresMsg {
-                timestamp: ts,
-                pressures,
-            },
-        )?;
-        w.write_json(
-            ch_s,
-            t,
-            &SensorsMsg {
-                timestamp: ts,
-                lengths: lengths[..ns]
-                    .iter()
-                    .map(|l| Some(l + noise.draw()))
-                    .collect(),
-                valid: None,
-            },
-        )?;
-        w.write_json(
-            ch_m,
-            t,
-            &MarkersMsg {
-                timestamp: ts,
-                frame_id: FRAME_MOUNT.into(),
-                reference: markers.clone(),
-                positions: pts
-                    .iter()
-                    .map(|p| {
-                        Some([
-                            p.x + mnoise.draw(),
-                            p.y + mnoise.draw(),
-                            p.z + mnoise.draw(),
-                        ])
-                    })
-                    .collect(),
-            },
-        )?;
+        let sample = Sample {
+            state: eq.state,
+            pressures,
+            lengths: lengths[..ns]
+                .iter()
+                .map(|l| Some(l + noise.draw()))
+                .collect(),
+            reference: &markers,
+            positions: pts
+                .iter()
+                .map(|p| {
+                    Some([
+                        p.x + mnoise.draw(),
+                        p.y + mnoise.draw(),
+                        p.z + mnoise.draw(),
+                    ])
+                })
+                .collect(),
+        };
+        channels.write(&mut w, t, sample)?;
         summary.samples += 1;
     }
     w.finish()?;

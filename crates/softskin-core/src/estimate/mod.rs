@@ -173,7 +173,7 @@ impl EstimatorSettings {
             return bad("model_error_pressure", "finite and > 0");
         }
         if !(1..=MAX_WINDOW).contains(&self.fault_window) {
-            return bad("fault_window", "from 1 to 16");
+            return bad("fault_window", "1 to 16");
         }
         if !positive(self.fault_chi2) {
             return bad("fault_chi2", "finite and > 0");

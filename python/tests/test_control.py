@@ -48,5 +48,5 @@ def test_errors(model):
         softskin.Controller(model).solve([1.0, 2.0])
     with pytest.raises(ValueError, match="target: weights must be finite and >= 0"):
         softskin.Controller(model).solve([1.0, 0, 1, 0], weights=[-1, 1, 1, 1])
-    with pytest.raises(ValueError, match="regularization must be finite and >= 0"):
+    with pytest.raises(ValueError, match="regularization: must be finite and >= 0"):
         softskin.Controller(model, regularization=-1.0)

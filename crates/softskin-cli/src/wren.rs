@@ -350,9 +350,13 @@ fn run_identify(a: &IdentifyArgs) -> Result<String, CliError> {
         names.join(", ")
     );
     for (n, o1, p, pu, pp) in &per {
-        let f = |x: &Option<f64>| x.map_or("never".to_string(), |v| format!("{v:.1} bar"));
+        let f = |x: &Option<f64>| {
+            x.map_or("never holds on the ramp".to_string(), |v| {
+                format!("holds from {v:.1} bar")
+            })
+        };
         t.push_str(&format!(
-            "  {n}: O1 = {o1:.4e}; condition (15) (dE = 75 MPa, dnu = 0.1) holds from {} (u_z row {}, phi_z row {})\n",
+            "  {n}: O1 = {o1:.4e}; condition (15) (dE = 75 MPa, dnu = 0.1) {} (u_z row: {}; phi_z row: {})\n",
             f(p), f(pu), f(pp)
         ));
     }

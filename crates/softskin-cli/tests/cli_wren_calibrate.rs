@@ -16,6 +16,21 @@ fn identify_finds_e_tb_and_g_tb() {
     let (code, out, _) = softskin(&["wren", "identify"]);
     assert_eq!(code, 0);
     assert!(out.contains("identifiable: E_tb, G_tb"), "{out}");
+    // a condition that never holds on the ramp says so (the JSON's null),
+    // one that does gives its pressure
+    for (a, line) in acts
+        .iter()
+        .zip(out.lines().filter(|l| l.contains("condition (15)")))
+    {
+        match a["condition15_min_pressure_bar"].as_f64() {
+            None => assert!(
+                line.contains("dnu = 0.1) never holds on the ramp"),
+                "{line}"
+            ),
+            Some(p) => assert!(line.contains(&format!("holds from {p:.1} bar")), "{line}"),
+        }
+    }
+    assert!(!out.contains("holds from never"), "{out}");
 }
 
 fn accuracy_json(reading: &str) -> serde_json::Value {

@@ -414,34 +414,72 @@ fn tension_law<'a>(
 /// [`crate::interface::split`] (`1e-8 l_k`).
 const KINK_BAND: f64 = 2e-8;
 
+/// A path's actuator (eq. 10) at component length `l_x` under pressure
+/// `p`: what the evaluation and the kink test both read, computed once.
+#[derive(Clone, Copy)]
+struct ActuatorAt {
+    /// Its force `F_a` (N).
+    tension: f64,
+    /// `dF_a/dP` at fixed `l_x` (N/Pa).
+    dtension_dp: f64,
+    /// On the physical branch of eq. 10 (or unpressurised).
+    on_branch: bool,
+    /// Pressurised: eq. 10's force polynomial at `l_x` with its slope
+    /// (N, N/m), and the branch start (m).
+    polynomial: Option<(Dual<1>, f64)>,
+}
+
+impl ActuatorAt {
+    fn of(path: &crate::path::Path, p: f64, lx: f64) -> Self {
+        match path.actuator.as_ref() {
+            Some(a) => {
+                let t = a.tension(Dual::<1>::var(p, 0), Dual::cst(lx));
+                ActuatorAt {
+                    tension: t.v,
+                    dtension_dp: t.d[0],
+                    on_branch: p <= 0.0 || a.on_branch(p, lx),
+                    polynomial: (p > 0.0).then(|| {
+                        (
+                            a.polynomial(Dual::<1>::cst(p), Dual::var(lx, 0)),
+                            a.branch_start(p),
+                        )
+                    }),
+                }
+            }
+            None => ActuatorAt {
+                tension: 0.0,
+                dtension_dp: 0.0,
+                on_branch: true,
+                polynomial: None,
+            },
+        }
+    }
+}
+
 /// Whether the component length `sp.component_length` lies within
-/// [`KINK_BAND`] of a kink of the path's tension law: the actuator (at
-/// pressure `p`, Pa) starting to pull (eq. 10's force polynomial at zero)
+/// [`KINK_BAND`] of a kink of the path's tension law: the actuator (`act`,
+/// at that length) starting to pull (eq. 10's force polynomial at zero)
 /// or reaching its branch start, or the sensor (where its force acts,
 /// `sensor_pulls`) going slack (its tension at most the band's worth of
 /// the stiffness, while the path pulls: a path that does not pull takes
 /// no first-order step).
 fn near_kink(
     path: &crate::path::Path,
-    p: f64,
+    act: &ActuatorAt,
     sensor_pulls: bool,
     sp: &crate::interface::Split,
     lk: f64,
 ) -> bool {
     let band = KINK_BAND * lk;
-    let lx = sp.component_length;
-    let mut actuator_tension = 0.0;
-    if let Some(a) = path.actuator.as_ref().filter(|_| p > 0.0) {
-        let poly = a.polynomial(Dual::<1>::cst(p), Dual::var(lx, 0));
-        if poly.v.abs() <= poly.d[0].abs() * band || (lx - a.branch_start(p)).abs() <= band {
+    if let Some((poly, start)) = act.polynomial {
+        if poly.v.abs() <= poly.d[0].abs() * band || (sp.component_length - start).abs() <= band {
             return true;
         }
-        actuator_tension = a.tension(p, lx);
     }
     sensor_pulls
         && path.sensor.is_some()
         && sp.tension > 0.0
-        && sp.tension - actuator_tension <= sp.stiffness.abs() * band
+        && sp.tension - act.tension <= sp.stiffness.abs() * band
 }
 
 /// The pressure of path `k`'s actuator, or 0.
@@ -506,27 +544,21 @@ pub fn evaluate(
             n.component_length + n.dlx_dlk * (lk[k] - n.path_length) + dp
         });
         let mut sp = split_trusting(lk[k], k_int, &law, guess);
-        if near_kink(path, p, f.sensor_forces, &sp, lk[k]) {
+        let mut act = ActuatorAt::of(path, p, sp.component_length);
+        if near_kink(path, &act, f.sensor_forces, &sp, lk[k]) {
             // (within a first-order step of a kink the trusting split may
             // report one side's stiffness at a length on the other)
             sp = split(lk[k], k_int, &law, guess);
+            act = ActuatorAt::of(path, p, sp.component_length);
         }
         all_converged &= sp.converged;
         let lx = sp.component_length;
-        let (fa, dfa_dp, on_branch) = match path.actuator {
-            Some(a) => {
-                let t = a.tension(Dual::<1>::var(p, 0), Dual::cst(lx));
-                (t.v, t.d[0], p <= 0.0 || a.on_branch(p, lx))
-            }
-            None => (0.0, 0.0, true),
-        };
+        let (fa, dfa_dp, on_branch) = (act.tension, act.dtension_dp, act.on_branch);
         // eq. 10's polynomial at l_x and its slope: where the actuator's
         // slack/taut kink lies (held at the vertex below the branch)
         let mut force_polynomial = (0.0, 0.0);
-        let dt_dlk_other = match path.actuator {
-            Some(a) if p > 0.0 => {
-                let poly = a.polynomial(Dual::<1>::cst(p), Dual::var(lx, 0));
-                let start = a.branch_start(p);
+        let dt_dlk_other = match (path.actuator, act.polynomial) {
+            (Some(a), Some((poly, start))) => {
                 force_polynomial = if lx < start {
                     (a.polynomial(p, start), 0.0)
                 } else {

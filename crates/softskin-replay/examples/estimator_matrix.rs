@@ -230,6 +230,9 @@ pub fn cell(
     if let Some(v) = tuning.pressure_walk {
         ro.estimator.pressure_walk = v;
     }
+    if let Some(v) = tuning.exact_model_switch {
+        ro.estimator.exact_model_switch = v;
+    }
     if sensors_only {
         ro.topics = topics;
     }
@@ -345,6 +348,7 @@ pub struct Tuning {
     pressure_walk: Option<f64>,
     pressure_noise: Option<f64>,
     model_error_pressure: Option<f64>,
+    exact_model_switch: Option<f64>,
     only: Option<String>,
 }
 
@@ -367,6 +371,9 @@ fn tuning() -> Tuning {
             "--pressure-noise" => t.pressure_noise = Some(w[1].parse().expect("a number")),
             "--model-error-pressure" => {
                 t.model_error_pressure = Some(w[1].parse().expect("a number"))
+            }
+            "--exact-model-switch" => {
+                t.exact_model_switch = Some(w[1].parse().expect("a number"))
             }
             "--only" => t.only = Some(w[1].clone()),
             _ => {}

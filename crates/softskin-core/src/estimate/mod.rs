@@ -28,6 +28,7 @@
 //! Nothing is allocated after [`Estimator::new`].
 
 mod faults;
+mod model_check;
 mod posterior;
 mod prior;
 mod tick;
@@ -105,6 +106,13 @@ pub struct EstimatorSettings {
     pub solver: SolverSettings,
     /// The mechanics solve of a cold start.
     pub mechanics: mechanics::EquilibriumSettings,
+    /// Probability per tick (in `[0, 0.5]`) that the model switches between
+    /// exact and in error, in the test of whether it is exact
+    /// ([`Estimate::exact_model_probability`]): on tracked ticks with measured pressures the
+    /// estimate is the mixture of the model's own prediction and the
+    /// filter's state, weighted by how well each predicted the sensors.
+    /// 0 turns the test off (the estimate is the filter's state).
+    pub exact_model_switch: f64,
 }
 
 impl Default for EstimatorSettings {
@@ -140,6 +148,7 @@ impl Default for EstimatorSettings {
                 ..SolverSettings::default()
             },
             mechanics: mechanics::EquilibriumSettings::default(),
+            exact_model_switch: 0.02,
         }
     }
 }
@@ -189,6 +198,9 @@ impl EstimatorSettings {
         }
         if !(self.rank_tolerance >= 0.0 && self.rank_tolerance < 1.0) {
             return bad("rank_tolerance", "in [0, 1)");
+        }
+        if !(0.0..=0.5).contains(&self.exact_model_switch) {
+            return bad("exact_model_switch", "in [0, 0.5]");
         }
         if !self.loss.is_valid() {
             return bad("loss", "a finite scale > 0");
@@ -301,6 +313,15 @@ pub struct Estimate {
     pub predicted: Option<State>,
     /// The solver's report (both solves, when a sensor was left out).
     pub report: SolveReport,
+    /// The probability that the model is exact, that the sensors do not
+    /// tell its own prediction ([`Estimate::predicted`]) from the truth:
+    /// a two-hypothesis test over the tracked ticks with measured
+    /// pressures (`estimate/model_check.rs`, docs/estimation.md). `state`
+    /// and `covariance` are the mixture of the prediction (this weight)
+    /// and the filter's state; `model_error` is the filter's. 0 where the
+    /// test is off ([`EstimatorSettings::exact_model_switch`] 0) or the
+    /// tick is not tested (a cold tick, pressures unknown).
+    pub exact_model_probability: f64,
     /// The sensor memory after committing this tick.
     pub memory: SensorMemory,
 }
@@ -326,6 +347,9 @@ const MIN_SPREAD: f64 = 0.05;
 /// counts too: about 1 per row when the walk fits, tens when it holds a
 /// jumped pressure back).
 const JUMP_MISFIT: f64 = 9.0;
+
+/// The probability that the model is exact before any tick has tested it.
+const EXACT_MODEL_START: f64 = 0.5;
 
 /// What a tick leaves for the next.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -360,6 +384,8 @@ pub struct Estimator {
     last_public: Option<(State, Matrix4<f64>)>,
     memory: SensorMemory,
     health: Health,
+    /// The probability that the model is exact ([`model_check`]).
+    exact_model: f64,
 }
 
 /// The solvers of the three sizes of tick ([`tick::FULL`]'s prefixes):
@@ -476,6 +502,7 @@ impl Estimator {
             last: None,
             last_public: None,
             health: Health::NEW,
+            exact_model: EXACT_MODEL_START,
         })
     }
 
@@ -505,6 +532,7 @@ impl Estimator {
         self.last = None;
         self.last_public = None;
         self.health = Health::NEW;
+        self.exact_model = EXACT_MODEL_START;
     }
 
     /// Estimates one tick; on success the estimate becomes the prior of the
@@ -555,7 +583,39 @@ impl Estimator {
             solved,
         )?;
         let consistency = self.record_fit(&readings, &screened, misfit_scale);
-        let (estimate, last) = posterior::assemble(
+        // (tested on tracked ticks with measured pressures whose solve kept
+        // the tick's prior: a newly faulty sensor's solve starts cold)
+        let tested = tracking && measured.is_some() && screened.used == used;
+        let evidence = tested
+            .then(|| {
+                let mut prior_cov = prior.cov.fixed_view::<4, 4>(0, 0).into_owned();
+                if let Some(e) = &prior.extra {
+                    prior_cov += e;
+                }
+                model_check::evidence(&model_check::TickModel {
+                    seg: &self.segment,
+                    free: &self.free[..4],
+                    lin: &screened.solved.lin,
+                    lengths: &readings.lengths,
+                    used: &screened.used,
+                    sigma: self.settings.sensor_noise * misfit_scale,
+                    prior_mean: Vector4::new(
+                        prior.mean[0],
+                        prior.mean[1],
+                        prior.mean[2],
+                        prior.mean[3],
+                    ),
+                    prior_cov,
+                })
+            })
+            .flatten();
+        let switch = self.settings.exact_model_switch;
+        self.exact_model = if switch > 0.0 {
+            model_check::update(self.exact_model, switch, evidence)
+        } else {
+            0.0
+        };
+        let (mut estimate, last) = posterior::assemble(
             &self.segment,
             &self.free,
             &self.settings,
@@ -565,6 +625,14 @@ impl Estimator {
             consistency,
             self.last.as_ref(),
         );
+        if tested && switch > 0.0 {
+            model_check::mix(
+                &mut estimate,
+                self.exact_model,
+                &last.sensitivity,
+                self.process.pressure_noise,
+            );
+        }
         Ok(self.commit(estimate, last))
     }
 
@@ -771,7 +839,7 @@ impl Estimator {
     fn commit(&mut self, mut estimate: Estimate, last: Last) -> Estimate {
         self.memory.commit(&self.segment, &last.lin.ev.paths);
         estimate.memory = self.memory;
-        self.last_public = Some((last.state, last.covariance));
+        self.last_public = Some((estimate.state, estimate.covariance));
         self.last = Some(last);
         estimate
     }

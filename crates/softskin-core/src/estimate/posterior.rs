@@ -170,6 +170,7 @@ pub(super) fn assemble(
         consistency,
         predicted,
         report: solved.report,
+        exact_model_probability: 0.0,
         memory: SensorMemory::ZERO,
     };
     (estimate, next)

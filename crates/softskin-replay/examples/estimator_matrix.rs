@@ -372,9 +372,7 @@ fn tuning() -> Tuning {
             "--model-error-pressure" => {
                 t.model_error_pressure = Some(w[1].parse().expect("a number"))
             }
-            "--exact-model-switch" => {
-                t.exact_model_switch = Some(w[1].parse().expect("a number"))
-            }
+            "--exact-model-switch" => t.exact_model_switch = Some(w[1].parse().expect("a number")),
             "--only" => t.only = Some(w[1].clone()),
             _ => {}
         }

@@ -85,6 +85,32 @@ fn sensors_only_on_the_twisting_skin_without_a_failed_tick() {
     }
 }
 
+/// Gravity or the host modulus hidden from the parallel skin's model, 0.1
+/// mm sensors: the estimate at most 0.8 x the prediction's error, on the
+/// five cells where the defaults meet it (gravity hidden on the sweep, at
+/// 0.91 x, is in `the_missed_targets`).
+#[test]
+fn a_wrong_model_is_corrected_to_0_8_of_its_error_at_0_1_mm_where_met() {
+    let cells = [
+        (Protocol::Sweep, Case::Modulus(1.2)),
+        (Protocol::Sweep, Case::Modulus(0.8)),
+        (Protocol::Spiral, Case::Hidden("gravity")),
+        (Protocol::Spiral, Case::Modulus(1.2)),
+        (Protocol::Spiral, Case::Modulus(0.8)),
+    ];
+    for (protocol, case) in cells {
+        let (e, p, failed) = run(PARALLEL, protocol, 0.1, case);
+        let p = p.expect("pressures known: a prediction");
+        assert_eq!(failed, 0);
+        assert!(
+            e <= 0.8 * p,
+            "{} {}: {e} vs prediction {p}",
+            protocol.name(),
+            case.name()
+        );
+    }
+}
+
 /// Gravity or the host modulus hidden from the parallel skin's model, 0.03
 /// mm sensors: the estimate at most half the prediction's error.
 #[test]
@@ -108,14 +134,25 @@ fn a_wrong_model_is_corrected_to_half_its_error_at_0_03_mm() {
     }
 }
 
-/// An exact model at 0.03 mm on the parallel skin: the estimate within
-/// 1.15 x the prediction it carries.
+/// An exact model, default settings: the estimate within 1.15 x the
+/// prediction it carries on both skins, both protocols and both noise
+/// levels (at 0.1 mm the filter alone followed the sensors' noise to
+/// 1.24-1.48 x; the exact-model test keeps it on the prediction).
 #[test]
-fn an_exact_model_is_left_alone_at_0_03_mm() {
-    for protocol in [Protocol::Sweep, Protocol::Spiral] {
-        let (e, p, _) = run(PARALLEL, protocol, 0.03, Case::Exact);
-        let p = p.expect("a prediction");
-        assert!(e <= 1.15 * p, "{}: {e} vs prediction {p}", protocol.name());
+fn an_exact_model_is_left_alone() {
+    for preset in [PARALLEL, TWISTING] {
+        for protocol in [Protocol::Sweep, Protocol::Spiral] {
+            for mm in [0.1, 0.03] {
+                let (e, p, failed) = run(preset, protocol, mm, Case::Exact);
+                let p = p.expect("a prediction");
+                assert_eq!(failed, 0, "{preset} {} {mm} mm", protocol.name());
+                assert!(
+                    e <= 1.15 * p,
+                    "{preset} {} {mm} mm: {e} vs prediction {p}",
+                    protocol.name()
+                );
+            }
+        }
     }
 }
 
@@ -201,25 +238,17 @@ fn calibrated_settings_meet_the_targets_the_defaults_miss() {
     );
 }
 
-/// Issue 14's targets the default settings miss (docs/estimation.md): an exact
-/// model at 0.1 mm, gravity hidden on the sweep at 0.1 mm, sensor forces
-/// hidden on the twisting skin (sweep 0.1 mm, spiral 0.1 and 0.03 mm). One
-/// default cannot be both tight enough to leave an exact model alone and
-/// loose enough to correct a wrong one; calibration is the way out (the
-/// test above). On the twisting skin the sensor forces' misfit is taken
-/// for a faulty sensor on part of the ticks, and the two sensors left
-/// follow it.
+/// Issue 14's targets the default settings miss (docs/estimation.md):
+/// gravity hidden on the sweep at 0.1 mm (0.91 x against 0.8 x), sensor
+/// forces hidden on the twisting skin (sweep 0.1 mm, spiral 0.1 and 0.03
+/// mm). One model-error spread cannot be both loose enough to correct a
+/// small wrong effect fast at 0.1 mm and tight enough not to follow the
+/// noise; calibration is the way out for the first (the test above). On
+/// the twisting skin the sensor forces' misfit is taken for a faulty
+/// sensor on part of the ticks, and the two sensors left follow it.
 #[test]
 #[ignore = "issue 14: known misses of the default settings (docs/estimation.md)"]
 fn the_missed_targets() {
-    for protocol in [Protocol::Sweep, Protocol::Spiral] {
-        let (e, p, _) = run(PARALLEL, protocol, 0.1, Case::Exact);
-        assert!(
-            e <= 1.15 * p.unwrap(),
-            "exact, {} 0.1 mm: {e} vs {p:?}",
-            protocol.name()
-        );
-    }
     let (e, p, _) = run(PARALLEL, Protocol::Sweep, 0.1, Case::Hidden("gravity"));
     assert!(
         e <= 0.8 * p.unwrap(),

@@ -57,8 +57,9 @@ fn the_closed_loop_halves_the_feedforward_error_where_the_model_is_wrong() {
 
 /// Truth = model: the feedforward command is exact (quasi-static plant,
 /// eq. 20 = 0), so feedback through noisy sensors can only add their
-/// noise: the closed loop stays under 0.6 % (0.1 mm sensors, ~0.1 mm at
-/// the tip) with the command's variation within 1.1 x.
+/// noise: the closed loop stays under 0.3 % (0.1 mm sensors; 0.17-0.21 %
+/// with the estimator's exact-model test, 0.38-0.47 % without) with the
+/// command's variation within 1.1 x.
 #[test]
 fn an_exact_model_costs_only_the_sensor_noise() {
     let o = options();
@@ -67,7 +68,7 @@ fn an_exact_model_costs_only_the_sensor_noise() {
             let s = cell(preset, protocol, Case::Exact, &o);
             let (f, c) = (&s.feedforward, &s.closed_loop);
             assert!(f.tracking_error < 1e-9, "{preset}: {}", f.tracking_error);
-            assert!(c.tracking_error < 6e-3, "{preset}: {}", c.tracking_error);
+            assert!(c.tracking_error < 3e-3, "{preset}: {}", c.tracking_error);
             assert!(
                 c.command_variation <= 1.1 * f.command_variation,
                 "{preset}: {} vs {}",
@@ -80,7 +81,8 @@ fn an_exact_model_costs_only_the_sensor_noise() {
 
 /// Issue 16's "with truth = model, closed loop no worse than 1.1 x
 /// feedforward": a miss by construction (the feedforward error is zero,
-/// the closed loop's is the sensor noise passed through the estimate).
+/// the closed loop's is the sensor noise passed through the estimate,
+/// scaled down by the estimator's exact-model test but never to zero).
 #[test]
 #[ignore = "issue 16: the truth = model target cannot hold against an exact feedforward (docs/control.md)"]
 fn truth_equals_model_within_1_1_x_the_feedforward() {

@@ -130,6 +130,37 @@ fn estimate(c: &mut Criterion) {
             r.report.status, r.report.jacobian_evaluations
         );
     }
+    // the exact-model test's own cost: the warm tick with the pressures
+    // known (the ticks it tests), with the test off
+    let off = EstimatorSettings {
+        exact_model_switch: 0.0,
+        ..EstimatorSettings::default()
+    };
+    let (m95, m100) = (
+        Measurement {
+            lengths: &l95,
+            valid: None,
+            pressures: Some(&p95[..]),
+        },
+        Measurement {
+            lengths: &l100,
+            valid: None,
+            pressures: Some(&p100[..]),
+        },
+    );
+    let mut est = Estimator::new(seg, off).expect("settings");
+    est.estimate(&m95).expect("tick");
+    let warm = est.clone();
+    g.bench_function("warm/sensors+pressures, exact-model test off", |b| {
+        b.iter_batched_ref(
+            || warm.clone(),
+            |e| {
+                e.estimate(black_box(&m100))
+                    .map(|x| x.report.jacobian_evaluations)
+            },
+            criterion::BatchSize::SmallInput,
+        )
+    });
     g.finish();
 }
 

@@ -585,7 +585,8 @@ impl Estimator {
         let consistency = self.record_fit(&readings, &screened, misfit_scale);
         // (tested on tracked ticks with measured pressures whose solve kept
         // the tick's prior: a newly faulty sensor's solve starts cold)
-        let tested = tracking && measured.is_some() && screened.used == used;
+        let switch = self.settings.exact_model_switch;
+        let tested = switch > 0.0 && tracking && measured.is_some() && screened.used == used;
         let evidence = tested
             .then(|| {
                 let mut prior_cov = prior.cov.fixed_view::<4, 4>(0, 0).into_owned();
@@ -609,7 +610,6 @@ impl Estimator {
                 })
             })
             .flatten();
-        let switch = self.settings.exact_model_switch;
         self.exact_model = if switch > 0.0 {
             model_check::update(self.exact_model, switch, evidence)
         } else {
@@ -625,7 +625,7 @@ impl Estimator {
             consistency,
             self.last.as_ref(),
         );
-        if tested && switch > 0.0 {
+        if tested {
             model_check::mix(
                 &mut estimate,
                 self.exact_model,

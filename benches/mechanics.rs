@@ -89,8 +89,17 @@ fn estimate(c: &mut Criterion) {
     let (l95, l100) = (lengths(p95), lengths(p100));
     let mut g = c.benchmark_group("estimate/parallel-dragonskin10/100kPa");
     // "sensors": this tick's pressures unknown (estimated with the state,
-    // from the 95 kPa tick's); "sensors+pressures": known.
-    for (label, with_p) in [("sensors", false), ("sensors+pressures", true)] {
+    // from the 95 kPa tick's); "sensors+pressures": known; the last, the
+    // exact-model test's own cost: the warm tick it tests with the test off.
+    let off = EstimatorSettings {
+        exact_model_switch: 0.0,
+        ..EstimatorSettings::default()
+    };
+    for (label, with_p, settings) in [
+        ("sensors", false, EstimatorSettings::default()),
+        ("sensors+pressures", true, EstimatorSettings::default()),
+        ("sensors+pressures, exact-model test off", true, off),
+    ] {
         let m95 = Measurement {
             lengths: &l95,
             valid: None,
@@ -101,14 +110,17 @@ fn estimate(c: &mut Criterion) {
             valid: None,
             pressures: with_p.then_some(&p100[..]),
         };
-        let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
-        g.bench_function(format!("cold/{label}"), |b| {
-            b.iter(|| {
-                est.reset();
-                est.estimate(black_box(&m100))
-            })
-        });
-        let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
+        if settings.exact_model_switch > 0.0 {
+            // (a cold tick is not tested: one cold bench per input)
+            let mut est = Estimator::new(seg, settings).expect("settings");
+            g.bench_function(format!("cold/{label}"), |b| {
+                b.iter(|| {
+                    est.reset();
+                    est.estimate(black_box(&m100))
+                })
+            });
+        }
+        let mut est = Estimator::new(seg, settings).expect("settings");
         est.estimate(&m95).expect("tick");
         let warm = est.clone();
         // (by reference: the estimator's workspace is ~14 KB, and moving
@@ -130,37 +142,6 @@ fn estimate(c: &mut Criterion) {
             r.report.status, r.report.jacobian_evaluations
         );
     }
-    // the exact-model test's own cost: the warm tick with the pressures
-    // known (the ticks it tests), with the test off
-    let off = EstimatorSettings {
-        exact_model_switch: 0.0,
-        ..EstimatorSettings::default()
-    };
-    let (m95, m100) = (
-        Measurement {
-            lengths: &l95,
-            valid: None,
-            pressures: Some(&p95[..]),
-        },
-        Measurement {
-            lengths: &l100,
-            valid: None,
-            pressures: Some(&p100[..]),
-        },
-    );
-    let mut est = Estimator::new(seg, off).expect("settings");
-    est.estimate(&m95).expect("tick");
-    let warm = est.clone();
-    g.bench_function("warm/sensors+pressures, exact-model test off", |b| {
-        b.iter_batched_ref(
-            || warm.clone(),
-            |e| {
-                e.estimate(black_box(&m100))
-                    .map(|x| x.report.jacobian_evaluations)
-            },
-            criterion::BatchSize::SmallInput,
-        )
-    });
     g.finish();
 }
 

@@ -3,6 +3,22 @@
 
 use crate::state::State;
 
+/// How the segment's weight enters the equilibrium (feature G).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
+#[cfg_attr(feature = "serde", serde(rename_all = "lowercase"))]
+pub enum GravityModel {
+    /// Seed 000 eqs. 15-16: the whole weight `m g` at the deformed
+    /// centerline midpoint, its moment about the base and its force in
+    /// the state map (spec section 5).
+    #[default]
+    Lumped,
+    /// The weight distributed uniformly along the body, `m g / l_cyl` per
+    /// metre, entering as the generalised force of its virtual work
+    /// through the centerline kinematics ([`crate::gravity`]).
+    Distributed,
+}
+
 /// Which physical effects the model includes.
 ///
 /// With serde (feature `serde`) this is the model file's `[features]`
@@ -17,9 +33,13 @@ use crate::state::State;
 pub struct Features {
     /// C: the centerline stretch `lambda` is free (eq. 17c); off: `lambda = 1`.
     pub compressibility: bool,
-    /// G: the segment's weight acts at the deformed centerline midpoint
-    /// (eqs. 15-16).
+    /// G: the segment's weight acts on it (eqs. 15-16), in the form
+    /// `gravity_model` names.
     pub gravity: bool,
+    /// How G's weight enters: the seed's point weight at the deformed
+    /// midpoint, or the weight distributed along the body by virtual work
+    /// ([`crate::gravity`], issue 20). Default [`GravityModel::Lumped`].
+    pub gravity_model: GravityModel,
     /// F: the sensors' elastic tension (eq. 12) acts on the body.
     pub sensor_forces: bool,
     /// I: a linear interface spring in series with each path's components
@@ -48,6 +68,7 @@ impl Features {
         sensor_plasticity: true,
         twist: true,
         strain_stiffening: false,
+        gravity_model: GravityModel::Lumped,
     };
     /// The paper's previous model: no C/G/F/I, state `(kx, ky)` only.
     pub const PREVIOUS: Features = Features {
@@ -58,6 +79,7 @@ impl Features {
         sensor_plasticity: false,
         twist: false,
         strain_stiffening: false,
+        gravity_model: GravityModel::Lumped,
     };
     /// Only C (with twist), the paper's "C feature".
     pub const C: Features = Features {
@@ -68,6 +90,7 @@ impl Features {
         sensor_plasticity: false,
         twist: true,
         strain_stiffening: false,
+        gravity_model: GravityModel::Lumped,
     };
 
     /// A C/G/F/I combination of the paper's factorial study, with twist on
@@ -81,6 +104,7 @@ impl Features {
             sensor_plasticity: f,
             twist: true,
             strain_stiffening: false,
+            gravity_model: GravityModel::Lumped,
         }
     }
 

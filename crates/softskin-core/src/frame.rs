@@ -41,6 +41,33 @@ pub fn rodrigues_coefficients(u: f64) -> (f64, f64, f64, f64) {
     }
 }
 
+/// The second derivatives `(d2A/du2, d2B/du2)` of
+/// [`rodrigues_coefficients`]' `A` and `B`, for scalars that carry them
+/// ([`Real::SECOND_ORDER`]): series below `u = 0.5` (six terms; the
+/// closed forms, `(3 sin t - 3 t cos t - t^2 sin t) / (4 t^5)` and
+/// `(t^2 cos t - 5 t sin t + 8 (1 - cos t)) / (4 t^6)` with `t = sqrt u`,
+/// cancel there).
+#[inline]
+pub fn rodrigues_second(u: f64) -> (f64, f64) {
+    if u < 0.5 {
+        let dda = 1.0 / 60.0 - u / 840.0 + u * u / 30240.0 - u * u * u / 1995840.0
+            + u * u * u * u / 207567360.0
+            - u * u * u * u * u / 31135104000.0;
+        let ddb = 1.0 / 360.0 - u / 6720.0 + u * u / 302400.0 - u * u * u / 23950080.0
+            + u * u * u * u / 2905943040.0
+            - u * u * u * u * u / 498161664000.0;
+        (dda, ddb)
+    } else {
+        let t = crate::math::sqrt(u);
+        let (s, c) = crate::math::sin_cos(t);
+        let t5 = u * u * t;
+        (
+            (3.0 * s - 3.0 * t * c - u * s) / (4.0 * t5),
+            (u * c - 5.0 * t * s + 8.0 * (1.0 - c)) / (4.0 * t5 * t),
+        )
+    }
+}
+
 /// `A(u) = sin(sqrt u)/sqrt u` and `dA/du`.
 #[inline]
 pub fn sinc_a(u: f64) -> (f64, f64) {
@@ -88,8 +115,12 @@ impl<T: Real> Node<T> {
         let w = [omega[0] * s, omega[1] * s];
         let th2 = w[0] * w[0] + w[1] * w[1];
         let (av, dav, bv, dbv) = rodrigues_coefficients(th2.value());
-        let a = th2.chain(av, dav);
-        let b = th2.chain(bv, dbv);
+        let (a, b) = if T::SECOND_ORDER {
+            let (dda, ddb) = rodrigues_second(th2.value());
+            (th2.chain2(av, dav, dda), th2.chain2(bv, dbv, ddb))
+        } else {
+            (th2.chain(av, dav), th2.chain(bv, dbv))
+        };
         let tangent = [a * w[1], -(a * w[0]), T::cst(1.0) - b * th2];
         let ls = lambda * s;
         let p = [ls * b * w[1], -(ls * b * w[0]), ls * a];

@@ -7,7 +7,7 @@ use crate::frame::{rodrigues_coefficients, Node};
 use crate::interface::{split, split_trusting};
 use crate::quadrature::NODES;
 use crate::real::Real;
-use crate::segment::{cross, Segment, MAX_PATHS};
+use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::state::State;
 use nalgebra::{Matrix4, Vector4};
@@ -606,24 +606,8 @@ pub fn evaluate(
             }
         }
     }
-    if f.gravity {
-        // W = m g at the deformed midpoint, moment about frame 1's origin (eqs. 15-16)
-        let m = seg.body().mass;
-        let w = seg.gravity().map(|x| m * x);
-        let gm = seg.state_map(cross(mid, w), w);
-        for i in 0..4 {
-            g[i] += gm[i];
-        }
-        if jacobian {
-            for j in 0..4 {
-                let dm = cross([dmid[0][j], dmid[1][j], dmid[2][j]], w);
-                let col = seg.state_map(dm, [0.0; 3]);
-                for i in 0..4 {
-                    dg[(i, j)] += col[i];
-                }
-            }
-        }
-    }
+    // the weight, lumped (eqs. 15-16) or distributed (issue 20)
+    crate::gravity::add(seg, q, mid, &dmid, &mut g, jacobian.then_some(&mut dg));
     if f.strain_stiffening {
         // the host's law: q + Delta(q) = g(q), i.e. g_eff = g - Delta (host.rs)
         let c = crate::host::correction(seg, q, jacobian);

@@ -47,6 +47,11 @@ pub struct EstimatorFile {
     /// Mean `z^2` per sensor row up to which the model fits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub consistency_limit: Option<f64>,
+    /// Probability per tick (in `[0, 0.5]`) that the model switches between
+    /// exact and in error, in the estimator's test of whether the model is
+    /// exact; 0 turns the test off.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub exact_model_switch: Option<f64>,
 }
 
 impl EstimatorFile {
@@ -79,6 +84,7 @@ impl EstimatorFile {
         set(self.drift_chi2, &mut s.drift_chi2);
         set(self.readmit_chi2, &mut s.readmit_chi2);
         set(self.consistency_limit, &mut s.consistency_limit);
+        set(self.exact_model_switch, &mut s.exact_model_switch);
         s
     }
 
@@ -96,6 +102,7 @@ impl EstimatorFile {
             drift_chi2: Some(s.drift_chi2),
             readmit_chi2: Some(s.readmit_chi2),
             consistency_limit: Some(s.consistency_limit),
+            exact_model_switch: Some(s.exact_model_switch),
         }
     }
 

@@ -47,6 +47,7 @@ fault_chi2 = 40.0
 drift_chi2 = 70.0
 readmit_chi2 = 12.0
 consistency_limit = 2.5
+exact_model_switch = 0.1
 ";
 
 #[test]
@@ -64,6 +65,7 @@ fn a_file_with_an_estimator_section_parses() {
     assert_eq!(e.drift_chi2, Some(70.0));
     assert_eq!(e.readmit_chi2, Some(12.0));
     assert_eq!(e.consistency_limit, Some(2.5));
+    assert_eq!(e.exact_model_switch, Some(0.1));
     // a model without the section has none, and the estimator's defaults
     let plain = ModelFile::from_toml_str(&toml::to_string(&util::base_toml()).unwrap()).unwrap();
     assert_eq!(plain.estimator, None);
@@ -114,6 +116,7 @@ fn from_settings_writes_every_key_and_reads_back_the_same_settings() {
         model_error: [0.25, 0.5, 0.002, 0.02],
         model_error_ticks: 42.0,
         sensor_noise: 3e-4,
+        exact_model_switch: 0.25,
         ..EstimatorSettings::default()
     };
     let mut m = ModelFile::from_toml_str(&toml::to_string(&util::base_toml()).unwrap()).unwrap();
@@ -164,9 +167,10 @@ fn estimator_settings_applies_the_section_and_keeps_the_defaults_for_missing_key
             s.fault_chi2,
             s.drift_chi2,
             s.readmit_chi2,
-            s.consistency_limit
+            s.consistency_limit,
+            s.exact_model_switch
         ),
-        (8, 40.0, 70.0, 12.0, 2.5)
+        (8, 40.0, 70.0, 12.0, 2.5, 0.1)
     );
     assert_eq!(
         (s.tracking, s.loss, s.solver),
@@ -226,6 +230,16 @@ fn bad_values_are_refused_naming_the_field() {
         for v in [0.0, -1.0, f64::NAN, f64::INFINITY] {
             refused(field, f(v));
         }
+    }
+    // the exact-model test's switch: a probability in [0, 0.5], where 0
+    // (the test off) and 0.5 are valid
+    for v in [-0.01, 0.51, 1.0, f64::NAN, f64::INFINITY] {
+        let m = refused("estimator.exact_model_switch", f(v));
+        assert!(m.contains("in [0, 0.5]"), "{m}");
+    }
+    for v in [0.0, 0.5] {
+        let m = ModelFile::from_toml_str(&toml_with("estimator.exact_model_switch", f(v))).unwrap();
+        assert_eq!(m.estimator_settings().exact_model_switch, v);
     }
     // readmit_chi2 above fault_chi2 (the default's 36)
     refused("estimator.readmit_chi2", f(40.0));

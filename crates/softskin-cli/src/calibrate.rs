@@ -103,12 +103,23 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     softskin_files::write_atomic(&args.output, text.as_bytes())
         .map_err(|e| CliError::Failed(format!("--output {e}")))?;
     let pct = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{:.2} %", v * 100.0));
+    // not searched: the model's [estimator] value, else the default, kept
+    let switch_source = if model
+        .estimator
+        .as_ref()
+        .is_some_and(|e| e.exact_model_switch.is_some())
+    {
+        "the model's [estimator]"
+    } else {
+        "default"
+    };
     if args.json {
         let j = serde_json::json!({
             "log": args.log.display().to_string(),
             "model": source,
             "output": args.output.display().to_string(),
             "sensor_noise": {"value_m": c.settings.sensor_noise, "source": noise_source},
+            "exact_model_switch": {"value": c.settings.exact_model_switch, "source": switch_source},
             "chosen": c.candidates[c.best],
             "candidates": c.candidates,
             "held_out": c.held_out,
@@ -130,6 +141,10 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         b.model_error_ticks,
         b.model_error_pressure,
         pct(b.fit_error)
+    ));
+    t.push_str(&format!(
+        "kept (not searched): exact_model_switch {} ({switch_source})\n",
+        c.settings.exact_model_switch
     ));
     t.push_str(&format!(
         "held out ({} samples), eq. 20: chosen {}, before calibration {}, open-loop prediction {}\n",

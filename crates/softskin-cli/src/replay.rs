@@ -4,7 +4,7 @@
 use crate::simulate::input_error;
 use crate::{out, CliError};
 use indicatif::{ProgressBar, ProgressStyle};
-use softskin_core::estimate::EstimatorSettings;
+use softskin_core::estimate::{EstimateError, EstimatorSettings};
 use softskin_replay::many::{jobs, replay_many, result_json, BatchEvent, Job, Outputs};
 use softskin_replay::replay::{default_output, replay, ReplaySettings};
 use softskin_replay::{
@@ -71,6 +71,11 @@ pub struct Args {
         "Random walk of pressures that are not logged, in Pa per sample",
         &format!("{} Pa", EstimatorSettings::default().pressure_walk)))]
     pub pressure_walk: Option<f64>,
+    #[arg(long, value_name = "P", allow_negative_numbers = true, help = from_model(
+        "Probability per sample, in [0, 0.5], that the model switches between exact and in error, \
+         in the estimator's test of whether the model is exact; 0 turns the test off",
+        &EstimatorSettings::default().exact_model_switch.to_string()))]
+    pub exact_model_switch: Option<f64>,
     /// Every sample alone: no estimate carried from one sample to the next (each starts cold).
     #[arg(long)]
     pub no_tracking: bool,
@@ -138,6 +143,21 @@ fn positive(name: &str, v: f64, unit: &str) -> Result<f64, CliError> {
     }
 }
 
+/// `--NAME VALUE` checked by the estimator's own rule for the setting
+/// `set` writes (the default settings with `v` in place).
+fn setting(name: &str, v: f64, set: impl FnOnce(&mut EstimatorSettings)) -> Result<f64, CliError> {
+    let mut s = EstimatorSettings::default();
+    set(&mut s);
+    match s.validate() {
+        Ok(()) => Ok(v),
+        Err(EstimateError::Settings(bad)) => Err(CliError::Input(format!(
+            "--{name}: must be {}, got {v}",
+            bad.requirement
+        ))),
+        Err(e) => Err(CliError::Input(format!("--{name}: {e}"))),
+    }
+}
+
 /// The help's closing part: several inputs.
 const MANY_HELP: &str = "\
 Several inputs: the files are replayed at once (--threads in all), each output beside its input \
@@ -184,6 +204,10 @@ fn options(args: &Args) -> Result<ReplaySettings, CliError> {
     o.model_error_pressure = pos("model-error-pressure", args.model_error_pressure, " Pa")?;
     o.pressure_noise = pos("pressure-noise", args.pressure_noise, " Pa")?;
     o.pressure_walk = pos("pressure-walk", args.pressure_walk, " Pa")?;
+    o.exact_model_switch = args
+        .exact_model_switch
+        .map(|p| setting("exact-model-switch", p, |s| s.exact_model_switch = p))
+        .transpose()?;
     // not a key of the section: the base setting
     opts.estimator.tracking = !args.no_tracking;
     Ok(opts)

@@ -4,6 +4,7 @@
 //! prediction when the model is exact, and beat it when gravity is hidden
 //! from the model; the output rules of every command; one-line errors.
 
+use softskin_core::estimate::EstimatorSettings;
 use std::path::{Path, PathBuf};
 
 mod common;
@@ -85,6 +86,14 @@ fn an_exact_model_is_left_alone_and_a_wrong_one_corrected_on_held_out_samples() 
         text.contains("[estimator]") && text.contains("model_error"),
         "{text}"
     );
+    // the exact-model test's switch is not searched: the default, kept
+    let switch = EstimatorSettings::default().exact_model_switch;
+    assert_eq!(j["exact_model_switch"]["value"], switch);
+    assert_eq!(j["exact_model_switch"]["source"], "default");
+    assert!(
+        text.contains(&format!("exact_model_switch = {switch}")),
+        "{text}"
+    );
     let (code, _, err) = softskin(&[
         "replay",
         s(&exact),
@@ -97,6 +106,10 @@ fn an_exact_model_is_left_alone_and_a_wrong_one_corrected_on_held_out_samples() 
     // calibrating a model that has a section already scores every
     // candidate with its own settings (the section does not override them)
     let again = calibrate(&exact, Some(s(&out)), &d.join("again.toml"));
+    assert_eq!(
+        again["exact_model_switch"]["source"],
+        "the model's [estimator]"
+    );
     let errors: Vec<f64> = again["candidates"]
         .as_array()
         .unwrap()

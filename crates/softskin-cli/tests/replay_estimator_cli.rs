@@ -50,7 +50,7 @@ fn a_model_with_an_estimator_section_replays_and_says_so() {
     let model = d.join("calibrated.toml");
     model_with(
         &model,
-        "model_error = [1.0, 1.0, 0.01, 0.05]\nmodel_error_ticks = 20.0\nsensor_noise = 2e-4\n",
+        "model_error = [1.0, 1.0, 0.01, 0.05]\nmodel_error_ticks = 20.0\nsensor_noise = 2e-4\nexact_model_switch = 0.1\n",
     );
     let out = d.join("out.mcap");
     let (code, text, err) = softskin(&[
@@ -78,6 +78,8 @@ fn a_model_with_an_estimator_section_replays_and_says_so() {
     assert_eq!(e["sensor_noise"]["source"], "model");
     assert_eq!(e["model_error_pressure"]["source"], "default");
     assert_eq!(e["pressure_noise"]["source"], "default");
+    assert_eq!(e["exact_model_switch"]["value"], 0.1);
+    assert_eq!(e["exact_model_switch"]["source"], "model");
     // the flags win over the section
     let (code, text, err) = softskin(&[
         "replay",
@@ -94,6 +96,8 @@ fn a_model_with_an_estimator_section_replays_and_says_so() {
         "0.3",
         "--pressure-noise",
         "100",
+        "--exact-model-switch",
+        "0",
     ]);
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
@@ -103,6 +107,8 @@ fn a_model_with_an_estimator_section_replays_and_says_so() {
     assert!((e["sensor_noise"]["value"].as_f64().unwrap() - 3e-4).abs() < 1e-15);
     assert_eq!(e["sensor_noise"]["source"], "option");
     assert_eq!(e["pressure_noise"]["source"], "option");
+    assert_eq!(e["exact_model_switch"]["value"], 0.0);
+    assert_eq!(e["exact_model_switch"]["source"], "option");
     assert_eq!(e["model_error"]["source"], "model");
     // the text summary says it too
     let (code, text, err) = softskin(&[
@@ -117,7 +123,8 @@ fn a_model_with_an_estimator_section_replays_and_says_so() {
     assert_eq!(code, 0, "{err}");
     assert!(
         text.contains("estimator:   sensor_noise 0.0002 m (model)")
-            && text.contains("model_error_ticks 20 (model)"),
+            && text.contains("model_error_ticks 20 (model)")
+            && text.contains("exact_model_switch 0.1 (model)"),
         "{text}"
     );
     // without a section: the defaults
@@ -125,6 +132,7 @@ fn a_model_with_an_estimator_section_replays_and_says_so() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["estimator"]["model_error"]["source"], "default");
+    assert_eq!(v["estimator"]["exact_model_switch"]["source"], "default");
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -141,6 +149,7 @@ fn a_bad_section_is_one_error_line_naming_the_field() {
         ("fault_window = 0\n", "estimator.fault_window"),
         ("pressure_noise = -5.0\n", "estimator.pressure_noise"),
         ("readmit_chi2 = 100.0\n", "estimator.readmit_chi2"),
+        ("exact_model_switch = 0.6\n", "estimator.exact_model_switch"),
         // an unknown key: the parser names it
         ("sensor_nosie = 1e-4\n", "sensor_nosie"),
     ] {
@@ -157,5 +166,32 @@ fn a_bad_section_is_one_error_line_naming_the_field() {
         assert!(text.is_empty(), "{section}: {text}");
         assert!(!out.exists(), "{section}");
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_bad_exact_model_switch_flag_is_one_line_naming_it() {
+    let d = dir("bad-flag");
+    // checked before the input is read: any file will do
+    let junk = d.join("junk.mcap");
+    std::fs::write(&junk, b"not mcap").unwrap();
+    for value in ["0.6", "-0.1", "nan", "inf"] {
+        let (code, text, err) = softskin(&["replay", s(&junk), "--exact-model-switch", value]);
+        assert_eq!(code, 2, "{value}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{value}: {err}");
+        assert!(
+            err.starts_with("softskin: error: --exact-model-switch: must be in [0, 0.5], got "),
+            "{value}: {err}"
+        );
+        assert!(text.is_empty(), "{value}: {text}");
+    }
+    // the help gives the default
+    let (code, text, _) = softskin(&["replay", "--help"]);
+    assert_eq!(code, 0);
+    let default = softskin_core::estimate::EstimatorSettings::default().exact_model_switch;
+    assert!(
+        text.contains("--exact-model-switch <P>") && text.contains(&format!("else {default})")),
+        "{text}"
+    );
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -456,6 +456,9 @@ pub struct EstimatorSummary {
     pub readmit_chi2: Setting<f64>,
     /// Mean `z^2` per sensor row up to which the model fits.
     pub consistency_limit: Setting<f64>,
+    /// Probability per tick that the model switches between exact and in
+    /// error, in the test of whether the model is exact (0: the test off).
+    pub exact_model_switch: Setting<f64>,
 }
 
 impl std::fmt::Display for EstimatorSummary {
@@ -481,6 +484,7 @@ impl std::fmt::Display for EstimatorSummary {
                 me,
                 item("model_error_ticks", &self.model_error_ticks, ""),
                 item("model_error_pressure", &self.model_error_pressure, " Pa"),
+                item("exact_model_switch", &self.exact_model_switch, ""),
             ],
             vec![
                 item("fault_window", &self.fault_window, ""),

@@ -149,6 +149,7 @@ impl ReplaySettings {
             drift_chi2: key!(drift_chi2),
             readmit_chi2: key!(readmit_chi2),
             consistency_limit: key!(consistency_limit),
+            exact_model_switch: key!(exact_model_switch),
         };
         (s, summary)
     }

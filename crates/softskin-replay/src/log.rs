@@ -148,6 +148,10 @@ pub struct EstimateSeries {
     pub cost: Vec<f64>,
     /// Mean marker distance (m); NaN where no markers.
     pub marker_error: Vec<f64>,
+    /// The probability (in [0, 1]) that the model is exact, from the
+    /// estimator's test; 0 where not tested, and in outputs written before
+    /// the test existed (protobuf's default).
+    pub exact_model_probability: Vec<f64>,
 }
 
 /// `/softskin/predicted` (replay outputs): the mechanics predictions.
@@ -497,6 +501,7 @@ impl Reading {
         s.iterations.push(msg.solver.iterations);
         s.cost.push(msg.solver.final_cost);
         s.marker_error.push(nan(msg.marker_error));
+        s.exact_model_probability.push(msg.exact_model_probability);
         Ok(())
     }
 

@@ -105,6 +105,12 @@ pub struct EstimateProto {
     /// no markers at this time.
     #[prost(double, tag = "11")]
     pub marker_error: f64,
+    /// The probability (in [0, 1]) that the model is exact, from the
+    /// estimator's test (`softskin_core::estimate::Estimate::
+    /// exact_model_probability`); 0 where the test is off or the tick is
+    /// not tested. Outputs written before it read 0 (protobuf's default).
+    #[prost(double, tag = "12")]
+    pub exact_model_probability: f64,
 }
 
 /// `softskin.Prediction`: the mechanics equilibrium under the logged pressures.
@@ -169,6 +175,7 @@ const MESSAGES: [(&str, &[Field]); 4] = [
             ("modelled_lengths", 9, Type::Double, true, ""),
             ("solver", 10, Type::Message, false, ".softskin.Solver"),
             ("marker_error", 11, Type::Double, false, ""),
+            ("exact_model_probability", 12, Type::Double, false, ""),
         ],
     ),
     (
@@ -332,6 +339,7 @@ impl From<EstimateProto> for EstimateMsg {
                 final_cost: solver.final_cost,
             },
             marker_error: finite(e.marker_error),
+            exact_model_probability: e.exact_model_probability,
         }
     }
 }
@@ -388,7 +396,7 @@ mod tests {
             .iter()
             .find(|m| m.name.as_deref() == Some("Estimate"))
             .unwrap();
-        assert_eq!(estimate.field.len(), 11);
+        assert_eq!(estimate.field.len(), 12);
         // a message with every field set round-trips through prost
         let e = EstimateProto {
             timestamp: Some(Timestamp {
@@ -416,12 +424,22 @@ mod tests {
                 final_cost: 0.5,
             }),
             marker_error: f64::NAN,
+            exact_model_probability: 0.25,
         };
-        let back = EstimateProto::decode(&*e.encode_to_vec()).unwrap();
+        let bytes = e.encode_to_vec();
+        let back = EstimateProto::decode(&*bytes).unwrap();
         let (a, b) = (EstimateMsg::from(e), EstimateMsg::from(back));
         assert_eq!(format!("{a:?}"), format!("{b:?}"));
         assert_eq!(a.std, [Some(0.1), None, Some(0.2), Some(0.3)]);
         assert_eq!(a.residuals, vec![Some(1e-4), None]);
         assert_eq!(a.marker_error, None);
+        assert_eq!(a.exact_model_probability, 0.25);
+        // a message written before field 12 existed (these bytes without
+        // it: prost writes the fields in number order, 12 last, as the key
+        // 12 << 3 | 1 (64-bit) and 8 bytes) reads it as 0
+        let n = bytes.len();
+        assert_eq!(bytes[n - 9], 12 << 3 | 1);
+        let older = EstimateProto::decode(&bytes[..n - 9]).unwrap();
+        assert_eq!(EstimateMsg::from(older).exact_model_probability, 0.0);
     }
 }

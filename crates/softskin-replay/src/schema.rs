@@ -225,6 +225,11 @@ pub struct EstimateMsg {
     /// markers were logged at this time.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub marker_error: Option<f64>,
+    /// The probability (in [0, 1]) that the model is exact, from the
+    /// estimator's test; 0 where the test is off or the tick is not tested,
+    /// and in outputs written before the test existed.
+    #[serde(default)]
+    pub exact_model_probability: f64,
 }
 
 /// `/softskin/predicted`: the mechanics equilibrium under the logged

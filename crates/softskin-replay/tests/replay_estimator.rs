@@ -9,7 +9,7 @@ use softskin_replay::replay::{replay, ReplaySettings};
 use softskin_replay::schema::*;
 use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
 use softskin_replay::summary::SettingSource;
-use softskin_replay::{Overwrite, ReplayError, ReplaySummary};
+use softskin_replay::{read_log, Overwrite, ReplayError, ReplaySummary};
 use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufReader;
@@ -277,6 +277,93 @@ fn bad_overrides_are_refused_before_an_output_is_made() {
         panic!("{r:?}")
     };
     assert!(m.contains("pressure_noise"), "{m}");
+    let mut o = ReplaySettings::default();
+    o.estimator_overrides.exact_model_switch = Some(0.7);
+    let r = replay(&log, &out, &o, &mut |_| {}, &mut |_| {});
+    let Err(ReplayError::Options(m)) = r else {
+        panic!("{r:?}")
+    };
+    assert!(
+        m.contains("exact_model_switch") && m.contains("[0, 0.5]"),
+        "{m}"
+    );
     assert!(!out.exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// The exact-model test's probability per sample, as `read_log` reads it
+/// from a replay's output.
+fn exact_model_probability(output: &Path) -> Vec<f64> {
+    let log = read_log(output).unwrap();
+    assert!(
+        log.complete && log.problems.is_empty(),
+        "{:?}",
+        log.problems
+    );
+    log.estimates.unwrap().exact_model_probability
+}
+
+#[test]
+fn the_exact_model_switch_reaches_the_estimator_and_its_probability_the_output() {
+    let d = dir("exact-model");
+    let log = d.join("plain.mcap");
+    sim(&preset(), &log);
+    let def = EstimatorSettings::default();
+    // the default: the test on; the log is simulated by the model itself
+    // with its pressures logged, so the model is found exact on the
+    // tracked samples (the first is a cold start, not tested: 0)
+    let (s, q_on, _) = run(&log, &d.join("on.mcap"), &ReplaySettings::default());
+    let e = &s.estimator;
+    assert_eq!(
+        (e.exact_model_switch.value, e.exact_model_switch.source),
+        (def.exact_model_switch, SettingSource::Default)
+    );
+    assert!(
+        s.to_string().contains(&format!(
+            "exact_model_switch {} (default)",
+            def.exact_model_switch
+        )),
+        "{s}"
+    );
+    let on = exact_model_probability(&d.join("on.mcap"));
+    assert_eq!(on.len(), q_on.len());
+    assert!(on.iter().all(|p| (0.0..=1.0).contains(p)), "{on:?}");
+    assert_eq!(on[0], 0.0, "{on:?}");
+    let mean = on[1..].iter().sum::<f64>() / (on.len() - 1) as f64;
+    assert!(
+        mean > 0.5,
+        "an exact model found exact on {mean} of the ticks: {on:?}"
+    );
+    // an override of 0: the test off, every probability 0 and the estimate
+    // the filter's alone (another one)
+    let mut off = ReplaySettings::default();
+    off.estimator_overrides.exact_model_switch = Some(0.0);
+    let (s, q_off, _) = run(&log, &d.join("off.mcap"), &off);
+    assert_eq!(
+        (
+            s.estimator.exact_model_switch.value,
+            s.estimator.exact_model_switch.source
+        ),
+        (0.0, SettingSource::Option)
+    );
+    let p_off = exact_model_probability(&d.join("off.mcap"));
+    assert!(p_off.iter().all(|&p| p == 0.0), "{p_off:?}");
+    let diff = max_difference(&q_on, &q_off);
+    assert!(diff > 1e-6, "the test changed no estimate: {diff}");
+    // the model's section says the same, and the summary says it came from there
+    let mut m = preset();
+    m.estimator = Some(EstimatorFile {
+        exact_model_switch: Some(0.0),
+        ..EstimatorFile::default()
+    });
+    let file = d.join("off.toml");
+    m.save(&file).unwrap();
+    let with_file = ReplaySettings {
+        model: Some(file.display().to_string()),
+        ..ReplaySettings::default()
+    };
+    let (s, q_model, _) = run(&log, &d.join("model.mcap"), &with_file);
+    assert_eq!(s.estimator.exact_model_switch.source, SettingSource::Model);
+    assert_eq!(max_difference(&q_off, &q_model), 0.0);
     let _ = std::fs::remove_dir_all(&d);
 }

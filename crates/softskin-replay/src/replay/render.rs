@@ -118,6 +118,7 @@ impl Render {
                 final_cost: e.report.final_cost,
             }),
             marker_error: err_e.unwrap_or(f64::NAN),
+            exact_model_probability: e.exact_model_probability,
         };
         encoded(items, bytes, self.out.state, t, &msg);
         if let (Some(q), Some(p)) = (&s.predicted, &s.pressures) {

@@ -231,6 +231,13 @@ class Estimate:
         """The model's own equilibrium under the estimated pressures (one
         Newton step from the estimate), or None."""
     @property
+    def exact_model_probability(self) -> float:
+        """The probability (in [0, 1]) that the model is exact, from the
+        estimator's test (``exact_model_switch``); the state is the mixture
+        of ``predicted`` (this weight) and the filter's state. 0 where the
+        test is off or the tick is not tested (a cold start, pressures
+        unknown)."""
+    @property
     def converged(self) -> bool: ...
     @property
     def status(self) -> str:
@@ -264,6 +271,7 @@ class Estimator:
         drift_chi2: Optional[float] = None,
         readmit_chi2: Optional[float] = None,
         consistency_limit: Optional[float] = None,
+        exact_model_switch: Optional[float] = None,
         loss: Optional[str] = None,
         loss_scale: Optional[float] = None,
     ) -> Self: ...
@@ -300,6 +308,7 @@ def estimate_batch(
     drift_chi2: Optional[float] = None,
     readmit_chi2: Optional[float] = None,
     consistency_limit: Optional[float] = None,
+    exact_model_switch: Optional[float] = None,
     loss: Optional[str] = None,
     loss_scale: Optional[float] = None,
     return_pressures: Literal[False] = False,
@@ -323,6 +332,7 @@ def estimate_batch(
     drift_chi2: Optional[float] = None,
     readmit_chi2: Optional[float] = None,
     consistency_limit: Optional[float] = None,
+    exact_model_switch: Optional[float] = None,
     loss: Optional[str] = None,
     loss_scale: Optional[float] = None,
     return_pressures: Literal[True],
@@ -468,7 +478,9 @@ def read_log(path: _Path) -> Dict[str, Any]:
     - ``"/softskin/state"`` (replay outputs): ``state`` ``(N, 4)``,
       ``covariance`` ``(N, 4, 4)``, ``data_rank``, ``weights``, ``flagged``,
       ``residuals``, ``modelled_lengths`` ``(N, n_sensors)``, ``converged``,
-      ``iterations``, ``cost``, ``marker_error`` ``(N,)``;
+      ``iterations``, ``cost``, ``marker_error``, ``exact_model_probability``
+      ``(N,)`` (in [0, 1]; 0 where not tested, and in outputs written before
+      the estimator had the test);
     - ``"/softskin/predicted"``: ``state``, ``pressures``, ``marker_error``.
 
     Also ``"model"`` (a :class:`Model` or None), ``"model_source"`` (str or

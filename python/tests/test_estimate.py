@@ -118,6 +118,37 @@ def test_estimate_batch_returns_the_estimated_pressures_on_request(model, run):
     assert np.all((P5[ok] >= 0) & (P5[ok] <= model.max_pressure))
 
 
+def test_the_exact_model_probability_per_tick(model, run):
+    P, S, L = run
+    # readings with 0.1 mm noise of the model's own equilibria, pressures
+    # given: the model is exact, and found so on the tracked ticks
+    noisy = L + np.random.default_rng(1).normal(0.0, 1e-4, L.shape)
+
+    def series(**kw):
+        est = softskin.Estimator(model, **kw)
+        es = [est.estimate(l, pressures=p) for p, l in zip(P, noisy)]
+        return np.array([e.exact_model_probability for e in es]), np.array([e.state for e in es])
+
+    on, q_on = series()
+    assert np.all((on >= 0.0) & (on <= 1.0)), on
+    assert on[0] == 0.0  # a cold start is not tested
+    assert on[1:].min() > 0.5, on
+    # the test off: 0 on every tick, and another estimate
+    off, q_off = series(exact_model_switch=0.0)
+    assert np.all(off == 0.0), off
+    assert np.abs(q_on - q_off).max() > 1e-6
+    # pressures unknown: not tested
+    e = softskin.Estimator(model).estimate(noisy[5])
+    assert e.exact_model_probability == 0.0
+    # the batch takes the keyword: the same states as tick by tick
+    for sw in [0.0, 0.3]:
+        _, q = series(exact_model_switch=sw)
+        qb, _ = softskin.estimate_batch(model, noisy, pressures=P, exact_model_switch=sw)
+        np.testing.assert_allclose(qb, q, rtol=0, atol=1e-12)
+    with pytest.raises(ValueError, match="exact_model_switch"):
+        softskin.estimate_batch(model, noisy, pressures=P, exact_model_switch=0.9)
+
+
 def test_errors(model, run):
     P, S, L = run
     est = softskin.Estimator(model)
@@ -144,7 +175,7 @@ def test_defaults_come_from_rust_and_keywords_override_them(model):
     assert set(d) == {
         "sensor_noise", "model_error", "model_error_ticks", "model_error_pressure",
         "pressure_noise", "pressure_walk", "tracking", "fault_window", "fault_chi2", "drift_chi2",
-        "readmit_chi2", "consistency_limit", "loss", "loss_scale",
+        "readmit_chi2", "consistency_limit", "exact_model_switch", "loss", "loss_scale",
     }
     # None is the default, so passing it changes nothing
     assert softskin.Estimator(model, **{k: None for k in d}).settings == d
@@ -152,7 +183,8 @@ def test_defaults_come_from_rust_and_keywords_override_them(model):
         "sensor_noise": 2e-4, "model_error": [0.5, 0.4, 0.02, 0.1], "model_error_ticks": 7.0,
         "model_error_pressure": 1234.0, "pressure_noise": 321.0, "pressure_walk": 999.0,
         "tracking": not d["tracking"], "fault_window": 3, "fault_chi2": 50.0, "drift_chi2": 70.0,
-        "readmit_chi2": 4.0, "consistency_limit": 2.5, "loss": "cauchy", "loss_scale": 2.0,
+        "readmit_chi2": 4.0, "consistency_limit": 2.5, "exact_model_switch": 0.3,
+        "loss": "cauchy", "loss_scale": 2.0,
     }
     assert softskin.Estimator(model, **given).settings == given
     # a loss without a scale keeps the default scale
@@ -177,6 +209,9 @@ def test_defaults_come_from_rust_and_keywords_override_them(model):
         ({"fault_chi2": 0.0}, "fault_chi2"),
         ({"fault_chi2": 5.0, "readmit_chi2": 6.0}, "readmit_chi2"),
         ({"consistency_limit": -3.0}, "consistency_limit"),
+        ({"exact_model_switch": -0.01}, "exact_model_switch"),
+        ({"exact_model_switch": 0.6}, "exact_model_switch"),
+        ({"exact_model_switch": float("nan")}, "exact_model_switch"),
         ({"loss_scale": 0.0}, "loss"),
     ],
 )
@@ -274,7 +309,7 @@ def test_the_models_estimator_section_gives_the_defaults_and_keywords_override_i
     assert model.estimator is None
     d = softskin.Estimator(model).settings
     section = {"sensor_noise": 3e-4, "model_error": [0.5, 0.4, 0.02, 0.1], "model_error_ticks": 7.0,
-               "fault_window": 8}
+               "fault_window": 8, "exact_model_switch": 0.1}
     cal = _with_section(model, **section)
     assert cal.estimator == section
     # written back with the model, and read again
@@ -310,6 +345,7 @@ def test_the_models_estimator_section_gives_the_defaults_and_keywords_override_i
         ({"model_error": [1.0, 1.0, 0.01, -1.0]}, "estimator.model_error"),
         ({"fault_window": 0}, "estimator.fault_window"),
         ({"pressure_noise": -5.0}, "estimator.pressure_noise"),
+        ({"exact_model_switch": 0.7}, "estimator.exact_model_switch"),
     ],
 )
 def test_a_bad_estimator_section_is_refused_naming_the_field(model, section, field):

@@ -81,6 +81,11 @@ def test_replay_output(tmp_path):
     assert e["flagged"].dtype == np.bool_ and e["converged"].dtype == np.bool_
     assert e["converged"].all()
     assert np.isfinite(e["marker_error"]).all()
+    # the exact-model test: per sample, in [0, 1], 0 on the cold first one;
+    # the fixture is the model's own simulation with its pressures logged
+    pe = e["exact_model_probability"]
+    assert pe.shape == (n,) and np.all((pe >= 0.0) & (pe <= 1.0))
+    assert pe[0] == 0.0 and pe[1:].mean() > 0.5, pe
     p = log["/softskin/predicted"]
     assert p["state"].shape == (len(p["time"]), 4)
     assert "softskin.replay" in log["metadata"]

@@ -170,6 +170,9 @@ def test_softskin_outputs_decode_from_their_protobuf_schemas(replayed):
                 assert m.solver.status
                 assert len(m.std) == 4 and m.data_rank <= 4
                 np.testing.assert_array_equal(m.marker_error, est["marker_error"][i])
+                assert 0.0 <= m.exact_model_probability <= 1.0
+                np.testing.assert_array_equal(
+                    m.exact_model_probability, est["exact_model_probability"][i])
                 i += 1
             else:
                 np.testing.assert_array_equal(state, pred["state"][j])

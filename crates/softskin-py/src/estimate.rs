@@ -27,6 +27,7 @@ struct Keywords<'a> {
     drift_chi2: Option<f64>,
     readmit_chi2: Option<f64>,
     consistency_limit: Option<f64>,
+    exact_model_switch: Option<f64>,
     loss: Option<&'a str>,
     loss_scale: Option<f64>,
 }
@@ -92,6 +93,7 @@ impl Keywords<'_> {
             drift_chi2: self.drift_chi2.unwrap_or(d.drift_chi2),
             readmit_chi2: self.readmit_chi2.unwrap_or(d.readmit_chi2),
             consistency_limit: self.consistency_limit.unwrap_or(d.consistency_limit),
+            exact_model_switch: self.exact_model_switch.unwrap_or(d.exact_model_switch),
             ..d
         };
         s.validate().map_err(errors::estimate)?;
@@ -114,6 +116,7 @@ fn settings_dict<'py>(py: Python<'py>, s: &EstimatorSettings) -> PyResult<Bound<
     d.set_item("drift_chi2", s.drift_chi2)?;
     d.set_item("readmit_chi2", s.readmit_chi2)?;
     d.set_item("consistency_limit", s.consistency_limit)?;
+    d.set_item("exact_model_switch", s.exact_model_switch)?;
     d.set_item("loss", loss_name(&s.loss))?;
     match s.loss {
         Loss::Huber(a) | Loss::Cauchy(a) => d.set_item("loss_scale", a)?,
@@ -144,6 +147,12 @@ pub struct Estimate {
     sensor_status: Vec<&'static str>,
     consistency: estimate::Consistency,
     predicted: Option<[f64; 4]>,
+    /// The probability (in [0, 1]) that the model is exact, from the
+    /// estimator's test (`exact_model_switch`): the state is the mixture of
+    /// `predicted` (this weight) and the filter's state; 0 where the test is
+    /// off or the tick is not tested (a cold start, pressures unknown).
+    #[pyo3(get)]
+    exact_model_probability: f64,
     #[pyo3(get)]
     status: String,
     #[pyo3(get)]
@@ -201,6 +210,7 @@ impl Estimate {
             sensor_status: e.status[..n].iter().map(|&s| status_name(s)).collect(),
             consistency: e.consistency,
             predicted: e.predicted.map(|s| s.to_array()),
+            exact_model_probability: e.exact_model_probability,
             status: format!("{:?}", e.report.status),
             iterations: e.report.iterations,
             evaluations: e.report.evaluations,
@@ -352,7 +362,10 @@ impl Estimate {
 /// of `z^2` above which a sensor is faulty), `drift_chi2` (the same over
 /// the last 16 ticks: a persistent bias), `readmit_chi2` (below which it
 /// is taken back), `consistency_limit` (mean `z^2` up to which the model
-/// fits), `loss` ('huber', 'cauchy' or 'linear') and `loss_scale` (in units
+/// fits), `exact_model_switch` (probability per tick, in [0, 0.5], that the
+/// model switches between exact and in error in the test of whether it is
+/// exact; 0 turns the test off; see `Estimate.exact_model_probability`),
+/// `loss` ('huber', 'cauchy' or 'linear') and `loss_scale` (in units
 /// of `sensor_noise`). A bad value is a `ValueError` naming the field.
 #[pyclass(module = "softskin._softskin")]
 pub struct Estimator {
@@ -397,7 +410,7 @@ impl Estimator {
         model, *, sensor_noise=None, model_error=None, model_error_ticks=None,
         model_error_pressure=None, pressure_noise=None, pressure_walk=None,
         tracking=None, fault_window=None, fault_chi2=None, drift_chi2=None, readmit_chi2=None,
-        consistency_limit=None, loss=None, loss_scale=None
+        consistency_limit=None, exact_model_switch=None, loss=None, loss_scale=None
     ))]
     #[allow(clippy::too_many_arguments)]
     fn new(
@@ -414,6 +427,7 @@ impl Estimator {
         drift_chi2: Option<f64>,
         readmit_chi2: Option<f64>,
         consistency_limit: Option<f64>,
+        exact_model_switch: Option<f64>,
         loss: Option<&str>,
         loss_scale: Option<f64>,
     ) -> PyResult<Self> {
@@ -430,6 +444,7 @@ impl Estimator {
             drift_chi2,
             readmit_chi2,
             consistency_limit,
+            exact_model_switch,
             loss,
             loss_scale,
         }
@@ -504,8 +519,8 @@ impl Estimator {
     model, lengths, pressures=None, valid=None, *, sensor_noise=None,
     model_error=None, model_error_ticks=None, model_error_pressure=None,
     pressure_noise=None, pressure_walk=None, tracking=None, fault_window=None,
-    fault_chi2=None, drift_chi2=None, readmit_chi2=None, consistency_limit=None, loss=None,
-    loss_scale=None, return_pressures=false
+    fault_chi2=None, drift_chi2=None, readmit_chi2=None, consistency_limit=None,
+    exact_model_switch=None, loss=None, loss_scale=None, return_pressures=false
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn estimate_batch<'py>(
@@ -526,6 +541,7 @@ pub fn estimate_batch<'py>(
     drift_chi2: Option<f64>,
     readmit_chi2: Option<f64>,
     consistency_limit: Option<f64>,
+    exact_model_switch: Option<f64>,
     loss: Option<&str>,
     loss_scale: Option<f64>,
     return_pressures: bool,
@@ -545,6 +561,7 @@ pub fn estimate_batch<'py>(
         drift_chi2,
         readmit_chi2,
         consistency_limit,
+        exact_model_switch,
         loss,
         loss_scale,
     }

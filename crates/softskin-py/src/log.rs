@@ -126,6 +126,10 @@ pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Boun
         d.set_item("iterations", it.into_pyarray(py))?;
         d.set_item("cost", arrays::vector(py, e.cost))?;
         d.set_item("marker_error", arrays::vector(py, e.marker_error))?;
+        d.set_item(
+            "exact_model_probability",
+            arrays::vector(py, e.exact_model_probability),
+        )?;
         out.set_item(TOPIC_STATE, d)?;
     }
     if let Some(pr) = log.predicted.take() {

@@ -84,6 +84,7 @@ fn replayed(input: &Path, dir: &Path) -> Value {
             "time_ns": est.time_ns,
             "state": est.state,
             "marker_error": nan_null(&est.marker_error),
+            "exact_model_probability": est.exact_model_probability,
             "converged": est.converged,
             "iterations": est.iterations,
             "cost": est.cost,
@@ -169,19 +170,15 @@ fn each_fixture_replays_to_its_golden_results() {
 /// A replay output of the JSON era (every channel `json` / `jsonschema`,
 /// the `foxglove.*` ones too; written by the code before issue 18 from the
 /// parallel sweep fixture, scene at 1 Hz): still read, its estimates those
-/// of the golden file.
+/// of today's replay of the same fixture with the exact-model test off
+/// (`exact_model_switch = 0`: the estimator of that time, which had no such
+/// test; the golden files, with the test on, differ from it). The code of
+/// today writes protobuf, so it cannot write this file again:
+/// `SOFTSKIN_GOLDEN=write` leaves it alone.
 #[test]
 fn an_output_of_the_json_era_is_still_read() {
     let old = golden_path("json-era-output").with_extension("mcap");
     if std::env::var("SOFTSKIN_GOLDEN").as_deref() == Ok("write") {
-        std::fs::create_dir_all(old.parent().unwrap()).unwrap();
-        let fixture = root().join("fixtures/logs/parallel-dragonskin10-sweep.mcap");
-        let opts = ReplaySettings {
-            body_rate: 1.0,
-            overwrite: softskin_replay::Overwrite::Replace,
-            ..ReplaySettings::default()
-        };
-        replay(&fixture, &old, &opts, &mut |_| {}, &mut |_| {}).unwrap();
         return;
     }
     let mut encodings = BTreeMap::new();
@@ -208,11 +205,22 @@ fn an_output_of_the_json_era_is_still_read() {
         log.problems
     );
     assert_eq!(log.other_topics["/softskin/tip"], 44);
-    let want: Value =
-        serde_json::from_slice(&std::fs::read(golden_path("parallel-dragonskin10-sweep")).unwrap())
-            .unwrap();
     let est = log.estimates.unwrap();
+    // a field the JSON era did not write reads as 0
+    assert!(est.exact_model_probability.iter().all(|&p| p == 0.0));
+    let dir = std::env::temp_dir().join(format!("softskin-golden-json-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("today.mcap");
+    let mut opts = ReplaySettings {
+        overwrite: softskin_replay::Overwrite::Replace,
+        ..ReplaySettings::default()
+    };
+    opts.estimator_overrides.exact_model_switch = Some(0.0);
+    let fixture = root().join("fixtures/logs/parallel-dragonskin10-sweep.mcap");
+    replay(&fixture, &out, &opts, &mut |_| {}, &mut |_| {}).unwrap();
+    let today = read_log(&out).unwrap().estimates.unwrap();
+    let _ = std::fs::remove_dir_all(&dir);
     let got = json!({"time_ns": est.time_ns, "state": est.state});
-    let want = json!({"time_ns": want["estimate"]["time_ns"], "state": want["estimate"]["state"]});
+    let want = json!({"time_ns": today.time_ns, "state": today.state});
     assert_eq!(differs(&want, &got, "estimate"), None);
 }

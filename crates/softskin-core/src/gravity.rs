@@ -8,16 +8,16 @@
 //! - **distributed** (issue 20): the weight spread uniformly along the
 //!   body, `mu = m / l_cyl` per metre of material length, entering as the
 //!   generalised force of its virtual work through the centerline
-//!   kinematics (spec section 2),
+//!   kinematics (spec section 2).
 //!
-//!   `Q = int_0^l_cyl mu g . dp(s)/dq ds`  (Gauss-Legendre, the path rule),
-//!
-//!   balanced against the host's elastic energy `K_b l_cyl (kx^2 + ky^2) / 2
-//!   + K_a l_cyl (lambda - 1)^2 / 2 + K_t alpha^2 / (2 l_cyl)` (eq. 17's
-//!   stiffnesses), so that `kx = Q_kx / (K_b l_cyl)`, `ky = Q_ky / (K_b
-//!   l_cyl)`, `lambda - 1 = Q_lambda / (K_a l_cyl)`; the centerline does not
-//!   depend on the twist, so `Q_alpha = 0`. Its Jacobian needs `d2p/dq2`,
-//!   exact from [`HyperDual`] numbers.
+//! The distributed form's generalised force (Gauss-Legendre, the path
+//! rule) is `Q = int_0^l_cyl mu g . dp(s)/dq ds`, balanced against the
+//! host's elastic energy `K_b l_cyl (kx^2 + ky^2) / 2 + K_a l_cyl (lambda -
+//! 1)^2 / 2 + K_t alpha^2 / (2 l_cyl)` (eq. 17's stiffnesses): `kx = Q_kx /
+//! (K_b l_cyl)`, `ky = Q_ky / (K_b l_cyl)`, `lambda - 1 = Q_lambda / (K_a
+//! l_cyl)` and `alpha_max = l_cyl Q_alpha / K_t` (the twist turns a bent
+//! centerline's plane along it, `p(s) = Rz(alpha(s)) p_pcc(s)`). Its
+//! Jacobian needs `d2p/dq2`, exact from [`HyperDual`] numbers.
 //!
 //! Why the second form (issue 20's FEM comparison): a point weight at the
 //! midpoint with its moment about the base stands for the bending moment
@@ -27,12 +27,13 @@
 //! the lumped form's `m g kappa l_cyl^2 / (8 K_b)`, and its mean axial load
 //! is `m g / 2` against `m g`.
 
+#![allow(clippy::needless_range_loop)]
+
 use crate::dual::Dual;
 use crate::features::GravityModel;
 use crate::frame::Node;
 use crate::hyperdual::HyperDual;
 use crate::quadrature::NODES;
-use crate::real::Real;
 use crate::segment::{cross, Segment};
 use crate::state::State;
 use nalgebra::{Matrix4, Vector4};
@@ -86,40 +87,39 @@ fn lumped(
 }
 
 /// The generalised force of the distributed weight, `Q_j = sum_i w_i mu
-/// g . dp(s_i)/dq_j` over `(kx, ky, lambda)`, and (with `hessian`) its
-/// Jacobian `dQ_j/dq_k = sum_i w_i mu g . d2p(s_i)/dq_j dq_k`.
-pub fn generalised_force(seg: &Segment, q: &State, hessian: bool) -> ([f64; 3], [[f64; 3]; 3]) {
+/// g . dp(s_i)/dq_j` over the state `(kx, ky, lambda, alpha_max)` (N m,
+/// N m, N m, N m per rad: the virtual work per unit of each component),
+/// and (with `hessian`) its Jacobian `dQ_j/dq_k = sum_i w_i mu g .
+/// d2p(s_i)/dq_j dq_k`.
+pub fn generalised_force(seg: &Segment, q: &State, hessian: bool) -> ([f64; 4], [[f64; 4]; 4]) {
     let body = seg.body();
     let l = body.length;
     let mu = body.mass / l;
     let gv = seg.gravity();
     let (nodes, weights) = seg.quadrature();
-    let alpha = q.alpha_max;
-    let mut force = [0.0; 3];
-    let mut jac = [[0.0; 3]; 3];
+    let mut force = [0.0; 4];
+    let mut jac = [[0.0; 4]; 4];
     if hessian {
-        let [kx, ky, la] = HyperDual::<3>::vars([q.kx, q.ky, q.lambda]);
-        let qh = [kx, ky, la, HyperDual::cst(alpha)];
+        let qh = HyperDual::<4>::vars(q.to_array());
         for i in 0..NODES {
             let p = Node::new(&qh, nodes[i], l).position();
             let w = weights[i] * mu;
             for c in 0..3 {
-                for j in 0..3 {
+                for j in 0..4 {
                     force[j] += w * gv[c] * p[c].d[j];
-                    for k in 0..3 {
+                    for k in 0..4 {
                         jac[j][k] += w * gv[c] * p[c].h[j][k];
                     }
                 }
             }
         }
     } else {
-        let [kx, ky, la] = Dual::<3>::vars([q.kx, q.ky, q.lambda]);
-        let qd = [kx, ky, la, Dual::cst(alpha)];
+        let qd = Dual::<4>::vars(q.to_array());
         for i in 0..NODES {
             let p = Node::new(&qd, nodes[i], l).position();
             let w = weights[i] * mu;
             for c in 0..3 {
-                for j in 0..3 {
+                for j in 0..4 {
                     force[j] += w * gv[c] * p[c].d[j];
                 }
             }
@@ -139,13 +139,14 @@ fn distributed(seg: &Segment, q: &State, g: &mut Vector4<f64>, dg: Option<&mut M
         1.0 / (k.bending * l),
         1.0 / (k.bending * l),
         if free[2] { 1.0 / (k.axial * l) } else { 0.0 },
+        if free[3] { l / k.torsional } else { 0.0 },
     ];
-    for j in 0..3 {
+    for j in 0..4 {
         g[j] += force[j] * scale[j];
     }
     if let Some(dg) = dg {
-        for j in 0..3 {
-            for c in 0..3 {
+        for j in 0..4 {
+            for c in 0..4 {
                 dg[(j, c)] += jac[j][c] * scale[j];
             }
         }

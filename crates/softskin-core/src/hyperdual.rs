@@ -10,6 +10,8 @@
 //! Hessian and marks it NaN, so a kernel that forgets one is seen, not
 //! silently wrong.
 
+#![allow(clippy::needless_range_loop)]
+
 use crate::real::Real;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 

@@ -171,11 +171,13 @@ fn mechanics_and_kinematics_allocate_nothing() {
     let max = std::hint::black_box(8);
     let counts: Vec<usize> = (1..=max).collect();
     for (n, stiff) in counts.iter().flat_map(|&n| [(n, false), (n, true)]) {
-        // and with the host's strain stiffening (host.rs) on
+        // and with the host's strain stiffening (host.rs) and the
+        // distributed weight (gravity.rs, hyper-duals) on
         let seg = segment_with(n);
         let seg = if stiff {
             seg.with_features(Features {
                 strain_stiffening: true,
+                gravity_model: softskin_core::features::GravityModel::Distributed,
                 ..Features::ALL
             })
         } else {

@@ -10,18 +10,20 @@
 //! | `plasticity` | the sensors' plastic pre-strain memory (eq. 11) | `features.sensor_plasticity` | none |
 //! | `torsion` | a torsional stiffness of its own: the paper suspects the Poisson ratio, which sets `K_t = E I / (1 + nu)` alone | `body.torsional_stiffness` | `body.torsional_stiffness` |
 //! | `stiffening` | strain stiffening of the host (a Yeoh law, seed 001; `softskin_core::host`) | `features.strain_stiffening` | `body.yeoh[1]` (`C2`) |
+//! | `distributed` | gravity distributed along the body by virtual work instead of the midpoint's point weight (issue 20; `softskin_core::gravity`) | `features.gravity` and `features.gravity_model = "distributed"` | none |
 //!
 //! A new effect implements [`Effect`] and joins [`catalog`]; the diagnose
 //! loop and the factorial study use only the trait.
 
 use crate::error::FitError;
 use crate::params::{yeoh_of, Param};
+use softskin_core::features::GravityModel;
 use softskin_model::ModelFile;
 
 /// A physical effect a model may lack.
 pub trait Effect: Send + Sync {
     /// The catalog's short name (`C`, `G`, `F`, `I`, `plasticity`,
-    /// `torsion`, `stiffening`).
+    /// `torsion`, `stiffening`, `distributed`).
     fn name(&self) -> &'static str;
     /// Its physics, in one sentence with the source.
     fn physics(&self) -> &'static str;
@@ -181,6 +183,17 @@ pub fn catalog() -> Vec<Box<dyn Effect>> {
         }),
         Box::new(Torsion),
         Box::new(Stiffening),
+        Box::new(Switch {
+            name: "distributed",
+            physics: "distributed gravity: the weight spread along the body, entering by its \
+                      virtual work through the kinematics, instead of the whole weight at the \
+                      deformed midpoint (issue 20; softskin_core::gravity)",
+            get: |m| m.features.gravity && m.features.gravity_model == GravityModel::Distributed,
+            set: |m| {
+                m.features.gravity = true;
+                m.features.gravity_model = GravityModel::Distributed;
+            },
+        }),
     ]
 }
 
@@ -215,6 +228,7 @@ pub fn remove(model: &ModelFile, name: &str) -> Result<ModelFile, FitError> {
         "plasticity" => m.features.sensor_plasticity = false,
         "torsion" => m.body.torsional_stiffness = None,
         "stiffening" => m.features.strain_stiffening = false,
+        "distributed" => m.features.gravity_model = GravityModel::Lumped,
         _ => {}
     }
     Ok(m)

@@ -41,6 +41,10 @@ fn case(preset: &str, hidden: &str) -> Case {
                 set: vec![format!("body.torsional_stiffness={}", 0.5 * k)],
             }
         }
+        "distributed" => Case {
+            start: base,
+            set: vec!["features.gravity_model=distributed".into()],
+        },
         "stiffening" => Case {
             start: base,
             set: vec![
@@ -167,6 +171,13 @@ fn sensor_plasticity_is_found() {
 #[test]
 fn torsional_stiffness_is_found() {
     check_hidden("twisting-ecoflex0050", "torsion", 16);
+}
+
+/// The truth's weight distributed along the body (issue 20), the model's
+/// lumped at the midpoint: `distributed` is named.
+#[test]
+fn distributed_gravity_is_found() {
+    check_hidden("twisting-ecoflex0050", "distributed", 18);
 }
 
 #[test]

@@ -466,3 +466,33 @@ fn every_preset_passes_the_physical_checks() {
         }
     }
 }
+
+/// `features.gravity_model` (issue 20): `"lumped"` (the default, seed 000
+/// eqs. 15-16) or `"distributed"`; anything else is refused naming the
+/// key and the two choices.
+#[test]
+fn the_gravity_model_is_lumped_or_distributed() {
+    use softskin_core::features::GravityModel;
+    let base = parse(&toml_with("body.length", f(0.1))).unwrap();
+    assert_eq!(base.features.gravity_model, GravityModel::Lumped);
+    let m = parse(&toml_with(
+        "features.gravity_model",
+        Value::String("distributed".into()),
+    ))
+    .unwrap();
+    assert_eq!(m.features.gravity_model, GravityModel::Distributed);
+    let seg = m.to_segment().unwrap();
+    assert_eq!(seg.features().gravity_model, GravityModel::Distributed);
+    let msg = assert_parse(
+        parse(&toml_with(
+            "features.gravity_model",
+            Value::String("spread".into()),
+        )),
+        "TOML",
+        "spread",
+    );
+    assert!(
+        msg.contains("lumped") && msg.contains("distributed"),
+        "{msg}"
+    );
+}

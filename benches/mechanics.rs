@@ -21,7 +21,45 @@ fn mechanics(c: &mut Criterion) {
         strain_stiffening: true,
         ..seg.features()
     });
+    let distributed = seg.with_features(softskin::core::Features {
+        gravity_model: softskin::core::features::GravityModel::Distributed,
+        ..seg.features()
+    });
+    // (warm from its own 95 kPa equilibrium, as the others)
+    let warm_distributed = solve(
+        &distributed,
+        &[95e3, 0.0, 0.0, 0.0],
+        &mem,
+        Start::STRAIGHT,
+        &s,
+    )
+    .expect("converges")
+    .state;
     let mut g = c.benchmark_group("mechanics/parallel-dragonskin10/100kPa");
+    // the weight distributed by virtual work (issue 20: <= 1.2 x warm)
+    g.bench_function("warm/distributed-gravity", |b| {
+        b.iter(|| {
+            solve(
+                black_box(&distributed),
+                black_box(&p),
+                &mem,
+                Start::at(black_box(&warm_distributed)),
+                &s,
+            )
+        })
+    });
+    g.bench_function("residual+jacobian/distributed-gravity", |b| {
+        b.iter(|| {
+            evaluate(
+                black_box(&distributed),
+                black_box(&warm),
+                &p,
+                &mem,
+                true,
+                None,
+            )
+        })
+    });
     g.bench_function("warm/strain-stiffening", |b| {
         b.iter(|| {
             solve(

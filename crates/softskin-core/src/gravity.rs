@@ -31,9 +31,9 @@
 
 use crate::dual::Dual;
 use crate::features::GravityModel;
-use crate::frame::Node;
+use crate::frame::{rodrigues_coefficients, rodrigues_second};
 use crate::hyperdual::HyperDual;
-use crate::quadrature::NODES;
+use crate::real::Real;
 use crate::segment::{cross, Segment};
 use crate::state::State;
 use nalgebra::{Matrix4, Vector4};
@@ -86,42 +86,107 @@ fn lumped(
     }
 }
 
+/// Gauss-Legendre nodes of the distributed weight's integral: the work
+/// density is analytic in `s` (sines of at most the bend and twist
+/// angles), and 8 nodes integrate it to ~1e-9 up to a 2 rad bend (the
+/// path lengths' 16 serve an integrand with a square root).
+pub const WEIGHT_NODES: usize = 8;
+
+/// The rule on `[0, l]` (m): `(s_i, w_i)` (m, m).
+pub(crate) fn weight_rule(l: f64) -> [[f64; 2]; WEIGHT_NODES] {
+    let (x, w) = crate::quadrature::gauss_legendre::<WEIGHT_NODES>();
+    let half = 0.5 * l;
+    let mut out = [[0.0; 2]; WEIGHT_NODES];
+    for i in 0..WEIGHT_NODES {
+        out[i] = [half * (x[i] + 1.0), half * w[i]];
+    }
+    out
+}
+
+/// `g . p(s)` (m^2/s^2) for the centerline point at material coordinate
+/// `s` (m) of a segment of length `l` (m) in state `q`, gravity `gv`
+/// (m/s^2, frame 1): spec section 2's `p(s) = Rz(alpha s / l) p_pcc(s)`,
+/// `p_pcc = (lambda^2 s^2 B(u) kx, lambda^2 s^2 B(u) ky, lambda s A(u))`,
+/// `u = lambda^2 s^2 (kx^2 + ky^2)`, in the compact form
+/// `lambda^2 s^2 B(u) (kx a + ky b) + g_z lambda s A(u)` with `a = g_x cos
+/// th + g_y sin th`, `b = g_y cos th - g_x sin th`, `th = alpha s / l`.
+/// Generic: on duals its gradient, on hyper-duals its Hessian too.
+pub fn work_density<T: Real>(q: &[T; 4], s: f64, l: f64, gv: [f64; 3]) -> T {
+    let [kx, ky, la, alpha] = *q;
+    let ls = la * s;
+    let c = ls * ls;
+    let u = c * (kx * kx + ky * ky);
+    let (av, dav, bv, dbv) = rodrigues_coefficients(u.value());
+    let (a, b) = if T::SECOND_ORDER {
+        let (dda, ddb) = rodrigues_second(u.value());
+        (u.chain2(av, dav, dda), u.chain2(bv, dbv, ddb))
+    } else {
+        (u.chain(av, dav), u.chain(bv, dbv))
+    };
+    let axial = ls * a * gv[2];
+    if gv[0] == 0.0 && gv[1] == 0.0 {
+        return axial;
+    }
+    let (sn, cs) = (alpha * (s / l)).sin_cos();
+    let ga = cs * gv[0] + sn * gv[1];
+    let gb = cs * gv[1] - sn * gv[0];
+    c * b * (kx * ga + ky * gb) + axial
+}
+
 /// The generalised force of the distributed weight, `Q_j = sum_i w_i mu
-/// g . dp(s_i)/dq_j` over the state `(kx, ky, lambda, alpha_max)` (N m,
+/// d(g . p(s_i))/dq_j` over the state `(kx, ky, lambda, alpha_max)` (N m,
 /// N m, N m, N m per rad: the virtual work per unit of each component),
-/// and (with `hessian`) its Jacobian `dQ_j/dq_k = sum_i w_i mu g .
-/// d2p(s_i)/dq_j dq_k`.
+/// and (with `hessian`) its Jacobian `dQ_j/dq_k = sum_i w_i mu d2(g .
+/// p(s_i))/dq_j dq_k` ([`work_density`]).
 pub fn generalised_force(seg: &Segment, q: &State, hessian: bool) -> ([f64; 4], [[f64; 4]; 4]) {
     let body = seg.body();
     let l = body.length;
     let mu = body.mass / l;
     let gv = seg.gravity();
-    let (nodes, weights) = seg.quadrature();
     let mut force = [0.0; 4];
     let mut jac = [[0.0; 4]; 4];
-    if hessian {
-        let qh = HyperDual::<4>::vars(q.to_array());
-        for i in 0..NODES {
-            let p = Node::new(&qh, nodes[i], l).position();
-            let w = weights[i] * mu;
-            for c in 0..3 {
-                for j in 0..4 {
-                    force[j] += w * gv[c] * p[c].d[j];
-                    for k in 0..4 {
-                        jac[j][k] += w * gv[c] * p[c].h[j][k];
-                    }
+    if hessian && gv[0] == 0.0 && gv[1] == 0.0 {
+        // upright or hanging: the work does not depend on the twist, and
+        // three directions are cheaper than four
+        let [kx, ky, la] = HyperDual::<3>::vars([q.kx, q.ky, q.lambda]);
+        let qh = [kx, ky, la, HyperDual::cst(q.alpha_max)];
+        for [s, w] in seg.weight_rule() {
+            let phi = work_density(&qh, *s, l, gv);
+            let w = w * mu;
+            for j in 0..3 {
+                force[j] += w * phi.d[j];
+                for k in 0..3 {
+                    jac[j][k] += w * phi.h[j][k];
                 }
+            }
+        }
+    } else if hessian {
+        let qh = HyperDual::<4>::vars(q.to_array());
+        for [s, w] in seg.weight_rule() {
+            let phi = work_density(&qh, *s, l, gv);
+            let w = w * mu;
+            for j in 0..4 {
+                force[j] += w * phi.d[j];
+                for k in 0..4 {
+                    jac[j][k] += w * phi.h[j][k];
+                }
+            }
+        }
+    } else if gv[0] == 0.0 && gv[1] == 0.0 {
+        let [kx, ky, la] = Dual::<3>::vars([q.kx, q.ky, q.lambda]);
+        let qd = [kx, ky, la, Dual::cst(q.alpha_max)];
+        for [s, w] in seg.weight_rule() {
+            let phi = work_density(&qd, *s, l, gv);
+            for j in 0..3 {
+                force[j] += w * mu * phi.d[j];
             }
         }
     } else {
         let qd = Dual::<4>::vars(q.to_array());
-        for i in 0..NODES {
-            let p = Node::new(&qd, nodes[i], l).position();
-            let w = weights[i] * mu;
-            for c in 0..3 {
-                for j in 0..4 {
-                    force[j] += w * gv[c] * p[c].d[j];
-                }
+        for [s, w] in seg.weight_rule() {
+            let phi = work_density(&qd, *s, l, gv);
+            for j in 0..4 {
+                force[j] += w * mu * phi.d[j];
             }
         }
     }
@@ -150,5 +215,65 @@ fn distributed(seg: &Segment, q: &State, g: &mut Vector4<f64>, dg: Option<&mut M
                 dg[(j, c)] += jac[j][c] * scale[j];
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frame::Node;
+
+    /// The compact work density against `g . p(s)` from the frame's own
+    /// kernel ([`Node::position`]) on hyper-duals: value, gradient and
+    /// Hessian, in three mounts and bent, twisted states.
+    #[test]
+    fn the_work_density_is_g_dot_the_frame_position() {
+        let l = 0.1;
+        for gv in [[0.0, 0.0, -9.81], [-9.81, 2.0, 0.5], [0.0, 9.81, 0.0]] {
+            for q in [
+                [0.0, 0.0, 1.0, 0.0],
+                [6.0, -4.0, 0.95, 0.4],
+                [-18.0, 9.0, 0.9, -1.2],
+            ] {
+                for s in [0.013, 0.05, 0.1] {
+                    let qh = HyperDual::<4>::vars(q);
+                    let p = Node::new(&qh, s, l).position();
+                    let want = p[0] * gv[0] + p[1] * gv[1] + p[2] * gv[2];
+                    let got = work_density(&qh, s, l, gv);
+                    let tol = 1e-12 * (1.0 + want.v.abs());
+                    assert!((got.v - want.v).abs() < tol, "{gv:?} {q:?} {s}");
+                    for j in 0..4 {
+                        assert!((got.d[j] - want.d[j]).abs() < tol, "d{j} {gv:?} {q:?} {s}");
+                        for k in 0..4 {
+                            assert!(
+                                (got.h[j][k] - want.h[j][k]).abs()
+                                    < 1e-10 * (1.0 + want.h[j][k].abs()),
+                                "h{j}{k} {gv:?} {q:?} {s}: {} vs {}",
+                                got.h[j][k],
+                                want.h[j][k]
+                            );
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// 8 nodes against 16 on a 2 rad, twisted bend in a slanted mount.
+    #[test]
+    fn eight_nodes_integrate_the_weight() {
+        let (l, gv) = (0.1, [-5.0, 3.0, -7.0]);
+        let q = Dual::<4>::vars([17.0, -8.0, 0.92, 1.1]);
+        let coarse = weight_rule(l)
+            .iter()
+            .fold(0.0, |a, [s, w]| a + w * work_density(&q, *s, l, gv).d[0]);
+        let (x, w) = crate::quadrature::gauss_legendre::<16>();
+        let fine = (0..16).fold(0.0, |a, i| {
+            a + 0.5 * l * w[i] * work_density(&q, 0.5 * l * (x[i] + 1.0), l, gv).d[0]
+        });
+        assert!(
+            (coarse - fine).abs() < 1e-9 * fine.abs(),
+            "{coarse} vs {fine}"
+        );
     }
 }

@@ -91,6 +91,8 @@ pub struct Segment {
     stiffness: Stiffness,
     nodes: [f64; NODES],
     weights: [f64; NODES],
+    /// The distributed weight's rule on `[0, l_cyl]` ([`crate::gravity`]).
+    weight_rule: [[f64; 2]; crate::gravity::WEIGHT_NODES],
     cache: [PathCache; MAX_PATHS],
     host_law: Material,
     section_rule: [[f64; 2]; NODES],
@@ -145,6 +147,7 @@ impl Segment {
             stiffness: body.stiffness(),
             nodes: x.map(|x| half * (x + 1.0)),
             weights: w.map(|w| half * w),
+            weight_rule: crate::gravity::weight_rule(body.length),
             cache: [EMPTY_CACHE; MAX_PATHS],
             host_law: body.resolved_host_law(),
             section_rule: section_rule(&x, &w),
@@ -307,6 +310,10 @@ impl Segment {
     pub(crate) fn quadrature(&self) -> (&[f64; NODES], &[f64; NODES]) {
         (&self.nodes, &self.weights)
     }
+    /// The distributed weight's quadrature `(s_i, w_i)` (m, m).
+    pub(crate) fn weight_rule(&self) -> &[[f64; 2]; crate::gravity::WEIGHT_NODES] {
+        &self.weight_rule
+    }
 
     /// The sensors' memory as a new skin starts it: each sensor's
     /// `max_length` strain, or 0.
@@ -334,6 +341,7 @@ impl Segment {
         let half = 0.5 * body.length;
         self.nodes = x.map(|x| half * (x + 1.0));
         self.weights = w.map(|w| half * w);
+        self.weight_rule = crate::gravity::weight_rule(body.length);
         self.rebuild();
         Ok(self)
     }

@@ -1039,12 +1039,15 @@ def tension_model(
     compressibility: bool = True,
     gravity: bool = False,
     strain_stiffening: bool = False,
+    gravity_model: str = "lumped",
 ) -> Model:
     """``model`` made like-for-like with the FEM: the host alone (features
     ``sensor_forces``, ``sensor_plasticity`` and ``interface`` off, so a
     path's length is its actuator's and only the tension acts), the
     ``compressibility``, ``gravity`` and ``strain_stiffening`` features as
-    given (the rest as in the file), and path ``path`` (0-based) given an
+    given (the rest as in the file), gravity in the form ``gravity_model``
+    names (``"lumped"``: seed 000's weight at the midpoint; ``"distributed"``:
+    spread along the body by virtual work, issue 20), and path ``path`` (0-based) given an
     actuator whose tension is ``TENSION_PER_PASCAL * P`` (N), so that
     :func:`model_states` can ask for a tension directly. The other paths'
     actuators stay, at zero pressure (slack)."""
@@ -1053,12 +1056,14 @@ def tension_model(
     paths: List[Dict[str, Any]] = d["paths"]
     if isinstance(path, bool) or not (isinstance(path, int) and 0 <= path < len(paths)):
         raise ValueError(f"path: expected 0 to {len(paths) - 1}, got {path!r}")
+    if gravity_model not in ("lumped", "distributed"):
+        raise ValueError(f"gravity_model: expected 'lumped' or 'distributed', got {gravity_model!r}")
     paths[path]["actuator"] = {"coefficients": [0.0, TENSION_PER_PASCAL, 0.0, 0.0, 0.0]}
-    features: Dict[str, bool] = dict(d.get("features") or {})
+    features: Dict[str, Any] = dict(d.get("features") or {})
     features.update(
         sensor_forces=False, sensor_plasticity=False, interface=False,
         compressibility=bool(compressibility), gravity=bool(gravity),
-        strain_stiffening=bool(strain_stiffening),
+        strain_stiffening=bool(strain_stiffening), gravity_model=gravity_model,
     )
     d["features"] = features
     return Model.from_dict(d)

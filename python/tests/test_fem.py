@@ -252,3 +252,50 @@ def test_failure_is_reported_not_guessed(model):
     assert np.all(np.isnan(r.bend_angle)) and np.all(np.isnan(r.path_lengths))
     with pytest.raises(RuntimeError, match="did not converge"):
         fem.compare(model, 0, [3.0, 6.0], fem=r)
+
+
+def test_distributed_gravity_is_nearer_the_fem_than_the_lumped(model, ramp, upright):
+    """Issue 20: upright under the cable at 2, 4, 6 N, the model with its
+    weight distributed by virtual work is nearer the FEM than the lumped
+    one in tip rotation and tip position at every load, and the bend its
+    weight adds is within 1 deg of the FEM's (0.17-0.23 deg on this mesh,
+    against the lumped's 1.4-3.8 deg). The total tip rotation carries the
+    default mesh's own error (docs/fem.md)."""
+    assert ramp.all_converged and upright.all_converged
+    def run(gravity, gm="lumped"):
+        tm = fem.tension_model(model, 0, gravity=gravity, gravity_model=gm)
+        qs = fem.model_states(tm, 0, RAMP)
+        angles = [math.degrees(math.hypot(*q[:2]) * q[2] * 0.1) for q in qs]
+        return angles, [fem.model_top(tm, q)[0] for q in qs]
+    a0, _ = run(False)
+    al, pl = run(True, "lumped")
+    ad, pd = run(True, "distributed")
+    for i, t in enumerate(RAMP):
+        f0 = math.degrees(ramp.bend_angle[i])
+        fu = math.degrees(upright.bend_angle[i])
+        fp = upright.steps[i].cap_position
+        d_err, l_err = abs(ad[i] - fu), abs(al[i] - fu)
+        d_tip, l_tip = np.linalg.norm(pd[i] - fp), np.linalg.norm(pl[i] - fp)
+        print(f"{t} N: FEM {fu:.2f} deg, distributed {ad[i]:.2f}, lumped {al[i]:.2f}; "
+              f"tip off {1e3 * d_tip:.2f} / {1e3 * l_tip:.2f} mm; "
+              f"added FEM {fu - f0:+.2f}, distributed {ad[i] - a0[i]:+.2f}, lumped {al[i] - a0[i]:+.2f}")
+        assert d_err < l_err, f"{t} N: rotation {d_err} vs lumped {l_err}"
+        assert d_tip < l_tip, f"{t} N: tip {d_tip} vs lumped {l_tip}"
+        assert abs((ad[i] - a0[i]) - (fu - f0)) < 1.0, f"{t} N: added bend"
+
+
+def test_the_gravity_model_is_checked(model):
+    with pytest.raises(ValueError, match="gravity_model"):
+        fem.tension_model(model, 0, gravity=True, gravity_model="spread")
+
+
+def test_distributed_gravity_compresses_like_the_fem_at_rest(model, upright):
+    """At rest upright the FEM shortens the cylinder by 0.333 mm; the
+    distributed weight's mean axial load m g / 2 gives 0.353 mm (6 %), the
+    lumped m g 0.707 mm (twice)."""
+    fem_short = 0.1 - upright.rest.cap_position[2]
+    q = fem.model_states(fem.tension_model(model, 0, gravity=True, gravity_model="distributed"), 0, [0.0])[0]
+    ql = fem.model_states(fem.tension_model(model, 0, gravity=True), 0, [0.0])[0]
+    d_short, l_short = 0.1 * (1.0 - q[2]), 0.1 * (1.0 - ql[2])
+    assert d_short == pytest.approx(fem_short, rel=0.1)
+    assert l_short == pytest.approx(2.0 * d_short, rel=1e-6)

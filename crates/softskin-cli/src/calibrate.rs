@@ -121,6 +121,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             "sensor_noise": {"value_m": c.settings.sensor_noise, "source": noise_source},
             "exact_model_switch": {"value": c.settings.exact_model_switch, "source": switch_source},
             "chosen": c.candidates[c.best],
+            "kept_base": c.kept_base,
             "candidates": c.candidates,
             "held_out": c.held_out,
         });
@@ -142,6 +143,12 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         b.model_error_pressure,
         pct(b.fit_error)
     ));
+    if c.kept_base {
+        t.push_str(&format!(
+            "kept the settings before calibration: the chosen ones did not beat them on the held-out part by {:.0} %\n",
+            softskin_replay::estimator_calibration::MIN_HELD_OUT_GAIN * 100.0
+        ));
+    }
     t.push_str(&format!(
         "kept (not searched): exact_model_switch {} ({switch_source})\n",
         c.settings.exact_model_switch

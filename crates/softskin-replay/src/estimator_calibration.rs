@@ -8,6 +8,12 @@
 //! candidates (a grid over the model error's spread, correlation time and
 //! correlation length in pressure); the rest is held out and reports the
 //! chosen settings beside the defaults and the open-loop prediction. The
+//! chosen settings replace the base ones only where they beat them on the
+//! held-out part by [`MIN_HELD_OUT_GAIN`]: a choice the held-out part
+//! cannot tell from the base is the fitting part's noise, and on another
+//! log of the same robot it can lose badly (issue 14's matrix, sensors
+//! only at 0.03 mm: 1.04 against 1.05 % held out, 13.4 against 1.1 % on the
+//! next log). The
 //! sensor noise is the log's recorded one (a simulated log's
 //! `softskin.truth` metadata), else the base settings'.
 
@@ -100,12 +106,22 @@ pub struct HeldOut {
     pub samples: u64,
 }
 
+/// The least relative gain in held-out eq. 20 for the best candidate to
+/// replace the base settings (0.05: 5 % lower error).
+pub const MIN_HELD_OUT_GAIN: f64 = 0.05;
+
 /// What a calibration found.
 #[derive(Clone, Debug)]
 pub struct EstimatorCalibration {
-    /// The chosen settings (the base with the best candidate's model error
-    /// statistics and the sensor noise used).
+    /// The settings to use: the base with the best candidate's model error
+    /// statistics and the sensor noise used, or, where that did not beat
+    /// the base by [`MIN_HELD_OUT_GAIN`] on the held-out part
+    /// (`kept_base`), the base with the sensor noise used.
     pub settings: EstimatorSettings,
+    /// True when the best candidate did not beat the base settings on the
+    /// held-out part by [`MIN_HELD_OUT_GAIN`] (or could not be scored
+    /// there), so `settings` are the base's.
+    pub kept_base: bool,
     /// Where the sensor noise came from: `"log"` or `"base"`.
     pub sensor_noise_source: &'static str,
     /// Every candidate, in grid order.
@@ -237,11 +253,40 @@ pub fn calibrate_estimator(
         prediction: reference.markers.as_ref().and_then(|m| m.predicted.overall),
         samples: chosen.samples.input,
     };
+    let kept_base = !beats(held_out.chosen, held_out.base);
+    let settings = if kept_base { base } else { settings };
     Ok(EstimatorCalibration {
         settings,
+        kept_base,
         sensor_noise_source,
         candidates,
         best,
         held_out,
     })
+}
+
+/// Whether the chosen settings' held-out error beats the base's by
+/// [`MIN_HELD_OUT_GAIN`]: not where the chosen could not be scored; yes
+/// where only the base could not.
+fn beats(chosen: Option<f64>, base: Option<f64>) -> bool {
+    match (chosen, base) {
+        (Some(c), Some(b)) => c < (1.0 - MIN_HELD_OUT_GAIN) * b,
+        (Some(_), None) => true,
+        (None, _) => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::beats;
+
+    #[test]
+    fn the_chosen_settings_must_beat_the_base_by_the_margin() {
+        assert!(beats(Some(0.9), Some(1.0)));
+        assert!(!beats(Some(0.96), Some(1.0)), "within 5 %: the base stays");
+        assert!(!beats(Some(1.1), Some(1.0)));
+        assert!(!beats(None, Some(1.0)));
+        assert!(beats(Some(1.0), None));
+        assert!(!beats(None, None));
+    }
 }

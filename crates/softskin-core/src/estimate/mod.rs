@@ -427,6 +427,9 @@ struct Solved {
     /// The components it solved for.
     solved: [bool; FULL],
     weights: [f64; MAX_PATHS],
+    /// Solved under the tick's own prior (not the jump hypothesis's
+    /// widened one).
+    prior_kept: bool,
 }
 
 /// A tick's prior over the full `z`, before it is cut to the tick's size.
@@ -586,32 +589,29 @@ impl Estimator {
         // (tested on tracked ticks with measured pressures whose solve kept
         // the tick's prior: a newly faulty sensor's solve starts cold)
         let switch = self.settings.exact_model_switch;
-        let tested = switch > 0.0 && tracking && measured.is_some() && screened.used == used;
+        // (tested on tracked ticks solved under their own prior: not one
+        // re-solved without a newly faulty sensor, from a cold prior, nor
+        // one the jump hypothesis's widened prior won)
+        let tested =
+            switch > 0.0 && tracking && screened.used == used && screened.solved.prior_kept;
         let evidence = tested
             .then(|| {
-                let mut prior_cov = prior.cov.fixed_view::<4, 4>(0, 0).into_owned();
-                if let Some(e) = &prior.extra {
-                    prior_cov += e;
-                }
                 model_check::evidence(&model_check::TickModel {
                     seg: &self.segment,
-                    free: &self.free[..4],
+                    free: &self.free,
+                    size,
                     lin: &screened.solved.lin,
                     lengths: &readings.lengths,
                     used: &screened.used,
                     sigma: self.settings.sensor_noise * misfit_scale,
-                    prior_mean: Vector4::new(
-                        prior.mean[0],
-                        prior.mean[1],
-                        prior.mean[2],
-                        prior.mean[3],
-                    ),
-                    prior_cov,
+                    prior_mean: &prior.mean,
+                    prior_cov: &prior.cov,
+                    prior_extra: prior.extra.as_ref(),
                 })
             })
             .flatten();
         self.exact_model = if switch > 0.0 {
-            model_check::update(self.exact_model, switch, evidence)
+            model_check::update(self.exact_model, switch, evidence.as_ref())
         } else {
             0.0
         };
@@ -625,13 +625,8 @@ impl Estimator {
             consistency,
             self.last.as_ref(),
         );
-        if tested {
-            model_check::mix(
-                &mut estimate,
-                self.exact_model,
-                &last.sensitivity,
-                self.process.pressure_noise,
-            );
+        if let Some(ev) = &evidence {
+            model_check::mix(&mut estimate, self.exact_model, ev);
         }
         Ok(self.commit(estimate, last))
     }
@@ -1146,7 +1141,12 @@ impl Solvers {
                 .or_else(|_| self.solve(size, inputs, prior, cold(inputs), None, None)),
             None => self.solve(size, inputs, prior, cold(inputs), None, None),
         };
-        let solved = first.or_else(|e| last_resort(self, e, size, inputs, prior, measured))?;
+        let solved = first.or_else(|e| {
+            last_resort(self, e, size, inputs, prior, measured).map(|s| Solved {
+                prior_kept: false,
+                ..s
+            })
+        })?;
         if measured.is_some() || !tracking {
             return Ok(solved);
         }
@@ -1160,7 +1160,11 @@ impl Solvers {
         match self.solve(size, inputs, &wide, x0, None, None) {
             Ok(jump) if jump.report.final_cost < solved.report.final_cost => {
                 let report = counted_with(jump.report, &solved.report);
-                Ok(Solved { report, ..jump })
+                Ok(Solved {
+                    report,
+                    prior_kept: false,
+                    ..jump
+                })
             }
             _ => Ok(solved),
         }
@@ -1316,6 +1320,7 @@ fn solve_tick<const N: usize, const R: usize>(
         covariance,
         solved,
         weights,
+        prior_kept: true,
     })
 }
 

@@ -1,51 +1,64 @@
-//! Is the model exact? Each tracked tick with measured pressures weighs two
-//! hypotheses about the model by how well each predicted the sensors
-//! (multiple-model adaptive estimation; issue 14, docs/estimation.md):
+//! Is the model exact? Each tracked tick weighs two hypotheses about the
+//! model by how well each predicted the sensors (multiple-model adaptive
+//! estimation; issue 14, docs/estimation.md):
 //!
-//! - **exact**: the state is the model's own equilibrium under the
-//!   measured pressures, `q0 = q - (I - dg/dq)^-1 e` (seed 000 eq. 17,
-//!   linearised at the estimate; [`super::Estimate::predicted`]), and the
-//!   sensors read `l_x(q0)` with their noise alone;
-//! - **in error**: the filter's (spec section 7): the model's error `e`
-//!   follows its prior carried from the last tick, so the sensors read
-//!   `l_x` at the prior's state with the prior's spread added.
+//! - **exact**: the model's error is zero, `e = q - g(q, p) = 0` (seed 000
+//!   eq. 17): the state is the model's own equilibrium under the
+//!   pressures, which keep their prior (measured, or the walk from the last
+//!   estimate when unknown);
+//! - **in error**: the filter's (spec section 7): `e` follows its prior
+//!   carried from the last tick.
 //!
-//! Both predictive densities are Gaussian in the tick's linearisation (the
-//! final one of the solve, at the estimate `q`):
-//!
-//! - exact: `nu_0 = y - l(q) + L T^-1 e`, covariance `R = sigma^2 I`;
-//! - in error: `nu_1 = y - l(q) - L T^-1 (e_bar - e)`, covariance
-//!   `S_1 = R + L T^-1 P_e T^-T L^T`,
-//!
-//! with `T = I - dg/dq`, `L = dl_x/dq` of the sensors used, `e_bar, P_e`
-//! the model error's prior and `y` the readings. The probability that the
-//! model is exact follows a two-state Markov chain (`switch` per tick
-//! between the hypotheses) updated by the two likelihoods, and the estimate
-//! the caller gets is the mixture of the two states. The filter itself
-//! carries the "in error" posterior, so a model that is wrong is corrected
-//! as before, while on a model the sensors cannot fault the estimate stays
-//! on the model's own prediction instead of following the sensors' noise.
+//! Both are Gaussian in the tick's final linearisation at the estimate `x`
+//! (the unknowns the tick solved for: the state, and the pressures when
+//! unknown). With `z(x) = (e, p / P_max)` and its Jacobian `Z`, a prior
+//! `z ~ N(m, P)` puts `x ~ N(x + Z^-1 (m - z(x)), Z^-1 P Z^-T)`, and the
+//! sensors read `y = l(x) + D dx` (`D = dl_x/dx`) with noise `R = sigma^2
+//! I`. The filter's prior is `(m, P)`; the exact model's the same with
+//! the error block of `m` and `P` zero. Each gives the readings a
+//! predictive density `N(l(x) + D dx_h, R + D Q_h D^T)`; the probability
+//! that the model is exact follows a two-state Markov chain (`switch` per
+//! tick between the hypotheses) updated by the two likelihoods, and the
+//! estimate the caller gets mixes the exact model's posterior (the Kalman
+//! update of its prior by the readings) with the filter's. The filter
+//! carries its own posterior on, unmixed, so a wrong model is corrected as
+//! before, while on a model the sensors cannot fault the estimate keeps to
+//! the model instead of following the sensors' noise.
 
-use super::tick::{equilibrium_jacobian, Linearised};
+#![allow(clippy::needless_range_loop)]
+
+use super::tick::Linearised;
 use super::Estimate;
 use crate::segment::{Segment, MAX_PATHS};
-use nalgebra::{Matrix4, SMatrix, SVector, Vector4};
+use crate::state::State;
+use nalgebra::{Matrix4, SMatrix, SVector};
+
+use super::tick::FULL;
 
 /// The two hypotheses' log-likelihoods of a tick's readings (constants
-/// they share dropped).
+/// they share dropped), and the exact model's posterior.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Evidence {
     /// The model is exact.
     pub exact: f64,
     /// The model has the filter's error.
     pub in_error: f64,
+    /// The exact model's posterior state and its covariance.
+    pub state: State,
+    pub covariance: Matrix4<f64>,
+    /// Its pressures (Pa), where the tick estimated them.
+    pub pressures: Option<[f64; MAX_PATHS]>,
 }
 
 /// What the test needs from the tick.
 pub(super) struct TickModel<'a> {
     pub seg: &'a Segment,
-    /// The state components that are not pinned.
-    pub free: &'a [bool],
+    /// The unknowns that are not held (pinned state components, absent
+    /// actuators).
+    pub free: &'a [bool; FULL],
+    /// How many leading unknowns the tick solved for (4: the pressures
+    /// measured; 8 or 12: with the pressures).
+    pub size: usize,
     /// The final linearisation of the solve.
     pub lin: &'a Linearised,
     /// The readings (m) and which sensors the solve used.
@@ -53,92 +66,149 @@ pub(super) struct TickModel<'a> {
     pub used: &'a [bool; MAX_PATHS],
     /// The sensors' noise this tick (m).
     pub sigma: f64,
-    /// The model error's prior: mean and covariance (state units).
-    pub prior_mean: Vector4<f64>,
-    pub prior_cov: Matrix4<f64>,
+    /// The tick's prior over `z` (its first `size` components).
+    pub prior_mean: &'a SVector<f64, FULL>,
+    pub prior_cov: &'a SMatrix<f64, FULL, FULL>,
+    /// With the pressures measured (held): their noise seen through
+    /// `dg/dp`, added to the error block (the exact model keeps it: the
+    /// equilibrium under noisy pressures).
+    pub prior_extra: Option<&'a Matrix4<f64>>,
 }
 
-/// The tick's evidence for each hypothesis; `None` where the equilibrium's
-/// Jacobian or the predictive covariance cannot be factorised (the tick
-/// then leaves the probability as it was).
+/// The tick's evidence for each hypothesis; `None` where a matrix cannot
+/// be factorised (the tick then leaves the probability as it was).
 pub(super) fn evidence(t: &TickModel) -> Option<Evidence> {
-    let mut jac = equilibrium_jacobian(t.lin);
-    let mut p_e = t.prior_cov;
-    for a in 0..4 {
-        if !t.free[a] {
-            jac.row_mut(a).fill(0.0);
-            jac.column_mut(a).fill(0.0);
-            jac[(a, a)] = 1.0;
-            p_e.row_mut(a).fill(0.0);
-            p_e.column_mut(a).fill(0.0);
+    match t.size {
+        4 => evidence_n::<4>(t),
+        8 => evidence_n::<8>(t),
+        _ => evidence_n::<FULL>(t),
+    }
+}
+
+fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
+    let active = |i: usize| t.free[i];
+    let mut zj = t.lin.dz_dx.fixed_view::<N, N>(0, 0).into_owned();
+    let mut p1 = t.prior_cov.fixed_view::<N, N>(0, 0).into_owned();
+    let mut m1 = SVector::<f64, N>::zeros();
+    let mut z = SVector::<f64, N>::zeros();
+    for i in 0..N {
+        m1[i] = t.prior_mean[i];
+        z[i] = t.lin.z[i];
+    }
+    for i in 0..N {
+        if !active(i) {
+            zj.row_mut(i).fill(0.0);
+            zj.column_mut(i).fill(0.0);
+            zj[(i, i)] = 1.0;
+            p1.row_mut(i).fill(0.0);
+            p1.column_mut(i).fill(0.0);
+            m1[i] = z[i];
         }
     }
-    let t_inv = jac.try_inverse()?;
-    let mut e = Vector4::new(t.lin.z[0], t.lin.z[1], t.lin.z[2], t.lin.z[3]);
-    let mut e_bar = t.prior_mean;
+    // the exact model: no error (its mean and spread zero; held pressures'
+    // noise through dg/dp stays, the equilibrium's own spread), the
+    // pressures' prior as the filter's
+    let mut m0 = m1;
+    let mut p0 = p1;
     for a in 0..4 {
-        if !t.free[a] {
-            e[a] = 0.0;
-            e_bar[a] = 0.0;
+        m0[a] = 0.0;
+        for b in 0..N {
+            p0[(a, b)] = 0.0;
+            p0[(b, a)] = 0.0;
         }
     }
-    // the state moves of each hypothesis from the estimate
-    let to_exact = -(t_inv * e);
-    let to_prior = t_inv * (e_bar - e);
-    let q_cov = t_inv * p_e * t_inv.transpose();
+    if let Some(e) = t.prior_extra {
+        for a in 0..4 {
+            for b in 0..4 {
+                if active(a) && active(b) {
+                    p0[(a, b)] += e[(a, b)];
+                    p1[(a, b)] += e[(a, b)];
+                }
+            }
+        }
+    }
+    let zinv = zj.try_inverse()?;
+    let shift = |m: &SVector<f64, N>| zinv * (m - z);
+    let spread = |p: &SMatrix<f64, N, N>| {
+        let q = zinv * p * zinv.transpose();
+        0.5 * (q + q.transpose())
+    };
+    let (dx0, q0) = (shift(&m0), spread(&p0));
+    let (dx1, q1) = (shift(&m1), spread(&p1));
+    // the sensors used: residuals at the estimate and their rows of D
     let var = t.sigma * t.sigma;
-    let mut s1 = SMatrix::<f64, MAX_PATHS, MAX_PATHS>::identity() * var;
-    let mut nu1 = SVector::<f64, MAX_PATHS>::zeros();
-    let mut rows = [Vector4::zeros(); MAX_PATHS];
-    let mut chi0 = 0.0;
+    let mut d = SMatrix::<f64, MAX_PATHS, N>::zeros();
+    let mut r = SVector::<f64, MAX_PATHS>::zeros();
     let mut m = 0usize;
     for j in 0..t.seg.n_sensors() {
         if !t.used[j] {
             continue;
         }
         let k = t.seg.sensor_path(j).unwrap_or(0);
-        let d = &t.lin.dl_dx[j];
-        let mut l = Vector4::new(d[0], d[1], d[2], d[3]);
-        for a in 0..4 {
-            if !t.free[a] {
-                l[a] = 0.0;
-            }
+        for c in 0..N {
+            d[(m, c)] = if active(c) { t.lin.dl_dx[j][c] } else { 0.0 };
         }
-        let r = t.lengths[j] - t.lin.ev.paths[k].component_length;
-        let nu0 = r - l.dot(&to_exact);
-        chi0 += nu0 * nu0 / var;
-        nu1[m] = r - l.dot(&to_prior);
-        rows[m] = l;
+        r[m] = t.lengths[j] - t.lin.ev.paths[k].component_length;
         m += 1;
     }
     if m == 0 {
         return None;
     }
-    for a in 0..m {
-        for b in 0..m {
-            s1[(a, b)] += rows[a].dot(&(q_cov * rows[b]));
+    let hypothesis = |dx: &SVector<f64, N>, q: &SMatrix<f64, N, N>| {
+        let nu = r - d * dx;
+        let mut s = d * q * d.transpose();
+        for a in 0..MAX_PATHS {
+            if a >= m {
+                s.row_mut(a).fill(0.0);
+                s.column_mut(a).fill(0.0);
+            }
+            s[(a, a)] += var;
         }
-    }
-    let chol = s1.cholesky()?;
-    let white = chol.l().solve_lower_triangular(&nu1)?;
-    let chi1 = white.norm_squared();
-    // log det S_1 - log det R over the m rows used (the padding is var)
-    let mut log_det = 0.0;
-    let l = chol.l();
-    for a in 0..m {
-        log_det += 2.0 * libm::log(l[(a, a)]) - libm::log(var);
-    }
-    let ev = Evidence {
-        exact: -0.5 * chi0,
-        in_error: -0.5 * (chi1 + log_det),
+        let mut nu = nu;
+        for a in m..MAX_PATHS {
+            nu[a] = 0.0;
+        }
+        let chol = s.cholesky()?;
+        let white = chol.l().solve_lower_triangular(&nu)?;
+        let l = chol.l();
+        let mut log_det = 0.0;
+        for a in 0..m {
+            log_det += 2.0 * libm::log(l[(a, a)]) - libm::log(var);
+        }
+        Some((-0.5 * (white.norm_squared() + log_det), chol, nu))
     };
-    (ev.exact.is_finite() && ev.in_error.is_finite()).then_some(ev)
+    let (exact, chol0, nu0) = hypothesis(&dx0, &q0)?;
+    let (in_error, _, _) = hypothesis(&dx1, &q1)?;
+    // the exact model's posterior: its prior moved by the Kalman gain
+    let qd = q0 * d.transpose();
+    let gain_nu = qd * chol0.solve(&nu0);
+    let post = q0 - qd * chol0.solve(&qd.transpose());
+    let x = t.lin.x.fixed_rows::<N>(0).into_owned() + dx0 + gain_nu;
+    let state = State::new(x[0], x[1], x[2], x[3]);
+    let mut covariance = post.fixed_view::<4, 4>(0, 0).into_owned();
+    covariance = 0.5 * (covariance + covariance.transpose());
+    let pressures = (N > 4).then(|| {
+        let pmax = t.seg.max_pressure();
+        let mut p = [0.0; MAX_PATHS];
+        for i in 0..(N - 4).min(MAX_PATHS) {
+            p[i] = (x[4 + i] * pmax).clamp(0.0, pmax);
+        }
+        p
+    });
+    let ev = Evidence {
+        exact,
+        in_error,
+        state,
+        covariance,
+        pressures,
+    };
+    (exact.is_finite() && in_error.is_finite() && state.is_finite()).then_some(ev)
 }
 
 /// The probability that the model is exact after a tick: the Markov
 /// chain's step (`switch`, the probability per tick of moving between the
 /// hypotheses) and Bayes' rule with the tick's evidence.
-pub(super) fn update(probability: f64, switch: f64, evidence: Option<Evidence>) -> f64 {
+pub(super) fn update(probability: f64, switch: f64, evidence: Option<&Evidence>) -> f64 {
     let before = probability * (1.0 - switch) + (1.0 - probability) * switch;
     let Some(ev) = evidence else {
         return before;
@@ -151,26 +221,19 @@ pub(super) fn update(probability: f64, switch: f64, evidence: Option<Evidence>) 
     1.0 / (1.0 + libm::exp(log_odds.clamp(-700.0, 700.0)))
 }
 
-/// The estimate the caller gets: the mixture of the model's prediction
-/// `q0` (weight `exact`; its covariance the measured pressures' noise,
-/// `pressure_noise` in scaled units squared, through `dq*/dp`,
-/// `sensitivity`) and the filter's state `q` (covariance `P_1`):
-/// `q0 + (1 - w) (q - q0)`, covariance `w P_0 + (1 - w) P_1 + w (1 - w) d d^T`
-/// with `d = q - q0`. Left as the filter's where there is no prediction.
-pub(super) fn mix(
-    estimate: &mut Estimate,
-    exact: f64,
-    sensitivity: &SMatrix<f64, 4, MAX_PATHS>,
-    pressure_noise: f64,
-) {
-    let Some(q0) = estimate.predicted else {
-        return;
-    };
-    let w = exact.clamp(0.0, 1.0);
-    let q = estimate.state.to_vector();
-    let d = q - q0.to_vector();
-    let p0 = sensitivity * sensitivity.transpose() * pressure_noise;
-    let mut cov = p0 * w + estimate.covariance * (1.0 - w) + d * d.transpose() * (w * (1.0 - w));
+/// The estimate the caller gets: the mixture of the exact model's
+/// posterior `q0` (weight `w`, covariance `P_0`) and the filter's `q`
+/// (covariance `P_1`): `q0 + (1 - w) (q - q0)`, covariance `w P_0 + (1 -
+/// w) P_1 + w (1 - w) d d^T` with `d = q - q0`; the estimated pressures,
+/// where the tick estimated them, mixed the same way (their spreads stay
+/// the filter's).
+pub(super) fn mix(estimate: &mut Estimate, w: f64, exact: &Evidence) {
+    let w = w.clamp(0.0, 1.0);
+    let q0 = exact.state.to_vector();
+    let d = estimate.state.to_vector() - q0;
+    let mut cov = exact.covariance * w
+        + estimate.covariance * (1.0 - w)
+        + d * d.transpose() * (w * (1.0 - w));
     // a pinned component stays pinned
     for a in 0..4 {
         if estimate.covariance[(a, a)] == 0.0 {
@@ -178,11 +241,16 @@ pub(super) fn mix(
             cov.column_mut(a).fill(0.0);
         }
     }
-    let mixed = q0.to_vector() + d * (1.0 - w);
-    let state = crate::state::State::from_vector(&mixed);
-    if state.is_finite() && cov.iter().all(|v| v.is_finite()) {
-        estimate.state = state;
-        estimate.covariance = cov;
-        estimate.exact_model_probability = w;
+    let state = State::from_vector(&(q0 + d * (1.0 - w)));
+    if !(state.is_finite() && cov.iter().all(|v| v.is_finite())) {
+        return;
+    }
+    estimate.state = state;
+    estimate.covariance = cov;
+    estimate.exact_model_probability = w;
+    if let Some(p0) = exact.pressures {
+        for (p, e) in estimate.pressures.iter_mut().zip(p0.iter()) {
+            *p = e + (*p - e) * (1.0 - w);
+        }
     }
 }

@@ -106,6 +106,14 @@ pub struct HeldOut {
     pub samples: u64,
 }
 
+/// With the pressures unknown, the smallest multiple of the base's
+/// `model_error` the grid tries (0.3). Tighter, the estimate cannot follow
+/// a pressure jump the walk cannot (a sweep's release from `P_max`): it
+/// locks on the old pressures (issue 14's matrix: the parallel sweep at
+/// 0.1 mm, sensors only, 1.7 % with the defaults, 11.7 % with 0.1 x, and
+/// the calibrations that chose 0.1 x lost 13.4 and 25.2 % on another log).
+pub const MIN_SCALE_UNKNOWN_PRESSURES: f64 = 0.3;
+
 /// The least relative gain in held-out eq. 20 for the best candidate to
 /// replace the base settings (0.05: 5 % lower error).
 pub const MIN_HELD_OUT_GAIN: f64 = 0.05;
@@ -163,11 +171,17 @@ pub fn calibrate_estimator(
     let split = t0 + ((t1 - t0) as f64 * opts.fit_fraction) as u64;
     let mut base = opts.base;
     let mut sensor_noise_source = "base";
+    let data = read_log(log)?;
     // (a noise-free simulation records 0: the base's noise stands)
-    if let Some(n) = read_log(log)?.recorded_noise().filter(|n| n.sensor > 0.0) {
+    if let Some(n) = data.recorded_noise().filter(|n| n.sensor > 0.0) {
         base.sensor_noise = n.sensor;
         sensor_noise_source = "log";
     }
+    let pressures_known = !data.pressures.is_empty()
+        && opts
+            .topics
+            .as_ref()
+            .is_none_or(|t| t.iter().any(|x| x == crate::schema::TOPIC_PRESSURES));
     let mut index = 0usize;
     let score = |settings: EstimatorSettings, start: u64, end: u64, index: &mut usize| {
         *index += 1;
@@ -197,7 +211,11 @@ pub fn calibrate_estimator(
                 s.model_error = base.model_error.map(|v| v * k);
                 s.model_error_ticks = ticks;
                 s.model_error_pressure = lp;
+                // with the pressures unknown a spread under MIN_SCALE_UNKNOWN
+                // of the base's cannot follow a pressure jump: not tried
+                let too_tight = !pressures_known && k < MIN_SCALE_UNKNOWN_PRESSURES;
                 let (fit_error, failed_ticks) = match s.validate() {
+                    _ if too_tight => (None, 0),
                     Err(_) => (None, 0),
                     Ok(()) => {
                         let r = score(s, t0, split, &mut index)?;

@@ -137,6 +137,7 @@ fn estimate(c: &mut Criterion) {
         ("sensors", false, EstimatorSettings::default()),
         ("sensors+pressures", true, EstimatorSettings::default()),
         ("sensors+pressures, exact-model test off", true, off),
+        ("sensors, exact-model test off", false, off),
     ] {
         let m95 = Measurement {
             lengths: &l95,

@@ -139,58 +139,85 @@ pub fn work_density<T: Real>(q: &[T; 4], s: f64, l: f64, gv: [f64; 3]) -> T {
 /// and (with `hessian`) its Jacobian `dQ_j/dq_k = sum_i w_i mu d2(g .
 /// p(s_i))/dq_j dq_k` ([`work_density`]).
 pub fn generalised_force(seg: &Segment, q: &State, hessian: bool) -> ([f64; 4], [[f64; 4]; 4]) {
-    let body = seg.body();
-    let l = body.length;
-    let mu = body.mass / l;
     let gv = seg.gravity();
+    // upright or hanging the work does not depend on the twist, and three
+    // directions are cheaper than four
+    let upright = gv[0] == 0.0 && gv[1] == 0.0;
+    let three = |a: f64| [q.kx, q.ky, q.lambda, a];
     let mut force = [0.0; 4];
     let mut jac = [[0.0; 4]; 4];
-    if hessian && gv[0] == 0.0 && gv[1] == 0.0 {
-        // upright or hanging: the work does not depend on the twist, and
-        // three directions are cheaper than four
-        let [kx, ky, la] = HyperDual::<3>::vars([q.kx, q.ky, q.lambda]);
-        let qh = [kx, ky, la, HyperDual::cst(q.alpha_max)];
-        for [s, w] in seg.weight_rule() {
-            let phi = work_density(&qh, *s, l, gv);
-            let w = w * mu;
-            for j in 0..3 {
-                force[j] += w * phi.d[j];
-                for k in 0..3 {
-                    jac[j][k] += w * phi.h[j][k];
-                }
-            }
+    match (hessian, upright) {
+        (true, true) => integrate(
+            seg,
+            seeded::<HyperDual<3>, 3>(three(q.alpha_max)),
+            |phi, w| accumulate(&mut force, Some(&mut jac), &phi.d, Some(&phi.h), w),
+        ),
+        (true, false) => integrate(seg, HyperDual::<4>::vars(q.to_array()), |phi, w| {
+            accumulate(&mut force, Some(&mut jac), &phi.d, Some(&phi.h), w)
+        }),
+        (false, true) => integrate(seg, seeded::<Dual<3>, 3>(three(q.alpha_max)), |phi, w| {
+            accumulate::<3>(&mut force, None, &phi.d, None, w)
+        }),
+        (false, false) => integrate(seg, Dual::<4>::vars(q.to_array()), |phi, w| {
+            accumulate::<4>(&mut force, None, &phi.d, None, w)
+        }),
+    }
+    (force, jac)
+}
+
+/// A scalar type with `K` seed directions, for [`seeded`].
+trait Seeds<const K: usize>: Real {
+    fn seed(v: f64, i: usize) -> Self;
+}
+impl<const K: usize> Seeds<K> for Dual<K> {
+    fn seed(v: f64, i: usize) -> Self {
+        Dual::var(v, i)
+    }
+}
+impl<const K: usize> Seeds<K> for HyperDual<K> {
+    fn seed(v: f64, i: usize) -> Self {
+        HyperDual::var(v, i)
+    }
+}
+
+/// `q` with its first `K` components seeded, the rest constants.
+fn seeded<T: Seeds<K>, const K: usize>(q: [f64; 4]) -> [T; 4] {
+    core::array::from_fn(|i| {
+        if i < K {
+            T::seed(q[i], i)
+        } else {
+            T::cst(q[i])
         }
-    } else if hessian {
-        let qh = HyperDual::<4>::vars(q.to_array());
-        for [s, w] in seg.weight_rule() {
-            let phi = work_density(&qh, *s, l, gv);
-            let w = w * mu;
-            for j in 0..4 {
-                force[j] += w * phi.d[j];
-                for k in 0..4 {
-                    jac[j][k] += w * phi.h[j][k];
-                }
-            }
-        }
-    } else if gv[0] == 0.0 && gv[1] == 0.0 {
-        let [kx, ky, la] = Dual::<3>::vars([q.kx, q.ky, q.lambda]);
-        let qd = [kx, ky, la, Dual::cst(q.alpha_max)];
-        for [s, w] in seg.weight_rule() {
-            let phi = work_density(&qd, *s, l, gv);
-            for j in 0..3 {
-                force[j] += w * mu * phi.d[j];
-            }
-        }
-    } else {
-        let qd = Dual::<4>::vars(q.to_array());
-        for [s, w] in seg.weight_rule() {
-            let phi = work_density(&qd, *s, l, gv);
-            for j in 0..4 {
-                force[j] += w * mu * phi.d[j];
+    })
+}
+
+/// Calls `f(work density, weight mu w_i)` at each node of the weight's rule.
+fn integrate<T: Real>(seg: &Segment, q: [T; 4], mut f: impl FnMut(T, f64)) {
+    let body = seg.body();
+    let (l, mu, gv) = (body.length, body.mass / body.length, seg.gravity());
+    for [s, w] in seg.weight_rule() {
+        f(work_density(&q, *s, l, gv), w * mu);
+    }
+}
+
+/// `force += w d` and `jac += w h` over the first `K` directions.
+fn accumulate<const K: usize>(
+    force: &mut [f64; 4],
+    jac: Option<&mut [[f64; 4]; 4]>,
+    d: &[f64; K],
+    h: Option<&[[f64; K]; K]>,
+    w: f64,
+) {
+    for j in 0..K {
+        force[j] += w * d[j];
+    }
+    if let (Some(jac), Some(h)) = (jac, h) {
+        for j in 0..K {
+            for k in 0..K {
+                jac[j][k] += w * h[j][k];
             }
         }
     }
-    (force, jac)
 }
 
 /// The distributed weight in the state map: `Q / (K l_cyl)` per free

@@ -68,6 +68,20 @@ pub fn rodrigues_second(u: f64) -> (f64, f64) {
     }
 }
 
+/// `(A(u), B(u))` of [`rodrigues_coefficients`] as scalars of `T`: with
+/// their derivatives on duals, and their second derivatives too on
+/// scalars that carry them ([`Real::SECOND_ORDER`]).
+#[inline]
+pub fn rodrigues_ab<T: Real>(u: T) -> (T, T) {
+    let (av, dav, bv, dbv) = rodrigues_coefficients(u.value());
+    if T::SECOND_ORDER {
+        let (dda, ddb) = rodrigues_second(u.value());
+        (u.chain2(av, dav, dda), u.chain2(bv, dbv, ddb))
+    } else {
+        (u.chain(av, dav), u.chain(bv, dbv))
+    }
+}
+
 /// `A(u) = sin(sqrt u)/sqrt u` and `dA/du`.
 #[inline]
 pub fn sinc_a(u: f64) -> (f64, f64) {
@@ -114,13 +128,7 @@ impl<T: Real> Node<T> {
         let omega = [-(ky * lambda), kx * lambda];
         let w = [omega[0] * s, omega[1] * s];
         let th2 = w[0] * w[0] + w[1] * w[1];
-        let (av, dav, bv, dbv) = rodrigues_coefficients(th2.value());
-        let (a, b) = if T::SECOND_ORDER {
-            let (dda, ddb) = rodrigues_second(th2.value());
-            (th2.chain2(av, dav, dda), th2.chain2(bv, dbv, ddb))
-        } else {
-            (th2.chain(av, dav), th2.chain(bv, dbv))
-        };
+        let (a, b) = rodrigues_ab(th2);
         let tangent = [a * w[1], -(a * w[0]), T::cst(1.0) - b * th2];
         let ls = lambda * s;
         let p = [ls * b * w[1], -(ls * b * w[0]), ls * a];

@@ -31,7 +31,7 @@
 
 use crate::dual::Dual;
 use crate::features::GravityModel;
-use crate::frame::{rodrigues_coefficients, rodrigues_second};
+use crate::frame::rodrigues_ab;
 use crate::hyperdual::HyperDual;
 use crate::real::Real;
 use crate::segment::{cross, Segment};
@@ -116,13 +116,7 @@ pub fn work_density<T: Real>(q: &[T; 4], s: f64, l: f64, gv: [f64; 3]) -> T {
     let ls = la * s;
     let c = ls * ls;
     let u = c * (kx * kx + ky * ky);
-    let (av, dav, bv, dbv) = rodrigues_coefficients(u.value());
-    let (a, b) = if T::SECOND_ORDER {
-        let (dda, ddb) = rodrigues_second(u.value());
-        (u.chain2(av, dav, dda), u.chain2(bv, dbv, ddb))
-    } else {
-        (u.chain(av, dav), u.chain(bv, dbv))
-    };
+    let (a, b) = rodrigues_ab(u);
     let axial = ls * a * gv[2];
     if gv[0] == 0.0 && gv[1] == 0.0 {
         return axial;

@@ -711,7 +711,7 @@ def diagnose(
 ) -> Dict[str, Any]:
     """Where ``model`` and the data disagree, the catalog effect it lacks
     (``C``, ``G``, ``F``, ``I``, ``plasticity``, ``torsion``,
-    ``stiffening``) or the sensor fault that explains it (``sensor_faults``:
+    ``stiffening``, ``distributed``) or the sensor fault that explains it (``sensor_faults``:
     ``sensor 2 offset``, ``sensor 2 gain``, ``sensor 2 stuck``, sensors
     numbered from 1), added with fitted values and scored on held-out
     samples (issues 6, 15). ``threshold`` is in units of the current

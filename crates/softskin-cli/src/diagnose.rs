@@ -65,7 +65,7 @@ pub struct Args {
     /// Write the final model (the effects named, fitted values) to this file: JSON for .json, TOML otherwise.
     #[arg(long, value_name = "FILE")]
     pub write_model: Option<PathBuf>,
-    /// Only these catalog effects are tried, comma separated (C, G, F, I, plasticity, torsion, stiffening); default all.
+    /// Only these catalog effects are tried, comma separated (C, G, F, I, plasticity, torsion, stiffening, distributed); default all.
     #[arg(long, value_delimiter = ',')]
     pub effects: Vec<String>,
     /// Smallest held-out score improvement (whitened chi2) that names an effect, in units of the current model's misfit (chi2 per row, when above 1).

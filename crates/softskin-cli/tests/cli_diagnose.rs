@@ -112,12 +112,13 @@ fn hidden_gravity_is_named_first_and_the_written_model_has_it() {
         .iter()
         .filter(|l| l.starts_with("step 1: candidate "))
         .collect();
-    // the preset lacks G, torsion and stiffening, and each of its four
-    // sensors may have one of three faults: 15 candidates at step 1
-    assert_eq!(step1.len(), 15, "{err}");
+    // the preset lacks G (lumped or distributed), torsion and stiffening,
+    // and each of its four sensors may have one of three faults: 16
+    // candidates at step 1
+    assert_eq!(step1.len(), 16, "{err}");
     for (k, l) in step1.iter().enumerate() {
         assert!(
-            l.starts_with(&format!("step 1: candidate {}/15 ", k + 1)),
+            l.starts_with(&format!("step 1: candidate {}/16 ", k + 1)),
             "{l}"
         );
         assert!(

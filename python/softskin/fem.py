@@ -17,8 +17,9 @@ host as a 3-D solid so that the model has an independent reference:
   orientation and a tip force, as a :class:`FemResult`: per load step the
   cap's pose, each path's deformed length and the rim markers, with the
   solver's status;
-- :func:`tension_model` / :func:`model_states` -- the segment model made
-  like-for-like (host only, the path's tension given directly);
+- :func:`tension_model` / :func:`model_states` / :func:`model_solutions` --
+  the segment model made like-for-like (host only, the tension of one path,
+  or of several, given directly);
 - :func:`compare` -- the FEM beside the model: rows of FEM value, model
   value, difference, tolerance and verdict (:class:`softskin.paper.Comparison`).
 
@@ -88,7 +89,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import materials
-from ._softskin import Model, paper_judge
+from ._softskin import MechanicsResult, Model, paper_judge
 from .paper import Comparison
 from .spa import _felupe, _Yeoh, _yeoh_constants
 
@@ -104,6 +105,7 @@ __all__ = [
     "compare",
     "host",
     "mesh",
+    "model_solutions",
     "model_states",
     "model_top",
     "solve",
@@ -1032,9 +1034,32 @@ def solve(
 TENSION_PER_PASCAL = 1e-3
 
 
+def _path_list(path: Union[int, Sequence[int]], n_paths: int) -> List[int]:
+    """``path`` (one 0-based path index, or a sequence of distinct ones) as
+    a list; ``ValueError`` naming ``path`` when one is out of range, repeated
+    or not an int, or the sequence is empty."""
+    if isinstance(path, bool):
+        raise ValueError(f"path: expected a path index or a sequence of them, got {path!r}")
+    if isinstance(path, (int, np.integer)):
+        out: List[Any] = [path]
+    else:
+        try:
+            out = list(path)
+        except TypeError:
+            raise ValueError(f"path: expected a path index or a sequence of them, got {path!r}") from None
+    if not out:
+        raise ValueError("path: expected at least one path index, got none")
+    for k in out:
+        if isinstance(k, bool) or not (isinstance(k, (int, np.integer)) and 0 <= k < n_paths):
+            raise ValueError(f"path: expected 0 to {n_paths - 1}, got {k!r}")
+    if len(set(int(k) for k in out)) != len(out):
+        raise ValueError(f"path: each path at most once, got {path!r}")
+    return [int(k) for k in out]
+
+
 def tension_model(
     model: Union[Model, str, "os.PathLike[str]"],
-    path: int = 0,
+    path: Union[int, Sequence[int]] = 0,
     *,
     compressibility: bool = True,
     gravity: bool = False,
@@ -1047,18 +1072,19 @@ def tension_model(
     ``compressibility``, ``gravity`` and ``strain_stiffening`` features as
     given (the rest as in the file), gravity in the form ``gravity_model``
     names (``"lumped"``: seed 000's weight at the midpoint; ``"distributed"``:
-    spread along the body by virtual work, issue 20), and path ``path`` (0-based) given an
-    actuator whose tension is ``TENSION_PER_PASCAL * P`` (N), so that
-    :func:`model_states` can ask for a tension directly. The other paths'
-    actuators stay, at zero pressure (slack)."""
+    spread along the body by virtual work, issue 20), and path ``path``
+    (0-based; or each of a sequence of paths, e.g. ``[0, 2]`` for two
+    opposed ones) given an actuator whose tension is ``TENSION_PER_PASCAL *
+    P`` (N), so that :func:`model_states` can ask for a tension directly.
+    The other paths' actuators stay, at zero pressure (slack)."""
     m = _model(model)
     d: Dict[str, Any] = m.to_dict()
     paths: List[Dict[str, Any]] = d["paths"]
-    if isinstance(path, bool) or not (isinstance(path, int) and 0 <= path < len(paths)):
-        raise ValueError(f"path: expected 0 to {len(paths) - 1}, got {path!r}")
+    pulled = _path_list(path, len(paths))
     if gravity_model not in ("lumped", "distributed"):
         raise ValueError(f"gravity_model: expected 'lumped' or 'distributed', got {gravity_model!r}")
-    paths[path]["actuator"] = {"coefficients": [0.0, TENSION_PER_PASCAL, 0.0, 0.0, 0.0]}
+    for k in pulled:
+        paths[k]["actuator"] = {"coefficients": [0.0, TENSION_PER_PASCAL, 0.0, 0.0, 0.0]}
     features: Dict[str, Any] = dict(d.get("features") or {})
     features.update(
         sensor_forces=False, sensor_plasticity=False, interface=False,
@@ -1070,32 +1096,62 @@ def tension_model(
 
 
 def _actuator_index(model: Model, path: int) -> int:
+    """The actuator index of ``path``, which must carry :func:`tension_model`'s
+    law (``ValueError`` naming ``path`` otherwise: a pressure of ``T /
+    TENSION_PER_PASCAL`` would be no tension ``T`` under the file's law)."""
     d: Dict[str, Any] = model.to_dict()
     paths: List[Dict[str, Any]] = d["paths"]
     if not 0 <= path < len(paths) or paths[path].get("actuator") is None:
         raise ValueError(f"path: path {path} has no actuator in {model.name}")
+    law = [float(c) for c in paths[path]["actuator"].get("coefficients", [])]
+    if law != [0.0, TENSION_PER_PASCAL, 0.0, 0.0, 0.0]:
+        raise ValueError(
+            f"path: path {path} of {model.name} does not carry tension_model's actuator "
+            f"(coefficients {law}): make the model with tension_model(model, {path}) or with this path listed"
+        )
     return sum(1 for p in paths[:path] if p.get("actuator") is not None)
 
 
-def model_states(model: Model, path: int, tensions: npt.ArrayLike) -> np.ndarray:
-    """The equilibrium states ``(n, 4)`` of a :func:`tension_model` with
-    path ``path`` pulled at each of ``tensions`` (N, in order, each solve
-    warm-started from the previous). Raises ``softskin.ConvergenceError``
-    when the model does not converge (never a silent guess), ``ValueError``
-    for a bad argument."""
-    T = np.asarray(tensions, dtype=float).ravel()
+def model_solutions(
+    model: Model, path: Union[int, Sequence[int]], tensions: npt.ArrayLike
+) -> List[MechanicsResult]:
+    """The equilibria of a :func:`tension_model` with path ``path`` (or
+    each of a sequence of paths) pulled at each of ``tensions`` (N, in
+    order, each solve warm-started from the previous), as
+    :class:`softskin.MechanicsResult` (state, path lengths, tensions).
+    ``tensions``: ``(n,)``, the same tension on every path named, or ``(n,
+    k)``, one column per path of the sequence. Raises
+    ``softskin.ConvergenceError`` when the model does not converge (never a
+    silent guess), ``ValueError`` for a bad argument."""
+    pulled = _path_list(path, model.n_paths)
+    T = np.asarray(tensions, dtype=float)
+    if T.ndim <= 1:
+        T = np.repeat(T.reshape(-1, 1), len(pulled), axis=1)
+    elif T.ndim != 2 or T.shape[1] != len(pulled):
+        raise ValueError(
+            f"tensions: expected (n,) or (n, {len(pulled)}) tensions for paths {pulled}, got shape {T.shape}"
+        )
     if not np.all(np.isfinite(T)) or np.any(T < 0):
         raise ValueError("tensions: must be finite and >= 0 (N)")
-    k = _actuator_index(model, path)
-    P = np.zeros((T.size, model.n_actuators))
-    P[:, k] = T / TENSION_PER_PASCAL
-    out = np.zeros((T.size, 4))
+    ks = [_actuator_index(model, k) for k in pulled]
+    P = np.zeros((T.shape[0], model.n_actuators))
+    P[:, ks] = T / TENSION_PER_PASCAL
+    out: List[MechanicsResult] = []
     warm = None
-    for i, p in enumerate(P):
+    for p in P:
         r = model.mechanics(p, warm=warm, strict=True)
-        out[i] = r.state
+        out.append(r)
         warm = r.state
     return out
+
+
+def model_states(model: Model, path: Union[int, Sequence[int]], tensions: npt.ArrayLike) -> np.ndarray:
+    """The equilibrium states ``(n, 4)`` of a :func:`tension_model` with
+    path ``path`` (or each of a sequence of paths) pulled at each of
+    ``tensions`` (N; as :func:`model_solutions`, whose states these are).
+    Raises ``softskin.ConvergenceError`` when the model does not converge
+    (never a silent guess), ``ValueError`` for a bad argument."""
+    return np.array([r.state for r in model_solutions(model, path, tensions)]).reshape(-1, 4)
 
 
 def model_top(model: Model, state: npt.ArrayLike) -> Tuple[np.ndarray, np.ndarray, np.ndarray]:

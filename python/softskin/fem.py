@@ -108,6 +108,7 @@ __all__ = [
     "model_solutions",
     "model_states",
     "model_top",
+    "rotation_angle",
     "solve",
     "tension_model",
 ]
@@ -1170,8 +1171,13 @@ def model_top(model: Model, state: npt.ArrayLike) -> Tuple[np.ndarray, np.ndarra
     return c, R, p[0]
 
 
-def _rotation_angle(R: np.ndarray) -> float:
-    """The angle (rad) of a rotation matrix."""
+def rotation_angle(R: npt.ArrayLike) -> float:
+    """The angle (rad, in ``[0, pi]``) of a rotation matrix ``R`` (3 x 3):
+    ``acos((trace R - 1) / 2)``; of ``A^T B`` it is how far two rotations
+    are apart. ``ValueError`` naming ``R`` for another shape."""
+    R = np.asarray(R, dtype=float)
+    if R.shape != (3, 3):
+        raise ValueError(f"R: expected a 3 x 3 rotation matrix, got shape {R.shape}")
     return math.acos(float(np.clip((np.trace(R) - 1.0) / 2.0, -1.0, 1.0)))
 
 
@@ -1229,7 +1235,7 @@ def compare(
         case = f"{case_base}, T = {t:g} N"
         angle_model = math.degrees(math.acos(float(np.clip(R[2, 2], -1.0, 1.0))))
         row("tip_rotation", case, math.degrees(st.bend_angle), angle_model, "deg", rotation_tolerance)
-        rel = _rotation_angle(R.T @ st.cap_rotation) if st.converged else math.nan
+        rel = rotation_angle(R.T @ st.cap_rotation) if st.converged else math.nan
         row("tip_rotation_mismatch", case, 0.0, math.degrees(rel), "deg", rotation_tolerance,
             note="the angle of R_fem^T R_model: 0 when the tip rotations agree")
         for j, axis in enumerate("xyz"):

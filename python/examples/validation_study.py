@@ -24,8 +24,8 @@ difference, tolerance, PASS/MISS; a miss is a miss):
   the two caps, the top centre;
 - gravity: path 1 from 0 to 6 N upright, hanging and in two horizontal
   mounts: the model without gravity, with the weight lumped (seed 000) and
-  distributed (issue 20): tip rotation, the bend gravity adds, the rotation
-  between the caps, the top centre;
+  distributed (issue 20): tip rotation, the bend gravity adds, the twist,
+  the rotation between the caps, the top centre;
 - the range of validity: per case, model and criterion, up to which bend
   (deg) and strain (%) every row is within it.
 
@@ -202,11 +202,16 @@ class _Pose:
 
 
 def _fem_pose(s: fem.FemState) -> _Pose:
+    """The FEM's cap pose (:class:`fem.FemState`: the Kabsch fit of the cap's nodes)."""
     return _Pose(_deg(s.bend_angle), _deg(s.bend_direction), _deg(s.twist_angle),
                  s.cap_rotation, 1e3 * s.cap_position)
 
 
 def _model_pose(model: softskin.Model, q: np.ndarray) -> _Pose:
+    """The model's cap pose at state ``q`` (:func:`fem.model_top`: spec
+    section 2's frame at ``s = l_cyl``, seed 000 eqs. 4 and 19): the bend is
+    the angle of the cap's axis to ``e3`` (``kappa lambda l_cyl``), the
+    direction its azimuth, the twist ``alpha_max``."""
     c, R, _ = fem.model_top(model, q)
     axis = R[:, 2]
     return _Pose(_deg(math.acos(float(np.clip(R[2, 2], -1.0, 1.0)))),
@@ -475,9 +480,8 @@ def gravity_case(
     t0 = time.perf_counter()
     r = _solve(m, [0], tensions, mesh_settings, gravity=g)
     wall = time.perf_counter() - t0
-    ref = _reference(m, tensions, mesh_settings, reference)
-    wall += ref[1]
-    ref_bend = ref[0]
+    ref_bend, ref_wall = _reference(m, tensions, mesh_settings, reference)
+    wall += ref_wall
     variants: Dict[str, Dict[str, Any]] = {
         "no G": {"gravity": False},
         "G lumped": {"gravity": True, "gravity_model": "lumped"},
@@ -531,7 +535,7 @@ def _reference(model: softskin.Model, tensions: Sequence[float], mesh_settings: 
     out: Dict[float, float] = {}
     if reference is not None and reference.mesh_settings == ms and not np.any(reference.gravity != 0):
         for s in reference.steps:
-            if s.converged and np.count_nonzero(s.tensions) <= 1:
+            if s.converged and not np.any(s.tensions[1:]):  # path 1 alone
                 out[float(s.tensions[0])] = _deg(s.bend_angle)
     out.setdefault(0.0, 0.0)
     missing = [t for t in tensions if t not in out]
@@ -835,7 +839,7 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     t0 = time.perf_counter()
     try:
         result = run(cases, ms)
-    except ValueError as e:
+    except (ValueError, ImportError) as e:
         print(f"error: {e}", file=sys.stderr)
         return 2
     wall = time.perf_counter() - t0

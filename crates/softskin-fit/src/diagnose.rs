@@ -986,7 +986,8 @@ mod tests {
                 "interface springs",
                 "sensor plastic memory",
                 "torsional stiffness of its own",
-                "strain stiffening of the host"
+                "strain stiffening of the host",
+                "distributed gravity"
             ]
         );
     }

@@ -183,6 +183,7 @@ def test_round_trips(model, tmp_path):
 
 def test_with_features(model):
     f = model.features
+    assert f.pop("gravity_model") == "lumped"
     assert not f.pop("strain_stiffening") and all(f.values())
     c = model.with_features(gravity=False, sensor_forces=False, interface=False, sensor_plasticity=False)
     assert c.features == {
@@ -193,6 +194,7 @@ def test_with_features(model):
         "sensor_plasticity": False,
         "twist": True,
         "strain_stiffening": False,
+        "gravity_model": "lumped",
     }
     assert model.features["gravity"]  # the original is unchanged
     assert not np.allclose(c.mechanics([1e5, 0, 0, 0]).state, model.mechanics([1e5, 0, 0, 0]).state)
@@ -310,3 +312,20 @@ def test_batch_releases_the_gil(model):
         th.join()
     for k in range(2):
         np.testing.assert_array_equal(out[k], ref[:2000])
+
+
+def test_the_gravity_model_is_a_named_feature(model):
+    """Issue 20: `gravity_model` takes "lumped" or "distributed" (a str,
+    the other features bools); the distributed weight compresses the
+    upright segment at rest by half as much."""
+    d = model.with_features(gravity_model="distributed")
+    assert d.features["gravity_model"] == "distributed"
+    q_l = model.mechanics([0.0, 0.0, 0.0, 0.0]).state
+    q_d = d.mechanics([0.0, 0.0, 0.0, 0.0]).state
+    assert 1.0 - q_d[2] < 1.0 - q_l[2]
+    with pytest.raises(ValueError, match="gravity_model"):
+        model.with_features(gravity_model="spread")
+    with pytest.raises(ValueError, match="expected a str"):
+        model.with_features(gravity_model=True)
+    with pytest.raises(ValueError, match="expected a bool"):
+        model.with_features(gravity="yes")

@@ -272,11 +272,10 @@ impl Model {
             // the switches by name are the core type's serde form (its keys
             // are the model file's), so no list of names is written here
             let current = features_dict(py, &file.features)?;
+            // the text-valued key given, named in a bad value's error
+            let mut named: Option<String> = None;
             for (k, v) in kw.iter() {
                 let key: String = k.extract()?;
-                let on: bool = v.extract().map_err(|_| {
-                    PyValueError::new_err(format!("features.{key}: expected a bool"))
-                })?;
                 if !current.contains(&key)? {
                     let known: Vec<String> = current
                         .keys()
@@ -288,14 +287,31 @@ impl Model {
                         known.join(", ")
                     )));
                 }
-                current.set_item(&key, on)?;
+                // a switch takes a bool; `gravity_model` its name (a str)
+                let text_valued = current
+                    .get_item(&key)?
+                    .is_some_and(|c| c.is_instance_of::<pyo3::types::PyString>());
+                if text_valued {
+                    let name: String = v.extract().map_err(|_| {
+                        PyValueError::new_err(format!("features.{key}: expected a str"))
+                    })?;
+                    current.set_item(&key, name)?;
+                    named = Some(key.clone());
+                } else {
+                    let on: bool = v.extract().map_err(|_| {
+                        PyValueError::new_err(format!("features.{key}: expected a bool"))
+                    })?;
+                    current.set_item(&key, on)?;
+                }
             }
             let text: String = py
                 .import("json")?
                 .call_method1("dumps", (current,))?
                 .extract()?;
-            file.features = serde_json::from_str(&text)
-                .map_err(|e| PyValueError::new_err(format!("features: {e}")))?;
+            file.features = serde_json::from_str(&text).map_err(|e| {
+                let at = named.as_deref().map_or(String::new(), |k| format!(".{k}"));
+                PyValueError::new_err(format!("features{at}: {e}"))
+            })?;
         }
         Self::from_file(file)
     }

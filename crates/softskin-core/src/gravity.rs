@@ -214,26 +214,26 @@ fn accumulate<const K: usize>(
     }
 }
 
-/// The distributed weight in the state map: `Q / (K l_cyl)` per free
-/// component (the module's docs).
+/// The distributed weight in the state map (eq. 17, [`Segment::state_map`]
+/// with its pinning): the generalised force as the resultants it stands
+/// for, `M = (-Q_ky / l, Q_kx / l, Q_alpha)` and `F . e3 = Q_lambda / l`,
+/// so that `kx = Q_kx / (K_b l)`, `ky = Q_ky / (K_b l)`, `lambda - 1 =
+/// Q_lambda / (K_a l)` and `alpha_max = l Q_alpha / K_t` (the module's
+/// docs).
 fn distributed(seg: &Segment, q: &State, g: &mut Vector4<f64>, dg: Option<&mut Matrix4<f64>>) {
     let (force, jac) = generalised_force(seg, q, dg.is_some());
-    let k = seg.stiffness();
     let l = seg.body().length;
-    let free = seg.features().free();
-    let scale = [
-        1.0 / (k.bending * l),
-        1.0 / (k.bending * l),
-        if free[2] { 1.0 / (k.axial * l) } else { 0.0 },
-        if free[3] { l / k.torsional } else { 0.0 },
-    ];
+    let as_resultant =
+        |f: [f64; 4]| seg.state_map([-f[1] / l, f[0] / l, f[3]], [0.0, 0.0, f[2] / l]);
+    let gq = as_resultant(force);
     for j in 0..4 {
-        g[j] += force[j] * scale[j];
+        g[j] += gq[j];
     }
     if let Some(dg) = dg {
-        for j in 0..4 {
-            for c in 0..4 {
-                dg[(j, c)] += jac[j][c] * scale[j];
+        for c in 0..4 {
+            let col = as_resultant([jac[0][c], jac[1][c], jac[2][c], jac[3][c]]);
+            for j in 0..4 {
+                dg[(j, c)] += col[j];
             }
         }
     }

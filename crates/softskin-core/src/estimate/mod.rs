@@ -108,8 +108,8 @@ pub struct EstimatorSettings {
     pub mechanics: mechanics::EquilibriumSettings,
     /// Probability per tick (in `[0, 0.5]`) that the model switches between
     /// exact and in error, in the test of whether it is exact
-    /// ([`Estimate::exact_model_probability`]): on tracked ticks with measured pressures the
-    /// estimate is the mixture of the model's own prediction and the
+    /// ([`Estimate::exact_model_probability`]): on tracked ticks the
+    /// estimate is the mixture of the exact model's posterior and the
     /// filter's state, weighted by how well each predicted the sensors.
     /// 0 turns the test off (the estimate is the filter's state).
     pub exact_model_switch: f64,
@@ -314,13 +314,14 @@ pub struct Estimate {
     /// The solver's report (both solves, when a sensor was left out).
     pub report: SolveReport,
     /// The probability that the model is exact, that the sensors do not
-    /// tell its own prediction ([`Estimate::predicted`]) from the truth:
-    /// a two-hypothesis test over the tracked ticks with measured
-    /// pressures (`estimate/model_check.rs`, docs/estimation.md). `state`
-    /// and `covariance` are the mixture of the prediction (this weight)
-    /// and the filter's state; `model_error` is the filter's. 0 where the
-    /// test is off ([`EstimatorSettings::exact_model_switch`] 0) or the
-    /// tick is not tested (a cold tick, pressures unknown).
+    /// tell its own equilibrium from the truth: a two-hypothesis test over
+    /// the tracked ticks (`estimate/model_check.rs`, docs/estimation.md).
+    /// `state`, `covariance` and, where estimated, `pressures` are the
+    /// mixture of the exact model's posterior (this weight) and the
+    /// filter's; `model_error` and the spreads are the filter's. 0 where
+    /// the test is off ([`EstimatorSettings::exact_model_switch`] 0) or the
+    /// tick is not tested (a cold tick, one re-solved without a newly
+    /// faulty sensor or under the jump hypothesis).
     pub exact_model_probability: f64,
     /// The sensor memory after committing this tick.
     pub memory: SensorMemory,
@@ -586,8 +587,6 @@ impl Estimator {
             solved,
         )?;
         let consistency = self.record_fit(&readings, &screened, misfit_scale);
-        // (tested on tracked ticks with measured pressures whose solve kept
-        // the tick's prior: a newly faulty sensor's solve starts cold)
         let switch = self.settings.exact_model_switch;
         // (tested on tracked ticks solved under their own prior: not one
         // re-solved without a newly faulty sensor, from a cold prior, nor

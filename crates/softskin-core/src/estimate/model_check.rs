@@ -27,13 +27,11 @@
 
 #![allow(clippy::needless_range_loop)]
 
-use super::tick::Linearised;
+use super::tick::{Linearised, FULL};
 use super::Estimate;
 use crate::segment::{Segment, MAX_PATHS};
 use crate::state::State;
 use nalgebra::{Matrix4, SMatrix, SVector};
-
-use super::tick::FULL;
 
 /// The two hypotheses' log-likelihoods of a tick's readings (constants
 /// they share dropped), and the exact model's posterior.
@@ -154,23 +152,16 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
     if m == 0 {
         return None;
     }
+    // (rows past the m used are zero in D and r: their S is the padding var)
     let hypothesis = |dx: &SVector<f64, N>, q: &SMatrix<f64, N, N>| {
         let nu = r - d * dx;
         let mut s = d * q * d.transpose();
         for a in 0..MAX_PATHS {
-            if a >= m {
-                s.row_mut(a).fill(0.0);
-                s.column_mut(a).fill(0.0);
-            }
             s[(a, a)] += var;
         }
-        let mut nu = nu;
-        for a in m..MAX_PATHS {
-            nu[a] = 0.0;
-        }
         let chol = s.cholesky()?;
-        let white = chol.l().solve_lower_triangular(&nu)?;
         let l = chol.l();
+        let white = l.solve_lower_triangular(&nu)?;
         let mut log_det = 0.0;
         for a in 0..m {
             log_det += 2.0 * libm::log(l[(a, a)]) - libm::log(var);

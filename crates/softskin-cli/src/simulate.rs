@@ -24,6 +24,9 @@ pub struct Args {
     /// Marker noise per coordinate in mm, in place of --noise.
     #[arg(long, allow_negative_numbers = true)]
     pub marker_noise: Option<f64>,
+    /// Noise of the logged pressures in Pa (standard deviation; the truth keeps the commanded pressures).
+    #[arg(long, default_value_t = 0.0, allow_negative_numbers = true)]
+    pub pressure_noise: f64,
     /// An effect the estimating model lacks: key=value applied to the truth model only
     /// (e.g. features.gravity=true, body.torsional_stiffness=2e-3, paths[*].interface_stiffness=300); repeatable.
     #[arg(long = "set", value_name = "KEY=VALUE")]
@@ -78,6 +81,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         noise: args.noise * 1e-3,
         sensor_noise: args.sensor_noise.map(|v| v * 1e-3),
         marker_noise: args.marker_noise.map(|v| v * 1e-3),
+        pressure_noise: args.pressure_noise,
         set: args.set.clone(),
         seed: args.seed,
         rate: args.rate,
@@ -99,6 +103,12 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         args.marker_noise.unwrap_or(args.noise),
         args.seed
     );
+    if args.pressure_noise > 0.0 {
+        text.push_str(&format!(
+            "\npressures logged with {} Pa noise (the truth is the commanded pressures' equilibrium)",
+            args.pressure_noise
+        ));
+    }
     if !args.set.is_empty() {
         text.push_str(&format!(
             "\ntruth = model with {} (recorded in the log's softskin.truth metadata)",

@@ -158,6 +158,33 @@ fn bad_input_exits_2_with_one_line() {
         s(&d.join("x.mcap")),
     ]);
     assert_eq!(code, 2, "{err}");
+    // simulate's pressure noise: a bad spread is one line naming the flag,
+    // a good one is said in the summary
+    let x = d.join("p.mcap");
+    let (code, _, err) = softskin(&[
+        "simulate",
+        "--protocol",
+        "sweep",
+        "--pressure-noise",
+        "-5",
+        "-o",
+        s(&x),
+    ]);
+    assert_ne!(code, 0, "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("--pressure-noise"), "{err}");
+    assert!(!x.exists());
+    let (code, text, err) = softskin(&[
+        "simulate",
+        "--protocol",
+        "sweep",
+        "--pressure-noise",
+        "50",
+        "-o",
+        s(&x),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("pressures logged with 50 Pa noise"), "{text}");
     // the estimator's flags are checked before the input is read: one line
     // naming the flag
     for (flag, value) in [

@@ -230,6 +230,96 @@ fn covariance_is_honest_nees_in_its_chi_square_band() {
     }
 }
 
+/// The filter's covariance over tracked ticks, where the truth is what the
+/// estimator assumes: the model's error `e = q - g(q, p)` a first-order
+/// Gauss-Markov process with the settings' spread, correlation time and
+/// correlation length in pressure (`e_t = a e_(t-1) + w`, `a = exp(-1/tau
+/// - |dp| / l_p)`, docs/estimation.md), the measured pressures within
+/// `pressure_noise` of the true ones and 0.1 mm sensor noise; the defaults,
+/// the exact-model test on. Issue 14's consistency band: the mean NEES over
+/// the free components in [0.5, 2] x their number, over three 400-tick
+/// runs of smooth pressures on each skin (the first 20 ticks left out).
+/// On truth = model logs (a model error of exactly zero, a draw far inside
+/// that spread) the NEES is lower by construction, a reported miss
+/// (docs/estimation.md).
+#[test]
+fn tracked_covariance_is_honest_where_the_truth_follows_the_filters_process() {
+    for (name, seg) in common::all_presets(Features::ALL) {
+        if name != "parallel-dragonskin10" && name != "twisting-dragonskin10" {
+            continue;
+        }
+        let s = EstimatorSettings::default();
+        let pm = seg.max_pressure();
+        let (mut sum, mut ticks) = (0.0, 0usize);
+        for run in 0..3u64 {
+            let mut rng = SplitMix64::new(0x7ac4_0000 + 17 * run + name.len() as u64);
+            let mut est = Estimator::new(seg, s).unwrap();
+            let mut e = [0.0; 4];
+            let mut last: Option<[f64; 4]> = None;
+            let n = 400;
+            for i in 0..n {
+                let t = i as f64 / n as f64 + run as f64;
+                let p = [
+                    (0.5 + 0.4 * (5.0 * t).sin()) * pm,
+                    (0.3 + 0.3 * (4.0 * t).cos()) * pm,
+                    (0.2 + 0.1 * (9.0 * t).sin()) * pm,
+                    0.1 * pm,
+                ];
+                let a = match last {
+                    None => 0.0,
+                    Some(l) => {
+                        let dp = (0..4).map(|k| ((p[k] - l[k]) / pm).powi(2)).sum::<f64>();
+                        (-1.0 / s.model_error_ticks - dp.sqrt() * pm / s.model_error_pressure).exp()
+                    }
+                };
+                for k in 0..4 {
+                    e[k] = a * e[k] + (1.0 - a * a).sqrt() * s.model_error[k] * rng.normal();
+                }
+                last = Some(p);
+                let truth = with_model_error(&seg, &p, &e);
+                let l: Vec<f64> = model_lengths(&seg, &truth, &p)
+                    .into_iter()
+                    .map(|x| x + s.sensor_noise * rng.normal())
+                    .collect();
+                let measured: Vec<f64> = p
+                    .iter()
+                    .map(|x| x + s.pressure_noise * rng.normal())
+                    .collect();
+                let est = est
+                    .estimate(&Measurement {
+                        lengths: &l,
+                        valid: None,
+                        pressures: Some(&measured),
+                    })
+                    .expect("estimate");
+                if i < 20 {
+                    continue;
+                }
+                // the free components' NEES (a pinned one has zero variance)
+                let (mut c, mut d, mut dim) =
+                    (est.covariance, est.state.to_vector() - truth.to_vector(), 0);
+                for a in 0..4 {
+                    if c[(a, a)] == 0.0 {
+                        c[(a, a)] = 1.0;
+                        d[a] = 0.0;
+                    } else {
+                        dim += 1;
+                    }
+                }
+                let info = c.try_inverse().expect("positive definite");
+                sum += d.dot(&(info * d)) / dim as f64;
+                ticks += 1;
+            }
+        }
+        let mean = sum / ticks as f64;
+        println!("{name}: tracked mean NEES / dim {mean:.3}");
+        assert!(
+            (0.5..=2.0).contains(&mean),
+            "{name}: mean NEES / dim {mean}"
+        );
+    }
+}
+
 /// A skin whose model is exact, sensed with 0.1 mm noise over a ramp of
 /// each actuator in turn (40 ticks each), as a healthy log and with one
 /// sensor stuck at its reading from the first ramp's third tick on. Issue

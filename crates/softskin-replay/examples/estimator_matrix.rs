@@ -156,6 +156,7 @@ pub fn cell(
         sensor_noise: Some(sensor_mm * 1e-3),
         marker_noise: Some(0.2e-3),
         set,
+        pressure_noise: tuning.log_pressure_noise.unwrap_or(0.0),
         seed: 11,
         overwrite: Overwrite::Replace,
         ..SimulateSettings::default()
@@ -349,6 +350,8 @@ pub struct Tuning {
     pressure_noise: Option<f64>,
     model_error_pressure: Option<f64>,
     exact_model_switch: Option<f64>,
+    /// The logs' pressure noise (Pa), in place of none.
+    log_pressure_noise: Option<f64>,
     only: Option<String>,
 }
 
@@ -373,6 +376,7 @@ fn tuning() -> Tuning {
                 t.model_error_pressure = Some(w[1].parse().expect("a number"))
             }
             "--exact-model-switch" => t.exact_model_switch = Some(w[1].parse().expect("a number")),
+            "--log-pressure-noise" => t.log_pressure_noise = Some(w[1].parse().expect("a number")),
             "--only" => t.only = Some(w[1].clone()),
             _ => {}
         }

@@ -560,6 +560,7 @@ fn write_log(
         noise: None,
         sensor_noise: o.sensor_noise,
         marker_noise: 0.0,
+        pressure_noise: 0.0,
         seed: o.seed,
         rate: o.rate,
         set: &o.set,

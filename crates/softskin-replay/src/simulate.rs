@@ -86,6 +86,12 @@ pub struct SimulateSettings {
     pub sensor_noise: Option<f64>,
     /// Marker noise per coordinate (m), in place of `noise` when given.
     pub marker_noise: Option<f64>,
+    /// Standard deviation of the logged pressures' noise (Pa): the
+    /// truth is the equilibrium of the commanded pressures, the log
+    /// records them plus this noise (a pressure transducer's), so that
+    /// an estimator that assumes noisy pressures meets them. 0 logs the
+    /// commanded pressures exactly.
+    pub pressure_noise: f64,
     /// Assignments `key=value` applied to the truth model only.
     pub set: Vec<String>,
     /// Seed of the noise.
@@ -119,6 +125,7 @@ impl Default for SimulateSettings {
             noise: 0.0,
             sensor_noise: None,
             marker_noise: None,
+            pressure_noise: 0.0,
             set: Vec::new(),
             seed: 1,
             rate: 30.0,
@@ -360,6 +367,12 @@ pub fn simulate(
             )));
         }
     }
+    if !(options.pressure_noise >= 0.0 && options.pressure_noise.is_finite()) {
+        return Err(ReplayError::Options(format!(
+            "--pressure-noise must be finite and >= 0, got {} Pa",
+            options.pressure_noise
+        )));
+    }
     let truth = truth_model(model, model_name, &options.set)?;
     let truth_seg = truth.to_segment().map_err(|error| ReplayError::Model {
         source_name: format!("{model_name} (truth)"),
@@ -395,6 +408,7 @@ pub fn simulate(
         noise: Some(options.noise),
         sensor_noise: sensor_sd,
         marker_noise: marker_sd,
+        pressure_noise: options.pressure_noise,
         seed: options.seed,
         rate: options.rate,
         set: &options.set,
@@ -418,6 +432,7 @@ pub fn simulate(
     };
     let mut noise = Novelty::new(options.seed, sensor_sd);
     let mut mnoise = Novelty::new(options.seed ^ 0x5EED_0F4A_2C3D, marker_sd);
+    let mut pnoise = Novelty::new(options.seed ^ 0x9E55_0F1E_7A11, options.pressure_noise);
     let mut memory = truth_seg.initial_memory();
     let mut warm: Option<State> = None;
     let mut last_cmd = State::STRAIGHT;
@@ -471,7 +486,7 @@ pub fn simulate(
         }
         let sample = Sample {
             state: eq.state,
-            pressures,
+            pressures: pressures.iter().map(|p| p + pnoise.draw()).collect(),
             lengths: lengths[..ns]
                 .iter()
                 .map(|l| Some(l + noise.draw()))
@@ -539,6 +554,8 @@ pub(crate) struct TruthRecord<'a> {
     pub sensor_noise: f64,
     /// The markers' noise (m, standard deviation).
     pub marker_noise: f64,
+    /// The logged pressures' noise (Pa, standard deviation).
+    pub pressure_noise: f64,
     /// The noise generator's seed.
     pub seed: u64,
     /// The sample rate (Hz).
@@ -559,6 +576,10 @@ pub(crate) fn truth_metadata(r: &TruthRecord<'_>) -> BTreeMap<String, String> {
     }
     meta.insert("sensor_noise_m".into(), format!("{:e}", r.sensor_noise));
     meta.insert("marker_noise_m".into(), format!("{:e}", r.marker_noise));
+    meta.insert(
+        "pressure_noise_pa".into(),
+        format!("{:e}", r.pressure_noise),
+    );
     meta.insert("truth_toml".into(), r.truth_toml.clone());
     meta.insert("seed".into(), r.seed.to_string());
     meta.insert("rate_hz".into(), r.rate.to_string());

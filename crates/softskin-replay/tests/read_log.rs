@@ -230,3 +230,51 @@ fn bad_records_are_reported_and_left_out() {
         }
     }
 }
+
+/// `pressure_noise`: the log's pressures are the commanded ones plus noise
+/// of that spread, and the truth (the commanded pressures' equilibrium),
+/// the sensors and the markers are those of the noise-free log; the
+/// metadata records it; a negative or non-finite spread is refused.
+#[test]
+fn pressure_noise_moves_the_logged_pressures_and_not_the_truth() {
+    let d = dir("pressure-noise");
+    let model = softskin_model::load("parallel-dragonskin10").unwrap();
+    let run = |pressure_noise: f64, name: &str| {
+        let p = d.join(name);
+        let o = SimulateSettings {
+            protocol: Protocol::Sweep,
+            steps: 30,
+            pressure_noise,
+            overwrite: softskin_replay::Overwrite::Replace,
+            ..SimulateSettings::default()
+        };
+        simulate(&model, "parallel-dragonskin10", &o, &p).map(|_| read_log(&p).unwrap())
+    };
+    let clean = run(0.0, "clean.mcap").unwrap();
+    let noisy = run(500.0, "noisy.mcap").unwrap();
+    assert_eq!(clean.truth, noisy.truth);
+    assert_eq!(clean.sensors, noisy.sensors);
+    assert_eq!(clean.markers, noisy.markers);
+    let diffs: Vec<f64> = clean
+        .pressures
+        .pressures
+        .iter()
+        .flatten()
+        .zip(noisy.pressures.pressures.iter().flatten())
+        .map(|(a, b)| b - a)
+        .collect();
+    let n = diffs.len() as f64;
+    let mean = diffs.iter().sum::<f64>() / n;
+    let sd = (diffs.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0)).sqrt();
+    // 496 draws: the sample spread within 10 % of 500 Pa, the mean within 4 sigma
+    assert!((sd - 500.0).abs() < 50.0, "spread {sd} Pa");
+    assert!(mean.abs() < 4.0 * 500.0 / n.sqrt(), "mean {mean} Pa");
+    let meta = &noisy.metadata[METADATA_TRUTH];
+    assert_eq!(meta["pressure_noise_pa"].parse::<f64>().unwrap(), 500.0);
+    for bad in [-1.0, f64::NAN, f64::INFINITY] {
+        match run(bad, "bad.mcap") {
+            Err(ReplayError::Options(m)) => assert!(m.contains("--pressure-noise"), "{m}"),
+            other => panic!("{bad}: {other:?}"),
+        }
+    }
+}

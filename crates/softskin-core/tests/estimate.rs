@@ -233,8 +233,8 @@ fn covariance_is_honest_nees_in_its_chi_square_band() {
 /// The filter's covariance over tracked ticks, where the truth is what the
 /// estimator assumes: the model's error `e = q - g(q, p)` a first-order
 /// Gauss-Markov process with the settings' spread, correlation time and
-/// correlation length in pressure (`e_t = a e_(t-1) + w`, `a = exp(-1/tau
-/// - |dp| / l_p)`, docs/estimation.md), the measured pressures within
+/// correlation length in pressure (`e_t = a e_(t-1) + w` with
+/// `a = exp(-1/tau - |dp| / l_p)`, docs/estimation.md), the measured pressures within
 /// `pressure_noise` of the true ones and 0.1 mm sensor noise; the defaults,
 /// the exact-model test on. Issue 14's consistency band: the mean NEES over
 /// the free components in [0.5, 2] x their number, over three 400-tick
@@ -329,24 +329,42 @@ fn tracked_covariance_is_honest_where_the_truth_follows_the_filters_process() {
 /// 1.3 x the healthy log's (the next, a known miss).
 #[test]
 fn a_stuck_sensor_is_flagged_within_ten_ticks() {
-    stuck_sensor(false);
+    stuck_sensor(false, 0);
+}
+
+/// The same with a neighbour's ramp first: the stuck reading's
+/// disagreement builds slowly, and with four sensors for four state
+/// components the filter can take it in whole as a model error, so the
+/// innovation tests (against the estimate) see little (before the
+/// exact-model fault test sensor 0 was flagged 32 ticks after its 5-sigma
+/// disagreement); the exact-model fault test (against the model's own
+/// prediction from the other sensors) flags it within 10 ticks all the
+/// same, and leaves no healthy sensor flagged.
+#[test]
+fn a_slowly_disagreeing_stuck_sensor_is_flagged_within_ten_ticks() {
+    stuck_sensor(false, 1);
+    stuck_sensor(false, 3);
 }
 
 /// Issue 14's error target for a stuck sensor, a known miss on three of
-/// the four sensors (1.46, 0.94, 1.75, 1.67 x on this log; 1.07, 1.11,
-/// 1.20, 1.34 x before the exact-model test, which cut the healthy log's
-/// error more than the stuck one's): the stuck test keeps the sensor out
-/// once found, but before its disagreement reaches the innovation test's 5
-/// sigma (ticks 4-13 of its own ramp) it pulls the estimate by ~0.1 1/m,
-/// and the sensors then favour the filter over the model's prediction.
-/// Run with `--ignored`.
+/// the four sensors (1.42, 0.94, 1.74, 1.67 x on this log; 1.43-2.39 x
+/// with a neighbour's ramp first): the sensor is flagged on the tick it
+/// disagrees, and what remains is the three sensors left. With four, the
+/// exact-model test keeps the healthy log's estimate on the model's exact
+/// prediction (it cut that error 2-6 x); with three its evidence is
+/// weaker, its probability dips on more ticks (after a ramp's jump most),
+/// and the estimate follows the filter there. The matrix's eq. 20
+/// against the healthy log meets 1.3 x on every cell
+/// (`estimator_targets`). Run with `--ignored`.
 #[test]
-#[ignore = "issue 14: known miss, sensors 0, 2, 3 at 1.46, 1.75, 1.67 x: the pull before the first flag"]
+#[ignore = "issue 14: known miss, sensors 0, 2, 3 at 1.42, 1.74, 1.67 x: three sensors' weaker evidence for the exact model"]
 fn a_stuck_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
-    stuck_sensor(true);
+    stuck_sensor(true, 0);
 }
 
-fn stuck_sensor(check_error: bool) {
+/// `first`: which ramp comes first, counted from the stuck sensor's own
+/// actuator (0: its own, so that it disagrees early).
+fn stuck_sensor(check_error: bool, first: usize) {
     let seg = common::ds10();
     let s = EstimatorSettings::default();
     let pm = seg.max_pressure();
@@ -362,9 +380,8 @@ fn stuck_sensor(check_error: bool) {
         let mut tick = 0;
         for a in 0..4 {
             for i in 0..=steps {
-                // actuator k's own ramp first, so that the stuck sensor
-                // disagrees early
-                let act = (a + k) % 4;
+                // actuator k + first's ramp first
+                let act = (a + k + first) % 4;
                 let mut p = [0.0; 4];
                 p[act] = pm * i as f64 / steps as f64;
                 let (truth, clean) = lengths(&seg, &p);

@@ -156,6 +156,57 @@ fn an_exact_model_is_left_alone() {
     }
 }
 
+/// A faulty sensor, default settings, every preset, protocol and noise
+/// level of the matrix: with sensor 1 stuck from a third of the log on, or
+/// dead throughout, the estimate's eq. 20 error is within 1.3 x that of
+/// the same log with healthy sensors (issue 14's target), and on the
+/// healthy log no sensor is ever flagged.
+#[test]
+fn a_faulty_sensor_costs_at_most_1_3_x_the_healthy_log() {
+    for preset in [PARALLEL, TWISTING] {
+        for protocol in [Protocol::Sweep, Protocol::Spiral] {
+            for mm in [0.1, 0.03] {
+                let dir = std::env::temp_dir().join(format!(
+                    "softskin-targets-{}-faulty-{preset}-{}-{mm}",
+                    std::process::id(),
+                    protocol.name()
+                ));
+                std::fs::create_dir_all(&dir).expect("temp dir");
+                let t = Tuning::default();
+                let (healthy, ..) = cell(&t, &dir, preset, protocol, mm, Case::Exact, false);
+                let healthy = healthy.expect("scored");
+                let log = softskin_replay::read_log(&matrix::replayed(
+                    &dir,
+                    preset,
+                    protocol,
+                    mm,
+                    Case::Exact,
+                    false,
+                ))
+                .expect("the replay reads back");
+                let flags = log.estimates.expect("estimates").flagged;
+                assert!(
+                    flags.iter().flatten().all(|f| !f),
+                    "{preset} {} {mm} mm: a healthy sensor flagged",
+                    protocol.name()
+                );
+                for case in [Case::StuckSensor, Case::DeadSensor] {
+                    let (e, _, failed, _) = cell(&t, &dir, preset, protocol, mm, case, false);
+                    let e = e.expect("scored");
+                    assert_eq!(failed, 0);
+                    assert!(
+                        e <= 1.3 * healthy,
+                        "{preset} {} {mm} mm {}: {e} against the healthy log's {healthy}",
+                        protocol.name(),
+                        case.name()
+                    );
+                }
+                let _ = std::fs::remove_dir_all(&dir);
+            }
+        }
+    }
+}
+
 /// Interface springs or sensor forces hidden (an error of the sensor model
 /// itself), parallel skin, both protocols and noise levels, default
 /// settings: the estimate within 1.1 x the prediction's error.

@@ -73,39 +73,20 @@ pub struct Consistency {
     pub fits: bool,
 }
 
-/// The tests' memory: per sensor, the last `window` values of `z^2`.
+/// Per sensor, the last [`MAX_WINDOW`] values of a standardised
+/// residual's square.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Health {
+pub(super) struct Windows {
     z2: [[f64; MAX_WINDOW]; MAX_PATHS],
     filled: [usize; MAX_PATHS],
     next: [usize; MAX_PATHS],
-    /// Bit `j`: sensor `j` is flagged faulty.
-    pub faulty: u8,
-    /// Bit `j`: sensor `j` is stuck (and so faulty).
-    pub stuck: u8,
-    /// Per sensor: the last readings and modelled lengths (m).
-    readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
-    r_filled: [usize; MAX_PATHS],
-    r_next: [usize; MAX_PATHS],
-    /// Per tick: (sum of `z^2` of the used sensors, their number).
-    fit: [(f64, usize); MAX_WINDOW],
-    fit_filled: usize,
-    fit_next: usize,
 }
 
-impl Health {
-    pub const NEW: Health = Health {
+impl Windows {
+    pub const NEW: Windows = Windows {
         z2: [[0.0; MAX_WINDOW]; MAX_PATHS],
         filled: [0; MAX_PATHS],
         next: [0; MAX_PATHS],
-        faulty: 0,
-        stuck: 0,
-        readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
-        r_filled: [0; MAX_PATHS],
-        r_next: [0; MAX_PATHS],
-        fit: [(0.0, 0); MAX_WINDOW],
-        fit_filled: 0,
-        fit_next: 0,
     };
 
     /// Sensor `j`'s sum of `z^2` over the window: this tick's `z2` and the
@@ -124,6 +105,60 @@ impl Health {
         self.z2[j][self.next[j]] = z2;
         self.next[j] = (self.next[j] + 1) % MAX_WINDOW;
         self.filled[j] = (self.filled[j] + 1).min(MAX_WINDOW);
+    }
+
+    /// Forgets sensor `j`'s window.
+    pub fn clear(&mut self, j: usize) {
+        self.filled[j] = 0;
+    }
+}
+
+/// The tests' memory: per sensor, the last values of `z^2` against the
+/// estimate and against the exact model's prediction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Health {
+    /// `z^2` against the estimate (the innovation tests).
+    innovations: Windows,
+    /// `z^2` against the exact model's prediction from the other sensors
+    /// (the exact-model fault test).
+    pub exact: Windows,
+    /// Bit `j`: sensor `j` is flagged faulty.
+    pub faulty: u8,
+    /// Bit `j`: sensor `j` is stuck (and so faulty).
+    pub stuck: u8,
+    /// Per sensor: the last readings and modelled lengths (m).
+    readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
+    r_filled: [usize; MAX_PATHS],
+    r_next: [usize; MAX_PATHS],
+    /// Per tick: (sum of `z^2` of the used sensors, their number).
+    fit: [(f64, usize); MAX_WINDOW],
+    fit_filled: usize,
+    fit_next: usize,
+}
+
+impl Health {
+    pub const NEW: Health = Health {
+        innovations: Windows::NEW,
+        exact: Windows::NEW,
+        faulty: 0,
+        stuck: 0,
+        readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
+        r_filled: [0; MAX_PATHS],
+        r_next: [0; MAX_PATHS],
+        fit: [(0.0, 0); MAX_WINDOW],
+        fit_filled: 0,
+        fit_next: 0,
+    };
+
+    /// Sensor `j`'s sum of innovation `z^2` over the window
+    /// ([`Windows::sum_with`]).
+    pub fn sum_with(&self, j: usize, z2: f64, window: usize) -> (f64, bool) {
+        self.innovations.sum_with(j, z2, window)
+    }
+
+    /// Stores sensor `j`'s innovation `z^2` of this tick.
+    pub fn push(&mut self, j: usize, z2: f64) {
+        self.innovations.push(j, z2);
     }
 
     /// Stores this tick's fit and returns the window's mean per row.
@@ -180,8 +215,9 @@ impl Health {
         Some((still, moved))
     }
 
-    /// Forgets sensor `j`'s window (after its status changes).
+    /// Forgets sensor `j`'s windows (after its status changes).
     pub fn clear(&mut self, j: usize) {
-        self.filled[j] = 0;
+        self.innovations.clear(j);
+        self.exact.clear(j);
     }
 }

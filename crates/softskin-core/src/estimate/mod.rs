@@ -352,6 +352,23 @@ const JUMP_MISFIT: f64 = 9.0;
 /// The probability that the model is exact before any tick has tested it.
 const EXACT_MODEL_START: f64 = 0.5;
 
+/// The exact-model fault test runs while the probability that the model
+/// is exact was at least this on one of the last ticks
+/// ([`model_check::Belief::recent_max`]): a sensor going wrong drives the
+/// probability down as its disagreement builds, so the test looks back to
+/// before it.
+const EXACT_FAULT_GATE: f64 = 0.8;
+
+/// The exact-model fault test's input on a tick
+/// ([`Estimator::newly_faulty_exact`]).
+struct ExactTest {
+    /// Per sensor, `z^2` against the exact model's prediction from the
+    /// other sensors (NaN for one not used).
+    z2: [f64; MAX_PATHS],
+    /// Whether the test runs this tick ([`EXACT_FAULT_GATE`]).
+    open: bool,
+}
+
 /// What a tick leaves for the next.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Last {
@@ -385,8 +402,9 @@ pub struct Estimator {
     last_public: Option<(State, Matrix4<f64>)>,
     memory: SensorMemory,
     health: Health,
-    /// The probability that the model is exact ([`model_check`]).
-    exact_model: f64,
+    /// The probability that the model is exact, and its recent past
+    /// ([`model_check`]).
+    exact_model: model_check::Belief,
 }
 
 /// The solvers of the three sizes of tick ([`tick::FULL`]'s prefixes):
@@ -506,7 +524,7 @@ impl Estimator {
             last: None,
             last_public: None,
             health: Health::NEW,
-            exact_model: EXACT_MODEL_START,
+            exact_model: model_check::Belief::new(EXACT_MODEL_START),
         })
     }
 
@@ -536,7 +554,7 @@ impl Estimator {
         self.last = None;
         self.last_public = None;
         self.health = Health::NEW;
-        self.exact_model = EXACT_MODEL_START;
+        self.exact_model = model_check::Belief::new(EXACT_MODEL_START);
     }
 
     /// Estimates one tick; on success the estimate becomes the prior of the
@@ -577,6 +595,31 @@ impl Estimator {
         let solved = self
             .solvers
             .solve_with_fallbacks(size, &inputs, &prior, start, measured, tracking)?;
+        let switch = self.settings.exact_model_switch;
+        // (tested on tracked ticks solved under their own prior: not one
+        // the jump hypothesis's widened prior won, nor, below, one
+        // re-solved without a newly faulty sensor from a cold prior)
+        let tested = switch > 0.0 && tracking && solved.prior_kept;
+        let evidence = tested
+            .then(|| {
+                model_check::evidence(&model_check::TickModel {
+                    seg: &self.segment,
+                    free: &self.free,
+                    size,
+                    lin: &solved.lin,
+                    lengths: &readings.lengths,
+                    used: &used,
+                    sigma: self.settings.sensor_noise * misfit_scale,
+                    prior_mean: &prior.mean,
+                    prior_cov: &prior.cov,
+                    prior_extra: prior.extra.as_ref(),
+                })
+            })
+            .flatten();
+        let exact_test = evidence.as_ref().map(|e| ExactTest {
+            z2: e.exact_z2,
+            open: self.exact_model.recent_max() >= EXACT_FAULT_GATE,
+        });
         let screened = self.screen(
             &readings,
             used,
@@ -585,35 +628,15 @@ impl Estimator {
             &prior,
             misfit_scale,
             solved,
+            exact_test.as_ref(),
         )?;
         let consistency = self.record_fit(&readings, &screened, misfit_scale);
-        let switch = self.settings.exact_model_switch;
-        // (tested on tracked ticks solved under their own prior: not one
-        // re-solved without a newly faulty sensor, from a cold prior, nor
-        // one the jump hypothesis's widened prior won)
-        let tested =
-            switch > 0.0 && tracking && screened.used == used && screened.solved.prior_kept;
-        let evidence = tested
-            .then(|| {
-                model_check::evidence(&model_check::TickModel {
-                    seg: &self.segment,
-                    free: &self.free,
-                    size,
-                    lin: &screened.solved.lin,
-                    lengths: &readings.lengths,
-                    used: &screened.used,
-                    sigma: self.settings.sensor_noise * misfit_scale,
-                    prior_mean: &prior.mean,
-                    prior_cov: &prior.cov,
-                    prior_extra: prior.extra.as_ref(),
-                })
-            })
-            .flatten();
-        self.exact_model = if switch > 0.0 {
-            model_check::update(self.exact_model, switch, evidence.as_ref())
-        } else {
-            0.0
-        };
+        let newly_excluded = (0..MAX_PATHS).any(|j| used[j] && !screened.used[j]);
+        let evidence = evidence.filter(|_| !newly_excluded);
+        if switch > 0.0 && newly_excluded {
+            self.exact_model.withdraw();
+        }
+        self.exact_model.step(switch, evidence.as_ref());
         let (mut estimate, last) = posterior::assemble(
             &self.segment,
             &self.free,
@@ -625,7 +648,7 @@ impl Estimator {
             self.last.as_ref(),
         );
         if let Some(ev) = &evidence {
-            model_check::mix(&mut estimate, self.exact_model, ev);
+            model_check::mix(&mut estimate, self.exact_model.probability, ev);
         }
         Ok(self.commit(estimate, last))
     }
@@ -697,6 +720,7 @@ impl Estimator {
         prior: &FullPrior,
         misfit_scale: f64,
         solved: Solved,
+        exact: Option<&ExactTest>,
     ) -> Result<Screened, EstimateError> {
         let seg = &self.segment;
         let n = readings.n;
@@ -729,7 +753,15 @@ impl Estimator {
         let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
         let newly_stuck = newly_stuck.filter(|_| 2 * (out + 1) <= n);
         let relative = z.map(|v| v / misfit_scale);
-        let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&relative, valid, &used, n)) else {
+        let flagged = newly_stuck
+            .or_else(|| self.newly_faulty(&relative, valid, &used, n))
+            .or_else(|| exact.and_then(|e| self.newly_faulty_exact(e, valid, &used, n)));
+        let Some(j) = flagged else {
+            if let Some(e) = exact {
+                for j in (0..n).filter(|&j| used[j] && e.z2[j].is_finite()) {
+                    self.health.exact.push(j, e.z2[j]);
+                }
+            }
             return Ok(Screened {
                 solved,
                 covariance: cov,
@@ -836,6 +868,43 @@ impl Estimator {
         self.last_public = Some((estimate.state, estimate.covariance));
         self.last = Some(last);
         estimate
+    }
+
+    /// The sensor the exact-model fault test flags this tick, if any:
+    /// while the model was believed exact within the last ticks
+    /// ([`EXACT_FAULT_GATE`]), a sensor whose reading's residual against
+    /// the exact model's prediction from the other sensors
+    /// ([`model_check::Evidence::exact_z2`]) sums over the short window
+    /// above `fault_chi2` and to more than half of all sensors' sum. The
+    /// innovation tests judge a reading against the estimate, which a
+    /// wrong reading pulls toward itself through the model error's prior
+    /// (with as many sensors as state components it can be absorbed
+    /// whole); the exact model does not move, so a stuck or drifting
+    /// sensor stands out against it from its first ticks. At most half of
+    /// the sensors are left out.
+    fn newly_faulty_exact(
+        &self,
+        exact: &ExactTest,
+        valid: &[bool; MAX_PATHS],
+        used: &[bool; MAX_PATHS],
+        n: usize,
+    ) -> Option<usize> {
+        let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
+        if !exact.open || 2 * (out + 1) > n {
+            return None;
+        }
+        let window = self.settings.fault_window;
+        let mut best: Option<(usize, f64)> = None;
+        let mut total = 0.0;
+        for j in (0..n).filter(|&j| used[j] && exact.z2[j].is_finite()) {
+            let (short, _) = self.health.exact.sum_with(j, exact.z2[j], window);
+            total += short;
+            if best.is_none_or(|(_, b)| short > b) {
+                best = Some((j, short));
+            }
+        }
+        let (j, short) = best?;
+        (short > self.settings.fault_chi2 && short > 0.5 * total).then_some(j)
     }
 
     /// The sensor the innovation tests flag this tick, if any: its sum over

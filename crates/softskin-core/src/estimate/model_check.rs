@@ -27,6 +27,7 @@
 
 #![allow(clippy::needless_range_loop)]
 
+use super::faults::MAX_WINDOW;
 use super::tick::{Linearised, FULL};
 use super::Estimate;
 use crate::segment::{Segment, MAX_PATHS};
@@ -46,6 +47,13 @@ pub(super) struct Evidence {
     pub covariance: Matrix4<f64>,
     /// Its pressures (Pa), where the tick estimated them.
     pub pressures: Option<[f64; MAX_PATHS]>,
+    /// Per sensor in the tick (by index; NaN for one not used): the
+    /// square of its reading's standardised residual against the exact
+    /// model's prediction from its prior and the other sensors, `(S^-1
+    /// nu)_j^2 / (S^-1)_jj` (the predictive density's conditional of one
+    /// reading on the rest), chi-square with one degree of freedom when
+    /// the model is exact and the sensor healthy.
+    pub exact_z2: [f64; MAX_PATHS],
 }
 
 /// What the test needs from the tick.
@@ -138,10 +146,12 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
     let mut d = SMatrix::<f64, MAX_PATHS, N>::zeros();
     let mut r = SVector::<f64, MAX_PATHS>::zeros();
     let mut m = 0usize;
+    let mut sensor_of_row = [0usize; MAX_PATHS];
     for j in 0..t.seg.n_sensors() {
         if !t.used[j] {
             continue;
         }
+        sensor_of_row[m] = j;
         let k = t.seg.sensor_path(j).unwrap_or(0);
         for c in 0..N {
             d[(m, c)] = if active(c) { t.lin.dl_dx[j][c] } else { 0.0 };
@@ -172,7 +182,13 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
     let (in_error, _, _) = hypothesis(&dx1, &q1)?;
     // the exact model's posterior: its prior moved by the Kalman gain
     let qd = q0 * d.transpose();
-    let gain_nu = qd * chol0.solve(&nu0);
+    let u = chol0.solve(&nu0);
+    let gain_nu = qd * u;
+    let info = chol0.inverse();
+    let mut exact_z2 = [f64::NAN; MAX_PATHS];
+    for a in 0..m {
+        exact_z2[sensor_of_row[a]] = u[a] * u[a] / info[(a, a)];
+    }
     let post = q0 - qd * chol0.solve(&qd.transpose());
     let x = t.lin.x.fixed_rows::<N>(0).into_owned() + dx0 + gain_nu;
     let state = State::new(x[0], x[1], x[2], x[3]);
@@ -192,14 +208,81 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
         state,
         covariance,
         pressures,
+        exact_z2,
     };
     (exact.is_finite() && in_error.is_finite() && state.is_finite()).then_some(ev)
+}
+
+/// The test's belief over ticks: the probability that the model is exact
+/// and what it was on each of the last [`MAX_WINDOW`] ticks, so that the
+/// evidence of the ticks a sensor now found faulty was read on can be
+/// withdrawn ([`Belief::withdraw`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Belief {
+    /// The probability now.
+    pub probability: f64,
+    /// The probability entering each of the last ticks (a ring).
+    history: [f64; MAX_WINDOW],
+    next: usize,
+    filled: usize,
+}
+
+impl Belief {
+    /// Before any tick: `start`.
+    pub const fn new(start: f64) -> Self {
+        Self {
+            probability: start,
+            history: [start; MAX_WINDOW],
+            next: 0,
+            filled: 0,
+        }
+    }
+
+    /// One tick: the Markov chain's step and the tick's evidence
+    /// ([`update`]); 0 with the test off.
+    pub fn step(&mut self, switch: f64, evidence: Option<&Evidence>) {
+        self.history[self.next] = self.probability;
+        self.next = (self.next + 1) % MAX_WINDOW;
+        self.filled = (self.filled + 1).min(MAX_WINDOW);
+        self.probability = if switch > 0.0 {
+            update(self.probability, switch, evidence)
+        } else {
+            0.0
+        };
+    }
+
+    /// The highest probability over this tick and the last
+    /// [`MAX_WINDOW`] (whether the model was believed exact before a
+    /// sensor's disagreement built up).
+    pub fn recent_max(&self) -> f64 {
+        let mut m = self.probability;
+        for back in 1..=self.filled {
+            m = m.max(self.history[(self.next + MAX_WINDOW - back) % MAX_WINDOW]);
+        }
+        m
+    }
+
+    /// A sensor was found faulty this tick: its readings over the fault
+    /// tests' longest window, the ticks in which its disagreement built up
+    /// to the flag, also weighed the hypotheses, and a stuck or drifting
+    /// sensor reads as a model error. Their evidence is withdrawn: the
+    /// probability goes back to what it was entering the oldest of those
+    /// ticks, where that is higher (the filter, likewise, drops its memory
+    /// of the model error on such a tick and is solved again from a cold
+    /// prior). A model that is wrong is found again within a few ticks.
+    pub fn withdraw(&mut self) {
+        if self.filled == 0 {
+            return;
+        }
+        let oldest = (self.next + MAX_WINDOW - self.filled) % MAX_WINDOW;
+        self.probability = self.probability.max(self.history[oldest]);
+    }
 }
 
 /// The probability that the model is exact after a tick: the Markov
 /// chain's step (`switch`, the probability per tick of moving between the
 /// hypotheses) and Bayes' rule with the tick's evidence.
-pub(super) fn update(probability: f64, switch: f64, evidence: Option<&Evidence>) -> f64 {
+fn update(probability: f64, switch: f64, evidence: Option<&Evidence>) -> f64 {
     let before = probability * (1.0 - switch) + (1.0 - probability) * switch;
     let Some(ev) = evidence else {
         return before;

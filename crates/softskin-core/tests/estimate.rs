@@ -335,20 +335,75 @@ fn a_stuck_sensor_is_flagged_within_ten_ticks() {
 /// The same with a neighbour's ramp first: the stuck reading's
 /// disagreement builds slowly, and with four sensors for four state
 /// components the filter can take it in whole as a model error, so the
-/// innovation tests (against the estimate) see little (before the
-/// exact-model fault test sensor 0 was flagged 32 ticks after its 5-sigma
-/// disagreement); the exact-model fault test (against the model's own
-/// prediction from the other sensors) flags it within 10 ticks all the
-/// same, and leaves no healthy sensor flagged.
+/// innovation tests (against the estimate) see little, and its modelled
+/// length at the estimate follows it (before session 12 sensor 0 was
+/// flagged 32 ticks after its 5-sigma disagreement). The stuck test
+/// against the exact model's prediction (a reading that stands still
+/// while the prediction moves away, `estimate/faults.rs`) flags it within
+/// 10 ticks all the same, and leaves no healthy sensor flagged.
 #[test]
 fn a_slowly_disagreeing_stuck_sensor_is_flagged_within_ten_ticks() {
     stuck_sensor(false, 1);
     stuck_sensor(false, 3);
 }
 
+/// A model that goes wrong in mid-log is not a faulty sensor: 100 ticks of
+/// an exact model (the test comes to believe it), then a constant model
+/// error in one direction or two (0.3 1/m of bend, 0.3 % of stretch, 0.01
+/// rad of twist), on both skins, 0.1 mm noise, smooth pressures. A model
+/// error seen mostly by one sensor looks like that sensor going wrong,
+/// but its reading moves with the skin: no sensor is ever flagged (the
+/// exact-model fault test of session 12 first form, a standardised
+/// residual against the exact model's prediction, flagged a healthy
+/// sensor on up to 197 of these 200 ticks).
+#[test]
+fn a_model_going_wrong_flags_no_sensor() {
+    for (name, seg) in common::all_presets(Features::ALL) {
+        if name != "parallel-dragonskin10" && name != "twisting-dragonskin10" {
+            continue;
+        }
+        for err in [
+            [0.3, 0.0, 0.0, 0.0],
+            [0.0, 0.3, 0.0, 0.0],
+            [0.0, 0.0, 0.003, 0.0],
+            [0.0, 0.0, 0.0, 0.01],
+            [0.2, -0.2, 0.0, 0.0],
+        ] {
+            let s = EstimatorSettings::default();
+            let pm = seg.max_pressure();
+            let mut rng = SplitMix64::new(7);
+            let mut est = Estimator::new(seg, s).unwrap();
+            for i in 0..300 {
+                let t = i as f64 / 300.0;
+                let p = [
+                    (0.5 + 0.4 * (5.0 * t).sin()) * pm,
+                    (0.3 + 0.3 * (4.0 * t).cos()) * pm,
+                    0.1 * pm,
+                    0.0,
+                ];
+                let e = if i >= 100 { err } else { [0.0; 4] };
+                let truth = with_model_error(&seg, &p, &e);
+                let l: Vec<f64> = model_lengths(&seg, &truth, &p)
+                    .into_iter()
+                    .map(|x| x + s.sensor_noise * rng.normal())
+                    .collect();
+                let out = est
+                    .estimate(&Measurement {
+                        lengths: &l,
+                        valid: None,
+                        pressures: Some(&p),
+                    })
+                    .unwrap();
+                assert_eq!(out.flagged, 0, "{name} {err:?}: tick {i} {:?}", out.status);
+            }
+        }
+    }
+}
+
 /// Issue 14's error target for a stuck sensor, a known miss on three of
-/// the four sensors (1.42, 0.94, 1.74, 1.67 x on this log; 1.43-2.39 x
-/// with a neighbour's ramp first): the sensor is flagged on the tick it
+/// the four sensors (1.37, 0.93, 1.74, 1.63 x on this log; 1.67-4.92 x
+/// with a neighbour's ramp first, where the pull builds for several ticks
+/// before the 5-sigma disagreement): the sensor is flagged on the tick it
 /// disagrees, and what remains is the three sensors left. With four, the
 /// exact-model test keeps the healthy log's estimate on the model's exact
 /// prediction (it cut that error 2-6 x); with three its evidence is
@@ -357,7 +412,7 @@ fn a_slowly_disagreeing_stuck_sensor_is_flagged_within_ten_ticks() {
 /// against the healthy log meets 1.3 x on every cell
 /// (`estimator_targets`). Run with `--ignored`.
 #[test]
-#[ignore = "issue 14: known miss, sensors 0, 2, 3 at 1.42, 1.74, 1.67 x: three sensors' weaker evidence for the exact model"]
+#[ignore = "issue 14: known miss, sensors 0, 2, 3 at 1.37, 1.74, 1.63 x: three sensors' weaker evidence for the exact model"]
 fn a_stuck_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
     stuck_sensor(true, 0);
 }

@@ -20,7 +20,17 @@
 //! - A sensor whose reading moved less than `4 sigma` over the last
 //!   [`STUCK_WINDOW`] ticks while its modelled length moved more than
 //!   `12 sigma` is stuck: left out, and taken back only once its reading
-//!   moves again (over the same window) and agrees. A stuck sensor agrees
+//!   moves again (over the same window) and agrees. Where the model was
+//!   believed exact (probability at least 0.8 on one of the 16 ticks up
+//!   to it, `model_check`) as a sensor's reading stood still, it is stuck
+//!   too when its reading has stayed
+//!   within `2 sigma` of where it stood for at least [`STUCK_WINDOW`]
+//!   ticks while the exact model's prediction of it moved by more than
+//!   `6 sigma`: a stuck reading pulls the estimate, and so its modelled
+//!   length, toward itself (with four sensors for four state components
+//!   the filter can take it in whole as a model error), the prediction it
+//!   does not, and a slow motion leaves it behind over more ticks than
+//!   the window. A stuck sensor agrees
 //!   whenever the skin comes back to where it froze (at rest): without
 //!   this test it would be taken back there and pull the estimate once the
 //!   skin moves on.
@@ -43,6 +53,14 @@ const STUCK_READING: f64 = 4.0;
 
 /// ... while the skin moved it by more than this many sigma.
 const STUCK_MODELLED: f64 = 12.0;
+
+/// A reading within this many sigma of where it stood still from stays
+/// still (the stuck test against the exact model's prediction).
+const STILL_BAND: f64 = 2.0;
+
+/// ... while the exact model's prediction of it moved by more than this
+/// many sigma over at least [`STUCK_WINDOW`] ticks.
+const STUCK_PREDICTED: f64 = 6.0;
 
 /// A sensor's standing in a tick's estimate.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -113,21 +131,56 @@ impl Windows {
     }
 }
 
+/// A sensor's lengths on a tick (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Lengths {
+    /// Its reading.
+    reading: f64,
+    /// Its modelled length at the estimate.
+    modelled: f64,
+    /// Its length as the exact model predicts it before the tick's
+    /// readings ([`super::model_check::Evidence::predicted_lengths`]).
+    predicted: f64,
+}
+
+/// What a sensor's last [`STUCK_WINDOW`] ticks say about it standing
+/// still.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Stillness {
+    /// Its reading moved less than `4 sigma`.
+    pub still: bool,
+    /// Its modelled length at the estimate moved more than `12 sigma`.
+    pub moved: bool,
+}
+
+/// A sensor's run of ticks with its reading within [`STILL_BAND`] sigma
+/// of where the run began.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct StillRun {
+    /// The reading and the predicted length where the run began (m).
+    reading: f64,
+    predicted: f64,
+    /// Its length (ticks; 0: none yet).
+    ticks: usize,
+    /// The probability that the model is exact as the run began (the
+    /// highest over the ticks before, [`super::model_check::Belief::recent_max`]).
+    belief: f64,
+}
+
 /// The tests' memory: per sensor, the last values of `z^2` against the
-/// estimate and against the exact model's prediction.
+/// estimate, and of its lengths.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Health {
     /// `z^2` against the estimate (the innovation tests).
     innovations: Windows,
-    /// `z^2` against the exact model's prediction from the other sensors
-    /// (the exact-model fault test).
-    pub exact: Windows,
     /// Bit `j`: sensor `j` is flagged faulty.
     pub faulty: u8,
     /// Bit `j`: sensor `j` is stuck (and so faulty).
     pub stuck: u8,
-    /// Per sensor: the last readings and modelled lengths (m).
-    readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
+    /// Per sensor: the last readings, modelled and predicted lengths.
+    readings: [[Lengths; STUCK_WINDOW]; MAX_PATHS],
+    /// Per sensor: its reading's run of standing still.
+    runs: [StillRun; MAX_PATHS],
     r_filled: [usize; MAX_PATHS],
     r_next: [usize; MAX_PATHS],
     /// Per tick: (sum of `z^2` of the used sensors, their number).
@@ -139,10 +192,19 @@ pub(super) struct Health {
 impl Health {
     pub const NEW: Health = Health {
         innovations: Windows::NEW,
-        exact: Windows::NEW,
         faulty: 0,
         stuck: 0,
-        readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
+        readings: [[Lengths {
+            reading: 0.0,
+            modelled: 0.0,
+            predicted: 0.0,
+        }; STUCK_WINDOW]; MAX_PATHS],
+        runs: [StillRun {
+            reading: 0.0,
+            predicted: 0.0,
+            ticks: 0,
+            belief: 0.0,
+        }; MAX_PATHS],
         r_filled: [0; MAX_PATHS],
         r_next: [0; MAX_PATHS],
         fit: [(0.0, 0); MAX_WINDOW],
@@ -186,22 +248,44 @@ impl Health {
         }
     }
 
-    /// Stores sensor `j`'s reading and modelled length of this tick (m).
-    pub fn push_reading(&mut self, j: usize, reading: f64, modelled: f64) {
-        self.readings[j][self.r_next[j]] = (reading, modelled);
+    /// Stores sensor `j`'s reading, its modelled length at the estimate
+    /// and its length as the exact model predicts it (the modelled one
+    /// where the tick has no such prediction) of this tick (m).
+    pub fn push_reading(
+        &mut self,
+        j: usize,
+        reading: f64,
+        modelled: f64,
+        predicted: f64,
+        sigma: f64,
+        belief: f64,
+    ) {
+        self.readings[j][self.r_next[j]] = Lengths {
+            reading,
+            modelled,
+            predicted,
+        };
+        let run = &mut self.runs[j];
+        if run.ticks > 0 && (reading - run.reading).abs() <= STILL_BAND * sigma {
+            run.ticks += 1;
+        } else {
+            *run = StillRun {
+                reading,
+                predicted,
+                ticks: 1,
+                belief,
+            };
+        }
         self.r_next[j] = (self.r_next[j] + 1) % STUCK_WINDOW;
         self.r_filled[j] = (self.r_filled[j] + 1).min(STUCK_WINDOW);
     }
 
-    /// Over a full window of sensor `j`: whether its reading stayed put
-    /// (moved less than `4 sigma`) and whether the skin moved it (its
-    /// modelled length by more than `12 sigma`); `None` before the window
-    /// is full.
-    pub fn stillness(&self, j: usize, sigma: f64) -> Option<(bool, bool)> {
+    /// Over a full window of sensor `j`; `None` before the window is full.
+    pub fn stillness(&self, j: usize, sigma: f64) -> Option<Stillness> {
         if self.r_filled[j] < STUCK_WINDOW {
             return None;
         }
-        let range = |f: fn(&(f64, f64)) -> f64| {
+        let range = |f: fn(&Lengths) -> f64| {
             let (lo, hi) = self.readings[j]
                 .iter()
                 .map(f)
@@ -210,14 +294,28 @@ impl Health {
                 });
             hi - lo
         };
-        let still = range(|r| r.0) < STUCK_READING * sigma;
-        let moved = range(|r| r.1) > STUCK_MODELLED * sigma;
-        Some((still, moved))
+        Some(Stillness {
+            still: range(|r| r.reading) < STUCK_READING * sigma,
+            moved: range(|r| r.modelled) > STUCK_MODELLED * sigma,
+        })
+    }
+
+    /// Where sensor `j`'s reading has stood still (within [`STILL_BAND`]
+    /// sigma) for at least [`STUCK_WINDOW`] ticks while the exact model's
+    /// prediction of it moved by more than [`STUCK_PREDICTED`] sigma since
+    /// the run began (a reading that a slow motion leaves behind, which
+    /// the window test misses): the probability that the model was exact
+    /// as the run began.
+    pub fn left_behind(&self, j: usize, sigma: f64) -> Option<f64> {
+        let run = &self.runs[j];
+        let newest = self.readings[j][(self.r_next[j] + STUCK_WINDOW - 1) % STUCK_WINDOW];
+        (run.ticks >= STUCK_WINDOW
+            && (newest.predicted - run.predicted).abs() > STUCK_PREDICTED * sigma)
+            .then_some(run.belief)
     }
 
     /// Forgets sensor `j`'s windows (after its status changes).
     pub fn clear(&mut self, j: usize) {
         self.innovations.clear(j);
-        self.exact.clear(j);
     }
 }

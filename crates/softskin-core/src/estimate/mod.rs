@@ -352,22 +352,13 @@ const JUMP_MISFIT: f64 = 9.0;
 /// The probability that the model is exact before any tick has tested it.
 const EXACT_MODEL_START: f64 = 0.5;
 
-/// The exact-model fault test runs while the probability that the model
-/// is exact was at least this on one of the last ticks
-/// ([`model_check::Belief::recent_max`]): a sensor going wrong drives the
-/// probability down as its disagreement builds, so the test looks back to
-/// before it.
-const EXACT_FAULT_GATE: f64 = 0.8;
-
-/// The exact-model fault test's input on a tick
-/// ([`Estimator::newly_faulty_exact`]).
-struct ExactTest {
-    /// Per sensor, `z^2` against the exact model's prediction from the
-    /// other sensors (NaN for one not used).
-    z2: [f64; MAX_PATHS],
-    /// Whether the test runs this tick ([`EXACT_FAULT_GATE`]).
-    open: bool,
-}
+/// Where the probability that the model is exact was at least this as a
+/// sensor's reading began to stand still, or on one of the last ticks
+/// ([`model_check::Belief::recent_max`]), the stuck test also judges the
+/// reading against the exact model's predicted lengths ([`faults`]): a
+/// sensor going wrong drives the probability down as its disagreement
+/// builds, so the gate looks back to before it.
+const EXACT_PREDICTION_GATE: f64 = 0.8;
 
 /// What a tick leaves for the next.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -616,10 +607,7 @@ impl Estimator {
                 })
             })
             .flatten();
-        let exact_test = evidence.as_ref().map(|e| ExactTest {
-            z2: e.exact_z2,
-            open: self.exact_model.recent_max() >= EXACT_FAULT_GATE,
-        });
+        let predicted = evidence.as_ref().map(|e| e.predicted_lengths);
         let screened = self.screen(
             &readings,
             used,
@@ -628,7 +616,7 @@ impl Estimator {
             &prior,
             misfit_scale,
             solved,
-            exact_test.as_ref(),
+            predicted.as_ref(),
         )?;
         let consistency = self.record_fit(&readings, &screened, misfit_scale);
         let newly_excluded = (0..MAX_PATHS).any(|j| used[j] && !screened.used[j]);
@@ -720,7 +708,7 @@ impl Estimator {
         prior: &FullPrior,
         misfit_scale: f64,
         solved: Solved,
-        exact: Option<&ExactTest>,
+        predicted: Option<&[f64; MAX_PATHS]>,
     ) -> Result<Screened, EstimateError> {
         let seg = &self.segment;
         let n = readings.n;
@@ -730,21 +718,40 @@ impl Estimator {
         let z = standardised(seg, &solved, &cov, &readings.lengths, valid, &used, sigma);
         // The stuck test: the readings against the modelled lengths.
         let mut newly_stuck = None;
+        // per sensor, the model's belief as a stuck reading began
+        let mut behind_belief = [0.0f64; MAX_PATHS];
         for j in 0..n {
             if !valid[j] {
                 continue;
             }
             let k = seg.sensor_path(j).unwrap_or(0);
+            let modelled = solved.lin.ev.paths[k].component_length;
+            let exact = predicted.map(|p| p[j]).filter(|v| v.is_finite());
             self.health.push_reading(
                 j,
                 readings.lengths[j],
-                solved.lin.ev.paths[k].component_length,
+                modelled,
+                exact.unwrap_or(modelled),
+                sigma,
+                self.exact_model.recent_max(),
             );
             // (with the pressures measured: without them the modelled
             // lengths follow the readings, and a fit that is off for a few
             // ticks would look like a stuck sensor)
-            if measured.is_some() && matches!(self.health.stillness(j, sigma), Some((true, true))) {
+            let behind = exact
+                .and_then(|_| self.health.left_behind(j, sigma))
+                .map(|b| b.max(self.exact_model.recent_max()))
+                .filter(|&b| b >= EXACT_PREDICTION_GATE);
+            let stuck = self
+                .health
+                .stillness(j, sigma)
+                .is_some_and(|s| s.still && s.moved)
+                || behind.is_some();
+            if measured.is_some() && stuck {
                 self.health.stuck |= 1 << j;
+                if let Some(b) = behind {
+                    behind_belief[j] = b;
+                }
             }
             if used[j] && self.health.stuck & (1 << j) != 0 && newly_stuck.is_none() {
                 newly_stuck = Some(j);
@@ -753,15 +760,7 @@ impl Estimator {
         let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
         let newly_stuck = newly_stuck.filter(|_| 2 * (out + 1) <= n);
         let relative = z.map(|v| v / misfit_scale);
-        let flagged = newly_stuck
-            .or_else(|| self.newly_faulty(&relative, valid, &used, n))
-            .or_else(|| exact.and_then(|e| self.newly_faulty_exact(e, valid, &used, n)));
-        let Some(j) = flagged else {
-            if let Some(e) = exact {
-                for j in (0..n).filter(|&j| used[j] && e.z2[j].is_finite()) {
-                    self.health.exact.push(j, e.z2[j]);
-                }
-            }
+        let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&relative, valid, &used, n)) else {
             return Ok(Screened {
                 solved,
                 covariance: cov,
@@ -770,6 +769,9 @@ impl Estimator {
             });
         };
         used[j] = false;
+        // (a reading left behind: the exact-model test's evidence since it
+        // stood still is withdrawn)
+        self.exact_model.withdraw_to(behind_belief[j]);
         let (mean, cold_cov) = prior::next(None, 1.0, &self.process, measured);
         let cold = FullPrior {
             mean,
@@ -839,7 +841,7 @@ impl Estimator {
                 let (sum, full) = self.health.sum_with(j, z2, window);
                 // a stuck sensor comes back only once its reading moves
                 let moving = self.health.stuck & (1 << j) == 0
-                    || matches!(self.health.stillness(j, sigma), Some((false, _)));
+                    || self.health.stillness(j, sigma).is_some_and(|s| !s.still);
                 if full && sum < self.settings.readmit_chi2 && moving {
                     self.health.stuck &= !(1 << j);
                     // agrees again: back in from the next tick
@@ -868,43 +870,6 @@ impl Estimator {
         self.last_public = Some((estimate.state, estimate.covariance));
         self.last = Some(last);
         estimate
-    }
-
-    /// The sensor the exact-model fault test flags this tick, if any:
-    /// while the model was believed exact within the last ticks
-    /// ([`EXACT_FAULT_GATE`]), a sensor whose reading's residual against
-    /// the exact model's prediction from the other sensors
-    /// ([`model_check::Evidence::exact_z2`]) sums over the short window
-    /// above `fault_chi2` and to more than half of all sensors' sum. The
-    /// innovation tests judge a reading against the estimate, which a
-    /// wrong reading pulls toward itself through the model error's prior
-    /// (with as many sensors as state components it can be absorbed
-    /// whole); the exact model does not move, so a stuck or drifting
-    /// sensor stands out against it from its first ticks. At most half of
-    /// the sensors are left out.
-    fn newly_faulty_exact(
-        &self,
-        exact: &ExactTest,
-        valid: &[bool; MAX_PATHS],
-        used: &[bool; MAX_PATHS],
-        n: usize,
-    ) -> Option<usize> {
-        let out = (0..n).filter(|&j| valid[j] && !used[j]).count();
-        if !exact.open || 2 * (out + 1) > n {
-            return None;
-        }
-        let window = self.settings.fault_window;
-        let mut best: Option<(usize, f64)> = None;
-        let mut total = 0.0;
-        for j in (0..n).filter(|&j| used[j] && exact.z2[j].is_finite()) {
-            let (short, _) = self.health.exact.sum_with(j, exact.z2[j], window);
-            total += short;
-            if best.is_none_or(|(_, b)| short > b) {
-                best = Some((j, short));
-            }
-        }
-        let (j, short) = best?;
-        (short > self.settings.fault_chi2 && short > 0.5 * total).then_some(j)
     }
 
     /// The sensor the innovation tests flag this tick, if any: its sum over

@@ -47,13 +47,11 @@ pub(super) struct Evidence {
     pub covariance: Matrix4<f64>,
     /// Its pressures (Pa), where the tick estimated them.
     pub pressures: Option<[f64; MAX_PATHS]>,
-    /// Per sensor in the tick (by index; NaN for one not used): the
-    /// square of its reading's standardised residual against the exact
-    /// model's prediction from its prior and the other sensors, `(S^-1
-    /// nu)_j^2 / (S^-1)_jj` (the predictive density's conditional of one
-    /// reading on the rest), chi-square with one degree of freedom when
-    /// the model is exact and the sensor healthy.
-    pub exact_z2: [f64; MAX_PATHS],
+    /// Per sensor in the tick (by index; NaN for one not used): its
+    /// length as the exact model predicts it before this tick's readings,
+    /// `l(x) + D dx_0` (m): the model's equilibrium under the pressures'
+    /// prior, which a wrong reading does not pull.
+    pub predicted_lengths: [f64; MAX_PATHS],
 }
 
 /// What the test needs from the tick.
@@ -182,12 +180,11 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
     let (in_error, _, _) = hypothesis(&dx1, &q1)?;
     // the exact model's posterior: its prior moved by the Kalman gain
     let qd = q0 * d.transpose();
-    let u = chol0.solve(&nu0);
-    let gain_nu = qd * u;
-    let info = chol0.inverse();
-    let mut exact_z2 = [f64::NAN; MAX_PATHS];
+    let gain_nu = qd * chol0.solve(&nu0);
+    let mut predicted_lengths = [f64::NAN; MAX_PATHS];
     for a in 0..m {
-        exact_z2[sensor_of_row[a]] = u[a] * u[a] / info[(a, a)];
+        let j = sensor_of_row[a];
+        predicted_lengths[j] = t.lengths[j] - nu0[a];
     }
     let post = q0 - qd * chol0.solve(&qd.transpose());
     let x = t.lin.x.fixed_rows::<N>(0).into_owned() + dx0 + gain_nu;
@@ -208,7 +205,7 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
         state,
         covariance,
         pressures,
-        exact_z2,
+        predicted_lengths,
     };
     (exact.is_finite() && in_error.is_finite() && state.is_finite()).then_some(ev)
 }
@@ -275,7 +272,13 @@ impl Belief {
             return;
         }
         let oldest = (self.next + MAX_WINDOW - self.filled) % MAX_WINDOW;
-        self.probability = self.probability.max(self.history[oldest]);
+        self.withdraw_to(self.history[oldest]);
+    }
+
+    /// The same back to `before`, the probability before the faulty
+    /// sensor's readings went wrong, where that is known.
+    pub fn withdraw_to(&mut self, before: f64) {
+        self.probability = self.probability.max(before);
     }
 }
 

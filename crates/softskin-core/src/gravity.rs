@@ -220,11 +220,19 @@ fn accumulate<const K: usize>(
 /// so that `kx = Q_kx / (K_b l)`, `ky = Q_ky / (K_b l)`, `lambda - 1 =
 /// Q_lambda / (K_a l)` and `alpha_max = l Q_alpha / K_t` (the module's
 /// docs).
+/// A generalised force `f` over the state (N m per unit of each
+/// component, [`generalised_force`]) as its share of `g(q)`: the state
+/// map's pinning rule `M = (-f_ky / l, f_kx / l, f_alpha)`, `F . e3 =
+/// f_lambda / l` ([`Segment::state_map`]). The distributed weight's, and
+/// the virtual work of a chain's loads ([`crate::chain`]).
+pub(crate) fn as_resultant(seg: &Segment, f: [f64; 4]) -> [f64; 4] {
+    let l = seg.body().length;
+    seg.state_map([-f[1] / l, f[0] / l, f[3]], [0.0, 0.0, f[2] / l])
+}
+
 fn distributed(seg: &Segment, q: &State, g: &mut Vector4<f64>, dg: Option<&mut Matrix4<f64>>) {
     let (force, jac) = generalised_force(seg, q, dg.is_some());
-    let l = seg.body().length;
-    let as_resultant =
-        |f: [f64; 4]| seg.state_map([-f[1] / l, f[0] / l, f[3]], [0.0, 0.0, f[2] / l]);
+    let as_resultant = |f: [f64; 4]| as_resultant(seg, f);
     let gq = as_resultant(force);
     for j in 0..4 {
         g[j] += gq[j];

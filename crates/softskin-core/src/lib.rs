@@ -22,6 +22,7 @@ extern crate std;
 
 pub mod actuator;
 pub mod body;
+pub mod chain;
 pub mod control;
 pub mod dual;
 pub mod error;

@@ -275,7 +275,11 @@ fn residual_norm(q: &Vector4<f64>, e: &Evaluation) -> f64 {
 
 /// The step `dq` scaled into the trust region of `settings` (state units;
 /// `l` the cylinder length), and the scale applied.
-fn bounded(mut dq: Vector4<f64>, settings: &EquilibriumSettings, l: f64) -> (Vector4<f64>, f64) {
+pub(crate) fn bounded(
+    mut dq: Vector4<f64>,
+    settings: &EquilibriumSettings,
+    l: f64,
+) -> (Vector4<f64>, f64) {
     let bend = crate::math::hypot(dq[0], dq[1]) * l;
     let mut scale: f64 = 1.0;
     if bend > settings.max_bend_step {

@@ -1,6 +1,7 @@
 //! The hot paths allocate nothing: a counting global allocator watches the
 //! mechanics solve, the resultant evaluation and the kinematics (for 1 to 8
-//! paths chosen at run time), the estimator and the controller.
+//! paths chosen at run time), the estimator, the controller and a chain
+//! of segments.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -156,6 +157,41 @@ fn feedback_allocates_nothing() {
     let after = allocations();
     assert_eq!(after - before, 0, "{} allocations", after - before);
     assert!(ok && far.is_ok_and(|a| !a.command.reachable));
+}
+
+#[test]
+fn chain_mechanics_allocates_nothing() {
+    use softskin_core::chain::{Chain, Link, Payload};
+    let seg = common::ds10().with_gravity([0.0, 0.0, 9.81]).unwrap();
+    let links = [
+        Link {
+            segment: seg,
+            top_cap_mass: 0.02,
+        },
+        Link::new(seg),
+        Link::new(seg),
+    ];
+    let chain = Chain::new(
+        &links,
+        Payload {
+            mass: 0.05,
+            force: [0.1, 0.0, 0.0],
+        },
+    )
+    .unwrap();
+    let mem = [seg.initial_memory(); 3];
+    let (p, z) = ([60e3, 0.0, 0.0, 0.0], [0.0; 4]);
+    let s = EquilibriumSettings::default();
+    let before = allocations();
+    let cold = chain.solve(&[&p, &z, &p], &mem, None, &s);
+    let warm = cold
+        .as_ref()
+        .ok()
+        .map(|c| chain.solve(&[&p, &z, &p], &mem, Some(c.states()), &s));
+    let pose = cold.as_ref().ok().map(|c| chain.tip_pose(c.states()));
+    let after = allocations();
+    assert_eq!(after - before, 0, "{} allocations", after - before);
+    assert!(cold.is_ok() && warm.is_some_and(|w| w.is_ok()) && pose.is_some());
 }
 
 #[test]

@@ -1,0 +1,920 @@
+//! Arms of several segments (issue 21): a chain of up to [`MAX_SEGMENTS`]
+//! skinned segments stacked end to end, each with its own body, caps,
+//! skin, features and state, and the whole chain's equilibrium solved
+//! together (Newton on the stacked states, exact Jacobian).
+//!
+//! # Frames
+//! Segment `i + 1`'s mount frame 0 is segment `i`'s frame 3, the top plane
+//! of its top cap (spec section 2, seed 000 eq. 5): its bottom cap stands
+//! on that plane. The chain's base frame is the first segment's frame 0;
+//! its gravity (m/s^2) is the first segment's [`Segment::gravity`], and
+//! each segment's gravity in its own frame follows from the segments below
+//! it, `g_(i+1) = R_i^T g_i`, with `R_i` the rotation of segment `i`'s top
+//! cap (the centerline frame at `s = l_cyl`). The gravity a link's segment
+//! carries itself is ignored.
+//!
+//! # Loads
+//! Segment `i` carries its own weight (its gravity model, [`crate::gravity`],
+//! under its own `g_i`) and everything above it: its top cap's mass (at the
+//! cap's centroid, half the cap's length above the cylinder's end), the
+//! segments above with their caps, and the tip payload (a mass and a force
+//! at the top plane of the last cap, the force in the base frame). With
+//! `M_i` the mass above, `S_i` its first moment and `tau_i` the tip point,
+//! all in segment `i`'s frame 1:
+//!
+//! - **lumped** gravity (seed 000 eqs. 15-16 generalised): the resultants
+//!   about frame 1's origin, `M = S_i x g_i + tau_i x F_i`, `F = M_i g_i +
+//!   F_i`, through the state map (eq. 17, [`Segment::state_map`]), as the
+//!   segment's own lumped weight enters;
+//! - **distributed** gravity (issue 20): the generalised force of the
+//!   loads' virtual work, `Q = (dS_i/dq_i)^T g_i + (dtau_i/dq_i)^T F_i` (the
+//!   loads above move rigidly with the top cap), mapped as the distributed
+//!   weight is ([`crate::gravity::as_resultant`]).
+//!
+//! The recursion from the tip down: `S_n = m_cap c_n + m_pay t_n`,
+//! `tau_n = t_n`; below, `S_i = m_cap c_i + M'_(i+1) (t_i + R_i o_(i+1)) +
+//! R_i S'_(i+1)` and `tau_i = t_i + R_i (o_(i+1) + tau_(i+1))`, where `t_i`
+//! and `c_i` are the top plane's origin and the top cap's centroid,
+//! `o_(i+1) = l_cap e3` the next segment's frame 1 in its frame 0, and
+//! `M'`, `S'` the next segment's own mass and first moment (at its
+//! weight's centre: the midpoint when lumped, the centroid of its
+//! quadrature when distributed) added to what it carries.
+//!
+//! The Jacobian is exact: the segments' own `dg/dq` ([`evaluate`]), the
+//! loads' derivatives through the local kinematics (hyper-dual numbers,
+//! [`HyperDual`]) and the recursion, and, for the segments above the
+//! first, the change of their gravity with the states below.
+//!
+//! A chain of one segment without loads is that segment:
+//! [`Chain::solve`] calls [`mechanics::solve`] (bit for bit today's
+//! segment); [`Chain::solve_stacked`] runs the stacked Newton for any
+//! chain. Allocation-free and `no_std`.
+
+#![allow(clippy::needless_range_loop)]
+// (the error carries the last iterate of every segment by value: the core
+// does not allocate, so it cannot be boxed)
+#![allow(clippy::result_large_err)]
+
+use crate::features::GravityModel;
+use crate::frame::Node;
+use crate::hyperdual::HyperDual;
+use crate::kinematics::top_cap_pose;
+use crate::mechanics::{
+    self, EquilibriumReport, EquilibriumSettings, EquilibriumStatus, MechanicsError, Start,
+};
+use crate::real::Real;
+use crate::resultant::{evaluate, PathState};
+use crate::segment::{cross, Segment, MAX_PATHS};
+use crate::sensor::SensorMemory;
+use crate::state::State;
+use nalgebra::{Isometry3, SMatrix, SVector, Vector4};
+
+/// Most segments in a chain.
+pub const MAX_SEGMENTS: usize = 4;
+
+/// Unknowns of the stacked state (4 per segment).
+pub const CHAIN_DIM: usize = 4 * MAX_SEGMENTS;
+
+type Stack = SVector<f64, CHAIN_DIM>;
+type StackMatrix = SMatrix<f64, CHAIN_DIM, CHAIN_DIM>;
+
+/// A segment of a chain and the mass of its top cap.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Link {
+    /// The segment (its own gravity is replaced by the chain's, see the
+    /// module docs).
+    pub segment: Segment,
+    /// Mass of its top cap (kg), at the cap's centroid.
+    pub top_cap_mass: f64,
+}
+
+impl Link {
+    /// A link with a massless top cap.
+    pub fn new(segment: Segment) -> Self {
+        Self {
+            segment,
+            top_cap_mass: 0.0,
+        }
+    }
+}
+
+/// A load at the chain's tip, the top plane of the last top cap.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Payload {
+    /// A mass (kg) at the tip point.
+    pub mass: f64,
+    /// A force (N) at the tip point, in the chain's base frame.
+    pub force: [f64; 3],
+}
+
+/// A chain that cannot be built, or a solve that did not converge.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+pub enum ChainError {
+    /// Not 1 to [`MAX_SEGMENTS`] segments.
+    #[error("a chain has 1 to {max} segments, got {got}", max = MAX_SEGMENTS)]
+    SegmentCount {
+        /// Segments given.
+        got: usize,
+    },
+    /// A top cap's mass is negative or not finite.
+    #[error("segments[{segment}].top_cap_mass: must be finite and >= 0 kg, got {value}")]
+    CapMass {
+        /// The segment (0-based).
+        segment: usize,
+        /// The value given (kg).
+        value: f64,
+    },
+    /// The payload's mass is negative or not finite.
+    #[error("payload.mass: must be finite and >= 0 kg, got {value}")]
+    PayloadMass {
+        /// The value given (kg).
+        value: f64,
+    },
+    /// A component of the payload's force is not finite.
+    #[error("payload.force[{axis}]: must be finite, got {value}")]
+    PayloadForce {
+        /// The component (0, 1, 2).
+        axis: usize,
+        /// The value given (N).
+        value: f64,
+    },
+    /// The inputs per segment (pressures, memories, start states) are not
+    /// one per segment.
+    #[error("{what}: expected one per segment ({expected}), got {got}")]
+    PerSegment {
+        /// What was given.
+        what: &'static str,
+        /// Segments of the chain.
+        expected: usize,
+        /// Entries given.
+        got: usize,
+    },
+    /// A segment's inputs are unusable (its pressures, its start).
+    #[error("segments[{segment}]: {error}")]
+    Segment {
+        /// The segment (0-based).
+        segment: usize,
+        /// What is wrong.
+        error: crate::error::InputError,
+    },
+    /// The iteration did not converge; `last` holds the final iterate,
+    /// which is not an equilibrium.
+    #[error("chain mechanics did not converge: {:?} after {} iterations, residual {:.3e}", report.status, report.iterations, report.residual)]
+    NotConverged {
+        /// The solve's report.
+        report: EquilibriumReport,
+        /// The final iterate per segment (not an equilibrium).
+        last: [State; MAX_SEGMENTS],
+    },
+}
+
+/// A chain's equilibrium.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ChainEquilibrium {
+    /// Per segment, its state; entries past `n` are straight.
+    pub states: [State; MAX_SEGMENTS],
+    /// Per segment, its paths' lengths and tensions.
+    pub paths: [[PathState; MAX_PATHS]; MAX_SEGMENTS],
+    /// Number of segments.
+    pub n: usize,
+    /// The solve's report (the residual over the stacked state).
+    pub report: EquilibriumReport,
+}
+
+impl ChainEquilibrium {
+    /// The segments' states.
+    pub fn states(&self) -> &[State] {
+        &self.states[..self.n]
+    }
+}
+
+/// The chain's stacked `G(Q)` (the right-hand side of `Q = G(Q)`, state
+/// units) and, when asked, its Jacobian `dG/dQ`, with each segment's path
+/// states.
+#[derive(Clone, Copy, Debug)]
+pub struct ChainEvaluation {
+    /// `G` over the stacked state; blocks past the chain's segments hold
+    /// the straight state.
+    pub g: Stack,
+    /// `dG/dQ`, when asked.
+    pub jacobian: Option<StackMatrix>,
+    /// Per segment, its paths' lengths and tensions.
+    pub paths: [[PathState; MAX_PATHS]; MAX_SEGMENTS],
+    /// Whether every interface split converged.
+    pub splits_converged: bool,
+}
+
+/// A chain of segments with its tip payload.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Chain {
+    links: [Link; MAX_SEGMENTS],
+    n: usize,
+    payload: Payload,
+}
+
+/// A segment's kinematics that the loads need, functions of its state:
+/// its top cap's rotation `R` (rows `r[a][b] = R_ab`), the top plane's
+/// origin `t`, the top cap's centroid `c` and its own weight's centre `b`
+/// (m, frame 1).
+struct Local<T> {
+    r: [[T; 3]; 3],
+    t: [T; 3],
+    c: [T; 3],
+    b: [T; 3],
+}
+
+fn local<T: Real>(seg: &Segment, q: &[T; 4]) -> Local<T> {
+    let body = seg.body();
+    let (l, cap) = (body.length, body.cap_length);
+    let end = Node::new(q, l, l);
+    let p = end.position();
+    let (sn, cs) = end.twist.sin_cos();
+    let rz = |v: [T; 3]| [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1], v[2]];
+    // R = Rz(alpha) R_pcc, column by column
+    let cols = [
+        rz(end.rotate_planar([1.0, 0.0])),
+        rz(end.rotate_planar([0.0, 1.0])),
+        rz(end.tangent),
+    ];
+    let mut r = [[T::cst(0.0); 3]; 3];
+    for a in 0..3 {
+        for b in 0..3 {
+            r[a][b] = cols[b][a];
+        }
+    }
+    let t = core::array::from_fn(|a| p[a] + cols[2][a] * cap);
+    let c = core::array::from_fn(|a| p[a] + cols[2][a] * (0.5 * cap));
+    let b = match seg.features().gravity_model {
+        GravityModel::Lumped => Node::new(q, 0.5 * l, l).position(),
+        GravityModel::Distributed => {
+            let mut m = [T::cst(0.0); 3];
+            for [s, w] in seg.weight_rule() {
+                let x = Node::new(q, *s, l).position();
+                for a in 0..3 {
+                    m[a] = m[a] + x[a] * (w / l);
+                }
+            }
+            m
+        }
+    };
+    Local { r, t, c, b }
+}
+
+/// A hyper-dual 3-vector's values, gradients and Hessians.
+struct Parts {
+    v: [f64; 3],
+    d: [[f64; 3]; 4],
+    h: [[[f64; 3]; 4]; 4],
+}
+
+fn parts(x: &[HyperDual<4>; 3]) -> Parts {
+    let mut p = Parts {
+        v: [0.0; 3],
+        d: [[0.0; 3]; 4],
+        h: [[[0.0; 3]; 4]; 4],
+    };
+    for a in 0..3 {
+        p.v[a] = x[a].v;
+        for j in 0..4 {
+            p.d[j][a] = x[a].d[j];
+            for k in 0..4 {
+                p.h[j][k][a] = x[a].h[j][k];
+            }
+        }
+    }
+    p
+}
+
+/// `M v` for a 3x3 matrix of rows.
+fn mul(m: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+    core::array::from_fn(|a| m[a][0] * v[0] + m[a][1] * v[1] + m[a][2] * v[2])
+}
+
+/// `M^T v`.
+fn mul_t(m: &[[f64; 3]; 3], v: &[f64; 3]) -> [f64; 3] {
+    core::array::from_fn(|a| m[0][a] * v[0] + m[1][a] * v[1] + m[2][a] * v[2])
+}
+
+fn add3(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+}
+
+fn scale3(s: f64, a: [f64; 3]) -> [f64; 3] {
+    [s * a[0], s * a[1], s * a[2]]
+}
+
+fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// A segment's local kinematics as values with their derivatives.
+struct LocalParts {
+    /// `R` and `dR/dq_j`, `d2R/dq_j dq_k`, as rows.
+    r: [[f64; 3]; 3],
+    dr: [[[f64; 3]; 3]; 4],
+    d2r: [[[[f64; 3]; 3]; 4]; 4],
+    t: Parts,
+    c: Parts,
+    b: Parts,
+}
+
+fn local_parts(seg: &Segment, q: &State) -> LocalParts {
+    let l = local(seg, &HyperDual::<4>::vars(q.to_array()));
+    let mut out = LocalParts {
+        r: [[0.0; 3]; 3],
+        dr: [[[0.0; 3]; 3]; 4],
+        d2r: [[[[0.0; 3]; 3]; 4]; 4],
+        t: parts(&l.t),
+        c: parts(&l.c),
+        b: parts(&l.b),
+    };
+    for a in 0..3 {
+        for b in 0..3 {
+            let x = l.r[a][b];
+            out.r[a][b] = x.v;
+            for j in 0..4 {
+                out.dr[j][a][b] = x.d[j];
+                for k in 0..4 {
+                    out.d2r[j][k][a][b] = x.h[j][k];
+                }
+            }
+        }
+    }
+    out
+}
+
+impl Chain {
+    /// A chain of `links` (base first) carrying `payload`; the chain's
+    /// gravity is the first segment's.
+    pub fn new(links: &[Link], payload: Payload) -> Result<Self, ChainError> {
+        let n = links.len();
+        let Some(first) = links.first() else {
+            return Err(ChainError::SegmentCount { got: 0 });
+        };
+        if n > MAX_SEGMENTS {
+            return Err(ChainError::SegmentCount { got: n });
+        }
+        for (i, l) in links.iter().enumerate() {
+            if !(l.top_cap_mass >= 0.0 && l.top_cap_mass.is_finite()) {
+                return Err(ChainError::CapMass {
+                    segment: i,
+                    value: l.top_cap_mass,
+                });
+            }
+        }
+        if !(payload.mass >= 0.0 && payload.mass.is_finite()) {
+            return Err(ChainError::PayloadMass {
+                value: payload.mass,
+            });
+        }
+        for (axis, v) in payload.force.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(ChainError::PayloadForce { axis, value: *v });
+            }
+        }
+        let mut all = [*first; MAX_SEGMENTS];
+        all[..n].copy_from_slice(links);
+        Ok(Self {
+            links: all,
+            n,
+            payload,
+        })
+    }
+
+    /// A chain of one segment, without loads: the segment itself.
+    pub fn single(segment: Segment) -> Self {
+        Self {
+            links: [Link::new(segment); MAX_SEGMENTS],
+            n: 1,
+            payload: Payload::default(),
+        }
+    }
+
+    /// Number of segments.
+    pub fn len(&self) -> usize {
+        self.n
+    }
+
+    /// Never empty (kept for the `len` convention).
+    pub fn is_empty(&self) -> bool {
+        self.n == 0
+    }
+
+    /// The links, base first.
+    pub fn links(&self) -> &[Link] {
+        &self.links[..self.n]
+    }
+
+    /// The tip payload.
+    pub fn payload(&self) -> Payload {
+        self.payload
+    }
+
+    /// The chain's gravity in its base frame (m/s^2): the first segment's.
+    pub fn gravity(&self) -> [f64; 3] {
+        self.links[0].segment.gravity()
+    }
+
+    /// Whether the chain is one segment without loads (then it is the
+    /// segment itself).
+    fn is_plain_segment(&self) -> bool {
+        self.n == 1
+            && self.links[0].top_cap_mass == 0.0
+            && self.payload.mass == 0.0
+            && self.payload.force == [0.0; 3]
+    }
+
+    /// The pose of each segment's frame 0 (its mount) and of the tip (the
+    /// last top cap's top plane) in the chain's base frame: the
+    /// composition of the segments' top-cap transforms
+    /// ([`top_cap_pose`], seed 000 eq. 5). Returns the tip.
+    pub fn tip_pose(&self, states: &[State]) -> Isometry3<f64> {
+        let mut pose = Isometry3::identity();
+        for (link, q) in self.links().iter().zip(states.iter()) {
+            pose *= top_cap_pose(&link.segment, q);
+        }
+        pose
+    }
+
+    /// The mount pose (frame 0) of segment `i` in the chain's base frame.
+    pub fn mount_pose(&self, states: &[State], i: usize) -> Isometry3<f64> {
+        let mut pose = Isometry3::identity();
+        for (link, q) in self.links().iter().zip(states.iter()).take(i) {
+            pose *= top_cap_pose(&link.segment, q);
+        }
+        pose
+    }
+
+    /// Checks the per-segment inputs.
+    fn check_inputs(
+        &self,
+        pressures: &[&[f64]],
+        memory: &[SensorMemory],
+        start: Option<&[State]>,
+    ) -> Result<(), ChainError> {
+        let per = |what, got: usize| {
+            if got == self.n {
+                Ok(())
+            } else {
+                Err(ChainError::PerSegment {
+                    what,
+                    expected: self.n,
+                    got,
+                })
+            }
+        };
+        per("pressures", pressures.len())?;
+        per("memory", memory.len())?;
+        if let Some(s) = start {
+            per("start", s.len())?;
+        }
+        for (i, (link, p)) in self.links().iter().zip(pressures.iter()).enumerate() {
+            mechanics::check_pressures(&link.segment, p)
+                .map_err(|error| ChainError::Segment { segment: i, error })?;
+            if let Some(q) = start.and_then(|s| s.get(i)) {
+                if !q.is_finite() || q.lambda <= 0.0 {
+                    return Err(ChainError::Segment {
+                        segment: i,
+                        error: crate::error::InputError::BadState,
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// `G(Q)` of the stacked states `states` (one per segment) under
+    /// `pressures` (Pa, per segment one per actuator) and the sensors'
+    /// `memory`, with its Jacobian when `jacobian` (module docs); `near`:
+    /// per segment, path states to start the interface splits from.
+    /// Inputs are not checked here ([`Chain::solve`] does).
+    pub fn evaluate(
+        &self,
+        states: &[State],
+        pressures: &[&[f64]],
+        memory: &[SensorMemory],
+        jacobian: bool,
+        near: Option<&[[PathState; MAX_PATHS]; MAX_SEGMENTS]>,
+    ) -> ChainEvaluation {
+        let n = self
+            .n
+            .min(states.len())
+            .min(pressures.len())
+            .min(memory.len());
+        let mut out = ChainEvaluation {
+            g: Stack::zeros(),
+            jacobian: jacobian.then(StackMatrix::zeros),
+            paths: [[PathState::default(); MAX_PATHS]; MAX_SEGMENTS],
+            splits_converged: true,
+        };
+        for i in 0..MAX_SEGMENTS {
+            // (blocks past the chain hold the straight state)
+            out.g[4 * i + 2] = State::STRAIGHT.lambda;
+        }
+        // forward: each segment's gravity and the payload's force in its
+        // frame 1, and their derivatives over the stacked state
+        let mut loc: [Option<LocalParts>; MAX_SEGMENTS] = [None, None, None, None];
+        let mut gam = [[0.0; 3]; MAX_SEGMENTS];
+        let mut frc = [[0.0; 3]; MAX_SEGMENTS];
+        let mut dgam = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
+        let mut dfrc = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
+        gam[0] = self.gravity();
+        frc[0] = self.payload.force;
+        for i in 0..n {
+            let lp = local_parts(&self.links[i].segment, &states[i]);
+            if i + 1 < n {
+                gam[i + 1] = mul_t(&lp.r, &gam[i]);
+                frc[i + 1] = mul_t(&lp.r, &frc[i]);
+                for col in 0..4 * i {
+                    dgam[i + 1][col] = mul_t(&lp.r, &dgam[i][col]);
+                    dfrc[i + 1][col] = mul_t(&lp.r, &dfrc[i][col]);
+                }
+                for j in 0..4 {
+                    dgam[i + 1][4 * i + j] = mul_t(&lp.dr[j], &gam[i]);
+                    dfrc[i + 1][4 * i + j] = mul_t(&lp.dr[j], &frc[i]);
+                }
+            }
+            loc[i] = Some(lp);
+        }
+        // backward: what each segment carries, from the tip down
+        let mut mass_above = [0.0; MAX_SEGMENTS];
+        let mut s = [[0.0; 3]; MAX_SEGMENTS];
+        let mut tau = [[0.0; 3]; MAX_SEGMENTS];
+        // d/dQ of S_i and tau_i (columns of segments >= i)
+        let mut ds = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
+        let mut dtau = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
+        // d/dQ of dS_i/dq_ij and dtau_i/dq_ij (distributed only)
+        let mut d2s = [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS];
+        let mut d2tau = [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS];
+        for i in (0..n).rev() {
+            let Some(lp) = loc[i].as_ref() else { continue };
+            let cap = self.links[i].top_cap_mass;
+            let own = 4 * i;
+            if i + 1 == n {
+                let mp = self.payload.mass;
+                mass_above[i] = cap + mp;
+                s[i] = add3(scale3(cap, lp.c.v), scale3(mp, lp.t.v));
+                tau[i] = lp.t.v;
+                for j in 0..4 {
+                    ds[i][own + j] = add3(scale3(cap, lp.c.d[j]), scale3(mp, lp.t.d[j]));
+                    dtau[i][own + j] = lp.t.d[j];
+                    for k in 0..4 {
+                        d2s[i][j][own + k] =
+                            add3(scale3(cap, lp.c.h[j][k]), scale3(mp, lp.t.h[j][k]));
+                        d2tau[i][j][own + k] = lp.t.h[j][k];
+                    }
+                }
+                continue;
+            }
+            // the next segment's own weight added to what it carries, in
+            // its frame 1
+            let next = &self.links[i + 1].segment;
+            let Some(nl) = loc[i + 1].as_ref() else {
+                continue;
+            };
+            let m_next = next.body().mass;
+            let mp_next = m_next + mass_above[i + 1];
+            let sp_next = add3(scale3(m_next, nl.b.v), s[i + 1]);
+            let mut dsp_next = [[0.0; 3]; CHAIN_DIM];
+            let above = 4 * (i + 1);
+            dsp_next[above..].copy_from_slice(&ds[i + 1][above..]);
+            for j in 0..4 {
+                dsp_next[4 * (i + 1) + j] =
+                    add3(dsp_next[4 * (i + 1) + j], scale3(m_next, nl.b.d[j]));
+            }
+            let o = [0.0, 0.0, next.body().cap_length];
+            let to = add3(lp.t.v, mul(&lp.r, &o));
+            mass_above[i] = cap + mp_next;
+            s[i] = add3(
+                add3(scale3(cap, lp.c.v), scale3(mp_next, to)),
+                mul(&lp.r, &sp_next),
+            );
+            let o_tau = add3(o, tau[i + 1]);
+            tau[i] = add3(lp.t.v, mul(&lp.r, &o_tau));
+            for j in 0..4 {
+                let dto = add3(lp.t.d[j], mul(&lp.dr[j], &o));
+                ds[i][own + j] = add3(
+                    add3(scale3(cap, lp.c.d[j]), scale3(mp_next, dto)),
+                    mul(&lp.dr[j], &sp_next),
+                );
+                dtau[i][own + j] = add3(lp.t.d[j], mul(&lp.dr[j], &o_tau));
+                for k in 0..4 {
+                    let d2to = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o));
+                    d2s[i][j][own + k] = add3(
+                        add3(scale3(cap, lp.c.h[j][k]), scale3(mp_next, d2to)),
+                        mul(&lp.d2r[j][k], &sp_next),
+                    );
+                    d2tau[i][j][own + k] = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o_tau));
+                }
+                for col in 4 * (i + 1)..CHAIN_DIM {
+                    d2s[i][j][col] = mul(&lp.dr[j], &dsp_next[col]);
+                    d2tau[i][j][col] = mul(&lp.dr[j], &dtau[i + 1][col]);
+                }
+            }
+            for col in 4 * (i + 1)..CHAIN_DIM {
+                ds[i][col] = mul(&lp.r, &dsp_next[col]);
+                dtau[i][col] = mul(&lp.r, &dtau[i + 1][col]);
+            }
+        }
+        // each segment: its own evaluation under its gravity, plus the
+        // loads above it
+        for i in 0..n {
+            let link = &self.links[i];
+            let own = 4 * i;
+            let seg = link.segment.with_gravity(gam[i]).unwrap_or(link.segment);
+            let ev = evaluate(
+                &seg,
+                &states[i],
+                pressures[i],
+                &memory[i],
+                jacobian,
+                near.map(|p| &p[i]),
+            );
+            out.paths[i] = ev.paths;
+            out.splits_converged &= ev.splits_converged;
+            for a in 0..4 {
+                out.g[own + a] = ev.g[a];
+            }
+            let weighs = seg.features().gravity;
+            let (gv, mw) = if weighs {
+                (gam[i], mass_above[i])
+            } else {
+                ([0.0; 3], 0.0)
+            };
+            let f = frc[i];
+            let lumped = seg.features().gravity_model == GravityModel::Lumped;
+            let l = seg.body().length;
+            let gd = if lumped {
+                seg.state_map(
+                    add3(cross(s[i], gv), cross(tau[i], f)),
+                    add3(scale3(mw, gv), f),
+                )
+            } else {
+                let q: [f64; 4] = core::array::from_fn(|j| {
+                    let sw = if weighs {
+                        dot3(&gv, &ds[i][own + j])
+                    } else {
+                        0.0
+                    };
+                    sw + dot3(&f, &dtau[i][own + j])
+                });
+                crate::gravity::as_resultant(&seg, q)
+            };
+            for a in 0..4 {
+                out.g[own + a] += gd[a];
+            }
+            let Some(jac) = out.jacobian.as_mut() else {
+                continue;
+            };
+            if let Some(d) = &ev.jacobian {
+                for a in 0..4 {
+                    for b in 0..4 {
+                        jac[(own + a, own + b)] = d.dg_dq[(a, b)];
+                    }
+                }
+            }
+            // the own weight's change with the gravity below: linear in g_i
+            let unit = |c: usize| {
+                let mut e = [0.0; 3];
+                e[c] = 1.0;
+                let mut col = Vector4::zeros();
+                if let Ok(su) = link.segment.with_gravity(e) {
+                    let mid = Node::new(&states[i].to_array(), 0.5 * l, l).position();
+                    crate::gravity::add(&su, &states[i], mid, &[[0.0; 4]; 3], &mut col, None);
+                }
+                col
+            };
+            let gamma_cols = if weighs && i > 0 {
+                [unit(0), unit(1), unit(2)]
+            } else {
+                [Vector4::zeros(); 3]
+            };
+            for col in 0..CHAIN_DIM {
+                let below = col < own;
+                if col >= 4 * n {
+                    continue;
+                }
+                let dg: [f64; 4] = if below {
+                    let (dgv, df) = (if weighs { dgam[i][col] } else { [0.0; 3] }, dfrc[i][col]);
+                    let mut v = if lumped {
+                        seg.state_map(
+                            add3(cross(s[i], dgv), cross(tau[i], df)),
+                            add3(scale3(mw, dgv), df),
+                        )
+                    } else {
+                        let q: [f64; 4] = core::array::from_fn(|j| {
+                            dot3(&dgv, &ds[i][own + j]) + dot3(&df, &dtau[i][own + j])
+                        });
+                        crate::gravity::as_resultant(&seg, q)
+                    };
+                    for a in 0..4 {
+                        v[a] += gamma_cols[0][a] * dgv[0]
+                            + gamma_cols[1][a] * dgv[1]
+                            + gamma_cols[2][a] * dgv[2];
+                    }
+                    v
+                } else if lumped {
+                    seg.state_map(
+                        add3(cross(ds[i][col], gv), cross(dtau[i][col], f)),
+                        [0.0; 3],
+                    )
+                } else {
+                    let q: [f64; 4] = core::array::from_fn(|j| {
+                        let sw = if weighs {
+                            dot3(&gv, &d2s[i][j][col])
+                        } else {
+                            0.0
+                        };
+                        sw + dot3(&f, &d2tau[i][j][col])
+                    });
+                    crate::gravity::as_resultant(&seg, q)
+                };
+                for a in 0..4 {
+                    jac[(own + a, col)] += dg[a];
+                }
+            }
+        }
+        out
+    }
+
+    /// The chain's equilibrium under `pressures` (Pa; per segment one per
+    /// actuator, in path order) with the sensors' `memory` (per segment),
+    /// from `start` (per segment; `None`: straight). A chain of one
+    /// segment without loads is solved as that segment
+    /// ([`mechanics::solve`]); any other by [`Chain::solve_stacked`].
+    pub fn solve(
+        &self,
+        pressures: &[&[f64]],
+        memory: &[SensorMemory],
+        start: Option<&[State]>,
+        settings: &EquilibriumSettings,
+    ) -> Result<ChainEquilibrium, ChainError> {
+        self.check_inputs(pressures, memory, start)?;
+        if !self.is_plain_segment() {
+            return self.solve_stacked(pressures, memory, start, settings);
+        }
+        let seg = &self.links[0].segment;
+        let st = start.and_then(|s| s.first());
+        match mechanics::solve(seg, pressures[0], &memory[0], Start::from(st), settings) {
+            Ok(e) => {
+                let mut out = ChainEquilibrium {
+                    states: [State::STRAIGHT; MAX_SEGMENTS],
+                    paths: [[PathState::default(); MAX_PATHS]; MAX_SEGMENTS],
+                    n: 1,
+                    report: e.report,
+                };
+                out.states[0] = e.state;
+                out.paths[0] = e.paths;
+                Ok(out)
+            }
+            Err(MechanicsError::Input(error)) => Err(ChainError::Segment { segment: 0, error }),
+            Err(MechanicsError::NotConverged { report, last }) => {
+                let mut l = [State::STRAIGHT; MAX_SEGMENTS];
+                l[0] = last;
+                Err(ChainError::NotConverged { report, last: l })
+            }
+        }
+    }
+
+    /// The chain's equilibrium by Newton's method on the stacked states
+    /// (`R(Q) = Q - G(Q) = 0`, exact Jacobian [`Chain::evaluate`]), each
+    /// segment's step bounded as in [`mechanics::solve`] (the whole step
+    /// scaled by the tightest), with a backtracking line search on
+    /// `|R|^2 / 2`. Converged when `max |R| <= settings.tolerance`;
+    /// otherwise [`ChainError::NotConverged`] with the status and the last
+    /// iterate. (The single segment's semismooth step across an actuator's
+    /// slack/taut kink is not carried over: a solve stuck there reports
+    /// `LineSearchFailed`.)
+    pub fn solve_stacked(
+        &self,
+        pressures: &[&[f64]],
+        memory: &[SensorMemory],
+        start: Option<&[State]>,
+        settings: &EquilibriumSettings,
+    ) -> Result<ChainEquilibrium, ChainError> {
+        self.check_inputs(pressures, memory, start)?;
+        let n = self.n;
+        let mut states = [State::STRAIGHT; MAX_SEGMENTS];
+        for i in 0..n {
+            let q = start
+                .and_then(|s| s.get(i))
+                .copied()
+                .unwrap_or(State::STRAIGHT);
+            states[i] = self.links[i].segment.features().pin(q);
+        }
+        let mut x = stack(&states);
+        let mut ev = self.evaluate(&states, pressures, memory, true, None);
+        let mut evaluations = 1u32;
+        let mut iterations = 0u32;
+        let mut r = residual(&x, &ev, n);
+        let mut res = r.amax();
+        let status = loop {
+            if !res.is_finite() {
+                break EquilibriumStatus::NonFinite;
+            }
+            if res <= settings.tolerance {
+                break EquilibriumStatus::Converged;
+            }
+            if iterations >= settings.max_iterations {
+                break EquilibriumStatus::MaxIterations;
+            }
+            iterations += 1;
+            let Some(dg) = ev.jacobian else {
+                break EquilibriumStatus::SingularJacobian;
+            };
+            let jac = StackMatrix::identity() - dg;
+            let Some(step) = jac.lu().solve(&r) else {
+                break EquilibriumStatus::SingularJacobian;
+            };
+            let mut dq = -step;
+            let mut scale: f64 = 1.0;
+            for i in 0..n {
+                let block: Vector4<f64> = dq.fixed_rows::<4>(4 * i).into_owned();
+                let l = self.links[i].segment.body().length;
+                let (_, sc) = mechanics::bounded(block, settings, l);
+                scale = scale.min(sc);
+            }
+            dq *= scale;
+            let phi0 = 0.5 * r.norm_squared();
+            let mut accepted = None;
+            let mut t = 1.0;
+            for _ in 0..30 {
+                let trial = x + dq * t;
+                let ts = unstack(&trial);
+                if (0..n).all(|i| ts[i].lambda > 0.0) {
+                    let e = self.evaluate(&ts, pressures, memory, true, Some(&ev.paths));
+                    evaluations += 1;
+                    let rt = residual(&trial, &e, n);
+                    let phi = 0.5 * rt.norm_squared();
+                    let armijo = phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0));
+                    let tiny = phi <= phi0 && rt.amax() < 1e3 * settings.tolerance;
+                    if phi.is_finite() && (armijo || tiny) {
+                        accepted = Some((trial, e, rt));
+                        break;
+                    }
+                }
+                t *= 0.5;
+            }
+            let Some((trial, e, rt)) = accepted else {
+                break if res <= mechanics::ROUNDING_FLOOR * settings.tolerance {
+                    EquilibriumStatus::Converged
+                } else {
+                    EquilibriumStatus::LineSearchFailed
+                };
+            };
+            x = trial;
+            ev = e;
+            r = rt;
+            res = r.amax();
+        };
+        let states = unstack(&x);
+        let report = EquilibriumReport {
+            status,
+            iterations,
+            evaluations,
+            residual: res,
+        };
+        if status != EquilibriumStatus::Converged || !ev.splits_converged {
+            return Err(ChainError::NotConverged {
+                report: EquilibriumReport {
+                    status: if status == EquilibriumStatus::Converged {
+                        EquilibriumStatus::InterfaceNotConverged
+                    } else {
+                        status
+                    },
+                    ..report
+                },
+                last: states,
+            });
+        }
+        Ok(ChainEquilibrium {
+            states,
+            paths: ev.paths,
+            n,
+            report,
+        })
+    }
+}
+
+/// The stacked state of per-segment states.
+fn stack(states: &[State; MAX_SEGMENTS]) -> Stack {
+    let mut x = Stack::zeros();
+    for (i, q) in states.iter().enumerate() {
+        x.fixed_rows_mut::<4>(4 * i).copy_from(&q.to_vector());
+    }
+    x
+}
+
+/// The per-segment states of a stacked state.
+fn unstack(x: &Stack) -> [State; MAX_SEGMENTS] {
+    core::array::from_fn(|i| State::from_vector(&x.fixed_rows::<4>(4 * i).into_owned()))
+}
+
+/// `Q - G(Q)` over the chain's segments (zero past them).
+fn residual(x: &Stack, ev: &ChainEvaluation, n: usize) -> Stack {
+    let mut r = x - ev.g;
+    for v in r.iter_mut().skip(4 * n) {
+        *v = 0.0;
+    }
+    r
+}

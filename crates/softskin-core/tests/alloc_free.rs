@@ -184,14 +184,15 @@ fn chain_mechanics_allocates_nothing() {
     let s = EquilibriumSettings::default();
     let before = allocations();
     let cold = chain.solve(&[&p, &z, &p], &mem, None, &s);
-    let warm = cold
-        .as_ref()
-        .ok()
-        .map(|c| chain.solve(&[&p, &z, &p], &mem, Some(c.states()), &s));
+    let warm = cold.as_ref().ok().map(|c| {
+        chain
+            .solve(&[&p, &z, &p], &mem, Some(c.states()), &s)
+            .is_ok()
+    });
     let pose = cold.as_ref().ok().map(|c| chain.tip_pose(c.states()));
     let after = allocations();
     assert_eq!(after - before, 0, "{} allocations", after - before);
-    assert!(cold.is_ok() && warm.is_some_and(|w| w.is_ok()) && pose.is_some());
+    assert!(cold.is_ok() && warm == Some(true) && pose.is_some());
 }
 
 #[test]

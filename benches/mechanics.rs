@@ -273,5 +273,61 @@ fn closed_loop(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, mechanics, estimate, control, closed_loop);
+/// Chains of 1 to 4 parallel Dragon Skin 10 segments (issue 21), hanging,
+/// each top cap 20 g, a 50 g payload (so that a chain of one takes the
+/// stacked Newton too): the warm solve (the first segment's actuator 95 ->
+/// 100 kPa, from the 95 kPa equilibrium) and one evaluation of the stacked
+/// `G` with its Jacobian, to show how the cost grows with the segments.
+fn chain(c: &mut Criterion) {
+    use softskin::core::chain::{Chain, Link, Payload};
+    let seg = softskin::model::preset("parallel-dragonskin10")
+        .and_then(|f| f.to_segment())
+        .expect("preset loads")
+        .with_gravity([0.0, 0.0, 9.81])
+        .expect("gravity");
+    let s = EquilibriumSettings::default();
+    let mut g = c.benchmark_group("chain/parallel-dragonskin10/hanging");
+    for n in 1..=4 {
+        let links = vec![
+            Link {
+                segment: seg,
+                top_cap_mass: 0.02,
+            };
+            n
+        ];
+        let chain = Chain::new(
+            &links,
+            Payload {
+                mass: 0.05,
+                force: [0.0; 3],
+            },
+        )
+        .expect("chain");
+        let mem = vec![seg.initial_memory(); n];
+        let (p95, p100, z) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0], [0.0; 4]);
+        fn at<'a>(p: &'a [f64; 4], z: &'a [f64; 4], n: usize) -> Vec<&'a [f64]> {
+            (0..n)
+                .map(|i| if i == 0 { &p[..] } else { &z[..] })
+                .collect()
+        }
+        let (pr95, pr100) = (at(&p95, &z, n), at(&p100, &z, n));
+        let start = chain.solve(&pr95, &mem, None, &s).expect("converges");
+        let warm = chain
+            .solve(&pr100, &mem, Some(start.states()), &s)
+            .expect("converges");
+        println!(
+            "chain of {n}: warm solve {:?}, {} iterations, {} evaluations",
+            warm.report.status, warm.report.iterations, warm.report.evaluations
+        );
+        g.bench_function(format!("{n} segments/warm"), |b| {
+            b.iter(|| chain.solve(black_box(&pr100), &mem, Some(start.states()), &s))
+        });
+        g.bench_function(format!("{n} segments/G+jacobian"), |b| {
+            b.iter(|| chain.evaluate(black_box(start.states()), &pr100, &mem, true, None))
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, mechanics, estimate, control, closed_loop, chain);
 criterion_main!(benches);

@@ -55,6 +55,7 @@
 // does not allocate, so it cannot be boxed)
 #![allow(clippy::result_large_err)]
 
+use crate::dual::Dual;
 use crate::features::GravityModel;
 use crate::frame::Node;
 use crate::hyperdual::HyperDual;
@@ -204,6 +205,18 @@ pub struct ChainEvaluation {
     pub splits_converged: bool,
 }
 
+impl ChainEvaluation {
+    /// Before any evaluation.
+    pub fn empty() -> Self {
+        ChainEvaluation {
+            g: Stack::zeros(),
+            jacobian: None,
+            paths: [[PathState::default(); MAX_PATHS]; MAX_SEGMENTS],
+            splits_converged: true,
+        }
+    }
+}
+
 /// A chain of segments with its tip payload.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Chain {
@@ -267,22 +280,24 @@ struct Parts {
     h: [[[f64; 3]; 4]; 4],
 }
 
-fn parts(x: &[HyperDual<4>; 3]) -> Parts {
-    let mut p = Parts {
+impl Parts {
+    const ZERO: Parts = Parts {
         v: [0.0; 3],
         d: [[0.0; 3]; 4],
         h: [[[0.0; 3]; 4]; 4],
     };
-    for a in 0..3 {
-        p.v[a] = x[a].v;
-        for j in 0..4 {
-            p.d[j][a] = x[a].d[j];
-            for k in 0..4 {
-                p.h[j][k][a] = x[a].h[j][k];
+
+    fn fill(&mut self, x: &[HyperDual<4>; 3]) {
+        for a in 0..3 {
+            self.v[a] = x[a].v;
+            for j in 0..4 {
+                self.d[j][a] = x[a].d[j];
+                for k in 0..4 {
+                    self.h[j][k][a] = x[a].h[j][k];
+                }
             }
         }
     }
-    p
 }
 
 /// `M v` for a 3x3 matrix of rows.
@@ -318,29 +333,70 @@ struct LocalParts {
     b: Parts,
 }
 
-fn local_parts(seg: &Segment, q: &State) -> LocalParts {
-    let l = local(seg, &HyperDual::<4>::vars(q.to_array()));
-    let mut out = LocalParts {
+impl LocalParts {
+    const ZERO: LocalParts = LocalParts {
         r: [[0.0; 3]; 3],
         dr: [[[0.0; 3]; 3]; 4],
         d2r: [[[[0.0; 3]; 3]; 4]; 4],
-        t: parts(&l.t),
-        c: parts(&l.c),
-        b: parts(&l.b),
+        t: Parts::ZERO,
+        c: Parts::ZERO,
+        b: Parts::ZERO,
     };
-    for a in 0..3 {
-        for b in 0..3 {
-            let x = l.r[a][b];
-            out.r[a][b] = x.v;
-            for j in 0..4 {
-                out.dr[j][a][b] = x.d[j];
-                for k in 0..4 {
-                    out.d2r[j][k][a][b] = x.h[j][k];
+
+    /// Fills `self` for `seg` at `q` to derivative `order`: 0 the values
+    /// alone, 1 with their gradients (duals), 2 with their Hessians too
+    /// (hyper-duals); the orders not filled are left as they were and not
+    /// read.
+    fn fill(&mut self, seg: &Segment, q: &State, order: u8) {
+        if order == 0 {
+            let l = local(seg, &q.to_array());
+            self.r = l.r;
+            self.t.v = l.t;
+            self.c.v = l.c;
+            self.b.v = l.b;
+            return;
+        }
+        if order == 1 {
+            let l = local(seg, &Dual::<4>::vars(q.to_array()));
+            for (part, x) in [
+                (&mut self.t, &l.t),
+                (&mut self.c, &l.c),
+                (&mut self.b, &l.b),
+            ] {
+                for a in 0..3 {
+                    part.v[a] = x[a].v;
+                    for j in 0..4 {
+                        part.d[j][a] = x[a].d[j];
+                    }
+                }
+            }
+            for a in 0..3 {
+                for b in 0..3 {
+                    self.r[a][b] = l.r[a][b].v;
+                    for j in 0..4 {
+                        self.dr[j][a][b] = l.r[a][b].d[j];
+                    }
+                }
+            }
+            return;
+        }
+        let l = local(seg, &HyperDual::<4>::vars(q.to_array()));
+        self.t.fill(&l.t);
+        self.c.fill(&l.c);
+        self.b.fill(&l.b);
+        for a in 0..3 {
+            for b in 0..3 {
+                let x = l.r[a][b];
+                self.r[a][b] = x.v;
+                for j in 0..4 {
+                    self.dr[j][a][b] = x.d[j];
+                    for k in 0..4 {
+                        self.d2r[j][k][a][b] = x.h[j][k];
+                    }
                 }
             }
         }
     }
-    out
 }
 
 impl Chain {
@@ -496,24 +552,45 @@ impl Chain {
         jacobian: bool,
         near: Option<&[[PathState; MAX_PATHS]; MAX_SEGMENTS]>,
     ) -> ChainEvaluation {
+        let mut out = ChainEvaluation::empty();
+        self.evaluate_into(states, pressures, memory, jacobian, near, &mut out);
+        out
+    }
+
+    /// [`Chain::evaluate`] into `out` (no copy of the evaluation; the
+    /// solver's working form).
+    pub fn evaluate_into(
+        &self,
+        states: &[State],
+        pressures: &[&[f64]],
+        memory: &[SensorMemory],
+        jacobian: bool,
+        near: Option<&[[PathState; MAX_PATHS]; MAX_SEGMENTS]>,
+        out: &mut ChainEvaluation,
+    ) {
         let n = self
             .n
             .min(states.len())
             .min(pressures.len())
             .min(memory.len());
-        let mut out = ChainEvaluation {
-            g: Stack::zeros(),
-            jacobian: jacobian.then(StackMatrix::zeros),
-            paths: [[PathState::default(); MAX_PATHS]; MAX_SEGMENTS],
-            splits_converged: true,
-        };
+        out.g = Stack::zeros();
+        out.jacobian = jacobian.then(StackMatrix::zeros);
+        out.splits_converged = true;
         for i in 0..MAX_SEGMENTS {
             // (blocks past the chain hold the straight state)
             out.g[4 * i + 2] = State::STRAIGHT.lambda;
         }
+        let distributed = self
+            .links()
+            .iter()
+            .any(|l| l.segment.features().gravity_model == GravityModel::Distributed);
+        // first derivatives of the loads' positions: for the Jacobian, and
+        // for the virtual work itself; second: the virtual work's Jacobian
+        let first_order = jacobian || distributed;
+        let second_order = jacobian && distributed;
         // forward: each segment's gravity and the payload's force in its
         // frame 1, and their derivatives over the stacked state
-        let mut loc: [Option<LocalParts>; MAX_SEGMENTS] = [None, None, None, None];
+        let mut loc = [LocalParts::ZERO; MAX_SEGMENTS];
         let mut gam = [[0.0; 3]; MAX_SEGMENTS];
         let mut frc = [[0.0; 3]; MAX_SEGMENTS];
         let mut dgam = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
@@ -521,20 +598,26 @@ impl Chain {
         gam[0] = self.gravity();
         frc[0] = self.payload.force;
         for i in 0..n {
-            let lp = local_parts(&self.links[i].segment, &states[i]);
+            loc[i].fill(
+                &self.links[i].segment,
+                &states[i],
+                u8::from(first_order) + u8::from(second_order),
+            );
+            let lp = &loc[i];
             if i + 1 < n {
                 gam[i + 1] = mul_t(&lp.r, &gam[i]);
                 frc[i + 1] = mul_t(&lp.r, &frc[i]);
-                for col in 0..4 * i {
-                    dgam[i + 1][col] = mul_t(&lp.r, &dgam[i][col]);
-                    dfrc[i + 1][col] = mul_t(&lp.r, &dfrc[i][col]);
-                }
-                for j in 0..4 {
-                    dgam[i + 1][4 * i + j] = mul_t(&lp.dr[j], &gam[i]);
-                    dfrc[i + 1][4 * i + j] = mul_t(&lp.dr[j], &frc[i]);
+                if jacobian {
+                    for col in 0..4 * i {
+                        dgam[i + 1][col] = mul_t(&lp.r, &dgam[i][col]);
+                        dfrc[i + 1][col] = mul_t(&lp.r, &dfrc[i][col]);
+                    }
+                    for j in 0..4 {
+                        dgam[i + 1][4 * i + j] = mul_t(&lp.dr[j], &gam[i]);
+                        dfrc[i + 1][4 * i + j] = mul_t(&lp.dr[j], &frc[i]);
+                    }
                 }
             }
-            loc[i] = Some(lp);
         }
         // backward: what each segment carries, from the tip down
         let mut mass_above = [0.0; MAX_SEGMENTS];
@@ -547,7 +630,7 @@ impl Chain {
         let mut d2s = [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS];
         let mut d2tau = [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS];
         for i in (0..n).rev() {
-            let Some(lp) = loc[i].as_ref() else { continue };
+            let lp = &loc[i];
             let cap = self.links[i].top_cap_mass;
             let own = 4 * i;
             if i + 1 == n {
@@ -556,8 +639,14 @@ impl Chain {
                 s[i] = add3(scale3(cap, lp.c.v), scale3(mp, lp.t.v));
                 tau[i] = lp.t.v;
                 for j in 0..4 {
+                    if !first_order {
+                        break;
+                    }
                     ds[i][own + j] = add3(scale3(cap, lp.c.d[j]), scale3(mp, lp.t.d[j]));
                     dtau[i][own + j] = lp.t.d[j];
+                    if !second_order {
+                        continue;
+                    }
                     for k in 0..4 {
                         d2s[i][j][own + k] =
                             add3(scale3(cap, lp.c.h[j][k]), scale3(mp, lp.t.h[j][k]));
@@ -569,19 +658,10 @@ impl Chain {
             // the next segment's own weight added to what it carries, in
             // its frame 1
             let next = &self.links[i + 1].segment;
-            let Some(nl) = loc[i + 1].as_ref() else {
-                continue;
-            };
+            let nl = &loc[i + 1];
             let m_next = next.body().mass;
             let mp_next = m_next + mass_above[i + 1];
             let sp_next = add3(scale3(m_next, nl.b.v), s[i + 1]);
-            let mut dsp_next = [[0.0; 3]; CHAIN_DIM];
-            let above = 4 * (i + 1);
-            dsp_next[above..].copy_from_slice(&ds[i + 1][above..]);
-            for j in 0..4 {
-                dsp_next[4 * (i + 1) + j] =
-                    add3(dsp_next[4 * (i + 1) + j], scale3(m_next, nl.b.d[j]));
-            }
             let o = [0.0, 0.0, next.body().cap_length];
             let to = add3(lp.t.v, mul(&lp.r, &o));
             mass_above[i] = cap + mp_next;
@@ -591,6 +671,15 @@ impl Chain {
             );
             let o_tau = add3(o, tau[i + 1]);
             tau[i] = add3(lp.t.v, mul(&lp.r, &o_tau));
+            if !first_order {
+                continue;
+            }
+            let mut dsp_next = [[0.0; 3]; CHAIN_DIM];
+            let above = 4 * (i + 1);
+            dsp_next[above..].copy_from_slice(&ds[i + 1][above..]);
+            for j in 0..4 {
+                dsp_next[above + j] = add3(dsp_next[above + j], scale3(m_next, nl.b.d[j]));
+            }
             for j in 0..4 {
                 let dto = add3(lp.t.d[j], mul(&lp.dr[j], &o));
                 ds[i][own + j] = add3(
@@ -598,6 +687,9 @@ impl Chain {
                     mul(&lp.dr[j], &sp_next),
                 );
                 dtau[i][own + j] = add3(lp.t.d[j], mul(&lp.dr[j], &o_tau));
+                if !second_order {
+                    continue;
+                }
                 for k in 0..4 {
                     let d2to = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o));
                     d2s[i][j][own + k] = add3(
@@ -734,7 +826,6 @@ impl Chain {
                 }
             }
         }
-        out
     }
 
     /// The chain's equilibrium under `pressures` (Pa; per segment one per
@@ -803,11 +894,20 @@ impl Chain {
             states[i] = self.links[i].segment.features().pin(q);
         }
         let mut x = stack(&states);
-        let mut ev = self.evaluate(&states, pressures, memory, true, None);
+        // the current evaluation and the trial's, in place
+        let mut evs = [ChainEvaluation::empty(), ChainEvaluation::empty()];
+        let mut cur = 0;
+        self.evaluate_into(&states, pressures, memory, true, None, &mut evs[0]);
         let mut evaluations = 1u32;
         let mut iterations = 0u32;
-        let mut r = residual(&x, &ev, n);
+        let mut r = residual(&x, &evs[cur], n);
         let mut res = r.amax();
+        // As in `mechanics::solve`: when the observed quadratic rate
+        // predicts that the next step lands within the tolerance, the
+        // trial is evaluated without its Jacobian (should it miss, the
+        // Jacobian follows); `dG/dQ` of the last evaluation with one.
+        let mut res_prev = f64::NAN;
+        let mut dg_last = evs[cur].jacobian;
         let status = loop {
             if !res.is_finite() {
                 break EquilibriumStatus::NonFinite;
@@ -819,9 +919,12 @@ impl Chain {
                 break EquilibriumStatus::MaxIterations;
             }
             iterations += 1;
-            let Some(dg) = ev.jacobian else {
+            let Some(dg) = dg_last else {
                 break EquilibriumStatus::SingularJacobian;
             };
+            let predicted = res / (res_prev * res_prev) * res * res;
+            let with_jacobian = predicted.is_nan() || predicted >= 0.1 * settings.tolerance;
+            res_prev = res;
             let jac = StackMatrix::identity() - dg;
             let Some(step) = jac.lu().solve(&r) else {
                 break EquilibriumStatus::SingularJacobian;
@@ -842,20 +945,33 @@ impl Chain {
                 let trial = x + dq * t;
                 let ts = unstack(&trial);
                 if (0..n).all(|i| ts[i].lambda > 0.0) {
-                    let e = self.evaluate(&ts, pressures, memory, true, Some(&ev.paths));
+                    let (a, b) = evs.split_at_mut(1);
+                    let (now, next) = if cur == 0 {
+                        (&a[0], &mut b[0])
+                    } else {
+                        (&b[0], &mut a[0])
+                    };
+                    self.evaluate_into(
+                        &ts,
+                        pressures,
+                        memory,
+                        with_jacobian,
+                        Some(&now.paths),
+                        next,
+                    );
                     evaluations += 1;
-                    let rt = residual(&trial, &e, n);
+                    let rt = residual(&trial, next, n);
                     let phi = 0.5 * rt.norm_squared();
                     let armijo = phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0));
                     let tiny = phi <= phi0 && rt.amax() < 1e3 * settings.tolerance;
                     if phi.is_finite() && (armijo || tiny) {
-                        accepted = Some((trial, e, rt));
+                        accepted = Some((trial, rt));
                         break;
                     }
                 }
                 t *= 0.5;
             }
-            let Some((trial, e, rt)) = accepted else {
+            let Some((trial, rt)) = accepted else {
                 break if res <= mechanics::ROUNDING_FLOOR * settings.tolerance {
                     EquilibriumStatus::Converged
                 } else {
@@ -863,10 +979,26 @@ impl Chain {
                 };
             };
             x = trial;
-            ev = e;
+            cur = 1 - cur;
             r = rt;
             res = r.amax();
+            if !with_jacobian && res > settings.tolerance {
+                let (a, b) = evs.split_at_mut(1);
+                let (now, next) = if cur == 0 {
+                    (&mut a[0], &mut b[0])
+                } else {
+                    (&mut b[0], &mut a[0])
+                };
+                let ts = unstack(&x);
+                self.evaluate_into(&ts, pressures, memory, true, Some(&now.paths), next);
+                evaluations += 1;
+                core::mem::swap(now, next);
+            }
+            if let Some(d) = evs[cur].jacobian {
+                dg_last = Some(d);
+            }
         };
+        let ev = &evs[cur];
         let states = unstack(&x);
         let report = EquilibriumReport {
             status,

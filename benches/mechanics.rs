@@ -276,7 +276,7 @@ fn closed_loop(c: &mut Criterion) {
 /// Chains of 1 to 4 parallel Dragon Skin 10 segments (issue 21), hanging,
 /// each top cap 20 g, a 50 g payload (so that a chain of one takes the
 /// stacked Newton too): the warm solve (the first segment's actuator 95 ->
-/// 100 kPa, from the 95 kPa equilibrium) and one evaluation of the stacked
+/// 100 kPa, from the 95 kPa equilibrium extrapolated) and one evaluation of the stacked
 /// `G` with its Jacobian, to show how the cost grows with the segments.
 fn chain(c: &mut Criterion) {
     use softskin::core::chain::{Chain, Link, Payload};
@@ -312,15 +312,19 @@ fn chain(c: &mut Criterion) {
         }
         let (pr95, pr100) = (at(&p95, &z, n), at(&p100, &z, n));
         let start = chain.solve(&pr95, &mem, None, &s).expect("converges");
+        // (from the 95 kPa equilibrium extrapolated to 100 kPa, as the
+        // single segment's warm solve starts)
+        let guess = start.extrapolate(&pr100).expect("a sensitivity");
+        let guess = &guess[..n];
         let warm = chain
-            .solve(&pr100, &mem, Some(start.states()), &s)
+            .solve(&pr100, &mem, Some(guess), &s)
             .expect("converges");
         println!(
             "chain of {n}: warm solve {:?}, {} iterations, {} evaluations",
             warm.report.status, warm.report.iterations, warm.report.evaluations
         );
         g.bench_function(format!("{n} segments/warm"), |b| {
-            b.iter(|| chain.solve(black_box(&pr100), &mem, Some(start.states()), &s))
+            b.iter(|| chain.solve(black_box(&pr100), &mem, Some(guess), &s))
         });
         g.bench_function(format!("{n} segments/G+jacobian"), |b| {
             b.iter(|| chain.evaluate(black_box(start.states()), &pr100, &mem, true, None))

@@ -180,13 +180,65 @@ pub struct ChainEquilibrium {
     pub n: usize,
     /// The solve's report (the residual over the stacked state).
     pub report: EquilibriumReport,
+    /// Per segment, the pressures (Pa) it holds under (entries past its
+    /// actuators 0).
+    pub pressures: [[f64; MAX_PATHS]; MAX_SEGMENTS],
+    /// The sensitivity of the stacked state to the pressures, `dQ/dP`
+    /// (state units per Pa; column `MAX_PATHS i + a` for segment `i`'s
+    /// actuator `a`), by the implicit function theorem on `Q - G(Q, P) =
+    /// 0` from the solve's last Jacobian, as [`mechanics::Equilibrium`]'s;
+    /// `None` when it could not be factorised.
+    pub sensitivity: Option<SMatrix<f64, CHAIN_DIM, PRESSURES>>,
 }
+
+/// Pressures of the stacked sensitivity (per segment [`MAX_PATHS`]).
+pub const PRESSURES: usize = MAX_PATHS * MAX_SEGMENTS;
 
 impl ChainEquilibrium {
     /// The segments' states.
     pub fn states(&self) -> &[State] {
         &self.states[..self.n]
     }
+
+    /// A first-order prediction of the chain's equilibrium under other
+    /// pressures (per segment), `Q + dQ/dP (P' - P)`: a start for
+    /// [`Chain::solve`] off by about the square of the change (as
+    /// [`mechanics::Equilibrium::extrapolate`]). `None` without a
+    /// sensitivity or when the pressures are not one list per segment of
+    /// the lengths solved for.
+    pub fn extrapolate(&self, pressures: &[&[f64]]) -> Option<[State; MAX_SEGMENTS]> {
+        let d = self.sensitivity?;
+        if pressures.len() != self.n {
+            return None;
+        }
+        let mut x = stack(&self.states);
+        for (i, p) in pressures.iter().enumerate() {
+            if p.len() > MAX_PATHS {
+                return None;
+            }
+            for (a, v) in p.iter().enumerate() {
+                let dp = v - self.pressures[i][a];
+                if dp != 0.0 {
+                    x += d.column(MAX_PATHS * i + a) * dp;
+                }
+            }
+        }
+        let q = unstack(&x);
+        q.iter()
+            .all(|q| q.is_finite() && q.lambda > 0.0)
+            .then_some(q)
+    }
+}
+
+/// Per segment, the pressures of `pressures` in fixed arrays.
+fn held(pressures: &[&[f64]]) -> [[f64; MAX_PATHS]; MAX_SEGMENTS] {
+    let mut out = [[0.0; MAX_PATHS]; MAX_SEGMENTS];
+    for (o, p) in out.iter_mut().zip(pressures.iter()) {
+        for (a, v) in o.iter_mut().zip(p.iter()) {
+            *a = *v;
+        }
+    }
+    out
 }
 
 /// The chain's stacked `G(Q)` (the right-hand side of `Q = G(Q)`, state
@@ -853,6 +905,12 @@ impl Chain {
                     paths: [[PathState::default(); MAX_PATHS]; MAX_SEGMENTS],
                     n: 1,
                     report: e.report,
+                    pressures: held(pressures),
+                    sensitivity: e.sensitivity.map(|d| {
+                        let mut m = SMatrix::<f64, CHAIN_DIM, PRESSURES>::zeros();
+                        m.fixed_view_mut::<4, MAX_PATHS>(0, 0).copy_from(&d);
+                        m
+                    }),
                 };
                 out.states[0] = e.state;
                 out.paths[0] = e.paths;
@@ -1019,12 +1077,40 @@ impl Chain {
                 last: states,
             });
         }
+        let sensitivity = dg_last.and_then(|dg| self.sensitivity(&dg, &ev.paths));
         Ok(ChainEquilibrium {
             states,
             paths: ev.paths,
             n,
             report,
+            pressures: held(pressures),
+            sensitivity,
         })
+    }
+
+    /// `dQ/dP = (I - dG/dQ)^-1 dG/dP`, where a segment's pressures move
+    /// only its own `g` (`dg_i/dP_a = s_k dT_k/dP_a` for actuator `a`'s
+    /// path `k`, as [`mechanics::Equilibrium::sensitivity`]'s).
+    fn sensitivity(
+        &self,
+        dg: &StackMatrix,
+        paths: &[[PathState; MAX_PATHS]; MAX_SEGMENTS],
+    ) -> Option<SMatrix<f64, CHAIN_DIM, PRESSURES>> {
+        let lu = (StackMatrix::identity() - dg).lu();
+        let mut out = SMatrix::<f64, CHAIN_DIM, PRESSURES>::zeros();
+        for (i, link) in self.links().iter().enumerate() {
+            let seg = &link.segment;
+            for a in 0..seg.n_actuators() {
+                let k = seg.actuator_path(a)?;
+                let mut b = Stack::zeros();
+                let per = seg.cache(k).per_tension;
+                for c in 0..4 {
+                    b[4 * i + c] = per[c] * paths[i][k].dt_dp;
+                }
+                out.set_column(MAX_PATHS * i + a, &lu.solve(&b)?);
+            }
+        }
+        out.iter().all(|x| x.is_finite()).then_some(out)
     }
 }
 

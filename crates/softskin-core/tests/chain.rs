@@ -495,3 +495,80 @@ fn bad_chains_and_inputs_are_typed_errors() {
     assert!(e.to_string().starts_with("segments[2].top_cap_mass"));
     assert_eq!(CHAIN_DIM, 16);
 }
+
+/// The stacked sensitivity `dQ/dP` against central differences of
+/// solves, on a two-segment hanging chain with loads, within 1e-3
+/// relative (it is taken from the solve's last Jacobian, which may be one
+/// Newton step before the final state); the extrapolated start is far
+/// nearer the next equilibrium than the last one.
+#[test]
+fn the_chain_sensitivity_matches_solves() {
+    let s = EquilibriumSettings {
+        tolerance: 1e-12,
+        ..EquilibriumSettings::default()
+    };
+    let seg = common::ds10().with_gravity([0.0, 0.0, 9.81]).unwrap();
+    let tw = common::twisting(216e3, [193.0, 111.0, 215.0, 82.0], Features::ALL)
+        .with_gravity([0.0, 0.0, 9.81])
+        .unwrap();
+    let links = [
+        Link {
+            segment: seg,
+            top_cap_mass: 0.02,
+        },
+        Link {
+            segment: tw,
+            top_cap_mass: 0.03,
+        },
+    ];
+    let chain = Chain::new(
+        &links,
+        Payload {
+            mass: 0.04,
+            force: [0.1, 0.0, 0.0],
+        },
+    )
+    .unwrap();
+    let mem = memories(&links);
+    let (p0, p1) = ([50e3, 10e3, 0.0, 0.0], [40e3, 0.0, 20e3, 0.0]);
+    let e = chain.solve(&[&p0, &p1], &mem, None, &s).unwrap();
+    let d = e.sensitivity.expect("a sensitivity");
+    let h = 100.0;
+    for (seg_i, col) in [(0usize, 0usize), (1, 0), (1, 2)] {
+        let at = |sign: f64| {
+            let (mut a, mut b) = (p0, p1);
+            if seg_i == 0 {
+                a[col] += sign * h;
+            } else {
+                b[col] += sign * h;
+            }
+            chain.solve(&[&a, &b], &mem, Some(e.states()), &s).unwrap()
+        };
+        let (hi, lo) = (at(1.0), at(-1.0));
+        for r in 0..8 {
+            let fd = (hi.states[r / 4].to_array()[r % 4] - lo.states[r / 4].to_array()[r % 4])
+                / (2.0 * h);
+            let got = d[(r, 8 * seg_i + col)];
+            assert!(
+                (fd - got).abs() < 1e-3 * got.abs() + 1e-12,
+                "segment {seg_i} actuator {col} row {r}: {got} vs {fd}"
+            );
+        }
+    }
+    // a 5 kPa step: the extrapolated start is far nearer than the old one
+    let p0b = [55e3, 10e3, 0.0, 0.0];
+    let next = chain.solve(&[&p0b, &p1], &mem, None, &s).unwrap();
+    let guess = e.extrapolate(&[&p0b, &p1]).unwrap();
+    let err = |q: &[State]| {
+        (0..2)
+            .map(|i| (q[i].to_vector() - next.states[i].to_vector()).amax())
+            .fold(0.0, f64::max)
+    };
+    assert!(
+        err(&guess) < 0.05 * err(&e.states),
+        "{} vs {}",
+        err(&guess),
+        err(&e.states)
+    );
+    assert!(e.extrapolate(&[&p0b]).is_none());
+}

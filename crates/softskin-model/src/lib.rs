@@ -13,7 +13,9 @@
 //!   (building the segment is the validation, run once);
 //! - [`io`]: text and files ([`load`], [`load_file`], [`ModelFile::save`]);
 //! - [`presets`]: the paper's five experiments, embedded, and their
-//!   calibrated twins (`<name>-calibrated`, issue 17).
+//!   calibrated twins (`<name>-calibrated`, issue 17);
+//! - [`chain`](mod@chain): arms of several segments (`[[segments]]`,
+//!   issue 21) and their presets `arm2-dragonskin10`, `arm3-mixed`.
 //!
 //! ```
 //! let file = softskin_model::load("parallel-dragonskin10")?;
@@ -28,6 +30,7 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+pub mod chain;
 pub mod convert;
 pub mod error;
 pub mod estimator;
@@ -37,6 +40,7 @@ pub mod presets;
 pub mod set;
 pub mod validate;
 
+pub use chain::{chain_preset_names, load_chain, ChainFile, ChainModel, PayloadFile, SegmentEntry};
 pub use error::ModelError;
 pub use estimator::EstimatorFile;
 pub use file::{

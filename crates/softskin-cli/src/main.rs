@@ -10,6 +10,7 @@
 //! written is dropped, see `interrupt`).
 
 mod calibrate;
+mod chain_mechanics;
 mod closed_loop;
 mod diagnose;
 mod factorial;

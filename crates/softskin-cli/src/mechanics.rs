@@ -42,11 +42,11 @@ struct PathOut {
 
 /// The pose of the top plane of the top cap in frame 0.
 #[derive(Serialize, Debug)]
-struct PoseOut {
+pub(crate) struct PoseOut {
     /// m
-    position: [f64; 3],
+    pub(crate) position: [f64; 3],
     /// unit quaternion [x, y, z, w]
-    orientation: [f64; 4],
+    pub(crate) orientation: [f64; 4],
 }
 
 /// The JSON result of `softskin mechanics --json`.
@@ -71,7 +71,7 @@ struct Output {
     warnings: Vec<String>,
 }
 
-fn parse_pressures(raw: &[String]) -> Result<Vec<f64>, CliError> {
+pub(crate) fn parse_pressures(raw: &[String]) -> Result<Vec<f64>, CliError> {
     raw.iter()
         .enumerate()
         .map(|(i, s)| {
@@ -96,7 +96,11 @@ fn parse_pressures(raw: &[String]) -> Result<Vec<f64>, CliError> {
 /// ([`Segment::check_pressure_limits`]): one per actuator, each in
 /// `[0, P_max]`; an offending one is named by its actuator number (1-based,
 /// the order of `--pressures`) and its path.
-fn check_limits(seg: &Segment, names: &[String], pressures: &[f64]) -> Result<(), CliError> {
+pub(crate) fn check_limits(
+    seg: &Segment,
+    names: &[String],
+    pressures: &[f64],
+) -> Result<(), CliError> {
     seg.check_pressure_limits(pressures).map_err(|e| match e {
         PressureLimitError::Count { expected, got } => CliError::Input(format!(
             "--pressures: expected {expected} values (one per actuator), got {got}"
@@ -149,6 +153,9 @@ pub fn load_segment(model: &str) -> Result<(Segment, Vec<String>), CliError> {
 
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
+    if let Some(chain) = crate::chain_mechanics::chain_model(&args.model)? {
+        return crate::chain_mechanics::run(args, &chain);
+    }
     let (seg, names) = load_segment(&args.model)?;
     let pressures = if args.pressures.is_empty() {
         vec![0.0; seg.n_actuators()]

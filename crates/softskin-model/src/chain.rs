@@ -128,6 +128,9 @@ pub struct ChainModel {
     pub models: Vec<ModelFile>,
     /// The core chain.
     pub chain: Chain,
+    /// Whether it came from a chain file or chain preset (`false`: a
+    /// segment's model file or preset, a chain of one).
+    pub from_chain_file: bool,
 }
 
 impl ChainFile {
@@ -216,6 +219,7 @@ impl ChainFile {
             file: self.clone(),
             models,
             chain,
+            from_chain_file: true,
         })
     }
 }
@@ -274,7 +278,7 @@ pub fn load_chain(name_or_path: &str) -> Result<ChainModel, ModelError> {
         return ChainFile::from_toml_str(text);
     }
     if crate::preset_names().contains(&name_or_path) {
-        return ChainFile::of_segment(&crate::preset(name_or_path)?).build();
+        return of_segment(&crate::preset(name_or_path)?);
     }
     let text = std::fs::read_to_string(name_or_path).map_err(|source| {
         if source.kind() == std::io::ErrorKind::NotFound {
@@ -289,12 +293,31 @@ pub fn load_chain(name_or_path: &str) -> Result<ChainModel, ModelError> {
             }
         }
     })?;
-    let is_chain = toml::from_str::<toml::Table>(&text)
-        .map(|t| t.contains_key("segments"))
-        .unwrap_or(false);
-    if is_chain {
+    if is_chain_text(&text) {
         ChainFile::from_toml_str(&text)
     } else {
-        ChainFile::of_segment(&crate::load_file(name_or_path)?).build()
+        of_segment(&crate::load_file(name_or_path)?)
     }
+}
+
+/// Whether a model file's text is a chain file (it has `segments`).
+fn is_chain_text(text: &str) -> bool {
+    toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("segments"))
+}
+
+/// Whether `name_or_path` names a chain of several segments: a chain
+/// preset, or a file that is a chain file (it has `[[segments]]`); a
+/// segment's preset or model file does not.
+pub fn names_a_chain(name_or_path: &str) -> bool {
+    if chain_preset_names().contains(&name_or_path) {
+        return true;
+    }
+    std::fs::read_to_string(name_or_path).is_ok_and(|t| is_chain_text(&t))
+}
+
+/// A segment's model file as a chain of one.
+fn of_segment(model: &ModelFile) -> Result<ChainModel, ModelError> {
+    let mut c = ChainFile::of_segment(model).build()?;
+    c.from_chain_file = false;
+    Ok(c)
 }

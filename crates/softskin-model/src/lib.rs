@@ -40,7 +40,9 @@ pub mod presets;
 pub mod set;
 pub mod validate;
 
-pub use chain::{chain_preset_names, load_chain, ChainFile, ChainModel, PayloadFile, SegmentEntry};
+pub use chain::{
+    chain_preset_names, load_chain, names_a_chain, ChainFile, ChainModel, PayloadFile, SegmentEntry,
+};
 pub use error::ModelError;
 pub use estimator::EstimatorFile;
 pub use file::{

@@ -51,9 +51,6 @@
 //! chain. Allocation-free and `no_std`.
 
 #![allow(clippy::needless_range_loop)]
-// (the error carries the last iterate of every segment by value: the core
-// does not allocate, so it cannot be boxed)
-#![allow(clippy::result_large_err)]
 
 use crate::dual::Dual;
 use crate::features::GravityModel;
@@ -158,14 +155,13 @@ pub enum ChainError {
         /// What is wrong.
         error: crate::error::InputError,
     },
-    /// The iteration did not converge; `last` holds the final iterate,
-    /// which is not an equilibrium.
+    /// The iteration did not converge (the report says how it ended; the
+    /// final iterate is not kept, so that the error stays small enough to
+    /// return by value without allocating).
     #[error("chain mechanics did not converge: {:?} after {} iterations, residual {:.3e}", report.status, report.iterations, report.residual)]
     NotConverged {
         /// The solve's report.
         report: EquilibriumReport,
-        /// The final iterate per segment (not an equilibrium).
-        last: [State; MAX_SEGMENTS],
     },
 }
 
@@ -917,10 +913,8 @@ impl Chain {
                 Ok(out)
             }
             Err(MechanicsError::Input(error)) => Err(ChainError::Segment { segment: 0, error }),
-            Err(MechanicsError::NotConverged { report, last }) => {
-                let mut l = [State::STRAIGHT; MAX_SEGMENTS];
-                l[0] = last;
-                Err(ChainError::NotConverged { report, last: l })
+            Err(MechanicsError::NotConverged { report, .. }) => {
+                Err(ChainError::NotConverged { report })
             }
         }
     }
@@ -930,8 +924,7 @@ impl Chain {
     /// segment's step bounded as in [`mechanics::solve`] (the whole step
     /// scaled by the tightest), with a backtracking line search on
     /// `|R|^2 / 2`. Converged when `max |R| <= settings.tolerance`;
-    /// otherwise [`ChainError::NotConverged`] with the status and the last
-    /// iterate. (The single segment's semismooth step across an actuator's
+    /// otherwise [`ChainError::NotConverged`] with the status. (The single segment's semismooth step across an actuator's
     /// slack/taut kink is not carried over: a solve stuck there reports
     /// `LineSearchFailed`.)
     pub fn solve_stacked(
@@ -1074,7 +1067,6 @@ impl Chain {
                     },
                     ..report
                 },
-                last: states,
             });
         }
         let sensitivity = dg_last.and_then(|dg| self.sensitivity(&dg, &ev.paths));

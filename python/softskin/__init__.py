@@ -4,6 +4,8 @@ The Rust models (``softskin._softskin``) on numpy arrays:
 
 - :class:`Model` -- a preset or model file; ``mechanics`` (pressures -> equilibrium),
   ``mechanics_batch``, ``sensor_lengths``, ``top_points``;
+- :class:`Chain` -- an arm of several segments (``chain_presets()``, a chain
+  file); ``mechanics`` -> ``(n_segments, 4)`` states and the tip pose;
 - :class:`Estimator` / :func:`estimate_batch` -- sensor lengths -> states;
 - :class:`Controller` -- a desired state -> pressures;
 - :func:`read_log` -- an MCAP log (``docs/log-format.md``) as a dict of
@@ -35,6 +37,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ._softskin import (
+    Chain,
     Command,
     Controller,
     ConvergenceError,
@@ -43,6 +46,7 @@ from ._softskin import (
     MechanicsResult,
     Model,
     __version__,
+    chain_presets,
     closed_loop,
     diagnose,
     estimate_batch,
@@ -59,6 +63,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from . import plot as plot
 
 __all__ = [
+    "Chain",
     "Command",
     "Controller",
     "ConvergenceError",
@@ -67,6 +72,7 @@ __all__ = [
     "MechanicsResult",
     "Model",
     "__version__",
+    "chain_presets",
     "closed_loop",
     "diagnose",
     "estimate_batch",

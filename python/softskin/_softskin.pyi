@@ -20,6 +20,7 @@ import numpy.typing as npt
 from typing_extensions import Self
 
 __all__ = [
+    "Chain",
     "Command",
     "Controller",
     "ConvergenceError",
@@ -31,6 +32,7 @@ __all__ = [
     "MechanicsResult",
     "Model",
     "__version__",
+    "chain_presets",
     "closed_loop",
     "estimate_batch",
     "material_names",
@@ -100,6 +102,34 @@ class MechanicsResult:
     def sensor_tensions(self) -> _Array: ...
     @property
     def warnings(self) -> List[str]: ...
+
+@final
+class Chain:
+    """An arm of 1 to 4 segments stacked end to end (docs/chains.md)."""
+
+    @staticmethod
+    def load(name_or_path: _Path) -> "Chain":
+        """A chain preset (``chain_presets()``), a chain file
+        (``[[segments]]``), or a segment's preset or model file as a chain
+        of one."""
+    @staticmethod
+    def from_toml(text: str) -> "Chain": ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def n_segments(self) -> int: ...
+    @property
+    def segment_names(self) -> List[str]: ...
+    @property
+    def n_actuators(self) -> List[int]: ...
+    def mechanics(
+        self, pressures: Any, warm: Optional[npt.ArrayLike] = None
+    ) -> Dict[str, Any]:
+        """The equilibrium under ``pressures`` (Pa: one array per segment,
+        or one flat array of every segment's actuators in order):
+        ``states`` ``(n_segments, 4)``, ``tip_position`` (m),
+        ``tip_orientation`` (x, y, z, w), ``converged``, ``status``,
+        ``iterations``, ``evaluations``, ``residual``."""
 
 @final
 class Model:
@@ -373,6 +403,7 @@ class Controller:
     def reset(self) -> None: ...
 
 def presets() -> List[str]: ...
+def chain_presets() -> List[str]: ...
 def preset_source(name: str) -> str: ...
 def paper_files() -> List[Tuple[str, str]]: ...
 def paper_parse(name: str, body: str) -> Dict[str, Any]: ...

@@ -18,6 +18,7 @@
 #![forbid(unsafe_code)]
 
 mod arrays;
+mod chain;
 mod closed_loop;
 mod control;
 mod errors;
@@ -45,6 +46,8 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
         m.py().get_type::<errors::ConvergenceError>(),
     )?;
     m.add_class::<model::Model>()?;
+    m.add_class::<chain::Chain>()?;
+    m.add_function(wrap_pyfunction!(chain::chain_presets, m)?)?;
     m.add_class::<model::MechanicsResult>()?;
     m.add_class::<estimate::Estimator>()?;
     m.add_class::<estimate::Estimate>()?;

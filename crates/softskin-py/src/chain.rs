@@ -1,0 +1,192 @@
+//! `softskin.Chain`: an arm of several segments (issue 21), loaded from a
+//! chain preset, a chain file, or a segment's model (a chain of one); its
+//! mechanics as an `(n_segments, 4)` state and the tip pose.
+
+use crate::arrays::{self, reals};
+use crate::errors;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use softskin_core::chain::ChainError;
+use softskin_core::mechanics::EquilibriumSettings;
+use softskin_model::ChainModel;
+
+/// An arm of 1 to 4 segments stacked end to end (docs/chains.md).
+#[pyclass(module = "softskin._softskin", frozen)]
+pub struct Chain {
+    model: ChainModel,
+}
+
+#[pymethods]
+impl Chain {
+    /// A chain by chain preset name (`softskin.chain_presets()`), from a
+    /// chain file (`[[segments]]`), or a segment's preset or model file as
+    /// a chain of one.
+    #[staticmethod]
+    fn load(py: Python<'_>, name_or_path: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let os = py.import("os")?;
+        let path: String = os.call_method1("fspath", (name_or_path,))?.extract()?;
+        let model = softskin_model::load_chain(&path).map_err(errors::model)?;
+        Ok(Self { model })
+    }
+
+    /// A chain from the text of a TOML chain file.
+    #[staticmethod]
+    fn from_toml(text: &str) -> PyResult<Self> {
+        let model = softskin_model::ChainFile::from_toml_str(text).map_err(errors::model)?;
+        Ok(Self { model })
+    }
+
+    /// The chain's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.model.file.name.clone()
+    }
+
+    /// Number of segments.
+    #[getter]
+    fn n_segments(&self) -> usize {
+        self.model.chain.len()
+    }
+
+    /// The segments' model names, base first.
+    #[getter]
+    fn segment_names(&self) -> Vec<String> {
+        self.model.models.iter().map(|m| m.name.clone()).collect()
+    }
+
+    /// Actuators per segment.
+    #[getter]
+    fn n_actuators(&self) -> Vec<usize> {
+        self.model
+            .chain
+            .links()
+            .iter()
+            .map(|l| l.segment.n_actuators())
+            .collect()
+    }
+
+    /// The chain's equilibrium under `pressures` (Pa): a sequence with one
+    /// array per segment (its actuators), or one flat array of every
+    /// segment's actuators in order. `warm`: states `(n_segments, 4)` to
+    /// start from. Returns a dict: `states` `(n_segments, 4)` (kx 1/m, ky
+    /// 1/m, lambda, alpha_max rad), `tip_position` (m) and
+    /// `tip_orientation` (quaternion x, y, z, w) in the base frame,
+    /// `converged`, `status`, `iterations`, `evaluations`, `residual`. A
+    /// solve that does not converge raises `ConvergenceError`.
+    #[pyo3(signature = (pressures, warm=None))]
+    fn mechanics<'py>(
+        &self,
+        py: Python<'py>,
+        pressures: &Bound<'py, PyAny>,
+        warm: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let chain = self.model.chain;
+        let n = chain.len();
+        let counts = self.n_actuators();
+        let total: usize = counts.iter().sum();
+        let per: Vec<Vec<f64>> = match reals(pressures, "pressures") {
+            Ok(flat) if flat.shape.len() == 1 => {
+                let v = flat.vector(total)?;
+                let mut out = Vec::new();
+                let mut at = 0;
+                for c in &counts {
+                    out.push(v[at..at + c].to_vec());
+                    at += c;
+                }
+                out
+            }
+            _ => {
+                let items: Vec<Bound<'py, PyAny>> = pressures
+                    .try_iter()
+                    .map_err(|_| {
+                        PyValueError::new_err(
+                            "pressures: expected one array per segment or one flat array",
+                        )
+                    })?
+                    .collect::<PyResult<_>>()?;
+                if items.len() != n {
+                    return Err(PyValueError::new_err(format!(
+                        "pressures: expected {n} arrays (one per segment), got {}",
+                        items.len()
+                    )));
+                }
+                items
+                    .iter()
+                    .zip(counts.iter())
+                    .map(|(p, c)| reals(p, "pressures")?.vector(*c))
+                    .collect::<PyResult<_>>()?
+            }
+        };
+        for (i, (link, p)) in chain.links().iter().zip(per.iter()).enumerate() {
+            link.segment
+                .check_pressure_limits(p)
+                .map_err(|e| PyValueError::new_err(format!("pressures of segment {i}: {e}")))?;
+        }
+        let warm = match warm {
+            Some(w) if !w.is_none() => {
+                let (data, rows) = reals(w, "warm")?.matrix(4)?;
+                if rows != n {
+                    return Err(PyValueError::new_err(format!(
+                        "warm: expected shape ({n}, 4), got ({rows}, 4)"
+                    )));
+                }
+                Some(
+                    data.chunks(4)
+                        .map(crate::model::state_of)
+                        .collect::<Vec<_>>(),
+                )
+            }
+            _ => None,
+        };
+        let memory: Vec<_> = chain
+            .links()
+            .iter()
+            .map(|l| l.segment.initial_memory())
+            .collect();
+        let pr: Vec<&[f64]> = per.iter().map(|p| &p[..]).collect();
+        let out = py.detach(|| {
+            chain.solve(
+                &pr,
+                &memory,
+                warm.as_deref(),
+                &EquilibriumSettings::default(),
+            )
+        });
+        let eq = out.map_err(|e| match e {
+            ChainError::NotConverged { .. } => errors::ConvergenceError::new_err(e.to_string()),
+            e => PyValueError::new_err(e.to_string()),
+        })?;
+        let states: Vec<f64> = eq.states().iter().flat_map(|q| q.to_array()).collect();
+        let tip = chain.tip_pose(eq.states());
+        let (t, r) = (tip.translation.vector, tip.rotation);
+        let d = PyDict::new(py);
+        d.set_item("states", arrays::array(py, &[n, 4], states)?)?;
+        d.set_item("tip_position", arrays::vector(py, vec![t.x, t.y, t.z]))?;
+        d.set_item(
+            "tip_orientation",
+            arrays::vector(py, vec![r.i, r.j, r.k, r.w]),
+        )?;
+        d.set_item("converged", eq.report.converged())?;
+        d.set_item("status", format!("{:?}", eq.report.status))?;
+        d.set_item("iterations", eq.report.iterations)?;
+        d.set_item("evaluations", eq.report.evaluations)?;
+        d.set_item("residual", eq.report.residual)?;
+        Ok(d)
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Chain({:?}, {} segments: {})",
+            self.model.file.name,
+            self.model.chain.len(),
+            self.segment_names().join(", ")
+        )
+    }
+}
+
+/// The chain presets' names.
+#[pyfunction]
+pub fn chain_presets() -> Vec<&'static str> {
+    softskin_model::chain_preset_names().to_vec()
+}

@@ -1,0 +1,52 @@
+"""softskin.Chain (issue 21): chain presets, a segment as a chain of one,
+(n_segments, 4) states and the tip pose, bad pressures."""
+
+import numpy as np
+import pytest
+
+import softskin
+
+
+def test_chain_presets_load_and_solve():
+    assert softskin.chain_presets() == ["arm2-dragonskin10", "arm3-mixed"]
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    assert arm.n_segments == 2 and arm.n_actuators == [4, 4]
+    assert arm.segment_names == ["parallel-dragonskin10"] * 2
+    r = arm.mechanics([[100e3, 0, 0, 0], [0, 0, 50e3, 0]])
+    assert r["converged"] and r["states"].shape == (2, 4)
+    # the lower segment bends toward its actuator 1 (+e1), the upper toward its 3
+    assert r["states"][0, 0] > 0 and r["states"][1, 0] < 0
+    # hanging: the tip is down the +z axis of the base frame
+    assert r["tip_position"][2] > 0.3
+    flat = arm.mechanics(np.array([100e3, 0, 0, 0, 0, 0, 50e3, 0]))
+    np.testing.assert_array_equal(flat["states"], r["states"])
+    warm = arm.mechanics(np.array([100e3, 0, 0, 0, 0, 0, 50e3, 0]), warm=r["states"])
+    assert warm["iterations"] <= 1
+    three = softskin.Chain.load("arm3-mixed")
+    assert three.mechanics(np.zeros(12))["states"].shape == (3, 4)
+    assert "3 segments" in repr(three)
+
+
+def test_a_segment_is_a_chain_of_one():
+    one = softskin.Chain.load("parallel-dragonskin10")
+    assert one.n_segments == 1
+    p = np.array([80e3, 0, 0, 0])
+    r = one.mechanics(p)
+    m = softskin.Model.load("parallel-dragonskin10").mechanics(p)
+    np.testing.assert_array_equal(r["states"][0], m.state)
+
+
+def test_bad_pressures_and_files_raise_value_errors():
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    with pytest.raises(ValueError, match="pressures"):
+        arm.mechanics(np.zeros(7))
+    with pytest.raises(ValueError, match="one per segment"):
+        arm.mechanics([np.zeros(4)])
+    with pytest.raises(ValueError, match="segment 1"):
+        arm.mechanics([np.zeros(4), np.array([0, 0, 5e5, 0])])
+    with pytest.raises(ValueError, match="warm"):
+        arm.mechanics(np.zeros(8), warm=np.zeros((3, 4)))
+    with pytest.raises(ValueError, match=r"segments\[0\]\.preset"):
+        softskin.Chain.from_toml('name = "x"\n[[segments]]\npreset = "nope"\n')
+    with pytest.raises(FileNotFoundError):
+        softskin.Chain.load("no-such-arm")

@@ -34,8 +34,8 @@ cargo test --workspace --release
 step "the embedded-style loop (no allocation in the loop; exits non-zero otherwise)"
 cargo run -q --release -p softskin-core --example embedded_loop
 
-step "the Rust examples (examples/: mechanics, estimate, control; each exits non-zero on an error)"
-for e in sweep estimate control; do
+step "the Rust examples (examples/: mechanics, estimate, control, chain; each exits non-zero on an error)"
+for e in sweep estimate control chain; do
   cargo run -q --release -p softskin --example "$e" >/dev/null
 done
 

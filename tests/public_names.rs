@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 
 /// Python classes (crate `softskin-py`) that wrap the core type of the same
 /// name: the same thing under the same name, in the other language.
-const SAME_MEANING: [(&str, &str); 4] = [
+const SAME_MEANING: [(&str, &str); 5] = [
+    ("softskin-py", "Chain"),
     ("softskin-py", "Estimate"),
     ("softskin-py", "Estimator"),
     ("softskin-py", "Controller"),

@@ -6,7 +6,9 @@ import sys
 import pytest
 
 
-@pytest.mark.parametrize("script", ["01_sweep.py", "02_estimate.py", "03_compare_paper.py", "04_replay_many.py"])
+@pytest.mark.parametrize(
+    "script", ["01_sweep.py", "02_estimate.py", "03_compare_paper.py", "04_replay_many.py", "06_chain.py"]
+)
 def test_example_runs(root, tmp_path, script):
     args = [sys.executable, str(root / "python" / "examples" / script)]
     if script == "02_estimate.py":
@@ -17,6 +19,9 @@ def test_example_runs(root, tmp_path, script):
     assert r.stdout.strip()
     if script == "02_estimate.py" and "wrote" in r.stdout:
         assert (tmp_path / "estimate.png").stat().st_size > 1000
+    if script == "06_chain.py":
+        # the header and six pressure steps
+        assert r.stdout.count("\n") >= 7 and "arm2-dragonskin10: 2 segments" in r.stdout, r.stdout
     if script == "04_replay_many.py":
         # both ways replay every bundled log, each reconciling, none failed
         logs = len(list((root / "fixtures" / "logs").glob("*.mcap")))

@@ -55,6 +55,17 @@ impl Chain {
         self.model.models.iter().map(|m| m.name.clone()).collect()
     }
 
+    /// Each segment's pressure limit `P_max` (Pa).
+    #[getter]
+    fn max_pressures(&self) -> Vec<f64> {
+        self.model
+            .chain
+            .links()
+            .iter()
+            .map(|l| l.segment.max_pressure())
+            .collect()
+    }
+
     /// Actuators per segment.
     #[getter]
     fn n_actuators(&self) -> Vec<usize> {

@@ -251,14 +251,17 @@ def test_a_stuck_sensor_is_left_out(model, run):
         return e
 
     e = track()
-    assert e.sensor_status == ["used", "faulty", "used", "used"]
+    # its reading stands still while the model's prediction moves: stuck
+    # (the stuck test against the exact model's prediction)
+    assert e.sensor_status == ["used", "stuck", "used", "used"]
     assert e.flagged.tolist() == [False, True, False, False] and e.weights[1] == 0
     # left out, it is still tested (against the prediction) and disagrees
     assert np.isfinite(e.standardised[1]) and abs(e.standardised[1]) > 3
     assert e.consistency["rows"] == 3 and e.consistency["fits"]
-    # with the test off (a threshold never reached) it stays in, pulls the
+    # with the tests off (thresholds never reached, and no exact-model test,
+    # whose prediction the stuck test also reads) it stays in, pulls the
     # estimate away and the model no longer fits
-    kept = track(fault_chi2=1e12, drift_chi2=1e12)
+    kept = track(fault_chi2=1e12, drift_chi2=1e12, exact_model_switch=0.0)
     assert kept.sensor_status == ["used"] * 4 and not kept.flagged.any()
     assert not kept.consistency["fits"]
     assert kept.consistency["window_mean"] > e.consistency["window_mean"]

@@ -165,14 +165,6 @@ fn text(o: &ChainOutput) -> String {
         "solve      converged in {} iterations, residual {:.2e}",
         o.iterations, o.residual
     );
-    let [x, y, z] = o.tip.position;
-    let [qx, qy, qz, qw] = o.tip.orientation;
-    let _ = writeln!(
-        s,
-        "tip        position ({:.3}, {:.3}, {:.3}) mm, orientation (x {qx:.5}, y {qy:.5}, z {qz:.5}, w {qw:.5})",
-        x * 1e3,
-        y * 1e3,
-        z * 1e3
-    );
+    let _ = writeln!(s, "tip        {}", o.tip.text());
     s.trim_end().to_string()
 }

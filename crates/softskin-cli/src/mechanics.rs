@@ -49,6 +49,20 @@ pub(crate) struct PoseOut {
     pub(crate) orientation: [f64; 4],
 }
 
+impl PoseOut {
+    /// `position (x, y, z) mm, orientation (x .., y .., z .., w ..)`.
+    pub(crate) fn text(&self) -> String {
+        let [x, y, z] = self.position;
+        let [qx, qy, qz, qw] = self.orientation;
+        format!(
+            "position ({:.3}, {:.3}, {:.3}) mm, orientation (x {qx:.5}, y {qy:.5}, z {qz:.5}, w {qw:.5})",
+            x * 1e3,
+            y * 1e3,
+            z * 1e3
+        )
+    }
+}
+
 /// The JSON result of `softskin mechanics --json`.
 #[derive(Serialize, Debug)]
 struct Output {
@@ -269,15 +283,7 @@ fn text(o: &Output) -> String {
             p.sensor_tension
         );
     }
-    let [x, y, z] = o.top_cap.position;
-    let [qx, qy, qz, qw] = o.top_cap.orientation;
-    let _ = writeln!(
-        s,
-        "top cap    position ({:.3}, {:.3}, {:.3}) mm, orientation (x {qx:.5}, y {qy:.5}, z {qz:.5}, w {qw:.5})",
-        x * 1e3,
-        y * 1e3,
-        z * 1e3
-    );
+    let _ = writeln!(s, "top cap    {}", o.top_cap.text());
     for w in &o.warnings {
         let _ = writeln!(s, "warning    {w}");
     }

@@ -1051,24 +1051,8 @@ impl Chain {
         };
         let ev = &evs[cur];
         let states = unstack(&x);
-        let report = EquilibriumReport {
-            status,
-            iterations,
-            evaluations,
-            residual: res,
-        };
-        if status != EquilibriumStatus::Converged || !ev.splits_converged {
-            return Err(ChainError::NotConverged {
-                report: EquilibriumReport {
-                    status: if status == EquilibriumStatus::Converged {
-                        EquilibriumStatus::InterfaceNotConverged
-                    } else {
-                        status
-                    },
-                    ..report
-                },
-            });
-        }
+        let report = mechanics::ended(status, iterations, evaluations, res, ev.splits_converged)
+            .map_err(|report| ChainError::NotConverged { report })?;
         let sensitivity = dg_last.and_then(|dg| self.sensitivity(&dg, &ev.paths));
         Ok(ChainEquilibrium {
             states,

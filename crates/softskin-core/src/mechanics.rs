@@ -576,25 +576,15 @@ pub fn solve(
         }
     }
     let state = State::from_vector(&qv);
-    let report = EquilibriumReport {
-        status,
-        iterations,
-        evaluations,
-        residual: res,
+    let report = match ended(status, iterations, evaluations, res, ev.splits_converged) {
+        Ok(r) => r,
+        Err(report) => {
+            return Err(MechanicsError::NotConverged {
+                report,
+                last: state,
+            })
+        }
     };
-    if status != EquilibriumStatus::Converged || !ev.splits_converged {
-        return Err(MechanicsError::NotConverged {
-            report: EquilibriumReport {
-                status: if status == EquilibriumStatus::Converged {
-                    EquilibriumStatus::InterfaceNotConverged
-                } else {
-                    status
-                },
-                ..report
-            },
-            last: state,
-        });
-    }
     let mut validity = Validity::default();
     for k in 0..seg.n_paths() {
         let p = &ev.paths[k];
@@ -625,6 +615,35 @@ pub fn solve(
         n_actuators: seg.n_actuators(),
         sensitivity: pressure_sensitivity(seg, &jacobian, &ev),
     })
+}
+
+/// The report of a solve that ended with `status` after `iterations` and
+/// `evaluations` at residual `residual`: `Ok` when it is an equilibrium
+/// (converged, and every interface split converged at the final state),
+/// else `Err` with the status that says why (a converged residual whose
+/// splits did not converge is `InterfaceNotConverged`). The rule of the
+/// segment's solve and of a chain's ([`crate::chain`]).
+pub(crate) fn ended(
+    status: EquilibriumStatus,
+    iterations: u32,
+    evaluations: u32,
+    residual: f64,
+    splits_converged: bool,
+) -> Result<EquilibriumReport, EquilibriumReport> {
+    let report = EquilibriumReport {
+        status,
+        iterations,
+        evaluations,
+        residual,
+    };
+    match (status, splits_converged) {
+        (EquilibriumStatus::Converged, true) => Ok(report),
+        (EquilibriumStatus::Converged, false) => Err(EquilibriumReport {
+            status: EquilibriumStatus::InterfaceNotConverged,
+            ..report
+        }),
+        _ => Err(report),
+    }
 }
 
 /// `dg/dq` of an evaluation made with its Jacobian (zero, which no

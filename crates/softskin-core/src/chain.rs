@@ -1013,9 +1013,7 @@ impl Chain {
                     evaluations += 1;
                     let rt = residual(&trial, next, n);
                     let phi = 0.5 * rt.norm_squared();
-                    let armijo = phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0));
-                    let tiny = phi <= phi0 && rt.amax() < 1e3 * settings.tolerance;
-                    if phi.is_finite() && (armijo || tiny) {
+                    if mechanics::accepts(phi, phi0, t, scale, rt.amax(), settings) {
                         accepted = Some((trial, rt));
                         break;
                     }

@@ -514,12 +514,7 @@ pub fn solve(
                 let e = evaluate(seg, &ts, pressures, memory, with_jacobian, Some(&ev.paths));
                 evaluations += 1;
                 let rt = trial - e.g;
-                let phi = 0.5 * rt.norm_squared();
-                let armijo = phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0));
-                // Near the solution rounding can stall Armijo; accept a
-                // non-increasing step once the residual is tiny.
-                let tiny = phi <= phi0 && rt.amax() < 1e3 * settings.tolerance;
-                if phi.is_finite() && (armijo || tiny) {
+                if accepts(0.5 * rt.norm_squared(), phi0, t, scale, rt.amax(), settings) {
                     accepted = Some((trial, e));
                     break;
                 }
@@ -615,6 +610,25 @@ pub fn solve(
         n_actuators: seg.n_actuators(),
         sensitivity: pressure_sensitivity(seg, &jacobian, &ev),
     })
+}
+
+/// Whether the line search takes a step of length `t` (of the bounded
+/// Newton step, `scale` its trust-region scale) whose residual has
+/// `phi = |r|^2 / 2` and `max |r| = amax`, from `phi0`: Armijo's decrease
+/// (Newton's direction has slope `-|r|^2`), or, near the solution where
+/// rounding can stall Armijo, no increase once the residual is within
+/// 1e3 x the tolerance. The segment's solve and a chain's.
+pub(crate) fn accepts(
+    phi: f64,
+    phi0: f64,
+    t: f64,
+    scale: f64,
+    amax: f64,
+    settings: &EquilibriumSettings,
+) -> bool {
+    let armijo = phi <= phi0 * (1.0 - 1e-4 * t * scale.min(1.0));
+    let tiny = phi <= phi0 && amax < 1e3 * settings.tolerance;
+    phi.is_finite() && (armijo || tiny)
 }
 
 /// The report of a solve that ended with `status` after `iterations` and

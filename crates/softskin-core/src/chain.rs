@@ -814,18 +814,17 @@ impl Chain {
                 }
             }
             // the own weight's change with the gravity below: linear in g_i
-            let unit = |c: usize| {
-                let mut e = [0.0; 3];
-                e[c] = 1.0;
-                let mut col = Vector4::zeros();
-                if let Ok(su) = link.segment.with_gravity(e) {
-                    let mid = Node::new(&states[i].to_array(), 0.5 * l, l).position();
-                    crate::gravity::add(&su, &states[i], mid, &[[0.0; 4]; 3], &mut col, None);
-                }
-                col
-            };
             let gamma_cols = if weighs && i > 0 {
-                [unit(0), unit(1), unit(2)]
+                let mid = Node::new(&states[i].to_array(), 0.5 * l, l).position();
+                core::array::from_fn(|c| {
+                    let mut e = [0.0; 3];
+                    e[c] = 1.0;
+                    let mut col = Vector4::zeros();
+                    if let Ok(su) = link.segment.with_gravity(e) {
+                        crate::gravity::add(&su, &states[i], mid, &[[0.0; 4]; 3], &mut col, None);
+                    }
+                    col
+                })
             } else {
                 [Vector4::zeros(); 3]
             };
@@ -996,12 +995,7 @@ impl Chain {
                 let trial = x + dq * t;
                 let ts = unstack(&trial);
                 if (0..n).all(|i| ts[i].lambda > 0.0) {
-                    let (a, b) = evs.split_at_mut(1);
-                    let (now, next) = if cur == 0 {
-                        (&a[0], &mut b[0])
-                    } else {
-                        (&b[0], &mut a[0])
-                    };
+                    let (now, next) = buffers(&mut evs, cur);
                     self.evaluate_into(
                         &ts,
                         pressures,
@@ -1032,16 +1026,11 @@ impl Chain {
             r = rt;
             res = r.amax();
             if !with_jacobian && res > settings.tolerance {
-                let (a, b) = evs.split_at_mut(1);
-                let (now, next) = if cur == 0 {
-                    (&mut a[0], &mut b[0])
-                } else {
-                    (&mut b[0], &mut a[0])
-                };
+                let (now, next) = buffers(&mut evs, cur);
                 let ts = unstack(&x);
                 self.evaluate_into(&ts, pressures, memory, true, Some(&now.paths), next);
                 evaluations += 1;
-                core::mem::swap(now, next);
+                cur = 1 - cur;
             }
             if let Some(d) = evs[cur].jacobian {
                 dg_last = Some(d);
@@ -1085,6 +1074,17 @@ impl Chain {
             }
         }
         out.iter().all(|x| x.is_finite()).then_some(out)
+    }
+}
+
+/// The solve's two evaluation buffers: the current one (`cur`) and the
+/// other, to evaluate a trial into.
+fn buffers(evs: &mut [ChainEvaluation; 2], cur: usize) -> (&ChainEvaluation, &mut ChainEvaluation) {
+    let [a, b] = evs;
+    if cur == 0 {
+        (a, b)
+    } else {
+        (b, a)
     }
 }
 

@@ -25,6 +25,7 @@
 
 use crate::error::ModelError;
 use crate::file::{EnvironmentFile, ModelFile};
+use crate::validate::three_components;
 use serde::{Deserialize, Serialize};
 use softskin_core::chain::{Chain, Link, Payload, MAX_SEGMENTS};
 
@@ -170,7 +171,7 @@ impl ChainFile {
                 format!("a chain has 1 to {MAX_SEGMENTS} segments, got {n}"),
             ));
         }
-        let gravity = gravity_of(&self.environment)?;
+        let gravity = three("environment.gravity", &self.environment.gravity)?;
         let mut models = Vec::with_capacity(n);
         let mut links = Vec::with_capacity(n);
         for (i, entry) in self.segments.iter().enumerate() {
@@ -224,11 +225,10 @@ impl ChainFile {
     }
 }
 
-/// The three finite components of `v`, or an error naming `field[i]`.
+/// The three finite components of `v`, or an error naming `field` (its
+/// length, [`three_components`]) or `field[i]` (a non-finite one).
 fn three(field: &str, v: &[f64]) -> Result<[f64; 3], ModelError> {
-    let a: [f64; 3] = v
-        .try_into()
-        .map_err(|_| ModelError::invalid(field, format!("needs 3 components, got {}", v.len())))?;
+    let a = three_components(field, v)?;
     if let Some(i) = a.iter().position(|x| !x.is_finite()) {
         return Err(ModelError::invalid(
             format!("{field}[{i}]"),
@@ -236,10 +236,6 @@ fn three(field: &str, v: &[f64]) -> Result<[f64; 3], ModelError> {
         ));
     }
     Ok(a)
-}
-
-fn gravity_of(env: &EnvironmentFile) -> Result<[f64; 3], ModelError> {
-    three("environment.gravity", &env.gravity)
 }
 
 /// `e` with its field under `prefix` (`segments[1].model.body.length`).

@@ -71,13 +71,19 @@ impl ModelFile {
     /// `environment.gravity` as the core's three components (m/s^2); their
     /// values are the core's to check.
     pub(crate) fn gravity(&self) -> Result<[f64; 3], ModelError> {
-        match self.environment.gravity.as_slice() {
-            &[x, y, z] => Ok([x, y, z]),
-            g => Err(ModelError::invalid(
-                "environment.gravity",
-                format!("must have 3 components, got {}", g.len()),
-            )),
-        }
+        three_components("environment.gravity", &self.environment.gravity)
+    }
+}
+
+/// The three components of a vector field `field` of the file (gravity, a
+/// chain's payload force), or an error naming it.
+pub(crate) fn three_components(field: &str, v: &[f64]) -> Result<[f64; 3], ModelError> {
+    match v {
+        &[x, y, z] => Ok([x, y, z]),
+        g => Err(ModelError::invalid(
+            field,
+            format!("must have 3 components, got {}", g.len()),
+        )),
     }
 }
 

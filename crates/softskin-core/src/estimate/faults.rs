@@ -91,58 +91,6 @@ pub struct Consistency {
     pub fits: bool,
 }
 
-/// Per sensor, the last [`MAX_WINDOW`] values of a standardised
-/// residual's square.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Windows {
-    z2: [[f64; MAX_WINDOW]; MAX_PATHS],
-    filled: [usize; MAX_PATHS],
-    next: [usize; MAX_PATHS],
-}
-
-impl Windows {
-    pub const NEW: Windows = Windows {
-        z2: [[0.0; MAX_WINDOW]; MAX_PATHS],
-        filled: [0; MAX_PATHS],
-        next: [0; MAX_PATHS],
-    };
-
-    /// Sensor `j`'s sum of `z^2` over the window: this tick's `z2` and the
-    /// newest `window - 1` stored values; and whether the window is full.
-    pub fn sum_with(&self, j: usize, z2: f64, window: usize) -> (f64, bool) {
-        let n = self.filled[j].min(window.saturating_sub(1));
-        let mut s = z2;
-        for back in 1..=n {
-            s += self.z2[j][(self.next[j] + MAX_WINDOW - back) % MAX_WINDOW];
-        }
-        (s, n + 1 >= window)
-    }
-
-    /// Stores sensor `j`'s `z^2` of this tick.
-    pub fn push(&mut self, j: usize, z2: f64) {
-        self.z2[j][self.next[j]] = z2;
-        self.next[j] = (self.next[j] + 1) % MAX_WINDOW;
-        self.filled[j] = (self.filled[j] + 1).min(MAX_WINDOW);
-    }
-
-    /// Forgets sensor `j`'s window.
-    pub fn clear(&mut self, j: usize) {
-        self.filled[j] = 0;
-    }
-}
-
-/// A sensor's lengths on a tick (m).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Lengths {
-    /// Its reading.
-    reading: f64,
-    /// Its modelled length at the estimate.
-    modelled: f64,
-    /// Its length as the exact model predicts it before the tick's
-    /// readings ([`super::model_check::Evidence::predicted_lengths`]).
-    predicted: f64,
-}
-
 /// What a sensor's last [`STUCK_WINDOW`] ticks say about it standing
 /// still.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -167,18 +115,19 @@ struct StillRun {
     belief: f64,
 }
 
-/// The tests' memory: per sensor, the last values of `z^2` against the
-/// estimate, and of its lengths.
+/// The tests' memory: per sensor, the last `window` values of `z^2`, its
+/// last readings and modelled lengths, and its run of standing still.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Health {
-    /// `z^2` against the estimate (the innovation tests).
-    innovations: Windows,
+    z2: [[f64; MAX_WINDOW]; MAX_PATHS],
+    filled: [usize; MAX_PATHS],
+    next: [usize; MAX_PATHS],
     /// Bit `j`: sensor `j` is flagged faulty.
     pub faulty: u8,
     /// Bit `j`: sensor `j` is stuck (and so faulty).
     pub stuck: u8,
-    /// Per sensor: the last readings, modelled and predicted lengths.
-    readings: [[Lengths; STUCK_WINDOW]; MAX_PATHS],
+    /// Per sensor: the last readings and modelled lengths (m).
+    readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
     /// Per sensor: its reading's run of standing still.
     runs: [StillRun; MAX_PATHS],
     r_filled: [usize; MAX_PATHS],
@@ -191,14 +140,12 @@ pub(super) struct Health {
 
 impl Health {
     pub const NEW: Health = Health {
-        innovations: Windows::NEW,
+        z2: [[0.0; MAX_WINDOW]; MAX_PATHS],
+        filled: [0; MAX_PATHS],
+        next: [0; MAX_PATHS],
         faulty: 0,
         stuck: 0,
-        readings: [[Lengths {
-            reading: 0.0,
-            modelled: 0.0,
-            predicted: 0.0,
-        }; STUCK_WINDOW]; MAX_PATHS],
+        readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
         runs: [StillRun {
             reading: 0.0,
             predicted: 0.0,
@@ -212,15 +159,22 @@ impl Health {
         fit_next: 0,
     };
 
-    /// Sensor `j`'s sum of innovation `z^2` over the window
-    /// ([`Windows::sum_with`]).
+    /// Sensor `j`'s sum of `z^2` over the window: this tick's `z2` and the
+    /// newest `window - 1` stored values; and whether the window is full.
     pub fn sum_with(&self, j: usize, z2: f64, window: usize) -> (f64, bool) {
-        self.innovations.sum_with(j, z2, window)
+        let n = self.filled[j].min(window.saturating_sub(1));
+        let mut s = z2;
+        for back in 1..=n {
+            s += self.z2[j][(self.next[j] + MAX_WINDOW - back) % MAX_WINDOW];
+        }
+        (s, n + 1 >= window)
     }
 
-    /// Stores sensor `j`'s innovation `z^2` of this tick.
+    /// Stores sensor `j`'s `z^2` of this tick.
     pub fn push(&mut self, j: usize, z2: f64) {
-        self.innovations.push(j, z2);
+        self.z2[j][self.next[j]] = z2;
+        self.next[j] = (self.next[j] + 1) % MAX_WINDOW;
+        self.filled[j] = (self.filled[j] + 1).min(MAX_WINDOW);
     }
 
     /// Stores this tick's fit and returns the window's mean per row.
@@ -248,9 +202,11 @@ impl Health {
         }
     }
 
-    /// Stores sensor `j`'s reading, its modelled length at the estimate
-    /// and its length as the exact model predicts it (the modelled one
-    /// where the tick has no such prediction) of this tick (m).
+    /// Stores sensor `j`'s reading and modelled length of this tick (m),
+    /// and moves its run of standing still: `predicted` is its length as
+    /// the exact model predicts it (the modelled one where the tick has no
+    /// such prediction) and `belief` the probability that the model is
+    /// exact, kept where a new run begins.
     pub fn push_reading(
         &mut self,
         j: usize,
@@ -260,11 +216,7 @@ impl Health {
         sigma: f64,
         belief: f64,
     ) {
-        self.readings[j][self.r_next[j]] = Lengths {
-            reading,
-            modelled,
-            predicted,
-        };
+        self.readings[j][self.r_next[j]] = (reading, modelled);
         let run = &mut self.runs[j];
         if run.ticks > 0 && (reading - run.reading).abs() <= STILL_BAND * sigma {
             run.ticks += 1;
@@ -285,7 +237,7 @@ impl Health {
         if self.r_filled[j] < STUCK_WINDOW {
             return None;
         }
-        let range = |f: fn(&Lengths) -> f64| {
+        let range = |f: fn(&(f64, f64)) -> f64| {
             let (lo, hi) = self.readings[j]
                 .iter()
                 .map(f)
@@ -295,27 +247,25 @@ impl Health {
             hi - lo
         };
         Some(Stillness {
-            still: range(|r| r.reading) < STUCK_READING * sigma,
-            moved: range(|r| r.modelled) > STUCK_MODELLED * sigma,
+            still: range(|r| r.0) < STUCK_READING * sigma,
+            moved: range(|r| r.1) > STUCK_MODELLED * sigma,
         })
     }
 
     /// Where sensor `j`'s reading has stood still (within [`STILL_BAND`]
     /// sigma) for at least [`STUCK_WINDOW`] ticks while the exact model's
-    /// prediction of it moved by more than [`STUCK_PREDICTED`] sigma since
-    /// the run began (a reading that a slow motion leaves behind, which
-    /// the window test misses): the probability that the model was exact
-    /// as the run began.
-    pub fn left_behind(&self, j: usize, sigma: f64) -> Option<f64> {
+    /// prediction of it moved from where the run began to `predicted` (m,
+    /// this tick's) by more than [`STUCK_PREDICTED`] sigma (a reading
+    /// that a slow motion leaves behind, which the window test misses):
+    /// the probability that the model was exact as the run began.
+    pub fn left_behind(&self, j: usize, predicted: f64, sigma: f64) -> Option<f64> {
         let run = &self.runs[j];
-        let newest = self.readings[j][(self.r_next[j] + STUCK_WINDOW - 1) % STUCK_WINDOW];
-        (run.ticks >= STUCK_WINDOW
-            && (newest.predicted - run.predicted).abs() > STUCK_PREDICTED * sigma)
+        (run.ticks >= STUCK_WINDOW && (predicted - run.predicted).abs() > STUCK_PREDICTED * sigma)
             .then_some(run.belief)
     }
 
-    /// Forgets sensor `j`'s windows (after its status changes).
+    /// Forgets sensor `j`'s window (after its status changes).
     pub fn clear(&mut self, j: usize) {
-        self.innovations.clear(j);
+        self.filled[j] = 0;
     }
 }

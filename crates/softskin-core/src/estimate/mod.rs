@@ -720,6 +720,7 @@ impl Estimator {
         let mut newly_stuck = None;
         // per sensor, the model's belief as a stuck reading began
         let mut behind_belief = [0.0f64; MAX_PATHS];
+        let belief = self.exact_model.recent_max();
         for j in 0..n {
             if !valid[j] {
                 continue;
@@ -733,14 +734,14 @@ impl Estimator {
                 modelled,
                 exact.unwrap_or(modelled),
                 sigma,
-                self.exact_model.recent_max(),
+                belief,
             );
             // (with the pressures measured: without them the modelled
             // lengths follow the readings, and a fit that is off for a few
             // ticks would look like a stuck sensor)
             let behind = exact
-                .and_then(|_| self.health.left_behind(j, sigma))
-                .map(|b| b.max(self.exact_model.recent_max()))
+                .and_then(|p| self.health.left_behind(j, p, sigma))
+                .map(|b| b.max(belief))
                 .filter(|&b| b >= EXACT_PREDICTION_GATE);
             let stuck = self
                 .health

@@ -90,24 +90,8 @@ fn reachable_run(tolerance: f64) -> (Vec<String>, usize) {
 }
 
 /// 200 random reachable targets per preset, full state and curvature
-/// only, cold: reached to 1e-9 in the weighted state error. One of the
-/// 2000 is a known miss (a curvature target on the twisting Dragon Skin 10
-/// skin, left at 3.2e-5: the solve stops where the cost has a kink the
-/// controller's problem does not describe; issue 16's closing note); the
-/// strict form is the ignored test below.
+/// only, cold: every one reached to 1e-9 in the weighted state error.
 #[test]
-fn reachable_targets_are_reached_cold() {
-    let (misses, total) = reachable_run(1e-9);
-    assert!(
-        misses.len() <= 1,
-        "{} of {total} missed:\n{}",
-        misses.len(),
-        misses.join("\n")
-    );
-}
-
-#[test]
-#[ignore = "issue 16: one known miss in 2000 (see reachable_targets_are_reached_cold)"]
 fn every_reachable_target_is_reached_cold() {
     let (misses, total) = reachable_run(1e-9);
     assert!(

@@ -31,6 +31,7 @@ use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::solver::{Bounds, LeastSquaresProblem, LevenbergMarquardt, SolveReport, SolverSettings};
 use crate::state::State;
+use crate::statics_inverse::{self, Held};
 use nalgebra::{SMatrix, SVector};
 
 /// Residual rows: 4 state components, one regularisation row per actuator.
@@ -54,6 +55,9 @@ struct EquilibriumTable {
     pressures: [[f64; MAX_PATHS]; TABLE],
     states: [State; TABLE],
     len: usize,
+    /// The equilibrium at half the pressure limit (every actuator taut),
+    /// with its normalised pressures.
+    middle: Option<(State, [f64; MAX_PATHS])>,
 }
 
 impl EquilibriumTable {
@@ -75,7 +79,15 @@ impl EquilibriumTable {
             pressures: [[0.0; MAX_PATHS]; TABLE],
             states: [State::STRAIGHT; TABLE],
             len: 0,
+            middle: None,
         };
+        let mut half = [0.0; MAX_PATHS];
+        half[..n].fill(0.5);
+        let mut p = [0.0; MAX_PATHS];
+        p[..n].fill(0.5 * pmax);
+        t.middle = mechanics::solve(seg, &p[..n], memory, mechanics::Start::STRAIGHT, settings)
+            .ok()
+            .map(|eq| (eq.state, half));
         let count = levels.pow(n as u32).min(TABLE);
         let mut warm: Option<State> = None;
         for idx in 0..count {
@@ -400,6 +412,81 @@ fn slack_actuators(
     (mask, thresholds)
 }
 
+/// The inverse statics' answer ([`statics_inverse`]) where it reaches the
+/// target, with its normalised pressures: searched from the equilibrium
+/// at half the pressure limit (where a target with free components is
+/// met, its answer keeps every actuator near mid-range, with room both
+/// ways for what follows), then from the table's entry nearest the target.
+/// With no regularisation a reached target is the problem's minimum, so
+/// that is the answer.
+fn held_command(
+    seg: &Segment,
+    table: &EquilibriumTable,
+    memory: &SensorMemory,
+    settings: &ControlSettings,
+    target: &Target,
+) -> Option<(Command, [f64; MAX_PATHS])> {
+    let mut starts = [(State::STRAIGHT, [0.0; MAX_PATHS]); 2];
+    let mut count = 0;
+    if let Some(middle) = table.middle {
+        starts[count] = middle;
+        count += 1;
+    }
+    let e = table.nearest::<1>(target)[0];
+    if e < table.len {
+        starts[count] = (table.states[e], table.pressures[e]);
+        count += 1;
+    }
+    for (state, u) in &starts[..count] {
+        let Some(held) =
+            statics_inverse::hold(seg, memory, target, (state, u), &settings.mechanics)
+        else {
+            continue;
+        };
+        let command = command_of(seg, target, &held, settings.reach_tolerance);
+        if command.reachable {
+            let u = held.pressures.map(|p| p / seg.max_pressure());
+            return Some((command, u));
+        }
+    }
+    None
+}
+
+/// The command of an inverse statics answer, scored against `target`.
+fn command_of(seg: &Segment, target: &Target, held: &Held, reach_tolerance: f64) -> Command {
+    let n = seg.n_actuators();
+    let pmax = seg.max_pressure();
+    let mut at_bounds = 0u8;
+    for i in 0..n {
+        let p = held.pressures[i];
+        if p <= 0.0 || p >= pmax {
+            at_bounds |= 1 << i;
+        }
+    }
+    let error = weighted_error(target, &held.equilibrium.state);
+    Command {
+        pressures: held.pressures,
+        n_actuators: n,
+        state: held.equilibrium.state,
+        error,
+        reachable: error <= reach_tolerance,
+        at_bounds,
+        report: held.report,
+    }
+}
+
+/// `|w (q - t)|`, the weighted state error (state units).
+fn weighted_error(target: &Target, q: &State) -> f64 {
+    let q = q.to_vector();
+    let t = target.state.to_vector();
+    let mut err2 = 0.0;
+    for i in 0..4 {
+        let d = target.weights[i] * (q[i] - t[i]);
+        err2 += d * d;
+    }
+    libm::sqrt(err2)
+}
+
 /// The feedforward controller: the model, its settings, the solver's
 /// workspace and the previous command.
 #[derive(Clone, Debug)]
@@ -502,6 +589,26 @@ impl Controller {
         };
         let memory = self.memory;
         let settings = self.settings;
+        // A cold call first tries the inverse statics (`statics_inverse`):
+        // the pressures that make a state with the target's components an
+        // equilibrium. (A warm call keeps to its local solve from the
+        // previous command, and its search below where that falls short:
+        // the commands of a tracking loop stay on their branch. With a
+        // regularisation the problem's minimum is another.)
+        if settings.regularization == 0.0 && warm.is_none() {
+            if self.table_memory != memory {
+                self.table = EquilibriumTable::build(&self.segment, &memory, &settings.mechanics);
+                self.table_memory = memory;
+            }
+            if let Some((command, u)) =
+                held_command(&self.segment, &self.table, &memory, &settings, target)
+            {
+                self.last = Some((u, command.state));
+                self.unreached = None;
+                return Ok(command);
+            }
+        }
+        let seg = &self.segment;
         let mut problem = Problem {
             seg,
             memory: &memory,
@@ -637,14 +744,7 @@ impl Controller {
                 ControlError::NotConverged { report }
             }
         })?;
-        let q = eq.state.to_vector();
-        let t = target.state.to_vector();
-        let mut err2 = 0.0;
-        for i in 0..4 {
-            let d = target.weights[i] * (q[i] - t[i]);
-            err2 += d * d;
-        }
-        let error = libm::sqrt(err2);
+        let error = weighted_error(target, &eq.state);
         let reachable = error <= settings.reach_tolerance;
         self.last = Some((u, eq.state));
         self.unreached = match (reachable, self.unreached, attempt) {

@@ -47,6 +47,7 @@ pub mod segment;
 pub mod sensor;
 pub mod solver;
 pub mod state;
+pub(crate) mod statics_inverse;
 
 pub use error::{InputError, InvalidSetting};
 pub use features::Features;

@@ -511,13 +511,72 @@ pub fn evaluate(
     jacobian: bool,
     near: Option<&[PathState; MAX_PATHS]>,
 ) -> Evaluation {
+    evaluate_at(
+        seg,
+        q,
+        &Geometry::of(seg, q, jacobian),
+        pressures,
+        memory,
+        near,
+    )
+}
+
+/// What [`evaluate`] needs of the state's geometry alone, which does not
+/// depend on the pressures: the path lengths (eq. 13a) and the centerline
+/// midpoint, with their state derivatives when asked for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Geometry {
+    /// `l_k` per path (m); entries past `n_paths` zero.
+    pub lengths: [f64; MAX_PATHS],
+    /// `dl_k/dq` per path (m per state unit); zero without the Jacobian.
+    pub dl_dq: [[f64; 4]; MAX_PATHS],
+    /// The deformed centerline midpoint in frame 1 (m).
+    pub midpoint: [f64; 3],
+    /// Its derivatives, `dmidpoint[i][j] = d p_i / d q_j` (m per state
+    /// unit); zero without the Jacobian.
+    pub dmidpoint: [[f64; 4]; 3],
+    /// Whether the derivatives were computed.
+    pub jacobian: bool,
+}
+
+impl Geometry {
+    /// The geometry of state `q`, with its derivatives when `jacobian`.
+    pub fn of(seg: &Segment, q: &State, jacobian: bool) -> Self {
+        let (lengths, dl_dq, midpoint, dmidpoint) = if jacobian {
+            path_lengths_with_gradient(seg, &q.to_array())
+        } else {
+            let (l, m) = path_lengths(seg, &q.to_array());
+            (l, [[0.0; 4]; MAX_PATHS], m, [[0.0; 4]; 3])
+        };
+        Self {
+            lengths,
+            dl_dq,
+            midpoint,
+            dmidpoint,
+            jacobian,
+        }
+    }
+}
+
+/// [`evaluate`] at state `q` whose geometry is known (from
+/// [`Geometry::of`] at the same `q`): the same result, without the path
+/// integrals (for several pressure vectors at one state).
+pub fn evaluate_at(
+    seg: &Segment,
+    q: &State,
+    geometry: &Geometry,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    near: Option<&[PathState; MAX_PATHS]>,
+) -> Evaluation {
     let n = seg.n_paths();
-    let (lk, dl_dq, mid, dmid) = if jacobian {
-        path_lengths_with_gradient(seg, &q.to_array())
-    } else {
-        let (l, m) = path_lengths(seg, &q.to_array());
-        (l, [[0.0; 4]; MAX_PATHS], m, [[0.0; 4]; 3])
-    };
+    let jacobian = geometry.jacobian;
+    let (lk, dl_dq, mid, dmid) = (
+        geometry.lengths,
+        geometry.dl_dq,
+        geometry.midpoint,
+        geometry.dmidpoint,
+    );
 
     let f = seg.features();
     let mut g = Vector4::new(0.0, 0.0, 1.0, 0.0);

@@ -146,9 +146,9 @@ fn warm_starts_follow_a_circular_trace() {
         assert!((q.kx - target.state.kx).abs() < 1e-8 && (q.ky - target.state.ky).abs() < 1e-8);
         iterations.push(cmd.report.iterations);
     }
-    // after the cold first call, neighbours cost few iterations
-    let warm: u32 = iterations[1..].iter().sum();
-    assert!(warm as f64 / 36.0 < iterations[0] as f64, "{iterations:?}");
+    // after the cold first call (the inverse statics), each neighbour is a
+    // local solve of a few iterations from the previous command
+    assert!(iterations[1..].iter().all(|&k| k <= 6), "{iterations:?}");
 }
 
 #[test]

@@ -429,8 +429,9 @@ fn active_set_step(
 
 /// Per actuator, the pressure whose path tension at the state `q` is
 /// `T_k^0 + t_k (T_k^max - T_k^0)`: a Newton iteration on `T_k(l_k, P)`
-/// (monotone in `P`), kept inside a bracket that bisection narrows where
-/// a Newton step would leave it (below the threshold the slope is zero).
+/// (monotone in `P`) from the interpolation between the threshold
+/// pressure and the limit, kept inside a bracket that bisection narrows
+/// where a Newton step would leave it.
 fn pressures_for(
     seg: &Segment,
     memory: &SensorMemory,
@@ -456,8 +457,15 @@ fn pressures_for(
         } else if ti >= 1.0 {
             pmax
         } else {
+            // the tension is flat below the threshold pressure (where the
+            // actuator starts to pull: the split there is the one at zero
+            // pressure) and near linear above it
             open |= 1 << i;
-            ti * pmax
+            let th = mechanics::threshold_pressure(seg, i, &lo.paths)
+                .unwrap_or(0.0)
+                .clamp(0.0, pmax);
+            bracket[i].0 = th;
+            th + ti * (pmax - th)
         };
     }
     let mut near = hi.paths;

@@ -223,6 +223,46 @@ fn control(c: &mut Criterion) {
     g.finish();
 }
 
+/// Cold control over random reachable targets (issue 16: <= 200 us at
+/// the p90): per preset, 100 targets that are the equilibria of random
+/// pressures in the box, full state and curvature only (200 cold calls an
+/// iteration: the figure divided by 200 is the mean per call). The p90 of
+/// single calls is `examples/control_cold.rs`'s.
+fn control_random(c: &mut Criterion) {
+    use softskin::core::control::{ControlSettings, Controller, Target};
+    use softskin::core::random::SplitMix64;
+    let mut g = c.benchmark_group("control-cold-200-random-targets");
+    g.sample_size(10);
+    for name in ["parallel-dragonskin10", "twisting-dragonskin10"] {
+        let seg = softskin::model::preset(name)
+            .and_then(|f| f.to_segment())
+            .expect("preset loads");
+        let mem = seg.initial_memory();
+        let s = EquilibriumSettings::default();
+        let pm = seg.max_pressure();
+        let mut rng = SplitMix64::new(1000);
+        let mut targets = Vec::new();
+        for _ in 0..100 {
+            let p: Vec<f64> = (0..seg.n_actuators()).map(|_| rng.uniform() * pm).collect();
+            let q = solve(&seg, &p, &mem, Start::STRAIGHT, &s)
+                .expect("converges")
+                .state;
+            targets.push(Target::state(q));
+            targets.push(Target::curvature(q.kx, q.ky));
+        }
+        let mut ctl = Controller::new(seg, ControlSettings::default()).expect("settings");
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                for t in &targets {
+                    ctl.reset();
+                    let _ = black_box(ctl.solve(black_box(t)));
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
 /// One closed-loop tick (issue 16): the estimate of the 100 kPa sensors
 /// with the pressures measured, then the feedback's command for the 100
 /// kPa equilibrium's curvature, both warm from the 95 kPa tick.
@@ -333,5 +373,13 @@ fn chain(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, mechanics, estimate, control, closed_loop, chain);
+criterion_group!(
+    benches,
+    mechanics,
+    estimate,
+    control,
+    control_random,
+    closed_loop,
+    chain
+);
 criterion_main!(benches);

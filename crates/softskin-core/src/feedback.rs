@@ -48,6 +48,17 @@ pub struct FeedbackSettings {
     /// Largest correction per state component `(kx, ky, lambda, alpha)`
     /// (1/m, 1/m, -, rad): the filtered offset is clamped to it.
     pub max_correction: [f64; 4],
+    /// Where the correction acts, by how well the exact model predicts
+    /// the sensors ([`Estimate::exact_model_misfit`], filtered over ticks
+    /// with `time_constant`): `[a, b]`, the misfit per sensor row (about 1
+    /// where the model is exact) below which the offset is taken as zero
+    /// and above which it is taken in full, linearly between. The default
+    /// `[1.5, 3.0]`: a model the sensors cannot fault is trusted as it is,
+    /// so that the loop adds no sensor noise to an exact feedforward
+    /// command, at the cost of leaving a model error under about the
+    /// sensors' noise uncorrected. `[0, 0]` takes the offset in full
+    /// always (as does an estimate without the test).
+    pub misfit_gate: [f64; 2],
     /// The feedforward controller's settings; the default continues
     /// through targets out of reach for up to 100 ticks between global
     /// searches ([`ControlSettings::continuation`]), so that the command
@@ -65,6 +76,7 @@ impl Default for FeedbackSettings {
             time_constant: 0.05,
             max_rate: f64::INFINITY,
             max_correction: [5.0, 5.0, 0.2, 1.0],
+            misfit_gate: [1.5, 3.0],
             control: ControlSettings {
                 continuation: CONTINUATION,
                 ..ControlSettings::default()
@@ -96,6 +108,13 @@ impl FeedbackSettings {
             return Err(ControlError::Settings(InvalidSetting::new(
                 "max_correction",
                 "finite and >= 0 in every component",
+            )));
+        }
+        let [a, b] = self.misfit_gate;
+        if !(a.is_finite() && b.is_finite() && a >= 0.0 && b >= a) {
+            return Err(ControlError::Settings(InvalidSetting::new(
+                "misfit_gate",
+                "finite, 0 <= a <= b",
             )));
         }
         Ok(())
@@ -139,6 +158,10 @@ pub struct Feedback {
     controller: Controller,
     settings: FeedbackSettings,
     disturbance: Vector4<f64>,
+    /// The exact model's misfit, filtered ([`FeedbackSettings::misfit_gate`]),
+    /// and how long the estimator has not tested it (s).
+    misfit: f64,
+    untested: f64,
     applied: Option<[f64; MAX_PATHS]>,
     /// The model's equilibrium under the pressures applied last tick, when
     /// known exactly (the last command, not cut by the rate limit).
@@ -153,6 +176,8 @@ impl Feedback {
             controller: Controller::new(segment, settings.control)?,
             settings,
             disturbance: Vector4::zeros(),
+            misfit: 1.0,
+            untested: 0.0,
             applied: None,
             model_state: None,
         })
@@ -183,6 +208,8 @@ impl Feedback {
     pub fn reset(&mut self) {
         self.controller.reset();
         self.disturbance = Vector4::zeros();
+        self.misfit = 1.0;
+        self.untested = 0.0;
         self.applied = None;
         self.model_state = None;
     }
@@ -219,9 +246,24 @@ impl Feedback {
         }
         // The offset the estimator sees (seed 000 eq. 17 with the
         // estimator's model error, linearised: `(I - dg/dq)^-1 e`), filtered.
-        if let Some(d_hat) = estimate.and_then(|e| offset(e, self.model_state.as_ref())) {
+        // Taken in the measure that the exact model misfits the sensors
+        // (`misfit_gate`; the filtered misfit starts at 1, a model that
+        // fits). A tick the estimator did not test (a cold one) holds the
+        // offset; untested for a whole time constant, the estimator does
+        // not test, and the offset is taken in full.
+        if let Some(e) = estimate {
             let k = 1.0 - libm::exp(-dt / self.settings.time_constant);
-            self.disturbance += k * (d_hat - self.disturbance);
+            let gate = if e.exact_model_misfit.is_finite() {
+                self.untested = 0.0;
+                self.misfit += k * (e.exact_model_misfit - self.misfit);
+                Some(misfit_gate(self.misfit, self.settings.misfit_gate))
+            } else {
+                self.untested += dt;
+                (self.untested >= self.settings.time_constant).then_some(1.0)
+            };
+            if let (Some(gate), Some(d_hat)) = (gate, offset(e, self.model_state.as_ref())) {
+                self.disturbance += k * (d_hat * gate - self.disturbance);
+            }
         }
         let mut correction_limited = 0u8;
         for c in 0..4 {
@@ -262,6 +304,18 @@ impl Feedback {
             rate_limited,
             correction_limited,
         })
+    }
+}
+
+/// The share of the offset taken at the filtered misfit `m`: 0 up to `a`,
+/// 1 from `b`, linear between ([`FeedbackSettings::misfit_gate`]).
+fn misfit_gate(m: f64, [a, b]: [f64; 2]) -> f64 {
+    if m >= b {
+        1.0
+    } else if m <= a {
+        0.0
+    } else {
+        (m - a) / (b - a)
     }
 }
 

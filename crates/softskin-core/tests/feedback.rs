@@ -23,10 +23,19 @@ struct Rig {
 
 impl Rig {
     fn new(model: Segment, plant: Segment, settings: FeedbackSettings) -> Self {
+        Self::with_estimator(model, plant, settings, EstimatorSettings::default())
+    }
+
+    fn with_estimator(
+        model: Segment,
+        plant: Segment,
+        settings: FeedbackSettings,
+        estimator: EstimatorSettings,
+    ) -> Self {
         let na = model.n_actuators();
         let mut r = Rig {
             plant,
-            est: Estimator::new(model, EstimatorSettings::default()).unwrap(),
+            est: Estimator::new(model, estimator).unwrap(),
             fb: Feedback::new(model, settings).unwrap(),
             applied: vec![0.0; na],
             state: State::STRAIGHT,
@@ -120,7 +129,15 @@ fn a_constant_model_offset_is_removed() {
             .solve(&t)
             .unwrap();
         let ff = weighted(&t, &equilibrium(&plant, ff_command.pressures()));
-        let mut rig = Rig::new(model, plant, FeedbackSettings::default());
+        // (the sensors are noise-free; the estimator is told they are good
+        // to 0.01 mm, so that the model's error is plain beside their
+        // noise and the misfit gate opens:
+        // `the_misfit_gate_holds_an_error_under_the_noise`)
+        let estimator = EstimatorSettings {
+            sensor_noise: 1e-5,
+            ..EstimatorSettings::default()
+        };
+        let mut rig = Rig::with_estimator(model, plant, FeedbackSettings::default(), estimator);
         for _ in 0..2000 {
             rig.tick(&t);
         }
@@ -146,6 +163,47 @@ fn a_constant_model_offset_is_removed() {
             "E x {k}: closed loop {cl} vs feedforward {ff}"
         );
     }
+}
+
+/// The misfit gate (`FeedbackSettings::misfit_gate`): the same 20 %
+/// stiffer plant, the estimator told the sensors are good to 0.1 mm (the
+/// default). The model's error moves each sensor by under its noise (the
+/// exact model's misfit stays under the gate's 1.5), so the loop trusts
+/// the model and leaves the feedforward command as it is; with the gate
+/// open (`[0, 0]`), the same loop removes most of the offset. The gate is
+/// what holds it.
+#[test]
+fn the_misfit_gate_holds_an_error_under_the_noise() {
+    let model = common::ds10();
+    let plant = common::parallel(216e3 * 1.2, [389.0, 398.0, 819.0, 764.0], Features::ALL);
+    let p = [0.7, 0.35, 0.25, 0.35].map(|u| u * model.max_pressure());
+    let t = target(&model, equilibrium(&plant, &p));
+    let ff_command = softskin_core::control::Controller::new(model, Default::default())
+        .unwrap()
+        .solve(&t)
+        .unwrap();
+    let ff = weighted(&t, &equilibrium(&plant, ff_command.pressures()));
+    let run = |gate: [f64; 2]| {
+        let settings = FeedbackSettings {
+            misfit_gate: gate,
+            ..FeedbackSettings::default()
+        };
+        let mut rig = Rig::new(model, plant, settings);
+        for _ in 0..2000 {
+            rig.tick(&t);
+        }
+        (weighted(&t, &rig.state), rig.fb.disturbance().amax())
+    };
+    let (held, held_offset) = run(FeedbackSettings::default().misfit_gate);
+    assert!(
+        held_offset < 1e-9 && (held - ff).abs() <= 1e-6 * ff,
+        "gate shut: offset {held_offset}, plant {held} vs feedforward {ff}"
+    );
+    let (open, open_offset) = run([0.0, 0.0]);
+    assert!(
+        open_offset > 1e-3 && open <= 0.5 * ff,
+        "gate open: offset {open_offset}, plant {open} vs feedforward {ff}"
+    );
 }
 
 /// Truth = model and noise-free sensors: the offset stays zero and the
@@ -267,6 +325,20 @@ fn bad_input_is_a_typed_error() {
                 ..FeedbackSettings::default()
             },
             "max_correction",
+        ),
+        (
+            FeedbackSettings {
+                misfit_gate: [3.0, 1.5],
+                ..FeedbackSettings::default()
+            },
+            "misfit_gate",
+        ),
+        (
+            FeedbackSettings {
+                misfit_gate: [f64::NAN, 1.5],
+                ..FeedbackSettings::default()
+            },
+            "misfit_gate",
         ),
     ] {
         match Feedback::new(model, s) {

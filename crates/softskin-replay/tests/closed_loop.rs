@@ -2,7 +2,7 @@
 //! traces with gravity hidden from the model or the host modulus 20 % off
 //! in the plant, the closed loop at most halves the feedforward error on
 //! parallel-dragonskin10 and parallel-ecoflex0050, without oscillation;
-//! with truth = model it costs only the sensors' noise; the run's log
+//! with truth = model it is the feedforward run; the run's log
 //! replays; bad options are typed errors checked before anything is
 //! allocated. (The cells of `examples/loop_matrix.rs`, run here over 5 s
 //! at 1 kHz.)
@@ -55,39 +55,36 @@ fn the_closed_loop_halves_the_feedforward_error_where_the_model_is_wrong() {
     }
 }
 
-/// Truth = model: the feedforward command is exact (quasi-static plant,
-/// eq. 20 = 0), so feedback through noisy sensors can only add their
-/// noise: the closed loop stays under 0.3 % (0.1 mm sensors; 0.17-0.21 %
-/// with the estimator's exact-model test, 0.38-0.47 % without) with the
-/// command's variation within 1.1 x.
+/// Truth = model (issue 16: closed loop no worse than 1.1 x feedforward):
+/// the feedforward command is exact (quasi-static plant, eq. 20 at
+/// rounding's level), and the feedback's misfit gate
+/// (`FeedbackSettings::misfit_gate`) takes no offset while the exact model
+/// predicts the sensors within their noise, so the closed loop's error and
+/// command are the feedforward's (sessions 11-13, without the gate: 0.17-0.21
+/// %, the sensors' noise through the estimate).
 #[test]
-fn an_exact_model_costs_only_the_sensor_noise() {
+fn truth_equals_model_within_1_1_x_the_feedforward() {
     let o = options();
     for preset in PRESETS {
         for protocol in PROTOCOLS {
             let s = cell(preset, protocol, Case::Exact, &o);
             let (f, c) = (&s.feedforward, &s.closed_loop);
-            assert!(f.tracking_error < 1e-9, "{preset}: {}", f.tracking_error);
-            assert!(c.tracking_error < 3e-3, "{preset}: {}", c.tracking_error);
+            let label = format!("{preset} {}", protocol.name());
+            assert!(f.tracking_error < 1e-9, "{label}: {}", f.tracking_error);
+            assert!(
+                c.tracking_error <= 1.1 * f.tracking_error,
+                "{label}: closed loop {} vs feedforward {}",
+                c.tracking_error,
+                f.tracking_error
+            );
             assert!(
                 c.command_variation <= 1.1 * f.command_variation,
-                "{preset}: {} vs {}",
+                "{label}: {} vs {}",
                 c.command_variation,
                 f.command_variation
             );
         }
     }
-}
-
-/// Issue 16's "with truth = model, closed loop no worse than 1.1 x
-/// feedforward": a miss by construction (the feedforward error is zero,
-/// the closed loop's is the sensor noise passed through the estimate,
-/// scaled down by the estimator's exact-model test but never to zero).
-#[test]
-#[ignore = "issue 16: the truth = model target cannot hold against an exact feedforward (docs/control.md)"]
-fn truth_equals_model_within_1_1_x_the_feedforward() {
-    let s = cell(PRESETS[0], Protocol::Spiral, Case::Exact, &options());
-    assert!(s.closed_loop.tracking_error <= 1.1 * s.feedforward.tracking_error);
 }
 
 /// `-o`: the closed-loop run as a log `softskin replay` reads (its input

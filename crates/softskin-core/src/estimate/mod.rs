@@ -323,6 +323,15 @@ pub struct Estimate {
     /// tick is not tested (a cold tick, one re-solved without a newly
     /// faulty sensor or under the jump hypothesis).
     pub exact_model_probability: f64,
+    /// How well the exact model predicted this tick's readings: their
+    /// chi-square against its predictive density (before the readings: the
+    /// model's equilibrium under the pressures' prior), per sensor row, in
+    /// units of the sensors' nominal noise (about 1 where the model is
+    /// exact, growing with the square of a model error the sensors see).
+    /// NaN where the tick is not tested (as for
+    /// [`Self::exact_model_probability`]). [`crate::feedback`] gates its
+    /// correction on it.
+    pub exact_model_misfit: f64,
     /// The sensor memory after committing this tick.
     pub memory: SensorMemory,
 }
@@ -637,6 +646,12 @@ impl Estimator {
         );
         if let Some(ev) = &evidence {
             model_check::mix(&mut estimate, self.exact_model.probability, ev);
+            // (the test's noise was widened by the misfit scale: back to
+            // the nominal noise's units)
+            if ev.rows > 0 {
+                estimate.exact_model_misfit =
+                    ev.exact_chi2 * misfit_scale * misfit_scale / ev.rows as f64;
+            }
         }
         Ok(self.commit(estimate, last))
     }

@@ -47,6 +47,11 @@ pub(super) struct Evidence {
     pub covariance: Matrix4<f64>,
     /// Its pressures (Pa), where the tick estimated them.
     pub pressures: Option<[f64; MAX_PATHS]>,
+    /// The readings' chi-square against the exact model's predictive
+    /// density (its whitened innovations' squared norm; `rows` degrees of
+    /// freedom where the model is exact), and the sensor rows in it.
+    pub exact_chi2: f64,
+    pub rows: usize,
     /// Per sensor in the tick (by index; NaN for one not used): its
     /// length as the exact model predicts it before this tick's readings,
     /// `l(x) + D dx_0` (m): the model's equilibrium under the pressures'
@@ -174,10 +179,11 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
         for a in 0..m {
             log_det += 2.0 * libm::log(l[(a, a)]) - libm::log(var);
         }
-        Some((-0.5 * (white.norm_squared() + log_det), chol, nu))
+        let chi2 = white.norm_squared();
+        Some((-0.5 * (chi2 + log_det), chi2, chol, nu))
     };
-    let (exact, chol0, nu0) = hypothesis(&dx0, &q0)?;
-    let (in_error, _, _) = hypothesis(&dx1, &q1)?;
+    let (exact, exact_chi2, chol0, nu0) = hypothesis(&dx0, &q0)?;
+    let (in_error, _, _, _) = hypothesis(&dx1, &q1)?;
     // the exact model's posterior: its prior moved by the Kalman gain
     let qd = q0 * d.transpose();
     let gain_nu = qd * chol0.solve(&nu0);
@@ -205,6 +211,8 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
         state,
         covariance,
         pressures,
+        exact_chi2,
+        rows: m,
         predicted_lengths,
     };
     (exact.is_finite() && in_error.is_finite() && state.is_finite()).then_some(ev)

@@ -171,6 +171,7 @@ pub(super) fn assemble(
         predicted,
         report: solved.report,
         exact_model_probability: 0.0,
+        exact_model_misfit: f64::NAN,
         memory: SensorMemory::ZERO,
     };
     (estimate, next)

@@ -3,26 +3,29 @@
 //! simulated spirals of the Dragon Skin 10 parallel preset with 0.1 mm
 //! noise: issue 18's 30 000-sample 1 kHz log (target >= 100 000 samples/s
 //! with the default threads, the one-thread figure beside it) and a
-//! 3000-sample 30 Hz (webcam-rate) log, whose scene is drawn every sample.
-//! Run: `cargo bench --bench replay`.
+//! 3000-sample 30 Hz (webcam-rate) log, whose scene is drawn every sample;
+//! the 1 kHz log again with its inputs as protobuf (`simulate --encoding
+//! protobuf`, `1000Hz-protobuf-input/...`). Run: `cargo bench --bench replay`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use softskin::replay::replay::{replay, ReplaySettings};
+use softskin::replay::schema::InputEncoding;
 use softskin::replay::simulate::{simulate, Protocol, SimulateSettings};
 use softskin::replay::{Compression, Overwrite};
 use std::hint::black_box;
 use std::path::PathBuf;
 
-fn log(rate: f64, samples: usize) -> PathBuf {
+fn log(rate: f64, samples: usize, encoding: InputEncoding) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("softskin-bench-replay-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let path = dir.join(format!("spiral-{rate}-{samples}.mcap"));
+    let path = dir.join(format!("spiral-{rate}-{samples}-{encoding:?}.mcap"));
     let model = softskin::model::load("parallel-dragonskin10").expect("preset");
     let opts = SimulateSettings {
         protocol: Protocol::Spiral,
         noise: 1e-4,
         samples,
         rate,
+        encoding,
         overwrite: Overwrite::Replace,
         ..SimulateSettings::default()
     };
@@ -53,11 +56,21 @@ fn bench(c: &mut Criterion) {
     lz4.writer.compression = Compression::Lz4;
     // a 1 kHz sensor log (scene updates at 30 Hz of log time) and a
     // webcam-rate log (a scene update every sample)
-    for (rate, samples) in [(1000.0, 30_000), (30.0, 3000)] {
-        let input = log(rate, samples);
+    for (rate, samples, encoding) in [
+        (1000.0, 30_000, InputEncoding::Json),
+        (30.0, 3000, InputEncoding::Json),
+        (1000.0, 30_000, InputEncoding::Protobuf),
+    ] {
+        let input = log(rate, samples, encoding);
         let output = input.with_file_name("out.mcap");
         g.throughput(Throughput::Elements(samples as u64));
-        let cases: &[(&str, &ReplaySettings)] = if rate > 100.0 {
+        let label = match encoding {
+            InputEncoding::Json => format!("{rate}Hz"),
+            InputEncoding::Protobuf => format!("{rate}Hz-protobuf-input"),
+        };
+        let cases: &[(&str, &ReplaySettings)] = if encoding == InputEncoding::Protobuf {
+            &[("default", &default), ("one-thread", &one_thread)]
+        } else if rate > 100.0 {
             &[
                 ("default", &default),
                 ("one-thread", &one_thread),
@@ -69,7 +82,7 @@ fn bench(c: &mut Criterion) {
             &[("default", &default), ("one-thread", &one_thread)]
         };
         for (name, opts) in cases {
-            g.bench_function(format!("{rate}Hz/{name}"), |b| {
+            g.bench_function(format!("{label}/{name}"), |b| {
                 b.iter(|| {
                     let s =
                         replay(&input, &output, opts, &mut |_| {}, &mut |_| {}).expect("replays");

@@ -179,3 +179,51 @@ def test_softskin_outputs_decode_from_their_protobuf_schemas(replayed):
                 np.testing.assert_array_equal(m.pressures, pred["pressures"][j])
                 j += 1
         assert (i, j) == (44, 44)
+
+
+def test_protobuf_inputs_decode_from_their_schemas(tmp_path):
+    """`softskin simulate --encoding protobuf`: the four input topics as
+    protobuf, decoded by mcap-protobuf-support from the file's own
+    FileDescriptorSet, equal to what ``softskin.read_log`` reads; the same
+    columns as the JSON log of the same seed."""
+    exe = find_softskin_bin()
+    logs = {}
+    for encoding in ("json", "protobuf"):
+        logs[encoding] = tmp_path / f"{encoding}.mcap"
+        subprocess.run(
+            [exe, "simulate", "--protocol", "spiral", "--samples", "50", "--noise", "0.1",
+             "--encoding", encoding, "-o", str(logs[encoding])],
+            check=True, capture_output=True,
+        )
+    log = softskin.read_log(logs["protobuf"])
+    twin = softskin.read_log(logs["json"])
+    for topic in ("/skin/sensors", "/skin/pressures", "/mocap/markers", "/truth/state"):
+        for key, value in log[topic].items():
+            np.testing.assert_array_equal(value, twin[topic][key], err_msg=f"{topic} {key}")
+    names = {
+        "/skin/sensors": "softskin.SensorLengths",
+        "/skin/pressures": "softskin.Pressures",
+        "/mocap/markers": "softskin.Markers",
+        "/truth/state": "softskin.TruthState",
+    }
+    seen = {}
+    with open(logs["protobuf"], "rb") as f:
+        reader = mcap_reader.make_reader(f, decoder_factories=[mcap_protobuf.DecoderFactory()])
+        for schema, channel, message, m in reader.iter_decoded_messages():
+            i = seen.get(channel.topic, 0)
+            seen[channel.topic] = i + 1
+            assert schema.name == names[channel.topic]
+            assert channel.message_encoding == "protobuf"
+            assert m.timestamp.seconds * 10**9 + m.timestamp.nanos == message.log_time
+            if channel.topic == "/skin/sensors":
+                np.testing.assert_array_equal(m.lengths, log[channel.topic]["lengths"][i])
+            elif channel.topic == "/skin/pressures":
+                np.testing.assert_array_equal(m.pressures, log[channel.topic]["pressures"][i])
+            elif channel.topic == "/mocap/markers":
+                assert m.frame_id == "softskin/mount"
+                np.testing.assert_array_equal(
+                    np.array(m.positions).reshape(-1, 3), log[channel.topic]["positions"][i])
+            else:
+                q = [m.state.kx, m.state.ky, getattr(m.state, "lambda"), m.state.alpha_max]
+                np.testing.assert_array_equal(q, log[channel.topic]["state"][i])
+    assert seen == {topic: 50 for topic in names}

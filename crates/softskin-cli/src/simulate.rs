@@ -2,6 +2,7 @@
 
 use crate::CliError;
 use softskin_files::FileError;
+use softskin_replay::schema::InputEncoding;
 use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
 use softskin_replay::{Compression, Overwrite, ReplayError, WriterSettings};
 use std::path::PathBuf;
@@ -46,6 +47,10 @@ pub struct Args {
     /// Chunk compression: zstd, lz4 or none.
     #[arg(long, default_value = "zstd")]
     pub compression: Compression,
+    /// Encoding of the input messages: json (text, what most loggers
+    /// write) or protobuf (smaller, faster to replay); replay reads either.
+    #[arg(long, default_value = "json")]
+    pub encoding: InputEncoding,
     /// Output MCAP file (never the model file itself).
     #[arg(short, long)]
     pub output: PathBuf,
@@ -91,6 +96,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             compression: args.compression,
             chunk_size: 64 * 1024,
         },
+        encoding: args.encoding,
         overwrite: Overwrite::when(args.force),
     };
     let s = simulate(&model, &args.model, &opts, &args.output).map_err(input_error)?;

@@ -566,7 +566,7 @@ fn write_log(
         set: &o.set,
     });
     w.metadata(METADATA_TRUTH, meta)?;
-    let channels = SampleChannels::open(&mut w)?;
+    let channels = SampleChannels::open(&mut w, crate::schema::InputEncoding::Json)?;
     let ch_target = w.channel(TOPIC_TARGET, SCHEMA_TRUTH)?;
     for (r, (target, _)) in records.iter().zip(targets) {
         let t = r.time_ns;

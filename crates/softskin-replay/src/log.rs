@@ -29,7 +29,6 @@ use crate::error::ReplayError;
 use crate::reader::{ChannelInfo, Event, LogReader, RawMessage};
 use crate::schema::*;
 use crate::summary::fmt_time;
-use serde::de::DeserializeOwned;
 use softskin_model::ModelFile;
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
@@ -297,18 +296,25 @@ impl Reading {
                     None => None,
                     Some((t, expected)) => {
                         let schema = ch.schema.as_deref();
-                        // the outputs are protobuf (JSON before session 9)
-                        let protobuf_output = matches!(t, Topic::Estimate | Topic::Prediction)
-                            && ch.message_encoding == crate::proto::PROTOBUF;
-                        let (message_encoding, schema_encoding) = if protobuf_output {
-                            (crate::proto::PROTOBUF, crate::proto::PROTOBUF)
+                        let ok = if matches!(t, Topic::Estimate | Topic::Prediction) {
+                            // the outputs are protobuf (JSON before session 9)
+                            let encoding = if ch.message_encoding == crate::proto::PROTOBUF {
+                                crate::proto::PROTOBUF
+                            } else {
+                                SCHEMA_ENCODING
+                            };
+                            (ch.message_encoding == crate::proto::PROTOBUF
+                                || ch.message_encoding == MESSAGE_ENCODING)
+                                && schema
+                                    .is_some_and(|s| s.name == expected && s.encoding == encoding)
                         } else {
-                            (MESSAGE_ENCODING, SCHEMA_ENCODING)
+                            // the inputs are either
+                            crate::proto::is_input_channel(
+                                &ch.topic,
+                                &ch.message_encoding,
+                                schema.map(|s| (s.name.as_str(), s.encoding.as_str())),
+                            )
                         };
-                        let ok = ch.message_encoding == message_encoding
-                            && schema.is_some_and(|s| {
-                                s.name == expected && s.encoding == schema_encoding
-                            });
                         if ok {
                             Some(t)
                         } else {
@@ -353,10 +359,10 @@ impl Reading {
         }
         let topic_name = ch.topic.clone();
         let accepted = match topic {
-            Topic::Sensors => self.sensors(&m.data, t),
-            Topic::Pressures => self.pressures(&m.data, t),
-            Topic::Markers => self.markers(&m.data, t),
-            Topic::Truth => self.truth(&m.data, t),
+            Topic::Sensors => self.sensors(&ch.message_encoding, &m.data, t),
+            Topic::Pressures => self.pressures(&ch.message_encoding, &m.data, t),
+            Topic::Markers => self.markers(&ch.message_encoding, &m.data, t),
+            Topic::Truth => self.truth(&ch.message_encoding, &m.data, t),
             Topic::Estimate => self.estimate(&ch.message_encoding, &m.data, t),
             Topic::Prediction => self.prediction(&ch.message_encoding, &m.data, t),
         };
@@ -368,8 +374,8 @@ impl Reading {
         }
     }
 
-    fn sensors(&mut self, data: &[u8], t: u64) -> Result<(), String> {
-        let msg: SensorsMsg = decode(data)?;
+    fn sensors(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+        let msg: SensorsMsg = decode(encoding, data)?;
         let s = &mut self.log.sensors;
         let n = msg.lengths.len();
         width(&mut s.width, s.time_ns.is_empty(), n, "sensor lengths")?;
@@ -390,8 +396,8 @@ impl Reading {
         Ok(())
     }
 
-    fn pressures(&mut self, data: &[u8], t: u64) -> Result<(), String> {
-        let msg: PressuresMsg = decode(data)?;
+    fn pressures(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+        let msg: PressuresMsg = decode(encoding, data)?;
         let s = &mut self.log.pressures;
         width(
             &mut s.width,
@@ -404,8 +410,8 @@ impl Reading {
         Ok(())
     }
 
-    fn markers(&mut self, data: &[u8], t: u64) -> Result<(), String> {
-        let msg: MarkersMsg = decode(data)?;
+    fn markers(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+        let msg: MarkersMsg = decode(encoding, data)?;
         if msg.frame_id != FRAME_MOUNT {
             return Err(format!(
                 "frame_id {:?}, expected {FRAME_MOUNT:?}",
@@ -449,8 +455,8 @@ impl Reading {
         Ok(())
     }
 
-    fn truth(&mut self, data: &[u8], t: u64) -> Result<(), String> {
-        let msg: TruthMsg = decode(data)?;
+    fn truth(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+        let msg: TruthMsg = decode(encoding, data)?;
         let s = self.log.truth.get_or_insert_with(StateSeries::default);
         s.time_ns.push(t);
         s.state.push(state4(&msg.state));
@@ -545,15 +551,8 @@ impl Reading {
     }
 }
 
-fn decode<T: DeserializeOwned>(data: &[u8]) -> Result<T, String> {
-    serde_json::from_slice(data).map_err(|e| {
-        let text = String::from_utf8_lossy(data);
-        if text.contains("NaN") || text.contains("Infinity") {
-            "non-finite number (NaN or Infinity) in the message".to_string()
-        } else {
-            format!("bad message: {e}")
-        }
-    })
+fn decode<T: crate::proto::InputMessage>(encoding: &str, data: &[u8]) -> Result<T, String> {
+    crate::proto::decode_input(encoding, data).map_err(|e| e.to_string())
 }
 
 /// Fixes a series' row width on its first row, then holds rows to it.

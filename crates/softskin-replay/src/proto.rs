@@ -12,10 +12,22 @@
 //! residual, no markers at that time).
 //!
 //! The JSON forms stay readable ([`crate::read_log`] reads both).
+//!
+//! The inputs have a protobuf form too, in the same file descriptor
+//! (`softskin.SensorLengths`, `softskin.Pressures`, `softskin.Markers`,
+//! `softskin.TruthState`): `softskin simulate --encoding protobuf` writes
+//! it, and replay, `read_log` and `info` read either form channel by
+//! channel ([`decode_input`]). Where the JSON form has `null` (no reading,
+//! a marker not seen) the protobuf has NaN; the markers' coordinates are
+//! flattened (`x, y` per reference, `x, y, z` per position).
 
-use crate::schema::{EstimateMsg, PredictionMsg, SolverMsg, StateMsg, Time};
+use crate::schema::{
+    EstimateMsg, MarkersMsg, PredictionMsg, PressuresMsg, SensorsMsg, SolverMsg, StateMsg, Time,
+    TruthMsg,
+};
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
+use serde::de::DeserializeOwned;
 
 /// MCAP message and schema encoding of the protobuf outputs.
 pub const PROTOBUF: &str = "protobuf";
@@ -130,12 +142,70 @@ pub struct PredictionProto {
     pub marker_error: f64,
 }
 
+/// `softskin.SensorLengths` (input `/skin/sensors`): one sample of the
+/// sensor lengths (m), sensors in path order; NaN: no reading.
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct SensorLengthsProto {
+    /// The sample's log time.
+    #[prost(message, optional, tag = "1")]
+    pub timestamp: Option<Timestamp>,
+    /// m; NaN: no reading.
+    #[prost(double, repeated, tag = "2")]
+    pub lengths: Vec<f64>,
+    /// Validity per sensor; empty: every length that is not NaN is valid.
+    #[prost(bool, repeated, tag = "3")]
+    pub valid: Vec<bool>,
+}
+
+/// `softskin.Pressures` (input `/skin/pressures`): gauge pressures (Pa),
+/// actuators in path order.
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct PressuresProto {
+    /// The time the pressures were measured or commanded.
+    #[prost(message, optional, tag = "1")]
+    pub timestamp: Option<Timestamp>,
+    /// Pa
+    #[prost(double, repeated, tag = "2")]
+    pub pressures: Vec<f64>,
+}
+
+/// `softskin.Markers` (input `/mocap/markers`): tracked points on the top
+/// plane of the top cap.
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct MarkersProto {
+    /// The capture's log time.
+    #[prost(message, optional, tag = "1")]
+    pub timestamp: Option<Timestamp>,
+    /// Frame of `positions`; must be `softskin/mount` (frame 0).
+    #[prost(string, tag = "2")]
+    pub frame_id: String,
+    /// Each marker's place `x, y` (m) on the top cap's plane, flattened.
+    #[prost(double, repeated, tag = "3")]
+    pub reference: Vec<f64>,
+    /// Each marker's tracked position `x, y, z` (m, frame 0), flattened;
+    /// NaN: not seen.
+    #[prost(double, repeated, tag = "4")]
+    pub positions: Vec<f64>,
+}
+
+/// `softskin.TruthState` (input `/truth/state`, simulated logs): the state
+/// the log was made from.
+#[derive(Clone, Copy, PartialEq, prost::Message)]
+pub struct TruthStateProto {
+    /// The sample's log time.
+    #[prost(message, optional, tag = "1")]
+    pub timestamp: Option<Timestamp>,
+    /// The true state.
+    #[prost(message, optional, tag = "2")]
+    pub state: Option<StateProto>,
+}
+
 /// One field of the descriptor: name, number, type, repeated, message type.
 type Field = (&'static str, i32, Type, bool, &'static str);
 
 /// The fields of each message, in the order of the prost types above (a
 /// test holds the two to each other by decoding with the descriptor).
-const MESSAGES: [(&str, &[Field]); 4] = [
+const MESSAGES: [(&str, &[Field]); 8] = [
     (
         "State",
         &[
@@ -193,6 +263,61 @@ const MESSAGES: [(&str, &[Field]); 4] = [
             ("marker_error", 4, Type::Double, false, ""),
         ],
     ),
+    (
+        "SensorLengths",
+        &[
+            (
+                "timestamp",
+                1,
+                Type::Message,
+                false,
+                ".google.protobuf.Timestamp",
+            ),
+            ("lengths", 2, Type::Double, true, ""),
+            ("valid", 3, Type::Bool, true, ""),
+        ],
+    ),
+    (
+        "Pressures",
+        &[
+            (
+                "timestamp",
+                1,
+                Type::Message,
+                false,
+                ".google.protobuf.Timestamp",
+            ),
+            ("pressures", 2, Type::Double, true, ""),
+        ],
+    ),
+    (
+        "Markers",
+        &[
+            (
+                "timestamp",
+                1,
+                Type::Message,
+                false,
+                ".google.protobuf.Timestamp",
+            ),
+            ("frame_id", 2, Type::String, false, ""),
+            ("reference", 3, Type::Double, true, ""),
+            ("positions", 4, Type::Double, true, ""),
+        ],
+    ),
+    (
+        "TruthState",
+        &[
+            (
+                "timestamp",
+                1,
+                Type::Message,
+                false,
+                ".google.protobuf.Timestamp",
+            ),
+            ("state", 2, Type::Message, false, ".softskin.State"),
+        ],
+    ),
 ];
 
 const TIMESTAMP_PROTO: &str = "google/protobuf/timestamp.proto";
@@ -241,7 +366,7 @@ fn timestamp_file() -> FileDescriptorProto {
 }
 
 /// The `FileDescriptorSet` (serialised) of the `softskin.*` protobuf
-/// outputs: the schema data of both channels.
+/// messages: the schema data of every such channel (outputs and inputs).
 pub fn descriptor_set() -> Vec<u8> {
     use prost::Message;
     let replay = FileDescriptorProto {
@@ -380,6 +505,195 @@ pub fn decode_prediction(message_encoding: &str, data: &[u8]) -> Result<Predicti
     }
 }
 
+/// The protobuf schema of `/truth/state` (its JSON schema is
+/// `softskin.State`, the name the protobuf descriptor gives the bare state).
+pub const SCHEMA_TRUTH_PROTO: &str = "softskin.TruthState";
+
+/// The protobuf schema name an input topic's channel must have (`None`:
+/// not an input topic).
+pub fn input_schema(topic: &str) -> Option<&'static str> {
+    use crate::schema::*;
+    match topic {
+        TOPIC_SENSORS => Some(SCHEMA_SENSORS),
+        TOPIC_PRESSURES => Some(SCHEMA_PRESSURES),
+        TOPIC_MARKERS => Some(SCHEMA_MARKERS),
+        TOPIC_TRUTH => Some(SCHEMA_TRUTH_PROTO),
+        _ => None,
+    }
+}
+
+/// Whether an input channel's encodings and schema name are one of the two
+/// forms: `json` with a `jsonschema` of the JSON name, or `protobuf` with
+/// this file's descriptor naming the protobuf message.
+pub fn is_input_channel(topic: &str, message_encoding: &str, schema: Option<(&str, &str)>) -> bool {
+    use crate::schema::{expected_input_schema, MESSAGE_ENCODING, SCHEMA_ENCODING};
+    let Some((name, encoding)) = schema else {
+        return false;
+    };
+    if message_encoding == PROTOBUF {
+        encoding == PROTOBUF && input_schema(topic) == Some(name)
+    } else {
+        message_encoding == MESSAGE_ENCODING
+            && encoding == SCHEMA_ENCODING
+            && expected_input_schema(topic) == Some(name)
+    }
+}
+
+/// The protobuf form of an input message, and back ([`decode_input`]).
+pub trait InputMessage: DeserializeOwned + Sized {
+    /// The protobuf type.
+    type Proto: prost::Message + Default;
+    /// To the protobuf form.
+    fn to_proto(&self) -> Self::Proto;
+    /// From the protobuf form; `Err` names what does not fit the JSON form
+    /// (a flattened coordinate list of the wrong length).
+    fn from_proto(p: Self::Proto) -> Result<Self, String>;
+}
+
+/// Why an input message did not decode.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Undecodable {
+    /// JSON with NaN or Infinity in it (JSON has no such numbers; Python's
+    /// `json` writes them).
+    NonFinite,
+    /// Not a message of the schema: the decoder's words.
+    Bad(String),
+}
+
+impl core::fmt::Display for Undecodable {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            Self::NonFinite => f.write_str("non-finite number (NaN or Infinity) in the message"),
+            Self::Bad(why) => write!(f, "bad message: {why}"),
+        }
+    }
+}
+
+/// An input message of either encoding (`json` or `protobuf`, the
+/// channel's message encoding) as its JSON form.
+pub fn decode_input<T: InputMessage>(
+    message_encoding: &str,
+    data: &[u8],
+) -> Result<T, Undecodable> {
+    use prost::Message;
+    if message_encoding == PROTOBUF {
+        let p = T::Proto::decode(data).map_err(|e| Undecodable::Bad(e.to_string()))?;
+        T::from_proto(p).map_err(Undecodable::Bad)
+    } else {
+        serde_json::from_slice(data).map_err(|e| {
+            let text = String::from_utf8_lossy(data);
+            if text.contains("NaN") || text.contains("Infinity") {
+                Undecodable::NonFinite
+            } else {
+                Undecodable::Bad(e.to_string())
+            }
+        })
+    }
+}
+
+/// NaN for `None`.
+fn or_nan(x: Option<f64>) -> f64 {
+    x.unwrap_or(f64::NAN)
+}
+
+/// `None` for NaN (a coordinate or length that is not there).
+fn not_nan(x: f64) -> Option<f64> {
+    (!x.is_nan()).then_some(x)
+}
+
+impl InputMessage for SensorsMsg {
+    type Proto = SensorLengthsProto;
+    fn to_proto(&self) -> SensorLengthsProto {
+        SensorLengthsProto {
+            timestamp: Some(self.timestamp.into()),
+            lengths: self.lengths.iter().copied().map(or_nan).collect(),
+            valid: self.valid.clone().unwrap_or_default(),
+        }
+    }
+    fn from_proto(p: SensorLengthsProto) -> Result<Self, String> {
+        Ok(Self {
+            timestamp: time(p.timestamp),
+            lengths: p.lengths.into_iter().map(not_nan).collect(),
+            valid: (!p.valid.is_empty()).then_some(p.valid),
+        })
+    }
+}
+
+impl InputMessage for PressuresMsg {
+    type Proto = PressuresProto;
+    fn to_proto(&self) -> PressuresProto {
+        PressuresProto {
+            timestamp: Some(self.timestamp.into()),
+            pressures: self.pressures.clone(),
+        }
+    }
+    fn from_proto(p: PressuresProto) -> Result<Self, String> {
+        Ok(Self {
+            timestamp: time(p.timestamp),
+            pressures: p.pressures,
+        })
+    }
+}
+
+impl InputMessage for MarkersMsg {
+    type Proto = MarkersProto;
+    fn to_proto(&self) -> MarkersProto {
+        MarkersProto {
+            timestamp: Some(self.timestamp.into()),
+            frame_id: self.frame_id.clone(),
+            reference: self.reference.iter().flatten().copied().collect(),
+            positions: self
+                .positions
+                .iter()
+                .flat_map(|p| p.unwrap_or([f64::NAN; 3]))
+                .collect(),
+        }
+    }
+    fn from_proto(p: MarkersProto) -> Result<Self, String> {
+        if !p.reference.len().is_multiple_of(2) || !p.positions.len().is_multiple_of(3) {
+            return Err(format!(
+                "{} reference coordinates (x, y pairs) and {} position coordinates (x, y, z triples)",
+                p.reference.len(),
+                p.positions.len()
+            ));
+        }
+        Ok(Self {
+            timestamp: time(p.timestamp),
+            frame_id: p.frame_id,
+            reference: p.reference.chunks_exact(2).map(|c| [c[0], c[1]]).collect(),
+            positions: p
+                .positions
+                .chunks_exact(3)
+                .map(|c| {
+                    let xyz = [c[0], c[1], c[2]];
+                    (!xyz.iter().all(|x| x.is_nan())).then_some(xyz)
+                })
+                .collect(),
+        })
+    }
+}
+
+impl InputMessage for TruthMsg {
+    type Proto = TruthStateProto;
+    fn to_proto(&self) -> TruthStateProto {
+        TruthStateProto {
+            timestamp: Some(self.timestamp.into()),
+            state: Some(StateProto {
+                kx: self.state.kx,
+                ky: self.state.ky,
+                lambda: self.state.lambda,
+                alpha_max: self.state.alpha_max,
+            }),
+        }
+    }
+    fn from_proto(p: TruthStateProto) -> Result<Self, String> {
+        Ok(Self {
+            timestamp: time(p.timestamp),
+            state: state_msg(p.state),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -441,5 +755,60 @@ mod tests {
         assert_eq!(bytes[n - 9], 12 << 3 | 1);
         let older = EstimateProto::decode(&bytes[..n - 9]).unwrap();
         assert_eq!(EstimateMsg::from(older).exact_model_probability, 0.0);
+    }
+
+    #[test]
+    fn the_inputs_round_trip_through_their_protobuf_form() {
+        let t = Time { sec: 2, nsec: 7 };
+        let sensors = SensorsMsg {
+            timestamp: t,
+            lengths: vec![Some(0.09), None, Some(0.1)],
+            valid: Some(vec![true, false, true]),
+        };
+        let markers = MarkersMsg {
+            timestamp: t,
+            frame_id: "softskin/mount".into(),
+            reference: vec![[0.01, 0.0], [0.0, 0.01]],
+            positions: vec![Some([0.01, 0.0, 0.1]), None],
+        };
+        let truth = TruthMsg {
+            timestamp: t,
+            state: StateMsg {
+                kx: 1.0,
+                ky: -2.0,
+                lambda: 0.95,
+                alpha_max: 0.1,
+            },
+        };
+        let pressures = PressuresMsg {
+            timestamp: t,
+            pressures: vec![1e3, 0.0],
+        };
+        fn twice<T: InputMessage + std::fmt::Debug>(m: &T) -> String {
+            let bytes = m.to_proto().encode_to_vec();
+            format!("{:?}", decode_input::<T>(PROTOBUF, &bytes).unwrap())
+        }
+        assert_eq!(twice(&sensors), format!("{sensors:?}"));
+        assert_eq!(twice(&markers), format!("{markers:?}"));
+        assert_eq!(twice(&truth), format!("{truth:?}"));
+        assert_eq!(twice(&pressures), format!("{pressures:?}"));
+        // no validity flags stays no flags
+        let plain = SensorsMsg {
+            valid: None,
+            ..sensors
+        };
+        assert_eq!(twice(&plain), format!("{plain:?}"));
+        // JSON: NaN is named; other damage is the decoder's
+        assert_eq!(
+            decode_input::<PressuresMsg>(
+                "json",
+                br#"{"timestamp":{"sec":0,"nsec":0},"pressures":[NaN]}"#
+            ),
+            Err(Undecodable::NonFinite)
+        );
+        assert!(matches!(
+            decode_input::<PressuresMsg>(PROTOBUF, &[0xff; 3]),
+            Err(Undecodable::Bad(_))
+        ));
     }
 }

@@ -2,12 +2,14 @@
 //! `softskin loop` write per sample (docs/log-format.md), in one place.
 
 use crate::error::ReplayError;
+use crate::proto::InputMessage;
 use crate::schema::*;
 use crate::writer::{ChannelId, LogWriter};
 use softskin_core::State;
 
 /// The channels of the measurement topics and the truth.
 pub(crate) struct SampleChannels {
+    encoding: InputEncoding,
     truth: ChannelId,
     pressures: ChannelId,
     sensors: ChannelId,
@@ -27,20 +29,42 @@ pub(crate) struct Sample<'a> {
 
 impl SampleChannels {
     /// Opens the channels of `/truth/state` and the three measurement
-    /// topics.
-    pub fn open(w: &mut LogWriter) -> Result<Self, ReplayError> {
+    /// topics, in `encoding`.
+    pub fn open(w: &mut LogWriter, encoding: InputEncoding) -> Result<Self, ReplayError> {
+        let mut open = |topic: &str, json: &str| match encoding {
+            InputEncoding::Json => w.channel(topic, json),
+            InputEncoding::Protobuf => {
+                w.proto_channel(topic, crate::proto::input_schema(topic).unwrap_or(json))
+            }
+        };
         Ok(SampleChannels {
-            truth: w.channel(TOPIC_TRUTH, SCHEMA_TRUTH)?,
-            pressures: w.channel(TOPIC_PRESSURES, SCHEMA_PRESSURES)?,
-            sensors: w.channel(TOPIC_SENSORS, SCHEMA_SENSORS)?,
-            markers: w.channel(TOPIC_MARKERS, SCHEMA_MARKERS)?,
+            encoding,
+            truth: open(TOPIC_TRUTH, SCHEMA_TRUTH)?,
+            pressures: open(TOPIC_PRESSURES, SCHEMA_PRESSURES)?,
+            sensors: open(TOPIC_SENSORS, SCHEMA_SENSORS)?,
+            markers: open(TOPIC_MARKERS, SCHEMA_MARKERS)?,
         })
+    }
+
+    /// Writes one message in the channels' encoding.
+    fn put<T: InputMessage + serde::Serialize>(
+        &self,
+        w: &mut LogWriter,
+        ch: ChannelId,
+        t: u64,
+        msg: &T,
+    ) -> Result<(), ReplayError> {
+        match self.encoding {
+            InputEncoding::Json => w.write_json(ch, t, msg),
+            InputEncoding::Protobuf => w.write_proto(ch, t, &msg.to_proto()),
+        }
     }
 
     /// Writes `s` at log time `t` (ns).
     pub fn write(&self, w: &mut LogWriter, t: u64, s: Sample<'_>) -> Result<(), ReplayError> {
         let timestamp = Time::from_ns(t);
-        w.write_json(
+        self.put(
+            w,
             self.truth,
             t,
             &TruthMsg {
@@ -48,7 +72,8 @@ impl SampleChannels {
                 state: s.state.into(),
             },
         )?;
-        w.write_json(
+        self.put(
+            w,
             self.pressures,
             t,
             &PressuresMsg {
@@ -56,7 +81,8 @@ impl SampleChannels {
                 pressures: s.pressures,
             },
         )?;
-        w.write_json(
+        self.put(
+            w,
             self.sensors,
             t,
             &SensorsMsg {
@@ -65,7 +91,8 @@ impl SampleChannels {
                 valid: None,
             },
         )?;
-        w.write_json(
+        self.put(
+            w,
             self.markers,
             t,
             &MarkersMsg {

@@ -24,6 +24,31 @@ pub const MESSAGE_ENCODING: &str = "json";
 /// MCAP schema encoding of the `softskin.*` schemas.
 pub const SCHEMA_ENCODING: &str = "jsonschema";
 
+/// How a log's input messages (the four input topics) are encoded, as
+/// `softskin simulate` writes them; replay and [`crate::read_log`] read
+/// either, channel by channel.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum InputEncoding {
+    /// JSON through serde, with JSON Schemas (the default: what a user's
+    /// own logger most easily writes, and reads back as text).
+    #[default]
+    Json,
+    /// Protobuf, the messages of [`crate::proto`] (`softskin.SensorLengths`,
+    /// ...): smaller and faster to decode and copy.
+    Protobuf,
+}
+
+impl std::str::FromStr for InputEncoding {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "json" => Ok(Self::Json),
+            "protobuf" => Ok(Self::Protobuf),
+            _ => Err(format!("unknown input encoding {s:?} (json, protobuf)")),
+        }
+    }
+}
+
 /// Input: measured sensor lengths.
 pub const TOPIC_SENSORS: &str = "/skin/sensors";
 /// Input: actuator pressures.

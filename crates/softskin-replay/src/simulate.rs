@@ -104,6 +104,8 @@ pub struct SimulateSettings {
     pub samples: usize,
     /// Output chunk compression and size.
     pub writer: WriterSettings,
+    /// How the input messages are encoded (JSON, the default, or protobuf).
+    pub encoding: InputEncoding,
     /// Whether an existing output is replaced (the CLI's `--force`); the
     /// model file, a device or a folder is never replaced.
     pub overwrite: Overwrite,
@@ -135,6 +137,7 @@ impl Default for SimulateSettings {
                 compression: Compression::Zstd,
                 chunk_size: 64 * 1024,
             },
+            encoding: InputEncoding::Json,
             overwrite: Overwrite::Refuse,
         }
     }
@@ -414,7 +417,7 @@ pub fn simulate(
         set: &options.set,
     });
     w.metadata(METADATA_TRUTH, meta)?;
-    let channels = SampleChannels::open(&mut w)?;
+    let channels = SampleChannels::open(&mut w, options.encoding)?;
 
     let markers: Vec<[f64; 2]> = match plan {
         Plan::Pressures(_) => (0..PAPER_MARKERS)

@@ -169,9 +169,9 @@ impl LogWriter {
         )
     }
 
-    /// A channel of one of the `softskin.*` protobuf outputs
-    /// ([`crate::proto`]: `schema_name` is `softskin.Estimate` or
-    /// `softskin.Prediction`).
+    /// A channel of one of the `softskin.*` protobuf messages
+    /// ([`crate::proto`]: `schema_name` is `softskin.Estimate`,
+    /// `softskin.Prediction`, or an input's, `softskin.SensorLengths`, ...).
     pub fn proto_channel(
         &mut self,
         topic: &str,
@@ -240,6 +240,25 @@ impl LogWriter {
     /// `log_time` (ns; also the publish time), encoded by the `foxglove`
     /// crate (protobuf).
     pub fn write_foxglove<T: foxglove::Encode>(
+        &mut self,
+        ch: ChannelId,
+        log_time: u64,
+        msg: &T,
+    ) -> Result<(), ReplayError> {
+        let mut buf = std::mem::take(&mut self.buf);
+        buf.clear();
+        let r = msg
+            .encode(&mut buf)
+            .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))
+            .and_then(|()| self.write_raw(ch, log_time, log_time, &buf));
+        self.buf = buf;
+        r
+    }
+
+    /// Writes a `softskin.*` protobuf message ([`crate::proto`]) on `ch`
+    /// (a [`proto_channel`](Self::proto_channel)) at `log_time` (ns; also
+    /// the publish time).
+    pub fn write_proto<T: prost::Message>(
         &mut self,
         ch: ChannelId,
         log_time: u64,

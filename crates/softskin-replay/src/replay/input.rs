@@ -1,5 +1,5 @@
 //! The replay's input stage: the log read in file order, each record
-//! checked (schema, JSON, values, order), grouped by log time into samples
+//! checked (schema, JSON or protobuf, values, order), grouped by log time into samples
 //! (pressures held from one message to the next, markers and truth taken
 //! at their own time), and everything else passed on to be copied.
 //!
@@ -13,6 +13,7 @@ use super::model_choice::model_from_bytes;
 use super::options::ReplaySettings;
 use crate::error::ReplayError;
 use crate::plausibility::{implausible_positions, implausible_pressures};
+use crate::proto::{decode_input, InputMessage, Undecodable};
 use crate::reader::{bad_chunk_text, ChannelInfo, Event, LogReader, RawMessage};
 use crate::schema::*;
 use crate::summary::{fmt_time, RecordCounts};
@@ -39,11 +40,15 @@ fn role(ch: &ChannelInfo) -> Role {
         return Role::Unknown;
     };
     let schema = ch.schema.as_deref();
-    let ok = ch.message_encoding == MESSAGE_ENCODING
-        && schema.is_some_and(|s| s.name == expected && s.encoding == SCHEMA_ENCODING);
+    let ok = crate::proto::is_input_channel(
+        &ch.topic,
+        &ch.message_encoding,
+        schema.map(|s| (s.name.as_str(), s.encoding.as_str())),
+    );
     if !ok {
+        let proto = crate::proto::input_schema(&ch.topic).unwrap_or(expected);
         return Role::Wrong(format!(
-            "channel has schema {:?} ({}) and message encoding {:?}; expected {expected} ({SCHEMA_ENCODING}), {MESSAGE_ENCODING}",
+            "channel has schema {:?} ({}) and message encoding {:?}; expected {expected} ({SCHEMA_ENCODING}), {MESSAGE_ENCODING}, or {proto} (protobuf), protobuf",
             ch.schema_name(),
             schema.map(|s| s.encoding.as_str()).unwrap_or("none"),
             ch.message_encoding
@@ -58,21 +63,18 @@ fn role(ch: &ChannelInfo) -> Role {
     }
 }
 
-/// A parse error of a JSON payload, saying so when the writer put NaN or
-/// Infinity in it (JSON has no such numbers: Python's `json` writes them).
-fn json_error(data: &[u8], e: serde_json::Error) -> (DiagnosticKind, String) {
-    let text = String::from_utf8_lossy(data);
-    if text.contains("NaN") || text.contains("Infinity") {
-        (
-            DiagnosticKind::BadValue,
-            "non-finite number (NaN or Infinity) in the message".into(),
-        )
-    } else {
-        (
+/// An input message of the channel's encoding (JSON or protobuf), or the
+/// diagnostic's kind and words: a non-finite number in JSON is a bad value
+/// (JSON has no such numbers: Python's `json` writes them), anything else
+/// that does not decode a bad message.
+fn decode<T: InputMessage>(encoding: &str, data: &[u8]) -> Result<T, (DiagnosticKind, String)> {
+    decode_input::<T>(encoding, data).map_err(|e| match e {
+        Undecodable::NonFinite => (DiagnosticKind::BadValue, e.to_string()),
+        Undecodable::Bad(why) => (
             DiagnosticKind::BadMessage,
-            format!("not a valid message: {e}"),
-        )
-    }
+            format!("not a valid message: {why}"),
+        ),
+    })
 }
 
 /// One log time's inputs.
@@ -389,7 +391,7 @@ impl<'a> Input<'a> {
                     }
                 }
                 self.last_seq = Some(m.sequence);
-                match sensors(&m.data) {
+                match sensors(&m.channel.message_encoding, &m.data) {
                     Err((kind, msg)) => reject(out, t, kind, msg),
                     Ok(_) if tick.sensors.is_some() => reject(
                         out,
@@ -400,7 +402,7 @@ impl<'a> Input<'a> {
                     Ok(s) => tick.sensors = Some(s),
                 }
             }
-            Role::Pressures => match serde_json::from_slice::<PressuresMsg>(&m.data) {
+            Role::Pressures => match decode::<PressuresMsg>(&m.channel.message_encoding, &m.data) {
                 Ok(p) => {
                     if let Some(i) = p.pressures.iter().position(|x| !x.is_finite()) {
                         let msg = format!("pressure {} is not finite", i + 1);
@@ -409,21 +411,15 @@ impl<'a> Input<'a> {
                         tick.pressures = Some(p.pressures);
                     }
                 }
-                Err(e) => {
-                    let (k, msg) = json_error(&m.data, e);
-                    self.reject_other(out, topic, t, k, msg);
-                }
+                Err((k, msg)) => self.reject_other(out, topic, t, k, msg),
             },
-            Role::Markers => match markers(&m.data) {
+            Role::Markers => match markers(&m.channel.message_encoding, &m.data) {
                 Ok(mk) => tick.markers = Some(mk),
                 Err((k, msg)) => self.reject_other(out, topic, t, k, msg),
             },
-            Role::Truth => match serde_json::from_slice::<TruthMsg>(&m.data) {
+            Role::Truth => match decode::<TruthMsg>(&m.channel.message_encoding, &m.data) {
                 Ok(q) => tick.truth = Some(q.state.into()),
-                Err(e) => {
-                    let (k, msg) = json_error(&m.data, e);
-                    self.reject_other(out, topic, t, k, msg);
-                }
+                Err((k, msg)) => self.reject_other(out, topic, t, k, msg),
             },
             Role::Unknown | Role::Wrong(_) => {}
         }
@@ -602,8 +598,8 @@ fn reject(out: &mut Vec<Item>, t: u64, kind: DiagnosticKind, message: String) {
 
 /// A sensors message, checked: validity flags as many as lengths, valid
 /// lengths finite and > 0.
-fn sensors(data: &[u8]) -> Result<SensorsMsg, (DiagnosticKind, String)> {
-    let s = serde_json::from_slice::<SensorsMsg>(data).map_err(|e| json_error(data, e))?;
+fn sensors(encoding: &str, data: &[u8]) -> Result<SensorsMsg, (DiagnosticKind, String)> {
+    let s = decode::<SensorsMsg>(encoding, data)?;
     if let Some(v) = &s.valid {
         if v.len() != s.lengths.len() {
             let msg = format!("{} lengths but {} validity flags", s.lengths.len(), v.len());
@@ -624,8 +620,8 @@ fn sensors(data: &[u8]) -> Result<SensorsMsg, (DiagnosticKind, String)> {
 
 /// A markers message, checked: in frame 0, a reference per position,
 /// finite coordinates.
-fn markers(data: &[u8]) -> Result<MarkersMsg, (DiagnosticKind, String)> {
-    let mk = serde_json::from_slice::<MarkersMsg>(data).map_err(|e| json_error(data, e))?;
+fn markers(encoding: &str, data: &[u8]) -> Result<MarkersMsg, (DiagnosticKind, String)> {
+    let mk = decode::<MarkersMsg>(encoding, data)?;
     let finite = mk.reference.iter().flatten().all(|x| x.is_finite())
         && mk
             .positions

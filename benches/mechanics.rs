@@ -373,6 +373,65 @@ fn chain(c: &mut Criterion) {
     g.finish();
 }
 
+/// The chain's controller (issue 21) on the chain presets: a warm call
+/// (the tip 2 mm from the last command's, which was the tip of 40 % of
+/// `P_max` everywhere) and a cold one (the table's nearest entries first)
+/// for the same target.
+fn chain_control(c: &mut Criterion) {
+    use softskin::core::chain_control::{ChainController, ChainGoal};
+    let mut g = c.benchmark_group("chain-control");
+    for name in softskin::model::chain_preset_names() {
+        let chain = softskin::model::load_chain(name).expect("preset").chain;
+        let tip_at = |u: f64| {
+            let p: Vec<Vec<f64>> = chain
+                .links()
+                .iter()
+                .map(|l| vec![u * l.segment.max_pressure(); l.segment.n_actuators()])
+                .collect();
+            let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
+            let mem: Vec<_> = chain
+                .links()
+                .iter()
+                .map(|l| l.segment.initial_memory())
+                .collect();
+            let e = chain
+                .solve(&rows, &mem, None, &EquilibriumSettings::default())
+                .expect("converges");
+            chain.tip_pose(e.states()).translation.vector
+        };
+        let t = tip_at(0.4);
+        let first = ChainGoal::Tip {
+            position: [t[0], t[1], t[2]],
+        };
+        let next = ChainGoal::Tip {
+            position: [t[0] + 2e-3, t[1], t[2]],
+        };
+        let mut ctl = ChainController::new(chain, Default::default()).expect("controller");
+        ctl.solve(&first).expect("reached");
+        let c = ctl.clone().solve(&next).expect("reached");
+        println!(
+            "{name}: warm call reachable {}, {} iterations, {} evaluations",
+            c.reachable, c.report.iterations, c.report.evaluations
+        );
+        let warm = ctl.clone();
+        g.bench_function(format!("{name}/warm"), |b| {
+            b.iter_batched_ref(
+                || warm.clone(),
+                |ctl| ctl.solve(black_box(&next)).map(|c| c.error),
+                criterion::BatchSize::SmallInput,
+            )
+        });
+        let mut cold = ctl.clone();
+        g.bench_function(format!("{name}/cold"), |b| {
+            b.iter(|| {
+                cold.reset();
+                cold.solve(black_box(&next)).map(|c| c.error)
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group!(
     benches,
     mechanics,
@@ -380,6 +439,7 @@ criterion_group!(
     control,
     control_random,
     closed_loop,
-    chain
+    chain,
+    chain_control
 );
 criterion_main!(benches);

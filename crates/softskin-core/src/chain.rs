@@ -540,6 +540,61 @@ impl Chain {
         pose
     }
 
+    /// The tip's position (m, in the chain's base frame: the origin of the
+    /// last top cap's top plane, [`Chain::tip_pose`]'s translation) and its
+    /// derivative with respect to the stacked state, `d tip / dQ` (m per
+    /// state unit; column `4 i + c` for segment `i`'s component `c`,
+    /// columns past the chain's segments zero). Exact: with each segment's
+    /// top-cap rotation `R_i` and top-plane origin `p_i` (seed 000 eq. 5,
+    /// in its frame 0; dual numbers through the local kinematics), the tip
+    /// is `s_0` of `s_i = p_i + R_i s_(i+1)`, `s_n = 0`, and
+    /// `d tip / dq_i = R_0 .. R_(i-1) (dp_i/dq_i + dR_i/dq_i s_(i+1))`.
+    pub fn tip_position_jacobian(
+        &self,
+        states: &[State],
+    ) -> ([f64; 3], SMatrix<f64, 3, CHAIN_DIM>) {
+        let n = self.n.min(states.len());
+        let mut r = [[[0.0; 3]; 3]; MAX_SEGMENTS];
+        let mut dr = [[[[0.0; 3]; 3]; 4]; MAX_SEGMENTS];
+        let mut p = [[0.0; 3]; MAX_SEGMENTS];
+        let mut dp = [[[0.0; 3]; 4]; MAX_SEGMENTS];
+        for i in 0..n {
+            let seg = &self.links[i].segment;
+            let l = local(seg, &Dual::<4>::vars(states[i].to_array()));
+            for a in 0..3 {
+                // frame 0 -> 1: the bottom cap, `l_cap e3` (eq. 5)
+                p[i][a] = l.t[a].v + if a == 2 { seg.body().cap_length } else { 0.0 };
+                for j in 0..4 {
+                    dp[i][j][a] = l.t[a].d[j];
+                }
+                for b in 0..3 {
+                    r[i][a][b] = l.r[a][b].v;
+                    for j in 0..4 {
+                        dr[i][j][a][b] = l.r[a][b].d[j];
+                    }
+                }
+            }
+        }
+        let mut suffix = [[0.0; 3]; MAX_SEGMENTS + 1];
+        for i in (0..n).rev() {
+            suffix[i] = add3(p[i], mul(&r[i], &suffix[i + 1]));
+        }
+        let mut jac = SMatrix::<f64, 3, CHAIN_DIM>::zeros();
+        let mut before = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+        for i in 0..n {
+            for j in 0..4 {
+                let d = mul(&before, &add3(dp[i][j], mul(&dr[i][j], &suffix[i + 1])));
+                for a in 0..3 {
+                    jac[(a, 4 * i + j)] = d[a];
+                }
+            }
+            before = core::array::from_fn(|a| {
+                core::array::from_fn(|b| (0..3).map(|k| before[a][k] * r[i][k][b]).sum())
+            });
+        }
+        (suffix[0], jac)
+    }
+
     /// The mount pose (frame 0) of segment `i` in the chain's base frame.
     pub fn mount_pose(&self, states: &[State], i: usize) -> Isometry3<f64> {
         let mut pose = Isometry3::identity();

@@ -23,6 +23,7 @@ extern crate std;
 pub mod actuator;
 pub mod body;
 pub mod chain;
+pub mod chain_control;
 pub mod control;
 pub mod dual;
 pub mod error;

@@ -1,7 +1,7 @@
 //! The hot paths allocate nothing: a counting global allocator watches the
 //! mechanics solve, the resultant evaluation and the kinematics (for 1 to 8
 //! paths chosen at run time), the estimator, the controller and a chain
-//! of segments.
+//! of segments with its controller.
 
 #![allow(clippy::needless_range_loop)]
 
@@ -190,9 +190,38 @@ fn chain_mechanics_allocates_nothing() {
             .is_ok()
     });
     let pose = cold.as_ref().ok().map(|c| chain.tip_pose(c.states()));
+    let jac = cold
+        .as_ref()
+        .ok()
+        .map(|c| chain.tip_position_jacobian(c.states()));
     let after = allocations();
     assert_eq!(after - before, 0, "{} allocations", after - before);
-    assert!(cold.is_ok() && warm == Some(true) && pose.is_some());
+    assert!(cold.is_ok() && warm == Some(true) && pose.is_some() && jac.is_some());
+    // the chain's controller, cold (with its restarts) and warm
+    use softskin_core::chain_control::{ChainController, ChainGoal};
+    let target = cold
+        .as_ref()
+        .map(|c| chain.tip_pose(c.states()).translation.vector)
+        .unwrap();
+    let mut ctl = ChainController::new(chain, Default::default()).unwrap();
+    let goal = ChainGoal::Tip {
+        position: [target[0], target[1], target[2]],
+    };
+    // (a second reachable target: the tip under 5 % more pressure)
+    let p2 = p.map(|x| 1.05 * x);
+    let near = chain
+        .solve(&[&p2, &z, &p2], &mem, None, &s)
+        .map(|c| chain.tip_pose(c.states()).translation.vector)
+        .map(|t| ChainGoal::Tip {
+            position: [t[0], t[1], t[2]],
+        })
+        .unwrap();
+    let before = allocations();
+    let a = ctl.solve(&goal).map(|c| c.reachable);
+    let b = ctl.solve(&near).map(|c| c.reachable);
+    let after = allocations();
+    assert_eq!(after - before, 0, "{} allocations", after - before);
+    assert_eq!((a, b), (Ok(true), Ok(true)));
 }
 
 #[test]

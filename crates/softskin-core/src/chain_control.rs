@@ -19,9 +19,12 @@
 //! kinematics' `d tip / dQ` ([`Chain::tip_position_jacobian`]). Each
 //! evaluation solves the chain's equilibrium from the last one
 //! extrapolated by its sensitivity. A call starts from the last command
-//! (warm), else from the middle of the pressure box, then from up to
-//! `restarts` other points of it (a fixed sequence); it stops at the first
-//! start that reaches the target. A target no start reaches comes back as
+//! (warm), then from the entries of a table of [`TABLE`] equilibria over
+//! the pressure box nearest the goal (`1 + restarts` of them); it stops at
+//! the first start that reaches the target. An actuator the solver leaves
+//! slack (below its threshold pressure its tension is flat: no gradient)
+//! is put just above its threshold once where a start misses, and the
+//! solve goes on from there. A target no start reaches comes back as
 //! the closest state found, `reachable = false` (the residual is
 //! underdetermined with more actuators than rows, so a reachable target has
 //! many commands: the one returned is the solver's, nearest its start).
@@ -74,8 +77,8 @@ pub struct ChainControlSettings {
     pub solver: SolverSettings,
     /// The chain's equilibrium solves.
     pub mechanics: EquilibriumSettings,
-    /// Further starts after the first when it does not reach the target
-    /// (default 4).
+    /// Further starts (table entries) after the first when it does not
+    /// reach the target (default 8; at most 64).
     pub restarts: usize,
     /// The weighted error (the residual's norm) under which a target is
     /// reached (default `1e-9`: a nanometre per metre of arm at the tip).

@@ -2,7 +2,10 @@
 //! `arm2-dragonskin10` (hanging), ramp the lower segment's actuator 1 with
 //! the upper one unactuated, and print each segment's state and the tip.
 //! Each step starts from the last equilibrium extrapolated by its
-//! sensitivity. The Rust twin of `python/examples/06_chain.py`.
+//! sensitivity. Then the controller: the pressures of every segment that
+//! put the tip where the second step's was, then where the last step's
+//! was (from the first command, warm). The Rust twin of
+//! `python/examples/06_chain.py`.
 //!
 //! Run: `cargo run --release --example chain [chain preset or file]`
 
@@ -38,6 +41,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     );
     println!("  P1 (kPa)  lower kx (1/m)  upper kx (1/m)  tip x (mm)  tip z (mm)  iterations");
     let mut last: Option<softskin::core::chain::ChainEquilibrium> = None;
+    let mut tips = Vec::new();
     for k in 0..=5 {
         let mut p: Vec<Vec<f64>> = counts.iter().map(|&c| vec![0.0; c]).collect();
         p[0][0] = p_max * k as f64 / 5.0;
@@ -55,7 +59,38 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             tip.z * 1e3,
             e.report.iterations
         );
+        tips.push(tip);
         last = Some(e);
+    }
+    // the controller: the tip where the second step's was, then the last's
+    let mut ctl = softskin::core::chain_control::ChainController::new(chain, Default::default())?;
+    for tip in [tips[2], tips[5]] {
+        let goal = softskin::core::chain_control::ChainGoal::Tip {
+            position: [tip.x, tip.y, tip.z],
+        };
+        let c = ctl.solve(&goal)?;
+        let kpa: Vec<String> = (0..n)
+            .map(|i| {
+                let p: Vec<String> = c
+                    .pressures_of(&chain, i)
+                    .iter()
+                    .map(|p| format!("{:.1}", p / 1e3))
+                    .collect();
+                format!("[{}]", p.join(", "))
+            })
+            .collect();
+        println!(
+            "  tip at x {:.2} mm, z {:.2} mm: reachable {}, error {:.1e}, {} iterations, pressures (kPa) {}",
+            tip.x * 1e3,
+            tip.z * 1e3,
+            c.reachable,
+            c.error,
+            c.report.iterations,
+            kpa.join(" ")
+        );
+        if !c.reachable {
+            return Err("the controller missed a reachable tip".into());
+        }
     }
     Ok(())
 }

@@ -1,7 +1,9 @@
 """An arm of two segments (issue 21, docs/chains.md): load the preset
 arm2-dragonskin10 (hanging), ramp the lower segment's actuator 1 with the
 upper one unactuated, and print each segment's state and the tip. Each
-step starts from the last equilibrium. The Python twin of
+step starts from the last equilibrium. Then the controller: the pressures
+of every segment that put the tip where the second step's was, then where
+the last step's was (from the first command, warm). The Python twin of
 examples/chain.rs.
 
 Run: python python/examples/06_chain.py [chain preset or file]
@@ -19,6 +21,7 @@ p_max = arm.max_pressures[0]
 print(f"{name}: {arm.n_segments} segments ({', '.join(arm.segment_names)})")
 print("  P1 (kPa)  lower kx (1/m)  upper kx (1/m)  tip x (mm)  tip z (mm)  iterations")
 warm = None
+tips = []
 for k in range(6):
     p = [np.zeros(c) for c in arm.n_actuators]
     p[0][0] = p_max * k / 5
@@ -29,3 +32,17 @@ for k in range(6):
         f"  {tip[0] * 1e3:10.2f}  {tip[2] * 1e3:10.2f}  {r['iterations']:10d}"
     )
     warm = s
+    tips.append(tip)
+
+# the controller: the tip where the second step's was, then the last's
+ctl = softskin.ChainController(arm)
+for tip in (tips[2], tips[5]):
+    c = ctl.solve(tip=tip)
+    kpa = " ".join("[" + ", ".join(f"{x / 1e3:.1f}" for x in p) + "]" for p in c["pressures"])
+    print(
+        f"  tip at x {tip[0] * 1e3:.2f} mm, z {tip[2] * 1e3:.2f} mm: reachable {c['reachable']},"
+        f" error {c['error']:.1e},"
+        f" {c['iterations']} iterations, pressures (kPa) {kpa}"
+    )
+    if not c["reachable"]:
+        sys.exit("the controller missed a reachable tip")

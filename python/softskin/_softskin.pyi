@@ -21,6 +21,7 @@ from typing_extensions import Self
 
 __all__ = [
     "Chain",
+    "ChainController",
     "Command",
     "Controller",
     "ConvergenceError",
@@ -132,6 +133,25 @@ class Chain:
         ``states`` ``(n_segments, 4)``, ``tip_position`` (m),
         ``tip_orientation`` (x, y, z, w), ``converged``, ``status``,
         ``iterations``, ``evaluations``, ``residual``."""
+
+@final
+class ChainController:
+    """The chain's feedforward controller (docs/chains.md); keeps its last
+    command as the next call's start."""
+
+    def __new__(cls, chain: Chain) -> Self: ...
+    def solve(
+        self,
+        tip: Optional[npt.ArrayLike] = None,
+        segment: Optional[int] = None,
+        state: Optional[npt.ArrayLike] = None,
+        weights: Optional[npt.ArrayLike] = None,
+    ) -> Dict[str, Any]:
+        """Pressures for ``tip`` (m) or ``segment`` with ``state``: a dict of
+        ``pressures`` (one array per segment, Pa), ``states``,
+        ``tip_position``, ``error``, ``reachable``, ``status``,
+        ``iterations``, ``evaluations``, ``starts``."""
+    def reset(self) -> None: ...
 
 @final
 class Model:

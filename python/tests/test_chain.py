@@ -50,3 +50,32 @@ def test_bad_pressures_and_files_raise_value_errors():
         softskin.Chain.from_toml('name = "x"\n[[segments]]\npreset = "nope"\n')
     with pytest.raises(FileNotFoundError):
         softskin.Chain.load("no-such-arm")
+
+
+def test_the_chain_controller_reaches_a_tip_and_a_segment_state():
+    """softskin.ChainController (issue 21): the tip of some pressures, and
+    the top segment's state of others, reached to 1e-9; the pressures fed
+    back through Chain.mechanics give that tip; a warm call follows; a tip
+    out of reach is said so; bad goals are ValueErrors."""
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    ctl = softskin.ChainController(arm)
+    r = arm.mechanics([[60e3, 0, 20e3, 0], [0, 90e3, 0, 10e3]])
+    c = ctl.solve(tip=r["tip_position"])
+    assert c["reachable"] and c["error"] <= 1e-9, c
+    assert len(c["pressures"]) == 2 and all(len(p) == 4 for p in c["pressures"])
+    for p, p_max in zip(c["pressures"], arm.max_pressures):
+        assert np.all((0 <= p) & (p <= p_max))
+    again = arm.mechanics(c["pressures"])
+    np.testing.assert_allclose(again["tip_position"], r["tip_position"], atol=1e-9)
+    # warm: 2 mm along x, from the last command
+    near = ctl.solve(tip=r["tip_position"] + [2e-3, 0, 0])
+    assert near["reachable"] and near["starts"] == 1 and near["iterations"] <= 10
+    q = arm.mechanics([[0, 50e3, 0, 80e3], [30e3, 0, 0, 0]])["states"][1]
+    s = ctl.solve(segment=1, state=q, weights=[1, 1, 20, 1])
+    assert s["reachable"], s
+    np.testing.assert_allclose(s["states"][1], q, atol=1e-8)
+    far = ctl.solve(tip=[1.0, 0.0, 0.0])
+    assert not far["reachable"] and far["error"] > 0.1
+    for bad in (dict(), dict(tip=[0, 0]), dict(segment=5, state=q), dict(tip=[np.nan, 0, 0])):
+        with pytest.raises(ValueError):
+            ctl.solve(**bad)

@@ -14,7 +14,7 @@ use softskin_model::ChainModel;
 /// An arm of 1 to 4 segments stacked end to end (docs/chains.md).
 #[pyclass(module = "softskin._softskin", frozen)]
 pub struct Chain {
-    model: ChainModel,
+    pub(crate) model: ChainModel,
 }
 
 #[pymethods]

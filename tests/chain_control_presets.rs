@@ -10,7 +10,7 @@ use softskin::core::control::Target;
 use softskin::core::mechanics::EquilibriumSettings;
 use softskin::core::random::SplitMix64;
 
-/// The equilibrium of random pressures, ramped from zero in eight steps.
+/// The equilibrium of random pressures, cold.
 fn random_equilibrium(chain: &Chain, rng: &mut SplitMix64) -> ChainEquilibrium {
     let p: Vec<Vec<f64>> = chain
         .links()
@@ -21,32 +21,15 @@ fn random_equilibrium(chain: &Chain, rng: &mut SplitMix64) -> ChainEquilibrium {
                 .collect()
         })
         .collect();
+    let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
     let mem: Vec<_> = chain
         .links()
         .iter()
         .map(|l| l.segment.initial_memory())
         .collect();
-    let n = chain.len();
-    let mut last: Option<ChainEquilibrium> = None;
-    for k in 1..=8 {
-        let step: Vec<Vec<f64>> = p
-            .iter()
-            .map(|v| v.iter().map(|x| x * k as f64 / 8.0).collect())
-            .collect();
-        let rows: Vec<&[f64]> = step.iter().map(|v| &v[..]).collect();
-        let start = last.as_ref().and_then(|e| e.extrapolate(&rows));
-        last = Some(
-            chain
-                .solve(
-                    &rows,
-                    &mem,
-                    start.as_ref().map(|s| &s[..n]),
-                    &EquilibriumSettings::default(),
-                )
-                .expect("the ramp converges"),
-        );
-    }
-    last.expect("eight steps")
+    chain
+        .solve(&rows, &mem, None, &EquilibriumSettings::default())
+        .expect("converges")
 }
 
 #[test]

@@ -74,36 +74,19 @@ fn random_pressures(chain: &Chain, rng: &mut SplitMix64) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The chain's equilibrium under `p`, reached by ramping the pressures
-/// from zero in eight steps, each from the last extrapolated (the stacked
-/// Newton from straight can stop on an actuator's slack kink).
+/// The chain's equilibrium under `p`, cold.
 fn equilibrium(chain: &Chain, p: &[Vec<f64>]) -> Vec<State> {
+    let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
     let mem: Vec<_> = chain
         .links()
         .iter()
         .map(|l| l.segment.initial_memory())
         .collect();
-    let mut last: Option<softskin_core::chain::ChainEquilibrium> = None;
-    for k in 1..=8 {
-        let step: Vec<Vec<f64>> = p
-            .iter()
-            .map(|v| v.iter().map(|x| x * k as f64 / 8.0).collect())
-            .collect();
-        let rows: Vec<&[f64]> = step.iter().map(|v| &v[..]).collect();
-        let start = last.as_ref().and_then(|e| e.extrapolate(&rows));
-        let n = chain.len();
-        last = Some(
-            chain
-                .solve(
-                    &rows,
-                    &mem,
-                    start.as_ref().map(|s| &s[..n]),
-                    &EquilibriumSettings::default(),
-                )
-                .unwrap(),
-        );
-    }
-    last.unwrap().states().to_vec()
+    chain
+        .solve(&rows, &mem, None, &EquilibriumSettings::default())
+        .unwrap()
+        .states()
+        .to_vec()
 }
 
 fn tip(chain: &Chain, q: &[State]) -> [f64; 3] {

@@ -226,13 +226,9 @@ impl LogWriter {
         log_time: u64,
         msg: &T,
     ) -> Result<(), ReplayError> {
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        let r = serde_json::to_writer(&mut buf, msg)
-            .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))
-            .and_then(|()| self.write_raw(ch, log_time, log_time, &buf));
-        self.buf = buf;
-        r
+        self.write_encoded(ch, log_time, |buf| {
+            serde_json::to_writer(buf, msg).map_err(|e| e.to_string())
+        })
     }
 
     /// Writes one of Foxglove's messages on `ch` (a
@@ -245,14 +241,9 @@ impl LogWriter {
         log_time: u64,
         msg: &T,
     ) -> Result<(), ReplayError> {
-        let mut buf = std::mem::take(&mut self.buf);
-        buf.clear();
-        let r = msg
-            .encode(&mut buf)
-            .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))
-            .and_then(|()| self.write_raw(ch, log_time, log_time, &buf));
-        self.buf = buf;
-        r
+        self.write_encoded(ch, log_time, |buf| {
+            msg.encode(buf).map_err(|e| e.to_string())
+        })
     }
 
     /// Writes a `softskin.*` protobuf message ([`crate::proto`]) on `ch`
@@ -264,10 +255,22 @@ impl LogWriter {
         log_time: u64,
         msg: &T,
     ) -> Result<(), ReplayError> {
+        self.write_encoded(ch, log_time, |buf| {
+            msg.encode(buf).map_err(|e| e.to_string())
+        })
+    }
+
+    /// Encodes a message by `encode` into the writer's buffer and writes it
+    /// on `ch` at `log_time` (ns; also the publish time).
+    fn write_encoded(
+        &mut self,
+        ch: ChannelId,
+        log_time: u64,
+        encode: impl FnOnce(&mut Vec<u8>) -> Result<(), String>,
+    ) -> Result<(), ReplayError> {
         let mut buf = std::mem::take(&mut self.buf);
         buf.clear();
-        let r = msg
-            .encode(&mut buf)
+        let r = encode(&mut buf)
             .map_err(|e| ReplayError::Setup(format!("encoding a message: {e}")))
             .and_then(|()| self.write_raw(ch, log_time, log_time, &buf));
         self.buf = buf;

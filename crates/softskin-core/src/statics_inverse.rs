@@ -547,15 +547,7 @@ mod tests {
         });
         let body = Body {
             length: l,
-            radius: 0.015,
-            cap_length: 0.043,
-            mass: 0.11,
-            youngs_modulus: 216e3,
-            poisson_ratio: 0.5,
-            bending_stiffness: None,
-            axial_stiffness: None,
-            torsional_stiffness: None,
-            host_law: None,
+            ..Body::for_tests()
         };
         let mut features = Features::ALL;
         features.twist = true;

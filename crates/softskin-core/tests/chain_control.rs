@@ -299,4 +299,28 @@ fn bad_goals_and_settings_are_typed_errors() {
         ChainController::new(chain, solver),
         Err(ChainControlError::Solver(_))
     ));
+    // three segments of eight actuators: more than the controller takes
+    let eight: Vec<softskin_core::path::Path> = (0..8)
+        .map(|k| softskin_core::path::Path {
+            beta0: 0.0,
+            beta1: core::f64::consts::TAU * k as f64 / 8.0,
+            radius: 0.015,
+            interface_stiffness: Some(900.0),
+            actuator: Some(common::ACT),
+            sensor: None,
+        })
+        .collect();
+    let wide = Segment::new(
+        common::body(216e3),
+        &eight,
+        Features::ALL,
+        softskin_core::segment::STANDARD_GRAVITY,
+        softskin_core::segment::PAPER_MAX_PRESSURE,
+    )
+    .unwrap();
+    let big = Chain::new(&[Link::new(wide); 3], Payload::default()).unwrap();
+    assert!(matches!(
+        ChainController::new(big, ChainControlSettings::default()),
+        Err(ChainControlError::TooManyActuators { got: 24 })
+    ));
 }

@@ -290,6 +290,11 @@ class Estimate:
         test is off or the tick is not tested (a cold start, pressures
         unknown)."""
     @property
+    def exact_model_misfit(self) -> float:
+        """The readings' chi-square per sensor row against the exact model's
+        prediction, in the sensors' nominal noise (about 1 where the model
+        is exact; NaN where the tick is not tested)."""
+    @property
     def converged(self) -> bool: ...
     @property
     def status(self) -> str:

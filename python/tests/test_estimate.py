@@ -149,6 +149,25 @@ def test_the_exact_model_probability_per_tick(model, run):
         softskin.estimate_batch(model, noisy, pressures=P, exact_model_switch=0.9)
 
 
+def test_the_exact_model_misfit_per_tick(model, run):
+    """Estimate.exact_model_misfit: about 1 per sensor row on readings with
+    the noise the estimator assumes (0.1 mm) of the model's own equilibria;
+    far above on readings 1 mm off; NaN where the tick is not tested."""
+    P, S, L = run
+    rng = np.random.default_rng(2)
+
+    def misfits(readings):
+        est = softskin.Estimator(model)
+        return np.array([est.estimate(l, pressures=p).exact_model_misfit for p, l in zip(P, readings)])
+
+    exact = misfits(L + rng.normal(0.0, 1e-4, L.shape))
+    assert np.isnan(exact[0])  # a cold start is not tested
+    assert 0.1 < np.nanmean(exact[1:]) < 3.0, exact
+    off = misfits(L + 1e-3)
+    assert np.nanmean(off[1:]) > 10 * np.nanmean(exact[1:]), (off, exact)
+    assert np.isnan(softskin.Estimator(model).estimate(L[5]).exact_model_misfit)
+
+
 def test_errors(model, run):
     P, S, L = run
     est = softskin.Estimator(model)

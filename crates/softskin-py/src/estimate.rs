@@ -153,6 +153,12 @@ pub struct Estimate {
     /// off or the tick is not tested (a cold start, pressures unknown).
     #[pyo3(get)]
     exact_model_probability: f64,
+    /// The exact model's misfit: the readings' chi-square per sensor row
+    /// against its prediction, in the sensors' nominal noise (about 1 where
+    /// the model is exact); NaN where the tick is not tested. The closed
+    /// loop's feedback gates its correction on it.
+    #[pyo3(get)]
+    exact_model_misfit: f64,
     #[pyo3(get)]
     status: String,
     #[pyo3(get)]
@@ -211,6 +217,7 @@ impl Estimate {
             consistency: e.consistency,
             predicted: e.predicted.map(|s| s.to_array()),
             exact_model_probability: e.exact_model_probability,
+            exact_model_misfit: e.exact_model_misfit,
             status: format!("{:?}", e.report.status),
             iterations: e.report.iterations,
             evaluations: e.report.evaluations,

@@ -389,13 +389,14 @@ fn chain_control(c: &mut Criterion) {
                 .map(|l| vec![u * l.segment.max_pressure(); l.segment.n_actuators()])
                 .collect();
             let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
-            let mem: Vec<_> = chain
-                .links()
-                .iter()
-                .map(|l| l.segment.initial_memory())
-                .collect();
+            let mem = chain.initial_memory();
             let e = chain
-                .solve(&rows, &mem, None, &EquilibriumSettings::default())
+                .solve(
+                    &rows,
+                    &mem[..chain.len()],
+                    None,
+                    &EquilibriumSettings::default(),
+                )
                 .expect("converges");
             chain.tip_pose(e.states()).translation.vector
         };

@@ -24,11 +24,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .iter()
         .map(|l| l.segment.n_actuators())
         .collect();
-    let memory: Vec<_> = chain
-        .links()
-        .iter()
-        .map(|l| l.segment.initial_memory())
-        .collect();
+    let memory = chain.initial_memory();
     let p_max = chain.links()[0].segment.max_pressure();
     let settings = EquilibriumSettings::default();
     println!(
@@ -48,7 +44,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let pr: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
         let start: Option<[State; softskin::core::chain::MAX_SEGMENTS]> =
             last.as_ref().and_then(|e| e.extrapolate(&pr));
-        let e = chain.solve(&pr, &memory, start.as_ref().map(|s| &s[..n]), &settings)?;
+        let e = chain.solve(
+            &pr,
+            &memory[..n],
+            start.as_ref().map(|s| &s[..n]),
+            &settings,
+        )?;
         let tip = chain.tip_pose(e.states()).translation.vector;
         println!(
             "  {:8.1}  {:14.4}  {:14.4}  {:10.2}  {:10.2}  {:10}",

@@ -22,13 +22,14 @@ fn random_equilibrium(chain: &Chain, rng: &mut SplitMix64) -> ChainEquilibrium {
         })
         .collect();
     let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
-    let mem: Vec<_> = chain
-        .links()
-        .iter()
-        .map(|l| l.segment.initial_memory())
-        .collect();
+    let mem = chain.initial_memory();
     chain
-        .solve(&rows, &mem, None, &EquilibriumSettings::default())
+        .solve(
+            &rows,
+            &mem[..chain.len()],
+            None,
+            &EquilibriumSettings::default(),
+        )
         .expect("converges")
 }
 

@@ -284,11 +284,11 @@ struct Local<T> {
     b: [T; 3],
 }
 
-fn local<T: Real>(seg: &Segment, q: &[T; 4]) -> Local<T> {
-    let body = seg.body();
-    let (l, cap) = (body.length, body.cap_length);
+/// A segment's top cap, functions of its state: the rotation `R` (rows
+/// `r[a][b] = R_ab`) and the cylinder's end `p` (m, frame 1).
+fn top_cap<T: Real>(seg: &Segment, q: &[T; 4]) -> ([[T; 3]; 3], [T; 3]) {
+    let l = seg.body().length;
     let end = Node::new(q, l, l);
-    let p = end.position();
     let (sn, cs) = end.twist.sin_cos();
     let rz = |v: [T; 3]| [cs * v[0] - sn * v[1], sn * v[0] + cs * v[1], v[2]];
     // R = Rz(alpha) R_pcc, column by column
@@ -303,8 +303,16 @@ fn local<T: Real>(seg: &Segment, q: &[T; 4]) -> Local<T> {
             r[a][b] = cols[b][a];
         }
     }
-    let t = core::array::from_fn(|a| p[a] + cols[2][a] * cap);
-    let c = core::array::from_fn(|a| p[a] + cols[2][a] * (0.5 * cap));
+    (r, end.position())
+}
+
+fn local<T: Real>(seg: &Segment, q: &[T; 4]) -> Local<T> {
+    let body = seg.body();
+    let (l, cap) = (body.length, body.cap_length);
+    let (r, p) = top_cap(seg, q);
+    // (the cap's axis is R's third column)
+    let t = core::array::from_fn(|a| p[a] + r[a][2] * cap);
+    let c = core::array::from_fn(|a| p[a] + r[a][2] * (0.5 * cap));
     let b = match seg.features().gravity_model {
         GravityModel::Lumped => Node::new(q, 0.5 * l, l).position(),
         GravityModel::Distributed => {
@@ -509,6 +517,17 @@ impl Chain {
         &self.links[..self.n]
     }
 
+    /// Each segment's initial sensor memory ([`Segment::initial_memory`]),
+    /// base first; entries past the chain's segments are unused (pass
+    /// `&memory[..chain.len()]`).
+    pub fn initial_memory(&self) -> [SensorMemory; MAX_SEGMENTS] {
+        let mut m = [SensorMemory::ZERO; MAX_SEGMENTS];
+        for (m, link) in m.iter_mut().zip(self.links()) {
+            *m = link.segment.initial_memory();
+        }
+        m
+    }
+
     /// The tip payload.
     pub fn payload(&self) -> Payload {
         self.payload
@@ -560,17 +579,20 @@ impl Chain {
         let mut dp = [[[0.0; 3]; 4]; MAX_SEGMENTS];
         for i in 0..n {
             let seg = &self.links[i].segment;
-            let l = local(seg, &Dual::<4>::vars(states[i].to_array()));
+            let cap = seg.body().cap_length;
+            let (rot, end) = top_cap(seg, &Dual::<4>::vars(states[i].to_array()));
             for a in 0..3 {
-                // frame 0 -> 1: the bottom cap, `l_cap e3` (eq. 5)
-                p[i][a] = l.t[a].v + if a == 2 { seg.body().cap_length } else { 0.0 };
+                // the top plane, `l_cap` along the cap's axis; frame 0 -> 1:
+                // the bottom cap, `l_cap e3` (eq. 5)
+                let t = end[a] + rot[a][2] * cap;
+                p[i][a] = t.v + if a == 2 { cap } else { 0.0 };
                 for j in 0..4 {
-                    dp[i][j][a] = l.t[a].d[j];
+                    dp[i][j][a] = t.d[j];
                 }
                 for b in 0..3 {
-                    r[i][a][b] = l.r[a][b].v;
+                    r[i][a][b] = rot[a][b].v;
                     for j in 0..4 {
-                        dr[i][j][a][b] = l.r[a][b].d[j];
+                        dr[i][j][a][b] = rot[a][b].d[j];
                     }
                 }
             }

@@ -227,13 +227,11 @@ impl ChainController {
     /// initial one).
     pub fn new(chain: Chain, settings: ChainControlSettings) -> Result<Self, ChainControlError> {
         settings.validate()?;
-        let mut memory = [SensorMemory::ZERO; MAX_SEGMENTS];
         let mut actuators = [0; MAX_SEGMENTS];
         let mut p_max = [0.0; MAX_SEGMENTS];
         let mut reach = 0.0;
         for (i, link) in chain.links().iter().enumerate() {
             let seg = &link.segment;
-            memory[i] = seg.initial_memory();
             actuators[i] = seg.n_actuators();
             p_max[i] = seg.max_pressure();
             reach += seg.body().length + 2.0 * seg.body().cap_length;
@@ -256,7 +254,7 @@ impl ChainController {
         let mut ctl = Self {
             chain,
             settings,
-            memory,
+            memory: chain.initial_memory(),
             actuators,
             p_max,
             slots,
@@ -390,28 +388,29 @@ impl ChainController {
             // solver's point, spec section 4) once and the solve goes on
             // from there
             let missed = report.final_cost > 0.5 * sq(self.settings.reach_tolerance);
-            let here = problem.at(&u).copied();
-            if let (true, Some(info), Some(eq)) = (missed, lm.information(), here) {
-                let mut revived = false;
-                for j in 0..self.m {
-                    if info[(j, j)] == 0.0 {
-                        let (i, a) = self.slots[j];
-                        let seg = &self.chain.links()[i].segment;
-                        let th = crate::mechanics::threshold_pressure(seg, a, &eq.paths[i])
-                            .unwrap_or(0.5 * self.p_max[i]);
-                        u[j] = (th / self.p_max[i] + 0.02).min(1.0);
-                        revived = true;
+            let mut revived = false;
+            if let (true, Some(info)) = (missed, lm.information()) {
+                if let Some(eq) = problem.at(&u) {
+                    for j in 0..self.m {
+                        if info[(j, j)] == 0.0 {
+                            let (i, a) = self.slots[j];
+                            let seg = &self.chain.links()[i].segment;
+                            let th = crate::mechanics::threshold_pressure(seg, a, &eq.paths[i])
+                                .unwrap_or(0.5 * self.p_max[i]);
+                            u[j] = (th / self.p_max[i] + 0.02).min(1.0);
+                            revived = true;
+                        }
                     }
                 }
-                if revived {
-                    let first = report;
-                    report = lm.solve(&mut problem, &mut u);
-                    report.iterations += first.iterations;
-                    report.evaluations += first.evaluations;
-                    report.jacobian_evaluations += first.jacobian_evaluations;
-                    report.accepted_steps += first.accepted_steps;
-                    report.initial_cost = first.initial_cost;
-                }
+            }
+            if revived {
+                let first = report;
+                report = lm.solve(&mut problem, &mut u);
+                report.iterations += first.iterations;
+                report.evaluations += first.evaluations;
+                report.jacobian_evaluations += first.jacobian_evaluations;
+                report.accepted_steps += first.accepted_steps;
+                report.initial_cost = first.initial_cost;
             }
             last_report = Some(report);
             // the command is the equilibrium at the solver's point (the last
@@ -450,10 +449,7 @@ impl ChainController {
             }
         }
         match best {
-            Some(mut b) => {
-                b.starts = b.starts.max(1);
-                Ok(b)
-            }
+            Some(b) => Ok(b),
             None => Err(ChainControlError::NotConverged {
                 report: last_report.unwrap_or(SolveReport::new(SolveStatus::EvaluationFailed)),
             }),

@@ -77,13 +77,14 @@ fn random_pressures(chain: &Chain, rng: &mut SplitMix64) -> Vec<Vec<f64>> {
 /// The chain's equilibrium under `p`, cold.
 fn equilibrium(chain: &Chain, p: &[Vec<f64>]) -> Vec<State> {
     let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
-    let mem: Vec<_> = chain
-        .links()
-        .iter()
-        .map(|l| l.segment.initial_memory())
-        .collect();
+    let mem = chain.initial_memory();
     chain
-        .solve(&rows, &mem, None, &EquilibriumSettings::default())
+        .solve(
+            &rows,
+            &mem[..chain.len()],
+            None,
+            &EquilibriumSettings::default(),
+        )
         .unwrap()
         .states()
         .to_vec()

@@ -109,6 +109,21 @@ fn equilibrium(seg: &Segment, p: &[f64]) -> State {
     .state
 }
 
+/// The model's host modulus times `k` as the plant, the plant's own
+/// equilibrium under every actuator pulling as the target, and the
+/// weighted miss of the model's feedforward command on the plant.
+fn stiffer_plant(model: &Segment, k: f64) -> (Segment, Target, f64) {
+    let plant = common::parallel(216e3 * k, [389.0, 398.0, 819.0, 764.0], Features::ALL);
+    let p = [0.7, 0.35, 0.25, 0.35].map(|u| u * model.max_pressure());
+    let t = target(model, equilibrium(&plant, &p));
+    let ff_command = softskin_core::control::Controller::new(*model, Default::default())
+        .unwrap()
+        .solve(&t)
+        .unwrap();
+    let ff = weighted(&t, &equilibrium(&plant, ff_command.pressures()));
+    (plant, t, ff)
+}
+
 /// A plant 20 % stiffer or softer than the model, and a target the plant
 /// reaches (its own equilibrium, every actuator pulling): the feedforward
 /// command misses it by the model's error; the loop drives the estimate to
@@ -121,14 +136,7 @@ fn equilibrium(seg: &Segment, p: &[f64]) -> State {
 fn a_constant_model_offset_is_removed() {
     let model = common::ds10();
     for k in [1.2, 0.8] {
-        let plant = common::parallel(216e3 * k, [389.0, 398.0, 819.0, 764.0], Features::ALL);
-        let p = [0.7, 0.35, 0.25, 0.35].map(|u| u * model.max_pressure());
-        let t = target(&model, equilibrium(&plant, &p));
-        let ff_command = softskin_core::control::Controller::new(model, Default::default())
-            .unwrap()
-            .solve(&t)
-            .unwrap();
-        let ff = weighted(&t, &equilibrium(&plant, ff_command.pressures()));
+        let (plant, t, ff) = stiffer_plant(&model, k);
         // (the sensors are noise-free; the estimator is told they are good
         // to 0.01 mm, so that the model's error is plain beside their
         // noise and the misfit gate opens:
@@ -175,14 +183,7 @@ fn a_constant_model_offset_is_removed() {
 #[test]
 fn the_misfit_gate_holds_an_error_under_the_noise() {
     let model = common::ds10();
-    let plant = common::parallel(216e3 * 1.2, [389.0, 398.0, 819.0, 764.0], Features::ALL);
-    let p = [0.7, 0.35, 0.25, 0.35].map(|u| u * model.max_pressure());
-    let t = target(&model, equilibrium(&plant, &p));
-    let ff_command = softskin_core::control::Controller::new(model, Default::default())
-        .unwrap()
-        .solve(&t)
-        .unwrap();
-    let ff = weighted(&t, &equilibrium(&plant, ff_command.pressures()));
+    let (plant, t, ff) = stiffer_plant(&model, 1.2);
     let run = |gate: [f64; 2]| {
         let settings = FeedbackSettings {
             misfit_gate: gate,

@@ -150,16 +150,12 @@ impl Chain {
             }
             _ => None,
         };
-        let memory: Vec<_> = chain
-            .links()
-            .iter()
-            .map(|l| l.segment.initial_memory())
-            .collect();
+        let memory = chain.initial_memory();
         let pr: Vec<&[f64]> = per.iter().map(|p| &p[..]).collect();
         let out = py.detach(|| {
             chain.solve(
                 &pr,
-                &memory,
+                &memory[..n],
                 warm.as_deref(),
                 &EquilibriumSettings::default(),
             )

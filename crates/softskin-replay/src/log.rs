@@ -298,15 +298,16 @@ impl Reading {
                         let schema = ch.schema.as_deref();
                         let ok = if matches!(t, Topic::Estimate | Topic::Prediction) {
                             // the outputs are protobuf (JSON before session 9)
-                            let encoding = if ch.message_encoding == crate::proto::PROTOBUF {
-                                crate::proto::PROTOBUF
-                            } else {
-                                SCHEMA_ENCODING
-                            };
-                            (ch.message_encoding == crate::proto::PROTOBUF
-                                || ch.message_encoding == MESSAGE_ENCODING)
-                                && schema
-                                    .is_some_and(|s| s.name == expected && s.encoding == encoding)
+                            let (message_encoding, schema_encoding) =
+                                if ch.message_encoding == crate::proto::PROTOBUF {
+                                    (crate::proto::PROTOBUF, crate::proto::PROTOBUF)
+                                } else {
+                                    (MESSAGE_ENCODING, SCHEMA_ENCODING)
+                                };
+                            ch.message_encoding == message_encoding
+                                && schema.is_some_and(|s| {
+                                    s.name == expected && s.encoding == schema_encoding
+                                })
                         } else {
                             // the inputs are either
                             crate::proto::is_input_channel(

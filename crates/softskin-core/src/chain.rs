@@ -61,7 +61,7 @@ use crate::mechanics::{
     self, EquilibriumReport, EquilibriumSettings, EquilibriumStatus, MechanicsError, Start,
 };
 use crate::real::Real;
-use crate::resultant::{evaluate, PathState};
+use crate::resultant::{evaluate_under, PathState};
 use crate::segment::{cross, Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::state::State;
@@ -74,6 +74,8 @@ pub const MAX_SEGMENTS: usize = 4;
 pub const CHAIN_DIM: usize = 4 * MAX_SEGMENTS;
 
 type Stack = SVector<f64, CHAIN_DIM>;
+// (`solve_leading` expands the largest block as 16)
+const _: () = assert!(CHAIN_DIM == 16);
 type StackMatrix = SMatrix<f64, CHAIN_DIM, CHAIN_DIM>;
 
 /// A segment of a chain and the mass of its top cap.
@@ -751,9 +753,15 @@ impl Chain {
         // d/dQ of S_i and tau_i (columns of segments >= i)
         let mut ds = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
         let mut dtau = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
-        // d/dQ of dS_i/dq_ij and dtau_i/dq_ij (distributed only)
-        let mut d2s = [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS];
-        let mut d2tau = [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS];
+        // d/dQ of dS_i/dq_ij and dtau_i/dq_ij (distributed only: 12 KB
+        // that a lumped chain's evaluation does not zero)
+        let mut second_store;
+        let mut d2 = if second_order {
+            second_store = SecondOrder::ZERO;
+            Some(&mut second_store)
+        } else {
+            None
+        };
         for i in (0..n).rev() {
             let lp = &loc[i];
             let cap = self.links[i].top_cap_mass;
@@ -769,13 +777,13 @@ impl Chain {
                     }
                     ds[i][own + j] = add3(scale3(cap, lp.c.d[j]), scale3(mp, lp.t.d[j]));
                     dtau[i][own + j] = lp.t.d[j];
-                    if !second_order {
+                    let Some(d2) = d2.as_deref_mut() else {
                         continue;
-                    }
+                    };
                     for k in 0..4 {
-                        d2s[i][j][own + k] =
+                        d2.s[i][j][own + k] =
                             add3(scale3(cap, lp.c.h[j][k]), scale3(mp, lp.t.h[j][k]));
-                        d2tau[i][j][own + k] = lp.t.h[j][k];
+                        d2.tau[i][j][own + k] = lp.t.h[j][k];
                     }
                 }
                 continue;
@@ -812,20 +820,20 @@ impl Chain {
                     mul(&lp.dr[j], &sp_next),
                 );
                 dtau[i][own + j] = add3(lp.t.d[j], mul(&lp.dr[j], &o_tau));
-                if !second_order {
+                let Some(d2) = d2.as_deref_mut() else {
                     continue;
-                }
+                };
                 for k in 0..4 {
                     let d2to = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o));
-                    d2s[i][j][own + k] = add3(
+                    d2.s[i][j][own + k] = add3(
                         add3(scale3(cap, lp.c.h[j][k]), scale3(mp_next, d2to)),
                         mul(&lp.d2r[j][k], &sp_next),
                     );
-                    d2tau[i][j][own + k] = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o_tau));
+                    d2.tau[i][j][own + k] = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o_tau));
                 }
                 for col in 4 * (i + 1)..CHAIN_DIM {
-                    d2s[i][j][col] = mul(&lp.dr[j], &dsp_next[col]);
-                    d2tau[i][j][col] = mul(&lp.dr[j], &dtau[i + 1][col]);
+                    d2.s[i][j][col] = mul(&lp.dr[j], &dsp_next[col]);
+                    d2.tau[i][j][col] = mul(&lp.dr[j], &dtau[i + 1][col]);
                 }
             }
             for col in 4 * (i + 1)..CHAIN_DIM {
@@ -838,9 +846,17 @@ impl Chain {
         for i in 0..n {
             let link = &self.links[i];
             let own = 4 * i;
-            let seg = link.segment.with_gravity(gam[i]).unwrap_or(link.segment);
-            let ev = evaluate(
-                &seg,
+            let seg = &link.segment;
+            // (a gravity that is not finite: the segment's own, as
+            // `Segment::with_gravity` refuses it)
+            let gi = if gam[i].iter().all(|v| v.is_finite()) {
+                gam[i]
+            } else {
+                seg.gravity()
+            };
+            let ev = evaluate_under(
+                seg,
+                gi,
                 &states[i],
                 pressures[i],
                 &memory[i],
@@ -875,7 +891,7 @@ impl Chain {
                     };
                     sw + dot3(&f, &dtau[i][own + j])
                 });
-                crate::gravity::as_resultant(&seg, q)
+                crate::gravity::as_resultant(seg, q)
             };
             for a in 0..4 {
                 out.g[own + a] += gd[a];
@@ -897,9 +913,7 @@ impl Chain {
                     let mut e = [0.0; 3];
                     e[c] = 1.0;
                     let mut col = Vector4::zeros();
-                    if let Ok(su) = link.segment.with_gravity(e) {
-                        crate::gravity::add(&su, &states[i], mid, &[[0.0; 4]; 3], &mut col, None);
-                    }
+                    crate::gravity::add(seg, e, &states[i], mid, &[[0.0; 4]; 3], &mut col, None);
                     col
                 })
             } else {
@@ -921,7 +935,7 @@ impl Chain {
                         let q: [f64; 4] = core::array::from_fn(|j| {
                             dot3(&dgv, &ds[i][own + j]) + dot3(&df, &dtau[i][own + j])
                         });
-                        crate::gravity::as_resultant(&seg, q)
+                        crate::gravity::as_resultant(seg, q)
                     };
                     for a in 0..4 {
                         v[a] += gamma_cols[0][a] * dgv[0]
@@ -935,15 +949,19 @@ impl Chain {
                         [0.0; 3],
                     )
                 } else {
+                    // (distributed with the Jacobian: `d2` is there)
                     let q: [f64; 4] = core::array::from_fn(|j| {
+                        let Some(d) = d2.as_deref() else {
+                            return 0.0;
+                        };
                         let sw = if weighs {
-                            dot3(&gv, &d2s[i][j][col])
+                            dot3(&gv, &d.s[i][j][col])
                         } else {
                             0.0
                         };
-                        sw + dot3(&f, &d2tau[i][j][col])
+                        sw + dot3(&f, &d.tau[i][j][col])
                     });
-                    crate::gravity::as_resultant(&seg, q)
+                    crate::gravity::as_resultant(seg, q)
                 };
                 for a in 0..4 {
                     jac[(own + a, col)] += dg[a];
@@ -1053,7 +1071,7 @@ impl Chain {
             let with_jacobian = predicted.is_nan() || predicted >= 0.1 * settings.tolerance;
             res_prev = res;
             let jac = StackMatrix::identity() - dg;
-            let Some(step) = jac.lu().solve(&r) else {
+            let Some(step) = solve_leading(&jac, &[r], n).map(|[s]| s) else {
                 break EquilibriumStatus::SingularJacobian;
             };
             let mut dq = -step;
@@ -1136,22 +1154,77 @@ impl Chain {
         dg: &StackMatrix,
         paths: &[[PathState; MAX_PATHS]; MAX_SEGMENTS],
     ) -> Option<SMatrix<f64, CHAIN_DIM, PRESSURES>> {
-        let lu = (StackMatrix::identity() - dg).lu();
-        let mut out = SMatrix::<f64, CHAIN_DIM, PRESSURES>::zeros();
+        let jac = StackMatrix::identity() - dg;
+        let mut rhs = [Stack::zeros(); PRESSURES];
+        let mut columns = [0usize; PRESSURES];
+        let mut m = 0;
         for (i, link) in self.links().iter().enumerate() {
             let seg = &link.segment;
             for a in 0..seg.n_actuators() {
                 let k = seg.actuator_path(a)?;
-                let mut b = Stack::zeros();
                 let per = seg.cache(k).per_tension;
                 for c in 0..4 {
-                    b[4 * i + c] = per[c] * paths[i][k].dt_dp;
+                    rhs[m][4 * i + c] = per[c] * paths[i][k].dt_dp;
                 }
-                out.set_column(MAX_PATHS * i + a, &lu.solve(&b)?);
+                columns[m] = MAX_PATHS * i + a;
+                m += 1;
             }
+        }
+        let solved = solve_leading(&jac, &rhs, self.n)?;
+        let mut out = SMatrix::<f64, CHAIN_DIM, PRESSURES>::zeros();
+        for (col, x) in columns.iter().zip(solved.iter()).take(m) {
+            out.set_column(*col, x);
         }
         out.iter().all(|x| x.is_finite()).then_some(out)
     }
+}
+
+/// `A^-1 b` for each `b` of `rhs`, where `A` is the stacked Jacobian of a
+/// chain of `n` segments: only its leading `4 n` block is factorised (past
+/// the chain's segments `A` is the identity and each `b` zero, so the
+/// full LU's pivots and sums on that block are the same), which on two
+/// segments is an eighth of the full factorisation's work. `None` when it
+/// is singular.
+fn solve_leading<const K: usize>(
+    a: &StackMatrix,
+    rhs: &[Stack; K],
+    n: usize,
+) -> Option<[Stack; K]> {
+    // (a macro: nalgebra's LU wants its dimension's traits, which a
+    // const-generic size does not carry)
+    macro_rules! block {
+        ($d:literal) => {{
+            let lu = a.fixed_view::<$d, $d>(0, 0).into_owned().lu();
+            let mut out = [Stack::zeros(); K];
+            for (o, b) in out.iter_mut().zip(rhs.iter()) {
+                let x = lu.solve(&b.fixed_rows::<$d>(0).into_owned())?;
+                o.fixed_rows_mut::<$d>(0).copy_from(&x);
+            }
+            Some(out)
+        }};
+    }
+    match n {
+        0 | 1 => block!(4),
+        2 => block!(8),
+        3 => block!(12),
+        _ => block!(16),
+    }
+}
+
+/// The second derivatives of the loads' first moment and tip point that
+/// the distributed form's Jacobian needs: `s[i][j][col]` is `d/dQ_col` of
+/// `dS_i/dq_ij` (kg m), `tau` the same of `dtau_i/dq_ij` (m), per state
+/// unit squared.
+struct SecondOrder {
+    s: [[[[f64; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS],
+    tau: [[[[f64; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS],
+}
+
+impl SecondOrder {
+    const ZERO: Self = SecondOrder {
+        s: [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS],
+        tau: [[[[0.0; 3]; CHAIN_DIM]; 4]; MAX_SEGMENTS],
+    };
 }
 
 /// The solve's two evaluation buffers: the current one (`cur`) and the

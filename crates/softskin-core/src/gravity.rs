@@ -39,11 +39,13 @@ use crate::state::State;
 use nalgebra::{Matrix4, Vector4};
 
 /// Adds the weight's share of `g(q)` (and of `dg/dq` when `dg` is given) in
-/// the segment's gravity model; `mid` and `dmid` are the deformed midpoint
-/// (m) and its gradient in `q`, which the lumped form uses. Nothing when G
-/// is off.
+/// the segment's gravity model under the gravity `gv` (m/s^2, frame 1: the
+/// segment's own, or the one a chain's segments below give it); `mid` and
+/// `dmid` are the deformed midpoint (m) and its gradient in `q`, which the
+/// lumped form uses. Nothing when G is off.
 pub(crate) fn add(
     seg: &Segment,
+    gv: [f64; 3],
     q: &State,
     mid: [f64; 3],
     dmid: &[[f64; 4]; 3],
@@ -55,8 +57,8 @@ pub(crate) fn add(
         return;
     }
     match f.gravity_model {
-        GravityModel::Lumped => lumped(seg, mid, dmid, g, dg),
-        GravityModel::Distributed => distributed(seg, q, g, dg),
+        GravityModel::Lumped => lumped(seg, gv, mid, dmid, g, dg),
+        GravityModel::Distributed => distributed(seg, gv, q, g, dg),
     }
 }
 
@@ -64,13 +66,14 @@ pub(crate) fn add(
 /// frame 1's origin.
 fn lumped(
     seg: &Segment,
+    gv: [f64; 3],
     mid: [f64; 3],
     dmid: &[[f64; 4]; 3],
     g: &mut Vector4<f64>,
     dg: Option<&mut Matrix4<f64>>,
 ) {
     let m = seg.body().mass;
-    let w = seg.gravity().map(|x| m * x);
+    let w = gv.map(|x| m * x);
     let gm = seg.state_map(cross(mid, w), w);
     for i in 0..4 {
         g[i] += gm[i];
@@ -133,7 +136,17 @@ pub fn work_density<T: Real>(q: &[T; 4], s: f64, l: f64, gv: [f64; 3]) -> T {
 /// and (with `hessian`) its Jacobian `dQ_j/dq_k = sum_i w_i mu d2(g .
 /// p(s_i))/dq_j dq_k` ([`work_density`]).
 pub fn generalised_force(seg: &Segment, q: &State, hessian: bool) -> ([f64; 4], [[f64; 4]; 4]) {
-    let gv = seg.gravity();
+    generalised_force_under(seg, seg.gravity(), q, hessian)
+}
+
+/// [`generalised_force`] under the gravity `gv` (m/s^2, frame 1) in place
+/// of the segment's own.
+fn generalised_force_under(
+    seg: &Segment,
+    gv: [f64; 3],
+    q: &State,
+    hessian: bool,
+) -> ([f64; 4], [[f64; 4]; 4]) {
     // upright or hanging the work does not depend on the twist, and three
     // directions are cheaper than four
     let upright = gv[0] == 0.0 && gv[1] == 0.0;
@@ -143,16 +156,17 @@ pub fn generalised_force(seg: &Segment, q: &State, hessian: bool) -> ([f64; 4], 
     match (hessian, upright) {
         (true, true) => integrate(
             seg,
+            gv,
             seeded::<HyperDual<3>, 3>(three(q.alpha_max)),
             |phi, w| accumulate(&mut force, Some(&mut jac), &phi.d, Some(&phi.h), w),
         ),
-        (true, false) => integrate(seg, HyperDual::<4>::vars(q.to_array()), |phi, w| {
+        (true, false) => integrate(seg, gv, HyperDual::<4>::vars(q.to_array()), |phi, w| {
             accumulate(&mut force, Some(&mut jac), &phi.d, Some(&phi.h), w)
         }),
-        (false, true) => integrate(seg, seeded::<Dual<3>, 3>(three(q.alpha_max)), |phi, w| {
+        (false, true) => integrate(seg, gv, seeded::<Dual<3>, 3>(three(q.alpha_max)), |phi, w| {
             accumulate::<3>(&mut force, None, &phi.d, None, w)
         }),
-        (false, false) => integrate(seg, Dual::<4>::vars(q.to_array()), |phi, w| {
+        (false, false) => integrate(seg, gv, Dual::<4>::vars(q.to_array()), |phi, w| {
             accumulate::<4>(&mut force, None, &phi.d, None, w)
         }),
     }
@@ -186,9 +200,9 @@ fn seeded<T: Seeds<K>, const K: usize>(q: [f64; 4]) -> [T; 4] {
 }
 
 /// Calls `f(work density, weight mu w_i)` at each node of the weight's rule.
-fn integrate<T: Real>(seg: &Segment, q: [T; 4], mut f: impl FnMut(T, f64)) {
+fn integrate<T: Real>(seg: &Segment, gv: [f64; 3], q: [T; 4], mut f: impl FnMut(T, f64)) {
     let body = seg.body();
-    let (l, mu, gv) = (body.length, body.mass / body.length, seg.gravity());
+    let (l, mu) = (body.length, body.mass / body.length);
     for [s, w] in seg.weight_rule() {
         f(work_density(&q, *s, l, gv), w * mu);
     }
@@ -230,8 +244,14 @@ pub(crate) fn as_resultant(seg: &Segment, f: [f64; 4]) -> [f64; 4] {
     seg.state_map([-f[1] / l, f[0] / l, f[3]], [0.0, 0.0, f[2] / l])
 }
 
-fn distributed(seg: &Segment, q: &State, g: &mut Vector4<f64>, dg: Option<&mut Matrix4<f64>>) {
-    let (force, jac) = generalised_force(seg, q, dg.is_some());
+fn distributed(
+    seg: &Segment,
+    gv: [f64; 3],
+    q: &State,
+    g: &mut Vector4<f64>,
+    dg: Option<&mut Matrix4<f64>>,
+) {
+    let (force, jac) = generalised_force_under(seg, gv, q, dg.is_some());
     let as_resultant = |f: [f64; 4]| as_resultant(seg, f);
     let gq = as_resultant(force);
     for j in 0..4 {

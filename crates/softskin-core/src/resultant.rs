@@ -511,8 +511,24 @@ pub fn evaluate(
     jacobian: bool,
     near: Option<&[PathState; MAX_PATHS]>,
 ) -> Evaluation {
-    evaluate_at(
+    evaluate_under(seg, seg.gravity(), q, pressures, memory, jacobian, near)
+}
+
+/// [`evaluate`] under the gravity `gv` (m/s^2, frame 1) in place of the
+/// segment's own: a chain's segment, whose gravity the segments below it
+/// turn ([`crate::chain`]), without a copy of the segment.
+pub(crate) fn evaluate_under(
+    seg: &Segment,
+    gv: [f64; 3],
+    q: &State,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    jacobian: bool,
+    near: Option<&[PathState; MAX_PATHS]>,
+) -> Evaluation {
+    evaluate_at_under(
         seg,
+        gv,
         q,
         &Geometry::of(seg, q, jacobian),
         pressures,
@@ -563,6 +579,19 @@ impl Geometry {
 /// integrals (for several pressure vectors at one state).
 pub fn evaluate_at(
     seg: &Segment,
+    q: &State,
+    geometry: &Geometry,
+    pressures: &[f64],
+    memory: &SensorMemory,
+    near: Option<&[PathState; MAX_PATHS]>,
+) -> Evaluation {
+    evaluate_at_under(seg, seg.gravity(), q, geometry, pressures, memory, near)
+}
+
+/// [`evaluate_at`] under the gravity `gv` (m/s^2, frame 1; [`evaluate_under`]).
+fn evaluate_at_under(
+    seg: &Segment,
+    gv: [f64; 3],
     q: &State,
     geometry: &Geometry,
     pressures: &[f64],
@@ -666,7 +695,7 @@ pub fn evaluate_at(
         }
     }
     // the weight, lumped (eqs. 15-16) or distributed (issue 20)
-    crate::gravity::add(seg, q, mid, &dmid, &mut g, jacobian.then_some(&mut dg));
+    crate::gravity::add(seg, gv, q, mid, &dmid, &mut g, jacobian.then_some(&mut dg));
     if f.strain_stiffening {
         // the host's law: q + Delta(q) = g(q), i.e. g_eff = g - Delta (host.rs)
         let c = crate::host::correction(seg, q, jacobian);

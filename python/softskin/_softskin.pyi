@@ -146,11 +146,13 @@ class ChainController:
         segment: Optional[int] = None,
         state: Optional[npt.ArrayLike] = None,
         weights: Optional[npt.ArrayLike] = None,
+        axis: Optional[npt.ArrayLike] = None,
     ) -> Dict[str, Any]:
-        """Pressures for ``tip`` (m) or ``segment`` with ``state``: a dict of
+        """Pressures for ``tip`` (m; with ``axis``, the direction the tip
+        points in, its pose) or ``segment`` with ``state``: a dict of
         ``pressures`` (one array per segment, Pa), ``states``,
-        ``tip_position``, ``error``, ``reachable``, ``status``,
-        ``iterations``, ``evaluations``, ``starts``."""
+        ``tip_position``, ``tip_axis``, ``error``, ``reachable``,
+        ``status``, ``iterations``, ``evaluations``, ``starts``."""
     def reset(self) -> None: ...
 
 @final

@@ -79,3 +79,40 @@ def test_the_chain_controller_reaches_a_tip_and_a_segment_state():
     for bad in (dict(), dict(tip=[0, 0]), dict(segment=5, state=q), dict(tip=[np.nan, 0, 0])):
         with pytest.raises(ValueError):
             ctl.solve(**bad)
+
+
+def _axis_of(quaternion):
+    """The third column of the rotation of a unit quaternion (x, y, z, w)."""
+    x, y, z, w = quaternion
+    return np.array([2 * (x * z + w * y), 2 * (y * z - w * x), 1 - 2 * (x * x + y * y)])
+
+
+def test_the_chain_controller_reaches_a_tip_pose():
+    """ChainController.solve(tip=..., axis=...): the position and pointing
+    direction of some pressures (the axis from Chain.mechanics's
+    tip_orientation, given unnormalised) reached to 1e-9; the returned
+    tip_axis is that direction, and the command fed back through
+    Chain.mechanics gives that pose; an axis the arm cannot point in is
+    said so; a zero axis, a short one, or an axis with a segment goal is a
+    ValueError."""
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    ctl = softskin.ChainController(arm)
+    p = [[60e3, 0, 20e3, 0], [0, 90e3, 0, 10e3]]
+    r = arm.mechanics(p)
+    axis = _axis_of(r["tip_orientation"])
+    c = ctl.solve(tip=r["tip_position"], axis=5.0 * axis)
+    assert c["reachable"] and c["error"] <= 1e-9, c
+    np.testing.assert_allclose(c["tip_axis"], axis, atol=1e-8)
+    again = arm.mechanics(c["pressures"])
+    np.testing.assert_allclose(again["tip_position"], r["tip_position"], atol=1e-9)
+    np.testing.assert_allclose(_axis_of(again["tip_orientation"]), axis, atol=1e-8)
+    down = ctl.solve(tip=r["tip_position"], axis=[0, 0, -1])
+    assert not down["reachable"] and down["error"] > 0.1
+    q = r["states"][1]
+    for bad in (
+        dict(tip=r["tip_position"], axis=[0, 0, 0]),
+        dict(tip=r["tip_position"], axis=[0, 1]),
+        dict(segment=1, state=q, axis=[0, 0, 1]),
+    ):
+        with pytest.raises(ValueError):
+            ctl.solve(**bad)

@@ -267,6 +267,20 @@ impl ChainEvaluation {
     }
 }
 
+/// The tip's position and axis with their derivatives over the stacked
+/// state ([`Chain::tip_pose_jacobian`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TipJacobian {
+    /// The tip (m, base frame).
+    pub position: [f64; 3],
+    /// The tip's axis (unit, base frame): the last top plane's normal.
+    pub axis: [f64; 3],
+    /// `d position / dQ` (m per state unit).
+    pub d_position: SMatrix<f64, 3, CHAIN_DIM>,
+    /// `d axis / dQ` (per state unit).
+    pub d_axis: SMatrix<f64, 3, CHAIN_DIM>,
+}
+
 /// A chain of segments with its tip payload.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Chain {
@@ -565,15 +579,27 @@ impl Chain {
     /// last top cap's top plane, [`Chain::tip_pose`]'s translation) and its
     /// derivative with respect to the stacked state, `d tip / dQ` (m per
     /// state unit; column `4 i + c` for segment `i`'s component `c`,
-    /// columns past the chain's segments zero). Exact: with each segment's
-    /// top-cap rotation `R_i` and top-plane origin `p_i` (seed 000 eq. 5,
-    /// in its frame 0; dual numbers through the local kinematics), the tip
-    /// is `s_0` of `s_i = p_i + R_i s_(i+1)`, `s_n = 0`, and
-    /// `d tip / dq_i = R_0 .. R_(i-1) (dp_i/dq_i + dR_i/dq_i s_(i+1))`.
+    /// columns past the chain's segments zero); [`Chain::tip_pose_jacobian`]'s
+    /// position part.
     pub fn tip_position_jacobian(
         &self,
         states: &[State],
     ) -> ([f64; 3], SMatrix<f64, 3, CHAIN_DIM>) {
+        let t = self.tip_pose_jacobian(states);
+        (t.position, t.d_position)
+    }
+
+    /// The tip's position and axis (the last top plane's normal, the tip
+    /// pose's third column; unit, base frame) with their derivatives with
+    /// respect to the stacked state (columns as
+    /// [`Chain::tip_position_jacobian`]'s). Exact: with each segment's
+    /// top-cap rotation `R_i` and top-plane origin `p_i` (seed 000 eq. 5,
+    /// in its frame 0; dual numbers through the local kinematics), the tip
+    /// is `s_0` of `s_i = p_i + R_i s_(i+1)`, `s_n = 0`, and the axis `v_0`
+    /// of `v_i = R_i v_(i+1)`, `v_n = e3`, so that `d tip / dq_i = R_0 ..
+    /// R_(i-1) (dp_i/dq_i + dR_i/dq_i s_(i+1))` and `d axis / dq_i = R_0 ..
+    /// R_(i-1) dR_i/dq_i v_(i+1)`.
+    pub fn tip_pose_jacobian(&self, states: &[State]) -> TipJacobian {
         let n = self.n.min(states.len());
         let mut r = [[[0.0; 3]; 3]; MAX_SEGMENTS];
         let mut dr = [[[[0.0; 3]; 3]; 4]; MAX_SEGMENTS];
@@ -600,23 +626,34 @@ impl Chain {
             }
         }
         let mut suffix = [[0.0; 3]; MAX_SEGMENTS + 1];
+        let mut axis = [[0.0; 3]; MAX_SEGMENTS + 1];
+        axis[n] = [0.0, 0.0, 1.0];
         for i in (0..n).rev() {
             suffix[i] = add3(p[i], mul(&r[i], &suffix[i + 1]));
+            axis[i] = mul(&r[i], &axis[i + 1]);
         }
-        let mut jac = SMatrix::<f64, 3, CHAIN_DIM>::zeros();
+        let mut d_position = SMatrix::<f64, 3, CHAIN_DIM>::zeros();
+        let mut d_axis = SMatrix::<f64, 3, CHAIN_DIM>::zeros();
         let mut before = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
         for i in 0..n {
             for j in 0..4 {
                 let d = mul(&before, &add3(dp[i][j], mul(&dr[i][j], &suffix[i + 1])));
+                let e = mul(&before, &mul(&dr[i][j], &axis[i + 1]));
                 for a in 0..3 {
-                    jac[(a, 4 * i + j)] = d[a];
+                    d_position[(a, 4 * i + j)] = d[a];
+                    d_axis[(a, 4 * i + j)] = e[a];
                 }
             }
             before = core::array::from_fn(|a| {
                 core::array::from_fn(|b| (0..3).map(|k| before[a][k] * r[i][k][b]).sum())
             });
         }
-        (suffix[0], jac)
+        TipJacobian {
+            position: suffix[0],
+            axis: axis[0],
+            d_position,
+            d_axis,
+        }
     }
 
     /// The mount pose (frame 0) of segment `i` in the chain's base frame.

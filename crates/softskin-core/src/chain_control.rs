@@ -1,7 +1,8 @@
 //! Feedforward control of a chain of segments (issue 21): the pressures of
 //! every segment whose equilibrium ([`Chain::solve`]) puts the tip at a
-//! target position, or one segment's state at a target ([`Target`]),
-//! within `[0, P_max]` per actuator.
+//! target position, the tip at a position pointing along an axis, or one
+//! segment's state at a target ([`Target`]), within `[0, P_max]` per
+//! actuator.
 //!
 //! The unknowns are the normalised pressures `u = P / P_max` of all the
 //! chain's actuators (up to [`MAX_CONTROLLED`]), bounded to `[0, 1]`; the
@@ -9,6 +10,10 @@
 //!
 //! - **tip**: `(tip(Q(P)) - x*) / reach` (3 rows; `reach` the chain's
 //!   straight height, so that the error is a fraction of the arm's size),
+//! - **tip pose**: the tip's rows and `axis(Q(P)) - a*` (3 more: the tip's
+//!   axis, the last top plane's normal, against the unit target axis; their
+//!   norm is about the angle between them, so that a radian weighs as much
+//!   as an arm's height),
 //! - **segment `i`**: `w ⊙ (q_i(P) - q*)` (4 rows, as the single segment's
 //!   controller, [`crate::control`], weighs its target),
 //!
@@ -16,7 +21,7 @@
 //! ([`crate::solver::LevenbergMarquardt`]) with the exact Jacobian
 //! `dr/dQ dQ/dP P_max`: the chain's sensitivity `dQ/dP` (the implicit
 //! function theorem on the stacked equilibrium) and, for the tip, the
-//! kinematics' `d tip / dQ` ([`Chain::tip_position_jacobian`]). Each
+//! kinematics' `d tip / dQ` and `d axis / dQ` ([`Chain::tip_pose_jacobian`]). Each
 //! evaluation solves the chain's equilibrium from the last one
 //! extrapolated by its sensitivity. A call starts from the last command
 //! (warm), then from the entries of a table of [`TABLE`] equilibria over
@@ -41,8 +46,8 @@ use crate::solver::{Bounds, LevenbergMarquardt, SolveReport, SolveStatus, Solver
 use crate::state::State;
 use nalgebra::{SMatrix, SVector};
 
-/// Rows of the residual (the tip's 3, a segment's 4).
-const ROWS: usize = 4;
+/// Rows of the residual (the tip's 3, the tip pose's 6, a segment's 4).
+const ROWS: usize = 6;
 
 /// Most actuators a controlled chain has, over all its segments (the
 /// solver's unknowns; four segments of four actuators).
@@ -58,6 +63,15 @@ pub enum ChainGoal {
     Tip {
         /// m
         position: [f64; 3],
+    },
+    /// The tip at `position` (m, base frame) with its axis (the last top
+    /// plane's normal) along `axis` (base frame; any length > 0, taken as
+    /// its direction). The twist about the axis is free.
+    TipPose {
+        /// m
+        position: [f64; 3],
+        /// The direction the tip points in (normalised by the controller).
+        axis: [f64; 3],
     },
     /// Segment `segment`'s state at `target` (its weights as in
     /// [`crate::control`]).
@@ -168,7 +182,9 @@ pub struct ChainCommand {
     /// The chain's equilibrium under them.
     pub equilibrium: ChainEquilibrium,
     /// The weighted error at it (the residual's norm: a fraction of the
-    /// reach for the tip, weighted state units for a segment).
+    /// reach for the tip; with the tip pose, that and the axis's error
+    /// (about the angle, rad) in quadrature; weighted state units for a
+    /// segment).
     pub error: f64,
     /// Whether `error <= reach_tolerance`.
     pub reachable: bool,
@@ -190,13 +206,14 @@ impl ChainCommand {
 /// (the starts of a cold call).
 pub const TABLE: usize = 64;
 
-/// One equilibrium of the table: its normalised pressures, the states and
-/// the tip (m).
+/// One equilibrium of the table: its normalised pressures, the states, the
+/// tip (m) and its axis (unit).
 #[derive(Clone, Copy, Debug)]
 struct Entry {
     u: Params,
     states: [State; MAX_SEGMENTS],
     tip: [f64; 3],
+    axis: [f64; 3],
 }
 
 /// The chain's controller; it keeps the last command as the next call's
@@ -264,6 +281,7 @@ impl ChainController {
                 u: Params::zeros(),
                 states: [State::STRAIGHT; MAX_SEGMENTS],
                 tip: [0.0; 3],
+                axis: [0.0, 0.0, 1.0],
             }; TABLE],
             entries: 0,
             last: None,
@@ -299,11 +317,14 @@ impl ChainController {
                 }
             }
             if let Some(eq) = reached {
-                let t = self.chain.tip_pose(eq.states()).translation.vector;
+                let pose = self.chain.tip_pose(eq.states());
+                let t = pose.translation.vector;
+                let a = pose.rotation * nalgebra::Vector3::z();
                 self.table[self.entries] = Entry {
                     u,
                     states: eq.states,
                     tip: [t[0], t[1], t[2]],
+                    axis: [a[0], a[1], a[2]],
                 };
                 self.entries += 1;
             }
@@ -316,6 +337,11 @@ impl ChainController {
             ChainGoal::Tip { position } => {
                 let d: f64 = (0..3).map(|a| sq(e.tip[a] - position[a])).sum();
                 libm::sqrt(d) / self.reach
+            }
+            ChainGoal::TipPose { position, axis } => {
+                let d: f64 = (0..3).map(|a| sq(e.tip[a] - position[a])).sum();
+                let w: f64 = (0..3).map(|a| sq(e.axis[a] - axis[a])).sum();
+                libm::sqrt(d / (self.reach * self.reach) + w)
             }
             ChainGoal::Segment { segment, target } => {
                 let (q, t) = (e.states[*segment].to_array(), target.state.to_array());
@@ -337,7 +363,7 @@ impl ChainController {
 
     /// The command for `goal` (module docs).
     pub fn solve(&mut self, goal: &ChainGoal) -> Result<ChainCommand, ChainControlError> {
-        self.check(goal)?;
+        let goal = &self.check(goal)?;
         let mut bounds_upper = Params::zeros();
         for j in 0..self.m {
             bounds_upper[j] = 1.0;
@@ -456,12 +482,28 @@ impl ChainController {
         }
     }
 
-    fn check(&self, goal: &ChainGoal) -> Result<(), ChainControlError> {
+    /// The goal checked, a tip pose's axis normalised.
+    fn check(&self, goal: &ChainGoal) -> Result<ChainGoal, ChainControlError> {
         match goal {
             ChainGoal::Tip { position } => {
                 if !position.iter().all(|x| x.is_finite()) {
                     return Err(ChainControlError::Goal("tip position not finite"));
                 }
+            }
+            ChainGoal::TipPose { position, axis } => {
+                if !position.iter().all(|x| x.is_finite()) {
+                    return Err(ChainControlError::Goal("tip position not finite"));
+                }
+                let norm = libm::sqrt(axis.iter().map(|a| a * a).sum::<f64>());
+                if !(norm.is_finite() && norm > 0.0) {
+                    return Err(ChainControlError::Goal(
+                        "tip axis must be finite and not zero",
+                    ));
+                }
+                return Ok(ChainGoal::TipPose {
+                    position: *position,
+                    axis: axis.map(|a| a / norm),
+                });
             }
             ChainGoal::Segment { segment, target } => {
                 if *segment >= self.chain.len() {
@@ -475,7 +517,7 @@ impl ChainController {
                 }
             }
         }
-        Ok(())
+        Ok(*goal)
     }
 
     /// The normalised pressures of per-segment pressures (Pa).
@@ -579,6 +621,17 @@ impl Problem<'_> {
                     r[a] = (tip[a] - position[a]) / self.ctl.reach;
                 }
             }
+            ChainGoal::TipPose { position, axis } => {
+                let pose = self.ctl.chain.tip_pose(eq.states());
+                let (tip, z) = (
+                    pose.translation.vector,
+                    pose.rotation * nalgebra::Vector3::z(),
+                );
+                for a in 0..3 {
+                    r[a] = (tip[a] - position[a]) / self.ctl.reach;
+                    r[3 + a] = z[a] - axis[a];
+                }
+            }
             ChainGoal::Segment { segment, target } => {
                 let (q, t) = (eq.states[segment].to_array(), target.state.to_array());
                 for c in 0..4 {
@@ -598,6 +651,15 @@ impl Problem<'_> {
                 for a in 0..3 {
                     for c in 0..CHAIN_DIM {
                         d[(a, c)] = j[(a, c)] / self.ctl.reach;
+                    }
+                }
+            }
+            ChainGoal::TipPose { .. } => {
+                let t = self.ctl.chain.tip_pose_jacobian(eq.states());
+                for a in 0..3 {
+                    for c in 0..CHAIN_DIM {
+                        d[(a, c)] = t.d_position[(a, c)] / self.ctl.reach;
+                        d[(3 + a, c)] = t.d_axis[(a, c)];
                     }
                 }
             }

@@ -163,9 +163,12 @@ fn generalised_force_under(
         (true, false) => integrate(seg, gv, HyperDual::<4>::vars(q.to_array()), |phi, w| {
             accumulate(&mut force, Some(&mut jac), &phi.d, Some(&phi.h), w)
         }),
-        (false, true) => integrate(seg, gv, seeded::<Dual<3>, 3>(three(q.alpha_max)), |phi, w| {
-            accumulate::<3>(&mut force, None, &phi.d, None, w)
-        }),
+        (false, true) => integrate(
+            seg,
+            gv,
+            seeded::<Dual<3>, 3>(three(q.alpha_max)),
+            |phi, w| accumulate::<3>(&mut force, None, &phi.d, None, w),
+        ),
         (false, false) => integrate(seg, gv, Dual::<4>::vars(q.to_array()), |phi, w| {
             accumulate::<4>(&mut force, None, &phi.d, None, w)
         }),

@@ -1,6 +1,7 @@
-//! The chain's controller (issue 21): the tip's Jacobian against central
-//! differences; random reachable tip and segment targets on two- and
-//! three-segment arms all reached cold, and a trace followed warm; a target
+//! The chain's controller (issue 21): the tip's Jacobian (position and
+//! axis) against central differences; random reachable tip, tip-pose and
+//! segment targets on two- and three-segment arms all reached cold, and a
+//! trace followed warm; a target
 //! out of reach returns the closest state found, `reachable = false`, no
 //! worse than random commands; bad goals and settings are typed errors.
 
@@ -95,6 +96,22 @@ fn tip(chain: &Chain, q: &[State]) -> [f64; 3] {
     [t[0], t[1], t[2]]
 }
 
+/// The tip's axis (the pose's third column), from the composed pose.
+fn axis(chain: &Chain, q: &[State]) -> [f64; 3] {
+    let z = chain.tip_pose(q).rotation * nalgebra::Vector3::z();
+    [z[0], z[1], z[2]]
+}
+
+/// The angle (rad) between two unit vectors.
+fn angle(a: [f64; 3], b: [f64; 3]) -> f64 {
+    let c = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let s = ((a[1] * b[2] - a[2] * b[1]).powi(2)
+        + (a[2] * b[0] - a[0] * b[2]).powi(2)
+        + (a[0] * b[1] - a[1] * b[0]).powi(2))
+    .sqrt();
+    s.atan2(c)
+}
+
 #[test]
 fn the_tip_jacobian_agrees_with_central_differences() {
     let mut rng = SplitMix64::new(7);
@@ -131,6 +148,158 @@ fn the_tip_jacobian_agrees_with_central_differences() {
                 assert!(j.column(col).amax() == 0.0);
             }
         }
+    }
+}
+
+/// The tip pose's Jacobian: its position part is the position Jacobian's,
+/// its axis is the composed pose's third column, and `d axis / dQ` agrees
+/// with central differences of that column.
+#[test]
+fn the_tip_axis_jacobian_agrees_with_central_differences() {
+    let mut rng = SplitMix64::new(11);
+    for (name, chain) in arms() {
+        for _ in 0..10 {
+            let q = equilibrium(&chain, &random_pressures(&chain, &mut rng));
+            let t = chain.tip_pose_jacobian(&q);
+            let (x, jp) = chain.tip_position_jacobian(&q);
+            assert_eq!((t.position, t.d_position), (x, jp));
+            let z = axis(&chain, &q);
+            for a in 0..3 {
+                assert!(
+                    (t.axis[a] - z[a]).abs() < 1e-14,
+                    "{name}: {:?} vs {z:?}",
+                    t.axis
+                );
+            }
+            let scale = t.d_axis.amax().max(1e-3);
+            for col in 0..4 * chain.len() {
+                let (i, c) = (col / 4, col % 4);
+                let h = 1e-6;
+                let at = |d: f64| {
+                    let mut qq = q.clone();
+                    let mut v = qq[i].to_array();
+                    v[c] += d;
+                    qq[i] = State::new(v[0], v[1], v[2], v[3]);
+                    axis(&chain, &qq)
+                };
+                let (p, m) = (at(h), at(-h));
+                for a in 0..3 {
+                    let fd = (p[a] - m[a]) / (2.0 * h);
+                    assert!(
+                        (fd - t.d_axis[(a, col)]).abs() <= 1e-7 * scale,
+                        "{name}: d axis_{a} / dQ_{col}: {} vs {fd}",
+                        t.d_axis[(a, col)]
+                    );
+                }
+            }
+            for col in 4 * chain.len()..CHAIN_DIM {
+                assert!(t.d_axis.column(col).amax() == 0.0);
+            }
+        }
+    }
+}
+
+/// Every tip pose that random pressures reach (position and pointing
+/// direction, the axis given unnormalised) is reached cold: within 1 nm
+/// and 1e-9 rad (the weighted error <= 1e-9), 30 per arm; the command's
+/// pressures are in bounds and their equilibrium is the command's.
+#[test]
+fn every_reachable_tip_pose_is_reached_cold() {
+    let mut rng = SplitMix64::new(33);
+    for (name, chain) in arms() {
+        let mut ctl = ChainController::new(chain, ChainControlSettings::default()).unwrap();
+        for k in 0..30 {
+            let q = equilibrium(&chain, &random_pressures(&chain, &mut rng));
+            let (x, z) = (tip(&chain, &q), axis(&chain, &q));
+            ctl.reset();
+            let c = ctl
+                .solve(&ChainGoal::TipPose {
+                    position: x,
+                    axis: z.map(|v| 3.0 * v),
+                })
+                .unwrap();
+            assert!(
+                c.reachable && c.error <= 1e-9,
+                "{name} pose {k}: error {} after {} starts ({:?})",
+                c.error,
+                c.starts,
+                c.report.status
+            );
+            let got = c.equilibrium.states();
+            let t = tip(&chain, got);
+            let d = ((t[0] - x[0]).powi(2) + (t[1] - x[1]).powi(2) + (t[2] - x[2]).powi(2)).sqrt();
+            let reach: f64 = chain
+                .links()
+                .iter()
+                .map(|l| l.segment.body().length + 2.0 * l.segment.body().cap_length)
+                .sum();
+            assert!(d <= 1e-9 * reach, "{name} pose {k}: tip {d} m off");
+            let off = angle(axis(&chain, got), z);
+            assert!(off <= 2e-9, "{name} pose {k}: axis {off} rad off");
+            let p: Vec<Vec<f64>> = (0..chain.len())
+                .map(|i| c.pressures_of(&chain, i).to_vec())
+                .collect();
+            for (i, row) in p.iter().enumerate() {
+                let pm = chain.links()[i].segment.max_pressure();
+                assert!(row.iter().all(|x| (0.0..=pm).contains(x)));
+            }
+            let again = equilibrium(&chain, &p);
+            for i in 0..chain.len() {
+                let e = (again[i].to_vector() - got[i].to_vector()).amax();
+                assert!(e < 1e-8, "{name} pose {k}: segment {i} off by {e}");
+            }
+        }
+    }
+}
+
+/// A reachable tip position with an axis the arm cannot point in there
+/// (straight down, against a hanging arm's bend): not reachable, the
+/// command in bounds, and closer in the weighted error than the command
+/// for the position alone.
+#[test]
+fn an_unreachable_tip_pose_gives_the_closest_found() {
+    let mut rng = SplitMix64::new(13);
+    for (name, chain) in arms() {
+        let q = equilibrium(&chain, &random_pressures(&chain, &mut rng));
+        let x = tip(&chain, &q);
+        let down = [0.0, 0.0, -1.0];
+        let mut ctl = ChainController::new(chain, ChainControlSettings::default()).unwrap();
+        let pose = ctl
+            .solve(&ChainGoal::TipPose {
+                position: x,
+                axis: down,
+            })
+            .unwrap();
+        assert!(
+            !pose.reachable && pose.error.is_finite(),
+            "{name}: {}",
+            pose.error
+        );
+        ctl.reset();
+        let only = ctl.solve(&ChainGoal::Tip { position: x }).unwrap();
+        assert!(only.reachable, "{name}: the position alone is reachable");
+        let reach: f64 = chain
+            .links()
+            .iter()
+            .map(|l| l.segment.body().length + 2.0 * l.segment.body().cap_length)
+            .sum();
+        let weighted = |qs: &[State]| {
+            let t = tip(&chain, qs);
+            let z = axis(&chain, qs);
+            let d: f64 = (0..3).map(|a| (t[a] - x[a]).powi(2)).sum::<f64>() / (reach * reach);
+            let w: f64 = (0..3).map(|a| (z[a] - down[a]).powi(2)).sum();
+            (d + w).sqrt()
+        };
+        let ours = weighted(pose.equilibrium.states());
+        assert!(
+            (ours - pose.error).abs() < 1e-12,
+            "{name}: {ours} vs {}",
+            pose.error
+        );
+        assert!(
+            ours <= weighted(only.equilibrium.states()) + 1e-12,
+            "{name}: the pose's command is not closer than the position's"
+        );
     }
 }
 
@@ -268,6 +437,18 @@ fn bad_goals_and_settings_are_typed_errors() {
     for goal in [
         ChainGoal::Tip {
             position: [f64::NAN, 0.0, 0.1],
+        },
+        ChainGoal::TipPose {
+            position: [0.0, 0.0, 0.1],
+            axis: [0.0, 0.0, 0.0],
+        },
+        ChainGoal::TipPose {
+            position: [0.0, 0.0, 0.1],
+            axis: [0.0, f64::INFINITY, 1.0],
+        },
+        ChainGoal::TipPose {
+            position: [0.0, f64::NAN, 0.1],
+            axis: [0.0, 0.0, 1.0],
         },
         ChainGoal::Segment {
             segment: 2,

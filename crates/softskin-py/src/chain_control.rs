@@ -42,16 +42,19 @@ impl ChainController {
     }
 
     /// The command for a goal: `tip` (m, the tip's position in the base
-    /// frame), or `segment` (0-based) with its target `state` (kx 1/m, ky
+    /// frame), with `axis` (the direction the tip should point in, base
+    /// frame, any length > 0) for the tip's pose, or `segment` (0-based)
+    /// with its target `state` (kx 1/m, ky
     /// 1/m, lambda, alpha_max rad) and `weights` (inverse state units;
     /// default all 1). Returns a dict: `pressures` (one array per segment,
-    /// Pa), `states` `(n_segments, 4)` and `tip_position` (m) of the
-    /// equilibrium they give, `error` (the weighted error: a fraction of the
-    /// arm's height for the tip), `reachable`, `status`, `iterations`,
+    /// Pa), `states` `(n_segments, 4)`, `tip_position` (m) and `tip_axis`
+    /// (unit) of the equilibrium they give, `error` (the weighted error: a
+    /// fraction of the arm's height for the tip, with the axis's error
+    /// (about the angle, rad) in quadrature for a pose), `reachable`, `status`, `iterations`,
     /// `evaluations`, `starts`. A goal out of reach gives the closest state
     /// found with `reachable` False; no usable solve raises
     /// `ConvergenceError`; a bad goal `ValueError`.
-    #[pyo3(signature = (tip=None, segment=None, state=None, weights=None))]
+    #[pyo3(signature = (tip=None, segment=None, state=None, weights=None, axis=None))]
     fn solve<'py>(
         &mut self,
         py: Python<'py>,
@@ -59,13 +62,28 @@ impl ChainController {
         segment: Option<usize>,
         state: Option<&Bound<'py, PyAny>>,
         weights: Option<&Bound<'py, PyAny>>,
+        axis: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let axis = axis.filter(|a| !a.is_none());
         let goal = match (tip, segment, state) {
             (Some(t), None, None) => {
                 let v = reals(t, "tip")?.vector(3)?;
-                ChainGoal::Tip {
-                    position: [v[0], v[1], v[2]],
+                let position = [v[0], v[1], v[2]];
+                match axis {
+                    Some(a) => {
+                        let a = reals(a, "axis")?.vector(3)?;
+                        ChainGoal::TipPose {
+                            position,
+                            axis: [a[0], a[1], a[2]],
+                        }
+                    }
+                    None => ChainGoal::Tip { position },
                 }
+            }
+            (None, Some(_), Some(_)) if axis.is_some() => {
+                return Err(PyValueError::new_err(
+                    "axis goes with tip=[x, y, z], not with a segment's state",
+                ))
             }
             (None, Some(segment), Some(q)) => {
                 let q = reals(q, "state")?.vector(4)?;
@@ -103,8 +121,13 @@ impl ChainController {
             .flat_map(|q| q.to_array())
             .collect();
         d.set_item("states", arrays::array(py, &[n, 4], states)?)?;
-        let t = chain.tip_pose(c.equilibrium.states()).translation.vector;
+        let pose = chain.tip_pose(c.equilibrium.states());
+        let (t, z) = (
+            pose.translation.vector,
+            pose.rotation * nalgebra::Vector3::z(),
+        );
         d.set_item("tip_position", arrays::vector(py, vec![t.x, t.y, t.z]))?;
+        d.set_item("tip_axis", arrays::vector(py, vec![z.x, z.y, z.z]))?;
         d.set_item("error", c.error)?;
         d.set_item("reachable", c.reachable)?;
         d.set_item("status", format!("{:?}", c.report.status))?;

@@ -130,7 +130,8 @@ class Chain:
     ) -> Dict[str, Any]:
         """The equilibrium under ``pressures`` (Pa: one array per segment,
         or one flat array of every segment's actuators in order):
-        ``states`` ``(n_segments, 4)``, ``tip_position`` (m),
+        ``states`` ``(n_segments, 4)``, ``sensor_lengths`` (one array per
+        segment, m), ``tip_position`` (m),
         ``tip_orientation`` (x, y, z, w), ``converged``, ``status``,
         ``iterations``, ``evaluations``, ``residual``."""
 

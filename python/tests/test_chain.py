@@ -22,6 +22,11 @@ def test_chain_presets_load_and_solve():
     np.testing.assert_array_equal(flat["states"], r["states"])
     warm = arm.mechanics(np.array([100e3, 0, 0, 0, 0, 0, 50e3, 0]), warm=r["states"])
     assert warm["iterations"] <= 1
+    # each segment's sensors: four per segment, moved from straight's by
+    # the bend
+    assert [len(v) for v in r["sensor_lengths"]] == [4, 4]
+    straight = arm.mechanics(np.zeros(8))["sensor_lengths"]
+    assert r["sensor_lengths"][0][0] != straight[0][0]
     three = softskin.Chain.load("arm3-mixed")
     assert three.mechanics(np.zeros(12))["states"].shape == (3, 4)
     assert "3 segments" in repr(three)
@@ -34,6 +39,8 @@ def test_a_segment_is_a_chain_of_one():
     r = one.mechanics(p)
     m = softskin.Model.load("parallel-dragonskin10").mechanics(p)
     np.testing.assert_array_equal(r["states"][0], m.state)
+    assert len(r["sensor_lengths"]) == 1
+    np.testing.assert_array_equal(r["sensor_lengths"][0], m.sensor_lengths)
 
 
 def test_bad_pressures_and_files_raise_value_errors():

@@ -113,12 +113,11 @@ pub fn run(args: &Args, chain: &ChainModel) -> Result<String, CliError> {
             name: chain.models[i].name.clone(),
             pressures: per[i].to_vec(),
             state: states[i].to_array(),
-            sensor_lengths: seg
-                .paths()
-                .zip(paths.iter())
-                .filter(|(p, _)| p.sensor.is_some())
-                .map(|(_, s)| s.component_length)
-                .collect(),
+            sensor_lengths: {
+                let mut l = [0.0; softskin_core::segment::MAX_PATHS];
+                let n = eq.sensor_lengths(c, i, &mut l);
+                l[..n].to_vec()
+            },
             tensions: paths[..seg.n_paths()].iter().map(|s| s.tension).collect(),
             mount: pose(&c.mount_pose(states, i)),
         });

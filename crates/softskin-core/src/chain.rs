@@ -198,6 +198,26 @@ impl ChainEquilibrium {
         &self.states[..self.n]
     }
 
+    /// Segment `i`'s measured-equivalent sensor lengths (m, its sensors in
+    /// path order) into `out`; returns how many it has (0 for a segment
+    /// past the chain's). As [`mechanics::Equilibrium::sensor_lengths`].
+    pub fn sensor_lengths(&self, chain: &Chain, i: usize, out: &mut [f64]) -> usize {
+        let (Some(link), Some(paths)) = (chain.links().get(i), self.paths.get(i)) else {
+            return 0;
+        };
+        let seg = &link.segment;
+        let mut j = 0;
+        for (k, p) in paths.iter().enumerate().take(seg.n_paths()) {
+            if seg.path(k).is_some_and(|p| p.sensor.is_some()) {
+                if let Some(o) = out.get_mut(j) {
+                    *o = p.component_length;
+                }
+                j += 1;
+            }
+        }
+        j
+    }
+
     /// A first-order prediction of the chain's equilibrium under other
     /// pressures (per segment), `Q + dQ/dP (P' - P)`: a start for
     /// [`Chain::solve`] off by about the square of the change (as

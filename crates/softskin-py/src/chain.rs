@@ -81,7 +81,8 @@ impl Chain {
     /// array per segment (its actuators), or one flat array of every
     /// segment's actuators in order. `warm`: states `(n_segments, 4)` to
     /// start from. Returns a dict: `states` `(n_segments, 4)` (kx 1/m, ky
-    /// 1/m, lambda, alpha_max rad), `tip_position` (m) and
+    /// 1/m, lambda, alpha_max rad), `sensor_lengths` (one array per
+    /// segment, m: what its sensors read there), `tip_position` (m) and
     /// `tip_orientation` (quaternion x, y, z, w) in the base frame,
     /// `converged`, `status`, `iterations`, `evaluations`, `residual`. A
     /// solve that does not converge raises `ConvergenceError`.
@@ -169,6 +170,14 @@ impl Chain {
         let (t, r) = (tip.translation.vector, tip.rotation);
         let d = PyDict::new(py);
         d.set_item("states", arrays::array(py, &[n, 4], states)?)?;
+        let lengths: Vec<Bound<'py, PyAny>> = (0..n)
+            .map(|i| {
+                let mut l = [0.0; softskin_core::segment::MAX_PATHS];
+                let k = eq.sensor_lengths(&chain, i, &mut l);
+                arrays::vector(py, l[..k].to_vec())
+            })
+            .collect();
+        d.set_item("sensor_lengths", lengths)?;
         d.set_item("tip_position", arrays::vector(py, vec![t.x, t.y, t.z]))?;
         d.set_item(
             "tip_orientation",

@@ -429,6 +429,174 @@ fn chain_control(c: &mut Criterion) {
                 cold.solve(black_box(&next)).map(|c| c.error)
             })
         });
+        // the tip's pose (position and axis): from the pose of 40 % of
+        // P_max everywhere to that of the first actuator at 45 % (a
+        // reachable pose nearby), warm and cold
+        let pose_of = |first_u: f64| {
+            let p: Vec<Vec<f64>> = chain
+                .links()
+                .iter()
+                .enumerate()
+                .map(|(i, l)| {
+                    (0..l.segment.n_actuators())
+                        .map(|a| {
+                            let u = if i == 0 && a == 0 { first_u } else { 0.4 };
+                            u * l.segment.max_pressure()
+                        })
+                        .collect()
+                })
+                .collect();
+            let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
+            let mem = chain.initial_memory();
+            let e = chain
+                .solve(
+                    &rows,
+                    &mem[..chain.len()],
+                    None,
+                    &EquilibriumSettings::default(),
+                )
+                .expect("converges");
+            let pose = chain.tip_pose(e.states());
+            let (t, z) = (
+                pose.translation.vector,
+                pose.rotation * nalgebra::Vector3::z(),
+            );
+            ChainGoal::TipPose {
+                position: [t[0], t[1], t[2]],
+                axis: [z[0], z[1], z[2]],
+            }
+        };
+        let (from, to) = (pose_of(0.4), pose_of(0.45));
+        let mut ctl = ChainController::new(chain, Default::default()).expect("controller");
+        ctl.solve(&from).expect("reached");
+        let c = ctl.clone().solve(&to).expect("reached");
+        println!(
+            "{name}: warm pose call reachable {}, {} iterations, {} evaluations",
+            c.reachable, c.report.iterations, c.report.evaluations
+        );
+        let warm = ctl.clone();
+        g.bench_function(format!("{name}/pose-warm"), |b| {
+            b.iter_batched_ref(
+                || warm.clone(),
+                |ctl| ctl.solve(black_box(&to)).map(|c| c.error),
+                criterion::BatchSize::SmallInput,
+            )
+        });
+        let mut cold = ctl.clone();
+        g.bench_function(format!("{name}/pose-cold"), |b| {
+            b.iter(|| {
+                cold.reset();
+                cold.solve(black_box(&to)).map(|c| c.error)
+            })
+        });
+    }
+    g.finish();
+}
+
+/// The chain's estimator (issue 21) on the chain presets: one tick from
+/// the exact sensor lengths of an equilibrium (each segment's actuator 0
+/// at 55 % and actuator 1 at 35 % of `P_max`, then actuator 0 5 kPa
+/// higher), warm (after the tick before, as a control loop runs it) with
+/// the pressures and sensors-only, and cold (no previous estimate).
+fn chain_estimate(c: &mut Criterion) {
+    use softskin::core::chain_estimate::{ChainEstimator, ChainMeasurement};
+    let mut g = c.benchmark_group("chain-estimate");
+    for name in softskin::model::chain_preset_names() {
+        let chain = softskin::model::load_chain(name).expect("preset").chain;
+        let n = chain.len();
+        let pressures = |dp: f64| -> Vec<Vec<f64>> {
+            chain
+                .links()
+                .iter()
+                .map(|l| {
+                    let pm = l.segment.max_pressure();
+                    (0..l.segment.n_actuators())
+                        .map(|a| match a {
+                            0 => 0.55 * pm + dp,
+                            1 => 0.35 * pm,
+                            _ => 0.0,
+                        })
+                        .collect()
+                })
+                .collect()
+        };
+        let lengths = |p: &[Vec<f64>]| -> Vec<Vec<f64>> {
+            let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
+            let mem = chain.initial_memory();
+            let e = chain
+                .solve(&rows, &mem[..n], None, &EquilibriumSettings::default())
+                .expect("converges");
+            chain
+                .links()
+                .iter()
+                .enumerate()
+                .map(|(i, l)| {
+                    (0..l.segment.n_sensors())
+                        .map(|j| e.paths[i][l.segment.sensor_path(j).unwrap()].component_length)
+                        .collect()
+                })
+                .collect()
+        };
+        let (p0, p1) = (pressures(0.0), pressures(5e3));
+        let (l0, l1) = (lengths(&p0), lengths(&p1));
+        let (r0, r1): (Vec<&[f64]>, Vec<&[f64]>) = (
+            l0.iter().map(|v| &v[..]).collect(),
+            l1.iter().map(|v| &v[..]).collect(),
+        );
+        let (q0, q1): (Vec<&[f64]>, Vec<&[f64]>) = (
+            p0.iter().map(|v| &v[..]).collect(),
+            p1.iter().map(|v| &v[..]).collect(),
+        );
+        for (label, with_p) in [("pressures", true), ("sensors-only", false)] {
+            let m0 = ChainMeasurement {
+                lengths: &r0,
+                valid: None,
+                pressures: with_p.then_some(&q0[..]),
+            };
+            let m1 = ChainMeasurement {
+                lengths: &r1,
+                valid: None,
+                pressures: with_p.then_some(&q1[..]),
+            };
+            let mut est = ChainEstimator::new(chain, Default::default()).expect("estimator");
+            est.estimate(&m0).expect("tick");
+            let r = est.clone().estimate(&m1).expect("tick");
+            println!(
+                "{name} warm/{label}: {:?}, {} iterations, {} evaluations",
+                r.report.status, r.report.iterations, r.report.evaluations
+            );
+            // in place, as a control loop runs it (a clone of the ~150 KB
+            // estimator before each tick would start it from a cold cache):
+            // each iteration ticks back to the first pressures (not timed),
+            // then the timed warm tick to the second
+            g.bench_function(format!("{name}/warm/{label}"), |b| {
+                b.iter_custom(|iters| {
+                    let mut total = std::time::Duration::ZERO;
+                    for _ in 0..iters {
+                        let _ = black_box(est.estimate(black_box(&m0)));
+                        let t = std::time::Instant::now();
+                        let _ = black_box(est.estimate(black_box(&m1)));
+                        total += t.elapsed();
+                    }
+                    total
+                })
+            });
+            est.reset();
+            let r = est.clone().estimate(&m1).expect("tick");
+            println!(
+                "{name} cold/{label}: {:?}, {} iterations, {} evaluations (+{} for the start)",
+                r.report.status,
+                r.report.iterations,
+                r.report.evaluations,
+                r.report.start_evaluations
+            );
+            g.bench_function(format!("{name}/cold/{label}"), |b| {
+                b.iter(|| {
+                    est.reset();
+                    est.estimate(black_box(&m1)).map(|x| x.report.evaluations)
+                })
+            });
+        }
     }
     g.finish();
 }
@@ -441,6 +609,7 @@ criterion_group!(
     control_random,
     closed_loop,
     chain,
-    chain_control
+    chain_control,
+    chain_estimate
 );
 criterion_main!(benches);

@@ -40,7 +40,7 @@
 //! weight's centre: the midpoint when lumped, the centroid of its
 //! quadrature when distributed) added to what it carries.
 //!
-//! The Jacobian is exact: the segments' own `dg/dq` ([`evaluate`]), the
+//! The Jacobian is exact: the segments' own `dg/dq` ([`crate::resultant::evaluate`]), the
 //! loads' derivatives through the local kinematics (hyper-dual numbers,
 //! [`HyperDual`]) and the recursion, and, for the segments above the
 //! first, the change of their gravity with the states below.
@@ -271,6 +271,10 @@ pub struct ChainEvaluation {
     pub jacobian: Option<StackMatrix>,
     /// Per segment, its paths' lengths and tensions.
     pub paths: [[PathState; MAX_PATHS]; MAX_SEGMENTS],
+    /// Per segment, its paths' `dl_k/dq` (m per state unit, seed 000 eq.
+    /// 13a; the path lengths' gradient in the segment's own state), when
+    /// the Jacobian was asked; zero otherwise and past the chain.
+    pub dl_dq: [[[f64; 4]; MAX_PATHS]; MAX_SEGMENTS],
     /// Whether every interface split converged.
     pub splits_converged: bool,
 }
@@ -282,6 +286,7 @@ impl ChainEvaluation {
             g: Stack::zeros(),
             jacobian: None,
             paths: [[PathState::default(); MAX_PATHS]; MAX_SEGMENTS],
+            dl_dq: [[[0.0; 4]; MAX_PATHS]; MAX_SEGMENTS],
             splits_converged: true,
         }
     }
@@ -764,6 +769,9 @@ impl Chain {
             // (blocks past the chain hold the straight state)
             out.g[4 * i + 2] = State::STRAIGHT.lambda;
         }
+        for d in out.dl_dq.iter_mut().skip(n) {
+            *d = [[0.0; 4]; MAX_PATHS];
+        }
         let distributed = self
             .links()
             .iter()
@@ -921,6 +929,7 @@ impl Chain {
                 near.map(|p| &p[i]),
             );
             out.paths[i] = ev.paths;
+            out.dl_dq[i] = ev.jacobian.map_or([[0.0; 4]; MAX_PATHS], |d| d.dl_dq);
             out.splits_converged &= ev.splits_converged;
             for a in 0..4 {
                 out.g[own + a] = ev.g[a];

@@ -24,6 +24,7 @@ pub mod actuator;
 pub mod body;
 pub mod chain;
 pub mod chain_control;
+pub mod chain_estimate;
 pub mod control;
 pub mod dual;
 pub mod error;

@@ -281,3 +281,74 @@ fn mechanics_and_kinematics_allocate_nothing() {
         assert_eq!(err, Some(0.0));
     }
 }
+
+#[test]
+fn chain_estimate_allocates_nothing() {
+    use softskin_core::chain::{Chain, Link, Payload};
+    use softskin_core::chain_estimate::{ChainEstimator, ChainMeasurement};
+    let seg = common::ds10().with_gravity([0.0, 0.0, 9.81]).unwrap();
+    let chain = Chain::new(
+        &[
+            Link {
+                segment: seg,
+                top_cap_mass: 0.02,
+            },
+            Link::new(seg),
+        ],
+        Payload {
+            mass: 0.05,
+            force: [0.0; 3],
+        },
+    )
+    .unwrap();
+    let mem = [seg.initial_memory(); 2];
+    let s = EquilibriumSettings::default();
+    let lengths = |p: &[&[f64]]| {
+        let e = chain.solve(p, &mem, None, &s).expect("converges");
+        let mut l = [[0.0; 4]; 2];
+        for i in 0..2 {
+            for j in 0..4 {
+                l[i][j] = e.paths[i][seg.sensor_path(j).unwrap()].component_length;
+            }
+        }
+        l
+    };
+    let (p0, p1, z) = ([90e3, 40e3, 0.0, 0.0], [95e3, 40e3, 0.0, 0.0], [0.0; 4]);
+    let (pr0, pr1): ([&[f64]; 2], [&[f64]; 2]) = ([&p0, &z], [&p1, &z]);
+    let (l0, l1) = (lengths(&pr0), lengths(&pr1));
+    let (r0, r1): ([&[f64]; 2], [&[f64]; 2]) = ([&l0[0], &l0[1]], [&l1[0], &l1[1]]);
+    let valid = [true, false, true, true];
+    let v: [&[bool]; 2] = [&valid, &valid];
+    let mut est = ChainEstimator::new(chain, Default::default()).unwrap();
+    let before = allocations();
+    // cold with the pressures, warm with them, warm sensors-only with a
+    // sensor missing, cold sensors-only
+    let a = est.estimate(&ChainMeasurement {
+        lengths: &r0,
+        valid: None,
+        pressures: Some(&pr0),
+    });
+    let b = est.estimate(&ChainMeasurement {
+        lengths: &r1,
+        valid: None,
+        pressures: Some(&pr1),
+    });
+    let c = est.estimate(&ChainMeasurement {
+        lengths: &r0,
+        valid: Some(&v),
+        pressures: None,
+    });
+    est.reset();
+    let d = est.estimate(&ChainMeasurement {
+        lengths: &r1,
+        valid: None,
+        pressures: None,
+    });
+    let after = allocations();
+    assert_eq!(after - before, 0, "{} allocations", after - before);
+    assert!(
+        a.is_ok() && b.is_ok() && c.is_ok() && d.is_ok(),
+        "{a:?} {b:?} {c:?} {d:?}"
+    );
+    assert!(a.unwrap().report.cold && !b.unwrap().report.cold);
+}

@@ -1,0 +1,699 @@
+//! The chain's state estimator (issue 21): exact round trips on the two
+//! chain presets' twins, with and without the pressures; noisy sensors on a
+//! chain whose model is wrong (the estimate beats the open-loop
+//! prediction); bad inputs as typed errors and never a panic; a chain of
+//! one against the single segment's estimator.
+//!
+//! The arms are built in code from `common`'s segments (as
+//! `tests/chain_control.rs` builds them; this crate does not depend on
+//! `softskin-model`): `arm2-dragonskin10` (two parallel Dragon Skin 10
+//! segments hanging, massless caps, no payload) and `arm3-mixed` (parallel
+//! Dragon Skin 10, twisting Dragon Skin 10, parallel EcoFlex 00-50,
+//! hanging), the values of `fixtures/chains/` (field by field the same
+//! segments, caps, payload and gravity as `softskin_model::load_chain`
+//! gives; the bench, `benches/mechanics.rs`, loads the presets themselves).
+
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+
+use proptest::prelude::*;
+use softskin_core::chain::{Chain, Link, Payload};
+use softskin_core::chain_estimate::{
+    ChainEstimateError, ChainEstimator, ChainEstimatorSettings, ChainMeasurement,
+};
+use softskin_core::error::InvalidSetting;
+use softskin_core::mechanics::EquilibriumSettings;
+use softskin_core::random::SplitMix64;
+use softskin_core::sensor::SensorMemory;
+use softskin_core::{Features, Segment, State};
+
+const HANGING: [f64; 3] = [0.0, 0.0, 9.81];
+
+fn preset(name: &str) -> Segment {
+    common::all_presets(Features::ALL)
+        .into_iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, s)| s)
+        .unwrap()
+        .with_gravity(HANGING)
+        .unwrap()
+}
+
+/// The chain presets' twins, from their segments (a transform of each
+/// segment: a stiffer host, for the wrong-model test).
+fn arms_with(f: impl Fn(Segment) -> Segment) -> Vec<(&'static str, Chain)> {
+    let ds = f(preset("parallel-dragonskin10"));
+    let arm2 = Chain::new(&[Link::new(ds), Link::new(ds)], Payload::default()).unwrap();
+    let links: Vec<Link> = [
+        "parallel-dragonskin10",
+        "twisting-dragonskin10",
+        "parallel-ecoflex0050",
+    ]
+    .iter()
+    .map(|n| Link::new(f(preset(n))))
+    .collect();
+    let arm3 = Chain::new(&links, Payload::default()).unwrap();
+    vec![("arm2-dragonskin10", arm2), ("arm3-mixed", arm3)]
+}
+
+fn arms() -> Vec<(&'static str, Chain)> {
+    arms_with(|s| s)
+}
+
+/// A smooth path of pressures over `ticks`: per segment, actuators 0 and
+/// 1 (or 1 and 2) swing between 45 and 95 % of `P_max`, the others at 0
+/// (slack).
+fn smooth_path(chain: &Chain, ticks: usize) -> Vec<Vec<Vec<f64>>> {
+    (0..ticks)
+        .map(|k| {
+            chain
+                .links()
+                .iter()
+                .enumerate()
+                .map(|(i, l)| {
+                    let seg = &l.segment;
+                    (0..seg.n_actuators())
+                        .map(|a| {
+                            let on = (a + i) % 4 < 2;
+                            let phase = 2.0 * std::f64::consts::PI * k as f64 / ticks as f64
+                                + 1.3 * a as f64
+                                + 0.7 * i as f64;
+                            if on {
+                                seg.max_pressure() * (0.7 + 0.25 * phase.sin())
+                            } else {
+                                0.0
+                            }
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// One simulated tick: the states, the sensor lengths (m), the pressures.
+struct Truth {
+    states: Vec<State>,
+    lengths: Vec<Vec<f64>>,
+    pressures: Vec<Vec<f64>>,
+}
+
+/// The chain's equilibria along `path` (each from the last), with the
+/// sensors' memory committed tick by tick as a real skin's moves.
+fn simulate(chain: &Chain, path: &[Vec<Vec<f64>>]) -> Vec<Truth> {
+    let n = chain.len();
+    let mut mem = chain.initial_memory();
+    let mut last: Option<Vec<State>> = None;
+    let s = EquilibriumSettings::default();
+    path.iter()
+        .map(|p| {
+            let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
+            let eq = chain
+                .solve(&rows, &mem[..n], last.as_deref(), &s)
+                .expect("the truth's equilibrium");
+            let lengths = (0..n)
+                .map(|i| {
+                    let seg = &chain.links()[i].segment;
+                    (0..seg.n_sensors())
+                        .map(|j| eq.paths[i][seg.sensor_path(j).unwrap()].component_length)
+                        .collect()
+                })
+                .collect();
+            for i in 0..n {
+                mem[i].commit(&chain.links()[i].segment, &eq.paths[i]);
+            }
+            last = Some(eq.states().to_vec());
+            Truth {
+                states: eq.states().to_vec(),
+                lengths,
+                pressures: p.clone(),
+            }
+        })
+        .collect()
+}
+
+fn rows<T>(v: &[Vec<T>]) -> Vec<&[T]> {
+    v.iter().map(|x| &x[..]).collect()
+}
+
+/// The largest absolute error per component of `q` against `truth` (1/m,
+/// 1/m, -, rad).
+fn component_errors(q: &[State], truth: &[State], worst: &mut [f64; 4]) {
+    for (a, b) in q.iter().zip(truth) {
+        for (c, (x, y)) in a.to_array().iter().zip(b.to_array()).enumerate() {
+            worst[c] = worst[c].max((x - y).abs());
+        }
+    }
+}
+
+/// The largest error of `q` against `truth`, each component relative to
+/// `1 + |truth|` (1/m, -, rad).
+fn state_error(q: &[State], truth: &[State]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for (a, b) in q.iter().zip(truth) {
+        for (x, y) in a.to_array().iter().zip(b.to_array()) {
+            worst = worst.max((x - y).abs() / (1.0 + y.abs()));
+        }
+    }
+    worst
+}
+
+#[test]
+fn exact_readings_give_the_truth_back_on_both_chains() {
+    for (name, chain) in arms() {
+        let path = smooth_path(&chain, 30);
+        let truth = simulate(&chain, &path);
+        // with the pressures
+        let mut est = ChainEstimator::new(chain, ChainEstimatorSettings::default()).unwrap();
+        let mut worst: f64 = 0.0;
+        let mut evaluations = 0;
+        for (k, t) in truth.iter().enumerate() {
+            let (l, p) = (rows(&t.lengths), rows(&t.pressures));
+            let e = est
+                .estimate(&ChainMeasurement {
+                    lengths: &l,
+                    valid: None,
+                    pressures: Some(&p),
+                })
+                .unwrap_or_else(|e| panic!("{name} tick {k}: {e}"));
+            assert!(e.report.converged());
+            let err = state_error(e.states(), &t.states);
+            assert!(err < 1e-6, "{name} tick {k}: {err:.3e}");
+            worst = worst.max(err);
+            evaluations += e.report.evaluations;
+            for i in 0..chain.len() {
+                for j in 0..chain.links()[i].segment.n_sensors() {
+                    assert!(e.residuals[i][j].abs() < 1e-8, "{name}: {:?}", e.residuals);
+                }
+                assert!(e.residuals[i][chain.links()[i].segment.n_sensors()].is_nan());
+            }
+        }
+        println!(
+            "{name}, with pressures: worst {worst:.2e}, {:.2} evaluations per tick",
+            evaluations as f64 / truth.len() as f64
+        );
+        // sensors only
+        let mut est = ChainEstimator::new(chain, ChainEstimatorSettings::default()).unwrap();
+        let (mut worst, mut worst_p, mut failed) = (0.0f64, 0.0f64, 0);
+        let mut by_component = [0.0; 4];
+        let mut evaluations = 0;
+        for (k, t) in truth.iter().enumerate() {
+            let l = rows(&t.lengths);
+            let e = match est.estimate(&ChainMeasurement {
+                lengths: &l,
+                valid: None,
+                pressures: None,
+            }) {
+                Ok(e) => e,
+                Err(e) => {
+                    println!("{name} tick {k}: {e}");
+                    failed += 1;
+                    continue;
+                }
+            };
+            evaluations += e.report.evaluations;
+            let err = state_error(e.states(), &t.states);
+            worst = worst.max(err);
+            component_errors(e.states(), &t.states, &mut by_component);
+            assert!(err < 2e-3, "{name} tick {k} sensors only: {err:.3e}");
+            // the pressures, where the actuator pulls (observable)
+            for i in 0..chain.len() {
+                let seg = &chain.links()[i].segment;
+                for a in 0..seg.n_actuators() {
+                    let truth = t.pressures[i][a];
+                    if truth > 0.4 * seg.max_pressure() {
+                        let d = (e.pressures[i][a] - truth).abs() / seg.max_pressure();
+                        worst_p = worst_p.max(d);
+                        assert!(
+                            d < 1e-2,
+                            "{name} tick {k} segment {i} actuator {a}: {} vs {truth} Pa (std {})",
+                            e.pressures[i][a],
+                            e.pressure_std[i][a]
+                        );
+                    }
+                    // every pressure within two of its reported spreads
+                    // (a slack actuator's covers [0, its threshold])
+                    let off = (e.pressures[i][a] - truth).abs();
+                    assert!(
+                        off <= 2.0 * e.pressure_std[i][a] + 1e-2 * seg.max_pressure(),
+                        "{name} tick {k} segment {i} actuator {a}: {} vs {truth} Pa, std {}",
+                        e.pressures[i][a],
+                        e.pressure_std[i][a]
+                    );
+                }
+            }
+        }
+        println!(
+            "{name}, sensors only: worst state {worst:.2e} (kx, ky, lambda, alpha: {:.1e} {:.1e} {:.1e} {:.1e}), pressures {:.2e} of P_max, {:.2} evaluations per tick",
+            by_component[0],
+            by_component[1],
+            by_component[2],
+            by_component[3],
+            worst_p,
+            evaluations as f64 / truth.len() as f64
+        );
+        assert_eq!(failed, 0, "{name}: {failed} failed ticks");
+    }
+}
+
+/// RMS over ticks and components of `q - truth`, per component class
+/// (curvatures 1/m).
+fn rms_curvature(q: &[Vec<State>], truth: &[Truth]) -> f64 {
+    let mut sum = 0.0;
+    let mut count = 0;
+    for (a, t) in q.iter().zip(truth) {
+        for (x, y) in a.iter().zip(&t.states) {
+            sum += (x.kx - y.kx).powi(2) + (x.ky - y.ky).powi(2);
+            count += 2;
+        }
+    }
+    (sum / count as f64).sqrt()
+}
+
+/// The two wrong models of the noise test, as the truth's chain from the
+/// estimator's: a host 20 % stiffer than modelled, and a 50 g tip payload
+/// the model does not know.
+fn plants() -> Vec<(&'static str, Vec<(&'static str, Chain)>)> {
+    let stiffer = |s: Segment| {
+        let mut b = *s.body();
+        b.youngs_modulus *= 1.2;
+        s.with_body(b).unwrap()
+    };
+    let loaded: Vec<(&'static str, Chain)> = arms()
+        .into_iter()
+        .map(|(name, c)| {
+            let payload = Payload {
+                mass: 0.05,
+                force: [0.0; 3],
+            };
+            (name, Chain::new(c.links(), payload).unwrap())
+        })
+        .collect();
+    vec![
+        ("host 20 % stiffer", arms_with(stiffer)),
+        ("unknown 50 g payload", loaded),
+    ]
+}
+
+#[test]
+fn with_noisy_sensors_the_estimate_beats_the_wrong_models_prediction() {
+    for (wrong, plant_arms) in plants() {
+        for ((name, model), (_, plant)) in arms().into_iter().zip(plant_arms) {
+            let path = smooth_path(&model, 30);
+            let truth = simulate(&plant, &path);
+            let mut rng = SplitMix64::new(2026);
+            let sigma = 1e-4;
+            let settings = ChainEstimatorSettings {
+                sensor_noise: sigma,
+                ..ChainEstimatorSettings::default()
+            };
+            let mut est = ChainEstimator::new(model, settings).unwrap();
+            let n = model.len();
+            let mut mem = model.initial_memory();
+            let (mut estimated, mut predicted) = (vec![], vec![]);
+            for (k, t) in truth.iter().enumerate() {
+                let noisy: Vec<Vec<f64>> = t
+                    .lengths
+                    .iter()
+                    .map(|s| s.iter().map(|l| l + sigma * rng.normal()).collect())
+                    .collect();
+                let (l, p) = (rows(&noisy), rows(&t.pressures));
+                let e = est
+                    .estimate(&ChainMeasurement {
+                        lengths: &l,
+                        valid: None,
+                        pressures: Some(&p),
+                    })
+                    .unwrap_or_else(|e| panic!("{name}, {wrong}, tick {k}: {e}"));
+                estimated.push(e.states().to_vec());
+                // the open-loop prediction: the estimating chain's own
+                // equilibrium under the known pressures
+                let eq = model
+                    .solve(&p, &mem[..n], None, &EquilibriumSettings::default())
+                    .unwrap();
+                for i in 0..n {
+                    mem[i].commit(&model.links()[i].segment, &eq.paths[i]);
+                }
+                predicted.push(eq.states().to_vec());
+            }
+            let (e, p) = (
+                rms_curvature(&estimated, &truth),
+                rms_curvature(&predicted, &truth),
+            );
+            println!(
+                "{name}, {wrong}: RMS curvature error, estimate {e:.4} 1/m, prediction {p:.4} 1/m ({:.2} x)",
+                e / p
+            );
+            assert!(e < p, "{name}, {wrong}: estimate {e} vs prediction {p}");
+        }
+    }
+}
+
+#[test]
+fn a_chain_of_one_is_the_single_segments_estimate() {
+    use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
+    let seg = preset("parallel-dragonskin10");
+    let chain = Chain::single(seg);
+    let path = smooth_path(&chain, 20);
+    let truth = simulate(&chain, &path);
+    let mut est = ChainEstimator::new(chain, ChainEstimatorSettings::default()).unwrap();
+    let mut single = Estimator::new(seg, EstimatorSettings::default()).unwrap();
+    for (k, t) in truth.iter().enumerate() {
+        let (l, p) = (rows(&t.lengths), rows(&t.pressures));
+        let e = est
+            .estimate(&ChainMeasurement {
+                lengths: &l,
+                valid: None,
+                pressures: Some(&p),
+            })
+            .unwrap();
+        let s = single
+            .estimate(&Measurement {
+                lengths: &t.lengths[0],
+                valid: None,
+                pressures: Some(&t.pressures[0]),
+            })
+            .unwrap();
+        let (ec, es) = (
+            state_error(e.states(), &t.states),
+            state_error(&[s.state], &t.states),
+        );
+        assert!(
+            ec < 1e-6 && es < 1e-6,
+            "tick {k}: chain {ec:.2e}, single {es:.2e}"
+        );
+        // the two agree with each other as with the truth
+        assert!(state_error(e.states(), &[s.state]) < 2e-6);
+        // and carry the same sensor memory
+        for j in 0..8 {
+            assert!((e.memory[0].eps_max[j] - s.memory.eps_max[j]).abs() < 1e-9);
+        }
+    }
+}
+
+#[test]
+fn missing_sensors_and_a_reset_are_handled() {
+    let (_, chain) = arms().remove(0);
+    let path = smooth_path(&chain, 6);
+    let truth = simulate(&chain, &path);
+    let mut est = ChainEstimator::new(chain, ChainEstimatorSettings::default()).unwrap();
+    let valid = vec![vec![true, false, true, true], vec![true, true, true, false]];
+    let v = rows(&valid);
+    for (k, t) in truth.iter().enumerate() {
+        if k == 3 {
+            est.reset();
+        }
+        let (l, p) = (rows(&t.lengths), rows(&t.pressures));
+        let e = est
+            .estimate(&ChainMeasurement {
+                lengths: &l,
+                valid: Some(&v),
+                pressures: Some(&p),
+            })
+            .unwrap();
+        assert_eq!(e.report.cold, k == 0 || k == 3);
+        assert!(e.residuals[0][1].is_nan() && e.residuals[1][3].is_nan());
+        assert!(state_error(e.states(), &t.states) < 1e-6);
+        assert!(e.state_std(0).iter().all(|s| s.is_finite() && *s > 0.0));
+    }
+}
+
+#[test]
+fn bad_inputs_and_settings_are_typed_errors() {
+    let (_, chain) = arms().remove(1);
+    let d = ChainEstimatorSettings::default();
+    for (s, field) in [
+        (
+            ChainEstimatorSettings {
+                sensor_noise: 0.0,
+                ..d
+            },
+            "sensor_noise",
+        ),
+        (
+            ChainEstimatorSettings {
+                model_noise: [0.1, f64::NAN, 1e-3, 1e-3],
+                ..d
+            },
+            "model_noise",
+        ),
+        (
+            ChainEstimatorSettings {
+                process_noise: [0.1, 0.1, -1.0, 1e-3],
+                ..d
+            },
+            "process_noise",
+        ),
+        (
+            ChainEstimatorSettings {
+                pressure_walk: f64::INFINITY,
+                ..d
+            },
+            "pressure_walk",
+        ),
+        (
+            ChainEstimatorSettings {
+                max_iterations: 0,
+                ..d
+            },
+            "max_iterations",
+        ),
+        (
+            ChainEstimatorSettings {
+                mechanics: EquilibriumSettings {
+                    max_bend_step: 0.0,
+                    ..d.mechanics
+                },
+                ..d
+            },
+            "mechanics.max_bend_step",
+        ),
+    ] {
+        match ChainEstimator::new(chain, s) {
+            Err(ChainEstimateError::Settings(InvalidSetting { field: f, .. })) => {
+                assert_eq!(f, field)
+            }
+            other => panic!("{field}: {other:?}"),
+        }
+    }
+    let mut est = ChainEstimator::new(chain, d).unwrap();
+    let good: Vec<Vec<f64>> = chain
+        .links()
+        .iter()
+        .map(|l| vec![0.1; l.segment.n_sensors()])
+        .collect();
+    let p: Vec<Vec<f64>> = chain
+        .links()
+        .iter()
+        .map(|l| vec![50e3; l.segment.n_actuators()])
+        .collect();
+    let (g, pr) = (rows(&good), rows(&p));
+    // too few segments
+    let e = est.estimate(&ChainMeasurement {
+        lengths: &g[..2],
+        valid: None,
+        pressures: None,
+    });
+    assert_eq!(
+        e.unwrap_err(),
+        ChainEstimateError::SegmentCount {
+            what: "lengths",
+            expected: 3,
+            got: 2
+        }
+    );
+    let e = est.estimate(&ChainMeasurement {
+        lengths: &g,
+        valid: None,
+        pressures: Some(&pr[..1]),
+    });
+    assert!(matches!(
+        e,
+        Err(ChainEstimateError::SegmentCount {
+            what: "pressures",
+            ..
+        })
+    ));
+    // a segment with a sensor too few
+    let mut short = good.clone();
+    short[1].pop();
+    let s = rows(&short);
+    assert_eq!(
+        est.estimate(&ChainMeasurement {
+            lengths: &s,
+            valid: None,
+            pressures: None,
+        })
+        .unwrap_err(),
+        ChainEstimateError::ValueCount {
+            segment: 1,
+            what: "lengths",
+            expected: 4,
+            got: 3
+        }
+    );
+    // flags of the wrong length
+    let flags = vec![vec![true; 4], vec![true; 5], vec![true; 4]];
+    let f = rows(&flags);
+    assert!(matches!(
+        est.estimate(&ChainMeasurement {
+            lengths: &g,
+            valid: Some(&f),
+            pressures: None,
+        }),
+        Err(ChainEstimateError::ValueCount {
+            segment: 1,
+            what: "valid",
+            ..
+        })
+    ));
+    // a NaN reading, then the same reading marked missing
+    let mut nan = good.clone();
+    nan[2][3] = f64::NAN;
+    let nn = rows(&nan);
+    assert!(matches!(
+        est.estimate(&ChainMeasurement {
+            lengths: &nn,
+            valid: None,
+            pressures: Some(&pr),
+        }),
+        Err(ChainEstimateError::BadLength {
+            segment: 2,
+            sensor: 3,
+            ..
+        })
+    ));
+    let mut mask = vec![vec![true; 4]; 3];
+    mask[2][3] = false;
+    let mk = rows(&mask);
+    assert!(!matches!(
+        est.estimate(&ChainMeasurement {
+            lengths: &nn,
+            valid: Some(&mk),
+            pressures: Some(&pr),
+        }),
+        Err(ChainEstimateError::BadLength { .. })
+    ));
+    est.reset();
+    // NaN and negative pressures, a pressure too few
+    for (bad, value) in [(f64::NAN, true), (-1.0, true), (0.0, false)] {
+        let mut q = p.clone();
+        if value {
+            q[0][2] = bad;
+        } else {
+            q[2].pop();
+        }
+        let qq = rows(&q);
+        let e = est.estimate(&ChainMeasurement {
+            lengths: &g,
+            valid: None,
+            pressures: Some(&qq),
+        });
+        if value {
+            assert!(
+                matches!(
+                    e,
+                    Err(ChainEstimateError::BadPressure {
+                        segment: 0,
+                        actuator: 2,
+                        ..
+                    })
+                ),
+                "{e:?}"
+            );
+        } else {
+            assert!(matches!(
+                e,
+                Err(ChainEstimateError::ValueCount {
+                    segment: 2,
+                    what: "pressures",
+                    ..
+                })
+            ));
+        }
+    }
+    // errors carry their data into their message
+    let msg = ChainEstimateError::BadLength {
+        segment: 1,
+        sensor: 2,
+        value: f64::NAN,
+    }
+    .to_string();
+    assert!(msg.contains("lengths[1][2]"), "{msg}");
+}
+
+#[test]
+fn a_tick_that_does_not_converge_is_an_error_and_not_the_next_prior() {
+    let (_, chain) = arms().remove(0);
+    let path = smooth_path(&chain, 3);
+    let truth = simulate(&chain, &path);
+    let tight = ChainEstimatorSettings {
+        max_iterations: 1,
+        ..ChainEstimatorSettings::default()
+    };
+    let mut est = ChainEstimator::new(chain, tight).unwrap();
+    // readings far from anything the model does: 1 cm off each
+    let off: Vec<Vec<f64>> = truth[0]
+        .lengths
+        .iter()
+        .map(|s| s.iter().map(|l| l + 0.01).collect())
+        .collect();
+    let o = rows(&off);
+    let before: [SensorMemory; 4] = *est.memory();
+    let e = est.estimate(&ChainMeasurement {
+        lengths: &o,
+        valid: None,
+        pressures: None,
+    });
+    match e {
+        Err(ChainEstimateError::NotConverged { report }) => {
+            assert!(!report.converged() && report.iterations >= 1);
+            assert!(report.initial_cost.is_finite());
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(!est.is_warm(), "a failed tick is no prior");
+    assert_eq!(*est.memory(), before, "nor does it move the memory");
+}
+
+/// The random readings of the property test: per segment four lengths,
+/// some wild.
+fn reading() -> impl Strategy<Value = f64> {
+    prop_oneof![
+        4 => 0.085f64..0.125,
+        1 => prop::num::f64::ANY,
+        1 => 1e-9f64..1e3,
+        1 => Just(0.0),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(48))]
+
+    #[test]
+    fn random_readings_never_panic(
+        lengths in prop::collection::vec(prop::collection::vec(reading(), 4), 2),
+        valid in prop::collection::vec(prop::collection::vec(any::<bool>(), 4), 2),
+        pressures in prop::collection::vec(prop::collection::vec(
+            prop_oneof![4 => 0.0f64..172e3, 1 => prop::num::f64::ANY], 4), 2),
+        with_pressures in any::<bool>(),
+        ticks in 1usize..4,
+    ) {
+        let (_, chain) = arms().remove(0);
+        let mut est = ChainEstimator::new(chain, ChainEstimatorSettings::default()).unwrap();
+        let (l, v, p) = (rows(&lengths), rows(&valid), rows(&pressures));
+        for _ in 0..ticks {
+            let m = ChainMeasurement {
+                lengths: &l,
+                valid: Some(&v),
+                pressures: with_pressures.then_some(&p[..]),
+            };
+            if let Ok(e) = est.estimate(&m) {
+                prop_assert!(e.states().iter().all(|q| q.is_finite()));
+                prop_assert!(e.report.converged());
+                prop_assert!(e.pressures.iter().flatten().all(|p| p.is_finite()));
+            }
+        }
+    }
+}

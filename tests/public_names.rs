@@ -14,9 +14,10 @@ use std::path::{Path, PathBuf};
 
 /// Python classes (crate `softskin-py`) that wrap the core type of the same
 /// name: the same thing under the same name, in the other language.
-const SAME_MEANING: [(&str, &str); 6] = [
+const SAME_MEANING: [(&str, &str); 7] = [
     ("softskin-py", "Chain"),
     ("softskin-py", "ChainController"),
+    ("softskin-py", "ChainEstimator"),
     ("softskin-py", "Estimate"),
     ("softskin-py", "Estimator"),
     ("softskin-py", "Controller"),

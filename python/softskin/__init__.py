@@ -6,8 +6,9 @@ The Rust models (``softskin._softskin``) on numpy arrays:
   ``mechanics_batch``, ``sensor_lengths``, ``top_points``;
 - :class:`Chain` -- an arm of several segments (``chain_presets()``, a chain
   file); ``mechanics`` -> ``(n_segments, 4)`` states and the tip pose;
-  :class:`ChainController` -- a tip position or a segment's state -> every
-  segment's pressures;
+  :class:`ChainController` -- a tip position (or pose) or a segment's state
+  -> every segment's pressures; :class:`ChainEstimator` -- every segment's
+  sensor lengths -> every segment's state;
 - :class:`Estimator` / :func:`estimate_batch` -- sensor lengths -> states;
 - :class:`Controller` -- a desired state -> pressures;
 - :func:`read_log` -- an MCAP log (``docs/log-format.md``) as a dict of
@@ -41,6 +42,7 @@ import numpy.typing as npt
 from ._softskin import (
     Chain,
     ChainController,
+    ChainEstimator,
     Command,
     Controller,
     ConvergenceError,
@@ -68,6 +70,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = [
     "Chain",
     "ChainController",
+    "ChainEstimator",
     "Command",
     "Controller",
     "ConvergenceError",

@@ -22,6 +22,7 @@ from typing_extensions import Self
 __all__ = [
     "Chain",
     "ChainController",
+    "ChainEstimator",
     "Command",
     "Controller",
     "ConvergenceError",
@@ -154,6 +155,36 @@ class ChainController:
         ``pressures`` (one array per segment, Pa), ``states``,
         ``tip_position``, ``tip_axis``, ``error``, ``reachable``,
         ``status``, ``iterations``, ``evaluations``, ``starts``."""
+    def reset(self) -> None: ...
+
+@final
+class ChainEstimator:
+    """The chain's state estimator (docs/chains.md): every segment's state,
+    and the pressures where not given, from every segment's sensors; each
+    estimate is the next tick's prior."""
+
+    def __new__(
+        cls,
+        chain: Chain,
+        *,
+        sensor_noise: Optional[float] = None,
+        model_noise: Optional[Sequence[float]] = None,
+        process_noise: Optional[Sequence[float]] = None,
+        pressure_walk: Optional[float] = None,
+    ) -> Self: ...
+    @property
+    def settings(self) -> Dict[str, Any]: ...
+    def estimate(
+        self,
+        lengths: Any,
+        pressures: Optional[Any] = None,
+        valid: Optional[Any] = None,
+    ) -> Dict[str, Any]:
+        """One tick from the sensor ``lengths`` (m; per segment or flat):
+        ``states``, ``std``, ``covariance``, ``pressures``,
+        ``pressure_std``, ``residuals``, ``model_error``, ``status``,
+        ``iterations``, ``evaluations``, ``initial_cost``, ``final_cost``,
+        ``cold``."""
     def reset(self) -> None: ...
 
 @final

@@ -123,3 +123,53 @@ def test_the_chain_controller_reaches_a_tip_pose():
     ):
         with pytest.raises(ValueError):
             ctl.solve(**bad)
+
+
+def test_the_chain_estimator_gives_the_truth_back():
+    """softskin.ChainEstimator (issue 21) on arm2-dragonskin10: exact
+    sensor lengths of a smooth pressure path (from Chain.mechanics) give
+    the truth's states back, with the pressures known (per segment or
+    flat) and without them (then the taut actuator's pressure too, every
+    pressure within two of its reported spreads); each tick's dict has
+    the documented shapes; a wrong shape or a NaN reading is a ValueError,
+    a bad setting too."""
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    pm = arm.max_pressures
+    path = [
+        [[0.3 * pm[0] * (1 + np.sin(t)), 0.1 * pm[0], 0, 0],
+         [0, 0.2 * pm[1] * (1 + np.cos(t)), 0, 0.1 * pm[1]]]
+        for t in np.linspace(0, 1.5, 12)
+    ]
+    truth = [arm.mechanics(p) for p in path]
+    for known in (True, False):
+        est = softskin.ChainEstimator(arm)
+        worst = 0.0
+        for p, r in zip(path, truth):
+            if known:
+                e = est.estimate(r["sensor_lengths"], pressures=p)
+            else:
+                e = est.estimate(np.concatenate(r["sensor_lengths"]))
+            assert e["states"].shape == (2, 4) and e["covariance"].shape == (8, 8)
+            assert e["std"].shape == (2, 4) and e["model_error"].shape == (2, 4)
+            assert [len(v) for v in e["residuals"]] == [4, 4]
+            assert e["status"] == "Converged"
+            worst = max(worst, float(np.abs(e["states"] - r["states"]).max()))
+        assert worst < (1e-6 if known else 1e-3), (known, worst)
+        if not known:
+            # the taut actuator's pressure is seen; under their threshold
+            # pressures the others' are not (any value under it reads the
+            # same), and their spreads say so
+            got, want = np.concatenate(e["pressures"]), np.concatenate(path[-1])
+            std = np.concatenate(e["pressure_std"])
+            np.testing.assert_allclose(got[0], want[0], atol=0.02 * pm[0])
+            assert np.all(np.abs(got - want) <= 2 * std + 0.02 * pm[0]), (got, want, std)
+    with pytest.raises(ValueError):
+        est.estimate(np.zeros(7))
+    bad = [np.array(v) for v in truth[0]["sensor_lengths"]]
+    bad[1][2] = np.nan
+    with pytest.raises(ValueError):
+        est.estimate(bad)
+    with pytest.raises(ValueError):
+        softskin.ChainEstimator(arm, sensor_noise=-1.0)
+    with pytest.raises(ValueError):
+        softskin.ChainEstimator(arm, model_noise=[1.0, 1.0])

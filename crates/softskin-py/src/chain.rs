@@ -96,40 +96,7 @@ impl Chain {
         let chain = self.model.chain;
         let n = chain.len();
         let counts = self.n_actuators();
-        let total: usize = counts.iter().sum();
-        let per: Vec<Vec<f64>> = match reals(pressures, "pressures") {
-            Ok(flat) if flat.shape.len() == 1 => {
-                let v = flat.vector(total)?;
-                let mut out = Vec::new();
-                let mut at = 0;
-                for c in &counts {
-                    out.push(v[at..at + c].to_vec());
-                    at += c;
-                }
-                out
-            }
-            _ => {
-                let items: Vec<Bound<'py, PyAny>> = pressures
-                    .try_iter()
-                    .map_err(|_| {
-                        PyValueError::new_err(
-                            "pressures: expected one array per segment or one flat array",
-                        )
-                    })?
-                    .collect::<PyResult<_>>()?;
-                if items.len() != n {
-                    return Err(PyValueError::new_err(format!(
-                        "pressures: expected {n} arrays (one per segment), got {}",
-                        items.len()
-                    )));
-                }
-                items
-                    .iter()
-                    .zip(counts.iter())
-                    .map(|(p, c)| reals(p, "pressures")?.vector(*c))
-                    .collect::<PyResult<_>>()?
-            }
-        };
+        let per = per_segment(pressures, &counts, "pressures")?;
         for (i, (link, p)) in chain.links().iter().zip(per.iter()).enumerate() {
             link.segment
                 .check_pressure_limits(p)
@@ -205,4 +172,49 @@ impl Chain {
 #[pyfunction]
 pub fn chain_presets() -> Vec<&'static str> {
     softskin_model::chain_preset_names().to_vec()
+}
+
+/// Per segment, the values of `obj`: one array per segment (segment `i`'s
+/// of length `counts[i]`), or one flat array of every segment's values in
+/// order. `name` names the argument in the errors.
+pub(crate) fn per_segment(
+    obj: &Bound<'_, PyAny>,
+    counts: &[usize],
+    name: &'static str,
+) -> PyResult<Vec<Vec<f64>>> {
+    let total: usize = counts.iter().sum();
+    match reals(obj, name) {
+        Ok(flat) if flat.shape.len() == 1 => {
+            let v = flat.vector(total)?;
+            let mut out = Vec::new();
+            let mut at = 0;
+            for c in counts {
+                out.push(v[at..at + c].to_vec());
+                at += c;
+            }
+            Ok(out)
+        }
+        _ => {
+            let items: Vec<Bound<'_, PyAny>> = obj
+                .try_iter()
+                .map_err(|_| {
+                    PyValueError::new_err(format!(
+                        "{name}: expected one array per segment or one flat array"
+                    ))
+                })?
+                .collect::<PyResult<_>>()?;
+            if items.len() != counts.len() {
+                return Err(PyValueError::new_err(format!(
+                    "{name}: expected {} arrays (one per segment), got {}",
+                    counts.len(),
+                    items.len()
+                )));
+            }
+            items
+                .iter()
+                .zip(counts.iter())
+                .map(|(p, c)| reals(p, name)?.vector(*c))
+                .collect()
+        }
+    }
 }

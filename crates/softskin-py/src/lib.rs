@@ -20,6 +20,7 @@
 mod arrays;
 mod chain;
 mod chain_control;
+mod chain_estimate;
 mod closed_loop;
 mod control;
 mod errors;
@@ -49,6 +50,7 @@ fn _softskin(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<model::Model>()?;
     m.add_class::<chain::Chain>()?;
     m.add_class::<chain_control::ChainController>()?;
+    m.add_class::<chain_estimate::ChainEstimator>()?;
     m.add_function(wrap_pyfunction!(chain::chain_presets, m)?)?;
     m.add_class::<model::MechanicsResult>()?;
     m.add_class::<estimate::Estimator>()?;

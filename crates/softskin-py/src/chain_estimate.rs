@@ -1,0 +1,230 @@
+//! `softskin.ChainEstimator`: the chain's state estimator (issue 21,
+//! `softskin_core::chain_estimate`): every segment's state, and where they
+//! are not given the actuators' pressures, from every segment's sensor
+//! lengths, tick by tick (each estimate the next tick's prior).
+
+use crate::arrays::{self, flags};
+use crate::chain::{per_segment, Chain};
+use crate::errors;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use softskin_core::chain_estimate::{
+    self as core, ChainEstimateError, ChainEstimatorSettings, ChainMeasurement,
+};
+
+/// The chain's estimator (docs/chains.md, "The estimator").
+#[pyclass(module = "softskin._softskin")]
+pub struct ChainEstimator {
+    inner: core::ChainEstimator,
+    n_sensors: Vec<usize>,
+    n_actuators: Vec<usize>,
+}
+
+fn estimate_error(e: ChainEstimateError) -> PyErr {
+    match e {
+        ChainEstimateError::NotConverged { .. } => errors::ConvergenceError::new_err(e.to_string()),
+        e => PyValueError::new_err(e.to_string()),
+    }
+}
+
+/// Four values of a keyword (state units per component), or the default.
+fn four(v: Option<Vec<f64>>, default: [f64; 4], name: &str) -> PyResult<[f64; 4]> {
+    match v {
+        None => Ok(default),
+        Some(v) => v.as_slice().try_into().map_err(|_| {
+            PyValueError::new_err(format!(
+                "{name}: expected 4 values (kx, ky, lambda, alpha_max), got {}",
+                v.len()
+            ))
+        }),
+    }
+}
+
+#[pymethods]
+impl ChainEstimator {
+    /// An estimator for `chain`. Keywords (None: the Rust default):
+    /// `sensor_noise` (m, a sensor length's standard deviation),
+    /// `model_noise` (4 values: the model error's spread per state
+    /// component, 1/m, 1/m, -, rad), `process_noise` (4 values per tick: the
+    /// states' random walk about the model's motion), `pressure_walk` (Pa
+    /// per tick, the unknown pressures' random walk). A bad value is a
+    /// `ValueError` naming the field.
+    #[new]
+    #[pyo3(signature = (chain, *, sensor_noise=None, model_noise=None, process_noise=None, pressure_walk=None))]
+    fn new(
+        chain: PyRef<'_, Chain>,
+        sensor_noise: Option<f64>,
+        model_noise: Option<Vec<f64>>,
+        process_noise: Option<Vec<f64>>,
+        pressure_walk: Option<f64>,
+    ) -> PyResult<Self> {
+        let d = ChainEstimatorSettings::default();
+        let settings = ChainEstimatorSettings {
+            sensor_noise: sensor_noise.unwrap_or(d.sensor_noise),
+            model_noise: four(model_noise, d.model_noise, "model_noise")?,
+            process_noise: four(process_noise, d.process_noise, "process_noise")?,
+            pressure_walk: pressure_walk.unwrap_or(d.pressure_walk),
+            ..d
+        };
+        let c = chain.model.chain;
+        let inner = core::ChainEstimator::new(c, settings).map_err(estimate_error)?;
+        Ok(Self {
+            inner,
+            n_sensors: c.links().iter().map(|l| l.segment.n_sensors()).collect(),
+            n_actuators: c.links().iter().map(|l| l.segment.n_actuators()).collect(),
+        })
+    }
+
+    /// The settings in use: `sensor_noise`, `model_noise`, `process_noise`,
+    /// `pressure_walk`.
+    #[getter]
+    fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = self.inner.settings();
+        let d = PyDict::new(py);
+        d.set_item("sensor_noise", s.sensor_noise)?;
+        d.set_item("model_noise", s.model_noise.to_vec())?;
+        d.set_item("process_noise", s.process_noise.to_vec())?;
+        d.set_item("pressure_walk", s.pressure_walk)?;
+        Ok(d)
+    }
+
+    /// One tick: the sensor `lengths` (m; one array per segment, or one
+    /// flat array of every segment's sensors in order), with `valid` flags
+    /// (the same shapes, bool; default all) and the actuators' `pressures`
+    /// (Pa, the same forms) when known (None: estimated too). Returns a
+    /// dict: `states` `(n_segments, 4)` (kx 1/m, ky 1/m, lambda, alpha_max
+    /// rad), `std` `(n_segments, 4)` and `covariance` `(4 n, 4 n)` (state
+    /// units), `pressures` and `pressure_std` (one array per segment, Pa;
+    /// the measured ones held, std 0), `residuals` (one array per segment,
+    /// m: measured minus modelled), `model_error` `(n_segments, 4)`, and
+    /// the solve's `status`, `iterations`, `evaluations`, `initial_cost`,
+    /// `final_cost`, `cold`. A tick that does not converge raises
+    /// `ConvergenceError` (and is not the next tick's prior); a bad input
+    /// `ValueError`.
+    #[pyo3(signature = (lengths, pressures=None, valid=None))]
+    fn estimate<'py>(
+        &mut self,
+        py: Python<'py>,
+        lengths: &Bound<'py, PyAny>,
+        pressures: Option<&Bound<'py, PyAny>>,
+        valid: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let lengths = per_segment(lengths, &self.n_sensors, "lengths")?;
+        let pressures = match pressures {
+            Some(p) if !p.is_none() => Some(per_segment(p, &self.n_actuators, "pressures")?),
+            _ => None,
+        };
+        let valid = match valid {
+            Some(v) if !v.is_none() => Some(valid_per_segment(v, &self.n_sensors)?),
+            _ => None,
+        };
+        let l: Vec<&[f64]> = lengths.iter().map(|v| &v[..]).collect();
+        let p: Option<Vec<&[f64]>> = pressures
+            .as_ref()
+            .map(|p| p.iter().map(|v| &v[..]).collect());
+        let v: Option<Vec<&[bool]>> = valid.as_ref().map(|v| v.iter().map(|x| &x[..]).collect());
+        let inner = &mut self.inner;
+        let e = py
+            .detach(|| {
+                inner.estimate(&ChainMeasurement {
+                    lengths: &l,
+                    valid: v.as_deref(),
+                    pressures: p.as_deref(),
+                })
+            })
+            .map_err(estimate_error)?;
+        let n = e.n;
+        let d = PyDict::new(py);
+        let states: Vec<f64> = e.states().iter().flat_map(|q| q.to_array()).collect();
+        d.set_item("states", arrays::array(py, &[n, 4], states)?)?;
+        let std: Vec<f64> = (0..n).flat_map(|i| e.state_std(i)).collect();
+        d.set_item("std", arrays::array(py, &[n, 4], std)?)?;
+        let m = 4 * n;
+        let cov: Vec<f64> = (0..m)
+            .flat_map(|r| (0..m).map(move |c| (r, c)))
+            .map(|(r, c)| e.covariance[(r, c)])
+            .collect();
+        d.set_item("covariance", arrays::array(py, &[m, m], cov)?)?;
+        let rows = |v: &[[f64; softskin_core::segment::MAX_PATHS]], counts: &[usize]| {
+            (0..n)
+                .map(|i| arrays::vector(py, v[i][..counts[i]].to_vec()))
+                .collect::<Vec<_>>()
+        };
+        d.set_item("pressures", rows(&e.pressures, &self.n_actuators))?;
+        d.set_item("pressure_std", rows(&e.pressure_std, &self.n_actuators))?;
+        d.set_item("residuals", rows(&e.residuals, &self.n_sensors))?;
+        let me: Vec<f64> = e.model_error[..n].iter().flatten().copied().collect();
+        d.set_item("model_error", arrays::array(py, &[n, 4], me)?)?;
+        let r = &e.report;
+        d.set_item("status", format!("{:?}", r.status))?;
+        d.set_item("iterations", r.iterations)?;
+        d.set_item("evaluations", r.evaluations)?;
+        d.set_item("initial_cost", r.initial_cost)?;
+        d.set_item("final_cost", r.final_cost)?;
+        d.set_item("cold", r.cold)?;
+        Ok(d)
+    }
+
+    /// Forgets the previous estimate (the next tick is cold); the sensors'
+    /// memory is kept.
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "ChainEstimator({} segments, {} sensors)",
+            self.n_sensors.len(),
+            self.n_sensors.iter().sum::<usize>()
+        )
+    }
+}
+
+/// Validity flags per segment: one bool array per segment, or one flat
+/// array of every segment's sensors.
+fn valid_per_segment(obj: &Bound<'_, PyAny>, counts: &[usize]) -> PyResult<Vec<Vec<bool>>> {
+    let total: usize = counts.iter().sum();
+    let split = |v: Vec<bool>| {
+        let mut out = Vec::new();
+        let mut at = 0;
+        for c in counts {
+            out.push(v[at..at + c].to_vec());
+            at += c;
+        }
+        out
+    };
+    if let Ok((shape, v)) = flags(obj, "valid") {
+        if shape.len() == 1 && v.len() == total {
+            return Ok(split(v));
+        }
+    }
+    let items: Vec<Bound<'_, PyAny>> = obj
+        .try_iter()
+        .map_err(|_| {
+            PyValueError::new_err("valid: expected one bool array per segment or one flat array")
+        })?
+        .collect::<PyResult<_>>()?;
+    if items.len() != counts.len() {
+        return Err(PyValueError::new_err(format!(
+            "valid: expected {} arrays (one per segment) or {total} flags, got {}",
+            counts.len(),
+            items.len()
+        )));
+    }
+    items
+        .iter()
+        .zip(counts.iter())
+        .enumerate()
+        .map(|(i, (x, c))| {
+            let (_, v) = flags(x, "valid")?;
+            if v.len() != *c {
+                return Err(PyValueError::new_err(format!(
+                    "valid[{i}]: expected {c} flags, got {}",
+                    v.len()
+                )));
+            }
+            Ok(v)
+        })
+        .collect()
+}

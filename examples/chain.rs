@@ -4,7 +4,9 @@
 //! Each step starts from the last equilibrium extrapolated by its
 //! sensitivity. Then the controller: the pressures of every segment that
 //! put the tip where the second step's was, then where the last step's
-//! was (from the first command, warm). The Rust twin of
+//! was (from the first command, warm). Last the estimator: each step's
+//! sensor lengths alone (the pressures unknown), tick by tick, the lower
+//! segment's kx and P1 estimated beside the truth. The Rust twin of
 //! `python/examples/06_chain.py`.
 //!
 //! Run: `cargo run --release --example chain [chain preset or file]`
@@ -38,6 +40,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     println!("  P1 (kPa)  lower kx (1/m)  upper kx (1/m)  tip x (mm)  tip z (mm)  iterations");
     let mut last: Option<softskin::core::chain::ChainEquilibrium> = None;
     let mut tips = Vec::new();
+    let mut readings = Vec::new();
     for k in 0..=5 {
         let mut p: Vec<Vec<f64>> = counts.iter().map(|&c| vec![0.0; c]).collect();
         p[0][0] = p_max * k as f64 / 5.0;
@@ -61,6 +64,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             e.report.iterations
         );
         tips.push(tip);
+        let lengths: Vec<Vec<f64>> = (0..n)
+            .map(|i| {
+                let mut l = [0.0; softskin::core::segment::MAX_PATHS];
+                let m = e.sensor_lengths(&chain, i, &mut l);
+                l[..m].to_vec()
+            })
+            .collect();
+        readings.push((lengths, e.states[0].kx, p[0][0]));
         last = Some(e);
     }
     // the controller: the tip where the second step's was, then the last's
@@ -91,6 +102,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         if !c.reachable {
             return Err("the controller missed a reachable tip".into());
+        }
+    }
+    // the estimator: the ramp's sensor lengths alone, tick by tick
+    use softskin::core::chain_estimate::{ChainEstimator, ChainMeasurement};
+    let mut est = ChainEstimator::new(chain, Default::default())?;
+    println!("  estimate from the sensors alone: lower kx (1/m) estimated / true, P1 (kPa) estimated / true");
+    for (lengths, kx, p1) in &readings {
+        let l: Vec<&[f64]> = lengths.iter().map(|v| &v[..]).collect();
+        let e = est.estimate(&ChainMeasurement {
+            lengths: &l,
+            valid: None,
+            pressures: None,
+        })?;
+        println!(
+            "  {:10.4} / {:8.4}   {:7.1} / {:6.1}   ({:?}, {} iterations)",
+            e.states[0].kx,
+            kx,
+            e.pressures[0][0] / 1e3,
+            p1 / 1e3,
+            e.report.status,
+            e.report.iterations
+        );
+        if (e.states[0].kx - kx).abs() > 0.05 {
+            return Err("the estimate is off the truth".into());
         }
     }
     Ok(())

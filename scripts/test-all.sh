@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test of the project: Rust (workspace tests in release, fmt,
-# clippy, the no_std build) and, when the Python package exists, Python
+# clippy, rustdoc's links, the no_std build) and, when the Python package exists, Python
 # (a virtualenv with maturin, numpy and pytest, built from this checkout).
 # Installs what it needs by itself. Used by .ci/run.
 set -euo pipefail
@@ -14,6 +14,9 @@ cargo fmt --all -- --check
 
 step "cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -q -- -D warnings
+
+step "cargo doc -D warnings (the public docs' links resolve)"
+RUSTDOCFLAGS="-D warnings" cargo doc -q --workspace --no-deps
 
 step "no_std build of softskin-core"
 cargo build -q -p softskin-core --no-default-features

@@ -8,6 +8,10 @@
 //! unreadable part way: its output is finished), 141 when stdout was closed
 //! under it (`| head`), 128 + the signal when interrupted (the output being
 //! written is dropped, see `interrupt`).
+// The arguments' doc comments are clap's help texts: their brackets are
+// the model file's TOML sections (`[estimator]`) and paths (`paths[*]`),
+// not links.
+#![allow(rustdoc::broken_intra_doc_links)]
 
 mod calibrate;
 mod chain_mechanics;

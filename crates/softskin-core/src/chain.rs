@@ -29,7 +29,7 @@
 //! - **distributed** gravity (issue 20): the generalised force of the
 //!   loads' virtual work, `Q = (dS_i/dq_i)^T g_i + (dtau_i/dq_i)^T F_i` (the
 //!   loads above move rigidly with the top cap), mapped as the distributed
-//!   weight is ([`crate::gravity::as_resultant`]).
+//!   weight is (`crate::gravity::as_resultant`).
 //!
 //! The recursion from the tip down: `S_n = m_cap c_n + m_pay t_n`,
 //! `tau_n = t_n`; below, `S_i = m_cap c_i + M'_(i+1) (t_i + R_i o_(i+1)) +

@@ -6,7 +6,7 @@
 //!
 //! All quantities are SI: metres, newtons, pascals, kilograms, radians.
 //!
-//! Data flows one way: a [`Segment`](segment::Segment) (plain data, fixed
+//! Data flows one way: a [`Segment`] (plain data, fixed
 //! capacity, cheap to copy) and the pressures go into
 //! [`mechanics::solve`], which returns an
 //! [`Equilibrium`](mechanics::Equilibrium): the state, the path, component and

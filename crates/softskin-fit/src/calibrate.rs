@@ -3,7 +3,7 @@
 //! their covariance and an honest report of how the solve ended.
 //!
 //! The cost is `chi2 = sum r_i^2` over the whitened residuals of
-//! [`predict::residuals`] (markers and sensors divided by their noise):
+//! [`crate::predict::residuals`] (markers and sensors divided by their noise):
 //! with the right model and noise, `chi2` is about the number of rows. The
 //! parameters move in the coordinates of [`Coordinates`] (logarithmic for
 //! positive constants), and the Jacobian is by forward differences of

@@ -8,7 +8,7 @@ use crate::tracking::visible;
 ///
 /// It whitens the residuals of every fit (a marker coordinate's residual
 /// is divided by `marker`, a sensor length's by `sensor`) and sets the
-/// significance threshold of [`diagnose`](crate::diagnose).
+/// significance threshold of [`diagnose`](fn@crate::diagnose).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Noise {
     /// Tracked-point noise per coordinate (m), `> 0`.

@@ -24,7 +24,7 @@ pub fn visible(p: &[f64; 3]) -> bool {
 /// One sample's numerator of eq. 20 over `N_p` (m): the mean distance
 /// between `model[i]` and `tracked[i]` over the markers `i` that are
 /// [`visible`] in `tracked` (`N_p` of them; pairs up to the shorter
-/// slice): [`mean_distance`](softskin_core::kinematics::mean_distance) of
+/// slice): [`mean_distance`] of
 /// the visible pairs, summed in the same order without collecting them (no
 /// allocation). `None` when no marker is visible. NaN when a model point of
 /// a visible marker is not finite (the model has no answer there;

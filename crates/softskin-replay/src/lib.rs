@@ -6,8 +6,8 @@
 //! `foxglove.FrameTransforms` and `foxglove.Log` for what Foxglove draws, as
 //! protobuf through the `foxglove` crate's types), a damage-tolerant streaming
 //! [`reader`], a [`writer`] that writes to a temporary file and renames at
-//! the end, [`simulate`] (logs from the model with a known truth) and
-//! [`replay`] (every sample through the estimator and the mechanics
+//! the end, [`simulate()`] (logs from the model with a known truth) and
+//! [`replay()`] (every sample through the estimator and the mechanics
 //! prediction, into a new MCAP file), [`many`] logs at once over the cores,
 //! with [`summary`]s of both, and [`read_log`]: a whole log as columns per
 //! topic ([`log`]).

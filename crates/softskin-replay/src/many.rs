@@ -281,7 +281,7 @@ fn replay_job(job: &Job, opts: &ReplaySettings, index: usize, tx: &mpsc::Sender<
 /// being the whole batch's threads ([`thread_plan`]). `on_event` is called
 /// on the calling thread as the files go ([`BatchEvent`]). Returns one
 /// result per job, in the jobs' order, each what
-/// [`replay`](crate::replay::replay) returned for it; a batch refused by
+/// [`replay`](fn@crate::replay::replay) returned for it; a batch refused by
 /// [`check_jobs`] replays nothing.
 pub fn replay_many(
     jobs: &[Job],

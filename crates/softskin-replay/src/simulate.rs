@@ -12,7 +12,7 @@
 //!   equal steps, eight markers evenly around the top cap's rim;
 //! - `spiral` and `square` (the paper's webcam traces): a planar trajectory
 //!   of the top-cap centre (one marker), turned into target curvatures by a
-//!   2-D Newton on the centre's `(x, y)` ([`kinematics::top_cap_pose`] at
+//!   2-D Newton on the centre's `(x, y)` ([`softskin_core::kinematics::top_cap_pose`] at
 //!   the last command's stretch and twist), then into pressures by the
 //!   feedforward [`Controller`]. The spiral grows from the centre to 70 % of
 //!   the reach (the smallest single-actuator tip displacement at `P_max`) in

@@ -70,9 +70,9 @@ pub enum SensorStatus {
     Used,
     /// No valid reading this tick.
     Missing,
-    /// Flagged by the innovation test and left out (see [`faults`](self)).
+    /// Flagged by the innovation test and left out (see `faults`).
     Faulty,
-    /// Its reading stays put while the skin moves (see [`faults`](self)):
+    /// Its reading stays put while the skin moves (see `faults`):
     /// left out until its reading moves again and agrees.
     Stuck,
 }

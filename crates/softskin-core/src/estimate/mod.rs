@@ -7,12 +7,12 @@
 //! Each tick solves one maximum a posteriori problem over the joint unknown
 //! `x = (q, p)`, the state and the actuators' pressures (bounded to
 //! `[0, P_max]`), with the fixed-size Levenberg-Marquardt solver
-//! ([`crate::solver`]; the rows are in [`tick`]):
+//! ([`crate::solver`]; the rows are in `tick`):
 //!
 //! - the sensors: `(l_x,j(q, p) - y_j) / sigma_s`, under a robust loss;
 //! - the model: the equilibrium's residual `e = q - g(q, p)` (eq. 17), the
 //!   model's error, has a prior carried from tick to tick by a first-order
-//!   Gauss-Markov filter ([`prior`]): spread `model_error`, correlation
+//!   Gauss-Markov filter (`prior`): spread `model_error`, correlation
 //!   time `model_error_ticks`;
 //! - the pressures: measured ones are measurements with noise
 //!   `pressure_noise`; unknown ones walk by `pressure_walk` per tick from
@@ -23,7 +23,7 @@
 //! carries to the next tick's prior, so the estimator is an iterated
 //! extended Kalman filter in information form. Faulty sensors are found by
 //! innovation tests over a window and left out, and the model's fit is
-//! reported ([`faults`]).
+//! reported (`faults`).
 //!
 //! Nothing is allocated after [`Estimator::new`].
 
@@ -291,7 +291,7 @@ pub struct Estimate {
     /// Per sensor: measured minus modelled length (m); NaN where missing.
     pub residuals: [f64; MAX_PATHS],
     /// Per sensor: the standardised residual `z_j` of the innovation test
-    /// ([`faults`]); NaN where missing, or where the estimate follows the
+    /// (`faults`); NaN where missing, or where the estimate follows the
     /// sensor all but wholly (leverage near 1: not testable this tick).
     pub standardised: [f64; MAX_PATHS],
     /// Per sensor: final robust weight (1 for an inlier, 0 where missing or
@@ -561,12 +561,12 @@ impl Estimator {
     /// next tick and the sensor memory moves.
     ///
     /// The steps, each its own function: check the measurement
-    /// ([`Readings::check`]), the tick's prior ([`Estimator::tick_prior`]),
-    /// the start ([`warm_start`]), the MAP solve with its fallbacks
-    /// ([`Solvers::solve_with_fallbacks`]), the fault tests and a solve without a
-    /// newly faulty sensor ([`Estimator::screen`]), the fit statistic
-    /// ([`Estimator::record_fit`]), the posterior
-    /// ([`posterior::assemble`]) and the commit ([`Estimator::commit`]).
+    /// (`Readings::check`), the tick's prior (`Estimator::tick_prior`),
+    /// the start (`warm_start`), the MAP solve with its fallbacks
+    /// (`Solvers::solve_with_fallbacks`), the fault tests and a solve without a
+    /// newly faulty sensor (`Estimator::screen`), the fit statistic
+    /// (`Estimator::record_fit`), the posterior
+    /// (`posterior::assemble`) and the commit (`Estimator::commit`).
     pub fn estimate(&mut self, m: &Measurement) -> Result<Estimate, EstimateError> {
         if !self.settings.tracking {
             self.reset();

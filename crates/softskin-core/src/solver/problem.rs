@@ -36,9 +36,9 @@ pub trait LeastSquaresProblem<const N: usize, const M: usize> {
     /// Returns `false` when the model cannot be evaluated at `x` (for
     /// example `x` lies outside its domain). The solver treats that as a
     /// rejected step at a trial point; at the initial point it stops with
-    /// [`SolveStatus::EvaluationFailed`](super::Status::EvaluationFailed).
+    /// [`SolveStatus::EvaluationFailed`](super::SolveStatus::EvaluationFailed).
     /// Non-finite outputs are treated the same way at trial points and as
-    /// [`SolveStatus::NonFinite`](super::Status::NonFinite) at accepted points.
+    /// [`SolveStatus::NonFinite`](super::SolveStatus::NonFinite) at accepted points.
     fn evaluate(
         &mut self,
         x: &SVector<f64, N>,

@@ -17,7 +17,7 @@ pub enum Method {
     /// Gauss-Newton: the undamped step `JᵀJ h = -g`, shortened by halving
     /// until the projected Armijo condition holds. Fast on well-posed,
     /// small-residual problems; stops with
-    /// [`SolveStatus::Singular`](super::Status::Singular) when `JᵀJ` (reduced to
+    /// [`SolveStatus::Singular`](super::SolveStatus::Singular) when `JᵀJ` (reduced to
     /// the free parameters) is not positive definite.
     GaussNewton,
 }
@@ -25,17 +25,17 @@ pub enum Method {
 /// Settings of [`LevenbergMarquardt`](super::LevenbergMarquardt).
 ///
 /// The stopping tests, in the order they are checked:
-/// * `cost <= cost_threshold` ([`SolveStatus::CostThreshold`](super::Status::CostThreshold)),
+/// * `cost <= cost_threshold` ([`SolveStatus::CostThreshold`](super::SolveStatus::CostThreshold)),
 /// * `max_i |pg_i| <= gradient_tolerance`, `pg` the projected gradient of the
-///   robust cost ([`SolveStatus::GradientTolerance`](super::Status::GradientTolerance)),
+///   robust cost ([`SolveStatus::GradientTolerance`](super::SolveStatus::GradientTolerance)),
 ///   these two at the start and after every accepted step;
 /// * `|dx| <= step_tolerance (|x| + step_tolerance)` (Euclidean norms) for
 ///   the proposed (projected) step, before it is evaluated
-///   ([`SolveStatus::StepTolerance`](super::Status::StepTolerance));
+///   ([`SolveStatus::StepTolerance`](super::SolveStatus::StepTolerance));
 /// * `|cost_old - cost_new| <= cost_change_tolerance * cost_old` after an
-///   accepted step ([`SolveStatus::CostChange`](super::Status::CostChange));
+///   accepted step ([`SolveStatus::CostChange`](super::SolveStatus::CostChange));
 /// * `max_iterations` steps tried, accepted or not
-///   ([`SolveStatus::MaxIterations`](super::Status::MaxIterations)).
+///   ([`SolveStatus::MaxIterations`](super::SolveStatus::MaxIterations)).
 ///
 /// A tolerance of 0 disables its test.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -61,7 +61,7 @@ pub struct SolverSettings {
     /// Floor of `mu` (`0 < min_mu <= initial_mu`).
     pub min_mu: f64,
     /// Ceiling of `mu`: when rejections push `mu` above it the solve stops
-    /// with [`SolveStatus::NoProgress`](super::Status::NoProgress).
+    /// with [`SolveStatus::NoProgress`](super::SolveStatus::NoProgress).
     pub max_mu: f64,
     /// Floor of the damping diagonal, so that a parameter with a zero
     /// column of `J` is still damped (`> 0`).
@@ -69,7 +69,7 @@ pub struct SolverSettings {
     /// Ceiling of the damping diagonal (`>= min_diagonal`).
     pub max_diagonal: f64,
     /// Gauss-Newton: step halvings tried before
-    /// [`SolveStatus::NoProgress`](super::Status::NoProgress).
+    /// [`SolveStatus::NoProgress`](super::SolveStatus::NoProgress).
     pub max_backtracks: u32,
     /// The loss applies to residuals `0..robust_residuals`; the others are
     /// plain squares (e.g. the priors of an estimator, behind its robust
@@ -79,7 +79,7 @@ pub struct SolverSettings {
     /// no second evaluation. Worth it when the Jacobian costs little more
     /// than the residuals (dual numbers), not when it costs many times more.
     pub eager_jacobian: bool,
-    /// Converged (as [`super::Status::CostChange`]) when the quadratic model
+    /// Converged (as [`SolveStatus::CostChange`](super::SolveStatus::CostChange)) when the quadratic model
     /// predicts a decrease of the cost below this (absolute, cost units)
     /// for the next step. 0 (default): off. For a cost in units of the
     /// measurement variance (an estimator), 1e-12 says that no step can
@@ -133,7 +133,7 @@ impl SolverSettings {
     /// `0 < min_mu <= initial_mu <= max_mu` finite,
     /// `0 < min_diagonal <= max_diagonal` finite, a valid loss. The error
     /// names the first field that is not admissible. A solve with invalid
-    /// settings returns [`SolveStatus::InvalidSettings`](super::Status::InvalidSettings)
+    /// settings returns [`SolveStatus::InvalidSettings`](super::SolveStatus::InvalidSettings)
     /// at once.
     pub fn validate(&self) -> Result<(), InvalidSetting> {
         let tolerance = ">= 0 (not NaN)";

@@ -21,10 +21,10 @@
 
 //!
 //! The replay is a pipeline of stages, each one job in its own file:
-//! [`input`] (reading, checks, samples), [`estimation`], [`prediction`]
-//! (the open-loop model), [`render`] (with [`scoring`] and the [`scene`])
-//! and [`sink`] (writing), spread over [`ReplaySettings::threads`] threads
-//! ([`pipeline`]); the output's bytes do not depend on the number of
+//! `input` (reading, checks, samples), `estimation`, `prediction`
+//! (the open-loop model), `render` (with `scoring` and the `scene`)
+//! and `sink` (writing), spread over [`ReplaySettings::threads`] threads
+//! (`pipeline`); the output's bytes do not depend on the number of
 //! threads.
 
 mod diagnostic;

@@ -35,7 +35,7 @@ pub struct ReplaySettings {
     /// model's `[estimator]` value, else `estimator`'s (the default unless
     /// the caller changed it); [`ReplaySettings::estimator_settings`]
     /// computes them, and the summary says which was taken
-    /// ([`ReplaySummary::estimator`]). The model is the one replay uses:
+    /// ([`crate::summary::ReplaySummary::estimator`]). The model is the one replay uses:
     /// `model` when given, else the log's `model.toml` attachment.
     pub estimator_overrides: EstimatorFile,
     /// Rate (Hz of log time) of the 3-D view: `/softskin/body` scene

@@ -407,28 +407,8 @@ fn chain_control(c: &mut Criterion) {
         let next = ChainGoal::Tip {
             position: [t[0] + 2e-3, t[1], t[2]],
         };
-        let mut ctl = ChainController::new(chain, Default::default()).expect("controller");
-        ctl.solve(&first).expect("reached");
-        let c = ctl.clone().solve(&next).expect("reached");
-        println!(
-            "{name}: warm call reachable {}, {} iterations, {} evaluations",
-            c.reachable, c.report.iterations, c.report.evaluations
-        );
-        let warm = ctl.clone();
-        g.bench_function(format!("{name}/warm"), |b| {
-            b.iter_batched_ref(
-                || warm.clone(),
-                |ctl| ctl.solve(black_box(&next)).map(|c| c.error),
-                criterion::BatchSize::SmallInput,
-            )
-        });
-        let mut cold = ctl.clone();
-        g.bench_function(format!("{name}/cold"), |b| {
-            b.iter(|| {
-                cold.reset();
-                cold.solve(black_box(&next)).map(|c| c.error)
-            })
-        });
+        let ctl = ChainController::new(chain, Default::default()).expect("controller");
+        warm_and_cold(&mut g, &ctl, &format!("{name}/"), &first, &next);
         // the tip's pose (position and axis): from the pose of 40 % of
         // P_max everywhere to that of the first actuator at 45 % (a
         // reachable pose nearby), warm and cold
@@ -467,30 +447,41 @@ fn chain_control(c: &mut Criterion) {
             }
         };
         let (from, to) = (pose_of(0.4), pose_of(0.45));
-        let mut ctl = ChainController::new(chain, Default::default()).expect("controller");
-        ctl.solve(&from).expect("reached");
-        let c = ctl.clone().solve(&to).expect("reached");
-        println!(
-            "{name}: warm pose call reachable {}, {} iterations, {} evaluations",
-            c.reachable, c.report.iterations, c.report.evaluations
-        );
-        let warm = ctl.clone();
-        g.bench_function(format!("{name}/pose-warm"), |b| {
-            b.iter_batched_ref(
-                || warm.clone(),
-                |ctl| ctl.solve(black_box(&to)).map(|c| c.error),
-                criterion::BatchSize::SmallInput,
-            )
-        });
-        let mut cold = ctl.clone();
-        g.bench_function(format!("{name}/pose-cold"), |b| {
-            b.iter(|| {
-                cold.reset();
-                cold.solve(black_box(&to)).map(|c| c.error)
-            })
-        });
+        warm_and_cold(&mut g, &ctl, &format!("{name}/pose-"), &from, &to);
     }
     g.finish();
+}
+
+/// A chain controller's call for `to`, warm (after the call for `first`)
+/// and cold (from its table), benched as `{label}warm` and `{label}cold`.
+fn warm_and_cold(
+    g: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    ctl: &softskin::core::chain_control::ChainController,
+    label: &str,
+    first: &softskin::core::chain_control::ChainGoal,
+    to: &softskin::core::chain_control::ChainGoal,
+) {
+    let mut warm = ctl.clone();
+    warm.solve(first).expect("reached");
+    let c = warm.clone().solve(to).expect("reached");
+    println!(
+        "{label}warm: reachable {}, {} iterations, {} evaluations",
+        c.reachable, c.report.iterations, c.report.evaluations
+    );
+    g.bench_function(format!("{label}warm"), |b| {
+        b.iter_batched_ref(
+            || warm.clone(),
+            |ctl| ctl.solve(black_box(to)).map(|c| c.error),
+            criterion::BatchSize::SmallInput,
+        )
+    });
+    let mut cold = warm.clone();
+    g.bench_function(format!("{label}cold"), |b| {
+        b.iter(|| {
+            cold.reset();
+            cold.solve(black_box(to)).map(|c| c.error)
+        })
+    });
 }
 
 /// The chain's estimator (issue 21) on the chain presets: one tick from

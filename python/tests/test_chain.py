@@ -173,3 +173,21 @@ def test_the_chain_estimator_gives_the_truth_back():
         softskin.ChainEstimator(arm, sensor_noise=-1.0)
     with pytest.raises(ValueError):
         softskin.ChainEstimator(arm, model_noise=[1.0, 1.0])
+
+
+def test_the_chain_estimator_takes_validity_flags_in_both_forms():
+    """`valid` per segment or flat: a missing sensor's residual is NaN and
+    the estimate still the truth's; a wrong count is a ValueError."""
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    p = [[60e3, 0, 20e3, 0], [0, 90e3, 0, 10e3]]
+    r = arm.mechanics(p)
+    flat = np.ones(8, dtype=bool)
+    flat[5] = False
+    per = [flat[:4], flat[4:]]
+    for valid in (flat, per):
+        est = softskin.ChainEstimator(arm)
+        e = est.estimate(r["sensor_lengths"], pressures=p, valid=valid)
+        assert np.isnan(e["residuals"][1][1]) and np.isfinite(e["residuals"][0]).all()
+        np.testing.assert_allclose(e["states"], r["states"], atol=1e-6)
+    with pytest.raises(ValueError):
+        softskin.ChainEstimator(arm).estimate(r["sensor_lengths"], valid=[flat[:4], flat[:3]])

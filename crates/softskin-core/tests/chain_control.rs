@@ -123,31 +123,45 @@ fn the_tip_jacobian_agrees_with_central_differences() {
             for a in 0..3 {
                 assert!((x[a] - pose[a]).abs() < 1e-14, "{name}: {x:?} vs {pose:?}");
             }
-            let scale = j.amax();
-            for col in 0..4 * chain.len() {
-                let (i, c) = (col / 4, col % 4);
-                let h = 1e-6;
-                let at = |d: f64| {
-                    let mut qq = q.clone();
-                    let mut v = qq[i].to_array();
-                    v[c] += d;
-                    qq[i] = State::new(v[0], v[1], v[2], v[3]);
-                    tip(&chain, &qq)
-                };
-                let (p, m) = (at(h), at(-h));
-                for a in 0..3 {
-                    let fd = (p[a] - m[a]) / (2.0 * h);
-                    assert!(
-                        (fd - j[(a, col)]).abs() <= 1e-7 * scale,
-                        "{name}: d tip_{a} / dQ_{col}: {} vs {fd}",
-                        j[(a, col)]
-                    );
-                }
-            }
-            for col in 4 * chain.len()..CHAIN_DIM {
-                assert!(j.column(col).amax() == 0.0);
-            }
+            agrees_with_central_differences(name, "tip", &chain, &q, &j, j.amax(), tip);
         }
+    }
+}
+
+/// `jac` (3 rows over the stacked state) against central differences of
+/// `f` at `q` (steps 1e-6), within `1e-7 scale`; its columns past the
+/// chain's segments zero.
+fn agrees_with_central_differences(
+    name: &str,
+    what: &str,
+    chain: &Chain,
+    q: &[State],
+    jac: &nalgebra::SMatrix<f64, 3, CHAIN_DIM>,
+    scale: f64,
+    f: impl Fn(&Chain, &[State]) -> [f64; 3],
+) {
+    for col in 0..4 * chain.len() {
+        let (i, c) = (col / 4, col % 4);
+        let h = 1e-6;
+        let at = |d: f64| {
+            let mut qq = q.to_vec();
+            let mut v = qq[i].to_array();
+            v[c] += d;
+            qq[i] = State::new(v[0], v[1], v[2], v[3]);
+            f(chain, &qq)
+        };
+        let (p, m) = (at(h), at(-h));
+        for a in 0..3 {
+            let fd = (p[a] - m[a]) / (2.0 * h);
+            assert!(
+                (fd - jac[(a, col)]).abs() <= 1e-7 * scale,
+                "{name}: d {what}_{a} / dQ_{col}: {} vs {fd}",
+                jac[(a, col)]
+            );
+        }
+    }
+    for col in 4 * chain.len()..CHAIN_DIM {
+        assert!(jac.column(col).amax() == 0.0);
     }
 }
 
@@ -172,29 +186,7 @@ fn the_tip_axis_jacobian_agrees_with_central_differences() {
                 );
             }
             let scale = t.d_axis.amax().max(1e-3);
-            for col in 0..4 * chain.len() {
-                let (i, c) = (col / 4, col % 4);
-                let h = 1e-6;
-                let at = |d: f64| {
-                    let mut qq = q.clone();
-                    let mut v = qq[i].to_array();
-                    v[c] += d;
-                    qq[i] = State::new(v[0], v[1], v[2], v[3]);
-                    axis(&chain, &qq)
-                };
-                let (p, m) = (at(h), at(-h));
-                for a in 0..3 {
-                    let fd = (p[a] - m[a]) / (2.0 * h);
-                    assert!(
-                        (fd - t.d_axis[(a, col)]).abs() <= 1e-7 * scale,
-                        "{name}: d axis_{a} / dQ_{col}: {} vs {fd}",
-                        t.d_axis[(a, col)]
-                    );
-                }
-            }
-            for col in 4 * chain.len()..CHAIN_DIM {
-                assert!(t.d_axis.column(col).amax() == 0.0);
-            }
+            agrees_with_central_differences(name, "axis", &chain, &q, &t.d_axis, scale, axis);
         }
     }
 }

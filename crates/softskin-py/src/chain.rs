@@ -2,7 +2,7 @@
 //! chain preset, a chain file, or a segment's model (a chain of one); its
 //! mechanics as an `(n_segments, 4)` state and the tip pose.
 
-use crate::arrays::{self, reals};
+use crate::arrays::{self, flags, reals};
 use crate::errors;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -182,39 +182,76 @@ pub(crate) fn per_segment(
     counts: &[usize],
     name: &'static str,
 ) -> PyResult<Vec<Vec<f64>>> {
+    let flat = |o: &Bound<'_, PyAny>| match reals(o, name) {
+        Ok(r) if r.shape.len() == 1 => Some(r.vector(counts.iter().sum())),
+        _ => None,
+    };
+    split_per_segment(obj, counts, name, flat, |o, c| reals(o, name)?.vector(c))
+}
+
+/// Per segment, the validity flags of `obj` (bool arrays, the forms of
+/// [`per_segment`]).
+pub(crate) fn flags_per_segment(
+    obj: &Bound<'_, PyAny>,
+    counts: &[usize],
+    name: &'static str,
+) -> PyResult<Vec<Vec<bool>>> {
     let total: usize = counts.iter().sum();
-    match reals(obj, name) {
-        Ok(flat) if flat.shape.len() == 1 => {
-            let v = flat.vector(total)?;
-            let mut out = Vec::new();
-            let mut at = 0;
-            for c in counts {
-                out.push(v[at..at + c].to_vec());
-                at += c;
-            }
-            Ok(out)
+    let flat = |o: &Bound<'_, PyAny>| match flags(o, name) {
+        Ok((shape, v)) if shape.len() == 1 && v.len() == total => Some(Ok(v)),
+        _ => None,
+    };
+    let one = |o: &Bound<'_, PyAny>, c: usize| {
+        let (_, v) = flags(o, name)?;
+        if v.len() != c {
+            return Err(PyValueError::new_err(format!(
+                "{name}: expected {c} flags for a segment, got {}",
+                v.len()
+            )));
         }
-        _ => {
-            let items: Vec<Bound<'_, PyAny>> = obj
-                .try_iter()
-                .map_err(|_| {
-                    PyValueError::new_err(format!(
-                        "{name}: expected one array per segment or one flat array"
-                    ))
-                })?
-                .collect::<PyResult<_>>()?;
-            if items.len() != counts.len() {
-                return Err(PyValueError::new_err(format!(
-                    "{name}: expected {} arrays (one per segment), got {}",
-                    counts.len(),
-                    items.len()
-                )));
-            }
-            items
-                .iter()
-                .zip(counts.iter())
-                .map(|(p, c)| reals(p, name)?.vector(*c))
-                .collect()
+        Ok(v)
+    };
+    split_per_segment(obj, counts, name, flat, one)
+}
+
+/// The one rule of both: `flat` reads `obj` as one flat array (`None`: it
+/// is not one), which is split by `counts`; else `obj` is a sequence of one
+/// array per segment, each read by `one` with its count.
+fn split_per_segment<T: Clone>(
+    obj: &Bound<'_, PyAny>,
+    counts: &[usize],
+    name: &'static str,
+    flat: impl Fn(&Bound<'_, PyAny>) -> Option<PyResult<Vec<T>>>,
+    one: impl Fn(&Bound<'_, PyAny>, usize) -> PyResult<Vec<T>>,
+) -> PyResult<Vec<Vec<T>>> {
+    if let Some(v) = flat(obj) {
+        let v = v?;
+        let mut out = Vec::new();
+        let mut at = 0;
+        for c in counts {
+            out.push(v[at..at + c].to_vec());
+            at += c;
         }
+        return Ok(out);
     }
+    let items: Vec<Bound<'_, PyAny>> = obj
+        .try_iter()
+        .map_err(|_| {
+            PyValueError::new_err(format!(
+                "{name}: expected one array per segment or one flat array"
+            ))
+        })?
+        .collect::<PyResult<_>>()?;
+    if items.len() != counts.len() {
+        return Err(PyValueError::new_err(format!(
+            "{name}: expected {} arrays (one per segment), got {}",
+            counts.len(),
+            items.len()
+        )));
+    }
+    items
+        .iter()
+        .zip(counts.iter())
+        .map(|(p, c)| one(p, *c))
+        .collect()
 }

@@ -3,8 +3,8 @@
 //! are not given the actuators' pressures, from every segment's sensor
 //! lengths, tick by tick (each estimate the next tick's prior).
 
-use crate::arrays::{self, flags};
-use crate::chain::{per_segment, Chain};
+use crate::arrays;
+use crate::chain::{flags_per_segment, per_segment, Chain};
 use crate::errors;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -116,7 +116,7 @@ impl ChainEstimator {
             _ => None,
         };
         let valid = match valid {
-            Some(v) if !v.is_none() => Some(valid_per_segment(v, &self.n_sensors)?),
+            Some(v) if !v.is_none() => Some(flags_per_segment(v, &self.n_sensors, "valid")?),
             _ => None,
         };
         let l: Vec<&[f64]> = lengths.iter().map(|v| &v[..]).collect();
@@ -179,52 +179,4 @@ impl ChainEstimator {
             self.n_sensors.iter().sum::<usize>()
         )
     }
-}
-
-/// Validity flags per segment: one bool array per segment, or one flat
-/// array of every segment's sensors.
-fn valid_per_segment(obj: &Bound<'_, PyAny>, counts: &[usize]) -> PyResult<Vec<Vec<bool>>> {
-    let total: usize = counts.iter().sum();
-    let split = |v: Vec<bool>| {
-        let mut out = Vec::new();
-        let mut at = 0;
-        for c in counts {
-            out.push(v[at..at + c].to_vec());
-            at += c;
-        }
-        out
-    };
-    if let Ok((shape, v)) = flags(obj, "valid") {
-        if shape.len() == 1 && v.len() == total {
-            return Ok(split(v));
-        }
-    }
-    let items: Vec<Bound<'_, PyAny>> = obj
-        .try_iter()
-        .map_err(|_| {
-            PyValueError::new_err("valid: expected one bool array per segment or one flat array")
-        })?
-        .collect::<PyResult<_>>()?;
-    if items.len() != counts.len() {
-        return Err(PyValueError::new_err(format!(
-            "valid: expected {} arrays (one per segment) or {total} flags, got {}",
-            counts.len(),
-            items.len()
-        )));
-    }
-    items
-        .iter()
-        .zip(counts.iter())
-        .enumerate()
-        .map(|(i, (x, c))| {
-            let (_, v) = flags(x, "valid")?;
-            if v.len() != *c {
-                return Err(PyValueError::new_err(format!(
-                    "valid[{i}]: expected {c} flags, got {}",
-                    v.len()
-                )));
-            }
-            Ok(v)
-        })
-        .collect()
 }

@@ -182,7 +182,8 @@ class ChainEstimator:
     ) -> Dict[str, Any]:
         """One tick from the sensor ``lengths`` (m; per segment or flat):
         ``states``, ``std``, ``covariance``, ``pressures``,
-        ``pressure_std``, ``residuals``, ``model_error``, ``status``,
+        ``pressure_std``, ``residuals``, ``sensor_chi2``, ``sensor_rows``,
+        ``model_error``, ``status``,
         ``iterations``, ``evaluations``, ``initial_cost``, ``final_cost``,
         ``cold``."""
     def reset(self) -> None: ...

@@ -152,6 +152,7 @@ def test_the_chain_estimator_gives_the_truth_back():
             assert e["states"].shape == (2, 4) and e["covariance"].shape == (8, 8)
             assert e["std"].shape == (2, 4) and e["model_error"].shape == (2, 4)
             assert [len(v) for v in e["residuals"]] == [4, 4]
+            assert e["sensor_rows"] == 8 and e["sensor_chi2"] < 1e-2, e["sensor_chi2"]
             assert e["status"] == "Converged"
             worst = max(worst, float(np.abs(e["states"] - r["states"]).max()))
         assert worst < (1e-6 if known else 1e-3), (known, worst)

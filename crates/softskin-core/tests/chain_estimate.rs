@@ -350,6 +350,67 @@ fn with_noisy_sensors_the_estimate_beats_the_wrong_models_prediction() {
     }
 }
 
+/// The sensors' fit statistic: with 0.1 mm noise on the true model its
+/// mean per sensor row stays under 1 (the estimate absorbs part of the
+/// noise); with one sensor reading 1 mm long (a bias no state explains,
+/// the model's rows holding the state) it is above 4 and 8 x that, and a
+/// missing sensor has no row in it.
+#[test]
+fn the_sensors_fit_says_when_a_reading_does_not_fit() {
+    for (name, chain) in arms() {
+        let path = smooth_path(&chain, 20);
+        let truth = simulate(&chain, &path);
+        let sigma = 1e-4;
+        let settings = ChainEstimatorSettings {
+            sensor_noise: sigma,
+            ..ChainEstimatorSettings::default()
+        };
+        let mut healthy = f64::NAN;
+        for bias in [0.0, 1e-3] {
+            let mut rng = SplitMix64::new(7);
+            let mut est = ChainEstimator::new(chain, settings).unwrap();
+            let (mut chi2, mut rows_in) = (0.0, 0);
+            for t in &truth {
+                let mut noisy: Vec<Vec<f64>> = t
+                    .lengths
+                    .iter()
+                    .map(|s| s.iter().map(|l| l + sigma * rng.normal()).collect())
+                    .collect();
+                noisy[0][1] += bias;
+                let valid: Vec<Vec<bool>> = noisy
+                    .iter()
+                    .enumerate()
+                    .map(|(i, s)| (0..s.len()).map(|j| !(i == 1 && j == 0)).collect())
+                    .collect();
+                let (l, p, v) = (rows(&noisy), rows(&t.pressures), rows(&valid));
+                let e = est
+                    .estimate(&ChainMeasurement {
+                        lengths: &l,
+                        valid: Some(&v),
+                        pressures: Some(&p),
+                    })
+                    .unwrap();
+                let total: usize = noisy.iter().map(|s| s.len()).sum();
+                assert_eq!(e.sensor_rows, total - 1);
+                chi2 += e.sensor_chi2;
+                rows_in += e.sensor_rows;
+            }
+            let mean = chi2 / rows_in as f64;
+            println!("{name}, bias {bias} m: sensors' chi2 per row {mean:.2}");
+            if bias == 0.0 {
+                assert!(mean < 1.0, "{name}: {mean}");
+                healthy = mean;
+            } else {
+                // (10 sigma on one of 7 rows, part of it absorbed)
+                assert!(
+                    mean > 4.0 && mean > 8.0 * healthy,
+                    "{name}: {mean} vs {healthy}"
+                );
+            }
+        }
+    }
+}
+
 #[test]
 fn a_chain_of_one_is_the_single_segments_estimate() {
     use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};

@@ -97,7 +97,10 @@ impl ChainEstimator {
     /// rad), `std` `(n_segments, 4)` and `covariance` `(4 n, 4 n)` (state
     /// units), `pressures` and `pressure_std` (one array per segment, Pa;
     /// the measured ones held, std 0), `residuals` (one array per segment,
-    /// m: measured minus modelled), `model_error` `(n_segments, 4)`, and
+    /// m: measured minus modelled), `sensor_chi2` and `sensor_rows` (the
+    /// squared residuals in units of the sensor noise, summed over the
+    /// valid sensors: far above `sensor_rows` where a reading fits no
+    /// state), `model_error` `(n_segments, 4)`, and
     /// the solve's `status`, `iterations`, `evaluations`, `initial_cost`,
     /// `final_cost`, `cold`. A tick that does not converge raises
     /// `ConvergenceError` (and is not the next tick's prior); a bad input
@@ -154,6 +157,8 @@ impl ChainEstimator {
         d.set_item("pressures", rows(&e.pressures, &self.n_actuators))?;
         d.set_item("pressure_std", rows(&e.pressure_std, &self.n_actuators))?;
         d.set_item("residuals", rows(&e.residuals, &self.n_sensors))?;
+        d.set_item("sensor_chi2", e.sensor_chi2)?;
+        d.set_item("sensor_rows", e.sensor_rows)?;
         let me: Vec<f64> = e.model_error[..n].iter().flatten().copied().collect();
         d.set_item("model_error", arrays::array(py, &[n, 4], me)?)?;
         let r = &e.report;

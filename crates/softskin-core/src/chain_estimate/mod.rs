@@ -383,6 +383,14 @@ pub struct ChainEstimate {
     /// Per segment, per sensor: measured minus modelled length at the
     /// estimate (m); NaN where missing and past the segment's sensors.
     pub residuals: [[f64; MAX_PATHS]; MAX_SEGMENTS],
+    /// The sensors' fit at the estimate: the sum of the squared residuals
+    /// in units of `sensor_noise` over the valid sensors (about
+    /// `sensor_rows` minus what the estimate absorbed where the model and
+    /// the noise are right; far above where the model or a sensor is
+    /// wrong in a way no state explains).
+    pub sensor_chi2: f64,
+    /// The valid sensors in `sensor_chi2`.
+    pub sensor_rows: usize,
     /// Per segment, the model's error at the estimate, `q - G(Q, P)`
     /// (state units).
     pub model_error: [[f64; 4]; MAX_SEGMENTS],

@@ -980,11 +980,15 @@ impl Model<'_> {
             }
         }
         let mut residuals = [[f64::NAN; MAX_PATHS]; MAX_SEGMENTS];
+        let (mut sensor_chi2, mut sensor_rows) = (0.0, 0);
+        let inv_s = 1.0 / self.settings.sensor_noise;
         for i in 0..n {
             for j in 0..l.n_sensors[i] {
                 if r.valid[i][j] {
-                    residuals[i][j] =
-                        r.lengths[i][j] - e.ev.paths[i][l.sensor_path[i][j]].component_length;
+                    let d = r.lengths[i][j] - e.ev.paths[i][l.sensor_path[i][j]].component_length;
+                    residuals[i][j] = d;
+                    sensor_chi2 += d * inv_s * d * inv_s;
+                    sensor_rows += 1;
                 }
             }
         }
@@ -1007,6 +1011,8 @@ impl Model<'_> {
             pressures,
             pressure_std,
             residuals,
+            sensor_chi2,
+            sensor_rows,
             model_error,
             memory: *self.memory,
             report,

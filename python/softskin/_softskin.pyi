@@ -598,6 +598,8 @@ def replay(  # type: ignore[overload-overlap]
     end: Optional[float] = None,
     body_rate: float = 30.0,
     compression: str = "zstd",
+    estimator: Optional[Dict[str, Any]] = None,
+    tracking: bool = True,
 ) -> Dict[str, Any]:
     """Replays MCAP logs through the estimator, as ``softskin replay`` does.
 
@@ -614,7 +616,12 @@ def replay(  # type: ignore[overload-overlap]
     outputs (``FileExistsError`` otherwise); ``topics``: the input topics
     read (default all); ``start``/``end``: log times in s (inclusive);
     ``body_rate``: Hz of log time of the 3-D view (0: every sample);
-    ``compression``: ``"zstd"``, ``"lz4"`` or ``"none"``.
+    ``compression``: ``"zstd"``, ``"lz4"`` or ``"none"``; ``estimator``: a
+    dict of ``[estimator]`` keys (the model file's names and SI units,
+    e.g. ``{"sensor_noise": 3e-5, "model_error": [0.1, 0.1, 1e-3, 1e-2]}``)
+    that win over each model's section, as the CLI's flags do (an unknown
+    key or a bad value raises ``ValueError`` naming it); ``tracking=False``
+    makes every sample a cold start.
 
     Returns, per file, the dict of ``softskin replay --json`` (without the
     input summary ``log``): ``input``, ``output``, ``model``,
@@ -647,6 +654,8 @@ def replay(
     end: Optional[float] = None,
     body_rate: float = 30.0,
     compression: str = "zstd",
+    estimator: Optional[Dict[str, Any]] = None,
+    tracking: bool = True,
 ) -> List[Dict[str, Any]]: ...
 
 @final

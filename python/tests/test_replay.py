@@ -150,3 +150,34 @@ def test_bad_arguments_name_themselves(logs, tmp_path):
     with pytest.raises(ValueError, match="is the input"):
         softskin.replay([a, b], outputs=[b, tmp_path / "o.mcap"])
     assert b.read_bytes() == logs[2].read_bytes()
+
+
+def test_estimator_keys_win_over_the_models_section(logs, tmp_path):
+    """replay(estimator={...}, tracking=...): the keys given are the ones
+    used (the summary says so, source "option"), they change the
+    estimate, the rest stay the model's or the default; tracking=False is
+    reported; an unknown key or a bad value is a ValueError naming it,
+    before any output is written."""
+    base = softskin.replay(logs[0], outputs=tmp_path / "a.mcap")
+    s = softskin.replay(
+        logs[0],
+        outputs=tmp_path / "b.mcap",
+        estimator={"sensor_noise": 3e-5, "model_error": [0.2, 0.2, 0.002, 0.01]},
+        tracking=False,
+    )
+    e = s["estimator"]
+    assert e["sensor_noise"] == {"source": "option", "value": 3e-5}, e["sensor_noise"]
+    assert e["model_error"]["value"] == [0.2, 0.2, 0.002, 0.01]
+    assert e["model_error"]["source"] == "option"
+    assert e["fault_chi2"] == base["estimator"]["fault_chi2"]
+    assert e["tracking"]["value"] is False
+    assert s["markers"]["estimate"]["overall"] != base["markers"]["estimate"]["overall"]
+    for bad, name in (
+        ({"sensor_nose": 1e-4}, "sensor_nose"),
+        ({"sensor_noise": -1.0}, "sensor_noise"),
+        ({"model_error": [0.1, 0.1]}, "model_error"),
+    ):
+        out = tmp_path / f"bad-{name}.mcap"
+        with pytest.raises(ValueError, match=name):
+            softskin.replay(logs[0], outputs=out, estimator=bad)
+        assert not out.exists()

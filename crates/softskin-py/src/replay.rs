@@ -6,6 +6,7 @@ use crate::errors;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use softskin_model::EstimatorFile;
 use softskin_replay::many::{jobs, replay_many, result_json, BatchError, Job, Outputs};
 use softskin_replay::replay::ReplaySettings;
 use softskin_replay::{Compression, Overwrite, ReplayError, ReplaySummary, WriterSettings};
@@ -94,11 +95,17 @@ fn entry<'py>(
 /// at once over `threads` threads in all (0: one per core), without the
 /// GIL. One path returns one dict (and raises when the file cannot be
 /// replayed); a list returns a list of dicts in its order, where a file
-/// that failed has `failed: True` and the others are kept.
+/// that failed has `failed: True` and the others are kept. `estimator`: a
+/// dict of `[estimator]` keys (the model file's names and SI units:
+/// `sensor_noise` m, `model_error` 4 values, `pressure_noise` Pa, ...)
+/// that win over each model's section, as the CLI's flags do; an unknown
+/// key or a bad value is a `ValueError` naming it. `tracking=False`: every
+/// sample a cold start.
 #[pyfunction]
 #[pyo3(signature = (
     paths, output_dir=None, outputs=None, *, model=None, force=false, threads=0,
-    topics=None, start=None, end=None, body_rate=30.0, compression="zstd"
+    topics=None, start=None, end=None, body_rate=30.0, compression="zstd",
+    estimator=None, tracking=true
 ))]
 #[allow(clippy::too_many_arguments)]
 pub fn replay<'py>(
@@ -114,6 +121,8 @@ pub fn replay<'py>(
     end: Option<f64>,
     body_rate: f64,
     compression: &str,
+    estimator: Option<&Bound<'py, PyDict>>,
+    tracking: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let (inputs, one) = self::paths(py, paths, "paths")?;
     let output_dir = match output_dir.filter(|o| !o.is_none()) {
@@ -152,9 +161,29 @@ pub fn replay<'py>(
     let compression: Compression = compression
         .parse()
         .map_err(|e: String| PyValueError::new_err(format!("compression: {e}")))?;
+    // the estimator's keys that win over each model's [estimator] section
+    // (the same keys, names and SI units as the section's); refused by
+    // name when unknown
+    let estimator_overrides = match estimator {
+        Some(d) => {
+            let text: String = py.import("json")?.call_method1("dumps", (d,))?.extract()?;
+            serde_json::from_str::<EstimatorFile>(&text)
+                .map_err(|e| PyValueError::new_err(format!("estimator: {e}")))?
+        }
+        None => EstimatorFile::default(),
+    };
+    // (checked before anything runs, as a model's section is; the error
+    // names the key, `estimator.sensor_noise: must be ...`)
+    estimator_overrides
+        .validate()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let mut base = ReplaySettings::default().estimator;
+    base.tracking = tracking;
     let opts = ReplaySettings {
         model,
         topics,
+        estimator: base,
+        estimator_overrides,
         start,
         end,
         body_rate,
@@ -164,7 +193,6 @@ pub fn replay<'py>(
         },
         overwrite: Overwrite::when(force),
         threads,
-        ..ReplaySettings::default()
     };
     let place = match (&outputs, &output_dir) {
         (Some(_), Some(_)) => {

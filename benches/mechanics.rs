@@ -382,37 +382,9 @@ fn chain_control(c: &mut Criterion) {
     let mut g = c.benchmark_group("chain-control");
     for name in softskin::model::chain_preset_names() {
         let chain = softskin::model::load_chain(name).expect("preset").chain;
-        let tip_at = |u: f64| {
-            let p: Vec<Vec<f64>> = chain
-                .links()
-                .iter()
-                .map(|l| vec![u * l.segment.max_pressure(); l.segment.n_actuators()])
-                .collect();
-            let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
-            let mem = chain.initial_memory();
-            let e = chain
-                .solve(
-                    &rows,
-                    &mem[..chain.len()],
-                    None,
-                    &EquilibriumSettings::default(),
-                )
-                .expect("converges");
-            chain.tip_pose(e.states()).translation.vector
-        };
-        let t = tip_at(0.4);
-        let first = ChainGoal::Tip {
-            position: [t[0], t[1], t[2]],
-        };
-        let next = ChainGoal::Tip {
-            position: [t[0] + 2e-3, t[1], t[2]],
-        };
-        let ctl = ChainController::new(chain, Default::default()).expect("controller");
-        warm_and_cold(&mut g, &ctl, &format!("{name}/"), &first, &next);
-        // the tip's pose (position and axis): from the pose of 40 % of
-        // P_max everywhere to that of the first actuator at 45 % (a
-        // reachable pose nearby), warm and cold
-        let pose_of = |first_u: f64| {
+        // the tip's pose under every actuator at 40 % of P_max but the
+        // first segment's first, at `first_u` of it
+        let pose_at = |first_u: f64| {
             let p: Vec<Vec<f64>> = chain
                 .links()
                 .iter()
@@ -437,10 +409,25 @@ fn chain_control(c: &mut Criterion) {
                 )
                 .expect("converges");
             let pose = chain.tip_pose(e.states());
-            let (t, z) = (
+            (
                 pose.translation.vector,
                 pose.rotation * nalgebra::Vector3::z(),
-            );
+            )
+        };
+        let (t, _) = pose_at(0.4);
+        let first = ChainGoal::Tip {
+            position: [t[0], t[1], t[2]],
+        };
+        let next = ChainGoal::Tip {
+            position: [t[0] + 2e-3, t[1], t[2]],
+        };
+        let ctl = ChainController::new(chain, Default::default()).expect("controller");
+        warm_and_cold(&mut g, &ctl, &format!("{name}/"), &first, &next);
+        // the tip's pose (position and axis): from the pose of 40 % of
+        // P_max everywhere to that of the first actuator at 45 % (a
+        // reachable pose nearby), warm and cold
+        let pose_of = |first_u: f64| {
+            let (t, z) = pose_at(first_u);
             ChainGoal::TipPose {
                 position: [t[0], t[1], t[2]],
                 axis: [z[0], z[1], z[2]],

@@ -11,7 +11,7 @@ mod common;
 
 use softskin_core::chain::{Chain, Link, Payload, CHAIN_DIM};
 use softskin_core::chain_control::{
-    ChainControlError, ChainControlSettings, ChainController, ChainGoal,
+    ChainCommand, ChainControlError, ChainControlSettings, ChainController, ChainGoal,
 };
 use softskin_core::control::Target;
 use softskin_core::mechanics::EquilibriumSettings;
@@ -228,18 +228,7 @@ fn every_reachable_tip_pose_is_reached_cold() {
             assert!(d <= 1e-9 * reach, "{name} pose {k}: tip {d} m off");
             let off = angle(axis(&chain, got), z);
             assert!(off <= 2e-9, "{name} pose {k}: axis {off} rad off");
-            let p: Vec<Vec<f64>> = (0..chain.len())
-                .map(|i| c.pressures_of(&chain, i).to_vec())
-                .collect();
-            for (i, row) in p.iter().enumerate() {
-                let pm = chain.links()[i].segment.max_pressure();
-                assert!(row.iter().all(|x| (0.0..=pm).contains(x)));
-            }
-            let again = equilibrium(&chain, &p);
-            for i in 0..chain.len() {
-                let e = (again[i].to_vector() - got[i].to_vector()).amax();
-                assert!(e < 1e-8, "{name} pose {k}: segment {i} off by {e}");
-            }
+            is_in_bounds_and_its_equilibrium(&chain, &c, &format!("{name} pose {k}"));
         }
     }
 }
@@ -334,21 +323,29 @@ fn every_reachable_target_is_reached_cold() {
                 c.starts,
                 c.report.status
             );
-            // the command's equilibrium is the chain's under its pressures
-            let p: Vec<Vec<f64>> = (0..chain.len())
-                .map(|i| c.pressures_of(&chain, i).to_vec())
-                .collect();
-            for (i, row) in p.iter().enumerate() {
-                let pm = chain.links()[i].segment.max_pressure();
-                assert!(row.iter().all(|x| (0.0..=pm).contains(x)));
-            }
-            let again = equilibrium(&chain, &p);
-            for i in 0..chain.len() {
-                let d = (again[i].to_vector() - c.equilibrium.states[i].to_vector()).amax();
-                assert!(d < 1e-8, "{name} target {k}: segment {i} off by {d}");
-            }
+            is_in_bounds_and_its_equilibrium(&chain, &c, &format!("{name} target {k}"));
         }
         assert!(starts <= 130, "{name}: {starts} starts for 100 targets");
+    }
+}
+
+/// A command's pressures are in `[0, P_max]` and its equilibrium is the
+/// chain's under them (solved again, cold, to 1e-8).
+fn is_in_bounds_and_its_equilibrium(chain: &Chain, c: &ChainCommand, what: &str) {
+    let p: Vec<Vec<f64>> = (0..chain.len())
+        .map(|i| c.pressures_of(chain, i).to_vec())
+        .collect();
+    for (i, row) in p.iter().enumerate() {
+        let pm = chain.links()[i].segment.max_pressure();
+        assert!(
+            row.iter().all(|x| (0.0..=pm).contains(x)),
+            "{what}: {row:?}"
+        );
+    }
+    let again = equilibrium(chain, &p);
+    for i in 0..chain.len() {
+        let d = (again[i].to_vector() - c.equilibrium.states[i].to_vector()).amax();
+        assert!(d < 1e-8, "{what}: segment {i} off by {d}");
     }
 }
 

@@ -202,20 +202,10 @@ impl ChainEquilibrium {
     /// path order) into `out`; returns how many it has (0 for a segment
     /// past the chain's). As [`mechanics::Equilibrium::sensor_lengths`].
     pub fn sensor_lengths(&self, chain: &Chain, i: usize, out: &mut [f64]) -> usize {
-        let (Some(link), Some(paths)) = (chain.links().get(i), self.paths.get(i)) else {
-            return 0;
-        };
-        let seg = &link.segment;
-        let mut j = 0;
-        for (k, p) in paths.iter().enumerate().take(seg.n_paths()) {
-            if seg.path(k).is_some_and(|p| p.sensor.is_some()) {
-                if let Some(o) = out.get_mut(j) {
-                    *o = p.component_length;
-                }
-                j += 1;
-            }
+        match (chain.links().get(i), self.paths.get(i)) {
+            (Some(link), Some(paths)) => mechanics::sensor_lengths_of(&link.segment, paths, out),
+            _ => 0,
         }
-        j
     }
 
     /// A first-order prediction of the chain's equilibrium under other

@@ -217,16 +217,7 @@ impl Equilibrium {
     /// Measured-equivalent sensor lengths (m), sensors in path order, into
     /// `out`; returns how many were written.
     pub fn sensor_lengths(&self, seg: &Segment, out: &mut [f64]) -> usize {
-        let mut j = 0;
-        for (k, p) in self.paths.iter().enumerate().take(self.n_paths) {
-            if seg.path(k).is_some_and(|p| p.sensor.is_some()) {
-                if let Some(o) = out.get_mut(j) {
-                    *o = p.component_length;
-                }
-                j += 1;
-            }
-        }
-        j
+        sensor_lengths_of(seg, &self.paths[..self.n_paths.min(MAX_PATHS)], out)
     }
 
     /// The sensor memory after committing this equilibrium as a sample
@@ -253,6 +244,24 @@ pub enum MechanicsError {
         /// The final iterate (not an equilibrium).
         last: State,
     },
+}
+
+/// What `seg`'s sensors read at path states `paths` (m, its sensors in path
+/// order: the component length of each path with a sensor) into `out`;
+/// returns how many sensors there are. The one rule of
+/// [`Equilibrium::sensor_lengths`] and
+/// [`crate::chain::ChainEquilibrium::sensor_lengths`].
+pub(crate) fn sensor_lengths_of(seg: &Segment, paths: &[PathState], out: &mut [f64]) -> usize {
+    let mut j = 0;
+    for (k, p) in paths.iter().enumerate().take(seg.n_paths()) {
+        if seg.path(k).is_some_and(|p| p.sensor.is_some()) {
+            if let Some(o) = out.get_mut(j) {
+                *o = p.component_length;
+            }
+            j += 1;
+        }
+    }
+    j
 }
 
 /// Checks a pressure vector against the segment: one finite value per actuator.

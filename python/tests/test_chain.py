@@ -192,3 +192,54 @@ def test_the_chain_estimator_takes_validity_flags_in_both_forms():
         np.testing.assert_allclose(e["states"], r["states"], atol=1e-6)
     with pytest.raises(ValueError):
         softskin.ChainEstimator(arm).estimate(r["sensor_lengths"], valid=[flat[:4], flat[:3]])
+
+
+def _chain_matrix_cell(truth_chain, model, case, n=60, sigma=1e-4, seed=3):
+    """RMS over ticks of the worst curvature error (1/m) of the estimate and
+    of the open-loop prediction (the model's own equilibrium under the
+    pressures), on a smooth two-segment path with 0.1 mm sensor noise;
+    `case`: "pressures", "stuck" (sensor 1 frozen from a third on), or
+    "sensors only" (the estimator not told the pressures)."""
+    rng = np.random.default_rng(seed)
+    pm = model.max_pressures
+    path = [
+        [[0.3 * pm[0] * (1 + np.sin(t)), 0.15 * pm[0] * (1 + np.cos(t)), 0, 0],
+         [0, 0.2 * pm[1] * (1 + np.cos(1.3 * t)), 0.1 * pm[1], 0]]
+        for t in np.linspace(0, 3, n)
+    ]
+    est = softskin.ChainEstimator(model, sensor_noise=sigma)
+    e_err, p_err, stuck = [], [], None
+    for k, p in enumerate(path):
+        r = truth_chain.mechanics(p)
+        l = np.concatenate(r["sensor_lengths"]) + sigma * rng.standard_normal(8)
+        if case == "stuck":
+            stuck = l[1] if k == n // 3 else stuck
+            l[1] = stuck if stuck is not None else l[1]
+        e = est.estimate(l, pressures=None if case == "sensors only" else p)
+        e_err.append(np.abs(e["states"][:, :2] - r["states"][:, :2]).max())
+        p_err.append(np.abs(model.mechanics(p)["states"][:, :2] - r["states"][:, :2]).max())
+    rms = lambda v: float(np.sqrt(np.mean(np.square(v))))
+    return rms(e_err), rms(p_err)
+
+
+def test_the_chain_estimator_beats_the_wrong_models_prediction(root):
+    """arm2-dragonskin10 whose truth carries a 50 g tip payload the model
+    does not know (0.1 mm noise, 60 ticks): the estimate's curvature error
+    is below the open-loop prediction's (0.124 1/m) with the pressures
+    (0.057, 0.46 x), with a stuck sensor (0.086, 0.69 x) and from the
+    sensors alone (0.093, 0.75 x, against a prediction that has the
+    pressures). Not asserted, because they are misses (docs/chains.md): the
+    stuck sensor costs 1.50 x the healthy log (issue 14's target 1.3 x; the
+    chain estimator has no fault tests), and on a right model the estimate
+    follows the sensors' noise (0.056 1/m) where the prediction is exact
+    (no exact-model test)."""
+    text = (root / "fixtures" / "chains" / "arm2-dragonskin10.toml").read_text()
+    assert "mass = 0.0                     # kg, at the tip" in text
+    model = softskin.Chain.from_toml(text)
+    plant = softskin.Chain.from_toml(text.replace("mass = 0.0                     # kg, at the tip", "mass = 0.05"))
+    healthy, pred = _chain_matrix_cell(plant, model, "pressures")
+    assert pred > 0.1 and healthy < 0.6 * pred, (healthy, pred)
+    stuck, _ = _chain_matrix_cell(plant, model, "stuck")
+    assert stuck < 0.8 * pred, (stuck, pred)
+    alone, _ = _chain_matrix_cell(plant, model, "sensors only")
+    assert alone < 0.9 * pred, (alone, pred)

@@ -134,6 +134,29 @@ pub struct ChainModel {
     pub from_chain_file: bool,
 }
 
+impl ChainModel {
+    /// The chain file with every segment's model inline (no `preset`
+    /// entries): self-describing, as a log's attachment must be, and the
+    /// file `--set` keys address (`segments[1].model.body.mass`).
+    pub fn inlined(&self) -> ChainFile {
+        let mut file = self.file.clone();
+        for (entry, model) in file.segments.iter_mut().zip(self.models.iter()) {
+            entry.preset = None;
+            entry.model = Some(model.clone());
+        }
+        file
+    }
+
+    /// [`ChainModel::inlined`] as TOML text (it reads back to an equal
+    /// chain).
+    pub fn to_toml_string(&self) -> Result<String, ModelError> {
+        toml::to_string(&self.inlined()).map_err(|e| ModelError::Serialize {
+            format: "TOML",
+            message: e.to_string(),
+        })
+    }
+}
+
 impl ChainFile {
     /// The chain of one segment a model file means: its gravity, no top cap
     /// mass, no payload.

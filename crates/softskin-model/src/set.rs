@@ -1,11 +1,73 @@
 //! `--set key=value`: one field of a model file changed by its path, e.g.
 //! `features.strain_stiffening=true`, `body.yeoh=[36e3, 18e3, 0]`,
 //! `paths[2].interface_stiffness=300` (0-based) or
-//! `paths[*].interface_stiffness=300` (every path).
+//! `paths[*].interface_stiffness=300` (every path); on a chain, the same
+//! under its segments' inline models (`segments[1].model.body.mass=0.03`,
+//! `segments[*].model.features.gravity=true`) or the chain's own tables
+//! (`payload.mass=0.05`, `segments[0].top_cap_mass=0.02`).
 
+use crate::chain::{ChainFile, ChainModel};
 use crate::error::ModelError;
 use crate::file::ModelFile;
 use toml::Value;
+
+/// The assignment `key=value` split, the value parsed as TOML (a bare
+/// word is a string).
+fn parse_assignment(assignment: &str) -> Result<(&str, Value), ModelError> {
+    let (key, value) = assignment.split_once('=').ok_or_else(|| {
+        ModelError::invalid("--set", format!("expected key=value, got {assignment:?}"))
+    })?;
+    let (key, value) = (key.trim(), value.trim());
+    let parsed: Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
+        Ok(mut t) => t.remove("v").unwrap_or(Value::String(value.into())),
+        Err(_) => Value::String(value.into()),
+    };
+    Ok((key, parsed))
+}
+
+/// `file` (any serialisable model or chain file) as TOML text with the
+/// field at the dotted `key` set to `value`.
+fn text_with_value<T: serde::Serialize>(
+    file: &T,
+    key: &str,
+    value: Value,
+) -> Result<String, ModelError> {
+    let mut root = Value::try_from(file).map_err(|e| ModelError::Serialize {
+        format: "TOML",
+        message: e.to_string(),
+    })?;
+    let parts: Vec<&str> = key.split('.').collect();
+    if parts.iter().any(|p| p.is_empty()) {
+        return Err(ModelError::invalid(key, "empty part in the key"));
+    }
+    set_at(&mut root, &parts, &value, key)?;
+    toml::to_string(&root).map_err(|e| ModelError::Serialize {
+        format: "TOML",
+        message: e.to_string(),
+    })
+}
+
+/// A parse error of the changed text as an error of `key`.
+fn of_key(key: &str) -> impl Fn(ModelError) -> ModelError + '_ {
+    move |e| match e {
+        ModelError::Parse { message, .. } => ModelError::invalid(key, message),
+        other => other,
+    }
+}
+
+impl ChainModel {
+    /// The chain with one assignment `key=value` applied (as
+    /// [`ModelFile::with_set`], on the chain file with every segment's
+    /// model inline, [`ChainModel::inlined`]), then built and checked
+    /// whole.
+    pub fn with_set(&self, assignment: &str) -> Result<ChainModel, ModelError> {
+        let (key, value) = parse_assignment(assignment)?;
+        let text = text_with_value(&self.inlined(), key, value)?;
+        let mut c = ChainFile::from_toml_str(&text).map_err(of_key(key))?;
+        c.from_chain_file = self.from_chain_file;
+        Ok(c)
+    }
+}
 
 impl ModelFile {
     /// The model with one assignment `key=value` applied (the value in TOML
@@ -14,37 +76,15 @@ impl ModelFile {
     /// key, a path index out of range, a value of the wrong type or out of
     /// range.
     pub fn with_set(&self, assignment: &str) -> Result<ModelFile, ModelError> {
-        let (key, value) = assignment.split_once('=').ok_or_else(|| {
-            ModelError::invalid("--set", format!("expected key=value, got {assignment:?}"))
-        })?;
-        let (key, value) = (key.trim(), value.trim());
-        let parsed: Value = match toml::from_str::<toml::Table>(&format!("v = {value}")) {
-            Ok(mut t) => t.remove("v").unwrap_or(Value::String(value.into())),
-            Err(_) => Value::String(value.into()),
-        };
-        self.with_value(key, parsed)
+        let (key, value) = parse_assignment(assignment)?;
+        self.with_value(key, value)
     }
 
     /// The model with the field at `key` (dotted, `name[i]` or `name[*]`
     /// for arrays) set to `value`, checked whole.
     pub fn with_value(&self, key: &str, value: Value) -> Result<ModelFile, ModelError> {
-        let mut root = Value::try_from(self).map_err(|e| ModelError::Serialize {
-            format: "TOML",
-            message: e.to_string(),
-        })?;
-        let parts: Vec<&str> = key.split('.').collect();
-        if parts.iter().any(|p| p.is_empty()) {
-            return Err(ModelError::invalid(key, "empty part in the key"));
-        }
-        set_at(&mut root, &parts, &value, key)?;
-        let text = toml::to_string(&root).map_err(|e| ModelError::Serialize {
-            format: "TOML",
-            message: e.to_string(),
-        })?;
-        ModelFile::from_toml_str(&text).map_err(|e| match e {
-            ModelError::Parse { message, .. } => ModelError::invalid(key, message),
-            other => other,
-        })
+        let text = text_with_value(self, key, value)?;
+        ModelFile::from_toml_str(&text).map_err(of_key(key))
     }
 }
 

@@ -189,3 +189,39 @@ fn bad_chain_files_name_their_field() {
         Err(ModelError::NoSuchModel { .. })
     ));
 }
+
+#[test]
+fn a_chain_inlined_reads_back_equal_and_set_changes_one_field() {
+    for name in chain_preset_names() {
+        let c = load_chain(name).unwrap();
+        let text = c.to_toml_string().unwrap();
+        assert!(!text.contains("preset"), "{name}: every model inline");
+        let back = ChainFile::from_toml_str(&text).unwrap();
+        assert_eq!(back.models, c.models, "{name}");
+        assert_eq!(back.chain, c.chain, "{name}: the same core chain");
+
+        let heavy = c.with_set("payload.mass=0.05").unwrap();
+        assert_eq!(heavy.chain.payload().mass, 0.05);
+        assert_eq!(heavy.models, c.models, "{name}: the segments unchanged");
+        let stiff = c
+            .with_set("segments[1].model.body.torsional_stiffness=0.002")
+            .unwrap();
+        assert_eq!(stiff.models[1].body.torsional_stiffness, Some(0.002));
+        assert_eq!(stiff.models[0], c.models[0], "{name}: only segment 1");
+        let all = c
+            .with_set("segments[*].model.features.gravity=false")
+            .unwrap();
+        assert!(all.models.iter().all(|m| !m.features.gravity));
+        assert_eq!(all.from_chain_file, c.from_chain_file);
+    }
+    let c = load_chain("arm2-dragonskin10").unwrap();
+    for (a, key) in [
+        ("payload.mass=-1", "payload.mass"),
+        ("segments[5].top_cap_mass=1", "segments[5].top_cap_mass"),
+        ("segments[0].model.body.mass=-2", "body.mass"),
+        ("nothing", "--set"),
+    ] {
+        let e = c.with_set(a).unwrap_err().to_string();
+        assert!(e.contains(key), "{a}: {e}");
+    }
+}

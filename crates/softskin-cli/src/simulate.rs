@@ -4,13 +4,14 @@ use crate::CliError;
 use softskin_files::FileError;
 use softskin_replay::schema::InputEncoding;
 use softskin_replay::simulate::{simulate, Protocol, SimulateSettings};
+use softskin_replay::simulate_chain;
 use softskin_replay::{Compression, Overwrite, ReplayError, WriterSettings};
 use std::path::PathBuf;
 
 /// Arguments of `softskin simulate`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// A preset name (e.g. parallel-dragonskin10) or a model file (.toml/.json): the estimating model, attached to the log (the truth too, unless --set changes it).
+    /// A preset name (e.g. parallel-dragonskin10), a chain preset (arm2-dragonskin10, arm3-mixed: an arm's log, sweep or spiral) or a model or chain file (.toml/.json): the estimating model, attached to the log (the truth too, unless --set changes it).
     #[arg(long, default_value = "parallel-dragonskin10")]
     pub model: String,
     /// sweep (each actuator alone, 0 -> P_max, eight rim markers), spiral or square (top-cap centre traces).
@@ -80,7 +81,14 @@ pub(crate) fn load_model(name: &str) -> Result<softskin_model::ModelFile, CliErr
 
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
-    let model = load_model(&args.model)?;
+    let chain = if softskin_model::names_a_chain(&args.model) {
+        Some(
+            softskin_model::load_chain(&args.model)
+                .map_err(|e| CliError::Input(format!("--model {}: {e}", args.model)))?,
+        )
+    } else {
+        None
+    };
     let opts = SimulateSettings {
         protocol: args.protocol,
         noise: args.noise * 1e-3,
@@ -99,10 +107,18 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         encoding: args.encoding,
         overwrite: Overwrite::when(args.force),
     };
-    let s = simulate(&model, &args.model, &opts, &args.output).map_err(input_error)?;
+    let s = match &chain {
+        Some(c) => simulate_chain(c, &args.model, &opts, &args.output),
+        None => simulate(&load_model(&args.model)?, &args.model, &opts, &args.output),
+    }
+    .map_err(input_error)?;
     let mut text = format!(
-        "wrote {} ({} samples, protocol {}, noise {} mm on the sensors and {} mm on the markers, seed {})",
+        "wrote {}{} ({} samples, protocol {}, noise {} mm on the sensors and {} mm on the markers, seed {})",
         args.output.display(),
+        chain.as_ref().map_or(String::new(), |c| format!(
+            ", an arm of {} segments: sensors and pressures base segment first, truth on /truth/states",
+            c.chain.len()
+        )),
         s.samples,
         args.protocol.name(),
         args.sensor_noise.unwrap_or(args.noise),
@@ -121,7 +137,7 @@ pub fn run(args: &Args) -> Result<String, CliError> {
             args.set.join(", ")
         ));
     }
-    if args.protocol != Protocol::Sweep {
+    if args.protocol != Protocol::Sweep && chain.is_none() {
         text.push_str(&format!(
             "\ntip within {:.3} mm of the planned trace; {} targets out of reach",
             s.max_tip_deviation * 1e3,

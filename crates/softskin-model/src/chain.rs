@@ -320,7 +320,7 @@ pub fn load_chain(name_or_path: &str) -> Result<ChainModel, ModelError> {
 }
 
 /// Whether a model file's text is a chain file (it has `segments`).
-fn is_chain_text(text: &str) -> bool {
+pub fn is_chain_text(text: &str) -> bool {
     toml::from_str::<toml::Table>(text).is_ok_and(|t| t.contains_key("segments"))
 }
 

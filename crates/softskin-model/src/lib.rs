@@ -41,7 +41,8 @@ pub mod set;
 pub mod validate;
 
 pub use chain::{
-    chain_preset_names, load_chain, names_a_chain, ChainFile, ChainModel, PayloadFile, SegmentEntry,
+    chain_preset_names, is_chain_text, load_chain, names_a_chain, ChainFile, ChainModel,
+    PayloadFile, SegmentEntry,
 };
 pub use error::ModelError;
 pub use estimator::EstimatorFile;

@@ -566,12 +566,12 @@ fn write_log(
         set: &o.set,
     });
     w.metadata(METADATA_TRUTH, meta)?;
-    let channels = SampleChannels::open(&mut w, crate::schema::InputEncoding::Json)?;
+    let channels = SampleChannels::open(&mut w, crate::schema::InputEncoding::Json, false)?;
     let ch_target = w.channel(TOPIC_TARGET, SCHEMA_TRUTH)?;
     for (r, (target, _)) in records.iter().zip(targets) {
         let t = r.time_ns;
         let sample = Sample {
-            state: r.plant,
+            states: &[r.plant],
             pressures: r.pressures.clone(),
             lengths: r.lengths.iter().map(|l| Some(*l)).collect(),
             reference: &[[0.0, 0.0]],

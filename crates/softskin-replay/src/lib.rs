@@ -6,7 +6,8 @@
 //! `foxglove.FrameTransforms` and `foxglove.Log` for what Foxglove draws, as
 //! protobuf through the `foxglove` crate's types), a damage-tolerant streaming
 //! [`reader`], a [`writer`] that writes to a temporary file and renames at
-//! the end, [`simulate()`] (logs from the model with a known truth) and
+//! the end, [`simulate()`] (logs from the model with a known truth; a
+//! chain's, [`simulate_chain`]) and
 //! [`replay()`] (every sample through the estimator and the mechanics
 //! prediction, into a new MCAP file), [`many`] logs at once over the cores,
 //! with [`summary`]s of both, and [`read_log`]: a whole log as columns per
@@ -33,6 +34,7 @@
     deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
 )]
 
+pub mod chain_simulate;
 pub mod closed_loop;
 pub mod error;
 pub mod estimator_calibration;
@@ -53,6 +55,7 @@ pub mod writer;
 /// use (its `Decode` reads them back).
 pub use foxglove;
 
+pub use chain_simulate::simulate_chain;
 pub use closed_loop::{run_loop, LoopRun, LoopSettings, LoopSummary};
 pub use error::ReplayError;
 pub use log::{read_log, Log};

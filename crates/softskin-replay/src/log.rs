@@ -29,7 +29,7 @@ use crate::error::ReplayError;
 use crate::reader::{ChannelInfo, Event, LogReader, RawMessage};
 use crate::schema::*;
 use crate::summary::fmt_time;
-use softskin_model::ModelFile;
+use softskin_model::{ChainFile, ChainModel, ModelFile};
 use std::collections::{BTreeMap, HashMap};
 use std::fs::File;
 use std::io::BufReader;
@@ -118,6 +118,17 @@ pub struct StateSeries {
     pub state: Vec<[f64; 4]>,
 }
 
+/// `/truth/states`: every segment's state a simulated chain's log was made
+/// from.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StatesSeries {
+    /// Log times (ns).
+    pub time_ns: Vec<u64>,
+    /// Per row, per segment (base first), its state `(kx, ky, lambda,
+    /// alpha_max)`.
+    pub states: Vec<Vec<[f64; 4]>>,
+}
+
 /// `/softskin/state` (replay outputs): the estimates.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct EstimateSeries {
@@ -173,10 +184,14 @@ pub struct PredictionSeries {
 pub struct Log {
     /// The model of the log's `model.toml` attachment (the first one),
     /// validated; else the `model_toml` of its `softskin.replay` or
-    /// `softskin.truth` metadata; `None` when there is none or it is invalid
-    /// (then in `problems`).
+    /// `softskin.truth` metadata; `None` when there is none, it is invalid
+    /// (then in `problems`) or it is a chain's.
     pub model: Option<ModelFile>,
-    /// Where `model` came from, e.g. `log attachment model.toml`.
+    /// The chain of a chain's log (the model text is a chain file,
+    /// `[[segments]]`: its sensors and pressures are the segments',
+    /// concatenated base first; docs/log-format.md, "Chains"), validated.
+    pub chain: Option<ChainModel>,
+    /// Where `model` (or `chain`) came from, e.g. `log attachment model.toml`.
     pub model_source: Option<String>,
     /// `/skin/sensors`.
     pub sensors: SensorSeries,
@@ -186,6 +201,9 @@ pub struct Log {
     pub markers: MarkerSeries,
     /// `/truth/state`, when the log has accepted messages on it.
     pub truth: Option<StateSeries>,
+    /// `/truth/states` (a chain's log), when the log has accepted messages
+    /// on it.
+    pub truth_states: Option<StatesSeries>,
     /// `/softskin/state`, when the log has accepted messages on it.
     pub estimates: Option<EstimateSeries>,
     /// `/softskin/predicted`, when the log has accepted messages on it.
@@ -234,6 +252,7 @@ enum Topic {
     Pressures,
     Markers,
     Truth,
+    TruthStates,
     Estimate,
     Prediction,
 }
@@ -244,6 +263,7 @@ fn topic_of(ch: &ChannelInfo) -> Option<(Topic, &'static str)> {
         TOPIC_PRESSURES => Topic::Pressures,
         TOPIC_MARKERS => Topic::Markers,
         TOPIC_TRUTH => Topic::Truth,
+        TOPIC_TRUTH_STATES => Topic::TruthStates,
         TOPIC_STATE => Topic::Estimate,
         TOPIC_PREDICTED => Topic::Prediction,
         _ => return None,
@@ -364,6 +384,7 @@ impl Reading {
             Topic::Pressures => self.pressures(&ch.message_encoding, &m.data, t),
             Topic::Markers => self.markers(&ch.message_encoding, &m.data, t),
             Topic::Truth => self.truth(&ch.message_encoding, &m.data, t),
+            Topic::TruthStates => self.truth_states(&ch.message_encoding, &m.data, t),
             Topic::Estimate => self.estimate(&ch.message_encoding, &m.data, t),
             Topic::Prediction => self.prediction(&ch.message_encoding, &m.data, t),
         };
@@ -464,6 +485,26 @@ impl Reading {
         Ok(())
     }
 
+    fn truth_states(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+        let msg: TruthStatesMsg = decode(encoding, data)?;
+        let s = self
+            .log
+            .truth_states
+            .get_or_insert_with(StatesSeries::default);
+        if let Some(first) = s.states.first() {
+            if first.len() != msg.states.len() {
+                return Err(format!(
+                    "{} segments' states, the first message {}",
+                    msg.states.len(),
+                    first.len()
+                ));
+            }
+        }
+        s.time_ns.push(t);
+        s.states.push(msg.states.iter().map(state4).collect());
+        Ok(())
+    }
+
     fn estimate(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
         let msg: EstimateMsg = crate::proto::decode_estimate(encoding, data)?;
         if msg.covariance.len() != 16 {
@@ -532,16 +573,19 @@ impl Reading {
     }
 
     fn model_toml(&mut self, bytes: &[u8], source: String) {
-        if self.log.model.is_some() {
+        if self.log.model.is_some() || self.log.chain.is_some() {
             return;
         }
         let text = String::from_utf8_lossy(bytes);
-        let checked = ModelFile::from_toml_str(&text).and_then(|m| m.to_segment().map(|_| m));
+        let checked = if softskin_model::is_chain_text(&text) {
+            ChainFile::from_toml_str(&text).map(|c| self.log.chain = Some(c))
+        } else {
+            ModelFile::from_toml_str(&text)
+                .and_then(|m| m.to_segment().map(|_| m))
+                .map(|m| self.log.model = Some(m))
+        };
         match checked {
-            Ok(m) => {
-                self.log.model = Some(m);
-                self.log.model_source = Some(source);
-            }
+            Ok(()) => self.log.model_source = Some(source),
             Err(e) => {
                 if !self.model_problem_seen {
                     self.model_problem_seen = true;
@@ -653,7 +697,7 @@ pub fn read_log(path: &Path) -> Result<Log, ReplayError> {
             source: mcap::McapError::UnexpectedEof,
         });
     }
-    if r.log.model.is_none() {
+    if r.log.model.is_none() && r.log.chain.is_none() {
         for name in [METADATA_REPLAY, METADATA_TRUTH] {
             let toml = r
                 .log
@@ -663,32 +707,38 @@ pub fn read_log(path: &Path) -> Result<Log, ReplayError> {
                 .cloned();
             if let Some(toml) = toml {
                 r.model_toml(toml.as_bytes(), format!("log metadata {name} model_toml"));
-                if r.log.model.is_some() {
+                if r.log.model.is_some() || r.log.chain.is_some() {
                     break;
                 }
             }
         }
     }
-    if let Some(m) = &r.log.model {
-        if let Ok(seg) = m.to_segment() {
-            let s = &r.log.sensors;
-            if !s.is_empty() && s.width != seg.n_sensors() {
-                let text = format!(
-                    "{TOPIC_SENSORS} has {} lengths per sample, the model {} sensors",
-                    s.width,
-                    seg.n_sensors()
-                );
-                r.problem(text);
-            }
-            let p = &r.log.pressures;
-            if !p.is_empty() && p.width != seg.n_actuators() {
-                let text = format!(
-                    "{TOPIC_PRESSURES} has {} pressures per message, the model {} actuators",
-                    p.width,
-                    seg.n_actuators()
-                );
-                r.problem(text);
-            }
+    let layout = match (&r.log.model, &r.log.chain) {
+        (Some(m), _) => m
+            .to_segment()
+            .ok()
+            .map(|s| (s.n_sensors(), s.n_actuators())),
+        (None, Some(c)) => Some(c.chain.links().iter().fold((0, 0), |(s, a), l| {
+            (s + l.segment.n_sensors(), a + l.segment.n_actuators())
+        })),
+        (None, None) => None,
+    };
+    if let Some((sensors, actuators)) = layout {
+        let s = &r.log.sensors;
+        if !s.is_empty() && s.width != sensors {
+            let text = format!(
+                "{TOPIC_SENSORS} has {} lengths per sample, the model {sensors} sensors",
+                s.width
+            );
+            r.problem(text);
+        }
+        let p = &r.log.pressures;
+        if !p.is_empty() && p.width != actuators {
+            let text = format!(
+                "{TOPIC_PRESSURES} has {} pressures per message, the model {actuators} actuators",
+                p.width
+            );
+            r.problem(text);
         }
     }
     if r.omitted > 0 {

@@ -23,7 +23,7 @@
 
 use crate::schema::{
     EstimateMsg, MarkersMsg, PredictionMsg, PressuresMsg, SensorsMsg, SolverMsg, StateMsg, Time,
-    TruthMsg,
+    TruthMsg, TruthStatesMsg,
 };
 use prost_types::field_descriptor_proto::{Label, Type};
 use prost_types::{DescriptorProto, FieldDescriptorProto, FileDescriptorProto, FileDescriptorSet};
@@ -200,12 +200,24 @@ pub struct TruthStateProto {
     pub state: Option<StateProto>,
 }
 
+/// `softskin.TruthStates` (input `/truth/states`, simulated logs of a
+/// chain): every segment's true state, base first.
+#[derive(Clone, PartialEq, prost::Message)]
+pub struct TruthStatesProto {
+    /// The sample's log time.
+    #[prost(message, optional, tag = "1")]
+    pub timestamp: Option<Timestamp>,
+    /// The segments' true states, the base segment first.
+    #[prost(message, repeated, tag = "2")]
+    pub states: Vec<StateProto>,
+}
+
 /// One field of the descriptor: name, number, type, repeated, message type.
 type Field = (&'static str, i32, Type, bool, &'static str);
 
 /// The fields of each message, in the order of the prost types above (a
 /// test holds the two to each other by decoding with the descriptor).
-const MESSAGES: [(&str, &[Field]); 8] = [
+const MESSAGES: [(&str, &[Field]); 9] = [
     (
         "State",
         &[
@@ -316,6 +328,19 @@ const MESSAGES: [(&str, &[Field]); 8] = [
                 ".google.protobuf.Timestamp",
             ),
             ("state", 2, Type::Message, false, ".softskin.State"),
+        ],
+    ),
+    (
+        "TruthStates",
+        &[
+            (
+                "timestamp",
+                1,
+                Type::Message,
+                false,
+                ".google.protobuf.Timestamp",
+            ),
+            ("states", 2, Type::Message, true, ".softskin.State"),
         ],
     ),
 ];
@@ -518,6 +543,7 @@ pub fn input_schema(topic: &str) -> Option<&'static str> {
         TOPIC_PRESSURES => Some(SCHEMA_PRESSURES),
         TOPIC_MARKERS => Some(SCHEMA_MARKERS),
         TOPIC_TRUTH => Some(SCHEMA_TRUTH_PROTO),
+        TOPIC_TRUTH_STATES => Some(SCHEMA_TRUTH_STATES),
         _ => None,
     }
 }
@@ -694,6 +720,31 @@ impl InputMessage for TruthMsg {
     }
 }
 
+impl InputMessage for TruthStatesMsg {
+    type Proto = TruthStatesProto;
+    fn to_proto(&self) -> TruthStatesProto {
+        TruthStatesProto {
+            timestamp: Some(self.timestamp.into()),
+            states: self
+                .states
+                .iter()
+                .map(|q| StateProto {
+                    kx: q.kx,
+                    ky: q.ky,
+                    lambda: q.lambda,
+                    alpha_max: q.alpha_max,
+                })
+                .collect(),
+        }
+    }
+    fn from_proto(p: TruthStatesProto) -> Result<Self, String> {
+        Ok(Self {
+            timestamp: time(p.timestamp),
+            states: p.states.into_iter().map(|q| state_msg(Some(q))).collect(),
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -792,6 +843,17 @@ mod tests {
         assert_eq!(twice(&markers), format!("{markers:?}"));
         assert_eq!(twice(&truth), format!("{truth:?}"));
         assert_eq!(twice(&pressures), format!("{pressures:?}"));
+        let chain_truth = TruthStatesMsg {
+            timestamp: t,
+            states: vec![
+                truth.state,
+                StateMsg {
+                    kx: 3.5,
+                    ..truth.state
+                },
+            ],
+        };
+        assert_eq!(twice(&chain_truth), format!("{chain_truth:?}"));
         // no validity flags stays no flags
         let plain = SensorsMsg {
             valid: None,

@@ -1,5 +1,7 @@
 //! The samples of a simulated robot's log: what `softskin simulate` and
-//! `softskin loop` write per sample (docs/log-format.md), in one place.
+//! `softskin loop` write per sample (docs/log-format.md), in one place; a
+//! chain's log (several segments) writes its truth on `/truth/states`,
+//! a segment's on `/truth/state`.
 
 use crate::error::ReplayError;
 use crate::proto::InputMessage;
@@ -11,16 +13,20 @@ use softskin_core::State;
 pub(crate) struct SampleChannels {
     encoding: InputEncoding,
     truth: ChannelId,
+    /// The truth is a chain's (`/truth/states`).
+    chain: bool,
     pressures: ChannelId,
     sensors: ChannelId,
     markers: ChannelId,
 }
 
-/// One sample: the true state, the pressures (Pa), the sensor lengths (m;
-/// `None`: no reading) and the tracked markers (m, frame 0; `None`: not
-/// seen) with their positions in the top-cap plane (m).
+/// One sample: the true state (per segment, base first), the pressures
+/// (Pa), the sensor lengths (m; `None`: no reading) and the tracked markers
+/// (m, frame 0; `None`: not seen) with their positions in the top-cap plane
+/// (m). A chain's pressures and lengths are its segments', concatenated
+/// base first.
 pub(crate) struct Sample<'a> {
-    pub state: State,
+    pub states: &'a [State],
     pub pressures: Vec<f64>,
     pub lengths: Vec<Option<f64>>,
     pub reference: &'a [[f64; 2]],
@@ -28,18 +34,28 @@ pub(crate) struct Sample<'a> {
 }
 
 impl SampleChannels {
-    /// Opens the channels of `/truth/state` and the three measurement
-    /// topics, in `encoding`.
-    pub fn open(w: &mut LogWriter, encoding: InputEncoding) -> Result<Self, ReplayError> {
+    /// Opens the channels of the truth (`/truth/state`, or a chain's
+    /// `/truth/states`) and the three measurement topics, in `encoding`.
+    pub fn open(
+        w: &mut LogWriter,
+        encoding: InputEncoding,
+        chain: bool,
+    ) -> Result<Self, ReplayError> {
         let mut open = |topic: &str, json: &str| match encoding {
             InputEncoding::Json => w.channel(topic, json),
             InputEncoding::Protobuf => {
                 w.proto_channel(topic, crate::proto::input_schema(topic).unwrap_or(json))
             }
         };
+        let truth = if chain {
+            open(TOPIC_TRUTH_STATES, SCHEMA_TRUTH_STATES)?
+        } else {
+            open(TOPIC_TRUTH, SCHEMA_TRUTH)?
+        };
         Ok(SampleChannels {
             encoding,
-            truth: open(TOPIC_TRUTH, SCHEMA_TRUTH)?,
+            truth,
+            chain,
             pressures: open(TOPIC_PRESSURES, SCHEMA_PRESSURES)?,
             sensors: open(TOPIC_SENSORS, SCHEMA_SENSORS)?,
             markers: open(TOPIC_MARKERS, SCHEMA_MARKERS)?,
@@ -63,15 +79,32 @@ impl SampleChannels {
     /// Writes `s` at log time `t` (ns).
     pub fn write(&self, w: &mut LogWriter, t: u64, s: Sample<'_>) -> Result<(), ReplayError> {
         let timestamp = Time::from_ns(t);
-        self.put(
-            w,
-            self.truth,
-            t,
-            &TruthMsg {
-                timestamp,
-                state: s.state.into(),
-            },
-        )?;
+        match (self.chain, s.states) {
+            (false, [state]) => self.put(
+                w,
+                self.truth,
+                t,
+                &TruthMsg {
+                    timestamp,
+                    state: (*state).into(),
+                },
+            )?,
+            (true, states) => self.put(
+                w,
+                self.truth,
+                t,
+                &TruthStatesMsg {
+                    timestamp,
+                    states: states.iter().map(|q| (*q).into()).collect(),
+                },
+            )?,
+            (false, states) => {
+                return Err(ReplayError::Setup(format!(
+                    "a segment's log with {} true states",
+                    states.len()
+                )))
+            }
+        }
         self.put(
             w,
             self.pressures,

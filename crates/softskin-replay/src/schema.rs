@@ -57,6 +57,9 @@ pub const TOPIC_PRESSURES: &str = "/skin/pressures";
 pub const TOPIC_MARKERS: &str = "/mocap/markers";
 /// Input (optional, simulated logs): the true state.
 pub const TOPIC_TRUTH: &str = "/truth/state";
+/// Input (optional, simulated logs of a chain): every segment's true
+/// state.
+pub const TOPIC_TRUTH_STATES: &str = "/truth/states";
 /// Output: the estimate.
 pub const TOPIC_STATE: &str = "/softskin/state";
 /// Output: the mechanics prediction from the logged pressures.
@@ -78,6 +81,8 @@ pub const SCHEMA_PRESSURES: &str = "softskin.Pressures";
 pub const SCHEMA_MARKERS: &str = "softskin.Markers";
 /// Schema of [`TruthMsg`].
 pub const SCHEMA_TRUTH: &str = "softskin.State";
+/// Schema of [`TruthStatesMsg`] (JSON and protobuf alike).
+pub const SCHEMA_TRUTH_STATES: &str = "softskin.TruthStates";
 /// Schema of [`EstimateMsg`].
 pub const SCHEMA_ESTIMATE: &str = "softskin.Estimate";
 /// Schema of [`PredictionMsg`].
@@ -204,6 +209,16 @@ pub struct TruthMsg {
     pub timestamp: Time,
     /// The true state.
     pub state: StateMsg,
+}
+
+/// `/truth/states` (simulated logs of a chain): every segment's true
+/// state, base first.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TruthStatesMsg {
+    /// Time of the sample.
+    pub timestamp: Time,
+    /// The segments' true states, the base segment first.
+    pub states: Vec<StateMsg>,
 }
 
 /// The solver's account, in `/softskin/state`.
@@ -354,6 +369,9 @@ pub fn json_schema(name: &str) -> Option<String> {
         SCHEMA_TRUTH => format!(
             r#"{{"title":"{SCHEMA_TRUTH}","description":"The true state of a simulated log","type":"object","properties":{{"timestamp":{TIME},"state":{STATE}}},"required":["timestamp","state"]}}"#
         ),
+        SCHEMA_TRUTH_STATES => format!(
+            r#"{{"title":"{SCHEMA_TRUTH_STATES}","description":"The true state of each segment of a simulated chain's log, the base segment first","type":"object","properties":{{"timestamp":{TIME},"states":{{"type":"array","items":{STATE}}}}},"required":["timestamp","states"]}}"#
+        ),
         _ => return None,
     };
     Some(s)
@@ -366,6 +384,7 @@ pub fn expected_input_schema(topic: &str) -> Option<&'static str> {
         TOPIC_PRESSURES => Some(SCHEMA_PRESSURES),
         TOPIC_MARKERS => Some(SCHEMA_MARKERS),
         TOPIC_TRUTH => Some(SCHEMA_TRUTH),
+        TOPIC_TRUTH_STATES => Some(SCHEMA_TRUTH_STATES),
         _ => None,
     }
 }
@@ -490,6 +509,13 @@ mod tests {
             &TruthMsg {
                 timestamp: ts,
                 state: q,
+            },
+        );
+        holds(
+            SCHEMA_TRUTH_STATES,
+            &TruthStatesMsg {
+                timestamp: ts,
+                states: vec![q, q],
             },
         );
         assert!(json_schema(SCHEMA_POSE_IN_FRAME).is_none());

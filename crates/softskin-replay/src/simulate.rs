@@ -326,14 +326,9 @@ pub(crate) fn truth_model(
     Ok(truth)
 }
 
-/// Simulates `model` under `options` into the MCAP file `out` (written
-/// through a temporary file and renamed at the end).
-pub fn simulate(
-    model: &ModelFile,
-    model_name: &str,
-    options: &SimulateSettings,
-    out: &Path,
-) -> Result<SimulateSummary, ReplayError> {
+/// The settings' sizes, noise levels and rate checked (each error names
+/// its flag); the sensors' and the markers' noise (m).
+pub(crate) fn checked(options: &SimulateSettings) -> Result<(f64, f64), ReplayError> {
     match options.protocol {
         Protocol::Sweep if !(1..=MAX_STEPS).contains(&options.steps) => {
             return Err(ReplayError::Options(format!(
@@ -349,13 +344,6 @@ pub fn simulate(
         }
         _ => {}
     }
-    let model_path = Path::new(model_name);
-    let inputs: Vec<&Path> = if model_path.is_file() {
-        vec![model_path]
-    } else {
-        Vec::new()
-    };
-    check_output(out, &inputs, options.overwrite)?;
     let sensor_sd = options.sensor_noise.unwrap_or(options.noise);
     let marker_sd = options.marker_noise.unwrap_or(options.noise);
     for (flag, v) in [
@@ -376,6 +364,31 @@ pub fn simulate(
             options.pressure_noise
         )));
     }
+    if !(options.rate > 0.0 && options.rate.is_finite()) {
+        return Err(ReplayError::Options(format!(
+            "--rate must be > 0 Hz, got {}",
+            options.rate
+        )));
+    }
+    Ok((sensor_sd, marker_sd))
+}
+
+/// Simulates `model` under `options` into the MCAP file `out` (written
+/// through a temporary file and renamed at the end).
+pub fn simulate(
+    model: &ModelFile,
+    model_name: &str,
+    options: &SimulateSettings,
+    out: &Path,
+) -> Result<SimulateSummary, ReplayError> {
+    let (sensor_sd, marker_sd) = checked(options)?;
+    let model_path = Path::new(model_name);
+    let inputs: Vec<&Path> = if model_path.is_file() {
+        vec![model_path]
+    } else {
+        Vec::new()
+    };
+    check_output(out, &inputs, options.overwrite)?;
     let truth = truth_model(model, model_name, &options.set)?;
     let truth_seg = truth.to_segment().map_err(|error| ReplayError::Model {
         source_name: format!("{model_name} (truth)"),
@@ -385,12 +398,6 @@ pub fn simulate(
         source_name: model_name.into(),
         error,
     })?;
-    if !(options.rate > 0.0 && options.rate.is_finite()) {
-        return Err(ReplayError::Options(format!(
-            "--rate must be > 0 Hz, got {}",
-            options.rate
-        )));
-    }
     let seg = model.to_segment().map_err(|error| ReplayError::Model {
         source_name: model_name.into(),
         error,
@@ -417,7 +424,7 @@ pub fn simulate(
         set: &options.set,
     });
     w.metadata(METADATA_TRUTH, meta)?;
-    let channels = SampleChannels::open(&mut w, options.encoding)?;
+    let channels = SampleChannels::open(&mut w, options.encoding, false)?;
 
     let markers: Vec<[f64; 2]> = match plan {
         Plan::Pressures(_) => (0..PAPER_MARKERS)
@@ -488,7 +495,7 @@ pub fn simulate(
             summary.max_tip_deviation = summary.max_tip_deviation.max(d);
         }
         let sample = Sample {
-            state: eq.state,
+            states: &[eq.state],
             pressures: pressures.iter().map(|p| p + pnoise.draw()).collect(),
             lengths: lengths[..ns]
                 .iter()
@@ -515,19 +522,19 @@ pub fn simulate(
 
 /// Scaled noise; exactly zero (no draw) when the scale is zero, so that a
 /// noise-free log is exact.
-struct Novelty {
+pub(crate) struct Novelty {
     noise: SplitMix64,
     sd: f64,
 }
 
 impl Novelty {
-    fn new(seed: u64, sd: f64) -> Self {
+    pub(crate) fn new(seed: u64, sd: f64) -> Self {
         Self {
             noise: SplitMix64::new(seed),
             sd,
         }
     }
-    fn draw(&mut self) -> f64 {
+    pub(crate) fn draw(&mut self) -> f64 {
         if self.sd == 0.0 {
             0.0
         } else {

@@ -391,6 +391,37 @@ pub struct TruthSummary {
     pub predicted_max_abs_error: [f64; 4],
 }
 
+/// A chain's replay (issue 21): the chain, the chain estimator's settings
+/// and, where the log has a truth (`/truth/states`), each segment's RMS
+/// differences from it.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ChainSummary {
+    /// Segments of the chain.
+    pub segments: usize,
+    /// The chain estimator's settings (its defaults,
+    /// `softskin_core::chain_estimate::ChainEstimatorSettings::default()`).
+    pub estimator: ChainEstimatorSummary,
+    /// Per segment, the estimate's RMS `q - q_true` per component (1/m,
+    /// 1/m, -, rad) over the samples with a truth; empty without one.
+    pub estimate_rms_error: Vec<[f64; 4]>,
+    /// Per segment, the open-loop prediction's, over the samples it was
+    /// made for (with pressures).
+    pub predicted_rms_error: Vec<[f64; 4]>,
+}
+
+/// The chain estimator's settings a replay used.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct ChainEstimatorSummary {
+    /// Sensor length noise (m).
+    pub sensor_noise: f64,
+    /// Model error spread per component (1/m, 1/m, -, rad).
+    pub model_noise: [f64; 4],
+    /// The states' random walk per tick, per component (1/m, 1/m, -, rad).
+    pub process_noise: [f64; 4],
+    /// A latent pressure's random walk per tick (Pa).
+    pub pressure_walk: f64,
+}
+
 /// Where an estimator setting of a replay came from.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -526,6 +557,11 @@ pub struct ReplaySummary {
     pub markers: Option<MarkerSummary>,
     /// Differences from a logged truth.
     pub truth: Option<TruthSummary>,
+    /// A chain's replay: the chain and its estimator (`estimator` above is
+    /// then unused, its defaults), per-segment errors. Absent from a
+    /// segment's JSON summary.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub chain: Option<ChainSummary>,
     /// Bad records reported (each also a `/softskin/log` line in the output).
     pub diagnostics: u64,
     /// Wall-clock time of the replay (s).
@@ -538,7 +574,19 @@ impl std::fmt::Display for ReplaySummary {
         let c = &self.samples;
         let _ = writeln!(s, "output:      {}", self.output);
         let _ = writeln!(s, "model:       {}", self.model);
-        let _ = writeln!(s, "estimator:   {}", self.estimator);
+        match &self.chain {
+            None => {
+                let _ = writeln!(s, "estimator:   {}", self.estimator);
+            }
+            Some(c) => {
+                let e = &c.estimator;
+                let _ = writeln!(
+                    s,
+                    "chain:       {} segments; chain estimator (defaults): sensor_noise {} m, model_noise {:?}, process_noise {:?}, pressure_walk {} Pa",
+                    c.segments, e.sensor_noise, e.model_noise, e.process_noise, e.pressure_walk
+                );
+            }
+        }
         let _ = writeln!(
             s,
             "samples:     in {} = out {} + rejected {}{}",
@@ -631,6 +679,27 @@ impl std::fmt::Display for ReplaySummary {
                 "             prediction max |error| {}",
                 fmt(&t.predicted_max_abs_error)
             );
+        }
+        if let Some(c) = self
+            .chain
+            .as_ref()
+            .filter(|c| !c.estimate_rms_error.is_empty())
+        {
+            for (i, e) in c.estimate_rms_error.iter().enumerate() {
+                let p = c.predicted_rms_error.get(i);
+                let _ = writeln!(
+                    s,
+                    "  segment {i}: RMS error of the estimate kx {:.2e} 1/m, ky {:.2e} 1/m, lambda {:.1e}, alpha_max {:.1e} rad; of the prediction {}",
+                    e[0],
+                    e[1],
+                    e[2],
+                    e[3],
+                    p.map_or("-".into(), |p| format!(
+                        "kx {:.2e} 1/m, ky {:.2e} 1/m, lambda {:.1e}, alpha_max {:.1e} rad",
+                        p[0], p[1], p[2], p[3]
+                    ))
+                );
+            }
         }
         let rate = if self.wall_time > 0.0 {
             c.input as f64 / self.wall_time

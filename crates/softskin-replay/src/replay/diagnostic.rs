@@ -25,6 +25,10 @@ pub enum DiagnosticKind {
     Damaged,
     /// The model given in place of the log's describes another skin.
     ModelMismatch,
+    /// A record the log reader left out, or damage it met (a chain's
+    /// replay reads its log whole, [`crate::read_log`]; the line says
+    /// which record and why).
+    Unread,
 }
 
 impl DiagnosticKind {
@@ -41,6 +45,7 @@ impl DiagnosticKind {
             DiagnosticKind::Estimator => "not converged",
             DiagnosticKind::Damaged => "damaged",
             DiagnosticKind::ModelMismatch => "model mismatch",
+            DiagnosticKind::Unread => "left out by the reader",
         }
     }
 }

@@ -27,6 +27,7 @@
 //! (`pipeline`); the output's bytes do not depend on the number of
 //! threads.
 
+mod chain;
 mod diagnostic;
 mod estimation;
 mod input;
@@ -40,6 +41,7 @@ mod scene;
 mod scoring;
 mod sink;
 
+pub use chain::segment_topic;
 pub use diagnostic::{Diagnostic, DiagnosticKind};
 pub use options::ReplaySettings;
 
@@ -88,7 +90,7 @@ pub fn replay(
     check_output(output, &[input], opts.overwrite)?;
     // the model: --model, else the summary's attachment, else the stream's
     let (mut model, mut model_source) = (None, String::new());
-    let mut attached = None;
+    let mut attached_bytes = None;
     {
         let mut f = File::open(input).map_err(ReplayError::io(input))?;
         if let Ok(Some(sum)) = read_summary(&mut f) {
@@ -98,11 +100,36 @@ pub fn replay(
                 .find(|a| a.name == ATTACHMENT_MODEL)
             {
                 if let Ok(bytes) = read_attachment(&mut f, ix) {
-                    attached = Some(model_from_bytes(&bytes));
+                    attached_bytes = Some(bytes);
                 }
             }
         }
     }
+    if attached_bytes.is_none() && opts.model.is_none() {
+        attached_bytes = model_choice::streamed_attachment(input);
+    }
+    // a chain (given, or the log's): the chain's replay
+    if let Some((chain, source)) =
+        model_choice::chain_of(opts.model.as_deref(), attached_bytes.as_deref())?
+    {
+        if opts.estimator_overrides != softskin_model::EstimatorFile::default() {
+            return Err(ReplayError::Options(
+                "the estimator options are a segment's estimator's; a chain's replay uses the chain estimator's defaults"
+                    .into(),
+            ));
+        }
+        return chain::replay_chain(
+            input,
+            output,
+            opts,
+            chain,
+            source,
+            on_progress,
+            on_diagnostic,
+            started,
+        );
+    }
+    let attached = attached_bytes.map(|b| model_from_bytes(&b));
     let mut mismatch = None;
     if let Some(name) = &opts.model {
         let given = model_from_options(name)?;

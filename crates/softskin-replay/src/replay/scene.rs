@@ -4,6 +4,7 @@
 
 use crate::schema::*;
 use nalgebra::Point3;
+use softskin_core::chain::Chain;
 use softskin_core::kinematics::{body_frame, top_cap_pose};
 use softskin_core::{Segment, State, MAX_PATHS};
 
@@ -137,34 +138,70 @@ pub(super) fn scene(
             Vec::new(),
         ));
     }
-    if let Some(m) = markers {
-        let spheres = m
-            .positions
-            .iter()
-            .flatten()
-            .map(|p| fox::SpherePrimitive {
-                pose: Some(fox::Pose {
-                    position: Some(fox::Vector3 {
-                        x: p[0],
-                        y: p[1],
-                        z: p[2],
-                    }),
-                    orientation: Some(IDENTITY_ROTATION),
-                }),
-                size: Some(fox::Vector3 {
-                    x: 0.003,
-                    y: 0.003,
-                    z: 0.003,
-                }),
-                color: Some(GREEN),
-            })
-            .collect();
-        entities.push(entity(ts, "tracked", Vec::new(), spheres));
-    }
+    entities.extend(markers.map(|m| tracked(ts, m)));
     fox::SceneUpdate {
         deletions: Vec::new(),
         entities,
     }
+}
+
+/// A chain's 3-D view: each segment's body as a segment's (entities
+/// `estimate/i`, `predicted/i`), its lines posed at the segment's mount in
+/// the chain's base frame ([`Chain::mount_pose`], the composition of the
+/// segments below), and the tracked markers.
+pub(super) fn chain_scene(
+    chain: &Chain,
+    ts: Time,
+    q: &[State],
+    pred: Option<&[State]>,
+    markers: Option<&MarkersMsg>,
+) -> fox::SceneUpdate {
+    let mut entities = Vec::with_capacity(2 * chain.len() + 1);
+    let mut bodies = |states: &[State], name: &str, center, skin| {
+        for (i, (link, qi)) in chain.links().iter().zip(states.iter()).enumerate() {
+            let mount = pose(&chain.mount_pose(states, i));
+            let mut lines = body_lines(&link.segment, qi, center, skin);
+            for l in &mut lines {
+                l.pose = Some(mount);
+            }
+            entities.push(entity(ts, &format!("{name}/{i}"), lines, Vec::new()));
+        }
+    };
+    bodies(q, "estimate", BLUE, ORANGE);
+    if let Some(p) = pred {
+        bodies(p, "predicted", GREY, GREY);
+    }
+    entities.extend(markers.map(|m| tracked(ts, m)));
+    fox::SceneUpdate {
+        deletions: Vec::new(),
+        entities,
+    }
+}
+
+/// The tracked markers as spheres (entity `tracked`).
+fn tracked(ts: Time, m: &MarkersMsg) -> fox::SceneEntity {
+    let spheres = m
+        .positions
+        .iter()
+        .flatten()
+        .map(|p| fox::SpherePrimitive {
+            pose: Some(fox::Pose {
+                position: Some(fox::Vector3 {
+                    x: p[0],
+                    y: p[1],
+                    z: p[2],
+                }),
+                orientation: Some(IDENTITY_ROTATION),
+            }),
+            size: Some(fox::Vector3 {
+                x: 0.003,
+                y: 0.003,
+                z: 0.003,
+            }),
+            color: Some(GREEN),
+        })
+        .collect();
+    entity(ts, "tracked", Vec::new(), spheres)
 }
 
 #[cfg(test)]

@@ -8,6 +8,7 @@
 //! seen (the log's own travel, seed 000 section 4.1.1).
 
 use super::item::Sample;
+use crate::schema::MarkersMsg;
 use crate::summary::{MarkerError, MarkerSummary, TruthSummary};
 use nalgebra::Point3;
 use softskin_core::kinematics::{top_points, TrackingError};
@@ -49,6 +50,10 @@ impl Groups {
     }
 }
 
+/// Writes the points (m, frame 0) a model puts at the given places `(x, y)`
+/// (m) on its top plane.
+pub(super) type TopPoints<'a> = dyn FnMut(&[[f64; 2]], &mut [Point3<f64>]) + 'a;
+
 /// The running scores.
 #[derive(Clone, Debug, Default)]
 pub(super) struct Scoring {
@@ -76,23 +81,58 @@ impl Scoring {
             return (None, None);
         };
         if let Some(truth) = &s.truth {
-            let ts = self.truth.get_or_insert_with(TruthSummary::default);
-            ts.samples += 1;
-            let a = e.state.to_array();
-            let b = truth.to_array();
+            let predicted = s.predicted.as_ref().map(std::slice::from_ref);
+            self.add_truth(&[e.state], std::slice::from_ref(truth), predicted);
+        }
+        let Some(mk) = &s.markers else {
+            return (None, None);
+        };
+        let group = group(actuators, s.pressures.as_deref());
+        let mut est =
+            |refs: &[[f64; 2]], out: &mut [Point3<f64>]| top_points(seg, &e.state, refs, out);
+        match &s.predicted {
+            Some(q) => {
+                let mut pred =
+                    |refs: &[[f64; 2]], out: &mut [Point3<f64>]| top_points(seg, q, refs, out);
+                self.add_markers(mk, &group, &mut est, Some(&mut pred))
+            }
+            None => self.add_markers(mk, &group, &mut est, None),
+        }
+    }
+
+    /// Adds one sample's differences from the logged truth: the estimate's
+    /// and the prediction's states (per segment; a segment's log has one).
+    pub fn add_truth(&mut self, estimate: &[State], truth: &[State], predicted: Option<&[State]>) {
+        let ts = self.truth.get_or_insert_with(TruthSummary::default);
+        ts.samples += 1;
+        for (k, b) in truth.iter().enumerate() {
+            let b = b.to_array();
             for i in 0..4 {
-                ts.estimate_max_abs_error[i] =
-                    ts.estimate_max_abs_error[i].max((a[i] - b[i]).abs());
-                if let Some(p) = &s.predicted {
+                if let Some(a) = estimate.get(k) {
+                    let a = a.to_array();
+                    ts.estimate_max_abs_error[i] =
+                        ts.estimate_max_abs_error[i].max((a[i] - b[i]).abs());
+                }
+                if let Some(p) = predicted.and_then(|p| p.get(k)) {
                     let p = p.to_array();
                     ts.predicted_max_abs_error[i] =
                         ts.predicted_max_abs_error[i].max((p[i] - b[i]).abs());
                 }
             }
         }
-        let Some(mk) = &s.markers else {
-            return (None, None);
-        };
+    }
+
+    /// Scores one sample's markers `mk` (in `group`) against the points
+    /// the estimate and the prediction put at the markers' places on the
+    /// top plane (`estimate(refs, out)` writes them, m, frame 0): the mean
+    /// distances (m), when the sample has visible markers.
+    pub fn add_markers(
+        &mut self,
+        mk: &MarkersMsg,
+        group: &str,
+        estimate: &mut TopPoints<'_>,
+        predicted: Option<&mut TopPoints<'_>>,
+    ) -> (Option<f64>, Option<f64>) {
         self.tracked.clear();
         self.refs.clear();
         for (i, (r, p)) in mk.reference.iter().zip(mk.positions.iter()).enumerate() {
@@ -107,19 +147,18 @@ impl Scoring {
         if self.tracked.is_empty() {
             return (None, None);
         }
-        let group = group(actuators, s.pressures.as_deref());
-        let mut distance = |q: &State| {
-            self.pts.resize(self.refs.len(), Point3::origin());
-            top_points(seg, q, &self.refs, &mut self.pts);
+        self.pts.resize(self.refs.len(), Point3::origin());
+        estimate(&self.refs, &mut self.pts);
+        let de = softskin_core::kinematics::mean_distance(&self.pts, &self.tracked);
+        let dp = predicted.and_then(|f| {
+            f(&self.refs, &mut self.pts);
             softskin_core::kinematics::mean_distance(&self.pts, &self.tracked)
-        };
-        let de = distance(&e.state);
-        let dp = s.predicted.as_ref().and_then(&mut distance);
+        });
         if let Some(d) = de {
-            self.estimate.add(&group, d);
+            self.estimate.add(group, d);
         }
         if let Some(d) = dp {
-            self.predicted.add(&group, d);
+            self.predicted.add(group, d);
         }
         (de, dp)
     }
@@ -141,7 +180,7 @@ impl Scoring {
 
 /// The group a sample's error counts in: the most pressurised actuator's
 /// name, `rest` when none is, `unknown` without pressures.
-fn group<'a>(actuators: &'a [String], pressures: Option<&[f64]>) -> Cow<'a, str> {
+pub(super) fn group<'a>(actuators: &'a [String], pressures: Option<&[f64]>) -> Cow<'a, str> {
     let Some(p) = pressures else {
         return Cow::Borrowed("unknown");
     };

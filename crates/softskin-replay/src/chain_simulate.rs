@@ -1,0 +1,276 @@
+//! Logs of an arm of several segments made from its chain model, with a
+//! known truth (`softskin simulate --model arm2-dragonskin10`; issue 21).
+//!
+//! Each sample is the chain's equilibrium ([`Chain::solve`], every
+//! segment carrying the loads above it) of the truth chain under the
+//! protocol's pressures, warm from the sample before, with each segment's
+//! sensor memory committed sample by sample. The log is a segment's log
+//! (docs/log-format.md, "Chains") with its segments' readings side by side:
+//!
+//! - `/skin/sensors` and `/skin/pressures`: every segment's sensors
+//!   (actuators), concatenated base segment first, each segment's in its
+//!   path order;
+//! - `/mocap/markers`: points on the top plane of the last segment's top
+//!   cap (the arm's tip), in the chain's base frame `softskin/mount`;
+//! - `/truth/states` (not `/truth/state`): every segment's true state,
+//!   base first;
+//! - the `model.toml` attachment: the estimating chain file with every
+//!   segment's model inline ([`ChainModel::to_toml_string`]), so that the
+//!   log describes itself; the `softskin.truth` metadata as a segment's,
+//!   its `truth_toml` the truth chain (the attachment changed by every
+//!   `--set`, [`ChainModel::with_set`]: `payload.mass=0.05`,
+//!   `segments[1].model.body.mass=0.03`).
+//!
+//! Protocols:
+//! - `sweep`: each actuator of each segment alone, `0 -> P_max` in `steps`
+//!   equal steps, the rest at zero; eight markers evenly around the tip
+//!   cap's rim;
+//! - `spiral`: in pressure space (a chain's tip has no planar trace to
+//!   follow): over `samples` samples every segment bends towards a
+//!   direction that turns three times while its amplitude grows from 0 to
+//!   70 % of `P_max`, actuator `a` of a segment at `0.7 s P_max max(0,
+//!   cos(theta - phi_a))` with `s` from 0 to 1, `theta = 6 pi s` and
+//!   `phi_a` the azimuth of the actuator's path at mid-length; one marker
+//!   at the tip's centre.
+//! - `square` is a segment's tip trace: not for chains.
+
+use crate::error::ReplayError;
+use crate::sample_log::{Sample, SampleChannels};
+use crate::schema::*;
+use crate::simulate::{
+    checked, truth_metadata, Novelty, Protocol, SimulateSettings, SimulateSummary, TruthRecord,
+};
+use crate::writer::LogWriter;
+use nalgebra::Point3;
+use softskin_core::chain::Chain;
+use softskin_core::kinematics::{rim_marker, PAPER_MARKERS};
+use softskin_core::mechanics::EquilibriumSettings;
+use softskin_core::{State, MAX_PATHS};
+use softskin_files::check_output;
+use softskin_model::ChainModel;
+use std::path::Path;
+
+/// Amplitude of the spiral at its end, as a fraction of `P_max`.
+const SPIRAL_AMPLITUDE: f64 = 0.7;
+/// Turns of the spiral's bending direction.
+const SPIRAL_TURNS: f64 = 3.0;
+
+/// The protocol's pressures (Pa): per sample, per segment, per actuator.
+fn plan(
+    chain: &Chain,
+    protocol: Protocol,
+    steps: usize,
+    samples: usize,
+) -> Result<Vec<Vec<Vec<f64>>>, ReplayError> {
+    let zero: Vec<Vec<f64>> = chain
+        .links()
+        .iter()
+        .map(|l| vec![0.0; l.segment.n_actuators()])
+        .collect();
+    match protocol {
+        Protocol::Sweep => {
+            let mut v = Vec::new();
+            for (i, l) in chain.links().iter().enumerate() {
+                for a in 0..l.segment.n_actuators() {
+                    for k in 0..=steps {
+                        let mut p = zero.clone();
+                        p[i][a] = l.segment.max_pressure() * k as f64 / steps as f64;
+                        v.push(p);
+                    }
+                }
+            }
+            Ok(v)
+        }
+        Protocol::Spiral => {
+            // per segment and actuator, its path's azimuth at mid-length (rad)
+            let phi: Vec<Vec<f64>> = chain
+                .links()
+                .iter()
+                .map(|l| {
+                    let seg = &l.segment;
+                    let mid = 0.5 * seg.body().length;
+                    (0..seg.n_actuators())
+                        .map(|a| {
+                            seg.actuator_path(a)
+                                .and_then(|k| seg.path(k))
+                                .map_or(0.0, |p| p.azimuth(mid))
+                        })
+                        .collect()
+                })
+                .collect();
+            Ok((0..samples)
+                .map(|k| {
+                    let s = k as f64 / (samples - 1) as f64;
+                    let theta = 2.0 * std::f64::consts::PI * SPIRAL_TURNS * s;
+                    chain
+                        .links()
+                        .iter()
+                        .zip(phi.iter())
+                        .map(|(l, phi)| {
+                            let amplitude = SPIRAL_AMPLITUDE * s * l.segment.max_pressure();
+                            phi.iter()
+                                .map(|f| amplitude * (theta - f).cos().max(0.0))
+                                .collect()
+                        })
+                        .collect()
+                })
+                .collect())
+        }
+        Protocol::Square => Err(ReplayError::Options(
+            "--protocol square traces a segment's tip; a chain's log is a sweep or a spiral".into(),
+        )),
+    }
+}
+
+/// The truth chain: `model` with each `key=value` of `set` applied; an
+/// assignment that changes nothing is an error, as for a segment
+/// ([`crate::simulate`]), and so is one that changes the chain's layout
+/// (segments, sensors or actuators per segment: the log's readings would
+/// not be the attachment's).
+fn truth_chain(
+    model: &ChainModel,
+    model_name: &str,
+    set: &[String],
+) -> Result<ChainModel, ReplayError> {
+    let mut truth = model.clone();
+    for a in set {
+        let before = truth.inlined();
+        truth = truth.with_set(a).map_err(|error| ReplayError::Model {
+            source_name: format!("{model_name} with --set {a}"),
+            error,
+        })?;
+        if truth.inlined() == before {
+            return Err(ReplayError::Options(format!(
+                "--set {a}: changes nothing, {model_name} already has that value \
+                 (the truth would equal the model)"
+            )));
+        }
+        let layout = |c: &Chain| -> Vec<(usize, usize)> {
+            c.links()
+                .iter()
+                .map(|l| (l.segment.n_sensors(), l.segment.n_actuators()))
+                .collect()
+        };
+        if layout(&truth.chain) != layout(&model.chain) {
+            return Err(ReplayError::Options(format!(
+                "--set {a}: changes the arm's segments, sensors or actuators; \
+                 the truth must be the same arm as the model"
+            )));
+        }
+    }
+    Ok(truth)
+}
+
+/// Simulates the chain `model` under `options` into the MCAP file `out`
+/// (written through a temporary file and renamed at the end; see the
+/// module docs).
+pub fn simulate_chain(
+    model: &ChainModel,
+    model_name: &str,
+    options: &SimulateSettings,
+    out: &Path,
+) -> Result<SimulateSummary, ReplayError> {
+    let (sensor_sd, marker_sd) = checked(options)?;
+    let model_path = Path::new(model_name);
+    let inputs: Vec<&Path> = if model_path.is_file() {
+        vec![model_path]
+    } else {
+        Vec::new()
+    };
+    check_output(out, &inputs, options.overwrite)?;
+    let toml = |c: &ChainModel| {
+        c.to_toml_string().map_err(|error| ReplayError::Model {
+            source_name: model_name.into(),
+            error,
+        })
+    };
+    let truth = truth_chain(model, model_name, &options.set)?;
+    let plan = plan(
+        &model.chain,
+        options.protocol,
+        options.steps,
+        options.samples,
+    )?;
+    let model_toml = toml(model)?;
+    let mut w = LogWriter::create(out, options.writer)?;
+    w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, model_toml.as_bytes())?;
+    let meta = truth_metadata(&TruthRecord {
+        generator: format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
+        model_name,
+        model_toml,
+        truth_toml: toml(&truth)?,
+        protocol: options.protocol,
+        noise: Some(options.noise),
+        sensor_noise: sensor_sd,
+        marker_noise: marker_sd,
+        pressure_noise: options.pressure_noise,
+        seed: options.seed,
+        rate: options.rate,
+        set: &options.set,
+    });
+    w.metadata(METADATA_TRUTH, meta)?;
+    let channels = SampleChannels::open(&mut w, options.encoding, true)?;
+
+    let chain = &truth.chain;
+    let n = chain.len();
+    let tip_segment = &chain
+        .links()
+        .last()
+        .ok_or_else(|| ReplayError::Setup("a chain of no segments".into()))?
+        .segment;
+    let markers: Vec<[f64; 2]> = match options.protocol {
+        Protocol::Sweep => (0..PAPER_MARKERS)
+            .map(|i| rim_marker(tip_segment, i, PAPER_MARKERS))
+            .collect(),
+        _ => vec![[0.0, 0.0]],
+    };
+    let mut noise = Novelty::new(options.seed, sensor_sd);
+    let mut mnoise = Novelty::new(options.seed ^ 0x5EED_0F4A_2C3D, marker_sd);
+    let mut pnoise = Novelty::new(options.seed ^ 0x9E55_0F1E_7A11, options.pressure_noise);
+    let mut memory = chain.initial_memory();
+    let mut warm: Option<Vec<State>> = None;
+    let settings = EquilibriumSettings::default();
+    let dt = 1e9 / options.rate;
+    let mut buf = [0.0; MAX_PATHS];
+    for (k, p) in plan.iter().enumerate() {
+        let t = (k as f64 * dt).round() as u64;
+        let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
+        let eq = chain
+            .solve(&rows, &memory[..n], warm.as_deref(), &settings)
+            .map_err(|e| ReplayError::Setup(format!("sample {k}: {e}")))?;
+        let mut lengths = Vec::new();
+        for i in 0..n {
+            let m = eq.sensor_lengths(chain, i, &mut buf);
+            lengths.extend(buf[..m].iter().map(|l| Some(l + noise.draw())));
+        }
+        for (i, link) in chain.links().iter().enumerate() {
+            memory[i].commit(&link.segment, &eq.paths[i]);
+        }
+        let tip = chain.tip_pose(eq.states());
+        let sample = Sample {
+            states: eq.states(),
+            pressures: p.iter().flatten().map(|v| v + pnoise.draw()).collect(),
+            lengths,
+            reference: &markers,
+            positions: markers
+                .iter()
+                .map(|m| {
+                    let x = tip * Point3::new(m[0], m[1], 0.0);
+                    Some([
+                        x.x + mnoise.draw(),
+                        x.y + mnoise.draw(),
+                        x.z + mnoise.draw(),
+                    ])
+                })
+                .collect(),
+        };
+        channels.write(&mut w, t, sample)?;
+        warm = Some(eq.states().to_vec());
+    }
+    w.finish()?;
+    Ok(SimulateSummary {
+        samples: plan.len(),
+        unreachable: 0,
+        max_tip_deviation: 0.0,
+    })
+}

@@ -576,8 +576,16 @@ def read_log(path: _Path) -> Dict[str, Any]:
       the estimator had the test);
     - ``"/softskin/predicted"``: ``state``, ``pressures``, ``marker_error``.
 
-    Also ``"model"`` (a :class:`Model` or None), ``"model_source"`` (str or
-    None), ``"problems"`` (list of str: bad records, left out), ``"complete"``
+    A chain's log (docs/log-format.md, "Chains": the segments' sensors and
+    pressures side by side, base first) has ``"/truth/states"``: ``states``
+    ``(N, n_segments, 4)``; its replay's output has per segment ``i``
+    ``"/softskin/segments/i/state"`` and ``"/softskin/segments/i/predicted"``,
+    each as ``"/softskin/state"`` and ``"/softskin/predicted"`` for that
+    segment's sensors and actuators.
+
+    Also ``"model"`` (a :class:`Model` or None; None for a chain's log),
+    ``"chain"`` (a :class:`Chain` for a chain's log, else None),
+    ``"model_source"`` (str or None), ``"problems"`` (list of str: bad records, left out), ``"complete"``
     (False: the file could not be read to its end) and ``"metadata"``
     (name -> dict of str). OSError when the file cannot be read, ValueError
     when it is not MCAP.

@@ -69,3 +69,62 @@ fn a_chain_file_on_disk_is_read_and_bad_pressures_name_the_segment() {
     assert!(err.contains("segments[0].preset"), "{err}");
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn simulate_and_replay_an_arm_and_refuse_what_a_chain_has_not() {
+    let d = std::env::temp_dir().join(format!("softskin-cli-chain-log-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    let log = d.join("arm3.mcap");
+    let log = log.to_str().unwrap();
+    let (code, text, err) = softskin(&[
+        "simulate",
+        "--model",
+        "arm3-mixed",
+        "--protocol",
+        "spiral",
+        "--samples",
+        "40",
+        "--noise",
+        "0.1",
+        "--set",
+        "payload.mass=0.02",
+        "-o",
+        log,
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        text.contains("an arm of 3 segments") && text.contains("payload.mass=0.02"),
+        "{text}"
+    );
+    let out = d.join("arm3.replay.mcap");
+    let (code, text, err) = softskin(&["replay", log, "-o", out.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    assert_eq!(v["samples"]["output"], 40);
+    assert_eq!(v["chain"]["segments"], 3);
+    assert_eq!(
+        v["chain"]["estimate_rms_error"].as_array().unwrap().len(),
+        3
+    );
+    // one clear line and a non-zero exit for what a chain does not have
+    for args in [
+        vec![
+            "simulate",
+            "--model",
+            "arm2-dragonskin10",
+            "--protocol",
+            "square",
+            "-o",
+        ],
+        vec!["replay", log, "--sensor-noise", "0.2", "--force", "-o"],
+    ] {
+        let mut args = args;
+        let x = d.join("x.mcap");
+        args.push(x.to_str().unwrap());
+        let (code, _, err) = softskin(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!x.exists());
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

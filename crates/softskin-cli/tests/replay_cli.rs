@@ -279,6 +279,8 @@ fn fixtures_regenerate_exactly_and_replay() {
             "sweep",
             "3",
         ),
+        // an arm of two segments (issue 21): the chain layout
+        ("arm2-dragonskin10-sweep", "arm2-dragonskin10", "sweep", "4"),
     ] {
         let fixture = root().join(format!("fixtures/logs/{name}.mcap"));
         let made = d.join(format!("{name}.mcap"));

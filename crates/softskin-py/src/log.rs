@@ -2,6 +2,7 @@
 //! (`softskin_replay::read_log`, run with the GIL released).
 
 use crate::arrays;
+use crate::chain::Chain;
 use crate::errors;
 use crate::model::Model;
 use crate::sizes;
@@ -56,6 +57,55 @@ fn states<'py>(py: Python<'py>, s: &[[f64; 4]]) -> PyResult<Bound<'py, PyAny>> {
     )
 }
 
+/// `/softskin/state` (or a chain segment's) as a dict of arrays.
+fn estimates<'py>(
+    py: Python<'py>,
+    e: softskin_replay::log::EstimateSeries,
+) -> PyResult<Bound<'py, PyDict>> {
+    let n = e.time_ns.len();
+    let d = times(py, &e.time_ns)?;
+    d.set_item("state", states(py, &e.state)?)?;
+    let count = sizes::product("covariance", n, 16)?;
+    let cov: Vec<f64> = sizes::collect(
+        "covariance",
+        count,
+        e.covariance.iter().flatten().flatten().copied(),
+    )?;
+    d.set_item("covariance", nd(py, &[n, 4, 4], cov)?)?;
+    let rank: Vec<i64> = sizes::collect("data_rank", n, e.data_rank.iter().map(|&r| r as i64))?;
+    d.set_item("data_rank", rank.into_pyarray(py))?;
+    d.set_item("weights", rows(py, &e.weights, e.width)?)?;
+    d.set_item("flagged", rows(py, &e.flagged, e.width)?)?;
+    d.set_item("residuals", rows(py, &e.residuals, e.width)?)?;
+    d.set_item("modelled_lengths", rows(py, &e.modelled_lengths, e.width)?)?;
+    d.set_item("converged", e.converged.into_pyarray(py))?;
+    let it: Vec<i64> = sizes::collect(
+        "iterations",
+        e.iterations.len(),
+        e.iterations.iter().map(|&i| i as i64),
+    )?;
+    d.set_item("iterations", it.into_pyarray(py))?;
+    d.set_item("cost", arrays::vector(py, e.cost))?;
+    d.set_item("marker_error", arrays::vector(py, e.marker_error))?;
+    d.set_item(
+        "exact_model_probability",
+        arrays::vector(py, e.exact_model_probability),
+    )?;
+    Ok(d)
+}
+
+/// `/softskin/predicted` (or a chain segment's) as a dict of arrays.
+fn predictions<'py>(
+    py: Python<'py>,
+    pr: softskin_replay::log::PredictionSeries,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = times(py, &pr.time_ns)?;
+    d.set_item("state", states(py, &pr.state)?)?;
+    d.set_item("pressures", rows(py, &pr.pressures, pr.width)?)?;
+    d.set_item("marker_error", arrays::vector(py, pr.marker_error))?;
+    Ok(d)
+}
+
 /// Reads an MCAP log (`docs/log-format.md`) whole.
 #[pyfunction]
 pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyDict>> {
@@ -101,44 +151,31 @@ pub fn read_log<'py>(py: Python<'py>, path: &Bound<'py, PyAny>) -> PyResult<Boun
     }
     // moved out, not copied: the log is ours
     if let Some(e) = log.estimates.take() {
-        let n = e.time_ns.len();
-        let d = times(py, &e.time_ns)?;
-        d.set_item("state", states(py, &e.state)?)?;
-        let count = sizes::product("covariance", n, 16)?;
-        let cov: Vec<f64> = sizes::collect(
-            "covariance",
-            count,
-            e.covariance.iter().flatten().flatten().copied(),
-        )?;
-        d.set_item("covariance", nd(py, &[n, 4, 4], cov)?)?;
-        let rank: Vec<i64> = sizes::collect("data_rank", n, e.data_rank.iter().map(|&r| r as i64))?;
-        d.set_item("data_rank", rank.into_pyarray(py))?;
-        d.set_item("weights", rows(py, &e.weights, e.width)?)?;
-        d.set_item("flagged", rows(py, &e.flagged, e.width)?)?;
-        d.set_item("residuals", rows(py, &e.residuals, e.width)?)?;
-        d.set_item("modelled_lengths", rows(py, &e.modelled_lengths, e.width)?)?;
-        d.set_item("converged", e.converged.into_pyarray(py))?;
-        let it: Vec<i64> = sizes::collect(
-            "iterations",
-            e.iterations.len(),
-            e.iterations.iter().map(|&i| i as i64),
-        )?;
-        d.set_item("iterations", it.into_pyarray(py))?;
-        d.set_item("cost", arrays::vector(py, e.cost))?;
-        d.set_item("marker_error", arrays::vector(py, e.marker_error))?;
-        d.set_item(
-            "exact_model_probability",
-            arrays::vector(py, e.exact_model_probability),
-        )?;
-        out.set_item(TOPIC_STATE, d)?;
+        out.set_item(TOPIC_STATE, estimates(py, e)?)?;
     }
     if let Some(pr) = log.predicted.take() {
-        let d = times(py, &pr.time_ns)?;
-        d.set_item("state", states(py, &pr.state)?)?;
-        d.set_item("pressures", rows(py, &pr.pressures, pr.width)?)?;
-        d.set_item("marker_error", arrays::vector(py, pr.marker_error))?;
-        out.set_item(TOPIC_PREDICTED, d)?;
+        out.set_item(TOPIC_PREDICTED, predictions(py, pr)?)?;
     }
+    for (i, e) in std::mem::take(&mut log.segment_estimates) {
+        out.set_item(segment_topic(i, "state"), estimates(py, e)?)?;
+    }
+    for (i, pr) in std::mem::take(&mut log.segment_predictions) {
+        out.set_item(segment_topic(i, "predicted"), predictions(py, pr)?)?;
+    }
+    if let Some(t) = log.truth_states.take() {
+        let d = times(py, &t.time_ns)?;
+        let k = t.states.first().map_or(0, |r| r.len());
+        let count = sizes::product("states", sizes::product("states", t.states.len(), k)?, 4)?;
+        let flat: Vec<f64> = sizes::collect(
+            "states",
+            count,
+            t.states.iter().flatten().flatten().copied(),
+        )?;
+        d.set_item("states", nd(py, &[t.states.len(), k, 4], flat)?)?;
+        out.set_item(TOPIC_TRUTH_STATES, d)?;
+    }
+    let chain = log.chain.take().map(|model| Chain { model });
+    out.set_item("chain", chain)?;
     let model = match log.model {
         Some(file) => Some(Model::from_file(file)?),
         None => None,

@@ -208,6 +208,11 @@ pub struct Log {
     pub estimates: Option<EstimateSeries>,
     /// `/softskin/predicted`, when the log has accepted messages on it.
     pub predicted: Option<PredictionSeries>,
+    /// A chain's replay output: per segment `i`, `/softskin/segments/i/state`
+    /// (the segment's estimates), for each segment with accepted messages.
+    pub segment_estimates: BTreeMap<usize, EstimateSeries>,
+    /// The same of `/softskin/segments/i/predicted`.
+    pub segment_predictions: BTreeMap<usize, PredictionSeries>,
     /// Messages per topic not read into columns (e.g. `/tf`, `/softskin/body`).
     pub other_topics: BTreeMap<String, u64>,
     /// Metadata records by name (a later record of the same name replaces).
@@ -255,6 +260,9 @@ enum Topic {
     TruthStates,
     Estimate,
     Prediction,
+    /// A chain's segment's estimates and predictions.
+    SegmentEstimate(usize),
+    SegmentPrediction(usize),
 }
 
 fn topic_of(ch: &ChannelInfo) -> Option<(Topic, &'static str)> {
@@ -266,11 +274,15 @@ fn topic_of(ch: &ChannelInfo) -> Option<(Topic, &'static str)> {
         TOPIC_TRUTH_STATES => Topic::TruthStates,
         TOPIC_STATE => Topic::Estimate,
         TOPIC_PREDICTED => Topic::Prediction,
-        _ => return None,
+        other => match parse_segment_topic(other) {
+            Some((i, "state")) => Topic::SegmentEstimate(i),
+            Some((i, "predicted")) => Topic::SegmentPrediction(i),
+            _ => return None,
+        },
     };
     let schema = match t {
-        Topic::Estimate => SCHEMA_ESTIMATE,
-        Topic::Prediction => SCHEMA_PREDICTION,
+        Topic::Estimate | Topic::SegmentEstimate(_) => SCHEMA_ESTIMATE,
+        Topic::Prediction | Topic::SegmentPrediction(_) => SCHEMA_PREDICTION,
         _ => expected_input_schema(&ch.topic)?,
     };
     Some((t, schema))
@@ -316,7 +328,13 @@ impl Reading {
                     None => None,
                     Some((t, expected)) => {
                         let schema = ch.schema.as_deref();
-                        let ok = if matches!(t, Topic::Estimate | Topic::Prediction) {
+                        let ok = if matches!(
+                            t,
+                            Topic::Estimate
+                                | Topic::Prediction
+                                | Topic::SegmentEstimate(_)
+                                | Topic::SegmentPrediction(_)
+                        ) {
                             // the outputs are protobuf (JSON before session 9)
                             let (message_encoding, schema_encoding) =
                                 if ch.message_encoding == crate::proto::PROTOBUF {
@@ -385,8 +403,12 @@ impl Reading {
             Topic::Markers => self.markers(&ch.message_encoding, &m.data, t),
             Topic::Truth => self.truth(&ch.message_encoding, &m.data, t),
             Topic::TruthStates => self.truth_states(&ch.message_encoding, &m.data, t),
-            Topic::Estimate => self.estimate(&ch.message_encoding, &m.data, t),
-            Topic::Prediction => self.prediction(&ch.message_encoding, &m.data, t),
+            Topic::Estimate => self.estimate(None, &ch.message_encoding, &m.data, t),
+            Topic::Prediction => self.prediction(None, &ch.message_encoding, &m.data, t),
+            Topic::SegmentEstimate(i) => self.estimate(Some(i), &ch.message_encoding, &m.data, t),
+            Topic::SegmentPrediction(i) => {
+                self.prediction(Some(i), &ch.message_encoding, &m.data, t)
+            }
         };
         match accepted {
             Ok(()) => {
@@ -505,7 +527,35 @@ impl Reading {
         Ok(())
     }
 
-    fn estimate(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+    /// The estimates' series: the log's, or a chain's segment's.
+    fn estimates(&mut self, segment: Option<usize>) -> &mut EstimateSeries {
+        match segment {
+            None => self
+                .log
+                .estimates
+                .get_or_insert_with(EstimateSeries::default),
+            Some(i) => self.log.segment_estimates.entry(i).or_default(),
+        }
+    }
+
+    /// The predictions' series: the log's, or a chain's segment's.
+    fn predictions(&mut self, segment: Option<usize>) -> &mut PredictionSeries {
+        match segment {
+            None => self
+                .log
+                .predicted
+                .get_or_insert_with(PredictionSeries::default),
+            Some(i) => self.log.segment_predictions.entry(i).or_default(),
+        }
+    }
+
+    fn estimate(
+        &mut self,
+        segment: Option<usize>,
+        encoding: &str,
+        data: &[u8],
+        t: u64,
+    ) -> Result<(), String> {
         let msg: EstimateMsg = crate::proto::decode_estimate(encoding, data)?;
         if msg.covariance.len() != 16 {
             return Err(format!(
@@ -522,15 +572,8 @@ impl Reading {
                 msg.modelled_lengths.len()
             ));
         }
-        let empty = self
-            .log
-            .estimates
-            .as_ref()
-            .is_none_or(|s| s.time_ns.is_empty());
-        let s = self
-            .log
-            .estimates
-            .get_or_insert_with(EstimateSeries::default);
+        let s = self.estimates(segment);
+        let empty = s.time_ns.is_empty();
         width(&mut s.width, empty, n, "sensors")?;
         let mut cov = [[f64::NAN; 4]; 4];
         for (k, c) in msg.covariance.iter().enumerate() {
@@ -553,17 +596,16 @@ impl Reading {
         Ok(())
     }
 
-    fn prediction(&mut self, encoding: &str, data: &[u8], t: u64) -> Result<(), String> {
+    fn prediction(
+        &mut self,
+        segment: Option<usize>,
+        encoding: &str,
+        data: &[u8],
+        t: u64,
+    ) -> Result<(), String> {
         let msg: PredictionMsg = crate::proto::decode_prediction(encoding, data)?;
-        let empty = self
-            .log
-            .predicted
-            .as_ref()
-            .is_none_or(|s| s.time_ns.is_empty());
-        let s = self
-            .log
-            .predicted
-            .get_or_insert_with(PredictionSeries::default);
+        let s = self.predictions(segment);
+        let empty = s.time_ns.is_empty();
         width(&mut s.width, empty, msg.pressures.len(), "pressures")?;
         s.time_ns.push(t);
         s.state.push(state4(&msg.state));

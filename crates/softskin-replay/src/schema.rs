@@ -60,6 +60,23 @@ pub const TOPIC_TRUTH: &str = "/truth/state";
 /// Input (optional, simulated logs of a chain): every segment's true
 /// state.
 pub const TOPIC_TRUTH_STATES: &str = "/truth/states";
+/// Output of a chain's replay: segment `i`'s topic `what` (`state`,
+/// `predicted`), `/softskin/segments/i/what`.
+pub fn segment_topic(i: usize, what: &str) -> String {
+    format!("/softskin/segments/{i}/{what}")
+}
+
+/// The segment and the topic's last part of a [`segment_topic`]
+/// (`(1, "state")` for `/softskin/segments/1/state`), for a segment of a
+/// chain (`i < softskin_core::chain::MAX_SEGMENTS`); `None` otherwise.
+pub fn parse_segment_topic(topic: &str) -> Option<(usize, &str)> {
+    let rest = topic.strip_prefix("/softskin/segments/")?;
+    let (i, what) = rest.split_once('/')?;
+    let i: usize = i.parse().ok()?;
+    (i < softskin_core::chain::MAX_SEGMENTS && i.to_string().len() == rest.len() - what.len() - 1)
+        .then_some((i, what))
+}
+
 /// Output: the estimate.
 pub const TOPIC_STATE: &str = "/softskin/state";
 /// Output: the mechanics prediction from the logged pressures.
@@ -520,6 +537,28 @@ mod tests {
         );
         assert!(json_schema(SCHEMA_POSE_IN_FRAME).is_none());
         assert!(json_schema("nope").is_none());
+    }
+
+    #[test]
+    fn segment_topics_read_back_and_others_are_not_segments() {
+        for i in 0..softskin_core::chain::MAX_SEGMENTS {
+            for what in ["state", "predicted"] {
+                assert_eq!(
+                    parse_segment_topic(&segment_topic(i, what)),
+                    Some((i, what))
+                );
+            }
+        }
+        for t in [
+            "/softskin/segments/4/state",
+            "/softskin/segments/01/state",
+            "/softskin/segments/+1/state",
+            "/softskin/segments/x/state",
+            "/softskin/segments/1",
+            TOPIC_STATE,
+        ] {
+            assert_eq!(parse_segment_topic(t), None, "{t}");
+        }
     }
 
     #[test]

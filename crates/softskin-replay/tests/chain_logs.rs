@@ -10,7 +10,7 @@ use softskin_core::mechanics::EquilibriumSettings;
 use softskin_core::{State, MAX_PATHS};
 use softskin_model::{chain_preset_names, load_chain, ChainFile, ChainModel};
 use softskin_replay::reader::{Event, LogReader, RawMessage};
-use softskin_replay::replay::{replay, segment_topic, Diagnostic, ReplaySettings};
+use softskin_replay::replay::{replay, Diagnostic, ReplaySettings};
 use softskin_replay::schema::*;
 use softskin_replay::simulate::{Protocol, SimulateSettings};
 use softskin_replay::{read_log, simulate_chain, ReplayError, ReplaySummary};
@@ -290,6 +290,24 @@ fn a_chain_log_replays_through_the_chain_estimator() {
         }
         let read = read_log(&out).unwrap();
         assert!(read.chain.is_some(), "the output describes itself too");
+        assert!(read.problems.is_empty(), "{:?}", read.problems);
+        assert_eq!(read.segment_estimates.len(), n);
+        assert_eq!(read.segment_predictions.len(), n);
+        let truth = read.truth_states.as_ref().unwrap();
+        for (i, e) in &read.segment_estimates {
+            assert_eq!(e.state.len(), 60);
+            assert_eq!(e.width, model.chain.links()[*i].segment.n_sensors());
+            for (k, q) in e.state.iter().enumerate() {
+                let d = (0..4)
+                    .map(|c| (q[c] - truth.states[k][*i][c]).abs())
+                    .fold(0.0, f64::max);
+                assert!(d < 1e-5, "segment {i} sample {k}: {d}");
+            }
+            assert_eq!(
+                read.segment_predictions[i].width,
+                model.chain.links()[*i].segment.n_actuators()
+            );
+        }
     }
 }
 

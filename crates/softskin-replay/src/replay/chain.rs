@@ -78,11 +78,6 @@ struct Channels {
     tf: ChannelId,
 }
 
-/// Segment `i`'s topic `/softskin/segments/i/what`.
-pub fn segment_topic(i: usize, what: &str) -> String {
-    format!("/softskin/segments/{i}/{what}")
-}
-
 /// Segment `i`'s top-cap frame (`suffix` "" or `_predicted`).
 fn segment_frame(i: usize, suffix: &str) -> String {
     format!("softskin/segments/{i}/top_cap{suffix}")

@@ -41,7 +41,6 @@ mod scene;
 mod scoring;
 mod sink;
 
-pub use chain::segment_topic;
 pub use diagnostic::{Diagnostic, DiagnosticKind};
 pub use options::ReplaySettings;
 

@@ -6,6 +6,7 @@ replay's states."""
 import shutil
 
 import numpy as np
+import pytest
 
 import softskin
 
@@ -61,3 +62,10 @@ def test_replay_of_a_chain_log_is_the_chain_estimator_on_its_rows(root, tmp_path
     # and the summary's per-segment RMS errors are those of these states
     rms = np.sqrt(((by_hand - truth) ** 2).mean(axis=0))
     assert np.allclose(rms, np.array(s["chain"]["estimate_rms_error"]), rtol=1e-9, atol=0)
+
+
+def test_the_fits_say_a_chains_log_is_not_theirs(root):
+    path = root / "fixtures" / "logs" / FIXTURE
+    for fit in (softskin.diagnose, softskin.factorial):
+        with pytest.raises(ValueError, match=r"a chain's log \(2 segments, arm2-dragonskin10\)"):
+            fit(path)

@@ -48,15 +48,8 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         Some(m) => (crate::simulate::load_model(m)?, format!("--model {m}")),
         None => {
             let l = softskin_replay::read_log(&args.log).map_err(input_error)?;
-            match l.model {
-                Some(m) => (m, "the log's attached model".into()),
-                None => {
-                    return Err(CliError::Input(format!(
-                        "{}: the log has no (valid) attached model, and no --model was given: give one with --model",
-                        args.log.display()
-                    )))
-                }
-            }
+            softskin_fit::log_dataset::log_model(&l, &args.log)
+                .map_err(crate::diagnose::fit_error)?
         }
     };
     let inputs = crate::diagnose::input_paths(&args.log, args.model.as_deref());

@@ -126,21 +126,9 @@ pub(crate) fn inputs(
         None => None,
     };
     let l = softskin_replay::read_log(log).map_err(input_error)?;
-    let (model, model_source) = match (given, model, &l.model) {
-        (Some(g), Some(name), _) => (g, format!("--model {name}")),
-        (_, _, Some(m)) => (
-            m.clone(),
-            format!(
-                "the log's ({})",
-                l.model_source.as_deref().unwrap_or("attached model")
-            ),
-        ),
-        _ => {
-            return Err(CliError::Input(format!(
-                "{}: the log has no (valid) attached model, and no --model was given: give one with --model",
-                log.display()
-            )))
-        }
+    let (model, model_source) = match (given, model) {
+        (Some(g), Some(name)) => (g, format!("--model {name}")),
+        _ => softskin_fit::log_dataset::log_model(&l, log).map_err(fit_error)?,
     };
     let mut warnings = Vec::new();
     let chosen = choose_noise(

@@ -126,5 +126,15 @@ fn simulate_and_replay_an_arm_and_refuse_what_a_chain_has_not() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
         assert!(!x.exists());
     }
+    // the fits take a segment's log, and say so
+    for cmd in ["diagnose", "factorial"] {
+        let (code, _, err) = softskin(&[cmd, log]);
+        assert_eq!(code, 2, "{cmd}: {err}");
+        assert!(
+            err.contains("a chain's log (3 segments, arm3-mixed)"),
+            "{err}"
+        );
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+    }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -49,6 +49,15 @@ pub enum FitError {
         /// The mechanics' message.
         message: String,
     },
+    /// A fit on a log was given no model, and the log has no segment
+    /// model of its own (none attached, an invalid one, or a chain's).
+    #[error("{log}: {reason}")]
+    NoModel {
+        /// The log.
+        log: String,
+        /// Why it has none, and what to do.
+        reason: String,
+    },
     /// The optimiser failed outright (not a non-converged fit, which is
     /// reported in the fit's status).
     #[error("solver: {0}")]

@@ -5,7 +5,33 @@
 
 use crate::error::FitError;
 use crate::{Dataset, Noise, Sample};
+use softskin_model::ModelFile;
 use softskin_replay::log::Log;
+
+/// The segment model a fit on `log` (read from `path`) uses when none
+/// is given: the log's own (attached, or in its metadata) with where it
+/// came from; else [`FitError::NoModel`], which says when the log is a
+/// chain's (the fits take a segment's log). The one rule for the CLI's
+/// `diagnose`, `factorial` and `calibrate` and for Python.
+pub fn log_model(log: &Log, path: &std::path::Path) -> Result<(ModelFile, String), FitError> {
+    if let Some(m) = &log.model {
+        let source = log.model_source.as_deref().unwrap_or("attached model");
+        return Ok((m.clone(), format!("the log's ({source})")));
+    }
+    let reason = match &log.chain {
+        Some(c) => format!(
+            "a chain's log ({} segments, {}): diagnose, factorial and calibrate fit one segment's log; for chains they are not built yet (issue 21)",
+            c.chain.len(),
+            c.file.name
+        ),
+        None => "the log has no (valid) attached model, and none was given: give one (--model; Python: model=)"
+            .into(),
+    };
+    Err(FitError::NoModel {
+        log: path.display().to_string(),
+        reason,
+    })
+}
 
 /// The noise a simulated log records in its `softskin.truth` metadata
 /// ([`Log::recorded_noise`]), as a fit's [`Noise`].

@@ -265,21 +265,9 @@ fn inputs(
             let l = py
                 .detach(|| softskin_replay::read_log(&path))
                 .map_err(crate::errors::replay)?;
-            let (model, model_source) = match (given_model, &l.model) {
-                (Some(m), _) => m,
-                (None, Some(m)) => (
-                    m.clone(),
-                    format!(
-                        "the log's ({})",
-                        l.model_source.as_deref().unwrap_or("attached model")
-                    ),
-                ),
-                (None, None) => {
-                    return Err(PyValueError::new_err(format!(
-                        "model: {} has no (valid) attached model: give one with model=",
-                        path.display()
-                    )))
-                }
+            let (model, model_source) = match given_model {
+                Some(m) => m,
+                None => softskin_fit::log_dataset::log_model(&l, &path).map_err(fit_error)?,
             };
             let chosen = choose_noise(Some(&l), [marker_noise, sensor_noise], names);
             let data = to_dataset(&l, chosen.noise).map_err(fit_error)?;

@@ -15,7 +15,7 @@
 //!
 //! The inputs have a protobuf form too, in the same file descriptor
 //! (`softskin.SensorLengths`, `softskin.Pressures`, `softskin.Markers`,
-//! `softskin.TruthState`): `softskin simulate --encoding protobuf` writes
+//! `softskin.TruthState`, and a chain's `softskin.TruthStates`): `softskin simulate --encoding protobuf` writes
 //! it, and replay, `read_log` and `info` read either form channel by
 //! channel ([`decode_input`]). Where the JSON form has `null` (no reading,
 //! a marker not seen) the protobuf has NaN; the markers' coordinates are

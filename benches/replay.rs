@@ -5,7 +5,10 @@
 //! with the default threads, the one-thread figure beside it) and a
 //! 3000-sample 30 Hz (webcam-rate) log, whose scene is drawn every sample;
 //! the 1 kHz log again with its inputs as protobuf (`simulate --encoding
-//! protobuf`, `1000Hz-protobuf-input/...`). Run: `cargo bench --bench replay`.
+//! protobuf`, `1000Hz-protobuf-input/...`); and an arm's log (issue 21):
+//! a 3000-sample 1 kHz spiral of `arm2-dragonskin10` through the chain's
+//! replay (`replay/arm2-dragonskin10/spiral`). Run: `cargo bench --bench
+//! replay`.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use softskin::replay::replay::{replay, ReplaySettings};
@@ -96,5 +99,42 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+/// The chain's replay (sequential: a chain estimator tick and a chain
+/// equilibrium per sample).
+fn chain_bench(c: &mut Criterion) {
+    let dir = std::env::temp_dir().join(format!("softskin-bench-chain-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let input = dir.join("arm2-spiral.mcap");
+    let samples = 3000;
+    let model = softskin::model::load_chain("arm2-dragonskin10").expect("preset");
+    let opts = SimulateSettings {
+        protocol: Protocol::Spiral,
+        noise: 1e-4,
+        samples,
+        rate: 1000.0,
+        overwrite: Overwrite::Replace,
+        ..SimulateSettings::default()
+    };
+    softskin::replay::simulate_chain(&model, "arm2-dragonskin10", &opts, &input)
+        .expect("simulates");
+    let output = dir.join("out.mcap");
+    let settings = ReplaySettings {
+        overwrite: Overwrite::Replace,
+        ..ReplaySettings::default()
+    };
+    let mut g = c.benchmark_group("replay/arm2-dragonskin10/spiral");
+    g.sample_size(10);
+    g.throughput(Throughput::Elements(samples as u64));
+    g.bench_function("1000Hz/default", |b| {
+        b.iter(|| {
+            let s = replay(&input, &output, &settings, &mut |_| {}, &mut |_| {}).expect("replays");
+            assert_eq!(s.samples.input, samples as u64);
+            black_box(s)
+        })
+    });
+    g.finish();
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+criterion_group!(benches, bench, chain_bench);
 criterion_main!(benches);

@@ -116,7 +116,7 @@ fn simulate_and_replay_an_arm_and_refuse_what_a_chain_has_not() {
             "square",
             "-o",
         ],
-        vec!["replay", log, "--sensor-noise", "0.2", "--force", "-o"],
+        vec!["replay", log, "--model-error-ticks", "10", "--force", "-o"],
     ] {
         let mut args = args;
         let x = d.join("x.mcap");

@@ -398,8 +398,9 @@ pub struct TruthSummary {
 pub struct ChainSummary {
     /// Segments of the chain.
     pub segments: usize,
-    /// The chain estimator's settings (its defaults,
-    /// `softskin_core::chain_estimate::ChainEstimatorSettings::default()`).
+    /// The chain estimator's settings
+    /// (`softskin_core::chain_estimate::ChainEstimatorSettings`: its
+    /// defaults, or the options that have a chain counterpart).
     pub estimator: ChainEstimatorSummary,
     /// Per segment, the estimate's RMS `q - q_true` per component (1/m,
     /// 1/m, -, rad) over the samples with a truth; empty without one.
@@ -409,17 +410,36 @@ pub struct ChainSummary {
     pub predicted_rms_error: Vec<[f64; 4]>,
 }
 
-/// The chain estimator's settings a replay used.
+/// The chain estimator's settings a replay used, each with its source
+/// (the chain estimator's default, or an option).
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct ChainEstimatorSummary {
     /// Sensor length noise (m).
-    pub sensor_noise: f64,
-    /// Model error spread per component (1/m, 1/m, -, rad).
-    pub model_noise: [f64; 4],
+    pub sensor_noise: Setting<f64>,
+    /// Model error spread per component (1/m, 1/m, -, rad; the option
+    /// `model_error`).
+    pub model_noise: Setting<[f64; 4]>,
     /// The states' random walk per tick, per component (1/m, 1/m, -, rad).
-    pub process_noise: [f64; 4],
+    pub process_noise: Setting<[f64; 4]>,
     /// A latent pressure's random walk per tick (Pa).
-    pub pressure_walk: f64,
+    pub pressure_walk: Setting<f64>,
+}
+
+impl std::fmt::Display for ChainEstimatorSummary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "sensor_noise {} m ({}), model_noise {:?} ({}), process_noise {:?} ({}), pressure_walk {} Pa ({})",
+            self.sensor_noise.value,
+            self.sensor_noise.source.name(),
+            self.model_noise.value,
+            self.model_noise.source.name(),
+            self.process_noise.value,
+            self.process_noise.source.name(),
+            self.pressure_walk.value,
+            self.pressure_walk.source.name()
+        )
+    }
 }
 
 /// Where an estimator setting of a replay came from.
@@ -579,11 +599,10 @@ impl std::fmt::Display for ReplaySummary {
                 let _ = writeln!(s, "estimator:   {}", self.estimator);
             }
             Some(c) => {
-                let e = &c.estimator;
                 let _ = writeln!(
                     s,
-                    "chain:       {} segments; chain estimator (defaults): sensor_noise {} m, model_noise {:?}, process_noise {:?}, pressure_walk {} Pa",
-                    c.segments, e.sensor_noise, e.model_noise, e.process_noise, e.pressure_walk
+                    "chain:       {} segments; chain estimator: {}",
+                    c.segments, c.estimator
                 );
             }
         }

@@ -396,9 +396,34 @@ fn a_damaged_chain_log_keeps_a_finished_output_and_bad_values_are_reported() {
     assert!(c.predicted_rms_error.is_empty());
     assert!(c.estimate_rms_error[0][0] < 0.05, "{c:?}");
 
-    // a segment's estimator options do not apply to a chain
+    // the options with a chain counterpart set the chain estimator (the
+    // summary says so); the others are refused, named
     let mut o = ReplaySettings::default();
-    o.estimator_overrides.sensor_noise = Some(1e-4);
-    let r = replay(&log, &d.join("x.mcap"), &o, &mut |_| {}, &mut |_| {});
-    assert!(matches!(r, Err(ReplayError::Options(_))), "{r:?}");
+    o.estimator_overrides.sensor_noise = Some(2e-4);
+    o.estimator_overrides.model_error = Some(vec![0.5, 0.5, 0.01, 0.05]);
+    let (s, _) = run(&log, &d.join("tuned.mcap"), &o);
+    let e = &s.chain.unwrap().estimator;
+    assert_eq!(e.sensor_noise.value, 2e-4);
+    assert_eq!(
+        e.sensor_noise.source,
+        softskin_replay::summary::SettingSource::Option
+    );
+    assert_eq!(e.model_noise.value, [0.5, 0.5, 0.01, 0.05]);
+    assert_eq!(
+        e.pressure_walk.source,
+        softskin_replay::summary::SettingSource::Default
+    );
+    let mut o = ReplaySettings::default();
+    o.estimator_overrides.model_error_ticks = Some(10.0);
+    match replay(&log, &d.join("x.mcap"), &o, &mut |_| {}, &mut |_| {}) {
+        Err(ReplayError::Options(m)) => assert!(m.contains("model_error_ticks"), "{m}"),
+        r => panic!("{r:?}"),
+    }
+    let mut o = ReplaySettings::default();
+    o.estimator_overrides.sensor_noise = Some(-1.0);
+    match replay(&log, &d.join("x.mcap"), &o, &mut |_| {}, &mut |_| {}) {
+        Err(ReplayError::Options(m)) => assert!(m.contains("sensor_noise"), "{m}"),
+        r => panic!("{r:?}"),
+    }
+    assert!(!d.join("x.mcap").exists());
 }

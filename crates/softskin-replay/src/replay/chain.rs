@@ -53,9 +53,7 @@ use crate::summary::{ChainEstimatorSummary, ChainSummary, ReplaySummary};
 use crate::writer::{ChannelId, LogWriter};
 use nalgebra::{Isometry3, Point3};
 use softskin_core::chain::Chain;
-use softskin_core::chain_estimate::{
-    ChainEstimate, ChainEstimator, ChainEstimatorSettings, ChainMeasurement,
-};
+use softskin_core::chain_estimate::{ChainEstimate, ChainEstimator, ChainMeasurement};
 use softskin_core::kinematics::top_cap_pose;
 use softskin_core::mechanics::EquilibriumSettings;
 use softskin_core::State;
@@ -123,7 +121,7 @@ pub(super) fn replay_chain(
     on_diagnostic: &mut dyn FnMut(&Diagnostic),
     started: Instant,
 ) -> Result<ReplaySummary, ReplayError> {
-    let settings = ChainEstimatorSettings::default();
+    let (settings, settings_summary) = opts.chain_estimator_settings()?;
     let chain = &model.chain;
     let mut estimator = ChainEstimator::new(*chain, settings)
         .map_err(|e| ReplayError::Setup(format!("the chain estimator: {e}")))?;
@@ -183,7 +181,14 @@ pub(super) fn replay_chain(
             bytes: Vec::new(),
         })?;
     }
-    let summary = run.summary(input, output, &log, &sink, model_source, started);
+    let summary = run.summary(
+        input,
+        output,
+        &log,
+        &sink,
+        (model_source, settings_summary),
+        started,
+    );
     let mut meta = BTreeMap::new();
     meta.insert("input".into(), summary.input.clone());
     meta.insert("model".into(), summary.model.clone());
@@ -709,11 +714,10 @@ impl Run<'_> {
         output: &Path,
         log: &Log,
         sink: &Sink<'_>,
-        model_source: String,
+        (model_source, estimator): (String, ChainEstimatorSummary),
         started: Instant,
     ) -> ReplaySummary {
         let t = &self.tally;
-        let s = ChainEstimatorSettings::default();
         let rms = |sq: &[[f64; 4]], n: u64| -> Vec<[f64; 4]> {
             if n == 0 {
                 return Vec::new();
@@ -737,12 +741,7 @@ impl Run<'_> {
             truth: self.scoring.truth(),
             chain: Some(ChainSummary {
                 segments: self.chain.len(),
-                estimator: ChainEstimatorSummary {
-                    sensor_noise: s.sensor_noise,
-                    model_noise: s.model_noise,
-                    process_noise: s.process_noise,
-                    pressure_walk: s.pressure_walk,
-                },
+                estimator,
                 estimate_rms_error: rms(&t.estimate_sq, t.estimate_n),
                 predicted_rms_error: rms(&t.predicted_sq, t.predicted_n),
             }),

@@ -111,12 +111,6 @@ pub fn replay(
     if let Some((chain, source)) =
         model_choice::chain_of(opts.model.as_deref(), attached_bytes.as_deref())?
     {
-        if opts.estimator_overrides != softskin_model::EstimatorFile::default() {
-            return Err(ReplayError::Options(
-                "the estimator options are a segment's estimator's; a chain's replay uses the chain estimator's defaults"
-                    .into(),
-            ));
-        }
         return chain::replay_chain(
             input,
             output,

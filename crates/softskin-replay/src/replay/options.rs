@@ -1,8 +1,9 @@
 //! The options of a replay, and the estimator settings they give with a model.
 
 use crate::error::ReplayError;
-use crate::summary::{EstimatorSummary, Setting, SettingSource};
+use crate::summary::{ChainEstimatorSummary, EstimatorSummary, Setting, SettingSource};
 use crate::writer::WriterSettings;
+use softskin_core::chain_estimate::ChainEstimatorSettings;
 use softskin_core::estimate::EstimatorSettings;
 use softskin_files::Overwrite;
 use softskin_model::{EstimatorFile, ModelFile};
@@ -172,5 +173,79 @@ impl ReplaySettings {
         s.validate()
             .map_err(|e| ReplayError::Options(e.to_string()))?;
         Ok(s)
+    }
+}
+
+impl ReplaySettings {
+    /// The chain estimator's settings of a chain's replay: its defaults
+    /// ([`ChainEstimatorSettings::default`]) with the options that have a
+    /// chain counterpart ([`ReplaySettings::estimator_overrides`]:
+    /// `sensor_noise`, `pressure_walk`, and `model_error` as the chain's
+    /// `model_noise`), checked, each with its source. An option the chain
+    /// estimator has no counterpart for is refused, named.
+    pub fn chain_estimator_settings(
+        &self,
+    ) -> Result<(ChainEstimatorSettings, ChainEstimatorSummary), ReplayError> {
+        let o = &self.estimator_overrides;
+        let unused = [
+            ("pressure_noise", o.pressure_noise.is_some()),
+            ("model_error_ticks", o.model_error_ticks.is_some()),
+            ("model_error_pressure", o.model_error_pressure.is_some()),
+            ("fault_window", o.fault_window.is_some()),
+            ("fault_chi2", o.fault_chi2.is_some()),
+            ("drift_chi2", o.drift_chi2.is_some()),
+            ("readmit_chi2", o.readmit_chi2.is_some()),
+            ("consistency_limit", o.consistency_limit.is_some()),
+            ("exact_model_switch", o.exact_model_switch.is_some()),
+        ];
+        if let Some((name, _)) = unused.iter().find(|(_, given)| *given) {
+            return Err(ReplayError::Options(format!(
+                "estimator option {name}: a segment's estimator's; the chain estimator has no such setting \
+                 (a chain's replay takes sensor_noise, pressure_walk and model_error)"
+            )));
+        }
+        let mut s = ChainEstimatorSettings::default();
+        let source = |given: bool| {
+            if given {
+                SettingSource::Option
+            } else {
+                SettingSource::Default
+            }
+        };
+        if let Some(v) = o.sensor_noise {
+            s.sensor_noise = v;
+        }
+        if let Some(v) = o.pressure_walk {
+            s.pressure_walk = v;
+        }
+        if let Some(m) = &o.model_error {
+            s.model_noise = <[f64; 4]>::try_from(m.as_slice()).map_err(|_| {
+                ReplayError::Options(format!(
+                    "estimator option model_error: must have 4 values (kx, ky, lambda, alpha_max), got {}",
+                    m.len()
+                ))
+            })?;
+        }
+        s.validate()
+            .map_err(|e| ReplayError::Options(e.to_string()))?;
+        let summary = ChainEstimatorSummary {
+            sensor_noise: Setting {
+                value: s.sensor_noise,
+                source: source(o.sensor_noise.is_some()),
+            },
+            model_noise: Setting {
+                value: s.model_noise,
+                source: source(o.model_error.is_some()),
+            },
+            process_noise: Setting {
+                value: s.process_noise,
+                source: SettingSource::Default,
+            },
+            pressure_walk: Setting {
+                value: s.pressure_walk,
+                source: source(o.pressure_walk.is_some()),
+            },
+        };
+        Ok((s, summary))
     }
 }

@@ -52,7 +52,7 @@ use crate::schema::*;
 use crate::summary::{ChainEstimatorSummary, ChainSummary, ReplaySummary};
 use crate::writer::{ChannelId, LogWriter};
 use nalgebra::{Isometry3, Point3};
-use softskin_core::chain::Chain;
+use softskin_core::chain::{Chain, ChainEquilibrium};
 use softskin_core::chain_estimate::{ChainEstimate, ChainEstimator, ChainMeasurement};
 use softskin_core::kinematics::top_cap_pose;
 use softskin_core::mechanics::EquilibriumSettings;
@@ -351,7 +351,9 @@ impl Run<'_> {
         let (mut ip, mut im, mut it) = (0, 0, 0);
         let mut held: Option<usize> = None;
         let mut memory = chain.initial_memory();
-        let mut warm: Option<Vec<State>> = None;
+        // the last prediction: its states extrapolated along its
+        // sensitivity to the next pressures start the next solve
+        let mut last: Option<ChainEquilibrium> = None;
         let mechanics = EquilibriumSettings::default();
         let s = &log.sensors;
         if !s.is_empty() && s.width != n_sensors {
@@ -504,21 +506,27 @@ impl Run<'_> {
             // the open-loop prediction, warm from the last, its own memory
             let predicted = match &prows {
                 None => None,
-                Some(p) => match chain.solve(p, &memory[..n], warm.as_deref(), &mechanics) {
-                    Ok(eq) => {
-                        self.tally.predicted += 1;
-                        self.tally.prediction_evaluations += u64::from(eq.report.evaluations);
-                        for (i, link) in chain.links().iter().enumerate() {
-                            memory[i].commit(&link.segment, &eq.paths[i]);
+                Some(p) => {
+                    let start = last
+                        .as_ref()
+                        .map(|eq| eq.extrapolate(p).unwrap_or(eq.states));
+                    let start = start.as_ref().map(|s| &s[..n]);
+                    match chain.solve(p, &memory[..n], start, &mechanics) {
+                        Ok(eq) => {
+                            self.tally.predicted += 1;
+                            self.tally.prediction_evaluations += u64::from(eq.report.evaluations);
+                            for (i, link) in chain.links().iter().enumerate() {
+                                memory[i].commit(&link.segment, &eq.paths[i]);
+                            }
+                            last = Some(eq);
+                            Some(eq.states().to_vec())
                         }
-                        warm = Some(eq.states().to_vec());
-                        warm.clone()
+                        Err(_) => {
+                            self.tally.prediction_failed += 1;
+                            None
+                        }
                     }
-                    Err(_) => {
-                        self.tally.prediction_failed += 1;
-                        None
-                    }
-                },
+                }
             };
             if let Some(truth) = truth {
                 self.add_truth(&e, truth, predicted.as_deref());

@@ -351,4 +351,6 @@ fn chain_estimate_allocates_nothing() {
         "{a:?} {b:?} {c:?} {d:?}"
     );
     assert!(a.unwrap().report.cold && !b.unwrap().report.cold);
+    // (the warm ticks ran the exact-model test)
+    assert!(b.unwrap().exact_model_misfit.is_finite() && c.unwrap().exact_model_misfit.is_finite());
 }

@@ -530,6 +530,20 @@ fn bad_inputs_and_settings_are_typed_errors() {
             },
             "mechanics.max_bend_step",
         ),
+        (
+            ChainEstimatorSettings {
+                pressure_noise: 0.0,
+                ..d
+            },
+            "pressure_noise",
+        ),
+        (
+            ChainEstimatorSettings {
+                exact_model_switch: 0.6,
+                ..d
+            },
+            "exact_model_switch",
+        ),
     ] {
         match ChainEstimator::new(chain, s) {
             Err(ChainEstimateError::Settings(InvalidSetting { field: f, .. })) => {
@@ -754,6 +768,226 @@ proptest! {
                 prop_assert!(e.states().iter().all(|q| q.is_finite()));
                 prop_assert!(e.report.converged());
                 prop_assert!(e.pressures.iter().flatten().all(|p| p.is_finite()));
+            }
+        }
+    }
+}
+
+/// How a log gives the estimator the pressures.
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Pressures {
+    /// Measured, with 50 Pa of noise.
+    Noisy,
+    /// Not given (latent).
+    Latent,
+}
+
+/// One simulated log's outcome: per tick the estimate and the open-loop
+/// prediction (the model's equilibrium under the noisy pressures, its
+/// sensor memory committed tick by tick), the truth, and the exact-model
+/// test's mean probability and misfit over the warm ticks.
+struct Log {
+    estimated: Vec<Vec<State>>,
+    predicted: Vec<Vec<State>>,
+    truth: Vec<Truth>,
+    probability: f64,
+    misfit: f64,
+}
+
+/// The estimator on `model` against the truth's chain `plant` along a
+/// smooth path of `ticks`, with 0.1 mm sensor noise and the pressures as
+/// `pressures` says.
+fn run_log(
+    model: Chain,
+    plant: &Chain,
+    ticks: usize,
+    pressures: Pressures,
+    settings: ChainEstimatorSettings,
+) -> Log {
+    let path = smooth_path(&model, ticks);
+    let truth = simulate(plant, &path);
+    let mut rng = SplitMix64::new(2027);
+    let sigma = settings.sensor_noise;
+    let mut est = ChainEstimator::new(model, settings).unwrap();
+    let n = model.len();
+    let mut mem = model.initial_memory();
+    let (mut estimated, mut predicted) = (vec![], vec![]);
+    let (mut probability, mut misfit, mut warm) = (0.0, 0.0, 0);
+    for (k, t) in truth.iter().enumerate() {
+        let noisy: Vec<Vec<f64>> = t
+            .lengths
+            .iter()
+            .map(|s| s.iter().map(|l| l + sigma * rng.normal()).collect())
+            .collect();
+        let given: Vec<Vec<f64>> = t
+            .pressures
+            .iter()
+            .map(|s| {
+                s.iter()
+                    .map(|p| (p + 50.0 * rng.normal()).max(0.0))
+                    .collect()
+            })
+            .collect();
+        let (l, p) = (rows(&noisy), rows(&given));
+        let e = est
+            .estimate(&ChainMeasurement {
+                lengths: &l,
+                valid: None,
+                pressures: (pressures == Pressures::Noisy).then_some(&p[..]),
+            })
+            .unwrap_or_else(|e| panic!("tick {k}: {e}"));
+        assert!(e.report.converged());
+        assert!((0.0..=1.0).contains(&e.exact_model_probability));
+        if !e.report.cold && settings.exact_model_switch > 0.0 {
+            probability += e.exact_model_probability;
+            misfit += e.exact_model_misfit;
+            warm += 1;
+        } else {
+            assert_eq!(e.exact_model_probability, 0.0);
+            assert!(e.exact_model_misfit.is_nan());
+        }
+        estimated.push(e.states().to_vec());
+        let eq = model
+            .solve(&p, &mem[..n], None, &EquilibriumSettings::default())
+            .unwrap();
+        for i in 0..n {
+            mem[i].commit(&model.links()[i].segment, &eq.paths[i]);
+        }
+        predicted.push(eq.states().to_vec());
+    }
+    Log {
+        estimated,
+        predicted,
+        truth,
+        probability: probability / warm.max(1) as f64,
+        misfit: misfit / warm.max(1) as f64,
+    }
+}
+
+/// RMS over ticks and segments of `q - truth` per component (1/m, 1/m,
+/// -, rad).
+fn rms_by_component(q: &[Vec<State>], truth: &[Truth]) -> [f64; 4] {
+    let mut sum = [0.0; 4];
+    let mut count = 0;
+    for (a, t) in q.iter().zip(truth) {
+        for (x, y) in a.iter().zip(&t.states) {
+            for (c, (u, v)) in x.to_array().iter().zip(y.to_array()).enumerate() {
+                sum[c] += (u - v) * (u - v);
+            }
+            count += 1;
+        }
+    }
+    sum.map(|s| (s / count as f64).sqrt())
+}
+
+/// The right-model logs of the exact-model tests: per arm and pressure
+/// mode, the RMS curvature error (1/m) of the estimate with the test on,
+/// of the filter alone (the test off), of the open-loop prediction, and
+/// the test's mean probability and misfit.
+fn right_model_cells(pressures: Pressures) -> Vec<(&'static str, [f64; 5])> {
+    arms()
+        .into_iter()
+        .map(|(name, chain)| {
+            let on = ChainEstimatorSettings::default();
+            let off = ChainEstimatorSettings {
+                exact_model_switch: 0.0,
+                ..on
+            };
+            let with = run_log(chain, &chain, 300, pressures, on);
+            let without = run_log(chain, &chain, 300, pressures, off);
+            let e = rms_curvature(&with.estimated, &with.truth);
+            let f = rms_curvature(&without.estimated, &without.truth);
+            let p = rms_curvature(&with.predicted, &with.truth);
+            let (ec, pc) = (
+                rms_by_component(&with.estimated, &with.truth),
+                rms_by_component(&with.predicted, &with.truth),
+            );
+            println!(
+                "{name}, right model, {pressures:?}: RMS curvature error, estimate {e:.2e} 1/m, prediction {p:.2e} 1/m ({:.2} x), filter alone {f:.2e} 1/m ({:.2} x); lambda {:.1e} vs {:.1e}, alpha {:.1e} vs {:.1e}; P(exact) {:.3}, misfit {:.2}",
+                e / p,
+                f / p,
+                ec[2],
+                pc[2],
+                ec[3],
+                pc[3],
+                with.probability,
+                with.misfit
+            );
+            (name, [e, f, p, with.probability, with.misfit])
+        })
+        .collect()
+}
+
+/// On a right model (truth = model; 300 ticks, 0.1 mm sensor noise) the
+/// exact-model test keeps the estimate to the model: with the pressures
+/// given (50 Pa of noise) its RMS curvature error is under a quarter of
+/// the filter's alone (which follows the sensors' noise), the probability
+/// that the model is exact is high and its misfit about 1 per row. Without
+/// the pressures it is under the filter's alone too, though only just: as
+/// many latent pressures as sensors (arm2: 8 and 8) leave the exact model
+/// able to explain any reading but for the pressures' walk, so the test
+/// tells the hypotheses apart only weakly (probability about 0.1-0.2).
+#[test]
+fn on_a_right_model_the_estimate_keeps_to_the_model() {
+    for (name, [e, f, _, probability, misfit]) in right_model_cells(Pressures::Noisy) {
+        assert!(e < 0.25 * f, "{name}: {e} vs the filter's {f}");
+        assert!(probability > 0.9, "{name}: {probability}");
+        assert!((0.5..2.0).contains(&misfit), "{name}: {misfit}");
+    }
+    for (name, [e, f, _, _, _]) in right_model_cells(Pressures::Latent) {
+        assert!(e < f, "{name}, sensors only: {e} vs the filter's {f}");
+    }
+}
+
+/// The target (issue 14's, for the chain): on a right model with the
+/// pressures given, the estimate's RMS curvature error within 1.15 x the
+/// open-loop prediction's. A miss (docs/chains.md): about 6 x. The chain's
+/// filter follows the sensors' noise at about 40 x the prediction's error
+/// (the single segment's at 1.2-1.5 x), and on the few ticks whose noise
+/// the filter's wider predictive explains better the probability dips to
+/// 0.4-0.8 (the switch, 0.02, bounds how sure the test can become): those
+/// ticks cost most of it.
+#[test]
+#[ignore = "a miss: about 6 x the prediction (docs/chains.md)"]
+fn on_a_right_model_the_estimate_is_within_1_15_x_the_prediction() {
+    for (name, [e, _, p, _, _]) in right_model_cells(Pressures::Noisy) {
+        assert!(e <= 1.15 * p, "{name}: {e} vs {p}");
+    }
+}
+
+/// On a wrong model (a host 20 % stiffer, or a 50 g payload the model
+/// does not know) the test finds the model in error and the estimate is
+/// the filter's: it beats the open-loop prediction as without the test,
+/// and the probability that the model is exact stays low.
+#[test]
+fn on_a_wrong_model_the_test_leaves_the_estimate_to_the_filter() {
+    for (wrong, plant_arms) in plants() {
+        for ((name, model), (_, plant)) in arms().into_iter().zip(plant_arms) {
+            for pressures in [Pressures::Noisy, Pressures::Latent] {
+                let on = ChainEstimatorSettings::default();
+                let off = ChainEstimatorSettings {
+                    exact_model_switch: 0.0,
+                    ..on
+                };
+                let with = run_log(model, &plant, 300, pressures, on);
+                let without = run_log(model, &plant, 300, pressures, off);
+                let e = rms_curvature(&with.estimated, &with.truth);
+                let f = rms_curvature(&without.estimated, &without.truth);
+                let p = rms_curvature(&with.predicted, &with.truth);
+                println!(
+                    "{name}, {wrong}, {pressures:?}: RMS curvature error, estimate {e:.4} 1/m, prediction {p:.4} 1/m ({:.2} x), filter alone {f:.4} ({:.2} x); P(exact) {:.3}, misfit {:.1}",
+                    e / p,
+                    f / p,
+                    with.probability,
+                    with.misfit
+                );
+                assert!(e < p, "{name}, {wrong}: {e} vs {p}");
+                assert!(e < 1.05 * f, "{name}, {wrong}: {e} vs the filter's {f}");
+                assert!(
+                    with.probability < 0.1,
+                    "{name}, {wrong}: {}",
+                    with.probability
+                );
             }
         }
     }

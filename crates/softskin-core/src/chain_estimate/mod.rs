@@ -67,6 +67,18 @@
 //! the estimate (the prior included): the next tick's prior (an iterated
 //! extended Kalman filter in information form).
 //!
+//! **Is the model exact?** (`model_check`, issue 14 design as the single
+//! segment's `estimate/model_check.rs`.) A filter that allows for a model
+//! error follows the sensors' noise where the model happens to be exact.
+//! Each warm tick therefore weighs two hypotheses by the predictive
+//! likelihood of its readings, in the tick's final linearisation: the
+//! model is exact (the state the chain's equilibrium under the pressures'
+//! prior), or it has the filter's error; the probability that it is exact
+//! is a two-state Markov chain (`exact_model_switch` per tick), and the
+//! estimate the caller gets mixes the exact model's posterior with the
+//! filter's ([`ChainEstimate::exact_model_probability`]). The filter
+//! carries its own posterior on, unmixed, as the next tick's prior.
+//!
 //! A tick that does not converge is an error carrying its report
 //! ([`ChainEstimateError::NotConverged`]); it neither becomes the next
 //! tick's prior (the next tick's process noise covers the missed ticks) nor
@@ -75,6 +87,7 @@
 #![allow(clippy::needless_range_loop)]
 
 mod dense;
+mod model_check;
 mod tick;
 
 use crate::chain::{Chain, ChainEvaluation, CHAIN_DIM, MAX_SEGMENTS};
@@ -85,6 +98,10 @@ use crate::segment::MAX_PATHS;
 use crate::sensor::SensorMemory;
 use crate::state::State;
 use nalgebra::{SMatrix, Vector4};
+
+/// The probability that the model is exact before any tick has tested it
+/// (as the single segment's).
+const EXACT_MODEL_START: f64 = 0.5;
 
 /// Most actuators of a chain whose pressures the estimator can take as
 /// latent unknowns (over all segments; four segments of four actuators).
@@ -130,6 +147,19 @@ pub struct ChainEstimatorSettings {
     /// segment's largest step (`max_bend_step`, `max_stretch_step`,
     /// `max_twist_step`).
     pub mechanics: EquilibriumSettings,
+    /// Standard deviation of a measured pressure (Pa). The filter holds
+    /// measured pressures (module docs: its model error absorbs their
+    /// noise); the exact-model test, where the model has no error, gives
+    /// the model's equilibrium their noise through `dQ/du`
+    /// (`chain_estimate/model_check.rs`).
+    pub pressure_noise: f64,
+    /// Probability per tick (in `[0, 0.5]`) that the model switches between
+    /// exact and in error, in the test of whether it is exact
+    /// ([`ChainEstimate::exact_model_probability`]): on warm ticks the
+    /// estimate is the mixture of the exact model's posterior and the
+    /// filter's state, weighted by how well each predicted the sensors.
+    /// 0 turns the test off (the estimate is the filter's state).
+    pub exact_model_switch: f64,
 }
 
 impl Default for ChainEstimatorSettings {
@@ -153,6 +183,9 @@ impl Default for ChainEstimatorSettings {
             max_iterations: 50,
             tolerance: 1e-10,
             mechanics: EquilibriumSettings::default(),
+            // as the single segment's (`EstimatorSettings`)
+            pressure_noise: 50.0,
+            exact_model_switch: 0.02,
         }
     }
 }
@@ -203,6 +236,12 @@ impl ChainEstimatorSettings {
         }
         if !positive(m.max_twist_step) {
             return bad("mechanics.max_twist_step", "finite and > 0");
+        }
+        if !positive(self.pressure_noise) {
+            return bad("pressure_noise", "finite and > 0");
+        }
+        if !(0.0..=0.5).contains(&self.exact_model_switch) {
+            return bad("exact_model_switch", "in [0, 0.5]");
         }
         Ok(())
     }
@@ -398,6 +437,26 @@ pub struct ChainEstimate {
     pub memory: [SensorMemory; MAX_SEGMENTS],
     /// The solve's report.
     pub report: ChainEstimateReport,
+    /// The probability that the model is exact, that the sensors do not
+    /// tell the chain's own equilibrium from the truth: a two-hypothesis
+    /// test over the warm ticks (`chain_estimate/model_check.rs`, issue 14
+    /// design as the single segment's
+    /// [`Estimate::exact_model_probability`](crate::estimate::Estimate::exact_model_probability)).
+    /// `states`, `covariance` and, where estimated, `pressures` are the
+    /// mixture of the exact model's posterior (this weight) and the
+    /// filter's; `model_error`, `residuals`, `sensor_chi2` and the spreads
+    /// are the filter's, and the filter's own posterior is the next tick's
+    /// prior. 0 where the test is off
+    /// ([`ChainEstimatorSettings::exact_model_switch`] 0) or the tick is
+    /// not tested (a cold tick, or one whose test could not be formed).
+    pub exact_model_probability: f64,
+    /// How well the exact model predicted this tick's readings: their
+    /// chi-square against its predictive density (before the readings: the
+    /// chain's equilibrium under the pressures' prior), per sensor row, in
+    /// units of `sensor_noise` (about 1 where the model is exact, growing
+    /// with the square of a model error the sensors see). NaN where the
+    /// tick is not tested (as for [`Self::exact_model_probability`]).
+    pub exact_model_misfit: f64,
 }
 
 impl ChainEstimate {
@@ -592,6 +651,8 @@ pub struct ChainEstimator {
     last: Last,
     /// Ticks since the last estimate that did not converge.
     missed: u32,
+    /// The probability that the model is exact ([`model_check`]).
+    exact_model: model_check::Belief,
     ws: Workspace,
 }
 
@@ -603,6 +664,7 @@ impl core::fmt::Debug for ChainEstimator {
             .field("memory", &self.memory)
             .field("warm", &self.warm)
             .field("missed", &self.missed)
+            .field("exact_model", &self.exact_model)
             .finish_non_exhaustive()
     }
 }
@@ -716,6 +778,10 @@ struct Workspace {
     /// The prior's covariance over the full space, and over the unknowns.
     cov: Square,
     gathered: Square,
+    /// The gradient `g = J^T r` at a solve's final point.
+    grad: Vector,
+    /// The exact-model test's buffers.
+    check: model_check::Scratch,
 }
 
 impl Workspace {
@@ -738,6 +804,8 @@ impl Workspace {
             de: [[0.0; NX]; CHAIN_DIM],
             cov: [[0.0; NX]; NX],
             gathered: [[0.0; NX]; NX],
+            grad: [0.0; NX],
+            check: model_check::Scratch::new(),
         }
     }
 }
@@ -780,6 +848,7 @@ impl ChainEstimator {
             warm: false,
             last: Last::EMPTY,
             missed: 0,
+            exact_model: model_check::Belief::new(EXACT_MODEL_START),
             ws: Workspace::new(),
         })
     }
@@ -813,11 +882,12 @@ impl ChainEstimator {
         self.warm
     }
 
-    /// Forgets the previous estimate (the next tick is cold); the sensors'
-    /// memories are kept.
+    /// Forgets the previous estimate and the exact-model test's belief
+    /// (the next tick is cold); the sensors' memories are kept.
     pub fn reset(&mut self) {
         self.warm = false;
         self.missed = 0;
+        self.exact_model = model_check::Belief::new(EXACT_MODEL_START);
     }
 
     /// Estimates one tick (module docs). On success the estimate becomes
@@ -876,8 +946,9 @@ impl ChainEstimator {
             return Err(ChainEstimateError::NotConverged { report });
         }
         // the sensors' memories commit the estimate's lengths (as the
-        // single segment's estimator commits, `SensorMemory::commit`); the
-        // posterior reads nothing of the last estimate it replaces
+        // single segment's estimator commits, `SensorMemory::commit`: the
+        // filter's); the posterior reads nothing of the last estimate it
+        // replaces
         let e = &ws.evals[solved.at];
         for i in 0..self.layout.n {
             self.memory[i].commit(&self.chain.links()[i].segment, &e.ev.paths[i]);
@@ -890,7 +961,21 @@ impl ChainEstimator {
             last: None,
             missed: self.missed,
         };
-        let estimate = model.posterior(ws, &readings, solved.at, report, &mut self.last);
+        let mut estimate = model.posterior(ws, &readings, solved.at, report, &mut self.last);
+        // the exact-model test (`model_check`) on warm ticks, as the single
+        // segment's on tracked ones (a cold tick's prior is so wide that a
+        // model a little wrong wins it); the filter's posterior, just
+        // written to `last`, is carried on unmixed
+        let switch = self.settings.exact_model_switch;
+        let evidence = (switch > 0.0 && !cold)
+            .then(|| model.evidence(ws, &readings, solved.at, &self.last))
+            .flatten();
+        self.exact_model
+            .step_with(switch, evidence.as_ref().map(|e| (e.exact, e.in_error)));
+        if let Some(ev) = &evidence {
+            let w = self.exact_model.probability;
+            model_check::mix(&mut estimate, w, ev, &model, latent);
+        }
         self.warm = true;
         self.missed = 0;
         Ok(estimate)

@@ -853,6 +853,7 @@ impl Model<'_> {
             }
         }
         out.at = cur;
+        ws.grad = g;
         out
     }
 
@@ -1016,6 +1017,8 @@ impl Model<'_> {
             model_error,
             memory: *self.memory,
             report,
+            exact_model_probability: 0.0,
+            exact_model_misfit: f64::NAN,
         }
     }
 

@@ -28,7 +28,7 @@
 //! Nothing is allocated after [`Estimator::new`].
 
 mod faults;
-mod model_check;
+pub(crate) mod model_check;
 mod posterior;
 mod prior;
 mod tick;

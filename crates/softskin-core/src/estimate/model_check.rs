@@ -223,7 +223,7 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
 /// evidence of the ticks a sensor now found faulty was read on can be
 /// withdrawn ([`Belief::withdraw`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub(super) struct Belief {
+pub(crate) struct Belief {
     /// The probability now.
     pub probability: f64,
     /// The probability entering each of the last ticks (a ring).
@@ -245,12 +245,19 @@ impl Belief {
 
     /// One tick: the Markov chain's step and the tick's evidence
     /// ([`update`]); 0 with the test off.
-    pub fn step(&mut self, switch: f64, evidence: Option<&Evidence>) {
+    pub(super) fn step(&mut self, switch: f64, evidence: Option<&Evidence>) {
+        self.step_with(switch, evidence.map(|e| (e.exact, e.in_error)));
+    }
+
+    /// The same from the two log-likelihoods `(exact, in_error)` alone
+    /// (the chain's test, `chain_estimate/model_check.rs`, shares the
+    /// chain of beliefs).
+    pub fn step_with(&mut self, switch: f64, likelihoods: Option<(f64, f64)>) {
         self.history[self.next] = self.probability;
         self.next = (self.next + 1) % MAX_WINDOW;
         self.filled = (self.filled + 1).min(MAX_WINDOW);
         self.probability = if switch > 0.0 {
-            update(self.probability, switch, evidence)
+            update(self.probability, switch, likelihoods)
         } else {
             0.0
         };
@@ -292,17 +299,18 @@ impl Belief {
 
 /// The probability that the model is exact after a tick: the Markov
 /// chain's step (`switch`, the probability per tick of moving between the
-/// hypotheses) and Bayes' rule with the tick's evidence.
-fn update(probability: f64, switch: f64, evidence: Option<&Evidence>) -> f64 {
+/// hypotheses) and Bayes' rule with the tick's evidence, its two
+/// log-likelihoods `(exact, in_error)`.
+fn update(probability: f64, switch: f64, likelihoods: Option<(f64, f64)>) -> f64 {
     let before = probability * (1.0 - switch) + (1.0 - probability) * switch;
-    let Some(ev) = evidence else {
+    let Some((exact, in_error)) = likelihoods else {
         return before;
     };
     if before <= 0.0 {
         return 0.0;
     }
     // odds of "in error" against "exact"
-    let log_odds = libm::log((1.0 - before) / before) + (ev.in_error - ev.exact);
+    let log_odds = libm::log((1.0 - before) / before) + (in_error - exact);
     1.0 / (1.0 + libm::exp(log_odds.clamp(-700.0, 700.0)))
 }
 

@@ -55,44 +55,65 @@ const ROWS: usize = MAX_SEGMENTS * MAX_PATHS;
 // (the sensor rows' square matrices live in the `NX x NX` scratch)
 const _: () = assert!(ROWS <= NX);
 
+/// A sensor row of `J`: at most its segment's four state components and
+/// its own actuator's pressure are not zero.
+#[derive(Clone, Copy)]
+struct Row {
+    cols: [usize; 5],
+    vals: [f64; 5],
+    nnz: usize,
+}
+
+impl Row {
+    const EMPTY: Row = Row {
+        cols: [0; 5],
+        vals: [0.0; 5],
+        nnz: 0,
+    };
+
+    /// `J_a . v` over the unknowns.
+    fn dot(&self, v: &[f64]) -> f64 {
+        let mut s = 0.0;
+        for p in 0..self.nnz {
+            s += self.vals[p] * v[self.cols[p]];
+        }
+        s
+    }
+}
+
 /// The test's buffers, made once with the estimator's workspace (only the
 /// leading blocks of a tick's size are written and read).
 #[derive(Clone)]
 pub(super) struct Scratch {
-    /// The sensor rows' Jacobian `J` (rows: the tick's sensor rows;
-    /// columns: its unknowns) and residuals `res` (both in units of
-    /// `sensor_noise`).
-    jac: Square,
+    /// The sensor rows of `J` (in units of `sensor_noise`, as
+    /// `Model::normal` forms them) and their residuals `res`.
+    rows: [Row; ROWS],
     res: Vector,
-
-    /// The filter's prior information `H_p` and its Cholesky factor.
+    /// The filter's prior information `H_p` and its Cholesky factor `L`.
     hp: Square,
-    /// Per sensor row `a`: `H_p^-1 J_a^T` (the filter), then `Q_0 J_a^T`
-    /// (the exact model).
+    /// Per sensor row `a`: `L^-1 J_a^T` (the filter), then `Q_0 J_a^T`
+    /// over the unknowns (the exact model).
     qj: Square,
     /// The predictive covariance `I + J Q_h J^T` and its factor.
     s: Square,
-    /// `S_0^-1 J Q_0` (sensor rows by unknowns).
-    sinv_jq: Square,
-    /// `J A` (sensor rows by actuator slots).
-    ja: [[f64; MAX_LATENT]; NX],
-    /// `A` (the unknowns by actuator slots) and the pressures' covariance
-    /// `Sigma` over the slots.
-    a: [[f64; MAX_LATENT]; NX],
+    /// Per state unknown `k`: `L_0^-1 J Q_0 e_k` over the sensor rows.
+    y: Square,
+    /// `A` over the state unknowns (`dQ/du`, per actuator slot) and the
+    /// pressures' covariance `Sigma` over the slots.
+    a: [[f64; MAX_LATENT]; CHAIN_DIM],
     sigma: [[f64; MAX_LATENT]; MAX_LATENT],
 }
 
 impl Scratch {
     pub(super) fn new() -> Self {
         Self {
-            jac: [[0.0; NX]; NX],
+            rows: [Row::EMPTY; ROWS],
             res: [0.0; NX],
             hp: [[0.0; NX]; NX],
             qj: [[0.0; NX]; NX],
             s: [[0.0; NX]; NX],
-            sinv_jq: [[0.0; NX]; NX],
-            ja: [[0.0; MAX_LATENT]; NX],
-            a: [[0.0; MAX_LATENT]; NX],
+            y: [[0.0; NX]; NX],
+            a: [[0.0; MAX_LATENT]; CHAIN_DIM],
             sigma: [[0.0; MAX_LATENT]; MAX_LATENT],
         }
     }
@@ -185,23 +206,27 @@ impl Model<'_> {
         let mut m = 0;
         for i in 0..l.n {
             for j in 0..l.n_sensors[i] {
-                if !r.valid[i][j] {
+                if !r.valid[i][j] || m >= ROWS {
                     continue;
                 }
                 let k = l.sensor_path[i][j];
                 let ps = &e.ev.paths[i][k];
-                let row = &mut check.jac[m];
-                row[..nx].fill(0.0);
+                let mut row = Row::EMPTY;
                 for c in 0..4 {
                     if let Some(a) = t.pos[4 * i + c] {
-                        row[a] = -ps.dlx_dlk * e.ev.dl_dq[i][k][c] * inv_s;
+                        row.cols[row.nnz] = a;
+                        row.vals[row.nnz] = -ps.dlx_dlk * e.ev.dl_dq[i][k][c] * inv_s;
+                        row.nnz += 1;
                     }
                 }
                 if let Some((slot, ki)) = l.sensor_slot[i][j] {
                     if let Some(a) = t.pos[CHAIN_DIM + slot] {
-                        row[a] = ps.dt_dp / ki * l.p_max[i] * inv_s;
+                        row.cols[row.nnz] = a;
+                        row.vals[row.nnz] = ps.dt_dp / ki * l.p_max[i] * inv_s;
+                        row.nnz += 1;
                     }
                 }
+                check.rows[m] = row;
                 check.res[m] = (r.lengths[i][j] - ps.component_length) * inv_s;
                 m += 1;
             }
@@ -209,42 +234,44 @@ impl Model<'_> {
         if m == 0 {
             return None;
         }
-        let jac = &check.jac;
+        let rows = &check.rows;
         let res = &check.res;
-        // the filter's prior: the normal equations without the sensor rows
-        let mut gp = [0.0; NX];
+
+        // the filter's prior: the normal equations without the sensor
+        // rows, H_p = H - J^T J, g_p = g - J^T res; mu_1 = -H_p^-1 g_p
+        let mut mu1 = [0.0; NX];
         for p in 0..nx {
-            let mut v = grad[p];
-            for a in 0..m {
-                v -= jac[a][p] * res[a];
-            }
-            gp[p] = -v;
-            for q in 0..nx {
-                let mut w = h[p][q];
-                for a in 0..m {
-                    w -= jac[a][p] * jac[a][q];
+            mu1[p] = -grad[p];
+            check.hp[p][..nx].copy_from_slice(&h[p][..nx]);
+        }
+        for a in 0..m {
+            let row = &rows[a];
+            for p in 0..row.nnz {
+                let (cp, vp) = (row.cols[p], row.vals[p]);
+                mu1[cp] += vp * res[a];
+                for q in 0..row.nnz {
+                    check.hp[cp][row.cols[q]] -= vp * row.vals[q];
                 }
-                check.hp[p][q] = w;
             }
         }
         if !cholesky(&mut check.hp, nx) {
             return None;
         }
-        // mu_1 = -H_p^-1 g_p
-        cholesky_solve(&check.hp, nx, &mut gp);
-        let mu1 = gp;
-        // Q_1 J^T, row by row
+        cholesky_solve(&check.hp, nx, &mut mu1);
+        // S_1 = I + J H_p^-1 J^T = I + W^T W, W = L^-1 J^T
         for a in 0..m {
             let mut v = [0.0; NX];
-            v[..nx].copy_from_slice(&jac[a][..nx]);
-            cholesky_solve(&check.hp, nx, &mut v);
-            check.qj[a] = v;
+            let row = &rows[a];
+            for p in 0..row.nnz {
+                v[row.cols[p]] = row.vals[p];
+            }
+            check.qj[a] = forward(&check.hp, nx, &v);
         }
         let mut nu1 = [0.0; NX];
         for a in 0..m {
-            nu1[a] = res[a] + dot(&jac[a], &mu1, nx);
+            nu1[a] = res[a] + rows[a].dot(&mu1);
             for b in 0..=a {
-                let v = dot(&jac[a], &check.qj[b], nx) + if a == b { 1.0 } else { 0.0 };
+                let v = dot(&check.qj[a], &check.qj[b], nx) + if a == b { 1.0 } else { 0.0 };
                 check.s[a][b] = v;
                 check.s[b][a] = v;
             }
@@ -252,7 +279,7 @@ impl Model<'_> {
         let (in_error, _) = likelihood(&mut check.s, m, &nu1)?;
 
         // the exact model: dx_0 = (-T^-1 e + S du_0, du_0), du_0 = u_(t-1)
-        // - u^ (latent) or 0 (measured); Q_0 = A Sigma A^T
+        // - u^ (latent) or 0 (measured); Q_0 = A Sigma A^T, A = [S; I] or S
         let full = Self::full(t, &e.x);
         let mut error = [0.0; CHAIN_DIM];
         for f in 0..4 * l.n {
@@ -260,23 +287,17 @@ impl Model<'_> {
                 error[f] = full[f] - e.ev.g[f];
             }
         }
-        let mut du = [0.0; MAX_LATENT];
-        let width = if latent { nx } else { nq };
-        for k in 0..width {
-            check.a[k][..na].fill(0.0);
+        for k in 0..nq {
+            check.a[k][..na].copy_from_slice(&last.sensitivity[t.idx[k]][..na]);
         }
+        let mut du = [0.0; MAX_LATENT];
         for j in 0..na {
             check.sigma[j][..na].fill(0.0);
-        }
-        for k in 0..nq {
-            let f = t.idx[k];
-            check.a[k][..na].copy_from_slice(&last.sensitivity[f][..na]);
         }
         if latent {
             for k in nq..nx {
                 let slot = t.idx[k] - CHAIN_DIM;
                 du[slot] = t.mean[k] - e.x[k];
-                check.a[k][slot] = 1.0;
                 for k2 in nq..nx {
                     check.sigma[slot][t.idx[k2] - CHAIN_DIM] = cov[t.idx[k]][t.idx[k2]];
                 }
@@ -294,9 +315,7 @@ impl Model<'_> {
             for f2 in 0..4 * l.n {
                 v -= last.t_inv[f][f2] * error[f2];
             }
-            for j in 0..na {
-                v += last.sensitivity[f][j] * du[j];
-            }
+            v += dot_n(&check.a[k], &du, na);
             mu0[k] = v;
         }
         if latent {
@@ -304,40 +323,44 @@ impl Model<'_> {
                 mu0[k] = du[t.idx[k] - CHAIN_DIM];
             }
         }
-        // J A, then Q_0 J^T = A Sigma (J A)^T
+        // (A^T J_a^T per slot, then Sigma times it, then A times that:
+        // Q_0 J_a^T over the unknowns)
         for a in 0..m {
-            for j in 0..na {
-                let mut v = 0.0;
-                for k in 0..width {
-                    v += jac[a][k] * check.a[k][j];
+            let row = &rows[a];
+            let mut ja = [0.0; MAX_LATENT];
+            for p in 0..row.nnz {
+                let (c, v) = (row.cols[p], row.vals[p]);
+                if c < nq {
+                    for j in 0..na {
+                        ja[j] += v * check.a[c][j];
+                    }
+                } else {
+                    ja[t.idx[c] - CHAIN_DIM] += v;
                 }
-                check.ja[a][j] = v;
             }
-        }
-        for a in 0..m {
             let mut sja = [0.0; MAX_LATENT];
-            for j in 0..na {
-                let mut v = 0.0;
-                for j2 in 0..na {
-                    v += check.sigma[j][j2] * check.ja[a][j2];
-                }
-                sja[j] = v;
-            }
-            let row = &mut check.qj[a];
-            row[..nx].fill(0.0);
-            for k in 0..width {
-                let mut v = 0.0;
+            if latent {
                 for j in 0..na {
-                    v += check.a[k][j] * sja[j];
+                    sja[j] = dot_n(&check.sigma[j], &ja, na);
                 }
-                row[k] = v;
+            } else {
+                for j in 0..na {
+                    sja[j] = check.sigma[j][j] * ja[j];
+                }
+            }
+            let out = &mut check.qj[a];
+            for k in 0..nq {
+                out[k] = dot_n(&check.a[k], &sja, na);
+            }
+            for k in nq..nx {
+                out[k] = sja[t.idx[k] - CHAIN_DIM];
             }
         }
         let mut nu0 = [0.0; NX];
         for a in 0..m {
-            nu0[a] = res[a] + dot(&jac[a], &mu0, nx);
+            nu0[a] = res[a] + rows[a].dot(&mu0);
             for b in 0..=a {
-                let v = dot(&jac[a], &check.qj[b], nx) + if a == b { 1.0 } else { 0.0 };
+                let v = rows[a].dot(&check.qj[b]) + if a == b { 1.0 } else { 0.0 };
                 check.s[a][b] = v;
                 check.s[b][a] = v;
             }
@@ -345,6 +368,7 @@ impl Model<'_> {
         let (exact, exact_chi2) = likelihood(&mut check.s, m, &nu0)?;
         // the exact model's posterior: its prior moved by the Kalman gain,
         // dx = mu_0 - Q_0 J^T S_0^-1 nu_0, P = Q_0 - Q_0 J^T S_0^-1 J Q_0
+        // (over the state: A Sigma A^T - Y^T Y, Y = L_0^-1 J Q_0)
         let mut gain = nu0;
         cholesky_solve(&check.s, m, &mut gain);
         let mut x = full;
@@ -353,42 +377,34 @@ impl Model<'_> {
             for a in 0..m {
                 v -= check.qj[a][k] * gain[a];
             }
-            x[t.idx[k]] += v;
-        }
-        for k in 0..nx {
             let f = t.idx[k];
-            x[f] = x[f].clamp(t.lower[k], t.upper[k]);
+            x[f] = (x[f] + v).clamp(t.lower[k], t.upper[k]);
         }
-        let mut covariance = [[0.0; CHAIN_DIM]; CHAIN_DIM];
-        // (Q_0 over the state: S Sigma S^T; the columns of S^-1 J Q_0 one
-        // sensor row at a time)
-        let sinv_jq = &mut check.sinv_jq;
         for k in 0..nq {
             let mut col = [0.0; NX];
             for a in 0..m {
                 col[a] = check.qj[a][k];
             }
-            cholesky_solve(&check.s, m, &mut col);
-            for a in 0..m {
-                sinv_jq[a][k] = col[a];
-            }
+            check.y[k] = forward(&check.s, m, &col);
         }
+        let mut covariance = [[0.0; CHAIN_DIM]; CHAIN_DIM];
         for p in 0..nq {
             // (row p of A Sigma)
             let mut a_sigma = [0.0; MAX_LATENT];
-            for j in 0..na {
-                for j2 in 0..na {
-                    a_sigma[j2] += check.a[p][j] * check.sigma[j][j2];
+            if latent {
+                for j in 0..na {
+                    let v = check.a[p][j];
+                    for j2 in 0..na {
+                        a_sigma[j2] += v * check.sigma[j][j2];
+                    }
+                }
+            } else {
+                for j in 0..na {
+                    a_sigma[j] = check.a[p][j] * check.sigma[j][j];
                 }
             }
             for q in 0..=p {
-                let mut v = 0.0;
-                for j in 0..na {
-                    v += a_sigma[j] * check.a[q][j];
-                }
-                for a in 0..m {
-                    v -= check.qj[a][p] * sinv_jq[a][q];
-                }
+                let v = dot_n(&a_sigma, &check.a[q], na) - dot(&check.y[p], &check.y[q], m);
                 let (fp, fq) = (t.idx[p], t.idx[q]);
                 covariance[fp][fq] = v;
                 covariance[fq][fp] = v;
@@ -410,9 +426,13 @@ impl Model<'_> {
 }
 
 fn dot(a: &Vector, b: &Vector, n: usize) -> f64 {
+    dot_n(a, b, n)
+}
+
+fn dot_n(a: &[f64], b: &[f64], n: usize) -> f64 {
     let mut v = 0.0;
-    for k in 0..n {
-        v += a[k] * b[k];
+    for (x, y) in a[..n].iter().zip(&b[..n]) {
+        v += x * y;
     }
     v
 }

@@ -171,6 +171,8 @@ class ChainEstimator:
         model_noise: Optional[Sequence[float]] = None,
         process_noise: Optional[Sequence[float]] = None,
         pressure_walk: Optional[float] = None,
+        pressure_noise: Optional[float] = None,
+        exact_model_switch: Optional[float] = None,
     ) -> Self: ...
     @property
     def settings(self) -> Dict[str, Any]: ...
@@ -183,7 +185,8 @@ class ChainEstimator:
         """One tick from the sensor ``lengths`` (m; per segment or flat):
         ``states``, ``std``, ``covariance``, ``pressures``,
         ``pressure_std``, ``residuals``, ``sensor_chi2``, ``sensor_rows``,
-        ``model_error``, ``status``,
+        ``model_error``, ``exact_model_probability``,
+        ``exact_model_misfit``, ``status``,
         ``iterations``, ``evaluations``, ``initial_cost``, ``final_cost``,
         ``cold``."""
     def reset(self) -> None: ...

@@ -230,9 +230,10 @@ def test_the_chain_estimator_beats_the_wrong_models_prediction(root):
     sensors alone (0.093, 0.75 x, against a prediction that has the
     pressures). Not asserted, because they are misses (docs/chains.md): the
     stuck sensor costs 1.50 x the healthy log (issue 14's target 1.3 x; the
-    chain estimator has no fault tests), and on a right model the estimate
-    follows the sensors' noise (0.056 1/m) where the prediction is exact
-    (no exact-model test)."""
+    chain estimator has no fault tests), and on a right model, where the
+    prediction is exact, the estimate keeps near the model but not on it:
+    0.007 1/m with the exact-model test (0.056 without it, following the
+    sensors' noise; 0.065 with sensor 1 stuck, 0.050 sensors only)."""
     text = (root / "fixtures" / "chains" / "arm2-dragonskin10.toml").read_text()
     assert "mass = 0.0                     # kg, at the tip" in text
     model = softskin.Chain.from_toml(text)
@@ -243,3 +244,43 @@ def test_the_chain_estimator_beats_the_wrong_models_prediction(root):
     assert stuck < 0.8 * pred, (stuck, pred)
     alone, _ = _chain_matrix_cell(plant, model, "sensors only")
     assert alone < 0.9 * pred, (alone, pred)
+
+
+def test_the_chain_estimators_exact_model_test():
+    """arm2-dragonskin10 as its own truth (0.1 mm noise, 40 ticks, the
+    pressures given): the exact-model test believes the model
+    (`exact_model_probability` high after the cold tick, which is not
+    tested: 0, misfit NaN; the misfit about 1 per row), and its estimate's
+    curvature error is well under the filter's alone (`exact_model_switch=0`,
+    probability 0 throughout); a switch outside [0, 0.5] is a ValueError."""
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    pm = arm.max_pressures
+    path = [
+        [[0.3 * pm[0] * (1 + np.sin(t)), 0.15 * pm[0] * (1 + np.cos(t)), 0, 0],
+         [0, 0.2 * pm[1] * (1 + np.cos(1.3 * t)), 0.1 * pm[1], 0]]
+        for t in np.linspace(0, 3, 40)
+    ]
+    truth = [arm.mechanics(p) for p in path]
+    errors = {}
+    for switch in (0.02, 0.0):
+        rng = np.random.default_rng(5)
+        est = softskin.ChainEstimator(arm, exact_model_switch=switch)
+        assert est.settings["exact_model_switch"] == switch
+        err, prob, misfit = [], [], []
+        for p, r in zip(path, truth):
+            l = np.concatenate(r["sensor_lengths"]) + 1e-4 * rng.standard_normal(8)
+            e = est.estimate(l, pressures=p)
+            if e["cold"] or switch == 0.0:
+                assert e["exact_model_probability"] == 0.0
+                assert np.isnan(e["exact_model_misfit"])
+            else:
+                prob.append(e["exact_model_probability"])
+                misfit.append(e["exact_model_misfit"])
+            err.append(np.abs(e["states"][:, :2] - r["states"][:, :2]).max())
+        errors[switch] = float(np.sqrt(np.mean(np.square(err))))
+        if switch > 0:
+            assert np.mean(prob) > 0.9, prob
+            assert 0.5 < np.mean(misfit) < 2.0, misfit
+    assert errors[0.02] < 0.5 * errors[0.0], errors
+    with pytest.raises(ValueError):
+        softskin.ChainEstimator(arm, exact_model_switch=0.6)

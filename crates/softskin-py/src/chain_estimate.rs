@@ -48,16 +48,24 @@ impl ChainEstimator {
     /// `model_noise` (4 values: the model error's spread per state
     /// component, 1/m, 1/m, -, rad), `process_noise` (4 values per tick: the
     /// states' random walk about the model's motion), `pressure_walk` (Pa
-    /// per tick, the unknown pressures' random walk). A bad value is a
-    /// `ValueError` naming the field.
+    /// per tick, the unknown pressures' random walk), `pressure_noise` (Pa,
+    /// a measured pressure's standard deviation, in the exact-model test),
+    /// `exact_model_switch` (probability per tick, in [0, 0.5], that the
+    /// model switches between exact and in error in the test of whether it
+    /// is exact; 0 turns the test off; see the tick's
+    /// `exact_model_probability`). A bad value is a `ValueError` naming the
+    /// field.
     #[new]
-    #[pyo3(signature = (chain, *, sensor_noise=None, model_noise=None, process_noise=None, pressure_walk=None))]
+    #[pyo3(signature = (chain, *, sensor_noise=None, model_noise=None, process_noise=None, pressure_walk=None, pressure_noise=None, exact_model_switch=None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         chain: PyRef<'_, Chain>,
         sensor_noise: Option<f64>,
         model_noise: Option<Vec<f64>>,
         process_noise: Option<Vec<f64>>,
         pressure_walk: Option<f64>,
+        pressure_noise: Option<f64>,
+        exact_model_switch: Option<f64>,
     ) -> PyResult<Self> {
         let d = ChainEstimatorSettings::default();
         let settings = ChainEstimatorSettings {
@@ -65,6 +73,8 @@ impl ChainEstimator {
             model_noise: four(model_noise, d.model_noise, "model_noise")?,
             process_noise: four(process_noise, d.process_noise, "process_noise")?,
             pressure_walk: pressure_walk.unwrap_or(d.pressure_walk),
+            pressure_noise: pressure_noise.unwrap_or(d.pressure_noise),
+            exact_model_switch: exact_model_switch.unwrap_or(d.exact_model_switch),
             ..d
         };
         let c = chain.model.chain;
@@ -77,7 +87,7 @@ impl ChainEstimator {
     }
 
     /// The settings in use: `sensor_noise`, `model_noise`, `process_noise`,
-    /// `pressure_walk`.
+    /// `pressure_walk`, `pressure_noise`, `exact_model_switch`.
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.settings();
@@ -86,6 +96,8 @@ impl ChainEstimator {
         d.set_item("model_noise", s.model_noise.to_vec())?;
         d.set_item("process_noise", s.process_noise.to_vec())?;
         d.set_item("pressure_walk", s.pressure_walk)?;
+        d.set_item("pressure_noise", s.pressure_noise)?;
+        d.set_item("exact_model_switch", s.exact_model_switch)?;
         Ok(d)
     }
 
@@ -100,7 +112,13 @@ impl ChainEstimator {
     /// m: measured minus modelled), `sensor_chi2` and `sensor_rows` (the
     /// squared residuals in units of the sensor noise, summed over the
     /// valid sensors: far above `sensor_rows` where a reading fits no
-    /// state), `model_error` `(n_segments, 4)`, and
+    /// state), `model_error` `(n_segments, 4)`, `exact_model_probability`
+    /// (the probability that the model is exact; `states`, `std`,
+    /// `covariance` and the estimated pressures are the mixture of the
+    /// exact model's posterior, this weight, and the filter's; 0 on a cold
+    /// tick or with the test off) and `exact_model_misfit` (the readings'
+    /// chi-square per sensor row against the exact model's prediction,
+    /// about 1 where it is exact; NaN where not tested), and
     /// the solve's `status`, `iterations`, `evaluations`, `initial_cost`,
     /// `final_cost`, `cold`. A tick that does not converge raises
     /// `ConvergenceError` (and is not the next tick's prior); a bad input
@@ -161,6 +179,8 @@ impl ChainEstimator {
         d.set_item("sensor_rows", e.sensor_rows)?;
         let me: Vec<f64> = e.model_error[..n].iter().flatten().copied().collect();
         d.set_item("model_error", arrays::array(py, &[n, 4], me)?)?;
+        d.set_item("exact_model_probability", e.exact_model_probability)?;
+        d.set_item("exact_model_misfit", e.exact_model_misfit)?;
         let r = &e.report;
         d.set_item("status", format!("{:?}", r.status))?;
         d.set_item("iterations", r.iterations)?;

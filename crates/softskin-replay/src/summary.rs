@@ -423,13 +423,17 @@ pub struct ChainEstimatorSummary {
     pub process_noise: Setting<[f64; 4]>,
     /// A latent pressure's random walk per tick (Pa).
     pub pressure_walk: Setting<f64>,
+    /// A measured pressure's noise in the exact-model test (Pa).
+    pub pressure_noise: Setting<f64>,
+    /// The exact-model test's switch probability per tick (0: off).
+    pub exact_model_switch: Setting<f64>,
 }
 
 impl std::fmt::Display for ChainEstimatorSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "sensor_noise {} m ({}), model_noise {:?} ({}), process_noise {:?} ({}), pressure_walk {} Pa ({})",
+            "sensor_noise {} m ({}), model_noise {:?} ({}), process_noise {:?} ({}), pressure_walk {} Pa ({}), pressure_noise {} Pa ({}), exact_model_switch {} ({})",
             self.sensor_noise.value,
             self.sensor_noise.source.name(),
             self.model_noise.value,
@@ -437,7 +441,11 @@ impl std::fmt::Display for ChainEstimatorSummary {
             self.process_noise.value,
             self.process_noise.source.name(),
             self.pressure_walk.value,
-            self.pressure_walk.source.name()
+            self.pressure_walk.source.name(),
+            self.pressure_noise.value,
+            self.pressure_noise.source.name(),
+            self.exact_model_switch.value,
+            self.exact_model_switch.source.name()
         )
     }
 }

@@ -427,3 +427,27 @@ fn a_damaged_chain_log_keeps_a_finished_output_and_bad_values_are_reported() {
     }
     assert!(!d.join("x.mcap").exists());
 }
+
+#[test]
+fn on_a_right_model_the_chain_replay_keeps_near_the_prediction() {
+    // the exact-model test keeps the estimate near the model where the
+    // sensors cannot fault it: eq. 20 1.14-1.16 x the prediction's on the
+    // chain presets' spirals (docs/chains.md; issue 14's 1.15 x is at its
+    // edge); without the test it was 8-10 x. This guards the 1.3 x.
+    let d = dir("right");
+    for name in chain_preset_names() {
+        let model = load_chain(name).unwrap();
+        let log = d.join(format!("{name}.mcap"));
+        let o = SimulateSettings {
+            samples: 300,
+            seed: 7,
+            ..settings(Protocol::Spiral, 1e-4)
+        };
+        simulate_chain(&model, name, &o, &log).unwrap();
+        let out = d.join(format!("{name}.replay.mcap"));
+        let (s, _) = run(&log, &out, &ReplaySettings::default());
+        let m = s.markers.unwrap();
+        let (e, p) = (m.estimate.overall.unwrap(), m.predicted.overall.unwrap());
+        assert!(e < 1.3 * p, "{name}: eq. 20 estimate {e}, prediction {p}");
+    }
+}

@@ -21,7 +21,8 @@
 //!   (`softskin.Estimate`: the segment's state, its block of the
 //!   covariance, its sensors' residuals and modelled lengths, the tick's
 //!   solver report and the tip's marker error; `data_rank` 0 and no sensor
-//!   flagged: the chain estimator has no rank or fault test yet) and
+//!   flagged: the chain estimator has no rank or fault test yet; the
+//!   exact-model test's probability, 0 on an untested tick) and
 //!   `/softskin/segments/i/predicted` (`softskin.Prediction`, the segment's
 //!   pressures);
 //! - `/softskin/tip` (`foxglove.PoseInFrame`): the arm's tip, the last
@@ -655,7 +656,7 @@ impl Run<'_> {
                     final_cost: e.report.final_cost,
                 }),
                 marker_error: err_e.unwrap_or(f64::NAN),
-                exact_model_probability: 0.0,
+                exact_model_probability: e.exact_model_probability,
             };
             sink.w.write_proto(self.ch.state[i], t, &msg)?;
             if let (Some(q), Some(p)) = (predicted, pressures) {

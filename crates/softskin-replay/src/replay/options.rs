@@ -180,7 +180,8 @@ impl ReplaySettings {
     /// The chain estimator's settings of a chain's replay: its defaults
     /// ([`ChainEstimatorSettings::default`]) with the options that have a
     /// chain counterpart ([`ReplaySettings::estimator_overrides`]:
-    /// `sensor_noise`, `pressure_walk`, and `model_error` as the chain's
+    /// `sensor_noise`, `pressure_noise`, `pressure_walk`,
+    /// `exact_model_switch`, and `model_error` as the chain's
     /// `model_noise`), checked, each with its source. An option the chain
     /// estimator has no counterpart for is refused, named.
     pub fn chain_estimator_settings(
@@ -188,7 +189,6 @@ impl ReplaySettings {
     ) -> Result<(ChainEstimatorSettings, ChainEstimatorSummary), ReplayError> {
         let o = &self.estimator_overrides;
         let unused = [
-            ("pressure_noise", o.pressure_noise.is_some()),
             ("model_error_ticks", o.model_error_ticks.is_some()),
             ("model_error_pressure", o.model_error_pressure.is_some()),
             ("fault_window", o.fault_window.is_some()),
@@ -196,12 +196,11 @@ impl ReplaySettings {
             ("drift_chi2", o.drift_chi2.is_some()),
             ("readmit_chi2", o.readmit_chi2.is_some()),
             ("consistency_limit", o.consistency_limit.is_some()),
-            ("exact_model_switch", o.exact_model_switch.is_some()),
         ];
         if let Some((name, _)) = unused.iter().find(|(_, given)| *given) {
             return Err(ReplayError::Options(format!(
                 "estimator option {name}: a segment's estimator's; the chain estimator has no such setting \
-                 (a chain's replay takes sensor_noise, pressure_walk and model_error)"
+                 (a chain's replay takes sensor_noise, pressure_noise, pressure_walk, exact_model_switch and model_error)"
             )));
         }
         let mut s = ChainEstimatorSettings::default();
@@ -217,6 +216,12 @@ impl ReplaySettings {
         }
         if let Some(v) = o.pressure_walk {
             s.pressure_walk = v;
+        }
+        if let Some(v) = o.pressure_noise {
+            s.pressure_noise = v;
+        }
+        if let Some(v) = o.exact_model_switch {
+            s.exact_model_switch = v;
         }
         if let Some(m) = &o.model_error {
             s.model_noise = <[f64; 4]>::try_from(m.as_slice()).map_err(|_| {
@@ -244,6 +249,14 @@ impl ReplaySettings {
             pressure_walk: Setting {
                 value: s.pressure_walk,
                 source: source(o.pressure_walk.is_some()),
+            },
+            pressure_noise: Setting {
+                value: s.pressure_noise,
+                source: source(o.pressure_noise.is_some()),
+            },
+            exact_model_switch: Setting {
+                value: s.exact_model_switch,
+                source: source(o.exact_model_switch.is_some()),
             },
         };
         Ok((s, summary))

@@ -38,7 +38,8 @@ use crate::error::ReplayError;
 use crate::sample_log::{Sample, SampleChannels};
 use crate::schema::*;
 use crate::simulate::{
-    checked, truth_metadata, Novelty, Protocol, SimulateSettings, SimulateSummary, TruthRecord,
+    check_output_beside, checked, truth_metadata, Novelty, Protocol, SimulateSettings,
+    SimulateSummary, TruthRecord,
 };
 use crate::writer::LogWriter;
 use nalgebra::Point3;
@@ -46,7 +47,6 @@ use softskin_core::chain::Chain;
 use softskin_core::kinematics::{rim_marker, PAPER_MARKERS};
 use softskin_core::mechanics::EquilibriumSettings;
 use softskin_core::{State, MAX_PATHS};
-use softskin_files::check_output;
 use softskin_model::ChainModel;
 use std::path::Path;
 
@@ -171,13 +171,7 @@ pub fn simulate_chain(
     out: &Path,
 ) -> Result<SimulateSummary, ReplayError> {
     let (sensor_sd, marker_sd) = checked(options)?;
-    let model_path = Path::new(model_name);
-    let inputs: Vec<&Path> = if model_path.is_file() {
-        vec![model_path]
-    } else {
-        Vec::new()
-    };
-    check_output(out, &inputs, options.overwrite)?;
+    check_output_beside(out, model_name, options.overwrite)?;
     let toml = |c: &ChainModel| {
         c.to_toml_string().map_err(|error| ReplayError::Model {
             source_name: model_name.into(),

@@ -27,7 +27,7 @@ use softskin_core::kinematics::{top_cap_pose, TrackingError};
 use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 use softskin_core::random::SplitMix64;
 use softskin_core::{Segment, State, MAX_PATHS};
-use softskin_files::{check_output, Overwrite};
+use softskin_files::Overwrite;
 use softskin_model::ModelFile;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -429,13 +429,7 @@ pub fn run_loop(
 ) -> Result<LoopSummary, ReplayError> {
     let n = ticks(options)?;
     if let Some(out) = &options.output {
-        let model_path = Path::new(model_name);
-        let inputs: Vec<&Path> = if model_path.is_file() {
-            vec![model_path]
-        } else {
-            Vec::new()
-        };
-        check_output(out, &inputs, options.overwrite)?;
+        crate::simulate::check_output_beside(out, model_name, options.overwrite)?;
     }
     options
         .feedback

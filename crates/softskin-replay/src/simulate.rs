@@ -326,6 +326,24 @@ pub(crate) fn truth_model(
     Ok(truth)
 }
 
+/// Checks that the output `out` of a run from the model `model_name` may
+/// be written ([`check_output`]): the model's file, when the name is one,
+/// is never replaced.
+pub(crate) fn check_output_beside(
+    out: &Path,
+    model_name: &str,
+    overwrite: Overwrite,
+) -> Result<(), ReplayError> {
+    let model_path = Path::new(model_name);
+    let inputs: Vec<&Path> = if model_path.is_file() {
+        vec![model_path]
+    } else {
+        Vec::new()
+    };
+    check_output(out, &inputs, overwrite)?;
+    Ok(())
+}
+
 /// The settings' sizes, noise levels and rate checked (each error names
 /// its flag); the sensors' and the markers' noise (m).
 pub(crate) fn checked(options: &SimulateSettings) -> Result<(f64, f64), ReplayError> {
@@ -382,13 +400,7 @@ pub fn simulate(
     out: &Path,
 ) -> Result<SimulateSummary, ReplayError> {
     let (sensor_sd, marker_sd) = checked(options)?;
-    let model_path = Path::new(model_name);
-    let inputs: Vec<&Path> = if model_path.is_file() {
-        vec![model_path]
-    } else {
-        Vec::new()
-    };
-    check_output(out, &inputs, options.overwrite)?;
+    check_output_beside(out, model_name, options.overwrite)?;
     let truth = truth_model(model, model_name, &options.set)?;
     let truth_seg = truth.to_segment().map_err(|error| ReplayError::Model {
         source_name: format!("{model_name} (truth)"),

@@ -59,7 +59,6 @@ use softskin_core::kinematics::top_cap_pose;
 use softskin_core::mechanics::EquilibriumSettings;
 use softskin_core::State;
 use softskin_model::ChainModel;
-use std::collections::BTreeMap;
 use std::fs::File;
 use std::io::BufReader;
 use std::path::Path;
@@ -190,27 +189,12 @@ pub(super) fn replay_chain(
         (model_source, settings_summary),
         started,
     );
-    let mut meta = BTreeMap::new();
-    meta.insert("input".into(), summary.input.clone());
-    meta.insert("model".into(), summary.model.clone());
-    if let Ok(t) = model.to_toml_string() {
-        meta.insert("model_toml".into(), t);
-    }
+    let estimator = summary
+        .chain
+        .as_ref()
+        .and_then(|c| serde_json::to_string(&c.estimator).ok());
+    let mut meta = super::replay_metadata(&summary, model.to_toml_string().ok(), estimator);
     meta.insert("segments".into(), n.to_string());
-    meta.insert("complete".into(), summary.complete.to_string());
-    meta.insert("samples_in".into(), summary.samples.input.to_string());
-    meta.insert("samples_out".into(), summary.samples.output.to_string());
-    meta.insert(
-        "samples_rejected".into(),
-        summary.samples.rejected.to_string(),
-    );
-    if let Some(e) = &summary.error {
-        meta.insert("error".into(), e.clone());
-    }
-    meta.insert(
-        "generator".into(),
-        format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
-    );
     sink.w.metadata(METADATA_REPLAY, meta)?;
     sink.w.finish()?;
     Ok(summary)

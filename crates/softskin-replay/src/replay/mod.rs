@@ -188,16 +188,33 @@ pub fn replay(
         model_source = "none".into();
     }
     let summary = summary(input, output, &st, &sink.tally, model_source, opts, started);
+    let model_toml = st
+        .input
+        .model
+        .as_ref()
+        .and_then(|m| m.to_toml_string().ok());
+    let estimator = serde_json::to_string(&summary.estimator).ok();
+    let meta = replay_metadata(&summary, model_toml, estimator);
+    sink.w.metadata(METADATA_REPLAY, meta)?;
+    sink.w.finish()?;
+    Ok(summary)
+}
+
+/// The `softskin.replay` metadata of a replay's output: the input, the
+/// model (and its TOML), the estimator's settings (JSON), the counts, and
+/// whether the input was read whole (a segment's replay and a chain's).
+pub(super) fn replay_metadata(
+    s: &ReplaySummary,
+    model_toml: Option<String>,
+    estimator: Option<String>,
+) -> BTreeMap<String, String> {
     let mut meta = BTreeMap::new();
-    let s = &summary;
     meta.insert("input".into(), s.input.clone());
     meta.insert("model".into(), s.model.clone());
-    if let Some(m) = &st.input.model {
-        if let Ok(t) = m.to_toml_string() {
-            meta.insert("model_toml".into(), t);
-        }
+    if let Some(t) = model_toml {
+        meta.insert("model_toml".into(), t);
     }
-    if let Ok(t) = serde_json::to_string(&s.estimator) {
+    if let Some(t) = estimator {
         meta.insert("estimator".into(), t);
     }
     meta.insert("complete".into(), s.complete.to_string());
@@ -211,9 +228,7 @@ pub fn replay(
         "generator".into(),
         format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
     );
-    sink.w.metadata(METADATA_REPLAY, meta)?;
-    sink.w.finish()?;
-    Ok(summary)
+    meta
 }
 
 /// The closing account, from the stages' counts.

@@ -162,12 +162,7 @@ impl ReplaySettings {
         model: Option<&ModelFile>,
     ) -> Result<EstimatorSettings, ReplayError> {
         if let Some(m) = &self.estimator_overrides.model_error {
-            if m.len() != 4 {
-                return Err(ReplayError::Options(format!(
-                    "estimator override model_error: must have 4 values (kx, ky, lambda, alpha_max), got {}",
-                    m.len()
-                )));
-            }
+            model_error4(m)?;
         }
         let (s, _) = self.estimator_settings(model);
         s.validate()
@@ -224,12 +219,7 @@ impl ReplaySettings {
             s.exact_model_switch = v;
         }
         if let Some(m) = &o.model_error {
-            s.model_noise = <[f64; 4]>::try_from(m.as_slice()).map_err(|_| {
-                ReplayError::Options(format!(
-                    "estimator option model_error: must have 4 values (kx, ky, lambda, alpha_max), got {}",
-                    m.len()
-                ))
-            })?;
+            s.model_noise = model_error4(m)?;
         }
         s.validate()
             .map_err(|e| ReplayError::Options(e.to_string()))?;
@@ -261,4 +251,15 @@ impl ReplaySettings {
         };
         Ok((s, summary))
     }
+}
+
+/// The option `model_error`'s four values `(kx, ky, lambda, alpha_max)`,
+/// or an error naming it.
+fn model_error4(m: &[f64]) -> Result<[f64; 4], ReplayError> {
+    <[f64; 4]>::try_from(m).map_err(|_| {
+        ReplayError::Options(format!(
+            "estimator override model_error: must have 4 values (kx, ky, lambda, alpha_max), got {}",
+            m.len()
+        ))
+    })
 }

@@ -632,11 +632,15 @@ def replay(  # type: ignore[overload-overlap]
     e.g. ``{"sensor_noise": 3e-5, "model_error": [0.1, 0.1, 1e-3, 1e-2]}``)
     that win over each model's section, as the CLI's flags do (an unknown
     key or a bad value raises ``ValueError`` naming it); ``tracking=False``
-    makes every sample a cold start.
+    makes every sample a cold start. A chain's log (docs/log-format.md,
+    "Chains") goes through the chain estimator: of ``estimator`` it takes
+    ``sensor_noise``, ``pressure_noise``, ``pressure_walk``,
+    ``exact_model_switch`` and ``model_error`` (others raise).
 
     Returns, per file, the dict of ``softskin replay --json`` (without the
     input summary ``log``): ``input``, ``output``, ``model``,
-    ``estimator``, ``complete`` (False: the input ended early; the output
+    ``estimator``, ``chain`` (a chain's log only: ``segments``, the chain
+    estimator's settings, per-segment RMS errors), ``complete`` (False: the input ended early; the output
     holds everything before, ``error`` says where), ``error``, ``samples``
     (``input == output + rejected``, ``rejected_by_reason``, ...),
     ``records``, ``solver``, ``markers`` (eq. 20, or None), ``truth``,

@@ -413,6 +413,23 @@ fn a_damaged_chain_log_keeps_a_finished_output_and_bad_values_are_reported() {
         e.pressure_walk.source,
         softskin_replay::summary::SettingSource::Default
     );
+    // without tracking every sample is a cold tick, with its wide prior:
+    // the posterior spread stays as wide as the first sample's, where the
+    // tracked replay's narrows
+    let mut o = ReplaySettings::default();
+    o.estimator.tracking = false;
+    let (cold, _) = run(&log, &d.join("cold.mcap"), &o);
+    assert_eq!(cold.samples.output, 300);
+    run(&log, &d.join("warm.mcap"), &ReplaySettings::default());
+    let kx_var = |p: &str| {
+        let e = &read_log(&d.join(p)).unwrap().segment_estimates[&0];
+        (e.covariance[0][0][0], e.covariance[299][0][0])
+    };
+    let (c0, c299) = kx_var("cold.mcap");
+    let (w0, w299) = kx_var("warm.mcap");
+    assert_eq!(c0, w0, "the first sample is cold in both");
+    assert!(c299 > 0.3 * c0, "cold: {c0} .. {c299}");
+    assert!(w299 < 0.5 * c299, "tracked: {w299} against cold {c299}");
     let mut o = ReplaySettings::default();
     o.estimator_overrides.model_error_ticks = Some(10.0);
     match replay(&log, &d.join("x.mcap"), &o, &mut |_| {}, &mut |_| {}) {

@@ -14,7 +14,8 @@
 //! or not one per actuator of the chain, are reported and the sample is
 //! estimated without them (the chain estimator takes them as latent
 //! unknowns) and not predicted. A tick that does not converge is a
-//! rejected sample, reported; it is not the next tick's prior.
+//! rejected sample, reported; it is not the next tick's prior. Without
+//! tracking (`--no-tracking`) every sample is a cold tick.
 //!
 //! Outputs, beside a copy of every selected input record:
 //! - per segment `i` (0 = base): `/softskin/segments/i/state`
@@ -468,6 +469,10 @@ impl Run<'_> {
                 valid: Some(&vrows),
                 pressures: prows.as_deref(),
             };
+            if !self.opts.estimator.tracking {
+                // every sample stands alone, a cold start (`--no-tracking`)
+                est.reset();
+            }
             let e = match est.estimate(&m) {
                 Ok(e) => e,
                 Err(err) => {

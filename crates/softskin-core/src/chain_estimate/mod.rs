@@ -87,11 +87,13 @@
 #![allow(clippy::needless_range_loop)]
 
 mod dense;
+mod faults;
 mod model_check;
 mod tick;
 
 use crate::chain::{Chain, ChainEvaluation, CHAIN_DIM, MAX_SEGMENTS};
 use crate::error::InvalidSetting;
+use crate::estimate::{SensorStatus, MAX_WINDOW};
 use crate::mechanics::{self, threshold_pressure, EquilibriumSettings};
 use crate::resultant::PathState;
 use crate::segment::MAX_PATHS;
@@ -160,6 +162,17 @@ pub struct ChainEstimatorSettings {
     /// filter's state, weighted by how well each predicted the sensors.
     /// 0 turns the test off (the estimate is the filter's state).
     pub exact_model_switch: f64,
+    /// Window of the sensor fault test (ticks, 1 to [`MAX_WINDOW`]; the
+    /// single segment's `fault_window`).
+    pub fault_window: usize,
+    /// A sensor whose window sum of `z^2` (its innovations, standardised)
+    /// exceeds this, the largest and more than half of all sensors' sum, is
+    /// flagged and left out (chi-square with `fault_window` degrees of
+    /// freedom; `chain_estimate/faults.rs`).
+    pub fault_chi2: f64,
+    /// A flagged sensor is taken back when its window sum falls below this
+    /// (and, if stuck, its reading moves again).
+    pub readmit_chi2: f64,
 }
 
 impl Default for ChainEstimatorSettings {
@@ -186,6 +199,9 @@ impl Default for ChainEstimatorSettings {
             // as the single segment's (`EstimatorSettings`)
             pressure_noise: 50.0,
             exact_model_switch: 0.02,
+            fault_window: 5,
+            fault_chi2: 36.0,
+            readmit_chi2: 10.0,
         }
     }
 }
@@ -242,6 +258,15 @@ impl ChainEstimatorSettings {
         }
         if !(0.0..=0.5).contains(&self.exact_model_switch) {
             return bad("exact_model_switch", "in [0, 0.5]");
+        }
+        if !(1..=MAX_WINDOW).contains(&self.fault_window) {
+            return bad("fault_window", "1 to 16");
+        }
+        if !positive(self.fault_chi2) {
+            return bad("fault_chi2", "finite and > 0");
+        }
+        if !(self.readmit_chi2 >= 0.0 && self.readmit_chi2 <= self.fault_chi2) {
+            return bad("readmit_chi2", "in [0, fault_chi2]");
         }
         Ok(())
     }
@@ -457,12 +482,26 @@ pub struct ChainEstimate {
     /// with the square of a model error the sensors see). NaN where the
     /// tick is not tested (as for [`Self::exact_model_probability`]).
     pub exact_model_misfit: f64,
+    /// Per segment, per sensor: used, missing, or left out as faulty or
+    /// stuck by the fault test (`chain_estimate/faults.rs`); `Used` past
+    /// the segment's sensors.
+    pub status: [[SensorStatus; MAX_PATHS]; MAX_SEGMENTS],
 }
 
 impl ChainEstimate {
     /// The segments' states.
     pub fn states(&self) -> &[State] {
         &self.states[..self.n.min(MAX_SEGMENTS)]
+    }
+
+    /// True when segment `i`'s sensor `j` is left out as faulty or stuck.
+    pub fn is_flagged(&self, i: usize, j: usize) -> bool {
+        i < MAX_SEGMENTS
+            && j < MAX_PATHS
+            && matches!(
+                self.status[i][j],
+                SensorStatus::Faulty | SensorStatus::Stuck
+            )
     }
 
     /// Segment `i`'s posterior standard deviations per component (1/m,
@@ -646,13 +685,20 @@ pub struct ChainEstimator {
     settings: ChainEstimatorSettings,
     layout: Layout,
     memory: [SensorMemory; MAX_SEGMENTS],
-    /// Whether `last` holds an estimate (the next tick is warm).
+    /// Whether the current of `lasts` holds an estimate (the next tick is
+    /// warm).
     warm: bool,
-    last: Last,
+    /// The last tick's posterior (`lasts[current]`) and the buffer the next
+    /// is written into (so that a tick solved again reads the prior it was
+    /// solved under).
+    lasts: [Last; 2],
+    current: usize,
     /// Ticks since the last estimate that did not converge.
     missed: u32,
     /// The probability that the model is exact ([`model_check`]).
     exact_model: model_check::Belief,
+    /// The sensor fault tests' memory ([`faults`]).
+    health: faults::Health,
     ws: Workspace,
 }
 
@@ -846,9 +892,11 @@ impl ChainEstimator {
             settings,
             layout,
             warm: false,
-            last: Last::EMPTY,
+            lasts: [Last::EMPTY; 2],
+            current: 0,
             missed: 0,
             exact_model: model_check::Belief::new(EXACT_MODEL_START),
+            health: faults::Health::NEW,
             ws: Workspace::new(),
         })
     }
@@ -882,12 +930,14 @@ impl ChainEstimator {
         self.warm
     }
 
-    /// Forgets the previous estimate and the exact-model test's belief
-    /// (the next tick is cold); the sensors' memories are kept.
+    /// Forgets the previous estimate, the exact-model test's belief and
+    /// the fault tests' windows and flags (the next tick is cold); the
+    /// sensors' memories are kept.
     pub fn reset(&mut self) {
         self.warm = false;
         self.missed = 0;
         self.exact_model = model_check::Belief::new(EXACT_MODEL_START);
+        self.health = faults::Health::NEW;
     }
 
     /// Estimates one tick (module docs). On success the estimate becomes
@@ -895,15 +945,29 @@ impl ChainEstimator {
     /// modelled lengths at the estimate ([`SensorMemory::commit`], as the
     /// single segment's estimator commits); on failure neither happens.
     pub fn estimate(&mut self, m: &ChainMeasurement) -> Result<ChainEstimate, ChainEstimateError> {
+        // (the last tick's posterior is read, the next written beside it)
+        let (lo, hi) = self.lasts.split_at_mut(1);
+        let (prev, next) = if self.current == 0 {
+            (&lo[0], &mut hi[0])
+        } else {
+            (&hi[0], &mut lo[0])
+        };
         let model = Model {
             chain: &self.chain,
             settings: &self.settings,
             layout: &self.layout,
             memory: &self.memory,
-            last: self.warm.then_some(&self.last),
+            last: self.warm.then_some(prev),
             missed: self.missed,
         };
-        let readings = model.check(m)?;
+        let mut readings = model.check(m)?;
+        // (a sensor the fault test left out is not in the solve)
+        let read = readings.valid;
+        for i in 0..self.layout.n {
+            for j in 0..self.layout.n_sensors[i] {
+                readings.valid[i][j] &= !self.health.excluded(i, j);
+            }
+        }
         let latent = readings.measured.is_none();
         let cold = !self.warm;
         let mut report = ChainEstimateReport::new(cold, latent);
@@ -930,52 +994,119 @@ impl ChainEstimator {
             }
             solved = Some(s);
         }
-        let Some(solved) = solved else {
+        let Some(mut solved) = solved else {
             report.status = ChainEstimateStatus::Singular;
             self.missed = self.missed.saturating_add(1);
             return Err(ChainEstimateError::NotConverged { report });
         };
-        report.status = solved.status;
-        report.iterations = solved.iterations;
-        report.evaluations = solved.evaluations;
-        report.initial_cost = solved.initial_cost;
-        report.final_cost = ws.evals[solved.at].cost;
-        report.predicted_decrease = solved.predicted_decrease;
+        let account = |report: &mut ChainEstimateReport, solved: &Solved, ws: &Workspace| {
+            report.status = solved.status;
+            report.iterations = solved.iterations;
+            report.evaluations = solved.evaluations;
+            report.initial_cost = solved.initial_cost;
+            report.final_cost = ws.evals[solved.at].cost;
+            report.predicted_decrease = solved.predicted_decrease;
+        };
+        account(&mut report, &solved, ws);
         if solved.status != ChainEstimateStatus::Converged {
             self.missed = self.missed.saturating_add(1);
             return Err(ChainEstimateError::NotConverged { report });
         }
-        // the sensors' memories commit the estimate's lengths (as the
-        // single segment's estimator commits, `SensorMemory::commit`: the
-        // filter's); the posterior reads nothing of the last estimate it
-        // replaces
-        let e = &ws.evals[solved.at];
-        for i in 0..self.layout.n {
-            self.memory[i].commit(&self.chain.links()[i].segment, &e.ev.paths[i]);
-        }
-        let model = Model {
-            chain: &self.chain,
-            settings: &self.settings,
-            layout: &self.layout,
-            memory: &self.memory,
-            last: None,
-            missed: self.missed,
-        };
-        let mut estimate = model.posterior(ws, &readings, solved.at, report, &mut self.last);
+        let mut estimate = model.posterior(ws, &readings, solved.at, report, next);
         // the exact-model test (`model_check`) on warm ticks, as the single
         // segment's on tracked ones (a cold tick's prior is so wide that a
         // model a little wrong wins it); the filter's posterior, just
-        // written to `last`, is carried on unmixed
+        // written to `next`, is carried on unmixed
         let switch = self.settings.exact_model_switch;
-        let evidence = (switch > 0.0 && !cold)
-            .then(|| model.evidence(ws, &readings, solved.at, &self.last))
+        let mut evidence = (switch > 0.0 && !cold)
+            .then(|| model.evidence(ws, &readings, solved.at, next))
             .flatten();
+        let belief = self.exact_model.recent_max();
+        // the fault tests (`faults`): the used sensors' innovations, the
+        // left-out ones' residuals at the estimate (which they do not pull)
+        let l = &self.layout;
+        let mut z2 = [[f64::NAN; MAX_PATHS]; MAX_SEGMENTS];
+        if let Some(ev) = &evidence {
+            let exact = belief >= faults::EXACT_PREDICTION_GATE;
+            for a in 0..ev.rows {
+                let (i, j) = ev.row_sensor[a];
+                let z = if exact { ev.z_exact[a] } else { ev.z_filter[a] };
+                z2[i][j] = z * z;
+            }
+        }
+        let inv_s = 1.0 / self.settings.sensor_noise;
+        {
+            let paths = &ws.evals[solved.at].ev.paths;
+            for i in 0..l.n {
+                for j in 0..l.n_sensors[i] {
+                    if read[i][j] && self.health.excluded(i, j) {
+                        let d = (readings.lengths[i][j]
+                            - paths[i][l.sensor_path[i][j]].component_length)
+                            * inv_s;
+                        z2[i][j] = d * d;
+                    }
+                }
+            }
+        }
+        let newly = self.health.record(&faults::TickFaults {
+            z2: &z2,
+            lengths: &readings.lengths,
+            n_sensors: &l.n_sensors,
+            n: l.n,
+            sigma: self.settings.sensor_noise,
+            window: self.settings.fault_window,
+            fault_chi2: self.settings.fault_chi2,
+            readmit_chi2: self.settings.readmit_chi2,
+        });
+        if let Some((i, j)) = newly {
+            // newly left out: its pull is in the exact-model test's evidence
+            // of the ticks it built up over (withdrawn; this tick is not
+            // tested, as the single segment's) and in the filter's memory
+            // of its segment's model error (dropped); the tick is solved
+            // again without it, from this solve's estimate, under the same
+            // prior
+            self.exact_model.withdraw();
+            evidence = None;
+            readings.valid[i][j] = false;
+            let start = Model::full(&ws.tick, &ws.evals[solved.at].x);
+            let paths = ws.evals[solved.at].ev.paths;
+            let first = (solved.iterations, solved.evaluations);
+            let again = model.solve(ws, &readings, &start, Some(&paths));
+            if again.status == ChainEstimateStatus::Converged {
+                solved = again;
+                solved.iterations += first.0;
+                solved.evaluations += first.1;
+                account(&mut report, &solved, ws);
+                estimate = model.posterior(ws, &readings, solved.at, report, next);
+            }
+            for c in 0..4 {
+                next.model_error[4 * i + c] = 0.0;
+            }
+        }
         self.exact_model
             .step_with(switch, evidence.as_ref().map(|e| (e.exact, e.in_error)));
         if let Some(ev) = &evidence {
             let w = self.exact_model.probability;
             model_check::mix(&mut estimate, w, ev, &model, latent);
         }
+        // the sensors' memories commit the estimate's lengths (as the
+        // single segment's estimator commits, `SensorMemory::commit`: the
+        // filter's)
+        let e = &ws.evals[solved.at];
+        for i in 0..l.n {
+            self.memory[i].commit(&self.chain.links()[i].segment, &e.ev.paths[i]);
+        }
+        estimate.memory = self.memory;
+        for i in 0..l.n {
+            for j in 0..l.n_sensors[i] {
+                estimate.status[i][j] = if read[i][j] {
+                    self.health.status[i][j]
+                } else {
+                    SensorStatus::Missing
+                };
+            }
+        }
+        self.current = 1 - self.current;
         self.warm = true;
         self.missed = 0;
         Ok(estimate)

@@ -137,6 +137,12 @@ pub(super) struct Evidence {
     /// freedom where the model is exact), and the sensor rows in it.
     pub exact_chi2: f64,
     pub rows: usize,
+    /// Per sensor row: its segment and sensor, and its standardised
+    /// innovation against each hypothesis's prediction, `nu_a / sqrt(S_aa)`
+    /// (the fault tests', `faults`).
+    pub row_sensor: [(usize, usize); ROWS],
+    pub z_exact: [f64; ROWS],
+    pub z_filter: [f64; ROWS],
 }
 
 /// A lower-triangular solve `L w = b` over the leading `n` entries (`L`
@@ -204,6 +210,7 @@ impl Model<'_> {
         // the sensor rows, as `Model::normal` forms them (seed 000 eqs.
         // 13-14)
         let mut m = 0;
+        let mut row_sensor = [(0, 0); ROWS];
         for i in 0..l.n {
             for j in 0..l.n_sensors[i] {
                 if !r.valid[i][j] || m >= ROWS {
@@ -227,6 +234,7 @@ impl Model<'_> {
                     }
                 }
                 check.rows[m] = row;
+                row_sensor[m] = (i, j);
                 check.res[m] = (r.lengths[i][j] - ps.component_length) * inv_s;
                 m += 1;
             }
@@ -275,6 +283,10 @@ impl Model<'_> {
                 check.s[a][b] = v;
                 check.s[b][a] = v;
             }
+        }
+        let mut z_filter = [f64::NAN; ROWS];
+        for a in 0..m {
+            z_filter[a] = nu1[a] / crate::math::sqrt(check.s[a][a]);
         }
         let (in_error, _) = likelihood(&mut check.s, m, &nu1)?;
 
@@ -365,6 +377,10 @@ impl Model<'_> {
                 check.s[b][a] = v;
             }
         }
+        let mut z_exact = [f64::NAN; ROWS];
+        for a in 0..m {
+            z_exact[a] = nu0[a] / crate::math::sqrt(check.s[a][a]);
+        }
         let (exact, exact_chi2) = likelihood(&mut check.s, m, &nu0)?;
         // the exact model's posterior: its prior moved by the Kalman gain,
         // dx = mu_0 - Q_0 J^T S_0^-1 nu_0, P = Q_0 - Q_0 J^T S_0^-1 J Q_0
@@ -421,6 +437,9 @@ impl Model<'_> {
             covariance,
             exact_chi2,
             rows: m,
+            row_sensor,
+            z_exact,
+            z_filter,
         })
     }
 }

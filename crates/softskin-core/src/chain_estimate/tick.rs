@@ -1019,6 +1019,7 @@ impl Model<'_> {
             report,
             exact_model_probability: 0.0,
             exact_model_misfit: f64::NAN,
+            status: [[crate::estimate::SensorStatus::Used; MAX_PATHS]; MAX_SEGMENTS],
         }
     }
 

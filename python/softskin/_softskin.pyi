@@ -173,6 +173,9 @@ class ChainEstimator:
         pressure_walk: Optional[float] = None,
         pressure_noise: Optional[float] = None,
         exact_model_switch: Optional[float] = None,
+        fault_window: Optional[int] = None,
+        fault_chi2: Optional[float] = None,
+        readmit_chi2: Optional[float] = None,
     ) -> Self: ...
     @property
     def settings(self) -> Dict[str, Any]: ...
@@ -186,7 +189,9 @@ class ChainEstimator:
         ``states``, ``std``, ``covariance``, ``pressures``,
         ``pressure_std``, ``residuals``, ``sensor_chi2``, ``sensor_rows``,
         ``model_error``, ``exact_model_probability``,
-        ``exact_model_misfit``, ``status``,
+        ``exact_model_misfit``, ``sensor_status`` (per segment, per sensor:
+        ``"used"``, ``"missing"``, ``"faulty"`` or ``"stuck"``), the
+        solve's ``status``,
         ``iterations``, ``evaluations``, ``initial_cost``, ``final_cost``,
         ``cold``."""
     def reset(self) -> None: ...

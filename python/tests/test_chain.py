@@ -229,11 +229,13 @@ def test_the_chain_estimator_beats_the_wrong_models_prediction(root):
     (0.057, 0.46 x), with a stuck sensor (0.086, 0.69 x) and from the
     sensors alone (0.093, 0.75 x, against a prediction that has the
     pressures). Not asserted, because they are misses (docs/chains.md): the
-    stuck sensor costs 1.50 x the healthy log (issue 14's target 1.3 x; the
-    chain estimator has no fault tests), and on a right model, where the
-    prediction is exact, the estimate keeps near the model but not on it:
-    0.007 1/m with the exact-model test (0.056 without it, following the
-    sensors' noise; 0.065 with sensor 1 stuck, 0.050 sensors only)."""
+    stuck sensor costs 1.50 x the healthy log (issue 14's target 1.3 x; on
+    this wrong model the fault test reads the filter's innovations, which
+    follow the stuck reading, and does not flag it), and on a right model,
+    where the prediction is exact, the estimate keeps near the model but
+    not on it: 0.007 1/m with the exact-model test (0.056 without it,
+    following the sensors' noise; with sensor 1 stuck 0.026, flagged, was
+    0.083; sensors only 0.050)."""
     text = (root / "fixtures" / "chains" / "arm2-dragonskin10.toml").read_text()
     assert "mass = 0.0                     # kg, at the tip" in text
     model = softskin.Chain.from_toml(text)
@@ -284,3 +286,35 @@ def test_the_chain_estimators_exact_model_test():
     assert errors[0.02] < 0.5 * errors[0.0], errors
     with pytest.raises(ValueError):
         softskin.ChainEstimator(arm, exact_model_switch=0.6)
+
+
+def test_the_chain_estimator_flags_a_dead_sensor():
+    """arm2-dragonskin10 as its own truth (0.1 mm noise, the pressures
+    given): sensor 1 of segment 0 reading 1 cm short from tick 10 on is
+    flagged (`sensor_status` "faulty" or "stuck") within 10 ticks, the
+    others stay "used", and the estimate keeps to the truth (RMS curvature
+    error under 0.02 1/m after it)."""
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    est = softskin.ChainEstimator(arm, fault_window=5)
+    assert est.settings["fault_window"] == 5 and est.settings["fault_chi2"] == 36.0
+    pm = arm.max_pressures
+    rng = np.random.default_rng(9)
+    flagged_at, err = None, []
+    for k, t in enumerate(np.linspace(0, 2, 40)):
+        p = [[0.3 * pm[0] * (1 + np.sin(t)), 0.15 * pm[0], 0, 0], [0, 0.2 * pm[1] * (1 + np.cos(t)), 0, 0]]
+        r = arm.mechanics(p)
+        l = np.concatenate(r["sensor_lengths"]) + 1e-4 * rng.standard_normal(8)
+        if k >= 10:
+            l[1] -= 0.01
+        e = est.estimate(l, pressures=p)
+        s = e["sensor_status"]
+        assert [len(v) for v in s] == [4, 4]
+        if s[0][1] in ("faulty", "stuck") and flagged_at is None:
+            flagged_at = k
+        others = [v for i, seg in enumerate(s) for j, v in enumerate(seg) if (i, j) != (0, 1)]
+        assert all(v == "used" for v in others), s
+        if k > 12:
+            err.append(np.abs(e["states"][:, :2] - r["states"][:, :2]).max())
+    assert flagged_at is not None and flagged_at <= 20, flagged_at
+    # (the healthy log's is about 0.006 1/m, the filter's alone 0.04)
+    assert np.sqrt(np.mean(np.square(err))) < 0.02, err

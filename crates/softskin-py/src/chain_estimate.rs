@@ -53,10 +53,12 @@ impl ChainEstimator {
     /// `exact_model_switch` (probability per tick, in [0, 0.5], that the
     /// model switches between exact and in error in the test of whether it
     /// is exact; 0 turns the test off; see the tick's
-    /// `exact_model_probability`). A bad value is a `ValueError` naming the
+    /// `exact_model_probability`), and the sensor fault test's
+    /// `fault_window` (ticks, 1 to 16), `fault_chi2` and `readmit_chi2`
+    /// (see the tick's `sensor_status`). A bad value is a `ValueError` naming the
     /// field.
     #[new]
-    #[pyo3(signature = (chain, *, sensor_noise=None, model_noise=None, process_noise=None, pressure_walk=None, pressure_noise=None, exact_model_switch=None))]
+    #[pyo3(signature = (chain, *, sensor_noise=None, model_noise=None, process_noise=None, pressure_walk=None, pressure_noise=None, exact_model_switch=None, fault_window=None, fault_chi2=None, readmit_chi2=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         chain: PyRef<'_, Chain>,
@@ -66,6 +68,9 @@ impl ChainEstimator {
         pressure_walk: Option<f64>,
         pressure_noise: Option<f64>,
         exact_model_switch: Option<f64>,
+        fault_window: Option<usize>,
+        fault_chi2: Option<f64>,
+        readmit_chi2: Option<f64>,
     ) -> PyResult<Self> {
         let d = ChainEstimatorSettings::default();
         let settings = ChainEstimatorSettings {
@@ -75,6 +80,9 @@ impl ChainEstimator {
             pressure_walk: pressure_walk.unwrap_or(d.pressure_walk),
             pressure_noise: pressure_noise.unwrap_or(d.pressure_noise),
             exact_model_switch: exact_model_switch.unwrap_or(d.exact_model_switch),
+            fault_window: fault_window.unwrap_or(d.fault_window),
+            fault_chi2: fault_chi2.unwrap_or(d.fault_chi2),
+            readmit_chi2: readmit_chi2.unwrap_or(d.readmit_chi2),
             ..d
         };
         let c = chain.model.chain;
@@ -87,7 +95,8 @@ impl ChainEstimator {
     }
 
     /// The settings in use: `sensor_noise`, `model_noise`, `process_noise`,
-    /// `pressure_walk`, `pressure_noise`, `exact_model_switch`.
+    /// `pressure_walk`, `pressure_noise`, `exact_model_switch`,
+    /// `fault_window`, `fault_chi2`, `readmit_chi2`.
     #[getter]
     fn settings<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = self.inner.settings();
@@ -98,6 +107,9 @@ impl ChainEstimator {
         d.set_item("pressure_walk", s.pressure_walk)?;
         d.set_item("pressure_noise", s.pressure_noise)?;
         d.set_item("exact_model_switch", s.exact_model_switch)?;
+        d.set_item("fault_window", s.fault_window)?;
+        d.set_item("fault_chi2", s.fault_chi2)?;
+        d.set_item("readmit_chi2", s.readmit_chi2)?;
         Ok(d)
     }
 
@@ -118,7 +130,9 @@ impl ChainEstimator {
     /// exact model's posterior, this weight, and the filter's; 0 on a cold
     /// tick or with the test off) and `exact_model_misfit` (the readings'
     /// chi-square per sensor row against the exact model's prediction,
-    /// about 1 where it is exact; NaN where not tested), and
+    /// about 1 where it is exact; NaN where not tested), `sensor_status` (one list
+    /// per segment, per sensor `"used"`, `"missing"`, or left out by the
+    /// fault test as `"faulty"` or `"stuck"`), and
     /// the solve's `status`, `iterations`, `evaluations`, `initial_cost`,
     /// `final_cost`, `cold`. A tick that does not converge raises
     /// `ConvergenceError` (and is not the next tick's prior); a bad input
@@ -181,6 +195,15 @@ impl ChainEstimator {
         d.set_item("model_error", arrays::array(py, &[n, 4], me)?)?;
         d.set_item("exact_model_probability", e.exact_model_probability)?;
         d.set_item("exact_model_misfit", e.exact_model_misfit)?;
+        let status: Vec<Vec<&'static str>> = (0..n)
+            .map(|i| {
+                e.status[i][..self.n_sensors[i]]
+                    .iter()
+                    .map(|s| crate::estimate::status_name(*s))
+                    .collect()
+            })
+            .collect();
+        d.set_item("sensor_status", status)?;
         let r = &e.report;
         d.set_item("status", format!("{:?}", r.status))?;
         d.set_item("iterations", r.iterations)?;

@@ -179,7 +179,7 @@ fn row_major(m: &nalgebra::Matrix4<f64>) -> [f64; 16] {
     out
 }
 
-fn status_name(s: SensorStatus) -> &'static str {
+pub(crate) fn status_name(s: SensorStatus) -> &'static str {
     match s {
         SensorStatus::Used => "used",
         SensorStatus::Missing => "missing",

@@ -79,6 +79,13 @@
 //! filter's ([`ChainEstimate::exact_model_probability`]). The filter
 //! carries its own posterior on, unmixed, as the next tick's prior.
 //!
+//! **Sensor faults** (`faults`, issue 14 design as `estimate/faults.rs`,
+//! reduced): each sensor's innovation against the exact model's (or, the
+//! model not believed exact, the filter's) predictive density, summed over
+//! a window; a sensor standing out is flagged faulty or stuck
+//! ([`ChainEstimate::status`]), the tick solved again without it, and it
+//! is left out until it agrees again.
+//!
 //! A tick that does not converge is an error carrying its report
 //! ([`ChainEstimateError::NotConverged`]); it neither becomes the next
 //! tick's prior (the next tick's process noise covers the missed ticks) nor
@@ -445,15 +452,16 @@ pub struct ChainEstimate {
     /// Their posterior standard deviations (Pa; 0 where measured).
     pub pressure_std: [[f64; MAX_PATHS]; MAX_SEGMENTS],
     /// Per segment, per sensor: measured minus modelled length at the
-    /// estimate (m); NaN where missing and past the segment's sensors.
+    /// estimate (m); NaN where missing, left out by the fault test
+    /// ([`Self::status`]) and past the segment's sensors.
     pub residuals: [[f64; MAX_PATHS]; MAX_SEGMENTS],
     /// The sensors' fit at the estimate: the sum of the squared residuals
-    /// in units of `sensor_noise` over the valid sensors (about
+    /// in units of `sensor_noise` over the sensors in the solve (about
     /// `sensor_rows` minus what the estimate absorbed where the model and
     /// the noise are right; far above where the model or a sensor is
     /// wrong in a way no state explains).
     pub sensor_chi2: f64,
-    /// The valid sensors in `sensor_chi2`.
+    /// The sensors in `sensor_chi2` (valid and not left out).
     pub sensor_rows: usize,
     /// Per segment, the model's error at the estimate, `q - G(Q, P)`
     /// (state units).

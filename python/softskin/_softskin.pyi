@@ -640,7 +640,8 @@ def replay(  # type: ignore[overload-overlap]
     makes every sample a cold start. A chain's log (docs/log-format.md,
     "Chains") goes through the chain estimator: of ``estimator`` it takes
     ``sensor_noise``, ``pressure_noise``, ``pressure_walk``,
-    ``exact_model_switch`` and ``model_error`` (others raise).
+    ``exact_model_switch``, ``fault_window``, ``fault_chi2``,
+    ``readmit_chi2`` and ``model_error`` (others raise).
 
     Returns, per file, the dict of ``softskin replay --json`` (without the
     input summary ``log``): ``input``, ``output``, ``model``,

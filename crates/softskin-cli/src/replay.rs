@@ -216,7 +216,12 @@ fn options(args: &Args) -> Result<ReplaySettings, CliError> {
 /// A bad `--model` (its `[estimator]` section too) is the whole answer,
 /// before anything is printed.
 fn check_model(args: &Args, opts: &ReplaySettings) -> Result<(), CliError> {
-    if let Some(m) = &args.model {
+    if let Some(m) = args
+        .model
+        .as_ref()
+        .filter(|m| !softskin_model::names_a_chain(m))
+    {
+        // (a chain's settings are checked by its replay, before any output)
         let model = crate::simulate::load_model(m)?;
         // what the flags do not check (the estimator's own rules), with
         // the model's section; a log's own model is checked by the replay

@@ -101,6 +101,23 @@ fn simulate_and_replay_an_arm_and_refuse_what_a_chain_has_not() {
     assert_eq!(code, 0, "{err}");
     let v: serde_json::Value = serde_json::from_str(&text).expect("json");
     assert_eq!(v["samples"]["output"], 40);
+    // --model naming the chain, a flag with a chain counterpart
+    let (code, text2, err) = softskin(&[
+        "replay",
+        log,
+        "--model",
+        "arm3-mixed",
+        "--sensor-noise",
+        "0.2",
+        "-o",
+        d.join("again.mcap").to_str().unwrap(),
+        "--json",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v2: serde_json::Value = serde_json::from_str(&text2).expect("json");
+    assert_eq!(v2["model"], "--model arm3-mixed");
+    assert_eq!(v2["chain"]["estimator"]["sensor_noise"]["value"], 2e-4);
+    assert_eq!(v2["chain"]["estimator"]["sensor_noise"]["source"], "option");
     assert_eq!(v["chain"]["segments"], 3);
     assert_eq!(
         v["chain"]["estimate_rms_error"].as_array().unwrap().len(),

@@ -427,13 +427,19 @@ pub struct ChainEstimatorSummary {
     pub pressure_noise: Setting<f64>,
     /// The exact-model test's switch probability per tick (0: off).
     pub exact_model_switch: Setting<f64>,
+    /// The fault tests' window (ticks).
+    pub fault_window: Setting<usize>,
+    /// The window's chi-square above which a sensor is flagged.
+    pub fault_chi2: Setting<f64>,
+    /// The window's chi-square below which a flagged sensor is taken back.
+    pub readmit_chi2: Setting<f64>,
 }
 
 impl std::fmt::Display for ChainEstimatorSummary {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(
             f,
-            "sensor_noise {} m ({}), model_noise {:?} ({}), process_noise {:?} ({}), pressure_walk {} Pa ({}), pressure_noise {} Pa ({}), exact_model_switch {} ({})",
+            "sensor_noise {} m ({}), model_noise {:?} ({}), process_noise {:?} ({}), pressure_walk {} Pa ({}), pressure_noise {} Pa ({}), exact_model_switch {} ({}), fault_window {} ({}), fault_chi2 {} ({}), readmit_chi2 {} ({})",
             self.sensor_noise.value,
             self.sensor_noise.source.name(),
             self.model_noise.value,
@@ -445,7 +451,13 @@ impl std::fmt::Display for ChainEstimatorSummary {
             self.pressure_noise.value,
             self.pressure_noise.source.name(),
             self.exact_model_switch.value,
-            self.exact_model_switch.source.name()
+            self.exact_model_switch.source.name(),
+            self.fault_window.value,
+            self.fault_window.source.name(),
+            self.fault_chi2.value,
+            self.fault_chi2.source.name(),
+            self.readmit_chi2.value,
+            self.readmit_chi2.source.name()
         )
     }
 }

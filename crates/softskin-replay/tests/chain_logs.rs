@@ -468,3 +468,98 @@ fn on_a_right_model_the_chain_replay_keeps_near_the_prediction() {
         assert!(e < 1.3 * p, "{name}: eq. 20 estimate {e}, prediction {p}");
     }
 }
+
+#[test]
+fn a_stuck_sensor_of_a_chain_is_flagged_in_the_replay() {
+    // arm2, the truth = the model, 0.1 mm noise; the base segment's sensor
+    // 1 (the log's second length) frozen from sample 100 on
+    let d = dir("stuck");
+    let model = load_chain("arm2-dragonskin10").unwrap();
+    let log = d.join("healthy.mcap");
+    let o = SimulateSettings {
+        samples: 300,
+        ..settings(Protocol::Spiral, 1e-4)
+    };
+    simulate_chain(&model, "arm2-dragonskin10", &o, &log).unwrap();
+    let stuck = d.join("stuck.mcap");
+    let mut w = softskin_replay::LogWriter::create(&stuck, Default::default()).unwrap();
+    let mut chans = HashMap::new();
+    let mut frozen = None;
+    let mut k = 0;
+    for e in LogReader::new(BufReader::new(File::open(&log).unwrap())) {
+        match e.unwrap() {
+            Event::Message(m) => {
+                let c = &m.channel;
+                let id = *chans.entry(c.id).or_insert_with(|| {
+                    let s = c.schema.as_ref().unwrap();
+                    w.raw_channel(
+                        &c.topic,
+                        Some((&s.name, &s.encoding, &s.data)),
+                        &c.message_encoding,
+                        &c.metadata,
+                    )
+                    .unwrap()
+                });
+                let mut data = m.data.clone();
+                if c.topic == TOPIC_SENSORS {
+                    let mut msg: SensorsMsg = serde_json::from_slice(&m.data).unwrap();
+                    if k >= 100 {
+                        let f = *frozen.get_or_insert(msg.lengths[1]);
+                        msg.lengths[1] = f;
+                    }
+                    data = serde_json::to_vec(&msg).unwrap();
+                    k += 1;
+                }
+                w.write_with_sequence(id, m.sequence, m.log_time, m.publish_time, &data)
+                    .unwrap();
+            }
+            Event::Attachment {
+                name,
+                media_type,
+                log_time,
+                data,
+            } => w.attach(&name, &media_type, log_time, &data).unwrap(),
+            _ => {}
+        }
+    }
+    w.finish().unwrap();
+    let (healthy, _) = run(
+        &log,
+        &d.join("healthy.replay.mcap"),
+        &ReplaySettings::default(),
+    );
+    let (s, _) = run(
+        &stuck,
+        &d.join("stuck.replay.mcap"),
+        &ReplaySettings::default(),
+    );
+    assert_eq!(s.samples.output, 300);
+    let out = read_log(&d.join("stuck.replay.mcap")).unwrap();
+    let base = &out.segment_estimates[&0];
+    let first = base.flagged.iter().position(|f| f[1]);
+    assert!(
+        first.is_some_and(|t| t >= 100),
+        "the frozen sensor flagged, not before it froze: {first:?}"
+    );
+    assert!(
+        base.flagged[..100].iter().all(|f| !f.iter().any(|&x| x)),
+        "no healthy sensor flagged"
+    );
+    let flagged_after = base.flagged[first.unwrap()..]
+        .iter()
+        .filter(|f| f[1])
+        .count();
+    assert_eq!(base.weights[299][1], 0.0, "left out");
+    let rms = |s: &ReplaySummary| {
+        let v = &s.chain.as_ref().unwrap().estimate_rms_error;
+        (v.iter().map(|e| e[0] * e[0] + e[1] * e[1]).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    let (h, f) = (rms(&healthy), rms(&s));
+    // flagged and left out for most of the rest; the error (a reduced
+    // port of the fault tests, docs/chains.md) within 3 x the healthy log's
+    assert!(flagged_after > 100, "{flagged_after}");
+    assert!(
+        f < 3.0 * h,
+        "RMS curvature error: stuck {f}, healthy {h} 1/m"
+    );
+}

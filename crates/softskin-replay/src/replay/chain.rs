@@ -20,10 +20,11 @@
 //! Outputs, beside a copy of every selected input record:
 //! - per segment `i` (0 = base): `/softskin/segments/i/state`
 //!   (`softskin.Estimate`: the segment's state, its block of the
-//!   covariance, its sensors' residuals and modelled lengths, the tick's
-//!   solver report and the tip's marker error; `data_rank` 0 and no sensor
-//!   flagged: the chain estimator has no rank or fault test yet; the
-//!   exact-model test's probability, 0 on an untested tick) and
+//!   covariance, its sensors' residuals and modelled lengths, which
+//!   sensors the fault tests flagged (`weights` 1 for a reading used, 0
+//!   otherwise), the tick's solver report, the tip's marker error and the
+//!   exact-model test's probability (0 on an untested tick); `data_rank` 0:
+//!   the chain estimator has no rank test) and
 //!   `/softskin/segments/i/predicted` (`softskin.Prediction`, the segment's
 //!   pressures);
 //! - `/softskin/tip` (`foxglove.PoseInFrame`): the arm's tip, the last
@@ -622,11 +623,16 @@ impl Run<'_> {
                     .map(|k| nan(cov[(4 * i + k / 4, 4 * i + k % 4)]))
                     .collect(),
                 data_rank: 0,
-                weights: valid[i]
-                    .iter()
-                    .map(|&v| if v { 1.0 } else { 0.0 })
+                weights: (0..ns)
+                    .map(|j| {
+                        if valid[i][j] && !e.is_flagged(i, j) {
+                            1.0
+                        } else {
+                            0.0
+                        }
+                    })
                     .collect(),
-                flagged: vec![false; ns],
+                flagged: (0..ns).map(|j| e.is_flagged(i, j)).collect(),
                 residuals: r.iter().map(|&x| nan(x)).collect(),
                 modelled_lengths: (0..ns)
                     .map(|j| {

@@ -176,8 +176,9 @@ impl ReplaySettings {
     /// ([`ChainEstimatorSettings::default`]) with the options that have a
     /// chain counterpart ([`ReplaySettings::estimator_overrides`]:
     /// `sensor_noise`, `pressure_noise`, `pressure_walk`,
-    /// `exact_model_switch`, and `model_error` as the chain's
-    /// `model_noise`), checked, each with its source. An option the chain
+    /// `exact_model_switch`, `fault_window`, `fault_chi2`, `readmit_chi2`,
+    /// and `model_error` as the chain's `model_noise`), checked, each with
+    /// its source. An option the chain
     /// estimator has no counterpart for is refused, named.
     pub fn chain_estimator_settings(
         &self,
@@ -186,16 +187,13 @@ impl ReplaySettings {
         let unused = [
             ("model_error_ticks", o.model_error_ticks.is_some()),
             ("model_error_pressure", o.model_error_pressure.is_some()),
-            ("fault_window", o.fault_window.is_some()),
-            ("fault_chi2", o.fault_chi2.is_some()),
             ("drift_chi2", o.drift_chi2.is_some()),
-            ("readmit_chi2", o.readmit_chi2.is_some()),
             ("consistency_limit", o.consistency_limit.is_some()),
         ];
         if let Some((name, _)) = unused.iter().find(|(_, given)| *given) {
             return Err(ReplayError::Options(format!(
                 "estimator option {name}: a segment's estimator's; the chain estimator has no such setting \
-                 (a chain's replay takes sensor_noise, pressure_noise, pressure_walk, exact_model_switch and model_error)"
+                 (a chain's replay takes sensor_noise, pressure_noise, pressure_walk, exact_model_switch, fault_window, fault_chi2, readmit_chi2 and model_error)"
             )));
         }
         let mut s = ChainEstimatorSettings::default();
@@ -217,6 +215,15 @@ impl ReplaySettings {
         }
         if let Some(v) = o.exact_model_switch {
             s.exact_model_switch = v;
+        }
+        if let Some(v) = o.fault_window {
+            s.fault_window = v;
+        }
+        if let Some(v) = o.fault_chi2 {
+            s.fault_chi2 = v;
+        }
+        if let Some(v) = o.readmit_chi2 {
+            s.readmit_chi2 = v;
         }
         if let Some(m) = &o.model_error {
             s.model_noise = model_error4(m)?;
@@ -247,6 +254,18 @@ impl ReplaySettings {
             exact_model_switch: Setting {
                 value: s.exact_model_switch,
                 source: source(o.exact_model_switch.is_some()),
+            },
+            fault_window: Setting {
+                value: s.fault_window,
+                source: source(o.fault_window.is_some()),
+            },
+            fault_chi2: Setting {
+                value: s.fault_chi2,
+                source: source(o.fault_chi2.is_some()),
+            },
+            readmit_chi2: Setting {
+                value: s.readmit_chi2,
+                source: source(o.readmit_chi2.is_some()),
             },
         };
         Ok((s, summary))

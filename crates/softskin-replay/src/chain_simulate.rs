@@ -38,8 +38,8 @@ use crate::error::ReplayError;
 use crate::sample_log::{Sample, SampleChannels};
 use crate::schema::*;
 use crate::simulate::{
-    check_output_beside, checked, truth_metadata, Novelty, Protocol, SimulateSettings,
-    SimulateSummary, TruthRecord,
+    check_output_beside, checked, truth_metadata, with_each_set, Novelty, Protocol,
+    SimulateSettings, SimulateSummary, TruthRecord,
 };
 use crate::writer::LogWriter;
 use nalgebra::Point3;
@@ -132,31 +132,21 @@ fn truth_chain(
     model_name: &str,
     set: &[String],
 ) -> Result<ChainModel, ReplayError> {
-    let mut truth = model.clone();
-    for a in set {
-        let before = truth.inlined();
-        truth = truth.with_set(a).map_err(|error| ReplayError::Model {
-            source_name: format!("{model_name} with --set {a}"),
-            error,
-        })?;
-        if truth.inlined() == before {
-            return Err(ReplayError::Options(format!(
-                "--set {a}: changes nothing, {model_name} already has that value \
-                 (the truth would equal the model)"
-            )));
-        }
-        let layout = |c: &Chain| -> Vec<(usize, usize)> {
-            c.links()
-                .iter()
-                .map(|l| (l.segment.n_sensors(), l.segment.n_actuators()))
-                .collect()
-        };
-        if layout(&truth.chain) != layout(&model.chain) {
-            return Err(ReplayError::Options(format!(
-                "--set {a}: changes the arm's segments, sensors or actuators; \
-                 the truth must be the same arm as the model"
-            )));
-        }
+    let truth = with_each_set(model, model_name, set, ChainModel::with_set, |a, b| {
+        a.inlined() == b.inlined()
+    })?;
+    let layout = |c: &Chain| -> Vec<(usize, usize)> {
+        c.links()
+            .iter()
+            .map(|l| (l.segment.n_sensors(), l.segment.n_actuators()))
+            .collect()
+    };
+    if layout(&truth.chain) != layout(&model.chain) {
+        return Err(ReplayError::Options(format!(
+            "--set {}: changes the arm's segments, sensors or actuators; \
+             the truth must be the same arm as the model",
+            set.join(" --set ")
+        )));
     }
     Ok(truth)
 }

@@ -309,19 +309,32 @@ pub(crate) fn truth_model(
     model_name: &str,
     set: &[String],
 ) -> Result<ModelFile, ReplayError> {
-    let mut truth = model.clone();
+    with_each_set(model, model_name, set, ModelFile::with_set, |a, b| a == b)
+}
+
+/// `start` with each assignment of `set` applied by `apply`; one that
+/// changes nothing (`same`) is an error naming it (the one rule of a
+/// segment's truth and a chain's, [`crate::chain_simulate`]).
+pub(crate) fn with_each_set<T: Clone>(
+    start: &T,
+    model_name: &str,
+    set: &[String],
+    apply: impl Fn(&T, &str) -> Result<T, softskin_model::ModelError>,
+    same: impl Fn(&T, &T) -> bool,
+) -> Result<T, ReplayError> {
+    let mut truth = start.clone();
     for a in set {
-        let before = truth.clone();
-        truth = truth.with_set(a).map_err(|error| ReplayError::Model {
+        let next = apply(&truth, a).map_err(|error| ReplayError::Model {
             source_name: format!("{model_name} with --set {a}"),
             error,
         })?;
-        if truth == before {
+        if same(&next, &truth) {
             return Err(ReplayError::Options(format!(
                 "--set {a}: changes nothing, {model_name} already has that value \
                  (the truth would equal the model)"
             )));
         }
+        truth = next;
     }
     Ok(truth)
 }

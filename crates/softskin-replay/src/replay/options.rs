@@ -197,76 +197,36 @@ impl ReplaySettings {
             )));
         }
         let mut s = ChainEstimatorSettings::default();
-        let source = |given: bool| {
-            if given {
-                SettingSource::Option
-            } else {
-                SettingSource::Default
-            }
-        };
-        if let Some(v) = o.sensor_noise {
-            s.sensor_noise = v;
-        }
-        if let Some(v) = o.pressure_walk {
-            s.pressure_walk = v;
-        }
-        if let Some(v) = o.pressure_noise {
-            s.pressure_noise = v;
-        }
-        if let Some(v) = o.exact_model_switch {
-            s.exact_model_switch = v;
-        }
-        if let Some(v) = o.fault_window {
-            s.fault_window = v;
-        }
-        if let Some(v) = o.fault_chi2 {
-            s.fault_chi2 = v;
-        }
-        if let Some(v) = o.readmit_chi2 {
-            s.readmit_chi2 = v;
-        }
+        s.sensor_noise = o.sensor_noise.unwrap_or(s.sensor_noise);
+        s.pressure_walk = o.pressure_walk.unwrap_or(s.pressure_walk);
+        s.pressure_noise = o.pressure_noise.unwrap_or(s.pressure_noise);
+        s.exact_model_switch = o.exact_model_switch.unwrap_or(s.exact_model_switch);
+        s.fault_window = o.fault_window.unwrap_or(s.fault_window);
+        s.fault_chi2 = o.fault_chi2.unwrap_or(s.fault_chi2);
+        s.readmit_chi2 = o.readmit_chi2.unwrap_or(s.readmit_chi2);
         if let Some(m) = &o.model_error {
             s.model_noise = model_error4(m)?;
         }
         s.validate()
             .map_err(|e| ReplayError::Options(e.to_string()))?;
+        fn setting<T>(value: T, given: bool) -> Setting<T> {
+            let source = if given {
+                SettingSource::Option
+            } else {
+                SettingSource::Default
+            };
+            Setting { value, source }
+        }
         let summary = ChainEstimatorSummary {
-            sensor_noise: Setting {
-                value: s.sensor_noise,
-                source: source(o.sensor_noise.is_some()),
-            },
-            model_noise: Setting {
-                value: s.model_noise,
-                source: source(o.model_error.is_some()),
-            },
-            process_noise: Setting {
-                value: s.process_noise,
-                source: SettingSource::Default,
-            },
-            pressure_walk: Setting {
-                value: s.pressure_walk,
-                source: source(o.pressure_walk.is_some()),
-            },
-            pressure_noise: Setting {
-                value: s.pressure_noise,
-                source: source(o.pressure_noise.is_some()),
-            },
-            exact_model_switch: Setting {
-                value: s.exact_model_switch,
-                source: source(o.exact_model_switch.is_some()),
-            },
-            fault_window: Setting {
-                value: s.fault_window,
-                source: source(o.fault_window.is_some()),
-            },
-            fault_chi2: Setting {
-                value: s.fault_chi2,
-                source: source(o.fault_chi2.is_some()),
-            },
-            readmit_chi2: Setting {
-                value: s.readmit_chi2,
-                source: source(o.readmit_chi2.is_some()),
-            },
+            sensor_noise: setting(s.sensor_noise, o.sensor_noise.is_some()),
+            model_noise: setting(s.model_noise, o.model_error.is_some()),
+            process_noise: setting(s.process_noise, false),
+            pressure_walk: setting(s.pressure_walk, o.pressure_walk.is_some()),
+            pressure_noise: setting(s.pressure_noise, o.pressure_noise.is_some()),
+            exact_model_switch: setting(s.exact_model_switch, o.exact_model_switch.is_some()),
+            fault_window: setting(s.fault_window, o.fault_window.is_some()),
+            fault_chi2: setting(s.fault_chi2, o.fault_chi2.is_some()),
+            readmit_chi2: setting(s.readmit_chi2, o.readmit_chi2.is_some()),
         };
         Ok((s, summary))
     }

@@ -76,6 +76,18 @@ pub struct Args {
          in the estimator's test of whether the model is exact; 0 turns the test off",
         &EstimatorSettings::default().exact_model_switch.to_string()))]
     pub exact_model_switch: Option<f64>,
+    #[arg(long, value_name = "N", help = from_model(
+        "Window of the sensor fault tests, in samples (1 to 16)",
+        &EstimatorSettings::default().fault_window.to_string()))]
+    pub fault_window: Option<usize>,
+    #[arg(long, value_name = "CHI2", allow_negative_numbers = true, help = from_model(
+        "Window chi-square of a sensor's innovations above which it is flagged faulty and left out",
+        &EstimatorSettings::default().fault_chi2.to_string()))]
+    pub fault_chi2: Option<f64>,
+    #[arg(long, value_name = "CHI2", allow_negative_numbers = true, help = from_model(
+        "Window chi-square below which a flagged sensor is taken back",
+        &EstimatorSettings::default().readmit_chi2.to_string()))]
+    pub readmit_chi2: Option<f64>,
     /// Every sample alone: no estimate carried from one sample to the next (each starts cold).
     #[arg(long)]
     pub no_tracking: bool,
@@ -207,6 +219,18 @@ fn options(args: &Args) -> Result<ReplaySettings, CliError> {
     o.exact_model_switch = args
         .exact_model_switch
         .map(|p| setting("exact-model-switch", p, |s| s.exact_model_switch = p))
+        .transpose()?;
+    o.fault_window = args
+        .fault_window
+        .map(|w| setting("fault-window", w as f64, |s| s.fault_window = w).map(|_| w))
+        .transpose()?;
+    o.fault_chi2 = args
+        .fault_chi2
+        .map(|c| setting("fault-chi2", c, |s| s.fault_chi2 = c))
+        .transpose()?;
+    o.readmit_chi2 = args
+        .readmit_chi2
+        .map(|c| setting("readmit-chi2", c, |s| s.readmit_chi2 = c))
         .transpose()?;
     // not a key of the section: the base setting
     opts.estimator.tracking = !args.no_tracking;

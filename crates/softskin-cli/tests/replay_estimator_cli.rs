@@ -195,3 +195,50 @@ fn a_bad_exact_model_switch_flag_is_one_line_naming_it() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn the_fault_test_flags_set_either_estimator_and_bad_ones_are_named() {
+    let d = dir("fault-flags");
+    let junk = d.join("junk.mcap");
+    std::fs::write(&junk, b"not mcap").unwrap();
+    for (flag, value, rule) in [
+        ("--fault-window", "0", "must be 1 to 16"),
+        ("--fault-window", "17", "must be 1 to 16"),
+        ("--fault-chi2", "-3", "must be finite and > 0"),
+        ("--readmit-chi2", "nan", "must be"),
+    ] {
+        let (code, _, err) = softskin(&["replay", s(&junk), flag, value]);
+        assert_eq!(code, 2, "{flag} {value}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+        assert!(err.contains(&format!("{flag}: {rule}")), "{flag} {value}: {err}");
+    }
+    // a segment's log and a chain's: the value is used and said to be the option's
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    for log in ["parallel-dragonskin10-sweep", "arm2-dragonskin10-sweep"] {
+        let input = root.join(format!("fixtures/logs/{log}.mcap"));
+        let out = d.join(format!("{log}.replay.mcap"));
+        let (code, text, err) = softskin(&[
+            "replay",
+            s(&input),
+            "-o",
+            s(&out),
+            "--fault-window",
+            "8",
+            "--fault-chi2",
+            "50",
+            "--json",
+        ]);
+        assert_eq!(code, 0, "{log}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+        let e = if log.starts_with("arm2") {
+            &v["chain"]["estimator"]
+        } else {
+            &v["estimator"]
+        };
+        assert_eq!(e["fault_window"]["value"], 8, "{log}: {e}");
+        assert_eq!(e["fault_chi2"]["value"], 50.0, "{log}: {e}");
+        assert_eq!(e["fault_chi2"]["source"], "option", "{log}: {e}");
+        assert_eq!(e["readmit_chi2"]["source"], "default", "{log}: {e}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -210,7 +210,10 @@ fn the_fault_test_flags_set_either_estimator_and_bad_ones_are_named() {
         let (code, _, err) = softskin(&["replay", s(&junk), flag, value]);
         assert_eq!(code, 2, "{flag} {value}: {err}");
         assert_eq!(err.trim_end().lines().count(), 1, "{err}");
-        assert!(err.contains(&format!("{flag}: {rule}")), "{flag} {value}: {err}");
+        assert!(
+            err.contains(&format!("{flag}: {rule}")),
+            "{flag} {value}: {err}"
+        );
     }
     // a segment's log and a chain's: the value is used and said to be the option's
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");

@@ -35,11 +35,10 @@
 //! - `square` is a segment's tip trace: not for chains.
 
 use crate::error::ReplayError;
-use crate::sample_log::{Sample, SampleChannels};
-use crate::schema::*;
+use crate::sample_log::Sample;
 use crate::simulate::{
-    check_output_beside, checked, truth_metadata, with_each_set, Novelty, Protocol,
-    SimulateSettings, SimulateSummary, TruthRecord,
+    check_output_beside, checked, start_log, with_each_set, Novelty, Protocol, SimulateSettings,
+    SimulateSummary,
 };
 use crate::writer::LogWriter;
 use nalgebra::Point3;
@@ -177,23 +176,14 @@ pub fn simulate_chain(
     )?;
     let model_toml = toml(model)?;
     let mut w = LogWriter::create(out, options.writer)?;
-    w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, model_toml.as_bytes())?;
-    let meta = truth_metadata(&TruthRecord {
-        generator: format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
+    let channels = start_log(
+        &mut w,
         model_name,
-        model_toml,
-        truth_toml: toml(&truth)?,
-        protocol: options.protocol,
-        noise: Some(options.noise),
-        sensor_noise: sensor_sd,
-        marker_noise: marker_sd,
-        pressure_noise: options.pressure_noise,
-        seed: options.seed,
-        rate: options.rate,
-        set: &options.set,
-    });
-    w.metadata(METADATA_TRUTH, meta)?;
-    let channels = SampleChannels::open(&mut w, options.encoding, true)?;
+        (model_toml, toml(&truth)?),
+        options,
+        (sensor_sd, marker_sd),
+        true,
+    )?;
 
     let chain = &truth.chain;
     let n = chain.len();

@@ -433,23 +433,14 @@ pub fn simulate(
     })?;
     let plan = plan(&seg, options.protocol, options.steps, options.samples)?;
     let mut w = LogWriter::create(out, options.writer)?;
-    w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, toml.as_bytes())?;
-    let meta = truth_metadata(&TruthRecord {
-        generator: format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
+    let channels = start_log(
+        &mut w,
         model_name,
-        model_toml: toml.clone(),
-        truth_toml,
-        protocol: options.protocol,
-        noise: Some(options.noise),
-        sensor_noise: sensor_sd,
-        marker_noise: marker_sd,
-        pressure_noise: options.pressure_noise,
-        seed: options.seed,
-        rate: options.rate,
-        set: &options.set,
-    });
-    w.metadata(METADATA_TRUTH, meta)?;
-    let channels = SampleChannels::open(&mut w, options.encoding, false)?;
+        (toml, truth_toml),
+        options,
+        (sensor_sd, marker_sd),
+        false,
+    )?;
 
     let markers: Vec<[f64; 2]> = match plan {
         Plan::Pressures(_) => (0..PAPER_MARKERS)
@@ -543,6 +534,37 @@ pub fn simulate(
     }
     w.finish()?;
     Ok(summary)
+}
+
+/// The head of a simulated log, a segment's or a chain's: the estimating
+/// model attached (`model_toml`), the `softskin.truth` record (with the
+/// truth's TOML and the sensors' and markers' noise, m), and the sample
+/// channels opened (a chain's truth on `/truth/states`).
+pub(crate) fn start_log(
+    w: &mut LogWriter,
+    model_name: &str,
+    (model_toml, truth_toml): (String, String),
+    options: &SimulateSettings,
+    (sensor_noise, marker_noise): (f64, f64),
+    chain: bool,
+) -> Result<SampleChannels, ReplayError> {
+    w.attach(ATTACHMENT_MODEL, MEDIA_TYPE_TOML, 0, model_toml.as_bytes())?;
+    let meta = truth_metadata(&TruthRecord {
+        generator: format!("softskin-replay {}", env!("CARGO_PKG_VERSION")),
+        model_name,
+        model_toml,
+        truth_toml,
+        protocol: options.protocol,
+        noise: Some(options.noise),
+        sensor_noise,
+        marker_noise,
+        pressure_noise: options.pressure_noise,
+        seed: options.seed,
+        rate: options.rate,
+        set: &options.set,
+    });
+    w.metadata(METADATA_TRUTH, meta)?;
+    SampleChannels::open(w, options.encoding, chain)
 }
 
 /// Scaled noise; exactly zero (no draw) when the scale is zero, so that a

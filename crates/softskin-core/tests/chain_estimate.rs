@@ -1136,3 +1136,77 @@ fn a_stuck_sensors_log_is_within_1_3_x_the_healthy_logs() {
         assert!(ratio <= 1.3, "{name}, {fault:?}: {ratio} x the healthy log");
     }
 }
+
+/// Measured pressures that take actuators slack and taut again, at a
+/// control loop's rate (1000 ticks a swing, 0.1 mm sensor noise, 50 Pa on
+/// the pressures): every tick converges. Where an actuator goes slack the
+/// model rows' slope jumps in the state (its pull vanishes, seed 000 eq.
+/// 10's clamp); before the chain tick held a step on that kink too (as it
+/// held latent pressures' kinks), such ticks stalled the line search
+/// (`NoProgress`, about one in a thousand on a 1 kHz arm2 spiral).
+#[test]
+fn measured_pressures_across_an_actuators_threshold_never_fail_a_tick() {
+    for (name, chain) in arms() {
+        let n = chain.len();
+        let ticks = 3000;
+        let path: Vec<Vec<Vec<f64>>> = (0..ticks)
+            .map(|k| {
+                chain
+                    .links()
+                    .iter()
+                    .enumerate()
+                    .map(|(i, l)| {
+                        let seg = &l.segment;
+                        (0..seg.n_actuators())
+                            .map(|a| {
+                                let phase = 2.0 * std::f64::consts::PI * k as f64 / 1000.0
+                                    + 1.9 * a as f64
+                                    + 0.7 * i as f64;
+                                seg.max_pressure() * (0.3 + 0.3 * phase.sin()).max(0.0)
+                            })
+                            .collect()
+                    })
+                    .collect()
+            })
+            .collect();
+        let truth = simulate(&chain, &path);
+        let settings = ChainEstimatorSettings::default();
+        let mut est = ChainEstimator::new(chain, settings).unwrap();
+        let mut rng = SplitMix64::new(7);
+        let mut failed = vec![];
+        for (k, t) in truth.iter().enumerate() {
+            let noisy: Vec<Vec<f64>> = t
+                .lengths
+                .iter()
+                .map(|s| {
+                    s.iter()
+                        .map(|l| l + settings.sensor_noise * rng.normal())
+                        .collect()
+                })
+                .collect();
+            let given: Vec<Vec<f64>> = t
+                .pressures
+                .iter()
+                .map(|s| {
+                    s.iter()
+                        .map(|p| (p + 50.0 * rng.normal()).max(0.0))
+                        .collect()
+                })
+                .collect();
+            let (l, p) = (rows(&noisy), rows(&given));
+            match est.estimate(&ChainMeasurement {
+                lengths: &l,
+                valid: None,
+                pressures: Some(&p[..]),
+            }) {
+                Ok(e) => assert!(e.states()[..n].iter().all(|q| q.is_finite())),
+                Err(e) => failed.push(format!("tick {k}: {e}")),
+            }
+        }
+        assert!(
+            failed.is_empty(),
+            "{name}: {} ticks failed: {failed:?}",
+            failed.len()
+        );
+    }
+}

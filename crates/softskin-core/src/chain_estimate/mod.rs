@@ -56,14 +56,16 @@
 //! `dl_x/dP = -(dT_k/dP)/k_int`, seed 000 eqs. 13-14, spec section 5), each
 //! segment's step bounded as in the mechanics solve, a backtracking line
 //! search, and the latent pressures' bounds held by an active set. The
-//! cost is only piecewise smooth in a latent pressure: below its
-//! actuator's threshold (seed 000 eq. 10's clamp at zero force) the
-//! actuator is slack and the pressure has no gradient. A step that would
+//! cost is only piecewise smooth where an actuator goes slack: below its
+//! threshold (seed 000 eq. 10's clamp at zero force) the actuator pulls
+//! nothing, a latent pressure has no gradient, and the model rows lose
+//! the actuator's pull (in the state, at a measured pressure too). A step that would
 //! cross such a kink from the side its derivatives are of is held on it as
 //! a linear constraint (the step then moves along the kink, where the cost
 //! is smooth), as the single segment's solver stops on kinks
 //! ([`crate::solver::Kinks`]); without this, sensors-only ticks with slack
-//! actuators stalled on their kinks. The posterior covariance is the inverse of the Gauss-Newton normal matrix at
+//! actuators stalled on their kinks, and 1 kHz spirals with measured
+//! pressures lost a tick in a thousand where an actuator went slack. The posterior covariance is the inverse of the Gauss-Newton normal matrix at
 //! the estimate (the prior included): the next tick's prior (an iterated
 //! extended Kalman filter in information form).
 //!

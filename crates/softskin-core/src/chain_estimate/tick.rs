@@ -723,28 +723,35 @@ impl Model<'_> {
                     fixed[k] = Some(0.0);
                 }
             }
-            let mut kink_of = [None; NX];
+            // (every pressurised actuator's kink, its pressure latent or
+            // measured: at a measured pressure the kink is in the state
+            // alone, where the model rows' slope jumps as the actuator goes
+            // slack, and a step across it stalled the line search)
+            let mut slot_of_kink = [0usize; MAX_LATENT];
             let mut n_kinks = 0;
-            for k in t.nq..nx {
-                if let Some(kink) = self.kink(&t, &ws.evals[cur], k) {
+            for slot in 0..l.na {
+                if let Some(kink) = self.kink(&t, &ws.evals[cur], slot) {
                     ws.kinks[n_kinks] = kink;
-                    kink_of[k] = Some(n_kinks);
+                    slot_of_kink[n_kinks] = slot;
                     n_kinks += 1;
                 }
             }
             let mut active = [false; MAX_LATENT];
+            let mut released = [false; MAX_LATENT];
             let mut step = [0.0; NX];
             let mut ok = false;
-            for _ in 0..=nx + n_kinks {
+            for _ in 0..=nx + 2 * n_kinks {
                 if !constrained_step(ws, &g, &fixed, nx, &active[..n_kinks], &mut step) {
                     // (a kink the free unknowns cannot follow: its
-                    // pressure held instead)
+                    // pressure held instead where it is latent, else the
+                    // kink let go)
                     let Some(q) = (0..n_kinks).rev().find(|q| active[*q]) else {
                         break;
                     };
                     active[q] = false;
-                    if let Some(k) = (t.nq..nx).find(|k| kink_of[*k] == Some(q)) {
-                        fixed[k] = Some(0.0);
+                    match t.pos[CHAIN_DIM + slot_of_kink[q]] {
+                        Some(k) => fixed[k] = Some(0.0),
+                        None => released[q] = true,
                     }
                     continue;
                 }
@@ -765,7 +772,10 @@ impl Model<'_> {
                         gh += kink.grad[k] * step[k];
                     }
                     let after = kink.c + gh;
-                    if !active[q] && ((kink.taut && after < 0.0) || (!kink.taut && after > 0.0)) {
+                    if !active[q]
+                        && !released[q]
+                        && ((kink.taut && after < 0.0) || (!kink.taut && after > 0.0))
+                    {
                         active[q] = true;
                         more = true;
                     }
@@ -857,21 +867,22 @@ impl Model<'_> {
         out
     }
 
-    /// The kink of a latent pressure (unknown `k`): the slack/taut edge of
-    /// its actuator, seed 000 eq. 10's polynomial `c = F(P, l_x) = 0` (N;
+    /// The kink of actuator `slot` (the chain's actuator index, its
+    /// pressure measured or latent): the slack/taut edge of the actuator, seed 000 eq. 10's polynomial `c = F(P, l_x) = 0` (N;
     /// `c > 0` taut), and its gradient over the unknowns, `dc/dx = dF/dl_x
-    /// dl_x/dx + (c1 + c3 l_x) dP/du` (as estimate/tick.rs's kinks), at the
+    /// dl_x/dx + (c1 + c3 l_x) dP/du` (the last term only where the
+    /// pressure is an unknown; as estimate/tick.rs's kinks), at the
     /// evaluation, and which side the evaluation's derivatives are of
     /// (taut: the actuator pulls; near the kink this, not the sign of `c`,
     /// says which side the interface split took). `None` without a
     /// pressurised actuator. Across a kink the cost's slope jumps (slack,
-    /// the pressure has no gradient), so a step that would cross one from
+    /// the pressure has no gradient, and the model rows' `G(Q, P)` loses
+    /// the actuator's pull), so a step that would cross one from
     /// the side of its derivatives stops on it (the constraint `c + dc/dx
     /// h = 0`): on a kink the cost is smooth along it, and the step
     /// constrained to it is the same from either side.
-    pub(super) fn kink(&self, t: &Tick, e: &Eval, k: usize) -> Option<Kink> {
+    pub(super) fn kink(&self, t: &Tick, e: &Eval, slot: usize) -> Option<Kink> {
         let l = self.layout;
-        let slot = t.idx[k] - CHAIN_DIM;
         let (i, a) = (l.slot_segment[slot], l.slot_actuator[slot]);
         let seg = &self.chain.links()[i].segment;
         let kp = l.actuator_path[i][a];
@@ -896,7 +907,9 @@ impl Model<'_> {
                 grad[u] = slope * ps.dlx_dlk * e.ev.dl_dq[i][kp][comp];
             }
         }
-        grad[k] = (c1 + c3 * ps.component_length + slope * dlx_dp) * l.p_max[i];
+        if let Some(k) = t.pos[CHAIN_DIM + slot] {
+            grad[k] = (c1 + c3 * ps.component_length + slope * dlx_dp) * l.p_max[i];
+        }
         grad.iter().all(|v| v.is_finite()).then_some(Kink {
             c,
             grad,

@@ -165,34 +165,20 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
     if m == 0 {
         return None;
     }
-    // (rows past the m used are zero in D and r: their S is the padding var)
-    let hypothesis = |dx: &SVector<f64, N>, q: &SMatrix<f64, N, N>| {
-        let nu = r - d * dx;
-        let mut s = d * q * d.transpose();
-        for a in 0..MAX_PATHS {
-            s[(a, a)] += var;
-        }
-        let chol = s.cholesky()?;
-        let l = chol.l();
-        let white = l.solve_lower_triangular(&nu)?;
-        let mut log_det = 0.0;
-        for a in 0..m {
-            log_det += 2.0 * libm::log(l[(a, a)]) - libm::log(var);
-        }
-        let chi2 = white.norm_squared();
-        Some((-0.5 * (chi2 + log_det), chi2, chol, nu))
-    };
-    let (exact, exact_chi2, chol0, nu0) = hypothesis(&dx0, &q0)?;
-    let (in_error, _, _, _) = hypothesis(&dx1, &q1)?;
+    // (rows past the m used are zero in D and r)
+    let g = d.transpose() * d;
+    let h0 = predictive(&d, &g, &r, &dx0, &q0, var)?;
+    let h1 = predictive(&d, &g, &r, &dx1, &q1, var)?;
+    let (exact, exact_chi2, nu0, gain_nu) = (h0.log_likelihood, h0.chi2, h0.nu, h0.gain);
+    let in_error = h1.log_likelihood;
     // the exact model's posterior: its prior moved by the Kalman gain
-    let qd = q0 * d.transpose();
-    let gain_nu = qd * chol0.solve(&nu0);
+    // ([`predictive`]: `Q - Q D^T S^-1 D Q = Q - M^-1 Q G Q`)
     let mut predicted_lengths = [f64::NAN; MAX_PATHS];
     for a in 0..m {
         let j = sensor_of_row[a];
         predicted_lengths[j] = t.lengths[j] - nu0[a];
     }
-    let post = q0 - qd * chol0.solve(&qd.transpose());
+    let post = q0 - h0.m_inv * (q0 * g * q0);
     let x = t.lin.x.fixed_rows::<N>(0).into_owned() + dx0 + gain_nu;
     let state = State::new(x[0], x[1], x[2], x[3]);
     let mut covariance = post.fixed_view::<4, 4>(0, 0).into_owned();
@@ -216,6 +202,105 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
         predicted_lengths,
     };
     (exact.is_finite() && in_error.is_finite() && state.is_finite()).then_some(ev)
+}
+
+/// One hypothesis's predictive density of the readings `r` (m; rows past
+/// the sensors used zero, as in `d`), `N(D dx, S)` with `S = sigma^2 I +
+/// D Q D^T`: its log-likelihood (constants the hypotheses share dropped),
+/// chi-square, innovations and Kalman update.
+struct Predictive<const N: usize> {
+    /// `-(chi2 + log det(S / sigma^2)) / 2`.
+    log_likelihood: f64,
+    /// `nu^T S^-1 nu`.
+    chi2: f64,
+    /// The innovations `nu = r - D dx` (m).
+    nu: SVector<f64, MAX_PATHS>,
+    /// The update of the unknowns, `Q D^T S^-1 nu`.
+    gain: SVector<f64, N>,
+    /// `M^-1`, so that `Q D^T S^-1 D Q = M^-1 Q G Q`.
+    m_inv: SMatrix<f64, N, N>,
+}
+
+/// [`Predictive`] worked in the unknowns' N x N space rather than the
+/// readings' m x m: the push-through identity `Q D^T S^-1 = M^-1 Q D^T`
+/// with `M = sigma^2 I + Q G`, `G = D^T D`, and Sylvester's `det S =
+/// sigma^(2m) det(M / sigma^2)`, so `chi2 = (nu^T nu - b^T y) / sigma^2`
+/// with `b = D^T nu`, `y = M^-1 Q b` (the gain). Neither needs `Q^-1`:
+/// the exact model's `Q` is singular where its error is held at zero.
+/// `var` is `sigma^2` (m^2); `None` where `M` is singular.
+fn predictive<const N: usize>(
+    d: &SMatrix<f64, MAX_PATHS, N>,
+    g: &SMatrix<f64, N, N>,
+    r: &SVector<f64, MAX_PATHS>,
+    dx: &SVector<f64, N>,
+    q: &SMatrix<f64, N, N>,
+    var: f64,
+) -> Option<Predictive<N>> {
+    let nu = r - d * dx;
+    let b = d.transpose() * nu;
+    let mut mm = q * g;
+    for a in 0..N {
+        mm[(a, a)] += var;
+    }
+    let (det, m_inv) = inverse_with_determinant(&mm)?;
+    let gain = m_inv * (q * b);
+    // det(M / sigma^2) > 0 (the eigenvalues of Q G are >= 0)
+    let det = det / libm::pow(var, N as f64);
+    if !(det > 0.0 && det.is_finite()) {
+        return None;
+    }
+    let chi2 = (nu.norm_squared() - b.dot(&gain)) / var;
+    Some(Predictive {
+        log_likelihood: -0.5 * (chi2 + libm::log(det)),
+        chi2,
+        nu,
+        gain,
+        m_inv,
+    })
+}
+
+/// The inverse of `a` and its determinant, by Gauss-Jordan elimination
+/// with partial pivoting (nalgebra's LU wants a typenum dimension, which a
+/// generic `N` is not); `None` where `a` is singular or not finite.
+fn inverse_with_determinant<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+) -> Option<(f64, SMatrix<f64, N, N>)> {
+    let mut m = *a;
+    let mut inv = SMatrix::<f64, N, N>::identity();
+    let mut det = 1.0;
+    for col in 0..N {
+        let mut p = col;
+        for r in col + 1..N {
+            if m[(r, col)].abs() > m[(p, col)].abs() {
+                p = r;
+            }
+        }
+        let pivot = m[(p, col)];
+        if !(pivot.abs() > 0.0 && pivot.is_finite()) {
+            return None;
+        }
+        if p != col {
+            m.swap_rows(p, col);
+            inv.swap_rows(p, col);
+            det = -det;
+        }
+        det *= pivot;
+        for c in 0..N {
+            m[(col, c)] /= pivot;
+            inv[(col, c)] /= pivot;
+        }
+        for r in 0..N {
+            let f = m[(r, col)];
+            if r == col || f == 0.0 {
+                continue;
+            }
+            for c in 0..N {
+                m[(r, c)] -= f * m[(col, c)];
+                inv[(r, c)] -= f * inv[(col, c)];
+            }
+        }
+    }
+    (det.is_finite() && inv.iter().all(|v| v.is_finite())).then_some((det, inv))
 }
 
 /// The test's belief over ticks: the probability that the model is exact
@@ -345,5 +430,91 @@ pub(super) fn mix(estimate: &mut Estimate, w: f64, exact: &Evidence) {
         for (p, e) in estimate.pressures.iter_mut().zip(p0.iter()) {
             *p = e + (*p - e) * (1.0 - w);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::random::SplitMix64;
+
+    /// The N x N form against the readings' m x m one (a Cholesky of `S`)
+    /// on random sensitivities and priors, one of them singular (the exact
+    /// model's, its error block held at zero).
+    #[test]
+    fn the_push_through_form_is_the_predictive_density() {
+        let mut rng = SplitMix64::new(14);
+        for case in 0..50 {
+            let m = 1 + case % MAX_PATHS;
+            let mut d = SMatrix::<f64, MAX_PATHS, 4>::zeros();
+            let mut r = SVector::<f64, MAX_PATHS>::zeros();
+            for a in 0..m {
+                for c in 0..4 {
+                    d[(a, c)] = 1e-3 * rng.normal();
+                }
+                r[a] = 1e-4 * rng.normal();
+            }
+            let mut l = SMatrix::<f64, 4, 4>::zeros();
+            for a in 0..4 {
+                for c in 0..=a {
+                    l[(a, c)] = rng.normal();
+                }
+            }
+            let mut q = l * l.transpose();
+            if case % 2 == 0 {
+                // singular: the first two rows and columns held
+                for a in 0..2 {
+                    q.row_mut(a).fill(0.0);
+                    q.column_mut(a).fill(0.0);
+                }
+            }
+            let dx = SVector::<f64, 4>::from_fn(|_, _| 0.1 * rng.normal());
+            let var = 1e-8;
+            let g = d.transpose() * d;
+            let p = predictive(&d, &g, &r, &dx, &q, var).unwrap();
+            // direct: S over the m rows (padded with var)
+            let mut s = d * q * d.transpose();
+            for a in 0..MAX_PATHS {
+                s[(a, a)] += var;
+            }
+            let chol = s.cholesky().unwrap();
+            let nu = r - d * dx;
+            let chi2 = nu.dot(&chol.solve(&nu));
+            let mut log_det = 0.0;
+            for a in 0..m {
+                log_det += 2.0 * libm::log(chol.l()[(a, a)]) - libm::log(var);
+            }
+            let gain = q * d.transpose() * chol.solve(&nu);
+            let qd = q * d.transpose();
+            let post = q - qd * chol.solve(&qd.transpose());
+            let close = |a: f64, b: f64, what: &str| {
+                assert!(
+                    (a - b).abs() <= 1e-8 * (1.0 + b.abs()),
+                    "case {case} (m = {m}): {what} {a} against {b}"
+                );
+            };
+            close(p.chi2, chi2, "chi2");
+            close(p.log_likelihood, -0.5 * (chi2 + log_det), "log-likelihood");
+            for c in 0..4 {
+                close(p.gain[c], gain[c], "gain");
+                for c2 in 0..4 {
+                    close(
+                        (q - p.m_inv * (q * g * q))[(c, c2)],
+                        post[(c, c2)],
+                        "posterior",
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_singular_matrix_has_no_inverse() {
+        let a = SMatrix::<f64, 3, 3>::new(1.0, 2.0, 3.0, 2.0, 4.0, 6.0, 0.0, 1.0, 1.0);
+        assert!(inverse_with_determinant(&a).is_none());
+        let b = SMatrix::<f64, 3, 3>::new(0.0, 2.0, 1.0, 1.0, 0.0, 0.0, 0.0, 3.0, 4.0);
+        let (det, inv) = inverse_with_determinant(&b).unwrap();
+        assert!((det - b.determinant()).abs() < 1e-12);
+        assert!((inv * b - SMatrix::<f64, 3, 3>::identity()).norm() < 1e-12);
     }
 }

@@ -634,7 +634,7 @@ impl Estimator {
             self.exact_model.withdraw();
         }
         self.exact_model.step(switch, evidence.as_ref());
-        let (mut estimate, last) = posterior::assemble(
+        let mut estimate = posterior::assemble(
             &self.segment,
             &self.free,
             &self.settings,
@@ -642,7 +642,7 @@ impl Estimator {
             &readings,
             &screened,
             consistency,
-            self.last.as_ref(),
+            &mut self.last,
         );
         if let Some(ev) = &evidence {
             model_check::mix(&mut estimate, self.exact_model.probability, ev);
@@ -653,7 +653,7 @@ impl Estimator {
                     ev.exact_chi2 * misfit_scale * misfit_scale / ev.rows as f64;
             }
         }
-        Ok(self.commit(estimate, last))
+        Ok(self.commit(estimate))
     }
 
     /// The tick's prior over the full `z` (the last posterior carried one
@@ -877,14 +877,15 @@ impl Estimator {
         }
     }
 
-    /// Commits the tick: the sensors' memory moves with the modelled
-    /// lengths ([`SensorMemory::commit`]) and the posterior becomes the
-    /// next tick's prior.
-    fn commit(&mut self, mut estimate: Estimate, last: Last) -> Estimate {
-        self.memory.commit(&self.segment, &last.lin.ev.paths);
+    /// Commits the tick whose posterior [`posterior::assemble`] wrote as
+    /// the next tick's prior: the sensors' memory moves with the modelled
+    /// lengths ([`SensorMemory::commit`]).
+    fn commit(&mut self, mut estimate: Estimate) -> Estimate {
+        if let Some(last) = &self.last {
+            self.memory.commit(&self.segment, &last.lin.ev.paths);
+        }
         estimate.memory = self.memory;
         self.last_public = Some((estimate.state, estimate.covariance));
-        self.last = Some(last);
         estimate
     }
 

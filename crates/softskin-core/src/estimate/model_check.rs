@@ -238,14 +238,15 @@ fn predictive<const N: usize>(
 ) -> Option<Predictive<N>> {
     let nu = r - d * dx;
     let b = d.transpose() * nu;
-    let mut mm = q * g;
+    // M / sigma^2 = I + Q G / sigma^2
+    let mut scaled = q * g / var;
     for a in 0..N {
-        mm[(a, a)] += var;
+        scaled[(a, a)] += 1.0;
     }
-    let (det, m_inv) = inverse_with_determinant(&mm)?;
+    let (det, scaled_inv) = inverse_with_determinant(&scaled)?;
+    let m_inv = scaled_inv / var;
     let gain = m_inv * (q * b);
     // det(M / sigma^2) > 0 (the eigenvalues of Q G are >= 0)
-    let det = det / libm::pow(var, N as f64);
     if !(det > 0.0 && det.is_finite()) {
         return None;
     }

@@ -11,7 +11,9 @@ use crate::solver::covariance_analysis;
 use crate::state::State;
 use nalgebra::{Matrix4, SMatrix, Vector4};
 
-/// The estimate of a screened tick and the tick's [`Last`]: the state and
+/// The estimate of a screened tick, with the tick's [`Last`] written over
+/// `slot` (the last tick's, read first, and kept in place: it is some
+/// kilobytes, and moving it cost a tenth of a warm tick): the state and
 /// the pressures with their covariances (a pinned component's zero), the
 /// model error with its spread (the posterior of `z = (e, p / P_max)`
 /// through `dz/dx`), the pressure sensitivity `dq*/dp` and the model's own
@@ -29,8 +31,8 @@ pub(super) fn assemble(
     readings: &Readings,
     screened: &Screened,
     consistency: Consistency,
-    last: Option<&Last>,
-) -> (Estimate, Last) {
+    slot: &mut Option<Last>,
+) -> Estimate {
     let n = readings.n;
     let na = seg.n_actuators();
     let pmax = seg.max_pressure();
@@ -132,24 +134,39 @@ pub(super) fn assemble(
             flagged |= 1 << j;
         }
     }
-    let pressure_step = match last {
+    let pressure_step = match slot {
         Some(l) => norm((0..na).map(|i| x[4 + i] - l.x[4 + i])),
         None => 0.0,
     };
     let mut de_dp = SMatrix::<f64, 4, MAX_PATHS>::zeros();
     de_dp.copy_from(&t.fixed_view::<4, MAX_PATHS>(0, 4));
-    let next = Last {
-        lin: solved.lin,
-        de_dp,
-        pressure_step,
-        state,
-        covariance,
-        x,
-        z: lin.z,
-        z_covariance: z_cov,
-        sensitivity,
-    };
-    let estimate = Estimate {
+    match slot {
+        Some(next) => {
+            next.lin = solved.lin;
+            next.de_dp = de_dp;
+            next.pressure_step = pressure_step;
+            next.state = state;
+            next.covariance = covariance;
+            next.x = x;
+            next.z = lin.z;
+            next.z_covariance = z_cov;
+            next.sensitivity = sensitivity;
+        }
+        None => {
+            *slot = Some(Last {
+                lin: solved.lin,
+                de_dp,
+                pressure_step,
+                state,
+                covariance,
+                x,
+                z: lin.z,
+                z_covariance: z_cov,
+                sensitivity,
+            })
+        }
+    }
+    Estimate {
         state,
         covariance,
         pressures,
@@ -173,6 +190,5 @@ pub(super) fn assemble(
         exact_model_probability: 0.0,
         exact_model_misfit: f64::NAN,
         memory: SensorMemory::ZERO,
-    };
-    (estimate, next)
+    }
 }

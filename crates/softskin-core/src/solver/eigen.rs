@@ -41,7 +41,8 @@ pub fn symmetric_eigen<const N: usize>(
                 // which keeps small eigenvalues relatively accurate): drop it,
                 // else rounding refills the off-diagonal forever.
                 let (app, aqq) = (m[(p, p)], m[(q, q)]);
-                if apq == 0.0 || apq.abs() <= f64::EPSILON * libm::sqrt((app * aqq).abs()) {
+                // (squared: no square root per pair and sweep)
+                if apq == 0.0 || apq * apq <= (f64::EPSILON * f64::EPSILON) * (app * aqq).abs() {
                     m[(p, q)] = 0.0;
                     m[(q, p)] = 0.0;
                     continue;

@@ -1127,9 +1127,11 @@ impl Chain {
             let with_jacobian = predicted.is_nan() || predicted >= 0.1 * settings.tolerance;
             res_prev = res;
             let jac = StackMatrix::identity() - dg;
-            let Some(step) = solve_leading(&jac, &[r], n).map(|[s]| s) else {
+            let mut step = [r];
+            if !solve_leading(&jac, &mut step, n) {
                 break EquilibriumStatus::SingularJacobian;
-            };
+            }
+            let [step] = step;
             let mut dq = -step;
             let mut scale: f64 = 1.0;
             for i in 0..n {
@@ -1214,6 +1216,8 @@ impl Chain {
         let mut rhs = [Stack::zeros(); PRESSURES];
         let mut columns = [0usize; PRESSURES];
         let mut m = 0;
+        // (only the chain's actuators' columns are solved: past them every
+        // right-hand side is zero)
         for (i, link) in self.links().iter().enumerate() {
             let seg = &link.segment;
             for a in 0..seg.n_actuators() {
@@ -1226,37 +1230,37 @@ impl Chain {
                 m += 1;
             }
         }
-        let solved = solve_leading(&jac, &rhs, self.n)?;
+        if !solve_leading(&jac, &mut rhs[..m], self.n) {
+            return None;
+        }
         let mut out = SMatrix::<f64, CHAIN_DIM, PRESSURES>::zeros();
-        for (col, x) in columns.iter().zip(solved.iter()).take(m) {
+        for (col, x) in columns.iter().zip(rhs.iter()).take(m) {
             out.set_column(*col, x);
         }
         out.iter().all(|x| x.is_finite()).then_some(out)
     }
 }
 
-/// `A^-1 b` for each `b` of `rhs`, where `A` is the stacked Jacobian of a
-/// chain of `n` segments: only its leading `4 n` block is factorised (past
-/// the chain's segments `A` is the identity and each `b` zero, so the
-/// full LU's pivots and sums on that block are the same), which on two
-/// segments is an eighth of the full factorisation's work. `None` when it
-/// is singular.
-fn solve_leading<const K: usize>(
-    a: &StackMatrix,
-    rhs: &[Stack; K],
-    n: usize,
-) -> Option<[Stack; K]> {
+/// `A^-1 b` for each `b` of `rhs`, in place, where `A` is the stacked
+/// Jacobian of a chain of `n` segments: only its leading `4 n` block is
+/// factorised (past the chain's segments `A` is the identity and each `b`
+/// zero, so the full LU's pivots and sums on that block are the same),
+/// which on two segments is an eighth of the full factorisation's work.
+/// False (`rhs` then partly solved) when it is singular.
+fn solve_leading(a: &StackMatrix, rhs: &mut [Stack], n: usize) -> bool {
     // (a macro: nalgebra's LU wants its dimension's traits, which a
     // const-generic size does not carry)
     macro_rules! block {
         ($d:literal) => {{
             let lu = a.fixed_view::<$d, $d>(0, 0).into_owned().lu();
-            let mut out = [Stack::zeros(); K];
-            for (o, b) in out.iter_mut().zip(rhs.iter()) {
-                let x = lu.solve(&b.fixed_rows::<$d>(0).into_owned())?;
-                o.fixed_rows_mut::<$d>(0).copy_from(&x);
+            for b in rhs.iter_mut() {
+                let mut x = b.fixed_rows::<$d>(0).into_owned();
+                if !lu.solve_mut(&mut x) {
+                    return false;
+                }
+                b.fixed_rows_mut::<$d>(0).copy_from(&x);
             }
-            Some(out)
+            true
         }};
     }
     match n {

@@ -360,27 +360,27 @@ fn local<T: Real>(seg: &Segment, q: &[T; 4]) -> Local<T> {
     Local { r, t, c, b }
 }
 
-/// A hyper-dual 3-vector's values, gradients and Hessians.
+/// A dual 3-vector's values and gradients (its Hessians, where asked, in
+/// [`LocalHessians`]).
 struct Parts {
     v: [f64; 3],
     d: [[f64; 3]; 4],
-    h: [[[f64; 3]; 4]; 4],
 }
 
 impl Parts {
     const ZERO: Parts = Parts {
         v: [0.0; 3],
         d: [[0.0; 3]; 4],
-        h: [[[0.0; 3]; 4]; 4],
     };
 
-    fn fill(&mut self, x: &[HyperDual<4>; 3]) {
+    /// The values and gradients of `x`, and its Hessians into `h`.
+    fn fill(&mut self, x: &[HyperDual<4>; 3], h: &mut [[[f64; 3]; 4]; 4]) {
         for a in 0..3 {
             self.v[a] = x[a].v;
             for j in 0..4 {
                 self.d[j][a] = x[a].d[j];
                 for k in 0..4 {
-                    self.h[j][k][a] = x[a].h[j][k];
+                    h[j][k][a] = x[a].h[j][k];
                 }
             }
         }
@@ -409,33 +409,56 @@ fn dot3(a: &[f64; 3], b: &[f64; 3]) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// A segment's local kinematics as values with their derivatives.
+/// A segment's local kinematics as values with their first derivatives.
 struct LocalParts {
-    /// `R` and `dR/dq_j`, `d2R/dq_j dq_k`, as rows.
+    /// `R` and `dR/dq_j`, as rows.
     r: [[f64; 3]; 3],
     dr: [[[f64; 3]; 3]; 4],
-    d2r: [[[[f64; 3]; 3]; 4]; 4],
     t: Parts,
     c: Parts,
     b: Parts,
+}
+
+/// Their second derivatives, `d2/dq_j dq_k` (distributed gravity's
+/// Jacobian only: 2.3 KB a segment that a lumped chain's evaluation does
+/// not zero).
+struct LocalHessians {
+    r: [[[[f64; 3]; 3]; 4]; 4],
+    t: [[[f64; 3]; 4]; 4],
+    c: [[[f64; 3]; 4]; 4],
+    b: [[[f64; 3]; 4]; 4],
+}
+
+impl LocalHessians {
+    const ZERO: LocalHessians = LocalHessians {
+        r: [[[[0.0; 3]; 3]; 4]; 4],
+        t: [[[0.0; 3]; 4]; 4],
+        c: [[[0.0; 3]; 4]; 4],
+        b: [[[0.0; 3]; 4]; 4],
+    };
 }
 
 impl LocalParts {
     const ZERO: LocalParts = LocalParts {
         r: [[0.0; 3]; 3],
         dr: [[[0.0; 3]; 3]; 4],
-        d2r: [[[[0.0; 3]; 3]; 4]; 4],
         t: Parts::ZERO,
         c: Parts::ZERO,
         b: Parts::ZERO,
     };
 
-    /// Fills `self` for `seg` at `q` to derivative `order`: 0 the values
-    /// alone, 1 with their gradients (duals), 2 with their Hessians too
-    /// (hyper-duals); the orders not filled are left as they were and not
-    /// read.
-    fn fill(&mut self, seg: &Segment, q: &State, order: u8) {
-        if order == 0 {
+    /// Fills `self` for `seg` at `q`: the values alone, or with their
+    /// gradients (duals) when `first_order`, or with their Hessians too
+    /// (hyper-duals) into `hessians` when given; the orders not filled are
+    /// left as they were and not read.
+    fn fill(
+        &mut self,
+        seg: &Segment,
+        q: &State,
+        first_order: bool,
+        hessians: Option<&mut LocalHessians>,
+    ) {
+        if !first_order {
             let l = local(seg, &q.to_array());
             self.r = l.r;
             self.t.v = l.t;
@@ -443,7 +466,7 @@ impl LocalParts {
             self.b.v = l.b;
             return;
         }
-        if order == 1 {
+        let Some(hess) = hessians else {
             let l = local(seg, &Dual::<4>::vars(q.to_array()));
             for (part, x) in [
                 (&mut self.t, &l.t),
@@ -466,11 +489,11 @@ impl LocalParts {
                 }
             }
             return;
-        }
+        };
         let l = local(seg, &HyperDual::<4>::vars(q.to_array()));
-        self.t.fill(&l.t);
-        self.c.fill(&l.c);
-        self.b.fill(&l.b);
+        self.t.fill(&l.t, &mut hess.t);
+        self.c.fill(&l.c, &mut hess.c);
+        self.b.fill(&l.b, &mut hess.b);
         for a in 0..3 {
             for b in 0..3 {
                 let x = l.r[a][b];
@@ -478,7 +501,7 @@ impl LocalParts {
                 for j in 0..4 {
                     self.dr[j][a][b] = x.d[j];
                     for k in 0..4 {
-                        self.d2r[j][k][a][b] = x.h[j][k];
+                        hess.r[j][k][a][b] = x.h[j][k];
                     }
                 }
             }
@@ -773,6 +796,13 @@ impl Chain {
         // forward: each segment's gravity and the payload's force in its
         // frame 1, and their derivatives over the stacked state
         let mut loc = [LocalParts::ZERO; MAX_SEGMENTS];
+        let mut hessians_store;
+        let hessians: &mut [LocalHessians] = if second_order {
+            hessians_store = [LocalHessians::ZERO; MAX_SEGMENTS];
+            &mut hessians_store
+        } else {
+            &mut []
+        };
         let mut gam = [[0.0; 3]; MAX_SEGMENTS];
         let mut frc = [[0.0; 3]; MAX_SEGMENTS];
         let mut dgam = [[[0.0; 3]; CHAIN_DIM]; MAX_SEGMENTS];
@@ -783,7 +813,8 @@ impl Chain {
             loc[i].fill(
                 &self.links[i].segment,
                 &states[i],
-                u8::from(first_order) + u8::from(second_order),
+                first_order,
+                hessians.get_mut(i),
             );
             let lp = &loc[i];
             if i + 1 < n {
@@ -832,13 +863,12 @@ impl Chain {
                     }
                     ds[i][own + j] = add3(scale3(cap, lp.c.d[j]), scale3(mp, lp.t.d[j]));
                     dtau[i][own + j] = lp.t.d[j];
-                    let Some(d2) = d2.as_deref_mut() else {
+                    let (Some(d2), Some(lh)) = (d2.as_deref_mut(), hessians.get(i)) else {
                         continue;
                     };
                     for k in 0..4 {
-                        d2.s[i][j][own + k] =
-                            add3(scale3(cap, lp.c.h[j][k]), scale3(mp, lp.t.h[j][k]));
-                        d2.tau[i][j][own + k] = lp.t.h[j][k];
+                        d2.s[i][j][own + k] = add3(scale3(cap, lh.c[j][k]), scale3(mp, lh.t[j][k]));
+                        d2.tau[i][j][own + k] = lh.t[j][k];
                     }
                 }
                 continue;
@@ -875,16 +905,16 @@ impl Chain {
                     mul(&lp.dr[j], &sp_next),
                 );
                 dtau[i][own + j] = add3(lp.t.d[j], mul(&lp.dr[j], &o_tau));
-                let Some(d2) = d2.as_deref_mut() else {
+                let (Some(d2), Some(lh)) = (d2.as_deref_mut(), hessians.get(i)) else {
                     continue;
                 };
                 for k in 0..4 {
-                    let d2to = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o));
+                    let d2to = add3(lh.t[j][k], mul(&lh.r[j][k], &o));
                     d2.s[i][j][own + k] = add3(
-                        add3(scale3(cap, lp.c.h[j][k]), scale3(mp_next, d2to)),
-                        mul(&lp.d2r[j][k], &sp_next),
+                        add3(scale3(cap, lh.c[j][k]), scale3(mp_next, d2to)),
+                        mul(&lh.r[j][k], &sp_next),
                     );
-                    d2.tau[i][j][own + k] = add3(lp.t.h[j][k], mul(&lp.d2r[j][k], &o_tau));
+                    d2.tau[i][j][own + k] = add3(lh.t[j][k], mul(&lh.r[j][k], &o_tau));
                 }
                 for col in 4 * (i + 1)..CHAIN_DIM {
                     d2.s[i][j][col] = mul(&lp.dr[j], &dsp_next[col]);

@@ -592,7 +592,7 @@ impl Estimator {
             .as_ref()
             .and_then(|l| warm_start(&self.segment, l, measured));
         let tracking = self.last.is_some();
-        let solved = self
+        let mut solved = self
             .solvers
             .solve_with_fallbacks(size, &inputs, &prior, start, measured, tracking)?;
         let switch = self.settings.exact_model_switch;
@@ -624,7 +624,7 @@ impl Estimator {
             size,
             &prior,
             misfit_scale,
-            solved,
+            &mut solved,
             predicted.as_ref(),
         )?;
         let consistency = self.record_fit(&readings, &screened, misfit_scale);
@@ -640,6 +640,7 @@ impl Estimator {
             &self.settings,
             &self.health,
             &readings,
+            &solved,
             &screened,
             consistency,
             &mut self.last,
@@ -722,15 +723,15 @@ impl Estimator {
         size: usize,
         prior: &FullPrior,
         misfit_scale: f64,
-        solved: Solved,
+        solved: &mut Solved,
         predicted: Option<&[f64; MAX_PATHS]>,
     ) -> Result<Screened, EstimateError> {
         let seg = &self.segment;
         let n = readings.n;
         let valid = &readings.valid;
         let sigma = self.settings.sensor_noise;
-        let cov = covariance_of(seg, &self.process, &solved);
-        let z = standardised(seg, &solved, &cov, &readings.lengths, valid, &used, sigma);
+        let cov = covariance_of(seg, &self.process, solved);
+        let z = standardised(seg, solved, &cov, &readings.lengths, valid, &used, sigma);
         // The stuck test: the readings against the modelled lengths.
         let mut newly_stuck = None;
         // per sensor, the model's belief as a stuck reading began
@@ -778,7 +779,6 @@ impl Estimator {
         let relative = z.map(|v| v / misfit_scale);
         let Some(j) = newly_stuck.or_else(|| self.newly_faulty(&relative, valid, &used, n)) else {
             return Ok(Screened {
-                solved,
                 covariance: cov,
                 z,
                 used,
@@ -815,13 +815,12 @@ impl Estimator {
         )?;
         let mut r = counted_with(again.report, &solved.report);
         r.initial_cost = solved.report.initial_cost;
-        let solved = Solved { report: r, ..again };
+        *solved = Solved { report: r, ..again };
         self.health.faulty |= 1 << j;
         self.health.clear(j);
-        let cov = covariance_of(seg, &self.process, &solved);
-        let z = standardised(seg, &solved, &cov, &readings.lengths, valid, &used, sigma);
+        let cov = covariance_of(seg, &self.process, solved);
+        let z = standardised(seg, solved, &cov, &readings.lengths, valid, &used, sigma);
         Ok(Screened {
-            solved,
             covariance: cov,
             z,
             used,
@@ -1059,9 +1058,9 @@ fn warm_start<'a>(seg: &Segment, l: &'a Last, measured: Option<&[f64]>) -> Optio
     (x.iter().all(|v| v.is_finite()) && x[2] > 1e-3).then_some((x, Some(&l.lin.ev.paths), lin))
 }
 
-/// A solved tick after the fault tests.
+/// What the fault tests leave of a solved tick (the solve itself, re-run
+/// where they left a sensor out, is the caller's, kept in place).
 struct Screened {
-    solved: Solved,
     /// The covariance of the full unknown ([`covariance_of`]).
     covariance: SMatrix<f64, FULL, FULL>,
     /// The sensors' standardised residuals ([`standardised`]).

@@ -4,7 +4,7 @@
 use super::faults::{Consistency, Health, SensorStatus};
 use super::prior;
 use super::tick::{equilibrium_jacobian, unpack, FULL};
-use super::{norm, Estimate, EstimatorSettings, Last, Readings, Screened};
+use super::{norm, Estimate, EstimatorSettings, Last, Readings, Screened, Solved};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
 use crate::solver::covariance_analysis;
@@ -29,6 +29,7 @@ pub(super) fn assemble(
     settings: &EstimatorSettings,
     health: &Health,
     readings: &Readings,
+    solved: &Solved,
     screened: &Screened,
     consistency: Consistency,
     slot: &mut Option<Last>,
@@ -37,7 +38,6 @@ pub(super) fn assemble(
     let na = seg.n_actuators();
     let pmax = seg.max_pressure();
     let Screened {
-        solved,
         covariance: cov,
         z,
         used,

@@ -72,18 +72,45 @@ pub(super) fn linearise(
     x: &SVector<f64, FULL>,
     ev: &Evaluation,
 ) -> Option<Linearised> {
-    let d = ev.jacobian?;
+    let mut out = Linearised {
+        x: *x,
+        ev: *ev,
+        jacobian: ev.jacobian?,
+        z: *x,
+        dz_dx: SMatrix::identity(),
+        dl_dx: [[0.0; FULL]; MAX_PATHS],
+    };
+    linearise_into(seg, x, ev, &mut out).then_some(out)
+}
+
+/// [`linearise`] written over `out` in place (a tick's evaluations reuse
+/// one, some kilobytes); false, `out` untouched, without the Jacobian.
+pub(super) fn linearise_into(
+    seg: &Segment,
+    x: &SVector<f64, FULL>,
+    ev: &Evaluation,
+    out: &mut Linearised,
+) -> bool {
+    let Some(d) = ev.jacobian else {
+        return false;
+    };
     let pmax = seg.max_pressure();
     let interface = seg.features().interface;
-    let mut z = *x;
-    let mut dz = SMatrix::<f64, FULL, FULL>::identity();
+    out.x = *x;
+    out.ev = *ev;
+    out.jacobian = d;
+    let z = &mut out.z;
+    let dz = &mut out.dz_dx;
+    *z = *x;
+    *dz = SMatrix::identity();
     for a in 0..4 {
         z[a] = x[a] - ev.g[a];
         for b in 0..4 {
             dz[(a, b)] = if a == b { 1.0 } else { 0.0 } - d.dg_dq[(a, b)];
         }
     }
-    let mut dl = [[0.0; FULL]; MAX_PATHS];
+    let dl = &mut out.dl_dx;
+    *dl = [[0.0; FULL]; MAX_PATHS];
     for j in 0..seg.n_sensors() {
         let Some(k) = seg.sensor_path(j) else {
             continue;
@@ -109,14 +136,7 @@ pub(super) fn linearise(
             dz[(a, 4 + i)] = -per[a] * ev.paths[k].dt_dp * pmax;
         }
     }
-    Some(Linearised {
-        x: *x,
-        ev: *ev,
-        jacobian: d,
-        z,
-        dz_dx: dz,
-        dl_dx: dl,
-    })
+    true
 }
 
 /// The MAP problem of one tick over the first `N` components of the full
@@ -286,7 +306,16 @@ impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
             r[MAX_PATHS + i] = d[i];
         }
         if let Some(jac) = j {
-            let Some(lin) = linearise(seg, &xf, &ev) else {
+            // (in place over the last one: the kinks' memory keeps what
+            // the next steps need of it)
+            let filled = match &mut self.last {
+                Some(l) => linearise_into(seg, &xf, &ev, l),
+                None => {
+                    self.last = linearise(seg, &xf, &ev);
+                    self.last.is_some()
+                }
+            };
+            let (true, Some(lin)) = (filled, self.last.as_ref()) else {
                 return false;
             };
             jac.fill(0.0);
@@ -304,9 +333,8 @@ impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
                     jac[(MAX_PATHS + a, c)] = dp[(a, c)];
                 }
             }
-            self.kinks[self.kinks_next % KINK_MEMORY] = Some(KinkMap::of(seg, x, &lin));
+            self.kinks[self.kinks_next % KINK_MEMORY] = Some(KinkMap::of(seg, x, lin));
             self.kinks_next = self.kinks_next.wrapping_add(1);
-            self.last = Some(lin);
         }
         true
     }

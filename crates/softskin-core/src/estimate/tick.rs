@@ -289,7 +289,7 @@ impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
             return false;
         };
         let seg = self.seg;
-        r.fill(0.0);
+        r.as_mut_slice().fill(0.0);
         for s in 0..seg.n_sensors() {
             if self.used[s] {
                 let k = seg.sensor_path(s).unwrap_or(0);
@@ -318,7 +318,7 @@ impl<const N: usize, const R: usize> LeastSquaresProblem<N, R> for Tick<'_, N> {
             let (true, Some(lin)) = (filled, self.last.as_ref()) else {
                 return false;
             };
-            jac.fill(0.0);
+            jac.as_mut_slice().fill(0.0);
             for s in 0..seg.n_sensors() {
                 if self.used[s] {
                     for c in 0..N {

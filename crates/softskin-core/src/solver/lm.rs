@@ -110,7 +110,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         if self.settings.validate().is_err() {
             return report;
         }
-        if !all_finite(x.iter()) {
+        if !all_finite(&x) {
             report.status = SolveStatus::NonFinite;
             return report;
         }
@@ -363,16 +363,17 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     /// reweighted Jacobian, `JᵀWJ` and the gradient. False if anything is
     /// not finite.
     fn linearize(&mut self) -> bool {
-        if !all_finite(self.residuals.iter()) || !all_finite(self.jacobian.iter()) {
+        if !all_finite(&self.residuals) || !all_finite(&self.jacobian) {
             return false;
         }
         let (loss, robust) = (self.settings.loss, self.settings.robust_residuals);
         let mut sum = 0.0;
         let rows = self
             .residuals
+            .as_slice()
             .iter()
-            .zip(self.weights.iter_mut())
-            .zip(self.scaled_residuals.iter_mut());
+            .zip(self.weights.as_mut_slice().iter_mut())
+            .zip(self.scaled_residuals.as_mut_slice().iter_mut());
         for (i, ((&r, w), sr)) in rows.enumerate() {
             let l = if i < robust {
                 loss
@@ -393,9 +394,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             .tr_mul_to(&self.jacobian, &mut self.information);
         self.jacobian
             .tr_mul_to(&self.scaled_residuals, &mut self.gradient);
-        self.cost.is_finite()
-            && all_finite(self.information.iter())
-            && all_finite(self.gradient.iter())
+        self.cost.is_finite() && all_finite(&self.information) && all_finite(&self.gradient)
     }
 
     /// Solves the reduced (and, with `mu`, damped) normal equations for the
@@ -442,7 +441,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 return false;
             };
             chol.solve_mut(&mut self.step);
-            if !all_finite(self.step.iter()) {
+            if !all_finite(&self.step) {
                 return false;
             }
             let mut grown = false;
@@ -505,14 +504,14 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             let Some(l) = Cholesky::new(s).map(|c| c.solve(&rhs)) else {
                 continue;
             };
-            if !all_finite(l.iter()) {
+            if !all_finite(&l) {
                 continue;
             }
             let mut step = *direction;
             for i in 0..k {
                 step -= y[i] * l[i];
             }
-            if !all_finite(step.iter()) {
+            if !all_finite(&step) {
                 continue;
             }
             self.step = step;
@@ -561,7 +560,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             None
         };
         if !problem.evaluate(&self.candidate, &mut self.candidate_residuals, jacobian)
-            || !all_finite(self.candidate_residuals.iter())
+            || !all_finite(&self.candidate_residuals)
         {
             return None;
         }
@@ -643,8 +642,9 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     }
 }
 
-/// True when every value is finite.
+/// True when every value is finite (over the matrix's contiguous
+/// storage: nalgebra's strided iterator cost a tenth of a linearisation).
 #[inline]
-fn all_finite<'a>(mut values: impl Iterator<Item = &'a f64>) -> bool {
-    values.all(|v| v.is_finite())
+fn all_finite<const R: usize, const C: usize>(values: &SMatrix<f64, R, C>) -> bool {
+    values.as_slice().iter().all(|v| v.is_finite())
 }

@@ -1267,7 +1267,7 @@ impl Chain {
         for (col, x) in columns.iter().zip(rhs.iter()).take(m) {
             out.set_column(*col, x);
         }
-        out.iter().all(|x| x.is_finite()).then_some(out)
+        crate::math::all_finite(&out).then_some(out)
     }
 }
 

@@ -86,3 +86,12 @@ pub fn hypot(x: f64, y: f64) -> f64 {
         libm::hypot(x, y)
     }
 }
+
+/// True when every entry of `m` is finite, over its contiguous storage
+/// (nalgebra's strided iterator costs several times more: a tenth of
+/// Levenberg-Marquardt's linearisation, a twentieth of a chain's warm
+/// solve).
+#[inline]
+pub fn all_finite<const R: usize, const C: usize>(m: &nalgebra::SMatrix<f64, R, C>) -> bool {
+    m.as_slice().iter().all(|v| v.is_finite())
+}

@@ -707,7 +707,7 @@ pub(crate) fn pressure_sensitivity(
         let b = Vector4::from(seg.cache(k).per_tension) * ev.paths[k].dt_dp;
         out.set_column(i, &lu.solve(&b)?);
     }
-    out.iter().all(|x| x.is_finite()).then_some(out)
+    crate::math::all_finite(&out).then_some(out)
 }
 
 /// One Newton step toward the equilibrium under `pressures` from a nearby

@@ -490,7 +490,7 @@ pub(super) fn mix(
             cov[(a, b)] = if l.free[a] && l.free[b] { v } else { 0.0 };
         }
     }
-    if !(q.iter().all(|v| v.is_finite()) && cov.iter().all(|v| v.is_finite())) {
+    if !(q.iter().all(|v| v.is_finite()) && crate::math::all_finite(&cov)) {
         return;
     }
     for i in 0..l.n {

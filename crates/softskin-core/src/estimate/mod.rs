@@ -1348,7 +1348,7 @@ fn solve_tick<const N: usize, const R: usize>(
     let mut m = 0.5 * (info + info.transpose());
     hold(&mut m, &f, 1.0);
     let mut c = match m.cholesky().map(|c| c.inverse()) {
-        Some(c) if c.iter().all(|v| v.is_finite()) => c,
+        Some(c) if crate::math::all_finite(&c) => c,
         _ => covariance_analysis(&m, rank_tolerance)
             .map(|a| a.pseudo_inverse)
             .unwrap_or_else(SMatrix::zeros),

@@ -301,7 +301,7 @@ fn inverse_with_determinant<const N: usize>(
             }
         }
     }
-    (det.is_finite() && inv.iter().all(|v| v.is_finite())).then_some((det, inv))
+    (det.is_finite() && crate::math::all_finite(&inv)).then_some((det, inv))
 }
 
 /// The test's belief over ticks: the probability that the model is exact
@@ -421,7 +421,7 @@ pub(super) fn mix(estimate: &mut Estimate, w: f64, exact: &Evidence) {
         }
     }
     let state = State::from_vector(&(q0 + d * (1.0 - w)));
-    if !(state.is_finite() && cov.iter().all(|v| v.is_finite())) {
+    if !(state.is_finite() && crate::math::all_finite(&cov)) {
         return;
     }
     estimate.state = state;

@@ -71,7 +71,7 @@ pub(super) fn assemble(
             sensitivity.set_column(i, &s);
         }
     }
-    if !sensitivity.iter().all(|v| v.is_finite()) {
+    if !crate::math::all_finite(&sensitivity) {
         sensitivity = SMatrix::zeros();
     }
     let predicted = lu

@@ -204,7 +204,7 @@ impl<'a, const N: usize> Tick<'a, N> {
     /// The evaluation at the full `x` (with its Jacobian when asked), its
     /// splits started from the last one's.
     pub fn evaluation(&mut self, x: &SVector<f64, FULL>, jacobian: bool) -> Option<Evaluation> {
-        if !x.iter().all(|v| v.is_finite()) || x[2] <= 0.0 {
+        if !crate::math::all_finite(x) || x[2] <= 0.0 {
             return None;
         }
         let na = self.seg.n_actuators();

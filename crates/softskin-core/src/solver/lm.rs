@@ -110,7 +110,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         if self.settings.validate().is_err() {
             return report;
         }
-        if !all_finite(&x) {
+        if !crate::math::all_finite(&x) {
             report.status = SolveStatus::NonFinite;
             return report;
         }
@@ -363,7 +363,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
     /// reweighted Jacobian, `JᵀWJ` and the gradient. False if anything is
     /// not finite.
     fn linearize(&mut self) -> bool {
-        if !all_finite(&self.residuals) || !all_finite(&self.jacobian) {
+        if !crate::math::all_finite(&self.residuals) || !crate::math::all_finite(&self.jacobian) {
             return false;
         }
         let (loss, robust) = (self.settings.loss, self.settings.robust_residuals);
@@ -394,7 +394,9 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             .tr_mul_to(&self.jacobian, &mut self.information);
         self.jacobian
             .tr_mul_to(&self.scaled_residuals, &mut self.gradient);
-        self.cost.is_finite() && all_finite(&self.information) && all_finite(&self.gradient)
+        self.cost.is_finite()
+            && crate::math::all_finite(&self.information)
+            && crate::math::all_finite(&self.gradient)
     }
 
     /// Solves the reduced (and, with `mu`, damped) normal equations for the
@@ -441,7 +443,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
                 return false;
             };
             chol.solve_mut(&mut self.step);
-            if !all_finite(&self.step) {
+            if !crate::math::all_finite(&self.step) {
                 return false;
             }
             let mut grown = false;
@@ -504,14 +506,14 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             let Some(l) = Cholesky::new(s).map(|c| c.solve(&rhs)) else {
                 continue;
             };
-            if !all_finite(&l) {
+            if !crate::math::all_finite(&l) {
                 continue;
             }
             let mut step = *direction;
             for i in 0..k {
                 step -= y[i] * l[i];
             }
-            if !all_finite(&step) {
+            if !crate::math::all_finite(&step) {
                 continue;
             }
             self.step = step;
@@ -560,7 +562,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
             None
         };
         if !problem.evaluate(&self.candidate, &mut self.candidate_residuals, jacobian)
-            || !all_finite(&self.candidate_residuals)
+            || !crate::math::all_finite(&self.candidate_residuals)
         {
             return None;
         }
@@ -640,11 +642,4 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         self.information()
             .and_then(|i| covariance::covariance_analysis(i, rel_tol))
     }
-}
-
-/// True when every value is finite (over the matrix's contiguous
-/// storage: nalgebra's strided iterator cost a tenth of a linearisation).
-#[inline]
-fn all_finite<const R: usize, const C: usize>(values: &SMatrix<f64, R, C>) -> bool {
-    values.as_slice().iter().all(|v| v.is_finite())
 }

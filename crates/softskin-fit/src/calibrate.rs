@@ -15,9 +15,10 @@
 
 use crate::dataset::Dataset;
 use crate::error::FitError;
-use crate::params::{Coordinates, Param};
-use crate::predict::{predict, residuals, Prediction};
+use crate::params::Coordinates;
+use crate::predict::{residuals, Prediction};
 use crate::sensor_faults::{fit_and_apply, FittedFault, SensorFault};
+use crate::subject::{FitParam, Subject};
 use argmin::core::{Executor, Jacobian, Operator, State, TerminationReason};
 use argmin::solver::gaussnewton::GaussNewtonLS;
 use argmin::solver::linesearch::{condition::ArmijoCondition, BacktrackingLineSearch};
@@ -72,7 +73,8 @@ pub enum FitStatus {
 /// A fitted parameter.
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Fitted {
-    /// Its model-file name ([`Param::name`]).
+    /// Its model-file name ([`FitParam::name`]: `body.youngs_modulus`, a
+    /// chain's `segments[1].model.body.youngs_modulus`).
     pub name: String,
     /// Its units.
     pub units: String,
@@ -84,17 +86,19 @@ pub struct Fitted {
     /// where the fit holds it).
     pub std: f64,
     /// The fit ended on an edge of the parameter's bounds
-    /// ([`Param::bounds`]): the data push it out of its physical range.
+    /// ([`Param::bounds`](crate::params::Param::bounds)): the data push it
+    /// out of its physical range.
     pub at_bound: bool,
 }
 
-/// A calibration's result.
+/// A calibration's result, of a segment's model file (the default) or a
+/// chain file ([`Subject`]).
 #[derive(Clone, Debug)]
-pub struct Calibration {
+pub struct Calibration<S: Subject = ModelFile> {
     /// The model with the fitted values.
-    pub model: ModelFile,
+    pub model: S,
     /// The parameters, in order.
-    pub params: Vec<Param>,
+    pub params: Vec<S::Param>,
     /// Each parameter's start, value and standard deviation.
     pub fitted: Vec<Fitted>,
     /// How the solve ended.
@@ -123,9 +127,9 @@ pub struct Calibration {
 }
 
 /// The least-squares problem handed to argmin.
-struct Problem<'a> {
-    base: &'a ModelFile,
-    coords: &'a Coordinates,
+struct Problem<'a, S: Subject> {
+    base: &'a S,
+    coords: &'a Coordinates<S::Param>,
     faults: &'a [SensorFault],
     data: &'a Dataset,
     mask: Option<&'a [bool]>,
@@ -139,7 +143,7 @@ struct Problem<'a> {
     cache: Mutex<Vec<(Vec<f64>, Vec<f64>)>>,
 }
 
-impl Problem<'_> {
+impl<S: Subject> Problem<'_, S> {
     /// Data residuals at `z`, or `None` where the model has no solution.
     fn data_residuals(&self, z: &[f64]) -> Option<Vec<f64>> {
         if let Ok(c) = self.cache.lock() {
@@ -148,8 +152,7 @@ impl Problem<'_> {
             }
         }
         let m = self.coords.apply(self.base, z).ok()?;
-        let seg = m.to_segment().ok()?;
-        let mut pred = predict(&seg, self.data).ok()?;
+        let mut pred = m.predict(self.data).ok()?;
         fit_and_apply(self.faults, &m, &mut pred, self.data, self.mask);
         let r = residuals(&pred, self.data, self.mask);
         if let Ok(mut c) = self.cache.lock() {
@@ -190,7 +193,7 @@ impl Problem<'_> {
     }
 }
 
-impl Operator for Problem<'_> {
+impl<S: Subject> Operator for Problem<'_, S> {
     type Param = DVector<f64>;
     type Output = DVector<f64>;
     fn apply(&self, z: &DVector<f64>) -> Result<DVector<f64>, argmin::core::Error> {
@@ -198,7 +201,7 @@ impl Operator for Problem<'_> {
     }
 }
 
-impl Jacobian for Problem<'_> {
+impl<S: Subject> Jacobian for Problem<'_, S> {
     type Param = DVector<f64>;
     type Jacobian = DMatrix<f64>;
     fn jacobian(&self, z: &DVector<f64>) -> Result<DMatrix<f64>, argmin::core::Error> {
@@ -239,20 +242,21 @@ impl Jacobian for Problem<'_> {
 }
 
 /// Fits `params` of `model` to the samples of `data` where `mask` is true
-/// (all when `None`), from their values in `model`.
+/// (all when `None`), from their values in `model` (a segment's model
+/// file or a chain file, [`Subject`]).
 ///
 /// Returns the fitted model, values with standard deviations, the
 /// covariance, the whitened Jacobian (for identifiability), and the
 /// status: a fit that ran out of iterations says so. With no parameters
 /// the model is only evaluated ([`FitStatus::NothingToFit`]). An error
 /// where the starting model cannot predict the data at all.
-pub fn calibrate(
-    model: &ModelFile,
-    params: &[Param],
+pub fn calibrate<S: Subject>(
+    model: &S,
+    params: &[S::Param],
     data: &Dataset,
     mask: Option<&[bool]>,
     settings: &CalibrationSettings,
-) -> Result<Calibration, FitError> {
+) -> Result<Calibration<S>, FitError> {
     calibrate_with_faults(model, params, &[], data, mask, settings)
 }
 
@@ -261,17 +265,16 @@ pub fn calibrate(
 /// model's parameters are fitted to the faulty readings explained
 /// ([`crate::sensor_faults`]); the fitted faults are in
 /// [`Calibration::faults`].
-pub fn calibrate_with_faults(
-    model: &ModelFile,
-    params: &[Param],
+pub fn calibrate_with_faults<S: Subject>(
+    model: &S,
+    params: &[S::Param],
     faults: &[SensorFault],
     data: &Dataset,
     mask: Option<&[bool]>,
     settings: &CalibrationSettings,
-) -> Result<Calibration, FitError> {
+) -> Result<Calibration<S>, FitError> {
     let coords = Coordinates::new(model, params)?;
-    let seg = model.to_segment()?;
-    let mut pred0 = predict(&seg, data)?;
+    let mut pred0 = model.predict(data)?;
     let faults0 = fit_and_apply(faults, model, &mut pred0, data, mask);
     let r0 = residuals(&pred0, data, mask);
     let chi2_start: f64 = r0.iter().map(|x| x * x).sum();
@@ -331,8 +334,7 @@ pub fn calibrate_with_faults(
         .cloned()
         .ok_or_else(|| FitError::Solver("argmin returned no parameters".into()))?;
     let fitted_model = coords.apply(model, z.as_slice())?;
-    let seg = fitted_model.to_segment()?;
-    let mut prediction = predict(&seg, data)?;
+    let mut prediction = fitted_model.predict(data)?;
     let fitted_faults = fit_and_apply(faults, &fitted_model, &mut prediction, data, mask);
     let r = residuals(&prediction, data, mask);
     let chi2: f64 = r.iter().map(|x| x * x).sum();

@@ -40,13 +40,14 @@
 
 use crate::calibrate::{calibrate_with_faults, Calibration, CalibrationSettings, Fitted};
 use crate::dataset::Dataset;
-use crate::effects::{catalog, model_params, Effect};
+use crate::effects::{catalog, Effect};
 use crate::error::FitError;
 use crate::identify::{identifiability, Identifiability, TARGET_ACCURACY};
 use crate::locate::{locate, Location};
 use crate::params::{Coordinates, Param};
 use crate::predict::{residuals, rows_per_sample, Prediction};
 use crate::sensor_faults::{dead_sensors, FaultKind, FittedFault, SensorFault};
+use crate::subject::{effect_name, FitParam, Subject};
 use crate::tracking::prediction_tracking;
 use rayon::prelude::*;
 use softskin_core::kinematics::TrackingError;
@@ -266,11 +267,13 @@ fn yes() -> bool {
     true
 }
 
-/// A model assessed on a dataset: calibrated, cross-validated, located.
+/// A model (a segment's model file, the default, or a chain file:
+/// [`Subject`]) assessed on a dataset: calibrated, cross-validated,
+/// located.
 #[derive(Clone, Debug)]
-pub struct Assessment {
+pub struct Assessment<S: Subject = ModelFile> {
     /// The calibration on all samples (identifiable parameters only).
-    pub calibration: Calibration,
+    pub calibration: Calibration<S>,
     /// Identifiability of the model's free parameters (at their start).
     pub identifiability: Identifiability,
     /// Parameters held at their start because the data cannot identify them.
@@ -293,7 +296,7 @@ pub struct Assessment {
     pub faults: Vec<FittedFault>,
 }
 
-impl Assessment {
+impl<S: Subject> Assessment<S> {
     /// The held-out misfit against the noise: `chi2_held` per residual row
     /// (about 1 when the model and the noise levels are right).
     pub fn misfit(&self) -> f64 {
@@ -301,26 +304,27 @@ impl Assessment {
     }
 }
 
-/// Calibrates, cross-validates and locates `model` on `data`.
-pub fn assess(
-    model: &ModelFile,
+/// Calibrates, cross-validates and locates `model` (a segment's model
+/// file or a chain file) on `data`.
+pub fn assess<S: Subject>(
+    model: &S,
     data: &Dataset,
     settings: &DiagnoseSettings,
-) -> Result<Assessment, FitError> {
+) -> Result<Assessment<S>, FitError> {
     assess_with_faults(model, &[], data, settings)
 }
 
 /// [`assess`] with the sensor faults `faults` fitted beside the model's
 /// parameters (each fold's held-out samples read with the fault fitted on
 /// its training samples); the penalty counts their parameters.
-pub fn assess_with_faults(
-    model: &ModelFile,
+pub fn assess_with_faults<S: Subject>(
+    model: &S,
     faults: &[SensorFault],
     data: &Dataset,
     settings: &DiagnoseSettings,
-) -> Result<Assessment, FitError> {
+) -> Result<Assessment<S>, FitError> {
     let folds = settings.folds.max(2);
-    let params = settings.free.clone().unwrap_or_else(|| model_params(model));
+    let params = model.free_params(settings.free.as_deref());
     // identifiability at the start values, from a Jacobian-only calibration
     let probe = calibrate_with_faults(
         model,
@@ -341,7 +345,7 @@ pub fn assess_with_faults(
         rows_per_sample(data),
         settings.relative_accuracy,
     );
-    let free: Vec<Param> = params
+    let free: Vec<S::Param> = params
         .iter()
         .zip(ident.identifiable.iter())
         .filter(|(_, &ok)| ok)
@@ -387,8 +391,7 @@ pub fn assess_with_faults(
     let score = chi2_held + rows.ln() * n_fitted as f64;
     let train_error = prediction_tracking(&all.prediction, data, None);
     let pct = |e: &TrackingError| e.error(l_max).map_or(f64::NAN, |e| 100.0 * e);
-    let seg = all.model.to_segment()?;
-    let location = locate(&all.prediction, data, None, seg.max_pressure());
+    let location = locate(&all.prediction, data, None, all.model.max_pressure()?);
     Ok(Assessment {
         training_error: pct(&train_error),
         held_out_error: pct(&held_error),
@@ -429,7 +432,7 @@ pub struct Candidate {
 
 /// Why a candidate's fit is not plausible: its fitted parameters on an
 /// edge of their ranges, named.
-fn implausible(a: &Assessment) -> Option<String> {
+fn implausible<S: Subject>(a: &Assessment<S>) -> Option<String> {
     let edges: Vec<String> = a
         .calibration
         .fitted
@@ -472,16 +475,20 @@ pub struct Step {
     pub candidates: Vec<Candidate>,
 }
 
-/// The diagnose report.
+/// The diagnose report, of a segment's model file (the default) or of a
+/// chain file ([`Subject`]; its effects named `segments[1]: G`, its
+/// parameters `segments[1].model.body.youngs_modulus`).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct Diagnosis {
+pub struct Diagnosis<S = ModelFile> {
     /// One per model: the start, then one per effect added.
     pub steps: Vec<Step>,
-    /// The effects named, in order (a sensor fault as `sensor 2 offset`).
+    /// The effects named, in order (a sensor fault as `sensor 2 offset`,
+    /// a chain's effect as `segments[1]: G`).
     pub named: Vec<String>,
     /// The final model, with the effects and fitted values (the robot's:
-    /// a sensor fault named is in [`Diagnosis::faults`], not in it).
-    pub model: ModelFile,
+    /// a sensor fault named is in [`Diagnosis::faults`], not in it); a
+    /// chain file for a chain, every segment inline.
+    pub model: S,
     /// The sensor faults named, fitted with the final model.
     #[serde(default)]
     pub faults: Vec<FittedFault>,
@@ -503,7 +510,7 @@ pub struct Diagnosis {
     pub settings: DiagnoseSettings,
 }
 
-fn step_of(effect: Option<String>, a: &Assessment) -> Step {
+fn step_of<S: Subject>(effect: Option<String>, a: &Assessment<S>) -> Step {
     let mut fitted = a.calibration.fitted.clone();
     fitted.extend(a.faults.iter().map(|f| f.as_fitted()));
     Step {
@@ -521,25 +528,28 @@ fn step_of(effect: Option<String>, a: &Assessment) -> Step {
 }
 
 /// Runs the loop (module docs) from `model` on `data`
-/// ([`diagnose_with_progress`] without the reports).
-pub fn diagnose(
-    model: &ModelFile,
+/// ([`diagnose_with_progress`] without the reports): a segment's model
+/// file on a segment's data, or a chain file (every segment inline,
+/// [`ChainModel::inlined`](softskin_model::ChainModel::inlined)) on a
+/// chain's ([`crate::subject`]).
+pub fn diagnose<S: Subject>(
+    model: &S,
     data: &Dataset,
     settings: &DiagnoseSettings,
-) -> Result<Diagnosis, FitError> {
+) -> Result<Diagnosis<S>, FitError> {
     diagnose_with_progress(model, data, settings, &mut |_| {})
 }
 
 /// [`diagnose`], calling `progress` on the calling thread after each model
 /// and each candidate is assessed ([`Progress::Model`],
 /// [`Progress::Candidate`]). The result is the same as [`diagnose`]'s.
-pub fn diagnose_with_progress(
-    model: &ModelFile,
+pub fn diagnose_with_progress<S: Subject>(
+    model: &S,
     data: &Dataset,
     settings: &DiagnoseSettings,
     progress: &mut dyn FnMut(Progress),
-) -> Result<Diagnosis, FitError> {
-    crate::predict::check_compatible(&model.to_segment()?, data)?;
+) -> Result<Diagnosis<S>, FitError> {
+    model.check_compatible(data)?;
     let wanted: Vec<Box<dyn Effect>> = catalog()
         .into_iter()
         .filter(|e| {
@@ -573,13 +583,17 @@ pub fn diagnose_with_progress(
     let mut conclusion;
     loop {
         let model_now = current.calibration.model.clone();
-        // the hypotheses: the catalog's effects the model lacks, and each
-        // fault of each sensor that has readings and no fault yet
-        let mut todo: Vec<Hypothesis> = wanted
-            .iter()
-            .filter(|e| !e.present(&model_now))
-            .map(|e| Hypothesis::Effect(e.as_ref()))
-            .collect();
+        // the hypotheses: the catalog's effects the model lacks (a
+        // chain's: each segment's), and each fault of each sensor that
+        // has readings and no fault yet
+        let mut todo: Vec<Hypothesis> = Vec::new();
+        for place in model_now.places() {
+            for e in &wanted {
+                if !model_now.has_effect(place, e.as_ref()) {
+                    todo.push(Hypothesis::Effect(place, e.as_ref()));
+                }
+            }
+        }
         // (at most half of the sensors faulty: a fault most sensors share
         // is the model's)
         // The bar (below): the threshold in units of the current misfit.
@@ -620,24 +634,27 @@ pub fn diagnose_with_progress(
         let total = todo.len();
         let score_now = current.score;
         let mut finished = 0;
-        let tried: Vec<(String, Result<Assessment, FitError>)> = par_map_reporting(
+        let tried: Vec<(String, Result<Assessment<S>, FitError>)> = par_map_reporting(
             &todo,
             |h| {
-                let r = match h {
-                    Hypothesis::Effect(e) => {
-                        assess_with_faults(&e.add(&model_now), &faults, data, settings).or_else(
-                            |first| {
-                                assess_with_faults(&e.add(&given), &faults, data, settings)
-                                    .map_err(|_| first)
-                            },
+                let r =
+                    match h {
+                        Hypothesis::Effect(at, e) => assess_with_faults(
+                            &model_now.with_effect(*at, *e),
+                            &faults,
+                            data,
+                            settings,
                         )
-                    }
-                    Hypothesis::Fault(f) => {
-                        let mut with = faults.clone();
-                        with.push(*f);
-                        assess_with_faults(&model_now, &with, data, settings)
-                    }
-                };
+                        .or_else(|first| {
+                            assess_with_faults(&given.with_effect(*at, *e), &faults, data, settings)
+                                .map_err(|_| first)
+                        }),
+                        Hypothesis::Fault(f) => {
+                            let mut with = faults.clone();
+                            with.push(*f);
+                            assess_with_faults(&model_now, &with, data, settings)
+                        }
+                    };
                 (h.name(), r)
             },
             &mut |k, (name, r)| {
@@ -712,7 +729,7 @@ pub fn diagnose_with_progress(
                 let name = todo[k].name();
                 match todo[k] {
                     Hypothesis::Fault(f) => faults.push(f),
-                    Hypothesis::Effect(e) => given = e.add(&given),
+                    Hypothesis::Effect(at, e) => given = given.with_effect(at, e),
                 }
                 progress(Progress::Model {
                     step,
@@ -829,29 +846,30 @@ fn sensor_excess(pred: &Prediction, data: &Dataset) -> Vec<f64> {
 /// `sqrt(2 / rows)` (a few hundredths on a log of thousands of rows).
 pub const OUTSIDE_CATALOG: f64 = 1.5;
 
-/// A hypothesis of the loop: an effect of the catalog, or a sensor fault.
+/// A hypothesis of the loop: an effect of the catalog at a place of the
+/// model ([`Subject::places`]: a chain's segment), or a sensor fault.
 #[derive(Clone, Copy)]
 enum Hypothesis<'a> {
-    Effect(&'a dyn Effect),
+    Effect(Option<usize>, &'a dyn Effect),
     Fault(SensorFault),
 }
 
 impl Hypothesis<'_> {
     fn name(&self) -> String {
         match self {
-            Hypothesis::Effect(e) => e.name().to_string(),
+            Hypothesis::Effect(at, e) => effect_name(*at, *e),
             Hypothesis::Fault(f) => f.name(),
         }
     }
     fn label(&self) -> String {
         match self {
-            Hypothesis::Effect(e) => label_of(*e),
+            Hypothesis::Effect(_, e) => label_of(*e),
             Hypothesis::Fault(f) => format!("sensor fault: {}", f.kind.name()),
         }
     }
 }
 
-impl Diagnosis {
+impl<S> Diagnosis<S> {
     /// The report as text: one row per step, then the conclusion.
     pub fn to_text(&self) -> String {
         let mut s = format!(

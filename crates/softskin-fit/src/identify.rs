@@ -28,7 +28,8 @@
 //! workspace given the uncontrolled inputs; here the pressures are the only
 //! inputs and are taken as exact, so only (15) applies.
 
-use crate::params::{Coordinates, Param};
+use crate::params::Coordinates;
+use crate::subject::FitParam;
 use nalgebra::DMatrix;
 
 /// Default relative target accuracy of a parameter (5 %).
@@ -85,9 +86,9 @@ fn svd(m: &DMatrix<f64>) -> (Vec<f64>, Vec<f64>) {
 
 /// The identifiability of `params` from the whitened Jacobian `jacobian`
 /// (`d r / d z`, rows of `rows_per_sample` per sample) at coordinates `z`.
-pub fn identifiability(
+pub fn identifiability<P: FitParam>(
     jacobian: &DMatrix<f64>,
-    coords: &Coordinates,
+    coords: &Coordinates<P>,
     z: &[f64],
     rows_per_sample: usize,
     relative_accuracy: f64,
@@ -145,7 +146,7 @@ pub fn identifiability(
         });
         let j = cols[k];
         identifiable[j] = false;
-        let prm: Param = coords.params[j];
+        let prm: P = coords.params[j];
         advice.push(format!(
             "{}: not identifiable from this data ({} of {} samples see a {:.0} % change above the noise); \
              it is excited by {}",

@@ -24,6 +24,7 @@ pub mod material_fit;
 pub mod params;
 pub mod predict;
 pub mod sensor_faults;
+pub mod subject;
 pub mod tracking;
 pub mod travel;
 
@@ -38,6 +39,7 @@ pub use factorial::{factorial, Combination, Factorial};
 pub use params::Param;
 pub use predict::{predict, Prediction};
 pub use sensor_faults::{FaultKind, FittedFault, SensorFault};
+pub use subject::{ChainParam, FitParam, Subject};
 pub use travel::{
     fit_modulus_to_travel, max_travel, TravelFit, TravelFitSettings, TravelFitStatus,
 };

@@ -5,25 +5,76 @@
 
 use crate::error::FitError;
 use crate::{Dataset, Noise, Sample};
-use softskin_model::ModelFile;
+use softskin_model::{ChainFile, ChainModel, ModelFile};
 use softskin_replay::log::Log;
+
+/// The model a fit on a log starts from: a segment's model file, or an
+/// arm's chain file with every segment inline (issue 21).
+#[derive(Clone, Debug, PartialEq)]
+pub enum LogModel {
+    /// A segment's model file.
+    Segment(ModelFile),
+    /// A chain file, every segment inline ([`ChainModel::inlined`]).
+    Chain(ChainFile),
+}
+
+impl LogModel {
+    /// A chain model as a fit's subject: its file with every segment
+    /// inline.
+    pub fn of_chain(chain: &ChainModel) -> LogModel {
+        LogModel::Chain(chain.inlined())
+    }
+
+    /// The segment's model file; a chain is [`FitError::NoModel`] for
+    /// the fits that take a segment's log only (`factorial`, `calibrate`;
+    /// [`chains_not_built`]), `log` naming the log in the error.
+    pub fn segment(self, log: &std::path::Path) -> Result<ModelFile, FitError> {
+        match self {
+            LogModel::Segment(m) => Ok(m),
+            LogModel::Chain(c) => Err(FitError::NoModel {
+                log: log.display().to_string(),
+                reason: chains_not_built(c.segments.len(), &c.name),
+            }),
+        }
+    }
+}
+
+/// Why factorial and calibrate refuse a chain's log (`n` segments, chain
+/// `name`): the one wording for the CLI and Python.
+pub fn chains_not_built(n: usize, name: &str) -> String {
+    format!(
+        "a chain's log ({n} segments, {name}): factorial and calibrate fit one segment's log; \
+         for chains they are not built yet (issue 21; diagnose takes a chain's log)"
+    )
+}
+
+/// The model a fit on `log` (read from `path`) uses when none is given:
+/// the log's own (attached, or in its metadata; a chain's log its chain
+/// file, every segment inline) with where it came from; else
+/// [`FitError::NoModel`]. The one rule for the CLI's `diagnose` and for
+/// Python's.
+pub fn log_subject(log: &Log, path: &std::path::Path) -> Result<(LogModel, String), FitError> {
+    if let Some(c) = &log.chain {
+        let source = log.model_source.as_deref().unwrap_or("attached chain file");
+        return Ok((LogModel::of_chain(c), format!("the log's ({source})")));
+    }
+    let (m, source) = log_model(log, path)?;
+    Ok((LogModel::Segment(m), source))
+}
 
 /// The segment model a fit on `log` (read from `path`) uses when none
 /// is given: the log's own (attached, or in its metadata) with where it
 /// came from; else [`FitError::NoModel`], which says when the log is a
-/// chain's (the fits take a segment's log). The one rule for the CLI's
-/// `diagnose`, `factorial` and `calibrate` and for Python.
+/// chain's (factorial and calibrate fit a segment's log;
+/// [`chains_not_built`]). The one rule for the CLI's `factorial` and
+/// `calibrate` and for Python.
 pub fn log_model(log: &Log, path: &std::path::Path) -> Result<(ModelFile, String), FitError> {
     if let Some(m) = &log.model {
         let source = log.model_source.as_deref().unwrap_or("attached model");
         return Ok((m.clone(), format!("the log's ({source})")));
     }
     let reason = match &log.chain {
-        Some(c) => format!(
-            "a chain's log ({} segments, {}): diagnose, factorial and calibrate fit one segment's log; for chains they are not built yet (issue 21)",
-            c.chain.len(),
-            c.file.name
-        ),
+        Some(c) => chains_not_built(c.chain.len(), &c.file.name),
         None => "the log has no (valid) attached model, and none was given: give one (--model; Python: model=)"
             .into(),
     };

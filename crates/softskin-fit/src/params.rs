@@ -2,6 +2,7 @@
 //! its units, and the coordinates the optimiser moves it in.
 
 use crate::error::FitError;
+use crate::subject::{FitParam, Subject};
 use softskin_core::materials::Material;
 use softskin_model::ModelFile;
 
@@ -226,9 +227,10 @@ pub fn yeoh_of(model: &ModelFile) -> Result<[f64; 3], FitError> {
 
 /// Coordinates of a parameter set around a start: `z = 0` at the start.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Coordinates {
-    /// The parameters.
-    pub params: Vec<Param>,
+pub struct Coordinates<P = Param> {
+    /// The parameters (a segment's [`Param`]s, or a chain's
+    /// [`ChainParam`](crate::subject::ChainParam)s).
+    pub params: Vec<P>,
     /// Their start values.
     pub start: Vec<f64>,
     /// The unit of each linear coordinate (unused for logarithmic ones).
@@ -237,15 +239,16 @@ pub struct Coordinates {
     pub bounds: Vec<[f64; 2]>,
 }
 
-impl Coordinates {
-    /// Coordinates around the values `params` have in `model`.
-    pub fn new(model: &ModelFile, params: &[Param]) -> Result<Self, FitError> {
+impl<P: FitParam> Coordinates<P> {
+    /// Coordinates around the values `params` have in `model` (a
+    /// segment's model file or a chain file, [`Subject`]).
+    pub fn new<S: Subject<Param = P>>(model: &S, params: &[P]) -> Result<Self, FitError> {
         let mut start = Vec::with_capacity(params.len());
         let mut scale = Vec::with_capacity(params.len());
         let mut bounds = Vec::with_capacity(params.len());
         for p in params {
-            let v = p.get(model)?;
-            let b = p.bounds(model)?;
+            let v = model.value(p)?;
+            let b = model.bounds(p)?;
             if !(v >= b[0] && v <= b[1]) {
                 return Err(FitError::Unknown {
                     what: "parameter",
@@ -262,7 +265,7 @@ impl Coordinates {
                 });
             }
             start.push(v);
-            scale.push(p.linear_scale(model)?);
+            scale.push(model.linear_scale(p)?);
         }
         Ok(Coordinates {
             params: params.to_vec(),
@@ -308,10 +311,10 @@ impl Coordinates {
     }
 
     /// `model` with the parameters at coordinates `z`.
-    pub fn apply(&self, model: &ModelFile, z: &[f64]) -> Result<ModelFile, FitError> {
+    pub fn apply<S: Subject<Param = P>>(&self, model: &S, z: &[f64]) -> Result<S, FitError> {
         let mut m = model.clone();
         for (j, p) in self.params.iter().enumerate() {
-            p.set(&mut m, self.value(j, z[j]))?;
+            m.set_value(p, self.value(j, z[j]))?;
         }
         Ok(m)
     }

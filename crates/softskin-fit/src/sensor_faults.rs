@@ -21,7 +21,7 @@
 
 use crate::dataset::Dataset;
 use crate::predict::Prediction;
-use softskin_model::ModelFile;
+use crate::subject::Subject;
 
 /// What is wrong with a sensor.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
@@ -111,9 +111,9 @@ impl SensorFault {
     /// when `None`), given the model's prediction `pred` and the model
     /// file (for `L0`). `None` where the sensor has too few finite
     /// readings there to fit it (two; three for a stuck one).
-    pub fn fit(
+    pub fn fit<S: Subject>(
         &self,
-        model: &ModelFile,
+        model: &S,
         pred: &Prediction,
         data: &Dataset,
         mask: Option<&[bool]>,
@@ -132,7 +132,7 @@ impl SensorFault {
             .collect();
         let n = rows.len();
         let sigma = data.noise.sensor;
-        let l0 = sensor_rest_length(model, k)?;
+        let l0 = model.sensor_rest_length(k)?;
         let mut ff = match self.kind {
             FaultKind::Offset => {
                 if n < 2 {
@@ -328,9 +328,9 @@ impl FittedFault {
 /// Fits each fault of `faults` on `mask` and applies them all to `pred`
 /// (in order); the fitted faults. A fault that cannot be fitted (too few
 /// readings) is left out.
-pub fn fit_and_apply(
+pub fn fit_and_apply<S: Subject>(
     faults: &[SensorFault],
-    model: &ModelFile,
+    model: &S,
     pred: &mut Prediction,
     data: &Dataset,
     mask: Option<&[bool]>,
@@ -357,21 +357,11 @@ pub fn dead_sensors(data: &Dataset) -> Vec<usize> {
         .collect()
 }
 
-/// Sensor `k`'s unstretched length `L0` (m): its path's sensor's
-/// `initial_length`, if the `k`-th sensor exists.
-fn sensor_rest_length(model: &ModelFile, k: usize) -> Option<f64> {
-    model
-        .paths
-        .iter()
-        .filter_map(|p| p.sensor.as_ref())
-        .nth(k)
-        .map(|s| s.initial_length)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::dataset::{Noise, Sample};
+    use softskin_model::ModelFile;
 
     /// A dataset of one sensor (of the parallel preset's four) whose
     /// modelled lengths are `l` and readings `y`, and the prediction.

@@ -41,10 +41,11 @@ use crate::simulate::{
     SimulateSummary,
 };
 use crate::writer::LogWriter;
-use nalgebra::Point3;
-use softskin_core::chain::Chain;
+use nalgebra::{Isometry3, Point3};
+use softskin_core::chain::{Chain, ChainEquilibrium, ChainError, MAX_SEGMENTS};
 use softskin_core::kinematics::{rim_marker, PAPER_MARKERS};
 use softskin_core::mechanics::EquilibriumSettings;
+use softskin_core::sensor::SensorMemory;
 use softskin_core::{State, MAX_PATHS};
 use softskin_model::ChainModel;
 use std::path::Path;
@@ -121,6 +122,86 @@ fn plan(
     }
 }
 
+/// A chain solved sample after sample in time order, as its skin lives
+/// through them: each sample's equilibrium ([`Chain::solve`]) warm from
+/// the one before (cold again where the warm solve fails), and every
+/// segment's sensor memory committed after each sample (seed 000 eq. 11).
+/// The one rule for `softskin simulate`'s chain logs ([`simulate_chain`])
+/// and the offline fits' chain prediction (`softskin_fit`).
+#[derive(Clone, Debug)]
+pub struct ChainSequence<'a> {
+    chain: &'a Chain,
+    memory: [SensorMemory; MAX_SEGMENTS],
+    warm: Option<[State; MAX_SEGMENTS]>,
+    settings: EquilibriumSettings,
+}
+
+/// One sample of a [`ChainSequence`].
+#[derive(Clone, Debug)]
+pub struct ChainStep {
+    /// The chain's equilibrium.
+    pub equilibrium: ChainEquilibrium,
+    /// Every segment's sensor lengths (m), concatenated base segment
+    /// first, each segment's in its path order (as a chain's log holds
+    /// them, docs/log-format.md "Chains").
+    pub lengths: Vec<f64>,
+    /// The tip's pose (the last top cap's top plane) in the chain's base
+    /// frame ([`Chain::tip_pose`], seed 000 eq. 5 composed).
+    pub tip: Isometry3<f64>,
+}
+
+impl<'a> ChainSequence<'a> {
+    /// The sequence's start: straight, each segment's initial memory.
+    pub fn new(chain: &'a Chain) -> Self {
+        ChainSequence {
+            chain,
+            memory: chain.initial_memory(),
+            warm: None,
+            settings: EquilibriumSettings::default(),
+        }
+    }
+
+    /// The next sample under `pressures` (Pa, per segment, per actuator).
+    pub fn step(&mut self, pressures: &[&[f64]]) -> Result<ChainStep, ChainError> {
+        let chain = self.chain;
+        let n = chain.len();
+        let memory = &self.memory[..n];
+        let warm = self.warm.as_ref().map(|w| &w[..n]);
+        let eq = match chain.solve(pressures, memory, warm, &self.settings) {
+            Ok(eq) => eq,
+            Err(e) if warm.is_none() => return Err(e),
+            Err(_) => chain.solve(pressures, memory, None, &self.settings)?,
+        };
+        let mut buf = [0.0; MAX_PATHS];
+        let mut lengths = Vec::new();
+        for i in 0..n {
+            let m = eq.sensor_lengths(chain, i, &mut buf);
+            lengths.extend_from_slice(&buf[..m]);
+        }
+        for (i, link) in chain.links().iter().enumerate() {
+            self.memory[i].commit(&link.segment, &eq.paths[i]);
+        }
+        self.warm = Some(eq.states);
+        Ok(ChainStep {
+            equilibrium: eq,
+            lengths,
+            tip: chain.tip_pose(eq.states()),
+        })
+    }
+}
+
+/// Points on the tip's top plane at `xy` (m, in the tip cap's frame) in
+/// the chain's base frame, `tip (x, y, 0)`: where a chain log's markers
+/// are (seed 000 eq. 18 on the tip).
+pub fn tip_points(tip: &Isometry3<f64>, xy: &[[f64; 2]]) -> Vec<[f64; 3]> {
+    xy.iter()
+        .map(|m| {
+            let x = tip * Point3::new(m[0], m[1], 0.0);
+            [x.x, x.y, x.z]
+        })
+        .collect()
+}
+
 /// The truth chain: `model` with each `key=value` of `set` applied; an
 /// assignment that changes nothing is an error, as for a segment
 /// ([`crate::simulate`]), and so is one that changes the chain's layout
@@ -186,7 +267,6 @@ pub fn simulate_chain(
     )?;
 
     let chain = &truth.chain;
-    let n = chain.len();
     let tip_segment = &chain
         .links()
         .last()
@@ -201,45 +281,36 @@ pub fn simulate_chain(
     let mut noise = Novelty::new(options.seed, sensor_sd);
     let mut mnoise = Novelty::new(options.seed ^ 0x5EED_0F4A_2C3D, marker_sd);
     let mut pnoise = Novelty::new(options.seed ^ 0x9E55_0F1E_7A11, options.pressure_noise);
-    let mut memory = chain.initial_memory();
-    let mut warm: Option<Vec<State>> = None;
-    let settings = EquilibriumSettings::default();
+    let mut sequence = ChainSequence::new(chain);
     let dt = 1e9 / options.rate;
-    let mut buf = [0.0; MAX_PATHS];
     for (k, p) in plan.iter().enumerate() {
         let t = (k as f64 * dt).round() as u64;
         let rows: Vec<&[f64]> = p.iter().map(|v| &v[..]).collect();
-        let eq = chain
-            .solve(&rows, &memory[..n], warm.as_deref(), &settings)
+        let step = sequence
+            .step(&rows)
             .map_err(|e| ReplayError::Setup(format!("sample {k}: {e}")))?;
-        let mut lengths = Vec::new();
-        for i in 0..n {
-            let m = eq.sensor_lengths(chain, i, &mut buf);
-            lengths.extend(buf[..m].iter().map(|l| Some(l + noise.draw())));
-        }
-        for (i, link) in chain.links().iter().enumerate() {
-            memory[i].commit(&link.segment, &eq.paths[i]);
-        }
-        let tip = chain.tip_pose(eq.states());
+        let lengths = step
+            .lengths
+            .iter()
+            .map(|l| Some(l + noise.draw()))
+            .collect();
         let sample = Sample {
-            states: eq.states(),
+            states: step.equilibrium.states(),
             pressures: p.iter().flatten().map(|v| v + pnoise.draw()).collect(),
             lengths,
             reference: &markers,
-            positions: markers
-                .iter()
-                .map(|m| {
-                    let x = tip * Point3::new(m[0], m[1], 0.0);
+            positions: tip_points(&step.tip, &markers)
+                .into_iter()
+                .map(|x| {
                     Some([
-                        x.x + mnoise.draw(),
-                        x.y + mnoise.draw(),
-                        x.z + mnoise.draw(),
+                        x[0] + mnoise.draw(),
+                        x[1] + mnoise.draw(),
+                        x[2] + mnoise.draw(),
                     ])
                 })
                 .collect(),
         };
         channels.write(&mut w, t, sample)?;
-        warm = Some(eq.states().to_vec());
     }
     w.finish()?;
     Ok(SimulateSummary {

@@ -8,10 +8,10 @@
 
 use crate::simulate::input_error;
 use crate::{out, CliError};
-use softskin_fit::diagnose::{diagnose_with_progress, Progress};
-use softskin_fit::log_dataset::{choose_noise, to_dataset};
-use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise};
-use softskin_model::{Format, ModelFile};
+use softskin_fit::diagnose::{diagnose_with_progress, Diagnosis, Progress};
+use softskin_fit::log_dataset::{choose_noise, to_dataset, LogModel};
+use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise, Subject};
+use softskin_model::{ChainFile, Format, ModelFile};
 use std::path::{Path, PathBuf};
 
 /// The data arguments `softskin diagnose` and `softskin factorial` share.
@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 pub struct DataArgs {
     /// The MCAP log (pressures, sensor lengths, tracked markers).
     pub log: PathBuf,
-    /// The starting model: a preset name or a model file (.toml/.json); default the log's attached model.
+    /// The starting model: a preset name or a model file (.toml/.json), for a chain's log (diagnose only) a chain preset or chain file; default the log's attached model.
     #[arg(long)]
     pub model: Option<String>,
     /// Cross-validation folds (interleaved samples), >= 2.
@@ -45,12 +45,24 @@ impl DataArgs {
             self.sensor_noise,
         )?;
         check_folds(self.folds, inp.data.len())?;
-        let seg = inp
-            .model
-            .to_segment()
-            .map_err(|e| CliError::Input(format!("the model ({}): {e}", inp.model_source)))?;
-        softskin_fit::predict::check_compatible(&seg, &inp.data).map_err(fit_error)?;
+        let checked = match &inp.model {
+            LogModel::Segment(m) => m.check_compatible(&inp.data),
+            LogModel::Chain(c) => c.check_compatible(&inp.data),
+        };
+        checked.map_err(|e| match e {
+            FitError::Model(e) => CliError::Input(format!("the model ({}): {e}", inp.model_source)),
+            e => fit_error(e),
+        })?;
         Ok(inp)
+    }
+
+    /// [`DataArgs::load`] for the fits that take a segment's log only
+    /// (`factorial`): a chain's is refused, saying so
+    /// ([`LogModel::segment`]).
+    pub(crate) fn load_segment(&self) -> Result<(Inputs, ModelFile), CliError> {
+        let inp = self.load()?;
+        let model = inp.model.clone().segment(&self.log).map_err(fit_error)?;
+        Ok((inp, model))
     }
 }
 
@@ -84,8 +96,8 @@ pub struct Args {
 
 /// A log read as a dataset, with its starting model and where each came from.
 pub(crate) struct Inputs {
-    /// The starting model.
-    pub model: ModelFile,
+    /// The starting model: a segment's, or a chain's (every segment inline).
+    pub model: LogModel,
     /// Where the model came from, in words.
     pub model_source: String,
     /// The dataset.
@@ -122,13 +134,17 @@ pub(crate) fn inputs(
         return Err(CliError::Input(format!("{}: no such file", log.display())));
     }
     let given = match model {
-        Some(m) => Some(crate::simulate::load_model(m)?),
+        Some(m) if softskin_model::names_a_chain(m) => Some(LogModel::of_chain(
+            &softskin_model::load_chain(m)
+                .map_err(|e| CliError::Input(format!("--model {m}: {e}")))?,
+        )),
+        Some(m) => Some(LogModel::Segment(crate::simulate::load_model(m)?)),
         None => None,
     };
     let l = softskin_replay::read_log(log).map_err(input_error)?;
     let (model, model_source) = match (given, model) {
         (Some(g), Some(name)) => (g, format!("--model {name}")),
-        _ => softskin_fit::log_dataset::log_model(&l, log).map_err(fit_error)?,
+        _ => softskin_fit::log_dataset::log_subject(&l, log).map_err(fit_error)?,
     };
     let mut warnings = Vec::new();
     let chosen = choose_noise(
@@ -309,9 +325,44 @@ pub fn run(args: &Args) -> Result<String, CliError> {
         ..DiagnoseSettings::default()
     };
     announce("diagnose", &inp, args.data.folds);
-    let d = diagnose_with_progress(&inp.model, &inp.data, &settings, &mut report("diagnose"))
-        .map_err(fit_error)?;
-    let json = with_input(&d, &args.data.log, &inp)?;
+    match &inp.model {
+        LogModel::Segment(m) => finish(args, &inp, run_on(m, &inp, &settings)?, |m, f| {
+            m.to_string_as(f).map_err(|e| e.to_string())
+        }),
+        LogModel::Chain(c) => finish(args, &inp, run_on(c, &inp, &settings)?, chain_text),
+    }
+}
+
+/// The loop on `model` (a segment's or a chain's) with progress lines.
+fn run_on<S: Subject>(
+    model: &S,
+    inp: &Inputs,
+    settings: &DiagnoseSettings,
+) -> Result<Diagnosis<S>, CliError> {
+    diagnose_with_progress(model, &inp.data, settings, &mut report("diagnose")).map_err(fit_error)
+}
+
+/// A chain file as text in `format` (TOML as a chain's log attaches it,
+/// every segment inline; JSON).
+fn chain_text(c: &ChainFile, format: Format) -> Result<String, String> {
+    match format {
+        Format::Json => serde_json::to_string_pretty(c).map_err(|e| e.to_string()),
+        _ => c
+            .build()
+            .and_then(|m| m.to_toml_string())
+            .map_err(|e| e.to_string()),
+    }
+}
+
+/// The report of `d`: JSON (`--report`, `--json`), the final model
+/// (`--write-model`, written by `text`), the text.
+fn finish<S: Subject + serde::Serialize>(
+    args: &Args,
+    inp: &Inputs,
+    d: Diagnosis<S>,
+    text: impl Fn(&S, Format) -> Result<String, String>,
+) -> Result<String, CliError> {
+    let json = with_input(&d, &args.data.log, inp)?;
     let pretty =
         serde_json::to_string_pretty(&json).map_err(|e| CliError::Failed(e.to_string()))?;
     if let Some(p) = &args.report {
@@ -319,11 +370,9 @@ pub fn run(args: &Args) -> Result<String, CliError> {
     }
     if let Some(p) = &args.write_model {
         let format = Format::from_path(p).unwrap_or(Format::Toml);
-        let text = d
-            .model
-            .to_string_as(format)
+        let model = text(&d.model, format)
             .map_err(|e| CliError::Failed(format!("--write-model: the final model: {e}")))?;
-        write_atomic(p, text.as_bytes(), "--write-model")?;
+        write_atomic(p, model.as_bytes(), "--write-model")?;
     }
     if args.json {
         return Ok(pretty);

@@ -21,13 +21,13 @@ pub struct Args {
 
 /// Runs the command; returns the text to print.
 pub fn run(args: &Args) -> Result<String, CliError> {
-    let inp = args.data.load()?;
+    let (inp, model) = args.data.load_segment()?;
     let settings = DiagnoseSettings {
         folds: args.data.folds,
         ..DiagnoseSettings::default()
     };
     announce("factorial", &inp, args.data.folds);
-    let f = factorial_with_progress(&inp.model, &inp.data, &settings, &mut report("factorial"))
+    let f = factorial_with_progress(&model, &inp.data, &settings, &mut report("factorial"))
         .map_err(fit_error)?;
     if args.json {
         let v = with_input(&f, &args.data.log, &inp)?;

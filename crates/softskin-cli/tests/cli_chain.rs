@@ -143,15 +143,23 @@ fn simulate_and_replay_an_arm_and_refuse_what_a_chain_has_not() {
         assert_eq!(err.trim().lines().count(), 1, "{err}");
         assert!(!x.exists());
     }
-    // the fits take a segment's log, and say so
-    for cmd in ["diagnose", "factorial"] {
-        let (code, _, err) = softskin(&[cmd, log]);
-        assert_eq!(code, 2, "{cmd}: {err}");
+    // factorial and calibrate take a segment's log, and say so (diagnose
+    // takes a chain's: cli_diagnose.rs)
+    let x = d.join("x.toml");
+    for args in [
+        vec!["factorial", log],
+        vec!["calibrate", log, "-o", x.to_str().unwrap()],
+    ] {
+        let (code, _, err) = softskin(&args);
+        assert_eq!(code, 2, "{args:?}: {err}");
         assert!(
-            err.contains("a chain's log (3 segments, arm3-mixed)"),
+            err.contains("a chain's log (3 segments, arm3-mixed)")
+                && err.contains("factorial and calibrate")
+                && err.contains("diagnose takes a chain's log"),
             "{err}"
         );
         assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(!x.exists());
     }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -367,3 +367,96 @@ fn a_noise_free_log_is_diagnosed_with_the_default_noise_and_a_warning() {
     let v = json(&out);
     assert!(v["named"].as_array().is_some_and(|n| n.is_empty()), "{out}");
 }
+
+/// An arm's log (issue 21): `arm2-dragonskin10` without gravity on its
+/// upper segment attached, the truth with it (a short sweep, 32 samples).
+#[test]
+fn a_chain_log_is_diagnosed_per_segment_and_the_written_model_is_a_chain_file() {
+    let d = dir("chain");
+    let start = softskin_model::load_chain("arm2-dragonskin10")
+        .unwrap()
+        .with_set("segments[1].model.features.gravity=false")
+        .unwrap();
+    let start_file = d.join("arm2-nograv1.toml");
+    std::fs::write(&start_file, start.to_toml_string().unwrap()).unwrap();
+    let log = d.join("arm2.mcap");
+    let (code, _, err) = softskin(&[
+        "simulate",
+        "--model",
+        s(&start_file),
+        "--set",
+        "segments[1].model.features.gravity=true",
+        "--protocol",
+        "sweep",
+        "--steps",
+        "3",
+        "--sensor-noise",
+        "0.1",
+        "--marker-noise",
+        "0.2",
+        "--seed",
+        "5",
+        "-o",
+        s(&log),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // the log's own (attached) chain file
+    let (report, better) = (d.join("r.json"), d.join("better.toml"));
+    let (code, text, err) = softskin(&[
+        "diagnose",
+        s(&log),
+        "--report",
+        s(&report),
+        "--write-model",
+        s(&better),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("named: segments[1]: G"), "{text}");
+    let p = progress_lines(&err, "diagnose");
+    assert!(
+        p[0].starts_with("32 samples, 3-fold cross-validation; model: the log's"),
+        "{err}"
+    );
+    assert!(
+        p.iter()
+            .any(|l| l.contains(" segments[1]: G (gravity): held-out ")),
+        "{err}"
+    );
+    let r = json(&std::fs::read_to_string(&report).unwrap());
+    assert_eq!(r["named"][0], "segments[1]: G");
+    assert_eq!(r["steps"][1]["effect"], "segments[1]: G");
+    let fitted = r["steps"][0]["fitted"].as_array().unwrap();
+    assert!(
+        fitted
+            .iter()
+            .any(|f| f["name"] == "segments[1].model.body.youngs_modulus"),
+        "{fitted:?}"
+    );
+    let (e0, e1) = (
+        r["steps"][0]["held_out_error"].as_f64().unwrap(),
+        r["steps"][1]["held_out_error"].as_f64().unwrap(),
+    );
+    assert!(e1 < 0.8 * e0, "held-out error {e0} % -> {e1} %");
+    // the written model is a chain file, gravity now on the upper segment
+    let c = softskin_model::load_chain(s(&better)).unwrap();
+    assert!(c.from_chain_file && c.models.len() == 2);
+    assert!(c.models[0].features.gravity && c.models[1].features.gravity);
+    // --model naming a chain preset (here the truth, gravity on both):
+    // no effect of those tried is missing
+    let (code, text, err) = softskin(&[
+        "diagnose",
+        s(&log),
+        "--model",
+        "arm2-dragonskin10",
+        "--effects",
+        "G",
+        "--no-sensor-faults",
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(text.contains("model: --model arm2-dragonskin10"), "{text}");
+    assert!(text.contains("named: nothing"), "{text}");
+    // a segment's model for an arm's log: one line, the sizes named
+    let (code, _, err) = softskin(&["diagnose", s(&log), "--model", PRESET]);
+    one_line_error(code, &err, 2, &["actuators"]);
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -10,9 +10,9 @@ use crate::model::Model;
 use crate::sizes;
 use pyo3::exceptions::{PyFileNotFoundError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use softskin_fit::log_dataset::{choose_noise, to_dataset, ChosenNoise};
+use softskin_fit::log_dataset::{choose_noise, to_dataset, ChosenNoise, LogModel};
 use softskin_fit::{Dataset, DiagnoseSettings, FitError, Noise, Sample};
-use softskin_model::{ModelError, ModelFile};
+use softskin_model::ModelError;
 use std::path::PathBuf;
 
 /// A model-file error, the message prefixed with the argument's name (a
@@ -32,20 +32,28 @@ pub(crate) fn fit_error(e: FitError) -> PyErr {
     }
 }
 
-/// The `model` argument: `None`, a `softskin.Model`, a preset name or a
-/// model file path.
+/// The `model` argument: `None`, a `softskin.Model`, a `softskin.Chain`,
+/// a preset name or a model file path, a chain preset name or a chain
+/// file path (a chain: `diagnose` only).
 fn model_arg(
     py: Python<'_>,
     obj: Option<&Bound<'_, PyAny>>,
-) -> PyResult<Option<(ModelFile, String)>> {
+) -> PyResult<Option<(LogModel, String)>> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(None);
     };
     if let Ok(m) = obj.cast::<Model>() {
         let m = m.get();
         return Ok(Some((
-            m.file.clone(),
+            LogModel::Segment(m.file.clone()),
             format!("softskin.Model {:?}", m.file.name),
+        )));
+    }
+    if let Ok(c) = obj.cast::<crate::chain::Chain>() {
+        let c = &c.get().model;
+        return Ok(Some((
+            LogModel::of_chain(c),
+            format!("softskin.Chain {:?}", c.file.name),
         )));
     }
     let path: String = py
@@ -54,11 +62,16 @@ fn model_arg(
         .and_then(|p| p.extract())
         .map_err(|_| {
             PyValueError::new_err(
-                "model: expected a softskin.Model, a preset name or a model file path",
+                "model: expected a softskin.Model, a softskin.Chain, a preset name or a model \
+                 or chain file path",
             )
         })?;
+    if softskin_model::names_a_chain(&path) {
+        let c = softskin_model::load_chain(&path).map_err(model_error)?;
+        return Ok(Some((LogModel::of_chain(&c), format!("model {path}"))));
+    }
     let file = softskin_model::load(&path).map_err(model_error)?;
-    Ok(Some((file, format!("model {path}"))))
+    Ok(Some((LogModel::Segment(file), format!("model {path}"))))
 }
 
 /// A noise argument (m): `None`, or finite and `> 0`.
@@ -131,10 +144,21 @@ fn required<'a, 'py>(
     })
 }
 
-/// The dataset of the arrays, checked against the model's sizes.
-fn dataset_of(a: &ArrayArgs<'_, '_>, model: &ModelFile, noise: Noise) -> PyResult<Dataset> {
-    let seg = model.to_segment().map_err(model_error)?;
-    let (na, ns) = (seg.n_actuators(), seg.n_sensors());
+/// The dataset of the arrays, checked against the model's sizes (a
+/// chain's: all its segments', concatenated base first).
+fn dataset_of(a: &ArrayArgs<'_, '_>, model: &LogModel, noise: Noise) -> PyResult<Dataset> {
+    let (na, ns) = match model {
+        LogModel::Segment(m) => {
+            let seg = m.to_segment().map_err(model_error)?;
+            (seg.n_actuators(), seg.n_sensors())
+        }
+        LogModel::Chain(c) => {
+            let c = c.build().map_err(model_error)?;
+            c.chain.links().iter().fold((0, 0), |(a, s), l| {
+                (a + l.segment.n_actuators(), s + l.segment.n_sensors())
+            })
+        }
+    };
     let (p, n) = reals(required(a.pressures, "pressures")?, "pressures")?.matrix(na)?;
     let (s, n_s) = reals(required(a.sensors, "sensors")?, "sensors")?.matrix(ns)?;
     if n_s != n {
@@ -208,7 +232,7 @@ fn dataset_of(a: &ArrayArgs<'_, '_>, model: &ModelFile, noise: Noise) -> PyResul
 
 /// Model, dataset and where they came from, from a log or arrays.
 struct Inputs {
-    model: ModelFile,
+    model: LogModel,
     data: Dataset,
     input: serde_json::Value,
 }
@@ -267,7 +291,7 @@ fn inputs(
                 .map_err(crate::errors::replay)?;
             let (model, model_source) = match given_model {
                 Some(m) => m,
-                None => softskin_fit::log_dataset::log_model(&l, &path).map_err(fit_error)?,
+                None => softskin_fit::log_dataset::log_subject(&l, &path).map_err(fit_error)?,
             };
             let chosen = choose_noise(Some(&l), [marker_noise, sensor_noise], names);
             let data = to_dataset(&l, chosen.noise).map_err(fit_error)?;
@@ -396,11 +420,17 @@ pub fn diagnose<'py>(
         sensor_faults,
         ..DiagnoseSettings::default()
     };
-    let (m, data) = (&inp.model, &inp.data);
-    let d = py
-        .detach(|| softskin_fit::diagnose(m, data, &settings))
-        .map_err(fit_error)?;
-    to_dict(py, serde_json::to_value(&d), inp.input)
+    let data = &inp.data;
+    let report = match &inp.model {
+        LogModel::Segment(m) => py
+            .detach(|| softskin_fit::diagnose(m, data, &settings))
+            .map(|d| serde_json::to_value(&d)),
+        LogModel::Chain(c) => py
+            .detach(|| softskin_fit::diagnose(c, data, &settings))
+            .map(|d| serde_json::to_value(&d)),
+    }
+    .map_err(fit_error)?;
+    to_dict(py, report, inp.input)
 }
 
 /// The seed 000 factorial study: every C/G/F/I combination of `model` on
@@ -439,7 +469,14 @@ pub fn factorial<'py>(
         folds,
         ..DiagnoseSettings::default()
     };
-    let (m, data) = (&inp.model, &inp.data);
+    let m = &inp
+        .model
+        .clone()
+        .segment(std::path::Path::new(
+            inp.input["log"].as_str().unwrap_or("the data"),
+        ))
+        .map_err(fit_error)?;
+    let data = &inp.data;
     let f = py
         .detach(|| softskin_fit::factorial(m, data, &settings))
         .map_err(fit_error)?;

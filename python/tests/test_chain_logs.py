@@ -4,6 +4,7 @@ estimator, and the estimator run by hand on the log's rows gives the
 replay's states."""
 
 import shutil
+import subprocess
 
 import numpy as np
 import pytest
@@ -64,8 +65,70 @@ def test_replay_of_a_chain_log_is_the_chain_estimator_on_its_rows(root, tmp_path
     assert np.allclose(rms, np.array(s["chain"]["estimate_rms_error"]), rtol=1e-9, atol=0)
 
 
-def test_the_fits_say_a_chains_log_is_not_theirs(root):
+def test_factorial_says_a_chains_log_is_not_its_own(root):
     path = root / "fixtures" / "logs" / FIXTURE
-    for fit in (softskin.diagnose, softskin.factorial):
-        with pytest.raises(ValueError, match=r"a chain's log \(2 segments, arm2-dragonskin10\)"):
-            fit(path)
+    with pytest.raises(
+        ValueError,
+        match=r"a chain's log \(2 segments, arm2-dragonskin10\): factorial and calibrate .*"
+        r"diagnose takes a chain's log",
+    ):
+        softskin.factorial(path)
+
+
+def inline_segment(root, preset, edit):
+    """A chain file's `[[segments]]` entry holding `preset`'s model file
+    inline (every table of the preset moved under `segments.model`), with
+    `edit` applied to its text."""
+    out = ["[[segments]]", "[segments.model]"]
+    for line in (root / "fixtures" / "presets" / f"{preset}.toml").read_text().splitlines():
+        head = line.lstrip()
+        if head.startswith("[["):
+            line = "[[segments.model." + head[2:]
+        elif head.startswith("["):
+            line = "[segments.model." + head[1:]
+        out.append(line)
+    return edit("\n".join(out))
+
+
+def test_diagnose_names_the_effect_a_segment_of_a_chains_log_lacks(root, softskin_exe, tmp_path):
+    """arm2-dragonskin10 with its upper segment's gravity off attached, the
+    truth with it on (a sweep of 3 steps, 32 samples): diagnose from the
+    log's own chain file names `segments[1]: G` first."""
+    text = "\n".join([
+        'name = "arm2-nogravity1"',
+        "[environment]",
+        "gravity = [0.0, 0.0, 9.81]",
+        "[[segments]]",
+        'preset = "parallel-dragonskin10"',
+        inline_segment(root, "parallel-dragonskin10",
+                       lambda t: t.replace("\ngravity = true", "\ngravity = false")),
+    ])
+    start = softskin.Chain.from_toml(text)
+    assert start.n_segments == 2
+    chain_file = tmp_path / "arm2-nogravity1.toml"
+    chain_file.write_text(text)
+    log = tmp_path / "arm2.mcap"
+    subprocess.run(
+        [softskin_exe, "simulate", "--model", str(chain_file),
+         "--set", "segments[1].model.features.gravity=true", "--protocol", "sweep",
+         "--steps", "3", "--sensor-noise", "0.1", "--marker-noise", "0.2", "--seed", "7",
+         "-o", str(log)],
+        check=True, capture_output=True,
+    )
+    d = softskin.diagnose(log)
+    assert d["named"][0] == "segments[1]: G", d["conclusion"]
+    assert d["steps"][0]["effect"] is None and d["steps"][1]["effect"] == "segments[1]: G"
+    assert d["steps"][1]["held_out_error"] < 0.6 * d["steps"][0]["held_out_error"]
+    assert d["samples"] == 32
+    names = [f["name"] for f in d["steps"][0]["fitted"]]
+    assert "segments[1].model.body.youngs_modulus" in names, names
+    # the final model: the chain file, gravity on in both segments
+    assert [s["model"]["features"]["gravity"] for s in d["model"]["segments"]] == [True, True]
+    assert d["input"]["model"].startswith("the log's")
+    # model= a softskin.Chain (here the truth): nothing of those tried is missing
+    d2 = softskin.diagnose(log, model=softskin.Chain.load("arm2-dragonskin10"),
+                           effects=["G"], sensor_faults=False)
+    assert d2["named"] == [] and d2["input"]["model"] == 'softskin.Chain "arm2-dragonskin10"'
+    # a segment's model for an arm's log: named sizes
+    with pytest.raises(ValueError, match="actuators"):
+        softskin.diagnose(log, model="parallel-dragonskin10")

@@ -59,7 +59,7 @@ fn chain_log(
     (attached, truth, data)
 }
 
-fn arm2_without(set: &str) -> ChainModel {
+fn arm2_with(set: &str) -> ChainModel {
     softskin_model::load_chain("arm2-dragonskin10")
         .unwrap()
         .with_set(set)
@@ -69,7 +69,7 @@ fn arm2_without(set: &str) -> ChainModel {
 #[test]
 fn gravity_of_one_segment_is_named_on_that_segment() {
     let t0 = Instant::now();
-    let start = arm2_without("segments[1].model.features.gravity=false");
+    let start = arm2_with("segments[1].model.features.gravity=false");
     let (start, truth, data) = chain_log(
         &start,
         &["segments[1].model.features.gravity=true"],
@@ -80,12 +80,118 @@ fn gravity_of_one_segment_is_named_on_that_segment() {
     let settings = DiagnoseSettings::default();
     let d = diagnose(&start, &data, &settings).unwrap();
     let text = d.to_text();
-    eprintln!("{text}\n{:.1} s", t0.elapsed().as_secs_f64());
-    let best = assess(&truth, &data, &settings).unwrap().held_out_error;
-    eprintln!("truth {best}");
+    assert_eq!(d.steps[0].effect, None, "{text}");
     assert_eq!(
         d.named.first().map(String::as_str),
         Some("segments[1]: G"),
+        "the hidden gravity of segment 1 not named first\n{text}"
+    );
+    let (before, after) = (d.steps[0].held_out_error, d.steps[1].held_out_error);
+    let best = assess(&truth, &data, &settings).unwrap().held_out_error;
+    eprintln!(
+        "arm2 segments[1]: G hidden: {} samples, held-out eq. 20 {before:.3} % -> {after:.3} % \
+         (truth {best:.3} %), {:.1} s",
+        data.len(),
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(
+        after <= 0.6 * before,
+        "{after} % vs start {before} %\n{text}"
+    );
+    assert!(after <= 1.2 * best, "{after} % vs truth {best} %\n{text}");
+    // the parameters are named per segment, the final model is the chain
+    // file with gravity switched on where it was missing
+    let fitted: Vec<&str> = d.steps[0].fitted.iter().map(|f| f.name.as_str()).collect();
+    assert!(
+        fitted.contains(&"segments[0].model.body.youngs_modulus")
+            && fitted.contains(&"segments[1].model.paths[3].interface_stiffness"),
+        "{fitted:?}"
+    );
+    let m = |i: usize| d.model.segments[i].model.as_ref().unwrap();
+    assert!(m(0).features.gravity && m(1).features.gravity);
+    assert!(d.model.build().is_ok());
+    let json = serde_json::to_value(&d).unwrap();
+    assert_eq!(json["steps"][1]["effect"], "segments[1]: G");
+    assert_eq!(
+        json["model"]["segments"][1]["model"]["features"]["gravity"],
+        true
+    );
+    // the candidates were each effect on each segment
+    let names: Vec<&str> = d.steps[0]
+        .candidates
+        .iter()
+        .map(|c| c.effect.as_str())
+        .collect();
+    for c in [
+        "segments[0]: torsion",
+        "segments[1]: torsion",
+        "segments[1]: distributed",
+    ] {
+        assert!(names.contains(&c), "{c} not tried: {names:?}");
+    }
+    assert!(
+        !names.contains(&"segments[0]: G"),
+        "segment 0 has gravity: {names:?}"
+    );
+}
+
+#[test]
+fn nothing_is_named_when_the_truth_is_the_chain() {
+    let t0 = Instant::now();
+    let model = softskin_model::load_chain("arm2-dragonskin10").unwrap();
+    let (start, _, data) = chain_log(&model, &[], 3, 42, "arm2-null");
+    let d = diagnose(&start, &data, &DiagnoseSettings::default()).unwrap();
+    let text = d.to_text();
+    eprintln!(
+        "arm2 null: {} samples, held-out eq. 20 {:.3} %, misfit {:.2}, {:.1} s",
+        data.len(),
+        d.steps[0].held_out_error,
+        d.misfit,
+        t0.elapsed().as_secs_f64()
+    );
+    assert!(d.named.is_empty(), "{text}");
+    assert!(d.faults.is_empty() && d.misfit < 1.5, "{text}");
+    assert!(
+        d.conclusion
+            .starts_with("no effect of the catalog explains the rest"),
         "{text}"
     );
+    // the final model switches nothing on: only its values were fitted
+    for (a, b) in d.model.segments.iter().zip(start.segments.iter()) {
+        let (a, b) = (a.model.as_ref().unwrap(), b.model.as_ref().unwrap());
+        assert_eq!(a.features, b.features);
+    }
+}
+
+#[test]
+fn an_arm_of_three_mixed_segments_is_diagnosed() {
+    let t0 = Instant::now();
+    let model = softskin_model::load_chain("arm3-mixed").unwrap();
+    let (start, _, data) = chain_log(&model, &[], 1, 43, "arm3-null");
+    let d = diagnose(&start, &data, &DiagnoseSettings::default()).unwrap();
+    let text = d.to_text();
+    eprintln!(
+        "arm3 null: {} samples, held-out eq. 20 {:.3} % -> {:.3} %, misfit {:.2}, named {:?}, {:.1} s\n{text}",
+        data.len(),
+        d.steps[0].held_out_error,
+        d.steps.last().unwrap().held_out_error,
+        d.misfit,
+        d.named,
+        t0.elapsed().as_secs_f64()
+    );
+    assert_eq!(d.samples, 24);
+    assert!(d.steps[0].held_out_error.is_finite(), "{text}");
+    // every segment's candidates, named by segment
+    let names: Vec<&str> = d.steps[0]
+        .candidates
+        .iter()
+        .map(|c| c.effect.as_str())
+        .collect();
+    for c in [
+        "segments[0]: torsion",
+        "segments[1]: stiffening",
+        "segments[2]: distributed",
+    ] {
+        assert!(names.contains(&c), "{c} not tried: {names:?}");
+    }
 }

@@ -819,7 +819,7 @@ __all__ += ["diagnose", "factorial"]
 def diagnose(
     log: Optional[_Path] = None,
     *,
-    model: Union[Model, _Path, None] = None,
+    model: Union[Model, Chain, _Path, None] = None,
     pressures: Optional[npt.ArrayLike] = None,
     sensors: Optional[npt.ArrayLike] = None,
     markers: Optional[npt.ArrayLike] = None,
@@ -854,6 +854,15 @@ def diagnose(
     faults named, fitted: ``fault``, ``value`` in m or -, ``std``,
     ``from_sample``), ``dead_sensors`` (0-based, no reading), ``misfit``
     (the final held-out chi2 per row), ``conclusion``, ``input``.
+
+    An arm's log (issue 21; ``model`` a :class:`Chain`, a chain preset
+    name or a chain file path; default the log's chain): every segment's
+    effects are candidates, named ``segments[1]: G`` (0-based segments,
+    base first), the parameters ``segments[1].model.body.youngs_modulus``
+    (and ``payload.mass`` where the chain has a payload), the sensors
+    numbered across the segments, base first; ``model`` is the final
+    chain file as a dict (every segment inline). ``factorial`` takes a
+    segment's log only.
     """
 
 def factorial(

@@ -2,7 +2,7 @@
 //! which effect of the catalog the model is missing, the model with it
 //! added, and how much of the gap closed on data the fit did not see.
 //!
-//! 1. *Where.* The model's free parameters ([`model_params`]: the host
+//! 1. *Where.* The model's free parameters ([`model_params`](crate::effects::model_params): the host
 //!    modulus and each present effect's, e.g. the interface stiffnesses)
 //!    are checked for identifiability ([`identify`](crate::identify)) and
 //!    the identifiable ones calibrated; the remaining error is located
@@ -32,6 +32,13 @@
 //! 4. *Show.* A [`Diagnosis`] with one [`Step`] per model: the effect
 //!    added, fitted parameters with uncertainty, training and held-out
 //!    error (eq. 20, %), where the rest sits, and every candidate's score.
+//!
+//! The loop is written once over a [`Subject`]: a segment's model file,
+//! or an arm's chain file (issue 21; [`crate::subject`]), whose parameters
+//! are each segment's (`segments[1].model.body.youngs_modulus`) and whose
+//! candidates are each catalog effect on each segment that lacks it
+//! (`segments[1]: G`), its prediction the chain solved sample after
+//! sample in the chain log's layout.
 //!
 //! A run takes seconds to tens of seconds; [`diagnose_with_progress`] (and
 //! [`factorial_with_progress`](crate::factorial::factorial_with_progress))
@@ -242,7 +249,8 @@ pub struct DiagnoseSettings {
     pub sensor_faults: bool,
     /// The calibrations' settings.
     pub calibration: CalibrationSettings,
-    /// The free parameters of [`assess`] in place of [`model_params`]
+    /// The free parameters of [`assess`] in place of
+    /// [`Subject::free_params`]'s own (a chain's: these on each segment)
     /// (the factorial study frees the interface stiffnesses only).
     #[serde(skip)]
     pub free: Option<Vec<Param>>,

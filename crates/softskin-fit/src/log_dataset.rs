@@ -10,6 +10,9 @@ use softskin_replay::log::Log;
 
 /// The model a fit on a log starts from: a segment's model file, or an
 /// arm's chain file with every segment inline (issue 21).
+// (one per run: the size difference costs nothing, a box would cost a
+// level of indirection at every use)
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum LogModel {
     /// A segment's model file.

@@ -49,8 +49,10 @@ pub enum FitError {
         /// The mechanics' message.
         message: String,
     },
-    /// A fit on a log was given no model, and the log has no segment
-    /// model of its own (none attached, an invalid one, or a chain's).
+    /// A fit on a log was given no model, and the log has no model of
+    /// its own (none attached, or an invalid one); or a fit that takes a
+    /// segment's log only (factorial, calibrate) was given a chain's
+    /// ([`crate::log_dataset::chains_not_built`]).
     #[error("{log}: {reason}")]
     NoModel {
         /// The log.

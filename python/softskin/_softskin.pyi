@@ -858,7 +858,8 @@ def diagnose(
     An arm's log (issue 21; ``model`` a :class:`Chain`, a chain preset
     name or a chain file path; default the log's chain): every segment's
     effects are candidates, named ``segments[1]: G`` (0-based segments,
-    base first), the parameters ``segments[1].model.body.youngs_modulus``
+    base first), and ``payload`` (a tip mass, for a chain without one,
+    when ``effects`` is not given), the parameters ``segments[1].model.body.youngs_modulus``
     (and ``payload.mass`` where the chain has a payload), the sensors
     numbered across the segments, base first; ``model`` is the final
     chain file as a dict (every segment inline). ``factorial`` takes a

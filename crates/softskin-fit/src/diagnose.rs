@@ -54,7 +54,7 @@ use crate::locate::{locate, Location};
 use crate::params::{Coordinates, Param};
 use crate::predict::{residuals, rows_per_sample, Prediction};
 use crate::sensor_faults::{dead_sensors, FaultKind, FittedFault, SensorFault};
-use crate::subject::{effect_name, FitParam, Subject};
+use crate::subject::{effect_name, FitParam, OwnEffect, Subject};
 use crate::tracking::prediction_tracking;
 use rayon::prelude::*;
 use softskin_core::kinematics::TrackingError;
@@ -602,6 +602,11 @@ pub fn diagnose_with_progress<S: Subject>(
                 }
             }
         }
+        // the subject's own candidates (a chain's payload) when the
+        // catalog is not narrowed
+        if settings.effects.is_empty() {
+            todo.extend(model_now.own_effects().into_iter().map(Hypothesis::Own));
+        }
         // (at most half of the sensors faulty: a fault most sensors share
         // is the model's)
         // The bar (below): the threshold in units of the current misfit.
@@ -645,24 +650,25 @@ pub fn diagnose_with_progress<S: Subject>(
         let tried: Vec<(String, Result<Assessment<S>, FitError>)> = par_map_reporting(
             &todo,
             |h| {
-                let r =
-                    match h {
-                        Hypothesis::Effect(at, e) => assess_with_faults(
-                            &model_now.with_effect(*at, *e),
-                            &faults,
-                            data,
-                            settings,
-                        )
-                        .or_else(|first| {
-                            assess_with_faults(&given.with_effect(*at, *e), &faults, data, settings)
-                                .map_err(|_| first)
-                        }),
-                        Hypothesis::Fault(f) => {
-                            let mut with = faults.clone();
-                            with.push(*f);
-                            assess_with_faults(&model_now, &with, data, settings)
-                        }
-                    };
+                let both = model_now.starts_twice();
+                let assess = |m: &S| assess_with_faults(m, &faults, data, settings);
+                let r = match h {
+                    Hypothesis::Effect(at, e) => from_either(
+                        assess(&model_now.with_effect(*at, *e)),
+                        || assess(&given.with_effect(*at, *e)),
+                        both,
+                    ),
+                    Hypothesis::Own(o) => from_either(
+                        assess(&model_now.with_own_effect(*o)),
+                        || assess(&given.with_own_effect(*o)),
+                        both,
+                    ),
+                    Hypothesis::Fault(f) => {
+                        let mut with = faults.clone();
+                        with.push(*f);
+                        assess_with_faults(&model_now, &with, data, settings)
+                    }
+                };
                 (h.name(), r)
             },
             &mut |k, (name, r)| {
@@ -738,6 +744,7 @@ pub fn diagnose_with_progress<S: Subject>(
                 match todo[k] {
                     Hypothesis::Fault(f) => faults.push(f),
                     Hypothesis::Effect(at, e) => given = given.with_effect(at, e),
+                    Hypothesis::Own(o) => given = given.with_own_effect(o),
                 }
                 progress(Progress::Model {
                     step,
@@ -834,6 +841,27 @@ pub fn diagnose_with_progress<S: Subject>(
     })
 }
 
+/// A candidate's assessment from the current fit's values (`now`), else,
+/// where that fails, from the given values (`given`: a modulus fitted low
+/// to stand in for gravity leaves no equilibrium once gravity is added);
+/// with `both` ([`Subject::starts_twice`]: a chain) from the given values
+/// too, the better score kept (a chain's many parameters, fitted without
+/// the candidate, can hold its fit away from the truth's; docs/chains.md).
+fn from_either<S: Subject>(
+    now: Result<Assessment<S>, FitError>,
+    given: impl FnOnce() -> Result<Assessment<S>, FitError>,
+    both: bool,
+) -> Result<Assessment<S>, FitError> {
+    match now {
+        Err(first) => given().map_err(|_| first),
+        Ok(a) if both => match given() {
+            Ok(b) if b.score < a.score => Ok(b),
+            _ => Ok(a),
+        },
+        Ok(a) => Ok(a),
+    }
+}
+
 /// Each sensor's whitened chi2 at `pred` less its number of readings (what
 /// noise alone makes): the misfit a fault of it could remove.
 fn sensor_excess(pred: &Prediction, data: &Dataset) -> Vec<f64> {
@@ -859,6 +887,7 @@ pub const OUTSIDE_CATALOG: f64 = 1.5;
 #[derive(Clone, Copy)]
 enum Hypothesis<'a> {
     Effect(Option<usize>, &'a dyn Effect),
+    Own(OwnEffect),
     Fault(SensorFault),
 }
 
@@ -866,12 +895,14 @@ impl Hypothesis<'_> {
     fn name(&self) -> String {
         match self {
             Hypothesis::Effect(at, e) => effect_name(*at, *e),
+            Hypothesis::Own(o) => o.name().to_string(),
             Hypothesis::Fault(f) => f.name(),
         }
     }
     fn label(&self) -> String {
         match self {
             Hypothesis::Effect(_, e) => label_of(*e),
+            Hypothesis::Own(o) => o.label().to_string(),
             Hypothesis::Fault(f) => format!("sensor fault: {}", f.kind.name()),
         }
     }

@@ -7,7 +7,9 @@
 //! written once over [`Subject`]; a subject says what its parameters are
 //! and do, what it predicts for a dataset, and where a catalog effect
 //! ([`Effect`]) can be switched on: a segment has one place, a chain one
-//! per segment (its candidates are named `segments[1]: G`).
+//! per segment (its candidates are named `segments[1]: G`); a chain
+//! without a payload has one more candidate, its own ([`OwnEffect`]): a
+//! payload at its tip, its mass fitted.
 //!
 //! A chain's prediction of a dataset is its log's layout
 //! (docs/log-format.md, "Chains"): every segment's sensor lengths
@@ -88,6 +90,51 @@ pub trait Subject: Clone + Send + Sync + std::fmt::Debug {
     fn has_effect(&self, place: Option<usize>, effect: &dyn Effect) -> bool;
     /// `self` with `effect` switched on at `place` ([`Effect::add`]).
     fn with_effect(&self, place: Option<usize>, effect: &dyn Effect) -> Self;
+    /// Whether the diagnose loop assesses a candidate from the given
+    /// values as well as from the current fit's, keeping the better score
+    /// (not only where the current fit's fail): a chain's, whose many
+    /// parameters, fitted without the candidate, can hold its fit away
+    /// from the truth's (docs/chains.md); a segment's not.
+    fn starts_twice(&self) -> bool {
+        false
+    }
+    /// The candidates of its own it lacks, beside the catalog's (a
+    /// chain's tip payload where it has none; a segment has none).
+    fn own_effects(&self) -> Vec<OwnEffect> {
+        Vec::new()
+    }
+    /// `self` with `effect` added, its parameters at their start values.
+    fn with_own_effect(&self, effect: OwnEffect) -> Self {
+        let _ = effect;
+        self.clone()
+    }
+}
+
+/// A candidate of a subject's own, beside the catalog's effects.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum OwnEffect {
+    /// A chain's tip payload (`payload.mass`, kg; a mass at the last top
+    /// cap's top plane, softskin_core::chain "Loads"), fitted from
+    /// [`PAYLOAD_START`]: a load the arm carries that its file lacks.
+    Payload,
+}
+
+/// Start value of a payload mass the chain file does not give (kg).
+pub const PAYLOAD_START: f64 = 0.01;
+
+impl OwnEffect {
+    /// Its name in reports (`payload`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            OwnEffect::Payload => "payload",
+        }
+    }
+    /// Its physics in a few words.
+    pub fn label(&self) -> &'static str {
+        match self {
+            OwnEffect::Payload => "a mass at the tip",
+        }
+    }
 }
 
 /// The name of `effect` switched on at `place` ([`Subject::places`]):
@@ -347,6 +394,23 @@ impl Subject for ChainFile {
             .and_then(|i| self.segments.get(i))
             .and_then(|e| e.model.as_ref())
             .is_some_and(|m| effect.present(m))
+    }
+    fn starts_twice(&self) -> bool {
+        true
+    }
+    fn own_effects(&self) -> Vec<OwnEffect> {
+        if self.payload.mass > 0.0 {
+            Vec::new()
+        } else {
+            vec![OwnEffect::Payload]
+        }
+    }
+    fn with_own_effect(&self, effect: OwnEffect) -> Self {
+        let mut c = self.clone();
+        match effect {
+            OwnEffect::Payload => c.payload.mass = PAYLOAD_START,
+        }
+        c
     }
     fn with_effect(&self, place: Option<usize>, effect: &dyn Effect) -> Self {
         let mut c = self.clone();

@@ -4,7 +4,7 @@
 //! attached chain file; the effects and parameters are named per segment.
 
 use softskin_fit::log_dataset::{log_subject, recorded_noise, to_dataset, LogModel};
-use softskin_fit::{assess, diagnose, DiagnoseSettings, Noise};
+use softskin_fit::{assess, diagnose, DiagnoseSettings, Noise, Subject};
 use softskin_model::{ChainFile, ChainModel};
 use softskin_replay::schema::METADATA_TRUTH;
 use softskin_replay::{read_log, simulate_chain, Protocol, SimulateSettings};
@@ -167,7 +167,7 @@ fn nothing_is_named_when_the_truth_is_the_chain() {
 fn an_arm_of_three_mixed_segments_is_diagnosed() {
     let t0 = Instant::now();
     let model = softskin_model::load_chain("arm3-mixed").unwrap();
-    let (start, _, data) = chain_log(&model, &[], 1, 43, "arm3-null");
+    let (start, _, data) = chain_log(&model, &[], 2, 43, "arm3-null");
     let d = diagnose(&start, &data, &DiagnoseSettings::default()).unwrap();
     let text = d.to_text();
     eprintln!(
@@ -179,8 +179,11 @@ fn an_arm_of_three_mixed_segments_is_diagnosed() {
         d.named,
         t0.elapsed().as_secs_f64()
     );
-    assert_eq!(d.samples, 24);
+    assert_eq!(d.samples, 36);
     assert!(d.steps[0].held_out_error.is_finite(), "{text}");
+    // truth = model: nothing named, the misfit that of the noise
+    assert!(d.named.is_empty(), "{text}");
+    assert!(d.misfit < 1.5, "{text}");
     // every segment's candidates, named by segment
     let names: Vec<&str> = d.steps[0]
         .candidates
@@ -194,4 +197,93 @@ fn an_arm_of_three_mixed_segments_is_diagnosed() {
     ] {
         assert!(names.contains(&c), "{c} not tried: {names:?}");
     }
+}
+
+#[test]
+fn a_payload_the_chain_file_lacks_is_named_and_weighed() {
+    let t0 = Instant::now();
+    let model = softskin_model::load_chain("arm2-dragonskin10").unwrap();
+    let (start, truth, data) = chain_log(&model, &["payload.mass=0.02"], 3, 44, "arm2-payload");
+    let settings = DiagnoseSettings::default();
+    let d = diagnose(&start, &data, &settings).unwrap();
+    let text = d.to_text();
+    let (before, after) = (d.steps[0].held_out_error, d.steps[1].held_out_error);
+    let best = assess(&truth, &data, &settings).unwrap().held_out_error;
+    let mass = d.steps[1]
+        .fitted
+        .iter()
+        .find(|f| f.name == "payload.mass")
+        .unwrap_or_else(|| panic!("no payload.mass fitted\n{text}"));
+    eprintln!(
+        "arm2 payload 0.02 kg hidden: held-out eq. 20 {before:.3} % -> {after:.3} % (truth \
+         {best:.3} %), payload.mass = {:.4} +- {:.4} kg, {:.1} s",
+        mass.value,
+        mass.std,
+        t0.elapsed().as_secs_f64()
+    );
+    assert_eq!(
+        d.named.first().map(String::as_str),
+        Some("payload"),
+        "{text}"
+    );
+    assert!((mass.value - 0.02).abs() < 0.002, "{text}");
+    assert!(
+        after <= 0.7 * before,
+        "{after} % vs start {before} %\n{text}"
+    );
+    assert!(after <= 1.2 * best, "{after} % vs truth {best} %\n{text}");
+    assert!((d.model.payload.mass - mass.value).abs() < 1e-12);
+}
+
+/// The finding of docs/chains.md (slow, about 150 s: `cargo test --release
+/// -p softskin-fit --test diagnose_chain -- --ignored`): arm3-mixed with
+/// its tip segment's gravity hidden names `segments[2]: G` first; what it
+/// names after, and how near the truth's error it ends, is printed.
+#[test]
+#[ignore]
+fn arm3_with_the_tip_segments_gravity_hidden() {
+    let t0 = Instant::now();
+    let start = softskin_model::load_chain("arm3-mixed")
+        .unwrap()
+        .with_set("segments[2].model.features.gravity=false")
+        .unwrap();
+    let (start, truth, data) = chain_log(
+        &start,
+        &["segments[2].model.features.gravity=true"],
+        2,
+        43,
+        "arm3-g2",
+    );
+    let settings = DiagnoseSettings::default();
+    let d = diagnose(&start, &data, &settings).unwrap();
+    let text = d.to_text();
+    let best = assess(&truth, &data, &settings).unwrap().held_out_error;
+    let errors: Vec<String> = d
+        .steps
+        .iter()
+        .map(|s| format!("{:.3} %", s.held_out_error))
+        .collect();
+    eprintln!(
+        "arm3 segments[2]: G hidden: {} samples, named {:?}, held-out eq. 20 by step {errors:?} \
+         (truth {best:.3} %), misfit {:.2}, {:.1} s\n{text}",
+        data.len(),
+        d.named,
+        d.misfit,
+        t0.elapsed().as_secs_f64()
+    );
+    // the same effect added at the given values (not the fitted ones)
+    let g = softskin_fit::effects::effect("G").unwrap();
+    let given = assess(&start.with_effect(Some(2), g.as_ref()), &data, &settings).unwrap();
+    eprintln!(
+        "from the given values: held-out {:.3} %, misfit {:.2}, status {:?} after {} iterations",
+        given.held_out_error,
+        given.misfit(),
+        given.calibration.status,
+        given.calibration.iterations
+    );
+    assert_eq!(
+        d.named.first().map(String::as_str),
+        Some("segments[2]: G"),
+        "{text}"
+    );
 }

@@ -235,10 +235,12 @@ fn a_payload_the_chain_file_lacks_is_named_and_weighed() {
     assert!((d.model.payload.mass - mass.value).abs() < 1e-12);
 }
 
-/// The finding of docs/chains.md (slow, about 150 s: `cargo test --release
-/// -p softskin-fit --test diagnose_chain -- --ignored`): arm3-mixed with
-/// its tip segment's gravity hidden names `segments[2]: G` first; what it
-/// names after, and how near the truth's error it ends, is printed.
+/// arm3-mixed with its tip segment's gravity hidden (slow, about 70 s on
+/// 2 cores: `cargo test --release -p softskin-fit --test diagnose_chain --
+/// --ignored`): `segments[2]: G` named, and nothing else, ending at the
+/// truth's held-out error; docs/chains.md. Before a chain's candidates
+/// were assessed from the given values too, this fit stayed at 1.8 % and
+/// named a payload and sensor offsets after it.
 #[test]
 #[ignore]
 fn arm3_with_the_tip_segments_gravity_hidden() {
@@ -281,9 +283,7 @@ fn arm3_with_the_tip_segments_gravity_hidden() {
         given.calibration.status,
         given.calibration.iterations
     );
-    assert_eq!(
-        d.named.first().map(String::as_str),
-        Some("segments[2]: G"),
-        "{text}"
-    );
+    assert_eq!(d.named, ["segments[2]: G"], "{text}");
+    let after = d.steps[1].held_out_error;
+    assert!(after <= 1.2 * best, "{after} % vs truth {best} %\n{text}");
 }

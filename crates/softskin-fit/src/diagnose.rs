@@ -241,7 +241,8 @@ pub struct DiagnoseSettings {
     pub threshold: f64,
     /// Relative target accuracy of the parameters, for identifiability.
     pub relative_accuracy: f64,
-    /// Only these catalog effects are tried (all when empty).
+    /// Only these catalog effects are tried (all when empty; a chain's
+    /// own candidate, its payload, only when empty).
     pub effects: Vec<String>,
     /// Try the sensor faults too (offset, gain, stuck, each sensor:
     /// [`crate::sensor_faults`]).

@@ -2,7 +2,7 @@
 //! which effect of the catalog the model is missing, the model with it
 //! added, and how much of the gap closed on data the fit did not see.
 //!
-//! 1. *Where.* The model's free parameters ([`model_params`]: the host
+//! 1. *Where.* The model's free parameters ([`model_params`](crate::effects::model_params): the host
 //!    modulus and each present effect's, e.g. the interface stiffnesses)
 //!    are checked for identifiability ([`identify`](crate::identify)) and
 //!    the identifiable ones calibrated; the remaining error is located
@@ -33,6 +33,13 @@
 //!    added, fitted parameters with uncertainty, training and held-out
 //!    error (eq. 20, %), where the rest sits, and every candidate's score.
 //!
+//! The loop is written once over a [`Subject`]: a segment's model file,
+//! or an arm's chain file (issue 21; [`crate::subject`]), whose parameters
+//! are each segment's (`segments[1].model.body.youngs_modulus`) and whose
+//! candidates are each catalog effect on each segment that lacks it
+//! (`segments[1]: G`), its prediction the chain solved sample after
+//! sample in the chain log's layout.
+//!
 //! A run takes seconds to tens of seconds; [`diagnose_with_progress`] (and
 //! [`factorial_with_progress`](crate::factorial::factorial_with_progress))
 //! report each model and candidate as it is assessed ([`Progress`]), on the
@@ -40,13 +47,14 @@
 
 use crate::calibrate::{calibrate_with_faults, Calibration, CalibrationSettings, Fitted};
 use crate::dataset::Dataset;
-use crate::effects::{catalog, model_params, Effect};
+use crate::effects::{catalog, Effect};
 use crate::error::FitError;
 use crate::identify::{identifiability, Identifiability, TARGET_ACCURACY};
 use crate::locate::{locate, Location};
 use crate::params::{Coordinates, Param};
 use crate::predict::{residuals, rows_per_sample, Prediction};
 use crate::sensor_faults::{dead_sensors, FaultKind, FittedFault, SensorFault};
+use crate::subject::{effect_name, FitParam, OwnEffect, Subject};
 use crate::tracking::prediction_tracking;
 use rayon::prelude::*;
 use softskin_core::kinematics::TrackingError;
@@ -233,7 +241,8 @@ pub struct DiagnoseSettings {
     pub threshold: f64,
     /// Relative target accuracy of the parameters, for identifiability.
     pub relative_accuracy: f64,
-    /// Only these catalog effects are tried (all when empty).
+    /// Only these catalog effects are tried (all when empty; a chain's
+    /// own candidate, its payload, only when empty).
     pub effects: Vec<String>,
     /// Try the sensor faults too (offset, gain, stuck, each sensor:
     /// [`crate::sensor_faults`]).
@@ -241,7 +250,8 @@ pub struct DiagnoseSettings {
     pub sensor_faults: bool,
     /// The calibrations' settings.
     pub calibration: CalibrationSettings,
-    /// The free parameters of [`assess`] in place of [`model_params`]
+    /// The free parameters of [`assess`] in place of
+    /// [`Subject::free_params`]'s own (a chain's: these on each segment)
     /// (the factorial study frees the interface stiffnesses only).
     #[serde(skip)]
     pub free: Option<Vec<Param>>,
@@ -266,11 +276,13 @@ fn yes() -> bool {
     true
 }
 
-/// A model assessed on a dataset: calibrated, cross-validated, located.
+/// A model (a segment's model file, the default, or a chain file:
+/// [`Subject`]) assessed on a dataset: calibrated, cross-validated,
+/// located.
 #[derive(Clone, Debug)]
-pub struct Assessment {
+pub struct Assessment<S: Subject = ModelFile> {
     /// The calibration on all samples (identifiable parameters only).
-    pub calibration: Calibration,
+    pub calibration: Calibration<S>,
     /// Identifiability of the model's free parameters (at their start).
     pub identifiability: Identifiability,
     /// Parameters held at their start because the data cannot identify them.
@@ -293,7 +305,7 @@ pub struct Assessment {
     pub faults: Vec<FittedFault>,
 }
 
-impl Assessment {
+impl<S: Subject> Assessment<S> {
     /// The held-out misfit against the noise: `chi2_held` per residual row
     /// (about 1 when the model and the noise levels are right).
     pub fn misfit(&self) -> f64 {
@@ -301,26 +313,27 @@ impl Assessment {
     }
 }
 
-/// Calibrates, cross-validates and locates `model` on `data`.
-pub fn assess(
-    model: &ModelFile,
+/// Calibrates, cross-validates and locates `model` (a segment's model
+/// file or a chain file) on `data`.
+pub fn assess<S: Subject>(
+    model: &S,
     data: &Dataset,
     settings: &DiagnoseSettings,
-) -> Result<Assessment, FitError> {
+) -> Result<Assessment<S>, FitError> {
     assess_with_faults(model, &[], data, settings)
 }
 
 /// [`assess`] with the sensor faults `faults` fitted beside the model's
 /// parameters (each fold's held-out samples read with the fault fitted on
 /// its training samples); the penalty counts their parameters.
-pub fn assess_with_faults(
-    model: &ModelFile,
+pub fn assess_with_faults<S: Subject>(
+    model: &S,
     faults: &[SensorFault],
     data: &Dataset,
     settings: &DiagnoseSettings,
-) -> Result<Assessment, FitError> {
+) -> Result<Assessment<S>, FitError> {
     let folds = settings.folds.max(2);
-    let params = settings.free.clone().unwrap_or_else(|| model_params(model));
+    let params = model.free_params(settings.free.as_deref());
     // identifiability at the start values, from a Jacobian-only calibration
     let probe = calibrate_with_faults(
         model,
@@ -341,7 +354,7 @@ pub fn assess_with_faults(
         rows_per_sample(data),
         settings.relative_accuracy,
     );
-    let free: Vec<Param> = params
+    let free: Vec<S::Param> = params
         .iter()
         .zip(ident.identifiable.iter())
         .filter(|(_, &ok)| ok)
@@ -387,8 +400,7 @@ pub fn assess_with_faults(
     let score = chi2_held + rows.ln() * n_fitted as f64;
     let train_error = prediction_tracking(&all.prediction, data, None);
     let pct = |e: &TrackingError| e.error(l_max).map_or(f64::NAN, |e| 100.0 * e);
-    let seg = all.model.to_segment()?;
-    let location = locate(&all.prediction, data, None, seg.max_pressure());
+    let location = locate(&all.prediction, data, None, all.model.max_pressure()?);
     Ok(Assessment {
         training_error: pct(&train_error),
         held_out_error: pct(&held_error),
@@ -429,7 +441,7 @@ pub struct Candidate {
 
 /// Why a candidate's fit is not plausible: its fitted parameters on an
 /// edge of their ranges, named.
-fn implausible(a: &Assessment) -> Option<String> {
+fn implausible<S: Subject>(a: &Assessment<S>) -> Option<String> {
     let edges: Vec<String> = a
         .calibration
         .fitted
@@ -472,16 +484,20 @@ pub struct Step {
     pub candidates: Vec<Candidate>,
 }
 
-/// The diagnose report.
+/// The diagnose report, of a segment's model file (the default) or of a
+/// chain file ([`Subject`]; its effects named `segments[1]: G`, its
+/// parameters `segments[1].model.body.youngs_modulus`).
 #[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub struct Diagnosis {
+pub struct Diagnosis<S = ModelFile> {
     /// One per model: the start, then one per effect added.
     pub steps: Vec<Step>,
-    /// The effects named, in order (a sensor fault as `sensor 2 offset`).
+    /// The effects named, in order (a sensor fault as `sensor 2 offset`,
+    /// a chain's effect as `segments[1]: G`).
     pub named: Vec<String>,
     /// The final model, with the effects and fitted values (the robot's:
-    /// a sensor fault named is in [`Diagnosis::faults`], not in it).
-    pub model: ModelFile,
+    /// a sensor fault named is in [`Diagnosis::faults`], not in it); a
+    /// chain file for a chain, every segment inline.
+    pub model: S,
     /// The sensor faults named, fitted with the final model.
     #[serde(default)]
     pub faults: Vec<FittedFault>,
@@ -503,7 +519,7 @@ pub struct Diagnosis {
     pub settings: DiagnoseSettings,
 }
 
-fn step_of(effect: Option<String>, a: &Assessment) -> Step {
+fn step_of<S: Subject>(effect: Option<String>, a: &Assessment<S>) -> Step {
     let mut fitted = a.calibration.fitted.clone();
     fitted.extend(a.faults.iter().map(|f| f.as_fitted()));
     Step {
@@ -521,25 +537,28 @@ fn step_of(effect: Option<String>, a: &Assessment) -> Step {
 }
 
 /// Runs the loop (module docs) from `model` on `data`
-/// ([`diagnose_with_progress`] without the reports).
-pub fn diagnose(
-    model: &ModelFile,
+/// ([`diagnose_with_progress`] without the reports): a segment's model
+/// file on a segment's data, or a chain file (every segment inline,
+/// [`ChainModel::inlined`](softskin_model::ChainModel::inlined)) on a
+/// chain's ([`crate::subject`]).
+pub fn diagnose<S: Subject>(
+    model: &S,
     data: &Dataset,
     settings: &DiagnoseSettings,
-) -> Result<Diagnosis, FitError> {
+) -> Result<Diagnosis<S>, FitError> {
     diagnose_with_progress(model, data, settings, &mut |_| {})
 }
 
 /// [`diagnose`], calling `progress` on the calling thread after each model
 /// and each candidate is assessed ([`Progress::Model`],
 /// [`Progress::Candidate`]). The result is the same as [`diagnose`]'s.
-pub fn diagnose_with_progress(
-    model: &ModelFile,
+pub fn diagnose_with_progress<S: Subject>(
+    model: &S,
     data: &Dataset,
     settings: &DiagnoseSettings,
     progress: &mut dyn FnMut(Progress),
-) -> Result<Diagnosis, FitError> {
-    crate::predict::check_compatible(&model.to_segment()?, data)?;
+) -> Result<Diagnosis<S>, FitError> {
+    model.check_compatible(data)?;
     let wanted: Vec<Box<dyn Effect>> = catalog()
         .into_iter()
         .filter(|e| {
@@ -573,13 +592,22 @@ pub fn diagnose_with_progress(
     let mut conclusion;
     loop {
         let model_now = current.calibration.model.clone();
-        // the hypotheses: the catalog's effects the model lacks, and each
-        // fault of each sensor that has readings and no fault yet
-        let mut todo: Vec<Hypothesis> = wanted
-            .iter()
-            .filter(|e| !e.present(&model_now))
-            .map(|e| Hypothesis::Effect(e.as_ref()))
-            .collect();
+        // the hypotheses: the catalog's effects the model lacks (a
+        // chain's: each segment's), and each fault of each sensor that
+        // has readings and no fault yet
+        let mut todo: Vec<Hypothesis> = Vec::new();
+        for place in model_now.places() {
+            for e in &wanted {
+                if !model_now.has_effect(place, e.as_ref()) {
+                    todo.push(Hypothesis::Effect(place, e.as_ref()));
+                }
+            }
+        }
+        // the subject's own candidates (a chain's payload) when the
+        // catalog is not narrowed
+        if settings.effects.is_empty() {
+            todo.extend(model_now.own_effects().into_iter().map(Hypothesis::Own));
+        }
         // (at most half of the sensors faulty: a fault most sensors share
         // is the model's)
         // The bar (below): the threshold in units of the current misfit.
@@ -620,18 +648,22 @@ pub fn diagnose_with_progress(
         let total = todo.len();
         let score_now = current.score;
         let mut finished = 0;
-        let tried: Vec<(String, Result<Assessment, FitError>)> = par_map_reporting(
+        let tried: Vec<(String, Result<Assessment<S>, FitError>)> = par_map_reporting(
             &todo,
             |h| {
+                let both = model_now.starts_twice();
+                let assess = |m: &S| assess_with_faults(m, &faults, data, settings);
                 let r = match h {
-                    Hypothesis::Effect(e) => {
-                        assess_with_faults(&e.add(&model_now), &faults, data, settings).or_else(
-                            |first| {
-                                assess_with_faults(&e.add(&given), &faults, data, settings)
-                                    .map_err(|_| first)
-                            },
-                        )
-                    }
+                    Hypothesis::Effect(at, e) => from_either(
+                        assess(&model_now.with_effect(*at, *e)),
+                        || assess(&given.with_effect(*at, *e)),
+                        both,
+                    ),
+                    Hypothesis::Own(o) => from_either(
+                        assess(&model_now.with_own_effect(*o)),
+                        || assess(&given.with_own_effect(*o)),
+                        both,
+                    ),
                     Hypothesis::Fault(f) => {
                         let mut with = faults.clone();
                         with.push(*f);
@@ -712,7 +744,8 @@ pub fn diagnose_with_progress(
                 let name = todo[k].name();
                 match todo[k] {
                     Hypothesis::Fault(f) => faults.push(f),
-                    Hypothesis::Effect(e) => given = e.add(&given),
+                    Hypothesis::Effect(at, e) => given = given.with_effect(at, e),
+                    Hypothesis::Own(o) => given = given.with_own_effect(o),
                 }
                 progress(Progress::Model {
                     step,
@@ -809,6 +842,27 @@ pub fn diagnose_with_progress(
     })
 }
 
+/// A candidate's assessment from the current fit's values (`now`), else,
+/// where that fails, from the given values (`given`: a modulus fitted low
+/// to stand in for gravity leaves no equilibrium once gravity is added);
+/// with `both` ([`Subject::starts_twice`]: a chain) from the given values
+/// too, the better score kept (a chain's many parameters, fitted without
+/// the candidate, can hold its fit away from the truth's; docs/chains.md).
+fn from_either<S: Subject>(
+    now: Result<Assessment<S>, FitError>,
+    given: impl FnOnce() -> Result<Assessment<S>, FitError>,
+    both: bool,
+) -> Result<Assessment<S>, FitError> {
+    match now {
+        Err(first) => given().map_err(|_| first),
+        Ok(a) if both => match given() {
+            Ok(b) if b.score < a.score => Ok(b),
+            _ => Ok(a),
+        },
+        Ok(a) => Ok(a),
+    }
+}
+
 /// Each sensor's whitened chi2 at `pred` less its number of readings (what
 /// noise alone makes): the misfit a fault of it could remove.
 fn sensor_excess(pred: &Prediction, data: &Dataset) -> Vec<f64> {
@@ -829,29 +883,33 @@ fn sensor_excess(pred: &Prediction, data: &Dataset) -> Vec<f64> {
 /// `sqrt(2 / rows)` (a few hundredths on a log of thousands of rows).
 pub const OUTSIDE_CATALOG: f64 = 1.5;
 
-/// A hypothesis of the loop: an effect of the catalog, or a sensor fault.
+/// A hypothesis of the loop: an effect of the catalog at a place of the
+/// model ([`Subject::places`]: a chain's segment), or a sensor fault.
 #[derive(Clone, Copy)]
 enum Hypothesis<'a> {
-    Effect(&'a dyn Effect),
+    Effect(Option<usize>, &'a dyn Effect),
+    Own(OwnEffect),
     Fault(SensorFault),
 }
 
 impl Hypothesis<'_> {
     fn name(&self) -> String {
         match self {
-            Hypothesis::Effect(e) => e.name().to_string(),
+            Hypothesis::Effect(at, e) => effect_name(*at, *e),
+            Hypothesis::Own(o) => o.name().to_string(),
             Hypothesis::Fault(f) => f.name(),
         }
     }
     fn label(&self) -> String {
         match self {
-            Hypothesis::Effect(e) => label_of(*e),
+            Hypothesis::Effect(_, e) => label_of(*e),
+            Hypothesis::Own(o) => o.label().to_string(),
             Hypothesis::Fault(f) => format!("sensor fault: {}", f.kind.name()),
         }
     }
 }
 
-impl Diagnosis {
+impl<S> Diagnosis<S> {
     /// The report as text: one row per step, then the conclusion.
     pub fn to_text(&self) -> String {
         let mut s = format!(

@@ -110,7 +110,7 @@ impl<const N: usize, const M: usize> LevenbergMarquardt<N, M> {
         if self.settings.validate().is_err() {
             return report;
         }
-        if !crate::math::all_finite(&x) {
+        if !crate::math::all_finite(x) {
             report.status = SolveStatus::NonFinite;
             return report;
         }

@@ -137,6 +137,19 @@ fn rows<T>(v: &[Vec<T>]) -> Vec<&[T]> {
     v.iter().map(|x| &x[..]).collect()
 }
 
+/// `values` with Gaussian noise of standard deviation `sd` (their units)
+/// added, each then at least `floor` (0 for a pressure).
+fn with_noise(values: &[Vec<f64>], sd: f64, floor: f64, rng: &mut SplitMix64) -> Vec<Vec<f64>> {
+    values
+        .iter()
+        .map(|s| {
+            s.iter()
+                .map(|v| (v + sd * rng.normal()).max(floor))
+                .collect()
+        })
+        .collect()
+}
+
 /// The largest absolute error per component of `q` against `truth` (1/m,
 /// 1/m, -, rad).
 fn component_errors(q: &[State], truth: &[State], worst: &mut [f64; 4]) {
@@ -842,11 +855,7 @@ fn run_faulty_log(
     let (mut probability, mut misfit, mut warm) = (0.0, 0.0, 0);
     let mut frozen = f64::NAN;
     for (k, t) in truth.iter().enumerate() {
-        let mut noisy: Vec<Vec<f64>> = t
-            .lengths
-            .iter()
-            .map(|s| s.iter().map(|l| l + sigma * rng.normal()).collect())
-            .collect();
+        let mut noisy = with_noise(&t.lengths, sigma, f64::NEG_INFINITY, &mut rng);
         match fault {
             Some(Fault::Stuck(i, j, from)) | Some(Fault::Dead(i, j, from)) if k >= from => {
                 if k == from {
@@ -861,15 +870,7 @@ fn run_faulty_log(
             }
             _ => {}
         }
-        let given: Vec<Vec<f64>> = t
-            .pressures
-            .iter()
-            .map(|s| {
-                s.iter()
-                    .map(|p| (p + 50.0 * rng.normal()).max(0.0))
-                    .collect()
-            })
-            .collect();
+        let given = with_noise(&t.pressures, 50.0, 0.0, &mut rng);
         let (l, p) = (rows(&noisy), rows(&given));
         let e = est
             .estimate(&ChainMeasurement {
@@ -1175,24 +1176,13 @@ fn measured_pressures_across_an_actuators_threshold_never_fail_a_tick() {
         let mut rng = SplitMix64::new(7);
         let mut failed = vec![];
         for (k, t) in truth.iter().enumerate() {
-            let noisy: Vec<Vec<f64>> = t
-                .lengths
-                .iter()
-                .map(|s| {
-                    s.iter()
-                        .map(|l| l + settings.sensor_noise * rng.normal())
-                        .collect()
-                })
-                .collect();
-            let given: Vec<Vec<f64>> = t
-                .pressures
-                .iter()
-                .map(|s| {
-                    s.iter()
-                        .map(|p| (p + 50.0 * rng.normal()).max(0.0))
-                        .collect()
-                })
-                .collect();
+            let noisy = with_noise(
+                &t.lengths,
+                settings.sensor_noise,
+                f64::NEG_INFINITY,
+                &mut rng,
+            );
+            let given = with_noise(&t.pressures, 50.0, 0.0, &mut rng);
             let (l, p) = (rows(&noisy), rows(&given));
             match est.estimate(&ChainMeasurement {
                 lengths: &l,

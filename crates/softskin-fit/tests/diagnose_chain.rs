@@ -59,6 +59,22 @@ fn chain_log(
     (attached, truth, data)
 }
 
+/// The effects the first step of `d` tried.
+fn first_candidates(d: &softskin_fit::Diagnosis<ChainFile>) -> Vec<&str> {
+    d.steps[0]
+        .candidates
+        .iter()
+        .map(|c| c.effect.as_str())
+        .collect()
+}
+
+/// Each of `expected` is among `names`.
+fn assert_tried(names: &[&str], expected: &[&str]) {
+    for c in expected {
+        assert!(names.contains(c), "{c} not tried: {names:?}");
+    }
+}
+
 fn arm2_with(set: &str) -> ChainModel {
     softskin_model::load_chain("arm2-dragonskin10")
         .unwrap()
@@ -117,18 +133,15 @@ fn gravity_of_one_segment_is_named_on_that_segment() {
         true
     );
     // the candidates were each effect on each segment
-    let names: Vec<&str> = d.steps[0]
-        .candidates
-        .iter()
-        .map(|c| c.effect.as_str())
-        .collect();
-    for c in [
-        "segments[0]: torsion",
-        "segments[1]: torsion",
-        "segments[1]: distributed",
-    ] {
-        assert!(names.contains(&c), "{c} not tried: {names:?}");
-    }
+    let names = first_candidates(&d);
+    assert_tried(
+        &names,
+        &[
+            "segments[0]: torsion",
+            "segments[1]: torsion",
+            "segments[1]: distributed",
+        ],
+    );
     assert!(
         !names.contains(&"segments[0]: G"),
         "segment 0 has gravity: {names:?}"
@@ -185,18 +198,15 @@ fn an_arm_of_three_mixed_segments_is_diagnosed() {
     assert!(d.named.is_empty(), "{text}");
     assert!(d.misfit < 1.5, "{text}");
     // every segment's candidates, named by segment
-    let names: Vec<&str> = d.steps[0]
-        .candidates
-        .iter()
-        .map(|c| c.effect.as_str())
-        .collect();
-    for c in [
-        "segments[0]: torsion",
-        "segments[1]: stiffening",
-        "segments[2]: distributed",
-    ] {
-        assert!(names.contains(&c), "{c} not tried: {names:?}");
-    }
+    let names = first_candidates(&d);
+    assert_tried(
+        &names,
+        &[
+            "segments[0]: torsion",
+            "segments[1]: stiffening",
+            "segments[2]: distributed",
+        ],
+    );
 }
 
 #[test]

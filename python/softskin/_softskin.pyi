@@ -126,6 +126,10 @@ class Chain:
     def n_actuators(self) -> List[int]: ...
     @property
     def max_pressures(self) -> List[float]: ...
+    def centerline(self, states: npt.ArrayLike, n: int = 21) -> npt.NDArray[np.float64]:
+        """``n`` points of each segment's deformed centerline, base to top
+        of its cylinder, at ``states`` ``(n_segments, 4)`` ->
+        ``(n_segments, n, 3)`` (m, in the chain's base frame)."""
     def mechanics(
         self, pressures: Any, warm: Optional[npt.ArrayLike] = None
     ) -> Dict[str, Any]:

@@ -56,6 +56,7 @@ from . import paper as _paper
 
 __all__ = [
     "DEFAULT_PRESET",
+    "arm",
     "controller_pressures",
     "diagnosis",
     "error_by_combination",
@@ -312,6 +313,45 @@ def top_view(
     ax.set_xlabel("e1 (mm)")
     ax.set_ylabel("e2 (mm)")
     _title(ax, title, f"Top view, {exp.skin} on {exp.material} (seed 000 Fig. {exp.figure}a)")
+    _legend(ax, own)
+    return fig
+
+
+def arm(
+    chain: Any,
+    states: npt.ArrayLike,
+    *,
+    n: int = 21,
+    ax: Optional[Axes] = None,
+    title: Optional[str] = None,
+) -> Figure:
+    """An arm's shape (issue 21): each segment's centerline in the chain's
+    base frame (``chain.centerline``), seen along e2 (e1 against e3, solid)
+    and along e1 (e2 against e3, dashed), one colour per segment, the top
+    of the last cylinder marked. ``chain``: a :class:`softskin.Chain`;
+    ``states``: ``(n_segments, 4)``, as ``chain.mechanics(...)["states"]``
+    or a chain log's ``/truth/states`` row; ``n`` points per segment. mm.
+    The caps between the cylinders are drawn grey. ``title``: None for the
+    default, "" for none.
+    """
+    c = np.asarray(chain.centerline(states, n), dtype=float) * 1e3
+    own = ax is None
+    fig, ax = _axes(ax, (5.0, 6.0))
+    names = list(chain.segment_names)
+    for i, pts in enumerate(c):
+        ax.plot(pts[:, 0], pts[:, 2], color=f"C{i}", lw=2.0, label=f"segment {i} ({names[i]})")
+        ax.plot(pts[:, 1], pts[:, 2], color=f"C{i}", lw=1.2, ls="--")
+    # the rigid caps between the cylinders (a top cap and the next bottom cap)
+    for i in range(len(c) - 1):
+        a, b = c[i, -1], c[i + 1, 0]
+        ax.plot([a[0], b[0]], [a[2], b[2]], color="0.6", lw=2.0, label="caps" if i == 0 else None)
+        ax.plot([a[1], b[1]], [a[2], b[2]], color="0.6", lw=1.2, ls="--")
+    top = c[-1, -1]
+    ax.scatter([top[0]], [top[2]], marker="x", color="k", zorder=3, label="top of the last cylinder (e1)")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("e1 (solid), e2 (dashed) (mm)")
+    ax.set_ylabel("e3 (mm)")
+    _title(ax, title, f"Arm {chain.name}: the segments' centerlines in its base frame")
     _legend(ax, own)
     return fig
 

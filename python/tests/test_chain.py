@@ -318,3 +318,35 @@ def test_the_chain_estimator_flags_a_dead_sensor():
     assert flagged_at is not None and flagged_at <= 20, flagged_at
     # (the healthy log's is about 0.006 1/m, the filter's alone 0.04)
     assert np.sqrt(np.mean(np.square(err))) < 0.02, err
+
+
+def test_the_centerlines_are_placed_segment_on_segment():
+    arm = softskin.Chain.load("arm2-dragonskin10")
+    r = arm.mechanics([[100e3, 0, 0, 0], [0, 0, 50e3, 0]])
+    c = arm.centerline(r["states"], 11)
+    assert c.shape == (2, 11, 3)
+    # a chain of one is the segment's own centerline (its frame 0 the base)
+    one = softskin.Chain.load("parallel-dragonskin10")
+    q = one.mechanics(np.array([80e3, 0, 0, 0]))["states"]
+    np.testing.assert_allclose(
+        one.centerline(q, 7)[0], softskin.Model.load("parallel-dragonskin10").centerline(q[0], 7), atol=1e-15
+    )
+    # the caps are rigid: the top cap of the last segment spans the last
+    # centerline point to the tip, and between the segments lie a top cap
+    # and a bottom cap of the same length (the preset's segments are alike)
+    cap = np.linalg.norm(r["tip_position"] - c[1, -1])
+    gap = np.linalg.norm(c[1, 0] - c[0, -1])
+    assert cap > 1e-3
+    np.testing.assert_allclose(gap, 2 * cap, rtol=1e-12)
+    # hanging: each segment's centerline runs down the base frame's +e3;
+    # the lower one turns toward +e1 (its slope in e1 grows along it), the
+    # upper one, bent the other way in its own frame, back toward -e1
+    assert np.all(np.diff(c[:, :, 2], axis=1) > 0)
+    slope = np.diff(c[:, :, 0], axis=1) / np.diff(c[:, :, 2], axis=1)
+    assert slope[0, -1] > slope[0, 0] and slope[1, -1] < slope[1, 0]
+    # the upper segment starts where the lower one's top cap points
+    np.testing.assert_allclose(slope[1, 0], (c[1, 0, 0] - c[0, -1, 0]) / (c[1, 0, 2] - c[0, -1, 2]), rtol=0.05)
+    with pytest.raises(ValueError, match="states"):
+        arm.centerline(np.zeros((3, 4)))
+    with pytest.raises(ValueError, match="n"):
+        arm.centerline(r["states"], 10**9)

@@ -281,3 +281,19 @@ def test_ax_argument_and_bad_input(tmp_path):
               lambda: plot.controller_pressures({"a": np.zeros((2, 4))}, preset="x")):
         with pytest.raises(ValueError, match="preset"):
             f()
+
+
+def test_an_arms_shape(tmp_path):
+    arm = softskin.Chain.load("arm3-mixed")
+    r = arm.mechanics(np.array([90e3, 0, 0, 0, 0, 60e3, 0, 0, 0, 0, 40e3, 0]))
+    fig = plot.arm(arm, r["states"])
+    ax = fig.axes[0]
+    # two views per segment and per gap between them (the caps), in mm,
+    # the top of the last cylinder marked
+    n = arm.n_segments
+    assert len(ax.lines) == 2 * n + 2 * (n - 1)
+    last = [l for l in ax.lines if l.get_label() == "segment 2 (parallel-ecoflex0050)"]
+    assert len(last) == 1
+    np.testing.assert_allclose(last[0].get_ydata()[-1], arm.centerline(r["states"])[-1, -1, 2] * 1e3)
+    assert ax.get_ylabel() == "e3 (mm)" and "arm3-mixed" in ax.get_title()
+    png(fig, tmp_path / "arm.png")

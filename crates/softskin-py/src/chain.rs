@@ -4,10 +4,12 @@
 
 use crate::arrays::{self, flags, reals};
 use crate::errors;
+use crate::sizes::{self, MAX_CENTERLINE_POINTS};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use softskin_core::chain::ChainError;
+use softskin_core::chain::{ChainError, MAX_SEGMENTS};
+use softskin_core::kinematics::centerline_points;
 use softskin_core::mechanics::EquilibriumSettings;
 use softskin_model::ChainModel;
 
@@ -75,6 +77,52 @@ impl Chain {
             .iter()
             .map(|l| l.segment.n_actuators())
             .collect()
+    }
+
+    /// `n` points of each segment's deformed centerline, from the base to
+    /// the top of its cylinder, at `states` `(n_segments, 4)` (as
+    /// `mechanics` returns them) -> `(n_segments, n, 3)` (m, in the chain's
+    /// base frame: each segment's frame 0 placed on the top cap of the one
+    /// below, `Chain::mount_pose`; kinematics.rs's `centerline_points`).
+    /// `n` is at most `MAX_CENTERLINE_POINTS / 4` per segment: more is a
+    /// `ValueError`, as are states of another shape.
+    #[pyo3(signature = (states, n=21))]
+    fn centerline<'py>(
+        &self,
+        py: Python<'py>,
+        states: &Bound<'py, PyAny>,
+        n: usize,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        sizes::check_cap(
+            "n",
+            n,
+            MAX_CENTERLINE_POINTS / MAX_SEGMENTS,
+            std::mem::size_of::<[f64; 3]>() * MAX_SEGMENTS,
+        )?;
+        let chain = self.model.chain;
+        let k = chain.len();
+        let (data, rows) = reals(states, "states")?.matrix(4)?;
+        if rows != k {
+            return Err(PyValueError::new_err(format!(
+                "states: expected shape ({k}, 4), got ({rows}, 4)"
+            )));
+        }
+        let qs: Vec<_> = data.chunks(4).map(crate::model::state_of).collect();
+        let mut pts = sizes::collect(
+            "n",
+            n,
+            std::iter::repeat(nalgebra::Point3::new(0.0, 0.0, 0.0)),
+        )?;
+        let mut out = sizes::buffer("n", 3 * n * k)?;
+        for (i, (link, q)) in chain.links().iter().zip(qs.iter()).enumerate() {
+            centerline_points(&link.segment, q, &mut pts);
+            let mount = chain.mount_pose(&qs, i);
+            for p in &pts {
+                let w = mount * p;
+                out.extend_from_slice(&[w.x, w.y, w.z]);
+            }
+        }
+        arrays::array(py, &[k, n, 3], out)
     }
 
     /// The chain's equilibrium under `pressures` (Pa): a sequence with one

@@ -916,7 +916,18 @@ impl<S> Diagnosis<S> {
             "diagnose: {} samples, {} whitened residual rows, {}-fold cross-validation\n",
             self.samples, self.rows, self.settings.folds
         );
-        s.push_str("step  effect       train %  held-out %  score       fitted\n");
+        // (the effect column as wide as its longest name, 12 at least: a
+        // chain's `segments[1]: stiffening` keeps its row in line)
+        let w = self
+            .steps
+            .iter()
+            .filter_map(|st| st.effect.as_deref())
+            .map(str::len)
+            .fold(12, usize::max);
+        s.push_str(&format!(
+            "{:<5} {:<w$} {:>7}  {:>10}  {:<10}  fitted\n",
+            "step", "effect", "train %", "held-out %", "score"
+        ));
         for (i, st) in self.steps.iter().enumerate() {
             let fitted: Vec<String> = st
                 .fitted
@@ -924,7 +935,7 @@ impl<S> Diagnosis<S> {
                 .map(|f| format!("{} = {:.4e} +- {:.1e} {}", f.name, f.value, f.std, f.units))
                 .collect();
             s.push_str(&format!(
-                "{:<5} {:<12} {:>7.3}  {:>10.3}  {:<10.1}  {}\n",
+                "{:<5} {:<w$} {:>7.3}  {:>10.3}  {:<10.1}  {}\n",
                 i,
                 st.effect.as_deref().unwrap_or("(start)"),
                 st.training_error,

@@ -68,6 +68,26 @@ fn first_candidates(d: &softskin_fit::Diagnosis<ChainFile>) -> Vec<&str> {
         .collect()
 }
 
+/// The report's step rows keep to its header's columns (a chain's longer
+/// effect names widen the effect column): each row's training error ends
+/// where the header's `train %` does.
+fn assert_columns_line_up(text: &str) {
+    let mut lines = text.lines().skip(1);
+    let header = lines.next().unwrap();
+    let end = header.find("train %").unwrap() + "train %".len();
+    let rows: Vec<&str> = lines
+        .filter(|l| l.starts_with(|c: char| c.is_ascii_digit()))
+        .collect();
+    assert!(rows.len() >= 2, "{text}");
+    for row in rows {
+        let b = row.as_bytes();
+        assert!(
+            b[end - 1].is_ascii_digit() && &row[end..end + 2] == "  ",
+            "a row out of its columns:\n{header}\n{row}"
+        );
+    }
+}
+
 /// Each of `expected` is among `names`.
 fn assert_tried(names: &[&str], expected: &[&str]) {
     for c in expected {
@@ -102,6 +122,7 @@ fn gravity_of_one_segment_is_named_on_that_segment() {
         Some("segments[1]: G"),
         "the hidden gravity of segment 1 not named first\n{text}"
     );
+    assert_columns_line_up(&text);
     let (before, after) = (d.steps[0].held_out_error, d.steps[1].held_out_error);
     let best = assess(&truth, &data, &settings).unwrap().held_out_error;
     eprintln!(

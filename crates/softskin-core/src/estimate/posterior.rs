@@ -140,32 +140,17 @@ pub(super) fn assemble(
     };
     let mut de_dp = SMatrix::<f64, 4, MAX_PATHS>::zeros();
     de_dp.copy_from(&t.fixed_view::<4, MAX_PATHS>(0, 4));
-    match slot {
-        Some(next) => {
-            next.lin = solved.lin;
-            next.de_dp = de_dp;
-            next.pressure_step = pressure_step;
-            next.state = state;
-            next.covariance = covariance;
-            next.x = x;
-            next.z = lin.z;
-            next.z_covariance = z_cov;
-            next.sensitivity = sensitivity;
-        }
-        None => {
-            *slot = Some(Last {
-                lin: solved.lin,
-                de_dp,
-                pressure_step,
-                state,
-                covariance,
-                x,
-                z: lin.z,
-                z_covariance: z_cov,
-                sensitivity,
-            })
-        }
-    }
+    *slot = Some(Last {
+        lin: solved.lin,
+        de_dp,
+        pressure_step,
+        state,
+        covariance,
+        x,
+        z: lin.z,
+        z_covariance: z_cov,
+        sensitivity,
+    });
     Estimate {
         state,
         covariance,

@@ -13,7 +13,7 @@ use nalgebra::{Matrix4, SMatrix, Vector4};
 
 /// The estimate of a screened tick, with the tick's [`Last`] written over
 /// `slot` (the last tick's, read first, and kept in place: it is some
-/// kilobytes, and moving it cost a tenth of a warm tick): the state and
+/// kilobytes, moved twice a tick before): the state and
 /// the pressures with their covariances (a pinned component's zero), the
 /// model error with its spread (the posterior of `z = (e, p / P_max)`
 /// through `dz/dx`), the pressure sensitivity `dq*/dp` and the model's own

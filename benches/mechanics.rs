@@ -185,6 +185,80 @@ fn estimate(c: &mut Criterion) {
 }
 
 /// The feedforward controller on the same preset (issue 3): the target is
+/// The estimator in a 1 kHz control loop: ticks along a smooth, periodic
+/// pressure path (two actuators circling between 10 % and 50 % of `P_max`
+/// in 2000 ticks, a third at 10 %; about 0.2 kPa a tick, where the 95 ->
+/// 100 kPa bench above steps 5 kPa), one warm tick per iteration on one
+/// estimator, with and without the pressures: what a loop pays per tick on
+/// average.
+fn estimate_loop(c: &mut Criterion) {
+    use softskin::core::estimate::{Estimator, EstimatorSettings, Measurement};
+    let seg = softskin::model::preset("parallel-dragonskin10")
+        .and_then(|f| f.to_segment())
+        .expect("preset loads");
+    let mem = seg.initial_memory();
+    let pm = seg.max_pressure();
+    let n = 2000;
+    let mut path = Vec::with_capacity(n);
+    let mut last = None;
+    for i in 0..n {
+        let t = std::f64::consts::TAU * i as f64 / n as f64;
+        let p = [
+            (0.3 + 0.2 * t.sin()) * pm,
+            (0.3 + 0.2 * t.cos()) * pm,
+            0.1 * pm,
+            0.0,
+        ];
+        let at = last.as_ref().map_or(Start::STRAIGHT, Start::at);
+        let e = solve(&seg, &p, &mem, at, &EquilibriumSettings::default()).expect("converges");
+        let mut l = [0.0; 4];
+        e.sensor_lengths(&seg, &mut l);
+        last = Some(e.state);
+        path.push((p, l));
+    }
+    let mut g = c.benchmark_group("estimate/parallel-dragonskin10/loop");
+    for (label, known) in [("sensors+pressures", true), ("sensors", false)] {
+        let mut est = Estimator::new(seg, EstimatorSettings::default()).expect("settings");
+        // one lap first: the sensor memory and the filter settle
+        for (p, l) in &path {
+            est.estimate(&Measurement {
+                lengths: l,
+                valid: None,
+                pressures: known.then_some(&p[..]),
+            })
+            .expect("tick");
+        }
+        let mut ticks = path.iter().cycle();
+        g.bench_function(format!("warm/{label}"), |b| {
+            b.iter(|| {
+                let (p, l) = ticks.next().expect("cycles");
+                est.estimate(black_box(&Measurement {
+                    lengths: l,
+                    valid: None,
+                    pressures: known.then_some(&p[..]),
+                }))
+                .map(|x| x.report.jacobian_evaluations)
+            })
+        });
+        let evaluations: u32 = path
+            .iter()
+            .map(|(p, l)| {
+                est.estimate(&Measurement {
+                    lengths: l,
+                    valid: None,
+                    pressures: known.then_some(&p[..]),
+                })
+                .map_or(0, |x| x.report.jacobian_evaluations)
+            })
+            .sum();
+        println!(
+            "loop/warm/{label}: {:.2} residual+Jacobian evaluations a tick",
+            evaluations as f64 / n as f64
+        );
+    }
+    g.finish();
+}
+
 /// the 100 kPa equilibrium's curvature, cold (no previous command) and warm
 /// (the previous command reached the 95 kPa equilibrium's).
 fn control(c: &mut Criterion) {
@@ -583,6 +657,7 @@ criterion_group!(
     benches,
     mechanics,
     estimate,
+    estimate_loop,
     control,
     control_random,
     closed_loop,

@@ -386,6 +386,9 @@ struct Last {
     sensitivity: SMatrix<f64, 4, MAX_PATHS>,
     /// The final linearisation: the next tick's start is its MAP.
     lin: Linearised,
+    /// The eigenvectors of the sensors' information (the next tick's
+    /// analysis starts from them).
+    data_eigenvectors: Matrix4<f64>,
 }
 
 /// The state estimator: the model, its settings, the solver's workspace,

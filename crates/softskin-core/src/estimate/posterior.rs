@@ -7,7 +7,7 @@ use super::tick::{equilibrium_jacobian, unpack, FULL};
 use super::{norm, Estimate, EstimatorSettings, Last, Readings, Screened, Solved};
 use crate::segment::{Segment, MAX_PATHS};
 use crate::sensor::SensorMemory;
-use crate::solver::covariance_analysis;
+use crate::solver::{covariance_analysis, covariance_analysis_from};
 use crate::state::State;
 use nalgebra::{Matrix4, SMatrix, Vector4};
 
@@ -102,11 +102,16 @@ pub(super) fn assemble(
             data.column_mut(a).fill(0.0);
         }
     }
-    let (data_rank, data_eigenvalues, data_eigenvectors) =
-        match covariance_analysis(&data, settings.rank_tolerance) {
-            Some(a) => (a.rank.min(n_free), a.eigenvalues, a.eigenvectors),
-            None => (0, Vector4::zeros(), Matrix4::identity()),
-        };
+    // (from the last tick's eigenvectors: the information moves little
+    // between ticks, and the rotations then take a sweep or two)
+    let analysed = match slot {
+        Some(l) => covariance_analysis_from(&data, settings.rank_tolerance, &l.data_eigenvectors),
+        None => covariance_analysis(&data, settings.rank_tolerance),
+    };
+    let (data_rank, data_eigenvalues, data_eigenvectors) = match analysed {
+        Some(a) => (a.rank.min(n_free), a.eigenvalues, a.eigenvectors),
+        None => (0, Vector4::zeros(), Matrix4::identity()),
+    };
 
     let mut residuals = [f64::NAN; MAX_PATHS];
     let mut standardised = [f64::NAN; MAX_PATHS];
@@ -150,6 +155,7 @@ pub(super) fn assemble(
         z: lin.z,
         z_covariance: z_cov,
         sensitivity,
+        data_eigenvectors,
     });
     Estimate {
         state,

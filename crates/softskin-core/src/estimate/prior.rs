@@ -209,11 +209,53 @@ pub(super) fn congruence(
     if !identity_below || !finite {
         return t * c * t.transpose();
     }
-    let top: SMatrix<f64, 4, FULL> = t.fixed_rows::<4>(0).into_owned();
+    // (the two products written out over the column-major storage, each
+    // sum over `k` in order as nalgebra's, its first term peeled: a
+    // fraction of its instructions)
+    let (ts, cs) = (t.as_slice(), c.as_slice());
+    let tcol = |k: usize| -> [f64; 4] {
+        [
+            ts[k * FULL],
+            ts[k * FULL + 1],
+            ts[k * FULL + 2],
+            ts[k * FULL + 3],
+        ]
+    };
     let mut m = *c;
-    m.fixed_rows_mut::<4>(0).copy_from(&(top * c));
-    let left: SMatrix<f64, FULL, 4> = m * top.transpose();
-    m.fixed_columns_mut::<4>(0).copy_from(&left);
+    // rows 0..4 of T C: (T C)(r, j) = sum_k T(r, k) C(k, j)
+    for j in 0..FULL {
+        let cj = &cs[j * FULL..(j + 1) * FULL];
+        let t0 = tcol(0);
+        let mut acc = [t0[0] * cj[0], t0[1] * cj[0], t0[2] * cj[0], t0[3] * cj[0]];
+        for k in 1..FULL {
+            let tk = tcol(k);
+            for r in 0..4 {
+                acc[r] += tk[r] * cj[k];
+            }
+        }
+        m.as_mut_slice()[j * FULL..j * FULL + 4].copy_from_slice(&acc);
+    }
+    // columns 0..4 of (T C) T^T: sum_k (T C)(i, k) T(r, k)
+    let ms = m.as_slice();
+    let mut left = [[0.0; FULL]; 4];
+    let t0 = tcol(0);
+    for r in 0..4 {
+        for i in 0..FULL {
+            left[r][i] = ms[i] * t0[r];
+        }
+    }
+    for k in 1..FULL {
+        let mk = &ms[k * FULL..(k + 1) * FULL];
+        let tk = tcol(k);
+        for r in 0..4 {
+            for i in 0..FULL {
+                left[r][i] += mk[i] * tk[r];
+            }
+        }
+    }
+    for (r, lr) in left.iter().enumerate() {
+        m.as_mut_slice()[r * FULL..(r + 1) * FULL].copy_from_slice(lr);
+    }
     m
 }
 

@@ -12,7 +12,7 @@
 //! are ignored: a parameter held on a bound gets the covariance it would
 //! have if it were free.
 
-use super::eigen::symmetric_eigen;
+use super::eigen::{symmetric_eigen, symmetric_eigen_from};
 use nalgebra::{SMatrix, SVector};
 
 /// Relative eigenvalue cut-off used by [`covariance`]: an eigenvalue of
@@ -80,6 +80,29 @@ pub fn covariance_analysis<const N: usize>(
     rel_tol: f64,
 ) -> Option<CovarianceAnalysis<N>> {
     let (eigenvalues, eigenvectors) = symmetric_eigen(information)?;
+    Some(analysis(eigenvalues, eigenvectors, rel_tol))
+}
+
+/// [`covariance_analysis`] with the eigen-decomposition started from the
+/// orthonormal basis `start` ([`symmetric_eigen_from`]): the last
+/// analysis's eigenvectors, where the information changes little between
+/// calls (a filter's ticks), for a fraction of the rotations.
+pub fn covariance_analysis_from<const N: usize>(
+    information: &SMatrix<f64, N, N>,
+    rel_tol: f64,
+    start: &SMatrix<f64, N, N>,
+) -> Option<CovarianceAnalysis<N>> {
+    let (eigenvalues, eigenvectors) = symmetric_eigen_from(information, start)?;
+    Some(analysis(eigenvalues, eigenvectors, rel_tol))
+}
+
+/// The rank and pseudo-inverse of an eigen-decomposition (eigenvalues
+/// decreasing) at the relative cut-off `rel_tol`.
+fn analysis<const N: usize>(
+    eigenvalues: SVector<f64, N>,
+    eigenvectors: SMatrix<f64, N, N>,
+    rel_tol: f64,
+) -> CovarianceAnalysis<N> {
     let largest = eigenvalues.iter().fold(0.0_f64, |a, &b| a.max(b));
     let threshold = rel_tol.max(0.0) * largest;
     let rank = eigenvalues
@@ -91,13 +114,13 @@ pub fn covariance_analysis<const N: usize>(
         let v = eigenvectors.column(k);
         pseudo_inverse.ger(1.0 / lambda, &v, &v, 1.0);
     }
-    Some(CovarianceAnalysis {
+    CovarianceAnalysis {
         eigenvalues,
         eigenvectors,
         threshold,
         rank,
         pseudo_inverse,
-    })
+    }
 }
 
 /// The covariance `(JᵀWJ)^-1` of an information matrix, or `None` when it

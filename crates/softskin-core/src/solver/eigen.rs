@@ -22,8 +22,62 @@ pub fn symmetric_eigen<const N: usize>(
     if !a.iter().all(|v| v.is_finite()) {
         return None;
     }
-    let mut m = (a + a.transpose()) * 0.5;
-    let mut v = SMatrix::<f64, N, N>::identity();
+    jacobi((a + a.transpose()) * 0.5, SMatrix::identity())
+}
+
+/// [`symmetric_eigen`] started from the orthonormal basis `start` (the
+/// columns; orthonormalised first, so rounding does not build up when
+/// each call starts from the last one's eigenvectors): the rotations run
+/// on `startᵀ a start`, which is nearly diagonal when `a` is near the
+/// matrix whose eigenvectors `start` holds (a filter's information from
+/// one tick to the next), so they converge in a sweep or two instead of
+/// four to six. The same eigenvalues to rounding; the eigenvectors the
+/// same up to sign (and, within an eigenvalue repeated to rounding, up to
+/// a rotation). A `start` that is not finite or not of full rank is
+/// replaced by the identity.
+pub fn symmetric_eigen_from<const N: usize>(
+    a: &SMatrix<f64, N, N>,
+    start: &SMatrix<f64, N, N>,
+) -> Option<(SVector<f64, N>, SMatrix<f64, N, N>)> {
+    if !a.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let Some(v) = orthonormalised(start) else {
+        return symmetric_eigen(a);
+    };
+    let m = v.transpose() * ((a + a.transpose()) * 0.5) * v;
+    jacobi((m + m.transpose()) * 0.5, v)
+}
+
+/// The columns of `b` orthonormalised (modified Gram-Schmidt, twice for
+/// a basis that is already orthonormal to rounding); `None` when one is
+/// not finite or (nearly) dependent on the others.
+fn orthonormalised<const N: usize>(b: &SMatrix<f64, N, N>) -> Option<SMatrix<f64, N, N>> {
+    let mut v = *b;
+    for _ in 0..2 {
+        for k in 0..N {
+            for j in 0..k {
+                let d = v.column(j).dot(&v.column(k));
+                for i in 0..N {
+                    v[(i, k)] -= d * v[(i, j)];
+                }
+            }
+            let n = v.column(k).norm();
+            if !(n > 1e-6 && n.is_finite()) {
+                return None;
+            }
+            v.column_mut(k).unscale_mut(n);
+        }
+    }
+    Some(v)
+}
+
+/// Cyclic Jacobi rotations on the symmetric `m`, accumulated onto `v`:
+/// the eigenvalues of `m` and `v` times its eigenvectors, sorted.
+fn jacobi<const N: usize>(
+    mut m: SMatrix<f64, N, N>,
+    mut v: SMatrix<f64, N, N>,
+) -> Option<(SVector<f64, N>, SMatrix<f64, N, N>)> {
     let scale = m.norm();
     if scale == 0.0 {
         return Some((SVector::zeros(), v));
@@ -160,6 +214,44 @@ mod tests {
         assert!((v.transpose() * v - Matrix4::identity()).amax() < 1e-12);
         // Trace and a known eigen-pair check.
         assert!((d.sum() - a.trace()).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_warm_start_gives_the_cold_eigenvalues() {
+        let a = Matrix4::new(
+            4.0, 1.0, -2.0, 0.5, //
+            1.0, 3.0, 0.0, 1.0, //
+            -2.0, 0.0, 5.0, -1.0, //
+            0.5, 1.0, -1.0, 1.0,
+        );
+        let (d, v) = symmetric_eigen(&a).unwrap();
+        // the next "tick": a nearby matrix, started from the last vectors
+        let mut b = a;
+        b[(0, 1)] += 1e-3;
+        b[(1, 0)] += 1e-3;
+        b[(2, 2)] -= 2e-3;
+        let (db, _) = symmetric_eigen(&b).unwrap();
+        let mut drifted = v;
+        drifted[(0, 0)] += 1e-9; // (not quite orthonormal: it is made so)
+        for start in [v, drifted, Matrix4::identity()] {
+            let (dw, vw) = symmetric_eigen_from(&b, &start).unwrap();
+            assert!((dw - db).amax() < 1e-12, "{dw} against {db}");
+            let back = vw * Matrix4::from_diagonal(&dw) * vw.transpose();
+            assert!((back - b).amax() < 1e-12);
+            assert!((vw.transpose() * vw - Matrix4::identity()).amax() < 1e-12);
+        }
+        assert!(d[0] > 0.0);
+        // a start that is no basis is replaced by the identity
+        let mut bad = v;
+        bad.set_column(1, &v.column(0).into_owned());
+        let (dw, _) = symmetric_eigen_from(&b, &bad).unwrap();
+        assert!((dw - db).amax() < 1e-12);
+        let mut nan = v;
+        nan[(3, 3)] = f64::NAN;
+        assert!(symmetric_eigen_from(&b, &nan).is_some());
+        let mut b_nan = b;
+        b_nan[(0, 0)] = f64::INFINITY;
+        assert!(symmetric_eigen_from(&b_nan, &v).is_none());
     }
 
     #[test]

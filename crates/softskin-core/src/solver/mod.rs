@@ -104,9 +104,10 @@ pub mod settings;
 
 pub use bounds::{Bounds, BoundsError};
 pub use covariance::{
-    covariance_analysis, information_matrix, CovarianceAnalysis, DEFAULT_RANK_TOLERANCE,
+    covariance_analysis, covariance_analysis_from, information_matrix, CovarianceAnalysis,
+    DEFAULT_RANK_TOLERANCE,
 };
-pub use eigen::symmetric_eigen;
+pub use eigen::{symmetric_eigen, symmetric_eigen_from};
 pub use lm::LevenbergMarquardt;
 pub use loss::Loss;
 pub use problem::{Kinks, LeastSquaresProblem, MAX_KINKS};

@@ -227,10 +227,10 @@ pub(super) fn congruence(
         let cj = &cs[j * FULL..(j + 1) * FULL];
         let t0 = tcol(0);
         let mut acc = [t0[0] * cj[0], t0[1] * cj[0], t0[2] * cj[0], t0[3] * cj[0]];
-        for k in 1..FULL {
+        for (k, &ckj) in cj.iter().enumerate().skip(1) {
             let tk = tcol(k);
             for r in 0..4 {
-                acc[r] += tk[r] * cj[k];
+                acc[r] += tk[r] * ckj;
             }
         }
         m.as_mut_slice()[j * FULL..j * FULL + 4].copy_from_slice(&acc);

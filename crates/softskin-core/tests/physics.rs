@@ -323,3 +323,74 @@ fn extrapolation_is_first_order_in_the_pressure_change() {
     assert!(pred_evals < plain_evals, "{pred_evals} vs {plain_evals}");
     assert!(smooth >= 9, "{smooth} smooth cases");
 }
+
+/// A warm solve whose first Newton step takes the nearby equilibrium's
+/// Jacobian (`Start::near`, the chord step) finds the same equilibrium as
+/// Newton's own, on every preset, for a control loop's small steps and
+/// across larger ones; a Jacobian that is no guide (another equilibrium's,
+/// far off, or not finite) still converges.
+#[test]
+fn a_chord_start_finds_the_same_equilibrium() {
+    let settings = EquilibriumSettings::default();
+    for (name, seg) in common::all_presets(Features::ALL) {
+        let pm = seg.max_pressure();
+        let mem = seg.initial_memory();
+        let p0 = [0.5 * pm, 0.3 * pm, 0.4 * pm, 0.35 * pm];
+        let e0 = solve(&seg, &p0, &mem, Start::STRAIGHT, &settings).unwrap();
+        // (the solve's last Jacobian: at the state, or one converging step
+        // before it, as the sensitivity's)
+        let own = residual_jacobian(&seg, &e0);
+        assert!(
+            (e0.jacobian - own).amax() <= 1e-6 * own.amax(),
+            "{name}: the equilibrium's Jacobian {} against its own {own}",
+            e0.jacobian
+        );
+        let far = solve(
+            &seg,
+            &[0.0, 0.9 * pm, 0.0, 0.0],
+            &mem,
+            Start::STRAIGHT,
+            &settings,
+        )
+        .unwrap();
+        let mut not_finite = e0.jacobian;
+        not_finite[(1, 2)] = f64::NAN;
+        for h in [1e-4, 1e-3, 0.01, 0.05] {
+            let p1 = [p0[0] + h * pm, p0[1] - h * pm, p0[2] + h * pm, p0[3]];
+            let q = e0.extrapolate(&p1).unwrap();
+            let newton = solve(&seg, &p1, &mem, Start::at(&q), &settings).unwrap();
+            for (label, jacobian) in [
+                ("near", &e0.jacobian),
+                ("far", &far.jacobian),
+                ("not finite", &not_finite),
+            ] {
+                let start = Start {
+                    state: Some(&q),
+                    paths: Some(&e0.paths),
+                    jacobian: Some(jacobian),
+                };
+                let chord = solve(&seg, &p1, &mem, start, &settings)
+                    .unwrap_or_else(|e| panic!("{name} h {h} {label}: {e}"));
+                let d = (chord.state.to_vector() - newton.state.to_vector()).amax();
+                assert!(d < 1e-10, "{name} h {h} {label}: {d}");
+                assert!(chord.sensitivity.is_some(), "{name} h {h} {label}");
+            }
+        }
+        // Start::near carries the Jacobian
+        let q = e0.extrapolate(&p0).unwrap();
+        assert_eq!(Start::near(&q, &e0).jacobian, Some(&e0.jacobian));
+    }
+}
+
+/// `I - dg/dq` at an equilibrium, from a fresh evaluation with its Jacobian.
+fn residual_jacobian(seg: &Segment, e: &Equilibrium) -> nalgebra::Matrix4<f64> {
+    let ev = softskin_core::resultant::evaluate(
+        seg,
+        &e.state,
+        &e.pressures[..e.n_actuators],
+        &seg.initial_memory(),
+        true,
+        None,
+    );
+    nalgebra::Matrix4::identity() - ev.jacobian.unwrap().dg_dq
+}

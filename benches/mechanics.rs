@@ -187,8 +187,8 @@ fn estimate(c: &mut Criterion) {
 /// The feedforward controller on the same preset (issue 3): the target is
 /// The estimator in a 1 kHz control loop: ticks along a smooth, periodic
 /// pressure path (two actuators circling between 10 % and 50 % of `P_max`
-/// in 2000 ticks, a third at 10 %; about 0.2 kPa a tick, where the 95 ->
-/// 100 kPa bench above steps 5 kPa), one warm tick per iteration on one
+/// in 2000 ticks, a third at 10 %; at most 0.11 kPa a tick, where the 95
+/// -> 100 kPa bench above steps 5 kPa), one warm tick per iteration on one
 /// estimator, with and without the pressures: what a loop pays per tick on
 /// average.
 fn estimate_loop(c: &mut Criterion) {

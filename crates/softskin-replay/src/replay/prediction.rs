@@ -19,7 +19,7 @@ const EXTRAPOLATION_RANGE: f64 = 0.1;
 
 /// Largest pressure change between samples, as a fraction of `P_max`, over
 /// which the first Newton step takes the last equilibrium's Jacobian
-/// ([`Start::jacobian`]): a 1 kHz spiral's steps (at most 35 Pa, 0.04 % of
+/// ([`Start::jacobian`]): a 1 kHz spiral's steps (at most 35 Pa, 0.02 % of
 /// `P_max`, on issue 18's 30 000-sample log) converge from that chord step
 /// with a Jacobian fewer, while a 30 Hz spiral's (up to 3.3 kPa) needed
 /// more evaluations than the Jacobian saves.

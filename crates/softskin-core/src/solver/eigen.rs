@@ -197,14 +197,19 @@ mod tests {
     use super::*;
     use nalgebra::{Matrix3, Matrix4};
 
-    #[test]
-    fn reconstructs_and_sorts() {
-        let a = Matrix4::new(
+    /// A symmetric, indefinite 4 x 4.
+    fn sample() -> Matrix4<f64> {
+        Matrix4::new(
             4.0, 1.0, -2.0, 0.5, //
             1.0, 3.0, 0.0, 1.0, //
             -2.0, 0.0, 5.0, -1.0, //
             0.5, 1.0, -1.0, 1.0,
-        );
+        )
+    }
+
+    #[test]
+    fn reconstructs_and_sorts() {
+        let a = sample();
         let (d, v) = symmetric_eigen(&a).unwrap();
         for i in 1..4 {
             assert!(d[i - 1] >= d[i]);
@@ -218,12 +223,7 @@ mod tests {
 
     #[test]
     fn a_warm_start_gives_the_cold_eigenvalues() {
-        let a = Matrix4::new(
-            4.0, 1.0, -2.0, 0.5, //
-            1.0, 3.0, 0.0, 1.0, //
-            -2.0, 0.0, 5.0, -1.0, //
-            0.5, 1.0, -1.0, 1.0,
-        );
+        let a = sample();
         let (d, v) = symmetric_eigen(&a).unwrap();
         // the next "tick": a nearby matrix, started from the last vectors
         let mut b = a;

@@ -42,16 +42,16 @@ impl Step {
 }
 
 /// Relative cost of each stage per sample (input, estimation, prediction,
-/// render, sink), which decides how the stages are grouped onto threads:
-/// callgrind's instructions a sample (thousands) on a one-thread replay of
-/// the 30 000-sample 1 kHz spiral of `benches/replay.rs` (session 18,
-/// BENCHMARKS.md). On 2 threads this gives input + estimation | the rest
-/// (91.7k | 118.4k), the grouping session 9 measured fastest (29 000-34 000
-/// samples/s then, against 24 000-27 000 for input .. prediction | render +
-/// sink and 24 000-26 000 for everything but the sink | the sink); a third
-/// thread on 2 cores (input + estimation | prediction | render + sink) ran
-/// no faster in session 18.
-const COST: [f64; 5] = [20.5, 71.2, 41.1, 13.6, 63.7];
+/// render, sink), which decides how the stages are grouped onto threads.
+/// `perf` on a one-thread replay of the 30 000-sample 1 kHz spiral of
+/// `benches/replay.rs` puts the sink (writing, zstd; half of it the copies
+/// of the input's records) at ~31 %, the input at ~17 % and the rest at
+/// 7-14 % each, but the input's reading and decompressing costs more beside
+/// other threads than alone: on 2 threads (session 9, 2-core AMD EPYC)
+/// input + estimation | the rest ran 29 000-34 000 samples/s, input ..
+/// prediction | render + sink 24 000-27 000 and everything but the sink |
+/// the sink 24 000-26 000. These weights choose the first.
+const COST: [f64; 5] = [30.0, 12.0, 14.0, 7.0, 31.0];
 
 /// The stages' grouping onto `threads` threads: the sizes of contiguous
 /// groups (in pipeline order, summing to 5) whose largest cost is least.

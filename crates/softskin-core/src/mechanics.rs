@@ -191,10 +191,6 @@ pub struct Equilibrium {
     /// whose difference is of the order of that step. `None` when that
     /// Jacobian could not be factorised.
     pub sensitivity: Option<SMatrix<f64, 4, MAX_PATHS>>,
-    /// The same last Jacobian of the residual, `I - dg/dq` (state units per
-    /// state unit, eq. 17): a nearby solve's first Newton step can take it
-    /// ([`Start::near`]) instead of the Jacobian at its own start.
-    pub jacobian: Matrix4<f64>,
 }
 
 impl Equilibrium {
@@ -418,15 +414,6 @@ pub struct Start<'a> {
     /// Path states of a nearby evaluation or equilibrium; `None`: the
     /// interface splits start from their brackets.
     pub paths: Option<&'a [PathState; MAX_PATHS]>,
-    /// The residual's Jacobian `I - dg/dq` of that nearby equilibrium
-    /// ([`Equilibrium::jacobian`]); `None`: the solve's own at its start.
-    /// Given, the start is evaluated without its Jacobian and the first
-    /// Newton step is a chord step with this one (off by the change of the
-    /// Jacobian times the step: of the order of the start's error squared
-    /// where the start is an extrapolation, [`Equilibrium::extrapolate`]);
-    /// the trial after it carries its Jacobian as usual. A replay's or a
-    /// loop's next equilibrium costs one Jacobian less.
-    pub jacobian: Option<&'a Matrix4<f64>>,
 }
 
 impl<'a> Start<'a> {
@@ -434,7 +421,6 @@ impl<'a> Start<'a> {
     pub const STRAIGHT: Start<'static> = Start {
         state: None,
         paths: None,
-        jacobian: None,
     };
 
     /// From `state`, with no path-state guess.
@@ -442,29 +428,22 @@ impl<'a> Start<'a> {
         Start {
             state: Some(state),
             paths: None,
-            jacobian: None,
         }
     }
 
     /// From `state` (e.g. `near.extrapolate(P)`) with the interface splits
-    /// started from `near`'s path states and the first Newton step taken
-    /// with `near`'s Jacobian ([`Start::jacobian`]).
+    /// started from `near`'s path states.
     pub fn near(state: &'a State, near: &'a Equilibrium) -> Self {
         Start {
             state: Some(state),
             paths: Some(&near.paths),
-            jacobian: Some(&near.jacobian),
         }
     }
 }
 
 impl<'a> From<Option<&'a State>> for Start<'a> {
     fn from(state: Option<&'a State>) -> Self {
-        Start {
-            state,
-            paths: None,
-            jacobian: None,
-        }
+        Start { state, paths: None }
     }
 }
 
@@ -491,12 +470,7 @@ pub fn solve(
     q = f.pin(q);
     let l = seg.body().length;
     let mut qv = q.to_vector();
-    // (a nearby equilibrium's Jacobian, when given and usable, takes the
-    // place of the start's own: the start is evaluated without it)
-    let chord = start
-        .jacobian
-        .filter(|j| crate::math::all_finite(*j) && j.determinant() != 0.0);
-    let mut ev = evaluate(seg, &q, pressures, memory, chord.is_none(), start.paths);
+    let mut ev = evaluate(seg, &q, pressures, memory, true, start.paths);
     let mut evaluations = 1;
     let mut res = residual_norm(&qv, &ev);
     let mut iterations = 0;
@@ -505,11 +479,8 @@ pub fn solve(
     // the next step lands within the tolerance, the trial is evaluated
     // without its Jacobian; should it miss, the Jacobian follows.
     let mut res_prev = f64::NAN;
-    // `I - dg/dq` of the last evaluation that carried its Jacobian (or
-    // the nearby equilibrium's, until the first trial)
-    let mut jacobian = chord
-        .copied()
-        .unwrap_or_else(|| Matrix4::identity() - dg_dq(&ev));
+    // `I - dg/dq` of the last evaluation that carried its Jacobian
+    let mut jacobian = Matrix4::identity() - dg_dq(&ev);
     loop {
         if !res.is_finite() {
             status = EquilibriumStatus::NonFinite;
@@ -558,22 +529,6 @@ pub fn solve(
                 }
             }
             t *= 0.5;
-        }
-        if accepted.is_none() && ev.jacobian.is_none() {
-            // the chord step (a nearby equilibrium's Jacobian) found no
-            // descent: the iterate's own Jacobian, and Newton's step again
-            evaluations += 1;
-            ev = evaluate(
-                seg,
-                &State::from_vector(&qv),
-                pressures,
-                memory,
-                true,
-                Some(&ev.paths),
-            );
-            jacobian = Matrix4::identity() - dg_dq(&ev);
-            res_prev = f64::NAN;
-            continue;
         }
         let accepted = match accepted {
             Some(a) => Some(a),
@@ -663,7 +618,6 @@ pub fn solve(
         pressures: held,
         n_actuators: seg.n_actuators(),
         sensitivity: pressure_sensitivity(seg, &jacobian, &ev),
-        jacobian,
     })
 }
 

@@ -17,14 +17,6 @@ use softskin_core::sensor::SensorMemory;
 /// first order ([`Equilibrium::extrapolate`]).
 const EXTRAPOLATION_RANGE: f64 = 0.1;
 
-/// Largest pressure change between samples, as a fraction of `P_max`, over
-/// which the first Newton step takes the last equilibrium's Jacobian
-/// ([`Start::jacobian`]): a 1 kHz spiral's steps (at most 35 Pa, 0.02 % of
-/// `P_max`, on issue 18's 30 000-sample log) converge from that chord step
-/// with a Jacobian fewer, while a 30 Hz spiral's (up to 3.3 kPa) needed
-/// more evaluations than the Jacobian saves.
-const CHORD_RANGE: f64 = 0.001;
-
 /// What the prediction stage counted.
 #[derive(Clone, Debug, Default)]
 pub(super) struct PredictionTally {
@@ -63,27 +55,22 @@ impl Prediction {
                     let seg = &setup.seg;
                     let mem = self.memory.unwrap_or_else(|| seg.initial_memory());
                     // warm: the last equilibrium moved to first order in the
-                    // pressure change (off by its square) with the first
-                    // Newton step on its Jacobian, or the last one itself
-                    // after a large change
+                    // pressure change (off by its square), or the last one
+                    // itself after a large change
                     let warm = self.warm.as_ref().map(|eq| {
                         let dp = p
                             .iter()
                             .zip(eq.pressures.iter())
                             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-                        let pm = seg.max_pressure();
-                        match (dp <= EXTRAPOLATION_RANGE * pm)
-                            .then(|| eq.extrapolate(p))
-                            .flatten()
-                        {
-                            Some(q) => (q, (dp <= CHORD_RANGE * pm).then_some(&eq.jacobian)),
-                            None => (eq.state, None),
+                        if dp <= EXTRAPOLATION_RANGE * seg.max_pressure() {
+                            eq.extrapolate(p).unwrap_or(eq.state)
+                        } else {
+                            eq.state
                         }
                     });
                     let start = Start {
-                        state: warm.as_ref().map(|(q, _)| q),
+                        state: warm.as_ref(),
                         paths: self.warm.as_ref().map(|eq| &eq.paths),
-                        jacobian: warm.and_then(|(_, j)| j),
                     };
                     match solve(seg, p, &mem, start, &setup.mechanics) {
                         Ok(eq) => {

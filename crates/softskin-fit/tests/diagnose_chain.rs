@@ -3,11 +3,13 @@
 //! marker noise 0.2 mm and sensor noise 0.1 mm, diagnosed from the
 //! attached chain file; the effects and parameters are named per segment.
 
-use softskin_fit::log_dataset::{log_subject, recorded_noise, to_dataset, LogModel};
-use softskin_fit::{assess, diagnose, DiagnoseSettings, Noise, Subject};
+mod common;
+
+use softskin_fit::log_dataset::{log_subject, to_dataset, LogModel};
+use softskin_fit::{assess, diagnose, DiagnoseSettings, Subject};
 use softskin_model::{ChainFile, ChainModel};
 use softskin_replay::schema::METADATA_TRUTH;
-use softskin_replay::{read_log, simulate_chain, Protocol, SimulateSettings};
+use softskin_replay::{read_log, simulate_chain};
 use std::time::Instant;
 
 /// Simulates `model` (a chain) under a sweep of `steps` steps per actuator
@@ -20,28 +22,11 @@ fn chain_log(
     seed: u64,
     tag: &str,
 ) -> (ChainFile, ChainFile, softskin_fit::Dataset) {
-    let dir = std::env::temp_dir().join(format!("softskin-diagnose-chain-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join(format!("{tag}.mcap"));
-    let o = SimulateSettings {
-        protocol: Protocol::Sweep,
-        steps,
-        sensor_noise: Some(0.1e-3),
-        marker_noise: Some(0.2e-3),
-        set: set.iter().map(|s| s.to_string()).collect(),
-        seed,
-        ..SimulateSettings::default()
-    };
+    let out = common::log_path("diagnose-chain", tag);
+    let o = common::sweep(set.iter().map(|s| s.to_string()).collect(), steps, seed);
     simulate_chain(model, tag, &o, &out).unwrap();
     let log = read_log(&out).unwrap();
-    let noise = recorded_noise(&log).unwrap();
-    assert_eq!(
-        noise,
-        Noise {
-            marker: 0.2e-3,
-            sensor: 0.1e-3
-        }
-    );
+    let noise = common::checked_noise(&log);
     let truth = ChainFile::from_toml_str(&log.metadata[METADATA_TRUTH]["truth_toml"])
         .unwrap()
         .inlined();

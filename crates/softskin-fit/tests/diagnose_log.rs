@@ -12,12 +12,14 @@
 //! a plastic offset within the noise); for stiffening, a strongly
 //! stiffening Yeoh law (C2 = 2 C1).
 
+mod common;
+
 use softskin_fit::effects::remove;
-use softskin_fit::log_dataset::{recorded_noise, to_dataset};
-use softskin_fit::{assess, diagnose, factorial, DiagnoseSettings, Noise, Param};
+use softskin_fit::log_dataset::to_dataset;
+use softskin_fit::{assess, diagnose, factorial, DiagnoseSettings, Param};
 use softskin_model::ModelFile;
 use softskin_replay::schema::METADATA_TRUTH;
-use softskin_replay::{read_log, simulate, Protocol, SimulateSettings};
+use softskin_replay::{read_log, simulate};
 
 struct Case {
     /// The attached (estimating) model.
@@ -84,28 +86,11 @@ fn log_of_steps(
     tag: &str,
     steps: usize,
 ) -> (ModelFile, ModelFile, softskin_fit::Dataset) {
-    let dir = std::env::temp_dir().join(format!("softskin-diagnose-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join(format!("{tag}.mcap"));
-    let o = SimulateSettings {
-        protocol: Protocol::Sweep,
-        steps,
-        sensor_noise: Some(0.1e-3),
-        marker_noise: Some(0.2e-3),
-        set: c.set.clone(),
-        seed,
-        ..SimulateSettings::default()
-    };
+    let out = common::log_path("diagnose", tag);
+    let o = common::sweep(c.set.clone(), steps, seed);
     simulate(&c.start, tag, &o, &out).unwrap();
     let log = read_log(&out).unwrap();
-    let noise = recorded_noise(&log).unwrap();
-    assert_eq!(
-        noise,
-        Noise {
-            marker: 0.2e-3,
-            sensor: 0.1e-3
-        }
-    );
+    let noise = common::checked_noise(&log);
     let truth = ModelFile::from_toml_str(&log.metadata[METADATA_TRUTH]["truth_toml"]).unwrap();
     let attached = log.model.clone().unwrap();
     assert_eq!(attached, c.start, "the log carries the estimating model");

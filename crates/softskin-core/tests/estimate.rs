@@ -320,6 +320,64 @@ fn tracked_covariance_is_honest_where_the_truth_follows_the_filters_process() {
     }
 }
 
+/// The exact model's covariance on the tick an actuator goes from slack to
+/// taut. The measured pressures' noise reaches the state through `dg/dp`
+/// at that tick's estimate: at the last tick's (slack, `dg/dp = 0` for that
+/// actuator) the exact model's posterior had no room for it, and on such
+/// ticks of a sweep the NEES was 500-30 000 (session 19). A truth = model
+/// run, noise-free readings, the exact-model test all but certain (switch
+/// 1e-6, 30 ticks at rest): then one actuator at 60 % of `P_max`, read
+/// 50 Pa (one `pressure_noise`) high. The state's error is that 50 Pa
+/// through the model; its NEES is about 1 and must stay under 9.
+#[test]
+fn the_exact_models_covariance_takes_in_a_pressure_that_goes_taut() {
+    for (name, seg) in common::all_presets(Features::ALL) {
+        if name != "parallel-dragonskin10" && name != "twisting-dragonskin10" {
+            continue;
+        }
+        let s = EstimatorSettings {
+            exact_model_switch: 1e-6,
+            ..EstimatorSettings::default()
+        };
+        let mut est = Estimator::new(seg, s).unwrap();
+        let rest = [0.0; 4];
+        let (_, l0) = lengths(&seg, &rest);
+        for _ in 0..30 {
+            est.estimate(&Measurement {
+                lengths: &l0,
+                valid: None,
+                pressures: Some(&rest),
+            })
+            .expect("estimate at rest");
+        }
+        let p = [0.6 * seg.max_pressure(), 0.0, 0.0, 0.0];
+        let (truth, l) = lengths(&seg, &p);
+        let read = [p[0] + s.pressure_noise, 0.0, 0.0, 0.0];
+        let e = est
+            .estimate(&Measurement {
+                lengths: &l,
+                valid: None,
+                pressures: Some(&read),
+            })
+            .expect("estimate taut");
+        assert!(
+            e.exact_model_probability > 0.99,
+            "{name}: {}",
+            e.exact_model_probability
+        );
+        let (mut c, mut d) = (e.covariance, e.state.to_vector() - truth.to_vector());
+        for a in 0..4 {
+            if c[(a, a)] == 0.0 {
+                c[(a, a)] = 1.0;
+                d[a] = 0.0;
+            }
+        }
+        let nees = d.dot(&(c.try_inverse().expect("positive definite") * d));
+        println!("{name}: NEES {nees:.3}, error {d:?}");
+        assert!(nees < 9.0, "{name}: NEES {nees}, error {d:?}");
+    }
+}
+
 /// A skin whose model is exact, sensed with 0.1 mm noise over a ramp of
 /// each actuator in turn (40 ticks each), as a healthy log and with one
 /// sensor stuck at its reading from the first ramp's third tick on. Issue

@@ -378,8 +378,6 @@ struct Last {
     /// Posterior over `z = (e, p / P_max)`.
     z: SVector<f64, FULL>,
     z_covariance: SMatrix<f64, FULL, FULL>,
-    /// `de/dp = -dg/dp` at the estimate (per unit of scaled pressure).
-    de_dp: SMatrix<f64, 4, MAX_PATHS>,
     /// How far the estimated scaled pressures moved this tick.
     pressure_step: f64,
     /// `dq*/dp` at the estimate (per unit of scaled pressure).
@@ -603,6 +601,11 @@ impl Estimator {
         // the jump hypothesis's widened prior won, nor, below, one
         // re-solved without a newly faulty sensor from a cold prior)
         let tested = switch > 0.0 && tracking && solved.prior_kept;
+        // (the measured pressures' noise through `dg/dp` at this tick's
+        // estimate, not the last tick's: where an actuator went from slack
+        // to taut the last one does not see its pressure at all, and the
+        // exact model's posterior would be too tight)
+        let extra = measured.map(|_| self.process.through_pressures(&solved.lin.dz_dx));
         let evidence = tested
             .then(|| {
                 model_check::evidence(&model_check::TickModel {
@@ -615,7 +618,7 @@ impl Estimator {
                     sigma: self.settings.sensor_noise * misfit_scale,
                     prior_mean: &prior.mean,
                     prior_cov: &prior.cov,
-                    prior_extra: prior.extra.as_ref(),
+                    prior_extra: extra.as_ref(),
                 })
             })
             .flatten();
@@ -676,7 +679,7 @@ impl Estimator {
         let decay = self.process.decay(dp);
         let (mean, cov) = prior::next(carried, decay, &self.process, measured);
         let extra = match (measured, &self.last) {
-            (Some(_), Some(l)) => Some(l.de_dp * l.de_dp.transpose() * self.process.pressure_noise),
+            (Some(_), Some(l)) => Some(self.process.through_pressures(&l.lin.dz_dx)),
             _ => None,
         };
         let size = if measured.is_some() {

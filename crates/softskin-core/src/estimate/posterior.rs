@@ -143,11 +143,8 @@ pub(super) fn assemble(
         Some(l) => norm((0..na).map(|i| x[4 + i] - l.x[4 + i])),
         None => 0.0,
     };
-    let mut de_dp = SMatrix::<f64, 4, MAX_PATHS>::zeros();
-    de_dp.copy_from(&t.fixed_view::<4, MAX_PATHS>(0, 4));
     *slot = Some(Last {
         lin: solved.lin,
-        de_dp,
         pressure_step,
         state,
         covariance,

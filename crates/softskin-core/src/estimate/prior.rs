@@ -16,7 +16,7 @@
 
 use super::tick::FULL;
 use crate::segment::MAX_PATHS;
-use nalgebra::{SMatrix, SVector};
+use nalgebra::{Matrix4, SMatrix, SVector};
 
 /// A Gaussian prior over `z` as residual rows: `L^T (z - mean)` with
 /// `L L^T` its information. Components that are held (a pinned state
@@ -40,7 +40,7 @@ impl<const N: usize> Prior<N> {
         mean: &SVector<f64, FULL>,
         cov: &SMatrix<f64, FULL, FULL>,
         free: &[bool; FULL],
-        extra: Option<&nalgebra::Matrix4<f64>>,
+        extra: Option<&Matrix4<f64>>,
     ) -> Option<Self> {
         let mut c = cov.fixed_view::<N, N>(0, 0).into_owned();
         if let Some(e) = extra {
@@ -124,6 +124,15 @@ impl Process {
     /// a jump (a sweep's switch from one actuator to the next).
     pub fn decay(&self, dp: f64) -> f64 {
         libm::exp(-self.per_tick - dp * self.per_pressure)
+    }
+
+    /// The measured pressures' noise seen in the model error
+    /// `e = q - g(q, p)` through a linearisation's `dz/dx` (its `de/dp`
+    /// block, per unit of scaled pressure): `de/dp sigma_p^2 de/dp^T`, the
+    /// spread the equilibrium under noisy pressures has (spec section 7).
+    pub fn through_pressures(&self, dz_dx: &SMatrix<f64, FULL, FULL>) -> Matrix4<f64> {
+        let de_dp = dz_dx.fixed_view::<4, MAX_PATHS>(0, 4);
+        de_dp * de_dp.transpose() * self.pressure_noise
     }
 }
 

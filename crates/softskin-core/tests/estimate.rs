@@ -458,10 +458,14 @@ fn a_model_going_wrong_flags_no_sensor() {
     }
 }
 
-/// Issue 14's error target for a stuck sensor, a known miss on three of
-/// the four sensors (1.37, 0.93, 1.74, 1.63 x on this log; 1.67-4.92 x
-/// with a neighbour's ramp first, where the pull builds for several ticks
-/// before the 5-sigma disagreement): the sensor is flagged on the tick it
+/// Issue 14's error target for a stuck sensor, a known miss on two of the
+/// four sensors (1.81, 1.34, 1.12, 1.17 x on this log; 2.9-9.9 x with a
+/// neighbour's ramp first, where the pull builds for several ticks before
+/// the 5-sigma disagreement). Session 19's switch (1e-3 for 0.02) cut
+/// both logs' errors (stuck 0.158, 0.130, 0.150, 0.126 -> 0.111, 0.101,
+/// 0.052, 0.066; healthy 0.115, 0.139, 0.086, 0.077 -> 0.061, 0.075,
+/// 0.046, 0.057), the healthy one's more (it was 1.37, 0.93, 1.74, 1.63
+/// x). The sensor is flagged on the tick it
 /// disagrees, and what remains is the three sensors left. With four, the
 /// exact-model test keeps the healthy log's estimate on the model's exact
 /// prediction (it cut that error 2-6 x); with three its evidence is
@@ -470,7 +474,7 @@ fn a_model_going_wrong_flags_no_sensor() {
 /// against the healthy log meets 1.3 x on every cell
 /// (`estimator_targets`). Run with `--ignored`.
 #[test]
-#[ignore = "issue 14: known miss, sensors 0, 2, 3 at 1.37, 1.74, 1.63 x: three sensors' weaker evidence for the exact model"]
+#[ignore = "issue 14: known miss, sensors 0, 1 at 1.81, 1.34 x: three sensors' weaker evidence for the exact model"]
 fn a_stuck_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
     stuck_sensor(true, 0);
 }
@@ -651,13 +655,14 @@ fn a_dead_sensor_is_reported_missing_and_the_estimate_holds() {
 }
 
 /// Issue 14's target for a dead sensor with the defaults, a known miss on
-/// one of the four sensors (1.10, 1.35, 0.96, 0.92 x on this log): the
-/// exact-model test cuts the healthy log's error 2.1-6.0 x and the dead
-/// one's 1.7-5.5 x, and with one sensor fewer its evidence is weaker, so
+/// one of the four sensors (0.62, 1.84, 1.09, 0.83 x on this log; 1.10,
+/// 1.35, 0.96, 0.92 x with session 18's switch 0.02, at larger errors on
+/// both logs): the exact-model test cuts the healthy log's error 3.3-9.1 x
+/// and the dead one's 2.4-14.9 x, and with one sensor fewer its evidence is weaker, so
 /// the dead log's estimate stays on the model's prediction less of the
 /// time. Run with `--ignored`.
 #[test]
-#[ignore = "issue 14: known miss, sensor 1 dead at 1.35 x the healthy log with the exact-model test on"]
+#[ignore = "issue 14: known miss, sensor 1 dead at 1.84 x the healthy log with the exact-model test on"]
 fn a_dead_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
     let defaults = dead_sensor_errors(EstimatorSettings::default().exact_model_switch);
     for (k, (h, d)) in defaults.iter().enumerate() {

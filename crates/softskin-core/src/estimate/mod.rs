@@ -148,7 +148,11 @@ impl Default for EstimatorSettings {
                 ..SolverSettings::default()
             },
             mechanics: mechanics::EquilibriumSettings::default(),
-            exact_model_switch: 0.02,
+            // (session 19: 1e-3 over 0.02 is as good or better on every
+            // cell of issue 14's matrix but one, and 9x closer on an exact
+            // model; a model error that appears mid-run costs up to 15 %
+            // more over its first ten ticks; docs/estimation.md)
+            exact_model_switch: 1e-3,
         }
     }
 }

@@ -1132,6 +1132,97 @@ fn a_wrong_model_leaves_the_estimate_to_the_filter() {
     assert!((a - b).abs() <= 0.02 * b, "{a} against {b}");
 }
 
+/// A model that is exact for 200 ticks and then goes wrong (an error of
+/// 0.5 1/m in kx or ky appears, ~7 sigma on the sensors; a payload, a worn
+/// actuator), on the parallel skin: after that long a run the test is all
+/// but sure of the model (`w` near `1 - switch`), and it must still give
+/// it up within a few ticks: the probability under 1 % from the fifth tick
+/// after the onset on, and over ticks 5-60 after it the error within 2 %
+/// of the filter alone's (which never trusted the model). The onset's jump
+/// is seen mostly by one sensor, which the innovation test takes for that
+/// sensor jumping (under the model error's 0.1 1/m spread that is the
+/// likelier story) and leaves out for about 12 ticks; it must be back
+/// within 15 and stay. Until session 19 the stuck test then took it out
+/// for good: its reading stood still against the exact model's
+/// prediction, which the model's recent belief still vouched for
+/// (`Health::others_reject` now says that the other sensors rejected
+/// the model meanwhile); the error was 1.9 x the filter alone's.
+#[test]
+fn a_model_that_goes_wrong_mid_run_is_given_up_and_no_sensor_lost() {
+    let seg = common::ds10();
+    let pm = seg.max_pressure();
+    let run = |switch: f64, err: [f64; 4]| -> Vec<(f64, f64, u8)> {
+        let s = EstimatorSettings {
+            exact_model_switch: switch,
+            ..EstimatorSettings::default()
+        };
+        let mut rng = SplitMix64::new(2027);
+        let mut est = Estimator::new(seg, s).unwrap();
+        (0..260)
+            .map(|i| {
+                let t = i as f64 / 260.0;
+                let p = [
+                    (0.5 + 0.4 * (5.0 * t).sin()) * pm,
+                    (0.3 + 0.3 * (4.0 * t).cos()) * pm,
+                    0.1 * pm,
+                    0.0,
+                ];
+                let e = if i >= 200 { err } else { [0.0; 4] };
+                let truth = with_model_error(&seg, &p, &e);
+                let l: Vec<f64> = model_lengths(&seg, &truth, &p)
+                    .iter()
+                    .map(|x| x + s.sensor_noise * rng.normal())
+                    .collect();
+                let out = est
+                    .estimate(&Measurement {
+                        lengths: &l,
+                        valid: None,
+                        pressures: Some(&p),
+                    })
+                    .unwrap();
+                (
+                    (out.state.to_vector() - truth.to_vector()).norm(),
+                    out.exact_model_probability,
+                    out.flagged,
+                )
+            })
+            .collect()
+    };
+    let rms3 = |v: &[(f64, f64, u8)]| {
+        (v.iter().map(|(e, _, _)| e * e).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    for err in [[0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0]] {
+        let on = run(EstimatorSettings::default().exact_model_switch, err);
+        let off = run(0.0, err);
+        let before = on[199].1;
+        let flagged = on[200..].iter().filter(|(_, _, f)| *f != 0).count();
+        println!(
+            "{err:?}: probability before the onset {before:.4}; ticks flagged after it {flagged}"
+        );
+        assert!(
+            before > 0.9,
+            "{err:?}: the exact model was not believed: {before}"
+        );
+        for (i, (_, w, f)) in on.iter().enumerate().skip(205) {
+            assert!(
+                *w < 0.01,
+                "{err:?}: tick {} after the onset: probability {w}",
+                i - 200
+            );
+            assert!(
+                i < 215 || *f == 0,
+                "{err:?}: tick {} after the onset: flagged {f:b}",
+                i - 200
+            );
+        }
+        let (a, b) = (rms3(&on[205..]), rms3(&off[205..]));
+        println!(
+            "{err:?}: after the onset RMS error {a:.4} (test on) against {b:.4} (filter alone)"
+        );
+        assert!((a - b).abs() <= 0.02 * b, "{err:?}: {a} against {b}");
+    }
+}
+
 #[test]
 fn the_exact_model_switch_is_checked() {
     for bad in [-0.1, 0.6, f64::NAN] {

@@ -126,6 +126,11 @@ pub(super) struct Health {
     pub faulty: u8,
     /// Bit `j`: sensor `j` is stuck (and so faulty).
     pub stuck: u8,
+    /// Bit `j`: while sensor `j` was left out, the other sensors rejected
+    /// the exact model (its probability under the gate); cleared once the
+    /// model is believed again. Then the model went wrong, not sensor `j`,
+    /// and the exact model's prediction is no yardstick for its reading.
+    pub others_reject: u8,
     /// Per sensor: the last readings and modelled lengths (m).
     readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
     /// Per sensor: its reading's run of standing still.
@@ -145,6 +150,7 @@ impl Health {
         next: [0; MAX_PATHS],
         faulty: 0,
         stuck: 0,
+        others_reject: 0,
         readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
         runs: [StillRun {
             reading: 0.0,

@@ -644,6 +644,7 @@ impl Estimator {
             self.exact_model.withdraw();
         }
         self.exact_model.step(switch, evidence.as_ref());
+        self.note_rejection(&readings, &screened.used, evidence.is_some());
         let mut estimate = posterior::assemble(
             &self.segment,
             &self.free,
@@ -766,6 +767,7 @@ impl Estimator {
             // lengths follow the readings, and a fit that is off for a few
             // ticks would look like a stuck sensor)
             let behind = exact
+                .filter(|_| self.health.others_reject & (1 << j) == 0)
                 .and_then(|p| self.health.left_behind(j, p, sigma))
                 .map(|b| b.max(belief))
                 .filter(|&b| b >= EXACT_PREDICTION_GATE);
@@ -835,6 +837,25 @@ impl Estimator {
             z,
             used,
         })
+    }
+
+    /// After a tested tick: a sensor left out while the others rejected
+    /// the exact model (its probability under [`EXACT_PREDICTION_GATE`])
+    /// is not judged against the exact model's prediction until the model
+    /// is believed again (a model that went wrong in a way seen mostly by
+    /// one sensor is not that sensor stuck).
+    fn note_rejection(&mut self, readings: &Readings, used: &[bool; MAX_PATHS], tested: bool) {
+        if !tested {
+            return;
+        }
+        if self.exact_model.probability >= EXACT_PREDICTION_GATE {
+            self.health.others_reject = 0;
+            return;
+        }
+        let out = readings.valid.iter().zip(used).take(readings.n);
+        for (j, _) in out.enumerate().filter(|(_, (&v, &u))| v && !u) {
+            self.health.others_reject |= 1 << j;
+        }
     }
 
     /// Records the tick's innovations in the fault tests' windows (a

@@ -427,32 +427,13 @@ fn a_model_going_wrong_flags_no_sensor() {
             [0.0, 0.0, 0.0, 0.01],
             [0.2, -0.2, 0.0, 0.0],
         ] {
-            let s = EstimatorSettings::default();
-            let pm = seg.max_pressure();
-            let mut rng = SplitMix64::new(7);
-            let mut est = Estimator::new(seg, s).unwrap();
-            for i in 0..300 {
-                let t = i as f64 / 300.0;
-                let p = [
-                    (0.5 + 0.4 * (5.0 * t).sin()) * pm,
-                    (0.3 + 0.3 * (4.0 * t).cos()) * pm,
-                    0.1 * pm,
-                    0.0,
-                ];
-                let e = if i >= 100 { err } else { [0.0; 4] };
-                let truth = with_model_error(&seg, &p, &e);
-                let l: Vec<f64> = model_lengths(&seg, &truth, &p)
-                    .into_iter()
-                    .map(|x| x + s.sensor_noise * rng.normal())
-                    .collect();
-                let out = est
-                    .estimate(&Measurement {
-                        lengths: &l,
-                        valid: None,
-                        pressures: Some(&p),
-                    })
-                    .unwrap();
-                assert_eq!(out.flagged, 0, "{name} {err:?}: tick {i} {:?}", out.status);
+            let run = smooth_run(&seg, EstimatorSettings::default(), err, 100, 300, 7);
+            for (i, r) in run.iter().enumerate() {
+                assert_eq!(
+                    r.flagged, 0,
+                    "{name} {err:?}: tick {i}: flagged {:b}",
+                    r.flagged
+                );
             }
         }
     }
@@ -1043,18 +1024,29 @@ fn no_lag_after_a_pressure_jump() {
     }
 }
 
-/// Runs `ticks` tracked ticks of smooth pressures on `seg` whose truth has
-/// the constant model error `e` (0: the model is exact), 0.1 mm sensor
-/// noise, through an estimator with the exact-model test's `switch`;
-/// returns per tick the state error's norm and the exact-model
-/// probability.
-fn exact_model_run(seg: &Segment, e: &[f64; 4], switch: f64, ticks: usize) -> Vec<(f64, f64)> {
-    let s = EstimatorSettings {
-        exact_model_switch: switch,
-        ..EstimatorSettings::default()
-    };
+/// One tick of [`smooth_run`]: the state error's norm, the exact-model
+/// probability and the flagged sensors.
+struct RunTick {
+    error: f64,
+    probability: f64,
+    flagged: u8,
+}
+
+/// Runs `ticks` tracked ticks of smooth pressures on `seg` (actuators 1
+/// and 2 circling, 3 held at 10 %, 4 slack), 0.1 mm sensor noise drawn from
+/// `seed`, through an estimator with settings `s`, whose truth has the
+/// constant model error `e` from tick `onset` on (before it the model is
+/// exact).
+fn smooth_run(
+    seg: &Segment,
+    s: EstimatorSettings,
+    e: [f64; 4],
+    onset: usize,
+    ticks: usize,
+    seed: u64,
+) -> Vec<RunTick> {
     let pm = seg.max_pressure();
-    let mut rng = SplitMix64::new(2026);
+    let mut rng = SplitMix64::new(seed);
     let mut est = Estimator::new(*seg, s).unwrap();
     (0..ticks)
         .map(|i| {
@@ -1065,23 +1057,37 @@ fn exact_model_run(seg: &Segment, e: &[f64; 4], switch: f64, ticks: usize) -> Ve
                 0.1 * pm,
                 0.0,
             ];
-            let truth = with_model_error(seg, &p, e);
+            let truth = with_model_error(seg, &p, &if i >= onset { e } else { [0.0; 4] });
             let l: Vec<f64> = model_lengths(seg, &truth, &p)
                 .iter()
                 .map(|x| x + s.sensor_noise * rng.normal())
                 .collect();
-            let est = est
+            let out = est
                 .estimate(&Measurement {
                     lengths: &l,
                     valid: None,
                     pressures: Some(&p),
                 })
-                .unwrap();
-            (
-                (est.state.to_vector() - truth.to_vector()).norm(),
-                est.exact_model_probability,
-            )
+                .unwrap_or_else(|err| panic!("tick {i}: {err}"));
+            RunTick {
+                error: (out.state.to_vector() - truth.to_vector()).norm(),
+                probability: out.exact_model_probability,
+                flagged: out.flagged,
+            }
         })
+        .collect()
+}
+
+/// [`smooth_run`] from the first tick with the exact-model test's
+/// `switch`: per tick the state error's norm and the probability.
+fn exact_model_run(seg: &Segment, e: &[f64; 4], switch: f64, ticks: usize) -> Vec<(f64, f64)> {
+    let s = EstimatorSettings {
+        exact_model_switch: switch,
+        ..EstimatorSettings::default()
+    };
+    smooth_run(seg, s, *e, 0, ticks, 2026)
+        .into_iter()
+        .map(|r| (r.error, r.probability))
         .collect()
 }
 
@@ -1096,7 +1102,12 @@ fn rms(v: &[(f64, f64)]) -> f64 {
 #[test]
 fn an_exact_model_keeps_the_estimate_on_its_prediction() {
     let seg = common::ds10();
-    let on = exact_model_run(&seg, &[0.0; 4], 0.02, 200);
+    let on = exact_model_run(
+        &seg,
+        &[0.0; 4],
+        EstimatorSettings::default().exact_model_switch,
+        200,
+    );
     let off = exact_model_run(&seg, &[0.0; 4], 0.0, 200);
     let late: f64 = on[100..].iter().map(|(_, w)| w).sum::<f64>() / 100.0;
     println!(
@@ -1122,7 +1133,12 @@ fn an_exact_model_keeps_the_estimate_on_its_prediction() {
 fn a_wrong_model_leaves_the_estimate_to_the_filter() {
     let seg = common::ds10();
     let e = [0.5, 0.0, 0.0, 0.0];
-    let on = exact_model_run(&seg, &e, 0.02, 100);
+    let on = exact_model_run(
+        &seg,
+        &e,
+        EstimatorSettings::default().exact_model_switch,
+        100,
+    );
     let off = exact_model_run(&seg, &e, 0.0, 100);
     for (i, (_, w)) in on.iter().enumerate().skip(5) {
         assert!(*w < 0.01, "tick {i}: probability {w}");
@@ -1150,52 +1166,20 @@ fn a_wrong_model_leaves_the_estimate_to_the_filter() {
 #[test]
 fn a_model_that_goes_wrong_mid_run_is_given_up_and_no_sensor_lost() {
     let seg = common::ds10();
-    let pm = seg.max_pressure();
-    let run = |switch: f64, err: [f64; 4]| -> Vec<(f64, f64, u8)> {
+    let run = |switch: f64, err: [f64; 4]| {
         let s = EstimatorSettings {
             exact_model_switch: switch,
             ..EstimatorSettings::default()
         };
-        let mut rng = SplitMix64::new(2027);
-        let mut est = Estimator::new(seg, s).unwrap();
-        (0..260)
-            .map(|i| {
-                let t = i as f64 / 260.0;
-                let p = [
-                    (0.5 + 0.4 * (5.0 * t).sin()) * pm,
-                    (0.3 + 0.3 * (4.0 * t).cos()) * pm,
-                    0.1 * pm,
-                    0.0,
-                ];
-                let e = if i >= 200 { err } else { [0.0; 4] };
-                let truth = with_model_error(&seg, &p, &e);
-                let l: Vec<f64> = model_lengths(&seg, &truth, &p)
-                    .iter()
-                    .map(|x| x + s.sensor_noise * rng.normal())
-                    .collect();
-                let out = est
-                    .estimate(&Measurement {
-                        lengths: &l,
-                        valid: None,
-                        pressures: Some(&p),
-                    })
-                    .unwrap();
-                (
-                    (out.state.to_vector() - truth.to_vector()).norm(),
-                    out.exact_model_probability,
-                    out.flagged,
-                )
-            })
-            .collect()
+        smooth_run(&seg, s, err, 200, 260, 2027)
     };
-    let rms3 = |v: &[(f64, f64, u8)]| {
-        (v.iter().map(|(e, _, _)| e * e).sum::<f64>() / v.len() as f64).sqrt()
-    };
+    let rms_of =
+        |v: &[RunTick]| (v.iter().map(|r| r.error * r.error).sum::<f64>() / v.len() as f64).sqrt();
     for err in [[0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0]] {
         let on = run(EstimatorSettings::default().exact_model_switch, err);
         let off = run(0.0, err);
-        let before = on[199].1;
-        let flagged = on[200..].iter().filter(|(_, _, f)| *f != 0).count();
+        let before = on[199].probability;
+        let flagged = on[200..].iter().filter(|r| r.flagged != 0).count();
         println!(
             "{err:?}: probability before the onset {before:.4}; ticks flagged after it {flagged}"
         );
@@ -1203,19 +1187,20 @@ fn a_model_that_goes_wrong_mid_run_is_given_up_and_no_sensor_lost() {
             before > 0.9,
             "{err:?}: the exact model was not believed: {before}"
         );
-        for (i, (_, w, f)) in on.iter().enumerate().skip(205) {
+        for (i, r) in on.iter().enumerate().skip(205) {
+            let (w, f) = (r.probability, r.flagged);
             assert!(
-                *w < 0.01,
+                w < 0.01,
                 "{err:?}: tick {} after the onset: probability {w}",
                 i - 200
             );
             assert!(
-                i < 215 || *f == 0,
+                i < 215 || f == 0,
                 "{err:?}: tick {} after the onset: flagged {f:b}",
                 i - 200
             );
         }
-        let (a, b) = (rms3(&on[205..]), rms3(&off[205..]));
+        let (a, b) = (rms_of(&on[205..]), rms_of(&off[205..]));
         println!(
             "{err:?}: after the onset RMS error {a:.4} (test on) against {b:.4} (filter alone)"
         );

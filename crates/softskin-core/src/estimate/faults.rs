@@ -126,10 +126,11 @@ pub(super) struct Health {
     pub faulty: u8,
     /// Bit `j`: sensor `j` is stuck (and so faulty).
     pub stuck: u8,
-    /// Bit `j`: while sensor `j` was left out, the other sensors rejected
-    /// the exact model (its probability under the gate); cleared once the
-    /// model is believed again. Then the model went wrong, not sensor `j`,
-    /// and the exact model's prediction is no yardstick for its reading.
+    /// Bit `j`: the exact model's prediction is no yardstick for sensor
+    /// `j`'s reading: while a sensor was left out the others rejected the
+    /// exact model (its probability under the gate), so the model went
+    /// wrong; all bits are set then, and cleared once the model is
+    /// believed again.
     pub others_reject: u8,
     /// Per sensor: the last readings and modelled lengths (m).
     readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],

@@ -839,11 +839,12 @@ impl Estimator {
         })
     }
 
-    /// After a tested tick: a sensor left out while the others rejected
-    /// the exact model (its probability under [`EXACT_PREDICTION_GATE`])
-    /// is not judged against the exact model's prediction until the model
-    /// is believed again (a model that went wrong in a way seen mostly by
-    /// one sensor is not that sensor stuck).
+    /// After a tested tick: while a sensor is left out and the others
+    /// reject the exact model (its probability under
+    /// [`EXACT_PREDICTION_GATE`]), the model went wrong, and until it is
+    /// believed again no sensor is judged against the exact model's
+    /// prediction (a model that went wrong in a way seen mostly by one or
+    /// two sensors is not those sensors stuck).
     fn note_rejection(&mut self, readings: &Readings, used: &[bool; MAX_PATHS], tested: bool) {
         if !tested {
             return;
@@ -852,9 +853,9 @@ impl Estimator {
             self.health.others_reject = 0;
             return;
         }
-        let out = readings.valid.iter().zip(used).take(readings.n);
-        for (j, _) in out.enumerate().filter(|(_, (&v, &u))| v && !u) {
-            self.health.others_reject |= 1 << j;
+        let mut out = readings.valid.iter().zip(used).take(readings.n);
+        if out.any(|(&v, &u)| v && !u) {
+            self.health.others_reject = u8::MAX;
         }
     }
 

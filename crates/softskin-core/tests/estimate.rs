@@ -195,6 +195,23 @@ fn draw(seg: &Segment, rng: &mut SplitMix64, s: &EstimatorSettings) -> ([f64; 4]
     (p, truth, l)
 }
 
+/// The NEES `d^T C^-1 d` of an error `d` over the components that the
+/// covariance `c` leaves free (a pinned one has zero variance), and their
+/// number.
+fn free_nees(c: &nalgebra::Matrix4<f64>, d: &nalgebra::Vector4<f64>) -> (f64, usize) {
+    let (mut c, mut d, mut dim) = (*c, *d, 0);
+    for a in 0..4 {
+        if c[(a, a)] == 0.0 {
+            c[(a, a)] = 1.0;
+            d[a] = 0.0;
+        } else {
+            dim += 1;
+        }
+    }
+    let info = c.try_inverse().expect("positive definite");
+    (d.dot(&(info * d)), dim)
+}
+
 #[test]
 fn covariance_is_honest_nees_in_its_chi_square_band() {
     // 1000 samples, 4 degrees of freedom each: sum of NEES ~ chi2(4000),
@@ -295,19 +312,11 @@ fn tracked_covariance_is_honest_where_the_truth_follows_the_filters_process() {
                 if i < 20 {
                     continue;
                 }
-                // the free components' NEES (a pinned one has zero variance)
-                let (mut c, mut d, mut dim) =
-                    (est.covariance, est.state.to_vector() - truth.to_vector(), 0);
-                for a in 0..4 {
-                    if c[(a, a)] == 0.0 {
-                        c[(a, a)] = 1.0;
-                        d[a] = 0.0;
-                    } else {
-                        dim += 1;
-                    }
-                }
-                let info = c.try_inverse().expect("positive definite");
-                sum += d.dot(&(info * d)) / dim as f64;
+                let (nees, dim) = free_nees(
+                    &est.covariance,
+                    &(est.state.to_vector() - truth.to_vector()),
+                );
+                sum += nees / dim as f64;
                 ticks += 1;
             }
         }
@@ -365,14 +374,8 @@ fn the_exact_models_covariance_takes_in_a_pressure_that_goes_taut() {
             "{name}: {}",
             e.exact_model_probability
         );
-        let (mut c, mut d) = (e.covariance, e.state.to_vector() - truth.to_vector());
-        for a in 0..4 {
-            if c[(a, a)] == 0.0 {
-                c[(a, a)] = 1.0;
-                d[a] = 0.0;
-            }
-        }
-        let nees = d.dot(&(c.try_inverse().expect("positive definite") * d));
+        let d = e.state.to_vector() - truth.to_vector();
+        let (nees, _) = free_nees(&e.covariance, &d);
         println!("{name}: NEES {nees:.3}, error {d:?}");
         assert!(nees < 9.0, "{name}: NEES {nees}, error {d:?}");
     }
@@ -1161,7 +1164,7 @@ fn a_wrong_model_leaves_the_estimate_to_the_filter() {
 /// within 15 and stay. Until session 19 the stuck test then took it out
 /// for good: its reading stood still against the exact model's
 /// prediction, which the model's recent belief still vouched for
-/// (`Health::others_reject` now says that the other sensors rejected
+/// (`Health::model_rejected` now says that the other sensors rejected
 /// the model meanwhile); the error was 1.9 x the filter alone's.
 #[test]
 fn a_model_that_goes_wrong_mid_run_is_given_up_and_no_sensor_lost() {

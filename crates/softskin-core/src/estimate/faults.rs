@@ -126,12 +126,11 @@ pub(super) struct Health {
     pub faulty: u8,
     /// Bit `j`: sensor `j` is stuck (and so faulty).
     pub stuck: u8,
-    /// Bit `j`: the exact model's prediction is no yardstick for sensor
-    /// `j`'s reading: while a sensor was left out the others rejected the
-    /// exact model (its probability under the gate), so the model went
-    /// wrong; all bits are set then, and cleared once the model is
-    /// believed again.
-    pub others_reject: u8,
+    /// While a sensor was left out the others rejected the exact model
+    /// (its probability under the gate): the model went wrong, and its
+    /// prediction is no yardstick for any reading until it is believed
+    /// again.
+    pub model_rejected: bool,
     /// Per sensor: the last readings and modelled lengths (m).
     readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
     /// Per sensor: its reading's run of standing still.
@@ -151,7 +150,7 @@ impl Health {
         next: [0; MAX_PATHS],
         faulty: 0,
         stuck: 0,
-        others_reject: 0,
+        model_rejected: false,
         readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
         runs: [StillRun {
             reading: 0.0,

@@ -609,9 +609,9 @@ impl Estimator {
         // estimate, not the last tick's: where an actuator went from slack
         // to taut the last one does not see its pressure at all, and the
         // exact model's posterior would be too tight)
-        let extra = measured.map(|_| self.process.through_pressures(&solved.lin.dz_dx));
         let evidence = tested
             .then(|| {
+                let extra = measured.map(|_| self.process.through_pressures(&solved.lin.dz_dx));
                 model_check::evidence(&model_check::TickModel {
                     seg: &self.segment,
                     free: &self.free,
@@ -767,7 +767,7 @@ impl Estimator {
             // lengths follow the readings, and a fit that is off for a few
             // ticks would look like a stuck sensor)
             let behind = exact
-                .filter(|_| self.health.others_reject & (1 << j) == 0)
+                .filter(|_| !self.health.model_rejected)
                 .and_then(|p| self.health.left_behind(j, p, sigma))
                 .map(|b| b.max(belief))
                 .filter(|&b| b >= EXACT_PREDICTION_GATE);
@@ -850,12 +850,12 @@ impl Estimator {
             return;
         }
         if self.exact_model.probability >= EXACT_PREDICTION_GATE {
-            self.health.others_reject = 0;
+            self.health.model_rejected = false;
             return;
         }
         let mut out = readings.valid.iter().zip(used).take(readings.n);
         if out.any(|(&v, &u)| v && !u) {
-            self.health.others_reject = u8::MAX;
+            self.health.model_rejected = true;
         }
     }
 

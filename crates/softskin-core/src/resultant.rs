@@ -396,6 +396,7 @@ fn tension_law<'a>(
     let sensor = path
         .and_then(|p| p.sensor.as_ref())
         .filter(|_| f.sensor_forces);
+    let form = &seg.cache(k).sensor_form;
     move |l: f64| {
         let x = Dual::<1>::var(l, 0);
         let mut t = Dual::<1>::cst(0.0);
@@ -403,7 +404,7 @@ fn tension_law<'a>(
             t = t + a.tension(Dual::cst(p), x);
         }
         if let Some(s) = sensor {
-            t = t + s.tension(x, mem, f.sensor_plasticity);
+            t = t + s.tension_in(form, x, mem, f.sensor_plasticity);
         }
         (t.v, t.d[0])
     }

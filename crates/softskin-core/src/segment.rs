@@ -9,6 +9,7 @@ use crate::host::section_rule;
 use crate::materials::Material;
 use crate::path::Path;
 use crate::quadrature::{gauss_legendre, NODES};
+use crate::sensor::OgdenForm;
 use crate::sensor::SensorMemory;
 
 /// Largest number of paths a segment may carry.
@@ -63,6 +64,8 @@ pub(crate) struct PathCache {
     pub helical: bool,
     /// Index of this path's actuator among the segment's actuators.
     pub actuator_index: Option<usize>,
+    /// The path's sensor law with its terms merged (default without a sensor).
+    pub sensor_form: OgdenForm,
 }
 
 const EMPTY_CACHE: PathCache = PathCache {
@@ -71,6 +74,11 @@ const EMPTY_CACHE: PathCache = PathCache {
     drho: [[0.0; NODES]; 2],
     helical: false,
     actuator_index: None,
+    sensor_form: OgdenForm {
+        terms: [[0.0; 3]; crate::sensor::MAX_OGDEN_TERMS],
+        n: 0,
+        scale: 0.0,
+    },
 };
 
 /// A segment: the body, its skin paths and the switched-on features.
@@ -185,7 +193,8 @@ impl Segment {
                 c.actuator_index = Some(n_act);
                 n_act += 1;
             }
-            if p.sensor.is_some() {
+            if let Some(sensor) = &p.sensor {
+                c.sensor_form = OgdenForm::of(sensor);
                 n_sen += 1;
             }
             self.cache[k] = c;

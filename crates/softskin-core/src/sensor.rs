@@ -103,33 +103,25 @@ impl Sensor {
     /// `F_s = w t lambda_s^(-2 nu_s) sum_i mu_i f(lambda_s, gamma_i)` for
     /// `l >= l_s0`, else 0, with `f` of eq. 12b and `lambda_s = l / l_s0`.
     pub fn tension<T: Real>(&self, length: T, memory: f64, plasticity: bool) -> T {
+        self.tension_in(&OgdenForm::of(self), length, memory, plasticity)
+    }
+
+    /// [`Sensor::tension`] with the law's terms merged once
+    /// ([`OgdenForm::of`] of this sensor), for a caller that evaluates it
+    /// many times.
+    pub(crate) fn tension_in<T: Real>(
+        &self,
+        form: &OgdenForm,
+        length: T,
+        memory: f64,
+        plasticity: bool,
+    ) -> T {
         let l0 = self.rest_length(length, memory, plasticity);
         let lam = length / l0;
         if lam.value() <= 1.0 {
             return T::cst(0.0);
         }
-        // eq. 12b, f = lam^(g-1) - (2 lam^(-(1+g)/2) + lam^(1+g)) lam^-2 / 3,
-        // is (2/3)(lam^(g-1) - lam^(-(g+5)/2)) since lam^(1+g) lam^-2 = lam^(g-1);
-        // with the factor lam^(-2 nu) folded into the exponents this costs two
-        // exponentials per distinct Ogden exponent (terms sharing one are merged).
-        let ln = lam.ln();
-        let nu2 = 2.0 * self.poisson_ratio;
-        let n = self.terms.min(MAX_OGDEN_TERMS);
-        let mut sum = T::cst(0.0);
-        for i in 0..n {
-            let g = self.ogden_alpha[i];
-            if self.ogden_alpha[..i].contains(&g) {
-                continue;
-            }
-            let mu: f64 = (i..n)
-                .filter(|&j| self.ogden_alpha[j] == g)
-                .map(|j| self.ogden_mu[j])
-                .sum();
-            let a = (ln * (g - 1.0 - nu2)).exp();
-            let b = (ln * (-(g + 5.0) / 2.0 - nu2)).exp();
-            sum = sum + (a - b) * mu;
-        }
-        sum * (2.0 / 3.0 * self.width * self.thickness)
+        form.force(lam)
     }
 
     /// True when `length` lies in the stretch range the force law was fitted
@@ -219,6 +211,56 @@ const ALPHA_FIELDS: [&str; MAX_OGDEN_TERMS] = [
     "sensor.ogden_alpha[2]",
     "sensor.ogden_alpha[3]",
 ];
+
+/// Eq. 12 with the sensor's Ogden terms merged by exponent:
+/// `F_s = c sum_j mu_j (lambda^a_j - lambda^b_j)`, `c = 2 w t / 3`. Eq. 12b,
+/// `f = lam^(g-1) - (2 lam^(-(1+g)/2) + lam^(1+g)) lam^-2 / 3`, is
+/// `(2/3)(lam^(g-1) - lam^(-(g+5)/2))` since `lam^(1+g) lam^-2 = lam^(g-1)`;
+/// with eq. 12a's factor `lam^(-2 nu)` folded into the exponents,
+/// `a = g - 1 - 2 nu` and `b = -(g + 5)/2 - 2 nu`. Terms sharing an
+/// exponent share their two exponentials (their moduli summed).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub(crate) struct OgdenForm {
+    /// `[a_j, b_j, mu_j]` per distinct exponent (-, -, Pa).
+    pub(crate) terms: [[f64; 3]; MAX_OGDEN_TERMS],
+    /// Number of distinct exponents in use.
+    pub(crate) n: usize,
+    /// `c = 2 w t / 3` (m^2).
+    pub(crate) scale: f64,
+}
+
+impl OgdenForm {
+    /// The merged law of `sensor` (its first `terms` entries).
+    pub(crate) fn of(sensor: &Sensor) -> Self {
+        let nu2 = 2.0 * sensor.poisson_ratio;
+        let n = sensor.terms.min(MAX_OGDEN_TERMS);
+        let (alpha, mu) = (&sensor.ogden_alpha[..n], &sensor.ogden_mu[..n]);
+        let mut form = OgdenForm {
+            scale: 2.0 / 3.0 * sensor.width * sensor.thickness,
+            ..OgdenForm::default()
+        };
+        for (i, &g) in alpha.iter().enumerate() {
+            if alpha[..i].contains(&g) {
+                continue;
+            }
+            let m: f64 = (i..n).filter(|&j| alpha[j] == g).map(|j| mu[j]).sum();
+            form.terms[form.n] = [g - 1.0 - nu2, -(g + 5.0) / 2.0 - nu2, m];
+            form.n += 1;
+        }
+        form
+    }
+
+    /// `F_s` (N) at stretch `lam > 1` (-).
+    #[inline]
+    pub(crate) fn force<T: Real>(&self, lam: T) -> T {
+        let ln = lam.ln();
+        let mut sum = T::cst(0.0);
+        for &[a, b, mu] in &self.terms[..self.n] {
+            sum = sum + ((ln * a).exp() - (ln * b).exp()) * mu;
+        }
+        sum * self.scale
+    }
+}
 
 /// The strain memory `eps_max` of every sensor of a segment (one slot a
 /// path; slots without a sensor are unused). It is explicit state: the

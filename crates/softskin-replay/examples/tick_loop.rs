@@ -1,7 +1,8 @@
 //! Times warm estimator ticks along a smooth pressure path (a control
-//! loop's), with and without the pressures: a diagnosis aid beside the
-//! criterion benchmark (`cargo run --release -p softskin-replay
-//! --example tick_loop`).
+//! loop's), with and without the pressures, and the criterion bench's 95
+//! -> 100 kPa step tick: a diagnosis aid beside the criterion benchmark
+//! (`cargo run --release -p softskin-replay --example tick_loop [known |
+//! unknown | step-known | step-unknown]`, one case for a profiler).
 use softskin_core::estimate::{Estimator, EstimatorSettings, Measurement};
 use softskin_core::mechanics::{solve, EquilibriumSettings, Start};
 
@@ -35,6 +36,10 @@ fn main() {
     }
     // `known` / `unknown`: only that case (for a profiler)
     let only = std::env::args().nth(1);
+    if let Some(known) = only.as_deref().and_then(|o| o.strip_prefix("step-")) {
+        step(&seg, known == "known");
+        return;
+    }
     for known in [true, false] {
         if only.as_deref().is_some_and(|o| (o == "known") != known) {
             continue;
@@ -61,4 +66,55 @@ fn main() {
             evals as f64 / (passes * n) as f64
         );
     }
+}
+
+/// The criterion bench's warm step tick (the estimate at 95 kPa, then the
+/// sensors of the 100 kPa equilibrium), from a copy of the same warm
+/// estimator each time.
+fn step(seg: &softskin_core::Segment, known: bool) {
+    let mem = seg.initial_memory();
+    let lengths = |p: &[f64; 4]| {
+        let e = solve(
+            seg,
+            p,
+            &mem,
+            Start::STRAIGHT,
+            &EquilibriumSettings::default(),
+        )
+        .expect("mechanics");
+        let mut l = [0.0; 4];
+        e.sensor_lengths(seg, &mut l);
+        l
+    };
+    let (p95, p100) = ([95e3, 0.0, 0.0, 0.0], [100e3, 0.0, 0.0, 0.0]);
+    let (l95, l100) = (lengths(&p95), lengths(&p100));
+    let mut warm = Estimator::new(*seg, EstimatorSettings::default()).expect("settings");
+    warm.estimate(&Measurement {
+        lengths: &l95,
+        valid: None,
+        pressures: Some(&p95[..]),
+    })
+    .expect("tick");
+    let m = Measurement {
+        lengths: &l100,
+        valid: None,
+        pressures: known.then_some(&p100[..]),
+    };
+    let n = 100_000;
+    let mut est = warm.clone();
+    let mut evals = 0;
+    let t0 = std::time::Instant::now();
+    for _ in 0..n {
+        est.clone_from(&warm);
+        evals += std::hint::black_box(est.estimate(std::hint::black_box(&m)))
+            .expect("tick")
+            .report
+            .evaluations;
+    }
+    let dt = t0.elapsed().as_secs_f64() / n as f64;
+    println!(
+        "step, pressures known {known}: {:.2} us per tick (with a 14 KB copy), {:.2} evaluations",
+        dt * 1e6,
+        evals as f64 / n as f64
+    );
 }

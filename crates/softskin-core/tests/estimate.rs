@@ -430,7 +430,15 @@ fn a_model_going_wrong_flags_no_sensor() {
             [0.0, 0.0, 0.0, 0.01],
             [0.2, -0.2, 0.0, 0.0],
         ] {
-            let run = smooth_run(&seg, EstimatorSettings::default(), err, 100, 300, 7);
+            let run = smooth_run(
+                &seg,
+                EstimatorSettings::default(),
+                err,
+                100,
+                300,
+                7,
+                &|_, _| {},
+            );
             for (i, r) in run.iter().enumerate() {
                 assert_eq!(
                     r.flagged, 0,
@@ -1032,6 +1040,8 @@ fn no_lag_after_a_pressure_jump() {
 struct RunTick {
     error: f64,
     probability: f64,
+    /// The exact-model test ran on the tick (its misfit is a number).
+    tested: bool,
     flagged: u8,
 }
 
@@ -1047,6 +1057,7 @@ fn smooth_run(
     onset: usize,
     ticks: usize,
     seed: u64,
+    disturb: &dyn Fn(usize, &mut [f64]),
 ) -> Vec<RunTick> {
     let pm = seg.max_pressure();
     let mut rng = SplitMix64::new(seed);
@@ -1061,10 +1072,11 @@ fn smooth_run(
                 0.0,
             ];
             let truth = with_model_error(seg, &p, &if i >= onset { e } else { [0.0; 4] });
-            let l: Vec<f64> = model_lengths(seg, &truth, &p)
+            let mut l: Vec<f64> = model_lengths(seg, &truth, &p)
                 .iter()
                 .map(|x| x + s.sensor_noise * rng.normal())
                 .collect();
+            disturb(i, &mut l);
             let out = est
                 .estimate(&Measurement {
                     lengths: &l,
@@ -1075,6 +1087,7 @@ fn smooth_run(
             RunTick {
                 error: (out.state.to_vector() - truth.to_vector()).norm(),
                 probability: out.exact_model_probability,
+                tested: out.exact_model_misfit.is_finite(),
                 flagged: out.flagged,
             }
         })
@@ -1088,7 +1101,7 @@ fn exact_model_run(seg: &Segment, e: &[f64; 4], switch: f64, ticks: usize) -> Ve
         exact_model_switch: switch,
         ..EstimatorSettings::default()
     };
-    smooth_run(seg, s, *e, 0, ticks, 2026)
+    smooth_run(seg, s, *e, 0, ticks, 2026, &|_, _| {})
         .into_iter()
         .map(|r| (r.error, r.probability))
         .collect()
@@ -1174,7 +1187,7 @@ fn a_model_that_goes_wrong_mid_run_is_given_up_and_no_sensor_lost() {
             exact_model_switch: switch,
             ..EstimatorSettings::default()
         };
-        smooth_run(&seg, s, err, 200, 260, 2027)
+        smooth_run(&seg, s, err, 200, 260, 2027, &|_, _| {})
     };
     let rms_of =
         |v: &[RunTick]| (v.iter().map(|r| r.error * r.error).sum::<f64>() / v.len() as f64).sqrt();
@@ -1208,6 +1221,55 @@ fn a_model_that_goes_wrong_mid_run_is_given_up_and_no_sensor_lost() {
             "{err:?}: after the onset RMS error {a:.4} (test on) against {b:.4} (filter alone)"
         );
         assert!((a - b).abs() <= 0.02 * b, "{err:?}: {a} against {b}");
+    }
+}
+
+/// One reading off by 5.5 sigma on one tick (under the window test's
+/// flag, 30 < 36), on an exact model believed for 150 ticks, on either
+/// sensor of the bend: the test takes it for a faulty reading, not for the
+/// model going wrong (each hypothesis's likelihood lets the reading it
+/// predicts worst be a fault, `model_check`): on every tested tick of that
+/// one and the next ten the probability stays above 0.9. Without the fault
+/// term it fell to 0.69 (sensor 1, +5.5 sigma). (A tick on which the
+/// screen leaves the reading out is not tested: its evidence was read with
+/// it. Sensor 2's -5.5 sigma is flagged for a few ticks: its leverage makes
+/// its standardised residual larger.)
+#[test]
+fn one_wild_reading_is_not_taken_for_the_model_going_wrong() {
+    let seg = common::ds10();
+    let s = EstimatorSettings::default();
+    let mut lowest = Vec::new();
+    for sensor in [0, 1] {
+        for sign in [1.0, -1.0] {
+            let wild = 5.5 * sign * s.sensor_noise;
+            let run = smooth_run(&seg, s, [0.0; 4], 0, 161, 2028, &|i, l| {
+                if i == 150 {
+                    l[sensor] += wild;
+                }
+            });
+            let before = run[149].probability;
+            let tested: Vec<f64> = run[150..]
+                .iter()
+                .filter(|r| r.tested)
+                .map(|r| r.probability)
+                .collect();
+            let after = tested.iter().fold(1.0f64, |a, &b| a.min(b));
+            println!(
+                "sensor {}, {wild:+.1e} m: probability {before:.4} before, at least {after:.4} on the {} tested ticks after",
+                sensor + 1,
+                tested.len()
+            );
+            assert!(before > 0.9, "not believed before: {before}");
+            assert!(tested.len() >= 8, "{} ticks tested", tested.len());
+            lowest.push((sensor, wild, after));
+        }
+    }
+    for (sensor, wild, after) in lowest {
+        assert!(
+            after > 0.9,
+            "sensor {}, {wild:+e} m: probability fell to {after}",
+            sensor + 1
+        );
     }
 }
 

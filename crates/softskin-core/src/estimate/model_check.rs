@@ -169,17 +169,55 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
     let g = d.transpose() * d;
     let h0 = predictive(&d, &g, &r, &dx0, &q0, var)?;
     let h1 = predictive(&d, &g, &r, &dx1, &q1, var)?;
-    let (exact, exact_chi2, nu0, gain_nu) = (h0.log_likelihood, h0.chi2, h0.nu, h0.gain);
-    let in_error = h1.log_likelihood;
-    // the exact model's posterior: its prior moved by the Kalman gain
-    // ([`predictive`]: `Q - Q D^T S^-1 D Q = Q - M^-1 Q G Q`)
+    let (exact_chi2, nu0) = (h0.chi2, h0.nu);
     let mut predicted_lengths = [f64::NAN; MAX_PATHS];
     for a in 0..m {
         let j = sensor_of_row[a];
         predicted_lengths[j] = t.lengths[j] - nu0[a];
     }
-    let post = q0 - h0.m_inv * (q0 * g * q0);
-    let x = t.lin.x.fixed_rows::<N>(0).into_owned() + dx0 + gain_nu;
+    // a sensor's reading may be faulty on any tick, whatever the model:
+    // each hypothesis's likelihood also takes the reading the exact model
+    // predicts worst as a fault (drawn from a broad density about the
+    // prediction, the other rows as before), so that one sensor going
+    // wrong is not read as the model going wrong
+    let suspect = (m >= 2)
+        .then(|| (0..m).max_by(|&a, &b| nu0[a].abs().total_cmp(&nu0[b].abs())))
+        .flatten();
+    let sound = libm::log(1.0 - m as f64 * FAULT_PROBABILITY);
+    // (per hypothesis: the density without the suspect reading, where its
+    // fault could move the likelihood at all)
+    let mut fault = 0.0;
+    let mut row = SVector::<f64, N>::zeros();
+    let (f0, f1) = match suspect {
+        Some(a) => {
+            row = d.row(a).transpose();
+            // the faulty reading's log-density, less the constant the
+            // sound rows share (-log(2 pi sigma^2) / 2)
+            let z = nu0[a] / (FAULT_SPREAD * t.sigma);
+            fault = libm::log(FAULT_PROBABILITY / FAULT_SPREAD) - 0.5 * z * z;
+            (
+                h0.without_row(a, &row, &q0, var, fault - sound),
+                h1.without_row(a, &row, &q1, var, fault - sound),
+            )
+        }
+        None => (None, None),
+    };
+    let robust = |whole: &Predictive<N>, part: &Option<Predictive<N>>| match part {
+        Some(p) => log_add(sound + whole.log_likelihood, p.log_likelihood + fault),
+        None => whole.log_likelihood,
+    };
+    let (exact, in_error) = (robust(&h0, &f0), robust(&h1, &f1));
+    // the exact model's posterior: its prior moved by the Kalman gain
+    // ([`predictive`]: `Q - Q D^T S^-1 D Q = Q - M^-1 Q G Q`), from the
+    // sound rows where the fault explains the readings better
+    let (h, g) = match &f0 {
+        Some(f) if f.log_likelihood + fault > sound + h0.log_likelihood => {
+            (f, g - row * row.transpose())
+        }
+        _ => (&h0, g),
+    };
+    let post = q0 - h.m_inv * (q0 * g * q0);
+    let x = t.lin.x.fixed_rows::<N>(0).into_owned() + dx0 + h.gain;
     let state = State::new(x[0], x[1], x[2], x[3]);
     let mut covariance = post.fixed_view::<4, 4>(0, 0).into_owned();
     covariance = 0.5 * (covariance + covariance.transpose());
@@ -204,6 +242,26 @@ fn evidence_n<const N: usize>(t: &TickModel) -> Option<Evidence> {
     (exact.is_finite() && in_error.is_finite() && state.is_finite()).then_some(ev)
 }
 
+/// The probability per tick that a given sensor's reading is faulty, in
+/// the hypotheses' likelihoods ([`evidence`]).
+const FAULT_PROBABILITY: f64 = 1e-3;
+
+/// A faulty reading's spread about the exact model's prediction, in
+/// sensor sigmas: with [`FAULT_PROBABILITY`], a reading that a hypothesis
+/// predicts worse than about 4.6 sigma (`z^2 / 2 > log(30 / 1e-3)`) is
+/// likelier a fault than its own (docs/estimation.md, session 20).
+const FAULT_SPREAD: f64 = 30.0;
+
+/// Below this log-weight (1e-4) an alternative density is left out of a
+/// likelihood (it would move the log-likelihood by less than 1e-4).
+const NEGLIGIBLE: f64 = -9.21;
+
+/// `log(exp(a) + exp(b))`.
+fn log_add(a: f64, b: f64) -> f64 {
+    let (hi, lo) = if a >= b { (a, b) } else { (b, a) };
+    hi + libm::log1p(libm::exp(lo - hi))
+}
+
 /// One hypothesis's predictive density of the readings `r` (m; rows past
 /// the sensors used zero, as in `d`), `N(D dx, S)` with `S = sigma^2 I +
 /// D Q D^T`: its log-likelihood (constants the hypotheses share dropped),
@@ -219,6 +277,58 @@ struct Predictive<const N: usize> {
     gain: SVector<f64, N>,
     /// `M^-1`, so that `Q D^T S^-1 D Q = M^-1 Q G Q`.
     m_inv: SMatrix<f64, N, N>,
+    /// `b = D^T nu` (m^2 per unit of the unknowns).
+    b: SVector<f64, N>,
+    /// `log det(M / sigma^2)`.
+    log_det: f64,
+}
+
+impl<const N: usize> Predictive<N> {
+    /// The same density without reading `a` (`row`: its row of `D`, as a
+    /// column): `M_a = M - (Q d) d^T` by Sherman and Morrison, `det M_a =
+    /// det M (1 - d^T M^-1 Q d)`, `b_a = b - d nu_a`; O(N^2). `None` where
+    /// the row carried all of the information (`1 - d^T M^-1 Q d` not
+    /// positive), or where an alternative of log-weight `offset` against
+    /// this density (the fault's, [`evidence`]) would move its
+    /// log-likelihood by less than [`NEGLIGIBLE`]: the reading's own
+    /// chi-square given the others is at most the whole `chi2`, so that
+    /// weight is at most `exp(chi2 / 2 + log(1 / (1 - d^T M^-1 Q d)) / 2 +
+    /// offset)`.
+    fn without_row(
+        &self,
+        a: usize,
+        row: &SVector<f64, N>,
+        q: &SMatrix<f64, N, N>,
+        var: f64,
+        offset: f64,
+    ) -> Option<Predictive<N>> {
+        let u = q * row;
+        let mu = self.m_inv * u;
+        let c = 1.0 - row.dot(&mu);
+        if !(c > 1e-12 && c.is_finite()) {
+            return None;
+        }
+        if 0.5 * (self.chi2 - libm::log(c)) + offset < NEGLIGIBLE {
+            return None;
+        }
+        let vm = row.transpose() * self.m_inv;
+        let m_inv = self.m_inv + mu * vm / c;
+        let mut nu = self.nu;
+        let b = self.b - row * nu[a];
+        nu[a] = 0.0;
+        let gain = m_inv * (q * b);
+        let chi2 = (nu.norm_squared() - b.dot(&gain)) / var;
+        let log_det = self.log_det + libm::log(c);
+        Some(Predictive {
+            log_likelihood: -0.5 * (chi2 + log_det),
+            chi2,
+            nu,
+            gain,
+            m_inv,
+            b,
+            log_det,
+        })
+    }
 }
 
 /// [`Predictive`] worked in the unknowns' N x N space rather than the
@@ -251,12 +361,15 @@ fn predictive<const N: usize>(
         return None;
     }
     let chi2 = (nu.norm_squared() - b.dot(&gain)) / var;
+    let log_det = libm::log(det);
     Some(Predictive {
-        log_likelihood: -0.5 * (chi2 + libm::log(det)),
+        log_likelihood: -0.5 * (chi2 + log_det),
         chi2,
         nu,
         gain,
         m_inv,
+        b,
+        log_det,
     })
 }
 
@@ -504,6 +617,57 @@ mod tests {
                         post[(c, c2)],
                         "posterior",
                     );
+                }
+            }
+        }
+    }
+
+    /// A reading left out by the rank-one downdate against the density
+    /// worked afresh over the other rows, on random problems (the exact
+    /// model's singular spread among them).
+    #[test]
+    fn a_reading_left_out_is_the_density_of_the_others() {
+        let mut rng = SplitMix64::new(20);
+        for case in 0..60 {
+            let m = 2 + case % (MAX_PATHS - 1);
+            let mut d = SMatrix::<f64, MAX_PATHS, 4>::zeros();
+            let mut r = SVector::<f64, MAX_PATHS>::zeros();
+            for a in 0..m {
+                for c in 0..4 {
+                    d[(a, c)] = 1e-3 * rng.normal();
+                }
+                r[a] = 1e-4 * rng.normal();
+            }
+            let l = SMatrix::<f64, 4, 4>::from_fn(|a, c| if c <= a { rng.normal() } else { 0.0 });
+            let mut q = l * l.transpose();
+            if case % 2 == 0 {
+                for a in 0..2 {
+                    q.row_mut(a).fill(0.0);
+                    q.column_mut(a).fill(0.0);
+                }
+            }
+            let dx = SVector::<f64, 4>::from_fn(|_, _| 0.1 * rng.normal());
+            let var = 1e-8;
+            let whole = predictive(&d, &(d.transpose() * d), &r, &dx, &q, var).unwrap();
+            let a = case % m;
+            let row = d.row(a).transpose();
+            let fast = whole.without_row(a, &row, &q, var, f64::INFINITY).unwrap();
+            let (mut da, mut ra) = (d, r);
+            da.row_mut(a).fill(0.0);
+            ra[a] = 0.0;
+            let slow = predictive(&da, &(da.transpose() * da), &ra, &dx, &q, var).unwrap();
+            let close = |x: f64, y: f64, what: &str| {
+                assert!(
+                    (x - y).abs() <= 1e-8 * (1.0 + y.abs()),
+                    "case {case} (m = {m}, row {a}): {what} {x} against {y}"
+                );
+            };
+            close(fast.chi2, slow.chi2, "chi2");
+            close(fast.log_likelihood, slow.log_likelihood, "log-likelihood");
+            for c in 0..4 {
+                close(fast.gain[c] * 1e4, slow.gain[c] * 1e4, "gain");
+                for c2 in 0..4 {
+                    close(fast.m_inv[(c, c2)] * var, slow.m_inv[(c, c2)] * var, "M^-1");
                 }
             }
         }

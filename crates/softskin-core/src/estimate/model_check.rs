@@ -552,6 +552,46 @@ mod tests {
     use super::*;
     use crate::random::SplitMix64;
 
+    /// A random predictive problem over `m` readings of 4 unknowns:
+    /// sensitivities `D` (m), residuals `r` (m), a spread `Q` (singular
+    /// where `singular`: the first two rows and columns held, as the exact
+    /// model's error block) and a shift `dx`.
+    #[allow(clippy::type_complexity)]
+    fn random_problem(
+        rng: &mut SplitMix64,
+        m: usize,
+        singular: bool,
+    ) -> (
+        SMatrix<f64, MAX_PATHS, 4>,
+        SVector<f64, MAX_PATHS>,
+        SMatrix<f64, 4, 4>,
+        SVector<f64, 4>,
+    ) {
+        let mut d = SMatrix::<f64, MAX_PATHS, 4>::zeros();
+        let mut r = SVector::<f64, MAX_PATHS>::zeros();
+        for a in 0..m {
+            for c in 0..4 {
+                d[(a, c)] = 1e-3 * rng.normal();
+            }
+            r[a] = 1e-4 * rng.normal();
+        }
+        let mut l = SMatrix::<f64, 4, 4>::zeros();
+        for a in 0..4 {
+            for c in 0..=a {
+                l[(a, c)] = rng.normal();
+            }
+        }
+        let mut q = l * l.transpose();
+        if singular {
+            for a in 0..2 {
+                q.row_mut(a).fill(0.0);
+                q.column_mut(a).fill(0.0);
+            }
+        }
+        let dx = SVector::<f64, 4>::from_fn(|_, _| 0.1 * rng.normal());
+        (d, r, q, dx)
+    }
+
     /// The N x N form against the readings' m x m one (a Cholesky of `S`)
     /// on random sensitivities and priors, one of them singular (the exact
     /// model's, its error block held at zero).
@@ -560,29 +600,7 @@ mod tests {
         let mut rng = SplitMix64::new(14);
         for case in 0..50 {
             let m = 1 + case % MAX_PATHS;
-            let mut d = SMatrix::<f64, MAX_PATHS, 4>::zeros();
-            let mut r = SVector::<f64, MAX_PATHS>::zeros();
-            for a in 0..m {
-                for c in 0..4 {
-                    d[(a, c)] = 1e-3 * rng.normal();
-                }
-                r[a] = 1e-4 * rng.normal();
-            }
-            let mut l = SMatrix::<f64, 4, 4>::zeros();
-            for a in 0..4 {
-                for c in 0..=a {
-                    l[(a, c)] = rng.normal();
-                }
-            }
-            let mut q = l * l.transpose();
-            if case % 2 == 0 {
-                // singular: the first two rows and columns held
-                for a in 0..2 {
-                    q.row_mut(a).fill(0.0);
-                    q.column_mut(a).fill(0.0);
-                }
-            }
-            let dx = SVector::<f64, 4>::from_fn(|_, _| 0.1 * rng.normal());
+            let (d, r, q, dx) = random_problem(&mut rng, m, case % 2 == 0);
             let var = 1e-8;
             let g = d.transpose() * d;
             let p = predictive(&d, &g, &r, &dx, &q, var).unwrap();
@@ -630,23 +648,7 @@ mod tests {
         let mut rng = SplitMix64::new(20);
         for case in 0..60 {
             let m = 2 + case % (MAX_PATHS - 1);
-            let mut d = SMatrix::<f64, MAX_PATHS, 4>::zeros();
-            let mut r = SVector::<f64, MAX_PATHS>::zeros();
-            for a in 0..m {
-                for c in 0..4 {
-                    d[(a, c)] = 1e-3 * rng.normal();
-                }
-                r[a] = 1e-4 * rng.normal();
-            }
-            let l = SMatrix::<f64, 4, 4>::from_fn(|a, c| if c <= a { rng.normal() } else { 0.0 });
-            let mut q = l * l.transpose();
-            if case % 2 == 0 {
-                for a in 0..2 {
-                    q.row_mut(a).fill(0.0);
-                    q.column_mut(a).fill(0.0);
-                }
-            }
-            let dx = SVector::<f64, 4>::from_fn(|_, _| 0.1 * rng.normal());
+            let (d, r, q, dx) = random_problem(&mut rng, m, case % 2 == 0);
             let var = 1e-8;
             let whole = predictive(&d, &(d.transpose() * d), &r, &dx, &q, var).unwrap();
             let a = case % m;

@@ -241,28 +241,27 @@ fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_parallel_skin() {
     }
 }
 
-/// The twisting skin's wrong sensor models, default settings: interface
-/// springs hidden (both protocols and noise levels) and sensor forces
-/// hidden on the sweep at 0.03 mm cost at most 1.1 x the prediction's
-/// error; the other three sensor-forces cells miss (`the_missed_targets`).
+/// The same on the twisting skin, default settings. Until session 20 the
+/// sensor-forces cells missed (1.26, 1.53, 2.48 x on the sweep at 0.1 mm
+/// and the spirals): two of the four sensors were left out on most ticks
+/// and the filter's model error filled the directions the rest leave open.
+/// The estimate now leans on the model's equilibrium where the sensors do
+/// not fit it (`faults::lean_on_the_prediction`).
 #[test]
-fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_twisting_skin_where_it_is_met() {
-    let mut cells = Vec::new();
+fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_twisting_skin() {
     for protocol in [Protocol::Sweep, Protocol::Spiral] {
         for mm in [0.1, 0.03] {
-            cells.push((protocol, mm, "interface"));
+            for hidden in ["interface", "sensor_forces"] {
+                let (e, p, failed) = run(TWISTING, protocol, mm, Case::Hidden(hidden));
+                let p = p.expect("pressures known: a prediction");
+                assert_eq!(failed, 0, "{} {mm} mm {hidden}", protocol.name());
+                assert!(
+                    e <= 1.1 * p,
+                    "twisting {} {mm} mm {hidden} hidden: {e} vs {p}",
+                    protocol.name()
+                );
+            }
         }
-    }
-    cells.push((Protocol::Sweep, 0.03, "sensor_forces"));
-    for (protocol, mm, hidden) in cells {
-        let (e, p, failed) = run(TWISTING, protocol, mm, Case::Hidden(hidden));
-        let p = p.expect("pressures known: a prediction");
-        assert_eq!(failed, 0, "{} {mm} mm {hidden}", protocol.name());
-        assert!(
-            e <= 1.1 * p,
-            "twisting {} {mm} mm {hidden} hidden: {e} vs {p}",
-            protocol.name()
-        );
     }
 }
 
@@ -303,13 +302,12 @@ fn calibrated_settings_meet_the_targets_the_defaults_miss() {
 }
 
 /// Issue 14's targets the default settings miss (docs/estimation.md):
-/// gravity hidden on the sweep at 0.1 mm (0.91 x against 0.8 x), sensor
-/// forces hidden on the twisting skin (sweep 0.1 mm, spiral 0.1 and 0.03
-/// mm). One model-error spread cannot be both loose enough to correct a
-/// small wrong effect fast at 0.1 mm and tight enough not to follow the
-/// noise; calibration is the way out for the first (the test above). On
-/// the twisting skin the sensor forces' misfit is taken for a faulty
-/// sensor on part of the ticks, and the two sensors left follow it.
+/// gravity hidden on the sweep at 0.1 mm (0.92 x against 0.8 x), and the
+/// twisting sweep at 0.1 mm with sensor 1 stuck (1.59 x the healthy log's
+/// error against 1.3 x). One model-error spread cannot be both loose
+/// enough to correct a small wrong effect fast at 0.1 mm and tight enough
+/// not to follow the noise; calibration is the way out for the first (the
+/// test above).
 #[test]
 #[ignore = "issue 14: known misses of the default settings (docs/estimation.md)"]
 fn the_missed_targets() {
@@ -327,16 +325,4 @@ fn the_missed_targets() {
         e <= 0.8 * p.unwrap(),
         "gravity hidden, sweep 0.1 mm: {e} vs {p:?}"
     );
-    for (protocol, mm) in [
-        (Protocol::Sweep, 0.1),
-        (Protocol::Spiral, 0.1),
-        (Protocol::Spiral, 0.03),
-    ] {
-        let (e, p, _) = run(TWISTING, protocol, mm, Case::Hidden("sensor_forces"));
-        assert!(
-            e <= 1.1 * p.unwrap(),
-            "twisting, sensor forces hidden, {} {mm} mm: {e} vs {p:?}",
-            protocol.name()
-        );
-    }
 }

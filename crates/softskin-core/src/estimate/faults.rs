@@ -37,9 +37,13 @@
 //! - The model's fit: the mean `z^2` per sensor row over the window. About
 //!   1 when the model and the noise level are right; above
 //!   `consistency_limit` the estimate says the model does not fit (an error
-//!   of the sensor model itself, which no state explains).
+//!   of the sensor model itself, which no state explains), and it leans on
+//!   the model's own equilibrium by as much as the misfit exceeds the limit
+//!   ([`lean_on_the_prediction`]).
 
+use super::Estimate;
 use crate::segment::MAX_PATHS;
+use crate::state::State;
 
 /// Largest window (ticks).
 pub const MAX_WINDOW: usize = 16;
@@ -273,5 +277,125 @@ impl Health {
     /// Forgets sensor `j`'s window (after its status changes).
     pub fn clear(&mut self, j: usize) {
         self.filled[j] = 0;
+    }
+}
+
+/// Where the sensors do not fit the model (`consistency.fits` false: a
+/// misfit no state explains, the sensor model itself wrong), the readings
+/// say more about that error than about the state, and following them
+/// moves the estimate off in whatever directions they do not pin down. The
+/// estimate the caller gets then leans on the model's own equilibrium
+/// under the estimated pressures (`Estimate::predicted`, which the sensor
+/// model does not enter): `q0 + (1 - a) (q - q0)` with `a = 1 - limit /
+/// window_mean` (0 at the limit, 1/2 at twice it, towards 1 beyond), the
+/// covariance widened by the spread between the two, `a (1 - a) d d^T`
+/// (the equilibrium's own spread taken as the estimate's). Only the
+/// output: the filter carries its own posterior on. `limit` is
+/// `consistency_limit`.
+pub(super) fn lean_on_the_prediction(estimate: &mut Estimate, limit: f64) {
+    let c = estimate.consistency;
+    let Some(q0) = estimate.predicted.filter(|_| !c.fits) else {
+        return;
+    };
+    let a = (1.0 - limit / c.window_mean).clamp(0.0, 1.0);
+    let d = estimate.state.to_vector() - q0.to_vector();
+    let state = State::from_vector(&(q0.to_vector() + d * (1.0 - a)));
+    let mut covariance = estimate.covariance + d * d.transpose() * (a * (1.0 - a));
+    // a pinned component stays pinned
+    for i in 0..4 {
+        if estimate.covariance[(i, i)] == 0.0 {
+            covariance.row_mut(i).fill(0.0);
+            covariance.column_mut(i).fill(0.0);
+        }
+    }
+    if state.is_finite() && crate::math::all_finite(&covariance) {
+        estimate.state = state;
+        estimate.covariance = covariance;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::actuator::Actuator;
+    use crate::body::Body;
+    use crate::estimate::{Estimator, EstimatorSettings, Measurement};
+    use crate::path::Path;
+    use crate::segment::{Segment, STANDARD_GRAVITY};
+    use crate::sensor::Sensor;
+    use crate::Features;
+
+    /// A tick's estimate on four sensed actuators around the body.
+    fn an_estimate() -> Estimate {
+        let paths: [Path; 4] = core::array::from_fn(|k| Path {
+            beta0: 0.0,
+            beta1: k as f64 * core::f64::consts::FRAC_PI_2,
+            radius: 0.015,
+            interface_stiffness: Some(400.0),
+            actuator: Some(Actuator {
+                coefficients: [204.0, -6.97e-4, -4.25e3, 8.19e-3, 2.15e4],
+            }),
+            sensor: Some(Sensor::PAPER),
+        });
+        let seg = Segment::new(
+            Body::for_tests(),
+            &paths,
+            Features::ALL,
+            STANDARD_GRAVITY,
+            172e3,
+        )
+        .unwrap();
+        let mut est = Estimator::new(seg, EstimatorSettings::default()).unwrap();
+        est.estimate(&Measurement {
+            lengths: &[0.1, 0.1, 0.1, 0.1],
+            valid: None,
+            pressures: Some(&[50e3, 0.0, 0.0, 0.0]),
+        })
+        .unwrap()
+    }
+
+    /// At twice the limit the estimate is halfway to the prediction, its
+    /// covariance widened by a quarter of the spread's square; it is left
+    /// as it is where the sensors fit, and a pinned component stays pinned.
+    #[test]
+    fn a_misfit_leans_on_the_prediction_by_its_excess() {
+        let mut e = an_estimate();
+        let q = State::new(1.0, -2.0, 1.01, 0.0);
+        let q0 = State::new(3.0, 2.0, 0.99, 0.5);
+        e.state = q;
+        e.predicted = Some(q0);
+        e.covariance =
+            nalgebra::Matrix4::from_diagonal(&nalgebra::Vector4::new(1.0, 1.0, 1.0, 0.0));
+        e.consistency = Consistency {
+            chi2: 40.0,
+            rows: 4,
+            window_mean: 6.0,
+            fits: false,
+        };
+        let before = e;
+        lean_on_the_prediction(&mut e, 3.0);
+        let want = [2.0, 0.0, 1.0, 0.25];
+        for (got, want) in e.state.to_array().iter().zip(want) {
+            assert!((got - want).abs() < 1e-12, "{:?}", e.state);
+        }
+        let d = q.to_vector() - q0.to_vector();
+        for i in 0..3 {
+            for j in 0..3 {
+                let w = before.covariance[(i, j)] + 0.25 * d[i] * d[j];
+                assert!((e.covariance[(i, j)] - w).abs() < 1e-12);
+            }
+            assert_eq!(e.covariance[(i, 3)], 0.0);
+            assert_eq!(e.covariance[(3, i)], 0.0);
+        }
+        assert_eq!(e.covariance[(3, 3)], 0.0, "pinned");
+        // (compared field by field: the estimate holds NaNs)
+        let mut fits = before;
+        fits.consistency.fits = true;
+        lean_on_the_prediction(&mut fits, 3.0);
+        assert_eq!((fits.state, fits.covariance), (q, before.covariance));
+        let mut none = before;
+        none.predicted = None;
+        lean_on_the_prediction(&mut none, 3.0);
+        assert_eq!((none.state, none.covariance), (q, before.covariance));
     }
 }

@@ -309,7 +309,10 @@ pub struct Estimate {
     pub flagged: u8,
     /// Number of sensors.
     pub n_sensors: usize,
-    /// The model's fit over the last ticks.
+    /// The model's fit over the last ticks. Where it does not fit,
+    /// `state` and `covariance` lean on `predicted` by as much as the
+    /// misfit exceeds `consistency_limit` (`estimate/faults.rs`,
+    /// docs/estimation.md).
     pub consistency: Consistency,
     /// The model's own equilibrium under the estimated pressures,
     /// linearised at the estimate (one Newton step from it without the model
@@ -665,6 +668,7 @@ impl Estimator {
                     ev.exact_chi2 * misfit_scale * misfit_scale / ev.rows as f64;
             }
         }
+        faults::lean_on_the_prediction(&mut estimate, self.settings.consistency_limit);
         Ok(self.commit(estimate))
     }
 

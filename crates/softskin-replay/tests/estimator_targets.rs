@@ -221,19 +221,18 @@ fn is_missed_stuck_cell(preset: &str, protocol: Protocol, mm: f64, case: Case) -
 }
 
 /// Interface springs or sensor forces hidden (an error of the sensor model
-/// itself), parallel skin, both protocols and noise levels, default
-/// settings: the estimate within 1.1 x the prediction's error.
-#[test]
-fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_parallel_skin() {
+/// itself) on `preset`, both protocols and noise levels, default settings:
+/// the estimate within 1.1 x the prediction's error, no failed tick.
+fn a_wrong_sensor_model_costs_at_most_1_1_x(preset: &str) {
     for protocol in [Protocol::Sweep, Protocol::Spiral] {
         for mm in [0.1, 0.03] {
             for hidden in ["interface", "sensor_forces"] {
-                let (e, p, failed) = run(PARALLEL, protocol, mm, Case::Hidden(hidden));
+                let (e, p, failed) = run(preset, protocol, mm, Case::Hidden(hidden));
                 let p = p.expect("pressures known: a prediction");
-                assert_eq!(failed, 0, "{} {mm} mm {hidden}", protocol.name());
+                assert_eq!(failed, 0, "{preset} {} {mm} mm {hidden}", protocol.name());
                 assert!(
                     e <= 1.1 * p,
-                    "{} {mm} mm {hidden} hidden: {e} vs {p}",
+                    "{preset} {} {mm} mm {hidden} hidden: {e} vs {p}",
                     protocol.name()
                 );
             }
@@ -241,28 +240,20 @@ fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_parallel_skin() {
     }
 }
 
-/// The same on the twisting skin, default settings. Until session 20 the
-/// sensor-forces cells missed (1.26, 1.53, 2.48 x on the sweep at 0.1 mm
-/// and the spirals): two of the four sensors were left out on most ticks
-/// and the filter's model error filled the directions the rest leave open.
-/// The estimate now leans on the model's equilibrium where the sensors do
-/// not fit it (`faults::lean_on_the_prediction`).
+#[test]
+fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_parallel_skin() {
+    a_wrong_sensor_model_costs_at_most_1_1_x(PARALLEL);
+}
+
+/// Until session 20 the twisting skin's sensor-forces cells missed (1.26,
+/// 1.53, 2.48 x on the sweep at 0.1 mm and the spirals): two of the four
+/// sensors were left out on most ticks and the filter's model error filled
+/// the directions the rest leave open. The estimate now leans on the
+/// model's equilibrium where the sensors do not fit it
+/// (`faults::lean_on_the_prediction`).
 #[test]
 fn a_wrong_sensor_model_costs_at_most_1_1_x_on_the_twisting_skin() {
-    for protocol in [Protocol::Sweep, Protocol::Spiral] {
-        for mm in [0.1, 0.03] {
-            for hidden in ["interface", "sensor_forces"] {
-                let (e, p, failed) = run(TWISTING, protocol, mm, Case::Hidden(hidden));
-                let p = p.expect("pressures known: a prediction");
-                assert_eq!(failed, 0, "{} {mm} mm {hidden}", protocol.name());
-                assert!(
-                    e <= 1.1 * p,
-                    "twisting {} {mm} mm {hidden} hidden: {e} vs {p}",
-                    protocol.name()
-                );
-            }
-        }
-    }
+    a_wrong_sensor_model_costs_at_most_1_1_x(TWISTING);
 }
 
 /// Calibrated on another log of the robot (`softskin calibrate`'s

@@ -318,8 +318,27 @@ impl<const N: usize> Predictive<N> {
         nu[a] = 0.0;
         let gain = m_inv * (q * b);
         let chi2 = (nu.norm_squared() - b.dot(&gain)) / var;
-        let log_det = self.log_det + libm::log(c);
-        Some(Predictive {
+        Some(Predictive::new(
+            chi2,
+            self.log_det + libm::log(c),
+            nu,
+            gain,
+            m_inv,
+            b,
+        ))
+    }
+
+    /// The density from its parts; its log-likelihood `-(chi2 + log
+    /// det(M / sigma^2)) / 2` (the constants the hypotheses share dropped).
+    fn new(
+        chi2: f64,
+        log_det: f64,
+        nu: SVector<f64, MAX_PATHS>,
+        gain: SVector<f64, N>,
+        m_inv: SMatrix<f64, N, N>,
+        b: SVector<f64, N>,
+    ) -> Self {
+        Predictive {
             log_likelihood: -0.5 * (chi2 + log_det),
             chi2,
             nu,
@@ -327,7 +346,7 @@ impl<const N: usize> Predictive<N> {
             m_inv,
             b,
             log_det,
-        })
+        }
     }
 }
 
@@ -361,16 +380,7 @@ fn predictive<const N: usize>(
         return None;
     }
     let chi2 = (nu.norm_squared() - b.dot(&gain)) / var;
-    let log_det = libm::log(det);
-    Some(Predictive {
-        log_likelihood: -0.5 * (chi2 + log_det),
-        chi2,
-        nu,
-        gain,
-        m_inv,
-        b,
-        log_det,
-    })
+    Some(Predictive::new(chi2, libm::log(det), nu, gain, m_inv, b))
 }
 
 /// The inverse of `a` and its determinant, by Gauss-Jordan elimination

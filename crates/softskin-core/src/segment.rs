@@ -74,11 +74,7 @@ const EMPTY_CACHE: PathCache = PathCache {
     drho: [[0.0; NODES]; 2],
     helical: false,
     actuator_index: None,
-    sensor_form: OgdenForm {
-        terms: [[0.0; 3]; crate::sensor::MAX_OGDEN_TERMS],
-        n: 0,
-        scale: 0.0,
-    },
+    sensor_form: OgdenForm::NONE,
 };
 
 /// A segment: the body, its skin paths and the switched-on features.

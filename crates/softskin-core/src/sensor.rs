@@ -219,17 +219,24 @@ const ALPHA_FIELDS: [&str; MAX_OGDEN_TERMS] = [
 /// with eq. 12a's factor `lam^(-2 nu)` folded into the exponents,
 /// `a = g - 1 - 2 nu` and `b = -(g + 5)/2 - 2 nu`. Terms sharing an
 /// exponent share their two exponentials (their moduli summed).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct OgdenForm {
     /// `[a_j, b_j, mu_j]` per distinct exponent (-, -, Pa).
-    pub(crate) terms: [[f64; 3]; MAX_OGDEN_TERMS],
+    terms: [[f64; 3]; MAX_OGDEN_TERMS],
     /// Number of distinct exponents in use.
-    pub(crate) n: usize,
+    n: usize,
     /// `c = 2 w t / 3` (m^2).
-    pub(crate) scale: f64,
+    scale: f64,
 }
 
 impl OgdenForm {
+    /// No law (a path without a sensor): no terms, no force.
+    pub(crate) const NONE: OgdenForm = OgdenForm {
+        terms: [[0.0; 3]; MAX_OGDEN_TERMS],
+        n: 0,
+        scale: 0.0,
+    };
+
     /// The merged law of `sensor` (its first `terms` entries).
     pub(crate) fn of(sensor: &Sensor) -> Self {
         let nu2 = 2.0 * sensor.poisson_ratio;
@@ -237,7 +244,7 @@ impl OgdenForm {
         let (alpha, mu) = (&sensor.ogden_alpha[..n], &sensor.ogden_mu[..n]);
         let mut form = OgdenForm {
             scale: 2.0 / 3.0 * sensor.width * sensor.thickness,
-            ..OgdenForm::default()
+            ..OgdenForm::NONE
         };
         for (i, &g) in alpha.iter().enumerate() {
             if alpha[..i].contains(&g) {

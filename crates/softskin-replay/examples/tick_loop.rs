@@ -113,7 +113,7 @@ fn step(seg: &softskin_core::Segment, known: bool) {
     }
     let dt = t0.elapsed().as_secs_f64() / n as f64;
     println!(
-        "step, pressures known {known}: {:.2} us per tick (with a 14 KB copy), {:.2} evaluations",
+        "step, pressures known {known}: {:.2} us per tick (with a copy of the estimator, ~30 KB), {:.2} evaluations",
         dt * 1e6,
         evals as f64 / n as f64
     );

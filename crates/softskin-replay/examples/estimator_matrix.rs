@@ -10,10 +10,14 @@
 //! damaged where the case says so, and replayed with the default settings.
 //!
 //! Run: `cargo run --release -p softskin-replay --example estimator_matrix
-//! [-- --process-noise kx,ky,lambda,alpha --mechanics-prior kx,ky,lambda,alpha]`
-//! (prints a Markdown table; about a minute on 2 cores). The two options
-//! replace the estimator's defaults (1/m, -, rad per tick), to tune them on
-//! the matrix.
+//! [-- OPTIONS]` (prints a Markdown table; about a minute on 2 cores).
+//! Options replace the estimator's defaults, to tune them on the matrix:
+//! `--model-error kx,ky,lambda,alpha` (1/m, -, rad), `--model-error-ticks`,
+//! `--pressure-walk`, `--pressure-noise`, `--model-error-pressure` (Pa),
+//! `--exact-model-switch`; and change the logs: `--log-pressure-noise PA`
+//! (the logged pressures read with that noise), `--noisy-stuck` (the stuck
+//! sensor's reading keeps fresh sensor noise instead of repeating one
+//! value), `--only TEXT` (the cells whose label holds it).
 
 use softskin_core::estimate::EstimatorSettings;
 use softskin_replay::estimator_calibration::{calibrate_estimator, EstimatorCalibrationSettings};
@@ -196,10 +200,12 @@ pub fn cell(
                 _ => 300,
             };
             let mut stuck = None;
+            let mut rng = softskin_core::random::SplitMix64::new(31);
             rewrite_sensors(&log, &bad, |k, s| match case {
                 Case::StuckSensor if k >= n / 3 => {
                     let v = *stuck.get_or_insert(s.lengths[0]);
-                    s.lengths[0] = v;
+                    let noise = sensor_mm * 1e-3 * rng.normal();
+                    s.lengths[0] = v.map(|v| if tuning.noisy_stuck { v + noise } else { v });
                 }
                 Case::DeadSensor => s.lengths[0] = None,
                 _ => {}
@@ -341,6 +347,65 @@ pub fn mean_nees(replayed: &Path) -> Option<f64> {
     (n > 0 && dim > 0).then(|| sum / n as f64 / dim as f64)
 }
 
+/// For a stuck-sensor cell written by [`cell`] in `dir`: the first tick on
+/// which the stuck reading of sensor 1 (index 0) disagrees with its true
+/// length (the model's at the log's truth state and pressures) by more
+/// than 5 sigma, the first tick it is flagged in the replay, and whether
+/// any other sensor is ever flagged (issue 14's "flagged within 10 ticks").
+pub fn stuck_flag_ticks(
+    dir: &Path,
+    preset: &str,
+    protocol: Protocol,
+    sensor_mm: f64,
+) -> (Option<usize>, Option<usize>, bool) {
+    use softskin_core::resultant::evaluate;
+    let t = tag(preset, protocol, sensor_mm, Case::StuckSensor);
+    let raw = softskin_replay::read_log(&dir.join(format!("{t}.mcap"))).expect("the log");
+    let damaged =
+        softskin_replay::read_log(&dir.join(format!("{t}.damaged.mcap"))).expect("the damaged log");
+    let seg = raw
+        .model
+        .as_ref()
+        .expect("a model")
+        .to_segment()
+        .expect("a segment");
+    let truth = raw.truth.expect("truth");
+    let mem = seg.initial_memory();
+    let k = seg.sensor_path(0).expect("sensor 1's path");
+    let mut disagrees = None;
+    for (i, tns) in damaged.sensors.time_ns.iter().enumerate() {
+        let (Ok(a), Ok(b)) = (
+            truth.time_ns.binary_search(tns),
+            raw.pressures.time_ns.binary_search(tns),
+        ) else {
+            continue;
+        };
+        let q = truth.state[a];
+        let q = softskin_core::State::new(q[0], q[1], q[2], q[3]);
+        let e = evaluate(&seg, &q, &raw.pressures.pressures[b], &mem, false, None);
+        let read = damaged.sensors.lengths[i][0];
+        if damaged.sensors.valid[i][0]
+            && (read - e.paths[k].component_length).abs() > 5.0 * sensor_mm * 1e-3
+        {
+            disagrees = Some(i);
+            break;
+        }
+    }
+    let replay = softskin_replay::read_log(&replayed(
+        dir,
+        preset,
+        protocol,
+        sensor_mm,
+        Case::StuckSensor,
+        false,
+    ))
+    .expect("the replay");
+    let flagged = replay.estimates.expect("estimates").flagged;
+    let first = flagged.iter().position(|f| f[0]);
+    let others = flagged.iter().any(|f| f[1..].iter().any(|&x| x));
+    (disagrees, first, others)
+}
+
 /// Estimator settings given on the command line in place of the defaults.
 #[derive(Default)]
 pub struct Tuning {
@@ -352,6 +417,10 @@ pub struct Tuning {
     exact_model_switch: Option<f64>,
     /// The logs' pressure noise (Pa), in place of none.
     log_pressure_noise: Option<f64>,
+    /// A stuck sensor's reading still carries the sensor noise (fresh
+    /// each tick) in place of repeating one value: a sensor stuck in the
+    /// skin (a snagged strand) rather than in its electronics.
+    noisy_stuck: bool,
     only: Option<String>,
 }
 
@@ -366,6 +435,7 @@ fn four(v: &str) -> [f64; 4] {
 fn tuning() -> Tuning {
     let mut t = Tuning::default();
     let args: Vec<String> = std::env::args().skip(1).collect();
+    t.noisy_stuck = args.iter().any(|a| a == "--noisy-stuck");
     for w in args.windows(2) {
         match w[0].as_str() {
             "--model-error" => t.model_error = Some(four(&w[1])),

@@ -159,9 +159,10 @@ fn an_exact_model_is_left_alone() {
 /// A faulty sensor, default settings, every preset, protocol and noise
 /// level of the matrix: with sensor 1 stuck from a third of the log on, or
 /// dead throughout, the estimate's eq. 20 error is within 1.3 x that of
-/// the same log with healthy sensors (issue 14's target; 15 of the 16
-/// cells, the stuck twisting sweep at 0.1 mm is in `the_missed_targets`),
-/// and on the healthy log no sensor is ever flagged.
+/// the same log with healthy sensors (issue 14's target, all 16 cells);
+/// the stuck sensor is flagged within 10 ticks of its reading first
+/// disagreeing with its true length by more than 5 sigma, and no other
+/// sensor is flagged; on the healthy log no sensor is ever flagged.
 #[test]
 fn a_faulty_sensor_costs_at_most_1_3_x_the_healthy_log() {
     for preset in [PARALLEL, TWISTING] {
@@ -192,9 +193,6 @@ fn a_faulty_sensor_costs_at_most_1_3_x_the_healthy_log() {
                     protocol.name()
                 );
                 for case in [Case::StuckSensor, Case::DeadSensor] {
-                    if is_missed_stuck_cell(preset, protocol, mm, case) {
-                        continue;
-                    }
                     let (e, _, failed, _) = cell(&t, &dir, preset, protocol, mm, case, false);
                     let e = e.expect("scored");
                     assert_eq!(failed, 0);
@@ -205,19 +203,28 @@ fn a_faulty_sensor_costs_at_most_1_3_x_the_healthy_log() {
                         case.name()
                     );
                 }
+                let (disagrees, flagged, others) =
+                    matrix::stuck_flag_ticks(&dir, preset, protocol, mm);
+                let disagrees = disagrees.expect("the stuck reading disagrees by 5 sigma");
+                let flagged = flagged.expect("the stuck sensor is flagged");
+                println!(
+                    "{preset} {} {mm} mm: stuck sensor 5 sigma off from tick {disagrees}, flagged at {flagged}",
+                    protocol.name()
+                );
+                assert!(
+                    flagged <= disagrees + 10,
+                    "{preset} {} {mm} mm: 5 sigma off from tick {disagrees}, flagged at {flagged}",
+                    protocol.name()
+                );
+                assert!(
+                    !others,
+                    "{preset} {} {mm} mm: a healthy sensor flagged",
+                    protocol.name()
+                );
                 let _ = std::fs::remove_dir_all(&dir);
             }
         }
     }
-}
-
-/// The faulty-sensor cell that misses 1.3 x the healthy log: the twisting
-/// sweep at 0.1 mm with sensor 1 stuck.
-fn is_missed_stuck_cell(preset: &str, protocol: Protocol, mm: f64, case: Case) -> bool {
-    preset == TWISTING
-        && protocol == Protocol::Sweep
-        && mm == 0.1
-        && matches!(case, Case::StuckSensor)
 }
 
 /// Interface springs or sensor forces hidden (an error of the sensor model
@@ -292,25 +299,15 @@ fn calibrated_settings_meet_the_targets_the_defaults_miss() {
     );
 }
 
-/// Issue 14's targets the default settings miss (docs/estimation.md):
-/// gravity hidden on the sweep at 0.1 mm (0.92 x against 0.8 x), and the
-/// twisting sweep at 0.1 mm with sensor 1 stuck (1.59 x the healthy log's
-/// error against 1.3 x). One model-error spread cannot be both loose
+/// Issue 14's target the default settings miss (docs/estimation.md):
+/// gravity hidden on the sweep at 0.1 mm (0.92 x against 0.8 x). One
+/// model-error spread cannot be both loose
 /// enough to correct a small wrong effect fast at 0.1 mm and tight enough
 /// not to follow the noise; calibration is the way out for the first (the
 /// test above).
 #[test]
 #[ignore = "issue 14: known misses of the default settings (docs/estimation.md)"]
 fn the_missed_targets() {
-    // the twisting sweep at 0.1 mm with sensor 1 stuck: the reading's
-    // disagreement builds to 5-6 sigma over 20 ticks, and the estimate
-    // follows it from 2 sigma on
-    let (healthy, _, _) = run(TWISTING, Protocol::Sweep, 0.1, Case::Exact);
-    let (stuck, _, _) = run(TWISTING, Protocol::Sweep, 0.1, Case::StuckSensor);
-    assert!(
-        stuck <= 1.3 * healthy,
-        "twisting sweep 0.1 mm, sensor 1 stuck: {stuck} against the healthy log's {healthy}"
-    );
     let (e, p, _) = run(PARALLEL, Protocol::Sweep, 0.1, Case::Hidden("gravity"));
     assert!(
         e <= 0.8 * p.unwrap(),

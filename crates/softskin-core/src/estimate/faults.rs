@@ -34,6 +34,11 @@
 //!   whenever the skin comes back to where it froze (at rest): without
 //!   this test it would be taken back there and pull the estimate once the
 //!   skin moves on.
+//! - A sensor whose reading is frozen (its tick-to-tick changes over
+//!   [`STUCK_WINDOW`] ticks far below what its noise makes them, [`FROZEN`])
+//!   while its length as the model has it moved by more than `3 sigma` is
+//!   stuck too: a test of the reading alone, which a filter that takes a
+//!   stuck reading in as a model error cannot blind.
 //! - The model's fit: the mean `z^2` per sensor row over the window. About
 //!   1 when the model and the noise level are right; above
 //!   `consistency_limit` the estimate says the model does not fit (an error
@@ -57,6 +62,19 @@ const STUCK_READING: f64 = 4.0;
 
 /// ... while the skin moved it by more than this many sigma.
 const STUCK_MODELLED: f64 = 12.0;
+
+/// A reading whose tick-to-tick changes over [`STUCK_WINDOW`] ticks have
+/// an RMS under this fraction of the noise's (`sqrt 2 sigma`) is frozen: a
+/// noisy sensor reads like that by chance about once in `4e12` windows
+/// (the seven changes' quadratic form under Gaussian noise), a frozen one
+/// (a stalled converter, a dropped link repeating its last value) on every
+/// window.
+const FROZEN: f64 = 0.01;
+
+/// ... and it is stuck once its length, as the model has it, moved by more
+/// than this many sigma over the window (a skin at rest sensed without
+/// noise reads frozen too).
+const FROZEN_MOVED: f64 = 3.0;
 
 /// A reading within this many sigma of where it stood still from stays
 /// still (the stuck test against the exact model's prediction).
@@ -103,6 +121,10 @@ pub(super) struct Stillness {
     pub still: bool,
     /// Its modelled length at the estimate moved more than `12 sigma`.
     pub moved: bool,
+    /// Its reading is frozen ([`FROZEN`]) while its length as the model
+    /// has it (at the estimate, or as the exact model predicts it) moved
+    /// by more than [`FROZEN_MOVED`] sigma.
+    pub frozen: bool,
 }
 
 /// A sensor's run of ticks with its reading within [`STILL_BAND`] sigma
@@ -135,8 +157,9 @@ pub(super) struct Health {
     /// prediction is no yardstick for any reading until it is believed
     /// again.
     pub model_rejected: bool,
-    /// Per sensor: the last readings and modelled lengths (m).
-    readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
+    /// Per sensor: the last readings, modelled lengths and predicted
+    /// lengths (m).
+    readings: [[(f64, f64, f64); STUCK_WINDOW]; MAX_PATHS],
     /// Per sensor: its reading's run of standing still.
     runs: [StillRun; MAX_PATHS],
     r_filled: [usize; MAX_PATHS],
@@ -155,7 +178,7 @@ impl Health {
         faulty: 0,
         stuck: 0,
         model_rejected: false,
-        readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
+        readings: [[(0.0, 0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
         runs: [StillRun {
             reading: 0.0,
             predicted: 0.0,
@@ -226,7 +249,7 @@ impl Health {
         sigma: f64,
         belief: f64,
     ) {
-        self.readings[j][self.r_next[j]] = (reading, modelled);
+        self.readings[j][self.r_next[j]] = (reading, modelled, predicted);
         let run = &mut self.runs[j];
         if run.ticks > 0 && (reading - run.reading).abs() <= STILL_BAND * sigma {
             run.ticks += 1;
@@ -247,8 +270,9 @@ impl Health {
         if self.r_filled[j] < STUCK_WINDOW {
             return None;
         }
-        let range = |f: fn(&(f64, f64)) -> f64| {
-            let (lo, hi) = self.readings[j]
+        let window = &self.readings[j];
+        let range = |f: fn(&(f64, f64, f64)) -> f64| {
+            let (lo, hi) = window
                 .iter()
                 .map(f)
                 .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
@@ -256,9 +280,20 @@ impl Health {
                 });
             hi - lo
         };
+        // the tick-to-tick changes in time order (the ring's oldest first)
+        let mut steps = 0.0;
+        for back in 1..STUCK_WINDOW {
+            let newer = window[(self.r_next[j] + STUCK_WINDOW - back) % STUCK_WINDOW].0;
+            let older = window[(self.r_next[j] + STUCK_WINDOW - back - 1) % STUCK_WINDOW].0;
+            steps += (newer - older) * (newer - older);
+        }
+        let noise = 2.0 * sigma * sigma * (STUCK_WINDOW - 1) as f64;
+        let modelled = range(|r| r.1);
+        let model_moved = modelled.max(range(|r| r.2)) > FROZEN_MOVED * sigma;
         Some(Stillness {
             still: range(|r| r.0) < STUCK_READING * sigma,
-            moved: range(|r| r.1) > STUCK_MODELLED * sigma,
+            moved: modelled > STUCK_MODELLED * sigma,
+            frozen: steps < FROZEN * FROZEN * noise && model_moved,
         })
     }
 
@@ -324,6 +359,35 @@ mod tests {
     use crate::segment::{Segment, STANDARD_GRAVITY};
     use crate::sensor::Sensor;
     use crate::Features;
+
+    /// A frozen reading is told from a noisy one and from a skin at rest:
+    /// one value repeated while the model's length moves 0.5 sigma a tick
+    /// is frozen; the same with the sensor's noise on it, or repeated while
+    /// the model's length stays put (a noise-free log at rest), is not.
+    #[test]
+    fn a_frozen_reading_is_stuck_only_while_the_model_moves() {
+        let sigma = 1e-4;
+        let mut rng = crate::random::SplitMix64::new(5);
+        let run = |reading: &mut dyn FnMut(usize) -> f64, moving: bool| {
+            let mut h = Health::NEW;
+            for t in 0..STUCK_WINDOW + 3 {
+                let model = 0.1 + if moving { 0.5 * sigma * t as f64 } else { 0.0 };
+                h.push_reading(0, reading(t), model, model, sigma, 0.0);
+            }
+            h.stillness(0, sigma).expect("a full window")
+        };
+        assert!(
+            run(&mut |_| 0.1, true).frozen,
+            "frozen while the model moves"
+        );
+        assert!(!run(&mut |_| 0.1, false).frozen, "at rest without noise");
+        let noisy = run(&mut |_| 0.1 + sigma * rng.normal(), true);
+        assert!(!noisy.frozen && noisy.still, "{noisy:?}");
+        // a reading that moves by a hundredth of the noise a tick is frozen,
+        // one that moves by a twentieth is not
+        assert!(run(&mut |t| 0.1 + 0.005 * sigma * t as f64, true).frozen);
+        assert!(!run(&mut |t| 0.1 + 0.05 * sigma * t as f64, true).frozen);
+    }
 
     /// A tick's estimate on four sensed actuators around the body.
     fn an_estimate() -> Estimate {

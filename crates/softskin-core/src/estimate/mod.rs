@@ -778,7 +778,7 @@ impl Estimator {
             let stuck = self
                 .health
                 .stillness(j, sigma)
-                .is_some_and(|s| s.still && s.moved)
+                .is_some_and(|s| (s.still && s.moved) || s.frozen)
                 || behind.is_some();
             if measured.is_some() && stuck {
                 self.health.stuck |= 1 << j;

@@ -1126,12 +1126,12 @@ fn a_stuck_or_dead_sensor_is_flagged_within_ten_ticks() {
 
 /// Issue 14's target for a stuck sensor: the log's RMS curvature error
 /// within 1.3 x the healthy log's. A miss on three of four cells
-/// (docs/chains.md: 1.18-2.22 x): until it is flagged the stuck reading
+/// (docs/chains.md: 1.08-2.22 x): until it is flagged the stuck reading
 /// pulls the estimate (the filter can take it in whole as a model error),
 /// and after it the segment's three sensors leave one direction to the
 /// model rows and the prior.
 #[test]
-#[ignore = "a miss: 1.18-2.22 x (docs/chains.md)"]
+#[ignore = "a miss: 1.08-2.22 x (docs/chains.md)"]
 fn a_stuck_sensors_log_is_within_1_3_x_the_healthy_logs() {
     for (name, fault, _, _, ratio, _) in fault_cells() {
         assert!(ratio <= 1.3, "{name}, {fault:?}: {ratio} x the healthy log");

@@ -555,11 +555,16 @@ fn a_stuck_sensor_of_a_chain_is_flagged_in_the_replay() {
         (v.iter().map(|e| e[0] * e[0] + e[1] * e[1]).sum::<f64>() / v.len() as f64).sqrt()
     };
     let (h, f) = (rms(&healthy), rms(&s));
-    // flagged and left out for most of the rest; the error (a reduced
-    // port of the fault tests, docs/chains.md) within 3 x the healthy log's
+    println!(
+        "frozen from sample 100, flagged at {first:?}; RMS curvature error {:.2} x the healthy log's",
+        f / h
+    );
+    // flagged and left out for most of the rest; the error within issue
+    // 14's 1.3 x the healthy log's (1.13 x: the frozen-reading test flags
+    // it at sample 146; 1.87 x at 150 by the innovation test alone)
     assert!(flagged_after > 100, "{flagged_after}");
     assert!(
-        f < 3.0 * h,
+        f < 1.3 * h,
         "RMS curvature error: stuck {f}, healthy {h} 1/m"
     );
 }

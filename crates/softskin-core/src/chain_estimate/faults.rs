@@ -22,6 +22,10 @@
 //!   over withdrawn, `Belief::withdraw`). At most half of a segment's
 //!   sensors are left out. It is `Stuck` where its reading moved less than
 //!   [`STUCK_READING`] sigma over the window, else `Faulty`.
+//! - A sensor whose reading is frozen while its modelled length moves is
+//!   `Stuck` on that tick (the single segment's frozen-reading test,
+//!   [`crate::estimate::faults`], the same rule): no innovation has to
+//!   build up first.
 //! - A flagged sensor is judged by its residual at the estimate (which it
 //!   no longer pulls) and taken back when its sum falls below
 //!   `readmit_chi2` over a full window and, if stuck, its reading moved
@@ -30,11 +34,13 @@
 //!
 //! Not ported (the single segment's has them): the drift test over the
 //! long window, the stillness tests against the modelled and predicted
-//! lengths, the model-fit statistic and the noise it widens.
+//! lengths (but the frozen-reading one), the model-fit statistic and the
+//! noise it widens.
 
 #![allow(clippy::needless_range_loop)]
 
 use crate::chain::MAX_SEGMENTS;
+use crate::estimate::faults::FrozenRun;
 use crate::estimate::{SensorStatus, MAX_WINDOW};
 use crate::segment::MAX_PATHS;
 
@@ -56,6 +62,8 @@ pub(super) const EXACT_PREDICTION_GATE: f64 = 0.8;
 pub(super) struct Health {
     z2: [[f64; MAX_WINDOW]; SENSORS],
     readings: [[f64; MAX_WINDOW]; SENSORS],
+    /// Per sensor: its reading's run of holding still.
+    frozen: [FrozenRun; SENSORS],
     filled: [usize; SENSORS],
     next: [usize; SENSORS],
     /// Per segment, per sensor: `Used`, or left out as `Faulty` or
@@ -69,6 +77,11 @@ pub(super) struct TickFaults<'a> {
     pub z2: &'a [[f64; MAX_PATHS]; MAX_SEGMENTS],
     /// The readings (m) and the sensors per segment.
     pub lengths: &'a [[f64; MAX_PATHS]; MAX_SEGMENTS],
+    /// The modelled lengths at the estimate and as the exact model
+    /// predicts them (the modelled ones where the tick has no such
+    /// prediction) (m).
+    pub modelled: &'a [[f64; MAX_PATHS]; MAX_SEGMENTS],
+    pub predicted: &'a [[f64; MAX_PATHS]; MAX_SEGMENTS],
     pub n_sensors: &'a [usize; MAX_SEGMENTS],
     pub n: usize,
     /// `sensor_noise` (m), `fault_window` (ticks), `fault_chi2`,
@@ -83,6 +96,7 @@ impl Health {
     pub const NEW: Health = Health {
         z2: [[0.0; MAX_WINDOW]; SENSORS],
         readings: [[0.0; MAX_WINDOW]; SENSORS],
+        frozen: [FrozenRun::NEW; SENSORS],
         filled: [0; SENSORS],
         next: [0; SENSORS],
         status: [[SensorStatus::Used; MAX_PATHS]; MAX_SEGMENTS],
@@ -131,7 +145,10 @@ impl Health {
             for j in 0..t.n_sensors[i] {
                 let z2 = t.z2[i][j];
                 if z2.is_finite() {
-                    self.push(i * MAX_PATHS + j, z2, t.lengths[i][j]);
+                    let s = i * MAX_PATHS + j;
+                    self.push(s, z2, t.lengths[i][j]);
+                    let (m, p) = (t.modelled[i][j], t.predicted[i][j]);
+                    self.frozen[s].push(t.lengths[i][j], m, p, t.sigma);
                 }
             }
         }
@@ -148,6 +165,26 @@ impl Health {
                 if full && sum < t.readmit_chi2 && moving {
                     self.status[i][j] = SensorStatus::Used;
                     self.clear(s);
+                }
+            }
+        }
+        // stuck: a used sensor's reading frozen while its modelled length
+        // moves and another sensor's reading is live (`FrozenRun::stuck`)
+        let tested = |i: usize, j: usize| t.z2[i][j].is_finite();
+        let live = |i: usize, j: usize| tested(i, j) && !self.frozen[i * MAX_PATHS + j].frozen();
+        for i in 0..t.n {
+            let out = (0..t.n_sensors[i]).filter(|&k| self.excluded(i, k)).count();
+            for j in 0..t.n_sensors[i] {
+                if self.excluded(i, j) || !tested(i, j) || 2 * (out + 1) > t.n_sensors[i] {
+                    continue;
+                }
+                let another_live =
+                    (0..t.n).any(|a| (0..t.n_sensors[a]).any(|b| (a, b) != (i, j) && live(a, b)));
+                let (m, p) = (t.modelled[i][j], t.predicted[i][j]);
+                if self.frozen[i * MAX_PATHS + j].stuck(m, p, t.sigma, another_live) {
+                    self.status[i][j] = SensorStatus::Stuck;
+                    self.clear(i * MAX_PATHS + j);
+                    return Some((i, j));
                 }
             }
         }

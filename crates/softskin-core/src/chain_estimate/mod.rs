@@ -1036,12 +1036,18 @@ impl ChainEstimator {
         // left-out ones' residuals at the estimate (which they do not pull)
         let l = &self.layout;
         let mut z2 = [[f64::NAN; MAX_PATHS]; MAX_SEGMENTS];
+        // the modelled lengths at the estimate, and as the exact model
+        // predicts them where the tick is tested (m)
+        let mut modelled = [[f64::NAN; MAX_PATHS]; MAX_SEGMENTS];
+        let mut predicted = [[f64::NAN; MAX_PATHS]; MAX_SEGMENTS];
         if let Some(ev) = &evidence {
             let exact = belief >= faults::EXACT_PREDICTION_GATE;
             for a in 0..ev.rows {
                 let (i, j) = ev.row_sensor[a];
                 let z = if exact { ev.z_exact[a] } else { ev.z_filter[a] };
                 z2[i][j] = z * z;
+                predicted[i][j] =
+                    readings.lengths[i][j] - ev.nu_exact[a] * self.settings.sensor_noise;
             }
         }
         let inv_s = 1.0 / self.settings.sensor_noise;
@@ -1049,6 +1055,10 @@ impl ChainEstimator {
             let paths = &ws.evals[solved.at].ev.paths;
             for i in 0..l.n {
                 for j in 0..l.n_sensors[i] {
+                    modelled[i][j] = paths[i][l.sensor_path[i][j]].component_length;
+                    if !predicted[i][j].is_finite() {
+                        predicted[i][j] = modelled[i][j];
+                    }
                     if read[i][j] && self.health.excluded(i, j) {
                         let d = (readings.lengths[i][j]
                             - paths[i][l.sensor_path[i][j]].component_length)
@@ -1061,6 +1071,8 @@ impl ChainEstimator {
         let newly = self.health.record(&faults::TickFaults {
             z2: &z2,
             lengths: &readings.lengths,
+            modelled: &modelled,
+            predicted: &predicted,
             n_sensors: &l.n_sensors,
             n: l.n,
             sigma: self.settings.sensor_noise,

@@ -143,6 +143,10 @@ pub(super) struct Evidence {
     pub row_sensor: [(usize, usize); ROWS],
     pub z_exact: [f64; ROWS],
     pub z_filter: [f64; ROWS],
+    /// Per sensor row: its innovation against the exact model's
+    /// prediction, the reading minus the predicted length (units of
+    /// `sensor_noise`; the frozen-reading test's yardstick, `faults`).
+    pub nu_exact: [f64; ROWS],
 }
 
 /// A lower-triangular solve `L w = b` over the leading `n` entries (`L`
@@ -378,8 +382,10 @@ impl Model<'_> {
             }
         }
         let mut z_exact = [f64::NAN; ROWS];
+        let mut nu_exact = [f64::NAN; ROWS];
         for a in 0..m {
             z_exact[a] = nu0[a] / crate::math::sqrt(check.s[a][a]);
+            nu_exact[a] = nu0[a];
         }
         let (exact, exact_chi2) = likelihood(&mut check.s, m, &nu0)?;
         // the exact model's posterior: its prior moved by the Kalman gain,
@@ -440,6 +446,7 @@ impl Model<'_> {
             row_sensor,
             z_exact,
             z_filter,
+            nu_exact,
         })
     }
 }

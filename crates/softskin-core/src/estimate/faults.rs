@@ -34,11 +34,13 @@
 //!   whenever the skin comes back to where it froze (at rest): without
 //!   this test it would be taken back there and pull the estimate once the
 //!   skin moves on.
-//! - A sensor whose reading is frozen (its tick-to-tick changes over
-//!   [`STUCK_WINDOW`] ticks far below what its noise makes them, [`FROZEN`])
-//!   while its length as the model has it moved by more than `3 sigma` is
-//!   stuck too: a test of the reading alone, which a filter that takes a
-//!   stuck reading in as a model error cannot blind.
+//! - A sensor whose reading is frozen (its last [`STUCK_WINDOW`] readings
+//!   each within a hundredth of the noise of the last, [`FROZEN`]) while
+//!   its length as the model has it moved by more than `3 sigma` since it
+//!   froze and another sensor's reading is live is stuck too, with or
+//!   without the pressures ([`FrozenRun`], also the chain's): a test of the
+//!   reading alone, which a filter that takes a stuck reading in as a model
+//!   error cannot blind.
 //! - The model's fit: the mean `z^2` per sensor row over the window. About
 //!   1 when the model and the noise level are right; above
 //!   `consistency_limit` the estimate says the model does not fit (an error
@@ -63,18 +65,76 @@ const STUCK_READING: f64 = 4.0;
 /// ... while the skin moved it by more than this many sigma.
 const STUCK_MODELLED: f64 = 12.0;
 
-/// A reading whose tick-to-tick changes over [`STUCK_WINDOW`] ticks have
-/// an RMS under this fraction of the noise's (`sqrt 2 sigma`) is frozen: a
-/// noisy sensor reads like that by chance about once in `4e12` windows
-/// (the seven changes' quadratic form under Gaussian noise), a frozen one
-/// (a stalled converter, a dropped link repeating its last value) on every
-/// window.
+/// A reading that changed from the last by less than this fraction of
+/// the noise of a change (`sqrt 2 sigma`) held still; [`STUCK_WINDOW`]
+/// readings in a row held still (seven changes) are frozen. A noisy sensor does so by
+/// chance with a probability of about `(0.008)^7 = 2e-15`; a frozen one (a
+/// stalled converter, a link repeating its last value) on every tick.
 const FROZEN: f64 = 0.01;
 
-/// ... and it is stuck once its length, as the model has it, moved by more
-/// than this many sigma over the window (a skin at rest sensed without
-/// noise reads frozen too).
+/// ... and it is stuck once its length as the model has it moved by more
+/// than this many sigma since the reading froze (a skin at rest sensed
+/// without noise reads frozen too).
 const FROZEN_MOVED: f64 = 3.0;
+
+/// A sensor's run of readings that held still ([`FROZEN`]): the
+/// frozen-reading rule's memory, for the single segment's estimator and
+/// the chain's.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct FrozenRun {
+    /// The last reading (m; NaN before any).
+    last: f64,
+    /// Readings in the run (the one it began from among them).
+    ticks: usize,
+    /// The lengths as the model has them where the run began (m): at the
+    /// estimate, and as the exact model predicts it.
+    modelled: f64,
+    predicted: f64,
+}
+
+impl FrozenRun {
+    pub const NEW: FrozenRun = FrozenRun {
+        last: f64::NAN,
+        ticks: 0,
+        modelled: 0.0,
+        predicted: 0.0,
+    };
+
+    /// Takes a tick's reading and its lengths as the model has them (m);
+    /// `sigma` the sensor noise (m).
+    pub fn push(&mut self, reading: f64, modelled: f64, predicted: f64, sigma: f64) {
+        let held = (reading - self.last).abs() < FROZEN * core::f64::consts::SQRT_2 * sigma;
+        if held {
+            self.ticks += 1;
+            self.last = reading;
+        } else {
+            *self = FrozenRun {
+                last: reading,
+                ticks: 1,
+                modelled,
+                predicted,
+            };
+        }
+    }
+
+    /// The last [`STUCK_WINDOW`] readings held still.
+    pub fn frozen(&self) -> bool {
+        self.ticks >= STUCK_WINDOW
+    }
+
+    /// The frozen-reading rule: the reading is frozen and its lengths as
+    /// the model has them now (m) moved since it froze by more than
+    /// [`FROZEN_MOVED`] sigma, and some other sensor's reading is not
+    /// frozen (`another_live`: where every reading is frozen the input is
+    /// held, or a skin at rest is sensed without noise, and no one sensor
+    /// is at fault).
+    pub fn stuck(&self, modelled: f64, predicted: f64, sigma: f64, another_live: bool) -> bool {
+        let moved = (modelled - self.modelled)
+            .abs()
+            .max((predicted - self.predicted).abs());
+        self.frozen() && another_live && moved > FROZEN_MOVED * sigma
+    }
+}
 
 /// A reading within this many sigma of where it stood still from stays
 /// still (the stuck test against the exact model's prediction).
@@ -121,10 +181,6 @@ pub(super) struct Stillness {
     pub still: bool,
     /// Its modelled length at the estimate moved more than `12 sigma`.
     pub moved: bool,
-    /// Its reading is frozen ([`FROZEN`]) while its length as the model
-    /// has it (at the estimate, or as the exact model predicts it) moved
-    /// by more than [`FROZEN_MOVED`] sigma.
-    pub frozen: bool,
 }
 
 /// A sensor's run of ticks with its reading within [`STILL_BAND`] sigma
@@ -157,11 +213,12 @@ pub(super) struct Health {
     /// prediction is no yardstick for any reading until it is believed
     /// again.
     pub model_rejected: bool,
-    /// Per sensor: the last readings, modelled lengths and predicted
-    /// lengths (m).
-    readings: [[(f64, f64, f64); STUCK_WINDOW]; MAX_PATHS],
+    /// Per sensor: the last readings and modelled lengths (m).
+    readings: [[(f64, f64); STUCK_WINDOW]; MAX_PATHS],
     /// Per sensor: its reading's run of standing still.
     runs: [StillRun; MAX_PATHS],
+    /// Per sensor: its reading's run of holding still ([`FrozenRun`]).
+    pub frozen: [FrozenRun; MAX_PATHS],
     r_filled: [usize; MAX_PATHS],
     r_next: [usize; MAX_PATHS],
     /// Per tick: (sum of `z^2` of the used sensors, their number).
@@ -178,13 +235,14 @@ impl Health {
         faulty: 0,
         stuck: 0,
         model_rejected: false,
-        readings: [[(0.0, 0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
+        readings: [[(0.0, 0.0); STUCK_WINDOW]; MAX_PATHS],
         runs: [StillRun {
             reading: 0.0,
             predicted: 0.0,
             ticks: 0,
             belief: 0.0,
         }; MAX_PATHS],
+        frozen: [FrozenRun::NEW; MAX_PATHS],
         r_filled: [0; MAX_PATHS],
         r_next: [0; MAX_PATHS],
         fit: [(0.0, 0); MAX_WINDOW],
@@ -249,7 +307,8 @@ impl Health {
         sigma: f64,
         belief: f64,
     ) {
-        self.readings[j][self.r_next[j]] = (reading, modelled, predicted);
+        self.readings[j][self.r_next[j]] = (reading, modelled);
+        self.frozen[j].push(reading, modelled, predicted, sigma);
         let run = &mut self.runs[j];
         if run.ticks > 0 && (reading - run.reading).abs() <= STILL_BAND * sigma {
             run.ticks += 1;
@@ -271,7 +330,7 @@ impl Health {
             return None;
         }
         let window = &self.readings[j];
-        let range = |f: fn(&(f64, f64, f64)) -> f64| {
+        let range = |f: fn(&(f64, f64)) -> f64| {
             let (lo, hi) = window
                 .iter()
                 .map(f)
@@ -280,20 +339,9 @@ impl Health {
                 });
             hi - lo
         };
-        // the tick-to-tick changes in time order (the ring's oldest first)
-        let mut steps = 0.0;
-        for back in 1..STUCK_WINDOW {
-            let newer = window[(self.r_next[j] + STUCK_WINDOW - back) % STUCK_WINDOW].0;
-            let older = window[(self.r_next[j] + STUCK_WINDOW - back - 1) % STUCK_WINDOW].0;
-            steps += (newer - older) * (newer - older);
-        }
-        let noise = 2.0 * sigma * sigma * (STUCK_WINDOW - 1) as f64;
-        let modelled = range(|r| r.1);
-        let model_moved = modelled.max(range(|r| r.2)) > FROZEN_MOVED * sigma;
         Some(Stillness {
             still: range(|r| r.0) < STUCK_READING * sigma,
-            moved: modelled > STUCK_MODELLED * sigma,
-            frozen: steps < FROZEN * FROZEN * noise && model_moved,
+            moved: range(|r| r.1) > STUCK_MODELLED * sigma,
         })
     }
 
@@ -360,33 +408,44 @@ mod tests {
     use crate::sensor::Sensor;
     use crate::Features;
 
-    /// A frozen reading is told from a noisy one and from a skin at rest:
-    /// one value repeated while the model's length moves 0.5 sigma a tick
-    /// is frozen; the same with the sensor's noise on it, or repeated while
-    /// the model's length stays put (a noise-free log at rest), is not.
+    /// A frozen reading is told from a noisy one: one value repeated, or
+    /// moving by a two-hundredth of the noise a tick, is frozen from the
+    /// eighth tick on; the same with the sensor's noise on it, or moving by
+    /// a twentieth, is not. It is stuck once the model's length moved more
+    /// than 3 sigma since it froze and another reading is live: not at
+    /// rest (a noise-free log), not where every reading is frozen (a held
+    /// input).
     #[test]
     fn a_frozen_reading_is_stuck_only_while_the_model_moves() {
         let sigma = 1e-4;
         let mut rng = crate::random::SplitMix64::new(5);
-        let run = |reading: &mut dyn FnMut(usize) -> f64, moving: bool| {
-            let mut h = Health::NEW;
-            for t in 0..STUCK_WINDOW + 3 {
-                let model = 0.1 + if moving { 0.5 * sigma * t as f64 } else { 0.0 };
-                h.push_reading(0, reading(t), model, model, sigma, 0.0);
+        // (frozen, stuck) after `ticks`, the model moving 0.5 sigma a tick
+        // where `moving`
+        let run = |reading: &mut dyn FnMut(usize) -> f64, moving: bool, ticks: usize| {
+            let mut f = FrozenRun::NEW;
+            let mut model = 0.1;
+            for t in 0..ticks {
+                model = 0.1 + if moving { 0.5 * sigma * t as f64 } else { 0.0 };
+                f.push(reading(t), model, model, sigma);
             }
-            h.stillness(0, sigma).expect("a full window")
+            (f.frozen(), f.stuck(model, model, sigma, true), f)
         };
+        let (frozen, stuck, held) = run(&mut |_| 0.1, true, STUCK_WINDOW);
+        assert!(frozen && stuck, "{held:?}");
         assert!(
-            run(&mut |_| 0.1, true).frozen,
-            "frozen while the model moves"
+            !held.stuck(0.1 + 0.5 * sigma * 7.0, 0.1, sigma, false),
+            "a held input"
         );
-        assert!(!run(&mut |_| 0.1, false).frozen, "at rest without noise");
-        let noisy = run(&mut |_| 0.1 + sigma * rng.normal(), true);
-        assert!(!noisy.frozen && noisy.still, "{noisy:?}");
-        // a reading that moves by a hundredth of the noise a tick is frozen,
-        // one that moves by a twentieth is not
-        assert!(run(&mut |t| 0.1 + 0.005 * sigma * t as f64, true).frozen);
-        assert!(!run(&mut |t| 0.1 + 0.05 * sigma * t as f64, true).frozen);
+        assert!(
+            !run(&mut |_| 0.1, true, STUCK_WINDOW - 1).0,
+            "frozen from the eighth tick"
+        );
+        let (frozen, stuck, _) = run(&mut |_| 0.1, false, 40);
+        assert!(frozen && !stuck, "at rest without noise");
+        let (frozen, stuck, _) = run(&mut |_| 0.1 + sigma * rng.normal(), true, 40);
+        assert!(!frozen && !stuck);
+        assert!(run(&mut |t| 0.1 + 0.005 * sigma * t as f64, true, 20).1);
+        assert!(!run(&mut |t| 0.1 + 0.05 * sigma * t as f64, true, 20).0);
     }
 
     /// A tick's estimate on four sensed actuators around the body.

@@ -27,7 +27,7 @@
 //!
 //! Nothing is allocated after [`Estimator::new`].
 
-mod faults;
+pub(crate) mod faults;
 pub(crate) mod model_check;
 mod posterior;
 mod prior;
@@ -752,6 +752,7 @@ impl Estimator {
         // per sensor, the model's belief as a stuck reading began
         let mut behind_belief = [0.0f64; MAX_PATHS];
         let belief = self.exact_model.recent_max();
+        let mut live = [false; MAX_PATHS];
         for j in 0..n {
             if !valid[j] {
                 continue;
@@ -767,6 +768,13 @@ impl Estimator {
                 sigma,
                 belief,
             );
+            live[j] = !self.health.frozen[j].frozen();
+        }
+        for j in 0..n {
+            if !valid[j] {
+                continue;
+            }
+            let exact = predicted.map(|p| p[j]).filter(|v| v.is_finite());
             // (with the pressures measured: without them the modelled
             // lengths follow the readings, and a fit that is off for a few
             // ticks would look like a stuck sensor)
@@ -775,12 +783,20 @@ impl Estimator {
                 .and_then(|p| self.health.left_behind(j, p, sigma))
                 .map(|b| b.max(belief))
                 .filter(|&b| b >= EXACT_PREDICTION_GATE);
-            let stuck = self
-                .health
-                .stillness(j, sigma)
-                .is_some_and(|s| (s.still && s.moved) || s.frozen)
-                || behind.is_some();
-            if measured.is_some() && stuck {
+            let still = self.health.stillness(j, sigma);
+            let stuck = still.is_some_and(|s| s.still && s.moved) || behind.is_some();
+            // (a frozen reading is stuck without the pressures too: no fit
+            // that is off for a few ticks looks like one)
+            let another_live = (0..n).any(|o| o != j && live[o]);
+            let k = seg.sensor_path(j).unwrap_or(0);
+            let modelled = solved.lin.ev.paths[k].component_length;
+            let frozen = self.health.frozen[j].stuck(
+                modelled,
+                exact.unwrap_or(modelled),
+                sigma,
+                another_live,
+            );
+            if (measured.is_some() && stuck) || frozen {
                 self.health.stuck |= 1 << j;
                 if let Some(b) = behind {
                     behind_belief[j] = b;

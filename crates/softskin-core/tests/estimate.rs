@@ -474,85 +474,139 @@ fn a_stuck_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
 /// `first`: which ramp comes first, counted from the stuck sensor's own
 /// actuator (0: its own, so that it disagrees early).
 fn stuck_sensor(check_error: bool, first: usize) {
-    let seg = common::ds10();
-    let s = EstimatorSettings::default();
-    let pm = seg.max_pressure();
     for k in 0..4 {
-        let mut rng = SplitMix64::new(42 + k as u64);
-        let mut est_h = Estimator::new(seg, s).unwrap();
-        let mut est_f = Estimator::new(seg, s).unwrap();
-        let (mut healthy, mut faulty) = (0.0, 0.0);
-        let mut stuck_value = None;
-        let mut disagree_since = None;
-        let mut flagged_at = None;
-        let steps = 40;
-        let mut tick = 0;
-        for a in 0..4 {
-            for i in 0..=steps {
-                // actuator k + first's ramp first
-                let act = (a + k + first) % 4;
-                let mut p = [0.0; 4];
-                p[act] = pm * i as f64 / steps as f64;
-                let (truth, clean) = lengths(&seg, &p);
-                let l: Vec<f64> = clean
-                    .iter()
-                    .map(|x| x + s.sensor_noise * rng.normal())
-                    .collect();
-                let mut stuck = l.clone();
-                if tick >= 3 {
-                    stuck[k] = *stuck_value.get_or_insert(l[k]);
-                }
-                if disagree_since.is_none() && (stuck[k] - clean[k]).abs() > 5.0 * s.sensor_noise {
-                    disagree_since = Some(tick);
-                }
-                let eh = est_h
-                    .estimate(&Measurement {
-                        lengths: &l,
-                        valid: None,
-                        pressures: Some(&p),
-                    })
-                    .unwrap_or_else(|e| panic!("healthy {k} {tick}: {e}"));
-                let ef = est_f
-                    .estimate(&Measurement {
-                        lengths: &stuck,
-                        valid: None,
-                        pressures: Some(&p),
-                    })
-                    .unwrap_or_else(|e| panic!("faulty {k} {tick}: {e}"));
-                assert_eq!(eh.flagged, 0, "healthy skin flagged at {k} {tick}");
-                for j in (0..4).filter(|&j| j != k) {
-                    assert!(
-                        !ef.is_flagged(j),
-                        "healthy sensor {j} flagged at {k} {tick}"
-                    );
-                }
-                if ef.is_flagged(k) {
-                    assert!(
-                        matches!(ef.status[k], SensorStatus::Faulty | SensorStatus::Stuck),
-                        "{:?}",
-                        ef.status[k]
-                    );
-                    flagged_at.get_or_insert(tick);
-                }
-                healthy += (eh.state.to_vector() - truth.to_vector()).norm_squared();
-                faulty += (ef.state.to_vector() - truth.to_vector()).norm_squared();
-                tick += 1;
-            }
-        }
-        let since = disagree_since.expect("the stuck sensor disagrees");
-        let at = flagged_at.unwrap_or_else(|| panic!("sensor {k} never flagged"));
+        let log = stuck_sensor_log(k, first, 42 + k as u64);
+        let since = log.disagree_since.expect("the stuck sensor disagrees");
+        let at = log
+            .flagged_at
+            .unwrap_or_else(|| panic!("sensor {k} never flagged"));
         assert!(
             at <= since + 10,
             "sensor {k}: disagrees from tick {since}, flagged at {at}"
         );
-        let ratio = (faulty / healthy).sqrt();
+        let ratio = (log.faulty / log.healthy).sqrt();
         println!(
             "sensor {k}: flagged {} ticks after disagreeing, RMS error {ratio:.2} x healthy",
-            at - since
+            at as i64 - since as i64
         );
         if check_error {
             assert!(ratio <= 1.3, "sensor {k}: faulty/healthy RMS error {ratio}");
         }
+    }
+}
+
+/// One ramp log of [`stuck_sensor`]'s, healthy and with sensor `k` stuck
+/// from the third tick, noise drawn from `seed`: the sums of squared state
+/// errors of the two estimates, the first tick the stuck reading is 5
+/// sigma off its true length and the first tick it is flagged; asserts
+/// that no healthy sensor is flagged and that a flag says faulty or stuck.
+struct StuckLog {
+    healthy: f64,
+    faulty: f64,
+    disagree_since: Option<usize>,
+    flagged_at: Option<usize>,
+}
+
+fn stuck_sensor_log(k: usize, first: usize, seed: u64) -> StuckLog {
+    let seg = common::ds10();
+    let s = EstimatorSettings::default();
+    let pm = seg.max_pressure();
+    let mut rng = SplitMix64::new(seed);
+    let mut est_h = Estimator::new(seg, s).unwrap();
+    let mut est_f = Estimator::new(seg, s).unwrap();
+    let mut out = StuckLog {
+        healthy: 0.0,
+        faulty: 0.0,
+        disagree_since: None,
+        flagged_at: None,
+    };
+    let mut stuck_value = None;
+    let steps = 40;
+    let mut tick = 0;
+    for a in 0..4 {
+        for i in 0..=steps {
+            // actuator k + first's ramp first
+            let act = (a + k + first) % 4;
+            let mut p = [0.0; 4];
+            p[act] = pm * i as f64 / steps as f64;
+            let (truth, clean) = lengths(&seg, &p);
+            let l: Vec<f64> = clean
+                .iter()
+                .map(|x| x + s.sensor_noise * rng.normal())
+                .collect();
+            let mut stuck = l.clone();
+            if tick >= 3 {
+                stuck[k] = *stuck_value.get_or_insert(l[k]);
+            }
+            if out.disagree_since.is_none() && (stuck[k] - clean[k]).abs() > 5.0 * s.sensor_noise {
+                out.disagree_since = Some(tick);
+            }
+            let eh = est_h
+                .estimate(&Measurement {
+                    lengths: &l,
+                    valid: None,
+                    pressures: Some(&p),
+                })
+                .unwrap_or_else(|e| panic!("healthy {k} {tick}: {e}"));
+            let ef = est_f
+                .estimate(&Measurement {
+                    lengths: &stuck,
+                    valid: None,
+                    pressures: Some(&p),
+                })
+                .unwrap_or_else(|e| panic!("faulty {k} {tick}: {e}"));
+            assert_eq!(eh.flagged, 0, "healthy skin flagged at {k} {tick}");
+            for j in (0..4).filter(|&j| j != k) {
+                assert!(
+                    !ef.is_flagged(j),
+                    "healthy sensor {j} flagged at {k} {tick}"
+                );
+            }
+            if ef.is_flagged(k) {
+                assert!(
+                    matches!(ef.status[k], SensorStatus::Faulty | SensorStatus::Stuck),
+                    "{:?}",
+                    ef.status[k]
+                );
+                out.flagged_at.get_or_insert(tick);
+            }
+            out.healthy += (eh.state.to_vector() - truth.to_vector()).norm_squared();
+            out.faulty += (ef.state.to_vector() - truth.to_vector()).norm_squared();
+            tick += 1;
+        }
+    }
+    out
+}
+
+/// The single-log ratios above are one noise draw each, and a few ticks
+/// carry most of a log's error (the cold start, a run of same-signed
+/// noise on one sensor): over 40 logs per sensor (seeds 100-139) the
+/// stuck sensor's pooled RMS error against the healthy logs' is 1.70,
+/// 1.46, 1.43, 1.60 x (16-19 of the 40 single logs exceed 1.3 x), a miss
+/// of the same target: the cost is on the ticks between the freeze and
+/// the flag (ticks 3-19 hold 96 % of the excess on sensor 0), where the
+/// frozen reading's own noise offset acts as a bias the filter takes in,
+/// and the skin, its actuator still below its threshold, does not move
+/// away from it (so neither the frozen-reading test's motion condition
+/// nor the innovation test fires). A
+/// sensor dead from the same tick costs 1.00-1.05 x on the same logs.
+/// Run with `--ignored`.
+#[test]
+#[ignore = "issue 14: known miss, pooled over 40 logs 1.43-1.70 x"]
+fn over_many_logs_a_stuck_sensor_leaves_the_error_within_1_3_x() {
+    for k in 0..4 {
+        let (mut h, mut f, mut over) = (0.0, 0.0, 0);
+        for seed in 100..140 {
+            let log = stuck_sensor_log(k, 0, seed);
+            h += log.healthy;
+            f += log.faulty;
+            over += usize::from(log.faulty > 1.69 * log.healthy);
+        }
+        let ratio = (f / h).sqrt();
+        println!(
+            "sensor {k} stuck: pooled RMS error {ratio:.2} x healthy; {over} of 40 logs over 1.3 x"
+        );
+        assert!(ratio <= 1.3, "sensor {k} stuck, pooled: {ratio}");
     }
 }
 
@@ -561,15 +615,24 @@ fn stuck_sensor(check_error: bool, first: usize) {
 /// pressures), with the exact-model test's switch `switch`; asserts that
 /// the dead sensor is reported missing on every tick.
 fn dead_sensor_errors(switch: f64) -> [(f64, f64); 4] {
+    core::array::from_fn(|k| {
+        let (h, d, ticks) = dead_sensor_log(switch, k, 7 + k as u64);
+        ((h / ticks).sqrt(), (d / ticks).sqrt())
+    })
+}
+
+/// One log of [`dead_sensor_errors`]' with sensor `k` dead, noise drawn
+/// from `seed`: the sums of squared state errors of the healthy and the
+/// dead estimates, and the ticks.
+fn dead_sensor_log(switch: f64, k: usize, seed: u64) -> (f64, f64, f64) {
     let seg = common::ds10();
     let s = EstimatorSettings {
         exact_model_switch: switch,
         ..EstimatorSettings::default()
     };
     let pm = seg.max_pressure();
-    let mut out = [(0.0, 0.0); 4];
-    for (k, o) in out.iter_mut().enumerate() {
-        let mut rng = SplitMix64::new(7 + k as u64);
+    {
+        let mut rng = SplitMix64::new(seed);
         let mut est_h = Estimator::new(seg, s).unwrap();
         let mut est_d = Estimator::new(seg, s).unwrap();
         let (mut healthy, mut dead) = (0.0, 0.0);
@@ -608,12 +671,8 @@ fn dead_sensor_errors(switch: f64) -> [(f64, f64); 4] {
             healthy += (eh.state.to_vector() - truth.to_vector()).norm_squared();
             dead += (ed.state.to_vector() - truth.to_vector()).norm_squared();
         }
-        *o = (
-            (healthy / ticks as f64).sqrt(),
-            (dead / ticks as f64).sqrt(),
-        );
+        (healthy, dead, ticks as f64)
     }
-    out
 }
 
 /// A dead sensor (no reading) is reported missing on every tick and the
@@ -652,13 +711,39 @@ fn a_dead_sensor_is_reported_missing_and_the_estimate_holds() {
 /// both logs): the exact-model test cuts the healthy log's error 3.3-9.1 x
 /// and the dead one's 2.4-14.9 x, and with one sensor fewer its evidence is weaker, so
 /// the dead log's estimate stays on the model's prediction less of the
-/// time. Run with `--ignored`.
+/// time. Over 40 logs the target is met (the next test). Run with
+/// `--ignored`.
 #[test]
 #[ignore = "issue 14: known miss, sensor 1 dead at 1.84 x the healthy log with the exact-model test on"]
 fn a_dead_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
     let defaults = dead_sensor_errors(EstimatorSettings::default().exact_model_switch);
     for (k, (h, d)) in defaults.iter().enumerate() {
         assert!(d <= &(1.3 * h), "sensor {k} dead: {} x healthy", d / h);
+    }
+}
+
+/// The same target over 40 logs per sensor (seeds 100-139), the defaults:
+/// the dead log's pooled RMS error within 1.3 x the healthy logs' (1.03,
+/// 1.01, 1.05, 1.03 x; the single-log miss above is one noise draw whose
+/// run of same-signed noise on another sensor, ticks 29-35, the three
+/// sensors left take for a model error: 1-11 of the 40 single logs exceed
+/// 1.3 x per sensor, printed).
+#[test]
+fn over_many_logs_a_dead_sensor_leaves_the_error_within_1_3_x() {
+    let switch = EstimatorSettings::default().exact_model_switch;
+    for k in 0..4 {
+        let (mut h, mut d, mut over) = (0.0, 0.0, 0);
+        for seed in 100..140 {
+            let (hs, ds, _) = dead_sensor_log(switch, k, seed);
+            h += hs;
+            d += ds;
+            over += usize::from(ds > 1.69 * hs);
+        }
+        let ratio = (d / h).sqrt();
+        println!(
+            "sensor {k} dead: pooled RMS error {ratio:.2} x healthy; {over} of 40 logs over 1.3 x"
+        );
+        assert!(ratio <= 1.3, "sensor {k} dead, pooled: {ratio}");
     }
 }
 

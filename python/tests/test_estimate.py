@@ -261,30 +261,42 @@ def test_pressures_unknown_are_estimated_within_their_bounds(model, run):
 def test_a_stuck_sensor_is_left_out(model, run):
     P, S, L = run
 
-    def track(**kw):
+    def track(noise=0.0, **kw):
         est = softskin.Estimator(model, **kw)
+        rng = np.random.default_rng(3)
         for p, l in zip(P, L):
             l = l.copy()
-            l[1] = L[0, 1]  # sensor 1 stops moving from the first tick
+            # sensor 1 stops moving from the first tick (with `noise`, its
+            # reading keeps that much noise: stuck in the skin, not frozen)
+            l[1] = L[0, 1] + noise * rng.normal()
             e = est.estimate(l, pressures=p)
         return e
 
     e = track()
     # its reading stands still while the model's prediction moves: stuck
-    # (the stuck test against the exact model's prediction)
     assert e.sensor_status == ["used", "stuck", "used", "used"]
     assert e.flagged.tolist() == [False, True, False, False] and e.weights[1] == 0
     # left out, it is still tested (against the prediction) and disagrees
     assert np.isfinite(e.standardised[1]) and abs(e.standardised[1]) > 3
     assert e.consistency["rows"] == 3 and e.consistency["fits"]
-    # with the tests off (thresholds never reached, and no exact-model test,
-    # whose prediction the stuck test also reads) it stays in, pulls the
-    # estimate away and the model no longer fits
-    kept = track(fault_chi2=1e12, drift_chi2=1e12, exact_model_switch=0.0)
+    # a frozen reading needs no threshold: with the innovation tests and
+    # the exact-model test off it is still left out (its repeats are stale
+    # samples, then the frozen-reading rule finds it stuck)
+    off = dict(fault_chi2=1e12, drift_chi2=1e12, exact_model_switch=0.0)
+    frozen_off = track(**off)
+    assert frozen_off.sensor_status == ["used", "stuck", "used", "used"]
+    np.testing.assert_allclose(frozen_off.state, S[-1], atol=1e-4)
+    # stuck with its noise (0.1 mm): flagged by the defaults, the model fits;
+    # with the tests off it stays in, pulls the estimate away and the model
+    # no longer fits
+    noisy = track(noise=1e-4)
+    assert noisy.flagged.tolist() == [False, True, False, False], noisy.sensor_status
+    assert noisy.consistency["fits"]
+    kept = track(noise=1e-4, **off)
     assert kept.sensor_status == ["used"] * 4 and not kept.flagged.any()
     assert not kept.consistency["fits"]
-    assert kept.consistency["window_mean"] > e.consistency["window_mean"]
-    err, err_kept = np.linalg.norm(e.state - S[-1]), np.linalg.norm(kept.state - S[-1])
+    assert kept.consistency["window_mean"] > noisy.consistency["window_mean"]
+    err, err_kept = np.linalg.norm(noisy.state - S[-1]), np.linalg.norm(kept.state - S[-1])
     assert err < 0.5 * err_kept, (err, err_kept)
 
 

@@ -450,23 +450,18 @@ fn a_model_going_wrong_flags_no_sensor() {
     }
 }
 
-/// Issue 14's error target for a stuck sensor, a known miss on two of the
-/// four sensors (1.81, 1.34, 1.12, 1.17 x on this log; 2.9-9.9 x with a
-/// neighbour's ramp first, where the pull builds for several ticks before
-/// the 5-sigma disagreement). Session 19's switch (1e-3 for 0.02) cut
-/// both logs' errors (stuck 0.158, 0.130, 0.150, 0.126 -> 0.111, 0.101,
-/// 0.052, 0.066; healthy 0.115, 0.139, 0.086, 0.077 -> 0.061, 0.075,
-/// 0.046, 0.057), the healthy one's more (it was 1.37, 0.93, 1.74, 1.63
-/// x). The sensor is flagged on the tick it
-/// disagrees, and what remains is the three sensors left. With four, the
-/// exact-model test keeps the healthy log's estimate on the model's exact
-/// prediction (it cut that error 2-6 x); with three its evidence is
-/// weaker, its probability dips on more ticks (after a ramp's jump most),
-/// and the estimate follows the filter there. The matrix's eq. 20
-/// against the healthy log meets 1.3 x on every cell
-/// (`estimator_targets`). Run with `--ignored`.
+/// Issue 14's error target for a stuck sensor: the state's RMS error
+/// within 1.3 x the healthy log's (1.16, 0.99, 1.21, 1.07 x on this log;
+/// 0.98-1.35 with a neighbour's ramp first, not asserted). Until session
+/// 21 a miss (1.81, 1.34, 1.12, 1.17 x): the frozen reading, its noise
+/// draw of the tick it froze on, was taken again as a new measurement on
+/// every tick until it disagreed by 5 sigma, a bias the filter took in
+/// while the skin (its actuator below threshold) did not move away from
+/// it. Now a reading repeated bit for bit while another sensor's changed
+/// is a stale sample, missing on that tick (`Readings::drop_repeats`), so
+/// that it costs what a dead sensor does. The matrix's eq. 20 against the
+/// healthy log meets 1.3 x on every cell (`estimator_targets`).
 #[test]
-#[ignore = "issue 14: known miss, sensors 0, 1 at 1.81, 1.34 x: three sensors' weaker evidence for the exact model"]
 fn a_stuck_sensor_leaves_the_error_within_1_3_x_the_healthy_log() {
     stuck_sensor(true, 0);
 }
@@ -580,19 +575,14 @@ fn stuck_sensor_log(k: usize, first: usize, seed: u64) -> StuckLog {
 
 /// The single-log ratios above are one noise draw each, and a few ticks
 /// carry most of a log's error (the cold start, a run of same-signed
-/// noise on one sensor): over 40 logs per sensor (seeds 100-139) the
-/// stuck sensor's pooled RMS error against the healthy logs' is 1.70,
-/// 1.46, 1.43, 1.60 x (16-19 of the 40 single logs exceed 1.3 x), a miss
-/// of the same target: the cost is on the ticks between the freeze and
-/// the flag (ticks 3-19 hold 96 % of the excess on sensor 0), where the
-/// frozen reading's own noise offset acts as a bias the filter takes in,
-/// and the skin, its actuator still below its threshold, does not move
-/// away from it (so neither the frozen-reading test's motion condition
-/// nor the innovation test fires). A
-/// sensor dead from the same tick costs 1.00-1.05 x on the same logs.
-/// Run with `--ignored`.
+/// noise on one sensor): over 40 logs per sensor (seeds 100-139) the stuck
+/// sensor's pooled RMS error is within 1.3 x the healthy logs' (1.07,
+/// 1.01, 1.02, 1.02 x; 1-4 of the 40 single logs exceed 1.3 x, printed).
+/// Before session 21's stale samples it was 1.70, 1.46, 1.43, 1.60 x, 96 %
+/// of sensor 0's excess on the ticks from the freeze to just after the
+/// flag. A sensor dead from the same tick costs 1.00-1.05 x on the same
+/// logs.
 #[test]
-#[ignore = "issue 14: known miss, pooled over 40 logs 1.43-1.70 x"]
 fn over_many_logs_a_stuck_sensor_leaves_the_error_within_1_3_x() {
     for k in 0..4 {
         let (mut h, mut f, mut over) = (0.0, 0.0, 0);

@@ -41,6 +41,11 @@
 //!   without the pressures ([`FrozenRun`], also the chain's): a test of the
 //!   reading alone, which a filter that takes a stuck reading in as a model
 //!   error cannot blind.
+//! - A reading that repeats the last tick's bit for bit while most of the
+//!   sensors' changed, with the pressures measured, is a stale sample and
+//!   left out of that tick as missing ([`FrozenRun::repeats`]): counted
+//!   again as a new measurement it would pull the estimate toward its own
+//!   noise draw, tick after tick, before any test can tell it is stuck.
 //! - The model's fit: the mean `z^2` per sensor row over the window. About
 //!   1 when the model and the noise level are right; above
 //!   `consistency_limit` the estimate says the model does not fit (an error
@@ -117,6 +122,14 @@ impl FrozenRun {
         }
     }
 
+    /// `reading` is the last one again, bit for bit (a stale sample: no
+    /// noisy measurement repeats exactly, and a skin that moves however
+    /// little changes it).
+    #[allow(clippy::float_cmp)]
+    pub fn repeats(&self, reading: f64) -> bool {
+        reading == self.last
+    }
+
     /// The last [`STUCK_WINDOW`] readings held still.
     pub fn frozen(&self) -> bool {
         self.ticks >= STUCK_WINDOW
@@ -150,7 +163,9 @@ pub enum SensorStatus {
     /// Read and used.
     #[default]
     Used,
-    /// No valid reading this tick.
+    /// No valid reading this tick: none, or (with the pressures measured)
+    /// the last tick's repeated bit for bit while most of the sensors'
+    /// changed, a stale sample (`Estimator::estimate`).
     Missing,
     /// Flagged by the innovation test and left out (see `faults`).
     Faulty,

@@ -579,7 +579,8 @@ impl Estimator {
         if !self.settings.tracking {
             self.reset();
         }
-        let readings = Readings::check(&self.segment, m)?;
+        let mut readings = Readings::check(&self.segment, m)?;
+        readings.drop_repeats(&self.health);
         let measured = readings.measured(self.segment.n_actuators());
         let (prior, size) = self.tick_prior(measured);
         let misfit_scale = self.misfit_scale();
@@ -744,9 +745,11 @@ impl Estimator {
         let seg = &self.segment;
         let n = readings.n;
         let valid = &readings.valid;
+        // (a repeated reading is tested as a left-out one)
+        let seen = readings.seen();
         let sigma = self.settings.sensor_noise;
         let cov = covariance_of(seg, &self.process, solved);
-        let z = standardised(seg, solved, &cov, &readings.lengths, valid, &used, sigma);
+        let z = standardised(seg, solved, &cov, &readings.lengths, &seen, &used, sigma);
         // The stuck test: the readings against the modelled lengths.
         let mut newly_stuck = None;
         // per sensor, the model's belief as a stuck reading began
@@ -754,7 +757,7 @@ impl Estimator {
         let belief = self.exact_model.recent_max();
         let mut live = [false; MAX_PATHS];
         for j in 0..n {
-            if !valid[j] {
+            if !seen[j] {
                 continue;
             }
             let k = seg.sensor_path(j).unwrap_or(0);
@@ -771,7 +774,7 @@ impl Estimator {
             live[j] = !self.health.frozen[j].frozen();
         }
         for j in 0..n {
-            if !valid[j] {
+            if !seen[j] {
                 continue;
             }
             let exact = predicted.map(|p| p[j]).filter(|v| v.is_finite());
@@ -801,6 +804,11 @@ impl Estimator {
                 if let Some(b) = behind {
                     behind_belief[j] = b;
                 }
+            }
+            // (a repeated reading is out of this tick's solve already: a
+            // stuck one is flagged without a second solve)
+            if readings.repeated[j] && self.health.stuck & (1 << j) != 0 {
+                self.health.faulty |= 1 << j;
             }
             if used[j] && self.health.stuck & (1 << j) != 0 && newly_stuck.is_none() {
                 newly_stuck = Some(j);
@@ -851,7 +859,7 @@ impl Estimator {
         self.health.faulty |= 1 << j;
         self.health.clear(j);
         let cov = covariance_of(seg, &self.process, solved);
-        let z = standardised(seg, solved, &cov, &readings.lengths, valid, &used, sigma);
+        let z = standardised(seg, solved, &cov, &readings.lengths, &seen, &used, sigma);
         Ok(Screened {
             covariance: cov,
             z,
@@ -893,8 +901,9 @@ impl Estimator {
         let (z, used) = (&screened.z, &screened.used);
         let mut chi2 = 0.0;
         let mut rows = 0;
+        let seen = readings.seen();
         for j in 0..readings.n {
-            if !readings.valid[j] || z[j].is_nan() {
+            if !seen[j] || z[j].is_nan() {
                 continue;
             }
             let z2 = z[j] * z[j];
@@ -1003,6 +1012,9 @@ struct Readings {
     lengths: [f64; MAX_PATHS],
     /// Which readings are present.
     valid: [bool; MAX_PATHS],
+    /// Readings that repeat the last tick's while another moved (a stale
+    /// sample): not valid this tick, but seen by the stuck test.
+    repeated: [bool; MAX_PATHS],
     /// The measured pressures over `P_max`, when measured.
     pressures: Option<[f64; MAX_PATHS]>,
 }
@@ -1052,8 +1064,48 @@ impl Readings {
             n,
             lengths,
             valid,
+            repeated: [false; MAX_PATHS],
             pressures,
         })
+    }
+
+    /// A reading that repeats the last tick's bit for bit
+    /// ([`faults::FrozenRun::repeats`]) while most of the sensors' changed
+    /// is a stale sample, not a new measurement: this tick takes it as
+    /// missing (a repeated value counted again as new would pull the
+    /// estimate toward its own noise draw, tick after tick), and the stuck
+    /// test still sees it (`repeated`). Where as many readings repeat as
+    /// change (a held input, a skin at rest sensed without noise or with
+    /// coarsely quantised sensors, one of them flickering) they are all
+    /// kept, and so are they without the pressures: then the
+    /// sensors are the state's only source, the walk of the pressures'
+    /// prior forgets the last tick's reading, and a length that did not
+    /// change (a noise-free or coarsely quantised sensor on a path the
+    /// motion does not move) still pins the state.
+    fn drop_repeats(&mut self, health: &Health) {
+        if self.pressures.is_none() {
+            return;
+        }
+        let mut rep = [false; MAX_PATHS];
+        for (j, r) in rep.iter_mut().enumerate().take(self.n) {
+            *r = self.valid[j] && health.frozen[j].repeats(self.lengths[j]);
+        }
+        let repeated = rep.iter().filter(|&&r| r).count();
+        let fresh = (0..self.n).filter(|&j| self.valid[j] && !rep[j]).count();
+        if repeated >= fresh {
+            return;
+        }
+        for (j, r) in rep.iter().enumerate().take(self.n) {
+            if *r {
+                self.valid[j] = false;
+                self.repeated[j] = true;
+            }
+        }
+    }
+
+    /// The readings present: valid this tick, or repeated.
+    fn seen(&self) -> [bool; MAX_PATHS] {
+        core::array::from_fn(|j| self.valid[j] || self.repeated[j])
     }
 
     /// The measured pressures over `P_max` of the `na` actuators.
@@ -1475,7 +1527,8 @@ fn linear_start<const N: usize>(
     (x.iter().all(|v| v.is_finite()) && x[2] > 1e-3).then_some(x)
 }
 
-/// The standardised residuals `z_j` of the valid sensors ([`faults`]).
+/// The standardised residuals `z_j` of the sensors read (`valid`;
+/// [`faults`]).
 fn standardised(
     seg: &Segment,
     s: &Solved,

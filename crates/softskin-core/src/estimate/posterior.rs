@@ -122,7 +122,7 @@ pub(super) fn assemble(
     for j in 0..n {
         let k = seg.sensor_path(j).unwrap_or(0);
         modelled[j] = lin.ev.paths[k].component_length;
-        if !readings.valid[j] {
+        if !readings.valid[j] && !readings.repeated[j] {
             status[j] = SensorStatus::Missing;
             continue;
         }
@@ -130,6 +130,9 @@ pub(super) fn assemble(
         standardised[j] = z[j];
         if used[j] {
             weights[j] = solved.weights[j];
+        } else if readings.repeated[j] && health.faulty & (1 << j) == 0 {
+            // a stale sample, not flagged
+            status[j] = SensorStatus::Missing;
         } else {
             status[j] = if health.stuck & (1 << j) != 0 {
                 SensorStatus::Stuck

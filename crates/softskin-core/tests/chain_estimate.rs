@@ -1105,7 +1105,7 @@ fn fault_cells() -> Vec<FaultCell> {
 /// the truth (`ChainEstimate::status`), no healthy sensor ever flagged (in
 /// the faulty log nor in the healthy one), and a dead sensor's log within
 /// 1.3 x the healthy log's RMS curvature error (the stuck sensor's: the
-/// ignored test below).
+/// test below).
 #[test]
 fn a_stuck_or_dead_sensor_is_flagged_within_ten_ticks() {
     for (name, fault, off, flag, ratio, others) in fault_cells() {
@@ -1125,13 +1125,13 @@ fn a_stuck_or_dead_sensor_is_flagged_within_ten_ticks() {
 }
 
 /// Issue 14's target for a stuck sensor: the log's RMS curvature error
-/// within 1.3 x the healthy log's. A miss on three of four cells
-/// (docs/chains.md: 1.08-2.22 x): until it is flagged the stuck reading
-/// pulls the estimate (the filter can take it in whole as a model error),
-/// and after it the segment's three sensors leave one direction to the
-/// model rows and the prior.
+/// within 1.3 x the healthy log's (1.06, 1.22 / 1.09, 0.97 x). Until
+/// session 21 a miss (1.42, 2.22 / 1.18, 1.69 x): the frozen reading was
+/// taken again as a new measurement on every tick until it was flagged.
+/// Now a reading repeated bit for bit while most of its segment's sensors'
+/// changed is a stale sample, missing that tick (the single segment's
+/// rule), and a frozen one is stuck by its own look (`FrozenRun`).
 #[test]
-#[ignore = "a miss: 1.08-2.22 x (docs/chains.md)"]
 fn a_stuck_sensors_log_is_within_1_3_x_the_healthy_logs() {
     for (name, fault, _, _, ratio, _) in fault_cells() {
         assert!(ratio <= 1.3, "{name}, {fault:?}: {ratio} x the healthy log");

@@ -110,6 +110,12 @@ impl Health {
         )
     }
 
+    /// Sensor `(i, j)`'s `reading` (m) repeats its last bit for bit
+    /// ([`FrozenRun::repeats`]).
+    pub fn repeats(&self, i: usize, j: usize, reading: f64) -> bool {
+        self.frozen[i * MAX_PATHS + j].repeats(reading)
+    }
+
     fn push(&mut self, s: usize, z2: f64, reading: f64) {
         self.z2[s][self.next[s]] = z2;
         self.readings[s][self.next[s]] = reading;

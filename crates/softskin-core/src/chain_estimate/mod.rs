@@ -979,6 +979,34 @@ impl ChainEstimator {
             }
         }
         let latent = readings.measured.is_none();
+        // stale samples, per segment (the single segment's rule,
+        // `Readings::drop_repeats`: with the pressures measured, a reading
+        // repeated bit for bit while most of its segment's sensors' changed
+        // is missing this tick; the fault tests still see it, as a left-out
+        // sensor; a segment at rest keeps its readings)
+        let mut stale = [[false; MAX_PATHS]; MAX_SEGMENTS];
+        if !latent {
+            for i in 0..self.layout.n {
+                let (mut repeated, mut fresh) = (0usize, 0usize);
+                let mut rep = [false; MAX_PATHS];
+                for j in 0..self.layout.n_sensors[i] {
+                    if readings.valid[i][j] {
+                        rep[j] = self.health.repeats(i, j, readings.lengths[i][j]);
+                        if rep[j] {
+                            repeated += 1;
+                        } else {
+                            fresh += 1;
+                        }
+                    }
+                }
+                if repeated < fresh {
+                    stale[i] = rep;
+                    for (v, r) in readings.valid[i].iter_mut().zip(rep) {
+                        *v &= !r;
+                    }
+                }
+            }
+        }
         let cold = !self.warm;
         let mut report = ChainEstimateReport::new(cold, latent);
         let ws = &mut self.ws;
@@ -1059,7 +1087,7 @@ impl ChainEstimator {
                     if !predicted[i][j].is_finite() {
                         predicted[i][j] = modelled[i][j];
                     }
-                    if read[i][j] && self.health.excluded(i, j) {
+                    if read[i][j] && (self.health.excluded(i, j) || stale[i][j]) {
                         let d = (readings.lengths[i][j]
                             - paths[i][l.sensor_path[i][j]].component_length)
                             * inv_s;
@@ -1121,11 +1149,13 @@ impl ChainEstimator {
         estimate.memory = self.memory;
         for i in 0..l.n {
             for j in 0..l.n_sensors[i] {
-                estimate.status[i][j] = if read[i][j] {
-                    self.health.status[i][j]
-                } else {
-                    SensorStatus::Missing
-                };
+                let status = self.health.status[i][j];
+                estimate.status[i][j] =
+                    if !read[i][j] || (stale[i][j] && status == SensorStatus::Used) {
+                        SensorStatus::Missing
+                    } else {
+                        status
+                    };
             }
         }
         self.current = 1 - self.current;

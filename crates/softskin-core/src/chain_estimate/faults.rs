@@ -26,6 +26,10 @@
 //!   `Stuck` on that tick (the single segment's frozen-reading test,
 //!   [`crate::estimate::faults`], the same rule): no innovation has to
 //!   build up first.
+//! - With the pressures measured, a reading repeated bit for bit while
+//!   most of its segment's sensors' changed is a stale sample, missing that
+//!   tick and tested as a left-out sensor (the single segment's rule,
+//!   [`stale_samples`], per segment).
 //! - A flagged sensor is judged by its residual at the estimate (which it
 //!   no longer pulls) and taken back when its sum falls below
 //!   `readmit_chi2` over a full window and, if stuck, its reading moved
@@ -40,7 +44,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::chain::MAX_SEGMENTS;
-use crate::estimate::faults::FrozenRun;
+use crate::estimate::faults::{stale_samples, FrozenRun};
 use crate::estimate::{SensorStatus, MAX_WINDOW};
 use crate::segment::MAX_PATHS;
 
@@ -110,10 +114,14 @@ impl Health {
         )
     }
 
-    /// Sensor `(i, j)`'s `reading` (m) repeats its last bit for bit
-    /// ([`FrozenRun::repeats`]).
-    pub fn repeats(&self, i: usize, j: usize, reading: f64) -> bool {
-        self.frozen[i * MAX_PATHS + j].repeats(reading)
+    /// Segment `i`'s stale samples among its `valid` readings `lengths`
+    /// (m): the single segment's rule, [`stale_samples`].
+    pub fn stale_samples(&self, i: usize, valid: &[bool], lengths: &[f64]) -> [bool; MAX_PATHS] {
+        stale_samples(
+            valid,
+            lengths,
+            &self.frozen[i * MAX_PATHS..(i + 1) * MAX_PATHS],
+        )
     }
 
     fn push(&mut self, s: usize, z2: f64, reading: f64) {

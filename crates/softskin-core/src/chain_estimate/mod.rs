@@ -987,23 +987,14 @@ impl ChainEstimator {
         let mut stale = [[false; MAX_PATHS]; MAX_SEGMENTS];
         if !latent {
             for i in 0..self.layout.n {
-                let (mut repeated, mut fresh) = (0usize, 0usize);
-                let mut rep = [false; MAX_PATHS];
-                for j in 0..self.layout.n_sensors[i] {
-                    if readings.valid[i][j] {
-                        rep[j] = self.health.repeats(i, j, readings.lengths[i][j]);
-                        if rep[j] {
-                            repeated += 1;
-                        } else {
-                            fresh += 1;
-                        }
-                    }
-                }
-                if repeated < fresh {
-                    stale[i] = rep;
-                    for (v, r) in readings.valid[i].iter_mut().zip(rep) {
-                        *v &= !r;
-                    }
+                let ns = self.layout.n_sensors[i];
+                stale[i] = self.health.stale_samples(
+                    i,
+                    &readings.valid[i][..ns],
+                    &readings.lengths[i][..ns],
+                );
+                for (v, r) in readings.valid[i].iter_mut().zip(stale[i]) {
+                    *v &= !r;
                 }
             }
         }

@@ -149,6 +149,36 @@ impl FrozenRun {
     }
 }
 
+/// The stale-sample rule, for the single segment's estimator and (per
+/// segment) the chain's: of one segment's `valid` readings `lengths` (m),
+/// those that repeat their last bit for bit ([`FrozenRun::repeats`],
+/// `runs` the sensors' runs), where they are fewer than the readings that
+/// changed; none where as many repeat as change. The caller applies it
+/// only with the pressures measured.
+pub(crate) fn stale_samples(
+    valid: &[bool],
+    lengths: &[f64],
+    runs: &[FrozenRun],
+) -> [bool; MAX_PATHS] {
+    let mut rep = [false; MAX_PATHS];
+    let (mut repeated, mut fresh) = (0usize, 0usize);
+    for (((r, &v), &l), run) in rep.iter_mut().zip(valid).zip(lengths).zip(runs) {
+        if v {
+            *r = run.repeats(l);
+            if *r {
+                repeated += 1;
+            } else {
+                fresh += 1;
+            }
+        }
+    }
+    if repeated < fresh {
+        rep
+    } else {
+        [false; MAX_PATHS]
+    }
+}
+
 /// A reading within this many sigma of where it stood still from stays
 /// still (the stuck test against the exact model's prediction).
 const STILL_BAND: f64 = 2.0;

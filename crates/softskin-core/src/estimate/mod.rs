@@ -756,6 +756,8 @@ impl Estimator {
         let mut behind_belief = [0.0f64; MAX_PATHS];
         let belief = self.exact_model.recent_max();
         let mut live = [false; MAX_PATHS];
+        // per sensor: its modelled length and the exact model's prediction
+        let mut lengths_now = [(0.0, None); MAX_PATHS];
         for j in 0..n {
             if !seen[j] {
                 continue;
@@ -763,6 +765,7 @@ impl Estimator {
             let k = seg.sensor_path(j).unwrap_or(0);
             let modelled = solved.lin.ev.paths[k].component_length;
             let exact = predicted.map(|p| p[j]).filter(|v| v.is_finite());
+            lengths_now[j] = (modelled, exact);
             self.health.push_reading(
                 j,
                 readings.lengths[j],
@@ -777,7 +780,7 @@ impl Estimator {
             if !seen[j] {
                 continue;
             }
-            let exact = predicted.map(|p| p[j]).filter(|v| v.is_finite());
+            let (modelled, exact) = lengths_now[j];
             // (with the pressures measured: without them the modelled
             // lengths follow the readings, and a fit that is off for a few
             // ticks would look like a stuck sensor)
@@ -791,8 +794,6 @@ impl Estimator {
             // (a frozen reading is stuck without the pressures too: no fit
             // that is off for a few ticks looks like one)
             let another_live = (0..n).any(|o| o != j && live[o]);
-            let k = seg.sensor_path(j).unwrap_or(0);
-            let modelled = solved.lin.ev.paths[k].component_length;
             let frozen = self.health.frozen[j].stuck(
                 modelled,
                 exact.unwrap_or(modelled),
@@ -1012,8 +1013,9 @@ struct Readings {
     lengths: [f64; MAX_PATHS],
     /// Which readings are present.
     valid: [bool; MAX_PATHS],
-    /// Readings that repeat the last tick's while another moved (a stale
-    /// sample): not valid this tick, but seen by the stuck test.
+    /// Readings that repeat the last tick's while most changed (stale
+    /// samples, [`Readings::drop_repeats`]): not valid this tick, but seen
+    /// by the fault tests.
     repeated: [bool; MAX_PATHS],
     /// The measured pressures over `P_max`, when measured.
     pressures: Option<[f64; MAX_PATHS]>,
@@ -1069,9 +1071,8 @@ impl Readings {
         })
     }
 
-    /// A reading that repeats the last tick's bit for bit
-    /// ([`faults::FrozenRun::repeats`]) while most of the sensors' changed
-    /// is a stale sample, not a new measurement: this tick takes it as
+    /// A reading that repeats the last tick's bit for bit while most of the
+    /// sensors' changed ([`faults::stale_samples`]) is a stale sample, not a new measurement: this tick takes it as
     /// missing (a repeated value counted again as new would pull the
     /// estimate toward its own noise draw, tick after tick), and the stuck
     /// test still sees it (`repeated`). Where as many readings repeat as
@@ -1086,20 +1087,10 @@ impl Readings {
         if self.pressures.is_none() {
             return;
         }
-        let mut rep = [false; MAX_PATHS];
-        for (j, r) in rep.iter_mut().enumerate().take(self.n) {
-            *r = self.valid[j] && health.frozen[j].repeats(self.lengths[j]);
-        }
-        let repeated = rep.iter().filter(|&&r| r).count();
-        let fresh = (0..self.n).filter(|&j| self.valid[j] && !rep[j]).count();
-        if repeated >= fresh {
-            return;
-        }
-        for (j, r) in rep.iter().enumerate().take(self.n) {
-            if *r {
-                self.valid[j] = false;
-                self.repeated[j] = true;
-            }
+        let n = self.n;
+        self.repeated = faults::stale_samples(&self.valid[..n], &self.lengths[..n], &health.frozen);
+        for (v, r) in self.valid.iter_mut().zip(self.repeated) {
+            *v &= !r;
         }
     }
 
